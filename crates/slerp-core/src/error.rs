@@ -1,0 +1,100 @@
+//! The one error type of the core.
+//!
+//! Every fallible function returns [`CoreError`]. Each variant names the argument that is at
+//! fault (`arg`) and, for batch inputs, the flat index of the first offending item (`index`,
+//! counted in items — quaternions, matrices, times — not in scalars). Bindings map each kind to
+//! one exception class; see `crates/slerp-python/src/errors.rs`.
+
+use std::fmt;
+
+/// What went wrong, where.
+#[derive(Clone, Debug, PartialEq)]
+pub enum CoreError {
+    /// A value is NaN or infinite.
+    NonFinite { arg: &'static str, index: usize },
+    /// A quaternion that must be unit is not, within the storage type's tolerance.
+    NotUnit {
+        arg: &'static str,
+        index: usize,
+        norm: f64,
+        tol: f64,
+        of: &'static str,
+    },
+    /// The input has no unique answer (antipodal ends, zero quaternion, a matrix with no unique
+    /// nearest rotation, a reflection, a zero axis).
+    Degenerate {
+        arg: &'static str,
+        index: usize,
+        what: String,
+    },
+    /// An argument's value is not one of the valid ones (Euler sequence, path, method, ...).
+    InvalidArgument { arg: &'static str, what: String },
+    /// Slice lengths that do not agree (a binding bug or a misuse of the Rust API).
+    Length {
+        arg: &'static str,
+        expected: String,
+        got: usize,
+    },
+    /// Key times are not strictly increasing, or a query lies outside the track.
+    Times {
+        arg: &'static str,
+        index: usize,
+        what: String,
+    },
+}
+
+/// Result alias.
+pub type Result<T> = std::result::Result<T, CoreError>;
+
+impl CoreError {
+    /// The argument at fault.
+    pub fn arg(&self) -> &'static str {
+        match self {
+            CoreError::NonFinite { arg, .. }
+            | CoreError::NotUnit { arg, .. }
+            | CoreError::Degenerate { arg, .. }
+            | CoreError::InvalidArgument { arg, .. }
+            | CoreError::Length { arg, .. }
+            | CoreError::Times { arg, .. } => arg,
+        }
+    }
+
+    /// Flat item index of the first offending item, when the error is about one item.
+    pub fn index(&self) -> Option<usize> {
+        match self {
+            CoreError::NonFinite { index, .. }
+            | CoreError::NotUnit { index, .. }
+            | CoreError::Degenerate { index, .. }
+            | CoreError::Times { index, .. } => Some(*index),
+            CoreError::InvalidArgument { .. } | CoreError::Length { .. } => None,
+        }
+    }
+
+    /// The message without the location prefix.
+    pub fn detail(&self) -> String {
+        match self {
+            CoreError::NonFinite { .. } => "contains NaN or infinity".to_string(),
+            CoreError::NotUnit { norm, tol, of, .. } => format!(
+                "is not a unit {of} (norm {norm}; allowed |norm - 1| <= {tol:e}); \
+                 normalize it first"
+            ),
+            CoreError::Degenerate { what, .. } => what.clone(),
+            CoreError::InvalidArgument { what, .. } => what.clone(),
+            CoreError::Length { expected, got, .. } => {
+                format!("has {got} items, expected {expected}")
+            }
+            CoreError::Times { what, .. } => what.clone(),
+        }
+    }
+}
+
+impl fmt::Display for CoreError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self.index() {
+            Some(i) => write!(f, "{}[{}] {}", self.arg(), i, self.detail()),
+            None => write!(f, "{} {}", self.arg(), self.detail()),
+        }
+    }
+}
+
+impl std::error::Error for CoreError {}

@@ -1,0 +1,42 @@
+//! # slerp-core
+//!
+//! The maths of the slerp toolkit: interpolation of 3D rotations after Ken Shoemake's
+//! "Animating rotation with quaternion curves" (SIGGRAPH 1985), in pure Rust, no I/O.
+//!
+//! ## Conventions
+//! * Quaternions are `[x, y, z, w]` (scalar last), Hamilton product, active rotations:
+//!   `q v q*` rotates the vector `v`. `q` and `-q` are the same rotation.
+//! * Matrices are row-major and act on column vectors.
+//! * Scalar kernels work on `[f64; 4]`; batch kernels (`*_into(out, ...)`) read and write `f32`
+//!   or `f64` slices and compute in `f64` (see [`real`]). A batch input holds either as many
+//!   items as `out` or exactly one, which is then used for every output.
+//! * Batch kernels validate their inputs and return [`CoreError`] naming the argument and the
+//!   first offending item; they never panic on bad data.
+//!
+//! ## Map of the lecture
+//! | lecture | here |
+//! |---|---|
+//! | LinEuler | [`euler::lin_euler_into`] |
+//! | LinMat (+ projection) | [`matrix::lin_mat_into`] |
+//! | Lerp | [`interp::lerp`] |
+//! | nlerp | [`interp::nlerp`] |
+//! | Slerp on S³ | [`interp::slerp`] |
+//! | Slerp in R^n | [`interp::slerp_nd_into`] |
+//! | GLM `mix` | [`glm::mix`] |
+//! | `q0 (q0⁻¹q1)^t` and the other power forms | [`quat::power`], [`quat::mul`] |
+
+pub mod batch;
+pub mod convert;
+pub mod error;
+pub mod euler;
+pub mod glm;
+pub mod interp;
+pub mod matrix;
+pub mod ops;
+pub mod quat;
+pub mod real;
+
+pub use error::{CoreError, Result};
+pub use interp::Path;
+pub use quat::Quat;
+pub use real::Real;
