@@ -1,1 +1,67 @@
+//! `slerp._core`: the thin PyO3 binding of `slerp-core`.
+//!
+//! Each function takes C-contiguous numpy arrays (the Python layer guarantees it), borrows
+//! them without copying, releases the GIL, calls one core function and maps its error through
+//! [`errors::to_py`]. No maths here. The kernels come twice, in submodules `f64` and `f32`,
+//! generated from one macro body.
 
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+
+mod errors;
+mod kernels;
+
+/// View a C-contiguous array's data as items of `N` scalars.
+pub(crate) fn items<'a, T, const N: usize>(
+    s: Result<&'a [T], numpy::NotContiguousError>,
+    name: &str,
+) -> PyResult<&'a [[T; N]]> {
+    let s =
+        s.map_err(|_| PyValueError::new_err(format!("internal: {name} is not C-contiguous")))?;
+    let (c, rest) = s.as_chunks::<N>();
+    if !rest.is_empty() {
+        return Err(PyValueError::new_err(format!(
+            "internal: {name} does not hold items of {N}"
+        )));
+    }
+    Ok(c)
+}
+
+pub(crate) fn items_mut<'a, T, const N: usize>(
+    s: Result<&'a mut [T], numpy::NotContiguousError>,
+    name: &str,
+) -> PyResult<&'a mut [[T; N]]> {
+    let s =
+        s.map_err(|_| PyValueError::new_err(format!("internal: {name} is not C-contiguous")))?;
+    let (c, rest) = s.as_chunks_mut::<N>();
+    if !rest.is_empty() {
+        return Err(PyValueError::new_err(format!(
+            "internal: {name} does not hold items of {N}"
+        )));
+    }
+    Ok(c)
+}
+
+pub(crate) fn flat<'a, T>(
+    s: Result<&'a [T], numpy::NotContiguousError>,
+    name: &str,
+) -> PyResult<&'a [T]> {
+    s.map_err(|_| PyValueError::new_err(format!("internal: {name} is not C-contiguous")))
+}
+
+pub(crate) fn flat_mut<'a, T>(
+    s: Result<&'a mut [T], numpy::NotContiguousError>,
+    name: &str,
+) -> PyResult<&'a mut [T]> {
+    s.map_err(|_| PyValueError::new_err(format!("internal: {name} is not C-contiguous")))
+}
+
+#[pymodule]
+fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    errors::register(m)?;
+    kernels::register(m)?;
+    m.add("UNIT_TOL_F64", <f64 as slerp_core::Real>::UNIT_TOL)?;
+    m.add("UNIT_TOL_F32", <f32 as slerp_core::Real>::UNIT_TOL)?;
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    Ok(())
+}

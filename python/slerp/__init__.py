@@ -1,0 +1,89 @@
+"""slerp: interpolation of 3D rotations after Ken Shoemake.
+
+Quaternions are numpy arrays of shape (..., 4) in **(x, y, z, w)** order (scalar last, as
+scipy, glTF, three.js and Eigen's storage), Hamilton product, active rotations. ``q`` and
+``-q`` are the same rotation.
+
+>>> import numpy as np, slerp
+>>> q0 = slerp.from_euler("ZYX", [0, 0, 0], degrees=True)
+>>> q1 = slerp.from_euler("ZYX", [90, 0, 0], degrees=True)
+>>> np.degrees(slerp.angle_between(q0, slerp.slerp(q0, q1, 0.25))).round(9)
+np.float64(22.5)
+"""
+
+from slerp._core import __version__
+from slerp.algebra import (
+    angle_between,
+    canonical,
+    conjugate,
+    dot,
+    exp,
+    inverse,
+    log,
+    multiply,
+    normalize,
+    power,
+    unflip,
+)
+from slerp.convert import (
+    as_axis_angle,
+    as_euler,
+    as_matrix,
+    as_rotvec,
+    as_wxyz,
+    from_axis_angle,
+    from_euler,
+    from_matrix,
+    from_rotvec,
+    from_scipy,
+    from_wxyz,
+    to_scipy,
+)
+from slerp.errors import (
+    DegenerateError,
+    InvalidArgumentError,
+    NonFiniteError,
+    NotUnitError,
+    SlerpError,
+    TimesError,
+)
+from slerp.interp import lerp, lin_euler, lin_mat, nlerp, slerp, slerp_nd
+
+__all__ = [
+    "DegenerateError",
+    "InvalidArgumentError",
+    "NonFiniteError",
+    "NotUnitError",
+    "SlerpError",
+    "TimesError",
+    "__version__",
+    "angle_between",
+    "as_axis_angle",
+    "as_euler",
+    "as_matrix",
+    "as_rotvec",
+    "as_wxyz",
+    "canonical",
+    "conjugate",
+    "dot",
+    "exp",
+    "from_axis_angle",
+    "from_euler",
+    "from_matrix",
+    "from_rotvec",
+    "from_scipy",
+    "from_wxyz",
+    "inverse",
+    "lerp",
+    "lin_euler",
+    "lin_mat",
+    "log",
+    "multiply",
+    "nlerp",
+    "normalize",
+    "power",
+    "slerp",
+    "slerp_nd",
+    "to_scipy",
+    "unflip",
+]

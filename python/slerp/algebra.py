@@ -1,0 +1,263 @@
+"""Quaternion algebra on arrays of shape (..., 4) in (x, y, z, w) order (Hamilton product).
+
+Every function broadcasts its arguments under numpy rules, keeps float32 as float32 (anything
+else becomes float64), never modifies its inputs and returns new arrays.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from slerp._array import Batch, as_real_array, check_core, kernels, relocate, result_dtype
+from slerp.errors import InvalidArgumentError, SlerpError
+
+__all__ = [
+    "angle_between",
+    "canonical",
+    "conjugate",
+    "dot",
+    "exp",
+    "inverse",
+    "log",
+    "multiply",
+    "normalize",
+    "power",
+    "unflip",
+]
+
+_Q = "quaternions in (x, y, z, w) order"
+
+
+def _quat(x: Any, name: str) -> np.ndarray:
+    a = as_real_array(x, name)
+    check_core(a, name, (4,), _Q)
+    return a
+
+
+def _binary(op: str, p: Any, q: Any, core_out: tuple[int, ...]) -> Any:
+    dt = result_dtype(p, q)
+    b = Batch(dt, {"p": (_quat(p, "p"), (4,)), "q": (_quat(q, "q"), (4,))})
+    out = b.empty(core_out)
+    b.call(getattr(kernels(dt), op), out, b["p"], b["q"])
+    return b.shaped(out, core_out)
+
+
+def _unary(op: str, q: Any) -> np.ndarray:
+    dt = result_dtype(q)
+    b = Batch(dt, {"q": (_quat(q, "q"), (4,))})
+    out = b.empty((4,))
+    b.call(kernels(dt).unary, op, out, b["q"])
+    return b.shaped(out, (4,))
+
+
+def multiply(p: Any, q: Any) -> np.ndarray:
+    """Hamilton product ``p q``: the rotation ``q`` followed by ``p``.
+
+    Parameters
+    ----------
+    p, q : array_like, shape (..., 4)
+        Quaternions (x, y, z, w); any finite values.
+
+    Returns
+    -------
+    ndarray, shape (..., 4)
+
+    Examples
+    --------
+    >>> import numpy as np, slerp
+    >>> i = np.array([1.0, 0, 0, 0]); j = np.array([0, 1.0, 0, 0])
+    >>> slerp.multiply(i, j)  # i j = k
+    array([0., 0., 1., 0.])
+    """
+    return _binary("multiply", p, q, (4,))
+
+
+def dot(p: Any, q: Any) -> Any:
+    """Euclidean dot product in R^4, ``cos Ω`` for unit quaternions.
+
+    Examples
+    --------
+    >>> import slerp
+    >>> float(slerp.dot([0, 0, 0, 1.0], [0, 0, 1.0, 0]))
+    0.0
+    """
+    return _binary("dot", p, q, ())
+
+
+def angle_between(p: Any, q: Any) -> Any:
+    """Rotation angle (radians, in [0, π]) taking ``p`` to ``q``; the same for ``q`` and ``-q``.
+
+    Computed as ``4·atan2(min(‖p−q‖, ‖p+q‖), max(‖p−q‖, ‖p+q‖))``, accurate to a few ulps at
+    every angle, including near 0 and near π where ``2·acos(|p·q|)`` loses half its digits.
+
+    Parameters
+    ----------
+    p, q : array_like, shape (..., 4)
+        Unit quaternions.
+
+    Examples
+    --------
+    >>> import numpy as np, slerp
+    >>> q = slerp.from_axis_angle([0, 0, 1], np.pi / 2)
+    >>> round(float(slerp.angle_between([0, 0, 0, 1], q)), 12)
+    1.570796326795
+    >>> round(float(slerp.angle_between([0, 0, 0, 1], -q)), 12)  # -q: same rotation
+    1.570796326795
+    """
+    return _binary("angle_between", p, q, ())
+
+
+def conjugate(q: Any) -> np.ndarray:
+    """Conjugate ``(-x, -y, -z, w)``: the inverse rotation of a unit quaternion.
+
+    Examples
+    --------
+    >>> import slerp
+    >>> slerp.conjugate([1.0, 2, 3, 4])
+    array([-1., -2., -3.,  4.])
+    """
+    return _unary("conjugate", q)
+
+
+def inverse(q: Any) -> np.ndarray:
+    """Multiplicative inverse ``conj(q) / ‖q‖²``. The zero quaternion raises DegenerateError.
+
+    Examples
+    --------
+    >>> import slerp
+    >>> slerp.inverse([0, 0, 0, 2.0])
+    array([-0., -0., -0.,  0.5])
+    """
+    return _unary("inverse", q)
+
+
+def normalize(q: Any) -> np.ndarray:
+    """``q / ‖q‖`` (no overflow for any finite input). The zero quaternion raises
+    DegenerateError.
+
+    Examples
+    --------
+    >>> import slerp
+    >>> slerp.normalize([0, 0, 3.0, 4.0])
+    array([0. , 0. , 0.6, 0.8])
+    """
+    return _unary("normalize", q)
+
+
+def exp(q: Any) -> np.ndarray:
+    """Quaternion exponential ``e^w (cos‖v‖ + v̂ sin‖v‖)`` of ``q = (v, w)``.
+
+    For a pure quaternion ``(Ω n̂, 0)`` this is the unit quaternion ``cos Ω + n̂ sin Ω``, the
+    rotation by ``2Ω`` about ``n̂``. Accurate for ``‖v‖ → 0`` (no division by ‖v‖).
+
+    Examples
+    --------
+    >>> import numpy as np, slerp
+    >>> slerp.exp([0, 0, np.pi / 4, 0]).round(6)
+    array([0.      , 0.      , 0.707107, 0.707107])
+    """
+    return _unary("exp", q)
+
+
+def log(q: Any) -> np.ndarray:
+    """Quaternion logarithm ``ln‖q‖ + v̂ atan2(‖v‖, w)`` (principal branch, ‖vector‖ ≤ π).
+
+    For a negative real quaternion every axis is a logarithm; the x axis is returned:
+    ``log((0, 0, 0, -1)) = (π, 0, 0, 0)``. The zero quaternion raises DegenerateError.
+
+    Examples
+    --------
+    >>> import numpy as np, slerp
+    >>> slerp.log(slerp.exp([0, 0, 0.3, 0]))
+    array([0. , 0. , 0.3, 0. ])
+    """
+    return _unary("log", q)
+
+
+def power(q: Any, t: Any) -> np.ndarray:
+    """``q^t = exp(t log q)``; for unit ``q = cos Ω + v̂ sin Ω`` it is ``cos tΩ + v̂ sin tΩ``.
+
+    Parameters
+    ----------
+    q : array_like, shape (..., 4)
+        Non-zero quaternions.
+    t : array_like, shape (...)
+        Exponents, broadcast against the batch shape of ``q``.
+
+    Examples
+    --------
+    >>> import numpy as np, slerp
+    >>> q = slerp.from_axis_angle([0, 0, 1], np.pi / 2)
+    >>> np.allclose(slerp.power(q, 0.5), slerp.from_axis_angle([0, 0, 1], np.pi / 4))
+    True
+    """
+    dt = result_dtype(q, t)
+    b = Batch(dt, {"q": (_quat(q, "q"), (4,)), "t": (as_real_array(t, "t"), ())})
+    out = b.empty((4,))
+    b.call(kernels(dt).power, out, b["q"], b["t"])
+    return b.shaped(out, (4,))
+
+
+def canonical(q: Any) -> np.ndarray:
+    """The sign of each quaternion with ``w > 0``; when ``w == 0``, the first non-zero of
+    x, y, z is made positive (scipy's rule; ``-0.0`` counts as zero). ``q`` and the result are
+    the same rotation.
+
+    Examples
+    --------
+    >>> import slerp
+    >>> slerp.canonical([0.0, -1.0, 0.0, 0.0])
+    array([-0.,  1., -0., -0.])
+    """
+    return _unary("canonical", q)
+
+
+def unflip(q: Any, axis: int = 0) -> np.ndarray:
+    """Make a series of quaternions sign-continuous along ``axis``.
+
+    The first quaternion along the axis is kept; each next one is negated when its dot product
+    with the previous (already fixed) one is negative. The rotations are unchanged; the
+    quaternion path no longer jumps between ``q`` and ``-q``, which every interpolator between
+    neighbours needs.
+
+    Parameters
+    ----------
+    q : array_like, shape (..., 4)
+    axis : int
+        The axis along which the series runs (not the last one).
+
+    Examples
+    --------
+    >>> import slerp
+    >>> slerp.unflip([[0, 0, 0, 1.0], [0, 0, 0, -1.0], [0, 0, 0.6, -0.8]])
+    array([[ 0. ,  0. ,  0. ,  1. ],
+           [-0. , -0. , -0. ,  1. ],
+           [-0. , -0. , -0.6,  0.8]])
+    """
+    a = _quat(q, "q")
+    dt = result_dtype(q)
+    if not isinstance(axis, (int, np.integer)) or isinstance(axis, bool):
+        raise TypeError(f"axis must be an integer, got {axis!r}")
+    nd = a.ndim - 1
+    if nd == 0:
+        raise InvalidArgumentError("q must have at least one axis besides the last, got shape (4,)")
+    ax = int(axis)
+    if not -nd <= ax < nd:
+        raise InvalidArgumentError(
+            f"axis {axis} is out of range for q of shape {a.shape} (the last axis holds x, y, z, w)"
+        )
+    ax %= nd
+    moved = np.ascontiguousarray(np.moveaxis(a, ax, -2), dtype=dt)
+    length = moved.shape[-2]
+    flat = moved.reshape(-1, 4)
+    out = np.empty_like(flat)
+    if flat.shape[0]:
+        try:
+            kernels(dt).unflip(out, flat, length)
+        except SlerpError as e:
+            idx = [int(i) for i in np.unravel_index(e.index, moved.shape[:-1])]  # type: ignore[attr-defined]
+            idx.insert(ax, idx.pop(-1))
+            raise relocate(e, tuple(a.shape[:-1]), {"q": tuple(a.shape[:-1])}, tuple(idx)) from None
+    return np.moveaxis(out.reshape(moved.shape), -2, ax)

@@ -1,0 +1,333 @@
+"""Conversions between unit quaternions (x, y, z, w) and other descriptions of a rotation.
+
+Euler angles (all 12 sequences, intrinsic and extrinsic, as scipy names them), rotation
+matrices (3×3 and homogeneous 4×4), axis–angle, rotation vectors, the (w, x, y, z) order, and
+scipy's ``Rotation``. Every function broadcasts, keeps float32 as float32, returns new arrays.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from slerp._array import (
+    Batch,
+    as_real_array,
+    check_bool,
+    check_core,
+    kernels,
+    result_dtype,
+)
+from slerp.errors import InvalidArgumentError
+
+__all__ = [
+    "as_axis_angle",
+    "as_euler",
+    "as_matrix",
+    "as_rotvec",
+    "as_wxyz",
+    "from_axis_angle",
+    "from_euler",
+    "from_matrix",
+    "from_rotvec",
+    "from_scipy",
+    "from_wxyz",
+    "to_scipy",
+]
+
+_Q = "quaternions in (x, y, z, w) order"
+
+
+def _seq(seq: Any) -> str:
+    if not isinstance(seq, str):
+        raise TypeError(f"seq must be a string such as 'XYZ' or 'zyx', got {seq!r}")
+    kernels(np.dtype(np.float64)).check_seq(seq)
+    return seq
+
+
+def from_euler(seq: str, angles: Any, degrees: bool = False) -> np.ndarray:
+    """Unit quaternions from Euler angles.
+
+    Parameters
+    ----------
+    seq : str
+        Three axes from x, y, z. Upper case ``"XYZ"``: intrinsic (about the moving body axes,
+        ``R = R_X(a0) R_Y(a1) R_Z(a2)``); lower case ``"xyz"``: extrinsic (about the fixed world
+        axes, ``R = R_z(a2) R_y(a1) R_x(a0)``). Proper (``"ZXZ"``) and Tait–Bryan sequences.
+    angles : array_like, shape (..., 3)
+        The three angles, in the order of ``seq``.
+    degrees : bool
+        Angles in degrees instead of radians.
+
+    Returns
+    -------
+    ndarray, shape (..., 4)
+        Unit quaternions (x, y, z, w).
+
+    Examples
+    --------
+    >>> import slerp
+    >>> slerp.from_euler("ZYX", [90, 0, 0], degrees=True).round(6)
+    array([0.      , 0.      , 0.707107, 0.707107])
+    """
+    s = _seq(seq)
+    deg = check_bool("degrees", degrees)
+    a = as_real_array(angles, "angles")
+    check_core(a, "angles", (3,), f"one angle per axis of {s!r}")
+    dt = result_dtype(angles)
+    b = Batch(dt, {"angles": (a, (3,))})
+    out = b.empty((4,))
+    b.call(kernels(dt).from_euler, out, b["angles"], s, deg)
+    return b.shaped(out, (4,))
+
+
+def as_euler(q: Any, seq: str, degrees: bool = False) -> np.ndarray:
+    """Euler angles of unit quaternions (the direct method of Bernardes & Zwaan, as scipy).
+
+    Ranges: first and third angles in [−π, π]; the second in [0, π] for proper sequences and in
+    [−π/2, π/2] for Tait–Bryan ones. At gimbal lock *exactly* the third angle is set to 0
+    (scipy's rule, without scipy's warning); near it the general formula is kept, so
+    ``from_euler(seq, as_euler(q, seq))`` reproduces ``q`` (up to sign) to rounding everywhere.
+
+    Examples
+    --------
+    >>> import numpy as np, slerp
+    >>> q = slerp.from_euler("xyz", [10, 20, 30], degrees=True)
+    >>> slerp.as_euler(q, "xyz", degrees=True).round(9)
+    array([10., 20., 30.])
+    """
+    s = _seq(seq)
+    deg = check_bool("degrees", degrees)
+    a = as_real_array(q, "q")
+    check_core(a, "q", (4,), _Q)
+    dt = result_dtype(q)
+    b = Batch(dt, {"q": (a, (4,))})
+    out = b.empty((3,))
+    b.call(kernels(dt).as_euler, out, b["q"], s, deg)
+    return b.shaped(out, (3,))
+
+
+def from_matrix(m: Any) -> np.ndarray:
+    """Unit quaternions (canonical sign, w ≥ 0) of the rotations nearest to matrices.
+
+    For an exact rotation matrix this is its quaternion; for any other 3×3 matrix with
+    positive determinant it is the rotation nearest in the Frobenius norm (the rotation factor
+    of the polar decomposition), found as the dominant eigenvector of Bar-Itzhack's symmetric
+    4×4 matrix. A 4×4 matrix is read as homogeneous: its translation is ignored and its bottom
+    row must be ``[0, 0, 0, 1]``.
+
+    Raises
+    ------
+    DegenerateError
+        For a reflection (determinant < 0) or a matrix with no unique nearest rotation
+        (rank < 2), naming the first such matrix.
+
+    Examples
+    --------
+    >>> import numpy as np, slerp
+    >>> slerp.from_matrix(np.diag([1.0, -1.0, -1.0]))  # half-turn about x
+    array([1., 0., 0., 0.])
+    >>> slerp.from_matrix(2.0 * np.eye(3))  # nearest rotation of a scaled identity
+    array([0., 0., 0., 1.])
+    """
+    a = as_real_array(m, "m")
+    if a.ndim < 2 or a.shape[-2:] not in ((3, 3), (4, 4)):
+        raise InvalidArgumentError(
+            f"m must have shape (..., 3, 3) or (..., 4, 4) (rotation or homogeneous matrices), "
+            f"got shape {a.shape}"
+        )
+    d = a.shape[-1]
+    dt = result_dtype(m)
+    b = Batch(dt, {"m": (a, (d, d))})
+    out = b.empty((4,))
+    b.call(kernels(dt).from_matrix, out, b["m"])
+    return b.shaped(out, (4,))
+
+
+def as_matrix(q: Any, homogeneous: bool = False) -> np.ndarray:
+    """Rotation matrices (acting on column vectors, ``v' = M v``) of unit quaternions.
+
+    Parameters
+    ----------
+    q : array_like, shape (..., 4)
+    homogeneous : bool
+        Return 4×4 homogeneous matrices (zero translation) instead of 3×3.
+
+    Examples
+    --------
+    >>> import numpy as np, slerp
+    >>> slerp.as_matrix(slerp.from_axis_angle([0, 0, 1], np.pi / 2)).round(12) + 0.0
+    array([[ 0., -1.,  0.],
+           [ 1.,  0.,  0.],
+           [ 0.,  0.,  1.]])
+    """
+    h = check_bool("homogeneous", homogeneous)
+    a = as_real_array(q, "q")
+    check_core(a, "q", (4,), _Q)
+    dt = result_dtype(q)
+    b = Batch(dt, {"q": (a, (4,))})
+    d = 4 if h else 3
+    out = b.empty((d, d))
+    b.call(kernels(dt).as_matrix, out, b["q"])
+    return b.shaped(out, (d, d))
+
+
+def from_axis_angle(axis: Any, angle: Any, degrees: bool = False) -> np.ndarray:
+    """Rotation by ``angle`` about ``axis``: ``(sin(angle/2) n̂, cos(angle/2))``.
+
+    Parameters
+    ----------
+    axis : array_like, shape (..., 3)
+        Rotation axes, any non-zero length (they are normalised).
+    angle : array_like, shape (...)
+        Angles (radians unless ``degrees``), broadcast against the axes' batch shape.
+
+    Examples
+    --------
+    >>> import slerp
+    >>> slerp.from_axis_angle([0, 0, 2.0], 180, degrees=True).round(12) + 0.0
+    array([0., 0., 1., 0.])
+    """
+    deg = check_bool("degrees", degrees)
+    ax = as_real_array(axis, "axis")
+    check_core(ax, "axis", (3,), "rotation axes")
+    an = as_real_array(angle, "angle")
+    dt = result_dtype(axis, angle)
+    b = Batch(dt, {"axis": (ax, (3,)), "angle": (an, ())})
+    out = b.empty((4,))
+    b.call(kernels(dt).from_axis_angle, out, b["axis"], b["angle"], deg)
+    return b.shaped(out, (4,))
+
+
+def as_axis_angle(q: Any, degrees: bool = False) -> tuple[np.ndarray, Any]:
+    """Unit axes (..., 3) and angles (...) in [0, π] of unit quaternions.
+
+    The identity gives axis (1, 0, 0) and angle 0; a half-turn gives the axis whose first
+    non-zero component is positive.
+
+    Examples
+    --------
+    >>> import slerp
+    >>> axis, angle = slerp.as_axis_angle(slerp.from_axis_angle([0, 1, 0], 1.0))
+    >>> axis.round(12) + 0.0, round(float(angle), 12)
+    (array([0., 1., 0.]), 1.0)
+    """
+    deg = check_bool("degrees", degrees)
+    a = as_real_array(q, "q")
+    check_core(a, "q", (4,), _Q)
+    dt = result_dtype(q)
+    b = Batch(dt, {"q": (a, (4,))})
+    axis = b.empty((3,))
+    angle = b.empty(())
+    b.call(kernels(dt).as_axis_angle, axis, angle, b["q"], deg)
+    return b.shaped(axis, (3,)), b.shaped(angle, ())
+
+
+def from_rotvec(v: Any, degrees: bool = False) -> np.ndarray:
+    """Unit quaternions of rotation vectors (axis × angle), exact for tiny angles.
+
+    Examples
+    --------
+    >>> import numpy as np, slerp
+    >>> slerp.from_rotvec([0, 0, np.pi]).round(12) + 0.0
+    array([0., 0., 1., 0.])
+    """
+    deg = check_bool("degrees", degrees)
+    a = as_real_array(v, "v")
+    check_core(a, "v", (3,), "rotation vectors")
+    dt = result_dtype(v)
+    b = Batch(dt, {"v": (a, (3,))})
+    out = b.empty((4,))
+    b.call(kernels(dt).from_rotvec, out, b["v"], deg)
+    return b.shaped(out, (4,))
+
+
+def as_rotvec(q: Any, degrees: bool = False) -> np.ndarray:
+    """Rotation vectors (length = angle in [0, π]) of unit quaternions.
+
+    Examples
+    --------
+    >>> import slerp
+    >>> slerp.as_rotvec(slerp.from_rotvec([0.1, -0.2, 0.3])).round(12)
+    array([ 0.1, -0.2,  0.3])
+    """
+    deg = check_bool("degrees", degrees)
+    a = as_real_array(q, "q")
+    check_core(a, "q", (4,), _Q)
+    dt = result_dtype(q)
+    b = Batch(dt, {"q": (a, (4,))})
+    out = b.empty((3,))
+    b.call(kernels(dt).as_rotvec, out, b["q"], deg)
+    return b.shaped(out, (3,))
+
+
+def from_wxyz(a: Any) -> np.ndarray:
+    """Reorder quaternions from (w, x, y, z) — Eigen's constructor, numpy-quaternion, GLM's
+    ``quat(w, x, y, z)``, BVH-era tools — to this library's (x, y, z, w).
+
+    Examples
+    --------
+    >>> import slerp
+    >>> slerp.from_wxyz([1.0, 0, 0, 0])
+    array([0., 0., 0., 1.])
+    """
+    x = as_real_array(a, "a")
+    check_core(x, "a", (4,), "quaternions in (w, x, y, z) order")
+    return np.array(x[..., [1, 2, 3, 0]], dtype=result_dtype(a))
+
+
+def as_wxyz(q: Any) -> np.ndarray:
+    """Reorder quaternions from (x, y, z, w) to (w, x, y, z).
+
+    Examples
+    --------
+    >>> import slerp
+    >>> slerp.as_wxyz([0, 0, 0, 1.0])
+    array([1., 0., 0., 0.])
+    """
+    x = as_real_array(q, "q")
+    check_core(x, "q", (4,), _Q)
+    return np.array(x[..., [3, 0, 1, 2]], dtype=result_dtype(q))
+
+
+def from_scipy(r: Any) -> np.ndarray:
+    """Quaternions (x, y, z, w) of a ``scipy.spatial.transform.Rotation``.
+
+    Examples
+    --------
+    >>> import slerp
+    >>> from scipy.spatial.transform import Rotation
+    >>> slerp.from_scipy(Rotation.identity())
+    array([0., 0., 0., 1.])
+    """
+    try:
+        as_quat = r.as_quat
+    except AttributeError:
+        raise TypeError(
+            f"r must be a scipy.spatial.transform.Rotation, got {type(r).__name__}"
+        ) from None
+    return np.array(as_quat(), dtype=np.float64)
+
+
+def to_scipy(q: Any) -> Any:
+    """A ``scipy.spatial.transform.Rotation`` holding the quaternions ``q`` (x, y, z, w).
+
+    scipy is needed only for this function (``pip install slerp[scipy]``).
+
+    Examples
+    --------
+    >>> import slerp
+    >>> slerp.to_scipy([0, 0, 0, 1.0]).as_rotvec()
+    array([0., 0., 0.])
+    """
+    try:
+        from scipy.spatial.transform import Rotation
+    except ImportError:  # pragma: no cover - depends on the environment
+        raise ImportError("to_scipy needs scipy: pip install scipy") from None
+    x = as_real_array(q, "q")
+    check_core(x, "q", (4,), _Q)
+    dt = result_dtype(q)
+    b = Batch(dt, {"q": (x, (4,))})
+    b.call(kernels(dt).check_unit, b["q"])
+    return Rotation.from_quat(np.asarray(x, dtype=np.float64))

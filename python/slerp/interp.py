@@ -1,0 +1,321 @@
+"""Interpolation between two rotations: every method of the lecture, sections 2–4.
+
+========== ================================ ===============================================
+method     function                         what it is
+========== ================================ ===============================================
+LinEuler   :func:`lin_euler`                component-wise line between Euler triples
+LinMat     :func:`lin_mat`                  element-wise line between matrices (+ projection)
+Lerp       :func:`lerp`                     straight line in H (leaves the unit sphere)
+nlerp      :func:`nlerp`                    Lerp pushed back onto the sphere
+Slerp      :func:`slerp`                    great arc on S³ at constant angular speed
+Slerp R^n  :func:`slerp_nd`                 great arc between unit vectors of any R^n
+GLM        :mod:`slerp.compat.glm`          GLM's ``mix`` / ``slerp`` / ``lerp``, bit for bit
+========== ================================ ===============================================
+
+Throughout, ``Ω`` is the angle between the two unit quaternions seen as vectors of R^4
+(``cos Ω = q0·q1``); the rotation between them turns by ``2Ω``.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from slerp._array import (
+    Batch,
+    as_real_array,
+    check_bool,
+    check_choice,
+    check_core,
+    kernels,
+    result_dtype,
+)
+from slerp.convert import _seq
+from slerp.errors import InvalidArgumentError
+
+__all__ = ["lerp", "lin_euler", "lin_mat", "nlerp", "slerp", "slerp_nd"]
+
+_Q = "quaternions in (x, y, z, w) order"
+PATHS = ("short", "oriented")
+
+
+def _pair(q0: Any, q1: Any, t: Any) -> tuple[np.dtype, Batch]:
+    a0 = as_real_array(q0, "q0")
+    a1 = as_real_array(q1, "q1")
+    check_core(a0, "q0", (4,), _Q)
+    check_core(a1, "q1", (4,), _Q)
+    tt = as_real_array(t, "t")
+    dt = result_dtype(q0, q1, t)
+    return dt, Batch(dt, {"q0": (a0, (4,)), "q1": (a1, (4,)), "t": (tt, ())})
+
+
+def slerp(q0: Any, q1: Any, t: Any, path: str = "short") -> np.ndarray:
+    """Spherical linear interpolation of unit quaternions (Shoemake 1985).
+
+    ``slerp(q0, q1; t) = sin((1−t)Ω)/sin Ω · q0 + sin(tΩ)/sin Ω · q1 = q0 (q0⁻¹ q1)^t``:
+    the great arc from ``q0`` to ``q1``, a rotation about one fixed axis at constant angular
+    speed, the shortest path between the two orientations.
+
+    Parameters
+    ----------
+    q0, q1 : array_like, shape (..., 4)
+        Unit quaternions (x, y, z, w); norms within 1e-6 of 1 (1e-5 for float32).
+    t : array_like, shape (...)
+        Interpolation parameters; values outside [0, 1] extrapolate along the same great circle.
+        Broadcast with the batch shapes of ``q0`` and ``q1``.
+    path : {"short", "oriented"}
+        ``"short"``: the shortest rotation. When ``q0·q1 < 0``, ``q1`` is replaced by ``-q1``
+        (the same rotation), so the result at ``t = 1`` is ``-q1``: the same orientation as
+        ``q1`` with the opposite sign. At ``q0·q1 = 0`` exactly (rotations 180° apart; both
+        ways are equally short) no flip is made. ``"oriented"``: the quaternions as given, like
+        GLM's ``mix``; with ``q0·q1 < 0`` this turns the long way, by more than 180°.
+
+    Returns
+    -------
+    ndarray, shape (..., 4)
+
+    Notes
+    -----
+    *Endpoints.* ``t = 0`` returns ``q0`` and ``t = 1`` the path end, bit for bit, as given.
+    Elsewhere results are unit to 1–2 ulps.
+
+    *Near Ω = 0.* The angle is computed as ``2·atan2(‖q0−q1‖, ‖q0+q1‖)``, accurate at every
+    angle, and the weights as ``(1−t)·sinc((1−t)Ω)/sinc Ω`` and ``t·sinc(tΩ)/sinc Ω``: they tend
+    to ``(1−t, t)`` with no switch to linear interpolation and no loss of accuracy (measured
+    error below 1e-15 rad down to Ω = 1e-12). Equal inputs return ``q0`` for every ``t``.
+
+    *Near Ω = π.* Only reachable with ``path="oriented"`` (the short path keeps Ω ≤ π/2): the
+    great circle through two nearly opposite points is ill-determined by them, and the result
+    inherits that sensitivity. Exactly opposite ends (``q1 = -q0``) have no unique arc and raise
+    DegenerateError. (Rotations 180° apart are Ω = π/2, which is perfectly conditioned.)
+
+    Examples
+    --------
+    >>> import numpy as np, slerp
+    >>> q0 = [0, 0, 0, 1.0]
+    >>> q1 = slerp.from_axis_angle([0, 0, 1], np.pi / 2)
+    >>> q = slerp.slerp(q0, q1, [0, 0.5, 1])
+    >>> np.degrees(slerp.angle_between(q0, q)).round(9)
+    array([ 0., 45., 90.])
+    """
+    p = check_choice("path", path, PATHS)
+    dt, b = _pair(q0, q1, t)
+    out = b.empty((4,))
+    b.call(kernels(dt).slerp, out, b["q0"], b["q1"], b["t"], p)
+    return b.shaped(out, (4,))
+
+
+def nlerp(q0: Any, q1: Any, t: Any, path: str = "short") -> np.ndarray:
+    """Normalised linear interpolation: ``((1−t) q0 + t q1) / ‖(1−t) q0 + t q1‖``.
+
+    The same great arc as :func:`slerp`, not at constant speed: the chord is cut into equal
+    parts, so the angle grows fastest at ``t = 1/2``, where the angular speed is
+    ``2·tan(Ω/2)/Ω`` times its mean. Cheap, and monotone in ``t`` within [0, 1].
+
+    Parameters
+    ----------
+    q0, q1 : array_like, shape (..., 4)
+        Unit quaternions.
+    t : array_like, shape (...)
+        Outside [0, 1] the result still lies on the great circle but approaches the
+        direction ``±(q1 − q0)`` instead of continuing to turn.
+    path : {"short", "oriented"}
+        As in :func:`slerp` (``-q1`` at ``t = 1`` when the short path flips).
+
+    Notes
+    -----
+    Endpoints exact as given. Near Ω = 0 nlerp and slerp agree to O(Ω³). With
+    ``path="oriented"`` and ``q1 = -q0`` the line passes through 0 at ``t = 1/2``: raises
+    DegenerateError.
+
+    Examples
+    --------
+    >>> import numpy as np, slerp
+    >>> q1 = slerp.from_axis_angle([0, 0, 1], np.pi / 2)
+    >>> np.degrees(slerp.angle_between([0, 0, 0, 1.0], slerp.nlerp([0, 0, 0, 1.0], q1, 0.25)))
+    ... # doctest: +ELLIPSIS
+    np.float64(20.7...)
+    """
+    p = check_choice("path", path, PATHS)
+    dt, b = _pair(q0, q1, t)
+    out = b.empty((4,))
+    b.call(kernels(dt).nlerp, out, b["q0"], b["q1"], b["t"], p)
+    return b.shaped(out, (4,))
+
+
+def lerp(q0: Any, q1: Any, t: Any) -> np.ndarray:
+    """The lecture's Lerp: the straight line ``(1−t) q0 + t q1`` in H, **not** normalised.
+
+    Inside (0, 1) the result leaves the unit sphere (its norm drops to ``cos(Ω/2)`` at
+    ``t = 1/2``): this is the lecture's point, and why nlerp and slerp exist. No sign flip is
+    made. To use the result as a rotation, normalise it (that is :func:`nlerp`).
+
+    Parameters
+    ----------
+    q0, q1 : array_like, shape (..., 4)
+        Unit quaternions.
+    t : array_like, shape (...)
+
+    Notes
+    -----
+    ``t = 0`` and ``t = 1`` give ``q0`` and ``q1`` exactly. Near Ω = 0 the line and the arc
+    coincide; at Ω = π (``q1 = -q0``) the line passes through 0.
+
+    Examples
+    --------
+    >>> import numpy as np, slerp
+    >>> q1 = slerp.from_axis_angle([0, 0, 1], np.pi / 2)
+    >>> float(np.linalg.norm(slerp.lerp([0, 0, 0, 1.0], q1, 0.5))).__round__(6)  # cos(22.5°)
+    0.92388
+    """
+    dt, b = _pair(q0, q1, t)
+    out = b.empty((4,))
+    b.call(kernels(dt).lerp, out, b["q0"], b["q1"], b["t"])
+    return b.shaped(out, (4,))
+
+
+def slerp_nd(p0: Any, p1: Any, t: Any) -> np.ndarray:
+    """Slerp between unit vectors of R^n (n ≥ 2), the lecture's general formula.
+
+    ``sin((1−t)Ω)/sin Ω · p0 + sin(tΩ)/sin Ω · p1`` with ``cos Ω = p0·p1``: the great arc of
+    the unit sphere of R^n through ``p0`` and ``p1``. No sign flip: in R^n, ``-p`` is another
+    point.
+
+    Parameters
+    ----------
+    p0, p1 : array_like, shape (..., n)
+        Unit vectors (norm within 1e-6 of 1).
+    t : array_like, shape (...)
+
+    Notes
+    -----
+    Endpoints exact at t = 0, 1. Near Ω = 0 it tends to the linear blend, computed as in
+    :func:`slerp` without loss of accuracy. Near Ω = π the arc is ill-determined; antipodal
+    ends (``p1 = -p0``) raise DegenerateError.
+
+    Examples
+    --------
+    >>> import numpy as np, slerp
+    >>> slerp.slerp_nd([1.0, 0.0], [0.0, 1.0], 1 / 3).round(12)  # cos 30°, sin 30°
+    array([0.866025403784, 0.5         ])
+    """
+    a0 = as_real_array(p0, "p0")
+    a1 = as_real_array(p1, "p1")
+    if a0.ndim < 1 or a1.ndim < 1 or a0.shape[-1] != a1.shape[-1] or a0.shape[-1] < 2:
+        raise InvalidArgumentError(
+            f"p0 and p1 must have shape (..., n) with the same n >= 2, got shapes "
+            f"{a0.shape} and {a1.shape}"
+        )
+    n = a0.shape[-1]
+    tt = as_real_array(t, "t")
+    dt = result_dtype(p0, p1, t)
+    b = Batch(dt, {"p0": (a0, (n,)), "p1": (a1, (n,)), "t": (tt, ())})
+    out = b.empty((n,))
+    b.call(kernels(dt).slerp_nd, out, b["p0"], b["p1"], b["t"])
+    return b.shaped(out, (n,))
+
+
+def lin_euler(e0: Any, e1: Any, t: Any, seq: str, degrees: bool = False) -> np.ndarray:
+    """The lecture's LinEuler: the component-wise line ``(1−t) e0 + t e1`` of Euler triples.
+
+    The simplest scheme, and its speed is not uniform: equal steps of the angles are not equal
+    steps of rotation, and the path is not a geodesic. Convert the result with
+    ``from_euler(seq, ..., degrees=degrees)`` to get rotations.
+
+    Parameters
+    ----------
+    e0, e1 : array_like, shape (..., 3)
+        Euler angles in the order of ``seq``.
+    t : array_like, shape (...)
+    seq : str
+        The Euler sequence the triples are written in (checked, see :func:`from_euler`). The
+        line itself is the same for every sequence; the sequence decides which rotations it
+        passes through.
+    degrees : bool
+        The unit of ``e0``, ``e1`` and of the result. The line is the same in both units;
+        what changes is the meaning you give it with :func:`from_euler`.
+
+    Notes
+    -----
+    ``t = 0`` and ``t = 1`` give ``e0`` and ``e1`` exactly; there is no Ω here, and nothing
+    special happens near gimbal lock except that the rotation's speed becomes very uneven.
+
+    Examples
+    --------
+    >>> import slerp
+    >>> slerp.lin_euler([0, 0, 0], [90, 30, 0], 0.5, "ZYX", degrees=True)
+    array([45., 15.,  0.])
+    """
+    _seq(seq)
+    check_bool("degrees", degrees)
+    a0 = as_real_array(e0, "e0")
+    a1 = as_real_array(e1, "e1")
+    check_core(a0, "e0", (3,), f"Euler angles in the order of {seq!r}")
+    check_core(a1, "e1", (3,), f"Euler angles in the order of {seq!r}")
+    tt = as_real_array(t, "t")
+    dt = result_dtype(e0, e1, t)
+    b = Batch(dt, {"e0": (a0, (3,)), "e1": (a1, (3,)), "t": (tt, ())})
+    out = b.empty((3,))
+    b.call(kernels(dt).lin_euler, out, b["e0"], b["e1"], b["t"])
+    return b.shaped(out, (3,))
+
+
+def lin_mat(m0: Any, m1: Any, t: Any, project: bool = True) -> np.ndarray:
+    """The lecture's LinMat: the element-wise line ``(1−t) M0 + t M1`` between matrices.
+
+    The blend of two rotation matrices is not a rotation (it shrinks, down to singular for
+    rotations 180° apart). With ``project=True`` the 3×3 rotation block of each blend is
+    replaced by its nearest rotation (the rotation factor of its polar decomposition, see
+    :func:`from_matrix`): the lecture's "interpolation curve projected on the unit
+    quaternion sphere". For 4×4 homogeneous matrices the translation column is blended
+    linearly and kept; the bottom row is ``[0, 0, 0, 1]``.
+
+    Parameters
+    ----------
+    m0, m1 : array_like, shape (..., 3, 3) or (..., 4, 4)
+    t : array_like, shape (...)
+    project : bool
+        Project the rotation block back to a rotation (default) or return the raw blend.
+
+    Returns
+    -------
+    ndarray, same matrix shape as the inputs
+
+    Raises
+    ------
+    DegenerateError
+        With ``project=True``, when a blend has no unique nearest rotation (two rotations
+        180° apart at ``t = 1/2``) or is a reflection; never NaN.
+
+    Notes
+    -----
+    Endpoints: ``m0``, ``m1`` (projected when ``project``). The projected path follows the same
+    great arc as Slerp for rotations about one axis, but not at constant speed.
+
+    Examples
+    --------
+    >>> import numpy as np, slerp
+    >>> r1 = slerp.as_matrix(slerp.from_axis_angle([0, 0, 1], np.pi / 2))
+    >>> m = slerp.lin_mat(np.eye(3), r1, 0.5)
+    >>> np.degrees(slerp.as_rotvec(slerp.from_matrix(m))).round(9)
+    array([ 0.,  0., 45.])
+    >>> np.linalg.det(slerp.lin_mat(np.eye(3), r1, 0.5, project=False)).round(3)
+    np.float64(0.5)
+    """
+    pr = check_bool("project", project)
+    a0 = as_real_array(m0, "m0")
+    a1 = as_real_array(m1, "m1")
+    shapes = ((3, 3), (4, 4))
+    if a0.ndim < 2 or a1.ndim < 2 or a0.shape[-2:] not in shapes or a0.shape[-2:] != a1.shape[-2:]:
+        raise InvalidArgumentError(
+            f"m0 and m1 must both have shape (..., 3, 3) or both (..., 4, 4), got shapes "
+            f"{a0.shape} and {a1.shape}"
+        )
+    d = a0.shape[-1]
+    tt = as_real_array(t, "t")
+    dt = result_dtype(m0, m1, t)
+    b = Batch(dt, {"m0": (a0, (d, d)), "m1": (a1, (d, d)), "t": (tt, ())})
+    out = b.empty((d, d))
+    b.call(kernels(dt).lin_mat, out, b["m0"], b["m1"], b["t"], pr)
+    return b.shaped(out, (d, d))
