@@ -51,8 +51,17 @@ fn scaled_norm(q: Quat) -> f64 {
     if m == 0.0 || !m.is_finite() {
         return m;
     }
-    let r = scale(q, 1.0 / m);
-    m * dot(r, r).sqrt()
+    // rescale by an exact power of two so that the squares neither overflow nor underflow
+    // (1/m itself overflows for subnormal m)
+    let (up, down) = if m < 1e-150 {
+        (2f64.powi(600), 2f64.powi(-600))
+    } else if m > 1e150 {
+        (2f64.powi(-600), 2f64.powi(600))
+    } else {
+        (1.0, 1.0)
+    };
+    let r = scale(q, up);
+    down * dot(r, r).sqrt()
 }
 
 /// `s q`.

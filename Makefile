@@ -1,0 +1,48 @@
+# The two commands a new user runs (see README): `make demo` and `make test`.
+# Each creates .venv, installs the pinned Python packages and builds the Rust extension.
+
+PYTHON ?= python3
+VENV   := .venv
+PY     := $(VENV)/bin/python
+PIP    := $(PY) -m pip
+LOCK   := requirements/dev.lock
+RUNTIME_PKGS := maturin numpy click rich
+
+.PHONY: demo test test-rust test-python build lint bench clean check-tools
+
+check-tools:
+	@command -v cargo >/dev/null 2>&1 || { echo "error: cargo not found: install a Rust toolchain (https://rustup.rs)" >&2; exit 1; }
+	@$(PYTHON) -c 'import sys; sys.exit(sys.version_info < (3, 10))' || { echo "error: Python >= 3.10 is needed" >&2; exit 1; }
+
+$(PY): | check-tools
+	$(PYTHON) -m venv $(VENV)
+	$(PIP) install -q --upgrade pip
+
+$(VENV)/.runtime: $(LOCK) | $(PY)
+	$(PIP) install -q -c $(LOCK) $(RUNTIME_PKGS)
+	touch $@
+
+$(VENV)/.dev: $(LOCK) | $(PY)
+	$(PIP) install -q -r $(LOCK)
+	touch $@ $(VENV)/.runtime
+
+build: $(VENV)/.runtime check-tools
+	$(VENV)/bin/maturin develop --release -q
+
+demo: build
+	$(VENV)/bin/slerp demo
+
+test: $(VENV)/.dev build test-rust test-python
+
+test-rust: check-tools
+	cargo test -p slerp-core --release
+
+test-python: $(VENV)/.dev build
+	$(PY) -m pytest
+
+lint: $(VENV)/.dev
+	cargo fmt --all -- --check
+	$(VENV)/bin/ruff check .
+
+clean:
+	rm -rf $(VENV) target python/slerp/_core*.so
