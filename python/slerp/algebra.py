@@ -128,7 +128,7 @@ def inverse(q: Any) -> np.ndarray:
     --------
     >>> import slerp
     >>> slerp.inverse([0, 0, 0, 2.0])
-    array([-0., -0., -0.,  0.5])
+    array([-0. , -0. , -0. ,  0.5])
     """
     return _unary("inverse", q)
 
@@ -226,7 +226,8 @@ def unflip(q: Any, axis: int = 0) -> np.ndarray:
     ----------
     q : array_like, shape (..., 4)
     axis : int
-        The axis along which the series runs (not the last one).
+        The axis of ``q`` along which the series runs; negative values count from the end as
+        in numpy (``-2`` is the last batch axis). The last axis (x, y, z, w) is not allowed.
 
     Examples
     --------
@@ -244,11 +245,13 @@ def unflip(q: Any, axis: int = 0) -> np.ndarray:
     if nd == 0:
         raise InvalidArgumentError("q must have at least one axis besides the last, got shape (4,)")
     ax = int(axis)
-    if not -nd <= ax < nd:
+    if ax < 0:
+        ax += a.ndim
+    if not 0 <= ax < nd:
         raise InvalidArgumentError(
-            f"axis {axis} is out of range for q of shape {a.shape} (the last axis holds x, y, z, w)"
+            f"axis {axis} is out of range for q of shape {a.shape} (an axis of q other than the "
+            "last, which holds x, y, z, w)"
         )
-    ax %= nd
     moved = np.ascontiguousarray(np.moveaxis(a, ax, -2), dtype=dt)
     length = moved.shape[-2]
     flat = moved.reshape(-1, 4)

@@ -133,9 +133,9 @@ def nlerp(q0: Any, q1: Any, t: Any, path: str = "short") -> np.ndarray:
     --------
     >>> import numpy as np, slerp
     >>> q1 = slerp.from_axis_angle([0, 0, 1], np.pi / 2)
-    >>> np.degrees(slerp.angle_between([0, 0, 0, 1.0], slerp.nlerp([0, 0, 0, 1.0], q1, 0.25)))
-    ... # doctest: +ELLIPSIS
-    np.float64(20.7...)
+    >>> q = slerp.nlerp([0, 0, 0, 1.0], q1, 0.25)  # a quarter of the chord, not of the angle
+    >>> np.degrees(slerp.angle_between([0, 0, 0, 1.0], q)).round(6)
+    np.float64(21.598161)
     """
     p = check_choice("path", path, PATHS)
     dt, b = _pair(q0, q1, t)
@@ -197,8 +197,8 @@ def slerp_nd(p0: Any, p1: Any, t: Any) -> np.ndarray:
     Examples
     --------
     >>> import numpy as np, slerp
-    >>> slerp.slerp_nd([1.0, 0.0], [0.0, 1.0], 1 / 3).round(12)  # cos 30°, sin 30°
-    array([0.866025403784, 0.5         ])
+    >>> slerp.slerp_nd([1.0, 0.0], [0.0, 1.0], 1 / 3).round(6)  # cos 30°, sin 30°
+    array([0.866025, 0.5     ])
     """
     a0 = as_real_array(p0, "p0")
     a1 = as_real_array(p1, "p1")

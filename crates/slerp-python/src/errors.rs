@@ -11,27 +11,27 @@ use pyo3::prelude::*;
 use slerp_core::CoreError;
 
 create_exception!(
-    _core,
+    slerp.errors,
     SlerpError,
     PyValueError,
     "Base class of every error slerp raises for bad input (a ValueError)."
 );
 create_exception!(
-    _core,
+    slerp.errors,
     NonFiniteError,
     SlerpError,
     "An input holds NaN or infinity."
 );
 create_exception!(
-    _core,
+    slerp.errors,
     NotUnitError,
     SlerpError,
     "A quaternion (or vector) that must be unit is not, within the documented tolerance."
 );
-create_exception!(_core, DegenerateError, SlerpError, "The input has no unique answer: antipodal ends, a zero quaternion or axis, a reflection, a matrix with no unique nearest rotation.");
-create_exception!(_core, InvalidArgumentError, SlerpError, "An option is not one of the valid values (Euler sequence, path, method, ...), or an array has the wrong shape.");
+create_exception!(slerp.errors, DegenerateError, SlerpError, "The input has no unique answer: antipodal ends, a zero quaternion or axis, a reflection, a matrix with no unique nearest rotation.");
+create_exception!(slerp.errors, InvalidArgumentError, SlerpError, "An option is not one of the valid values (Euler sequence, path, method, ...), or an array has the wrong shape.");
 create_exception!(
-    _core,
+    slerp.errors,
     TimesError,
     SlerpError,
     "Key times are not strictly increasing, or a query time lies outside a track."
