@@ -229,7 +229,9 @@ def test_four_power_forms(q0, q1, t):
         mul(pw(mul(q0, inv(q1)), 1 - t), q1),
         mul(pw(mul(q1, inv(q0)), t), q0),
     ]
-    ref = slerp.slerp(q0, q1, t)
+    # the forms follow the quaternions as given: that is the oriented path (identical to the
+    # short one once q1 is aligned, except for dots that round to either side of 0)
+    ref = slerp.slerp(q0, q1, t, path="oriented")
     for f in forms:
         assert np.allclose(f, ref, atol=1e-13)
 

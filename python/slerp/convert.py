@@ -121,7 +121,10 @@ def from_matrix(m: Any) -> np.ndarray:
     ------
     DegenerateError
         For a reflection (determinant < 0) or a matrix with no unique nearest rotation
-        (rank < 2), naming the first such matrix.
+        (rank < 2), naming the first such matrix. Both tests are relative, at the limit of
+        float64: a determinant below ``-1e-12 · (‖M‖²/3)^(3/2)`` is a reflection (a slightly
+        negative determinant above that is treated as singular-but-positive), and an
+        eigenvalue gap below ``1e-12`` of the largest eigenvalue counts as no unique answer.
 
     Examples
     --------

@@ -11,9 +11,10 @@
 //! | `lerp(x, y, a)` | [`lerp`] | as given | always linear, not normalised |
 //!
 //! GLM asserts `0 ≤ a ≤ 1` in `lerp` (debug builds only); here `lerp` computes the same
-//! expression for any `a`. Antipodal inputs to `mix` divide by `sin(π) ≈ 0` in GLM: the scalar
-//! functions return what GLM computes (huge, or NaN); [`glm_into`] rejects a non-finite result
-//! with an error instead of handing it on.
+//! expression for any `a`. For (nearly) antipodal inputs, `x·y < −1 + ε` — the mirror image of
+//! GLM's own linear-branch cutoff — GLM's `mix` divides by `sin(acos(x·y)) ≈ 0` and returns
+//! garbage (a finite meaningless quaternion, inf or NaN). The scalar functions here return what
+//! GLM computes; [`glm_into`] rejects such inputs with an error instead.
 
 use num_traits::Float;
 
@@ -97,6 +98,18 @@ pub fn glm_into<F: Float + crate::real::Real>(
     check_finite_n("x", x)?;
     check_finite_n("y", y)?;
     check_finite("a", a)?;
+    if op == GlmOp::Mix {
+        let lim = F::epsilon() - F::one();
+        if let Some(index) = (0..n).find(|&i| gdot(*at(x, i), *at(y, i)) < lim) {
+            return Err(CoreError::Degenerate {
+                arg: "y",
+                index,
+                what: "is (nearly) antipodal to x (x·y < -1 + eps): GLM's mix divides by \
+                       sin(acos(x·y)) ~ 0 here and its result is meaningless"
+                    .into(),
+            });
+        }
+    }
     for (i, o) in out.iter_mut().enumerate() {
         let (p, q, s) = (*at(x, i), *at(y, i), *at(a, i));
         *o = match op {

@@ -24,17 +24,25 @@
 //! | Slerp in R^n | [`interp::slerp_nd_into`] |
 //! | GLM `mix` | [`glm::mix`] |
 //! | `q0 (q0⁻¹q1)^t` and the other power forms | [`quat::power`], [`quat::mul`] |
+//! | keyframe series (step, nlerp, slerp, squad, Bézier, ...) | [`track::Track`] |
+//! | Squad inner points, Bézier controls, Double, Bisect | [`controls`] |
+//! | frames allocated by angle, V(q_i) | [`series::allocate_frames`], [`series::local_speed_into`] |
+//! | exact angular velocity and acceleration | [`jet`], [`track::Track::angular_into`] |
 
 pub mod batch;
+pub mod controls;
 pub mod convert;
 pub mod error;
 pub mod euler;
 pub mod glm;
 pub mod interp;
+pub mod jet;
 pub mod matrix;
 pub mod ops;
 pub mod quat;
 pub mod real;
+pub mod series;
+pub mod track;
 
 pub use error::{CoreError, Result};
 pub use interp::Path;

@@ -60,7 +60,7 @@ impl MatrixProblem {
 
 /// Eigen-decomposition of a symmetric 4×4 matrix by cyclic Jacobi rotations.
 /// Returns (eigenvalues, eigenvectors as columns `v[row][col]`).
-fn jacobi4(mut a: [[f64; 4]; 4]) -> ([f64; 4], [[f64; 4]; 4]) {
+pub(crate) fn jacobi4(mut a: [[f64; 4]; 4]) -> ([f64; 4], [[f64; 4]; 4]) {
     let mut v = [[0.0; 4]; 4];
     for (i, row) in v.iter_mut().enumerate() {
         row[i] = 1.0;
@@ -108,6 +108,18 @@ fn jacobi4(mut a: [[f64; 4]; 4]) -> ([f64; 4], [[f64; 4]; 4]) {
     ([a[0][0], a[1][1], a[2][2], a[3][3]], v)
 }
 
+/// Bar-Itzhack's symmetric 4×4 matrix of a 3×3 matrix, in (x, y, z, w) order: its dominant
+/// eigenvector is the quaternion of the nearest rotation. Linear in `m`.
+pub(crate) fn k_matrix(m: &Mat3) -> [[f64; 4]; 4] {
+    let [m00, m01, m02, m10, m11, m12, m20, m21, m22] = *m;
+    [
+        [m00 - m11 - m22, m10 + m01, m20 + m02, m21 - m12],
+        [m10 + m01, m11 - m00 - m22, m21 + m12, m02 - m20],
+        [m20 + m02, m21 + m12, m22 - m00 - m11, m10 - m01],
+        [m21 - m12, m02 - m20, m10 - m01, m00 + m11 + m22],
+    ]
+}
+
 /// The unit quaternion of the rotation nearest to `m` in the Frobenius norm (the rotation
 /// factor of its polar decomposition), canonical sign (w ≥ 0).
 ///
@@ -123,14 +135,7 @@ pub fn from_matrix(m: &Mat3) -> std::result::Result<Quat, MatrixProblem> {
     if det < -1e-12 * scale3 {
         return Err(MatrixProblem::Reflection);
     }
-    let [m00, m01, m02, m10, m11, m12, m20, m21, m22] = *m;
-    let k = [
-        [m00 - m11 - m22, m10 + m01, m20 + m02, m21 - m12],
-        [m10 + m01, m11 - m00 - m22, m21 + m12, m02 - m20],
-        [m20 + m02, m21 + m12, m22 - m00 - m11, m10 - m01],
-        [m21 - m12, m02 - m20, m10 - m01, m00 + m11 + m22],
-    ];
-    let (vals, vecs) = jacobi4(k);
+    let (vals, vecs) = jacobi4(k_matrix(m));
     let mut order = [0usize, 1, 2, 3];
     order.sort_by(|&a, &b| vals[b].total_cmp(&vals[a]));
     let (l1, l2) = (vals[order[0]], vals[order[1]]);

@@ -73,6 +73,18 @@ macro_rules! kernels {
             }
 
             #[pyfunction]
+            pub fn double(py: Python<'_>, mut out: QOut<'_>, p: Q<'_>, q: Q<'_>) -> PyResult<()> {
+                let (o, a, b) = (items_mut(out.as_slice_mut(), "out")?, items(p.as_slice(), "p")?, items(q.as_slice(), "q")?);
+                run!(py, core::series::double_into::<T>(o, a, b))
+            }
+
+            #[pyfunction]
+            pub fn bisect(py: Python<'_>, mut out: QOut<'_>, p: Q<'_>, q: Q<'_>) -> PyResult<()> {
+                let (o, a, b) = (items_mut(out.as_slice_mut(), "out")?, items(p.as_slice(), "p")?, items(q.as_slice(), "q")?);
+                run!(py, core::series::bisect_into::<T>(o, a, b))
+            }
+
+            #[pyfunction]
             pub fn power(py: Python<'_>, mut out: QOut<'_>, q: Q<'_>, t: S<'_>) -> PyResult<()> {
                 let (o, a, s) = (items_mut(out.as_slice_mut(), "out")?, items(q.as_slice(), "q")?, flat(t.as_slice(), "t")?);
                 run!(py, core::ops::power_into::<T>(o, a, s))
@@ -201,6 +213,8 @@ macro_rules! kernels {
                 m.add_function(wrap_pyfunction!(unary, &m)?)?;
                 m.add_function(wrap_pyfunction!(power, &m)?)?;
                 m.add_function(wrap_pyfunction!(check_unit, &m)?)?;
+                m.add_function(wrap_pyfunction!(double, &m)?)?;
+                m.add_function(wrap_pyfunction!(bisect, &m)?)?;
                 m.add_function(wrap_pyfunction!(unflip, &m)?)?;
                 m.add_function(wrap_pyfunction!(slerp, &m)?)?;
                 m.add_function(wrap_pyfunction!(nlerp, &m)?)?;

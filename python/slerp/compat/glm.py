@@ -20,9 +20,11 @@ angle as ``acos(x·y)``, which loses half the digits for small angles, switches 
 unnormalised linear blend below ``θ ≈ sqrt(2ε)`` (about 5e-4 rad in float32, 2e-8 in
 float64), and divides by ``sin θ`` near θ = π; :func:`slerp.slerp` does none of these.
 
-Differences from GLM: none in the arithmetic. GLM asserts ``0 ≤ a ≤ 1`` in ``lerp`` in debug
-builds; here any ``a`` is computed. Where GLM's ``mix`` divides by ``sin π = 0`` (antipodal
-inputs) and returns inf or NaN, these functions raise DegenerateError instead.
+Differences from GLM: none in the arithmetic (measured bit-identical to PyGLM in the tests).
+GLM asserts ``0 ≤ a ≤ 1`` in ``lerp`` in debug builds; here any ``a`` is computed. For
+(nearly) antipodal inputs to ``mix``, ``x·y < −1 + ε`` (the mirror image of GLM's own cutoff),
+GLM divides by ``sin(acos(x·y)) ≈ 0`` and returns a meaningless quaternion, inf or NaN; here
+``mix`` raises DegenerateError instead. (``slerp`` never meets this case: it negates ``y``.)
 """
 
 from __future__ import annotations

@@ -1,0 +1,520 @@
+//! Keyframe tracks: raw keys → validated, sign-aligned track with per-segment controls built
+//! once → sampling with a cursor (sorted queries cost O(K + M)), values and exact derivatives.
+
+use crate::batch::{check_finite, check_unit};
+use crate::controls::{bezier_controls, squad_controls, Neighbours, Placement};
+use crate::error::{CoreError, Result};
+use crate::euler::EulerSeq;
+use crate::interp::{self, Path};
+use crate::jet::{angular, gmul, gnormalize, gscale, gslerp, lift, value, GQuat, Jet, Scalar};
+use crate::matrix;
+use crate::quat::{self, Quat};
+use crate::real::{load, store, Real};
+
+/// How a track interpolates between its keys.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Method {
+    /// Hold each key until the next (piecewise constant).
+    Step,
+    /// Piecewise nlerp (C0).
+    Nlerp,
+    /// Piecewise slerp (C0: the angular velocity jumps at keys).
+    Slerp,
+    /// Shoemake's Squad with inner points corrected for non-uniform times (C1).
+    Squad,
+    /// The lecture's spherical Bézier, evaluated by De Casteljau with slerp (C1).
+    Bezier(Placement),
+    /// Piecewise LinEuler in the given sequence (for comparison).
+    LinEuler(EulerSeq),
+    /// Piecewise LinMat with projection (for comparison).
+    LinMat,
+}
+
+impl Method {
+    /// Parse a method name (`placement` is used by `"bezier"` only, `seq` by `"lin_euler"`).
+    pub fn parse(name: &str, placement: Option<Placement>, seq: Option<EulerSeq>) -> Result<Method> {
+        let m = match name {
+            "step" => Method::Step,
+            "nlerp" => Method::Nlerp,
+            "slerp" => Method::Slerp,
+            "squad" => Method::Squad,
+            "bezier" => Method::Bezier(placement.unwrap_or(Placement::Third)),
+            "lin_euler" => Method::LinEuler(seq.ok_or_else(|| CoreError::InvalidArgument {
+                arg: "seq",
+                what: "is needed by method 'lin_euler' (the Euler sequence to interpolate in)".into(),
+            })?),
+            "lin_mat" => Method::LinMat,
+            _ => {
+                return Err(CoreError::InvalidArgument {
+                    arg: "method",
+                    what: format!(
+                        "must be one of 'step', 'nlerp', 'slerp', 'squad', 'bezier', 'lin_euler', \
+                         'lin_mat', got {name:?}"
+                    ),
+                })
+            }
+        };
+        if placement.is_some() && !matches!(m, Method::Bezier(_)) {
+            return Err(CoreError::InvalidArgument {
+                arg: "placement",
+                what: format!("is only used by method 'bezier', not {name:?}"),
+            });
+        }
+        if seq.is_some() && !matches!(m, Method::LinEuler(_)) {
+            return Err(CoreError::InvalidArgument {
+                arg: "seq",
+                what: format!("is only used by method 'lin_euler', not {name:?}"),
+            });
+        }
+        Ok(m)
+    }
+}
+
+/// What a track does outside `[t_0, t_{K−1}]`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Extrapolate {
+    /// Raise an error naming the valid range.
+    Error,
+    /// Hold the first / last key (glTF's rule).
+    Clamp,
+    /// Continue the first / last segment's curve.
+    Extend,
+    /// Loop with period `t_{K−1} − t_0`; needs the last key to be the first key's rotation.
+    Cycle,
+}
+
+impl Extrapolate {
+    /// Parse `"error"`, `"clamp"`, `"extend"` or `"cycle"`.
+    pub fn parse(s: &str) -> Result<Extrapolate> {
+        match s {
+            "error" => Ok(Extrapolate::Error),
+            "clamp" => Ok(Extrapolate::Clamp),
+            "extend" => Ok(Extrapolate::Extend),
+            "cycle" => Ok(Extrapolate::Cycle),
+            _ => Err(CoreError::InvalidArgument {
+                arg: "extrapolate",
+                what: format!("must be one of 'error', 'clamp', 'extend', 'cycle', got {s:?}"),
+            }),
+        }
+    }
+}
+
+/// Largest angle (rad) between the first and last keys of a cyclic track.
+pub const CYCLE_TOL: f64 = 1e-6;
+
+/// A validated keyframe track.
+#[derive(Clone, Debug)]
+pub struct Track {
+    times: Vec<f64>,
+    keys: Vec<Quat>,
+    method: Method,
+    extrapolate: Extrapolate,
+    /// squad: s_i; bezier: a_i
+    ca: Vec<Quat>,
+    /// bezier: b_i
+    cb: Vec<Quat>,
+    /// lin_euler: angles per key (radians)
+    euler: Vec<[f64; 3]>,
+    /// lin_mat: Bar-Itzhack K matrix per key
+    kmat: Vec<[[f64; 4]; 4]>,
+}
+
+/// Where a query falls.
+enum At {
+    /// A constant key (clamped, step, or exactly a key).
+    Key(usize),
+    /// Segment `i` at local parameter `u` (may be outside [0, 1] when extending).
+    Seg(usize, f64),
+}
+
+impl Track {
+    /// Build a track from key times and unit quaternions.
+    ///
+    /// * `times`: finite, strictly increasing, at least two.
+    /// * `keys`: unit quaternions (validated as in every kernel). They are made
+    ///   sign-continuous once, here: the first key gets the canonical sign (w ≥ 0), each next
+    ///   one the sign nearer to its predecessor. Keys given with other signs give the same track.
+    /// * `euler`: for [`Method::LinEuler`], the angles (radians) to interpolate, one triple per
+    ///   key; `None` derives them from the keys (`as_euler`, then unwrapped so that no angle
+    ///   jumps by more than π between keys).
+    pub fn new(
+        times: &[f64],
+        keys: &[Quat],
+        method: Method,
+        extrapolate: Extrapolate,
+        euler: Option<&[[f64; 3]]>,
+    ) -> Result<Track> {
+        check_finite("times", times)?;
+        if times.len() < 2 {
+            return Err(CoreError::Times {
+                arg: "times",
+                index: times.len().saturating_sub(1),
+                what: format!("has {} key(s); a track needs at least two", times.len()),
+            });
+        }
+        if keys.len() != times.len() {
+            return Err(CoreError::Length { arg: "rotations", expected: format!("{} (one per time)", times.len()), got: keys.len() });
+        }
+        if let Some(i) = (1..times.len()).find(|&i| !(times[i] > times[i - 1])) {
+            return Err(CoreError::Times {
+                arg: "times",
+                index: i,
+                what: format!("is {} after {} at index {}: key times must be strictly increasing", times[i], times[i - 1], i - 1),
+            });
+        }
+        check_unit::<f64>("rotations", keys)?;
+        let mut k: Vec<Quat> = Vec::with_capacity(keys.len());
+        for (i, q) in keys.iter().enumerate() {
+            let q = if i == 0 { quat::canonical(*q) } else { *q };
+            let q = if i > 0 && quat::dot(k[i - 1], q) < 0.0 { quat::neg(q) } else { q };
+            k.push(q);
+        }
+        let last = k.len() - 1;
+        if extrapolate == Extrapolate::Cycle {
+            let a = quat::angle_between(quat::normalize(k[0]), quat::normalize(k[last]));
+            if a > CYCLE_TOL {
+                return Err(CoreError::Degenerate {
+                    arg: "rotations",
+                    index: last,
+                    what: format!(
+                        "must be the same rotation as rotations[0] for extrapolate='cycle' (the \
+                         track loops from its last key to its first); they are {:.6} degrees apart",
+                        a.to_degrees()
+                    ),
+                });
+            }
+        }
+        let mut tr = Track { times: times.to_vec(), keys: k, method, extrapolate, ca: vec![], cb: vec![], euler: vec![], kmat: vec![] };
+        let nb = Neighbours { keys: &tr.keys, times: &tr.times, cyclic: extrapolate == Extrapolate::Cycle };
+        match method {
+            Method::Squad => tr.ca = squad_controls(&nb),
+            Method::Bezier(p) => {
+                let (a, b) = bezier_controls(&nb, p)?;
+                tr.ca = a;
+                tr.cb = b;
+            }
+            Method::LinEuler(seq) => {
+                tr.euler = match euler {
+                    Some(e) => {
+                        if e.len() != tr.keys.len() {
+                            return Err(CoreError::Length { arg: "angles", expected: tr.keys.len().to_string(), got: e.len() });
+                        }
+                        e.to_vec()
+                    }
+                    None => unwrap_angles(tr.keys.iter().map(|q| crate::euler::as_euler(seq, *q)).collect()),
+                }
+            }
+            Method::LinMat => {
+                for i in 0..last {
+                    let a = quat::angle_between(quat::normalize(tr.keys[i]), quat::normalize(tr.keys[i + 1]));
+                    if (std::f64::consts::PI - a).abs() < 1e-12 {
+                        return Err(CoreError::Degenerate {
+                            arg: "rotations",
+                            index: i + 1,
+                            what: format!(
+                                "is 180 degrees from rotations[{i}]: with method 'lin_mat' their \
+                                 blend has no unique nearest rotation half-way"
+                            ),
+                        });
+                    }
+                }
+                tr.kmat = tr.keys.iter().map(|q| matrix::k_matrix(&matrix::as_matrix(*q))).collect();
+            }
+            _ => {}
+        }
+        Ok(tr)
+    }
+
+    /// Key times.
+    pub fn times(&self) -> &[f64] {
+        &self.times
+    }
+    /// The sign-aligned keys the track interpolates.
+    pub fn keys(&self) -> &[Quat] {
+        &self.keys
+    }
+    /// Squad inner points or Bézier outgoing controls (empty for other methods).
+    pub fn controls_a(&self) -> &[Quat] {
+        &self.ca
+    }
+    /// Bézier incoming controls (empty for other methods).
+    pub fn controls_b(&self) -> &[Quat] {
+        &self.cb
+    }
+    /// The interpolation method.
+    pub fn method(&self) -> Method {
+        self.method
+    }
+
+    /// Locate `t`; `cur` is the cursor (segment of the previous query).
+    fn locate(&self, t: f64, cur: &mut usize, index: usize) -> Result<At> {
+        let ts = &self.times;
+        let last = ts.len() - 1;
+        let (t0, tl) = (ts[0], ts[last]);
+        let t = if t < t0 || t > tl {
+            match self.extrapolate {
+                Extrapolate::Error => {
+                    return Err(CoreError::Times {
+                        arg: "t",
+                        index,
+                        what: format!(
+                            "is {t}, outside the track's time range [{t0}, {tl}]; pass \
+                             extrapolate='clamp', 'extend' or 'cycle' to allow it"
+                        ),
+                    })
+                }
+                Extrapolate::Clamp => return Ok(At::Key(if t < t0 { 0 } else { last })),
+                Extrapolate::Extend => {
+                    let i = if t < t0 { 0 } else { last - 1 };
+                    if self.method == Method::Step {
+                        return Ok(At::Key(if t < t0 { 0 } else { last }));
+                    }
+                    return Ok(At::Seg(i, (t - ts[i]) / (ts[i + 1] - ts[i])));
+                }
+                Extrapolate::Cycle => {
+                    let w = t0 + (t - t0).rem_euclid(tl - t0);
+                    if w >= tl {
+                        t0
+                    } else {
+                        w
+                    }
+                }
+            }
+        } else {
+            t
+        };
+        if t == tl {
+            return Ok(At::Key(last));
+        }
+        let c = *cur;
+        let i = if c < last && ts[c] <= t && t < ts[c + 1] {
+            c
+        } else if c + 2 <= last && ts[c + 1] <= t && t < ts[c + 2] {
+            c + 1
+        } else {
+            ts.partition_point(|&x| x <= t) - 1
+        };
+        *cur = i;
+        if t == ts[i] {
+            return Ok(At::Key(i));
+        }
+        if self.method == Method::Step {
+            return Ok(At::Key(i));
+        }
+        Ok(At::Seg(i, (t - ts[i]) / (ts[i + 1] - ts[i])))
+    }
+
+    /// The curve of segment `i` at local parameter `u`, on any scalar.
+    fn segment<S: Scalar>(&self, i: usize, u: S) -> GQuat<S> {
+        let a: GQuat<S> = lift(self.keys[i]);
+        let b: GQuat<S> = lift(self.keys[i + 1]);
+        let one = S::c(1.0);
+        match self.method {
+            Method::Step => a,
+            Method::Slerp => gslerp(a, b, u),
+            Method::Nlerp => {
+                let s: GQuat<S> = std::array::from_fn(|k| a[k] * (one - u) + b[k] * u);
+                gnormalize(s)
+            }
+            Method::Squad => {
+                let p = gslerp(a, b, u);
+                let q = gslerp(lift(self.ca[i]), lift(self.ca[i + 1]), u);
+                gslerp(p, q, S::c(2.0) * u * (one - u))
+            }
+            Method::Bezier(_) => {
+                let c1: GQuat<S> = lift(self.ca[i]);
+                let c2: GQuat<S> = lift(self.cb[i + 1]);
+                let p1 = gslerp(a, c1, u);
+                let p2 = gslerp(c1, c2, u);
+                let p3 = gslerp(c2, b, u);
+                let r1 = gslerp(p1, p2, u);
+                let r2 = gslerp(p2, p3, u);
+                gslerp(r1, r2, u)
+            }
+            Method::LinEuler(seq) => {
+                let (e0, e1) = (self.euler[i], self.euler[i + 1]);
+                let e: [S; 3] = std::array::from_fn(|k| S::c(e0[k]) * (one - u) + S::c(e1[k]) * u);
+                let q = g_from_euler(seq, e);
+                // keep the track's sign convention
+                if quat::dot(value(q), self.keys[i]) < 0.0 {
+                    gscale(q, S::c(-1.0))
+                } else {
+                    q
+                }
+            }
+            Method::LinMat => unreachable!("lin_mat is evaluated by lin_mat_value / lin_mat_jet"),
+        }
+    }
+
+    fn value_at(&self, at: At, index: usize) -> Result<Quat> {
+        Ok(match at {
+            At::Key(i) => self.keys[i],
+            At::Seg(i, u) if u == 1.0 => self.keys[i + 1],
+            At::Seg(i, u) => match self.method {
+                Method::Slerp => interp::slerp(self.keys[i], self.keys[i + 1], u, Path::Oriented),
+                Method::LinMat => self.lin_mat_value(i, u, index)?,
+                _ => self.segment::<f64>(i, u),
+            },
+        })
+    }
+
+    fn blend_k(&self, i: usize, u: f64) -> [[f64; 4]; 4] {
+        let (a, b) = (&self.kmat[i], &self.kmat[i + 1]);
+        std::array::from_fn(|r| std::array::from_fn(|c| (1.0 - u) * a[r][c] + u * b[r][c]))
+    }
+
+    fn lin_mat_eig(&self, i: usize, u: f64, index: usize) -> Result<([f64; 4], [[f64; 4]; 4], usize)> {
+        let (vals, vecs) = matrix::jacobi4(self.blend_k(i, u));
+        let mut order = [0usize, 1, 2, 3];
+        order.sort_by(|&x, &y| vals[y].total_cmp(&vals[x]));
+        if vals[order[0]] - vals[order[1]] <= 1e-12 * vals[order[0]].abs().max(f64::MIN_POSITIVE) {
+            return Err(CoreError::Degenerate {
+                arg: "t",
+                index,
+                what: "falls where the lin_mat blend of two keys has no unique nearest rotation".into(),
+            });
+        }
+        Ok((vals, vecs, order[0]))
+    }
+
+    fn lin_mat_value(&self, i: usize, u: f64, index: usize) -> Result<Quat> {
+        let (_, v, c) = self.lin_mat_eig(i, u, index)?;
+        let q = quat::normalize([v[0][c], v[1][c], v[2][c], v[3][c]]);
+        Ok(if quat::dot(q, self.keys[i]) < 0.0 { quat::neg(q) } else { q })
+    }
+
+    /// Exact jet of the lin_mat curve: eigenvector perturbation of the blended K matrix,
+    /// `x' = −(K−λ)⁺ K' x`, `x'' = −2 (K−λ)⁺ (K' − λ') x' − |x'|² x` (K'' = 0).
+    fn lin_mat_jet(&self, i: usize, u: f64, dudt: f64, index: usize) -> Result<GQuat<Jet>> {
+        let (vals, v, c) = self.lin_mat_eig(i, u, index)?;
+        let col = |j: usize| [v[0][j], v[1][j], v[2][j], v[3][j]];
+        let mut x = quat::normalize(col(c));
+        if quat::dot(x, self.keys[i]) < 0.0 {
+            x = quat::neg(x);
+        }
+        let (a, b) = (&self.kmat[i], &self.kmat[i + 1]);
+        let kd: [[f64; 4]; 4] = std::array::from_fn(|r| std::array::from_fn(|cc| (b[r][cc] - a[r][cc]) * dudt));
+        let mv = |m: &[[f64; 4]; 4], y: Quat| -> Quat { std::array::from_fn(|r| (0..4).map(|k| m[r][k] * y[k]).sum()) };
+        let lam = vals[c];
+        let pinv = |y: Quat| -> Quat {
+            let mut o = [0.0; 4];
+            for j in (0..4).filter(|&j| j != c) {
+                let vj = col(j);
+                let s = quat::dot(vj, y) / (vals[j] - lam);
+                for k in 0..4 {
+                    o[k] += s * vj[k];
+                }
+            }
+            o
+        };
+        let kx = mv(&kd, x);
+        let dl = quat::dot(x, kx);
+        let x1 = quat::scale(pinv(kx), -1.0);
+        let kx1 = mv(&kd, x1);
+        let y: Quat = std::array::from_fn(|k| kx1[k] - dl * x1[k]);
+        let p = pinv(y);
+        let n1 = quat::dot(x1, x1);
+        let x2: Quat = std::array::from_fn(|k| -2.0 * p[k] - n1 * x[k]);
+        Ok(std::array::from_fn(|k| Jet::new(x[k], x1[k], x2[k])))
+    }
+
+    /// Evaluate the track at every `t` (any order; sorted times use the cursor, O(K + M)).
+    pub fn eval_into<T: Real>(&self, out: &mut [[T; 4]], t: &[T]) -> Result<()> {
+        if t.len() != out.len() {
+            return Err(CoreError::Length { arg: "t", expected: out.len().to_string(), got: t.len() });
+        }
+        check_finite("t", t)?;
+        let mut cur = 0usize;
+        for (i, (o, tv)) in out.iter_mut().zip(t).enumerate() {
+            let at = self.locate(tv.to_f64(), &mut cur, i)?;
+            *o = store(self.value_at(at, i)?);
+        }
+        Ok(())
+    }
+
+    /// World-frame angular velocity (rad per time unit) and, if asked, acceleration (rad per
+    /// time unit²) at every `t`: exact derivatives of the curve that [`Track::eval_into`]
+    /// evaluates. At a key time the derivative is the one of the segment that starts there
+    /// (right-sided), except at the last key (left-sided). Clamped regions and `Step` have
+    /// zero velocity.
+    pub fn angular_into<T: Real>(&self, omega: &mut [[T; 3]], mut alpha: Option<&mut [[T; 3]]>, t: &[T]) -> Result<()> {
+        if t.len() != omega.len() || alpha.as_ref().is_some_and(|a| a.len() != t.len()) {
+            return Err(CoreError::Length { arg: "t", expected: omega.len().to_string(), got: t.len() });
+        }
+        check_finite("t", t)?;
+        let mut cur = 0usize;
+        let last = self.times.len() - 1;
+        for i in 0..t.len() {
+            let tv = t[i].to_f64();
+            let at = self.locate(tv, &mut cur, i)?;
+            let seg = match at {
+                At::Seg(s, u) => Some((s, u)),
+                At::Key(k) if self.method == Method::Step => {
+                    let _ = k;
+                    None
+                }
+                At::Key(k) => {
+                    let clamped = (tv < self.times[0] || tv > self.times[last]) && self.extrapolate == Extrapolate::Clamp;
+                    if clamped {
+                        None
+                    } else if k == last {
+                        Some((last - 1, 1.0))
+                    } else {
+                        Some((k, 0.0))
+                    }
+                }
+            };
+            let (w, a) = match seg {
+                None => ([0.0; 3], [0.0; 3]),
+                Some((s, u)) => {
+                    let h = self.times[s + 1] - self.times[s];
+                    let q = if self.method == Method::LinMat {
+                        self.lin_mat_jet(s, u, 1.0 / h, i)?
+                    } else {
+                        self.segment(s, Jet::new(u, 1.0 / h, 0.0))
+                    };
+                    angular(q)
+                }
+            };
+            omega[i] = store(w);
+            if let Some(al) = alpha.as_deref_mut() {
+                al[i] = store(a);
+            }
+        }
+        Ok(())
+    }
+}
+
+/// `from_euler` on any scalar (the jets of LinEuler).
+fn g_from_euler<S: Scalar>(seq: EulerSeq, a: [S; 3]) -> GQuat<S> {
+    let el = |axis: usize, ang: S| -> GQuat<S> {
+        let h = ang / S::c(2.0);
+        let mut q = [S::c(0.0), S::c(0.0), S::c(0.0), h.cos()];
+        q[axis] = h.sin();
+        q
+    };
+    let q: [GQuat<S>; 3] = std::array::from_fn(|k| el(seq.axes[k], a[k]));
+    if seq.intrinsic {
+        gmul(gmul(q[0], q[1]), q[2])
+    } else {
+        gmul(gmul(q[2], q[1]), q[0])
+    }
+}
+
+/// Shift each angle channel by multiples of 2π so that no angle moves by more than π between
+/// consecutive keys.
+fn unwrap_angles(mut e: Vec<[f64; 3]>) -> Vec<[f64; 3]> {
+    let tau = 2.0 * std::f64::consts::PI;
+    for i in 1..e.len() {
+        for k in 0..3 {
+            let d = e[i][k] - e[i - 1][k];
+            e[i][k] -= tau * (d / tau).round();
+        }
+    }
+    e
+}
+
+/// Widen and validate batch key input for [`Track::new`].
+pub fn keys_from<T: Real>(rotations: &[[T; 4]]) -> Vec<Quat> {
+    rotations.iter().map(load).collect()
+}

@@ -1,0 +1,112 @@
+//! `_core.Track`: a frozen handle on a core [`slerp_core::track::Track`] (f64 inside).
+
+use numpy::{PyArray2, PyReadonlyArray1, PyReadonlyArray2, PyReadwriteArray1, PyReadwriteArray2, PyUntypedArrayMethods};
+use pyo3::prelude::*;
+use slerp_core::controls::Placement;
+use slerp_core::euler::EulerSeq;
+use slerp_core::track::{Extrapolate, Method, Track as CoreTrack};
+
+use crate::errors::to_py;
+use crate::{flat, flat_mut, items, items_mut};
+
+#[pyclass(frozen, module = "slerp._core")]
+pub struct Track {
+    inner: CoreTrack,
+}
+
+fn quats<'py>(py: Python<'py>, q: &[[f64; 4]]) -> Bound<'py, PyArray2<f64>> {
+    let rows: Vec<Vec<f64>> = q.iter().map(|r| r.to_vec()).collect();
+    PyArray2::from_vec2(py, &rows).expect("rows of 4")
+}
+
+#[pymethods]
+impl Track {
+    #[new]
+    #[pyo3(signature = (times, keys, method, extrapolate, placement=None, seq=None, euler=None))]
+    fn new(
+        py: Python<'_>,
+        times: PyReadonlyArray1<'_, f64>,
+        keys: PyReadonlyArray2<'_, f64>,
+        method: &str,
+        extrapolate: &str,
+        placement: Option<&str>,
+        seq: Option<&str>,
+        euler: Option<PyReadonlyArray2<'_, f64>>,
+    ) -> PyResult<Self> {
+        let e = |r| to_py(py, r);
+        let placement = placement.map(Placement::parse).transpose().map_err(e)?;
+        let seq = seq.map(EulerSeq::parse).transpose().map_err(|r| to_py(py, r))?;
+        let method = Method::parse(method, placement, seq).map_err(|r| to_py(py, r))?;
+        let extrapolate = Extrapolate::parse(extrapolate).map_err(|r| to_py(py, r))?;
+        let t = flat(times.as_slice(), "times")?;
+        let k = items::<f64, 4>(keys.as_slice(), "keys")?;
+        let ang = match &euler {
+            Some(a) => Some(items::<f64, 3>(a.as_slice(), "angles")?),
+            None => None,
+        };
+        let inner = py.detach(|| CoreTrack::new(t, k, method, extrapolate, ang)).map_err(|r| to_py(py, r))?;
+        Ok(Track { inner })
+    }
+
+    fn eval(&self, py: Python<'_>, mut out: PyReadwriteArray2<'_, f64>, t: PyReadonlyArray1<'_, f64>) -> PyResult<()> {
+        let o = items_mut::<f64, 4>(out.as_slice_mut(), "out")?;
+        let tt = flat(t.as_slice(), "t")?;
+        py.detach(|| self.inner.eval_into(o, tt)).map_err(|r| to_py(py, r))
+    }
+
+    #[pyo3(signature = (omega, alpha, t))]
+    fn angular(
+        &self,
+        py: Python<'_>,
+        mut omega: PyReadwriteArray2<'_, f64>,
+        alpha: Option<PyReadwriteArray2<'_, f64>>,
+        t: PyReadonlyArray1<'_, f64>,
+    ) -> PyResult<()> {
+        let w = items_mut::<f64, 3>(omega.as_slice_mut(), "omega")?;
+        let mut alpha = alpha;
+        let a = match alpha.as_mut() {
+            Some(x) => Some(items_mut::<f64, 3>(x.as_slice_mut(), "alpha")?),
+            None => None,
+        };
+        let tt = flat(t.as_slice(), "t")?;
+        py.detach(|| self.inner.angular_into(w, a, tt)).map_err(|r| to_py(py, r))
+    }
+
+    #[getter]
+    fn keys<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        quats(py, self.inner.keys())
+    }
+
+    #[getter]
+    fn controls_a<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        quats(py, self.inner.controls_a())
+    }
+
+    #[getter]
+    fn controls_b<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        quats(py, self.inner.controls_b())
+    }
+}
+
+/// Frame counts per interval (see `slerp_core::series::allocate_frames`).
+#[pyfunction]
+pub fn allocate_frames(py: Python<'_>, keys: PyReadonlyArray2<'_, f64>, total: u64) -> PyResult<Vec<u64>> {
+    let k = items::<f64, 4>(keys.as_slice(), "rotations")?;
+    py.detach(|| slerp_core::series::allocate_frames_for(k, total)).map_err(|r| to_py(py, r))
+}
+
+/// V(q_i) along series of `len` samples.
+#[pyfunction]
+pub fn local_speed(py: Python<'_>, mut out: PyReadwriteArray1<'_, f64>, q: PyReadonlyArray2<'_, f64>, len: usize) -> PyResult<()> {
+    let _ = q.shape();
+    let o = flat_mut(out.as_slice_mut(), "out")?;
+    let s = items::<f64, 4>(q.as_slice(), "samples")?;
+    py.detach(|| slerp_core::series::local_speed_into(o, s, len)).map_err(|r| to_py(py, r))
+}
+
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<Track>()?;
+    m.add_function(wrap_pyfunction!(allocate_frames, m)?)?;
+    m.add_function(wrap_pyfunction!(local_speed, m)?)?;
+    Ok(())
+}
