@@ -48,8 +48,25 @@ from slerp.errors import (
     TimesError,
 )
 from slerp.interp import lerp, lin_euler, lin_mat, nlerp, slerp, slerp_nd
+from slerp.series import (
+    allocate_frames,
+    bezier_controls,
+    bisect,
+    double,
+    local_speed,
+    squad_controls,
+)
+from slerp.track import METHODS, Track
 
 __all__ = [
+    "METHODS",
+    "Track",
+    "allocate_frames",
+    "bezier_controls",
+    "bisect",
+    "double",
+    "local_speed",
+    "squad_controls",
     "DegenerateError",
     "InvalidArgumentError",
     "NonFiniteError",

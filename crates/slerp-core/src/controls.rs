@@ -90,7 +90,8 @@ pub(crate) fn squad_controls(n: &Neighbours<'_>) -> Vec<Quat> {
                 (Some((p, hp)), Some((x, hn))) => {
                     let lm = log_rel(q, align(p, q));
                     let lp = log_rel(q, align(x, q));
-                    let x2: [f64; 3] = std::array::from_fn(|k| -(hn * lm[k] + hp * lp[k]) / (hp + hn) / 2.0);
+                    let x2: [f64; 3] =
+                        std::array::from_fn(|k| -(hn * lm[k] + hp * lp[k]) / (hp + hn) / 2.0);
                     normalize(quat::mul(q, quat::exp([x2[0], x2[1], x2[2], 0.0])))
                 }
                 _ => q,
@@ -106,7 +107,8 @@ pub enum Placement {
     /// evenly spaced keys about one axis. The default.
     Third,
     /// The lecture's `a_n = Bisect(Double(q_{n−1}, q_n), q_{n+1})` itself: on evenly spaced
-    /// coaxial keys it lands on `q_{n+1}` and the speed varies about 3:1 within a segment.
+    /// coaxial keys it lands on `q_{n+1}` (and `b_{n+1}` on `q_n`), so the speed within a
+    /// segment is `3 (1 − 2u)²` times its mean: three times the mean at the keys, zero half-way.
     Literal,
 }
 
@@ -145,7 +147,10 @@ impl Placement {
 ///   `b̂_{K−1} = q_{K−2}`: the end segments start by heading straight for their neighbour key.
 ///
 /// Errors when `c` and `q_{n+1}` are antipodal (a reversal by 180°: no midpoint).
-pub(crate) fn bezier_controls(n: &Neighbours<'_>, placement: Placement) -> Result<(Vec<Quat>, Vec<Quat>)> {
+pub(crate) fn bezier_controls(
+    n: &Neighbours<'_>,
+    placement: Placement,
+) -> Result<(Vec<Quat>, Vec<Quat>)> {
     let f = placement.factor();
     let k = n.keys.len();
     let mut a = Vec::with_capacity(k);

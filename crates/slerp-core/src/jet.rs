@@ -10,7 +10,12 @@ use std::ops::{Add, Div, Mul, Neg, Sub};
 
 /// The scalar operations the curves need.
 pub trait Scalar:
-    Copy + Add<Output = Self> + Sub<Output = Self> + Mul<Output = Self> + Div<Output = Self> + Neg<Output = Self>
+    Copy
+    + Add<Output = Self>
+    + Sub<Output = Self>
+    + Mul<Output = Self>
+    + Div<Output = Self>
+    + Neg<Output = Self>
 {
     /// A constant.
     fn c(v: f64) -> Self;
@@ -72,7 +77,11 @@ impl Jet {
     /// Apply a scalar function with known `f(x), f'(x), f''(x)` (chain rule).
     #[inline(always)]
     fn chain(self, f: f64, f1: f64, f2: f64) -> Jet {
-        Jet { v: f, d: f1 * self.d, dd: f2 * self.d * self.d + f1 * self.dd }
+        Jet {
+            v: f,
+            d: f1 * self.d,
+            dd: f2 * self.d * self.d + f1 * self.dd,
+        }
     }
 }
 
@@ -80,7 +89,11 @@ impl Add for Jet {
     type Output = Jet;
     #[inline(always)]
     fn add(self, o: Jet) -> Jet {
-        Jet { v: self.v + o.v, d: self.d + o.d, dd: self.dd + o.dd }
+        Jet {
+            v: self.v + o.v,
+            d: self.d + o.d,
+            dd: self.dd + o.dd,
+        }
     }
 }
 
@@ -88,7 +101,11 @@ impl Sub for Jet {
     type Output = Jet;
     #[inline(always)]
     fn sub(self, o: Jet) -> Jet {
-        Jet { v: self.v - o.v, d: self.d - o.d, dd: self.dd - o.dd }
+        Jet {
+            v: self.v - o.v,
+            d: self.d - o.d,
+            dd: self.dd - o.dd,
+        }
     }
 }
 
@@ -96,7 +113,11 @@ impl Neg for Jet {
     type Output = Jet;
     #[inline(always)]
     fn neg(self) -> Jet {
-        Jet { v: -self.v, d: -self.d, dd: -self.dd }
+        Jet {
+            v: -self.v,
+            d: -self.d,
+            dd: -self.dd,
+        }
     }
 }
 
@@ -153,7 +174,11 @@ impl Scalar for Jet {
         let d1 = n / den;
         let n1 = x.v * y.dd - y.v * x.dd;
         let den1 = 2.0 * (x.v * x.d + y.v * y.d);
-        Jet { v: y.v.atan2(x.v), d: d1, dd: (n1 * den - n * den1) / (den * den) }
+        Jet {
+            v: y.v.atan2(x.v),
+            d: d1,
+            dd: (n1 * den - n * den1) / (den * den),
+        }
     }
 }
 
@@ -215,7 +240,10 @@ pub fn gexp_pure<S: Scalar>(p: [S; 3]) -> GQuat<S> {
         let n = y.sqrt();
         (n.sin() / n, n.cos())
     } else {
-        (S::c(1.0) - y / S::c(6.0) + y * y / S::c(120.0), S::c(1.0) - y / S::c(2.0) + y * y / S::c(24.0))
+        (
+            S::c(1.0) - y / S::c(6.0) + y * y / S::c(120.0),
+            S::c(1.0) - y / S::c(2.0) + y * y / S::c(24.0),
+        )
     };
     [p[0] * k, p[1] * k, p[2] * k, c]
 }
@@ -253,5 +281,8 @@ pub fn angular(q: GQuat<Jet>) -> ([f64; 3], [f64; 3]) {
     let c = crate::quat::conj(v);
     let w1 = crate::quat::mul(d, c);
     let w2 = crate::quat::mul(dd, c);
-    ([2.0 * w1[0], 2.0 * w1[1], 2.0 * w1[2]], [2.0 * w2[0], 2.0 * w2[1], 2.0 * w2[2]])
+    (
+        [2.0 * w1[0], 2.0 * w1[1], 2.0 * w1[2]],
+        [2.0 * w2[0], 2.0 * w2[1], 2.0 * w2[2]],
+    )
 }

@@ -18,8 +18,8 @@ pub fn key_angles(keys: &[Quat]) -> Vec<f64> {
 /// summing exactly to `total` (the lecture's reparametrization).
 ///
 /// Largest-remainder rounding: each interval first gets `floor(total·θ_i/Σθ)`, then the
-/// frames left over go one each to the intervals with the largest fractional parts, ties to
-/// the earlier interval. An interval of zero angle gets 0 frames; if every interval has zero
+/// frames left over go one each to the intervals with the largest fractional parts, ties
+/// (fractional parts equal to 1e-9) to the earlier interval. An interval of zero angle gets 0 frames; if every interval has zero
 /// angle, the frames are split as evenly as possible (earlier intervals first).
 pub fn allocate_frames(angles: &[f64], total: u64) -> Vec<u64> {
     let n = angles.len();
@@ -27,17 +27,20 @@ pub fn allocate_frames(angles: &[f64], total: u64) -> Vec<u64> {
         return vec![];
     }
     let sum: f64 = angles.iter().sum();
-    let weights: Vec<f64> = if sum > 0.0 { angles.to_vec() } else { vec![1.0; n] };
+    let weights: Vec<f64> = if sum > 0.0 {
+        angles.to_vec()
+    } else {
+        vec![1.0; n]
+    };
     let wsum: f64 = weights.iter().sum();
     let quotas: Vec<f64> = weights.iter().map(|w| total as f64 * w / wsum).collect();
     let mut counts: Vec<u64> = quotas.iter().map(|q| q.floor() as u64).collect();
     let given: u64 = counts.iter().sum();
     let mut order: Vec<usize> = (0..n).collect();
-    order.sort_by(|&a, &b| {
-        let fa = quotas[a] - quotas[a].floor();
-        let fb = quotas[b] - quotas[b].floor();
-        fb.total_cmp(&fa).then(a.cmp(&b))
-    });
+    // fractional parts equal to 1e-9 are ties (angles computed from rotations carry rounding
+    // noise of ~1e-16; a tie in exact arithmetic must not be broken by it)
+    let frac = |i: usize| ((quotas[i] - quotas[i].floor()) * 1e9).round() as i64;
+    order.sort_by(|&a, &b| frac(b).cmp(&frac(a)).then(a.cmp(&b)));
     let left = total.saturating_sub(given) as usize;
     for &i in order.iter().take(left) {
         counts[i] += 1;
@@ -52,7 +55,11 @@ pub fn allocate_frames(angles: &[f64], total: u64) -> Vec<u64> {
 /// so that a constant-speed series has the same V everywhere. A series of one sample has V = 0.
 pub fn local_speed_into<T: Real>(out: &mut [T], q: &[[T; 4]], len: usize) -> Result<()> {
     if q.len() != out.len() || len == 0 || q.len() % len != 0 {
-        return Err(CoreError::Length { arg: "samples", expected: format!("a multiple of {len}"), got: q.len() });
+        return Err(CoreError::Length {
+            arg: "samples",
+            expected: format!("a multiple of {len}"),
+            got: q.len(),
+        });
     }
     check_unit("samples", q)?;
     let chord = |a: Quat, b: Quat| quat::norm(quat::sub(a, b)).min(quat::norm(quat::add(a, b)));
@@ -93,10 +100,12 @@ pub fn bisect_into<T: Real>(out: &mut [[T; 4]], p: &[[T; 4]], q: &[[T; 4]]) -> R
     check_unit("p", p)?;
     check_unit("q", q)?;
     for (i, o) in out.iter_mut().enumerate() {
-        let r = controls::bisect(load(at(p, i)), load(at(q, i))).ok_or_else(|| CoreError::Degenerate {
-            arg: "q",
-            index: i,
-            what: "is antipodal to p (q = -p): their midpoint is undefined".into(),
+        let r = controls::bisect(load(at(p, i)), load(at(q, i))).ok_or_else(|| {
+            CoreError::Degenerate {
+                arg: "q",
+                index: i,
+                what: "is antipodal to p (q = -p): their midpoint is undefined".into(),
+            }
         })?;
         *o = store(r);
     }
@@ -109,7 +118,10 @@ pub fn allocate_frames_for<T: Real>(keys: &[[T; 4]], total: u64) -> Result<Vec<u
     if keys.len() < 2 {
         return Err(CoreError::InvalidArgument {
             arg: "rotations",
-            what: format!("has {} key(s); allocating frames needs at least two", keys.len()),
+            what: format!(
+                "has {} key(s); allocating frames needs at least two",
+                keys.len()
+            ),
         });
     }
     let k: Vec<Quat> = keys.iter().map(load).collect();

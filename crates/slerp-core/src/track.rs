@@ -32,7 +32,11 @@ pub enum Method {
 
 impl Method {
     /// Parse a method name (`placement` is used by `"bezier"` only, `seq` by `"lin_euler"`).
-    pub fn parse(name: &str, placement: Option<Placement>, seq: Option<EulerSeq>) -> Result<Method> {
+    pub fn parse(
+        name: &str,
+        placement: Option<Placement>,
+        seq: Option<EulerSeq>,
+    ) -> Result<Method> {
         let m = match name {
             "step" => Method::Step,
             "nlerp" => Method::Nlerp,
@@ -41,7 +45,8 @@ impl Method {
             "bezier" => Method::Bezier(placement.unwrap_or(Placement::Third)),
             "lin_euler" => Method::LinEuler(seq.ok_or_else(|| CoreError::InvalidArgument {
                 arg: "seq",
-                what: "is needed by method 'lin_euler' (the Euler sequence to interpolate in)".into(),
+                what:
+                    "is needed by method 'lin_euler' (the Euler sequence to interpolate in)".into(),
             })?),
             "lin_mat" => Method::LinMat,
             _ => {
@@ -153,20 +158,33 @@ impl Track {
             });
         }
         if keys.len() != times.len() {
-            return Err(CoreError::Length { arg: "rotations", expected: format!("{} (one per time)", times.len()), got: keys.len() });
+            return Err(CoreError::Length {
+                arg: "rotations",
+                expected: format!("{} (one per time)", times.len()),
+                got: keys.len(),
+            });
         }
         if let Some(i) = (1..times.len()).find(|&i| !(times[i] > times[i - 1])) {
             return Err(CoreError::Times {
                 arg: "times",
                 index: i,
-                what: format!("is {} after {} at index {}: key times must be strictly increasing", times[i], times[i - 1], i - 1),
+                what: format!(
+                    "is {} after {} at index {}: key times must be strictly increasing",
+                    times[i],
+                    times[i - 1],
+                    i - 1
+                ),
             });
         }
         check_unit::<f64>("rotations", keys)?;
         let mut k: Vec<Quat> = Vec::with_capacity(keys.len());
         for (i, q) in keys.iter().enumerate() {
             let q = if i == 0 { quat::canonical(*q) } else { *q };
-            let q = if i > 0 && quat::dot(k[i - 1], q) < 0.0 { quat::neg(q) } else { q };
+            let q = if i > 0 && quat::dot(k[i - 1], q) < 0.0 {
+                quat::neg(q)
+            } else {
+                q
+            };
             k.push(q);
         }
         let last = k.len() - 1;
@@ -184,8 +202,21 @@ impl Track {
                 });
             }
         }
-        let mut tr = Track { times: times.to_vec(), keys: k, method, extrapolate, ca: vec![], cb: vec![], euler: vec![], kmat: vec![] };
-        let nb = Neighbours { keys: &tr.keys, times: &tr.times, cyclic: extrapolate == Extrapolate::Cycle };
+        let mut tr = Track {
+            times: times.to_vec(),
+            keys: k,
+            method,
+            extrapolate,
+            ca: vec![],
+            cb: vec![],
+            euler: vec![],
+            kmat: vec![],
+        };
+        let nb = Neighbours {
+            keys: &tr.keys,
+            times: &tr.times,
+            cyclic: extrapolate == Extrapolate::Cycle,
+        };
         match method {
             Method::Squad => tr.ca = squad_controls(&nb),
             Method::Bezier(p) => {
@@ -197,16 +228,28 @@ impl Track {
                 tr.euler = match euler {
                     Some(e) => {
                         if e.len() != tr.keys.len() {
-                            return Err(CoreError::Length { arg: "angles", expected: tr.keys.len().to_string(), got: e.len() });
+                            return Err(CoreError::Length {
+                                arg: "angles",
+                                expected: tr.keys.len().to_string(),
+                                got: e.len(),
+                            });
                         }
                         e.to_vec()
                     }
-                    None => unwrap_angles(tr.keys.iter().map(|q| crate::euler::as_euler(seq, *q)).collect()),
+                    None => unwrap_angles(
+                        tr.keys
+                            .iter()
+                            .map(|q| crate::euler::as_euler(seq, *q))
+                            .collect(),
+                    ),
                 }
             }
             Method::LinMat => {
                 for i in 0..last {
-                    let a = quat::angle_between(quat::normalize(tr.keys[i]), quat::normalize(tr.keys[i + 1]));
+                    let a = quat::angle_between(
+                        quat::normalize(tr.keys[i]),
+                        quat::normalize(tr.keys[i + 1]),
+                    );
                     if (std::f64::consts::PI - a).abs() < 1e-12 {
                         return Err(CoreError::Degenerate {
                             arg: "rotations",
@@ -218,7 +261,11 @@ impl Track {
                         });
                     }
                 }
-                tr.kmat = tr.keys.iter().map(|q| matrix::k_matrix(&matrix::as_matrix(*q))).collect();
+                tr.kmat = tr
+                    .keys
+                    .iter()
+                    .map(|q| matrix::k_matrix(&matrix::as_matrix(*q)))
+                    .collect();
             }
             _ => {}
         }
@@ -363,7 +410,12 @@ impl Track {
         std::array::from_fn(|r| std::array::from_fn(|c| (1.0 - u) * a[r][c] + u * b[r][c]))
     }
 
-    fn lin_mat_eig(&self, i: usize, u: f64, index: usize) -> Result<([f64; 4], [[f64; 4]; 4], usize)> {
+    fn lin_mat_eig(
+        &self,
+        i: usize,
+        u: f64,
+        index: usize,
+    ) -> Result<([f64; 4], [[f64; 4]; 4], usize)> {
         let (vals, vecs) = matrix::jacobi4(self.blend_k(i, u));
         let mut order = [0usize, 1, 2, 3];
         order.sort_by(|&x, &y| vals[y].total_cmp(&vals[x]));
@@ -371,7 +423,8 @@ impl Track {
             return Err(CoreError::Degenerate {
                 arg: "t",
                 index,
-                what: "falls where the lin_mat blend of two keys has no unique nearest rotation".into(),
+                what: "falls where the lin_mat blend of two keys has no unique nearest rotation"
+                    .into(),
             });
         }
         Ok((vals, vecs, order[0]))
@@ -380,7 +433,11 @@ impl Track {
     fn lin_mat_value(&self, i: usize, u: f64, index: usize) -> Result<Quat> {
         let (_, v, c) = self.lin_mat_eig(i, u, index)?;
         let q = quat::normalize([v[0][c], v[1][c], v[2][c], v[3][c]]);
-        Ok(if quat::dot(q, self.keys[i]) < 0.0 { quat::neg(q) } else { q })
+        Ok(if quat::dot(q, self.keys[i]) < 0.0 {
+            quat::neg(q)
+        } else {
+            q
+        })
     }
 
     /// Exact jet of the lin_mat curve: eigenvector perturbation of the blended K matrix,
@@ -393,8 +450,11 @@ impl Track {
             x = quat::neg(x);
         }
         let (a, b) = (&self.kmat[i], &self.kmat[i + 1]);
-        let kd: [[f64; 4]; 4] = std::array::from_fn(|r| std::array::from_fn(|cc| (b[r][cc] - a[r][cc]) * dudt));
-        let mv = |m: &[[f64; 4]; 4], y: Quat| -> Quat { std::array::from_fn(|r| (0..4).map(|k| m[r][k] * y[k]).sum()) };
+        let kd: [[f64; 4]; 4] =
+            std::array::from_fn(|r| std::array::from_fn(|cc| (b[r][cc] - a[r][cc]) * dudt));
+        let mv = |m: &[[f64; 4]; 4], y: Quat| -> Quat {
+            std::array::from_fn(|r| (0..4).map(|k| m[r][k] * y[k]).sum())
+        };
         let lam = vals[c];
         let pinv = |y: Quat| -> Quat {
             let mut o = [0.0; 4];
@@ -421,7 +481,11 @@ impl Track {
     /// Evaluate the track at every `t` (any order; sorted times use the cursor, O(K + M)).
     pub fn eval_into<T: Real>(&self, out: &mut [[T; 4]], t: &[T]) -> Result<()> {
         if t.len() != out.len() {
-            return Err(CoreError::Length { arg: "t", expected: out.len().to_string(), got: t.len() });
+            return Err(CoreError::Length {
+                arg: "t",
+                expected: out.len().to_string(),
+                got: t.len(),
+            });
         }
         check_finite("t", t)?;
         let mut cur = 0usize;
@@ -437,9 +501,18 @@ impl Track {
     /// evaluates. At a key time the derivative is the one of the segment that starts there
     /// (right-sided), except at the last key (left-sided). Clamped regions and `Step` have
     /// zero velocity.
-    pub fn angular_into<T: Real>(&self, omega: &mut [[T; 3]], mut alpha: Option<&mut [[T; 3]]>, t: &[T]) -> Result<()> {
+    pub fn angular_into<T: Real>(
+        &self,
+        omega: &mut [[T; 3]],
+        mut alpha: Option<&mut [[T; 3]]>,
+        t: &[T],
+    ) -> Result<()> {
         if t.len() != omega.len() || alpha.as_ref().is_some_and(|a| a.len() != t.len()) {
-            return Err(CoreError::Length { arg: "t", expected: omega.len().to_string(), got: t.len() });
+            return Err(CoreError::Length {
+                arg: "t",
+                expected: omega.len().to_string(),
+                got: t.len(),
+            });
         }
         check_finite("t", t)?;
         let mut cur = 0usize;
@@ -454,7 +527,8 @@ impl Track {
                     None
                 }
                 At::Key(k) => {
-                    let clamped = (tv < self.times[0] || tv > self.times[last]) && self.extrapolate == Extrapolate::Clamp;
+                    let clamped = (tv < self.times[0] || tv > self.times[last])
+                        && self.extrapolate == Extrapolate::Clamp;
                     if clamped {
                         None
                     } else if k == last {

@@ -443,7 +443,9 @@ proptest! {
         for path in [Path::Short, Path::Oriented] {
             // exactly antipodal ends on the oriented path are documented as meaningless
             // (see test_slerp_oriented_antipodal_is_finite)
-            if path == Path::Oriented && quat::norm(quat::add(q0, q1)) == 0.0 {
+            if path == Path::Oriented
+                && quat::norm(quat::add(quat::normalize(q0), quat::normalize(q1))) == 0.0
+            {
                 continue;
             }
             let r = interp::slerp(q0, q1, t, path);
@@ -501,7 +503,10 @@ fn test_slerp_endpoints_exact_named() {
     let q0 = [0.1, 0.2, 0.3, 0.9];
     let q1 = [-0.5, -0.5, -0.5, -0.5];
     assert_eq!(interp::slerp(q0, q1, 0.0, Path::Short), q0);
-    assert_eq!(interp::slerp(q0, q1, 1.0, Path::Short), [0.5, 0.5, 0.5, 0.5]);
+    assert_eq!(
+        interp::slerp(q0, q1, 1.0, Path::Short),
+        [0.5, 0.5, 0.5, 0.5]
+    );
     assert_eq!(interp::slerp(q0, q1, 1.0, Path::Oriented), q1);
     // -0.0 t is t == 0
     assert_eq!(interp::slerp(q0, q1, -0.0, Path::Short), q0);
@@ -513,7 +518,10 @@ fn test_slerp_named_values() {
     let q1 = convert::from_axis_angle([0.0, 0.0, 1.0], FRAC_PI_2);
     let m = interp::slerp(IDENTITY, q1, 0.5, Path::Short);
     let want = convert::from_axis_angle([0.0, 0.0, 1.0], PI / 4.0);
-    assert!(max_abs_diff(&m, &want) < 4.0 * f64::EPSILON, "{m:?} vs {want:?}");
+    assert!(
+        max_abs_diff(&m, &want) < 4.0 * f64::EPSILON,
+        "{m:?} vs {want:?}"
+    );
     // the oriented path from identity to -q1 is the long way: 360 - 90 = 270 degrees about z
     let m = interp::slerp(IDENTITY, quat::neg(q1), 0.5, Path::Oriented);
     let want = convert::from_axis_angle([0.0, 0.0, -1.0], 0.75 * PI);
@@ -535,6 +543,14 @@ fn test_slerp_oriented_antipodal_is_finite() {
             assert!(r.iter().all(|v| v.is_finite()), "{base:?}, t = {t}: {r:?}");
         }
     }
+    // ends one ulp off antipodal normalise to exactly antipodal ones: the same NaN
+    let r = interp::slerp(
+        [-1.0, 0.0, 0.0, 0.0],
+        [1.0 - f64::EPSILON / 2.0, 0.0, 0.0, 0.0],
+        0.5,
+        Path::Oriented,
+    );
+    assert!(r.iter().all(|v| v.is_finite()), "{r:?}");
 }
 
 #[test]
@@ -606,7 +622,10 @@ fn test_path_parse() {
     assert_eq!(Path::parse("oriented"), Ok(Path::Oriented));
     for bad in ["Short", "long", "", "short "] {
         assert!(
-            matches!(Path::parse(bad), Err(CoreError::InvalidArgument { arg: "path", .. })),
+            matches!(
+                Path::parse(bad),
+                Err(CoreError::InvalidArgument { arg: "path", .. })
+            ),
             "{bad:?}"
         );
     }
@@ -880,7 +899,11 @@ fn test_euler_near_gimbal_lock() {
     // close to lock the general formula is kept and the rotation is reproduced
     for s in SEQS {
         for lower in [false, true] {
-            let name = if lower { s.to_ascii_lowercase() } else { s.to_string() };
+            let name = if lower {
+                s.to_ascii_lowercase()
+            } else {
+                s.to_string()
+            };
             let seq = EulerSeq::parse(&name).unwrap();
             let mids: [f64; 2] = if is_proper(seq) {
                 [1e-9, PI - 1e-9]
@@ -890,7 +913,10 @@ fn test_euler_near_gimbal_lock() {
             for m in mids {
                 let q = euler::from_euler(seq, [0.4, m, -1.1]);
                 let a = euler::as_euler(seq, q);
-                assert!(rot_dist(euler::from_euler(seq, a), q) < 1e-14, "{name} {a:?}");
+                assert!(
+                    rot_dist(euler::from_euler(seq, a), q) < 1e-14,
+                    "{name} {a:?}"
+                );
             }
         }
     }

@@ -1,6 +1,9 @@
 //! `_core.Track`: a frozen handle on a core [`slerp_core::track::Track`] (f64 inside).
 
-use numpy::{PyArray2, PyReadonlyArray1, PyReadonlyArray2, PyReadwriteArray1, PyReadwriteArray2, PyUntypedArrayMethods};
+use numpy::{
+    PyArray2, PyReadonlyArray1, PyReadonlyArray2, PyReadwriteArray1, PyReadwriteArray2,
+    PyUntypedArrayMethods,
+};
 use pyo3::prelude::*;
 use slerp_core::controls::Placement;
 use slerp_core::euler::EulerSeq;
@@ -35,7 +38,10 @@ impl Track {
     ) -> PyResult<Self> {
         let e = |r| to_py(py, r);
         let placement = placement.map(Placement::parse).transpose().map_err(e)?;
-        let seq = seq.map(EulerSeq::parse).transpose().map_err(|r| to_py(py, r))?;
+        let seq = seq
+            .map(EulerSeq::parse)
+            .transpose()
+            .map_err(|r| to_py(py, r))?;
         let method = Method::parse(method, placement, seq).map_err(|r| to_py(py, r))?;
         let extrapolate = Extrapolate::parse(extrapolate).map_err(|r| to_py(py, r))?;
         let t = flat(times.as_slice(), "times")?;
@@ -44,14 +50,22 @@ impl Track {
             Some(a) => Some(items::<f64, 3>(a.as_slice(), "angles")?),
             None => None,
         };
-        let inner = py.detach(|| CoreTrack::new(t, k, method, extrapolate, ang)).map_err(|r| to_py(py, r))?;
+        let inner = py
+            .detach(|| CoreTrack::new(t, k, method, extrapolate, ang))
+            .map_err(|r| to_py(py, r))?;
         Ok(Track { inner })
     }
 
-    fn eval(&self, py: Python<'_>, mut out: PyReadwriteArray2<'_, f64>, t: PyReadonlyArray1<'_, f64>) -> PyResult<()> {
+    fn eval(
+        &self,
+        py: Python<'_>,
+        mut out: PyReadwriteArray2<'_, f64>,
+        t: PyReadonlyArray1<'_, f64>,
+    ) -> PyResult<()> {
         let o = items_mut::<f64, 4>(out.as_slice_mut(), "out")?;
         let tt = flat(t.as_slice(), "t")?;
-        py.detach(|| self.inner.eval_into(o, tt)).map_err(|r| to_py(py, r))
+        py.detach(|| self.inner.eval_into(o, tt))
+            .map_err(|r| to_py(py, r))
     }
 
     #[pyo3(signature = (omega, alpha, t))]
@@ -69,7 +83,8 @@ impl Track {
             None => None,
         };
         let tt = flat(t.as_slice(), "t")?;
-        py.detach(|| self.inner.angular_into(w, a, tt)).map_err(|r| to_py(py, r))
+        py.detach(|| self.inner.angular_into(w, a, tt))
+            .map_err(|r| to_py(py, r))
     }
 
     #[getter]
@@ -90,18 +105,29 @@ impl Track {
 
 /// Frame counts per interval (see `slerp_core::series::allocate_frames`).
 #[pyfunction]
-pub fn allocate_frames(py: Python<'_>, keys: PyReadonlyArray2<'_, f64>, total: u64) -> PyResult<Vec<u64>> {
+pub fn allocate_frames(
+    py: Python<'_>,
+    keys: PyReadonlyArray2<'_, f64>,
+    total: u64,
+) -> PyResult<Vec<u64>> {
     let k = items::<f64, 4>(keys.as_slice(), "rotations")?;
-    py.detach(|| slerp_core::series::allocate_frames_for(k, total)).map_err(|r| to_py(py, r))
+    py.detach(|| slerp_core::series::allocate_frames_for(k, total))
+        .map_err(|r| to_py(py, r))
 }
 
 /// V(q_i) along series of `len` samples.
 #[pyfunction]
-pub fn local_speed(py: Python<'_>, mut out: PyReadwriteArray1<'_, f64>, q: PyReadonlyArray2<'_, f64>, len: usize) -> PyResult<()> {
+pub fn local_speed(
+    py: Python<'_>,
+    mut out: PyReadwriteArray1<'_, f64>,
+    q: PyReadonlyArray2<'_, f64>,
+    len: usize,
+) -> PyResult<()> {
     let _ = q.shape();
     let o = flat_mut(out.as_slice_mut(), "out")?;
     let s = items::<f64, 4>(q.as_slice(), "samples")?;
-    py.detach(|| slerp_core::series::local_speed_into(o, s, len)).map_err(|r| to_py(py, r))
+    py.detach(|| slerp_core::series::local_speed_into(o, s, len))
+        .map_err(|r| to_py(py, r))
 }
 
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {

@@ -1,0 +1,216 @@
+"""Helpers of the lecture's section 5: frames allocated by angle, the local speed V(q_i), and
+the control points of the smooth curves (``double``, ``bisect``, Squad and Bézier controls)."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from slerp import _core
+from slerp._array import Batch, as_real_array, check_choice, check_core, kernels, relocate, result_dtype
+from slerp.errors import InvalidArgumentError, SlerpError
+
+__all__ = ["allocate_frames", "bezier_controls", "bisect", "double", "local_speed", "squad_controls"]
+
+_Q = "quaternions in (x, y, z, w) order"
+
+
+def _keys(rotations: Any) -> np.ndarray:
+    a = as_real_array(rotations, "rotations")
+    if a.ndim != 2 or a.shape[1] != 4:
+        raise InvalidArgumentError(f"rotations must have shape (K, 4) ({_Q}), got shape {a.shape}")
+    return np.ascontiguousarray(a, dtype=np.float64)
+
+
+def allocate_frames(rotations: Any, total_frames: int) -> np.ndarray:
+    """Integer frame counts per key interval, proportional to the angle between consecutive
+    keys (the lecture's reparametrization), summing exactly to ``total_frames``.
+
+    The angle of interval i is the rotation angle between keys i and i+1 (from
+    ``cos = |q_i·q_{i+1}|``, as in the lecture; the sign of a key does not matter). Rounding is
+    by largest remainder: ``floor(total·θ_i/Σθ)`` each, then one more frame to each of the
+    intervals with the largest fractional parts, ties (equal to 1e-9) to the earlier interval. An interval of
+    zero angle gets 0 frames; when every interval has zero angle the frames are shared out
+    evenly (earlier intervals first).
+
+    Parameters
+    ----------
+    rotations : array_like, shape (K, 4)
+        Unit quaternions, K ≥ 2.
+    total_frames : int
+        Frames to share out, ≥ 0.
+
+    Returns
+    -------
+    ndarray of int64, shape (K - 1,)
+
+    Examples
+    --------
+    >>> import numpy as np, slerp
+    >>> keys = slerp.from_axis_angle([0, 0, 1], np.radians([0, 90, 120, 180]))
+    >>> slerp.allocate_frames(keys, 60)
+    array([30, 10, 20])
+    """
+    if not isinstance(total_frames, (int, np.integer)) or isinstance(total_frames, bool) or total_frames < 0:
+        raise InvalidArgumentError(f"total_frames must be an integer >= 0, got {total_frames!r}")
+    k = _keys(rotations)
+    try:
+        counts = _core.allocate_frames(k, int(total_frames))
+    except SlerpError as e:
+        raise relocate(e, (k.shape[0],), {"rotations": (k.shape[0],)}) from None
+    return np.asarray(counts, dtype=np.int64)
+
+
+def local_speed(samples: Any, axis: int = 0) -> np.ndarray:
+    """The lecture's local speed measure ``V(q_i) = ‖q_i − q_{i−1}‖/2 + ‖q_i − q_{i+1}‖/2``.
+
+    Half the chord to each neighbour along ``axis``. Each neighbour is taken on ``q_i``'s
+    hemisphere (``±q_{i±1}``, whichever is nearer), so the measure sees rotations and not the
+    quaternions' signs. At the two ends the one existing neighbour counts twice
+    (``V(q_0) = ‖q_0 − q_1‖``), so a series sampled at constant angular speed has the same V
+    everywhere, ends included. For a small step of rotation angle θ, V ≈ θ/2.
+
+    Parameters
+    ----------
+    samples : array_like, shape (..., 4)
+        Unit quaternions; the series runs along ``axis`` (an axis of ``samples`` other than
+        the last).
+
+    Returns
+    -------
+    ndarray, shape ``samples.shape[:-1]``
+
+    Examples
+    --------
+    >>> import numpy as np, slerp
+    >>> q = slerp.slerp([0, 0, 0, 1.0], slerp.from_axis_angle([1, 0, 0], 1.0), np.linspace(0, 1, 5))
+    >>> slerp.local_speed(q).round(6)  # constant: chord of a 0.25 rad rotation step
+    array([0.124919, 0.124919, 0.124919, 0.124919, 0.124919])
+    """
+    a = as_real_array(samples, "samples")
+    check_core(a, "samples", (4,), _Q)
+    dt = result_dtype(samples)
+    if not isinstance(axis, (int, np.integer)) or isinstance(axis, bool):
+        raise TypeError(f"axis must be an integer, got {axis!r}")
+    nd = a.ndim - 1
+    ax = int(axis) + (a.ndim if axis < 0 else 0)
+    if not 0 <= ax < nd:
+        raise InvalidArgumentError(
+            f"axis {axis} is out of range for samples of shape {a.shape} (an axis other than the last)"
+        )
+    moved = np.ascontiguousarray(np.moveaxis(a, ax, -2), dtype=np.float64)
+    flat = moved.reshape(-1, 4)
+    out = np.empty(flat.shape[0])
+    if flat.shape[0]:
+        try:
+            _core.local_speed(out, flat, moved.shape[-2])
+        except SlerpError as e:
+            idx = [int(i) for i in np.unravel_index(e.index, moved.shape[:-1])]  # type: ignore[attr-defined]
+            idx.insert(ax, idx.pop(-1))
+            raise relocate(e, a.shape[:-1], {"samples": a.shape[:-1]}, tuple(idx)) from None
+    return np.moveaxis(out.reshape(moved.shape[:-1]), -1, ax).astype(dt, copy=False)
+
+
+def _binary(op: str, p: Any, q: Any) -> np.ndarray:
+    ap = as_real_array(p, "p")
+    aq = as_real_array(q, "q")
+    check_core(ap, "p", (4,), _Q)
+    check_core(aq, "q", (4,), _Q)
+    dt = result_dtype(p, q)
+    b = Batch(dt, {"p": (ap, (4,)), "q": (aq, (4,))})
+    out = b.empty((4,))
+    b.call(getattr(kernels(dt), op), out, b["p"], b["q"])
+    return b.shaped(out, (4,))
+
+
+def double(p: Any, q: Any) -> np.ndarray:
+    """The lecture's ``Double(p, q) = 2 (p·q) q − p``: ``p`` reflected through ``q``, the point
+    as far beyond ``q`` on their great circle as ``p`` is before it (``slerp(p, q, 2)``).
+
+    Examples
+    --------
+    >>> import numpy as np, slerp
+    >>> p, q = slerp.from_axis_angle([0, 0, 1], [0.0, 0.3])
+    >>> np.allclose(slerp.double(p, q), slerp.from_axis_angle([0, 0, 1], 0.6))
+    True
+    """
+    return _binary("double", p, q)
+
+
+def bisect(p: Any, q: Any) -> np.ndarray:
+    """The lecture's ``Bisect(p, q) = (p + q) / ‖p + q‖``: the midpoint of the arc from ``p``
+    to ``q`` (``slerp(p, q, 1/2)`` on the oriented path). Antipodal inputs raise
+    DegenerateError.
+
+    Examples
+    --------
+    >>> import numpy as np, slerp
+    >>> p, q = slerp.from_axis_angle([0, 0, 1], [0.0, 0.6])
+    >>> np.allclose(slerp.bisect(p, q), slerp.from_axis_angle([0, 0, 1], 0.3))
+    True
+    """
+    return _binary("bisect", p, q)
+
+
+def _control_track(rotations: Any, times: Any, method: str, placement: str | None, cyclic: bool):
+    from slerp.track import Track
+
+    k = _keys(rotations)
+    t = np.arange(k.shape[0], dtype=np.float64) if times is None else times
+    return Track(t, k, method, extrapolate="cycle" if cyclic else "error", placement=placement)
+
+
+def squad_controls(rotations: Any, times: Any = None, *, cyclic: bool = False) -> np.ndarray:
+    """Squad inner points ``s_i`` of keys (see :class:`slerp.Track`, method ``"squad"``).
+
+    ``s_i = q_i exp(X_i/2)``, ``X_i = −(h_i L⁻ + h_{i−1} L⁺)/(h_{i−1} + h_i)``,
+    ``L± = log(q_i⁻¹ q_{i±1})``: for uniform times (``times=None``) Shoemake's
+    ``q_i exp(−(L⁺ + L⁻)/4)``. Open ends ``s_0 = q_0``, ``s_{K−1} = q_{K−1}``; ``cyclic=True``
+    uses wrap-around neighbours (the last key must be the first key's rotation). Computed for
+    the sign-aligned keys (:attr:`slerp.Track.rotations`).
+
+    Examples
+    --------
+    >>> import numpy as np, slerp
+    >>> keys = slerp.from_axis_angle([0, 0, 1], np.radians([0, 30, 60, 90]))
+    >>> np.allclose(slerp.squad_controls(keys), keys)  # coaxial, evenly spaced: s_i = q_i
+    True
+    """
+    return _control_track(rotations, times, "squad", None, cyclic)._core.controls_a
+
+
+def bezier_controls(
+    rotations: Any, times: Any = None, placement: str = "third", *, cyclic: bool = False
+) -> tuple[np.ndarray, np.ndarray]:
+    """The lecture's spherical Bézier controls ``(a, b)``, each ``(K, 4)``: segment i is the
+    cubic ``q_i, a_i, b_{i+1}, q_{i+1}`` evaluated by De Casteljau with slerp.
+
+    * ``â_n = Bisect(Double(q_{n−1}, q_n), q_{n+1})`` (the lecture's ``a_n``); for non-uniform
+      times ``Double`` becomes ``slerp(q_{n−1}, q_n; 1 + h_n/h_{n−1})``, the point the incoming
+      motion would reach after the outgoing interval.
+    * ``placement="third"`` (default): ``a_n = slerp(q_n, â_n; 1/3)``; ``"literal"``:
+      ``a_n = â_n``. Taken literally, for keys evenly spaced on one great circle ``â_n`` lands
+      on ``q_{n+1}`` and ``b_{n+1}`` on ``q_n``: the speed in a segment is ``3(1 − 2u)²``
+      times its mean (three times the mean at the keys, zero half-way). A third of the way
+      (the Catmull–Rom analogue) gives constant speed there, hence the default.
+    * ``b_n = slerp(q_n, â_n; −f·h_{n−1}/h_n)`` with f = 1/3 or 1 — for uniform times the
+      lecture's ``b_n = Double(a_n, q_n)`` — so the curve is C1 *in time*.
+    * Open ends: the missing neighbour is mirrored, ``â_0 = q_1``, ``b̂_{K−1} = q_{K−2}``.
+    * Neighbours are brought to the same hemisphere before any control is built; the arcs
+      between controls are never flipped.
+
+    Examples
+    --------
+    >>> import numpy as np, slerp
+    >>> keys = slerp.from_axis_angle([0, 0, 1], np.radians([0, 30, 60]))
+    >>> a, b = slerp.bezier_controls(keys)
+    >>> np.degrees(slerp.angle_between(keys, a)).round(9)  # a third of each 30° step
+    array([10., 10., 10.])
+    >>> a, b = slerp.bezier_controls(keys, placement="literal")
+    >>> np.degrees(slerp.angle_between(keys[:2], a[:2])).round(9)  # a_n lands on q_{n+1}
+    array([30., 30.])
+    """
+    check_choice("placement", placement, ("third", "literal"))
+    tr = _control_track(rotations, times, "bezier", placement, cyclic)
+    return tr._core.controls_a, tr._core.controls_b

@@ -1,0 +1,317 @@
+"""Keyframe tracks: the lecture's "series of interpolations" (section 5).
+
+A :class:`Track` holds key times and key rotations, validated and made sign-continuous once at
+construction, with the control points of its method built once; sampling runs in the Rust
+core in one call per array of query times (sorted times cost O(K + M) thanks to a cursor).
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from slerp import _core
+from slerp._array import as_real_array, check_choice, relocate, result_dtype
+from slerp.errors import InvalidArgumentError, SlerpError
+
+__all__ = ["METHODS", "Track"]
+
+#: The interpolation methods a track knows.
+METHODS = ("step", "nlerp", "slerp", "squad", "bezier", "lin_euler", "lin_mat")
+EXTRAPOLATE = ("error", "clamp", "extend", "cycle")
+PLACEMENTS = ("third", "literal")
+
+
+def _times(times: Any) -> np.ndarray:
+    a = as_real_array(times, "times")
+    if a.ndim != 1:
+        raise InvalidArgumentError(f"times must be 1-D (one time per key), got shape {a.shape}")
+    return np.ascontiguousarray(a, dtype=np.float64)
+
+
+def _keys(rotations: Any, n: int) -> np.ndarray:
+    a = as_real_array(rotations, "rotations")
+    if a.ndim != 2 or a.shape[1] != 4:
+        raise InvalidArgumentError(
+            f"rotations must have shape (K, 4) (quaternions in (x, y, z, w) order), got shape "
+            f"{a.shape}"
+        )
+    if a.shape[0] != n:
+        raise InvalidArgumentError(
+            f"rotations has {a.shape[0]} keys but times has {n}: they must have one each"
+        )
+    return np.ascontiguousarray(a, dtype=np.float64)
+
+
+def _core_call(fn, *args, shapes: dict[str, tuple[int, ...]]):
+    try:
+        return fn(*args)
+    except SlerpError as e:
+        arg = getattr(e, "arg", None)
+        shape = shapes.get(arg, ()) if arg else ()
+        raise relocate(e, shape, shapes) from None
+
+
+class Track:
+    """A keyframe track: rotations at key times, interpolated by one method.
+
+    Parameters
+    ----------
+    times : array_like, shape (K,)
+        Key times, finite and strictly increasing (non-uniform spacing is fine), K ≥ 2.
+    rotations : array_like, shape (K, 4)
+        Unit quaternions (x, y, z, w). Their signs do not matter: the first key takes the
+        canonical sign (w ≥ 0) and every next key the sign nearer to its predecessor, once,
+        here; the same rotations with other signs give exactly the same track.
+    method : str
+        ``"step"`` (hold each key), ``"nlerp"``, ``"slerp"`` (piecewise, C0: the angular
+        velocity jumps at keys), ``"squad"`` (Shoemake 1987, C1), ``"bezier"`` (the lecture's
+        spherical Bézier by De Casteljau, C1), ``"lin_euler"`` (needs ``seq``) or
+        ``"lin_mat"`` (piecewise, for comparison).
+    extrapolate : {"error", "clamp", "extend", "cycle"}
+        Outside ``[times[0], times[-1]]``: raise (naming the range), hold the end keys (glTF's
+        rule), continue the first / last segment's curve, or loop with period
+        ``times[-1] - times[0]`` (the last key must then be the first key's rotation; the
+        controls use the wrap-around neighbours so the loop is C1 at the seam).
+    placement : {"third", "literal"}, optional
+        Only for ``"bezier"`` (default ``"third"``): where the control points sit along the
+        tangent, see :func:`slerp.bezier_controls`.
+    seq : str, optional
+        Only for ``"lin_euler"``: the Euler sequence to interpolate in. The keys' angles are
+        those of :func:`slerp.as_euler`, unwrapped so that no angle jumps by more than π.
+
+    Notes
+    -----
+    *At a key time* every method returns that key exactly (the sign-aligned key of
+    :attr:`rotations`). *Squad* uses inner points ``s_i = q_i exp(X_i/2)``,
+    ``X_i = −(h_i L⁻ + h_{i−1} L⁺)/(h_{i−1} + h_i)`` with ``L± = log(q_i⁻¹ q_{i±1})`` and time
+    steps ``h``: Shoemake's points for uniform times, corrected so that the curve is C1 in time
+    for non-uniform ones; ``s_0 = q_0`` and ``s_{K−1} = q_{K−1}``. *Bézier* uses the controls
+    of :func:`slerp.bezier_controls`; segment i is the cubic ``q_i, a_i, b_{i+1}, q_{i+1}``
+    evaluated by De Casteljau with slerp. Both are C1 in time at interior keys (and at a
+    cyclic seam), and for keys evenly spaced on one great circle both reduce to slerp at
+    constant angular speed.
+
+    Examples
+    --------
+    >>> import numpy as np, slerp
+    >>> keys = slerp.from_axis_angle([0, 0, 1], np.radians([0, 90, 180]))
+    >>> tr = slerp.Track([0.0, 1.0, 3.0], keys, method="squad")
+    >>> tr(1.0).round(6)
+    array([0.      , 0.      , 0.707107, 0.707107])
+    >>> tr.angular_velocity([0.5, 2.0]).shape
+    (2, 3)
+    """
+
+    def __init__(
+        self,
+        times: Any,
+        rotations: Any,
+        method: str = "slerp",
+        *,
+        extrapolate: str = "error",
+        placement: str | None = None,
+        seq: str | None = None,
+        _angles: np.ndarray | None = None,
+    ) -> None:
+        t = _times(times)
+        k = _keys(rotations, t.shape[0])
+        check_choice("method", method, METHODS)
+        check_choice("extrapolate", extrapolate, EXTRAPOLATE)
+        if placement is not None:
+            check_choice("placement", placement, PLACEMENTS)
+        if seq is not None and not isinstance(seq, str):
+            raise TypeError(f"seq must be a string such as 'XYZ', got {seq!r}")
+        self._dtype = result_dtype(rotations)
+        shapes = {"times": t.shape, "rotations": t.shape, "angles": t.shape}
+        self._core = _core_call(
+            _core.Track, t, k, method, extrapolate, placement, seq, _angles, shapes=shapes
+        )
+        self._times = t
+        self._times.flags.writeable = False
+        self._method = method
+        self._extrapolate = extrapolate
+        self._placement = ("third" if placement is None else placement) if method == "bezier" else None
+        self._seq = seq
+        keys = np.asarray(self._core.keys, dtype=self._dtype)
+        keys.flags.writeable = False
+        self._keys = keys
+
+    @classmethod
+    def from_euler(
+        cls,
+        times: Any,
+        seq: str,
+        angles: Any,
+        degrees: bool = False,
+        method: str = "slerp",
+        *,
+        extrapolate: str = "error",
+        placement: str | None = None,
+    ) -> Track:
+        """A track from Euler angles ``(K, 3)`` in sequence ``seq`` (see
+        :func:`slerp.from_euler`). With ``method="lin_euler"`` the given angles themselves are
+        interpolated (as given: unwrap them yourself if they jump), in ``seq``.
+
+        Examples
+        --------
+        >>> import slerp
+        >>> tr = slerp.Track.from_euler([0, 1], "ZYX", [[0, 0, 0], [90, 0, 0]], degrees=True)
+        >>> slerp.as_euler(tr(0.5), "ZYX", degrees=True).round(9) + 0.0
+        array([45.,  0.,  0.])
+        """
+        from slerp.convert import from_euler
+
+        q = from_euler(seq, angles, degrees=degrees)
+        a = np.asarray(angles, dtype=np.float64)
+        ang = np.ascontiguousarray(np.radians(a) if degrees else a).reshape(-1, 3)
+        if method == "lin_euler":
+            return cls(times, q, method, extrapolate=extrapolate, placement=placement, seq=seq, _angles=ang)
+        return cls(times, q, method, extrapolate=extrapolate, placement=placement)
+
+    @classmethod
+    def from_matrix(
+        cls,
+        times: Any,
+        m: Any,
+        method: str = "slerp",
+        *,
+        extrapolate: str = "error",
+        placement: str | None = None,
+        seq: str | None = None,
+    ) -> Track:
+        """A track from rotation matrices ``(K, 3, 3)`` or ``(K, 4, 4)`` (nearest rotations,
+        see :func:`slerp.from_matrix`).
+
+        Examples
+        --------
+        >>> import numpy as np, slerp
+        >>> tr = slerp.Track.from_matrix([0, 1], np.stack([np.eye(3), np.diag([1.0, -1, -1])]))
+        >>> np.degrees(slerp.as_rotvec(tr(0.5))).round(9) + 0.0
+        array([90.,  0.,  0.])
+        """
+        from slerp.convert import from_matrix
+
+        return cls(times, from_matrix(m), method, extrapolate=extrapolate, placement=placement, seq=seq)
+
+    # --- read-only views -----------------------------------------------------------------
+
+    @property
+    def times(self) -> np.ndarray:
+        """Key times (read-only)."""
+        return self._times
+
+    @property
+    def rotations(self) -> np.ndarray:
+        """The sign-aligned keys the track interpolates (read-only)."""
+        return self._keys
+
+    @property
+    def method(self) -> str:
+        """The interpolation method."""
+        return self._method
+
+    @property
+    def extrapolate(self) -> str:
+        """The extrapolation rule."""
+        return self._extrapolate
+
+    @property
+    def placement(self) -> str | None:
+        """Bézier control placement (None for other methods)."""
+        return self._placement
+
+    def __repr__(self) -> str:
+        extra = f", placement={self._placement!r}" if self._placement else ""
+        extra += f", seq={self._seq!r}" if self._seq else ""
+        return (
+            f"Track({len(self._times)} keys, t in [{self._times[0]:g}, {self._times[-1]:g}], "
+            f"method={self._method!r}, extrapolate={self._extrapolate!r}{extra})"
+        )
+
+    # --- sampling -------------------------------------------------------------------------
+
+    def _query(self, t: Any) -> tuple[np.ndarray, tuple[int, ...]]:
+        a = as_real_array(t, "t")
+        return np.ascontiguousarray(a, dtype=np.float64).reshape(-1), a.shape
+
+    def __call__(self, t: Any) -> np.ndarray:
+        """Rotations at times ``t`` (any shape), shape ``t.shape + (4,)``."""
+        flat, shape = self._query(t)
+        out = np.empty((flat.shape[0], 4))
+        _core_call(self._core.eval, out, flat, shapes={"t": shape})
+        return out.reshape(shape + (4,)).astype(self._dtype, copy=False)
+
+    def _angular(self, t: Any, accel: bool) -> tuple[np.ndarray, np.ndarray | None]:
+        flat, shape = self._query(t)
+        w = np.empty((flat.shape[0], 3))
+        a = np.empty((flat.shape[0], 3)) if accel else None
+        _core_call(self._core.angular, w, a, flat, shapes={"t": shape})
+        r = (
+            w.reshape(shape + (3,)).astype(self._dtype, copy=False),
+            None if a is None else a.reshape(shape + (3,)).astype(self._dtype, copy=False),
+        )
+        return r
+
+    def angular_velocity(self, t: Any) -> np.ndarray:
+        """World-frame angular velocity ω (rad per time unit) at times ``t``: ``(..., 3)``.
+
+        The exact derivative of the curve (``ω = 2 q̇ q*``, computed by forward-mode
+        differentiation of the same formulas that :meth:`__call__` evaluates), not a finite
+        difference. At an interior key time it is the derivative of the segment that starts
+        there; at the last key, of the segment that ends there. Zero for ``"step"`` and in
+        clamped regions.
+
+        Examples
+        --------
+        >>> import numpy as np, slerp
+        >>> keys = slerp.from_axis_angle([0, 0, 1], [0.0, 1.0])
+        >>> slerp.Track([0.0, 2.0], keys).angular_velocity(1.0).round(12) + 0.0
+        array([0. , 0. , 0.5])
+        """
+        return self._angular(t, False)[0]
+
+    def angular_acceleration(self, t: Any) -> np.ndarray:
+        """World-frame angular acceleration dω/dt (rad per time unit²) at times ``t``:
+        ``(..., 3)``, exact like :meth:`angular_velocity`."""
+        a = self._angular(t, True)[1]
+        assert a is not None
+        return a
+
+    def sample(self, n: int, by: str = "time") -> tuple[np.ndarray, np.ndarray]:
+        """``n`` frames from the first key time to the last: ``(times, rotations)``.
+
+        ``by="time"``: uniform in time. ``by="angle"``: the lecture's reparametrization —
+        frames spread uniformly in the angle swept between keys, i.e. each key interval gets a
+        share of the frames proportional to the angle between its two keys (see
+        :func:`slerp.allocate_frames` for the integer version), spread uniformly in time inside
+        the interval. Intervals of zero angle get no frames; if all have zero angle, frames are
+        uniform in time.
+
+        Examples
+        --------
+        >>> import numpy as np, slerp
+        >>> keys = slerp.from_axis_angle([0, 0, 1], np.radians([0, 90, 120]))
+        >>> t, q = slerp.Track([0.0, 1.0, 2.0], keys).sample(5, by="angle")
+        >>> t.round(6)
+        array([0.      , 0.333333, 0.666667, 1.      , 2.      ])
+        """
+        if not isinstance(n, (int, np.integer)) or isinstance(n, bool) or n < 2:
+            raise InvalidArgumentError(f"n must be an integer >= 2 (frames, both ends included), got {n!r}")
+        check_choice("by", by, ("time", "angle"))
+        t0, t1 = self._times[0], self._times[-1]
+        if by == "time":
+            ts = np.linspace(t0, t1, int(n))
+        else:
+            from slerp.algebra import angle_between
+
+            ang = angle_between(self._keys[:-1].astype(np.float64), self._keys[1:].astype(np.float64))
+            cum = np.concatenate([[0.0], np.cumsum(ang)])
+            if cum[-1] == 0:
+                ts = np.linspace(t0, t1, int(n))
+            else:
+                ts = np.interp(np.linspace(0.0, cum[-1], int(n)), cum, self._times)
+                ts[-1] = t1
+        return ts.astype(np.float64), self(ts)
+
