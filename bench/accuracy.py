@@ -13,9 +13,8 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
-from mpref import ANGLES, worst_error  # noqa: E402
-
 import slerp  # noqa: E402
+from mpref import ANGLES, worst_error  # noqa: E402
 
 
 def scipy_slerp(q0, q1, t):
@@ -35,8 +34,10 @@ def npq_slerp(q0, q1, t):
 def main(n: int = 40) -> None:
     tin = np.linspace(0, 1, 21)
     tout = np.linspace(-5, 5, 41)
-    print(f"{'angle (rad)':>14} {'slerp f64':>11} {'f64 |t|<=5':>11} {'slerp f32':>11} "
-          f"{'scipy':>11} {'npquat':>11}")
+    print(
+        f"{'angle (rad)':>14} {'slerp f64':>11} {'f64 |t|<=5':>11} {'slerp f32':>11} "
+        f"{'scipy':>11} {'npquat':>11}"
+    )
     for a in ANGLES:
         row = [
             worst_error(a, tin, n, 1),

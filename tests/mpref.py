@@ -91,5 +91,7 @@ def worst_error(angle, ts, n=8, seed=0, dtype=np.float64, fn=None):
     for q0, q1 in pairs(angle, n, seed, dtype):
         got = fn(q0, q1, np.asarray(ts, dtype=dtype))
         for t, g in zip(ts, got):
-            worst = max(worst, angle_to(exact_slerp(q0, q1, t), g) / (1 + abs(t) if abs(t) > 1 else 1))
+            worst = max(
+                worst, angle_to(exact_slerp(q0, q1, t), g) / (1 + abs(t) if abs(t) > 1 else 1)
+            )
     return worst

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+
 from mpref import ANGLES, worst_error
 
 T_IN = np.linspace(0, 1, 11)

@@ -4,11 +4,11 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from conftest import random_unit, rot_angle, unit_quaternions
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import slerp
+from conftest import random_unit, rot_angle, unit_quaternions
 
 SET = settings(deadline=None, max_examples=200)
 
@@ -19,7 +19,9 @@ def test_multiply_matches_numpy_quaternion():
     rng = np.random.default_rng(0)
     p = rng.normal(size=(100, 4))
     q = rng.normal(size=(100, 4))
-    ref = npq.as_float_array(npq.from_float_array(slerp.as_wxyz(p)) * npq.from_float_array(slerp.as_wxyz(q)))
+    ref = npq.as_float_array(
+        npq.from_float_array(slerp.as_wxyz(p)) * npq.from_float_array(slerp.as_wxyz(q))
+    )
     assert np.allclose(slerp.as_wxyz(slerp.multiply(p, q)), ref, atol=1e-14)
 
 
@@ -119,7 +121,14 @@ def test_canonical_tie_rule():
         ]
     )
     assert np.array_equal(
-        c, [[-1.0, -2, -3, 0.5], [1.0, -2, -3, -0.0], [-0.0, 2, -3, -0.0], [0.0, -0.0, 3, 0.0], [1.0, 0, 0, 0.5]]
+        c,
+        [
+            [-1.0, -2, -3, 0.5],
+            [1.0, -2, -3, -0.0],
+            [-0.0, 2, -3, -0.0],
+            [0.0, -0.0, 3, 0.0],
+            [1.0, 0, 0, 0.5],
+        ],
     )
 
 

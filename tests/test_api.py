@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from conftest import random_unit
 
 import slerp
+from conftest import random_unit
 
 RNG = np.random.default_rng(0)
 Q0 = random_unit(RNG, (3, 1))
@@ -53,7 +53,10 @@ def test_other_numeric_becomes_float64():
     assert slerp.normalize(np.array([0, 0, 0, 2], dtype=np.int32)).dtype == np.float64
     # mixing float32 with float64 gives float64; a Python float does not widen float32
     assert slerp.slerp(Q1.astype(np.float32), Q1.astype(np.float64), 0.5).dtype == np.float64
-    assert slerp.slerp(Q1.astype(np.float32), Q1.astype(np.float32), np.float64(0.5)).dtype == np.float64
+    assert (
+        slerp.slerp(Q1.astype(np.float32), Q1.astype(np.float32), np.float64(0.5)).dtype
+        == np.float64
+    )
     assert slerp.slerp(Q1.astype(np.float32), Q1.astype(np.float32), 0.5).dtype == np.float32
 
 
@@ -62,7 +65,7 @@ def test_inputs_not_mutated_and_outputs_new():
     b = Q1[::-1].copy()
     t = np.linspace(0, 1, 5)
     copies = [a.copy(), b.copy(), t.copy()]
-    r = slerp.slerp(a, b, t)
+    slerp.slerp(a, b, t)
     for x, c in zip((a, b, t), copies):
         assert np.array_equal(x, c)
     r0 = slerp.slerp(a, b, 0.0)

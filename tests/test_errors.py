@@ -26,7 +26,9 @@ def test_error_classes_are_value_errors():
 def test_not_unit_names_argument_and_index():
     q0 = np.tile(Q, (3, 2, 1))
     q0[2, 1] = [0, 0, 0, 1.5]
-    with pytest.raises(slerp.NotUnitError, match=r"^q0\[2, 1\] is not a unit quaternion \(norm 1.5") as e:
+    with pytest.raises(
+        slerp.NotUnitError, match=r"^q0\[2, 1\] is not a unit quaternion \(norm 1.5"
+    ) as e:
         slerp.slerp(q0, R, 0.5)
     assert e.value.arg == "q0"
     assert e.value.index == (2, 1)
@@ -64,19 +66,25 @@ def test_nonfinite_t():
 
 
 def test_last_axis_not_4():
-    with pytest.raises(slerp.InvalidArgumentError, match=r"q0 must have shape \(\.\.\., 4\).*got shape \(3,\)"):
+    with pytest.raises(
+        slerp.InvalidArgumentError, match=r"q0 must have shape \(\.\.\., 4\).*got shape \(3,\)"
+    ):
         slerp.slerp([0, 0, 1.0], R, 0.5)
     with pytest.raises(ValueError, match=r"q must have shape \(\.\.\., 4\)"):
         slerp.normalize(np.zeros((2, 5)))
 
 
 def test_shapes_do_not_broadcast():
-    with pytest.raises(slerp.InvalidArgumentError, match=r"do not broadcast.*q0 \(3,\), q1 \(2,\), t \(\)"):
+    with pytest.raises(
+        slerp.InvalidArgumentError, match=r"do not broadcast.*q0 \(3,\), q1 \(2,\), t \(\)"
+    ):
         slerp.slerp(np.tile(Q, (3, 1)), np.tile(R, (2, 1)), 0.5)
 
 
 def test_unknown_path():
-    with pytest.raises(slerp.InvalidArgumentError, match=r"path must be one of \['short', 'oriented'\], got 'long'"):
+    with pytest.raises(
+        slerp.InvalidArgumentError, match=r"path must be one of \['short', 'oriented'\], got 'long'"
+    ):
         slerp.slerp(Q, R, 0.5, path="long")
     with pytest.raises(TypeError, match=r"path must be a string"):
         slerp.slerp(Q, R, 0.5, path=1)
@@ -133,7 +141,10 @@ def test_slerp_nd_errors():
 
 def test_lin_mat_180_degrees_midpoint_raises():
     r = slerp.as_matrix([0, 0, 1.0, 0])  # 180° about z
-    with pytest.raises(slerp.DegenerateError, match=r"^t\[1\] gives a blend of m0 and m1 that has no unique nearest rotation"):
+    with pytest.raises(
+        slerp.DegenerateError,
+        match=r"^t\[1\] gives a blend of m0 and m1 that has no unique nearest rotation",
+    ):
         slerp.lin_mat(np.eye(3), r, [0.25, 0.5, 0.75])
     raw = slerp.lin_mat(np.eye(3), r, 0.5, project=False)
     assert np.allclose(raw, np.diag([0, 0, 1.0]))

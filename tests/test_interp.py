@@ -4,10 +4,10 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from conftest import random_unit, rot_angle, ts, unit_quaternions
 from hypothesis import given, settings
 
 import slerp
+from conftest import random_unit, rot_angle, ts, unit_quaternions
 
 SET = settings(deadline=None, max_examples=200)
 
@@ -181,4 +181,6 @@ def test_slerp_nd_equals_quaternion_slerp_oriented():
     rng = np.random.default_rng(9)
     q0, q1 = random_unit(rng, 30), random_unit(rng, 30)
     t = rng.uniform(-1, 2, 30)
-    assert np.allclose(slerp.slerp_nd(q0, q1, t), slerp.slerp(q0, q1, t, path="oriented"), atol=1e-14)
+    assert np.allclose(
+        slerp.slerp_nd(q0, q1, t), slerp.slerp(q0, q1, t, path="oriented"), atol=1e-14
+    )

@@ -4,10 +4,10 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from conftest import random_unit, rot_angle, ts, ts_wide, unit_quaternions
 from hypothesis import given, settings
 
 import slerp
+from conftest import random_unit, rot_angle, ts, ts_wide, unit_quaternions
 
 SET = settings(deadline=None, max_examples=300)
 EPS = np.finfo(np.float64).eps

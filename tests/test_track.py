@@ -4,11 +4,11 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from conftest import rot_angle
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import slerp
+from conftest import rot_angle
 
 METHODS = ["step", "nlerp", "slerp", "squad", "bezier", "lin_euler", "lin_mat"]
 SMOOTH = [("squad", None), ("bezier", "third"), ("bezier", "literal")]
@@ -234,7 +234,9 @@ def test_numpy_quaternion_flips_inner_arcs_we_do_not():
 
 def test_extrapolate_error_names_range():
     tr = slerp.Track([0.0, 1.0, 2.0], walk(3))
-    with pytest.raises(slerp.TimesError, match=r"^t\[1, 0\] is 2.5, outside the track's time range \[0, 2\]"):
+    with pytest.raises(
+        slerp.TimesError, match=r"^t\[1, 0\] is 2.5, outside the track's time range \[0, 2\]"
+    ):
         tr([[0.5, 1.0], [2.5, 0.0]])
 
 
@@ -265,7 +267,9 @@ def test_extrapolate_extend_continues_the_end_segments(method):
 
 
 def test_cycle_needs_a_closed_track():
-    with pytest.raises(slerp.DegenerateError, match=r"rotations\[3\] must be the same rotation as rotations\[0\]"):
+    with pytest.raises(
+        slerp.DegenerateError, match=r"rotations\[3\] must be the same rotation as rotations\[0\]"
+    ):
         slerp.Track(np.arange(4.0), walk(4), extrapolate="cycle")
 
 
@@ -275,7 +279,11 @@ def test_cycle_needs_a_closed_track():
 def test_allocate_frames_90_30_60():
     keys = slerp.from_axis_angle([0, 0, 1], np.radians([0, 90, 120, 180]))
     assert slerp.allocate_frames(keys, 60).tolist() == [30, 10, 20]
-    assert slerp.allocate_frames(keys * np.array([[1], [-1], [1], [-1]]), 60).tolist() == [30, 10, 20]
+    assert slerp.allocate_frames(keys * np.array([[1], [-1], [1], [-1]]), 60).tolist() == [
+        30,
+        10,
+        20,
+    ]
 
 
 @settings(deadline=None, max_examples=200)
@@ -326,7 +334,10 @@ def test_local_speed_constant_for_slerp_and_ends():
 
 
 def test_times_not_strictly_increasing():
-    with pytest.raises(slerp.TimesError, match=r"^times\[2\] is 1 after 1 at index 1: key times must be strictly increasing"):
+    with pytest.raises(
+        slerp.TimesError,
+        match=r"^times\[2\] is 1 after 1 at index 1: key times must be strictly increasing",
+    ):
         slerp.Track([0.0, 1.0, 1.0], walk(3))
     with pytest.raises(slerp.TimesError, match=r"^times\[1\] "):
         slerp.Track([0.0, -1.0, 2.0], walk(3))
@@ -358,11 +369,17 @@ def test_non_unit_keys():
 
 
 def test_unknown_options():
-    with pytest.raises(slerp.InvalidArgumentError, match=r"method must be one of \['step', 'nlerp', 'slerp', 'squad', 'bezier', 'lin_euler', 'lin_mat'\], got 'cubic'"):
+    with pytest.raises(
+        slerp.InvalidArgumentError,
+        match=r"method must be one of \['step', 'nlerp', 'slerp', 'squad', 'bezier', "
+        r"'lin_euler', 'lin_mat'\], got 'cubic'",
+    ):
         slerp.Track([0.0, 1.0], walk(2), "cubic")
     with pytest.raises(slerp.InvalidArgumentError, match="extrapolate must be one of"):
         slerp.Track([0.0, 1.0], walk(2), extrapolate="wrap")
-    with pytest.raises(slerp.InvalidArgumentError, match="placement is only used by method 'bezier'"):
+    with pytest.raises(
+        slerp.InvalidArgumentError, match="placement is only used by method 'bezier'"
+    ):
         slerp.Track([0.0, 1.0], walk(2), "squad", placement="third")
     with pytest.raises(slerp.InvalidArgumentError, match="seq is needed by method 'lin_euler'"):
         slerp.Track([0.0, 1.0], walk(2), "lin_euler")
@@ -372,7 +389,9 @@ def test_unknown_options():
 
 def test_lin_mat_track_rejects_180_degree_neighbours():
     keys = np.array([[0, 0, 0, 1.0], [0, 0, 1.0, 0]])
-    with pytest.raises(slerp.DegenerateError, match=r"rotations\[1\] is 180 degrees from rotations\[0\]"):
+    with pytest.raises(
+        slerp.DegenerateError, match=r"rotations\[1\] is 180 degrees from rotations\[0\]"
+    ):
         slerp.Track([0.0, 1.0], keys, "lin_mat")
 
 
@@ -407,7 +426,9 @@ def test_from_euler_and_from_matrix():
     ang = np.array([[0, 0, 0], [90, 10, 0], [180, 20, 5.0]])
     tr = slerp.Track.from_euler([0, 1, 2], "ZYX", ang, degrees=True, method="lin_euler")
     assert np.allclose(
-        tr(0.5), slerp.from_euler("ZYX", (ang[0] + ang[1]) / 2, degrees=True) * np.sign(tr(0.5)[3]), atol=1e-15
+        tr(0.5),
+        slerp.from_euler("ZYX", (ang[0] + ang[1]) / 2, degrees=True) * np.sign(tr(0.5)[3]),
+        atol=1e-15,
     )
     m = slerp.as_matrix(slerp.from_euler("ZYX", ang, degrees=True))
     t2 = slerp.Track.from_matrix([0, 1, 2], m, "squad")

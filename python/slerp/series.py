@@ -8,10 +8,25 @@ from typing import Any
 import numpy as np
 
 from slerp import _core
-from slerp._array import Batch, as_real_array, check_choice, check_core, kernels, relocate, result_dtype
+from slerp._array import (
+    Batch,
+    as_real_array,
+    check_choice,
+    check_core,
+    kernels,
+    relocate,
+    result_dtype,
+)
 from slerp.errors import InvalidArgumentError, SlerpError
 
-__all__ = ["allocate_frames", "bezier_controls", "bisect", "double", "local_speed", "squad_controls"]
+__all__ = [
+    "allocate_frames",
+    "bezier_controls",
+    "bisect",
+    "double",
+    "local_speed",
+    "squad_controls",
+]
 
 _Q = "quaternions in (x, y, z, w) order"
 
@@ -30,9 +45,9 @@ def allocate_frames(rotations: Any, total_frames: int) -> np.ndarray:
     The angle of interval i is the rotation angle between keys i and i+1 (from
     ``cos = |q_i·q_{i+1}|``, as in the lecture; the sign of a key does not matter). Rounding is
     by largest remainder: ``floor(total·θ_i/Σθ)`` each, then one more frame to each of the
-    intervals with the largest fractional parts, ties (equal to 1e-9) to the earlier interval. An interval of
-    zero angle gets 0 frames; when every interval has zero angle the frames are shared out
-    evenly (earlier intervals first).
+    intervals with the largest fractional parts, ties (equal to 1e-9) to the earlier
+    interval. An interval of zero angle gets 0 frames; when every interval has zero angle
+    the frames are shared out evenly (earlier intervals first).
 
     Parameters
     ----------
@@ -52,7 +67,11 @@ def allocate_frames(rotations: Any, total_frames: int) -> np.ndarray:
     >>> slerp.allocate_frames(keys, 60)
     array([30, 10, 20])
     """
-    if not isinstance(total_frames, (int, np.integer)) or isinstance(total_frames, bool) or total_frames < 0:
+    if (
+        not isinstance(total_frames, (int, np.integer))
+        or isinstance(total_frames, bool)
+        or total_frames < 0
+    ):
         raise InvalidArgumentError(f"total_frames must be an integer >= 0, got {total_frames!r}")
     k = _keys(rotations)
     try:
@@ -97,7 +116,8 @@ def local_speed(samples: Any, axis: int = 0) -> np.ndarray:
     ax = int(axis) + (a.ndim if axis < 0 else 0)
     if not 0 <= ax < nd:
         raise InvalidArgumentError(
-            f"axis {axis} is out of range for samples of shape {a.shape} (an axis other than the last)"
+            f"axis {axis} is out of range for samples of shape {a.shape} "
+            "(an axis other than the last)"
         )
     moved = np.ascontiguousarray(np.moveaxis(a, ax, -2), dtype=np.float64)
     flat = moved.reshape(-1, 4)

@@ -132,7 +132,9 @@ class Track:
         self._times.flags.writeable = False
         self._method = method
         self._extrapolate = extrapolate
-        self._placement = ("third" if placement is None else placement) if method == "bezier" else None
+        self._placement = (
+            ("third" if placement is None else placement) if method == "bezier" else None
+        )
         self._seq = seq
         keys = np.asarray(self._core.keys, dtype=self._dtype)
         keys.flags.writeable = False
@@ -167,7 +169,9 @@ class Track:
         a = np.asarray(angles, dtype=np.float64)
         ang = np.ascontiguousarray(np.radians(a) if degrees else a).reshape(-1, 3)
         if method == "lin_euler":
-            return cls(times, q, method, extrapolate=extrapolate, placement=placement, seq=seq, _angles=ang)
+            return cls(
+                times, q, method, extrapolate=extrapolate, placement=placement, seq=seq, _angles=ang
+            )
         return cls(times, q, method, extrapolate=extrapolate, placement=placement)
 
     @classmethod
@@ -193,7 +197,9 @@ class Track:
         """
         from slerp.convert import from_matrix
 
-        return cls(times, from_matrix(m), method, extrapolate=extrapolate, placement=placement, seq=seq)
+        return cls(
+            times, from_matrix(m), method, extrapolate=extrapolate, placement=placement, seq=seq
+        )
 
     # --- read-only views -----------------------------------------------------------------
 
@@ -298,7 +304,9 @@ class Track:
         array([0.      , 0.333333, 0.666667, 1.      , 2.      ])
         """
         if not isinstance(n, (int, np.integer)) or isinstance(n, bool) or n < 2:
-            raise InvalidArgumentError(f"n must be an integer >= 2 (frames, both ends included), got {n!r}")
+            raise InvalidArgumentError(
+                f"n must be an integer >= 2 (frames, both ends included), got {n!r}"
+            )
         check_choice("by", by, ("time", "angle"))
         t0, t1 = self._times[0], self._times[-1]
         if by == "time":
@@ -306,7 +314,9 @@ class Track:
         else:
             from slerp.algebra import angle_between
 
-            ang = angle_between(self._keys[:-1].astype(np.float64), self._keys[1:].astype(np.float64))
+            ang = angle_between(
+                self._keys[:-1].astype(np.float64), self._keys[1:].astype(np.float64)
+            )
             cum = np.concatenate([[0.0], np.cumsum(ang)])
             if cum[-1] == 0:
                 ts = np.linspace(t0, t1, int(n))
@@ -314,4 +324,3 @@ class Track:
                 ts = np.interp(np.linspace(0.0, cum[-1], int(n)), cum, self._times)
                 ts[-1] = t1
         return ts.astype(np.float64), self(ts)
-
