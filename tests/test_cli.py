@@ -51,3 +51,18 @@ def test_console_script_installed():
         [sys.executable, "-m", "slerp.cli", "--help"], capture_output=True, text=True, check=True
     ).stdout
     assert re.search(r"demo\s+Compare", out)
+
+
+def test_demo_series_shows_jumps_for_slerp_only():
+    from slerp.demo import key_speeds
+
+    ks = key_speeds()
+    for r in ks:
+        jump = abs(r.after - r.before)
+        if r.method == "slerp":
+            assert jump > 1.0
+        else:
+            assert jump <= 1e-9 * r.after
+    res = CliRunner().invoke(main, ["demo"], terminal_width=140)
+    assert "frames allocated by angle" in res.output
+    assert f"{ks[0].after:.6f}" in res.output

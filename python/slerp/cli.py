@@ -18,19 +18,23 @@ def main() -> None:
 
 @main.command()
 def demo() -> None:
-    """Compare LinEuler, LinMat, Lerp, nlerp and Slerp between a built-in pair of rotations.
+    """Compare the lecture's methods on built-in rotations.
 
     \b
-    For t = 0, 0.25, 0.5, 0.75, 1 it prints the angle reached from the start, the angle of
-    each step, and the distance of the (unnormalised) quaternion from the unit sphere.
+    Between two rotations: LinEuler, LinMat, Lerp, nlerp and Slerp at t = 0, 0.25, 0.5,
+    0.75, 1 - the angle reached from the start, the angle of each step, and the distance of
+    the (unnormalised) quaternion from the unit sphere.
+    Through a series of keys: piecewise slerp, squad and bezier - the angular speed on both
+    sides of each key - and the frames allocated to each interval by angle.
 
     \b
     Example:
       slerp demo
     """
-    from slerp.demo import print_table
+    from slerp.demo import print_series, print_table
 
     print_table()
+    print_series()
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -15,6 +15,13 @@ E1 = np.array([120.0, 40.0, -30.0])
 TS = np.array([0.0, 0.25, 0.5, 0.75, 1.0])
 METHODS = ("LinEuler", "LinMat", "Lerp", "nlerp", "Slerp")
 
+#: The built-in keyframe series: times (s) and intrinsic ZYX Euler angles (degrees).
+SERIES_TIMES = np.array([0.0, 1.0, 1.5, 3.0, 4.0])
+SERIES_EULER = np.array(
+    [[0, 0, 0], [90, 20, 0], [120, 60, -30], [200, 30, 10], [260, 0, 0]], dtype=float
+)
+SERIES_METHODS = (("slerp", None), ("squad", None), ("bezier", "third"), ("bezier", "literal"))
+
 
 @dataclass
 class Row:
@@ -90,3 +97,74 @@ def print_table(console=None) -> None:
             end_section=r.t == TS[-1],
         )
     console.print(table)
+
+
+@dataclass
+class KeySpeed:
+    method: str
+    key: int
+    before: float  # deg/s, just before the key
+    after: float  # deg/s, at the key (the segment that starts there)
+
+
+def series_tracks() -> dict[str, sl.Track]:
+    """The built-in series as one track per method."""
+    out = {}
+    for m, p in SERIES_METHODS:
+        name = m if p is None else f"{m} ({p})"
+        out[name] = sl.Track.from_euler(
+            SERIES_TIMES, SEQ, SERIES_EULER, degrees=True, method=m, placement=p
+        )
+    return out
+
+
+def key_speeds() -> list[KeySpeed]:
+    """Angular speed on both sides of each interior key, for each method."""
+    rows_ = []
+    for name, tr in series_tracks().items():
+        for i in range(1, len(SERIES_TIMES) - 1):
+            t = SERIES_TIMES[i]
+            before = np.linalg.norm(tr.angular_velocity(np.nextafter(t, -np.inf)))
+            after = np.linalg.norm(tr.angular_velocity(t))
+            rows_.append(KeySpeed(name, i, float(np.degrees(before)), float(np.degrees(after))))
+    return rows_
+
+
+def print_series(console=None, total_frames: int = 60) -> None:
+    """Print the keyframe-series table: angular speed at the keys, and frames by angle."""
+    from rich.console import Console
+    from rich.table import Table
+
+    console = console or Console()
+    table = Table(
+        title=(
+            "A series of 5 keys (t = " + ", ".join(f"{t:g}" for t in SERIES_TIMES) + " s): "
+            "angular speed on both sides of each interior key — piecewise slerp jumps, "
+            "squad and bezier are continuous"
+        )
+    )
+    for col in ("method", "key", "speed before (°/s)", "speed after (°/s)", "jump (°/s)"):
+        table.add_column(col, justify="right")
+    ks = key_speeds()
+    for k, r in enumerate(ks):
+        last = k + 1 == len(ks) or ks[k + 1].method != r.method
+        table.add_row(
+            r.method,
+            str(r.key),
+            f"{r.before:.6f}",
+            f"{r.after:.6f}",
+            f"{r.after - r.before:+.2e}",
+            end_section=last,
+        )
+    console.print(table)
+    keys = sl.from_euler(SEQ, SERIES_EULER, degrees=True)
+    frames = sl.allocate_frames(keys, total_frames)
+    angles = np.degrees(sl.angle_between(keys[:-1], keys[1:]))
+    alloc = Table(
+        title=f"{total_frames} frames allocated by angle (the lecture's reparametrization)"
+    )
+    for col in ("interval", "angle (°)", "frames"):
+        alloc.add_column(col, justify="right")
+    for i, (a, f) in enumerate(zip(angles, frames)):
+        alloc.add_row(f"{i} → {i + 1}", f"{a:.3f}", str(int(f)))
+    console.print(alloc)
