@@ -1,0 +1,489 @@
+"""The report's figures: matplotlib (Agg), rendered to inline SVG strings.
+
+Each ``fig_*`` function takes the measured data of :mod:`slerp.report.compute` and returns one
+``<svg>`` element (text kept as text: ``svg.fonttype = "none"``, so the page stays small and the
+labels are searchable). Only drawing happens here: the numbers come from ``compute``.
+"""
+
+from __future__ import annotations
+
+import io
+import re
+
+import matplotlib
+
+matplotlib.use("Agg")
+
+import matplotlib.pyplot as plt  # noqa: E402
+import matplotlib.ticker  # noqa: E402
+import numpy as np  # noqa: E402
+
+import slerp as sl  # noqa: E402
+from slerp.report.compute import PAIR_METHODS as PAIR_METHODS_LABEL  # noqa: E402
+from slerp.report.compute import Pair, Series, plane_basis  # noqa: E402
+
+#: One colour and line style per method, the same in every figure and in the viewer.
+PAIR_STYLE = {
+    "lin_euler": ("#d62728", "-"),
+    "lin_mat": ("#9467bd", "-"),
+    "lerp": ("#ff7f0e", (0, (5, 3))),
+    "nlerp": ("#2ca02c", "-"),
+    "slerp": ("#1f77b4", "-"),
+}
+SERIES_STYLE = {
+    "slerp": ("#1f77b4", "-"),
+    "squad": ("#2ca02c", "-"),
+    "bezier": ("#d62728", "-"),
+    "bezier_literal": ("#8c564b", "-"),
+}
+EXTRA_COLOURS = ["#e377c2", "#17becf", "#bcbd22", "#7f7f7f", "#ff7f0e", "#9467bd"]
+
+RC = {
+    "svg.fonttype": "none",
+    "svg.hashsalt": "slerp-report",
+    "font.family": "DejaVu Sans",
+    "font.size": 9.5,
+    "axes.titlesize": 10.5,
+    "axes.labelsize": 9.5,
+    "legend.fontsize": 8.5,
+    "axes.grid": True,
+    "grid.color": "#dddddd",
+    "grid.linewidth": 0.6,
+    "axes.spines.top": False,
+    "axes.spines.right": False,
+    "lines.linewidth": 1.6,
+}
+
+
+def series_style(names: list[str]) -> dict[str, tuple[str, object]]:
+    """Colours for the series methods and any extra tracks, in order."""
+    out, extra = {}, iter(EXTRA_COLOURS * 4)
+    for n in names:
+        out[n] = SERIES_STYLE.get(n) or (next(extra), "-")
+    return out
+
+
+def to_svg(fig) -> str:
+    """The figure as one ``<svg>`` element, without XML prolog or fixed size (CSS sizes it)."""
+    buf = io.StringIO()
+    fig.savefig(buf, format="svg", bbox_inches="tight", metadata={"Date": None})
+    plt.close(fig)
+    s = buf.getvalue()
+    s = s[s.index("<svg") :]
+    # drop the fixed width/height (keep the viewBox) so the figure scales with its column
+    head_end = s.index(">")
+    head = re.sub(r'\s(width|height)="[^"]*"', "", s[:head_end])
+    return head + ' preserveAspectRatio="xMidYMid meet"' + s[head_end:]
+
+
+# --- helpers ---------------------------------------------------------------------------------
+
+
+def body_axis(q: np.ndarray, axis: int) -> np.ndarray:
+    """World direction of body axis ``axis`` (0, 1, 2 = x, y, z) for rotations q (..., 4)."""
+    return sl.as_matrix(q)[..., :, axis]
+
+
+def moving_axis(qs: list[np.ndarray]) -> int:
+    """The body axis that travels farthest along the given rotation series."""
+    best, best_len = 0, -1.0
+    for ax in range(3):
+        length = 0.0
+        for q in qs:
+            v = body_axis(q, ax)
+            length += float(np.linalg.norm(np.diff(v, axis=0), axis=-1).sum())
+        if length > best_len + 1e-12:
+            best, best_len = ax, length
+    return best
+
+
+def _view_angles(points: np.ndarray) -> tuple[float, float]:
+    """mplot3d (elev, azim) that look at the mean direction of the points."""
+    m = points.reshape(-1, 3).mean(axis=0)
+    if np.linalg.norm(m) < 1e-9:
+        return 25.0, -60.0
+    m = m / np.linalg.norm(m)
+    elev = float(np.degrees(np.arcsin(np.clip(m[2], -1, 1))))
+    azim = float(np.degrees(np.arctan2(m[1], m[0])))
+    return float(np.clip(elev, -60, 60)), azim
+
+
+def _sphere(ax, alpha=0.25) -> None:
+    u = np.linspace(0, 2 * np.pi, 25)
+    v = np.linspace(0, np.pi, 13)
+    x = np.outer(np.cos(u), np.sin(v))
+    y = np.outer(np.sin(u), np.sin(v))
+    z = np.outer(np.ones_like(u), np.cos(v))
+    ax.plot_wireframe(x, y, z, color="#b0b0b0", linewidth=0.4, alpha=alpha)
+    ax.set_box_aspect((1, 1, 1))
+    ax.set_xlim(-1, 1)
+    ax.set_ylim(-1, 1)
+    ax.set_zlim(-1, 1)
+    for a in (ax.xaxis, ax.yaxis, ax.zaxis):
+        a.set_pane_color((1, 1, 1, 0))
+        a._axinfo["grid"]["color"] = "#eeeeee"
+    ax.set_xticks([-1, 0, 1])
+    ax.set_yticks([-1, 0, 1])
+    ax.set_zticks([-1, 0, 1])
+    ax.tick_params(labelsize=7.5, pad=0)
+
+
+def _legend_below(fig, ax, n: int) -> None:
+    """The legend of a 3D plot, under it, so that it hides nothing."""
+    fig.legend(
+        *ax.get_legend_handles_labels(),
+        loc="lower center",
+        ncol=min(n, 3),
+        fontsize=8.5,
+        frameon=False,
+        bbox_to_anchor=(0.5, -0.02),
+    )
+
+
+AXIS_NAMES = "xyz"
+
+
+# --- figure 1: the lecture's LERP/SLERP ------------------------------------------------------
+
+
+def fig_quarters(pair: Pair) -> str:
+    """The chord cut in 4 equal parts (Lerp) vs the angle cut in 4 equal angles (Slerp), in
+    the plane of the two keys, which cuts the quaternion sphere along a great circle."""
+    e1, e2 = plane_basis(pair.q0, pair.q1)
+    q = pair.quarters
+
+    def xy(p):
+        p = np.asarray(p, dtype=np.float64)
+        return p @ e1, p @ e2
+
+    with plt.rc_context(RC):
+        fig, ax = plt.subplots(figsize=(6.6, 4.6))
+        omega = pair.angle / 2
+        th = np.linspace(-0.15 * omega - 0.05, 1.15 * omega + 0.05, 300)
+        ax.plot(np.cos(th), np.sin(th), color="#bbbbbb", lw=1, zorder=1)
+        th = np.linspace(0, omega, 200)
+        ax.plot(np.cos(th), np.sin(th), color="#1f77b4", lw=2.2, zorder=2, label="great arc")
+        lx, ly = xy(q["lerp"])
+        ax.plot(lx, ly, color="#ff7f0e", lw=1.6, ls=(0, (5, 3)), zorder=2, label="chord (Lerp)")
+        ux, uy = xy(q["lerp_unit"])
+        for c, d in zip(ux, uy):
+            ax.plot([0, c], [0, d], color="#ff7f0e", lw=0.6, ls=":", zorder=1)
+        ax.plot([0], [0], "k+", ms=8)
+        ax.annotate("0", (0, 0), textcoords="offset points", xytext=(-10, -12))
+        ax.scatter(lx, ly, marker="s", s=28, color="#ff7f0e", zorder=4, label="Lerp, t = k/4")
+        ax.scatter(
+            ux,
+            uy,
+            marker="D",
+            s=22,
+            facecolor="white",
+            edgecolor="#ff7f0e",
+            zorder=4,
+            label="Lerp normalised (nlerp)",
+        )
+        sx, sy = xy(q["slerp"])
+        ax.scatter(sx, sy, marker="o", s=34, color="#1f77b4", zorder=5, label="Slerp, t = k/4")
+        # the measured angle of each part, outside (Slerp) and inside (Lerp) the arc
+        ang_s = np.arctan2(sy, sx)
+        ang_l = np.arctan2(uy, ux)
+        sp = np.degrees(sl.angle_between(q["slerp"][:-1], q["slerp"][1:]))
+        lp = np.degrees(sl.angle_between(q["lerp_unit"][:-1], q["lerp_unit"][1:]))
+        for k in range(4):
+            m = 0.5 * (ang_s[k] + ang_s[k + 1])
+            ax.text(
+                1.1 * np.cos(m),
+                1.1 * np.sin(m),
+                f"{sp[k]:.2f}°",
+                color="#1f77b4",
+                ha="center",
+                va="center",
+                fontsize=8.5,
+            )
+            m = 0.5 * (ang_l[k] + ang_l[k + 1])
+            ax.text(
+                0.8 * np.cos(m),
+                0.8 * np.sin(m),
+                f"{lp[k]:.2f}°",
+                color="#c85a00",
+                ha="center",
+                va="center",
+                fontsize=8.5,
+            )
+        ax.annotate("q0", (sx[0], sy[0]), textcoords="offset points", xytext=(6, -10))
+        ax.annotate("q1", (sx[-1], sy[-1]), textcoords="offset points", xytext=(6, 4))
+        pts_x = np.concatenate([np.cos(th), lx, [0.0]])
+        pts_y = np.concatenate([np.sin(th), ly, [0.0]])
+        pad = 0.22
+        ax.set_xlim(min(pts_x.min(), 0) - pad, pts_x.max() + pad)
+        ax.set_ylim(min(pts_y.min(), 0) - pad, pts_y.max() + pad)
+        ax.set_aspect("equal")
+        ax.set_xlabel("component along q0 (unit quaternion)")
+        ax.set_ylabel("component along q1 ⊥ q0 (unit quaternion)")
+        ax.set_title("Lerp cuts the chord in 4 equal parts, Slerp the angle in 4 equal angles")
+        ax.legend(loc="upper left", framealpha=0.9)
+        return to_svg(fig)
+
+
+# --- figure 2: paths between two rotations ---------------------------------------------------
+
+
+def fig_pair_axis(pair: Pair) -> tuple[str, int]:
+    """The trace on S² of the body axis that moves most, for each method; returns the SVG and
+    the axis index."""
+    qs = [m.unit for m in pair.methods.values()]
+    axis = moving_axis(qs) if qs else 0
+    with plt.rc_context(RC):
+        fig = plt.figure(figsize=(5.6, 5.0))
+        ax = fig.add_subplot(projection="3d")
+        _sphere(ax)
+        allv = []
+        for name, m in pair.methods.items():
+            c, ls = PAIR_STYLE[name]
+            v = body_axis(m.unit, axis)
+            allv.append(v)
+            ax.plot(v[:, 0], v[:, 1], v[:, 2], color=c, ls=ls, label=m.label, lw=1.8)
+            ax.scatter(v[::25, 0], v[::25, 1], v[::25, 2], color=c, s=8, depthshade=False)
+        if allv:
+            v0 = body_axis(pair.q0, axis)
+            v1 = body_axis(pair.q1, axis)
+            ax.scatter(*v0, color="k", s=30, marker="o", depthshade=False)
+            ax.scatter(*v1, color="k", s=40, marker="*", depthshade=False)
+            ax.text(*(v0 * 1.12), "start", fontsize=8)
+            ax.text(*(v1 * 1.12), "end", fontsize=8)
+            elev, azim = _view_angles(np.concatenate(allv))
+            ax.view_init(elev=elev, azim=azim)
+        ax.set_xlabel("x (world)")
+        ax.set_ylabel("y (world)")
+        ax.set_zlabel("z (world)")
+        ax.set_title(f"Trace of the body {AXIS_NAMES[axis]} axis on the unit sphere S²")
+        _legend_below(fig, ax, len(pair.methods))
+        return to_svg(fig), axis
+
+
+def quaternion_frame(pair: Pair) -> np.ndarray:
+    """Orthonormal rows (e1, e2, e3) of R^4: the plane of the keys, plus the direction in
+    which the methods' curves leave it most (for the 3D projection of the quaternion
+    curves)."""
+    e1, e2 = plane_basis(pair.q0, pair.q1)
+    best, e3 = 0.0, None
+    for m in pair.methods.values():
+        u = m.unit * np.sign(m.unit @ e1 + 1e-300)[:, None]
+        r = u - np.outer(u @ e1, e1) - np.outer(u @ e2, e2)
+        n = np.linalg.norm(r, axis=-1)
+        i = int(np.argmax(n))
+        if n[i] > best + 1e-12:
+            best, e3 = float(n[i]), r[i] / n[i]
+    if e3 is None:
+        for c in np.eye(4):
+            r = c - (c @ e1) * e1 - (c @ e2) * e2
+            if np.linalg.norm(r) > 0.5:
+                e3 = r / np.linalg.norm(r)
+                break
+    return np.stack([e1, e2, e3])
+
+
+def _masked(p: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
+    """Points outside the box [lo, hi] replaced by NaN (mplot3d does not clip lines)."""
+    out = p.copy()
+    out[np.any((p < lo) | (p > hi), axis=-1)] = np.nan
+    return out
+
+
+def fig_pair_quaternion(pair: Pair) -> str:
+    """The quaternion curves, orthogonally projected from R^4 to the 3-space of the keys'
+    plane and the direction the curves leave it in; Lerp drawn as it is (the chord). The view
+    is zoomed on the curves, with the patch of the unit sphere around them."""
+    frame = quaternion_frame(pair)
+    e1 = frame[0]
+    curves = {}
+    for name, m in pair.methods.items():
+        q = m.raw if name == "lerp" else m.unit
+        q = q * np.sign(q @ e1 + 1e-300)[:, None]
+        curves[name] = q @ frame.T
+    p0, p1 = frame @ pair.q0, frame @ pair.q1
+    pts = np.concatenate([*curves.values(), p0[None], p1[None]])
+    centre = 0.5 * (pts.min(axis=0) + pts.max(axis=0))
+    half = max(0.5 * float((pts.max(axis=0) - pts.min(axis=0)).max()) * 1.2, 0.12)
+    lo, hi = centre - half, centre + half
+    with plt.rc_context(RC):
+        fig = plt.figure(figsize=(5.6, 5.0))
+        ax = fig.add_subplot(projection="3d")
+        # the unit sphere around the curves: parallels and meridians, cut to the box
+        for lat in np.radians(np.arange(-80, 81, 10)):
+            th = np.linspace(0, 2 * np.pi, 361)
+            c = np.stack(
+                [np.cos(th) * np.cos(lat), np.sin(th) * np.cos(lat), np.full_like(th, np.sin(lat))],
+                axis=-1,
+            )
+            c = _masked(c, lo, hi)
+            ax.plot(c[:, 0], c[:, 1], c[:, 2], color="#cccccc", lw=0.4)
+        for lon in np.radians(np.arange(0, 180, 10)):
+            th = np.linspace(0, 2 * np.pi, 361)
+            c = np.stack([np.cos(th) * np.cos(lon), np.cos(th) * np.sin(lon), np.sin(th)], -1)
+            c = _masked(c, lo, hi)
+            ax.plot(c[:, 0], c[:, 1], c[:, 2], color="#cccccc", lw=0.4)
+        th = np.linspace(0, 2 * np.pi, 721)
+        gc = _masked(np.stack([np.cos(th), np.sin(th), 0 * th], -1), lo, hi)
+        ax.plot(gc[:, 0], gc[:, 1], gc[:, 2], color="#777777", lw=1.0, ls=":", label="great circle")
+        for name, p in curves.items():
+            c, ls = PAIR_STYLE[name]
+            label = "Lerp (chord, not normalised)" if name == "lerp" else PAIR_METHODS_LABEL[name]
+            ax.plot(p[:, 0], p[:, 1], p[:, 2], color=c, ls=ls, lw=1.8, label=label)
+        ax.scatter(*p0, color="k", s=30, depthshade=False)
+        ax.scatter(*p1, color="k", s=40, marker="*", depthshade=False)
+        off = half * 0.06
+        ax.text(p0[0], p0[1], p0[2] + off, "q0", fontsize=8.5)
+        ax.text(p1[0], p1[1], p1[2] + off, "q1", fontsize=8.5)
+        ax.set_xlim(lo[0], hi[0])
+        ax.set_ylim(lo[1], hi[1])
+        ax.set_zlim(lo[2], hi[2])
+        ax.set_box_aspect((1, 1, 1))
+        for a in (ax.xaxis, ax.yaxis, ax.zaxis):
+            a.set_pane_color((1, 1, 1, 0))
+            a._axinfo["grid"]["color"] = "#eeeeee"
+            a.set_major_locator(matplotlib.ticker.MaxNLocator(4))
+        ax.tick_params(labelsize=7.5, pad=0)
+        mid = 0.5 * (p0 + p1)
+        ax.view_init(elev=55, azim=float(np.degrees(np.arctan2(mid[1], mid[0]))) + 20)
+        ax.set_xlabel("along q0")
+        ax.set_ylabel("along q1 ⊥ q0")
+        ax.set_zlabel("out of the plane")
+        ax.set_title("Quaternion curves, projected from R⁴ to 3D")
+        _legend_below(fig, ax, len(pair.methods) + 1)
+        return to_svg(fig)
+
+
+# --- figure 3: speed profiles ----------------------------------------------------------------
+
+
+def fig_speed(pair: Pair) -> str:
+    """V(q_i) along each method's samples and the angular speed |ω| against t."""
+    with plt.rc_context(RC):
+        fig, (a1, a2) = plt.subplots(1, 2, figsize=(11.5, 3.8))
+        for name, m in pair.methods.items():
+            c, ls = PAIR_STYLE[name]
+            lab = "Lerp (normalised)" if name == "lerp" else m.label
+            a1.plot(m.t, m.v, color=c, ls=ls, label=lab)
+            a2.plot(m.speed_t, np.degrees(m.speed), color=c, ls=ls, label=lab)
+        n = len(next(iter(pair.methods.values())).t) if pair.methods else 0
+        a1.set_xlabel("t (interpolation parameter, 0 → 1)")
+        a1.set_ylabel("V(q_i) (chord length, quaternion units)")
+        a1.set_title(f"The lecture's local speed V(q_i), {n} samples at equal steps of t")
+        a2.set_xlabel("t (interpolation parameter, 0 → 1)")
+        a2.set_ylabel("angular speed |ω| (degrees per unit t)")
+        a2.set_title("Angular speed of the rotation (exact derivative)")
+        for a in (a1, a2):
+            a.set_xlim(0, 1)
+            a.legend(fontsize=8, ncol=1, loc="best")
+        lo, hi = a2.get_ylim()
+        a2.set_ylim(min(0, lo), hi * 1.05)
+        fig.tight_layout()
+        return to_svg(fig)
+
+
+# --- figure 4: a series of keys --------------------------------------------------------------
+
+
+def fig_series_paths(series: Series, styles) -> tuple[str, int]:
+    """The trace on S² of the body axis that moves most, for each keyframe method, with the
+    keys marked."""
+    qs = [m.q for m in series.methods.values()]
+    axis = moving_axis(qs) if qs else 0
+    with plt.rc_context(RC):
+        fig = plt.figure(figsize=(5.6, 5.0))
+        ax = fig.add_subplot(projection="3d")
+        _sphere(ax)
+        allv = []
+        for name, m in series.methods.items():
+            c, ls = styles[name]
+            v = body_axis(m.q, axis)
+            allv.append(v)
+            ax.plot(v[:, 0], v[:, 1], v[:, 2], color=c, ls=ls, label=m.label, lw=1.5)
+        kv = body_axis(series.keys, axis)
+        ax.scatter(kv[:, 0], kv[:, 1], kv[:, 2], color="k", s=22, depthshade=False, label="keys")
+        for i, p in enumerate(kv):
+            ax.text(*(p * 1.1), str(i), fontsize=7.5)
+        elev, azim = _view_angles(np.concatenate(allv + [kv]))
+        ax.view_init(elev=elev, azim=azim)
+        ax.set_xlabel("x (world)")
+        ax.set_ylabel("y (world)")
+        ax.set_zlabel("z (world)")
+        ax.set_title(f"Trace of the body {AXIS_NAMES[axis]} axis through the keys")
+        _legend_below(fig, ax, len(series.methods) + 1)
+        return to_svg(fig), axis
+
+
+def fig_series_speed(series: Series, styles) -> str:
+    """|ω| against time for each method in its own panel, key times marked; each key interval
+    is drawn separately, so a jump at a key shows as a step between two dots."""
+    names = list(series.methods)
+    with plt.rc_context(RC):
+        fig, axes = plt.subplots(
+            len(names), 1, figsize=(6.4, 1.25 + 1.15 * len(names)), sharex=True, squeeze=False
+        )
+        top = max(
+            float(np.degrees(np.concatenate(m.seg_speed)).max()) for m in series.methods.values()
+        )
+        for ax, name in zip(axes[:, 0], names):
+            m = series.methods[name]
+            c, ls = styles[name]
+            for i, (ti, si) in enumerate(zip(m.seg_t, m.seg_speed)):
+                ax.plot(ti, np.degrees(si), color=c, ls=ls, label=m.label if i == 0 else None)
+            inner = series.times[1:-1]
+            ax.scatter(inner, np.degrees(m.speed_before), s=14, color=c, zorder=4)
+            ax.scatter(
+                inner, np.degrees(m.speed_after), s=14, facecolor="white", edgecolor=c, zorder=4
+            )
+            for t in series.times:
+                ax.axvline(t, color="#888888", lw=0.7, ls="--", zorder=0)
+            ax.set_ylim(0, top * 1.12)
+            jump = float(np.degrees(m.jump.max())) if len(m.jump) else 0.0
+            ax.legend(
+                loc="upper right",
+                fontsize=8,
+                title=f"max jump at a key {jump:.3g}°/s",
+                title_fontsize=7.5,
+            )
+            ax.set_ylabel("|ω| (°/s)")
+        axes[-1, 0].set_xlabel("time (s); dashed lines: key times")
+        axes[0, 0].set_title("Angular speed over time: ● end of an interval, ○ start of the next")
+        fig.tight_layout(h_pad=0.4)
+        return to_svg(fig)
+
+
+def fig_frames(series: Series) -> str:
+    """Frames per key interval: allocated by angle (the lecture's reparametrization) and, for
+    comparison, spread uniformly in time."""
+    k = len(series.frames_by_angle)
+    x = np.arange(k)
+    with plt.rc_context(RC):
+        fig, ax = plt.subplots(figsize=(6.4, 3.6))
+        w = 0.38
+        b1 = ax.bar(x - w / 2, series.frames_by_angle, w, color="#1f77b4", label="by angle")
+        ax.bar(
+            x + w / 2,
+            series.frames_by_time,
+            w,
+            color="#c7c7c7",
+            hatch="//",
+            edgecolor="#888888",
+            label="uniform in time",
+        )
+        for rect, ang in zip(b1, np.degrees(series.interval_angle)):
+            ax.annotate(
+                f"{ang:.0f}°",
+                (rect.get_x() + rect.get_width() / 2, rect.get_height()),
+                textcoords="offset points",
+                xytext=(0, 2),
+                ha="center",
+                fontsize=7.5,
+                color="#1f4f80",
+            )
+        ax.set_xticks(x, [f"{i}→{i + 1}" for i in x], fontsize=8 if k < 10 else 7)
+        ax.set_xlabel("key interval (numbers on the bars: its rotation angle)")
+        ax.set_ylabel("frames")
+        ax.set_title(f"{series.total_frames} frames allocated per interval")
+        ax.legend(loc="upper right")
+        ax.set_ylim(0, max(series.frames_by_angle.max(), series.frames_by_time.max()) * 1.2 + 1)
+        fig.tight_layout()
+        return to_svg(fig)
