@@ -12,6 +12,7 @@ np.float64(22.5)
 """
 
 from slerp._core import __version__
+from slerp._threads import get_threads, set_threads, simd_level
 from slerp.algebra import (
     angle_between,
     canonical,
@@ -59,6 +60,9 @@ from slerp.series import (
 from slerp.track import METHODS, Track
 
 __all__ = [
+    "get_threads",
+    "set_threads",
+    "simd_level",
     "METHODS",
     "Track",
     "allocate_frames",

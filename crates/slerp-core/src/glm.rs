@@ -100,11 +100,11 @@ pub fn glm_into<F: Float + crate::real::Real>(
     check_finite("a", a)?;
     if op == GlmOp::Mix {
         let lim = F::epsilon() - F::one();
-        if let Some(index) = (0..n).find(|&i| gdot(*at(x, i), *at(y, i)) < lim) {
+        if let Some(index) = (0..n).find(|&i| gdot(*at(x, i), *at(y, i)) <= lim) {
             return Err(CoreError::Degenerate {
                 arg: "y",
                 index,
-                what: "is (nearly) antipodal to x (x·y < -1 + eps): GLM's mix divides by \
+                what: "is (nearly) antipodal to x (x·y <= -1 + eps): GLM's mix divides by \
                        sin(acos(x·y)) ~ 0 here and its result is meaningless"
                     .into(),
             });

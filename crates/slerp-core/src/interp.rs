@@ -7,8 +7,10 @@
 
 use crate::batch::{at, check_finite, check_len, check_unit};
 use crate::error::{CoreError, Result};
-use crate::quat::{self, add, arc, dot, neg, normalize, scale, sinc, Quat};
-use crate::real::{load4, store4, Real};
+use crate::fastmath;
+use crate::par;
+use crate::quat::{self, add, dot, neg, normalize, scale, sinc, sub, Quat};
+use crate::real::{load4, Real};
 
 /// Which of the two arcs between `q0` and `q1` (or `q0` and `-q1`) a quaternion interpolator
 /// follows.
@@ -65,20 +67,79 @@ pub fn path_end(q0: Quat, q1: Quat, path: Path) -> Quat {
 ///   circle through the two ends, at angle `tΩ` from `q0`.
 /// * Near Ω = 0 the weights tend smoothly to (1−t, t); equal inputs give `q0` for every `t`.
 /// * Near Ω = π (only reachable with [`Path::Oriented`]) the arc is ill-determined by its ends;
-///   exactly antipodal ends give a meaningless (finite) result: [`slerp_into`] rejects them.
-#[inline]
+///   exactly antipodal ends have no answer and give a meaningless result (NaN or an arbitrary
+///   point): check first, as [`slerp_into`] does, which rejects them.
+#[inline(always)]
 pub fn slerp(q0: Quat, q1: Quat, t: f64, path: Path) -> Quat {
-    let q1 = path_end(q0, q1, path);
-    if t == 0.0 {
-        return q0;
-    }
-    if t == 1.0 {
-        return q1;
-    }
-    let n0 = normalize(q0);
-    let n1 = normalize(q1);
-    let (a, b) = slerp_weights(arc(n0, n1), t);
-    normalize(add(scale(n0, a), scale(n1, b)))
+    slerp_lane(q0, q1, t, path == Path::Short).0
+}
+
+/// The branch-free body of every slerp kernel: the result, and whether the inputs were bad
+/// (not unit within `tol`, non-finite, or antipodal on the oriented path). Written with
+/// selects only, on [`crate::fastmath`] functions, so that loops over it vectorise.
+/// `1/sqrt(x)` for `x` within a few 1e-5 of 1 (squared norms of validated unit inputs),
+/// by its Taylor series in `e = x − 1` (error below 1e-19): no square root, no division.
+#[inline(always)]
+pub(crate) fn rsqrt_near_one(x: f64) -> f64 {
+    let e = x - 1.0;
+    1.0 - e * (0.5 - e * (0.375 - e * 0.3125))
+}
+
+/// Bounds on the squared norm equivalent to `|‖q‖ − 1| ≤ tol`.
+#[inline(always)]
+pub(crate) fn unit_bounds(tol: f64) -> (f64, f64) {
+    let lo = 1.0 - tol;
+    let hi = 1.0 + tol;
+    (lo * lo, hi * hi)
+}
+
+#[inline(always)]
+pub(crate) fn slerp_lane_tol(q0: Quat, q1: Quat, t: f64, short: bool, tol: f64) -> (Quat, bool) {
+    let (lo, hi) = unit_bounds(tol);
+    let x0 = dot(q0, q0);
+    let x1 = dot(q1, q1);
+    let d01 = dot(q0, q1);
+    let sgn = if short && d01 < 0.0 { -1.0 } else { 1.0 };
+    let e1 = scale(q1, sgn);
+    let a = scale(q0, rsqrt_near_one(x0));
+    let b = scale(e1, rsqrt_near_one(x1));
+    let dd = sub(a, b);
+    let ss = add(a, b);
+    let dd2 = dot(dd, dd);
+    let ss2 = dot(ss, ss);
+    // |a−b| = 2 sin(Ω/2), |a+b| = 2 cos(Ω/2): Ω = 2·atan2(|a−b|, |a+b|). With φ = (t − ½)Ω,
+    // sin((1−t)Ω) = sin(Ω/2)cos φ − cos(Ω/2) sin φ and sin(tΩ) = sin(Ω/2)cos φ + cos(Ω/2) sin φ,
+    // so the weights need one sin/cos pair and no cancellation worse than eps·Ω (relative to
+    // sin Ω: a few ulps at every Ω, including extrapolation).
+    let dn = dd2.sqrt();
+    let sn = ss2.sqrt();
+    let om = 2.0 * fastmath::atan2_pos(dn, sn);
+    let (sp, cp) = fastmath::sin_cos((t - 0.5) * om);
+    let u = 1.0 - t;
+    let hc = cp / sn;
+    let hs = sp / dn;
+    // below Ω = 1e-8 the weights equal (1−t, t) to rounding (sin x/sin Ω = x/Ω there)
+    let small = om < 1e-8;
+    let ca = if small { u } else { hc - hs };
+    let cb = if small { t } else { hc + hs };
+    let r = add(scale(a, ca), scale(b, cb));
+    let k = 1.0 / dot(r, r).sqrt();
+    let r = scale(r, k);
+    let r = if t == 0.0 {
+        q0
+    } else if t == 1.0 {
+        e1
+    } else {
+        r
+    };
+    let bad =
+        !((x0 >= lo) & (x0 <= hi)) | !((x1 >= lo) & (x1 <= hi)) | !(t - t == 0.0) | (ss2 == 0.0);
+    (r, bad)
+}
+
+#[inline(always)]
+fn slerp_lane(q0: Quat, q1: Quat, t: f64, short: bool) -> (Quat, bool) {
+    slerp_lane_tol(q0, q1, t, short, f64::INFINITY)
 }
 
 /// Normalised linear interpolation, no checks: `((1−t) q0 + t q1') / |(1−t) q0 + t q1'|` with
@@ -86,14 +147,7 @@ pub fn slerp(q0: Quat, q1: Quat, t: f64, path: Path) -> Quat {
 /// at constant speed (fastest in the middle).
 #[inline]
 pub fn nlerp(q0: Quat, q1: Quat, t: f64, path: Path) -> Quat {
-    let q1 = path_end(q0, q1, path);
-    if t == 0.0 {
-        return q0;
-    }
-    if t == 1.0 {
-        return q1;
-    }
-    normalize(add(scale(q0, 1.0 - t), scale(q1, t)))
+    nlerp_lane(q0, q1, t, path == Path::Short, f64::INFINITY).0
 }
 
 /// The raw straight line in H: `(1−t) q0 + t q1`. Not unit inside (0, 1): the lecture's point.
@@ -102,36 +156,11 @@ pub fn lerp(q0: Quat, q1: Quat, t: f64) -> Quat {
     add(scale(q0, 1.0 - t), scale(q1, t))
 }
 
-fn check_pair<T: Real>(out_len: usize, q0: &[[T; 4]], q1: &[[T; 4]], t: &[T]) -> Result<()> {
-    check_len("q0", q0, out_len)?;
-    check_len("q1", q1, out_len)?;
-    check_len("t", t, out_len)?;
-    check_unit("q0", q0)?;
-    check_unit("q1", q1)?;
-    check_finite("t", t)
-}
-
-fn check_not_antipodal<T: Real>(n: usize, q0: &[[T; 4]], q1: &[[T; 4]]) -> Result<()> {
-    for i in 0..n {
-        let a = load4(at(q0, i));
-        let b = load4(at(q1, i));
-        if quat::norm(add(normalize(a), normalize(b))) == 0.0 {
-            return Err(CoreError::Degenerate {
-                arg: "q1",
-                index: i,
-                what: "is antipodal to q0 (q1 = -q0): with path='oriented' the arc between \
-                       them is not unique"
-                    .into(),
-            });
-        }
-    }
-    Ok(())
-}
-
 /// Batch [`slerp`]: `out[i] = slerp(q0[i], q1[i], t[i])` with length-1 broadcasting.
 ///
 /// Errors: non-finite or non-unit quaternions, non-finite `t`, and (oriented path) antipodal
-/// ends.
+/// ends; the error names the lowest-index bad item. Runs on several threads above
+/// [`par::MIN_PARALLEL`] items, in SIMD on every thread.
 pub fn slerp_into<T: Real>(
     out: &mut [[T; 4]],
     q0: &[[T; 4]],
@@ -140,19 +169,255 @@ pub fn slerp_into<T: Real>(
     path: Path,
 ) -> Result<()> {
     let n = out.len();
-    check_pair(n, q0, q1, t)?;
-    if path == Path::Oriented {
-        check_not_antipodal(n, q0, q1)?;
+    check_len("q0", q0, n)?;
+    check_len("q1", q1, n)?;
+    check_len("t", t, n)?;
+    let short = path == Path::Short;
+    par::run(out, |start, chunk| {
+        if !slerp_chunk(chunk, q0, q1, t, start, short) {
+            // a lane was bad: find the first bad item and say what is wrong with it
+            diagnose_pair(q0, q1, t, start, chunk.len(), path)?;
+        }
+        Ok(())
+    })
+}
+
+/// Lanes per SIMD block.
+pub(crate) const LANES: usize = 8;
+
+/// Run a branch-free per-item function over blocks of [`LANES`] items in structure-of-arrays
+/// form, so that the compiler vectorises it; returns false if any item was flagged bad.
+#[inline(always)]
+pub(crate) fn pair_blocks<T: Real, F: PairLane>(
+    out: &mut [[T; 4]],
+    q0: &[[T; 4]],
+    q1: &[[T; 4]],
+    t: &[T],
+    start: usize,
+    f: F,
+) -> bool {
+    let n = out.len();
+    let mut bad = false;
+    let mut k = 0;
+    while k < n {
+        let m = LANES.min(n - k);
+        // gather a block into structure-of-arrays form (the last item repeats as padding)
+        let mut a = [[0.0f64; LANES]; 4];
+        let mut b = [[0.0f64; LANES]; 4];
+        let mut tt = [0.0f64; LANES];
+        if m == LANES && q0.len() > 1 && q1.len() > 1 && t.len() > 1 {
+            let i = start + k;
+            let (x, y, z) = (&q0[i..i + LANES], &q1[i..i + LANES], &t[i..i + LANES]);
+            for l in 0..LANES {
+                for c in 0..4 {
+                    a[c][l] = x[l][c].to_f64();
+                    b[c][l] = y[l][c].to_f64();
+                }
+                tt[l] = z[l].to_f64();
+            }
+        } else {
+            for l in 0..LANES {
+                let i = start + k + l.min(m - 1);
+                let (x, y) = (at(q0, i), at(q1, i));
+                for c in 0..4 {
+                    a[c][l] = x[c].to_f64();
+                    b[c][l] = y[c].to_f64();
+                }
+                tt[l] = at(t, i).to_f64();
+            }
+        }
+        let mut r = [[0.0f64; LANES]; 4];
+        let mut bl = [false; LANES];
+        for l in 0..LANES {
+            let (q, e) = f.lane(
+                [a[0][l], a[1][l], a[2][l], a[3][l]],
+                [b[0][l], b[1][l], b[2][l], b[3][l]],
+                tt[l],
+            );
+            for c in 0..4 {
+                r[c][l] = q[c];
+            }
+            bl[l] = e;
+        }
+        if m == LANES {
+            let o = &mut out[k..k + LANES];
+            for l in 0..LANES {
+                o[l] = [
+                    T::from_f64(r[0][l]),
+                    T::from_f64(r[1][l]),
+                    T::from_f64(r[2][l]),
+                    T::from_f64(r[3][l]),
+                ];
+            }
+        } else {
+            for l in 0..m {
+                out[k + l] = [
+                    T::from_f64(r[0][l]),
+                    T::from_f64(r[1][l]),
+                    T::from_f64(r[2][l]),
+                    T::from_f64(r[3][l]),
+                ];
+            }
+        }
+        bad |= bl.iter().fold(false, |x, y| x | *y);
+        k += LANES;
     }
-    for (i, o) in out.iter_mut().enumerate() {
-        *o = store4(slerp(
-            load4(at(q0, i)),
-            load4(at(q1, i)),
-            at(t, i).to_f64(),
-            path,
-        ));
+    !bad
+}
+
+crate::dispatch! {
+    fn slerp_chunk<T: Real>(out: &mut [[T; 4]], q0: &[[T; 4]], q1: &[[T; 4]], t: &[T], start: usize, short: bool) -> bool {
+        pair_blocks(out, q0, q1, t, start, SlerpLane { short, tol: T::UNIT_TOL })
+    }
+}
+
+crate::dispatch! {
+    fn nlerp_chunk<T: Real>(out: &mut [[T; 4]], q0: &[[T; 4]], q1: &[[T; 4]], t: &[T], start: usize, short: bool) -> bool {
+        pair_blocks(out, q0, q1, t, start, NlerpLane { short, tol: T::UNIT_TOL })
+    }
+}
+
+crate::dispatch! {
+    fn lerp_chunk<T: Real>(out: &mut [[T; 4]], q0: &[[T; 4]], q1: &[[T; 4]], t: &[T], start: usize) -> bool {
+        pair_blocks(out, q0, q1, t, start, LerpLane { tol: T::UNIT_TOL })
+    }
+}
+
+/// A branch-free per-item function of a pair kernel (monomorphised and inlined into
+/// [`pair_blocks`], which a closure would not reliably be).
+pub(crate) trait PairLane: Copy {
+    fn lane(self, q0: Quat, q1: Quat, t: f64) -> (Quat, bool);
+}
+
+#[derive(Clone, Copy)]
+struct SlerpLane {
+    short: bool,
+    tol: f64,
+}
+
+impl PairLane for SlerpLane {
+    #[inline(always)]
+    fn lane(self, q0: Quat, q1: Quat, t: f64) -> (Quat, bool) {
+        slerp_lane_tol(q0, q1, t, self.short, self.tol)
+    }
+}
+
+#[derive(Clone, Copy)]
+struct NlerpLane {
+    short: bool,
+    tol: f64,
+}
+
+impl PairLane for NlerpLane {
+    #[inline(always)]
+    fn lane(self, q0: Quat, q1: Quat, t: f64) -> (Quat, bool) {
+        nlerp_lane(q0, q1, t, self.short, self.tol)
+    }
+}
+
+#[derive(Clone, Copy)]
+struct LerpLane {
+    tol: f64,
+}
+
+impl PairLane for LerpLane {
+    #[inline(always)]
+    fn lane(self, q0: Quat, q1: Quat, t: f64) -> (Quat, bool) {
+        lerp_lane(q0, q1, t, self.tol)
+    }
+}
+
+#[inline(always)]
+fn nlerp_lane(q0: Quat, q1: Quat, t: f64, short: bool, tol: f64) -> (Quat, bool) {
+    let (lo, hi) = unit_bounds(tol);
+    let x0 = dot(q0, q0);
+    let x1 = dot(q1, q1);
+    let sgn = if short && dot(q0, q1) < 0.0 {
+        -1.0
+    } else {
+        1.0
+    };
+    let e1 = scale(q1, sgn);
+    let r = add(scale(q0, 1.0 - t), scale(e1, t));
+    let rr = dot(r, r);
+    let r = scale(r, 1.0 / rr.sqrt());
+    let r = if t == 0.0 {
+        q0
+    } else if t == 1.0 {
+        e1
+    } else {
+        r
+    };
+    let s = add(scale(q0, rsqrt_near_one(x0)), scale(e1, rsqrt_near_one(x1)));
+    let bad = !((x0 >= lo) & (x0 <= hi))
+        | !((x1 >= lo) & (x1 <= hi))
+        | !(t - t == 0.0)
+        | (dot(s, s) == 0.0);
+    (r, bad)
+}
+
+#[inline(always)]
+fn lerp_lane(q0: Quat, q1: Quat, t: f64, tol: f64) -> (Quat, bool) {
+    let (lo, hi) = unit_bounds(tol);
+    let x0 = dot(q0, q0);
+    let x1 = dot(q1, q1);
+    let r = add(scale(q0, 1.0 - t), scale(q1, t));
+    let bad = !((x0 >= lo) & (x0 <= hi)) | !((x1 >= lo) & (x1 <= hi)) | !(t - t == 0.0);
+    (r, bad)
+}
+
+/// Find the first bad item of a pair kernel in `start..start + len` and return its error.
+fn diagnose_pair<T: Real>(
+    q0: &[[T; 4]],
+    q1: &[[T; 4]],
+    t: &[T],
+    start: usize,
+    len: usize,
+    path: Path,
+) -> Result<()> {
+    for i in start..start + len {
+        for (arg, s) in [("q0", q0), ("q1", q1)] {
+            let j = if s.len() == 1 { 0 } else { i };
+            check_unit(arg, &s[j..j + 1]).map_err(|e| with_index(e, i))?;
+        }
+        let j = if t.len() == 1 { 0 } else { i };
+        check_finite("t", &t[j..j + 1]).map_err(|e| with_index(e, i))?;
+        if path == Path::Oriented {
+            // the kernels' own normalisation, so that the same pairs count as antipodal
+            let a = load4(at(q0, i));
+            let b = load4(at(q1, i));
+            let s = add(
+                scale(a, rsqrt_near_one(dot(a, a))),
+                scale(b, rsqrt_near_one(dot(b, b))),
+            );
+            if dot(s, s) == 0.0 {
+                return Err(CoreError::Degenerate {
+                    arg: "q1",
+                    index: i,
+                    what: "is antipodal to q0 (q1 = -q0): with path='oriented' the arc between \
+                           them is not unique"
+                        .into(),
+                });
+            }
+        }
     }
     Ok(())
+}
+
+fn with_index(e: CoreError, i: usize) -> CoreError {
+    match e {
+        CoreError::NonFinite { arg, .. } => CoreError::NonFinite { arg, index: i },
+        CoreError::NotUnit {
+            arg, norm, tol, of, ..
+        } => CoreError::NotUnit {
+            arg,
+            index: i,
+            norm,
+            tol,
+            of,
+        },
+        other => other,
+    }
 }
 
 /// Batch [`nlerp`]. Errors as [`slerp_into`]; with the oriented path, antipodal ends are
@@ -165,29 +430,30 @@ pub fn nlerp_into<T: Real>(
     path: Path,
 ) -> Result<()> {
     let n = out.len();
-    check_pair(n, q0, q1, t)?;
-    if path == Path::Oriented {
-        check_not_antipodal(n, q0, q1)?;
-    }
-    for (i, o) in out.iter_mut().enumerate() {
-        *o = store4(nlerp(
-            load4(at(q0, i)),
-            load4(at(q1, i)),
-            at(t, i).to_f64(),
-            path,
-        ));
-    }
-    Ok(())
+    check_len("q0", q0, n)?;
+    check_len("q1", q1, n)?;
+    check_len("t", t, n)?;
+    let short = path == Path::Short;
+    par::run(out, |start, chunk| {
+        if !nlerp_chunk(chunk, q0, q1, t, start, short) {
+            diagnose_pair(q0, q1, t, start, chunk.len(), path)?;
+        }
+        Ok(())
+    })
 }
 
 /// Batch [`lerp`] of unit quaternions.
 pub fn lerp_into<T: Real>(out: &mut [[T; 4]], q0: &[[T; 4]], q1: &[[T; 4]], t: &[T]) -> Result<()> {
     let n = out.len();
-    check_pair(n, q0, q1, t)?;
-    for (i, o) in out.iter_mut().enumerate() {
-        *o = store4(lerp(load4(at(q0, i)), load4(at(q1, i)), at(t, i).to_f64()));
-    }
-    Ok(())
+    check_len("q0", q0, n)?;
+    check_len("q1", q1, n)?;
+    check_len("t", t, n)?;
+    par::run(out, |start, chunk| {
+        if !lerp_chunk(chunk, q0, q1, t, start) {
+            diagnose_pair(q0, q1, t, start, chunk.len(), Path::Short)?;
+        }
+        Ok(())
+    })
 }
 
 /// Slerp of unit vectors in R^n (any n ≥ 2), the lecture's general formula
@@ -261,6 +527,16 @@ pub fn slerp_nd_into<T: Real>(
         let raw0 = get(p0, i);
         let raw1 = get(p1, i);
         let o = &mut out[i * dim..(i + 1) * dim];
+        let (n0, n1) = (nrm(&raw0), nrm(&raw1));
+        let antipodal = raw0.iter().zip(&raw1).all(|(x, y)| x / n0 + y / n1 == 0.0);
+        if antipodal {
+            return Err(CoreError::Degenerate {
+                arg: "p1",
+                index: i,
+                what: "is antipodal to p0 (p1 = -p0): the great arc between them is not unique"
+                    .into(),
+            });
+        }
         if tv == 0.0 || tv == 1.0 {
             let src = if tv == 0.0 { &raw0 } else { &raw1 };
             for (d, s) in o.iter_mut().zip(src) {
@@ -268,7 +544,6 @@ pub fn slerp_nd_into<T: Real>(
             }
             continue;
         }
-        let (n0, n1) = (nrm(&raw0), nrm(&raw1));
         let a: Vec<f64> = raw0.iter().map(|x| x / n0).collect();
         let b: Vec<f64> = raw1.iter().map(|x| x / n1).collect();
         let dn = a

@@ -57,6 +57,25 @@ pub(crate) fn flat_mut<'a, T>(
     s.map_err(|_| PyValueError::new_err(format!("internal: {name} is not C-contiguous")))
 }
 
+/// Limit the threads the batch kernels use (None: every core).
+#[pyfunction]
+#[pyo3(signature = (n=None))]
+fn set_threads(n: Option<usize>) {
+    slerp_core::par::set_threads(n);
+}
+
+/// Threads the batch kernels use.
+#[pyfunction]
+fn get_threads() -> usize {
+    slerp_core::par::threads()
+}
+
+/// The SIMD code path the kernels take on this machine ("avx512", "avx2", "sse2", ...).
+#[pyfunction]
+fn simd_level() -> &'static str {
+    slerp_core::par::simd_level()
+}
+
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     errors::register(m)?;
@@ -65,5 +84,8 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("UNIT_TOL_F64", <f64 as slerp_core::Real>::UNIT_TOL)?;
     m.add("UNIT_TOL_F32", <f32 as slerp_core::Real>::UNIT_TOL)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    m.add_function(wrap_pyfunction!(set_threads, m)?)?;
+    m.add_function(wrap_pyfunction!(get_threads, m)?)?;
+    m.add_function(wrap_pyfunction!(simd_level, m)?)?;
     Ok(())
 }

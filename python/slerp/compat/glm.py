@@ -22,7 +22,7 @@ float64), and divides by ``sin θ`` near θ = π; :func:`slerp.slerp` does none 
 
 Differences from GLM: none in the arithmetic (measured bit-identical to PyGLM in the tests).
 GLM asserts ``0 ≤ a ≤ 1`` in ``lerp`` in debug builds; here any ``a`` is computed. For
-(nearly) antipodal inputs to ``mix``, ``x·y < −1 + ε`` (the mirror image of GLM's own cutoff),
+(nearly) antipodal inputs to ``mix``, ``x·y ≤ −1 + ε`` (the mirror image of GLM's own cutoff),
 GLM divides by ``sin(acos(x·y)) ≈ 0`` and returns a meaningless quaternion, inf or NaN; here
 ``mix`` raises DegenerateError instead. (``slerp`` never meets this case: it negates ``y``.)
 """
