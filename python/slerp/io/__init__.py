@@ -1,0 +1,198 @@
+"""Rotation tracks in and out of files: glTF 2.0, BVH, CSV and JSON.
+
+>>> import os, pathlib, tempfile, numpy as np, slerp.io
+>>> d = tempfile.mkdtemp()
+>>> path = os.path.join(d, "hip.csv")
+>>> rows = ["time,x,y,z,w", "0,0,0,0,1", "1,0,0,0.7071067811865476,0.7071067811865476"]
+>>> _ = pathlib.Path(path).write_text(chr(10).join(rows))
+>>> doc = slerp.io.read(path)
+>>> [(t.name, len(t), t.method) for t in doc.tracks]
+[('hip', 2, 'slerp')]
+>>> tr = doc.tracks[0].to_track()      # a slerp.Track, clamped at both ends like glTF
+>>> np.degrees(2 * np.arctan2(tr(0.5)[2], tr(0.5)[3])).round(9)
+np.float64(45.0)
+>>> [p.name for p in slerp.io.write(os.path.join(d, "hip.json"), doc)]
+['hip.json']
+
+:func:`read` returns a :class:`Document`: its ``tracks`` (:class:`RotationTrack`: name, times,
+unit quaternions x y z w, the method the file declares, the node or joint it belongs to) and,
+for BVH, the frame time and position channels. :func:`write` writes a document (or a list of
+tracks) in any of the formats; written back to its own format, a document keeps everything
+it does not model (see each format's module) and re-encodes only the tracks that changed —
+with no change at all the output is the input, byte for byte. Formats come from the
+extension (``.gltf``, ``.glb``, ``.bvh``, ``.csv``, ``.json``) unless ``format=`` says.
+Writes are atomic: temporary files in the target directory, renamed into place once all are
+complete.
+
+Modules: :mod:`slerp.io._gltf_read` / :mod:`slerp.io._gltf_write` (glTF), :mod:`slerp.io._bvh`
+(BVH, including the channel-order convention), :mod:`slerp.io._table` (the CSV and JSON
+layouts), :mod:`slerp.io.ops` (resample, simplify, inspect).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+from slerp.io import _bvh, _gltf_read, _gltf_write, _table
+from slerp.io._atomic import transaction
+from slerp.io._model import (
+    UNIT_ERROR,
+    CubicSplineTrack,
+    Document,
+    FormatError,
+    FormatWarning,
+    PositionTrack,
+    RotationTrack,
+    as_path,
+)
+
+__all__ = [
+    "FORMATS",
+    "UNIT_ERROR",
+    "CubicSplineTrack",
+    "Document",
+    "FormatError",
+    "FormatWarning",
+    "PositionTrack",
+    "RotationTrack",
+    "encode",
+    "format_of",
+    "read",
+    "write",
+]
+
+#: The formats, by name; the extension decides unless ``format=`` is given.
+FORMATS = ("gltf", "glb", "bvh", "csv", "json")
+EXTENSIONS = {".gltf": "gltf", ".glb": "glb", ".bvh": "bvh", ".csv": "csv", ".json": "json"}
+
+
+def format_of(path: Any, format: str | None = None) -> str:
+    """The format name for ``path``: ``format`` if given, else from the extension."""
+    p = as_path(path)
+    if format is not None:
+        f = str(format).lower().lstrip(".")
+        if f not in FORMATS:
+            raise FormatError(f"unknown format {format!r}; the formats are {', '.join(FORMATS)}")
+        return f
+    f = EXTENSIONS.get(p.suffix.lower())
+    if f is None:
+        raise FormatError(
+            f"cannot tell the format from the extension {p.suffix!r}; use one of "
+            f"{', '.join(EXTENSIONS)} or name the format ({', '.join(FORMATS)})",
+            p,
+        )
+    return f
+
+
+def read(path: Any, *, format: str | None = None) -> Document:
+    """Read the rotation tracks of a file.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+    format : {"gltf", "glb", "bvh", "csv", "json"}, optional
+        Overrides the extension.
+
+    Raises
+    ------
+    FormatError
+        The file is not what its format says: the message names what and where.
+    OSError
+        The file cannot be read.
+    """
+    p = as_path(path)
+    fmt = format_of(p, format)
+    data = p.read_bytes()
+    if fmt in ("gltf", "glb"):
+        if fmt == "gltf" and data[:4] == b"glTF":
+            fmt = "glb"
+        elif fmt == "glb" and data[:4] != b"glTF" and data.lstrip()[:1] == b"{":
+            fmt = "gltf"
+        src = _gltf_read.load(p, data, fmt)
+        return _gltf_read.read(src, fmt)
+    if fmt == "bvh":
+        return _bvh.parse(p, data)[0]
+    if fmt == "csv":
+        return _table.read_csv(p, data)
+    return _table.read_json(p, data)
+
+
+def _input_files(doc: Document) -> set[Path]:
+    files: set[Path] = set()
+    if doc.path is not None:
+        files.add(Path(doc.path))
+    src = doc.source
+    if isinstance(src, _gltf_read.GltfSource):
+        files.update(src.external_files())
+    return files
+
+
+def encode(
+    path: Any,
+    doc: Document | list[RotationTrack],
+    *,
+    format: str | None = None,
+    tracks: list[RotationTrack] | None = None,
+    euler: str | None = None,
+    degrees: bool = True,
+) -> list[tuple[Path, bytes]]:
+    """The files (path, bytes) that :func:`write` would write, without writing them."""
+    out = as_path(path)
+    fmt = format_of(out, format)
+    if not isinstance(doc, Document):
+        doc = Document(tracks=list(doc), format="tracks")
+    same = doc.path is not None and _gltf_write._resolve(out) == _gltf_write._resolve(doc.path)
+    protect = set() if same else _input_files(doc)
+    if fmt in ("gltf", "glb"):
+        if euler is not None:
+            raise FormatError(
+                "glTF stores quaternions; euler= applies to BVH, CSV and JSON outputs"
+            )
+        return _gltf_write.write(doc, out, fmt, tracks=tracks, protect=protect)
+    if fmt == "bvh":
+        return [(out, _bvh.write(doc, out, tracks=tracks, euler=euler))]
+    if fmt == "csv":
+        return [(out, _table.write_csv(doc, tracks, euler, degrees))]
+    return [(out, _table.write_json(doc, tracks, euler, degrees))]
+
+
+def write(
+    path: Any,
+    doc: Document | list[RotationTrack],
+    *,
+    format: str | None = None,
+    tracks: list[RotationTrack] | None = None,
+    euler: str | None = None,
+    degrees: bool = True,
+) -> list[Path]:
+    """Write a document (or a list of tracks) to ``path``, atomically.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The output; its extension picks the format unless ``format`` is given.
+    doc : Document or list of RotationTrack
+        What to write. A document written to its own format keeps what it does not model;
+        in another format a new file is made from the tracks.
+    tracks : list of RotationTrack, optional
+        Write only these tracks (default: all of ``doc.tracks``). In its own format a document
+        keeps its other tracks' data unchanged anyway.
+    euler : str, optional
+        BVH: the channel order of every joint (an intrinsic sequence such as ``"ZXY"``);
+        CSV / JSON: write Euler angles in this sequence instead of quaternions.
+    degrees : bool
+        Euler angles in degrees (default) or radians (CSV / JSON).
+
+    Returns
+    -------
+    list of Path
+        The files written (a .gltf may come with its .bin).
+    """
+    files = encode(path, doc, format=format, tracks=tracks, euler=euler, degrees=degrees)
+    with transaction() as tx:
+        for k, (p, data) in enumerate(files):
+            if k:  # a companion (a .bin, an image) may live in a sub-folder of the output's
+                p.parent.mkdir(parents=True, exist_ok=True)
+            tx.add(p, data)
+    return tx.written

@@ -1,0 +1,546 @@
+"""BVH (Biovision hierarchical motion capture) reading and writing.
+
+Reading: the ``HIERARCHY`` (one or more ``ROOT``s, ``JOINT``s, ``End Site``s, each joint's
+``OFFSET`` and ``CHANNELS``), then ``MOTION``: ``Frames:``, ``Frame Time:`` and one row of
+numbers per frame. Each joint with three rotation channels gives one rotation track, named
+after the joint, at times ``i · frame_time``; position channels (the root translation) are
+kept as :class:`~slerp.io.PositionTrack`\\ s. CRLF line endings are fine; a ``Frames:`` count
+that disagrees with the rows present gives a :class:`~slerp.io.FormatWarning` and the rows
+are used. A row with the wrong number of values, a value that is not a number, a non-finite
+value, a joint with one or two rotation channels are errors naming the line.
+
+**Channel order.** A joint's rotation channels, in file order, are its *intrinsic* Euler
+sequence in slerp's (scipy's) naming: ``CHANNELS 3 Zrotation Xrotation Yrotation`` means
+``R = R_z(a₁) · R_x(a₂) · R_y(a₃)`` acting on column vectors (child → parent), which is
+``slerp.from_euler("ZXY", [a₁, a₂, a₃], degrees=True)``. Orders may differ between the joints of
+one file; each track's ``seq`` says its joint's order.
+
+Writing a document read from a BVH keeps its text: the hierarchy lines, each joint's channel
+order, the position channels, and — for a joint whose track did not change — the very tokens
+of its values, so a round trip without change is byte-identical. A changed joint's angles are
+written in its own order (or the ``euler=`` order asked for), unwrapped so they do not jump by
+whole turns between frames, with up to 6 decimals. New frames (a new frame grid: every track,
+and the positions, must then share it, uniform from time 0) are rows joined by the file's
+separator and line ending. A document from another format becomes a BVH whose ``ROOT`` is the
+one track, or a ``ROOT root`` with no channels holding one joint per track, all offsets 0.
+"""
+
+from __future__ import annotations
+
+import re
+import warnings
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from slerp.convert import from_euler
+from slerp.io._euler import continuous_euler, is_tait_bryan
+from slerp.io._model import (
+    Document,
+    FormatError,
+    FormatWarning,
+    PositionTrack,
+    RotationTrack,
+    unique_names,
+)
+
+_TOKEN = re.compile(r"\S+")
+
+
+@dataclass
+class Joint:
+    name: str
+    parent: int | None
+    channels: list[str]
+    col: int  # first column of this joint in the rows
+    channels_line: int  # 0-based line index of its CHANNELS line (-1: none)
+
+    def rotation_cols(self) -> list[int]:
+        return [self.col + k for k, c in enumerate(self.channels) if c.lower().endswith("rotation")]
+
+    def position_cols(self) -> list[int]:
+        return [
+            self.col + k for k, c in enumerate(self.channels) if not c.lower().endswith("rotation")
+        ]
+
+    def seq(self) -> str:
+        return "".join(c[0].upper() for c in self.channels if c.lower().endswith("rotation"))
+
+
+@dataclass
+class BvhSource:
+    path: Path
+    raw: bytes
+    lines: list[str]
+    eol: str
+    final_eol: bool
+    joints: list[Joint]
+    n_channels: int
+    frames_line: int
+    frame_time_line: int
+    row_lines: list[int]  # 0-based line indices of the frame rows
+    values: np.ndarray
+    frame_time: float
+    sep: str
+    decimals: int | None = None
+
+
+def _fmt(x: float, decimals: int | None = None) -> str:
+    """A value as the file writes them: ``decimals`` fixed decimals (the file's own), or up
+    to 6 decimals with trailing zeros dropped."""
+    if decimals is not None:
+        s = f"{x:.{decimals}f}"
+        return s[1:] if s.startswith("-") and not s.strip("-0.") else s
+    s = f"{x:.6f}".rstrip("0").rstrip(".")
+    return "0" if s in ("-0", "") else s
+
+
+def _decimals(lines: list[str], row_lines: list[int]) -> int | None:
+    """The number of decimals the file writes (the most in its first rows), or None (then
+    up to 6) when it writes fewer than 4."""
+    d = 0
+    for li in row_lines[:10]:
+        for tok in lines[li].split():
+            if "." in tok and "e" not in tok.lower():
+                d = max(d, len(tok) - tok.index(".") - 1)
+    return d if 4 <= d <= 9 else None
+
+
+def _fmt_time(x: float) -> str:
+    return f"{x:.10g}"
+
+
+def parse(path: Path, data: bytes) -> tuple[Document, BvhSource]:
+    try:
+        text = data.decode("utf-8-sig")
+    except UnicodeDecodeError:
+        text = data.decode("latin-1")
+    eol = "\r\n" if "\r\n" in text else "\n"
+    lines = text.splitlines()
+    final_eol = text.endswith(("\n", "\r"))
+
+    def err(msg: str, line: int | None) -> FormatError:
+        return FormatError(msg, path, None if line is None else line + 1)
+
+    # --- hierarchy --------------------------------------------------------------------------
+    toks: list[tuple[str, int, list[str]]] = []  # token, line, rest of that line
+    motion_line = None
+    for li, ln in enumerate(lines):
+        parts = ln.split()
+        if parts and parts[0].upper() == "MOTION":
+            motion_line = li
+            break
+        for k, p in enumerate(parts):
+            toks.append((p, li, parts[k + 1 :]))
+    if not toks or toks[0][0].upper() != "HIERARCHY":
+        raise err("a BVH file starts with HIERARCHY", 0)
+    if motion_line is None:
+        raise err("no MOTION section (the file is truncated?)", len(lines) - 1)
+    joints: list[Joint] = []
+    pos = 1
+    col = 0
+
+    def need(kw: str) -> tuple[str, int, list[str]]:
+        nonlocal pos
+        if pos >= len(toks):
+            raise err(f"expected {kw!r}, the hierarchy ends", motion_line)
+        t = toks[pos]
+        if t[0].upper() != kw.upper():
+            raise err(f"expected {kw!r}, found {t[0]!r}", t[1])
+        pos += 1
+        return t
+
+    def numbers(n: int, what: str, line: int) -> list[float]:
+        nonlocal pos
+        out = []
+        for _ in range(n):
+            if pos >= len(toks):
+                raise err(f"{what}: expected {n} numbers", line)
+            try:
+                out.append(float(toks[pos][0]))
+            except ValueError:
+                raise err(f"{what}: {toks[pos][0]!r} is not a number", toks[pos][1]) from None
+            pos += 1
+        return out
+
+    def joint(parent: int | None) -> None:
+        nonlocal pos, col
+        kw, li, rest = toks[pos]
+        pos += 1
+        name = " ".join(r for r in rest if r != "{").strip()
+        if not name:
+            raise err(f"{kw} without a name", li)
+        pos += len([r for r in rest if r != "{"])
+        need("{")
+        _, oli, _ = need("OFFSET")
+        numbers(3, "OFFSET", oli)
+        channels: list[str] = []
+        cli = -1
+        if pos < len(toks) and toks[pos][0].upper() == "CHANNELS":
+            _, cli, _ = toks[pos]
+            pos += 1
+            try:
+                n = int(toks[pos][0])
+            except (ValueError, IndexError):
+                raise err("CHANNELS must be followed by a count", cli) from None
+            pos += 1
+            channels = [t[0] for t in toks[pos : pos + n]]
+            if len(channels) != n or any(t[1] != cli for t in toks[pos : pos + n]):
+                raise err(f"CHANNELS {n} lists {len(channels)} channels", cli)
+            pos += n
+            for c in channels:
+                if c.lower() not in {f"{a}{k}" for a in "xyz" for k in ("rotation", "position")}:
+                    raise err(f"unknown channel {c!r} of joint {name!r}", cli)
+        me = len(joints)
+        joints.append(Joint(name, parent, channels, col, cli))
+        col += len(channels)
+        rot = [c for c in channels if c.lower().endswith("rotation")]
+        if rot and (len(rot) != 3 or len({c[0].lower() for c in rot}) != 3):
+            raise err(
+                f"joint {name!r} has rotation channels {rot}; slerp reads joints with 0 or 3 "
+                f"(X, Y and Z, in any order)",
+                cli,
+            )
+        while True:
+            if pos >= len(toks):
+                raise err(f"joint {name!r} is not closed by '}}'", motion_line)
+            t = toks[pos][0].upper()
+            if t == "}":
+                pos += 1
+                return
+            if t == "JOINT":
+                joint(me)
+            elif t == "END":
+                pos += 2  # End Site
+                need("{")
+                _, oli, _ = need("OFFSET")
+                numbers(3, "OFFSET", oli)
+                need("}")
+            else:
+                raise err(f"unexpected {toks[pos][0]!r} in joint {name!r}", toks[pos][1])
+
+    while pos < len(toks):
+        if toks[pos][0].upper() != "ROOT":
+            raise err(f"expected ROOT, found {toks[pos][0]!r}", toks[pos][1])
+        joint(None)
+    if not joints:
+        raise err("the hierarchy has no ROOT", 0)
+
+    # --- motion -----------------------------------------------------------------------------
+    li = motion_line + 1
+    while li < len(lines) and not lines[li].strip():
+        li += 1
+    m = re.match(r"\s*Frames\s*:\s*(\S+)\s*$", lines[li]) if li < len(lines) else None
+    if not m:
+        raise err("expected 'Frames: N' after MOTION", min(li, len(lines) - 1))
+    try:
+        declared = int(m.group(1))
+    except ValueError:
+        raise err(f"'Frames:' needs a whole number, got {m.group(1)!r}", li) from None
+    frames_line = li
+    li += 1
+    m = re.match(r"\s*Frame\s+Time\s*:\s*(\S+)\s*$", lines[li]) if li < len(lines) else None
+    if not m:
+        raise err("expected 'Frame Time: seconds' after 'Frames:'", min(li, len(lines) - 1))
+    try:
+        ft = float(m.group(1))
+    except ValueError:
+        raise err(f"'Frame Time:' needs a number, got {m.group(1)!r}", li) from None
+    if not np.isfinite(ft) or ft <= 0:
+        raise err(f"'Frame Time:' must be positive, got {m.group(1)}", li)
+    frame_time_line = li
+    row_lines = [k for k in range(li + 1, len(lines)) if lines[k].strip()]
+    nch = col
+    rows = []
+    for k in row_lines:
+        parts = lines[k].split()
+        if len(parts) != nch:
+            raise err(
+                f"frame {len(rows)} has {len(parts)} values, the hierarchy declares {nch} "
+                f"channels" + (" (truncated?)" if k == row_lines[-1] else ""),
+                k,
+            )
+        rows.append(parts)
+    if not rows:
+        raise err("no frame rows after 'Frame Time:'", frame_time_line)
+    try:
+        values = np.array(rows, dtype=np.float64)
+    except ValueError:
+        for k, parts in zip(row_lines, rows):
+            for c, p in enumerate(parts):
+                try:
+                    float(p)
+                except ValueError:
+                    raise err(
+                        f"value {c + 1} ({_channel_name(joints, c)}) is {p!r}, not a number", k
+                    ) from None
+        raise  # pragma: no cover
+    fin = np.isfinite(values)
+    if not fin.all():
+        r, c = map(int, np.argwhere(~fin)[0])
+        raise err(
+            f"value {c + 1} ({_channel_name(joints, c)}) of frame {r} is {rows[r][c]} (not finite)",
+            row_lines[r],
+        )
+    doc_warnings = []
+    if declared != len(rows):
+        msg = (
+            f"{path}:{frames_line + 1}: 'Frames: {declared}' but {len(rows)} frame rows follow; "
+            f"using the {len(rows)} rows"
+        )
+        warnings.warn(FormatWarning(msg), stacklevel=3)
+        doc_warnings.append(msg)
+    first = lines[row_lines[0]].strip()
+    sep = "\t" if "\t" in first and " " not in first else " "
+    src = BvhSource(
+        path,
+        data,
+        lines,
+        eol,
+        final_eol,
+        joints,
+        nch,
+        frames_line,
+        frame_time_line,
+        row_lines,
+        values,
+        ft,
+        sep,
+        _decimals(lines, row_lines),
+    )
+    times = np.arange(len(rows), dtype=np.float64) * ft
+    tracks, positions = [], []
+    names = unique_names([j.name for j in joints])
+    for ji, (j, name) in enumerate(zip(joints, names)):
+        rc = j.rotation_cols()
+        if rc:
+            seq = j.seq()
+            q = from_euler(seq, values[:, rc], degrees=True)
+            tr = RotationTrack(
+                name=name,
+                times=times,
+                rotations=q,
+                method="slerp",
+                target=j.name,
+                seq=seq,
+                source={"bvh_src": src, "joint": ji},
+            )
+            tr._remember()
+            tracks.append(tr)
+        pc = j.position_cols()
+        if pc:
+            pt = PositionTrack(
+                name=name,
+                times=times,
+                values=values[:, pc],
+                channels=tuple(j.channels[c - j.col] for c in pc),
+                source={"bvh_src": src, "joint": ji},
+            )
+            pt._remember()
+            positions.append(pt)
+    doc = Document(
+        tracks=tracks,
+        format="bvh",
+        path=path,
+        frame_time=ft,
+        positions=positions,
+        warnings=doc_warnings,
+        source=src,
+    )
+    return doc, src
+
+
+def _channel_name(joints: list[Joint], c: int) -> str:
+    for j in joints:
+        if j.col <= c < j.col + len(j.channels):
+            return f"{j.name} {j.channels[c - j.col]}"
+    return "?"  # pragma: no cover
+
+
+def _grid(doc: Document, tracks: list[RotationTrack], positions: list[PositionTrack]):
+    items = [(t.name, t.times) for t in tracks] + [
+        (p.name + " positions", p.times) for p in positions
+    ]
+    if not items:
+        raise FormatError("nothing to write: a BVH needs at least one rotation track")
+    n0, t0 = items[0]
+    for n, t in items[1:]:
+        if t.shape != t0.shape or not np.array_equal(t, t0):
+            raise FormatError(
+                f"BVH tracks share one frame grid, but {n0!r} has {len(t0)} keys in "
+                f"[{t0[0]:g}, {t0[-1]:g}] and {n!r} has {len(t)} in [{t[0]:g}, {t[-1]:g}]; "
+                f"resample them to one frame rate (slerp resample --fps N)"
+            )
+    return t0
+
+
+def _frame_time(t: np.ndarray, hint: float | None) -> float:
+    if len(t) < 2:
+        return hint if hint else 1.0 / 30
+    d = np.diff(t)
+    dt = (t[-1] - t[0]) / (len(t) - 1)
+    if not np.allclose(d, dt, rtol=1e-6, atol=1e-12):
+        i = int(np.argmax(np.abs(d - dt)))
+        raise FormatError(
+            f"BVH frames are evenly spaced, but key {i + 1} is {d[i]:g} s after key {i} where "
+            f"the average step is {dt:g} s; resample to a frame rate first (--fps)"
+        )
+    if hint and abs(hint - dt) <= 1e-9 * dt:
+        return hint
+    return float(dt)
+
+
+def write(
+    doc: Document,
+    out: Path,
+    *,
+    tracks: list[RotationTrack] | None = None,
+    euler: str | None = None,
+) -> bytes:
+    """The bytes of ``doc`` as a BVH."""
+    if euler is not None and not (euler.isupper() and is_tait_bryan(euler)):
+        raise FormatError(
+            f"BVH channel orders are intrinsic Tait-Bryan sequences such as 'ZXY', got "
+            f"{euler!r} (for an extrinsic 'xyz' use its reverse, 'ZYX')"
+        )
+    src = doc.source if isinstance(doc.source, BvhSource) else None
+    tracks = list(doc.tracks if tracks is None else tracks)
+    if src is None:
+        return _write_new(doc, tracks, euler)
+    mine = {t.source["joint"]: t for t in tracks if t.source.get("bvh_src") is src}
+    pos = {p.source["joint"]: p for p in doc.positions if p.source.get("bvh_src") is src}
+    order_change = euler is not None and any(
+        j.rotation_cols() and j.seq() != euler for j in src.joints
+    )
+    if (
+        not order_change
+        and not any(t.changed for t in mine.values())
+        and not any(p.changed for p in pos.values())
+        and len(mine) == sum(1 for j in src.joints if j.rotation_cols())
+    ):
+        return src.raw
+    orig_times = np.arange(len(src.row_lines)) * src.frame_time
+    grid = _grid(doc, list(mine.values()), list(pos.values()))
+    same_grid = grid.shape == orig_times.shape and np.array_equal(grid, orig_times)
+    n = len(grid)
+    cols = np.empty((n, src.n_channels), dtype=object) if not same_grid else None
+    replace: dict[int, list[str]] = {}  # column -> new tokens (same grid)
+    lines = list(src.lines)
+    for ji, j in enumerate(src.joints):
+        rc, pc = j.rotation_cols(), j.position_cols()
+        t = mine.get(ji)
+        if rc:
+            if t is None and not same_grid:
+                raise FormatError(f"joint {j.name!r} has no track for the new frame grid")
+            new_seq = euler or j.seq()
+            if t is not None and (t.changed or new_seq != j.seq()):
+                anchor = src.values[0, rc] if new_seq == j.seq() else None
+                ang = continuous_euler(t.rotations, new_seq, True, anchor)
+                toks = [[_fmt(x, src.decimals) for x in ang[:, k]] for k in range(3)]
+                for k, c in enumerate(rc):
+                    if same_grid:
+                        replace[c] = toks[k]
+                    else:
+                        cols[:, c] = toks[k]
+                if new_seq != j.seq():
+                    lines[j.channels_line] = _channels_line(lines[j.channels_line], j, new_seq)
+            elif not same_grid:  # pragma: no cover - t is None handled above
+                raise FormatError(f"joint {j.name!r} has no track for the new frame grid")
+        if pc:
+            p = pos.get(ji)
+            if p is not None and p.changed:
+                for k, c in enumerate(pc):
+                    toks = [_fmt(x, src.decimals) for x in p.values[:, k]]
+                    if same_grid:
+                        replace[c] = toks
+                    else:
+                        cols[:, c] = toks
+            elif not same_grid:
+                raise FormatError(
+                    f"joint {j.name!r}: its positions are on the old frame grid; resample them too"
+                )
+    if same_grid:
+        rows = []
+        for i, li in enumerate(src.row_lines):
+            line = src.lines[li]
+            if replace:
+                spans = [m.span() for m in _TOKEN.finditer(line)]
+                parts, last = [], 0
+                for c, (a, b) in enumerate(spans):
+                    if c in replace:
+                        parts.append(line[last:a])
+                        parts.append(replace[c][i])
+                        last = b
+                parts.append(line[last:])
+                line = "".join(parts)
+            rows.append(line)
+        for li, line in zip(src.row_lines, rows):
+            lines[li] = line
+        body = lines
+    else:
+        ft = _frame_time(grid, doc.frame_time)
+        lines[src.frames_line] = _replace_number(lines[src.frames_line], str(n))
+        if ft != src.frame_time:
+            lines[src.frame_time_line] = _replace_number(lines[src.frame_time_line], _fmt_time(ft))
+        head = lines[: src.frame_time_line + 1]
+        tail = lines[src.row_lines[-1] + 1 :]
+        body = head + [src.sep.join(r) for r in cols.tolist()] + tail
+    text = src.eol.join(body) + (src.eol if src.final_eol else "")
+    return text.encode("utf-8")
+
+
+def _replace_number(line: str, new: str) -> str:
+    m = list(_TOKEN.finditer(line))[-1]
+    return line[: m.start()] + new + line[m.end() :]
+
+
+def _channels_line(line: str, j: Joint, seq: str) -> str:
+    spans = [m.span() for m in _TOKEN.finditer(line)]
+    rot_names = iter(f"{a}rotation" for a in seq)
+    parts, last = [], 0
+    for k, c in enumerate(j.channels):
+        a, b = spans[2 + k]
+        if c.lower().endswith("rotation"):
+            parts.append(line[last:a])
+            parts.append(next(rot_names))
+            last = b
+    parts.append(line[last:])
+    return "".join(parts)
+
+
+def _write_new(doc: Document, tracks: list[RotationTrack], euler: str | None) -> bytes:
+    grid = _grid(doc, tracks, [])
+    ft = _frame_time(grid, doc.frame_time if doc.format == "bvh" else None)
+    seqs = []
+    for t in tracks:
+        s = euler or (t.seq if t.seq and t.seq.isupper() and is_tait_bryan(t.seq) else "ZYX")
+        seqs.append(s)
+    out = ["HIERARCHY"]
+
+    def block(kw: str, name: str, seq: str, ind: str) -> list[str]:
+        return [
+            f"{ind}{kw} {name}",
+            f"{ind}{{",
+            f"{ind}\tOFFSET 0.000000 0.000000 0.000000",
+            f"{ind}\tCHANNELS 3 " + " ".join(f"{a}rotation" for a in seq),
+            f"{ind}\tEnd Site",
+            f"{ind}\t{{",
+            f"{ind}\t\tOFFSET 0.000000 0.000000 0.000000",
+            f"{ind}\t}}",
+            f"{ind}}}",
+        ]
+
+    names = [re.sub(r"\s+", "_", t.name) or "joint" for t in tracks]
+    if len(tracks) == 1:
+        out += block("ROOT", names[0], seqs[0], "")
+    else:
+        out += ["ROOT root", "{", "\tOFFSET 0.000000 0.000000 0.000000", "\tCHANNELS 0"]
+        for name, s in zip(names, seqs):
+            out += block("JOINT", name, s, "\t")
+        out.append("}")
+    out += ["MOTION", f"Frames: {len(grid)}", f"Frame Time: {_fmt_time(ft)}"]
+    ang = [continuous_euler(t.rotations, s, True) for t, s in zip(tracks, seqs)]
+    allv = np.concatenate(ang, axis=1)
+    out += [" ".join(_fmt(x) for x in row) for row in allv]
+    return ("\n".join(out) + "\n").encode("utf-8")

@@ -1,0 +1,576 @@
+"""glTF 2.0 reading: the .gltf (JSON, with external or embedded ``data:`` buffers) and .glb
+(binary) containers, accessors, and the rotation channels of every animation.
+
+* Containers: a ``.glb``'s header, JSON chunk and BIN chunk are checked against their
+  declared lengths (a truncated file names the byte counts); unknown chunks are kept.
+  Buffers are loaded when first needed: ``data:`` URIs (base64) or files relative to the
+  ``.gltf``.
+* Accessors: FLOAT and the normalised integer types, decoded with the specification's
+  formulas (``f = max(c / 127, −1)`` for BYTE, ``c / 255`` for UNSIGNED_BYTE,
+  ``max(c / 32767, −1)`` for SHORT, ``c / 65535`` for UNSIGNED_SHORT); ``byteStride``;
+  sparse accessors; an accessor without a ``bufferView`` is zeros (as the specification
+  says). An accessor whose bytes lie outside its ``bufferView``, or a view outside its
+  buffer, is an error naming both.
+* Animations: every sampler's input (times) is checked — FLOAT SCALAR, finite,
+  non-negative, strictly increasing, within the accessor's ``min`` / ``max`` when they are
+  given; every sampler that a ``rotation`` channel uses is checked too — VEC4, FLOAT or a
+  normalised integer type, as many keys as times (three per time for ``CUBICSPLINE``, which
+  needs at least two), finite, unit within :data:`slerp.io.UNIT_ERROR`. All the problems of one
+  sampler are reported together, in one line.
+* Track names: the node's name (``"node 3"`` for an unnamed node), prefixed with the
+  animation's name (``"Survey/b_Hip_01"``) when the file has more than one animation; repeats
+  get ``#2``, ``#3``.
+"""
+
+from __future__ import annotations
+
+import base64
+import json
+import struct
+import urllib.parse
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from slerp.io._model import Document, FormatError, RotationTrack, normalise_keys, unique_names
+
+GLB_MAGIC = 0x46546C67
+CHUNK_JSON = 0x4E4F534A
+CHUNK_BIN = 0x004E4942
+
+COMPONENTS = {
+    5120: np.dtype("<i1"),
+    5121: np.dtype("<u1"),
+    5122: np.dtype("<i2"),
+    5123: np.dtype("<u2"),
+    5125: np.dtype("<u4"),
+    5126: np.dtype("<f4"),
+}
+COMPONENT_NAMES = {
+    5120: "BYTE",
+    5121: "UNSIGNED_BYTE",
+    5122: "SHORT",
+    5123: "UNSIGNED_SHORT",
+    5125: "UNSIGNED_INT",
+    5126: "FLOAT",
+}
+NCOMP = {"SCALAR": 1, "VEC2": 2, "VEC3": 3, "VEC4": 4, "MAT2": 4, "MAT3": 9, "MAT4": 16}
+#: glTF interpolation names → slerp method names
+INTERPOLATIONS = {"LINEAR": "slerp", "STEP": "step", "CUBICSPLINE": "cubicspline"}
+#: normalised integer decode: divisor, and whether the result is clamped at -1 (signed)
+NORMALIZED = {
+    5120: (127.0, True),
+    5121: (255.0, False),
+    5122: (32767.0, True),
+    5123: (65535.0, False),
+}
+
+
+def decode_normalized(c: np.ndarray, component_type: int) -> np.ndarray:
+    """Floats of normalised integers, with the glTF specification's formulas."""
+    div, signed = NORMALIZED[component_type]
+    f = np.asarray(c, dtype=np.float64) / div
+    return np.maximum(f, -1.0) if signed else f
+
+
+@dataclass
+class GltfSource:
+    """A parsed glTF file: its JSON, its buffers (loaded on demand), and how they are stored."""
+
+    path: Path
+    container: str  # "gltf" or "glb"
+    json: dict[str, Any]
+    raw: bytes
+    glb_bin: bytes | None = None
+    glb_extra_chunks: list[tuple[int, bytes]] = field(default_factory=list)
+    _buffers: dict[int, bytes] = field(default_factory=dict)
+
+    def err(self, detail: str, where: str | None = None) -> FormatError:
+        return FormatError(detail, self.path, where)
+
+    # --- JSON helpers ----------------------------------------------------------------------
+
+    def items(self, key: str) -> list[Any]:
+        v = self.json.get(key, [])
+        if not isinstance(v, list):
+            raise self.err(f"'{key}' must be an array", key)
+        return v
+
+    def item(self, key: str, i: Any, where: str) -> dict[str, Any]:
+        lst = self.items(key)
+        if not isinstance(i, int) or isinstance(i, bool) or not 0 <= i < len(lst):
+            raise self.err(f"{key} {i!r} does not exist (the file has {len(lst)})", where)
+        v = lst[i]
+        if not isinstance(v, dict):
+            raise self.err("must be an object", f"{key}[{i}]")
+        return v
+
+    # --- buffers --------------------------------------------------------------------------
+
+    def storage(self, i: int) -> str:
+        """``"glb"``, ``"data"`` or ``"external"``."""
+        b = self.item("buffers", i, f"buffers[{i}]")
+        uri = b.get("uri")
+        if uri is None:
+            return "glb"
+        return "data" if str(uri).startswith("data:") else "external"
+
+    def buffer(self, i: int) -> bytes:
+        if i in self._buffers:
+            return self._buffers[i]
+        where = f"buffers[{i}]"
+        b = self.item("buffers", i, where)
+        n = b.get("byteLength")
+        if not isinstance(n, int) or n < 0:
+            raise self.err("byteLength must be a non-negative integer", where)
+        uri = b.get("uri")
+        if uri is None:
+            if self.container != "glb" or i != 0 or self.glb_bin is None:
+                raise self.err("has no uri and there is no GLB BIN chunk to hold it", where)
+            data = self.glb_bin
+        elif not isinstance(uri, str):
+            raise self.err("uri must be a string", where)
+        elif uri.startswith("data:"):
+            head, sep, payload = uri.partition(",")
+            if not sep or not head.endswith(";base64"):
+                raise self.err("only base64 data URIs are supported", where)
+            try:
+                data = base64.b64decode(payload, validate=True)
+            except ValueError as e:
+                raise self.err(f"data URI is not valid base64 ({e})", where) from None
+        else:
+            p = self.path.parent / urllib.parse.unquote(uri)
+            try:
+                data = p.read_bytes()
+            except OSError as e:
+                raise self.err(f"cannot read {uri!r}: {e.strerror or e}", where) from None
+        if len(data) < n:
+            raise self.err(
+                f"holds {len(data)} bytes but byteLength says {n} (truncated?)",
+                where + (f" ({uri})" if uri and not uri.startswith("data:") else ""),
+            )
+        self._buffers[i] = data
+        return data
+
+    def external_files(self) -> list[Path]:
+        out = []
+        for i, b in enumerate(self.items("buffers")):
+            if isinstance(b, dict) and self.storage(i) == "external":
+                out.append(self.path.parent / urllib.parse.unquote(b["uri"]))
+        for im in self.items("images"):
+            uri = im.get("uri") if isinstance(im, dict) else None
+            if isinstance(uri, str) and not uri.startswith("data:"):
+                out.append(self.path.parent / urllib.parse.unquote(uri))
+        return out
+
+    # --- accessors ------------------------------------------------------------------------
+
+    def _view_bytes(self, v: int, where: str) -> tuple[bytes, int, int, int | None]:
+        bv = self.item("bufferViews", v, where)
+        vw = f"bufferViews[{v}]"
+        buf = bv.get("buffer")
+        off = bv.get("byteOffset", 0)
+        length = bv.get("byteLength")
+        stride = bv.get("byteStride")
+        for name, val in (("byteOffset", off), ("byteLength", length)):
+            if not isinstance(val, int) or val < 0:
+                raise self.err(f"{name} must be a non-negative integer", vw)
+        data = self.buffer(self._index(buf, "buffers", vw + ".buffer"))
+        if off + length > len(data):
+            raise self.err(
+                f"bytes {off}..{off + length} lie outside buffer {buf} ({len(data)} bytes)", vw
+            )
+        return data, off, length, stride
+
+    def _index(self, i: Any, key: str, where: str) -> int:
+        self.item(key, i, where)
+        return int(i)
+
+    def accessor_raw(self, i: int, where: str) -> tuple[np.ndarray, dict[str, Any]]:
+        """The stored values of accessor ``i``, shape (count, components), stored dtype."""
+        aw = f"accessors[{i}]"
+        a = self.item("accessors", i, where)
+        ct = a.get("componentType")
+        typ = a.get("type")
+        count = a.get("count")
+        if ct not in COMPONENTS:
+            raise self.err(f"componentType {ct!r} is not a glTF component type", aw)
+        if typ not in NCOMP:
+            raise self.err(f"type {typ!r} is not a glTF accessor type", aw)
+        if not isinstance(count, int) or count < 1:
+            raise self.err(f"count must be a positive integer, got {count!r}", aw)
+        dt = COMPONENTS[ct]
+        nc = NCOMP[typ]
+        csize = dt.itemsize
+        elem = nc * csize
+        if typ.startswith("MAT") and csize < 4:
+            raise self.err("matrices of 1- or 2-byte components are not supported", aw)
+        v = a.get("bufferView")
+        if v is None:
+            out = np.zeros((count, nc), dtype=dt)
+        else:
+            data, voff, vlen, stride = self._view_bytes(
+                self._index(v, "bufferViews", aw + ".bufferView"), aw
+            )
+            aoff = a.get("byteOffset", 0)
+            if not isinstance(aoff, int) or aoff < 0:
+                raise self.err("byteOffset must be a non-negative integer", aw)
+            if (voff + aoff) % csize:
+                raise self.err(
+                    f"data at byte {voff + aoff} is not aligned to its {csize}-byte components",
+                    aw,
+                )
+            step = elem if stride is None else stride
+            if not isinstance(step, int) or step < elem:
+                raise self.err(f"bufferView byteStride {stride!r} is smaller than an element", aw)
+            need = aoff + (count - 1) * step + elem
+            if need > vlen:
+                raise self.err(
+                    f"{count} {typ} elements need bytes {aoff}..{need} of bufferView {v}, "
+                    f"which has {vlen} (accessor out of range)",
+                    aw,
+                )
+            out = np.ndarray(
+                (count, nc), dtype=dt, buffer=data, offset=voff + aoff, strides=(step, csize)
+            ).copy()
+        sp = a.get("sparse")
+        if sp is not None:
+            self._apply_sparse(out, sp, aw, nc, dt)
+        return out, a
+
+    def _apply_sparse(self, out: np.ndarray, sp: Any, aw: str, nc: int, dt: np.dtype) -> None:
+        sw = aw + ".sparse"
+        if not isinstance(sp, dict):
+            raise self.err("must be an object", sw)
+        n = sp.get("count")
+        if not isinstance(n, int) or n < 1:
+            raise self.err("count must be a positive integer", sw)
+        idx, val = sp.get("indices"), sp.get("values")
+        if not isinstance(idx, dict) or not isinstance(val, dict):
+            raise self.err("needs 'indices' and 'values'", sw)
+        ict = idx.get("componentType")
+        if ict not in (5121, 5123, 5125):
+            raise self.err(f"indices componentType {ict!r} must be an unsigned integer type", sw)
+        ind = self._sparse_part(idx, n, 1, COMPONENTS[ict], sw + ".indices").reshape(-1)
+        vals = self._sparse_part(val, n, nc, dt, sw + ".values")
+        if (ind >= out.shape[0]).any():
+            raise self.err(f"index {int(ind.max())} is beyond count {out.shape[0]}", sw)
+        if n > 1 and not (np.diff(ind.astype(np.int64)) > 0).all():
+            raise self.err("indices must strictly increase", sw)
+        out[ind] = vals
+
+    def _sparse_part(self, p: dict, n: int, nc: int, dt: np.dtype, where: str) -> np.ndarray:
+        v = self._index(p.get("bufferView"), "bufferViews", where + ".bufferView")
+        data, voff, vlen, _ = self._view_bytes(v, where)
+        off = p.get("byteOffset", 0)
+        need = off + n * nc * dt.itemsize
+        if need > vlen:
+            raise self.err(f"needs bytes {off}..{need} of bufferView {v}, which has {vlen}", where)
+        return np.frombuffer(data, dtype=dt, count=n * nc, offset=voff + off).reshape(n, nc).copy()
+
+
+# --- containers ----------------------------------------------------------------------------
+
+
+def _parse_json(text: bytes, path: Path, where: str | None = None) -> dict[str, Any]:
+    try:
+        j = json.loads(text.decode("utf-8-sig"))
+    except UnicodeDecodeError as e:
+        raise FormatError(
+            f"the JSON is not UTF-8 ({e.reason} at byte {e.start})", path, where
+        ) from None
+    except json.JSONDecodeError as e:
+        loc = f"line {e.lineno} column {e.colno}"
+        raise FormatError(f"invalid JSON at {loc}: {e.msg}", path, where) from None
+    if not isinstance(j, dict):
+        raise FormatError("the top level of a glTF must be a JSON object", path, where)
+    asset = j.get("asset")
+    if not isinstance(asset, dict) or not str(asset.get("version", "")).startswith("2."):
+        version = asset.get("version") if isinstance(asset, dict) else None
+        raise FormatError(
+            f"not a glTF 2.0 asset (asset.version is {version!r})",
+            path,
+            "asset",
+        )
+    return j
+
+
+def load(path: Path, data: bytes, container: str) -> GltfSource:
+    """Parse a .gltf or .glb file's bytes (buffers are loaded when needed)."""
+    if container == "gltf":
+        return GltfSource(path, "gltf", _parse_json(data, path), data)
+    if len(data) < 12:
+        raise FormatError(f"a GLB needs a 12-byte header, the file has {len(data)} bytes", path)
+    magic, version, length = struct.unpack_from("<III", data, 0)
+    if magic != GLB_MAGIC:
+        raise FormatError("not a GLB file (the first 4 bytes are not 'glTF')", path)
+    if version != 2:
+        raise FormatError(f"GLB version {version}; only version 2 is supported", path)
+    if length != len(data):
+        raise FormatError(
+            f"the GLB header says {length} bytes but the file has {len(data)}"
+            + (" (truncated)" if length > len(data) else ""),
+            path,
+        )
+    chunks = []
+    pos = 12
+    while pos < len(data):
+        if pos + 8 > len(data):
+            raise FormatError(f"chunk header at byte {pos} is cut off", path)
+        clen, ctype = struct.unpack_from("<II", data, pos)
+        if pos + 8 + clen > len(data):
+            raise FormatError(
+                f"chunk at byte {pos} declares {clen} bytes, only {len(data) - pos - 8} follow",
+                path,
+            )
+        chunks.append((ctype, data[pos + 8 : pos + 8 + clen]))
+        pos += 8 + clen
+    if not chunks or chunks[0][0] != CHUNK_JSON:
+        raise FormatError("the first GLB chunk must be JSON", path)
+    src = GltfSource(path, "glb", _parse_json(chunks[0][1], path, "JSON chunk"), data)
+    rest = chunks[1:]
+    if rest and rest[0][0] == CHUNK_BIN:
+        src.glb_bin = rest[0][1]
+        rest = rest[1:]
+    src.glb_extra_chunks = rest
+    return src
+
+
+# --- animations ----------------------------------------------------------------------------
+
+
+class _Problems:
+    def __init__(self) -> None:
+        self.items: list[str] = []
+
+    def add(self, s: str) -> None:
+        if s not in self.items:
+            self.items.append(s)
+
+
+def _check_times(
+    src: GltfSource, acc: int, where: str, probs: _Problems, cache: dict
+) -> np.ndarray | None:
+    if acc in cache:
+        t, msgs = cache[acc]
+        for m in msgs:
+            probs.add(m)
+        return t
+    msgs: list[str] = []
+    t = None
+    try:
+        raw, a = src.accessor_raw(acc, where + ".input")
+    except FormatError as e:
+        msgs.append(e.detail if e.where is None else f"{e.where}: {e.detail}")
+        raw = None
+    if raw is not None:
+        name = f"input accessor {acc}"
+        if a.get("type") != "SCALAR" or a.get("componentType") != 5126:
+            ct = a.get("componentType")
+            msgs.append(
+                f"{name} must be FLOAT SCALAR (times), is "
+                f"{COMPONENT_NAMES.get(ct, ct)} {a.get('type')}"
+            )
+        else:
+            t = raw[:, 0].astype(np.float64)
+            fin = np.isfinite(t)
+            if not fin.all():
+                i = int(np.argmax(~fin))
+                msgs.append(f"{name}: time {i} is {t[i]} (not finite)")
+            else:
+                neg = t < 0
+                if neg.any():
+                    i = int(np.argmax(neg))
+                    msgs.append(f"{name}: time {i} is negative ({t[i]:g})")
+                d = np.diff(t)
+                if (d <= 0).any():
+                    i = int(np.argmax(d <= 0)) + 1
+                    msgs.append(
+                        f"{name}: times must strictly increase, but time {i} ({t[i]:g}) <= "
+                        f"time {i - 1} ({t[i - 1]:g})"
+                    )
+                for key, bad in (("min", lambda b: t < b), ("max", lambda b: t > b)):
+                    lim = a.get(key)
+                    if isinstance(lim, list) and len(lim) == 1 and isinstance(lim[0], (int, float)):
+                        b = float(np.float32(lim[0]))
+                        tol = 1e-6 * max(1.0, abs(b))
+                        out = bad(b - tol) if key == "min" else bad(b + tol)
+                        if out.any():
+                            i = int(np.argmax(out))
+                            msgs.append(
+                                f"{name}: time {i} ({t[i]:g}) is outside its {key} {lim[0]:g}"
+                            )
+            if msgs:
+                t = None
+    cache[acc] = (t, msgs)
+    for m in msgs:
+        probs.add(m)
+    return t
+
+
+def _rotation_keys(
+    src: GltfSource, acc: int, n_times: int | None, interp: str, where: str, probs: _Problems
+) -> tuple[np.ndarray, dict[str, Any]] | None:
+    try:
+        raw, a = src.accessor_raw(acc, where + ".output")
+    except FormatError as e:
+        probs.add(e.detail if e.where is None else f"{e.where}: {e.detail}")
+        return None
+    name = f"output accessor {acc}"
+    ct = a.get("componentType")
+    if a.get("type") != "VEC4":
+        probs.add(f"{name} must be VEC4 (quaternions) for a rotation, is {a.get('type')}")
+        return None
+    norm = bool(a.get("normalized", False))
+    if ct == 5126:
+        if norm:
+            probs.add(f"{name}: a FLOAT accessor cannot be normalized")
+            return None
+        vals = raw.astype(np.float64)
+    elif ct in NORMALIZED:
+        if not norm:
+            probs.add(
+                f"{name}: {COMPONENT_NAMES[ct]} rotations must be normalized (normalized: true)"
+            )
+            return None
+        vals = decode_normalized(raw, ct)
+    else:
+        probs.add(f"{name}: componentType {COMPONENT_NAMES.get(ct, ct)} cannot hold rotations")
+        return None
+    per = 3 if interp == "CUBICSPLINE" else 1
+    if n_times is not None:
+        if interp == "CUBICSPLINE" and n_times < 2:
+            probs.add(f"CUBICSPLINE needs at least 2 keys, the input has {n_times}")
+            return None
+        if vals.shape[0] != per * n_times:
+            what = "3 × " if per == 3 else ""
+            probs.add(
+                f"{name} has {vals.shape[0]} elements, {what}the {n_times} times need "
+                f"{per * n_times}"
+            )
+            return None
+    return vals, a
+
+
+def read(src: GltfSource, fmt: str) -> Document:
+    """The rotation tracks of every animation of a parsed glTF."""
+    anims = src.items("animations")
+    tracks: list[RotationTrack] = []
+    names: list[str] = []
+    time_cache: dict[int, Any] = {}
+    for ai, anim in enumerate(anims):
+        aw = f"animations[{ai}]"
+        if not isinstance(anim, dict):
+            raise src.err("must be an object", aw)
+        samplers = anim.get("samplers", [])
+        channels = anim.get("channels", [])
+        if not isinstance(samplers, list) or not isinstance(channels, list):
+            raise src.err("samplers and channels must be arrays", aw)
+        # every sampler's times (problems are reported with the sampler's other problems)
+        times: dict[int, np.ndarray | None] = {}
+        tprobs: dict[int, _Problems] = {}
+        for si, s in enumerate(samplers):
+            sw = f"{aw}.samplers[{si}]"
+            if not isinstance(s, dict):
+                raise src.err("must be an object", sw)
+            interp = s.get("interpolation", "LINEAR")
+            if interp not in INTERPOLATIONS:
+                raise src.err(f"interpolation {interp!r} is not LINEAR, STEP or CUBICSPLINE", sw)
+            probs = _Problems()
+            inp = s.get("input")
+            try:
+                src.item("accessors", inp, sw + ".input")
+            except FormatError as e:
+                raise src.err(f"input: {e.detail}", sw) from None
+            times[si] = _check_times(src, inp, sw, probs, time_cache)
+            tprobs[si] = probs
+        aname = anim.get("name") or f"animation {ai}"
+        for ci, ch in enumerate(channels):
+            cw = f"{aw}.channels[{ci}]"
+            if not isinstance(ch, dict) or not isinstance(ch.get("target"), dict):
+                raise src.err("must be an object with a target", cw)
+            tgt = ch["target"]
+            if tgt.get("path") != "rotation" or tgt.get("node") is None:
+                continue
+            node = tgt["node"]
+            nd = src.item("nodes", node, cw + ".target.node")
+            si = ch.get("sampler")
+            if not isinstance(si, int) or not 0 <= si < len(samplers):
+                raise src.err(
+                    f"sampler {si!r} does not exist (the animation has {len(samplers)})", cw
+                )
+            s = samplers[si]
+            sw = f"{aw}.samplers[{si}]"
+            interp = s.get("interpolation", "LINEAR")
+            probs = _Problems()
+            t = times[si]
+            n_times = None if t is None else len(t)
+            if t is None:  # the count is still known when the values are bad
+                try:
+                    n_times = int(src.item("accessors", s["input"], sw)["count"])
+                except (FormatError, KeyError, TypeError, ValueError):
+                    n_times = None
+            out = s.get("output")
+            try:
+                src.item("accessors", out, sw + ".output")
+            except FormatError as e:
+                raise src.err(f"output: {e.detail}", sw) from None
+            got = _rotation_keys(src, out, n_times, interp, sw, probs)
+            if got is None:
+                raise src.err("; ".join(probs.items + tprobs[si].items), sw)
+            vals, oacc = got
+            label = nd.get("name") or f"node {node}"
+            if interp == "CUBICSPLINE":
+                a_t, v, b_t = vals[0::3], vals[1::3], vals[2::3]
+            else:
+                a_t = b_t = None
+                v = vals
+
+            def bad(i: int, norm: float | None, _sw=sw, _out=out, _per=3 if a_t is not None else 1):
+                e = _per * i + (1 if _per == 3 else 0)
+                what = "not finite" if norm is None else f"not a unit quaternion (norm {norm:.6g})"
+                return src.err(
+                    f"output accessor {_out}: key {i} (elements {4 * e}..{4 * e + 3}) is {what}",
+                    _sw,
+                )
+
+            try:
+                q, n_off, max_err = normalise_keys(v, bad)
+            except FormatError as e:
+                raise src.err("; ".join([e.detail] + tprobs[si].items), sw) from None
+            if a_t is not None and not (np.isfinite(a_t).all() and np.isfinite(b_t).all()):
+                probs.add(f"output accessor {out}: a tangent is not finite")
+            if probs.items or tprobs[si].items or t is None:
+                raise src.err("; ".join(probs.items + tprobs[si].items), sw)
+            tr = RotationTrack(
+                name=label,
+                times=t,
+                rotations=q,
+                method=INTERPOLATIONS[interp],
+                target=label,
+                in_tangents=a_t,
+                out_tangents=b_t,
+                non_unit_keys=n_off,
+                max_norm_error=max_err,
+                source={
+                    "gltf": (ai, ci, si, node),
+                    "input": s["input"],
+                    "output": out,
+                    "componentType": oacc.get("componentType"),
+                    "normalized": bool(oacc.get("normalized", False)),
+                    "animation": aname,
+                    "had_minmax": "min" in oacc and "max" in oacc,
+                    "gltf_src": src,
+                },
+            )
+            tracks.append(tr)
+            names.append(f"{aname}/{label}" if len(anims) > 1 else label)
+        for si, p in tprobs.items():
+            if p.items:
+                raise src.err("; ".join(p.items), f"{aw}.samplers[{si}]")
+    for tr, n in zip(tracks, unique_names(names)):
+        tr.name = n
+        tr._remember()
+    return Document(tracks=tracks, format=fmt, path=src.path, source=src)

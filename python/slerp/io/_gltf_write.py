@@ -1,0 +1,586 @@
+"""glTF 2.0 writing that re-encodes only the rotation channels that changed.
+
+A document read from a glTF is written back from its own JSON and buffers:
+
+* **Nothing changed** (same container, buffers not renamed): the input bytes, as they were.
+* **Some tracks changed**: each changed track gets new accessors (its times as FLOAT, its keys
+  in the componentType its output accessor had — FLOAT or a normalised integer type, encoded
+  with the specification's ``c = round(f · 127)`` etc., rounding halves away from zero; an
+  unsigned type that cannot hold negative components, or tangents beyond ±1, fall back to
+  FLOAT), and its sampler points at them with the new interpolation (``"slerp"`` → LINEAR,
+  ``"step"`` → STEP, ``"cubicspline"`` → CUBICSPLINE with the [in-tangent, value,
+  out-tangent] layout; other methods have no glTF form and are refused). Changed tracks with
+  equal times share one input accessor; a track whose times did not change keeps its input
+  accessor. A sampler shared with another channel is copied, not changed.
+* Accessors and buffer views that only the rewritten samplers used are dropped and their
+  bytes removed from the buffer; their index slots are reused by the new accessors first, so
+  the indices of everything else move as little as possible (references are renumbered in
+  meshes, skins, animations, images, sparse accessors and the known extensions). When the file
+  uses an extension slerp does not know (which might hold indices), nothing is dropped.
+* Everything else — meshes, materials, other channels, extensions, extras, unknown fields,
+  and the bytes of every accessor that was not rewritten — is kept.
+
+Containers: ``.glb`` keeps buffer 0 in its BIN chunk and unknown chunks after it;
+``.gltf`` keeps ``data:`` buffers embedded (re-encoded if they changed) and external buffers
+external, under their own name next to the output unless that would overwrite an input
+file (then ``<output stem>.bin``). Converting ``.glb`` → ``.gltf`` puts buffer 0 in
+``<output stem>.bin``; ``.gltf`` → ``.glb`` moves buffer 0 into the BIN chunk. External
+images are copied next to an output in another directory.
+"""
+
+from __future__ import annotations
+
+import base64
+import copy
+import json
+import struct
+import urllib.parse
+import warnings
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from slerp.io._gltf_read import CHUNK_BIN, CHUNK_JSON, GLB_MAGIC, NORMALIZED, GltfSource
+from slerp.io._model import Document, FormatError, FormatWarning, RotationTrack
+
+METHOD_TO_GLTF = {"slerp": "LINEAR", "step": "STEP", "cubicspline": "CUBICSPLINE"}
+#: extensions known to hold no accessor / bufferView / buffer indices beyond those handled here
+SAFE_EXTENSIONS = {
+    "KHR_texture_transform",
+    "KHR_lights_punctual",
+    "KHR_texture_basisu",
+    "KHR_mesh_quantization",
+    "KHR_draco_mesh_compression",
+    "KHR_materials_variants",
+    "KHR_xmp_json_ld",
+    "KHR_animation_pointer",
+    "EXT_mesh_gpu_instancing",
+    "EXT_texture_webp",
+    "EXT_texture_avif",
+    "KHR_lights_image_based",
+}
+INT_RANGE = {5120: (-128, 127), 5121: (0, 255), 5122: (-32768, 32767), 5123: (0, 65535)}
+INT_DTYPE = {5120: "<i1", 5121: "<u1", 5122: "<i2", 5123: "<u2"}
+
+
+def encode_normalized(f: np.ndarray, component_type: int) -> np.ndarray:
+    """Normalised integers of floats with the specification's ``c = round(f · k)`` (halves
+    away from zero), clipped to the type's range."""
+    div, _ = NORMALIZED[component_type]
+    x = np.asarray(f, dtype=np.float64) * div
+    c = np.trunc(x + np.copysign(0.5, x))
+    lo, hi = INT_RANGE[component_type]
+    return np.clip(c, lo, hi).astype(INT_DTYPE[component_type])
+
+
+# --- references ------------------------------------------------------------------------------
+
+
+def _dicts(x: Any) -> list[dict]:
+    return [v for v in x if isinstance(v, dict)] if isinstance(x, list) else []
+
+
+def _map_accessor_refs(j: dict, fn) -> None:
+    for m in _dicts(j.get("meshes")):
+        for p in _dicts(m.get("primitives")):
+            at = p.get("attributes")
+            if isinstance(at, dict):
+                for k in list(at):
+                    at[k] = fn(at[k])
+            if "indices" in p:
+                p["indices"] = fn(p["indices"])
+            for tg in _dicts(p.get("targets")):
+                for k in list(tg):
+                    tg[k] = fn(tg[k])
+    for s in _dicts(j.get("skins")):
+        if "inverseBindMatrices" in s:
+            s["inverseBindMatrices"] = fn(s["inverseBindMatrices"])
+    for a in _dicts(j.get("animations")):
+        for s in _dicts(a.get("samplers")):
+            for k in ("input", "output"):
+                if k in s:
+                    s[k] = fn(s[k])
+    for n in _dicts(j.get("nodes")):
+        ext = n.get("extensions")
+        inst = ext.get("EXT_mesh_gpu_instancing") if isinstance(ext, dict) else None
+        if isinstance(inst, dict) and isinstance(inst.get("attributes"), dict):
+            at = inst["attributes"]
+            for k in list(at):
+                at[k] = fn(at[k])
+
+
+def _map_view_refs(j: dict, fn) -> None:
+    for a in _dicts(j.get("accessors")):
+        if "bufferView" in a:
+            a["bufferView"] = fn(a["bufferView"])
+        sp = a.get("sparse")
+        if isinstance(sp, dict):
+            for part in ("indices", "values"):
+                p = sp.get(part)
+                if isinstance(p, dict) and "bufferView" in p:
+                    p["bufferView"] = fn(p["bufferView"])
+    for im in _dicts(j.get("images")):
+        if "bufferView" in im:
+            im["bufferView"] = fn(im["bufferView"])
+    for m in _dicts(j.get("meshes")):
+        for p in _dicts(m.get("primitives")):
+            ext = p.get("extensions")
+            d = ext.get("KHR_draco_mesh_compression") if isinstance(ext, dict) else None
+            if isinstance(d, dict) and "bufferView" in d:
+                d["bufferView"] = fn(d["bufferView"])
+
+
+def _collect(mapper, j: dict) -> set:
+    seen: set = set()
+
+    def f(x):
+        seen.add(x)
+        return x
+
+    mapper(j, f)
+    return seen
+
+
+def _extension_names(x: Any, out: set[str]) -> None:
+    if isinstance(x, dict):
+        for k, v in x.items():
+            if k == "extensions" and isinstance(v, dict):
+                out.update(v.keys())
+            _extension_names(v, out)
+    elif isinstance(x, list):
+        for v in x:
+            _extension_names(v, out)
+
+
+def _gc_allowed(j: dict) -> bool:
+    names: set[str] = set()
+    _extension_names(j, names)
+    for k in ("extensionsUsed", "extensionsRequired"):
+        if isinstance(j.get(k), list):
+            names.update(str(n) for n in j[k])
+    return all(n in SAFE_EXTENSIONS or n.startswith("KHR_materials_") for n in names)
+
+
+# --- encoding ----------------------------------------------------------------------------------
+
+
+def _f32_list(a: np.ndarray) -> list[float]:
+    return [float(x) for x in a]
+
+
+def _encode_track(t: RotationTrack) -> tuple[np.ndarray, np.ndarray, str, int, bool]:
+    """(float32 times, output values as stored, interpolation, componentType, normalized)."""
+    interp = METHOD_TO_GLTF.get(t.method)
+    if interp is None:
+        raise FormatError(
+            f"track {t.name!r}: glTF cannot store method {t.method!r} (it has LINEAR = slerp, "
+            f"STEP and CUBICSPLINE); resample it first"
+        )
+    if len(t) < 1:
+        raise FormatError(f"track {t.name!r} has no keys")
+    if interp == "CUBICSPLINE" and len(t) < 2:
+        raise FormatError(f"track {t.name!r}: CUBICSPLINE needs at least 2 keys")
+    if not np.isfinite(t.times).all() or (t.times < 0).any():
+        raise FormatError(f"track {t.name!r}: glTF times must be finite and non-negative")
+    t32 = t.times.astype(np.float32)
+    d = np.diff(t32.astype(np.float64))
+    if (d <= 0).any():
+        i = int(np.argmax(d <= 0)) + 1
+        raise FormatError(
+            f"track {t.name!r}: times {i - 1} and {i} ({t.times[i - 1]!r}, {t.times[i]!r}) "
+            f"are not increasing once rounded to float32, glTF's time type"
+        )
+    if interp == "CUBICSPLINE":
+        assert t.in_tangents is not None and t.out_tangents is not None
+        vals = np.stack([t.in_tangents, t.rotations, t.out_tangents], axis=1).reshape(-1, 4)
+    else:
+        vals = t.rotations
+    if not np.isfinite(vals).all():
+        raise FormatError(f"track {t.name!r}: a key is not finite")
+    ct = t.source.get("componentType", 5126)
+    norm = bool(t.source.get("normalized", False))
+    if ct in NORMALIZED and norm:
+        lo = -1.0 if ct in (5120, 5122) else 0.0
+        if (vals < lo).any() or (vals > 1.0).any():
+            ct, norm = 5126, False
+    else:
+        ct, norm = 5126, False
+    stored = vals.astype("<f4") if ct == 5126 else encode_normalized(vals, ct)
+    return t32.astype("<f4"), stored, interp, ct, norm
+
+
+# --- the writer ----------------------------------------------------------------------------------
+
+
+def _align(n: int, a: int) -> int:
+    return (n + a - 1) // a * a
+
+
+def _safe_relative(uri: str) -> bool:
+    if uri.startswith("data:") or "://" in uri:
+        return False
+    p = Path(urllib.parse.unquote(uri))
+    return not p.is_absolute() and ".." not in p.parts and str(p) not in ("", ".")
+
+
+class _Plan:
+    """New accessors and buffer views, referred to by negative placeholders until placed."""
+
+    def __init__(self) -> None:
+        self.accessors: list[dict] = []
+        self.views: list[tuple[dict, bytes, int]] = []  # (view dict, data, buffer)
+
+    def view(self, data: bytes, buffer: int) -> int:
+        self.views.append(({"buffer": buffer, "byteLength": len(data)}, data, buffer))
+        return -len(self.views)
+
+    def accessor(self, acc: dict) -> int:
+        self.accessors.append(acc)
+        return -len(self.accessors)
+
+
+def _place(items: list, orphans: list[int], new: list, refs_mapper, j: dict) -> dict[int, int]:
+    """Put ``new`` items into orphan slots of ``items`` first, append the rest, delete left-over
+    orphans, renumber references with ``refs_mapper``; return placeholder → final index."""
+    slots = sorted(orphans)
+    final: dict[int, int] = {}
+    for k, obj in enumerate(new):
+        if slots:
+            i = slots.pop(0)
+            items[i] = obj
+        else:
+            i = len(items)
+            items.append(obj)
+        final[-(k + 1)] = i
+    dead = set(slots)
+    remap: dict[int, int] = {}
+    shift = 0
+    for i in range(len(items)):
+        if i in dead:
+            shift += 1
+        else:
+            remap[i] = i - shift
+
+    def fn(x):
+        if isinstance(x, int) and not isinstance(x, bool):
+            x = final.get(x, x)
+            return remap.get(x, x)
+        return x
+
+    refs_mapper(j, fn)
+    items[:] = [o for i, o in enumerate(items) if i not in dead]
+    return {p: remap[i] for p, i in final.items()}
+
+
+def write(
+    doc: Document,
+    out: Path,
+    container: str,
+    *,
+    tracks: list[RotationTrack] | None = None,
+    protect: set[Path] | frozenset = frozenset(),
+) -> list[tuple[Path, bytes]]:
+    """The files (path, bytes) that hold ``doc`` as a glTF at ``out`` (``container`` "gltf"
+    or "glb"). ``protect``: files that must not be written (the inputs)."""
+    src = doc.source if isinstance(doc.source, GltfSource) else None
+    tracks = list(doc.tracks if tracks is None else tracks)
+    mine = [t for t in tracks if src is not None and t.source.get("gltf_src") is src]
+    changed = [t for t in mine if t.changed]
+    new = [t for t in tracks if src is None or t.source.get("gltf_src") is not src]
+    protect = {_resolve(p) for p in protect}
+
+    if src is None:
+        j: dict[str, Any] = {"asset": {"version": "2.0", "generator": "slerp"}}
+        buffers: list[bytearray] = []
+        storage: list[str] = []
+        original: list[bytes | None] = []
+    else:
+        j = copy.deepcopy(src.json)
+        n_buf = len(src.items("buffers"))
+        original = [src.buffer(i) for i in range(n_buf)]
+        buffers = [bytearray(b) for b in original]
+        storage = [src.storage(i) for i in range(n_buf)]
+
+    if src is not None and not changed and not new and container == src.container:
+        uris = _buffer_uris(j, storage, out, container, protect, src)
+        if all(uris[i] == b.get("uri") for i, b in enumerate(_dicts(j.get("buffers")))):
+            files = [(out, src.raw)]
+            files += _companions(j, buffers, storage, original, out, container, protect, src)
+            return files
+
+    plan = _Plan()
+    candidates: set[int] = set()
+    in_cache: dict[bytes, int] = {}
+    anims = j.setdefault("animations", []) if (changed or new) else j.get("animations", [])
+
+    def new_accessors(t: RotationTrack, s: dict, buf: int, keep_input: int | None) -> None:
+        t32, stored, interp, ct, norm = _encode_track(t)
+        if keep_input is not None:
+            s_in = keep_input
+        else:
+            key = t32.tobytes()
+            if key not in in_cache:
+                v = plan.view(key, buf)
+                in_cache[key] = plan.accessor(
+                    {
+                        "bufferView": v,
+                        "componentType": 5126,
+                        "count": int(t32.shape[0]),
+                        "type": "SCALAR",
+                        "min": [float(t32.min())],
+                        "max": [float(t32.max())],
+                    }
+                )
+            s_in = in_cache[key]
+        v = plan.view(stored.tobytes(), buf)
+        acc: dict[str, Any] = {"bufferView": v, "componentType": ct}
+        if norm:
+            acc["normalized"] = True
+        acc.update({"count": int(stored.shape[0]), "type": "VEC4"})
+        if t.source.get("had_minmax"):
+            conv = float if ct == 5126 else int
+            acc["min"] = [conv(x) for x in stored.min(axis=0)]
+            acc["max"] = [conv(x) for x in stored.max(axis=0)]
+        s["input"] = s_in
+        s["output"] = plan.accessor(acc)
+        if interp != "LINEAR" or "interpolation" in s:
+            s["interpolation"] = interp
+
+    for t in changed:
+        ai, ci, _, _ = t.source["gltf"]
+        anim = anims[ai]
+        ch = anim["channels"][ci]
+        si = ch["sampler"]
+        s = anim["samplers"][si]
+        old_in, old_out = s.get("input"), s.get("output")
+        if sum(1 for c in _dicts(anim.get("channels")) if c.get("sampler") == si) > 1:
+            s = copy.deepcopy(s)
+            anim["samplers"].append(s)
+            ch["sampler"] = len(anim["samplers"]) - 1
+        candidates.update(x for x in (old_in, old_out) if isinstance(x, int))
+        read_t = t.source["read"][0]
+        keep = old_in if np.array_equal(read_t, t.times) else None
+        buf = _view_buffer(j, old_out)
+        new_accessors(t, s, buf, keep)
+
+    if new:
+        if not buffers:
+            j.setdefault("buffers", []).append({"byteLength": 0})
+            buffers.append(bytearray())
+            storage.append("new")
+            original.append(None)
+        nodes = j.setdefault("nodes", [])
+        by_name = {}
+        for i, n in enumerate(_dicts(nodes)):
+            by_name.setdefault(n.get("name"), i)
+        scenes = j.setdefault("scenes", [])
+        if not scenes:
+            scenes.append({"nodes": []})
+            j.setdefault("scene", 0)
+        scene = scenes[j.get("scene", 0) if isinstance(j.get("scene", 0), int) else 0]
+        anim = {"name": "slerp", "channels": [], "samplers": []}
+        anims.append(anim)
+        for t in new:
+            label = t.target or t.name
+            if label in by_name:
+                node = by_name[label]
+            else:
+                nodes.append({"name": label})
+                node = by_name[label] = len(nodes) - 1
+                scene.setdefault("nodes", []).append(node)
+            s: dict[str, Any] = {}
+            anim["samplers"].append(s)
+            anim["channels"].append(
+                {"sampler": len(anim["samplers"]) - 1, "target": {"node": node, "path": "rotation"}}
+            )
+            new_accessors(t, s, 0, None)
+
+    gc = _gc_allowed(j)
+    accessors = j.setdefault("accessors", [])
+    views = j.setdefault("bufferViews", [])
+    refs = _collect(_map_accessor_refs, j)
+    orphans = (
+        sorted(c for c in candidates if c not in refs and 0 <= c < len(accessors)) if gc else []
+    )
+    view_candidates: set[int] = set()
+    for c in orphans:
+        a = accessors[c]
+        if isinstance(a, dict):
+            view_candidates.add(a.get("bufferView"))
+            sp = a.get("sparse")
+            if isinstance(sp, dict):
+                for part in ("indices", "values"):
+                    if isinstance(sp.get(part), dict):
+                        view_candidates.add(sp[part].get("bufferView"))
+    _place(accessors, orphans, plan.accessors, _map_accessor_refs, j)
+
+    vrefs = _collect(_map_view_refs, j)
+    vorph = sorted(
+        v for v in view_candidates if isinstance(v, int) and v not in vrefs and 0 <= v < len(views)
+    )
+    compact = {views[v].get("buffer") for v in vorph if isinstance(views[v], dict)}
+    n_views_old = len(views)
+    kept_old = [i for i in range(n_views_old) if i not in set(vorph)]
+    placed = _place(views, vorph, [v for v, _, _ in plan.views], _map_view_refs, j)
+    new_view_index = {placed[-(k + 1)]: plan.views[k] for k in range(len(plan.views))}
+    new_idx = set(new_view_index)
+    del kept_old  # the old views are exactly those not in new_idx
+
+    for b in sorted(x for x in compact if isinstance(x, int) and 0 <= x < len(buffers)):
+        _compact(views, new_idx, b, buffers)
+    for vi in sorted(new_view_index):
+        vd, data, b = new_view_index[vi]
+        buf = buffers[b]
+        off = _align(len(buf), 4)
+        buf.extend(b"\0" * (off - len(buf)))
+        buf.extend(data)
+        vd["byteOffset"] = off
+    for b, bd in zip(_dicts(j.get("buffers")), buffers):
+        bd_len = len(bd)
+        b["byteLength"] = bd_len
+
+    uris = _buffer_uris(j, storage, out, container, protect, src)
+    for i, b in enumerate(_dicts(j.get("buffers"))):
+        if uris[i] is None:
+            b.pop("uri", None)
+        elif storage[i] == "data" and original[i] is not None and bytes(buffers[i]) != original[i]:
+            head = b["uri"].partition(",")[0]
+            b["uri"] = head + "," + base64.b64encode(bytes(buffers[i])).decode("ascii")
+        elif storage[i] != "data":
+            b["uri"] = uris[i]
+    if container == "glb" and buffers and "uri" in j["buffers"][0]:
+        del j["buffers"][0]["uri"]
+    files = [(out, _serialise(j, buffers, container, src))]
+    files += _companions(j, buffers, storage, original, out, container, protect, src)
+    return files
+
+
+def _view_buffer(j: dict, acc: Any) -> int:
+    try:
+        v = j["accessors"][acc]["bufferView"]
+        b = j["bufferViews"][v]["buffer"]
+        return b if isinstance(b, int) and 0 <= b < len(j["buffers"]) else 0
+    except (KeyError, IndexError, TypeError):
+        return 0
+
+
+def _compact(views: list, new_idx: set[int], b: int, buffers: list[bytearray]) -> None:
+    """Rebuild buffer ``b`` from the byte ranges its remaining (old) views use, keeping each
+    range's offset modulo 16 so every alignment is preserved."""
+    old = [
+        (i, v.get("byteOffset", 0), v.get("byteLength", 0))
+        for i, v in enumerate(views)
+        if i not in new_idx and isinstance(v, dict) and v.get("buffer") == b
+    ]
+    old.sort(key=lambda x: x[1])
+    extents: list[list[int]] = []
+    for _, off, ln in old:
+        if extents and off <= extents[-1][1]:
+            extents[-1][1] = max(extents[-1][1], off + ln)
+        else:
+            extents.append([off, off + ln])
+    src = bytes(buffers[b])
+    out = bytearray()
+    shift_of: list[tuple[int, int, int]] = []
+    for s, e in extents:
+        pos = len(out)
+        ns = pos + ((s - pos) % 16)
+        out.extend(b"\0" * (ns - pos))
+        out.extend(src[s:e])
+        shift_of.append((s, e, ns - s))
+    for i, off, _ in old:
+        for s, e, sh in shift_of:
+            if s <= off <= e:
+                if sh or "byteOffset" in views[i]:
+                    views[i]["byteOffset"] = off + sh
+                break
+    buffers[b] = out
+
+
+def _resolve(p: Path) -> Path:
+    try:
+        return Path(p).resolve()
+    except OSError:
+        return Path(p).absolute()
+
+
+def _buffer_uris(
+    j: dict, storage: list[str], out: Path, container: str, protect: set[Path], src
+) -> list[str | None]:
+    """The uri each buffer gets in the output (None: in the GLB BIN chunk)."""
+    res: list[str | None] = []
+    taken: set[Path] = set()
+    bufs = _dicts(j.get("buffers"))
+    for i, b in enumerate(bufs):
+        st = storage[i] if i < len(storage) else "new"
+        if container == "glb" and i == 0:
+            res.append(None)
+            continue
+        if st == "data":
+            res.append(b.get("uri"))
+            continue
+        uri = b.get("uri") if st == "external" else None
+        if uri is not None and _safe_relative(uri):
+            target = _resolve(out.parent / urllib.parse.unquote(uri))
+            if target not in protect and target not in taken and target != _resolve(out):
+                taken.add(target)
+                res.append(uri)
+                continue
+        base = out.stem if len(bufs) == 1 else f"{out.stem}_{i}"
+        k = 0
+        while True:
+            name = f"{base}.bin" if k == 0 else f"{base}-{k}.bin"
+            target = _resolve(out.parent / name)
+            if target not in protect and target not in taken:
+                break
+            k += 1
+        taken.add(target)
+        res.append(urllib.parse.quote(name))
+    return res
+
+
+def _companions(
+    j, buffers, storage, original, out: Path, container: str, protect: set[Path], src
+) -> list[tuple[Path, bytes]]:
+    files = []
+    for i, b in enumerate(_dicts(j.get("buffers"))):
+        uri = b.get("uri")
+        if uri is None or str(uri).startswith("data:"):
+            continue
+        target = out.parent / urllib.parse.unquote(uri)
+        if _resolve(target) in protect:  # pragma: no cover - _buffer_uris avoids it
+            raise FormatError(f"buffer {i} would overwrite the input {target}")
+        files.append((target, bytes(buffers[i])))
+    if src is not None and _resolve(out.parent) != _resolve(src.path.parent):
+        for k, im in enumerate(_dicts(j.get("images"))):
+            uri = im.get("uri")
+            if not isinstance(uri, str) or uri.startswith("data:") or not _safe_relative(uri):
+                continue
+            p = src.path.parent / urllib.parse.unquote(uri)
+            try:
+                data = p.read_bytes()
+            except OSError as e:
+                warnings.warn(
+                    FormatWarning(f"images[{k}]: cannot copy {uri!r} next to the output: {e}"),
+                    stacklevel=4,
+                )
+                continue
+            files.append((out.parent / urllib.parse.unquote(uri), data))
+    return files
+
+
+def _serialise(j: dict, buffers: list[bytearray], container: str, src) -> bytes:
+    if container == "gltf":
+        return (json.dumps(j, indent=2, ensure_ascii=False) + "\n").encode("utf-8")
+    text = json.dumps(j, separators=(",", ":"), ensure_ascii=False).encode("utf-8")
+    text += b" " * (_align(len(text), 4) - len(text))
+    chunks = [(CHUNK_JSON, text)]
+    if buffers and "uri" not in j["buffers"][0]:
+        data = bytes(buffers[0])
+        data += b"\0" * (_align(len(data), 4) - len(data))
+        chunks.append((CHUNK_BIN, data))
+    if src is not None and src.container == "glb":
+        chunks += src.glb_extra_chunks
+    body = b"".join(struct.pack("<II", len(c), t) + c for t, c in chunks)
+    return struct.pack("<III", GLB_MAGIC, 2, 12 + len(body)) + body

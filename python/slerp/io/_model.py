@@ -1,0 +1,520 @@
+"""The in-memory model shared by every format: :class:`RotationTrack`, :class:`Document`,
+the exceptions, and the glTF cubic-spline evaluation.
+
+A track's ``rotations`` are unit quaternions (x, y, z, w) in float64, *normalised on read*:
+glTF sample files carry keys up to ~2e-4 off unit length, and slerp's interpolators accept
+only keys within 1e-6. How many keys were off (by more than 1e-6) is kept in
+``non_unit_keys`` and the largest ``|‖q‖ − 1|`` in ``max_norm_error``; keys off by more than
+:data:`UNIT_ERROR` (the glTF validator's threshold for quaternions, "slightly greater than the
+maximum error from signed 8-bit quantization") are an error, not a rounding.
+
+Each track also remembers what was read (``source["read"]``), so that a writer can tell the
+tracks that changed from those that did not and write the untouched ones back as they were.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from slerp.errors import InvalidArgumentError, SlerpError, TimesError
+from slerp.track import METHODS, Track
+
+__all__ = [
+    "UNIT_ERROR",
+    "Document",
+    "FormatError",
+    "FormatWarning",
+    "RotationTrack",
+    "CubicSplineTrack",
+]
+
+#: Keys whose norm is further than this from 1 are rejected (glTF-Validator's quaternion
+#: threshold); nearer ones are normalised and counted.
+UNIT_ERROR = 0.00769
+#: Keys further than this from unit length are counted in ``non_unit_keys``.
+UNIT_COUNT = 1e-6
+
+#: The methods a track may declare: the :class:`slerp.Track` methods and glTF's cubic spline.
+TRACK_METHODS = (*METHODS, "cubicspline")
+
+
+class FormatError(SlerpError):
+    """A file that cannot be read (or a document that cannot be written) as its format says.
+
+    The message says what and where in one line: ``"walk.bvh:190: frame 3 has 95 values, the
+    hierarchy declares 96 channels"``, ``"Fox.glb: animations[0].samplers[3]: ..."``.
+    ``path`` is the file, ``where`` the place in it (a line number, a JSON path) or ``None``,
+    ``detail`` the message without its location.
+    """
+
+    def __init__(self, detail: str, path: Any = None, where: Any = None) -> None:
+        loc = ""
+        if path is not None:
+            loc = str(path)
+            if isinstance(where, int):
+                loc += f":{where}"
+            elif where:
+                loc += f": {where}"
+        elif where is not None:
+            loc = f"line {where}" if isinstance(where, int) else str(where)
+        super().__init__(f"{loc}: {detail}" if loc else detail)
+        self.path = path
+        self.where = where
+        self.detail = detail
+        self.arg = None
+        self.index = None
+
+
+class FormatWarning(UserWarning):
+    """Something odd but readable in a file (e.g. a BVH frame count that disagrees with the
+    rows present)."""
+
+
+def normalise_keys(q: np.ndarray, describe) -> tuple[np.ndarray, int, float]:
+    """Unit copies of quaternion keys ``q`` (K, 4), with the count of keys off by more than
+    :data:`UNIT_COUNT` and the largest norm error. ``describe(i, norm)`` gives the error
+    message for key ``i`` when a key is off by more than :data:`UNIT_ERROR` or not finite."""
+    q = np.asarray(q, dtype=np.float64)
+    if q.shape[0] == 0:
+        return q.reshape(0, 4), 0, 0.0
+    bad = ~np.isfinite(q).all(axis=1)
+    if bad.any():
+        i = int(np.argmax(bad))
+        raise describe(i, None)
+    n = np.sqrt(np.einsum("ij,ij->i", q, q))
+    err = np.abs(n - 1.0)
+    far = err > UNIT_ERROR
+    if far.any():
+        i = int(np.argmax(far))
+        raise describe(i, float(n[i]))
+    count = int(np.count_nonzero(err > UNIT_COUNT))
+    out = q / n[:, None] if count else q.copy()
+    return out, count, float(err.max())
+
+
+def _ro(a: np.ndarray | None) -> np.ndarray | None:
+    if a is None:
+        return None
+    a = np.array(a, dtype=np.float64, copy=True)
+    a.flags.writeable = False
+    return a
+
+
+@dataclass(eq=False)
+class RotationTrack:
+    """One rotation track of a file.
+
+    Attributes
+    ----------
+    name : str
+        Unique within the document and human-readable: the glTF node name (prefixed with the
+        animation's name when the file has several animations), the BVH joint name, the CSV
+        ``track`` value.
+    times : ndarray, shape (K,)
+        Key times in seconds, float64, strictly increasing.
+    rotations : ndarray, shape (K, 4)
+        Unit quaternions (x, y, z, w), float64, normalised on read, signs as stored.
+    method : str
+        The interpolation the file declares, in slerp's names: glTF ``LINEAR`` → ``"slerp"``,
+        ``STEP`` → ``"step"``, ``CUBICSPLINE`` → ``"cubicspline"`` (tangents in
+        ``in_tangents`` / ``out_tangents``); BVH and CSV → ``"slerp"``; JSON says it.
+    target : str
+        Where the rotation belongs: the glTF node (its name, or ``"node 3"``), the BVH joint.
+    in_tangents, out_tangents : ndarray (K, 4) or None
+        glTF cubic-spline tangents ``a_k`` and ``b_k`` (per second, as stored), only for
+        ``"cubicspline"``.
+    seq : str or None
+        The Euler sequence the file stores this track in (a BVH joint's channel order, e.g.
+        ``"ZXY"``; a CSV's Euler columns), ``None`` for quaternions.
+    non_unit_keys : int
+        Keys that were further than 1e-6 from unit length in the file (now normalised).
+    max_norm_error : float
+        The largest ``|‖q‖ − 1|`` read.
+    source : dict
+        Where the track lives in its file (format-specific), and what was read.
+    """
+
+    name: str
+    times: np.ndarray
+    rotations: np.ndarray
+    method: str = "slerp"
+    target: str = ""
+    in_tangents: np.ndarray | None = None
+    out_tangents: np.ndarray | None = None
+    seq: str | None = None
+    non_unit_keys: int = 0
+    max_norm_error: float = 0.0
+    source: dict[str, Any] = field(default_factory=dict, repr=False)
+
+    def __post_init__(self) -> None:
+        self.times = np.ascontiguousarray(self.times, dtype=np.float64).reshape(-1)
+        self.rotations = np.ascontiguousarray(self.rotations, dtype=np.float64).reshape(-1, 4)
+        if self.rotations.shape[0] != self.times.shape[0]:
+            raise InvalidArgumentError(
+                f"track {self.name!r}: {self.rotations.shape[0]} rotations for "
+                f"{self.times.shape[0]} times"
+            )
+        if self.method not in TRACK_METHODS:
+            raise InvalidArgumentError(
+                f"track {self.name!r}: method must be one of {list(TRACK_METHODS)}, got "
+                f"{self.method!r}"
+            )
+        for k in ("in_tangents", "out_tangents"):
+            v = getattr(self, k)
+            if v is not None:
+                v = np.ascontiguousarray(v, dtype=np.float64).reshape(-1, 4)
+                if v.shape[0] != self.times.shape[0]:
+                    raise InvalidArgumentError(f"track {self.name!r}: {k} needs one per key")
+                setattr(self, k, v)
+        if self.method == "cubicspline" and (self.in_tangents is None or self.out_tangents is None):
+            raise InvalidArgumentError(
+                f"track {self.name!r}: a cubicspline track needs in_tangents and out_tangents"
+            )
+
+    # --- bookkeeping for writers ---------------------------------------------------------
+
+    def _remember(self) -> None:
+        """Record the current keys as "what was read" (called by the readers)."""
+        self.source["read"] = (
+            _ro(self.times),
+            _ro(self.rotations),
+            self.method,
+            _ro(self.in_tangents),
+            _ro(self.out_tangents),
+        )
+
+    @property
+    def changed(self) -> bool:
+        """Whether the keys, tangents or method differ from what was read (True for a track
+        that was not read from a file)."""
+        r = self.source.get("read")
+        if r is None:
+            return True
+        t, q, m, a, b = r
+        if m != self.method or not _same(t, self.times) or not _same(q, self.rotations):
+            return True
+        return not (_same(a, self.in_tangents) and _same(b, self.out_tangents))
+
+    def __len__(self) -> int:
+        return int(self.times.shape[0])
+
+    @property
+    def duration(self) -> float:
+        """Last key time minus first (0 for fewer than two keys)."""
+        return float(self.times[-1] - self.times[0]) if len(self) > 1 else 0.0
+
+    def with_keys(
+        self, times: Any, rotations: Any, method: str | None = None, **changes: Any
+    ) -> RotationTrack:
+        """A copy with new keys (and method), keeping name, target and place in the file.
+        Tangents are dropped unless the new method is ``"cubicspline"`` and they are given."""
+        m = self.method if method is None else method
+        if m != "cubicspline":
+            changes.setdefault("in_tangents", None)
+            changes.setdefault("out_tangents", None)
+        return dataclasses.replace(
+            self, times=times, rotations=rotations, method=m, source=self.source, **changes
+        )
+
+    # --- interpolation -------------------------------------------------------------------
+
+    def to_track(self, method: str | None = None, extrapolate: str = "clamp") -> Track:
+        """A :class:`slerp.Track` that interpolates this track's keys.
+
+        ``method`` defaults to the declared one. ``"cubicspline"`` gives a
+        :class:`CubicSplineTrack` (a ``Track`` subclass) that evaluates glTF's Hermite formula
+        on the stored tangents with numpy, then normalises, as the glTF specification says.
+        ``extrapolate`` defaults to ``"clamp"`` (glTF's rule: hold the end keys). A single-key
+        track is constant: it becomes a two-key track of that key.
+        """
+        m = self.method if method is None else method
+        t, q = self.times, self.rotations
+        a, b = self.in_tangents, self.out_tangents
+        if len(self) == 1:
+            t = np.array([t[0], t[0] + 1.0])
+            q = np.concatenate([q, q])
+            if a is not None and b is not None:
+                a = np.zeros((2, 4))
+                b = np.zeros((2, 4))
+        if m == "cubicspline":
+            if a is None or b is None:
+                raise InvalidArgumentError(
+                    f"track {self.name!r} has no tangents: method 'cubicspline' needs them"
+                )
+            return CubicSplineTrack(t, q, a, b, extrapolate=extrapolate)
+        return Track(t, q, m, extrapolate=extrapolate)
+
+
+def _same(a: np.ndarray | None, b: np.ndarray | None) -> bool:
+    if a is None or b is None:
+        return a is None and b is None
+    return a.shape == b.shape and bool(np.array_equal(a, b))
+
+
+def _qmul(p: np.ndarray, q: np.ndarray) -> np.ndarray:
+    """Hamilton product of (N, 4) arrays without unit checks (derivatives are not unit)."""
+    px, py, pz, pw = p[:, 0], p[:, 1], p[:, 2], p[:, 3]
+    qx, qy, qz, qw = q[:, 0], q[:, 1], q[:, 2], q[:, 3]
+    return np.stack(
+        [
+            pw * qx + px * qw + py * qz - pz * qy,
+            pw * qy - px * qz + py * qw + pz * qx,
+            pw * qz + px * qy - py * qx + pz * qw,
+            pw * qw - px * qx - py * qy - pz * qz,
+        ],
+        axis=1,
+    )
+
+
+def _conj(q: np.ndarray) -> np.ndarray:
+    return q * np.array([-1.0, -1.0, -1.0, 1.0])
+
+
+class CubicSplineTrack(Track):
+    """glTF's ``CUBICSPLINE`` rotation track: Hermite on the quaternion components, then
+    normalised (glTF 2.0, Appendix C).
+
+    For ``t`` in key interval ``[t_k, t_{k+1}]``, ``td = t_{k+1} − t_k``, ``u = (t − t_k)/td``::
+
+        p(u) = (2u³ − 3u² + 1) v_k + td (u³ − 2u² + u) b_k + (−2u³ + 3u²) v_{k+1}
+               + td (u³ − u²) a_{k+1},        q = p / ‖p‖
+
+    with ``a`` the in-tangents and ``b`` the out-tangents. Evaluated with numpy in one
+    vectorised pass (no Python loop per query). Keys are used as stored: the tangents were
+    written for the stored signs, so they are *not* sign-aligned. ``angular_velocity`` and
+    ``angular_acceleration`` are the exact derivatives of the normalised curve.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from slerp.io import CubicSplineTrack
+    >>> q = np.array([[0, 0, 0, 1.0], [0, 0, 1, 0]])
+    >>> tr = CubicSplineTrack([0, 1], q, np.zeros((2, 4)), np.zeros((2, 4)))
+    >>> tr(0.5).round(6)
+    array([0.      , 0.      , 0.707107, 0.707107])
+    """
+
+    def __init__(
+        self,
+        times: Any,
+        values: Any,
+        in_tangents: Any,
+        out_tangents: Any,
+        *,
+        extrapolate: str = "clamp",
+    ) -> None:
+        super().__init__(times, values, "slerp", extrapolate=extrapolate)
+        self._method = "cubicspline"
+        self._v = np.ascontiguousarray(values, dtype=np.float64)
+        self._a = np.ascontiguousarray(in_tangents, dtype=np.float64).reshape(-1, 4)
+        self._b = np.ascontiguousarray(out_tangents, dtype=np.float64).reshape(-1, 4)
+        if self._a.shape != self._v.shape or self._b.shape != self._v.shape:
+            raise InvalidArgumentError("in_tangents and out_tangents need one (x, y, z, w) per key")
+        keys = np.array(self._v)
+        keys.flags.writeable = False
+        self._keys = keys
+
+    def _local(self, t: Any) -> tuple[np.ndarray, tuple[int, ...], np.ndarray, np.ndarray, Any]:
+        flat, shape = self._query(t)
+        if not np.isfinite(flat).all():
+            i = int(np.argmax(~np.isfinite(flat)))
+            raise TimesError(f"t[{i}] is not finite")
+        times = self._times
+        t0, t1 = times[0], times[-1]
+        x = flat.copy()
+        held = np.zeros(flat.shape, dtype=bool)
+        if self._extrapolate == "cycle":
+            x = t0 + np.mod(x - t0, t1 - t0)
+        elif self._extrapolate == "error":
+            out = (x < t0) | (x > t1)
+            if out.any():
+                i = int(np.argmax(out))
+                raise TimesError(
+                    f"t[{i}] = {x[i]:g} is outside the track's range [{t0:g}, {t1:g}] "
+                    f"(extrapolate='error')"
+                )
+        elif self._extrapolate == "clamp":
+            held = (x < t0) | (x > t1)
+            x = np.clip(x, t0, t1)
+        k = np.clip(np.searchsorted(times, x, side="right") - 1, 0, len(times) - 2)
+        td = times[k + 1] - times[k]
+        u = (x - times[k]) / td
+        return u, shape, k, td, held
+
+    def _poly(self, u, k, td, order):
+        """p and its first ``order`` time derivatives at local u."""
+        v0, v1 = self._v[k], self._v[k + 1]
+        b0, a1 = self._b[k], self._a[k + 1]
+        tdc = td[:, None]
+        uc = u[:, None]
+        u2, u3 = uc * uc, uc * uc * uc
+        p = (
+            (2 * u3 - 3 * u2 + 1) * v0
+            + tdc * (u3 - 2 * u2 + uc) * b0
+            + (-2 * u3 + 3 * u2) * v1
+            + tdc * (u3 - u2) * a1
+        )
+        res = [p]
+        if order >= 1:  # d/dt = (1/td) d/du
+            dp = (
+                (6 * u2 - 6 * uc) * v0
+                + tdc * (3 * u2 - 4 * uc + 1) * b0
+                + (-6 * u2 + 6 * uc) * v1
+                + tdc * (3 * u2 - 2 * uc) * a1
+            ) / tdc
+            res.append(dp)
+        if order >= 2:
+            ddp = (
+                (12 * uc - 6) * v0
+                + tdc * (6 * uc - 4) * b0
+                + (-12 * uc + 6) * v1
+                + tdc * (6 * uc - 2) * a1
+            ) / (tdc * tdc)
+            res.append(ddp)
+        return res
+
+    def __call__(self, t: Any) -> np.ndarray:
+        """Rotations at times ``t`` (any shape), shape ``t.shape + (4,)``."""
+        u, shape, k, td, _ = self._local(t)
+        (p,) = self._poly(u, k, td, 0)
+        n = np.linalg.norm(p, axis=1)
+        if (n == 0).any():
+            i = int(np.argmax(n == 0))
+            raise SlerpError(f"t[{i}]: the cubic spline passes through zero; no rotation there")
+        q = p / n[:, None]
+        # at key times the curve is the key itself (exactly, not up to rounding)
+        at0, at1 = u == 0, u == 1
+        q[at0] = self._v[k[at0]]
+        q[at1] = self._v[k[at1] + 1]
+        return q.reshape(shape + (4,))
+
+    def _angular(self, t: Any, accel: bool):
+        u, shape, k, td, held = self._local(t)
+        p, dp, ddp = self._poly(u, k, td, 2)
+        n = np.linalg.norm(p, axis=1)[:, None]
+        q = p / n
+        dn = np.einsum("ij,ij->i", q, dp)[:, None]
+        dq = (dp - q * dn) / n
+        w = 2 * _qmul(dq, _conj(q))[:, :3]
+        w[held] = 0.0
+        a = None
+        if accel:
+            ddn = (np.einsum("ij,ij->i", dq, dp) + np.einsum("ij,ij->i", q, ddp))[:, None]
+            ddq = (ddp - 2 * dq * dn - q * ddn) / n
+            a = 2 * (_qmul(ddq, _conj(q)) + _qmul(dq, _conj(dq)))[:, :3]
+            a[held] = 0.0
+            a = a.reshape(shape + (3,))
+        return w.reshape(shape + (3,)), a
+
+    def angular_velocity(self, t: Any) -> np.ndarray:
+        """World-frame angular velocity (rad/s) of the normalised Hermite curve."""
+        return self._angular(t, False)[0]
+
+    def angular_acceleration(self, t: Any) -> np.ndarray:
+        """World-frame angular acceleration (rad/s²) of the normalised Hermite curve."""
+        a = self._angular(t, True)[1]
+        assert a is not None
+        return a
+
+
+@dataclass(eq=False)
+class PositionTrack:
+    """Non-rotation channels of a BVH joint (positions), kept so that they survive a write and
+    can be resampled with the rotations: ``values`` (K, n) in the file's units and channel
+    order ``channels`` (e.g. ``("Xposition", "Yposition", "Zposition")``)."""
+
+    name: str
+    times: np.ndarray
+    values: np.ndarray
+    channels: tuple[str, ...]
+    source: dict[str, Any] = field(default_factory=dict, repr=False)
+
+    def _remember(self) -> None:
+        self.source["read"] = (_ro(self.times), _ro(self.values))
+
+    @property
+    def changed(self) -> bool:
+        r = self.source.get("read")
+        return r is None or not (_same(r[0], self.times) and _same(r[1], self.values))
+
+
+@dataclass(eq=False)
+class Document:
+    """What :func:`slerp.io.read` returns: the rotation tracks of one file.
+
+    Attributes
+    ----------
+    tracks : list of RotationTrack
+    format : str
+        ``"gltf"``, ``"glb"``, ``"bvh"``, ``"csv"`` or ``"json"``.
+    path : Path or None
+        The file read.
+    frame_time : float or None
+        BVH only: seconds per frame.
+    positions : list of PositionTrack
+        BVH only: the position channels (the root translation).
+    warnings : list of str
+        What the reader found odd (also issued as :class:`FormatWarning`).
+    """
+
+    tracks: list[RotationTrack]
+    format: str
+    path: Path | None = None
+    frame_time: float | None = None
+    positions: list[PositionTrack] = field(default_factory=list)
+    warnings: list[str] = field(default_factory=list)
+    source: Any = field(default=None, repr=False)
+
+    def track(self, name: str) -> RotationTrack:
+        """The track called ``name``."""
+        for t in self.tracks:
+            if t.name == name:
+                return t
+        raise InvalidArgumentError(
+            f"no track named {name!r}; the tracks are {[t.name for t in self.tracks][:20]}"
+        )
+
+    @property
+    def names(self) -> list[str]:
+        return [t.name for t in self.tracks]
+
+    def replace(self, old: RotationTrack, new: RotationTrack) -> None:
+        """Put ``new`` where ``old`` is in :attr:`tracks`."""
+        for i, t in enumerate(self.tracks):
+            if t is old:
+                self.tracks[i] = new
+                return
+        raise InvalidArgumentError(f"track {old.name!r} is not in this document")
+
+
+def unique_names(names: list[str]) -> list[str]:
+    """Make names unique by appending ``#2``, ``#3``... to repeats."""
+    seen: dict[str, int] = {}
+    out = []
+    taken = set(names)
+    for n in names:
+        if n not in seen:
+            seen[n] = 1
+            out.append(n)
+            continue
+        i = seen[n]
+        while True:
+            i += 1
+            cand = f"{n}#{i}"
+            if cand not in taken:
+                break
+        seen[n] = i
+        taken.add(cand)
+        out.append(cand)
+    return out
+
+
+def as_path(path: Any) -> Path:
+    if isinstance(path, (str, Path)) or hasattr(path, "__fspath__"):
+        return Path(path)
+    raise TypeError(f"path must be a str or os.PathLike, got {type(path).__name__}")
