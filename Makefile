@@ -37,8 +37,26 @@ test: $(VENV)/.dev build test-rust test-python
 test-rust: check-tools
 	cargo test -p slerp-core --release
 
-test-python: $(VENV)/.dev build
+test-python: $(VENV)/.dev build browser
 	$(PY) -m pytest
+
+# The browser of the report's end-to-end test (tests/test_report_browser.py): Debian's chromium,
+# installed when /usr/bin/chromium is missing (as root, with apt-get; no browser download).
+# If it cannot be installed: a loud message, and the test skips (it fails under CI=true).
+.PHONY: browser
+browser:
+	@if [ ! -x /usr/bin/chromium ] && [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null 2>&1; then \
+	  echo "installing Debian's chromium for the report's browser test"; \
+	  apt-get update -q >/dev/null && \
+	  DEBIAN_FRONTEND=noninteractive apt-get install -y -q --no-install-recommends chromium \
+	    >/dev/null || true; \
+	fi; \
+	if [ ! -x /usr/bin/chromium ]; then \
+	  echo "!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!" >&2; \
+	  echo "!! chromium could not be installed (run as root: apt-get install chromium):  !!" >&2; \
+	  echo "!! the report's browser test will be SKIPPED (and FAIL under CI=true).       !!" >&2; \
+	  echo "!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!" >&2; \
+	fi
 
 lint: $(VENV)/.dev
 	cargo fmt --all -- --check

@@ -34,7 +34,7 @@ import {
 } from "three";
 
 const SPEEDS = [0.1, 0.25, 0.5, 1, 2, 4];
-const NOSE_RADIUS = 1.55; // where the trace of the nose (body +x) is drawn
+const NOSE_RADIUS = 1.45; // where the trace of the nose (body +x) is drawn
 const CELL_HEIGHT = 300;
 const MAX_COLUMNS = 5;
 
@@ -96,8 +96,9 @@ function makeObject(color) {
   t.rotation.z = Math.PI / 2;
   t.position.x = -0.84;
   g.add(t);
-  const axes = new AxesHelper(1.35);
-  axes.material.linewidth = 2;
+  const axes = new AxesHelper(1.9); // body axes: red x, green y, blue z
+  axes.material.depthTest = false; // drawn over the object, so they read in every pose
+  axes.renderOrder = 1;
   g.add(axes);
   return g;
 }
@@ -110,9 +111,9 @@ function makeCell(method) {
   sun.position.set(3, 5, 4);
   scene.add(sun);
   // world frame: faint axes at the origin, for reference
-  const world = new AxesHelper(2.1);
-  world.material.transparent = true;
-  world.material.opacity = 0.25;
+  const world = new AxesHelper(2.2);
+  const grey = new Color(0xa0a4aa);
+  world.setColors(grey, grey, grey);
   scene.add(world);
   const obj = makeObject(method.color);
   scene.add(obj);
@@ -214,7 +215,7 @@ class Viewer {
         class: "sv-legend",
         text:
           "Object: nose (yellow) along body +x, fin (blue) on +y, one wing (green) on +z; " +
-          "body axes red x, green y, blue z; faint: world axes; line: the path of the nose.",
+          "body axes red x, green y, blue z; grey: world axes; line: the path of the nose.",
       }),
     );
   }

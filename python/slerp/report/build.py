@@ -227,10 +227,13 @@ def build_report(
     else:
         i, j = compute.pair_from_keys(k_show)
         ang = float(np.degrees(sl.angle_between(k_show[i], k_show[j])))
+        which = f"key {i} and key {j}"
+        if len(idx) < n_total:
+            which = f"shown keys {i} and {j} (keys {idx[i]} and {idx[j]} of the {n_total})"
         pair = compute.make_pair(
             k_show[i],
             k_show[j],
-            f"The two rotations are key {i} and key {j}, the key farthest from key {i} "
+            f"The two rotations are {which}: the first key, and the key farthest from it "
             f"({ang:.2f}°).",
         )
         pair_idx = (int(idx[i]), int(idx[j]))

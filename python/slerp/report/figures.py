@@ -108,24 +108,54 @@ def _view_angles(points: np.ndarray) -> tuple[float, float]:
     return float(np.clip(elev, -60, 60)), azim
 
 
-def _sphere(ax, alpha=0.25) -> None:
-    u = np.linspace(0, 2 * np.pi, 25)
-    v = np.linspace(0, np.pi, 13)
-    x = np.outer(np.cos(u), np.sin(v))
-    y = np.outer(np.sin(u), np.sin(v))
-    z = np.outer(np.ones_like(u), np.cos(v))
-    ax.plot_wireframe(x, y, z, color="#b0b0b0", linewidth=0.4, alpha=alpha)
+def _masked(p: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
+    """Points outside the box [lo, hi] replaced by NaN (mplot3d does not clip lines)."""
+    out = p.copy()
+    out[np.any((p < lo) | (p > hi), axis=-1)] = np.nan
+    return out
+
+
+def _sphere(ax, pts: np.ndarray, full_above: float = 0.8) -> float:
+    """The unit sphere as parallels and meridians every 10°, in a cubic box around ``pts``
+    (the whole sphere when they spread wide, else zoomed on them so that small motions
+    read); returns the box's half side."""
+    pts = np.asarray(pts, dtype=np.float64).reshape(-1, 3)
+    centre = 0.5 * (pts.min(axis=0) + pts.max(axis=0))
+    half = max(0.5 * float((pts.max(axis=0) - pts.min(axis=0)).max()) * 1.25, 0.06)
+    if half > full_above:
+        centre, half = np.zeros(3), 1.0
+    lo, hi = centre - half * 1.0001, centre + half * 1.0001
+    th = np.linspace(0, 2 * np.pi, 721)
+    lines = []
+    for lat in np.radians(np.arange(-80, 81, 10)):
+        lines.append(
+            np.stack(
+                [np.cos(th) * np.cos(lat), np.sin(th) * np.cos(lat), np.full_like(th, np.sin(lat))],
+                axis=-1,
+            )
+        )
+    for lon in np.radians(np.arange(0, 180, 10)):
+        lines.append(
+            np.stack([np.cos(th) * np.cos(lon), np.cos(th) * np.sin(lon), np.sin(th)], axis=-1)
+        )
+    for c in lines:
+        c = _masked(c, lo, hi)
+        ax.plot(c[:, 0], c[:, 1], c[:, 2], color="#cfcfcf", lw=0.4)
+    ax.set_xlim(centre[0] - half, centre[0] + half)
+    ax.set_ylim(centre[1] - half, centre[1] + half)
+    ax.set_zlim(centre[2] - half, centre[2] + half)
     ax.set_box_aspect((1, 1, 1))
-    ax.set_xlim(-1, 1)
-    ax.set_ylim(-1, 1)
-    ax.set_zlim(-1, 1)
     for a in (ax.xaxis, ax.yaxis, ax.zaxis):
         a.set_pane_color((1, 1, 1, 0))
         a._axinfo["grid"]["color"] = "#eeeeee"
-    ax.set_xticks([-1, 0, 1])
-    ax.set_yticks([-1, 0, 1])
-    ax.set_zticks([-1, 0, 1])
+        a.set_major_locator(matplotlib.ticker.MaxNLocator(3 if half == 1.0 else 4))
     ax.tick_params(labelsize=7.5, pad=0)
+    return half
+
+
+def _label(ax, p: np.ndarray, text: str, half: float) -> None:
+    """A label just outside point p of the unit sphere."""
+    ax.text(*(np.asarray(p) * (1 + 0.1 * half)), text, fontsize=8)
 
 
 def _legend_below(fig, ax, n: int) -> None:
@@ -235,23 +265,20 @@ def fig_pair_axis(pair: Pair) -> tuple[str, int]:
     with plt.rc_context(RC):
         fig = plt.figure(figsize=(5.6, 5.0))
         ax = fig.add_subplot(projection="3d")
-        _sphere(ax)
-        allv = []
-        for name, m in pair.methods.items():
+        traces = {name: body_axis(m.unit, axis) for name, m in pair.methods.items()}
+        v0, v1 = body_axis(pair.q0, axis), body_axis(pair.q1, axis)
+        pts = np.concatenate([*traces.values(), v0[None], v1[None]])
+        half = _sphere(ax, pts)
+        for name, v in traces.items():
             c, ls = PAIR_STYLE[name]
-            v = body_axis(m.unit, axis)
-            allv.append(v)
-            ax.plot(v[:, 0], v[:, 1], v[:, 2], color=c, ls=ls, label=m.label, lw=1.8)
+            ax.plot(v[:, 0], v[:, 1], v[:, 2], color=c, ls=ls, label=pair.methods[name].label)
             ax.scatter(v[::25, 0], v[::25, 1], v[::25, 2], color=c, s=8, depthshade=False)
-        if allv:
-            v0 = body_axis(pair.q0, axis)
-            v1 = body_axis(pair.q1, axis)
-            ax.scatter(*v0, color="k", s=30, marker="o", depthshade=False)
-            ax.scatter(*v1, color="k", s=40, marker="*", depthshade=False)
-            ax.text(*(v0 * 1.12), "start", fontsize=8)
-            ax.text(*(v1 * 1.12), "end", fontsize=8)
-            elev, azim = _view_angles(np.concatenate(allv))
-            ax.view_init(elev=elev, azim=azim)
+        ax.scatter(*v0, color="k", s=30, marker="o", depthshade=False)
+        ax.scatter(*v1, color="k", s=40, marker="*", depthshade=False)
+        _label(ax, v0, "start", half)
+        _label(ax, v1, "end", half)
+        elev, azim = _view_angles(pts)
+        ax.view_init(elev=elev, azim=azim)
         ax.set_xlabel("x (world)")
         ax.set_ylabel("y (world)")
         ax.set_zlabel("z (world)")
@@ -282,13 +309,6 @@ def quaternion_frame(pair: Pair) -> np.ndarray:
     return np.stack([e1, e2, e3])
 
 
-def _masked(p: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
-    """Points outside the box [lo, hi] replaced by NaN (mplot3d does not clip lines)."""
-    out = p.copy()
-    out[np.any((p < lo) | (p > hi), axis=-1)] = np.nan
-    return out
-
-
 def fig_pair_quaternion(pair: Pair) -> str:
     """The quaternion curves, orthogonally projected from R^4 to the 3-space of the keys'
     plane and the direction the curves leave it in; Lerp drawn as it is (the chord). The view
@@ -302,26 +322,13 @@ def fig_pair_quaternion(pair: Pair) -> str:
         curves[name] = q @ frame.T
     p0, p1 = frame @ pair.q0, frame @ pair.q1
     pts = np.concatenate([*curves.values(), p0[None], p1[None]])
-    centre = 0.5 * (pts.min(axis=0) + pts.max(axis=0))
-    half = max(0.5 * float((pts.max(axis=0) - pts.min(axis=0)).max()) * 1.2, 0.12)
-    lo, hi = centre - half, centre + half
     with plt.rc_context(RC):
         fig = plt.figure(figsize=(5.6, 5.0))
         ax = fig.add_subplot(projection="3d")
-        # the unit sphere around the curves: parallels and meridians, cut to the box
-        for lat in np.radians(np.arange(-80, 81, 10)):
-            th = np.linspace(0, 2 * np.pi, 361)
-            c = np.stack(
-                [np.cos(th) * np.cos(lat), np.sin(th) * np.cos(lat), np.full_like(th, np.sin(lat))],
-                axis=-1,
-            )
-            c = _masked(c, lo, hi)
-            ax.plot(c[:, 0], c[:, 1], c[:, 2], color="#cccccc", lw=0.4)
-        for lon in np.radians(np.arange(0, 180, 10)):
-            th = np.linspace(0, 2 * np.pi, 361)
-            c = np.stack([np.cos(th) * np.cos(lon), np.cos(th) * np.sin(lon), np.sin(th)], -1)
-            c = _masked(c, lo, hi)
-            ax.plot(c[:, 0], c[:, 1], c[:, 2], color="#cccccc", lw=0.4)
+        # the unit sphere (the 3-space's view of S³) around the curves
+        half = _sphere(ax, pts, full_above=2.0)
+        lim = np.array([ax.get_xlim3d(), ax.get_ylim3d(), ax.get_zlim3d()])
+        lo, hi = lim[:, 0], lim[:, 1]
         th = np.linspace(0, 2 * np.pi, 721)
         gc = _masked(np.stack([np.cos(th), np.sin(th), 0 * th], -1), lo, hi)
         ax.plot(gc[:, 0], gc[:, 1], gc[:, 2], color="#777777", lw=1.0, ls=":", label="great circle")
@@ -334,15 +341,6 @@ def fig_pair_quaternion(pair: Pair) -> str:
         off = half * 0.06
         ax.text(p0[0], p0[1], p0[2] + off, "q0", fontsize=8.5)
         ax.text(p1[0], p1[1], p1[2] + off, "q1", fontsize=8.5)
-        ax.set_xlim(lo[0], hi[0])
-        ax.set_ylim(lo[1], hi[1])
-        ax.set_zlim(lo[2], hi[2])
-        ax.set_box_aspect((1, 1, 1))
-        for a in (ax.xaxis, ax.yaxis, ax.zaxis):
-            a.set_pane_color((1, 1, 1, 0))
-            a._axinfo["grid"]["color"] = "#eeeeee"
-            a.set_major_locator(matplotlib.ticker.MaxNLocator(4))
-        ax.tick_params(labelsize=7.5, pad=0)
         mid = 0.5 * (p0 + p1)
         ax.view_init(elev=55, azim=float(np.degrees(np.arctan2(mid[1], mid[0]))) + 20)
         ax.set_xlabel("along q0")
@@ -367,16 +365,26 @@ def fig_speed(pair: Pair) -> str:
             a2.plot(m.speed_t, np.degrees(m.speed), color=c, ls=ls, label=lab)
         n = len(next(iter(pair.methods.values())).t) if pair.methods else 0
         a1.set_xlabel("t (interpolation parameter, 0 → 1)")
-        a1.set_ylabel("V(q_i) (chord length, quaternion units)")
+        a1.set_ylabel("V(q_i) (quaternion chord)")
         a1.set_title(f"The lecture's local speed V(q_i), {n} samples at equal steps of t")
         a2.set_xlabel("t (interpolation parameter, 0 → 1)")
-        a2.set_ylabel("angular speed |ω| (degrees per unit t)")
+        a2.set_ylabel("|ω| (degrees per unit t)")
         a2.set_title("Angular speed of the rotation (exact derivative)")
-        for a in (a1, a2):
+        vs = np.concatenate([m.v for m in pair.methods.values()]) if pair.methods else [1.0]
+        ws = np.concatenate([m.speed for m in pair.methods.values()]) if pair.methods else [1.0]
+        for a, vals in ((a1, vs), (a2, ws)):
             a.set_xlim(0, 1)
-            a.legend(fontsize=8, ncol=1, loc="best")
-        lo, hi = a2.get_ylim()
-        a2.set_ylim(min(0, lo), hi * 1.05)
+            lo, hi = float(np.min(vals)), float(np.max(vals))
+            if lo > 0 and hi / lo > 30:  # one method's spike would flatten the others
+                a.set_yscale("log")
+                a.set_ylim(lo / 1.5, hi * 40)  # room for the legend above the curves
+                a.set_title(a.get_title() + " (log scale)")
+            else:
+                lo, hi = a.get_ylim()
+                if a is a2:
+                    lo = min(0, lo)
+                a.set_ylim(lo, hi + 0.32 * (hi - lo))  # room for the legend above the curves
+            a.legend(fontsize=8, ncol=3, loc="upper center")
         fig.tight_layout()
         return to_svg(fig)
 
@@ -392,18 +400,20 @@ def fig_series_paths(series: Series, styles) -> tuple[str, int]:
     with plt.rc_context(RC):
         fig = plt.figure(figsize=(5.6, 5.0))
         ax = fig.add_subplot(projection="3d")
-        _sphere(ax)
-        allv = []
-        for name, m in series.methods.items():
-            c, ls = styles[name]
-            v = body_axis(m.q, axis)
-            allv.append(v)
-            ax.plot(v[:, 0], v[:, 1], v[:, 2], color=c, ls=ls, label=m.label, lw=1.5)
+        traces = {name: body_axis(m.q, axis) for name, m in series.methods.items()}
         kv = body_axis(series.keys, axis)
+        pts = np.concatenate([*traces.values(), kv])
+        half = _sphere(ax, pts)
+        for name, v in traces.items():
+            c, ls = styles[name]
+            ax.plot(v[:, 0], v[:, 1], v[:, 2], color=c, ls=ls, label=series.methods[name].label)
         ax.scatter(kv[:, 0], kv[:, 1], kv[:, 2], color="k", s=22, depthshade=False, label="keys")
-        for i, p in enumerate(kv):
-            ax.text(*(p * 1.1), str(i), fontsize=7.5)
-        elev, azim = _view_angles(np.concatenate(allv + [kv]))
+        labelled: list[np.ndarray] = []
+        for i, p in enumerate(kv):  # number the keys, skipping one too close to a numbered one
+            if all(np.linalg.norm(p - q) > 0.09 * half for q in labelled):
+                _label(ax, p, str(i), half)
+                labelled.append(p)
+        elev, azim = _view_angles(pts)
         ax.view_init(elev=elev, azim=azim)
         ax.set_xlabel("x (world)")
         ax.set_ylabel("y (world)")

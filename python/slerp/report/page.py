@@ -99,9 +99,11 @@ th, td { padding: 4px 10px; border-bottom: 1px solid var(--line); text-align: le
   vertical-align: top; }
 th { background: #f3f6f9; font-weight: 600; }
 td:first-child { white-space: nowrap; }
-td.num { text-align: right; font-variant-numeric: tabular-nums;
+td.num { white-space: nowrap; text-align: right; font-variant-numeric: tabular-nums;
   font-family: ui-monospace, "DejaVu Sans Mono", monospace; font-size: 13px; }
 td.ok { color: #1a7f37; white-space: nowrap; }
+td.nw { white-space: nowrap; }
+td.muted { color: var(--muted); white-space: nowrap; }
 td.no { color: #b42318; white-space: nowrap; }
 .swatch { display: inline-block; width: 11px; height: 11px; border-radius: 2px;
   margin-right: 6px; vertical-align: -1px; }
@@ -307,18 +309,20 @@ def section_series(c: Context, colours: dict[str, str]) -> str:
     for name, sm in s.methods.items():
         top = max(m[f"series.{name}.max_speed_dps"], 1e-300)
         c1 = m[f"series.{name}.max_jump_dps"] <= 1e-6 * top
-        claim = "C0: ω jumps at keys" if name == "slerp" else "C1: ω continuous"
+        known = name in ("slerp", "squad", "bezier", "bezier_literal")
+        claim = ("C0: ω jumps at keys" if name == "slerp" else "C1: ω continuous") if known else ""
         holds = (not c1) if name == "slerp" else c1
         cells = "".join(cell(m, f"series.{name}.jump_dps.{j}") for j in inner)
+        check = (
+            verdict(holds)
+            if known and inner
+            else '<td class="muted">no inner key</td>'
+            if known
+            else "<td></td>"
+        )
         rows.append(
-            f"<tr><td>{_swatch(colours[name])}{esc(sm.label)}</td><td>{claim}</td>{cells}"
-            + cell(m, f"series.{name}.max_jump_dps")
-            + (
-                verdict(holds)
-                if name in ("slerp", "squad", "bezier", "bezier_literal")
-                else "<td></td>"
-            )
-            + "</tr>"
+            f'<tr><td>{_swatch(colours[name])}{esc(sm.label)}</td><td class="nw">{claim}</td>'
+            f"{cells}" + cell(m, f"series.{name}.max_jump_dps") + check + "</tr>"
         )
     frames_rows = (
         "<tr><th>rotation (°)</th>"
@@ -348,7 +352,7 @@ def section_series(c: Context, colours: dict[str, str]) -> str:
     )
     return f"""
 <h2 id="s4">4. A series of keys: piecewise slerp, squad, Bézier</h2>
-<p class="intro">{k} keys at t = {esc(", ".join(f"{t:g}" for t in s.times))} s.
+<p class="intro">{k} keys at t = {esc(", ".join(f"{t:.4g}" for t in s.times))} s.
 {esc(s.source)} Each method is one <code>slerp.Track</code> through these keys.</p>
 <div class="row">
 {_fig(c.figs["series_paths"], cap_paths, "fig-series-paths")}
