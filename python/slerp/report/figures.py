@@ -105,7 +105,7 @@ def _view_angles(points: np.ndarray) -> tuple[float, float]:
     m = m / np.linalg.norm(m)
     elev = float(np.degrees(np.arcsin(np.clip(m[2], -1, 1))))
     azim = float(np.degrees(np.arctan2(m[1], m[0])))
-    return float(np.clip(elev, -60, 60)), azim
+    return float(np.clip(elev, 15, 35)), azim  # from above: the axes stay under the title
 
 
 def _masked(p: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
@@ -250,7 +250,7 @@ def fig_quarters(pair: Pair) -> str:
         ax.set_xlabel("component along q0 (unit quaternion)")
         ax.set_ylabel("component along q1 ⊥ q0 (unit quaternion)")
         ax.set_title("Lerp cuts the chord in 4 equal parts, Slerp the angle in 4 equal angles")
-        ax.legend(loc="upper left", framealpha=0.9)
+        ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.13), ncol=3, frameon=False)
         return to_svg(fig)
 
 
