@@ -22,6 +22,7 @@ from typing import Any
 
 import numpy as np
 
+from slerp import _core
 from slerp._array import (
     Batch,
     as_real_array,
@@ -29,15 +30,37 @@ from slerp._array import (
     check_choice,
     check_core,
     kernels,
+    relocate,
     result_dtype,
 )
 from slerp.convert import _seq
-from slerp.errors import InvalidArgumentError
+from slerp.errors import InvalidArgumentError, SlerpError
 
 __all__ = ["lerp", "lin_euler", "lin_mat", "nlerp", "slerp", "slerp_nd"]
 
 _Q = "quaternions in (x, y, z, w) order"
 PATHS = ("short", "oriented")
+
+
+_NDARRAY = np.ndarray
+_FAST_OPS = {"slerp": 0, "nlerp": 1}
+
+
+def _one_pair(op: str, q0: Any, q1: Any, t: Any, path: str) -> np.ndarray | None:
+    """The small-call fast path: two float64 arrays of shape (4,) and a Python float. Returns
+    None for anything else, which then takes the general path (with its checks)."""
+    if type(q0) is _NDARRAY and type(q1) is _NDARRAY and type(t) is float:
+        if path == "short":
+            short = True
+        elif path == "oriented":
+            short = False
+        else:
+            return None
+        try:
+            return _core.f64.pair1(_FAST_OPS[op], q0, q1, t, short)
+        except SlerpError as e:
+            raise relocate(e, (), {"q0": (), "q1": (), "t": ()}) from None
+    return None
 
 
 def _pair(q0: Any, q1: Any, t: Any) -> tuple[np.dtype, Batch]:
@@ -99,6 +122,9 @@ def slerp(q0: Any, q1: Any, t: Any, path: str = "short") -> np.ndarray:
     >>> np.degrees(slerp.angle_between(q0, q)).round(9)
     array([ 0., 45., 90.])
     """
+    fast = _one_pair("slerp", q0, q1, t, path)
+    if fast is not None:
+        return fast
     p = check_choice("path", path, PATHS)
     dt, b = _pair(q0, q1, t)
     out = b.empty((4,))
@@ -137,6 +163,9 @@ def nlerp(q0: Any, q1: Any, t: Any, path: str = "short") -> np.ndarray:
     >>> np.degrees(slerp.angle_between([0, 0, 0, 1.0], q)).round(6)
     np.float64(21.598161)
     """
+    fast = _one_pair("nlerp", q0, q1, t, path)
+    if fast is not None:
+        return fast
     p = check_choice("path", path, PATHS)
     dt, b = _pair(q0, q1, t)
     out = b.empty((4,))

@@ -9,7 +9,7 @@ use crate::batch::{at, check_finite, check_len, check_unit};
 use crate::error::{CoreError, Result};
 use crate::fastmath;
 use crate::par;
-use crate::quat::{self, add, dot, neg, normalize, scale, sinc, sub, Quat};
+use crate::quat::{add, dot, neg, scale, sinc, sub, Quat};
 use crate::real::{load4, Real};
 
 /// Which of the two arcs between `q0` and `q1` (or `q0` and `-q1`) a quaternion interpolator

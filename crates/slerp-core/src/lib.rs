@@ -29,6 +29,7 @@
 //! | frames allocated by angle, V(q_i) | [`series::allocate_frames`], [`series::local_speed_into`] |
 //! | exact angular velocity and acceleration | [`jet`], [`track::Track::angular_into`] |
 
+pub(crate) mod arcs;
 pub mod batch;
 pub mod controls;
 pub mod convert;

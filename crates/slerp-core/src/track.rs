@@ -1,6 +1,7 @@
 //! Keyframe tracks: raw keys → validated, sign-aligned track with per-segment controls built
 //! once → sampling with a cursor (sorted queries cost O(K + M)), values and exact derivatives.
 
+use crate::arcs::{block, Arc, ArcLanes, Curve, QL};
 use crate::batch::{check_finite, check_unit};
 use crate::controls::{bezier_controls, squad_controls, Neighbours, Placement};
 use crate::error::{CoreError, Result};
@@ -8,6 +9,7 @@ use crate::euler::EulerSeq;
 use crate::interp::{self, Path};
 use crate::jet::{angular, gmul, gnormalize, gscale, gslerp, lift, value, GQuat, Jet, Scalar};
 use crate::matrix;
+use crate::par;
 use crate::quat::{self, Quat};
 use crate::real::{load, store, Real};
 
@@ -122,6 +124,8 @@ pub struct Track {
     euler: Vec<[f64; 3]>,
     /// lin_mat: Bar-Itzhack K matrix per key
     kmat: Vec<[[f64; 4]; 4]>,
+    /// slerp / squad / bezier: the fixed arcs of each segment, precomputed for the SIMD path
+    arcs: Vec<[Arc; 3]>,
 }
 
 /// Where a query falls.
@@ -211,6 +215,7 @@ impl Track {
             cb: vec![],
             euler: vec![],
             kmat: vec![],
+            arcs: vec![],
         };
         let nb = Neighbours {
             keys: &tr.keys,
@@ -269,7 +274,33 @@ impl Track {
             }
             _ => {}
         }
+        let kq = &tr.keys;
+        tr.arcs = (0..last)
+            .map(|i| match method {
+                Method::Slerp => [Arc::new(kq[i], kq[i + 1]), Arc::default(), Arc::default()],
+                Method::Squad => [
+                    Arc::new(kq[i], kq[i + 1]),
+                    Arc::new(tr.ca[i], tr.ca[i + 1]),
+                    Arc::default(),
+                ],
+                Method::Bezier(_) => [
+                    Arc::new(kq[i], tr.ca[i]),
+                    Arc::new(tr.ca[i], tr.cb[i + 1]),
+                    Arc::new(tr.cb[i + 1], kq[i + 1]),
+                ],
+                _ => [Arc::default(); 3],
+            })
+            .collect();
         Ok(tr)
+    }
+
+    fn curve(&self) -> Option<Curve> {
+        match self.method {
+            Method::Slerp => Some(Curve::Slerp),
+            Method::Squad => Some(Curve::Squad),
+            Method::Bezier(_) => Some(Curve::Bezier),
+            _ => None,
+        }
     }
 
     /// Key times.
@@ -479,6 +510,7 @@ impl Track {
     }
 
     /// Evaluate the track at every `t` (any order; sorted times use the cursor, O(K + M)).
+    /// Runs on several threads for large batches; slerp, squad and bezier in SIMD.
     pub fn eval_into<T: Real>(&self, out: &mut [[T; 4]], t: &[T]) -> Result<()> {
         if t.len() != out.len() {
             return Err(CoreError::Length {
@@ -487,13 +519,25 @@ impl Track {
                 got: t.len(),
             });
         }
-        check_finite("t", t)?;
-        let mut cur = 0usize;
-        for (i, (o, tv)) in out.iter_mut().zip(t).enumerate() {
-            let at = self.locate(tv.to_f64(), &mut cur, i)?;
-            *o = store(self.value_at(at, i)?);
-        }
-        Ok(())
+        par::run(out, |start, chunk| {
+            let tc = &t[start..start + chunk.len()];
+            match self.curve() {
+                Some(c) => eval_simd(self, c, chunk, tc, start),
+                None => {
+                    let mut cur = 0usize;
+                    for (k, (o, tv)) in chunk.iter_mut().zip(tc).enumerate() {
+                        let i = start + k;
+                        let tv = tv.to_f64();
+                        if !tv.is_finite() {
+                            return Err(CoreError::NonFinite { arg: "t", index: i });
+                        }
+                        let at = self.locate(tv, &mut cur, i)?;
+                        *o = store(self.value_at(at, i)?);
+                    }
+                    Ok(())
+                }
+            }
+        })
     }
 
     /// World-frame angular velocity (rad per time unit) and, if asked, acceleration (rad per
@@ -591,4 +635,55 @@ fn unwrap_angles(mut e: Vec<[f64; 3]>) -> Vec<[f64; 3]> {
 /// Widen and validate batch key input for [`Track::new`].
 pub fn keys_from<T: Real>(rotations: &[[T; 4]]) -> Vec<Quat> {
     rotations.iter().map(load).collect()
+}
+
+crate::dispatch! {
+    /// The SIMD path of [`Track::eval_into`] for slerp, squad and bezier: locate each query
+    /// (cursor), gather its segment's precomputed arcs into lanes, evaluate a block at once;
+    /// keys hit exactly are copied through.
+    fn eval_simd<T: Real>(tr: &Track, curve: Curve, out: &mut [[T; 4]], t: &[T], start: usize) -> Result<()> {
+        const NONE: usize = usize::MAX;
+        let mut cur = 0usize;
+        let n = out.len();
+        let mut k = 0;
+        let used = match curve {
+            Curve::Slerp => 1,
+            Curve::Squad => 2,
+            Curve::Bezier => 3,
+        };
+        let mut arcs = [ArcLanes::default(); 3];
+        let mut u = [0.5f64; QL];
+        let mut key = [NONE; QL];
+        let mut res = [[0.0f64; QL]; 4];
+        while k < n {
+            let m = QL.min(n - k);
+            for l in 0..QL {
+                key[l] = NONE;
+                let i = start + k + l.min(m - 1);
+                let tv = t[k + l.min(m - 1)].to_f64();
+                if !tv.is_finite() {
+                    return Err(CoreError::NonFinite { arg: "t", index: i });
+                }
+                let (seg, uu) = match tr.locate(tv, &mut cur, i)? {
+                    At::Key(j) => {
+                        key[l] = j;
+                        (j.min(tr.keys.len() - 2), 0.5)
+                    }
+                    At::Seg(j, uu) => (j, uu),
+                };
+                u[l] = uu;
+                let ar = &tr.arcs[seg];
+                for (lanes, arc) in arcs.iter_mut().zip(ar.iter()).take(used) {
+                    lanes.set(l, arc);
+                }
+            }
+            block(curve, &arcs, &u, &mut res);
+            for l in 0..m {
+                let q = if key[l] != NONE { tr.keys[key[l]] } else { [res[0][l], res[1][l], res[2][l], res[3][l]] };
+                out[k + l] = store(q);
+            }
+            k += QL;
+        }
+        Ok(())
+    }
 }

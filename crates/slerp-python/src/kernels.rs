@@ -110,6 +110,35 @@ macro_rules! kernels {
                 run!(py, core::interp::nlerp_into::<T>(o, a, b, s, p))
             }
 
+            /// One pair: the small-call fast path. Takes anything; returns None unless both
+            /// quaternions are contiguous 1-D arrays of 4 of this dtype (the caller then takes
+            /// the general path). `op`: 0 slerp, 1 nlerp.
+            #[pyfunction]
+            pub fn pair1<'py>(py: Python<'py>, op: u8, q0: &Bound<'py, PyAny>, q1: &Bound<'py, PyAny>, t: f64, short: bool) -> PyResult<Option<Bound<'py, numpy::PyArray1<T>>>> {
+                use numpy::PyArrayMethods;
+                let (Ok(x0), Ok(x1)) = (q0.cast::<numpy::PyArray1<T>>(), q1.cast::<numpy::PyArray1<T>>()) else {
+                    return Ok(None);
+                };
+                let (Ok(r0), Ok(r1)) = (x0.try_readonly(), x1.try_readonly()) else {
+                    return Ok(None);
+                };
+                let (Ok(s0), Ok(s1)) = (r0.as_slice(), r1.as_slice()) else {
+                    return Ok(None);
+                };
+                let (Ok(a), Ok(b)) = (<&[T; 4]>::try_from(s0), <&[T; 4]>::try_from(s1)) else {
+                    return Ok(None);
+                };
+                let path = if short { core::Path::Short } else { core::Path::Oriented };
+                let mut o = [[<T as core::Real>::from_f64(0.0); 4]];
+                let tt = [<T as core::Real>::from_f64(t)];
+                let r = match op {
+                    0 => core::interp::slerp_into::<T>(&mut o, std::slice::from_ref(a), std::slice::from_ref(b), &tt, path),
+                    _ => core::interp::nlerp_into::<T>(&mut o, std::slice::from_ref(a), std::slice::from_ref(b), &tt, path),
+                };
+                r.map_err(|e| to_py(py, e))?;
+                Ok(Some(numpy::PyArray1::from_slice(py, &o[0])))
+            }
+
             #[pyfunction]
             pub fn lerp(py: Python<'_>, mut out: QOut<'_>, q0: Q<'_>, q1: Q<'_>, t: S<'_>) -> PyResult<()> {
                 let (o, a, b, s) = (items_mut(out.as_slice_mut(), "out")?, items(q0.as_slice(), "q0")?, items(q1.as_slice(), "q1")?, flat(t.as_slice(), "t")?);
@@ -219,6 +248,7 @@ macro_rules! kernels {
                 m.add_function(wrap_pyfunction!(slerp, &m)?)?;
                 m.add_function(wrap_pyfunction!(nlerp, &m)?)?;
                 m.add_function(wrap_pyfunction!(lerp, &m)?)?;
+                m.add_function(wrap_pyfunction!(pair1, &m)?)?;
                 m.add_function(wrap_pyfunction!(slerp_nd, &m)?)?;
                 m.add_function(wrap_pyfunction!(glm, &m)?)?;
                 m.add_function(wrap_pyfunction!(from_euler, &m)?)?;
