@@ -435,8 +435,11 @@ def write(
                 raise FormatError(f"joint {j.name!r} has no track for the new frame grid")
             new_seq = euler or j.seq()
             if t is not None and (t.changed or new_seq != j.seq()):
-                anchor = src.values[0, rc] if new_seq == j.seq() else None
-                ang = continuous_euler(t.rotations, new_seq, True, anchor)
+                ref = None
+                if new_seq == j.seq():  # stay on the file's own branch, frame by frame
+                    idx = np.clip(np.rint(t.times / src.frame_time), 0, len(src.values) - 1)
+                    ref = src.values[idx.astype(int)][:, rc]
+                ang = continuous_euler(t.rotations, new_seq, True, ref)
                 toks = [[_fmt(x, src.decimals) for x in ang[:, k]] for k in range(3)]
                 for k, c in enumerate(rc):
                     if same_grid:

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from slerp.convert import as_euler
@@ -26,25 +28,38 @@ def _wrap_near(x: np.ndarray, ref: np.ndarray) -> np.ndarray:
 
 
 def continuous_euler(
-    q: np.ndarray, seq: str, degrees: bool, anchor: np.ndarray | None = None
+    q: np.ndarray, seq: str, degrees: bool, reference: np.ndarray | None = None
 ) -> np.ndarray:
-    """Euler angles ``(K, 3)`` of unit quaternions ``q`` in ``seq``, unwrapped along the keys
-    (no angle jumps by more than 180° from one key to the next). With ``anchor`` (the angles
-    the file had at the first key, same unit), the first key takes whichever of its two Euler
-    triples, shifted by whole turns, is nearest to the anchor, so that unchanged keys come out
-    as the file wrote them."""
-    e = as_euler(np.asarray(q, dtype=np.float64), seq, degrees=False).reshape(-1, 3)
-    if e.shape[0] == 0:
-        return e
-    if anchor is not None:
-        a = np.radians(anchor) if degrees else np.asarray(anchor, dtype=np.float64)
-        c1 = _wrap_near(e[0], a)
-        alt = alternative(e, seq)
-        c2 = _wrap_near(alt[0], a)
-        if np.abs(c2 - a).sum() < np.abs(c1 - a).sum() - 1e-12:
-            e = alt
-        e = np.unwrap(e, axis=0)
-        e += (_wrap_near(e[0], a) - e[0])[None, :]
-    else:
-        e = np.unwrap(e, axis=0)
-    return np.degrees(e) if degrees else e
+    """Euler angles ``(K, 3)`` of unit quaternions ``q`` in ``seq``, choosing for each key one
+    of its two Euler triples, shifted by whole turns.
+
+    With ``reference`` (``(K, 3)``, same unit: the angles the file had at those keys) each key
+    takes the triple nearest to its reference, so unchanged keys come out as the file wrote
+    them and changed ones stay on the file's branch. Without, the keys follow each other
+    continuously from the principal triple of the first: each takes the triple nearest to the
+    previous key's, so no angle jumps by a turn, and the middle angle may leave its principal
+    range rather than make the other two jump by 180°.
+    """
+    e1 = as_euler(np.asarray(q, dtype=np.float64), seq, degrees=False).reshape(-1, 3)
+    if e1.shape[0] == 0:
+        return e1
+    e2 = alternative(e1, seq)
+    if reference is not None:
+        ref = np.asarray(reference, dtype=np.float64).reshape(-1, 3)
+        ref = np.radians(ref) if degrees else ref
+        c1, c2 = _wrap_near(e1, ref), _wrap_near(e2, ref)
+        d1 = np.abs(c1 - ref).sum(axis=1)
+        d2 = np.abs(c2 - ref).sum(axis=1)
+        out = np.where((d2 < d1 - 1e-12)[:, None], c2, c1)
+        return np.degrees(out) if degrees else out
+    tau = 2 * math.pi
+    out = np.empty_like(e1)
+    prev = list(e1[0])
+    for k, (a, b) in enumerate(zip(e1.tolist(), e2.tolist())):
+        ca = [x - tau * round((x - p) / tau) for x, p in zip(a, prev)]
+        cb = [x - tau * round((x - p) / tau) for x, p in zip(b, prev)]
+        da = sum(abs(x - p) for x, p in zip(ca, prev))
+        db = sum(abs(x - p) for x, p in zip(cb, prev))
+        prev = cb if db < da - 1e-12 else ca
+        out[k] = prev
+    return np.degrees(out) if degrees else out

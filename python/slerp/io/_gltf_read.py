@@ -146,6 +146,8 @@ class GltfSource:
                 data = p.read_bytes()
             except OSError as e:
                 raise self.err(f"cannot read {uri!r}: {e.strerror or e}", where) from None
+        if len(data) > n:
+            data = data[:n]  # a GLB's BIN chunk is padded to 4 bytes
         if len(data) < n:
             raise self.err(
                 f"holds {len(data)} bytes but byteLength says {n} (truncated?)",

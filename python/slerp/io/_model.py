@@ -93,7 +93,8 @@ def normalise_keys(q: np.ndarray, describe) -> tuple[np.ndarray, int, float]:
         i = int(np.argmax(far))
         raise describe(i, float(n[i]))
     count = int(np.count_nonzero(err > UNIT_COUNT))
-    out = q / n[:, None] if count else q.copy()
+    # normalise, except keys already unit to float64 rounding (so float64 files round-trip)
+    out = np.where((err > 4e-16)[:, None], q / n[:, None], q)
     return out, count, float(err.max())
 
 

@@ -223,6 +223,7 @@ def read_csv(path: Path, data: bytes) -> Document:
                 "table_src": src,
                 "lines": [r[3] for r in g],
                 "euler_values": v if seq else None,
+                "euler_unit": layout[2] if seq else None,
             },
         )
         tr._remember()
@@ -241,11 +242,17 @@ def _layout(euler: str | None, degrees: bool) -> tuple[str, ...]:
 def _rows(t: RotationTrack, layout: tuple[str, ...]) -> np.ndarray:
     if layout[0] == "quat":
         return t.rotations
-    anchor = None
+    ref = None
     ev = t.source.get("euler_values")
-    if ev is not None and t.seq == layout[1] and len(ev):
-        anchor = ev[0] if layout[2] == "deg" else ev[0]
-    return continuous_euler(t.rotations, layout[1], layout[2] == "deg", anchor)
+    read = t.source.get("read")
+    unit = t.source.get("euler_unit", "deg")
+    if ev is not None and t.seq == layout[1] and read is not None and len(ev):
+        # the file's own angles at the nearest key read, converted to the output unit
+        idx = np.clip(np.searchsorted(read[0], t.times), 0, len(ev) - 1)
+        ref = ev[idx]
+        if unit != layout[2]:
+            ref = np.degrees(ref) if layout[2] == "deg" else np.radians(ref)
+    return continuous_euler(t.rotations, layout[1], layout[2] == "deg", ref)
 
 
 def _warn_cubic(t: RotationTrack, fmt: str) -> None:
