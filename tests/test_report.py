@@ -379,3 +379,17 @@ def test_pick_track_by_name_case_insensitive():
     tracks = [FakeTrack("Hips", [0, 1], q), FakeTrack("hips", [0, 1], q)]
     assert pick_track(tracks, "hips") is tracks[1]
     assert pick_track(tracks, "HIPS") is tracks[0]
+
+
+def test_repeated_keys_and_coaxial_keys(tmp_path):
+    # a held key (zero-angle interval) and rotations about one axis: LinEuler in ZYX is then
+    # the same great arc at constant speed, and the page says the lecture's claim does not hold
+    keys = sl.from_axis_angle([0, 0, 1], np.radians([0, 0, 90, 90, 200]))
+    res = build_report(tmp_path / "r.html", keys=keys, times=[0, 1, 2, 3, 5.5])
+    m = res.metrics
+    assert all(v is not None for v in m.values())
+    assert m["frames.by_angle.1"] == 0 and m["frames.by_angle.3"] == 0
+    assert m["paths.lin_euler.max_arc_distance_deg"] < 1e-6
+    assert m["paths.lin_euler.max_over_min_step"] == pytest.approx(1.0, abs=1e-9)
+    text = res.path.read_text()
+    assert text.count("✗ not here") == 1

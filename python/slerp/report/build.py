@@ -249,7 +249,12 @@ def build_report(
         metrics.update(compute.analyse_series(series, sel_tracks, labels))
 
     # figures
-    from slerp.report import figures as fg
+    try:
+        from slerp.report import figures as fg
+    except ImportError as e:  # matplotlib is a dependency of the report only
+        raise ImportError(
+            f"the slerp report needs matplotlib ({e}); install it: pip install matplotlib"
+        ) from e
 
     pair_colours = {n: fg.PAIR_STYLE[n][0] for n in compute.PAIR_METHODS}
     sstyle = fg.series_style(list(sel_tracks))

@@ -124,7 +124,16 @@ CLAIMS = {
 }
 
 
+class _Nan(dict):
+    """Metrics where an undefined value (None) reads as NaN, so comparisons are False."""
+
+    def __getitem__(self, key):
+        v = super().__getitem__(key)
+        return math.nan if v is None else v
+
+
 def _claim_holds(name: str, m: dict) -> bool:
+    m = _Nan(m)
     p = f"paths.{name}."
     geo = m[p + "max_arc_distance_deg"] < GEODESIC_TOL_DEG
     uniform = abs(m[p + "max_over_min_step"] - 1.0) < 1e-6
@@ -207,7 +216,7 @@ def section_paths(c: Context, colours: dict[str, str]) -> str:
     rows = []
     for name, pm in pair.methods.items():
         p = f"paths.{name}."
-        geo = m[p + "max_arc_distance_deg"] < GEODESIC_TOL_DEG
+        geo = _Nan(m)[p + "max_arc_distance_deg"] < GEODESIC_TOL_DEG
         rows.append(
             f"<tr><td>{_swatch(colours[name])}{esc(pm.label)}</td><td>{esc(CLAIMS[name])}</td>"
             f"<td>{'yes' if geo else 'no'}</td>"
@@ -307,8 +316,9 @@ def section_series(c: Context, colours: dict[str, str]) -> str:
     head = "".join(f"<th>key {i}</th>" for i in inner)
     rows = []
     for name, sm in s.methods.items():
-        top = max(m[f"series.{name}.max_speed_dps"], 1e-300)
-        c1 = m[f"series.{name}.max_jump_dps"] <= 1e-6 * top
+        mm = _Nan(m)
+        top = max(mm[f"series.{name}.max_speed_dps"], 1e-300)
+        c1 = mm[f"series.{name}.max_jump_dps"] <= 1e-6 * top
         known = name in ("slerp", "squad", "bezier", "bezier_literal")
         claim = ("C0: ω jumps at keys" if name == "slerp" else "C1: ω continuous") if known else ""
         holds = (not c1) if name == "slerp" else c1
