@@ -538,17 +538,12 @@ def test_changing_one_track_keeps_everything_else(tmp_path, name, pick):
     back = sio.read(out).track(tr.name)
     np.testing.assert_allclose(back.times, t, rtol=1e-7)
     assert np.max(slerp.angle_between(back.rotations, q)) < 1e-6
-    # the buffers grow by at most the new keys (old bytes are dropped with their buffer view,
-    # which Fox shares between all its rotation outputs, so there they stay)
+    # the buffers change by the new keys less the old ones: nothing stale is left, not even
+    # inside a buffer view shared with other accessors (Fox packs all its outputs in one)
     old_bytes = sum(len(b) for b in b0)
     new_bytes = sum(len(b) for b in b1)
-    view_shared = sum(
-        1
-        for a in j0["accessors"]
-        if a.get("bufferView") == j0["accessors"][tr.source["output"]].get("bufferView")
-    )
-    delta = 16 * 7 + 4 * 7 - (0 if view_shared > 1 else 16 * len(tr))
-    assert new_bytes <= old_bytes + delta + 64
+    delta = 16 * 7 - 16 * len(tr) + (4 * 7 if len(tr) != 7 else 0)
+    assert old_bytes + delta - 64 <= new_bytes <= old_bytes + delta + 64
 
 
 def test_unknown_extensions_keep_all_old_data(tmp_path):

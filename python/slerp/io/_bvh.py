@@ -380,7 +380,9 @@ def _frame_time(t: np.ndarray, hint: float | None) -> float:
         return hint if hint else 1.0 / 30
     d = np.diff(t)
     dt = (t[-1] - t[0]) / (len(t) - 1)
-    if not np.allclose(d, dt, rtol=1e-6, atol=1e-12):
+    # evenly spaced up to float32 rounding of the times (a glTF stores them as float32)
+    tol = max(1e-6 * dt, 2.5e-7 * float(np.max(np.abs(t))))
+    if np.max(np.abs(d - dt)) > tol:
         i = int(np.argmax(np.abs(d - dt)))
         raise FormatError(
             f"BVH frames are evenly spaced, but key {i + 1} is {d[i]:g} s after key {i} where "

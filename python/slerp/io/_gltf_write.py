@@ -240,9 +240,12 @@ class _Plan:
         return -len(self.accessors)
 
 
-def _place(items: list, orphans: list[int], new: list, refs_mapper, j: dict) -> dict[int, int]:
+def _place(
+    items: list, orphans: list[int], new: list, refs_mapper, j: dict
+) -> tuple[dict[int, int], dict[int, int]]:
     """Put ``new`` items into orphan slots of ``items`` first, append the rest, delete left-over
-    orphans, renumber references with ``refs_mapper``; return placeholder → final index."""
+    orphans, renumber references with ``refs_mapper``; return placeholder → final index, and
+    old index → final index."""
     slots = sorted(orphans)
     final: dict[int, int] = {}
     for k, obj in enumerate(new):
@@ -270,7 +273,7 @@ def _place(items: list, orphans: list[int], new: list, refs_mapper, j: dict) -> 
 
     refs_mapper(j, fn)
     items[:] = [o for i, o in enumerate(items) if i not in dead]
-    return {p: remap[i] for p, i in final.items()}
+    return {p: remap[i] for p, i in final.items()}, remap
 
 
 def write(
@@ -420,19 +423,22 @@ def write(
         v for v in view_candidates if isinstance(v, int) and v not in vrefs and 0 <= v < len(views)
     )
     compact = {views[v].get("buffer") for v in vorph if isinstance(views[v], dict)}
-    n_views_old = len(views)
-    kept_old = [i for i in range(n_views_old) if i not in set(vorph)]
-    placed = _place(views, vorph, [v for v, _, _ in plan.views], _map_view_refs, j)
-    new_view_index = {placed[-(k + 1)]: plan.views[k] for k in range(len(plan.views))}
+    trimmed = _trim_views(j, view_candidates, set(vorph), buffers, compact)
+    placed, remap = _place(views, vorph, [v for v, _, _ in plan.views], _map_view_refs, j)
+    new_view_index = {placed[-(k + 1)]: (*plan.views[k], None) for k in range(len(plan.views))}
+    for v, (data, b, residue) in trimmed.items():
+        new_view_index[remap[v]] = (views[remap[v]], data, b, residue)
     new_idx = set(new_view_index)
-    del kept_old  # the old views are exactly those not in new_idx
 
     for b in sorted(x for x in compact if isinstance(x, int) and 0 <= x < len(buffers)):
         _compact(views, new_idx, b, buffers)
     for vi in sorted(new_view_index):
-        vd, data, b = new_view_index[vi]
+        vd, data, b, residue = new_view_index[vi]
         buf = buffers[b]
-        off = _align(len(buf), 4)
+        if residue is None:
+            off = _align(len(buf), 4)
+        else:  # a trimmed old view keeps its offset modulo 16 (its accessors' alignment)
+            off = len(buf) + ((residue - len(buf)) % 16)
         buf.extend(b"\0" * (off - len(buf)))
         buf.extend(data)
         vd["byteOffset"] = off
@@ -454,6 +460,86 @@ def write(
     files = [(out, _serialise(j, buffers, container, src))]
     files += _companions(j, buffers, storage, original, out, container, protect, src)
     return files
+
+
+def _special_view_refs(j: dict) -> set:
+    """Buffer views used other than as an accessor's base view (images, sparse parts, Draco):
+    their bytes are not laid out by accessors, so they are never trimmed."""
+    out: set = set()
+    for a in _dicts(j.get("accessors")):
+        sp = a.get("sparse")
+        if isinstance(sp, dict):
+            for part in ("indices", "values"):
+                if isinstance(sp.get(part), dict):
+                    out.add(sp[part].get("bufferView"))
+    for im in _dicts(j.get("images")):
+        out.add(im.get("bufferView"))
+    for m in _dicts(j.get("meshes")):
+        for p in _dicts(m.get("primitives")):
+            ext = p.get("extensions")
+            d = ext.get("KHR_draco_mesh_compression") if isinstance(ext, dict) else None
+            if isinstance(d, dict):
+                out.add(d.get("bufferView"))
+    return out
+
+
+def _trim_views(
+    j: dict, candidates: set, dead: set[int], buffers: list[bytearray], compact: set
+) -> dict[int, tuple[bytes, int, int]]:
+    """Shrink the buffer views that lost some of their accessors (a file that packs many
+    outputs in one view) to the bytes their remaining accessors use. Returns, per trimmed view
+    (old index), its new bytes, its buffer, and its old offset modulo 16."""
+    views = j["bufferViews"]
+    special = _special_view_refs(j)
+    out: dict[int, tuple[bytes, int, int]] = {}
+    for v in sorted(x for x in candidates if isinstance(x, int) and x not in dead):
+        vd = views[v] if 0 <= v < len(views) else None
+        if not isinstance(vd, dict) or v in special or vd.get("byteStride") is not None:
+            continue
+        b, base, length = vd.get("buffer"), vd.get("byteOffset", 0), vd.get("byteLength", 0)
+        if not (isinstance(b, int) and 0 <= b < len(buffers)):
+            continue
+        users, ok = [], True
+        for a in _dicts(j.get("accessors")):
+            if a.get("bufferView") != v:
+                continue
+            ct, typ, n = a.get("componentType"), a.get("type"), a.get("count")
+            size = _ELEM.get(ct, 0) * _NCOMP.get(typ, 0)
+            if not size or not isinstance(n, int) or (str(typ).startswith("MAT") and _ELEM[ct] < 4):
+                ok = False
+                break
+            off = a.get("byteOffset", 0)
+            users.append((off, off + size * n, a))
+        if not ok or not users:
+            continue
+        extents: list[list[int]] = []
+        for s, e, _ in sorted(users, key=lambda u: u[0]):
+            if extents and s <= extents[-1][1]:
+                extents[-1][1] = max(extents[-1][1], e)
+            else:
+                extents.append([s, e])
+        if sum(e - s for s, e in extents) >= length:
+            continue
+        src = bytes(buffers[b][base : base + length])
+        data = bytearray()
+        shifts = []
+        for s, e in extents:
+            ns = len(data) + ((s - len(data)) % 16)
+            data.extend(b"\0" * (ns - len(data)))
+            data.extend(src[s:e])
+            shifts.append((s, e, ns - s))
+        for off, _, a in users:
+            sh = next(x for s, e, x in shifts if s <= off <= e)
+            if sh:
+                a["byteOffset"] = off + sh
+        vd["byteLength"] = len(data)
+        out[v] = (bytes(data), b, base % 16)
+        compact.add(b)
+    return out
+
+
+_ELEM = {5120: 1, 5121: 1, 5122: 2, 5123: 2, 5125: 4, 5126: 4}
+_NCOMP = {"SCALAR": 1, "VEC2": 2, "VEC3": 3, "VEC4": 4, "MAT2": 4, "MAT3": 9, "MAT4": 16}
 
 
 def _view_buffer(j: dict, acc: Any) -> int:

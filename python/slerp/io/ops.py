@@ -19,13 +19,21 @@ shift the new frames off the old ones.
 **Simplify.** Keyframe reduction with a true bound: the fewest keys the search finds such that
 the chosen method, re-interpolating the kept keys, stays within ``tolerance`` (rotation angle,
 :func:`slerp.angle_between`) of the track *at every original key time*. First and last keys
-are always kept. The search inserts, in every key interval still violating the bound, its
-worst frame (Douglas–Peucker in parallel), re-evaluating the whole track after each round;
-then a removal pass drops every kept key whose removal keeps the bound (checked on the frames
+are always kept.
+
+* slerp, nlerp, step — whose segments depend on their two end keys only — are reduced
+  greedily: from each kept key, the farthest key whose segment stays within the bound at
+  every frame it spans (exponential then binary search, each candidate segment checked on all
+  its frames).
+* squad and Bézier — whose controls use the neighbouring keys — by insertion: in every key
+  interval still violating the bound, its worst frame becomes a key (Douglas–Peucker, all
+  intervals at once), re-evaluating the whole track after each round.
+
+Then a removal pass drops every kept key whose removal keeps the bound (checked on the frames
 that the removal can affect, with the method's own neighbourhood: one key each side for
-slerp, two for squad and Bézier, whose controls use the neighbours); then the whole track is
-checked again at every original frame, and if rounding made any frame exceed the bound the
-search resumes. The reported error is that final global measurement.
+slerp, two for squad and Bézier); then the whole track is evaluated again at every original
+frame through :class:`slerp.Track`, and if rounding made any frame exceed the bound the
+insertion resumes. The reported error is that final global measurement.
 """
 
 from __future__ import annotations
@@ -42,6 +50,8 @@ import numpy as np
 
 from slerp.algebra import angle_between
 from slerp.errors import InvalidArgumentError
+from slerp.interp import nlerp as interp_nlerp
+from slerp.interp import slerp as interp_slerp
 from slerp.io._model import Document, FormatError, PositionTrack, RotationTrack
 from slerp.track import Track
 
@@ -312,7 +322,7 @@ def simplify_keys(
     n = len(t)
     if n <= 2:
         return np.arange(n), np.zeros(n)
-    keep = np.array([0, n - 1])
+    keep = _greedy(t, q, tolerance, method) if method in _LOCAL else np.array([0, n - 1])
     for _ in range(max_rounds):
         keep = _insert(t, q, keep, tolerance, method)
         keep = _remove(t, q, keep, tolerance, method)
@@ -320,6 +330,57 @@ def simplify_keys(
         if err.max() <= tolerance:
             return keep, err
     raise AssertionError("simplify did not converge")  # pragma: no cover
+
+
+_LOCAL = ("slerp", "nlerp", "step")
+
+
+def _segment_ok(t, q, a: int, j: int, tol: float, method: str) -> bool:
+    """Whether the keys a and j alone (a segment of a local method) are within ``tol`` of every
+    frame strictly between them."""
+    if j <= a + 1:
+        return True
+    mid = slice(a + 1, j)
+    if method == "step":
+        got = q[a]
+    else:
+        u = (t[mid] - t[a]) / (t[j] - t[a])
+        f = interp_slerp if method == "slerp" else interp_nlerp
+        got = f(q[a], q[j], u)
+    return bool(np.max(angle_between(got, q[mid])) <= tol)
+
+
+def _greedy(t, q, tol, method) -> np.ndarray:
+    """For methods whose segments depend on their two keys only: from each kept key, the
+    farthest next key (exponential, then binary search) whose segment is within the bound.
+    Every accepted segment is checked; the search only picks which to check."""
+    n = len(t)
+    keep = [0]
+    a = 0
+    while a < n - 1:
+        ok, s, bad = a + 1, 2, None
+        while True:
+            j = min(a + s, n - 1)
+            if _segment_ok(t, q, a, j, tol, method):
+                ok = j
+                if j == n - 1:
+                    break
+                s *= 2
+            else:
+                bad = j
+                break
+        if bad is not None:
+            lo, hi = ok, bad
+            while hi - lo > 1:
+                m = (lo + hi) // 2
+                if _segment_ok(t, q, a, m, tol, method):
+                    lo = m
+                else:
+                    hi = m
+            ok = lo
+        keep.append(ok)
+        a = ok
+    return np.array(keep)
 
 
 def _insert(t, q, keep, tol, method) -> np.ndarray:
