@@ -175,6 +175,28 @@ def test_resample_bvh_to_bvh_and_to_csv(tmp_path):
     assert len(c.tracks) == 19 and len(c.tracks[0]) == 909
 
 
+def test_resample_bvh_to_json_is_grid_only_by_default(tmp_path):
+    run("resample", CMU, "-o", tmp_path / "c.json", "--fps", 60, "--track", "Hips", "-q")
+    (t,) = sio.read(tmp_path / "c.json").tracks
+    # the frames are samples, not keys to keep: 1/60 s apart, and the last frame's time
+    assert len(t) == 1377 and t.times[-1] == sio.read(CMU).tracks[0].times[-1]
+    np.testing.assert_allclose(np.diff(t.times[:-1]), 1 / 60, rtol=1e-9)
+    run("resample", CMU, "-o", tmp_path / "k.json", "--fps", 60, "--track", "Hips", "--keep-keys")
+    k = sio.read(tmp_path / "k.json").tracks[0]
+    assert np.isin(sio.read(CMU).tracks[0].times, k.times).all()  # every key, and the grid
+
+
+def test_resample_bvh_lin_euler_in_each_joints_order(tmp_path):
+    run("resample", BANK, "-o", tmp_path / "e.bvh", "--fps", 60, "--method", "lin_euler", "-q")
+    a, b = sio.read(BANK), sio.read(tmp_path / "e.bvh")
+    rows = a.source.values
+    for ta, tb in zip(a.tracks, b.tracks):
+        cols = next(j for j in a.source.joints if j.name == ta.name).rotation_cols()
+        # halfway between frames 0 and 1: the mean of their angles, in the joint's own order
+        mid = slerp.from_euler(ta.seq, 0.5 * (rows[0, cols] + rows[1, cols]), degrees=True)
+        assert rot_angle(tb.rotations[1], mid) < 1e-5
+
+
 def test_resample_by_angle_to_bvh_is_bad_input(tmp_path):
     res = run("resample", BANK, "-o", tmp_path / "x.bvh", "--fps", 30, "--by", "angle", ok=False)
     assert res.exit_code == 1 and "--by angle" in res.stderr

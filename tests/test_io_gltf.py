@@ -686,3 +686,28 @@ def test_unknown_format_and_missing_file(tmp_path):
     p = tmp_path / "x.dat"
     p.write_bytes((DATA / "khronos/BoxAnimated.glb").read_bytes())
     assert len(sio.read(p, format="glb").tracks) == 1
+
+
+def test_sparse_accessors_are_applied(tmp_path):
+    p = make_gltf(tmp_path, "sp", [0, 1, 2], [[0, 0, 0, 1]] * 3, 5126)
+    # keys 0..2 are the identity in the buffer; a sparse substitution replaces key 1
+    blob = (tmp_path / "sp.bin").read_bytes()
+    extra = np.array([1], "<u2").tobytes() + b"\0\0" + np.array([0, 0, 1, 0], "<f4").tobytes()
+    (tmp_path / "sp.bin").write_bytes(blob + extra)
+    j = json.loads(p.read_text())
+    j["buffers"][0]["byteLength"] = len(blob) + len(extra)
+    j["bufferViews"] += [
+        {"buffer": 0, "byteOffset": len(blob), "byteLength": 2},
+        {"buffer": 0, "byteOffset": len(blob) + 4, "byteLength": 16},
+    ]
+    j["accessors"][1]["sparse"] = {
+        "count": 1,
+        "indices": {"bufferView": 2, "componentType": 5123},
+        "values": {"bufferView": 3},
+    }
+    p.write_text(json.dumps(j))
+    (tr,) = sio.read(p).tracks
+    np.testing.assert_array_equal(tr.rotations, [[0, 0, 0, 1], [0, 0, 1, 0], [0, 0, 0, 1]])
+    j["accessors"][1]["sparse"]["indices"]["componentType"] = 5126
+    p.write_text(json.dumps(j))
+    one_line_error(p, "sparse", "unsigned integer")

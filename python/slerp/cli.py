@@ -326,10 +326,10 @@ _METHODS = ["step", "nlerp", "slerp", "squad", "bezier", "lin_euler", "lin_mat",
 )
 @click.option(
     "--keep-keys/--grid-only",
-    default=True,
-    show_default=True,
-    help="Also sample at the original key times (so the result passes through every key); "
-    "BVH outputs are always grid only.",
+    default=None,
+    help="Also sample at the original key times, so the result passes through every key "
+    "(default for keyframed input: glTF, CSV, JSON), or only on the frame grid (default for "
+    "BVH input, whose frames are samples, not keys; BVH output is always grid only).",
 )
 @_track_opt
 @_format_opt
@@ -344,7 +344,7 @@ def resample(
     fps: float,
     method: str | None,
     by: str,
-    keep_keys: bool,
+    keep_keys: bool | None,
     names: tuple[str, ...],
     in_format: str | None,
     out_format: str | None,
@@ -375,6 +375,8 @@ def resample(
     ofmt = slerp.io.format_of(dst, out_format)
     chosen = ops.select(doc, list(names))
     uniform = ofmt == "bvh"
+    if keep_keys is None:
+        keep_keys = doc.format != "bvh"
     if uniform and doc.format != "bvh":
         keep_keys = False
     prog = _Progress(len(doc.tracks), "resampling", quiet)

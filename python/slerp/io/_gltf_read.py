@@ -343,6 +343,10 @@ def load(path: Path, data: bytes, container: str) -> GltfSource:
 # --- animations ----------------------------------------------------------------------------
 
 
+def _join(msgs: list[str]) -> str:
+    return "; ".join(dict.fromkeys(msgs))
+
+
 class _Problems:
     def __init__(self) -> None:
         self.items: list[str] = []
@@ -521,7 +525,7 @@ def read(src: GltfSource, fmt: str) -> Document:
                 raise src.err(f"output: {e.detail}", sw) from None
             got = _rotation_keys(src, out, n_times, interp, sw, probs)
             if got is None:
-                raise src.err("; ".join(probs.items + tprobs[si].items), sw)
+                raise src.err(_join(probs.items + tprobs[si].items), sw)
             vals, oacc = got
             label = nd.get("name") or f"node {node}"
             if interp == "CUBICSPLINE":
@@ -541,11 +545,11 @@ def read(src: GltfSource, fmt: str) -> Document:
             try:
                 q, n_off, max_err = normalise_keys(v, bad)
             except FormatError as e:
-                raise src.err("; ".join([e.detail] + tprobs[si].items), sw) from None
+                raise src.err(_join([e.detail] + tprobs[si].items), sw) from None
             if a_t is not None and not (np.isfinite(a_t).all() and np.isfinite(b_t).all()):
                 probs.add(f"output accessor {out}: a tangent is not finite")
             if probs.items or tprobs[si].items or t is None:
-                raise src.err("; ".join(probs.items + tprobs[si].items), sw)
+                raise src.err(_join(probs.items + tprobs[si].items), sw)
             tr = RotationTrack(
                 name=label,
                 times=t,

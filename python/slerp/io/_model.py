@@ -231,7 +231,8 @@ class RotationTrack:
         :class:`CubicSplineTrack` (a ``Track`` subclass) that evaluates glTF's Hermite formula
         on the stored tangents with numpy, then normalises, as the glTF specification says.
         ``extrapolate`` defaults to ``"clamp"`` (glTF's rule: hold the end keys). A single-key
-        track is constant: it becomes a two-key track of that key.
+        track is constant: it becomes a two-key track of that key. ``"lin_euler"`` interpolates
+        Euler angles in the track's own sequence (``seq``, e.g. a BVH joint's channel order).
         """
         m = self.method if method is None else method
         t, q = self.times, self.rotations
@@ -248,6 +249,12 @@ class RotationTrack:
                     f"track {self.name!r} has no tangents: method 'cubicspline' needs them"
                 )
             return CubicSplineTrack(t, q, a, b, extrapolate=extrapolate)
+        if m == "lin_euler":
+            if not self.seq:
+                raise InvalidArgumentError(
+                    f"track {self.name!r} has no Euler sequence: method 'lin_euler' needs one"
+                )
+            return Track(t, q, m, extrapolate=extrapolate, seq=self.seq)
         return Track(t, q, m, extrapolate=extrapolate)
 
 

@@ -6,7 +6,8 @@ or, for glTF cubic splines, :class:`~slerp.io.CubicSplineTrack` (one numpy pass)
 **Resample.** A track is evaluated with the chosen method (default: the one it declares) at
 ``t₀ + k / fps`` for ``k = 0, 1, ...`` up to its last key, whose time is added when the grid
 misses it. ``by="angle"`` spreads the same number of samples uniformly in swept angle instead
-(:meth:`slerp.Track.sample`). With ``keep_keys`` (the default for formats with key times) the
+(:meth:`slerp.Track.sample`). With ``keep_keys`` (the default here, and the command line's
+default for keyframed inputs — glTF, CSV, JSON — but not for BVH, whose frames are samples) the
 original key times are samples too — so the result passes through every original key exactly
 — and grid times nearer than a thousandth of a frame to a key are dropped in its favour. The
 result declares ``"slerp"`` (glTF LINEAR), or ``"step"`` when resampled with step. A BVH has
@@ -52,7 +53,7 @@ from slerp.algebra import angle_between
 from slerp.errors import InvalidArgumentError
 from slerp.interp import nlerp as interp_nlerp
 from slerp.interp import slerp as interp_slerp
-from slerp.io._model import Document, FormatError, PositionTrack, RotationTrack
+from slerp.io._model import Document, FormatError, RotationTrack
 from slerp.track import Track
 
 __all__ = [
@@ -447,7 +448,3 @@ def simplify(
         if progress:
             progress()
     return dataclasses.replace(doc, tracks=out), report
-
-
-def positions_of(doc: Document) -> list[PositionTrack]:  # pragma: no cover - convenience
-    return list(doc.positions)
