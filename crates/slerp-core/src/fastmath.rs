@@ -1,3 +1,4 @@
+#![allow(clippy::approx_constant, clippy::excessive_precision)] // fdlibm's split constants, digit for digit
 //! Branch-free, vectorisable elementary functions accurate to about 1 ulp.
 //!
 //! The batch kernels evaluate these on small arrays of lanes so that the compiler turns them
@@ -55,7 +56,11 @@ fn kcos(x: f64, y: f64) -> f64 {
     w + (((1.0 - w) - hz) + (z * r - x * y))
 }
 
-/// `sin(x)` to about 1 ulp for |x| ≤ 1e5 (the kernels' arguments stay below 100).
+/// Largest |x| for which [`sin`] and [`sin_cos`] are accurate (their two-step Cody–Waite
+/// reduction is exact up to about 5e5); kernels route larger arguments to libm.
+pub const SIN_RANGE: f64 = 1e5;
+
+/// `sin(x)` to about 1 ulp for |x| ≤ [`SIN_RANGE`].
 #[inline(always)]
 pub fn sin(x: f64) -> f64 {
     let f = rnint(x * INVPIO2);

@@ -71,7 +71,11 @@ pub fn path_end(q0: Quat, q1: Quat, path: Path) -> Quat {
 ///   point): check first, as [`slerp_into`] does, which rejects them.
 #[inline(always)]
 pub fn slerp(q0: Quat, q1: Quat, t: f64, path: Path) -> Quat {
-    slerp_lane(q0, q1, t, path == Path::Short).0
+    let (r, _, far) = slerp_lane_full(q0, q1, t, path == Path::Short, 0.0);
+    if far && t.is_finite() {
+        return slerp_libm(q0, q1, t, path);
+    }
+    r
 }
 
 /// The branch-free body of every slerp kernel: the result, and whether the inputs were bad
@@ -95,6 +99,20 @@ pub(crate) fn unit_bounds(tol: f64) -> (f64, f64) {
 
 #[inline(always)]
 pub(crate) fn slerp_lane_tol(q0: Quat, q1: Quat, t: f64, short: bool, tol: f64) -> (Quat, bool) {
+    let (r, bad, far) = slerp_lane_full(q0, q1, t, short, tol);
+    (r, bad | far)
+}
+
+/// [`slerp_lane_tol`] with its two flags apart: bad input, and `(t − ½)Ω` outside the fast
+/// sine's range.
+#[inline(always)]
+pub(crate) fn slerp_lane_full(
+    q0: Quat,
+    q1: Quat,
+    t: f64,
+    short: bool,
+    tol: f64,
+) -> (Quat, bool, bool) {
     let (lo, hi) = unit_bounds(tol);
     let x0 = dot(q0, q0);
     let x1 = dot(q1, q1);
@@ -132,14 +150,34 @@ pub(crate) fn slerp_lane_tol(q0: Quat, q1: Quat, t: f64, short: bool, tol: f64) 
     } else {
         r
     };
+    let far = !((t - 0.5).abs() * om <= fastmath::SIN_RANGE);
     let bad =
-        !((x0 >= lo) & (x0 <= hi)) | !((x1 >= lo) & (x1 <= hi)) | !(t - t == 0.0) | (ss2 == 0.0);
-    (r, bad)
+        !((x0 >= lo) & (x0 <= hi)) | !((x1 >= lo) & (x1 <= hi)) | !t.is_finite() | (ss2 == 0.0);
+    (r, bad, far)
 }
 
-#[inline(always)]
-fn slerp_lane(q0: Quat, q1: Quat, t: f64, short: bool) -> (Quat, bool) {
-    slerp_lane_tol(q0, q1, t, short, f64::INFINITY)
+/// Slerp with libm's trigonometry: the path for the rare items the fast kernel flags (an
+/// extrapolation so far that `(t − ½)Ω` leaves [`fastmath::SIN_RANGE`]). Same formula.
+pub(crate) fn slerp_libm(q0: Quat, q1: Quat, t: f64, path: Path) -> Quat {
+    let q1 = path_end(q0, q1, path);
+    if t == 0.0 {
+        return q0;
+    }
+    if t == 1.0 {
+        return q1;
+    }
+    let a = crate::quat::normalize(q0);
+    let b = crate::quat::normalize(q1);
+    let dn = crate::quat::norm(sub(a, b));
+    let sn = crate::quat::norm(add(a, b));
+    let om = 2.0 * dn.atan2(sn);
+    let (sp, cp) = ((t - 0.5) * om).sin_cos();
+    let (ca, cb) = if om < 1e-8 {
+        (1.0 - t, t)
+    } else {
+        (cp / sn - sp / dn, cp / sn + sp / dn)
+    };
+    crate::quat::normalize(add(scale(a, ca), scale(b, cb)))
 }
 
 /// Normalised linear interpolation, no checks: `((1−t) q0 + t q1') / |(1−t) q0 + t q1'|` with
@@ -174,9 +212,14 @@ pub fn slerp_into<T: Real>(
     check_len("t", t, n)?;
     let short = path == Path::Short;
     par::run(out, |start, chunk| {
-        if !slerp_chunk(chunk, q0, q1, t, start, short) {
-            // a lane was bad: find the first bad item and say what is wrong with it
-            diagnose_pair(q0, q1, t, start, chunk.len(), path)?;
+        let mut flagged = Vec::new();
+        slerp_chunk(chunk, q0, q1, t, start, short, &mut flagged);
+        // flagged items: bad input (raise, naming the first), or |t| so large that the fast
+        // sine's argument reduction does not cover it (compute with libm instead)
+        for i in flagged {
+            diagnose_pair(q0, q1, t, i, 1, path)?;
+            let r = slerp_libm(load4(at(q0, i)), load4(at(q1, i)), at(t, i).to_f64(), path);
+            chunk[i - start] = crate::real::store4(r);
         }
         Ok(())
     })
@@ -195,9 +238,9 @@ pub(crate) fn pair_blocks<T: Real, F: PairLane>(
     t: &[T],
     start: usize,
     f: F,
-) -> bool {
+    flagged: &mut Vec<usize>,
+) {
     let n = out.len();
-    let mut bad = false;
     let mut k = 0;
     while k < n {
         let m = LANES.min(n - k);
@@ -259,27 +302,32 @@ pub(crate) fn pair_blocks<T: Real, F: PairLane>(
                 ];
             }
         }
-        bad |= bl.iter().fold(false, |x, y| x | *y);
+        if bl.iter().fold(false, |x, y| x | *y) {
+            for (l, &b) in bl.iter().enumerate().take(m) {
+                if b {
+                    flagged.push(start + k + l);
+                }
+            }
+        }
         k += LANES;
     }
-    !bad
 }
 
 crate::dispatch! {
-    fn slerp_chunk<T: Real>(out: &mut [[T; 4]], q0: &[[T; 4]], q1: &[[T; 4]], t: &[T], start: usize, short: bool) -> bool {
-        pair_blocks(out, q0, q1, t, start, SlerpLane { short, tol: T::UNIT_TOL })
+    fn slerp_chunk<T: Real>(out: &mut [[T; 4]], q0: &[[T; 4]], q1: &[[T; 4]], t: &[T], start: usize, short: bool, flagged: &mut Vec<usize>) -> () {
+        pair_blocks(out, q0, q1, t, start, SlerpLane { short, tol: T::UNIT_TOL }, flagged)
     }
 }
 
 crate::dispatch! {
-    fn nlerp_chunk<T: Real>(out: &mut [[T; 4]], q0: &[[T; 4]], q1: &[[T; 4]], t: &[T], start: usize, short: bool) -> bool {
-        pair_blocks(out, q0, q1, t, start, NlerpLane { short, tol: T::UNIT_TOL })
+    fn nlerp_chunk<T: Real>(out: &mut [[T; 4]], q0: &[[T; 4]], q1: &[[T; 4]], t: &[T], start: usize, short: bool, flagged: &mut Vec<usize>) -> () {
+        pair_blocks(out, q0, q1, t, start, NlerpLane { short, tol: T::UNIT_TOL }, flagged)
     }
 }
 
 crate::dispatch! {
-    fn lerp_chunk<T: Real>(out: &mut [[T; 4]], q0: &[[T; 4]], q1: &[[T; 4]], t: &[T], start: usize) -> bool {
-        pair_blocks(out, q0, q1, t, start, LerpLane { tol: T::UNIT_TOL })
+    fn lerp_chunk<T: Real>(out: &mut [[T; 4]], q0: &[[T; 4]], q1: &[[T; 4]], t: &[T], start: usize, flagged: &mut Vec<usize>) -> () {
+        pair_blocks(out, q0, q1, t, start, LerpLane { tol: T::UNIT_TOL }, flagged)
     }
 }
 
@@ -351,7 +399,7 @@ fn nlerp_lane(q0: Quat, q1: Quat, t: f64, short: bool, tol: f64) -> (Quat, bool)
     let s = add(scale(q0, rsqrt_near_one(x0)), scale(e1, rsqrt_near_one(x1)));
     let bad = !((x0 >= lo) & (x0 <= hi))
         | !((x1 >= lo) & (x1 <= hi))
-        | !(t - t == 0.0)
+        | !t.is_finite()
         | (dot(s, s) == 0.0);
     (r, bad)
 }
@@ -362,11 +410,12 @@ fn lerp_lane(q0: Quat, q1: Quat, t: f64, tol: f64) -> (Quat, bool) {
     let x0 = dot(q0, q0);
     let x1 = dot(q1, q1);
     let r = add(scale(q0, 1.0 - t), scale(q1, t));
-    let bad = !((x0 >= lo) & (x0 <= hi)) | !((x1 >= lo) & (x1 <= hi)) | !(t - t == 0.0);
+    let bad = !((x0 >= lo) & (x0 <= hi)) | !((x1 >= lo) & (x1 <= hi)) | !t.is_finite();
     (r, bad)
 }
 
-/// Find the first bad item of a pair kernel in `start..start + len` and return its error.
+/// Find the first bad item of a pair kernel in `start..start + len` and return its error
+/// (`Ok` if none is bad).
 fn diagnose_pair<T: Real>(
     q0: &[[T; 4]],
     q1: &[[T; 4]],
@@ -435,8 +484,10 @@ pub fn nlerp_into<T: Real>(
     check_len("t", t, n)?;
     let short = path == Path::Short;
     par::run(out, |start, chunk| {
-        if !nlerp_chunk(chunk, q0, q1, t, start, short) {
-            diagnose_pair(q0, q1, t, start, chunk.len(), path)?;
+        let mut flagged = Vec::new();
+        nlerp_chunk(chunk, q0, q1, t, start, short, &mut flagged);
+        if let Some(&i) = flagged.first() {
+            diagnose_pair(q0, q1, t, i, chunk.len() + start - i, path)?;
         }
         Ok(())
     })
@@ -449,8 +500,10 @@ pub fn lerp_into<T: Real>(out: &mut [[T; 4]], q0: &[[T; 4]], q1: &[[T; 4]], t: &
     check_len("q1", q1, n)?;
     check_len("t", t, n)?;
     par::run(out, |start, chunk| {
-        if !lerp_chunk(chunk, q0, q1, t, start) {
-            diagnose_pair(q0, q1, t, start, chunk.len(), Path::Short)?;
+        let mut flagged = Vec::new();
+        lerp_chunk(chunk, q0, q1, t, start, &mut flagged);
+        if let Some(&i) = flagged.first() {
+            diagnose_pair(q0, q1, t, i, chunk.len() + start - i, Path::Short)?;
         }
         Ok(())
     })

@@ -45,6 +45,7 @@ pub mod par;
 pub mod quat;
 pub mod real;
 pub mod series;
+pub mod simd;
 pub mod track;
 
 pub use error::{CoreError, Result};

@@ -138,15 +138,16 @@ pub fn log(q: Quat) -> Quat {
     let n = norm(q);
     let a = vnorm(q);
     let w = q[3];
-    let k = if a > 0.0 {
-        a.atan2(w) / a
+    if a > 0.0 {
+        // unit axis first, then the angle: (angle / |v|) overflows for subnormal |v|
+        let ang = a.atan2(w);
+        [q[0] / a * ang, q[1] / a * ang, q[2] / a * ang, n.ln()]
     } else if w > 0.0 {
-        1.0 / w
+        [q[0] / w, q[1] / w, q[2] / w, n.ln()]
     } else {
         // q = (0, 0, 0, w < 0): choose the x axis
-        return [std::f64::consts::PI, 0.0, 0.0, n.ln()];
-    };
-    [q[0] * k, q[1] * k, q[2] * k, n.ln()]
+        [std::f64::consts::PI, 0.0, 0.0, n.ln()]
+    }
 }
 
 /// `q^t = exp(t log q)` for a non-zero quaternion; for unit `q = cos Ω + v̂ sin Ω` this is

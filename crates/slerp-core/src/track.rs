@@ -643,6 +643,8 @@ crate::dispatch! {
     /// keys hit exactly are copied through.
     fn eval_simd<T: Real>(tr: &Track, curve: Curve, out: &mut [[T; 4]], t: &[T], start: usize) -> Result<()> {
         const NONE: usize = usize::MAX;
+        const SLOW: usize = usize::MAX - 1;
+        let mut slow = [(0usize, 0.0f64); QL];
         let mut cur = 0usize;
         let n = out.len();
         let mut k = 0;
@@ -669,6 +671,13 @@ crate::dispatch! {
                         key[l] = j;
                         (j.min(tr.keys.len() - 2), 0.5)
                     }
+                    // far extrapolation ('extend'): beyond the fast sine's range, take the
+                    // generic (libm) evaluation of the same curve for this lane
+                    At::Seg(j, uu) if !(uu.abs() <= 1e4) => {
+                        key[l] = SLOW;
+                        slow[l] = (j, uu);
+                        (j, 0.5)
+                    }
                     At::Seg(j, uu) => (j, uu),
                 };
                 u[l] = uu;
@@ -679,7 +688,13 @@ crate::dispatch! {
             }
             block(curve, &arcs, &u, &mut res);
             for l in 0..m {
-                let q = if key[l] != NONE { tr.keys[key[l]] } else { [res[0][l], res[1][l], res[2][l], res[3][l]] };
+                let q = if key[l] == SLOW {
+                    tr.segment::<f64>(slow[l].0, slow[l].1)
+                } else if key[l] != NONE {
+                    tr.keys[key[l]]
+                } else {
+                    [res[0][l], res[1][l], res[2][l], res[3][l]]
+                };
                 out[k + l] = store(q);
             }
             k += QL;

@@ -1501,8 +1501,12 @@ macro_rules! impl_batch_tests {
                     let scalar = euler::as_euler(seq, ld4(&qs[i]));
                     let unit = if degrees { 180.0 / PI } else { 1.0 };
                     for j in 0..3 {
-                        let a = ang[i][j].to_f64();
-                        prop_assert!((a - scalar[j] * unit).abs() <= 1e-6 * unit * 4.0);
+                        // an angle at ±π may come out as +π in one kernel and −π in the other
+                        // (rounding decides; both are in range and mean the same rotation)
+                        let a = ang[i][j].to_f64() / unit;
+                        let d = (a - scalar[j]).rem_euclid(2.0 * PI);
+                        let d = d.min(2.0 * PI - d);
+                        prop_assert!(d <= 4e-6, "{} {:?}: batch {a} scalar {}", seq_name(k, lower), ld4(&qs[i]), scalar[j]);
                     }
                 }
             }
