@@ -464,6 +464,7 @@ def test_missing_input_and_unwritable_output(tmp_path):
     assert res.exit_code == 1 and "missing.glb" in res.stderr and "No such file" in res.stderr
     res = run("convert", BANK, "-o", tmp_path / "no/such/dir/o.bvh", ok=False)
     assert res.exit_code == 1 and "slerp: error:" in res.stderr
+    assert "no/such/dir/o.bvh: No such file" in res.stderr and ".tmp" not in res.stderr
 
 
 def test_never_overwrites_the_input_without_in_place(tmp_path):

@@ -61,6 +61,9 @@ def main() -> None:
       slerp simplify 01_01.bvh -o 01_01.json --tolerance 0.1deg
       slerp convert 01_01.bvh -o 01_01.csv --euler ZYX --degrees
       slerp interpolate --from 0,0,0,1 --to 0,0,1,0 --steps 4 --method slerp
+
+    Exit codes: 0 success, 1 bad input (a one-line "slerp: error: ..." on stderr), 2 internal
+    error. Outputs are written atomically and never over the input without --in-place.
     """
 
 

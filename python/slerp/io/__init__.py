@@ -13,6 +13,7 @@
 np.float64(45.0)
 >>> [p.name for p in slerp.io.write(os.path.join(d, "hip.json"), doc)]
 ['hip.json']
+>>> import shutil; shutil.rmtree(d)
 
 :func:`read` returns a :class:`Document`: its ``tracks`` (:class:`RotationTrack`: name, times,
 unit quaternions x y z w, the method the file declares, the node or joint it belongs to) and,

@@ -18,7 +18,11 @@ A document read from a glTF is written back from its own JSON and buffers:
   meshes, skins, animations, images, sparse accessors and the known extensions). When the file
   uses an extension slerp does not know (which might hold indices), nothing is dropped.
 * Everything else — meshes, materials, other channels, extensions, extras, unknown fields,
-  and the bytes of every accessor that was not rewritten — is kept.
+  and the bytes of every accessor that was not rewritten — is kept. A buffer view that loses
+  only some of its accessors (Fox packs all its outputs in one) is cut down to the bytes the
+  others use, their ``byteOffset`` updated. A track taken out of ``Document.tracks`` keeps
+  its channel as it was; a track that was not read from this file gets a new channel (and a
+  node named after its target, unless one exists) in a new animation named "slerp".
 
 Containers: ``.glb`` keeps buffer 0 in its BIN chunk and unknown chunks after it;
 ``.gltf`` keeps ``data:`` buffers embedded (re-encoded if they changed) and external buffers
