@@ -6,7 +6,7 @@ VENV   := .venv
 PY     := $(VENV)/bin/python
 PIP    := $(PY) -m pip
 LOCK   := requirements/dev.lock
-RUNTIME_PKGS := maturin numpy click rich
+RUNTIME_PKGS := maturin numpy click rich matplotlib
 
 .PHONY: demo test test-rust test-python build lint bench clean check-tools
 
@@ -64,3 +64,9 @@ lint: $(VENV)/.dev
 
 clean:
 	rm -rf $(VENV) target python/slerp/_core*.so
+
+# The benchmark against the peers (never part of the tests): installs the peers, runs
+# bench/peers.py and writes bench/RESULTS.md.
+bench: $(VENV)/.dev build
+	$(PIP) install -q -c requirements/bench.lock -r requirements/bench.lock
+	$(PY) bench/peers.py --markdown bench/RESULTS.md

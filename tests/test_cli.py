@@ -31,7 +31,8 @@ def test_demo_rows_show_the_lecture_claims():
         assert abs(by[m][-1].angle_from_start - by["Slerp"][-1].angle_from_start) < 1e-9
 
 
-def test_demo_command_prints_table():
+def test_demo_command_prints_table(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
     res = CliRunner().invoke(main, ["demo"], terminal_width=140)
     assert res.exit_code == 0, res.output
     for m in METHODS:
@@ -50,10 +51,11 @@ def test_console_script_installed():
     out = subprocess.run(
         [sys.executable, "-m", "slerp.cli", "--help"], capture_output=True, text=True, check=True
     ).stdout
-    assert re.search(r"demo\s+Compare", out)
+    assert re.search(r"demo\s+The lecture's methods", out)
+    assert re.search(r"report\s+Build the HTML report", out)
 
 
-def test_demo_series_shows_jumps_for_slerp_only():
+def test_demo_series_shows_jumps_for_slerp_only(tmp_path):
     from slerp.demo import key_speeds
 
     ks = key_speeds()
@@ -63,6 +65,8 @@ def test_demo_series_shows_jumps_for_slerp_only():
             assert jump > 1.0
         else:
             assert jump <= 1e-9 * r.after
-    res = CliRunner().invoke(main, ["demo"], terminal_width=140)
+    res = CliRunner().invoke(main, ["demo", "-o", str(tmp_path / "r.html")], terminal_width=140)
+    assert res.exit_code == 0, res.output
+    assert (tmp_path / "r.html").exists()
     assert "frames allocated by angle" in res.output
     assert f"{ks[0].after:.6f}" in res.output

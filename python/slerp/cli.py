@@ -67,27 +67,6 @@ def main() -> None:
     """
 
 
-@main.command()
-def demo() -> None:
-    """Compare the lecture's methods on built-in rotations.
-
-    \b
-    Between two rotations: LinEuler, LinMat, Lerp, nlerp and Slerp at t = 0, 0.25, 0.5,
-    0.75, 1 - the angle reached from the start, the angle of each step, and the distance of
-    the (unnormalised) quaternion from the unit sphere.
-    Through a series of keys: piecewise slerp, squad and bezier - the angular speed on both
-    sides of each key - and the frames allocated to each interval by angle.
-
-    \b
-    Example:
-      slerp demo
-    """
-    from slerp.demo import print_series, print_table
-
-    print_table()
-    print_series()
-
-
 # --- shared machinery ---------------------------------------------------------------------------
 
 
@@ -760,6 +739,91 @@ def interpolate(
     else:
         data = _table.write_json(doc, None, euler, degrees)
     click.echo(data.decode("utf-8"), nl=False)
+
+
+# --- the lecture, seen: demo and report ----------------------------------------------------------
+
+
+@main.command()
+@click.option(
+    "-o",
+    "--output",
+    type=click.Path(dir_okay=False),
+    default=None,
+    help="Where to write the report (default: artifacts/slerp-report.html).",
+)
+@_guard
+def demo(output: str | None) -> None:
+    """The lecture's methods on built-in rotations: tables here, the full report in a browser.
+
+    \b
+    Prints, between two rotations, LinEuler, LinMat, Lerp, nlerp and Slerp at t = 0, 0.25,
+    0.5, 0.75, 1 (angle reached, angle of each step, distance from the unit sphere); through a
+    series of keys, piecewise slerp, squad and bezier (angular speed on both sides of each key)
+    and the frames allocated by angle. Then writes the HTML report (figures, numbers, a 3D
+    viewer) for the same built-in set and prints where.
+
+    \b
+    Example:
+      slerp demo
+      slerp demo -o /tmp/slerp.html
+    """
+    from slerp.demo import print_series, print_table
+    from slerp.report import DEFAULT_PATH, build_report
+
+    print_table()
+    print_series()
+    r = build_report(output or DEFAULT_PATH)
+    click.echo(f"report written to {r.path} (open it in a browser)")
+
+
+@main.command()
+@click.argument("file", required=False, type=click.Path(dir_okay=False))
+@click.option(
+    "-o",
+    "--output",
+    type=click.Path(dir_okay=False),
+    default="report.html",
+    show_default=True,
+    help="The HTML file to write.",
+)
+@click.option(
+    "--methods",
+    default=None,
+    help="Methods to show, comma-separated (e.g. 'slerp,squad,bezier'); default: all.",
+)
+@click.option(
+    "--track",
+    "track",
+    default=None,
+    help="The track of FILE to show (default: the one that turns most).",
+)
+@_guard
+def report(file: str | None, output: str, methods: str | None, track: str | None) -> None:
+    """Build the HTML report for the keys of FILE (any format slerp reads), or for the
+    built-in keyframe set when no FILE is given.
+
+    \b
+    One self-contained HTML file (works offline, from disk): the lecture's figures measured -
+    LERP vs SLERP, the paths of every method on the sphere, speed profiles, a series of keys
+    with slerp / squad / bezier, frames by angle - and a 3D viewer playing each method side
+    by side.
+
+    \b
+    Examples:
+      slerp report -o report.html
+      slerp report Fox.glb -o fox.html --track 'Survey/b_Hip_01'
+      slerp report 01_01.bvh -o hips.html --track Hips --methods slerp,squad
+    """
+    from slerp.report import build_report, report_from_file
+
+    if file is None:
+        if track is not None:
+            raise _Fail("--track needs a FILE to pick the track from")
+        r = build_report(output, methods=methods)
+    else:
+        r = report_from_file(file, output, methods=methods, track=track)
+    click.echo(f"report written to {r.path}")
 
 
 if __name__ == "__main__":  # pragma: no cover
