@@ -103,7 +103,7 @@ def two_point_peers(op, q0, q1, t):
         a = npq.from_float_array(slerp.as_wxyz(q0))
         b = npq.from_float_array(slerp.as_wxyz(q1))
         if op == "slerp":
-            fns["numpy-quaternion"] = (lambda: npq.slerp_evaluate(a, b, t), n)
+            fns["numpy-quaternion"] = (lambda: np.slerp_vectorized(a, b, t), n)
     except ImportError:
         pass
     try:
@@ -276,7 +276,7 @@ def scaling_rows(sizes, with_peers: bool) -> list[Row]:
 
                 a = npq.from_float_array(slerp.as_wxyz(q0))
                 b = npq.from_float_array(slerp.as_wxyz(q1))
-                peers = peer_rates({"numpy-quaternion": (lambda: npq.slerp_evaluate(a, b, t), n)}, n)
+                peers = peer_rates({"numpy-quaternion": (lambda: np.slerp_vectorized(a, b, t), n)}, n)
             rows.append(Row("scaling: slerp", n, "float64", th, r, peers, 13 * 8))
     slerp.set_threads(None)
     return rows

@@ -47,9 +47,10 @@ _FAST_OPS = {"slerp": 0, "nlerp": 1}
 
 
 def _one_pair(op: str, q0: Any, q1: Any, t: Any, path: str) -> np.ndarray | None:
-    """The small-call fast path: two float64 arrays of shape (4,) and a Python float. Returns
-    None for anything else, which then takes the general path (with its checks)."""
-    if type(q0) is _NDARRAY and type(q1) is _NDARRAY and type(t) is float:
+    """The small-call fast path: float64 arrays ``q0``, ``q1`` of one shape ``(..., 4)`` and a
+    Python float or float64 array of the batch shape for ``t`` (checked in Rust, no copies).
+    Returns None for anything else, which then takes the general path."""
+    if type(q0) is _NDARRAY and type(q1) is _NDARRAY and (type(t) is float or type(t) is _NDARRAY):
         if path == "short":
             short = True
         elif path == "oriented":
@@ -57,9 +58,10 @@ def _one_pair(op: str, q0: Any, q1: Any, t: Any, path: str) -> np.ndarray | None
         else:
             return None
         try:
-            return _core.f64.pair1(_FAST_OPS[op], q0, q1, t, short)
+            return _core.f64.pairn(_FAST_OPS[op], q0, q1, t, short)
         except SlerpError as e:
-            raise relocate(e, (), {"q0": (), "q1": (), "t": ()}) from None
+            bs = q0.shape[:-1]
+            raise relocate(e, bs, {"q0": bs, "q1": bs, "t": np.shape(t)}) from None
     return None
 
 

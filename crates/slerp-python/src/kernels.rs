@@ -110,33 +110,72 @@ macro_rules! kernels {
                 run!(py, core::interp::nlerp_into::<T>(o, a, b, s, p))
             }
 
-            /// One pair: the small-call fast path. Takes anything; returns None unless both
-            /// quaternions are contiguous 1-D arrays of 4 of this dtype (the caller then takes
-            /// the general path). `op`: 0 slerp, 1 nlerp.
+            /// The small-call fast path of slerp / nlerp (`op` 0 / 1): `q0`, `q1` contiguous
+            /// arrays of this dtype with the same shape `(..., 4)`, `t` a Python float or a
+            /// contiguous array of this dtype with shape `q0.shape[:-1]`. Returns a new array of
+            /// `q0`'s shape, or None when the arguments are anything else (the caller then takes
+            /// the general path, with its checks and broadcasting).
             #[pyfunction]
-            pub fn pair1<'py>(py: Python<'py>, op: u8, q0: &Bound<'py, PyAny>, q1: &Bound<'py, PyAny>, t: f64, short: bool) -> PyResult<Option<Bound<'py, numpy::PyArray1<T>>>> {
+            pub fn pairn<'py>(py: Python<'py>, op: u8, q0: &Bound<'py, PyAny>, q1: &Bound<'py, PyAny>, t: &Bound<'py, PyAny>, short: bool) -> PyResult<Option<Bound<'py, numpy::PyArrayDyn<T>>>> {
                 use numpy::PyArrayMethods;
-                let (Ok(x0), Ok(x1)) = (q0.cast::<numpy::PyArray1<T>>(), q1.cast::<numpy::PyArray1<T>>()) else {
+                let (Ok(x0), Ok(x1)) = (q0.cast::<numpy::PyArrayDyn<T>>(), q1.cast::<numpy::PyArrayDyn<T>>()) else {
                     return Ok(None);
                 };
-                let (Ok(r0), Ok(r1)) = (x0.try_readonly(), x1.try_readonly()) else {
+                let shape = x0.shape();
+                if shape.last() != Some(&4) || x1.shape() != shape || !x0.is_c_contiguous() || !x1.is_c_contiguous() {
                     return Ok(None);
-                };
-                let (Ok(s0), Ok(s1)) = (r0.as_slice(), r1.as_slice()) else {
-                    return Ok(None);
-                };
-                let (Ok(a), Ok(b)) = (<&[T; 4]>::try_from(s0), <&[T; 4]>::try_from(s1)) else {
-                    return Ok(None);
+                }
+                let batch = &shape[..shape.len() - 1];
+                let tscalar;
+                let tarr = if let Ok(v) = t.cast::<pyo3::types::PyFloat>() {
+                    tscalar = [<T as core::Real>::from_f64(v.value())];
+                    None
+                } else {
+                    let Ok(a) = t.cast::<numpy::PyArrayDyn<T>>() else { return Ok(None) };
+                    if a.shape() != batch || !a.is_c_contiguous() {
+                        return Ok(None);
+                    }
+                    tscalar = [<T as core::Real>::from_f64(0.0)];
+                    Some(a)
                 };
                 let path = if short { core::Path::Short } else { core::Path::Oriented };
-                let mut o = [[<T as core::Real>::from_f64(0.0); 4]];
-                let tt = [<T as core::Real>::from_f64(t)];
-                let r = match op {
-                    0 => core::interp::slerp_into::<T>(&mut o, std::slice::from_ref(a), std::slice::from_ref(b), &tt, path),
-                    _ => core::interp::nlerp_into::<T>(&mut o, std::slice::from_ref(a), std::slice::from_ref(b), &tt, path),
-                };
-                r.map_err(|e| to_py(py, e))?;
-                Ok(Some(numpy::PyArray1::from_slice(py, &o[0])))
+                let out = unsafe { numpy::PyArrayDyn::<T>::new(py, shape, false) };
+                // SAFETY: the arrays are C-contiguous (checked) and of this dtype; the GIL is held
+                // for the whole call (small batches never release it, large ones go through the
+                // borrow-checked path below), so no Python code can resize or write them
+                // meanwhile; `out` is new and ours alone.
+                let n = x0.len() / 4;
+                if n < 4096 {
+                    let (a, _) = unsafe { x0.as_slice() }.map_err(|_| pyo3::exceptions::PyValueError::new_err("internal: q0"))?.as_chunks::<4>();
+                    let (b, _) = unsafe { x1.as_slice() }.map_err(|_| pyo3::exceptions::PyValueError::new_err("internal: q1"))?.as_chunks::<4>();
+                    let ts: &[T] = match &tarr {
+                        Some(ta) => unsafe { ta.as_slice() }.map_err(|_| pyo3::exceptions::PyValueError::new_err("internal: t"))?,
+                        None => &tscalar,
+                    };
+                    let (o, _) = unsafe { out.as_slice_mut() }.map_err(|_| pyo3::exceptions::PyValueError::new_err("internal: out"))?.as_chunks_mut::<4>();
+                    let r = match op {
+                        0 => core::interp::slerp_into::<T>(o, a, b, ts, path),
+                        _ => core::interp::nlerp_into::<T>(o, a, b, ts, path),
+                    };
+                    r.map_err(|e| to_py(py, e))?;
+                } else {
+                    let (r0, r1) = (x0.readonly(), x1.readonly());
+                    let rt = tarr.as_ref().map(|ta| ta.readonly());
+                    let a = items::<T, 4>(r0.as_slice(), "q0")?;
+                    let b = items::<T, 4>(r1.as_slice(), "q1")?;
+                    let ts: &[T] = match &rt {
+                        Some(r) => flat(r.as_slice(), "t")?,
+                        None => &tscalar,
+                    };
+                    let mut w = out.readwrite();
+                    let o = items_mut::<T, 4>(w.as_slice_mut(), "out")?;
+                    let r = py.detach(|| match op {
+                        0 => core::interp::slerp_into::<T>(o, a, b, ts, path),
+                        _ => core::interp::nlerp_into::<T>(o, a, b, ts, path),
+                    });
+                    r.map_err(|e| to_py(py, e))?;
+                }
+                Ok(Some(out))
             }
 
             #[pyfunction]
@@ -248,7 +287,7 @@ macro_rules! kernels {
                 m.add_function(wrap_pyfunction!(slerp, &m)?)?;
                 m.add_function(wrap_pyfunction!(nlerp, &m)?)?;
                 m.add_function(wrap_pyfunction!(lerp, &m)?)?;
-                m.add_function(wrap_pyfunction!(pair1, &m)?)?;
+                m.add_function(wrap_pyfunction!(pairn, &m)?)?;
                 m.add_function(wrap_pyfunction!(slerp_nd, &m)?)?;
                 m.add_function(wrap_pyfunction!(glm, &m)?)?;
                 m.add_function(wrap_pyfunction!(from_euler, &m)?)?;
