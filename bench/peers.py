@@ -67,7 +67,9 @@ class Row:
     bytes_per_item: float | None = None
 
 
-def peer_rates(fns: dict[str, Callable[[], object]], n: int, budget_n: int | None = None) -> dict[str, float]:
+def peer_rates(
+    fns: dict[str, Callable[[], object]], n: int, budget_n: int | None = None
+) -> dict[str, float]:
     out = {}
     for name, (fn, m) in fns.items():
         try:
@@ -89,7 +91,9 @@ def two_point_rows(n: int, threads: int, with_peers: bool) -> list[Row]:
             peers: dict[str, float] = {}
             if with_peers and dt == np.float64:
                 peers = peer_rates(two_point_peers(op, q0, q1, t), n)
-            rows.append(Row(f"{op} (pairs, own t)", n, np.dtype(dt).name, threads, r, peers, 13 * isz))
+            rows.append(
+                Row(f"{op} (pairs, own t)", n, np.dtype(dt).name, threads, r, peers, 13 * isz)
+            )
     return rows
 
 
@@ -139,7 +143,10 @@ def two_point_peers(op, q0, q1, t):
         fns["PyGLM (loop)"] = (lambda: [f(x, y, s) for x, y, s in zip(ga, gb, tk)], k)
     except ImportError:
         pass
-    fns["numpy (reference)"] = ((lambda: numpy_slerp(q0, q1, t)) if op == "slerp" else (lambda: numpy_nlerp(q0, q1, t)), n)
+    fns["numpy (reference)"] = (
+        (lambda: numpy_slerp(q0, q1, t)) if op == "slerp" else (lambda: numpy_nlerp(q0, q1, t)),
+        n,
+    )
     return fns
 
 
@@ -182,7 +189,9 @@ def track_rows(k: int, m: int, threads: int, with_peers: bool) -> list[Row]:
             peers = {}
             if with_peers and label == "sorted":
                 peers = peer_rates(track_peers(method, times, keys, q), m)
-            rows.append(Row(f"track {method}, K={k}, {label}", m, "float64", threads, r, peers, 5 * 8))
+            rows.append(
+                Row(f"track {method}, K={k}, {label}", m, "float64", threads, r, peers, 5 * 8)
+            )
     return rows
 
 
@@ -236,7 +245,9 @@ def conversion_rows(n: int, threads: int, with_peers: bool) -> list[Row]:
         }
     for name, fn, b in cases:
         rate = n / timeit(fn)
-        rows.append(Row(name, n, "float64", threads, rate, peer_rates(peers_for.get(name, {}), n), b))
+        rows.append(
+            Row(name, n, "float64", threads, rate, peer_rates(peers_for.get(name, {}), n), b)
+        )
     return rows
 
 
@@ -276,7 +287,9 @@ def scaling_rows(sizes, with_peers: bool) -> list[Row]:
 
                 a = npq.from_float_array(slerp.as_wxyz(q0))
                 b = npq.from_float_array(slerp.as_wxyz(q1))
-                peers = peer_rates({"numpy-quaternion": (lambda: np.slerp_vectorized(a, b, t), n)}, n)
+                peers = peer_rates(
+                    {"numpy-quaternion": (lambda: np.slerp_vectorized(a, b, t), n)}, n
+                )
             rows.append(Row("scaling: slerp", n, "float64", th, r, peers, 13 * 8))
     slerp.set_threads(None)
     return rows
@@ -292,18 +305,22 @@ def fmt_rate(r: float) -> str:
 
 def render(rows: list[Row], bw: float) -> list[str]:
     lines = [
-        "| operation | N | dtype | threads | slerp | peers (rate, slerp/peer) | bandwidth bound | of bound |",
+        "| operation | N | dtype | threads | slerp | peers (rate, slerp/peer) "
+        "| bandwidth bound | of bound |",
         "|---|---|---|---|---|---|---|---|",
     ]
     for r in rows:
-        peers = "; ".join(f"{k} {fmt_rate(v)} ({r.rate / v:.1f}x)" for k, v in r.peers.items()) or "-"
+        peers = (
+            "; ".join(f"{k} {fmt_rate(v)} ({r.rate / v:.1f}x)" for k, v in r.peers.items()) or "-"
+        )
         if r.bytes_per_item:
             bound = bw / r.bytes_per_item
             b1, b2 = fmt_rate(bound), f"{100 * r.rate / bound:.0f}%"
         else:
             b1 = b2 = "-"
         lines.append(
-            f"| {r.op} | {r.n:,} | {r.dtype} | {r.threads} | {fmt_rate(r.rate)} | {peers} | {b1} | {b2} |"
+            f"| {r.op} | {r.n:,} | {r.dtype} | {r.threads} | {fmt_rate(r.rate)} | {peers} "
+            f"| {b1} | {b2} |"
         )
     return lines
 
@@ -354,8 +371,13 @@ def main() -> None:
     print("\n".join(out))
     if args.markdown:
         with open(args.markdown, "w") as f:
-            f.write("# Benchmark results\n\n`make bench` (bench/peers.py). Rates are items per second,")
-            f.write(" medians of several runs after a warm-up; ratios are slerp/peer from the same run.\n\n")
+            f.write(
+                "# Benchmark results\n\n`make bench` (bench/peers.py). Rates are items per second,"
+            )
+            f.write(
+                " medians of several runs after a warm-up;"
+                " ratios are slerp/peer from the same run.\n\n"
+            )
             f.write("\n".join(out) + "\n")
 
 

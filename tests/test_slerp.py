@@ -111,7 +111,7 @@ def test_shortest_path(q0, q1, t):
 def test_q_vs_minus_q(q0, q1, t):
     a = slerp.slerp(q0, q1, t)
     b = slerp.slerp(q0, -q1, t)
-    if np.dot(q0, q1) == 0:
+    if slerp.dot(q0, q1) == 0:  # the library's own dot decides the tie (numpy sums differently)
         # exactly 180° apart: both ways are shortest; each reaches t·π, in opposite directions
         assert abs(rot_angle(q0, a) - t * np.pi) < 1e-12
         assert abs(rot_angle(q0, b) - t * np.pi) < 1e-12
