@@ -43,12 +43,25 @@ def timeit(fn: Callable[[], object], repeat: int = 5, min_time: float = 0.05) ->
     return statistics.median(samples)
 
 
-def bandwidth() -> float:
-    """Copy bandwidth in bytes/s (read + write counted), large arrays."""
-    a = np.ones(32 * 2**20)  # 256 MiB
-    b = np.empty_like(a)
-    t = timeit(lambda: np.copyto(b, a), repeat=5, min_time=0.2)
-    return 2 * a.nbytes / t
+def bandwidth(threads: int = 2) -> float:
+    """Copy bandwidth in bytes/s (read + write counted), large arrays, one copy per thread at
+    once (numpy releases the GIL while copying), so that the bound is the machine's, not one
+    core's."""
+    import threading
+
+    n = 32 * 2**20 // threads
+    src = [np.ones(n) for _ in range(threads)]
+    dst = [np.empty_like(a) for a in src]
+
+    def run() -> None:
+        ts = [threading.Thread(target=np.copyto, args=(d, a)) for d, a in zip(dst, src)]
+        for t in ts:
+            t.start()
+        for t in ts:
+            t.join()
+
+    t = timeit(run, repeat=5, min_time=0.2)
+    return 2 * sum(a.nbytes for a in src) / t
 
 
 def units(rng, n, dtype=np.float64):

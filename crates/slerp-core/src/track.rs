@@ -325,6 +325,7 @@ impl Track {
     }
 
     /// Locate `t`; `cur` is the cursor (segment of the previous query).
+    #[inline(always)]
     fn locate(&self, t: f64, cur: &mut usize, index: usize) -> Result<At> {
         let ts = &self.times;
         let last = ts.len() - 1;
