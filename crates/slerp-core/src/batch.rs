@@ -82,3 +82,22 @@ pub fn check_nonzero<T: Real>(arg: &'static str, s: &[[T; 4]]) -> Result<()> {
         }),
     }
 }
+
+/// Validate item `i` of a length-1-broadcast array of quaternions that must be unit, reporting
+/// it as item `i` (the diagnosis step of the fused kernels, which flag items in bulk).
+pub fn check_unit_item<T: Real>(arg: &'static str, s: &[[T; 4]], i: usize) -> Result<()> {
+    let j = if s.len() == 1 { 0 } else { i };
+    check_unit(arg, &s[j..j + 1]).map_err(|e| match e {
+        CoreError::NonFinite { arg, .. } => CoreError::NonFinite { arg, index: i },
+        CoreError::NotUnit {
+            arg, norm, tol, of, ..
+        } => CoreError::NotUnit {
+            arg,
+            index: i,
+            norm,
+            tol,
+            of,
+        },
+        other => other,
+    })
+}

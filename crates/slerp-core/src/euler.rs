@@ -7,7 +7,7 @@
 
 use std::f64::consts::PI;
 
-use crate::batch::{at, check_finite, check_len, check_unit};
+use crate::batch::{at, check_finite, check_len};
 use crate::error::{CoreError, Result};
 use crate::quat::{self, Quat};
 use crate::real::{load, store, Real};
@@ -418,20 +418,7 @@ pub fn as_euler_into<T: Real>(
         let mut flagged = Vec::new();
         as_euler_chunk(chunk, q, start, lane, &mut flagged);
         if let Some(&i) = flagged.first() {
-            let jj = if q.len() == 1 { 0 } else { i };
-            check_unit("q", &q[jj..jj + 1]).map_err(|e| match e {
-                CoreError::NonFinite { arg, .. } => CoreError::NonFinite { arg, index: i },
-                CoreError::NotUnit {
-                    arg, norm, tol, of, ..
-                } => CoreError::NotUnit {
-                    arg,
-                    index: i,
-                    norm,
-                    tol,
-                    of,
-                },
-                other => other,
-            })?;
+            crate::batch::check_unit_item("q", q, i)?;
         }
         Ok(())
     })

@@ -145,38 +145,7 @@ const AT: [f64; 11] = [
 /// `atan(z)` for `z ≥ 0` (including +∞), about 1 ulp.
 #[inline(always)]
 pub fn atan_pos(z: f64) -> f64 {
-    let r0 = z < 0.4375;
-    let r1 = z < 0.6875;
-    let r2 = z < 1.1875;
-    let r3 = z < 2.4375;
-    let (num, den) = if r0 {
-        (z, 1.0)
-    } else if r1 {
-        (2.0 * z - 1.0, 2.0 + z)
-    } else if r2 {
-        (z - 1.0, z + 1.0)
-    } else if r3 {
-        (z - 1.5, 1.0 + 1.5 * z)
-    } else {
-        (-1.0, z)
-    };
-    let (hi, lo) = if r0 {
-        (0.0, 0.0)
-    } else if r1 {
-        (ATANHI[0], ATANLO[0])
-    } else if r2 {
-        (ATANHI[1], ATANLO[1])
-    } else if r3 {
-        (ATANHI[2], ATANLO[2])
-    } else {
-        (ATANHI[3], ATANLO[3])
-    };
-    let x = num / den;
-    let zz = x * x;
-    let w = zz * zz;
-    let s1 = zz * (AT[0] + w * (AT[2] + w * (AT[4] + w * (AT[6] + w * (AT[8] + w * AT[10])))));
-    let s2 = w * (AT[1] + w * (AT[3] + w * (AT[5] + w * (AT[7] + w * AT[9]))));
-    hi - ((x * (s1 + s2) - lo) - x)
+    atan2_pos(z, 1.0)
 }
 
 /// `atan2(y, x)` for `y ≥ 0`, `x ≥ 0`, not both zero (then 0); one division: the reduced

@@ -5,7 +5,7 @@
 //! are written with `sinc(x) = sin(x)/x`, so there is no "switch to linear" zone: near Ω = 0 the
 //! weights tend to (1−t, t) to rounding.
 
-use crate::batch::{at, check_finite, check_len, check_unit};
+use crate::batch::{at, check_finite, check_len};
 use crate::error::{CoreError, Result};
 use crate::fastmath;
 use crate::par;
@@ -425,12 +425,12 @@ fn diagnose_pair<T: Real>(
     path: Path,
 ) -> Result<()> {
     for i in start..start + len {
-        for (arg, s) in [("q0", q0), ("q1", q1)] {
-            let j = if s.len() == 1 { 0 } else { i };
-            check_unit(arg, &s[j..j + 1]).map_err(|e| with_index(e, i))?;
-        }
+        crate::batch::check_unit_item("q0", q0, i)?;
+        crate::batch::check_unit_item("q1", q1, i)?;
         let j = if t.len() == 1 { 0 } else { i };
-        check_finite("t", &t[j..j + 1]).map_err(|e| with_index(e, i))?;
+        if !t[j].to_f64().is_finite() {
+            return Err(CoreError::NonFinite { arg: "t", index: i });
+        }
         if path == Path::Oriented {
             // the kernels' own normalisation, so that the same pairs count as antipodal
             let a = load4(at(q0, i));
@@ -451,22 +451,6 @@ fn diagnose_pair<T: Real>(
         }
     }
     Ok(())
-}
-
-fn with_index(e: CoreError, i: usize) -> CoreError {
-    match e {
-        CoreError::NonFinite { arg, .. } => CoreError::NonFinite { arg, index: i },
-        CoreError::NotUnit {
-            arg, norm, tol, of, ..
-        } => CoreError::NotUnit {
-            arg,
-            index: i,
-            norm,
-            tol,
-            of,
-        },
-        other => other,
-    }
 }
 
 /// Batch [`nlerp`]. Errors as [`slerp_into`]; with the oriented path, antipodal ends are

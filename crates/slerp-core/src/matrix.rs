@@ -1,7 +1,7 @@
 //! Rotation matrices: quaternion ↔ 3×3 (row-major, acting on column vectors: `v' = M v`), the
 //! nearest rotation to any 3×3 matrix, and the lecture's LinMat.
 
-use crate::batch::{at, check_finite, check_len, check_unit};
+use crate::batch::{at, check_finite, check_len};
 use crate::error::{CoreError, Result};
 use crate::quat::{self, Quat};
 use crate::real::Real;
@@ -12,7 +12,13 @@ pub type Mat3 = [f64; 9];
 /// The rotation matrix of a unit quaternion (normalised first).
 #[inline]
 pub fn as_matrix(q: Quat) -> Mat3 {
-    let [x, y, z, w] = quat::normalize(q);
+    mat_unit(quat::normalize(q))
+}
+
+/// The rotation matrix of an exactly unit quaternion (the formula itself).
+#[inline(always)]
+fn mat_unit(q: Quat) -> Mat3 {
+    let [x, y, z, w] = q;
     let (xx, yy, zz) = (x * x, y * y, z * z);
     let (xy, xz, yz) = (x * y, x * z, y * z);
     let (xw, yw, zw) = (x * w, y * w, z * w);
@@ -246,22 +252,7 @@ pub fn as_matrix_into<T: Real>(out: &mut [T], q: &[[T; 4]], dim: usize) -> Resul
     check_len("q", q, n)?;
     let first_bad = |flagged: Vec<usize>| -> Result<()> {
         match flagged.first() {
-            Some(&i) => {
-                let j = if q.len() == 1 { 0 } else { i };
-                check_unit("q", &q[j..j + 1]).map_err(|e| match e {
-                    CoreError::NonFinite { arg, .. } => CoreError::NonFinite { arg, index: i },
-                    CoreError::NotUnit {
-                        arg, norm, tol, of, ..
-                    } => CoreError::NotUnit {
-                        arg,
-                        index: i,
-                        norm,
-                        tol,
-                        of,
-                    },
-                    other => other,
-                })
-            }
+            Some(&i) => crate::batch::check_unit_item("q", q, i),
             None => Ok(()),
         }
     };
@@ -402,24 +393,7 @@ struct AsMat3 {
 fn mat_of(q: Quat) -> (Mat3, f64) {
     let x2 = q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3];
     let r = rsqrt_near_one(x2);
-    let [x, y, z, w] = [q[0] * r, q[1] * r, q[2] * r, q[3] * r];
-    let (xx, yy, zz) = (x * x, y * y, z * z);
-    let (xy, xz, yz) = (x * y, x * z, y * z);
-    let (xw, yw, zw) = (x * w, y * w, z * w);
-    (
-        [
-            1.0 - 2.0 * (yy + zz),
-            2.0 * (xy - zw),
-            2.0 * (xz + yw),
-            2.0 * (xy + zw),
-            1.0 - 2.0 * (xx + zz),
-            2.0 * (yz - xw),
-            2.0 * (xz - yw),
-            2.0 * (yz + xw),
-            1.0 - 2.0 * (xx + yy),
-        ],
-        x2,
-    )
+    (mat_unit([q[0] * r, q[1] * r, q[2] * r, q[3] * r]), x2)
 }
 
 impl MapLane<4, 9> for AsMat3 {
