@@ -102,3 +102,24 @@ def test_public_surface():
     from slerp.compat import glm
 
     assert callable(glm.mix) and callable(glm.slerp) and callable(glm.lerp)
+
+
+def test_out_argument():
+    rng = np.random.default_rng(5)
+    q0, q1 = random_unit(rng, 6), random_unit(rng, 6)
+    t = np.linspace(0, 1, 6)
+    for fn in (slerp.slerp, slerp.nlerp, slerp.lerp):
+        out = np.empty((6, 4))
+        r = fn(q0, q1, t, out=out)
+        assert r is out
+        assert np.array_equal(out, fn(q0, q1, t))
+    with pytest.raises(
+        slerp.InvalidArgumentError, match=r"out must have shape \(6, 4\) and dtype float64"
+    ):
+        slerp.slerp(q0, q1, t, out=np.empty((6, 4), np.float32))
+    with pytest.raises(slerp.InvalidArgumentError, match="must not share memory"):
+        slerp.slerp(q0, q1, t, out=q0)
+    with pytest.raises(slerp.InvalidArgumentError, match="C-contiguous"):
+        slerp.slerp(q0, q1, t, out=np.empty((4, 6)).T)
+    with pytest.raises(TypeError, match="out must be a numpy array"):
+        slerp.slerp(q0, q1, t, out=[0.0] * 24)

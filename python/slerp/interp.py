@@ -65,6 +65,23 @@ def _one_pair(op: str, q0: Any, q1: Any, t: Any, path: str) -> np.ndarray | None
     return None
 
 
+def _out(out: Any, b: Batch, inputs: tuple[Any, ...]) -> np.ndarray:
+    """Check a caller's ``out=`` array and return its flat (n, 4) view."""
+    want = b.shape + (4,)
+    if type(out) is not np.ndarray:
+        raise TypeError(f"out must be a numpy array, got {type(out).__name__}")
+    if out.shape != want or out.dtype != b.dtype:
+        raise InvalidArgumentError(
+            f"out must have shape {want} and dtype {b.dtype} (the result's), got shape "
+            f"{out.shape} and dtype {out.dtype}"
+        )
+    if not (out.flags.c_contiguous and out.flags.writeable):
+        raise InvalidArgumentError("out must be C-contiguous and writeable")
+    if any(isinstance(x, np.ndarray) and np.may_share_memory(out, x) for x in inputs):
+        raise InvalidArgumentError("out must not share memory with the inputs")
+    return out.reshape(-1, 4)
+
+
 def _pair(q0: Any, q1: Any, t: Any) -> tuple[np.dtype, Batch]:
     a0 = as_real_array(q0, "q0")
     a1 = as_real_array(q1, "q1")
@@ -75,7 +92,9 @@ def _pair(q0: Any, q1: Any, t: Any) -> tuple[np.dtype, Batch]:
     return dt, Batch(dt, {"q0": (a0, (4,)), "q1": (a1, (4,)), "t": (tt, ())})
 
 
-def slerp(q0: Any, q1: Any, t: Any, path: str = "short") -> np.ndarray:
+def slerp(
+    q0: Any, q1: Any, t: Any, path: str = "short", *, out: np.ndarray | None = None
+) -> np.ndarray:
     """Spherical linear interpolation of unit quaternions (Shoemake 1985).
 
     ``slerp(q0, q1; t) = sin((1−t)Ω)/sin Ω · q0 + sin(tΩ)/sin Ω · q1 = q0 (q0⁻¹ q1)^t``:
@@ -95,6 +114,10 @@ def slerp(q0: Any, q1: Any, t: Any, path: str = "short") -> np.ndarray:
         ``q1`` with the opposite sign. At ``q0·q1 = 0`` exactly (rotations 180° apart; both
         ways are equally short) no flip is made. ``"oriented"``: the quaternions as given, like
         GLM's ``mix``; with ``q0·q1 < 0`` this turns the long way, by more than 180°.
+    out : ndarray, optional
+        Write the result here (shape ``broadcast(...) + (4,)``, the result's dtype,
+        C-contiguous, not overlapping the inputs) and return it; avoids an allocation in
+        loops. Also on :func:`nlerp` and :func:`lerp`.
 
     Returns
     -------
@@ -124,17 +147,23 @@ def slerp(q0: Any, q1: Any, t: Any, path: str = "short") -> np.ndarray:
     >>> np.degrees(slerp.angle_between(q0, q)).round(9)
     array([ 0., 45., 90.])
     """
-    fast = _one_pair("slerp", q0, q1, t, path)
-    if fast is not None:
-        return fast
+    if out is None:
+        fast = _one_pair("slerp", q0, q1, t, path)
+        if fast is not None:
+            return fast
     p = check_choice("path", path, PATHS)
     dt, b = _pair(q0, q1, t)
-    out = b.empty((4,))
-    b.call(kernels(dt).slerp, out, b["q0"], b["q1"], b["t"], p)
-    return b.shaped(out, (4,))
+    if out is not None:
+        b.call(kernels(dt).slerp, _out(out, b, (q0, q1, t)), b["q0"], b["q1"], b["t"], p)
+        return out
+    res = b.empty((4,))
+    b.call(kernels(dt).slerp, res, b["q0"], b["q1"], b["t"], p)
+    return b.shaped(res, (4,))
 
 
-def nlerp(q0: Any, q1: Any, t: Any, path: str = "short") -> np.ndarray:
+def nlerp(
+    q0: Any, q1: Any, t: Any, path: str = "short", *, out: np.ndarray | None = None
+) -> np.ndarray:
     """Normalised linear interpolation: ``((1−t) q0 + t q1) / ‖(1−t) q0 + t q1‖``.
 
     The same great arc as :func:`slerp`, not at constant speed: the chord is cut into equal
@@ -165,17 +194,21 @@ def nlerp(q0: Any, q1: Any, t: Any, path: str = "short") -> np.ndarray:
     >>> np.degrees(slerp.angle_between([0, 0, 0, 1.0], q)).round(6)
     np.float64(21.598161)
     """
-    fast = _one_pair("nlerp", q0, q1, t, path)
-    if fast is not None:
-        return fast
+    if out is None:
+        fast = _one_pair("nlerp", q0, q1, t, path)
+        if fast is not None:
+            return fast
     p = check_choice("path", path, PATHS)
     dt, b = _pair(q0, q1, t)
-    out = b.empty((4,))
-    b.call(kernels(dt).nlerp, out, b["q0"], b["q1"], b["t"], p)
-    return b.shaped(out, (4,))
+    if out is not None:
+        b.call(kernels(dt).nlerp, _out(out, b, (q0, q1, t)), b["q0"], b["q1"], b["t"], p)
+        return out
+    res = b.empty((4,))
+    b.call(kernels(dt).nlerp, res, b["q0"], b["q1"], b["t"], p)
+    return b.shaped(res, (4,))
 
 
-def lerp(q0: Any, q1: Any, t: Any) -> np.ndarray:
+def lerp(q0: Any, q1: Any, t: Any, *, out: np.ndarray | None = None) -> np.ndarray:
     """The lecture's Lerp: the straight line ``(1−t) q0 + t q1`` in H, **not** normalised.
 
     Inside (0, 1) the result leaves the unit sphere (its norm drops to ``cos(Ω/2)`` at
@@ -201,9 +234,12 @@ def lerp(q0: Any, q1: Any, t: Any) -> np.ndarray:
     0.92388
     """
     dt, b = _pair(q0, q1, t)
-    out = b.empty((4,))
-    b.call(kernels(dt).lerp, out, b["q0"], b["q1"], b["t"])
-    return b.shaped(out, (4,))
+    if out is not None:
+        b.call(kernels(dt).lerp, _out(out, b, (q0, q1, t)), b["q0"], b["q1"], b["t"])
+        return out
+    res = b.empty((4,))
+    b.call(kernels(dt).lerp, res, b["q0"], b["q1"], b["t"])
+    return b.shaped(res, (4,))
 
 
 def slerp_nd(p0: Any, p1: Any, t: Any) -> np.ndarray:
