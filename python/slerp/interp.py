@@ -82,6 +82,23 @@ def _out(out: Any, b: Batch, inputs: tuple[Any, ...]) -> np.ndarray:
     return out.reshape(-1, 4)
 
 
+def _run_pair(op: str, q0: Any, q1: Any, t: Any, path: str | None, out: Any) -> np.ndarray:
+    """slerp / nlerp / lerp: the fast path, else check, broadcast and run the core kernel."""
+    if out is None and path is not None:
+        fast = _one_pair(op, q0, q1, t, path)
+        if fast is not None:
+            return fast
+    extra = () if path is None else (check_choice("path", path, PATHS),)
+    dt, b = _pair(q0, q1, t)
+    fn = getattr(kernels(dt), op)
+    if out is not None:
+        b.call(fn, _out(out, b, (q0, q1, t)), b["q0"], b["q1"], b["t"], *extra)
+        return out
+    res = b.empty((4,))
+    b.call(fn, res, b["q0"], b["q1"], b["t"], *extra)
+    return b.shaped(res, (4,))
+
+
 def _pair(q0: Any, q1: Any, t: Any) -> tuple[np.dtype, Batch]:
     a0 = as_real_array(q0, "q0")
     a1 = as_real_array(q1, "q1")
@@ -147,18 +164,7 @@ def slerp(
     >>> np.degrees(slerp.angle_between(q0, q)).round(9)
     array([ 0., 45., 90.])
     """
-    if out is None:
-        fast = _one_pair("slerp", q0, q1, t, path)
-        if fast is not None:
-            return fast
-    p = check_choice("path", path, PATHS)
-    dt, b = _pair(q0, q1, t)
-    if out is not None:
-        b.call(kernels(dt).slerp, _out(out, b, (q0, q1, t)), b["q0"], b["q1"], b["t"], p)
-        return out
-    res = b.empty((4,))
-    b.call(kernels(dt).slerp, res, b["q0"], b["q1"], b["t"], p)
-    return b.shaped(res, (4,))
+    return _run_pair("slerp", q0, q1, t, path, out)
 
 
 def nlerp(
@@ -194,18 +200,7 @@ def nlerp(
     >>> np.degrees(slerp.angle_between([0, 0, 0, 1.0], q)).round(6)
     np.float64(21.598161)
     """
-    if out is None:
-        fast = _one_pair("nlerp", q0, q1, t, path)
-        if fast is not None:
-            return fast
-    p = check_choice("path", path, PATHS)
-    dt, b = _pair(q0, q1, t)
-    if out is not None:
-        b.call(kernels(dt).nlerp, _out(out, b, (q0, q1, t)), b["q0"], b["q1"], b["t"], p)
-        return out
-    res = b.empty((4,))
-    b.call(kernels(dt).nlerp, res, b["q0"], b["q1"], b["t"], p)
-    return b.shaped(res, (4,))
+    return _run_pair("nlerp", q0, q1, t, path, out)
 
 
 def lerp(q0: Any, q1: Any, t: Any, *, out: np.ndarray | None = None) -> np.ndarray:
@@ -233,13 +228,7 @@ def lerp(q0: Any, q1: Any, t: Any, *, out: np.ndarray | None = None) -> np.ndarr
     >>> float(np.linalg.norm(slerp.lerp([0, 0, 0, 1.0], q1, 0.5))).__round__(6)  # cos(22.5°)
     0.92388
     """
-    dt, b = _pair(q0, q1, t)
-    if out is not None:
-        b.call(kernels(dt).lerp, _out(out, b, (q0, q1, t)), b["q0"], b["q1"], b["t"])
-        return out
-    res = b.empty((4,))
-    b.call(kernels(dt).lerp, res, b["q0"], b["q1"], b["t"])
-    return b.shaped(res, (4,))
+    return _run_pair("lerp", q0, q1, t, None, out)
 
 
 def slerp_nd(p0: Any, p1: Any, t: Any) -> np.ndarray:

@@ -63,24 +63,7 @@ pub const SIN_RANGE: f64 = 1e5;
 /// `sin(x)` to about 1 ulp for |x| ≤ [`SIN_RANGE`].
 #[inline(always)]
 pub fn sin(x: f64) -> f64 {
-    let f = rnint(x * INVPIO2);
-    // two-step Cody–Waite reduction with 119 bits of π/2 (fdlibm's medium case, always taken)
-    let t = x - f * PIO2_1;
-    let w = f * PIO2_2;
-    let r = t - w;
-    let w = f * PIO2_2T - ((t - r) - w);
-    let y0 = r - w;
-    let y1 = (r - y0) - w;
-    // quadrant: f mod 4, as a float in {0, 1, 2, 3}
-    let q = f - 4.0 * rnint(f * 0.25 - 0.375);
-    let s = ksin(y0, y1);
-    let c = kcos(y0, y1);
-    let v = if (q == 0.0) | (q == 2.0) { s } else { c };
-    if q >= 2.0 {
-        -v
-    } else {
-        v
-    }
+    sin_cos(x).0
 }
 
 /// `(sin x, cos x)` to about 1 ulp each, one reduction for both.
