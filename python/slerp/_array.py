@@ -76,6 +76,26 @@ def check_core(a: np.ndarray, name: str, core: tuple[int, ...], what: str) -> No
         raise InvalidArgumentError(f"{name} must have shape {want} ({what}), got shape {a.shape}")
 
 
+def map_one(
+    op: str,
+    x: Any,
+    name: str,
+    core: tuple[int, ...],
+    what: str,
+    core_out: tuple[int, ...],
+    *extra: Any,
+) -> Any:
+    """Check one array argument, broadcast it, and run the core kernel ``op`` as
+    ``op(out, x, *extra)``, returning the result shaped ``batch + core_out``."""
+    a = as_real_array(x, name)
+    check_core(a, name, core, what)
+    dt = result_dtype(x)
+    b = Batch(dt, {name: (a, core)})
+    out = b.empty(core_out)
+    b.call(getattr(kernels(dt), op), out, b[name], *extra)
+    return b.shaped(out, core_out)
+
+
 class Batch:
     """Arguments broadcast against each other, flattened for one core call."""
 

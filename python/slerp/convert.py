@@ -17,6 +17,7 @@ from slerp._array import (
     check_bool,
     check_core,
     kernels,
+    map_one,
     result_dtype,
 )
 from slerp.errors import InvalidArgumentError
@@ -73,13 +74,8 @@ def from_euler(seq: str, angles: Any, degrees: bool = False) -> np.ndarray:
     """
     s = _seq(seq)
     deg = check_bool("degrees", degrees)
-    a = as_real_array(angles, "angles")
-    check_core(a, "angles", (3,), f"one angle per axis of {s!r}")
-    dt = result_dtype(angles)
-    b = Batch(dt, {"angles": (a, (3,))})
-    out = b.empty((4,))
-    b.call(kernels(dt).from_euler, out, b["angles"], s, deg)
-    return b.shaped(out, (4,))
+    what = f"one angle per axis of {s!r}"
+    return map_one("from_euler", angles, "angles", (3,), what, (4,), s, deg)
 
 
 def as_euler(q: Any, seq: str, degrees: bool = False) -> np.ndarray:
@@ -99,13 +95,7 @@ def as_euler(q: Any, seq: str, degrees: bool = False) -> np.ndarray:
     """
     s = _seq(seq)
     deg = check_bool("degrees", degrees)
-    a = as_real_array(q, "q")
-    check_core(a, "q", (4,), _Q)
-    dt = result_dtype(q)
-    b = Batch(dt, {"q": (a, (4,))})
-    out = b.empty((3,))
-    b.call(kernels(dt).as_euler, out, b["q"], s, deg)
-    return b.shaped(out, (3,))
+    return map_one("as_euler", q, "q", (4,), _Q, (3,), s, deg)
 
 
 def from_matrix(m: Any) -> np.ndarray:
@@ -141,11 +131,7 @@ def from_matrix(m: Any) -> np.ndarray:
             f"got shape {a.shape}"
         )
     d = a.shape[-1]
-    dt = result_dtype(m)
-    b = Batch(dt, {"m": (a, (d, d))})
-    out = b.empty((4,))
-    b.call(kernels(dt).from_matrix, out, b["m"])
-    return b.shaped(out, (4,))
+    return map_one("from_matrix", m, "m", (d, d), "matrices", (4,))
 
 
 def as_matrix(q: Any, homogeneous: bool = False) -> np.ndarray:
@@ -166,14 +152,8 @@ def as_matrix(q: Any, homogeneous: bool = False) -> np.ndarray:
            [ 0.,  0.,  1.]])
     """
     h = check_bool("homogeneous", homogeneous)
-    a = as_real_array(q, "q")
-    check_core(a, "q", (4,), _Q)
-    dt = result_dtype(q)
-    b = Batch(dt, {"q": (a, (4,))})
     d = 4 if h else 3
-    out = b.empty((d, d))
-    b.call(kernels(dt).as_matrix, out, b["q"])
-    return b.shaped(out, (d, d))
+    return map_one("as_matrix", q, "q", (4,), _Q, (d, d))
 
 
 def from_axis_angle(axis: Any, angle: Any, degrees: bool = False) -> np.ndarray:
@@ -237,13 +217,7 @@ def from_rotvec(v: Any, degrees: bool = False) -> np.ndarray:
     array([0., 0., 1., 0.])
     """
     deg = check_bool("degrees", degrees)
-    a = as_real_array(v, "v")
-    check_core(a, "v", (3,), "rotation vectors")
-    dt = result_dtype(v)
-    b = Batch(dt, {"v": (a, (3,))})
-    out = b.empty((4,))
-    b.call(kernels(dt).from_rotvec, out, b["v"], deg)
-    return b.shaped(out, (4,))
+    return map_one("from_rotvec", v, "v", (3,), "rotation vectors", (4,), deg)
 
 
 def as_rotvec(q: Any, degrees: bool = False) -> np.ndarray:
@@ -256,13 +230,7 @@ def as_rotvec(q: Any, degrees: bool = False) -> np.ndarray:
     array([ 0.1, -0.2,  0.3])
     """
     deg = check_bool("degrees", degrees)
-    a = as_real_array(q, "q")
-    check_core(a, "q", (4,), _Q)
-    dt = result_dtype(q)
-    b = Batch(dt, {"q": (a, (4,))})
-    out = b.empty((3,))
-    b.call(kernels(dt).as_rotvec, out, b["q"], deg)
-    return b.shaped(out, (3,))
+    return map_one("as_rotvec", q, "q", (4,), _Q, (3,), deg)
 
 
 def from_wxyz(a: Any) -> np.ndarray:
