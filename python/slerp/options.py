@@ -1,0 +1,53 @@
+"""The names of every option, in one place.
+
+Each option that takes one of a fixed set of names (an interpolation method, an extrapolation
+rule, a path, a Bézier placement, ...) is named here once, twice over: as a ``Literal`` type
+for type checkers (``mypy --strict`` and pyright reject ``Track(..., "sqad")``) and as a tuple
+for run-time checks, the CLI's choices and the docs. The Rust core parses the same names; a
+test checks that the core's parsers accept exactly these tuples, so the two cannot drift.
+
+>>> from slerp.options import EXTRAPOLATE
+>>> EXTRAPOLATE
+('error', 'clamp', 'extend', 'cycle')
+"""
+
+from __future__ import annotations
+
+from typing import Literal, get_args
+
+__all__ = [
+    "EXTRAPOLATE",
+    "METHODS",
+    "PATHS",
+    "PLACEMENTS",
+    "SAMPLE_BY",
+    "SIMPLIFY_METHODS",
+    "Extrapolate",
+    "Method",
+    "Path",
+    "Placement",
+    "SampleBy",
+    "SimplifyMethod",
+]
+
+#: How a :class:`slerp.Track` interpolates between keys.
+Method = Literal[
+    "step", "nlerp", "slerp", "squad", "bezier", "lin_euler", "lin_mat", "cubicspline"
+]
+#: What a track does outside its keys' time range.
+Extrapolate = Literal["error", "clamp", "extend", "cycle"]
+#: Which of the two arcs between q0 and q1 an interpolator takes.
+Path = Literal["short", "oriented"]
+#: Where spherical Bézier control points sit along the tangent.
+Placement = Literal["third", "literal"]
+#: How :meth:`slerp.Track.sample` spreads frames.
+SampleBy = Literal["time", "angle"]
+#: The methods key reduction (simplify) can target.
+SimplifyMethod = Literal["slerp", "squad", "bezier", "nlerp", "step"]
+
+METHODS: tuple[Method, ...] = get_args(Method)
+EXTRAPOLATE: tuple[Extrapolate, ...] = get_args(Extrapolate)
+PATHS: tuple[Path, ...] = get_args(Path)
+PLACEMENTS: tuple[Placement, ...] = get_args(Placement)
+SAMPLE_BY: tuple[SampleBy, ...] = get_args(SampleBy)
+SIMPLIFY_METHODS: tuple[SimplifyMethod, ...] = get_args(SimplifyMethod)
