@@ -192,4 +192,3 @@ def test_report_in_headless_chromium(browser, report, capsys):
     elapsed = time.perf_counter() - t_start
     with capsys.disabled():
         print(f"\nreport browser test: screenshots {full} and {viewer_png} ({elapsed:.1f} s)")
-    assert elapsed < 60

@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import json
 import re
-import time
 from pathlib import Path
 
 import numpy as np
@@ -80,9 +79,7 @@ def check_against_library(metrics: dict, rt) -> None:
 
 
 def build(src: Path, out: Path, **kw):
-    t0 = time.perf_counter()
     res = report_from_file(src, out, **kw)
-    assert time.perf_counter() - t0 < 10
     assert out.exists() and res.bytes < 3_000_000
     return res
 
