@@ -255,7 +255,7 @@ def test_simplify_glb_text_summary(tmp_path):
     [
         (["-o", "x.bvh", "--tolerance", "0.1deg"], ["BVH stores one frame"]),
         (["-o", "x.glb", "--tolerance", "0.1deg", "--method", "squad"], ["glTF has no squad"]),
-        (["-o", "x.json", "--tolerance", "fast"], ["--tolerance", "not an angle"]),
+        (["-o", "x.json", "--tolerance", "fast"], ["--tolerance", "not a number with a unit"]),
     ],
 )
 def test_simplify_bad_requests(tmp_path, args, words):
@@ -505,12 +505,12 @@ def test_a_failing_write_leaves_nothing(tmp_path, monkeypatch):
 
 
 def test_internal_errors_exit_2(monkeypatch):
-    from slerp.io import ops
+    from slerp import keyframes
 
     def boom(*a, **k):
         raise RuntimeError("a bug")
 
-    monkeypatch.setattr(ops, "summarize", boom)
+    monkeypatch.setattr(keyframes, "summarize", boom)
     res = run("inspect", BANK, ok=False)
     assert res.exit_code == 2 and "slerp: error: internal error: RuntimeError: a bug" in res.stderr
 
@@ -544,13 +544,13 @@ def test_real_process_exit_codes(tmp_path):
 
 
 def test_progress_bar_only_on_a_terminal(monkeypatch):
-    from slerp import cli
+    from slerp.cli.common import Progress
 
-    assert not cli._Progress(10, "x", quiet=False).enabled  # pytest's stdout is not a tty
+    assert not Progress(10, "x", quiet=False).enabled  # pytest's stdout is not a tty
     monkeypatch.setattr(sys.stdout, "isatty", lambda: True)
-    assert cli._Progress(10, "x", quiet=False).enabled
-    assert not cli._Progress(10, "x", quiet=True).enabled
-    p = cli._Progress(10, "x", quiet=False)
+    assert Progress(10, "x", quiet=False).enabled
+    assert not Progress(10, "x", quiet=True).enabled
+    p = Progress(10, "x", quiet=False)
     p.t0 -= 5  # as if a second had passed
     p()
     assert p.bar is not None

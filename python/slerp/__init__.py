@@ -57,6 +57,7 @@ from slerp.series import (
     local_speed,
     squad_controls,
 )
+from slerp.tolerance import Tolerance, parse_tolerance
 from slerp.track import METHODS, Track
 
 __all__ = [
@@ -65,6 +66,8 @@ __all__ = [
     "simd_level",
     "METHODS",
     "Track",
+    "Tolerance",
+    "parse_tolerance",
     "allocate_frames",
     "bezier_controls",
     "bisect",

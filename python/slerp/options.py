@@ -16,7 +16,10 @@ from __future__ import annotations
 from typing import Literal, get_args
 
 __all__ = [
+    "ANGLE_UNITS",
     "EXTRAPOLATE",
+    "FORMATS",
+    "LENGTH_UNITS",
     "METHODS",
     "PATHS",
     "PLACEMENTS",
@@ -28,12 +31,15 @@ __all__ = [
     "Placement",
     "SampleBy",
     "SimplifyMethod",
+    "TEXT_FORMATS",
+    "AngleUnit",
+    "Format",
+    "LengthUnit",
+    "TextFormat",
 ]
 
 #: How a :class:`slerp.Track` interpolates between keys.
-Method = Literal[
-    "step", "nlerp", "slerp", "squad", "bezier", "lin_euler", "lin_mat", "cubicspline"
-]
+Method = Literal["step", "nlerp", "slerp", "squad", "bezier", "lin_euler", "lin_mat", "cubicspline"]
 #: What a track does outside its keys' time range.
 Extrapolate = Literal["error", "clamp", "extend", "cycle"]
 #: Which of the two arcs between q0 and q1 an interpolator takes.
@@ -45,9 +51,22 @@ SampleBy = Literal["time", "angle"]
 #: The methods key reduction (simplify) can target.
 SimplifyMethod = Literal["slerp", "squad", "bezier", "nlerp", "step"]
 
+#: The file formats of :mod:`slerp.io` (the extension decides unless ``format=`` says).
+Format = Literal["gltf", "glb", "bvh", "csv", "json"]
+#: The formats that are one self-contained text file (what ``slerp interpolate`` prints).
+TextFormat = Literal["csv", "json"]
+#: Units of an angle tolerance (:func:`slerp.parse_tolerance`; a bare number is degrees).
+AngleUnit = Literal["deg", "°", "rad"]
+#: Units of a length tolerance (:func:`slerp.parse_tolerance`).
+LengthUnit = Literal["m", "cm", "mm"]
+
 METHODS: tuple[Method, ...] = get_args(Method)
 EXTRAPOLATE: tuple[Extrapolate, ...] = get_args(Extrapolate)
 PATHS: tuple[Path, ...] = get_args(Path)
 PLACEMENTS: tuple[Placement, ...] = get_args(Placement)
 SAMPLE_BY: tuple[SampleBy, ...] = get_args(SampleBy)
 SIMPLIFY_METHODS: tuple[SimplifyMethod, ...] = get_args(SimplifyMethod)
+FORMATS: tuple[Format, ...] = get_args(Format)
+TEXT_FORMATS: tuple[TextFormat, ...] = get_args(TextFormat)
+ANGLE_UNITS: tuple[AngleUnit, ...] = get_args(AngleUnit)
+LENGTH_UNITS: tuple[LengthUnit, ...] = get_args(LengthUnit)

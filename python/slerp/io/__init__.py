@@ -25,9 +25,14 @@ extension (``.gltf``, ``.glb``, ``.bvh``, ``.csv``, ``.json``) unless ``format=`
 Writes are atomic: temporary files in the target directory, renamed into place once all are
 complete.
 
+This package only reads and writes. What is done to the tracks in between — resample,
+simplify, the summary ``slerp inspect`` prints — is :mod:`slerp.keyframes`.
+
 Modules: :mod:`slerp.io._gltf_read` / :mod:`slerp.io._gltf_write` (glTF), :mod:`slerp.io._bvh`
 (BVH, including the channel-order convention), :mod:`slerp.io._table` (the CSV and JSON
-layouts), :mod:`slerp.io.ops` (resample, simplify, inspect).
+layouts), :mod:`slerp.io._model` (the document model shared by all), :mod:`slerp.io._atomic`
+(all-or-nothing writes), :mod:`slerp.io.paths` (public: the files a document came from, and
+the check that an output does not overwrite them).
 """
 
 from __future__ import annotations
@@ -35,7 +40,7 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
-from slerp.io import _bvh, _gltf_read, _gltf_write, _table
+from slerp.io import _bvh, _gltf_read, _gltf_write, _table, paths
 from slerp.io._atomic import transaction
 from slerp.io._model import (
     UNIT_ERROR,
@@ -47,9 +52,12 @@ from slerp.io._model import (
     RotationTrack,
     as_path,
 )
+from slerp.options import FORMATS, TEXT_FORMATS
 
 __all__ = [
     "FORMATS",
+    "GLTF_METHODS",
+    "TEXT_FORMATS",
     "UNIT_ERROR",
     "CubicSplineTrack",
     "Document",
@@ -57,14 +65,20 @@ __all__ = [
     "FormatWarning",
     "PositionTrack",
     "RotationTrack",
+    "dumps",
     "encode",
     "format_of",
+    "paths",
     "read",
+    "same_family",
     "write",
 ]
 
-#: The formats, by name; the extension decides unless ``format=`` is given.
-FORMATS = ("gltf", "glb", "bvh", "csv", "json")
+#: The methods a glTF sampler can declare (LINEAR, STEP, CUBICSPLINE), in slerp's names.
+GLTF_METHODS: tuple[str, ...] = tuple(_gltf_write.METHOD_TO_GLTF)
+#: The extension of each format. The formats' names are :data:`slerp.options.FORMATS`
+#: (re-exported here as ``FORMATS``); the extension decides unless ``format=`` is given.
+#: :data:`TEXT_FORMATS` are those :func:`dumps` writes.
 EXTENSIONS = {".gltf": "gltf", ".glb": "glb", ".bvh": "bvh", ".csv": "csv", ".json": "json"}
 
 
@@ -119,14 +133,16 @@ def read(path: Any, *, format: str | None = None) -> Document:
     return _table.read_json(p, data)
 
 
-def _input_files(doc: Document) -> set[Path]:
-    files: set[Path] = set()
-    if doc.path is not None:
-        files.add(Path(doc.path))
-    src = doc.source
-    if isinstance(src, _gltf_read.GltfSource):
-        files.update(src.external_files())
-    return files
+def same_family(a: str, b: str) -> bool:
+    """Whether a document read as format ``a``, written as format ``b``, is written in its own
+    format (glTF and GLB are one family): then it keeps what it does not model, and its
+    untouched tracks are written back as they were; between families only the tracks are
+    carried over.
+
+    >>> same_family("gltf", "glb"), same_family("bvh", "bvh"), same_family("bvh", "json")
+    (True, True, False)
+    """
+    return a == b or {a, b} == {"gltf", "glb"}
 
 
 def encode(
@@ -143,8 +159,8 @@ def encode(
     fmt = format_of(out, format)
     if not isinstance(doc, Document):
         doc = Document(tracks=list(doc), format="tracks")
-    same = doc.path is not None and _gltf_write._resolve(out) == _gltf_write._resolve(doc.path)
-    protect = set() if same else _input_files(doc)
+    same = doc.path is not None and paths.same_file(out, doc.path)
+    protect = set() if same else paths.input_files(doc)
     if fmt in ("gltf", "glb"):
         if euler is not None:
             raise FormatError(
@@ -156,6 +172,36 @@ def encode(
     if fmt == "csv":
         return [(out, _table.write_csv(doc, tracks, euler, degrees))]
     return [(out, _table.write_json(doc, tracks, euler, degrees))]
+
+
+def dumps(
+    doc: Document | list[RotationTrack],
+    format: str = "csv",
+    *,
+    tracks: list[RotationTrack] | None = None,
+    euler: str | None = None,
+    degrees: bool = True,
+) -> bytes:
+    """The bytes of ``doc`` in a self-contained text format (``"csv"`` or ``"json"``, see
+    :data:`TEXT_FORMATS`), for a stream rather than a file.
+
+    >>> import numpy as np, slerp.io
+    >>> t = slerp.io.RotationTrack("hip", [0.0, 1.0], np.array([[0, 0, 0, 1.0]] * 2))
+    >>> print(slerp.io.dumps([t], "csv").decode(), end="")
+    time,x,y,z,w
+    0.0,0.0,0.0,0.0,1.0
+    1.0,0.0,0.0,0.0,1.0
+    """
+    fmt = str(format).lower()
+    if fmt not in TEXT_FORMATS:
+        raise FormatError(
+            f"dumps writes {' or '.join(TEXT_FORMATS)}, not {format!r}; use write() for files"
+        )
+    if not isinstance(doc, Document):
+        doc = Document(tracks=list(doc), format="tracks")
+    if fmt == "csv":
+        return _table.write_csv(doc, tracks, euler, degrees)
+    return _table.write_json(doc, tracks, euler, degrees)
 
 
 def write(

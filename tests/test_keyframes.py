@@ -1,7 +1,7 @@
-"""Resample and simplify, measured by the tests themselves: resampled tracks pass through the
-original keys at their times; simplified tracks stay within the tolerance at every original
-frame (on real files and on an accelerating rotation), with fewer keys — unlike a
-neighbour-only check in the style of gltf-transform's resample, which is shown here to
+"""slerp.keyframes: resample and simplify, measured by the tests themselves: resampled tracks
+pass through the original keys at their times; simplified tracks stay within the tolerance at
+every original frame (on real files and on an accelerating rotation), with fewer keys — unlike
+a neighbour-only check in the style of gltf-transform's resample, which is shown here to
 exceed its own tolerance many times over."""
 
 from __future__ import annotations
@@ -15,7 +15,7 @@ import pytest
 import slerp
 import slerp.io as sio
 from conftest import rot_angle
-from slerp.io import ops
+from slerp import keyframes as ops
 
 DATA = Path(__file__).resolve().parent / "data"
 FOX = DATA / "gltf/khronos/Fox.glb"
@@ -27,28 +27,7 @@ def same_up_to_sign(a, b):
     return np.all((a == b).all(axis=-1) | (a == -b).all(axis=-1))
 
 
-# --- tolerance and selection ---------------------------------------------------------------
-
-
-@pytest.mark.parametrize(
-    "text, rad",
-    [
-        ("0.1deg", math.radians(0.1)),
-        ("0.1°", math.radians(0.1)),
-        ("0.002rad", 0.002),
-        ("0.5", math.radians(0.5)),
-        (" 1e-2 rad ", 0.01),
-        (2, math.radians(2)),
-    ],
-)
-def test_parse_tolerance(text, rad):
-    assert ops.parse_tolerance(text) == pytest.approx(rad, rel=1e-15)
-
-
-@pytest.mark.parametrize("text", ["", "deg", "-1deg", "0.1 degrees", "nan", "1mm"])
-def test_parse_tolerance_refuses(text):
-    with pytest.raises(slerp.SlerpError):
-        ops.parse_tolerance(text)
+# --- selection ---------------------------------------------------------------------------
 
 
 def test_select_by_name_and_glob():
@@ -176,7 +155,7 @@ def measured_error(times, q, kt, kq, method):
 def test_simplify_bound_on_an_accelerating_rotation(method):
     t, q = accelerating()
     tol = math.radians(0.1)
-    keep, err = ops.simplify_keys(t, q, tol, method)
+    keep, err = ops.simplify_keys(t, q, "0.1deg", method)
     assert keep[0] == 0 and keep[-1] == len(t) - 1
     e = measured_error(t, q, t[keep], q[keep], method)
     assert e.max() <= tol * (1 + 1e-12)
@@ -194,7 +173,7 @@ def test_neighbour_only_check_overshoots_where_ours_holds():
     tol = math.radians(0.1)
     nk = neighbour_check(t, q, tol)
     overshoot = measured_error(t, q, t[nk], q[nk], "slerp").max() / tol
-    keep, _ = ops.simplify_keys(t, q, tol, "slerp")
+    keep, _ = ops.simplify_keys(t, q, 0.1, "slerp")  # a bare number is degrees
     ours = measured_error(t, q, t[keep], q[keep], "slerp").max() / tol
     assert overshoot > 20  # the neighbour check ends up far beyond its own tolerance
     assert ours <= 1 + 1e-12
@@ -203,7 +182,7 @@ def test_neighbour_only_check_overshoots_where_ours_holds():
 def test_simplify_keeps_all_keys_of_a_track_that_needs_them():
     rng = np.random.default_rng(3)
     q = slerp.unflip(slerp.normalize(rng.normal(size=(20, 4))))
-    keep, _ = ops.simplify_keys(np.arange(20.0), q, math.radians(0.1), "slerp")
+    keep, _ = ops.simplify_keys(np.arange(20.0), q, "0.1°", "slerp")
     assert len(keep) == 20
     keep, _ = ops.simplify_keys(np.arange(20.0), np.tile([0, 0, 0, 1.0], (20, 1)), 0.0)
     assert keep.tolist() == [0, 19]
@@ -214,7 +193,7 @@ def test_simplify_real_bvh_bound_at_every_frame(tmp_path, method):
     doc = sio.read(CMU)
     names = ["Hips", "LeftUpLeg", "RightArm", "Head", "LeftHand"]
     tol = math.radians(0.5)
-    new, report = ops.simplify(doc, tol, method=method, names=names)
+    new, report = ops.simplify(doc, "0.5deg", method=method, names=names)
     out = tmp_path / "s.json"
     sio.write(out, new, tracks=[new.track(n) for n in names])
     back = sio.read(out)
@@ -234,7 +213,7 @@ def test_simplify_real_bvh_bound_at_every_frame(tmp_path, method):
 def test_simplify_fox_glb_shrinks_the_file(tmp_path):
     doc = sio.read(FOX)
     tol = math.radians(0.1)
-    new, report = ops.simplify(doc, tol)
+    new, report = ops.simplify(doc, f"{tol!r} rad")
     sio.write(tmp_path / "s.glb", new)
     back = sio.read(tmp_path / "s.glb")
     for a, b in zip(doc.tracks, back.tracks):

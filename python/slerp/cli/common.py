@@ -1,0 +1,257 @@
+"""What every command shares: the group, the options, errors and exit codes, progress, output.
+
+Exit codes: 0 success; 1 bad input (a file that is not what its format says, a file that
+cannot be read or written, a bad option — with a one-line ``slerp: error: <what and where>``
+on stderr); 2 an internal error (a bug: please report it). Progress bars (rich, on stderr)
+appear only on work that runs past about a second, only when stdout is a terminal, and never
+with ``--quiet``; ``--json`` prints a machine-readable summary on stdout instead of text.
+"""
+
+from __future__ import annotations
+
+import functools
+import json
+import math
+import re
+import sys
+import time
+import warnings
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any, TypeVar
+
+import click
+
+from slerp.errors import SlerpError
+from slerp.io import FORMATS, Document, FormatWarning
+from slerp.io.paths import check_output
+
+CONTEXT = {"help_option_names": ["-h", "--help"], "max_content_width": 100}
+
+F = TypeVar("F", bound=Callable[..., Any])
+
+
+def _usage_is_bad_input(e: click.UsageError) -> None:
+    if not isinstance(e, click.exceptions.NoArgsIsHelpError):
+        e.exit_code = 1
+
+
+class Group(click.Group):
+    """A group whose usage errors (bad options) exit with 1, bad input, not click's 2."""
+
+    def make_context(self, *args: Any, **kwargs: Any) -> click.Context:
+        try:
+            return super().make_context(*args, **kwargs)
+        except click.UsageError as e:
+            _usage_is_bad_input(e)
+            raise
+
+    def invoke(self, ctx: click.Context) -> Any:
+        try:
+            return super().invoke(ctx)
+        except click.UsageError as e:
+            _usage_is_bad_input(e)
+            raise
+
+
+class Fail(Exception):
+    """A bad request found by a command itself: exits with ``code`` and the message."""
+
+    def __init__(self, msg: str, code: int = 1) -> None:
+        super().__init__(msg)
+        self.code = code
+
+
+def one_line(s: Any) -> str:
+    """``s`` with every run of white space (newlines included) made one space."""
+    return " ".join(str(s).split())
+
+
+def printable(s: Any) -> str:
+    """``s`` with every character that is not printable (a newline, a tab, an escape, ...)
+    written as its Python escape, so that a name cannot break a line or a table.
+
+    >>> printable("Hips\\nLeft"), printable("b_Hip_01")
+    ('Hips\\\\nLeft', 'b_Hip_01')
+    """
+    text = str(s)
+    if text.isprintable():
+        return text
+    return "".join(c if c.isprintable() else repr(c)[1:-1] for c in text)
+
+
+def _oserror(e: OSError) -> str:
+    what = e.strerror or str(e)
+    return f"{e.filename}: {what}" if e.filename else what
+
+
+def guard(fn: F) -> F:
+    """Run a command: warnings to stderr, errors to a one-line message and an exit code."""
+
+    @functools.wraps(fn)
+    def wrapper(*args: Any, **kwargs: Any) -> Any:
+        code, msg = 0, None
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always", FormatWarning)
+            try:
+                fn(*args, **kwargs)
+            except (click.exceptions.Exit, click.ClickException, click.Abort):
+                raise
+            except Fail as e:
+                code, msg = e.code, str(e)
+            except SlerpError as e:
+                code, msg = 1, str(e)
+            except OSError as e:
+                code, msg = 1, _oserror(e)
+            except Exception as e:  # noqa: BLE001 - anything else is a bug: exit 2
+                code, msg = 2, f"internal error: {type(e).__name__}: {e}"
+        for w in caught:
+            if issubclass(w.category, FormatWarning):
+                click.echo(f"slerp: warning: {one_line(w.message)}", err=True)
+        if code:
+            click.echo(f"slerp: error: {one_line(msg or '')}", err=True)
+            raise click.exceptions.Exit(code)
+
+    return wrapper  # type: ignore[return-value]
+
+
+class Progress:
+    """A rich progress bar on stderr that appears only once the work has run ~1 s, only on a
+    terminal, never with --quiet. Call it once per item done."""
+
+    def __init__(self, total: int, label: str, quiet: bool) -> None:
+        self.total, self.label = total, label
+        self.enabled = not quiet and sys.stdout.isatty() and total > 1
+        self.t0 = time.monotonic()
+        self.done = 0
+        self.bar: Any = None
+        self.task: Any = None
+
+    def __call__(self) -> None:
+        self.done += 1
+        if not self.enabled:
+            return
+        if self.bar is None and time.monotonic() - self.t0 > 0.8:
+            from rich.console import Console
+            from rich.progress import Progress as Bar
+
+            self.bar = Bar(console=Console(stderr=True), transient=True)
+            self.bar.start()
+            self.task = self.bar.add_task(self.label, total=self.total, completed=self.done)
+        elif self.bar is not None:
+            self.bar.update(self.task, completed=self.done)
+
+    def close(self) -> None:
+        if self.bar is not None:
+            self.bar.stop()
+
+
+def output_path(src: str, out: str | None, in_place: bool, doc: Document) -> Path:
+    """The output of a command that writes: ``-o OUT``, or the input itself with
+    ``--in-place``; never one of the input's files without ``--in-place``."""
+    if out is None:
+        if not in_place:
+            raise Fail("no output: give -o OUT (or --in-place to overwrite the input)")
+        return Path(src)
+    return check_output(out, doc, in_place=in_place)
+
+
+def emit(as_json: bool, quiet: bool, summary: dict[str, Any], lines: list[str]) -> None:
+    """The summary as JSON (``--json``), or the text lines unless ``--quiet``."""
+    if as_json:
+        click.echo(json.dumps(summary, indent=2))
+    elif not quiet:
+        for ln in lines:
+            click.echo(ln)
+
+
+def deg(x: float) -> str:
+    """An angle in radians, printed in degrees."""
+    return f"{math.degrees(x):.6g}°"
+
+
+def files_text(files: list[Path]) -> str:
+    return ", ".join(printable(p) for p in files)
+
+
+# --- numbers on the command line ------------------------------------------------------------------
+
+# ASCII digits only: no "1_000", no digits of other scripts
+_NUMBER = re.compile(
+    r"[-+]?(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][-+]?[0-9]+)?|[-+]?(?:inf|nan)", re.I | re.ASCII
+)
+
+
+def numbers(text: str, n: int, opt: str) -> list[float]:
+    """``n`` finite numbers from ``text``, separated by commas or spaces; the error says which
+    value is wrong and why."""
+    parts = [p for p in text.replace(",", " ").split() if p]
+    vals = []
+    for i, p in enumerate(parts):
+        if not _NUMBER.fullmatch(p):
+            raise Fail(
+                f"{opt} {text!r}: value {i + 1} ({p!r}) is not a number; expected {n} numbers "
+                f"separated by commas"
+            )
+        v = float(p)
+        if not math.isfinite(v):
+            raise Fail(f"{opt} {text!r}: value {i + 1} ({p}) is not finite")
+        vals.append(v)
+    if len(vals) != n:
+        raise Fail(f"{opt} {text!r}: expected {n} numbers, got {len(vals)}")
+    return vals
+
+
+class Count(click.ParamType):
+    """A whole number from ``minimum`` to ``maximum`` (``1000`` or ``1e3``); above the limit
+    the error names it."""
+
+    name = "integer"
+
+    def __init__(self, minimum: int, maximum: int, unit: str) -> None:
+        self.minimum, self.maximum, self.unit = minimum, maximum, unit
+
+    def convert(self, value: Any, param: click.Parameter | None, ctx: click.Context | None) -> int:
+        if isinstance(value, int) and not isinstance(value, bool):
+            v = float(value)
+        else:
+            text = str(value).strip()
+            if not _NUMBER.fullmatch(text):
+                self.fail(f"{value!r} is not a whole number", param, ctx)
+            v = float(text)
+        if not math.isfinite(v) or v != math.floor(v):
+            self.fail(f"{value!r} is not a whole number", param, ctx)
+        if v < self.minimum:
+            self.fail(f"{value} is below {self.minimum}", param, ctx)
+        if v > self.maximum:
+            self.fail(f"{value} is above the limit of {self.maximum:,} {self.unit}", param, ctx)
+        return int(v)
+
+
+# --- options shared by the file commands ----------------------------------------------------------
+
+format_opt = click.option(
+    "--format",
+    "in_format",
+    type=click.Choice(FORMATS),
+    help="Input format (default: from the extension).",
+)
+out_format_opt = click.option(
+    "--out-format",
+    type=click.Choice(FORMATS),
+    help="Output format (default: from the extension of OUT).",
+)
+output_opt = click.option("-o", "--output", "out", metavar="OUT", help="The file to write.")
+in_place_opt = click.option(
+    "--in-place", is_flag=True, help="Allow writing over the input (OUT defaults to FILE)."
+)
+quiet_opt = click.option("-q", "--quiet", is_flag=True, help="No progress bar, no summary text.")
+json_opt = click.option("--json", "as_json", is_flag=True, help="Print a JSON summary.")
+track_opt = click.option(
+    "--track",
+    "names",
+    multiple=True,
+    metavar="NAME",
+    help="Only this track (a name or a glob such as 'Survey/*'); repeatable.",
+)
+file_arg = click.argument("file", type=click.Path(dir_okay=False))

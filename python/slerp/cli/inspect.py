@@ -1,0 +1,67 @@
+"""``slerp inspect``: the summary of a file's rotation tracks (:mod:`slerp.keyframes`)."""
+
+from __future__ import annotations
+
+import click
+
+import slerp.io
+from slerp import keyframes
+from slerp.cli.common import (
+    CONTEXT,
+    emit,
+    file_arg,
+    format_opt,
+    guard,
+    json_opt,
+    printable,
+    track_opt,
+)
+
+
+@click.command(context_settings=CONTEXT)
+@file_arg
+@format_opt
+@track_opt
+@json_opt
+@guard
+def inspect(file: str, in_format: str | None, names: tuple[str, ...], as_json: bool) -> None:
+    """Show the rotation tracks of FILE.
+
+    For each track: its keys, time range, the interpolation the file declares, the largest
+    angle between consecutive keys (and when), the sign flips between consecutive keys
+    (q·q' < 0, as stored), and the keys that were not of unit length (normalised on read).
+
+    \b
+    Examples:
+      slerp inspect Fox.glb
+      slerp inspect 01_01.bvh --track 'Left*'
+      slerp inspect walk.csv --json
+    """
+    doc = slerp.io.read(file, format=in_format)
+    s = keyframes.summarize_document(doc, list(names))
+    summary = {"file": file, **s.as_dict()}
+    lines = [f"{printable(file)}: {s.format}, {s.track_count} rotation track(s)"]
+    if s.frame_time:
+        pos = ", ".join(f"{printable(n)} ({' '.join(c)})" for n, c in s.positions)
+        lines.append(
+            f"  {s.frames} frames, frame time {s.frame_time:g} s ({1 / s.frame_time:.6g} fps); "
+            f"positions: " + (pos or "none")
+        )
+    for w in s.warnings:
+        lines.append(f"  warning: {printable(w)}")
+    if s.tracks:
+        shown = [printable(r.name) for r in s.tracks]
+        wname = max(10, *(len(n) for n in shown))
+        lines.append(
+            f"  {'track':<{wname}}  {'keys':>6}  {'start':>9}  {'end':>9}  {'method':<11}  "
+            f"{'largest step':>22}  {'flips':>5}  {'non-unit':>8}"
+        )
+        for name, r in zip(shown, s.tracks):
+            at = "" if r.largest_step_at is None else f" at {r.largest_step_at:g} s"
+            order = f" {r.seq}" if r.seq else ""
+            lines.append(
+                f"  {name:<{wname}}  {r.keys:>6}  {r.start:>9.6g}  {r.end:>9.6g}  "
+                f"{r.method + order:<11}  {f'{r.largest_step_deg:.4g}°{at}':>22}  "
+                f"{r.sign_flips:>5}  {r.non_unit_keys:>8}"
+            )
+    emit(as_json, False, summary, lines)

@@ -1,0 +1,889 @@
+"""Keyframe operations on the tracks of a document: summarize, resample, simplify.
+
+These are what the ``slerp inspect``, ``slerp resample`` and ``slerp simplify`` commands do,
+as functions on a :class:`slerp.io.Document` (read with :func:`slerp.io.read`). All
+interpolation goes through :class:`slerp.Track` (one core call per array of query times),
+obtained from each track with :meth:`slerp.io.RotationTrack.to_track`, glTF cubic splines
+included.
+
+>>> import numpy as np, slerp, slerp.io
+>>> from slerp import keyframes
+>>> t = np.linspace(0, 2, 41)
+>>> keys = slerp.from_axis_angle([0, 0, 1], t)        # 1 rad/s about z for 2 s: 41 keys
+>>> doc = slerp.io.Document([slerp.io.RotationTrack("spin", t, keys)], format="json")
+>>> small, report = keyframes.simplify(doc, "0.1deg")  # a bare 0.1 is degrees too
+>>> [(r.name, r.keys_before, r.keys_after, bool(r.max_error < 1e-12)) for r in report]
+[('spin', 41, 2, True)]
+>>> round(keyframes.summarize(small.tracks[0]).largest_step_deg, 6)   # 2 rad, one step
+114.591559
+>>> dense, _ = keyframes.resample(small, 10)
+>>> len(dense.tracks[0])
+21
+
+**Resample.** A track is evaluated with the chosen method (default: the one it declares) at
+``t₀ + k / fps`` for ``k = 0, 1, ...`` up to its last key, whose time is added when the grid
+misses it. ``by="angle"`` spreads the same number of samples uniformly in swept angle instead
+(:meth:`slerp.Track.sample`). With ``keep_keys`` (the default for keyframed inputs — glTF,
+CSV, JSON — but not for BVH, whose frames are samples) the original key times are samples too
+— so the result passes through every original key exactly — and grid times nearer than a
+thousandth of a frame to a key are dropped in its favour. The result declares ``"slerp"``
+(glTF LINEAR), or ``"step"`` when resampled with step. A BVH has one frame grid for all
+joints: every joint is resampled (joints not asked for with their declared method), the
+position channels linearly, and when ``fps`` is a simple ratio p/q (q ≤ 12) of the file's own
+rate to 0.01%, the ratio is taken as exact — the new frame time is the file's × q/p — so that
+the file's rounding of its frame time (CMU's ``.0083333``) does not shift the new frames off
+the old ones. At most :data:`MAX_SAMPLES` samples are made in one call; more is an
+:class:`~slerp.errors.InvalidArgumentError` naming the limit.
+
+**Simplify.** Keyframe reduction with a true bound: the fewest keys the search finds such that
+the chosen method, re-interpolating the kept keys, stays within ``tolerance`` (rotation angle,
+:func:`slerp.angle_between`; :func:`slerp.parse_tolerance`: a bare number is degrees) of the
+track *at every reference frame*. First and last keys are always kept. The reference frames
+are the track's keys when its own curve between keys is the chosen method's between the same
+keys (slerp, nlerp or step declared and chosen), or when the keys are samples (BVH frames).
+Otherwise — a glTF cubic spline, a squad track, a slerp track simplified to squad — the curve
+between keys matters too: the keys and :data:`DENSE_SAMPLES` evenly spaced samples of the
+track's own curve in every key interval are the reference, the kept keys are chosen among
+them (so the result can have more keys than the input), and the error is measured again on a
+grid :data:`DENSE_CHECK` times finer.
+
+* slerp, nlerp, step — whose segments depend on their two end keys only — are reduced
+  greedily: from each kept key, the farthest key whose segment stays within the bound at
+  every frame it spans (exponential then binary search, each candidate segment checked on all
+  its frames).
+* squad and Bézier — whose controls use the neighbouring keys — by insertion: in every key
+  interval still violating the bound, its worst frame becomes a key (Douglas–Peucker, all
+  intervals at once), re-evaluating the whole track after each round.
+
+Then a removal pass drops every kept key whose removal keeps the bound (checked on the frames
+that the removal can affect, with the method's own neighbourhood: one key each side for
+slerp, two for squad and Bézier); then the whole track is evaluated again at every reference
+frame through :class:`slerp.Track`, and if rounding made any frame exceed the bound the
+insertion resumes. Finally the result is measured at every check frame; where rounding
+(:func:`simplify_to`: the output format's storage, float32 or normalised integers, measured
+on the encoded file read back) pushed a track over, that track is simplified again with the
+tolerance tightened by the excess (at most :data:`ATTEMPTS` times). The reported error is
+that final measurement.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import fnmatch
+import math
+import tempfile
+from collections.abc import Callable, Sequence
+from fractions import Fraction
+from pathlib import Path
+from typing import Any, NamedTuple
+
+import numpy as np
+
+from slerp.algebra import angle_between
+from slerp.errors import InvalidArgumentError
+from slerp.interp import nlerp as interp_nlerp
+from slerp.interp import slerp as interp_slerp
+from slerp.io import (
+    GLTF_METHODS,
+    Document,
+    FormatError,
+    RotationTrack,
+    encode,
+    format_of,
+    paths,
+    read,
+    same_family,
+    write,
+)
+from slerp.options import SAMPLE_BY, SIMPLIFY_METHODS
+from slerp.tolerance import Tolerance, parse_tolerance
+from slerp.track import Track
+
+__all__ = [
+    "ATTEMPTS",
+    "DENSE_CHECK",
+    "DENSE_SAMPLES",
+    "MAX_SAMPLES",
+    "DocumentSummary",
+    "ResampledTrack",
+    "SimplifiedTrack",
+    "SimplifyResult",
+    "TrackSummary",
+    "resample",
+    "resample_times",
+    "resample_to",
+    "select",
+    "simplify",
+    "simplify_keys",
+    "simplify_to",
+    "summarize",
+    "summarize_document",
+]
+
+#: The most samples one :func:`resample` call makes (over all its tracks): 10 million samples
+#: are 400 MB of float64 keys and times.
+MAX_SAMPLES = 10_000_000
+#: Samples of the track's own curve inside each key interval, when the curve between keys is
+#: part of what simplify must keep (see the module docs).
+DENSE_SAMPLES = 15
+#: How much finer than the reference the grid on which such a track's error is measured is.
+DENSE_CHECK = 4
+#: How many times simplify tightens a track's tolerance by the excess that rounding added.
+ATTEMPTS = 4
+
+#: Keys on each side of a key that its removal can affect: 1 for the methods whose segments
+#: depend on their end keys only, 2 for those whose controls use the neighbours.
+_NEIGHBOURS = {"slerp": 1, "nlerp": 1, "step": 1, "squad": 2, "bezier": 2}
+assert set(_NEIGHBOURS) == set(SIMPLIFY_METHODS)
+_LOCAL = tuple(m for m in SIMPLIFY_METHODS if _NEIGHBOURS[m] == 1)
+
+Progress = Callable[[], None]
+
+
+def select(doc: Document, patterns: Sequence[str] | None) -> list[RotationTrack]:
+    """The tracks whose name matches one of ``patterns`` (exact names or shell globs such as
+    ``"Survey/*"``); all tracks when ``patterns`` is empty.
+
+    Raises
+    ------
+    InvalidArgumentError
+        A pattern matches no track (the message lists the first track names).
+    """
+    if not patterns:
+        return list(doc.tracks)
+    out: list[RotationTrack] = []
+    for p in patterns:
+        hit = [t for t in doc.tracks if t.name == p] or [
+            t for t in doc.tracks if fnmatch.fnmatchcase(t.name, p)
+        ]
+        if not hit:
+            names = ", ".join(repr(t.name) for t in doc.tracks[:12])
+            more = ", ..." if len(doc.tracks) > 12 else ""
+            raise InvalidArgumentError(f"no track matches {p!r}; the tracks are {names}{more}")
+        out += [t for t in hit if t not in out]
+    return out
+
+
+# --- summaries (inspect) ------------------------------------------------------------------------
+
+
+@dataclasses.dataclass
+class TrackSummary:
+    """What :func:`summarize` tells about one track (angles in degrees, times in seconds)."""
+
+    name: str
+    target: str
+    keys: int
+    start: float
+    end: float
+    duration: float
+    method: str
+    seq: str | None
+    largest_step_deg: float
+    largest_step_at: float | None
+    sign_flips: int
+    non_unit_keys: int
+    max_norm_error: float
+
+    def as_dict(self) -> dict[str, Any]:
+        return dataclasses.asdict(self)
+
+
+def summarize(t: RotationTrack) -> TrackSummary:
+    """Key count, time range, declared method, the largest angle between consecutive keys
+    (and when it starts), the sign flips between consecutive keys as stored (``q·q' < 0``),
+    and the keys that were off unit length."""
+    q = t.rotations
+    if len(t) > 1:
+        steps = np.asarray(angle_between(q[:-1], q[1:]))
+        k = int(np.argmax(steps))
+        big, at = math.degrees(float(steps[k])), float(t.times[k])
+        flips = int(np.count_nonzero(np.einsum("ij,ij->i", q[:-1], q[1:]) < 0))
+    else:
+        big, at, flips = 0.0, None, 0
+    return TrackSummary(
+        t.name,
+        t.target,
+        len(t),
+        float(t.times[0]),
+        float(t.times[-1]),
+        t.duration,
+        t.method,
+        t.seq,
+        big,
+        at,
+        flips,
+        t.non_unit_keys,
+        t.max_norm_error,
+    )
+
+
+@dataclasses.dataclass
+class DocumentSummary:
+    """What :func:`summarize_document` tells about a document: its format, the summary of
+    each selected track, and for BVH the frame count, frame time and position channels."""
+
+    format: str
+    track_count: int
+    tracks: list[TrackSummary]
+    frame_time: float | None = None
+    frames: int = 0
+    positions: list[tuple[str, tuple[str, ...]]] = dataclasses.field(default_factory=list)
+    warnings: list[str] = dataclasses.field(default_factory=list)
+
+    def as_dict(self) -> dict[str, Any]:
+        """The summary as JSON-ready values (``slerp inspect --json``)."""
+        d: dict[str, Any] = {"format": self.format, "tracks": [r.as_dict() for r in self.tracks]}
+        if self.frame_time:
+            d["frame_time"] = self.frame_time
+            d["positions"] = [{"name": n, "channels": list(c)} for n, c in self.positions]
+        return d
+
+
+def summarize_document(doc: Document, names: Sequence[str] | None = None) -> DocumentSummary:
+    """A :class:`DocumentSummary` of ``doc``, with :func:`summarize` of the tracks ``names``
+    selects (all by default, see :func:`select`)."""
+    rows = [summarize(t) for t in select(doc, names)]
+    frames = max((len(t) for t in doc.tracks), default=0) if doc.frame_time else 0
+    return DocumentSummary(
+        doc.format,
+        len(doc.tracks),
+        rows,
+        doc.frame_time,
+        frames,
+        [(p.name, tuple(p.channels)) for p in doc.positions],
+        list(doc.warnings),
+    )
+
+
+# --- resample -----------------------------------------------------------------------------------
+
+
+class ResampledTrack(NamedTuple):
+    """One row of :func:`resample`'s report."""
+
+    name: str
+    keys_before: int
+    keys_after: int
+
+
+def _check_fps(fps: Any) -> float:
+    ok = isinstance(fps, (int, float, np.floating, np.integer)) and not isinstance(fps, bool)
+    if not (ok and math.isfinite(fps) and fps > 0):
+        raise InvalidArgumentError(f"fps must be a positive number, got {fps!r}")
+    return float(fps)
+
+
+def _too_many(count: float, what: str) -> None:
+    if not (math.isfinite(count) and count <= MAX_SAMPLES):
+        raise InvalidArgumentError(
+            f"{what} gives {count:.3g} samples; the limit is {MAX_SAMPLES:,} samples "
+            f"(slerp.keyframes.MAX_SAMPLES): use a lower fps or fewer tracks"
+        )
+
+
+def _grid_count(t: RotationTrack, fps: float) -> float:
+    """How many samples the frame grid of ``t`` at ``fps`` has (before adding its keys)."""
+    return (float(t.times[-1]) - float(t.times[0])) * fps + 2
+
+
+def resample_times(
+    t: RotationTrack,
+    fps: float,
+    *,
+    by: str = "time",
+    keep_keys: bool = True,
+    method: str | None = None,
+) -> np.ndarray:
+    """The sample times :func:`resample` uses for one track (see the module docs).
+
+    Raises
+    ------
+    InvalidArgumentError
+        ``fps`` is not a positive number, ``by`` is not one of :data:`slerp.options.SAMPLE_BY`,
+        or the track would get more than :data:`MAX_SAMPLES` samples.
+    """
+    fps = _check_fps(fps)
+    if by not in SAMPLE_BY:
+        raise InvalidArgumentError(f"by must be one of {list(SAMPLE_BY)}, got {by!r}")
+    _too_many(_grid_count(t, fps), f"fps {fps:g} over track {t.name!r} ({t.duration:g} s)")
+    t0, t1 = float(t.times[0]), float(t.times[-1])
+    n = int(math.floor((t1 - t0) * fps + 1e-9))
+    grid = t0 + np.arange(n + 1) / fps
+    snap = 1e-3 / fps
+    if grid[-1] < t1 - snap:
+        grid = np.append(grid, t1)
+    else:
+        grid[-1] = t1 if abs(grid[-1] - t1) <= snap else grid[-1]
+    if by == "angle" and len(t) > 1:
+        grid = _evaluator(t, method).sample(len(grid), by="angle")[0]
+    if keep_keys:
+        near = (
+            np.abs(grid[:, None] - t.times[None, :]).min(axis=1) <= snap
+            if len(grid) * len(t) < 4e6
+            else _near(grid, t.times, snap)
+        )
+        grid = np.union1d(grid[~near], t.times)
+    return grid
+
+
+def _evaluator(t: RotationTrack, method: str | None) -> Track:
+    return t.to_track(method=method, extrapolate="clamp")
+
+
+def _near(grid: np.ndarray, keys: np.ndarray, snap: float) -> np.ndarray:
+    i = np.clip(np.searchsorted(keys, grid), 1, len(keys) - 1)
+    return np.minimum(np.abs(grid - keys[i - 1]), np.abs(grid - keys[i])) <= snap
+
+
+def _resample_track(t: RotationTrack, times: np.ndarray, method: str | None) -> RotationTrack:
+    m = method or t.method
+    q = _evaluator(t, m)(times)
+    return t.with_keys(
+        times, q, "step" if m == "step" else "slerp", non_unit_keys=0, max_norm_error=0.0
+    )
+
+
+def _bvh_grid(doc: Document, fps: float) -> tuple[np.ndarray, float]:
+    ft = doc.frame_time
+    assert ft is not None
+    nframes = max(len(t) for t in doc.tracks)
+    r = fps * ft  # new frames per old frame
+    dur = (nframes - 1) * ft
+    _too_many(
+        (dur * fps + 2) * max(1, len(doc.tracks)),
+        f"fps {fps:g} over {len(doc.tracks)} joints of {dur:g} s",
+    )
+    fr = Fraction(r).limit_denominator(12)
+    if fr > 0 and abs(float(fr) - r) <= 1e-4 * r:
+        p, q = fr.numerator, fr.denominator
+        new_ft = ft * q / p
+        n = int(math.floor((nframes - 1) * p / q + 1e-9)) + 1
+        times = (np.arange(n) * q / p) * ft
+    else:
+        new_ft = 1.0 / fps
+        n = int(math.floor(dur / new_ft + 1e-9)) + 1
+        times = np.arange(n) * new_ft
+    return times, new_ft
+
+
+def resample(
+    doc: Document,
+    fps: float,
+    *,
+    method: str | None = None,
+    by: str = "time",
+    names: Sequence[str] | None = None,
+    keep_keys: bool = True,
+    uniform: bool | None = None,
+    progress: Progress | None = None,
+) -> tuple[Document, list[ResampledTrack]]:
+    """A copy of ``doc`` with the selected tracks (all by default) resampled at ``fps``.
+
+    ``uniform`` (default: when ``doc`` is a BVH) puts every track and the position channels on
+    one evenly spaced frame grid, as BVH needs; then ``by`` must be ``"time"``. Returns the new
+    document and, per resampled track, ``(name, keys before, keys after)``. ``progress`` is
+    called once per track done.
+
+    Raises
+    ------
+    InvalidArgumentError
+        A bad ``fps``, ``by`` or ``names``, or more than :data:`MAX_SAMPLES` samples.
+    FormatError
+        A uniform grid asked of a document that has no frame time, or with ``by="angle"``.
+    """
+    fps = _check_fps(fps)
+    chosen = select(doc, names)
+    if uniform is None:
+        uniform = doc.format == "bvh"
+    report: list[ResampledTrack] = []
+    if uniform:
+        if by != "time":
+            raise FormatError(
+                "a frame-rate grid (BVH) is uniform in time; --by angle needs a format with key "
+                "times (glTF, CSV, JSON)"
+            )
+        if doc.frame_time is None:
+            raise FormatError("a uniform resample needs a document with a frame time (BVH)")
+        times, new_ft = _bvh_grid(doc, fps)
+        new_tracks = []
+        for t in doc.tracks:
+            m = method if t in chosen else None
+            nt = _resample_track(t, times, m)
+            new_tracks.append(nt)
+            if t in chosen:
+                report.append(ResampledTrack(t.name, len(t), len(nt)))
+            if progress:
+                progress()
+        pos = []
+        for p in doc.positions:
+            vals = np.stack(
+                [np.interp(times, p.times, p.values[:, k]) for k in range(p.values.shape[1])],
+                axis=1,
+            )
+            pos.append(dataclasses.replace(p, times=times, values=vals, source=p.source))
+        return dataclasses.replace(doc, tracks=new_tracks, positions=pos, frame_time=new_ft), report
+    _too_many(
+        sum(_grid_count(t, fps) + (len(t) if keep_keys else 0) for t in chosen if len(t) > 1),
+        f"fps {fps:g} over {len(chosen)} track(s)",
+    )
+    new_tracks = []
+    for t in doc.tracks:
+        if t in chosen and len(t) > 1:
+            ts = resample_times(t, fps, by=by, keep_keys=keep_keys, method=method)
+            nt = _resample_track(t, ts, method)
+            report.append(ResampledTrack(t.name, len(t), len(nt)))
+            new_tracks.append(nt)
+        else:
+            if t in chosen:
+                report.append(ResampledTrack(t.name, len(t), len(t)))
+            new_tracks.append(t)
+        if progress:
+            progress()
+    return dataclasses.replace(doc, tracks=new_tracks), report
+
+
+def _subset(doc: Document, new: Document, fmt: str, chosen: list[RotationTrack]):
+    """The tracks of ``new`` to write as ``fmt``: all (None) in the document's own format
+    family, which keeps the others as they were; only the chosen ones in another format."""
+    if same_family(doc.format, fmt):
+        return None
+    keep = {t.name for t in chosen}
+    return [t for t in new.tracks if t.name in keep]
+
+
+@dataclasses.dataclass
+class ResampleResult:
+    """What :func:`resample_to` did: the files written and one row per resampled track."""
+
+    document: Document
+    files: list[Path]
+    tracks: list[ResampledTrack]
+    format: str
+
+
+def resample_to(
+    path: Any,
+    doc: Document,
+    fps: float,
+    *,
+    format: str | None = None,
+    method: str | None = None,
+    by: str = "time",
+    keep_keys: bool | None = None,
+    names: Sequence[str] | None = None,
+    in_place: bool = False,
+    progress: Progress | None = None,
+) -> ResampleResult:
+    """Resample ``doc`` at ``fps`` (:func:`resample`) and write it to ``path``, atomically.
+
+    The output format (from ``path``'s extension unless ``format`` says) decides the grid: a
+    BVH output puts every track on one frame grid (from a BVH, the file's own, see the module
+    docs; from another format, each track's grid from its first key, without its keys).
+    ``keep_keys`` defaults to True for keyframed inputs (glTF, CSV, JSON) and False for BVH
+    input, whose frames are samples. In the input's own format the other tracks are written
+    back as they were; in another format only the selected tracks are written. ``path`` must
+    not be one of ``doc``'s files unless ``in_place`` (:func:`slerp.io.paths.check_output`).
+    """
+    out = paths.check_output(path, doc, in_place=in_place)
+    fmt = format_of(out, format)
+    chosen = select(doc, names)
+    uniform = fmt == "bvh"
+    if keep_keys is None:
+        keep_keys = doc.format != "bvh"
+    if uniform and doc.format != "bvh":
+        keep_keys = False
+    new, report = resample(
+        doc,
+        fps,
+        method=method,
+        by=by,
+        names=names,
+        keep_keys=keep_keys,
+        uniform=uniform and doc.format == "bvh",
+        progress=progress,
+    )
+    files = write(out, new, format=fmt, tracks=_subset(doc, new, fmt, chosen))
+    return ResampleResult(new, files, report, fmt)
+
+
+# --- simplify -----------------------------------------------------------------------------------
+
+
+class SimplifiedTrack(NamedTuple):
+    """One row of :func:`simplify`'s report: ``max_error`` in radians, measured at every
+    check frame (see the module docs)."""
+
+    name: str
+    keys_before: int
+    keys_after: int
+    max_error: float
+
+
+def _angle_tolerance(tolerance: Any) -> float:
+    tol = parse_tolerance(tolerance)
+    if tol.kind != "angle":
+        raise InvalidArgumentError(
+            f"tolerance {tol.text or tol.value!r} is a length; simplify bounds the rotation "
+            f"angle of each track: give an angle such as 0.1deg or 0.002rad (a bare number is "
+            f"degrees)"
+        )
+    return tol.radians
+
+
+def _check_method(method: str) -> None:
+    if method not in SIMPLIFY_METHODS:
+        raise InvalidArgumentError(
+            f"method must be one of {list(SIMPLIFY_METHODS)}, got {method!r}"
+        )
+
+
+def _errors(times, rotations, keep, method, at, ref) -> np.ndarray:
+    tr = Track(times[keep], rotations[keep], method, extrapolate="clamp")
+    return np.asarray(angle_between(tr(at), ref))
+
+
+def simplify_keys(
+    times: Any,
+    rotations: Any,
+    tolerance: Tolerance | str | float,
+    method: str = "slerp",
+    *,
+    max_rounds: int = 64,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Indices of the keys to keep, and the error at every original key (radians).
+
+    ``rotations`` are the track's values at ``times`` (its keys); the bound
+    ``angle(interpolated, original) <= tolerance`` is enforced at every one of them.
+    ``tolerance`` is an angle for :func:`slerp.parse_tolerance`: ``"0.1deg"``, ``"0.002rad"``,
+    or a number of **degrees**.
+    """
+    tol = _angle_tolerance(tolerance)
+    _check_method(method)
+    t = np.ascontiguousarray(times, dtype=np.float64)
+    q = np.ascontiguousarray(rotations, dtype=np.float64)
+    n = len(t)
+    if n <= 2:
+        return np.arange(n), np.zeros(n)
+    keep = _greedy(t, q, tol, method) if method in _LOCAL else np.array([0, n - 1])
+    for _ in range(max_rounds):
+        keep = _insert(t, q, keep, tol, method)
+        keep = _remove(t, q, keep, tol, method)
+        err = _errors(t, q, keep, method, t, q)
+        if err.max() <= tol:
+            return keep, err
+    raise AssertionError("simplify did not converge")  # pragma: no cover
+
+
+def _segment_ok(t, q, a: int, j: int, tol: float, method: str) -> bool:
+    """Whether the keys a and j alone (a segment of a local method) are within ``tol`` of every
+    frame strictly between them."""
+    if j <= a + 1:
+        return True
+    mid = slice(a + 1, j)
+    if method == "step":
+        got = q[a]
+    else:
+        u = (t[mid] - t[a]) / (t[j] - t[a])
+        f = interp_slerp if method == "slerp" else interp_nlerp
+        got = f(q[a], q[j], u)
+    return bool(np.max(angle_between(got, q[mid])) <= tol)
+
+
+def _greedy(t, q, tol, method) -> np.ndarray:
+    """For methods whose segments depend on their two keys only: from each kept key, the
+    farthest next key (exponential, then binary search) whose segment is within the bound.
+    Every accepted segment is checked; the search only picks which to check."""
+    n = len(t)
+    keep = [0]
+    a = 0
+    while a < n - 1:
+        ok, s, bad = a + 1, 2, None
+        while True:
+            j = min(a + s, n - 1)
+            if _segment_ok(t, q, a, j, tol, method):
+                ok = j
+                if j == n - 1:
+                    break
+                s *= 2
+            else:
+                bad = j
+                break
+        if bad is not None:
+            lo, hi = ok, bad
+            while hi - lo > 1:
+                m = (lo + hi) // 2
+                if _segment_ok(t, q, a, m, tol, method):
+                    lo = m
+                else:
+                    hi = m
+            ok = lo
+        keep.append(ok)
+        a = ok
+    return np.array(keep)
+
+
+def _insert(t, q, keep, tol, method) -> np.ndarray:
+    n = len(t)
+    while True:
+        err = _errors(t, q, keep, method, t, q)
+        bad = err > tol
+        if not bad.any():
+            return keep
+        seg = np.clip(np.searchsorted(t[keep], t, side="right") - 1, 0, len(keep) - 2)
+        idx = np.nonzero(bad)[0]
+        order = np.lexsort((-err[idx], seg[idx]))
+        s_sorted = seg[idx][order]
+        first = np.concatenate([[True], s_sorted[1:] != s_sorted[:-1]])
+        add = idx[order][first]
+        new = np.union1d(keep, add)
+        if len(new) == len(keep):  # pragma: no cover - a bad frame is never a kept key
+            return keep
+        keep = new
+        if len(keep) == n:
+            return keep
+
+
+def _remove(t, q, keep, tol, method) -> np.ndarray:
+    w = _NEIGHBOURS[method]
+    keep = list(keep)
+    i = 1
+    while i < len(keep) - 1:
+        lo = max(0, i - w - 1)
+        hi = min(len(keep) - 1, i + w + 1)
+        cand = keep[lo:i] + keep[i + 1 : hi + 1]
+        a = keep[max(0, i - w)]
+        b = keep[min(len(keep) - 1, i + w)]
+        frames = np.arange(a, b + 1)
+        err = _errors(t, q, np.array(cand), method, t[frames], q[frames])
+        if err.max() <= tol:
+            del keep[i]
+        else:
+            i += 1
+    return np.array(keep)
+
+
+@dataclasses.dataclass
+class _Reference:
+    """Where one track is simplified from (``times``, ``rotations``: the frames the kept keys
+    are chosen among) and measured at (``check_times``, ``check_rotations``)."""
+
+    times: np.ndarray
+    rotations: np.ndarray
+    check_times: np.ndarray
+    check_rotations: np.ndarray
+
+
+def _subdivide(times: np.ndarray, parts: int) -> np.ndarray:
+    """``times`` with ``parts - 1`` evenly spaced times inserted in each interval."""
+    u = np.arange(parts) / parts
+    inner = times[:-1, None] + u[None, :] * np.diff(times)[:, None]
+    return np.append(inner.reshape(-1), times[-1])
+
+
+def _reference(t: RotationTrack, method: str, samples: bool) -> _Reference:
+    """The keys alone when they say everything (``samples``: the keys are samples, BVH frames;
+    or the track declares the chosen local method); otherwise the keys and dense samples of
+    the track's own curve, checked on a finer grid (see the module docs)."""
+    if samples or len(t) < 2 or (t.method == method and method in _LOCAL):
+        return _Reference(t.times, t.rotations, t.times, t.rotations)
+    curve = t.to_track(extrapolate="clamp")
+    ref_t = _subdivide(t.times, DENSE_SAMPLES + 1)
+    chk_t = _subdivide(t.times, (DENSE_SAMPLES + 1) * DENSE_CHECK)
+    return _Reference(ref_t, curve(ref_t), chk_t, curve(chk_t))
+
+
+def _measured(track: RotationTrack, method: str, ref: _Reference) -> float:
+    """The largest angle between ``track`` played with ``method`` and the check frames."""
+    tr = track.to_track(method=method if len(track) > 1 else None)
+    return float(np.max(angle_between(tr(ref.check_times), ref.check_rotations)))
+
+
+def _simplify_tracks(
+    doc: Document,
+    tol: float,
+    method: str,
+    chosen: list[RotationTrack],
+    measure: Callable[[Document], dict[str, float]],
+    progress: Progress | None,
+    refs: dict[str, _Reference],
+) -> tuple[Document, list[SimplifiedTrack], dict[str, float]]:
+    """Simplify the ``chosen`` tracks of ``doc``; measure the result (``measure``: track name
+    → error); tighten the tolerance of each track over the bound by its excess and simplify it
+    again, up to :data:`ATTEMPTS` times."""
+    target = {t.name: tol for t in chosen}
+    done: dict[str, RotationTrack] = {}
+    todo = list(chosen)
+    measured: dict[str, float] = {}
+    for attempt in range(ATTEMPTS):
+        for t in todo:
+            r = refs[t.name]
+            goal = Tolerance(target[t.name], "angle")
+            keep, _ = simplify_keys(r.times, r.rotations, goal, method)
+            done[t.name] = t.with_keys(r.times[keep], r.rotations[keep], method)
+            if progress and attempt == 0:
+                progress()
+        new = dataclasses.replace(doc, tracks=[done.get(t.name, t) for t in doc.tracks])
+        measured = measure(new)
+        todo = [t for t in chosen if measured[t.name] > tol]
+        if not todo:
+            rows = [
+                SimplifiedTrack(t.name, len(t), len(done[t.name]), measured[t.name]) for t in chosen
+            ]
+            return new, rows, measured
+        for t in todo:
+            target[t.name] = max(0.0, target[t.name] - (measured[t.name] - tol) - 1e-9)
+    worst = max(todo, key=lambda t: measured[t.name])
+    raise FormatError(
+        f"track {worst.name!r}: rounding keeps the error at "
+        f"{math.degrees(measured[worst.name]):.6g}°, above the tolerance "
+        f"{math.degrees(tol):.6g}°, after {ATTEMPTS} attempts"
+    )
+
+
+def simplify(
+    doc: Document,
+    tolerance: Tolerance | str | float,
+    *,
+    method: str = "slerp",
+    names: Sequence[str] | None = None,
+    progress: Progress | None = None,
+) -> tuple[Document, list[SimplifiedTrack]]:
+    """A copy of ``doc`` with the selected tracks (all by default) reduced to the keys
+    :func:`simplify_keys` keeps, declaring ``method``.
+
+    Parameters
+    ----------
+    doc : Document
+    tolerance : str, float or Tolerance
+        The largest rotation angle allowed between the result and the track, for
+        :func:`slerp.parse_tolerance`: ``"0.1deg"``, ``"0.002rad"``, or a number of
+        **degrees** (``0.1`` is a tenth of a degree).
+    method : str
+        One of :data:`slerp.options.SIMPLIFY_METHODS`: how the kept keys will be played.
+    names : list of str, optional
+        The tracks to simplify (names or globs, :func:`select`); the others are kept.
+    progress : callable, optional
+        Called once per track done.
+
+    Returns
+    -------
+    (Document, list of SimplifiedTrack)
+        The new document and, per track, ``(name, keys before, keys after, largest error in
+        radians)``, the error measured at every check frame (the keys, and between them for a
+        track whose curve between keys is not the method's: see the module docs).
+    """
+    tol = _angle_tolerance(tolerance)
+    _check_method(method)
+    chosen = select(doc, names)
+    refs = {t.name: _reference(t, method, doc.frame_time is not None) for t in chosen}
+
+    def measure(new: Document) -> dict[str, float]:
+        by = {t.name: t for t in new.tracks}
+        return {t.name: _measured(by[t.name], method, refs[t.name]) for t in chosen}
+
+    new, rows, _ = _simplify_tracks(doc, tol, method, chosen, measure, progress, refs)
+    return new, rows
+
+
+@dataclasses.dataclass
+class SimplifyResult:
+    """What :func:`simplify_to` did: the document written, the files, one row per track (the
+    errors measured on the written file, read back), the tolerance (radians), the method."""
+
+    document: Document
+    files: list[Path]
+    tracks: list[SimplifiedTrack]
+    tolerance: float
+    method: str
+    format: str
+
+    @property
+    def max_error(self) -> float:
+        """The largest error of all tracks (radians)."""
+        return max((r.max_error for r in self.tracks), default=0.0)
+
+
+def _measure_encoded(
+    files: list[tuple[Path, bytes]],
+    out: Path,
+    fmt: str,
+    method: str,
+    chosen: list[RotationTrack],
+    refs: dict[str, _Reference],
+) -> dict[str, float]:
+    """Largest error of each simplified track measured on the encoded output itself: the files
+    are written to a scratch folder, read back, and interpolated with ``method`` at every check
+    frame."""
+    res = {}
+    base = paths.resolve(out).parent
+    with tempfile.TemporaryDirectory() as tmp:
+        root = Path(tmp)
+        for p, data in files:
+            rel = paths.resolve(p).relative_to(base)
+            (root / rel).parent.mkdir(parents=True, exist_ok=True)
+            (root / rel).write_bytes(data)
+        back = read(root / out.name, format=fmt)
+        by = {t.name: t for t in back.tracks}
+        for t in chosen:
+            b = by.get(t.name)
+            if b is None:  # pragma: no cover - the writers keep names
+                raise AssertionError(f"track {t.name!r} is missing from the written file")
+            res[t.name] = _measured(b, method, refs[t.name])
+    return res
+
+
+def simplify_to(
+    path: Any,
+    doc: Document,
+    tolerance: Tolerance | str | float,
+    *,
+    format: str | None = None,
+    method: str = "slerp",
+    names: Sequence[str] | None = None,
+    in_place: bool = False,
+    progress: Progress | None = None,
+) -> SimplifyResult:
+    """Simplify ``doc`` (:func:`simplify`) and write it to ``path``, atomically, with the bound
+    measured on the written file itself.
+
+    The output is encoded (in its format, from ``path``'s extension unless ``format`` says),
+    read back from a scratch folder and measured at every check frame; where the format's
+    storage (float32, normalised integers) pushed a track over the tolerance, that track is
+    simplified again with the tolerance tightened by the excess. In the input's own format the
+    other tracks are written back as they were; in another format only the selected ones.
+
+    Raises
+    ------
+    FormatError
+        The format cannot hold the result (BVH stores a frame every frame time; glTF has only
+        LINEAR = slerp and STEP = step), or its rounding keeps a track above the tolerance.
+    InvalidArgumentError
+        A bad tolerance, method or name, or ``path`` is one of ``doc``'s files and not
+        ``in_place``.
+    """
+    tol = _angle_tolerance(tolerance)
+    _check_method(method)
+    out = paths.check_output(path, doc, in_place=in_place)
+    fmt = format_of(out, format)
+    if fmt == "bvh":
+        raise FormatError(
+            "BVH stores one frame every frame time, so it cannot hold simplified keys; "
+            "write glTF, CSV or JSON (-o out.glb / out.csv / out.json)"
+        )
+    if fmt in ("gltf", "glb") and method not in GLTF_METHODS:
+        raise FormatError(
+            f"glTF has no {method} interpolation (LINEAR is slerp, STEP is step); use "
+            f"--method slerp, or write JSON, which records the method"
+        )
+    chosen = select(doc, names)
+    refs = {t.name: _reference(t, method, doc.frame_time is not None) for t in chosen}
+    encoded: list[tuple[Path, bytes]] = []
+
+    def measure(new: Document) -> dict[str, float]:
+        encoded[:] = encode(out, new, format=fmt, tracks=_subset(doc, new, fmt, chosen))
+        return _measure_encoded(encoded, out, fmt, method, chosen, refs)
+
+    new, rows, _ = _simplify_tracks(doc, tol, method, chosen, measure, progress, refs)
+    files = write(out, new, format=fmt, tracks=_subset(doc, new, fmt, chosen))
+    return SimplifyResult(new, files, rows, tol, method, fmt)
