@@ -555,3 +555,105 @@ def test_progress_bar_only_on_a_terminal(monkeypatch):
     p()
     assert p.bar is not None
     p.close()
+
+
+# --- issue 10: simplify a curve, limits, no command, odd names, clear messages ------------------
+
+
+def test_simplify_a_cubic_spline_measures_between_its_keys(tmp_path):
+    from test_keyframes import CS, hermite
+
+    out = tmp_path / "cs.gltf"
+    s = json.loads(run("simplify", CS, "-o", out, "--tolerance", "0.5deg", "--json").output)
+    (a,), (b,) = sio.read(CS).tracks, sio.read(out).tracks
+    assert b.method == "slerp" and s["keys_after"] > s["keys_before"] == 3
+    t = np.linspace(0, 2, 20001)
+    e = rot_angle(slerp.Track(b.times, b.rotations, extrapolate="clamp")(t), hermite(a, t))
+    # within the tolerance on the curve itself, not only at its three keys (float32 file)
+    assert np.degrees(e.max()) <= 0.5 * (1 + 1e-3) and s["max_error_deg"] <= 0.5
+    assert s["max_error_deg"] >= 0.97 * np.degrees(e.max())
+
+
+@pytest.mark.parametrize(
+    "args, words",
+    [
+        (["resample", CMU, "--fps", "1e9"], ["fps 1e+09", "7.11e+11 samples", "is 10,000,000"]),
+        (["resample", CMU, "--fps", "1e300"], ["limit is 10,000,000"]),
+        (["resample", FOX, "--fps", "1e9"], ["limit is 10,000,000"]),
+        (["resample", FOX, "--fps", "1e300", "--track", "Walk/*"], ["limit is 10,000,000"]),
+        (["resample", FOX, "--fps", "inf"], ["fps must be a positive number"]),
+        (["resample", FOX, "--fps", "0"], ["fps must be a positive number"]),
+        (
+            ["interpolate", "--from", "0,0,0,1", "--to", "0,0,1,0", "--steps", "1e12"],
+            ["--steps", "above the limit of 10,000,000 steps"],
+        ),
+        (
+            ["interpolate", "--from", "0,0,0,1", "--to", "0,0,1,0", "--steps", "1000000000000"],
+            ["--steps", "above the limit of 10,000,000 steps"],
+        ),
+        (
+            ["interpolate", "--from", "0,0,0,1", "--to", "0,0,1,0", "--steps", "2.5"],
+            ["--steps", "not a whole number"],
+        ),
+    ],
+)
+def test_limits_are_bad_input_naming_the_limit(tmp_path, args, words):
+    if args[0] == "resample":
+        args = [*args, "-o", tmp_path / ("o" + Path(args[1]).suffix)]
+    res = run(*args, ok=False)
+    assert res.exit_code == 1, res.output
+    # a library refusal is one line; an option click refuses comes with the usage
+    line = res.stderr.strip().splitlines()[-1]
+    for w in words:
+        assert w in line, line
+    assert "MemoryError" not in res.stderr and "internal" not in res.stderr
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_interpolate_steps_at_the_limit_notation():
+    res = run("interpolate", "--from", "0,0,0,1", "--to", "0,0,1,0", "--steps", "1e1")
+    assert len(res.output.splitlines()) == 12  # a header and 11 frames
+
+
+def test_plain_slerp_prints_the_help_and_exits_0():
+    res = run()
+    assert res.exit_code == 0 and "Usage:" in res.output and "simplify" in res.output
+    r = subprocess.run([sys.executable, "-m", "slerp.cli"], capture_output=True, text=True)
+    assert r.returncode == 0 and "Commands:" in r.stdout and r.stderr == ""
+
+
+def test_a_name_with_a_newline_does_not_break_the_inspect_table(tmp_path):
+    j = json.loads(CUBE.read_text())
+    node = j["animations"][0]["channels"][0]["target"]["node"]
+    j["nodes"][node]["name"] = "Cu\nbe\x1b[31m"
+    (tmp_path / "03_animated_cube.bin").write_bytes(
+        (CUBE.parent / "03_animated_cube.bin").read_bytes()
+    )
+    p = tmp_path / "odd.gltf"
+    p.write_text(json.dumps(j))
+    lines = run("inspect", p).output.splitlines()
+    # the file line, the header, one row: the name escaped, on the row's own line
+    assert len(lines) == 3 and lines[1].split()[0] == "track"
+    assert lines[2].split()[0] == "Cu\\nbe\\x1b[31m" and "\x1b" not in "".join(lines)
+    assert json.loads(run("inspect", p, "--json").output)["tracks"][0]["name"] == "Cu\nbe\x1b[31m"
+
+
+@pytest.mark.parametrize(
+    "value, words",
+    [
+        ("0,0,nan,1", ["--from '0,0,nan,1'", "value 3 (nan) is not finite"]),
+        ("0,0,inf,1", ["value 3 (inf) is not finite"]),
+        ("0,0,0", ["expected 4 numbers, got 3"]),
+        ("0,0,0,1,0", ["expected 4 numbers, got 5"]),
+        ("0,0,x,1", ["value 3 ('x') is not a number"]),
+        ("0,0,1_0,1", ["value 3 ('1_0') is not a number"]),
+        ("0,0,\u0661,1", ["is not a number"]),
+    ],
+)
+def test_interpolate_says_what_is_wrong_with_a_quaternion(value, words):
+    res = run("interpolate", "--from", value, "--to", "0,0,0,1", "--steps", "2", ok=False)
+    assert res.exit_code == 1
+    (line,) = res.stderr.strip().splitlines()
+    for w in words:
+        assert w in line, line
+    assert "expected 4 finite numbers, got 4" not in line

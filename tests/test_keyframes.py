@@ -221,3 +221,49 @@ def test_simplify_fox_glb_shrinks_the_file(tmp_path):
         assert e.max() <= tol + 1e-6  # + float32 storage
     assert sum(r[2] for r in report) < 0.8 * sum(r[1] for r in report)
     assert (tmp_path / "s.glb").stat().st_size < FOX.stat().st_size
+
+
+# --- simplify a continuous curve (issue 10, item 10) ---------------------------------------------
+
+CS = DATA / "gltf/blender_io_roundtrip/01_cs_rotate.gltf"
+
+
+def hermite(track, t):
+    """glTF's CUBICSPLINE, written here from the specification (Appendix C): Hermite on the
+    components with the stored tangents (per second), then normalised."""
+    tk, v, a, b = track.times, track.rotations, track.in_tangents, track.out_tangents
+    k = np.clip(np.searchsorted(tk, t, side="right") - 1, 0, len(tk) - 2)
+    td = (tk[k + 1] - tk[k])[:, None]
+    u = ((t - tk[k]) / td[:, 0])[:, None]
+    p = (
+        (2 * u**3 - 3 * u**2 + 1) * v[k]
+        + td * (u**3 - 2 * u**2 + u) * b[k]
+        + (-2 * u**3 + 3 * u**2) * v[k + 1]
+        + td * (u**3 - u**2) * a[k + 1]
+    )
+    return p / np.linalg.norm(p, axis=1, keepdims=True)
+
+
+@pytest.mark.parametrize("method, tol", [(m, t) for m in ops.SIMPLIFY_METHODS for t in (0.5, 3.0)])
+def test_simplify_a_cubic_spline_keeps_its_curve_between_keys(method, tol):
+    doc = sio.read(CS)
+    (a,) = doc.tracks
+    t = np.linspace(a.times[0], a.times[-1], 20001)
+    want = hermite(a, t)
+    # the three keys alone, replayed with slerp, miss the curve by 9.4° at t = 0.25: an
+    # error measured at the keys only (0°) would keep them and report nothing
+    assert np.degrees(rot_angle(slerp.Track(a.times, a.rotations)(t), want).max()) > 9
+    new, ((name, before, after, err),) = ops.simplify(doc, tol, method=method)
+    (b,) = new.tracks
+    assert b.method == method and b.in_tangents is None and before == 3
+    got = slerp.Track(b.times, b.rotations, method, extrapolate="clamp")(t)
+    e = rot_angle(got, want)
+    if method == "step":  # and just before each key, where a step still holds the last one
+        e = np.append(e, rot_angle(np.asarray(b.rotations[:-1]), hermite(a, b.times[1:])))
+    # the bound holds on the curve (on a grid 40x finer than simplify's own check)
+    assert np.degrees(e.max()) <= tol * (1 + 1e-3)
+    assert math.radians(tol) >= err >= 0.97 * e.max()  # the error reported is measured
+    # the first and last keys, and samples of the curve (at least one between keys)
+    assert b.times[0] == a.times[0] and b.times[-1] == a.times[-1] and after == len(b) > 3
+    assert rot_angle(b.rotations, hermite(a, b.times)).max() < 1e-12
+    assert after < (60 if method != "step" else 600)

@@ -102,6 +102,7 @@ from slerp.track import Track
 __all__ = [
     "ATTEMPTS",
     "DENSE_CHECK",
+    "DENSE_LIMIT",
     "DENSE_SAMPLES",
     "MAX_SAMPLES",
     "DocumentSummary",
@@ -127,7 +128,9 @@ MAX_SAMPLES = 10_000_000
 #: part of what simplify must keep (see the module docs).
 DENSE_SAMPLES = 15
 #: How much finer than the reference the grid on which such a track's error is measured is.
-DENSE_CHECK = 4
+DENSE_CHECK = 8
+#: The most reference frames such a track gets per key interval, as simplify refines them.
+DENSE_LIMIT = 1024
 #: How many times simplify tightens a track's tolerance by the excess that rounding added.
 ATTEMPTS = 4
 
@@ -549,6 +552,7 @@ def simplify_keys(
     tolerance: Tolerance | str | float,
     method: str = "slerp",
     *,
+    held: bool = False,
     max_rounds: int = 64,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Indices of the keys to keep, and the error at every original key (radians).
@@ -556,15 +560,26 @@ def simplify_keys(
     ``rotations`` are the track's values at ``times`` (its keys); the bound
     ``angle(interpolated, original) <= tolerance`` is enforced at every one of them.
     ``tolerance`` is an angle for :func:`slerp.parse_tolerance`: ``"0.1deg"``, ``"0.002rad"``,
-    or a number of **degrees**.
+    or a number of **degrees**. ``held`` (step only): the frames are samples of a continuous
+    curve, so a step, which holds each key up to the next, must also be within the bound of
+    the frame at the next kept key's time, just before it jumps; the error returned then
+    includes that. Where two neighbouring frames are already further apart than the bound,
+    no choice of keys can hold it there: the error returned says so (it exceeds ``tolerance``).
     """
     tol = _angle_tolerance(tolerance)
     _check_method(method)
     t = np.ascontiguousarray(times, dtype=np.float64)
     q = np.ascontiguousarray(rotations, dtype=np.float64)
     n = len(t)
-    if n <= 2:
+    if held and method != "step":
+        raise InvalidArgumentError(f"held applies to method 'step' only, not {method!r}")
+    if n <= 2 and not held:
         return np.arange(n), np.zeros(n)
+    if held:
+        # the farthest reach from each kept key is optimal when a segment that holds also
+        # holds when shortened, as here: no insertion or removal pass is needed
+        keep = _greedy(t, q, tol, method, held=True)
+        return keep, _held_errors(t, q, keep)
     keep = _greedy(t, q, tol, method) if method in _LOCAL else np.array([0, n - 1])
     for _ in range(max_rounds):
         keep = _insert(t, q, keep, tol, method)
@@ -575,12 +590,21 @@ def simplify_keys(
     raise AssertionError("simplify did not converge")  # pragma: no cover
 
 
-def _segment_ok(t, q, a: int, j: int, tol: float, method: str) -> bool:
+def _held_errors(t: np.ndarray, q: np.ndarray, keep: np.ndarray) -> np.ndarray:
+    """A step through the kept keys against every frame, at the frame and just before it."""
+    held = keep[np.clip(np.searchsorted(keep, np.arange(len(t)), side="right") - 1, 0, None)]
+    before = keep[np.clip(np.searchsorted(keep, np.arange(len(t)), side="left") - 1, 0, None)]
+    return np.maximum(
+        np.asarray(angle_between(q[held], q)), np.asarray(angle_between(q[before], q))
+    )
+
+
+def _segment_ok(t, q, a: int, j: int, tol: float, method: str, held: bool = False) -> bool:
     """Whether the keys a and j alone (a segment of a local method) are within ``tol`` of every
-    frame strictly between them."""
-    if j <= a + 1:
+    frame strictly between them (and of frame j itself, for a ``held`` step)."""
+    if j <= a + 1 and not held:
         return True
-    mid = slice(a + 1, j)
+    mid = slice(a + 1, j + 1 if held else j)
     if method == "step":
         got = q[a]
     else:
@@ -590,7 +614,7 @@ def _segment_ok(t, q, a: int, j: int, tol: float, method: str) -> bool:
     return bool(np.max(angle_between(got, q[mid])) <= tol)
 
 
-def _greedy(t, q, tol, method) -> np.ndarray:
+def _greedy(t, q, tol, method, held: bool = False) -> np.ndarray:
     """For methods whose segments depend on their two keys only: from each kept key, the
     farthest next key (exponential, then binary search) whose segment is within the bound.
     Every accepted segment is checked; the search only picks which to check."""
@@ -601,7 +625,7 @@ def _greedy(t, q, tol, method) -> np.ndarray:
         ok, s, bad = a + 1, 2, None
         while True:
             j = min(a + s, n - 1)
-            if _segment_ok(t, q, a, j, tol, method):
+            if _segment_ok(t, q, a, j, tol, method, held):
                 ok = j
                 if j == n - 1:
                     break
@@ -613,7 +637,7 @@ def _greedy(t, q, tol, method) -> np.ndarray:
             lo, hi = ok, bad
             while hi - lo > 1:
                 m = (lo + hi) // 2
-                if _segment_ok(t, q, a, m, tol, method):
+                if _segment_ok(t, q, a, m, tol, method, held):
                     lo = m
                 else:
                     hi = m
@@ -666,12 +690,36 @@ def _remove(t, q, keep, tol, method) -> np.ndarray:
 @dataclasses.dataclass
 class _Reference:
     """Where one track is simplified from (``times``, ``rotations``: the frames the kept keys
-    are chosen among) and measured at (``check_times``, ``check_rotations``)."""
+    are chosen among) and measured at (``check_times``, ``check_rotations``). With a
+    ``curve`` (the track's own, when it matters between keys), the check frames are the
+    reference subdivided :data:`DENSE_CHECK` times, and :meth:`refine` adds frames."""
 
     times: np.ndarray
     rotations: np.ndarray
     check_times: np.ndarray
     check_rotations: np.ndarray
+    curve: Track | None = None
+    limit: int = 0
+
+    def refine(self, bad: np.ndarray) -> bool:
+        """Add the check frames ``bad`` (a mask) to the reference, and the midpoints of the
+        check intervals on both sides of each (so that a frame is added even where ``bad``
+        ones are reference frames already: a step held up to the next key). False when
+        nothing is added, or when that would pass ``limit``."""
+        assert self.curve is not None
+        c = self.check_times
+        i = np.nonzero(bad)[0]
+        mids = [
+            (c[i[i > 0]] + c[i[i > 0] - 1]) / 2,
+            (c[i[i < len(c) - 1]] + c[i[i < len(c) - 1] + 1]) / 2,
+        ]
+        times = np.union1d(self.times, np.concatenate([c[i], *mids]))
+        if len(times) > self.limit or len(times) == len(self.times):
+            return False
+        self.times, self.rotations = times, self.curve(times)
+        self.check_times = _subdivide(times, DENSE_CHECK)
+        self.check_rotations = self.curve(self.check_times)
+        return True
 
 
 def _subdivide(times: np.ndarray, parts: int) -> np.ndarray:
@@ -689,14 +737,42 @@ def _reference(t: RotationTrack, method: str, samples: bool) -> _Reference:
         return _Reference(t.times, t.rotations, t.times, t.rotations)
     curve = t.to_track(extrapolate="clamp")
     ref_t = _subdivide(t.times, DENSE_SAMPLES + 1)
-    chk_t = _subdivide(t.times, (DENSE_SAMPLES + 1) * DENSE_CHECK)
-    return _Reference(ref_t, curve(ref_t), chk_t, curve(chk_t))
+    chk_t = _subdivide(ref_t, DENSE_CHECK)
+    limit = (len(t) - 1) * DENSE_LIMIT + 1
+    return _Reference(ref_t, curve(ref_t), chk_t, curve(chk_t), curve, limit)
+
+
+def _errors_of(track: RotationTrack, method: str, ref: _Reference) -> np.ndarray:
+    """The angle between ``track`` played with ``method`` and each check frame. Against a
+    continuous curve, a step track is also measured just before each frame (where it still
+    holds the previous key)."""
+    tr = track.to_track(method=method if len(track) > 1 else None)
+    err = np.asarray(angle_between(tr(ref.check_times), ref.check_rotations))
+    if method == "step" and ref.curve is not None:
+        before = tr(np.nextafter(ref.check_times, -np.inf))
+        err = np.maximum(err, np.asarray(angle_between(before, ref.check_rotations)))
+    return err
 
 
 def _measured(track: RotationTrack, method: str, ref: _Reference) -> float:
     """The largest angle between ``track`` played with ``method`` and the check frames."""
-    tr = track.to_track(method=method if len(track) > 1 else None)
-    return float(np.max(angle_between(tr(ref.check_times), ref.check_rotations)))
+    return float(np.max(_errors_of(track, method, ref)))
+
+
+def _simplify_one(t: RotationTrack, ref: _Reference, target: float, method: str) -> RotationTrack:
+    """``t`` reduced to the reference frames :func:`simplify_keys` keeps within ``target``;
+    for a track measured between its keys, the check frames over ``target`` are added to the
+    reference and the search runs again, until none is (or the reference is full)."""
+    goal = Tolerance(target, "angle")
+    held = method == "step" and ref.curve is not None
+    while True:
+        keep, _ = simplify_keys(ref.times, ref.rotations, goal, method, held=held)
+        nt = t.with_keys(ref.times[keep], ref.rotations[keep], method)
+        if ref.curve is None:
+            return nt
+        bad = _errors_of(nt, method, ref) > target
+        if not bad.any() or not ref.refine(bad):
+            return nt
 
 
 def _simplify_tracks(
@@ -717,10 +793,7 @@ def _simplify_tracks(
     measured: dict[str, float] = {}
     for attempt in range(ATTEMPTS):
         for t in todo:
-            r = refs[t.name]
-            goal = Tolerance(target[t.name], "angle")
-            keep, _ = simplify_keys(r.times, r.rotations, goal, method)
-            done[t.name] = t.with_keys(r.times[keep], r.rotations[keep], method)
+            done[t.name] = _simplify_one(t, refs[t.name], target[t.name], method)
             if progress and attempt == 0:
                 progress()
         new = dataclasses.replace(doc, tracks=[done.get(t.name, t) for t in doc.tracks])
@@ -735,9 +808,9 @@ def _simplify_tracks(
             target[t.name] = max(0.0, target[t.name] - (measured[t.name] - tol) - 1e-9)
     worst = max(todo, key=lambda t: measured[t.name])
     raise FormatError(
-        f"track {worst.name!r}: rounding keeps the error at "
-        f"{math.degrees(measured[worst.name]):.6g}°, above the tolerance "
-        f"{math.degrees(tol):.6g}°, after {ATTEMPTS} attempts"
+        f"track {worst.name!r}: the error stays at {math.degrees(measured[worst.name]):.6g}°, "
+        f"above the tolerance {math.degrees(tol):.6g}°, after {ATTEMPTS} attempts (the output's "
+        f"rounding, or a curve between keys that {method} cannot follow this closely)"
     )
 
 
