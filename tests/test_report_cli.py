@@ -1,8 +1,8 @@
 """`slerp demo` and `slerp report`, the commands over slerp.report: the demo writes the
 built-in report to the default path and prints where; `slerp report` builds it for a file.
 
-The commands live in slerp/cli.py; until they call slerp.report these tests skip with a
-reason starting 'PENDING' (see `pytest -ra`)."""
+The commands live in slerp/cli/demo.py and slerp/cli/report.py; until they call
+slerp.report these tests skip with a reason starting 'PENDING' (see `pytest -ra`)."""
 
 from __future__ import annotations
 

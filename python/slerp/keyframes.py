@@ -96,7 +96,7 @@ from slerp.io import (
     write,
 )
 from slerp.options import SAMPLE_BY, SIMPLIFY_METHODS
-from slerp.tolerance import Tolerance, parse_tolerance
+from slerp.tolerance import Tolerance, ToleranceLike, parse_tolerance
 from slerp.track import Track
 
 __all__ = [
@@ -549,7 +549,7 @@ def _errors(times, rotations, keep, method, at, ref) -> np.ndarray:
 def simplify_keys(
     times: Any,
     rotations: Any,
-    tolerance: Tolerance | str | float,
+    tolerance: ToleranceLike,
     method: str = "slerp",
     *,
     held: bool = False,
@@ -816,7 +816,7 @@ def _simplify_tracks(
 
 def simplify(
     doc: Document,
-    tolerance: Tolerance | str | float,
+    tolerance: ToleranceLike,
     *,
     method: str = "slerp",
     names: Sequence[str] | None = None,
@@ -909,7 +909,7 @@ def _measure_encoded(
 def simplify_to(
     path: Any,
     doc: Document,
-    tolerance: Tolerance | str | float,
+    tolerance: ToleranceLike,
     *,
     format: str | None = None,
     method: str = "slerp",

@@ -114,8 +114,8 @@ def simplify(
         for r in rows
     ]
     lines.append(
-        f"total: {total_a} -> {total_b} keys; largest error over all original frames "
-        f"{common.deg(worst)} (tolerance {common.deg(tol.radians)})"
+        f"total: {total_a} -> {total_b} keys; largest error {common.deg(worst)} (tolerance "
+        f"{common.deg(tol.radians)}), measured on the file written"
     )
     lines.append(f"wrote {common.files_text(res.files)}")
     common.emit(as_json, quiet, summary, lines)
