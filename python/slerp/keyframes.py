@@ -336,7 +336,8 @@ def _evaluator(t: RotationTrack, method: str | None) -> Track:
 
 def _near(grid: np.ndarray, keys: np.ndarray, snap: float) -> np.ndarray:
     i = np.clip(np.searchsorted(keys, grid), 1, len(keys) - 1)
-    return np.minimum(np.abs(grid - keys[i - 1]), np.abs(grid - keys[i])) <= snap
+    near: np.ndarray = np.minimum(np.abs(grid - keys[i - 1]), np.abs(grid - keys[i])) <= snap
+    return near
 
 
 def _resample_track(t: RotationTrack, times: np.ndarray, method: str | None) -> RotationTrack:
@@ -362,7 +363,7 @@ def _bvh_grid(doc: Document, fps: float) -> tuple[np.ndarray, float]:
         p, q = fr.numerator, fr.denominator
         new_ft = ft * q / p
         n = int(math.floor((nframes - 1) * p / q + 1e-9)) + 1
-        times = (np.arange(n) * q / p) * ft
+        times: np.ndarray = (np.arange(n) * q / p) * ft
     else:
         new_ft = 1.0 / fps
         n = int(math.floor(dur / new_ft + 1e-9)) + 1
@@ -446,7 +447,9 @@ def resample(
     return dataclasses.replace(doc, tracks=new_tracks), report
 
 
-def _subset(doc: Document, new: Document, fmt: str, chosen: list[RotationTrack]):
+def _subset(
+    doc: Document, new: Document, fmt: str, chosen: list[RotationTrack]
+) -> list[RotationTrack] | None:
     """The tracks of ``new`` to write as ``fmt``: all (None) in the document's own format
     family, which keeps the others as they were; only the chosen ones in another format."""
     if same_family(doc.format, fmt):
@@ -541,7 +544,14 @@ def _check_method(method: str) -> None:
         )
 
 
-def _errors(times, rotations, keep, method, at, ref) -> np.ndarray:
+def _errors(
+    times: np.ndarray,
+    rotations: np.ndarray,
+    keep: np.ndarray,
+    method: str,
+    at: np.ndarray,
+    ref: np.ndarray,
+) -> np.ndarray:
     tr = Track(times[keep], rotations[keep], method, extrapolate="clamp")
     return np.asarray(angle_between(tr(at), ref))
 
@@ -594,12 +604,14 @@ def _held_errors(t: np.ndarray, q: np.ndarray, keep: np.ndarray) -> np.ndarray:
     """A step through the kept keys against every frame, at the frame and just before it."""
     held = keep[np.clip(np.searchsorted(keep, np.arange(len(t)), side="right") - 1, 0, None)]
     before = keep[np.clip(np.searchsorted(keep, np.arange(len(t)), side="left") - 1, 0, None)]
-    return np.maximum(
-        np.asarray(angle_between(q[held], q)), np.asarray(angle_between(q[before], q))
-    )
+    at: np.ndarray = np.asarray(angle_between(q[held], q))
+    err: np.ndarray = np.maximum(at, np.asarray(angle_between(q[before], q)))
+    return err
 
 
-def _segment_ok(t, q, a: int, j: int, tol: float, method: str, held: bool = False) -> bool:
+def _segment_ok(
+    t: np.ndarray, q: np.ndarray, a: int, j: int, tol: float, method: str, held: bool = False
+) -> bool:
     """Whether the keys a and j alone (a segment of a local method) are within ``tol`` of every
     frame strictly between them (and of frame j itself, for a ``held`` step)."""
     if j <= a + 1 and not held:
@@ -614,7 +626,9 @@ def _segment_ok(t, q, a: int, j: int, tol: float, method: str, held: bool = Fals
     return bool(np.max(angle_between(got, q[mid])) <= tol)
 
 
-def _greedy(t, q, tol, method, held: bool = False) -> np.ndarray:
+def _greedy(
+    t: np.ndarray, q: np.ndarray, tol: float, method: str, held: bool = False
+) -> np.ndarray:
     """For methods whose segments depend on their two keys only: from each kept key, the
     farthest next key (exponential, then binary search) whose segment is within the bound.
     Every accepted segment is checked; the search only picks which to check."""
@@ -647,7 +661,7 @@ def _greedy(t, q, tol, method, held: bool = False) -> np.ndarray:
     return np.array(keep)
 
 
-def _insert(t, q, keep, tol, method) -> np.ndarray:
+def _insert(t: np.ndarray, q: np.ndarray, keep: np.ndarray, tol: float, method: str) -> np.ndarray:
     n = len(t)
     while True:
         err = _errors(t, q, keep, method, t, q)
@@ -668,9 +682,11 @@ def _insert(t, q, keep, tol, method) -> np.ndarray:
             return keep
 
 
-def _remove(t, q, keep, tol, method) -> np.ndarray:
+def _remove(
+    t: np.ndarray, q: np.ndarray, keep_in: np.ndarray, tol: float, method: str
+) -> np.ndarray:
     w = _NEIGHBOURS[method]
-    keep = list(keep)
+    keep = [int(k) for k in keep_in]
     i = 1
     while i < len(keep) - 1:
         lo = max(0, i - w - 1)

@@ -33,7 +33,7 @@ F = TypeVar("F", bound=Callable[..., Any])
 
 def _usage_is_bad_input(e: click.UsageError) -> None:
     if not isinstance(e, click.exceptions.NoArgsIsHelpError):
-        e.exit_code = 1
+        e.exit_code = 1  # type: ignore[misc]  # click reads it from the instance
 
 
 class Group(click.Group):
@@ -202,7 +202,7 @@ def numbers(text: str, n: int, opt: str) -> list[float]:
     return vals
 
 
-class Count(click.ParamType):
+class Count(click.ParamType):  # type: ignore[type-arg]  # generic from click 8.2 on
     """A whole number from ``minimum`` to ``maximum`` (``1000`` or ``1e3``); above the limit
     the error names it."""
 
