@@ -510,7 +510,7 @@ def test_internal_errors_exit_2(monkeypatch):
     def boom(*a, **k):
         raise RuntimeError("a bug")
 
-    monkeypatch.setattr(keyframes, "summarize", boom)
+    monkeypatch.setattr(keyframes, "summarize_document", boom)
     res = run("inspect", BANK, ok=False)
     assert res.exit_code == 2 and "slerp: error: internal error: RuntimeError: a bug" in res.stderr
 

@@ -16,6 +16,7 @@ import slerp
 import slerp.io as sio
 from conftest import rot_angle
 from slerp import keyframes as ops
+from slerp.options import SIMPLIFY_METHODS
 
 DATA = Path(__file__).resolve().parent / "data"
 FOX = DATA / "gltf/khronos/Fox.glb"
@@ -244,7 +245,7 @@ def hermite(track, t):
     return p / np.linalg.norm(p, axis=1, keepdims=True)
 
 
-@pytest.mark.parametrize("method, tol", [(m, t) for m in ops.SIMPLIFY_METHODS for t in (0.5, 3.0)])
+@pytest.mark.parametrize("method, tol", [(m, t) for m in SIMPLIFY_METHODS for t in (0.5, 3.0)])
 def test_simplify_a_cubic_spline_keeps_its_curve_between_keys(method, tol):
     doc = sio.read(CS)
     (a,) = doc.tracks

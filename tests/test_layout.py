@@ -115,4 +115,3 @@ def test_cli_choices_come_from_slerp_options():
     assert _choices("convert", "out_format") == options.FORMATS
     assert _choices("interpolate", "out_format") == options.TEXT_FORMATS
     assert set(_choices("interpolate", "method")) == set(options.METHODS) - {"cubicspline"}
-    assert keyframes.SIMPLIFY_METHODS == options.SIMPLIFY_METHODS  # re-exported, not re-listed
