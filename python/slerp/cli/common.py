@@ -24,7 +24,7 @@ import click
 
 from slerp.errors import SlerpError
 from slerp.io import FORMATS, Document, FormatWarning
-from slerp.io.paths import check_output
+from slerp.io.paths import output_for
 
 CONTEXT = {"help_option_names": ["-h", "--help"], "max_content_width": 100}
 
@@ -149,11 +149,7 @@ class Progress:
 def output_path(src: str, out: str | None, in_place: bool, doc: Document) -> Path:
     """The output of a command that writes: ``-o OUT``, or the input itself with
     ``--in-place``; never one of the input's files without ``--in-place``."""
-    if out is None:
-        if not in_place:
-            raise Fail("no output: give -o OUT (or --in-place to overwrite the input)")
-        return Path(src)
-    return check_output(out, doc, in_place=in_place)
+    return output_for(src, out, doc, in_place=in_place)
 
 
 def emit(as_json: bool, quiet: bool, summary: dict[str, Any], lines: list[str]) -> None:

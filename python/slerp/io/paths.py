@@ -32,7 +32,7 @@ from typing import Any
 from slerp.errors import InvalidArgumentError
 from slerp.io._model import Document, as_path
 
-__all__ = ["check_output", "input_files", "resolve", "same_file"]
+__all__ = ["check_output", "input_files", "output_for", "resolve", "same_file"]
 
 
 def resolve(path: Any) -> Path:
@@ -86,3 +86,24 @@ def check_output(out: Any, doc: Document | None = None, *, in_place: bool = Fals
                 f"{out} is {what}; pass --in-place (in_place=True) to overwrite it"
             )
     return p
+
+
+def output_for(
+    source: Any, output: Any = None, doc: Document | None = None, *, in_place: bool = False
+) -> Path:
+    """Where a command that rewrites ``source`` writes: ``output``, checked with
+    :func:`check_output`, or ``source`` itself when no output is given and ``in_place``.
+
+    Raises
+    ------
+    InvalidArgumentError
+        No output and not ``in_place``, or an output that is one of ``doc``'s files.
+    """
+    if output is None:
+        if not in_place:
+            raise InvalidArgumentError(
+                "no output: give -o OUT (output=...), or --in-place (in_place=True) to "
+                "overwrite the input"
+            )
+        return as_path(source)
+    return check_output(output, doc, in_place=in_place)

@@ -10,7 +10,10 @@ Otherwise — a glTF cubic spline, a squad track, a slerp track simplified to sq
 between keys matters too: the keys and :data:`DENSE_SAMPLES` evenly spaced samples of the
 track's own curve in every key interval are the reference, the kept keys are chosen among
 them (so the result can have more keys than the input), and the error is measured again on a
-grid :data:`DENSE_CHECK` times finer.
+grid :data:`DENSE_CHECK` times finer; where that grid finds the bound broken, its frames (and
+the midpoints beside them) join the reference and the search runs again, up to
+:data:`DENSE_LIMIT` reference frames per key interval. A step, which jumps at each key, is
+then also measured just before each jump (``simplify_keys(..., held=True)``).
 
 * slerp, nlerp, step — whose segments depend on their two end keys only — are reduced
   greedily: from each kept key, the farthest key whose segment stays within the bound at
