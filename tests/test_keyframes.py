@@ -11,6 +11,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 import slerp
 import slerp.io as sio
@@ -268,3 +270,26 @@ def test_simplify_a_cubic_spline_keeps_its_curve_between_keys(method, tol):
     assert b.times[0] == a.times[0] and b.times[-1] == a.times[-1] and after == len(b) > 3
     assert rot_angle(b.rotations, hermite(a, b.times)).max() < 1e-12
     assert after < (60 if method != "step" else 600)
+
+
+@settings(max_examples=30, deadline=None)
+@given(
+    st.integers(2, 6),
+    st.integers(0, 2**32 - 1),
+    st.sampled_from([0.05, 0.3, 1.0, 4.0]),
+    st.sampled_from(["slerp", "squad", "bezier", "nlerp"]),
+)
+def test_simplify_random_cubic_splines_within_the_bound_on_the_curve(k, seed, tol, method):
+    rng = np.random.default_rng(seed)
+    times = np.concatenate([[0.0], np.cumsum(rng.uniform(0.2, 1.5, k - 1))])
+    q = slerp.unflip(slerp.normalize(rng.normal(size=(k, 4)) + [0, 0, 0, 2]))
+    a, b = rng.normal(scale=0.5, size=(2, k, 4))
+    tr = sio.RotationTrack("c", times, q, "cubicspline", in_tangents=a, out_tangents=b)
+    new, ((_, _, after, err),) = ops.simplify(sio.Document([tr], format="json"), tol, method=method)
+    (nb,) = new.tracks
+    t = np.linspace(times[0], times[-1], 20001)
+    e = rot_angle(
+        slerp.Track(nb.times, nb.rotations, method, extrapolate="clamp")(t), hermite(tr, t)
+    )
+    assert np.degrees(e.max()) <= tol * (1 + 1e-4)
+    assert err <= math.radians(tol) and after == len(nb)

@@ -12,8 +12,10 @@ track's own curve in every key interval are the reference, the kept keys are cho
 them (so the result can have more keys than the input), and the error is measured again on a
 grid :data:`DENSE_CHECK` times finer; where that grid finds the bound broken, its frames (and
 the midpoints beside them) join the reference and the search runs again, up to
-:data:`DENSE_LIMIT` reference frames per key interval. A step, which jumps at each key, is
-then also measured just before each jump (``simplify_keys(..., held=True)``).
+:data:`DENSE_LIMIT` reference frames per key interval; then the error's peaks are sampled
+:data:`PROBES` times more finely still, and a probe over the bound goes the same way. A step,
+which jumps at each key, is measured just before each jump instead
+(``simplify_keys(..., held=True)``).
 
 * slerp, nlerp, step — whose segments depend on their two end keys only — are reduced
   greedily: from each kept key, the farthest key whose segment stays within the bound at
@@ -70,6 +72,7 @@ __all__ = [
     "DENSE_CHECK",
     "DENSE_LIMIT",
     "DENSE_SAMPLES",
+    "PROBES",
     "SimplifiedTrack",
     "SimplifyResult",
     "simplify",
@@ -82,6 +85,9 @@ __all__ = [
 DENSE_SAMPLES = 15
 #: How much finer than the reference the grid on which such a track's error is measured is.
 DENSE_CHECK = 8
+#: How much more finely than the check frames the error's peaks are probed (see
+#: :data:`DENSE_CHECK`), for a track measured between its keys.
+PROBES = 8
 #: The most reference frames such a track gets per key interval, as simplify refines them.
 DENSE_LIMIT = 1024
 #: How many times simplify tightens a track's tolerance by the excess that rounding added.
@@ -286,7 +292,8 @@ class _Reference:
     """Where one track is simplified from (``times``, ``rotations``: the frames the kept keys
     are chosen among) and measured at (``check_times``, ``check_rotations``). With a
     ``curve`` (the track's own, when it matters between keys), the check frames are the
-    reference subdivided :data:`DENSE_CHECK` times, and :meth:`refine` adds frames."""
+    reference subdivided :data:`DENSE_CHECK` times plus the ``probes`` that :meth:`probe`
+    placed around the error's peaks, and :meth:`refine` adds reference frames."""
 
     times: np.ndarray
     rotations: np.ndarray
@@ -294,6 +301,12 @@ class _Reference:
     check_rotations: np.ndarray
     curve: Track | None = None
     limit: int = 0
+    probes: np.ndarray = dataclasses.field(default_factory=lambda: np.zeros(0))
+
+    def _checks(self) -> None:
+        assert self.curve is not None
+        self.check_times = np.union1d(_subdivide(self.times, DENSE_CHECK), self.probes)
+        self.check_rotations = self.curve(self.check_times)
 
     def refine(self, bad: np.ndarray) -> bool:
         """Add the check frames ``bad`` (a mask) to the reference, and the midpoints of the
@@ -311,8 +324,28 @@ class _Reference:
         if len(times) > self.limit or len(times) == len(self.times):
             return False
         self.times, self.rotations = times, self.curve(times)
-        self.check_times = _subdivide(times, DENSE_CHECK)
-        self.check_rotations = self.curve(self.check_times)
+        self._checks()
+        return True
+
+    def probe(self, err: np.ndarray, target: float) -> bool:
+        """Sample the curve :data:`PROBES` times more finely around every local maximum of
+        ``err`` (the error at the check frames) above half of ``target``, and add those
+        samples to the check frames: the sampled maximum then differs from the curve's own
+        by a few parts in 10⁵ rather than 10². False when there is nothing to probe."""
+        c = self.check_times
+        if len(c) < 3:
+            return False
+        mid = err[1:-1]
+        peak = np.nonzero((mid >= err[:-2]) & (mid >= err[2:]) & (mid > target / 2))[0] + 1
+        if not len(peak):
+            return False
+        u = np.arange(1, 2 * PROBES) / (2 * PROBES)
+        at = c[peak - 1, None] + u[None, :] * (c[peak + 1] - c[peak - 1])[:, None]
+        probes = np.union1d(self.probes, at.reshape(-1))
+        if len(probes) == len(self.probes):
+            return False
+        self.probes = probes
+        self._checks()
         return True
 
 
@@ -356,7 +389,9 @@ def _measured(track: RotationTrack, method: str, ref: _Reference) -> float:
 def _simplify_one(t: RotationTrack, ref: _Reference, target: float, method: str) -> RotationTrack:
     """``t`` reduced to the reference frames :func:`simplify_keys` keeps within ``target``;
     for a track measured between its keys, the check frames over ``target`` are added to the
-    reference and the search runs again, until none is (or the reference is full)."""
+    reference and the search runs again, until none is (or the reference is full); once none
+    is, the error's peaks are probed more finely, and any probe over ``target`` goes on the
+    same way."""
     goal = Tolerance(target, "angle")
     held = method == "step" and ref.curve is not None
     while True:
@@ -364,7 +399,11 @@ def _simplify_one(t: RotationTrack, ref: _Reference, target: float, method: str)
         nt = t.with_keys(ref.times[keep], ref.rotations[keep], method)
         if ref.curve is None:
             return nt
-        bad = _errors_of(nt, method, ref) > target
+        err = _errors_of(nt, method, ref)
+        # a step's error peaks at its jumps, which the held measure finds: no probing
+        if not (err > target).any() and not held and ref.probe(err, target):
+            err = _errors_of(nt, method, ref)
+        bad = err > target
         if not bad.any() or not ref.refine(bad):
             return nt
 
