@@ -1,7 +1,7 @@
-"""Resample and simplify, measured by the tests themselves: resampled tracks pass through the
-original keys at their times; simplified tracks stay within the tolerance at every original
-frame (on real files and on an accelerating rotation), with fewer keys — unlike a
-neighbour-only check in the style of gltf-transform's resample, which is shown here to
+"""slerp.keyframes: resample and simplify, measured by the tests themselves: resampled tracks
+pass through the original keys at their times; simplified tracks stay within the tolerance at
+every original frame (on real files and on an accelerating rotation), with fewer keys — unlike
+a neighbour-only check in the style of gltf-transform's resample, which is shown here to
 exceed its own tolerance many times over."""
 
 from __future__ import annotations
@@ -11,11 +11,14 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 import slerp
 import slerp.io as sio
 from conftest import rot_angle
-from slerp.io import ops
+from slerp import keyframes as ops
+from slerp.options import SIMPLIFY_METHODS
 
 DATA = Path(__file__).resolve().parent / "data"
 FOX = DATA / "gltf/khronos/Fox.glb"
@@ -27,28 +30,7 @@ def same_up_to_sign(a, b):
     return np.all((a == b).all(axis=-1) | (a == -b).all(axis=-1))
 
 
-# --- tolerance and selection ---------------------------------------------------------------
-
-
-@pytest.mark.parametrize(
-    "text, rad",
-    [
-        ("0.1deg", math.radians(0.1)),
-        ("0.1°", math.radians(0.1)),
-        ("0.002rad", 0.002),
-        ("0.5", math.radians(0.5)),
-        (" 1e-2 rad ", 0.01),
-        (2, math.radians(2)),
-    ],
-)
-def test_parse_tolerance(text, rad):
-    assert ops.parse_tolerance(text) == pytest.approx(rad, rel=1e-15)
-
-
-@pytest.mark.parametrize("text", ["", "deg", "-1deg", "0.1 degrees", "nan", "1mm"])
-def test_parse_tolerance_refuses(text):
-    with pytest.raises(slerp.SlerpError):
-        ops.parse_tolerance(text)
+# --- selection ---------------------------------------------------------------------------
 
 
 def test_select_by_name_and_glob():
@@ -176,7 +158,7 @@ def measured_error(times, q, kt, kq, method):
 def test_simplify_bound_on_an_accelerating_rotation(method):
     t, q = accelerating()
     tol = math.radians(0.1)
-    keep, err = ops.simplify_keys(t, q, tol, method)
+    keep, err = ops.simplify_keys(t, q, "0.1deg", method)
     assert keep[0] == 0 and keep[-1] == len(t) - 1
     e = measured_error(t, q, t[keep], q[keep], method)
     assert e.max() <= tol * (1 + 1e-12)
@@ -194,7 +176,7 @@ def test_neighbour_only_check_overshoots_where_ours_holds():
     tol = math.radians(0.1)
     nk = neighbour_check(t, q, tol)
     overshoot = measured_error(t, q, t[nk], q[nk], "slerp").max() / tol
-    keep, _ = ops.simplify_keys(t, q, tol, "slerp")
+    keep, _ = ops.simplify_keys(t, q, 0.1, "slerp")  # a bare number is degrees
     ours = measured_error(t, q, t[keep], q[keep], "slerp").max() / tol
     assert overshoot > 20  # the neighbour check ends up far beyond its own tolerance
     assert ours <= 1 + 1e-12
@@ -203,7 +185,7 @@ def test_neighbour_only_check_overshoots_where_ours_holds():
 def test_simplify_keeps_all_keys_of_a_track_that_needs_them():
     rng = np.random.default_rng(3)
     q = slerp.unflip(slerp.normalize(rng.normal(size=(20, 4))))
-    keep, _ = ops.simplify_keys(np.arange(20.0), q, math.radians(0.1), "slerp")
+    keep, _ = ops.simplify_keys(np.arange(20.0), q, "0.1°", "slerp")
     assert len(keep) == 20
     keep, _ = ops.simplify_keys(np.arange(20.0), np.tile([0, 0, 0, 1.0], (20, 1)), 0.0)
     assert keep.tolist() == [0, 19]
@@ -214,7 +196,7 @@ def test_simplify_real_bvh_bound_at_every_frame(tmp_path, method):
     doc = sio.read(CMU)
     names = ["Hips", "LeftUpLeg", "RightArm", "Head", "LeftHand"]
     tol = math.radians(0.5)
-    new, report = ops.simplify(doc, tol, method=method, names=names)
+    new, report = ops.simplify(doc, "0.5deg", method=method, names=names)
     out = tmp_path / "s.json"
     sio.write(out, new, tracks=[new.track(n) for n in names])
     back = sio.read(out)
@@ -234,7 +216,7 @@ def test_simplify_real_bvh_bound_at_every_frame(tmp_path, method):
 def test_simplify_fox_glb_shrinks_the_file(tmp_path):
     doc = sio.read(FOX)
     tol = math.radians(0.1)
-    new, report = ops.simplify(doc, tol)
+    new, report = ops.simplify(doc, f"{tol!r} rad")
     sio.write(tmp_path / "s.glb", new)
     back = sio.read(tmp_path / "s.glb")
     for a, b in zip(doc.tracks, back.tracks):
@@ -242,3 +224,72 @@ def test_simplify_fox_glb_shrinks_the_file(tmp_path):
         assert e.max() <= tol + 1e-6  # + float32 storage
     assert sum(r[2] for r in report) < 0.8 * sum(r[1] for r in report)
     assert (tmp_path / "s.glb").stat().st_size < FOX.stat().st_size
+
+
+# --- simplify a continuous curve (issue 10, item 10) ---------------------------------------------
+
+CS = DATA / "gltf/blender_io_roundtrip/01_cs_rotate.gltf"
+
+
+def hermite(track, t):
+    """glTF's CUBICSPLINE, written here from the specification (Appendix C): Hermite on the
+    components with the stored tangents (per second), then normalised."""
+    tk, v, a, b = track.times, track.rotations, track.in_tangents, track.out_tangents
+    k = np.clip(np.searchsorted(tk, t, side="right") - 1, 0, len(tk) - 2)
+    td = (tk[k + 1] - tk[k])[:, None]
+    u = ((t - tk[k]) / td[:, 0])[:, None]
+    p = (
+        (2 * u**3 - 3 * u**2 + 1) * v[k]
+        + td * (u**3 - 2 * u**2 + u) * b[k]
+        + (-2 * u**3 + 3 * u**2) * v[k + 1]
+        + td * (u**3 - u**2) * a[k + 1]
+    )
+    return p / np.linalg.norm(p, axis=1, keepdims=True)
+
+
+@pytest.mark.parametrize("method, tol", [(m, t) for m in SIMPLIFY_METHODS for t in (0.5, 3.0)])
+def test_simplify_a_cubic_spline_keeps_its_curve_between_keys(method, tol):
+    doc = sio.read(CS)
+    (a,) = doc.tracks
+    t = np.linspace(a.times[0], a.times[-1], 20001)
+    want = hermite(a, t)
+    # the three keys alone, replayed with slerp, miss the curve by 9.4° at t = 0.25: an
+    # error measured at the keys only (0°) would keep them and report nothing
+    assert np.degrees(rot_angle(slerp.Track(a.times, a.rotations)(t), want).max()) > 9
+    new, ((name, before, after, err),) = ops.simplify(doc, tol, method=method)
+    (b,) = new.tracks
+    assert b.method == method and b.in_tangents is None and before == 3
+    got = slerp.Track(b.times, b.rotations, method, extrapolate="clamp")(t)
+    e = rot_angle(got, want)
+    if method == "step":  # and just before each key, where a step still holds the last one
+        e = np.append(e, rot_angle(np.asarray(b.rotations[:-1]), hermite(a, b.times[1:])))
+    # the bound holds on the curve (on a grid 40x finer than simplify's own check)
+    assert np.degrees(e.max()) <= tol * (1 + 1e-3)
+    assert math.radians(tol) >= err >= 0.97 * e.max()  # the error reported is measured
+    # the first and last keys, and samples of the curve (at least one between keys)
+    assert b.times[0] == a.times[0] and b.times[-1] == a.times[-1] and after == len(b) > 3
+    assert rot_angle(b.rotations, hermite(a, b.times)).max() < 1e-12
+    assert after < (60 if method != "step" else 600)
+
+
+@settings(max_examples=30, deadline=None)
+@given(
+    st.integers(2, 6),
+    st.integers(0, 2**32 - 1),
+    st.sampled_from([0.05, 0.3, 1.0, 4.0]),
+    st.sampled_from(["slerp", "squad", "bezier", "nlerp"]),
+)
+def test_simplify_random_cubic_splines_within_the_bound_on_the_curve(k, seed, tol, method):
+    rng = np.random.default_rng(seed)
+    times = np.concatenate([[0.0], np.cumsum(rng.uniform(0.2, 1.5, k - 1))])
+    q = slerp.unflip(slerp.normalize(rng.normal(size=(k, 4)) + [0, 0, 0, 2]))
+    a, b = rng.normal(scale=0.5, size=(2, k, 4))
+    tr = sio.RotationTrack("c", times, q, "cubicspline", in_tangents=a, out_tangents=b)
+    new, ((_, _, after, err),) = ops.simplify(sio.Document([tr], format="json"), tol, method=method)
+    (nb,) = new.tracks
+    t = np.linspace(times[0], times[-1], 20001)
+    e = rot_angle(
+        slerp.Track(nb.times, nb.rotations, method, extrapolate="clamp")(t), hermite(tr, t)
+    )
+    assert np.degrees(e.max()) <= tol * (1 + 1e-4)
+    assert err <= math.radians(tol) and after == len(nb)
