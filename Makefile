@@ -1,14 +1,17 @@
 # The two commands a new user runs (see README): `make demo` and `make test`.
 # Each creates .venv, installs the pinned Python packages and builds the Rust extension.
+# `make lint` checks formatting, clippy, ruff and mypy; `make wheel` builds dist/.
 
 PYTHON ?= python3
 VENV   := .venv
 PY     := $(VENV)/bin/python
 PIP    := $(PY) -m pip
 LOCK   := requirements/dev.lock
+# what `make demo` needs: the build tool, numpy (the one runtime dependency) and the extras
+# `cli` (click, rich) and `report` (matplotlib); `make test` installs the whole lock
 RUNTIME_PKGS := maturin numpy click rich matplotlib
 
-.PHONY: demo test test-rust test-python build lint bench clean check-tools
+.PHONY: demo test test-rust test-python build lint wheel bench clean check-tools
 
 check-tools:
 	@command -v cargo >/dev/null 2>&1 || { echo "error: cargo not found: install a Rust toolchain (https://rustup.rs)" >&2; exit 1; }
@@ -58,12 +61,23 @@ browser:
 	  echo "!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!" >&2; \
 	fi
 
-lint: $(VENV)/.dev
+# The gates CI runs before the tests (.ci/run): formatting, clippy, ruff, mypy (strict on
+# python/slerp, configured in pyproject.toml).
+lint: $(VENV)/.dev check-tools
 	cargo fmt --all -- --check
+	PYO3_PYTHON=$(abspath $(PY)) cargo clippy --all-targets -- -D warnings
 	$(VENV)/bin/ruff check .
+	$(VENV)/bin/ruff format --check .
+	$(VENV)/bin/mypy
+
+# The abi3 wheel (one file for every CPython >= 3.10 on this platform) and the sdist, in dist/.
+# tests/test_wheel.py installs such a wheel into a fresh venv with no Rust toolchain on PATH.
+wheel: $(VENV)/.runtime check-tools
+	$(VENV)/bin/maturin build --release --out dist
+	$(VENV)/bin/maturin sdist --out dist
 
 clean:
-	rm -rf $(VENV) target python/slerp/_core*.so
+	rm -rf $(VENV) target dist python/slerp/_core*.so
 
 # The benchmark against the peers (never part of the tests): installs the peers, runs
 # bench/peers.py and writes bench/RESULTS.md.

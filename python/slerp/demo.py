@@ -3,10 +3,14 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 import slerp as sl
+
+if TYPE_CHECKING:  # rich is the `cli` extra: imported only when a table is printed
+    from rich.console import Console
 
 #: The built-in pair: a start and an end orientation as intrinsic ZYX Euler angles, degrees.
 SEQ = "ZYX"
@@ -72,7 +76,7 @@ def rows(ts: np.ndarray = TS) -> list[Row]:
     return out
 
 
-def print_table(console=None) -> None:
+def print_table(console: Console | None = None) -> None:
     """Print the comparison table with rich."""
     from rich.console import Console
     from rich.table import Table
@@ -130,7 +134,7 @@ def key_speeds() -> list[KeySpeed]:
     return rows_
 
 
-def print_series(console=None, total_frames: int = 60) -> None:
+def print_series(console: Console | None = None, total_frames: int = 60) -> None:
     """Print the keyframe-series table: angular speed at the keys, and frames by angle."""
     from rich.console import Console
     from rich.table import Table

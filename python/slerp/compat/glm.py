@@ -48,7 +48,7 @@ def _run(op: str, x: Any, y: Any, a: Any) -> np.ndarray:
     b = Batch(dt, {"x": (ax, (4,)), "y": (ay, (4,)), "a": (aa, ())})
     out = b.empty((4,))
     b.call(kernels(dt).glm, op, out, b["x"], b["y"], b["a"])
-    return b.shaped(out, (4,))
+    return np.asarray(b.shaped(out, (4,)))
 
 
 def mix(x: Any, y: Any, a: Any) -> np.ndarray:

@@ -9,9 +9,16 @@ animation file read by :func:`slerp.io.read`.
 >>> r = build_report("artifacts/slerp-report.html")       # doctest: +SKIP
 >>> r.metrics["paths.slerp.max_over_min_step"]            # doctest: +SKIP
 1.0000000000000...
+
+It needs matplotlib, the ``report`` extra (``pip install 'slerp[report]'``); without it,
+``import slerp.report`` raises :class:`slerp.extras.MissingExtraError` saying so.
 """
 
-from slerp.report.build import (
+from slerp.extras import require as _require
+
+_require("report", "slerp.report")
+
+from slerp.report.build import (  # noqa: E402 - after the check that names the extra
     ALL_METHODS,
     DEFAULT_PATH,
     MAX_KEYS,

@@ -149,7 +149,7 @@ def _clean(metrics: dict[str, float]) -> dict[str, float | None]:
 
 
 def build_report(
-    output_path: str | os.PathLike,
+    output_path: str | os.PathLike[str],
     *,
     keys: Any = None,
     times: Any = None,
@@ -335,8 +335,8 @@ def pick_track(tracks: Sequence[Any], name: str | None, path: str = "the file") 
 
 
 def report_from_file(
-    path: str | os.PathLike,
-    output_path: str | os.PathLike,
+    path: str | os.PathLike[str],
+    output_path: str | os.PathLike[str],
     *,
     methods: Any = None,
     track: str | None = None,

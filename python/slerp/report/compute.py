@@ -15,6 +15,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
+import numpy.typing as npt
 
 import slerp as sl
 
@@ -45,7 +46,7 @@ FRAMES_PER_INTERVAL = 15
 GEODESIC_TOL_DEG = 1e-6
 
 
-def _deg(x):
+def _deg(x: npt.ArrayLike) -> np.ndarray:
     return np.degrees(np.asarray(x, dtype=np.float64))
 
 
@@ -80,13 +81,13 @@ def arc_distance(q: np.ndarray, q0: np.ndarray, q1: np.ndarray) -> np.ndarray:
     # the same rotation with the other sign sits at theta ± pi; keep the one nearer the arc
     alt = np.where(theta > 0, theta - np.pi, theta + np.pi)
 
-    def gap(th):
+    def gap(th: np.ndarray) -> np.ndarray:
         return np.where(th < 0, -th, np.where(th > omega, th - omega, 0.0))
 
     theta = np.where(gap(alt) < gap(theta), alt, theta)
     theta = np.clip(theta, 0.0, omega)
     nearest = np.cos(theta)[..., None] * e1 + np.sin(theta)[..., None] * e2
-    return sl.angle_between(q, sl.normalize(nearest))
+    return np.asarray(sl.angle_between(q, sl.normalize(nearest)))
 
 
 @dataclass
@@ -123,7 +124,8 @@ class Pair:
 
 def _unwrap_to(e1: np.ndarray, e0: np.ndarray) -> np.ndarray:
     """e1 shifted by multiples of 360° so that no angle is more than 180° from e0."""
-    return e0 + (e1 - e0 + 180.0) % 360.0 - 180.0
+    out: np.ndarray = e0 + (e1 - e0 + 180.0) % 360.0 - 180.0
+    return out
 
 
 def pair_samples(name: str, pair: Pair, t: np.ndarray) -> np.ndarray:
@@ -152,22 +154,27 @@ def _pair_track(name: str, pair: Pair) -> sl.Track:
     return sl.Track([0.0, 1.0], np.stack([pair.q0, pair.q1]), m)
 
 
-def make_pair(q0, q1, source: str, e0=None, e1=None) -> Pair:
+def make_pair(
+    q0: npt.ArrayLike,
+    q1: npt.ArrayLike,
+    source: str,
+    e0: npt.ArrayLike | None = None,
+    e1: npt.ArrayLike | None = None,
+) -> Pair:
     """A :class:`Pair` of unit quaternions (q1 is moved to q0's hemisphere); Euler angles for
     LinEuler are the given ones, or those of :func:`slerp.as_euler` (q1's unwrapped)."""
-    q0 = np.asarray(q0, dtype=np.float64)
-    q1 = np.asarray(q1, dtype=np.float64)
-    q1 = sl.unflip(np.stack([q0, q1]))[1]
+    a0 = np.asarray(q0, dtype=np.float64)
+    a1 = np.asarray(sl.unflip(np.stack([a0, np.asarray(q1, dtype=np.float64)]))[1])
     if e0 is None:
-        e0 = sl.as_euler(q0, SEQ, degrees=True)
+        e0 = sl.as_euler(a0, SEQ, degrees=True)
     if e1 is None:
-        e1 = _unwrap_to(sl.as_euler(q1, SEQ, degrees=True), np.asarray(e0, dtype=np.float64))
+        e1 = _unwrap_to(sl.as_euler(a1, SEQ, degrees=True), np.asarray(e0, dtype=np.float64))
     return Pair(
-        q0=q0,
-        q1=q1,
+        q0=a0,
+        q1=a1,
         e0=np.asarray(e0, dtype=np.float64),
         e1=np.asarray(e1, dtype=np.float64),
-        angle=float(sl.angle_between(q0, q1)),
+        angle=float(sl.angle_between(a0, a1)),
         source=source,
     )
 
@@ -256,9 +263,11 @@ class Series:
     total_frames: int = 0
 
 
-def series_tracks(times, keys, methods: list[str]) -> dict[str, sl.Track]:
+def series_tracks(
+    times: npt.ArrayLike, keys: npt.ArrayLike, methods: list[str]
+) -> dict[str, sl.Track]:
     """One :class:`slerp.Track` per name of :data:`SERIES_METHODS`."""
-    out = {}
+    out: dict[str, sl.Track] = {}
     for name in methods:
         m, placement, _ = SERIES_METHODS[name]
         out[name] = sl.Track(times, keys, m, placement=placement)

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import io
 import re
+from typing import Any
 
 import matplotlib
 
@@ -17,20 +18,25 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import matplotlib.ticker  # noqa: E402
 import numpy as np  # noqa: E402
+from matplotlib.figure import Figure  # noqa: E402
+from matplotlib.typing import RcKeyType  # noqa: E402
 
 import slerp as sl  # noqa: E402
 from slerp.report.compute import PAIR_METHODS as PAIR_METHODS_LABEL  # noqa: E402
 from slerp.report.compute import Pair, Series, plane_basis  # noqa: E402
 
+#: A line style: a name (``"-"``) or a dash pattern ``(offset, (on, off))``.
+LineStyle = str | tuple[float, tuple[float, ...]]
+
 #: One colour and line style per method, the same in every figure and in the viewer.
-PAIR_STYLE = {
+PAIR_STYLE: dict[str, tuple[str, LineStyle]] = {
     "lin_euler": ("#d62728", "-"),
     "lin_mat": ("#9467bd", "-"),
     "lerp": ("#ff7f0e", (0, (5, 3))),
     "nlerp": ("#2ca02c", "-"),
     "slerp": ("#1f77b4", "-"),
 }
-SERIES_STYLE = {
+SERIES_STYLE: dict[str, tuple[str, LineStyle]] = {
     "slerp": ("#1f77b4", "-"),
     "squad": ("#2ca02c", "-"),
     "bezier": ("#d62728", "-"),
@@ -38,7 +44,7 @@ SERIES_STYLE = {
 }
 EXTRA_COLOURS = ["#e377c2", "#17becf", "#bcbd22", "#7f7f7f", "#ff7f0e", "#9467bd"]
 
-RC = {
+RC: dict[RcKeyType, Any] = {
     "svg.fonttype": "none",
     "svg.hashsalt": "slerp-report",
     "font.family": "DejaVu Sans",
@@ -55,15 +61,16 @@ RC = {
 }
 
 
-def series_style(names: list[str]) -> dict[str, tuple[str, object]]:
+def series_style(names: list[str]) -> dict[str, tuple[str, LineStyle]]:
     """Colours for the series methods and any extra tracks, in order."""
-    out, extra = {}, iter(EXTRA_COLOURS * 4)
+    out: dict[str, tuple[str, LineStyle]] = {}
+    extra = iter(EXTRA_COLOURS * 4)
     for n in names:
         out[n] = SERIES_STYLE.get(n) or (next(extra), "-")
     return out
 
 
-def to_svg(fig) -> str:
+def to_svg(fig: Figure) -> str:
     """The figure as one ``<svg>`` element, without XML prolog or fixed size (CSS sizes it)."""
     buf = io.StringIO()
     fig.savefig(buf, format="svg", bbox_inches="tight", metadata={"Date": None})
@@ -81,7 +88,7 @@ def to_svg(fig) -> str:
 
 def body_axis(q: np.ndarray, axis: int) -> np.ndarray:
     """World direction of body axis ``axis`` (0, 1, 2 = x, y, z) for rotations q (..., 4)."""
-    return sl.as_matrix(q)[..., :, axis]
+    return np.asarray(sl.as_matrix(q))[..., :, axis]
 
 
 def moving_axis(qs: list[np.ndarray]) -> int:
@@ -110,12 +117,12 @@ def _view_angles(points: np.ndarray) -> tuple[float, float]:
 
 def _masked(p: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
     """Points outside the box [lo, hi] replaced by NaN (mplot3d does not clip lines)."""
-    out = p.copy()
+    out: np.ndarray = p.copy()
     out[np.any((p < lo) | (p > hi), axis=-1)] = np.nan
     return out
 
 
-def _sphere(ax, pts: np.ndarray, full_above: float = 0.8) -> float:
+def _sphere(ax: Any, pts: np.ndarray, full_above: float = 0.8) -> float:
     """The unit sphere as parallels and meridians every 10°, in a cubic box around ``pts``
     (the whole sphere when they spread wide, else zoomed on them so that small motions
     read); returns the box's half side."""
@@ -153,12 +160,12 @@ def _sphere(ax, pts: np.ndarray, full_above: float = 0.8) -> float:
     return half
 
 
-def _label(ax, p: np.ndarray, text: str, half: float) -> None:
+def _label(ax: Any, p: np.ndarray, text: str, half: float) -> None:
     """A label just outside point p of the unit sphere."""
     ax.text(*(np.asarray(p) * (1 + 0.1 * half)), text, fontsize=8)
 
 
-def _legend_below(fig, ax, n: int) -> None:
+def _legend_below(fig: Figure, ax: Any, n: int) -> None:
     """The legend of a 3D plot, under it, so that it hides nothing."""
     fig.legend(
         *ax.get_legend_handles_labels(),
@@ -182,7 +189,7 @@ def fig_quarters(pair: Pair) -> str:
     e1, e2 = plane_basis(pair.q0, pair.q1)
     q = pair.quarters
 
-    def xy(p):
+    def xy(p: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         p = np.asarray(p, dtype=np.float64)
         return p @ e1, p @ e2
 
@@ -306,6 +313,7 @@ def quaternion_frame(pair: Pair) -> np.ndarray:
             if np.linalg.norm(r) > 0.5:
                 e3 = r / np.linalg.norm(r)
                 break
+    assert e3 is not None  # the residuals of the 4 axes have squared norms summing to 2
     return np.stack([e1, e2, e3])
 
 
@@ -392,7 +400,7 @@ def fig_speed(pair: Pair) -> str:
 # --- figure 4: a series of keys --------------------------------------------------------------
 
 
-def fig_series_paths(series: Series, styles) -> tuple[str, int]:
+def fig_series_paths(series: Series, styles: dict[str, tuple[str, LineStyle]]) -> tuple[str, int]:
     """The trace on S² of the body axis that moves most, for each keyframe method, with the
     keys marked."""
     qs = [m.q for m in series.methods.values()]
@@ -423,7 +431,7 @@ def fig_series_paths(series: Series, styles) -> tuple[str, int]:
         return to_svg(fig), axis
 
 
-def fig_series_speed(series: Series, styles) -> str:
+def fig_series_speed(series: Series, styles: dict[str, tuple[str, LineStyle]]) -> str:
     """|ω| against time for each method in its own panel, key times marked; each key interval
     is drawn separately, so a jump at a key shows as a step between two dots."""
     names = list(series.methods)

@@ -12,6 +12,7 @@ import html
 import json
 import math
 from dataclasses import dataclass, field
+from typing import Any
 
 from slerp.report.compute import (
     GEODESIC_TOL_DEG,
@@ -44,7 +45,7 @@ def esc(s: object) -> str:
     return html.escape(str(s), quote=True)
 
 
-def cell(metrics: dict, key: str) -> str:
+def cell(metrics: dict[str, float | None], key: str) -> str:
     return f'<td class="num" data-metric="{esc(key)}">{esc(fmt(metrics.get(key), key))}</td>'
 
 
@@ -63,11 +64,11 @@ class Context:
     source: str  # one sentence: where the keys come from
     pair: Pair
     series: Series | None
-    metrics: dict
+    metrics: dict[str, float | None]
     figs: dict[str, str]
     pair_axis: int
     series_axis: int
-    viewer_data: dict
+    viewer_data: dict[str, Any]
     bundle: str
     version: str
     notes: list[str] = field(default_factory=list)
@@ -124,16 +125,16 @@ CLAIMS = {
 }
 
 
-class _Nan(dict):
+class _Nan(dict[str, float | None]):
     """Metrics where an undefined value (None) reads as NaN, so comparisons are False."""
 
-    def __getitem__(self, key):
+    def __getitem__(self, key: str) -> float:
         v = super().__getitem__(key)
         return math.nan if v is None else v
 
 
-def _claim_holds(name: str, m: dict) -> bool:
-    m = _Nan(m)
+def _claim_holds(name: str, metrics: dict[str, float | None]) -> bool:
+    m = _Nan(metrics)
     p = f"paths.{name}."
     geo = m[p + "max_arc_distance_deg"] < GEODESIC_TOL_DEG
     uniform = abs(m[p + "max_over_min_step"] - 1.0) < 1e-6

@@ -11,6 +11,7 @@ import hashlib
 import re
 from importlib import resources
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -32,7 +33,12 @@ FIXED_INPUTS = ("build.sh", "package-lock.json", "package.json")
 
 def bundle_text() -> str:
     """The checked-in viewer bundle (minified JavaScript)."""
-    return resources.files("slerp.report").joinpath("assets", BUNDLE).read_text(encoding="utf-8")
+    return (
+        resources.files("slerp.report")
+        .joinpath("assets")
+        .joinpath(BUNDLE)
+        .read_text(encoding="utf-8")
+    )
 
 
 def bundle_digest(text: str | None = None) -> str:
@@ -63,7 +69,7 @@ def _flat(q: np.ndarray) -> list[float]:
     return [round(float(x), 6) for x in np.asarray(q, dtype=np.float64).reshape(-1)]
 
 
-def pair_dataset(pair: Pair, labels: dict[str, str], colours: dict[str, str]) -> dict:
+def pair_dataset(pair: Pair, labels: dict[str, str], colours: dict[str, str]) -> dict[str, Any]:
     """The two-rotation clip: each method's rotations at PAIR_FRAMES equal steps of t."""
     import slerp as sl
     from slerp.report.compute import pair_samples
@@ -93,7 +99,7 @@ def series_frames(duration: float) -> int:
     return int(np.clip(round(SERIES_FPS * duration) + 1, lo, hi))
 
 
-def series_dataset(series: Series, colours: dict[str, str]) -> dict:
+def series_dataset(series: Series, colours: dict[str, str]) -> dict[str, Any]:
     """The keyframe clip: each track sampled uniformly in time."""
     t0, t1 = float(series.times[0]), float(series.times[-1])
     n = series_frames(t1 - t0)
