@@ -73,7 +73,7 @@ lint: $(VENV)/.dev check-tools
 # The abi3 wheel (one file for every CPython >= 3.10 on this platform) and the sdist, in dist/.
 # tests/test_wheel.py installs such a wheel into a fresh venv with no Rust toolchain on PATH.
 wheel: $(VENV)/.runtime check-tools
-	$(VENV)/bin/maturin build --release --out dist
+	$(VENV)/bin/maturin build --release --out dist --interpreter $(PY)
 	$(VENV)/bin/maturin sdist --out dist
 
 clean:
