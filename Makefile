@@ -84,3 +84,4 @@ clean:
 bench: $(VENV)/.dev build
 	$(PIP) install -q -c requirements/bench.lock -r requirements/bench.lock
 	$(PY) bench/peers.py --markdown bench/RESULTS.md
+	$(PY) bench/import_time.py --markdown bench/RESULTS.md
