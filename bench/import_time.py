@@ -1,9 +1,11 @@
 """How long ``import slerp`` takes, beside numpy alone and the peers (issue 17: target 0.15 s).
 
-Each row is the median over fresh interpreters (``python -c``) of the wall time of the import
-statement alone, measured inside the child with ``time.perf_counter`` (interpreter start-up is
-not counted); ``import numpy`` is the floor every row includes. Run by ``make bench`` (appended
-to bench/RESULTS.md), or alone: ``python bench/import_time.py [--runs N] [--markdown FILE]``.
+Each row is the median over fresh interpreters (``python -c``) of the import statement alone,
+measured inside the child (interpreter start-up is not counted): wall time
+(``time.perf_counter``) and CPU time of the process (``time.process_time``, which a loaded
+machine disturbs less); ``import numpy`` is the floor every row includes. Run by ``make bench``
+(appended to bench/RESULTS.md), or alone:
+``python bench/import_time.py [--runs N] [--markdown FILE]``.
 """
 
 from __future__ import annotations
@@ -23,34 +25,54 @@ ROWS = [
     ("quaternion (numpy-quaternion)", "import quaternion"),
 ]
 
-CHILD = "import time; t = time.perf_counter(); {stmt}; print(time.perf_counter() - t)"
+CHILD = (
+    "import time; t, c = time.perf_counter(), time.process_time(); {stmt}; "
+    "print(time.perf_counter() - t, time.process_time() - c)"
+)
 
 
-def once(stmt: str) -> float | None:
+Timing = tuple[float, float]  # (wall, CPU) seconds
+
+
+def once(stmt: str) -> Timing | None:
     r = subprocess.run(
         [sys.executable, "-c", CHILD.format(stmt=stmt)], capture_output=True, text=True
     )
-    return float(r.stdout) if r.returncode == 0 else None
+    if r.returncode != 0:
+        return None
+    wall, cpu = r.stdout.split()
+    return float(wall), float(cpu)
 
 
-def measure(runs: int) -> list[tuple[str, float | None]]:
-    out = []
+def measure(runs: int) -> list[tuple[str, Timing | None]]:
+    out: list[tuple[str, Timing | None]] = []
     for label, stmt in ROWS:
         once(stmt)  # warm the file cache
-        times = [once(stmt) for _ in range(runs)]
-        ok = [t for t in times if t is not None]
-        out.append((label, statistics.median(ok) if ok else None))
+        ok = [t for t in (once(stmt) for _ in range(runs)) if t is not None]
+        if not ok:
+            out.append((label, None))
+            continue
+        out.append(
+            (label, (statistics.median(w for w, _ in ok), statistics.median(c for _, c in ok)))
+        )
     return out
 
 
-def render(rows: list[tuple[str, float | None]]) -> list[str]:
-    floor = rows[0][1] or 0.0
-    lines = ["| import | median time | beyond numpy |", "|---|---|---|"]
+def render(rows: list[tuple[str, Timing | None]]) -> list[str]:
+    fw, fc = rows[0][1] or (0.0, 0.0)
+    lines = [
+        "| import | wall | beyond numpy | CPU | beyond numpy |",
+        "|---|---|---|---|---|",
+    ]
     for label, t in rows:
         if t is None:
-            lines.append(f"| {label} | not installed | - |")
+            lines.append(f"| {label} | not installed | - | - | - |")
         else:
-            lines.append(f"| {label} | {t * 1e3:.0f} ms | {(t - floor) * 1e3:+.0f} ms |")
+            w, c = t
+            lines.append(
+                f"| {label} | {w * 1e3:.0f} ms | {(w - fw) * 1e3:+.0f} ms "
+                f"| {c * 1e3:.0f} ms | {(c - fc) * 1e3:+.0f} ms |"
+            )
     return lines
 
 
