@@ -1,23 +1,25 @@
 """How long ``import slerp`` takes, beside numpy alone and the peers (issue 17: target 0.15 s).
 
-Each row is the median over fresh interpreters (``python -c``) of the import statement alone,
-measured inside the child (interpreter start-up is not counted): wall time
-(``time.perf_counter``) and CPU time of the process (``time.process_time``, which a loaded
-machine disturbs less); ``import numpy`` is the floor every row includes. Run by ``make bench``
-(appended to bench/RESULTS.md), or alone:
+Each row is the median over fresh interpreters (``python -c``) of ``import numpy`` followed by
+the row's import, timed inside the child (interpreter start-up is not counted): in total and
+beyond numpy (the two timed in the same process), as wall time (``time.perf_counter``) and as
+CPU time of the process (``time.process_time``, which a loaded machine disturbs less).
+Run by ``make bench`` (appended to bench/RESULTS.md), or alone:
 ``python bench/import_time.py [--runs N] [--markdown FILE]``.
 """
 
 from __future__ import annotations
 
 import argparse
+import os
 import statistics
 import subprocess
 import sys
+import time
 
-#: (label, import statement); each runs in its own fresh interpreter.
+#: (label, import statement); each runs in its own fresh interpreter, after ``import numpy``.
 ROWS = [
-    ("numpy (the floor)", "import numpy"),
+    ("numpy", "pass"),
     ("slerp", "import slerp"),
     ("slerp + slerp.io", "import slerp, slerp.io"),
     ("slerp.report (matplotlib)", "import slerp.report"),
@@ -25,23 +27,33 @@ ROWS = [
     ("quaternion (numpy-quaternion)", "import quaternion"),
 ]
 
+# numpy first, timed apart, so that each row's own share is measured in the same process
 CHILD = (
-    "import time; t, c = time.perf_counter(), time.process_time(); {stmt}; "
-    "print(time.perf_counter() - t, time.process_time() - c)"
+    "import time\n"
+    "t0, c0 = time.perf_counter(), time.process_time()\n"
+    "import numpy\n"
+    "t1, c1 = time.perf_counter(), time.process_time()\n"
+    "{stmt}\n"
+    "t2, c2 = time.perf_counter(), time.process_time()\n"
+    "print(t2 - t0, t2 - t1, c2 - c0, c2 - c1)"
 )
 
+# bytecode caches written by the warm-up run and read by the timed ones, as an installed
+# package has them (pip compiles on install); PYTHONDONTWRITEBYTECODE would time the compiler
+ENV = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
 
-Timing = tuple[float, float]  # (wall, CPU) seconds
+#: (total wall, own wall, total CPU, own CPU) seconds; "own" is beyond ``import numpy``.
+Timing = tuple[float, float, float, float]
 
 
 def once(stmt: str) -> Timing | None:
     r = subprocess.run(
-        [sys.executable, "-c", CHILD.format(stmt=stmt)], capture_output=True, text=True
+        [sys.executable, "-c", CHILD.format(stmt=stmt)], capture_output=True, text=True, env=ENV
     )
     if r.returncode != 0:
         return None
-    wall, cpu = r.stdout.split()
-    return float(wall), float(cpu)
+    a, b, c, d = (float(x) for x in r.stdout.split())
+    return a, b, c, d
 
 
 def measure(runs: int) -> list[tuple[str, Timing | None]]:
@@ -52,26 +64,23 @@ def measure(runs: int) -> list[tuple[str, Timing | None]]:
         if not ok:
             out.append((label, None))
             continue
-        out.append(
-            (label, (statistics.median(w for w, _ in ok), statistics.median(c for _, c in ok)))
-        )
+        med = [statistics.median(t[i] for t in ok) for i in range(4)]
+        out.append((label, (med[0], med[1], med[2], med[3])))
     return out
 
 
 def render(rows: list[tuple[str, Timing | None]]) -> list[str]:
-    fw, fc = rows[0][1] or (0.0, 0.0)
     lines = [
-        "| import | wall | beyond numpy | CPU | beyond numpy |",
+        "| import | wall, total | wall, beyond numpy | CPU, total | CPU, beyond numpy |",
         "|---|---|---|---|---|",
     ]
     for label, t in rows:
         if t is None:
             lines.append(f"| {label} | not installed | - | - | - |")
         else:
-            w, c = t
             lines.append(
-                f"| {label} | {w * 1e3:.0f} ms | {(w - fw) * 1e3:+.0f} ms "
-                f"| {c * 1e3:.0f} ms | {(c - fc) * 1e3:+.0f} ms |"
+                f"| {label} | {t[0] * 1e3:.0f} ms | {t[1] * 1e3:+.0f} ms "
+                f"| {t[2] * 1e3:.0f} ms | {t[3] * 1e3:+.0f} ms |"
             )
     return lines
 
@@ -87,7 +96,8 @@ def main() -> None:
         with open(args.markdown, "a") as f:
             f.write(
                 f"\n## Import time\n\n`bench/import_time.py`: median of {args.runs} fresh "
-                "interpreters, the import statement alone.\n\n"
+                f"interpreters, the import statement alone ({time.strftime('%Y-%m-%d')}, "
+                f"load average {os.getloadavg()[0]:.1f}).\n\n"
             )
             f.write("\n".join(lines) + "\n")
 
