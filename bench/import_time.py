@@ -96,7 +96,8 @@ def main() -> None:
         with open(args.markdown, "a") as f:
             f.write(
                 f"\n## Import time\n\n`bench/import_time.py`: median of {args.runs} fresh "
-                f"interpreters, each timing `import numpy` then the row's import ({time.strftime('%Y-%m-%d')}, "
+                "interpreters, each timing `import numpy` then the row's import "
+                f"({time.strftime('%Y-%m-%d')}, "
                 f"load average {os.getloadavg()[0]:.1f}).\n\n"
             )
             f.write("\n".join(lines) + "\n")
