@@ -208,6 +208,10 @@ def test_sdist_holds_the_sources_and_licenses(tmp_path: Path) -> None:
         "python/slerp/__init__.py",
         "crates/slerp-core/Cargo.toml",
         "crates/slerp-python/Cargo.toml",
+        "crates/slerp-core/src/lib.rs",
+        "crates/slerp-python/src/lib.rs",
+        "python/slerp/report/assets/viewer.bundle.js",
+        "python/slerp/py.typed",
     ):
         assert f in names, f
 
