@@ -23,6 +23,7 @@ from typing import Any, TypeVar
 import click
 
 from slerp.errors import SlerpError
+from slerp.extras import MissingExtraError
 from slerp.io import FORMATS, Document, FormatWarning
 from slerp.io.paths import output_for
 
@@ -100,6 +101,8 @@ def guard(fn: F) -> F:
             except Fail as e:
                 code, msg = e.code, str(e)
             except SlerpError as e:
+                code, msg = 1, str(e)
+            except MissingExtraError as e:  # an optional dependency a command needs
                 code, msg = 1, str(e)
             except OSError as e:
                 code, msg = 1, _oserror(e)
