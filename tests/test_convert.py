@@ -171,9 +171,11 @@ def test_euler_bad_input_raises():
         slerp.from_euler("ZYX", [[[0, 0, 0.0], [np.nan, 0, 0]]])
     for bad in ["XXY", "XyZ", "xy", "abc", "xyzx"]:
         with pytest.raises(slerp.InvalidArgumentError, match="seq"):
-            slerp.from_euler(bad, [0.0, 0.0, 0.0])
-        with pytest.raises(slerp.InvalidArgumentError, match="seq"):
             slerp.as_euler([0, 0, 0, 1.0], bad)
+    # from_euler also takes 1 or 2 axes (tests/test_vectors.py)
+    for bad in ["XXY", "XyZ", "xx", "Xy", "", "abc", "xyzx"]:
+        with pytest.raises(slerp.InvalidArgumentError, match="seq"):
+            slerp.from_euler(bad, [0.0, 0.0, 0.0])
 
 
 # ---------------------------------------------------------------- matrices

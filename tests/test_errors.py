@@ -97,9 +97,9 @@ def test_unknown_keyword():
         slerp.from_euler("xyz", [0, 0, 0], degree=True)  # type: ignore[call-arg]
 
 
-@pytest.mark.parametrize("seq", ["XXY", "xyZ", "ab", "XYZW", "", "xyw"])
+@pytest.mark.parametrize("seq", ["XXY", "xyZ", "ab", "XYZW", "", "xyw", "xx", "Z Y"])
 def test_unknown_euler_sequence(seq):
-    with pytest.raises(slerp.InvalidArgumentError, match=r"seq must be 3 letters"):
+    with pytest.raises(slerp.InvalidArgumentError, match=r"seq must be 1 to 3 letters"):
         slerp.from_euler(seq, [0, 0, 0])
     with pytest.raises(slerp.InvalidArgumentError, match=r"seq must be 3 letters"):
         slerp.as_euler(Q, seq)

@@ -58,6 +58,15 @@ from slerp.series import (
     squad_controls,
 )
 from slerp.track import METHODS, Track
+from slerp.vectors import (
+    align_vectors,
+    from_two_vectors,
+    look_rotation,
+    magnitude,
+    mean,
+    random,
+    rotate,
+)
 
 __all__ = [
     "get_threads",
@@ -107,4 +116,11 @@ __all__ = [
     "slerp_nd",
     "to_scipy",
     "unflip",
+    "align_vectors",
+    "from_two_vectors",
+    "look_rotation",
+    "magnitude",
+    "mean",
+    "random",
+    "rotate",
 ]

@@ -27,6 +27,13 @@ def as_real_array(x: Any, name: str) -> np.ndarray:
     """``np.asarray(x)``, refusing what is not real numbers."""
     if isinstance(x, (str, bytes)):
         raise TypeError(f"{name} must be an array of real numbers, got {type(x).__name__}")
+    if _is_scipy_rotation(x):
+        # refused everywhere (not only where quaternions are expected): read as a quaternion
+        # array it would be taken silently for vectors, angles or matrices elsewhere
+        raise TypeError(
+            f"{name} is a scipy Rotation; slerp works on quaternion arrays: pass "
+            f"slerp.from_scipy({name}) (x, y, z, w) instead"
+        )
     try:
         a = np.asarray(x)
     except (ValueError, TypeError) as e:  # ragged lists and the like
@@ -34,6 +41,12 @@ def as_real_array(x: Any, name: str) -> np.ndarray:
     if a.dtype.kind not in "iuf":
         raise TypeError(f"{name} must be an array of real numbers, got dtype {a.dtype}")
     return a
+
+
+def _is_scipy_rotation(x: Any) -> bool:
+    """A ``scipy.spatial.transform.Rotation`` (recognised without importing scipy)."""
+    t = type(x)
+    return t.__module__.startswith("scipy.spatial.transform") and hasattr(x, "as_quat")
 
 
 def result_dtype(*xs: Any) -> np.dtype:

@@ -48,34 +48,63 @@ def _seq(seq: Any) -> str:
 
 
 def from_euler(seq: str, angles: Any, degrees: bool = False) -> np.ndarray:
-    """Unit quaternions from Euler angles.
+    """Unit quaternions from Euler angles about 1, 2 or 3 axes.
 
     Parameters
     ----------
     seq : str
-        Three axes from x, y, z. Upper case ``"XYZ"``: intrinsic (about the moving body axes,
-        ``R = R_X(a0) R_Y(a1) R_Z(a2)``); lower case ``"xyz"``: extrinsic (about the fixed world
-        axes, ``R = R_z(a2) R_y(a1) R_x(a0)``). Proper (``"ZXZ"``) and Tait–Bryan sequences.
-    angles : array_like, shape (..., 3)
-        The three angles, in the order of ``seq``.
+        One to three axes from x, y, z, no axis next to itself. Upper case ``"XYZ"``:
+        intrinsic (about the moving body axes, ``R = R_X(a0) R_Y(a1) R_Z(a2)``); lower case
+        ``"xyz"``: extrinsic (about the fixed world axes, ``R = R_z(a2) R_y(a1) R_x(a0)``).
+        Proper (``"ZXZ"``) and Tait–Bryan sequences; ``"z"`` or ``"XY"`` for fewer axes.
+    angles : array_like, shape (..., len(seq)), or a scalar for one axis
+        The angles, in the order of ``seq``. scipy's shape rule: the result has shape
+        ``atleast_1d(angles).shape[:-1] + (4,)``, so ``("z", 90)`` and ``("z", [90])`` give
+        one rotation, ``("z", [[90], [45]])`` two, ``("xy", [[10, 20]])`` shape (1, 4), and
+        ``("z", [90, 45])`` is an error (the last axis must hold one angle per axis of
+        ``seq``).
     degrees : bool
         Angles in degrees instead of radians.
 
     Returns
     -------
-    ndarray, shape (..., 4)
+    ndarray, shape (...) + (4,)
         Unit quaternions (x, y, z, w).
+
+    Raises
+    ------
+    InvalidArgumentError
+        For a bad ``seq`` or angles whose last axis does not hold ``len(seq)`` angles.
+    NonFiniteError
+        For NaN or infinite angles, naming the first.
 
     Examples
     --------
     >>> import slerp
     >>> slerp.from_euler("ZYX", [90, 0, 0], degrees=True).round(6)
     array([0.      , 0.      , 0.707107, 0.707107])
+    >>> slerp.from_euler("z", 90, degrees=True).round(6)
+    array([0.      , 0.      , 0.707107, 0.707107])
+    >>> slerp.from_euler("z", [[90], [45]], degrees=True).shape
+    (2, 4)
+    >>> slerp.from_euler("xy", [[10, 20]], degrees=True).shape
+    (1, 4)
     """
-    s = _seq(seq)
+    if not isinstance(seq, str):
+        raise TypeError(f"seq must be a string such as 'XYZ', 'zx' or 'z', got {seq!r}")
+    n = kernels(np.dtype(np.float64)).check_axes(seq)
     deg = check_bool("degrees", degrees)
-    what = f"one angle per axis of {s!r}"
-    return map_one("from_euler", angles, "angles", (3,), what, (4,), s, deg)
+    a = np.atleast_1d(as_real_array(angles, "angles"))
+    if a.shape[-1] != n:
+        raise InvalidArgumentError(
+            f"angles must have shape (..., {n}) (one angle per axis of {seq!r}), got shape "
+            f"{np.shape(angles)}"
+        )
+    dt = result_dtype(angles)
+    b = Batch(dt, {"angles": (a, (n,))})
+    out = b.empty((4,))
+    b.call(kernels(dt).from_euler_axes, out, b["angles"], seq, deg)
+    return b.shaped(out, (4,))
 
 
 def as_euler(q: Any, seq: str, degrees: bool = False) -> np.ndarray:

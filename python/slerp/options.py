@@ -17,12 +17,14 @@ from typing import Literal, get_args
 
 __all__ = [
     "EXTRAPOLATE",
+    "FORWARD_AXES",
     "METHODS",
     "PATHS",
     "PLACEMENTS",
     "SAMPLE_BY",
     "SIMPLIFY_METHODS",
     "Extrapolate",
+    "ForwardAxis",
     "Method",
     "Path",
     "Placement",
@@ -42,6 +44,9 @@ Path = Literal["short", "oriented"]
 Placement = Literal["third", "literal"]
 #: How :meth:`slerp.Track.sample` spreads frames.
 SampleBy = Literal["time", "angle"]
+#: Which body axis :func:`slerp.look_rotation` turns towards ``forward`` (``"-z"``: cameras in
+#: glTF, three.js and OpenGL; ``"+z"``: glTF models).
+ForwardAxis = Literal["-z", "+z"]
 #: The methods key reduction (simplify) can target.
 SimplifyMethod = Literal["slerp", "squad", "bezier", "nlerp", "step"]
 
@@ -51,3 +56,4 @@ PATHS: tuple[Path, ...] = get_args(Path)
 PLACEMENTS: tuple[Placement, ...] = get_args(Placement)
 SAMPLE_BY: tuple[SampleBy, ...] = get_args(SampleBy)
 SIMPLIFY_METHODS: tuple[SimplifyMethod, ...] = get_args(SimplifyMethod)
+FORWARD_AXES: tuple[ForwardAxis, ...] = get_args(ForwardAxis)

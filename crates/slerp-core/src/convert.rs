@@ -9,12 +9,17 @@ fn norm3(v: [f64; 3]) -> f64 {
     quat::norm([v[0], v[1], v[2], 0.0])
 }
 
-/// Rotation by `angle` (radians) about `axis` (any non-zero length; it is normalised).
+/// Rotation by `angle` (radians) about `axis` (any non-zero finite length, subnormal ones
+/// included; it is normalised). An angle of 0 gives the identity for every axis, the zero
+/// axis included; a zero axis with any other angle gives NaN (batch callers check).
 #[inline]
 pub fn from_axis_angle(axis: [f64; 3], angle: f64) -> Quat {
-    let n = norm3(axis);
-    let s = (angle / 2.0).sin() / n;
-    [axis[0] * s, axis[1] * s, axis[2] * s, (angle / 2.0).cos()]
+    if angle == 0.0 {
+        return quat::IDENTITY;
+    }
+    let u = crate::vectors::unit3(axis);
+    let s = (angle / 2.0).sin();
+    [u[0] * s, u[1] * s, u[2] * s, (angle / 2.0).cos()]
 }
 
 /// Unit axis and angle in [0, π] of a unit quaternion. The identity gives axis (1, 0, 0) and
@@ -53,7 +58,8 @@ pub fn as_rotvec(q: Quat) -> [f64; 3] {
     [q[0] * k, q[1] * k, q[2] * k]
 }
 
-/// Batch [`from_axis_angle`]; `degrees` selects the unit of `angle`. A zero axis is an error.
+/// Batch [`from_axis_angle`]; `degrees` selects the unit of `angle`. A zero axis is an error
+/// unless its angle is 0.
 pub fn from_axis_angle_into<T: Real>(
     out: &mut [[T; 4]],
     axis: &[[T; 3]],
@@ -64,19 +70,22 @@ pub fn from_axis_angle_into<T: Real>(
     check_len("angle", angle, out.len())?;
     check_finite_n("axis", axis)?;
     check_finite("angle", angle)?;
-    if let Some(index) = axis.iter().position(|a| norm3(load(a)) == 0.0) {
-        return Err(CoreError::Degenerate {
-            arg: "axis",
-            index,
-            what: "is the zero vector, which has no direction".into(),
-        });
-    }
     for (i, o) in out.iter_mut().enumerate() {
         let mut a = at(angle, i).to_f64();
         if degrees {
             a = a.to_radians();
         }
-        *o = store(from_axis_angle(load(at(axis, i)), a));
+        let ax = load(at(axis, i));
+        if a != 0.0 && norm3(ax) == 0.0 {
+            return Err(CoreError::Degenerate {
+                arg: "axis",
+                index: i,
+                what: "is the zero vector, which has no direction (only an angle of 0 is \
+                       defined about it: the identity)"
+                    .into(),
+            });
+        }
+        *o = store(from_axis_angle(ax, a));
     }
     Ok(())
 }

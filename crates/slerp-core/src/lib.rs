@@ -28,6 +28,7 @@
 //! | Squad inner points, Bézier controls, Double, Bisect | [`controls`] |
 //! | frames allocated by angle, V(q_i) | [`series::allocate_frames`], [`series::local_speed_into`] |
 //! | exact angular velocity and acceleration | [`jet`], [`track::Track::angular_into`] |
+//! | (beyond) rotating vectors, rotations from vectors, the mean | [`rotate`], [`vectors`], [`stats`] |
 
 pub(crate) mod arcs;
 pub mod batch;
@@ -35,6 +36,7 @@ pub mod controls;
 pub mod convert;
 pub mod error;
 pub mod euler;
+pub mod euler_axes;
 pub mod fastmath;
 pub mod glm;
 pub mod interp;
@@ -44,9 +46,12 @@ pub mod ops;
 pub mod par;
 pub mod quat;
 pub mod real;
+pub mod rotate;
 pub mod series;
 pub mod simd;
+pub mod stats;
 pub mod track;
+pub mod vectors;
 
 pub use error::{CoreError, Result};
 pub use interp::Path;

@@ -5,18 +5,21 @@ use pyo3::prelude::*;
 macro_rules! kernels {
     ($m:ident, $T:ty) => {
         pub mod $m {
-            use numpy::{PyUntypedArrayMethods, PyReadonlyArray1, PyReadonlyArray2, PyReadonlyArray3, PyReadwriteArray1, PyReadwriteArray2, PyReadwriteArray3};
+            use numpy::{PyArray1, PyArray2, PyArray3, PyUntypedArrayMethods};
             use pyo3::prelude::*;
             use slerp_core as core;
 
             use crate::errors::to_py;
-            use crate::{flat, flat_mut, items, items_mut};
+            use crate::{flat, flat_mut, items, items_mut, ro, rw};
 
             type T = $T;
-            type Q<'py> = PyReadonlyArray2<'py, T>;
-            type QOut<'py> = PyReadwriteArray2<'py, T>;
-            type S<'py> = PyReadonlyArray1<'py, T>;
-            type SOut<'py> = PyReadwriteArray1<'py, T>;
+            // Arrays are taken as plain references, their data through `ro` / `rw` (see lib.rs:
+            // no borrow registry, numpy's semantics for arrays shared between threads).
+            type Q<'py> = Bound<'py, PyArray2<T>>;
+            type QOut<'py> = Bound<'py, PyArray2<T>>;
+            type S<'py> = Bound<'py, PyArray1<T>>;
+            type SOut<'py> = Bound<'py, PyArray1<T>>;
+            type M<'py> = Bound<'py, PyArray3<T>>;
 
             macro_rules! run {
                 ($py:ident, $e:expr) => {
@@ -33,27 +36,27 @@ macro_rules! kernels {
             }
 
             #[pyfunction]
-            pub fn multiply(py: Python<'_>, mut out: QOut<'_>, p: Q<'_>, q: Q<'_>) -> PyResult<()> {
-                let (o, a, b) = (items_mut(out.as_slice_mut(), "out")?, items(p.as_slice(), "p")?, items(q.as_slice(), "q")?);
+            pub fn multiply(py: Python<'_>, out: QOut<'_>, p: Q<'_>, q: Q<'_>) -> PyResult<()> {
+                let (o, a, b) = (items_mut(rw(&out), "out")?, items(ro(&p), "p")?, items(ro(&q), "q")?);
                 run!(py, core::ops::multiply_into::<T>(o, a, b))
             }
 
             #[pyfunction]
-            pub fn dot(py: Python<'_>, mut out: SOut<'_>, p: Q<'_>, q: Q<'_>) -> PyResult<()> {
-                let (o, a, b) = (flat_mut(out.as_slice_mut(), "out")?, items(p.as_slice(), "p")?, items(q.as_slice(), "q")?);
+            pub fn dot(py: Python<'_>, out: SOut<'_>, p: Q<'_>, q: Q<'_>) -> PyResult<()> {
+                let (o, a, b) = (flat_mut(rw(&out), "out")?, items(ro(&p), "p")?, items(ro(&q), "q")?);
                 run!(py, core::ops::dot_into::<T>(o, a, b))
             }
 
             #[pyfunction]
-            pub fn angle_between(py: Python<'_>, mut out: SOut<'_>, p: Q<'_>, q: Q<'_>) -> PyResult<()> {
-                let (o, a, b) = (flat_mut(out.as_slice_mut(), "out")?, items(p.as_slice(), "p")?, items(q.as_slice(), "q")?);
+            pub fn angle_between(py: Python<'_>, out: SOut<'_>, p: Q<'_>, q: Q<'_>) -> PyResult<()> {
+                let (o, a, b) = (flat_mut(rw(&out), "out")?, items(ro(&p), "p")?, items(ro(&q), "q")?);
                 run!(py, core::ops::angle_between_into::<T>(o, a, b))
             }
 
             /// Unary quaternion maps selected by name.
             #[pyfunction]
-            pub fn unary(py: Python<'_>, op: &str, mut out: QOut<'_>, q: Q<'_>) -> PyResult<()> {
-                let (o, a) = (items_mut(out.as_slice_mut(), "out")?, items(q.as_slice(), "q")?);
+            pub fn unary(py: Python<'_>, op: &str, out: QOut<'_>, q: Q<'_>) -> PyResult<()> {
+                let (o, a) = (items_mut(rw(&out), "out")?, items(ro(&q), "q")?);
                 let f: fn(&mut [[T; 4]], &[[T; 4]]) -> core::Result<()> = match op {
                     "conjugate" => core::ops::conjugate_into::<T>,
                     "inverse" => core::ops::inverse_into::<T>,
@@ -68,45 +71,45 @@ macro_rules! kernels {
 
             #[pyfunction]
             pub fn check_unit(py: Python<'_>, q: Q<'_>) -> PyResult<()> {
-                let a = items(q.as_slice(), "q")?;
+                let a = items(ro(&q), "q")?;
                 run!(py, core::batch::check_unit::<T>("q", a))
             }
 
             #[pyfunction]
-            pub fn double(py: Python<'_>, mut out: QOut<'_>, p: Q<'_>, q: Q<'_>) -> PyResult<()> {
-                let (o, a, b) = (items_mut(out.as_slice_mut(), "out")?, items(p.as_slice(), "p")?, items(q.as_slice(), "q")?);
+            pub fn double(py: Python<'_>, out: QOut<'_>, p: Q<'_>, q: Q<'_>) -> PyResult<()> {
+                let (o, a, b) = (items_mut(rw(&out), "out")?, items(ro(&p), "p")?, items(ro(&q), "q")?);
                 run!(py, core::series::double_into::<T>(o, a, b))
             }
 
             #[pyfunction]
-            pub fn bisect(py: Python<'_>, mut out: QOut<'_>, p: Q<'_>, q: Q<'_>) -> PyResult<()> {
-                let (o, a, b) = (items_mut(out.as_slice_mut(), "out")?, items(p.as_slice(), "p")?, items(q.as_slice(), "q")?);
+            pub fn bisect(py: Python<'_>, out: QOut<'_>, p: Q<'_>, q: Q<'_>) -> PyResult<()> {
+                let (o, a, b) = (items_mut(rw(&out), "out")?, items(ro(&p), "p")?, items(ro(&q), "q")?);
                 run!(py, core::series::bisect_into::<T>(o, a, b))
             }
 
             #[pyfunction]
-            pub fn power(py: Python<'_>, mut out: QOut<'_>, q: Q<'_>, t: S<'_>) -> PyResult<()> {
-                let (o, a, s) = (items_mut(out.as_slice_mut(), "out")?, items(q.as_slice(), "q")?, flat(t.as_slice(), "t")?);
+            pub fn power(py: Python<'_>, out: QOut<'_>, q: Q<'_>, t: S<'_>) -> PyResult<()> {
+                let (o, a, s) = (items_mut(rw(&out), "out")?, items(ro(&q), "q")?, flat(ro(&t), "t")?);
                 run!(py, core::ops::power_into::<T>(o, a, s))
             }
 
             #[pyfunction]
-            pub fn unflip(py: Python<'_>, mut out: QOut<'_>, q: Q<'_>, len: usize) -> PyResult<()> {
-                let (o, a) = (items_mut(out.as_slice_mut(), "out")?, items(q.as_slice(), "q")?);
+            pub fn unflip(py: Python<'_>, out: QOut<'_>, q: Q<'_>, len: usize) -> PyResult<()> {
+                let (o, a) = (items_mut(rw(&out), "out")?, items(ro(&q), "q")?);
                 run!(py, core::ops::unflip_into::<T>(o, a, len))
             }
 
             #[pyfunction]
-            pub fn slerp(py: Python<'_>, mut out: QOut<'_>, q0: Q<'_>, q1: Q<'_>, t: S<'_>, path: &str) -> PyResult<()> {
+            pub fn slerp(py: Python<'_>, out: QOut<'_>, q0: Q<'_>, q1: Q<'_>, t: S<'_>, path: &str) -> PyResult<()> {
                 let p = self::path(py, path)?;
-                let (o, a, b, s) = (items_mut(out.as_slice_mut(), "out")?, items(q0.as_slice(), "q0")?, items(q1.as_slice(), "q1")?, flat(t.as_slice(), "t")?);
+                let (o, a, b, s) = (items_mut(rw(&out), "out")?, items(ro(&q0), "q0")?, items(ro(&q1), "q1")?, flat(ro(&t), "t")?);
                 run!(py, core::interp::slerp_into::<T>(o, a, b, s, p))
             }
 
             #[pyfunction]
-            pub fn nlerp(py: Python<'_>, mut out: QOut<'_>, q0: Q<'_>, q1: Q<'_>, t: S<'_>, path: &str) -> PyResult<()> {
+            pub fn nlerp(py: Python<'_>, out: QOut<'_>, q0: Q<'_>, q1: Q<'_>, t: S<'_>, path: &str) -> PyResult<()> {
                 let p = self::path(py, path)?;
-                let (o, a, b, s) = (items_mut(out.as_slice_mut(), "out")?, items(q0.as_slice(), "q0")?, items(q1.as_slice(), "q1")?, flat(t.as_slice(), "t")?);
+                let (o, a, b, s) = (items_mut(rw(&out), "out")?, items(ro(&q0), "q0")?, items(ro(&q1), "q1")?, flat(ro(&t), "t")?);
                 run!(py, core::interp::nlerp_into::<T>(o, a, b, s, p))
             }
 
@@ -117,7 +120,6 @@ macro_rules! kernels {
             /// the general path, with its checks and broadcasting).
             #[pyfunction]
             pub fn pairn<'py>(py: Python<'py>, op: u8, q0: &Bound<'py, PyAny>, q1: &Bound<'py, PyAny>, t: &Bound<'py, PyAny>, short: bool) -> PyResult<Option<Bound<'py, numpy::PyArrayDyn<T>>>> {
-                use numpy::PyArrayMethods;
                 let (Ok(x0), Ok(x1)) = (q0.cast::<numpy::PyArrayDyn<T>>(), q1.cast::<numpy::PyArrayDyn<T>>()) else {
                     return Ok(None);
                 };
@@ -140,80 +142,62 @@ macro_rules! kernels {
                 };
                 let path = if short { core::Path::Short } else { core::Path::Oriented };
                 let out = unsafe { numpy::PyArrayDyn::<T>::new(py, shape, false) };
-                // SAFETY: the arrays are C-contiguous (checked) and of this dtype; the GIL is held
-                // for the whole call (small batches never release it, large ones go through the
-                // borrow-checked path below), so no Python code can resize or write them
-                // meanwhile; `out` is new and ours alone.
+                // The arrays are C-contiguous (checked) and of this dtype; `out` is new and ours
+                // alone. Their data are taken without the borrow registry (see `ro`).
                 let n = x0.len() / 4;
-                if n < 4096 {
-                    let (a, _) = unsafe { x0.as_slice() }.map_err(|_| pyo3::exceptions::PyValueError::new_err("internal: q0"))?.as_chunks::<4>();
-                    let (b, _) = unsafe { x1.as_slice() }.map_err(|_| pyo3::exceptions::PyValueError::new_err("internal: q1"))?.as_chunks::<4>();
-                    let ts: &[T] = match &tarr {
-                        Some(ta) => unsafe { ta.as_slice() }.map_err(|_| pyo3::exceptions::PyValueError::new_err("internal: t"))?,
-                        None => &tscalar,
-                    };
-                    let (o, _) = unsafe { out.as_slice_mut() }.map_err(|_| pyo3::exceptions::PyValueError::new_err("internal: out"))?.as_chunks_mut::<4>();
-                    let r = match op {
-                        0 => core::interp::slerp_into::<T>(o, a, b, ts, path),
-                        _ => core::interp::nlerp_into::<T>(o, a, b, ts, path),
-                    };
-                    r.map_err(|e| to_py(py, e))?;
-                } else {
-                    let (r0, r1) = (x0.readonly(), x1.readonly());
-                    let rt = tarr.as_ref().map(|ta| ta.readonly());
-                    let a = items::<T, 4>(r0.as_slice(), "q0")?;
-                    let b = items::<T, 4>(r1.as_slice(), "q1")?;
-                    let ts: &[T] = match &rt {
-                        Some(r) => flat(r.as_slice(), "t")?,
-                        None => &tscalar,
-                    };
-                    let mut w = out.readwrite();
-                    let o = items_mut::<T, 4>(w.as_slice_mut(), "out")?;
-                    let r = py.detach(|| match op {
-                        0 => core::interp::slerp_into::<T>(o, a, b, ts, path),
-                        _ => core::interp::nlerp_into::<T>(o, a, b, ts, path),
-                    });
-                    r.map_err(|e| to_py(py, e))?;
-                }
+                let a = items::<T, 4>(ro(x0), "q0")?;
+                let b = items::<T, 4>(ro(x1), "q1")?;
+                let ts: &[T] = match &tarr {
+                    Some(ta) => flat(ro(ta), "t")?,
+                    None => &tscalar,
+                };
+                let o = items_mut::<T, 4>(rw(&out), "out")?;
+                let mut call = move || match op {
+                    0 => core::interp::slerp_into::<T>(o, a, b, ts, path),
+                    _ => core::interp::nlerp_into::<T>(o, a, b, ts, path),
+                };
+                // small batches keep the GIL: releasing it costs more than the work
+                let r = if n < 4096 { call() } else { py.detach(call) };
+                r.map_err(|e| to_py(py, e))?;
                 Ok(Some(out))
             }
 
             #[pyfunction]
-            pub fn lerp(py: Python<'_>, mut out: QOut<'_>, q0: Q<'_>, q1: Q<'_>, t: S<'_>) -> PyResult<()> {
-                let (o, a, b, s) = (items_mut(out.as_slice_mut(), "out")?, items(q0.as_slice(), "q0")?, items(q1.as_slice(), "q1")?, flat(t.as_slice(), "t")?);
+            pub fn lerp(py: Python<'_>, out: QOut<'_>, q0: Q<'_>, q1: Q<'_>, t: S<'_>) -> PyResult<()> {
+                let (o, a, b, s) = (items_mut(rw(&out), "out")?, items(ro(&q0), "q0")?, items(ro(&q1), "q1")?, flat(ro(&t), "t")?);
                 run!(py, core::interp::lerp_into::<T>(o, a, b, s))
             }
 
             #[pyfunction]
-            pub fn slerp_nd(py: Python<'_>, mut out: QOut<'_>, p0: Q<'_>, p1: Q<'_>, t: S<'_>) -> PyResult<()> {
+            pub fn slerp_nd(py: Python<'_>, out: QOut<'_>, p0: Q<'_>, p1: Q<'_>, t: S<'_>) -> PyResult<()> {
                 let dim = out.shape()[1];
-                let (o, a, b, s) = (flat_mut(out.as_slice_mut(), "out")?, flat(p0.as_slice(), "p0")?, flat(p1.as_slice(), "p1")?, flat(t.as_slice(), "t")?);
+                let (o, a, b, s) = (flat_mut(rw(&out), "out")?, flat(ro(&p0), "p0")?, flat(ro(&p1), "p1")?, flat(ro(&t), "t")?);
                 run!(py, core::interp::slerp_nd_into::<T>(o, a, b, s, dim))
             }
 
             #[pyfunction]
-            pub fn glm(py: Python<'_>, op: &str, mut out: QOut<'_>, x: Q<'_>, y: Q<'_>, a: S<'_>) -> PyResult<()> {
+            pub fn glm(py: Python<'_>, op: &str, out: QOut<'_>, x: Q<'_>, y: Q<'_>, a: S<'_>) -> PyResult<()> {
                 let op = match op {
                     "mix" => core::glm::GlmOp::Mix,
                     "slerp" => core::glm::GlmOp::Slerp,
                     "lerp" => core::glm::GlmOp::Lerp,
                     _ => return Err(pyo3::exceptions::PyValueError::new_err(format!("internal: unknown op {op:?}"))),
                 };
-                let (o, p, q, s) = (items_mut(out.as_slice_mut(), "out")?, items(x.as_slice(), "x")?, items(y.as_slice(), "y")?, flat(a.as_slice(), "a")?);
+                let (o, p, q, s) = (items_mut(rw(&out), "out")?, items(ro(&x), "x")?, items(ro(&y), "y")?, flat(ro(&a), "a")?);
                 run!(py, core::glm::glm_into::<T>(o, p, q, s, op))
             }
 
             #[pyfunction]
-            pub fn from_euler(py: Python<'_>, mut out: QOut<'_>, angles: Q<'_>, seq: &str, degrees: bool) -> PyResult<()> {
+            pub fn from_euler(py: Python<'_>, out: QOut<'_>, angles: Q<'_>, seq: &str, degrees: bool) -> PyResult<()> {
                 let sq = self::seq(py, seq)?;
-                let (o, a) = (items_mut(out.as_slice_mut(), "out")?, items(angles.as_slice(), "angles")?);
+                let (o, a) = (items_mut(rw(&out), "out")?, items(ro(&angles), "angles")?);
                 run!(py, core::euler::from_euler_into::<T>(o, a, sq, degrees))
             }
 
             #[pyfunction]
-            pub fn as_euler(py: Python<'_>, mut out: QOut<'_>, q: Q<'_>, seq: &str, degrees: bool) -> PyResult<()> {
+            pub fn as_euler(py: Python<'_>, out: QOut<'_>, q: Q<'_>, seq: &str, degrees: bool) -> PyResult<()> {
                 let sq = self::seq(py, seq)?;
-                let (o, a) = (items_mut(out.as_slice_mut(), "out")?, items(q.as_slice(), "q")?);
+                let (o, a) = (items_mut(rw(&out), "out")?, items(ro(&q), "q")?);
                 run!(py, core::euler::as_euler_into::<T>(o, a, sq, degrees))
             }
 
@@ -223,54 +207,120 @@ macro_rules! kernels {
             }
 
             #[pyfunction]
-            pub fn lin_euler(py: Python<'_>, mut out: QOut<'_>, e0: Q<'_>, e1: Q<'_>, t: S<'_>) -> PyResult<()> {
-                let (o, a, b, s) = (items_mut(out.as_slice_mut(), "out")?, items(e0.as_slice(), "e0")?, items(e1.as_slice(), "e1")?, flat(t.as_slice(), "t")?);
+            pub fn lin_euler(py: Python<'_>, out: QOut<'_>, e0: Q<'_>, e1: Q<'_>, t: S<'_>) -> PyResult<()> {
+                let (o, a, b, s) = (items_mut(rw(&out), "out")?, items(ro(&e0), "e0")?, items(ro(&e1), "e1")?, flat(ro(&t), "t")?);
                 run!(py, core::euler::lin_euler_into::<T>(o, a, b, s))
             }
 
             #[pyfunction]
-            pub fn from_matrix(py: Python<'_>, mut out: QOut<'_>, m: PyReadonlyArray3<'_, T>) -> PyResult<()> {
+            pub fn from_matrix(py: Python<'_>, out: QOut<'_>, m: M<'_>) -> PyResult<()> {
                 let dim = m.shape()[1];
-                let (o, a) = (items_mut(out.as_slice_mut(), "out")?, flat(m.as_slice(), "m")?);
+                let (o, a) = (items_mut(rw(&out), "out")?, flat(ro(&m), "m")?);
                 run!(py, core::matrix::from_matrix_into::<T>(o, a, dim))
             }
 
             #[pyfunction]
-            pub fn as_matrix(py: Python<'_>, mut out: PyReadwriteArray3<'_, T>, q: Q<'_>) -> PyResult<()> {
+            pub fn as_matrix(py: Python<'_>, out: M<'_>, q: Q<'_>) -> PyResult<()> {
                 let dim = out.shape()[1];
-                let (o, a) = (flat_mut(out.as_slice_mut(), "out")?, items(q.as_slice(), "q")?);
+                let (o, a) = (flat_mut(rw(&out), "out")?, items(ro(&q), "q")?);
                 run!(py, core::matrix::as_matrix_into::<T>(o, a, dim))
             }
 
             #[pyfunction]
-            pub fn lin_mat(py: Python<'_>, mut out: PyReadwriteArray3<'_, T>, m0: PyReadonlyArray3<'_, T>, m1: PyReadonlyArray3<'_, T>, t: S<'_>, project: bool) -> PyResult<()> {
+            pub fn lin_mat(py: Python<'_>, out: M<'_>, m0: M<'_>, m1: M<'_>, t: S<'_>, project: bool) -> PyResult<()> {
                 let dim = out.shape()[1];
-                let (o, a, b, s) = (flat_mut(out.as_slice_mut(), "out")?, flat(m0.as_slice(), "m0")?, flat(m1.as_slice(), "m1")?, flat(t.as_slice(), "t")?);
+                let (o, a, b, s) = (flat_mut(rw(&out), "out")?, flat(ro(&m0), "m0")?, flat(ro(&m1), "m1")?, flat(ro(&t), "t")?);
                 run!(py, core::matrix::lin_mat_into::<T>(o, a, b, s, dim, project))
             }
 
             #[pyfunction]
-            pub fn from_axis_angle(py: Python<'_>, mut out: QOut<'_>, axis: Q<'_>, angle: S<'_>, degrees: bool) -> PyResult<()> {
-                let (o, a, s) = (items_mut(out.as_slice_mut(), "out")?, items(axis.as_slice(), "axis")?, flat(angle.as_slice(), "angle")?);
+            pub fn from_axis_angle(py: Python<'_>, out: QOut<'_>, axis: Q<'_>, angle: S<'_>, degrees: bool) -> PyResult<()> {
+                let (o, a, s) = (items_mut(rw(&out), "out")?, items(ro(&axis), "axis")?, flat(ro(&angle), "angle")?);
                 run!(py, core::convert::from_axis_angle_into::<T>(o, a, s, degrees))
             }
 
             #[pyfunction]
-            pub fn as_axis_angle(py: Python<'_>, mut axis: QOut<'_>, mut angle: SOut<'_>, q: Q<'_>, degrees: bool) -> PyResult<()> {
-                let (o, s, a) = (items_mut(axis.as_slice_mut(), "axis")?, flat_mut(angle.as_slice_mut(), "angle")?, items(q.as_slice(), "q")?);
+            pub fn as_axis_angle(py: Python<'_>, axis: QOut<'_>, angle: SOut<'_>, q: Q<'_>, degrees: bool) -> PyResult<()> {
+                let (o, s, a) = (items_mut(rw(&axis), "axis")?, flat_mut(rw(&angle), "angle")?, items(ro(&q), "q")?);
                 run!(py, core::convert::as_axis_angle_into::<T>(o, s, a, degrees))
             }
 
             #[pyfunction]
-            pub fn from_rotvec(py: Python<'_>, mut out: QOut<'_>, v: Q<'_>, degrees: bool) -> PyResult<()> {
-                let (o, a) = (items_mut(out.as_slice_mut(), "out")?, items(v.as_slice(), "v")?);
+            pub fn from_rotvec(py: Python<'_>, out: QOut<'_>, v: Q<'_>, degrees: bool) -> PyResult<()> {
+                let (o, a) = (items_mut(rw(&out), "out")?, items(ro(&v), "v")?);
                 run!(py, core::convert::from_rotvec_into::<T>(o, a, degrees))
             }
 
             #[pyfunction]
-            pub fn as_rotvec(py: Python<'_>, mut out: QOut<'_>, q: Q<'_>, degrees: bool) -> PyResult<()> {
-                let (o, a) = (items_mut(out.as_slice_mut(), "out")?, items(q.as_slice(), "q")?);
+            pub fn as_rotvec(py: Python<'_>, out: QOut<'_>, q: Q<'_>, degrees: bool) -> PyResult<()> {
+                let (o, a) = (items_mut(rw(&out), "out")?, items(ro(&q), "q")?);
                 run!(py, core::convert::as_rotvec_into::<T>(o, a, degrees))
+            }
+
+            #[pyfunction]
+            pub fn rotate(py: Python<'_>, out: QOut<'_>, q: Q<'_>, v: Q<'_>, inverse: bool) -> PyResult<()> {
+                let (o, a, b) = (items_mut(rw(&out), "out")?, items(ro(&q), "q")?, items(ro(&v), "v")?);
+                run!(py, core::rotate::rotate_into::<T>(o, a, b, inverse))
+            }
+
+            /// Euler angles of a sequence of 1 to 3 axes, `angles` of shape (n, len(seq)).
+            #[pyfunction]
+            pub fn from_euler_axes(py: Python<'_>, out: QOut<'_>, angles: Q<'_>, seq: &str, degrees: bool) -> PyResult<()> {
+                let sq = core::euler_axes::AxesSeq::parse(seq).map_err(|e| to_py(py, e))?;
+                let (o, a) = (items_mut(rw(&out), "out")?, flat(ro(&angles), "angles")?);
+                run!(py, core::euler_axes::from_euler_axes_into::<T>(o, a, sq, degrees))
+            }
+
+            /// The number of axes of a sequence of 1 to 3 axes (an error for anything else).
+            #[pyfunction]
+            pub fn check_axes(py: Python<'_>, seq: &str) -> PyResult<usize> {
+                Ok(core::euler_axes::AxesSeq::parse(seq).map_err(|e| to_py(py, e))?.len)
+            }
+
+            #[pyfunction]
+            pub fn from_two_vectors(py: Python<'_>, out: QOut<'_>, a: Q<'_>, b: Q<'_>) -> PyResult<()> {
+                let (o, x, y) = (items_mut(rw(&out), "out")?, items(ro(&a), "a")?, items(ro(&b), "b")?);
+                run!(py, core::vectors::from_two_vectors_into::<T>(o, x, y))
+            }
+
+            #[pyfunction]
+            pub fn check_forward_axis(py: Python<'_>, axis: &str) -> PyResult<()> {
+                core::vectors::ForwardAxis::parse(axis).map(|_| ()).map_err(|e| to_py(py, e))
+            }
+
+            #[pyfunction]
+            pub fn look_rotation(py: Python<'_>, out: QOut<'_>, forward: Q<'_>, up: Q<'_>, axis: &str) -> PyResult<()> {
+                let ax = core::vectors::ForwardAxis::parse(axis).map_err(|e| to_py(py, e))?;
+                let (o, f, u) = (items_mut(rw(&out), "out")?, items(ro(&forward), "forward")?, items(ro(&up), "up")?);
+                run!(py, core::vectors::look_rotation_into::<T>(o, f, u, ax))
+            }
+
+            /// One least-squares alignment problem: writes the rotation into `out` (1, 4) and
+            /// returns the rssd.
+            #[pyfunction]
+            #[pyo3(signature = (out, a, b, weights=None))]
+            pub fn align_vectors(py: Python<'_>, out: QOut<'_>, a: Q<'_>, b: Q<'_>, weights: Option<S<'_>>) -> PyResult<f64> {
+                let (o, x, y) = (items_mut::<T, 4>(rw(&out), "out")?, items(ro(&a), "a")?, items(ro(&b), "b")?);
+                let w = match &weights {
+                    Some(w) => Some(flat(ro(w), "weights")?),
+                    None => None,
+                };
+                let (q, rssd) = py.detach(move || core::vectors::align_vectors::<T>(x, y, w)).map_err(|e| to_py(py, e))?;
+                if let Some(first) = o.first_mut() {
+                    *first = core::real::store(q);
+                }
+                Ok(rssd)
+            }
+
+            #[pyfunction]
+            #[pyo3(signature = (out, q, len, weights=None))]
+            pub fn mean(py: Python<'_>, out: QOut<'_>, q: Q<'_>, len: usize, weights: Option<S<'_>>) -> PyResult<()> {
+                let (o, x) = (items_mut(rw(&out), "out")?, items(ro(&q), "q")?);
+                let w = match &weights {
+                    Some(w) => Some(flat(ro(w), "weights")?),
+                    None => None,
+                };
+                run!(py, core::stats::mean_into::<T>(o, x, w, len))
             }
 
             pub fn register(parent: &Bound<'_, PyModule>) -> PyResult<()> {
@@ -301,6 +351,14 @@ macro_rules! kernels {
                 m.add_function(wrap_pyfunction!(as_axis_angle, &m)?)?;
                 m.add_function(wrap_pyfunction!(from_rotvec, &m)?)?;
                 m.add_function(wrap_pyfunction!(as_rotvec, &m)?)?;
+                m.add_function(wrap_pyfunction!(rotate, &m)?)?;
+                m.add_function(wrap_pyfunction!(from_euler_axes, &m)?)?;
+                m.add_function(wrap_pyfunction!(check_axes, &m)?)?;
+                m.add_function(wrap_pyfunction!(from_two_vectors, &m)?)?;
+                m.add_function(wrap_pyfunction!(check_forward_axis, &m)?)?;
+                m.add_function(wrap_pyfunction!(look_rotation, &m)?)?;
+                m.add_function(wrap_pyfunction!(align_vectors, &m)?)?;
+                m.add_function(wrap_pyfunction!(mean, &m)?)?;
                 parent.add_submodule(&m)?;
                 Ok(())
             }

@@ -1,9 +1,24 @@
 //! `slerp._core`: the thin PyO3 binding of `slerp-core`.
 //!
-//! Each function takes C-contiguous numpy arrays (the Python layer guarantees it), borrows
-//! them without copying, releases the GIL, calls one core function and maps its error through
+//! Each function takes C-contiguous numpy arrays (the Python layer guarantees it), views their
+//! data without copying, releases the GIL, calls one core function and maps its error through
 //! [`errors::to_py`]. No maths here. The kernels come twice, in submodules `f64` and `f32`,
 //! generated from one macro body.
+//!
+//! ## Arrays shared between threads
+//!
+//! The data are viewed with [`ro`] / [`rw`], *not* through rust-numpy's borrow registry
+//! (`PyReadonlyArray` / `PyReadwriteArray`): that registry turns two threads using one array
+//! at once (one writing it as `out=`, another reading it) into a panic (`AlreadyBorrowed`)
+//! that crosses into Python as `pyo3_runtime.PanicException`. numpy's own functions do not
+//! track borrows: concurrent use of an array is never an error in itself, and an array written
+//! by one thread while another reads it gives the reader some mix of old and new values (a
+//! data race, as in numpy; an input torn that way may still fail validation with its typed
+//! error). The binding follows numpy. What it relies on: every array it receives has the
+//! dtype of the kernel (checked by the extraction), is C-contiguous (checked: a non-contiguous
+//! one is an internal error, never read), an output array is writeable and shares no memory
+//! with the inputs of the same call (the Python layer checks both), and the arrays stay alive
+//! for the call (the caller holds them).
 
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
@@ -11,6 +26,29 @@ use pyo3::prelude::*;
 mod errors;
 mod kernels;
 mod track;
+
+/// The data of a C-contiguous array, read-only, without the borrow registry (module docs).
+pub(crate) fn ro<'a, T: numpy::Element, D: numpy::ndarray::Dimension>(
+    a: &'a Bound<'_, numpy::PyArray<T, D>>,
+) -> Result<&'a [T], numpy::NotContiguousError> {
+    use numpy::PyArrayMethods;
+    // SAFETY: the array is alive for 'a (the caller holds it) and of dtype T (extraction
+    // checked it); `as_slice` checks contiguity. Concurrent writers from other threads are a
+    // data race with numpy's semantics (module docs), never a memory-safety violation of the
+    // allocation itself: the buffer is neither freed nor resized during the call.
+    unsafe { a.as_slice() }
+}
+
+/// The data of a C-contiguous array, writable, without the borrow registry (module docs).
+#[allow(clippy::mut_from_ref)]
+pub(crate) fn rw<'a, T: numpy::Element, D: numpy::ndarray::Dimension>(
+    a: &'a Bound<'_, numpy::PyArray<T, D>>,
+) -> Result<&'a mut [T], numpy::NotContiguousError> {
+    use numpy::PyArrayMethods;
+    // SAFETY: as `ro`; the Python layer passes only writeable outputs that share no memory
+    // with the inputs of the call, so this is the only view of that memory in this call.
+    unsafe { a.as_slice_mut() }
+}
 
 /// View a C-contiguous array's data as items of `N` scalars.
 pub(crate) fn items<'a, T, const N: usize>(

@@ -1,16 +1,13 @@
 //! `_core.Track`: a frozen handle on a core [`slerp_core::track::Track`] (f64 inside).
 
-use numpy::{
-    PyArray2, PyReadonlyArray1, PyReadonlyArray2, PyReadwriteArray1, PyReadwriteArray2,
-    PyUntypedArrayMethods,
-};
+use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
 use slerp_core::controls::Placement;
 use slerp_core::euler::EulerSeq;
 use slerp_core::track::{Extrapolate, Method, Track as CoreTrack};
 
 use crate::errors::to_py;
-use crate::{flat, flat_mut, items, items_mut};
+use crate::{flat, flat_mut, items, items_mut, ro, rw};
 
 #[pyclass(frozen, module = "slerp._core")]
 pub struct Track {
@@ -28,13 +25,13 @@ impl Track {
     #[pyo3(signature = (times, keys, method, extrapolate, placement=None, seq=None, euler=None))]
     fn new(
         py: Python<'_>,
-        times: PyReadonlyArray1<'_, f64>,
-        keys: PyReadonlyArray2<'_, f64>,
+        times: Bound<'_, PyArray1<f64>>,
+        keys: Bound<'_, PyArray2<f64>>,
         method: &str,
         extrapolate: &str,
         placement: Option<&str>,
         seq: Option<&str>,
-        euler: Option<PyReadonlyArray2<'_, f64>>,
+        euler: Option<Bound<'_, PyArray2<f64>>>,
     ) -> PyResult<Self> {
         let e = |r| to_py(py, r);
         let placement = placement.map(Placement::parse).transpose().map_err(e)?;
@@ -44,10 +41,10 @@ impl Track {
             .map_err(|r| to_py(py, r))?;
         let method = Method::parse(method, placement, seq).map_err(|r| to_py(py, r))?;
         let extrapolate = Extrapolate::parse(extrapolate).map_err(|r| to_py(py, r))?;
-        let t = flat(times.as_slice(), "times")?;
-        let k = items::<f64, 4>(keys.as_slice(), "keys")?;
+        let t = flat(ro(&times), "times")?;
+        let k = items::<f64, 4>(ro(&keys), "keys")?;
         let ang = match &euler {
-            Some(a) => Some(items::<f64, 3>(a.as_slice(), "angles")?),
+            Some(a) => Some(items::<f64, 3>(ro(a), "angles")?),
             None => None,
         };
         let inner = py
@@ -59,11 +56,11 @@ impl Track {
     fn eval(
         &self,
         py: Python<'_>,
-        mut out: PyReadwriteArray2<'_, f64>,
-        t: PyReadonlyArray1<'_, f64>,
+        out: Bound<'_, PyArray2<f64>>,
+        t: Bound<'_, PyArray1<f64>>,
     ) -> PyResult<()> {
-        let o = items_mut::<f64, 4>(out.as_slice_mut(), "out")?;
-        let tt = flat(t.as_slice(), "t")?;
+        let o = items_mut::<f64, 4>(rw(&out), "out")?;
+        let tt = flat(ro(&t), "t")?;
         py.detach(|| self.inner.eval_into(o, tt))
             .map_err(|r| to_py(py, r))
     }
@@ -72,17 +69,16 @@ impl Track {
     fn angular(
         &self,
         py: Python<'_>,
-        mut omega: PyReadwriteArray2<'_, f64>,
-        alpha: Option<PyReadwriteArray2<'_, f64>>,
-        t: PyReadonlyArray1<'_, f64>,
+        omega: Bound<'_, PyArray2<f64>>,
+        alpha: Option<Bound<'_, PyArray2<f64>>>,
+        t: Bound<'_, PyArray1<f64>>,
     ) -> PyResult<()> {
-        let w = items_mut::<f64, 3>(omega.as_slice_mut(), "omega")?;
-        let mut alpha = alpha;
-        let a = match alpha.as_mut() {
-            Some(x) => Some(items_mut::<f64, 3>(x.as_slice_mut(), "alpha")?),
+        let w = items_mut::<f64, 3>(rw(&omega), "omega")?;
+        let a = match alpha.as_ref() {
+            Some(x) => Some(items_mut::<f64, 3>(rw(x), "alpha")?),
             None => None,
         };
-        let tt = flat(t.as_slice(), "t")?;
+        let tt = flat(ro(&t), "t")?;
         py.detach(|| self.inner.angular_into(w, a, tt))
             .map_err(|r| to_py(py, r))
     }
@@ -107,10 +103,10 @@ impl Track {
 #[pyfunction]
 pub fn allocate_frames(
     py: Python<'_>,
-    keys: PyReadonlyArray2<'_, f64>,
+    keys: Bound<'_, PyArray2<f64>>,
     total: u64,
 ) -> PyResult<Vec<u64>> {
-    let k = items::<f64, 4>(keys.as_slice(), "rotations")?;
+    let k = items::<f64, 4>(ro(&keys), "rotations")?;
     py.detach(|| slerp_core::series::allocate_frames_for(k, total))
         .map_err(|r| to_py(py, r))
 }
@@ -119,13 +115,12 @@ pub fn allocate_frames(
 #[pyfunction]
 pub fn local_speed(
     py: Python<'_>,
-    mut out: PyReadwriteArray1<'_, f64>,
-    q: PyReadonlyArray2<'_, f64>,
+    out: Bound<'_, PyArray1<f64>>,
+    q: Bound<'_, PyArray2<f64>>,
     len: usize,
 ) -> PyResult<()> {
-    let _ = q.shape();
-    let o = flat_mut(out.as_slice_mut(), "out")?;
-    let s = items::<f64, 4>(q.as_slice(), "samples")?;
+    let o = flat_mut(rw(&out), "out")?;
+    let s = items::<f64, 4>(ro(&q), "samples")?;
     py.detach(|| slerp_core::series::local_speed_into(o, s, len))
         .map_err(|r| to_py(py, r))
 }
