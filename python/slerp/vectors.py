@@ -250,8 +250,9 @@ def align_vectors(a: Any, b: Any, weights: Any = None) -> tuple[np.ndarray, floa
     shortest rotation of ``b`` onto ``a`` (:func:`from_two_vectors`), then the rotation about
     ``a`` that best aligns the rest in its normal plane. Otherwise Davenport's q-method: the
     dominant eigenvector of the symmetric 4×4 matrix of ``B = Σ wᵢ aᵢ bᵢᵀ`` (the same optimum
-    as the SVD of Kabsch's method, a proper rotation even when det B < 0), and
-    ``rssd = sqrt(max(Σ wᵢ(|aᵢ|² + |bᵢ|²) − 2 λ_max, 0))``.
+    as the SVD of Kabsch's method, a proper rotation even when det B < 0). ``rssd`` is summed
+    directly; scipy's ``sqrt(max(Σ wᵢ(|aᵢ|² + |bᵢ|²) − 2 Σ sᵢ, 0))`` is the same number up to
+    its cancellation (about ``1e-16 Σ wᵢ(|aᵢ|² + |bᵢ|²) / rssd``).
 
     Examples
     --------
@@ -273,9 +274,7 @@ def align_vectors(a: Any, b: Any, weights: Any = None) -> tuple[np.ndarray, floa
                 f"{name} must have shape (3,) or (N, 3) (3-vectors), got shape {arr.shape}"
             )
     if x.shape != y.shape:
-        raise InvalidArgumentError(
-            f"a and b must have the same shape, got {x.shape} and {y.shape}"
-        )
+        raise InvalidArgumentError(f"a and b must have the same shape, got {x.shape} and {y.shape}")
     x2 = np.atleast_2d(x)
     n = x2.shape[0]
     args: list[Any] = [a, b]
@@ -378,7 +377,9 @@ def mean(q: Any, weights: Any = None, axis: Any = None) -> np.ndarray:
     keep_shape = tuple(batch[i] for i in keep)
     length = math.prod(batch[i] for i in red)
     if length == 0:
-        raise InvalidArgumentError(f"the mean of an empty set of rotations is undefined (q has shape {a.shape})")
+        raise InvalidArgumentError(
+            f"the mean of an empty set of rotations is undefined (q has shape {a.shape})"
+        )
     args: list[Any] = [q]
     w_own: tuple[int, ...] = ()
     wf = None

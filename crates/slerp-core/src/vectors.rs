@@ -224,7 +224,8 @@ pub const ALIGN_MIN_GAP: f64 = 1e-14;
 ///   pair with a finite weight, that pair);
 /// * otherwise Davenport's q-method: the dominant eigenvector of the symmetric 4×4 K of
 ///   `B = Σ wᵢ aᵢ bᵢᵀ` (the rotation factor of `B`, proper even when det B < 0, as Kabsch's),
-///   `rssd = sqrt(max(Σ wᵢ(|aᵢ|² + |bᵢ|²) − 2 λ_max, 0))`.
+///   `rssd = sqrt(Σ wᵢ |aᵢ − C bᵢ|²)`, summed directly (scipy's equal
+///   `sqrt(max(Σ wᵢ(|aᵢ|² + |bᵢ|²) − 2 λ_max, 0))` cancels when the fit is good).
 ///
 /// `weights` has one value per pair (or is `None`: all 1). Errors: non-finite vectors,
 /// negative or NaN weights, more than one infinite weight, zero primary vectors, mismatched
@@ -296,14 +297,12 @@ pub fn align_vectors<T: Real>(
     }
     check_finite("weights", &w)?;
     let mut bm = [0.0f64; 9];
-    let mut ssq = 0.0;
     for i in 0..n {
         for j in 0..3 {
             for k in 0..3 {
                 bm[3 * j + k] += w[i] * av[i][j] * bv[i][k];
             }
         }
-        ssq += w[i] * (dot3(av[i], av[i]) + dot3(bv[i], bv[i]));
     }
     let (vals, vecs) = jacobi4(k_matrix(&bm));
     let mut order = [0usize, 1, 2, 3];
@@ -323,8 +322,20 @@ pub fn align_vectors<T: Real>(
     let q = quat::canonical(quat::normalize([
         vecs[0][c], vecs[1][c], vecs[2][c], vecs[3][c],
     ]));
-    let rssd = (ssq - 2.0 * l1).max(0.0).sqrt();
-    Ok((q, rssd))
+    // rssd summed directly: `ssq − 2 λ_max` (scipy's formula, the same number) cancels when
+    // the fit is good
+    let m = crate::matrix::as_matrix(q);
+    let mut ss = 0.0;
+    for i in 0..n {
+        let e = [
+            m[0] * bv[i][0] + m[1] * bv[i][1] + m[2] * bv[i][2],
+            m[3] * bv[i][0] + m[4] * bv[i][1] + m[5] * bv[i][2],
+            m[6] * bv[i][0] + m[7] * bv[i][1] + m[8] * bv[i][2],
+        ];
+        let d = [av[i][0] - e[0], av[i][1] - e[1], av[i][2] - e[2]];
+        ss += w[i] * dot3(d, d);
+    }
+    Ok((q, ss.sqrt()))
 }
 
 /// scipy's primary-vector solution: the shortest rotation of `b[p]` onto `a[p]`, then the
