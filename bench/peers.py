@@ -264,6 +264,50 @@ def conversion_rows(n: int, threads: int, with_peers: bool) -> list[Row]:
     return rows
 
 
+def vector_rows(n: int, threads: int, with_peers: bool) -> list[Row]:
+    """Rotating vectors, Euler angles of 1-2 axes, Wahba's problem, the mean, the angle."""
+    rng = np.random.default_rng(RNG_SEED + 4)
+    q = units(rng, n)
+    v = rng.normal(size=(n, 3))
+    e1 = rng.uniform(-np.pi, np.pi, (n, 1))
+    e2 = rng.uniform(-np.pi, np.pi, (n, 2))
+    m = 1000  # pairs per align_vectors problem (one problem per call, as scipy)
+    a, b = rng.normal(size=(m, 3)), rng.normal(size=(m, 3))
+    w = rng.uniform(0.1, 1.0, m)
+    cases = [
+        ("rotate (q v q*)", n, lambda: slerp.rotate(q, v), 32 + 24 + 24),
+        ("rotate inverse", n, lambda: slerp.rotate(q, v, inverse=True), 32 + 24 + 24),
+        ("from_euler z (1 axis)", n, lambda: slerp.from_euler("z", e1), 8 + 32),
+        ("from_euler XY (2 axes)", n, lambda: slerp.from_euler("XY", e2), 16 + 32),
+        (f"align_vectors ({m} weighted pairs/call)", m, lambda: slerp.align_vectors(a, b, w), None),
+        ("mean (chordal)", n, lambda: slerp.mean(q), 32),
+        ("magnitude", n, lambda: slerp.magnitude(q), 32 + 8),
+    ]
+    peers_for: dict[str, dict] = {}
+    if with_peers:
+        from scipy.spatial.transform import Rotation
+
+        r = Rotation.from_quat(q)
+        peers_for = {
+            "rotate (q v q*)": {"scipy apply": (lambda: r.apply(v), n)},
+            "rotate inverse": {"scipy apply": (lambda: r.apply(v, inverse=True), n)},
+            "from_euler z (1 axis)": {"scipy": (lambda: Rotation.from_euler("z", e1), n)},
+            "from_euler XY (2 axes)": {"scipy": (lambda: Rotation.from_euler("XY", e2), n)},
+            f"align_vectors ({m} weighted pairs/call)": {
+                "scipy": (lambda: Rotation.align_vectors(a, b, w), m)
+            },
+            "mean (chordal)": {"scipy": (lambda: r.mean(), n)},
+            "magnitude": {"scipy": (lambda: r.magnitude(), n)},
+        }
+    rows = []
+    for name, k, fn, nbytes in cases:
+        rate = k / timeit(fn)
+        rows.append(
+            Row(name, k, "float64", threads, rate, peer_rates(peers_for.get(name, {}), k), nbytes)
+        )
+    return rows
+
+
 def single_call_row(with_peers: bool) -> list[Row]:
     q0 = np.array([0, 0, 0, 1.0])
     q1 = slerp.from_axis_angle([0, 0, 1], 1.0)
@@ -377,6 +421,7 @@ def main() -> None:
     rows += two_point_rows(n, th, peers)
     rows += track_rows(1000, n, th, peers)
     rows += conversion_rows(n, th, peers)
+    rows += vector_rows(n, th, peers)
     rows += single_call_row(peers)
     sizes = [10**3, 10**4, 10**5] if args.quick else [10**3, 10**4, 10**5, 10**6, 10**7]
     rows += scaling_rows(sizes, peers)

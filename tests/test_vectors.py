@@ -8,11 +8,11 @@ independent numpy constructions where no peer has a twin.
 
 from __future__ import annotations
 
-from pyglm import glm
 import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from pyglm import glm
 from scipy import stats
 from scipy.spatial.transform import Rotation
 

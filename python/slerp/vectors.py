@@ -144,7 +144,7 @@ def from_two_vectors(a: Any, b: Any) -> np.ndarray:
     --------
     >>> import slerp
     >>> q = slerp.from_two_vectors([1.0, 0, 0], [0, 2.0, 0])
-    >>> q.round(12)
+    >>> q.round(6) + 0.0
     array([0.      , 0.      , 0.707107, 0.707107])
     >>> slerp.rotate(q, [1.0, 0, 0]).round(12) + 0.0
     array([0., 1., 0.])
@@ -263,7 +263,7 @@ def align_vectors(a: Any, b: Any, weights: Any = None) -> tuple[np.ndarray, floa
     >>> bool(np.allclose(est, q)), rssd < 1e-12
     (True, True)
     >>> est, rssd = slerp.align_vectors([0, 1.0, 0], [1.0, 0, 0])   # one pair: exact
-    >>> est.round(6), rssd
+    >>> est.round(6) + 0.0, rssd
     (array([0.      , 0.      , 0.707107, 0.707107]), 0.0)
     """
     x = as_real_array(a, "a")
