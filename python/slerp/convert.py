@@ -104,7 +104,8 @@ def from_euler(seq: str, angles: Any, degrees: bool = False) -> np.ndarray:
     b = Batch(dt, {"angles": (a, (n,))})
     out = b.empty((4,))
     b.call(kernels(dt).from_euler_axes, out, b["angles"], seq, deg)
-    return b.shaped(out, (4,))
+    res: np.ndarray = b.shaped(out, (4,))
+    return res
 
 
 def as_euler(q: Any, seq: str, degrees: bool = False) -> np.ndarray:

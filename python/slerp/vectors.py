@@ -37,7 +37,7 @@ from slerp._array import (
     result_dtype,
 )
 from slerp.errors import DegenerateError, InvalidArgumentError, SlerpError
-from slerp.options import FORWARD_AXES
+from slerp.options import FORWARD_AXES, ForwardAxis
 
 __all__ = [
     "align_vectors",
@@ -105,16 +105,19 @@ def rotate(q: Any, v: Any, inverse: bool = False) -> np.ndarray:
     b = Batch(dt, {"q": (a, (4,)), "v": (x, (3,))})
     out = b.empty((3,))
     b.call(kernels(dt).rotate, out, b["q"], b["v"], inv)
-    return b.shaped(out, (3,))
+    res: np.ndarray = b.shaped(out, (3,))
+    return res
 
 
 def from_two_vectors(a: Any, b: Any) -> np.ndarray:
     """The shortest rotation taking the direction of ``a`` to the direction of ``b``.
 
-    The rotation about ``a × b`` by the angle between them, equal (as a rotation) to scipy's
-    ``Rotation.align_vectors([b], [a])[0]``, including its choice of half-turn for exactly
-    antiparallel vectors: about the unit axis perpendicular to ``b`` that is zero in ``b``'s
-    smallest component.
+    The rotation about ``a × b`` by the angle between them, equal (as a rotation, to 1e-12)
+    to scipy's ``Rotation.align_vectors([b], [a])[0]``, including its choice of half-turn for
+    exactly antiparallel vectors: about the unit axis perpendicular to ``b`` that is zero in
+    ``b``'s smallest component. (Within ~1e-6 rad of antiparallel the axis of the shortest
+    rotation is ill-conditioned and scipy's result maps ``a`` onto ``b`` only to ~1e-6; this
+    one does so to rounding.)
 
     Parameters
     ----------
@@ -157,10 +160,13 @@ def from_two_vectors(a: Any, b: Any) -> np.ndarray:
     bt = Batch(dt, {"a": (x, (3,)), "b": (y, (3,))})
     out = bt.empty((4,))
     bt.call(kernels(dt).from_two_vectors, out, bt["a"], bt["b"])
-    return bt.shaped(out, (4,))
+    res: np.ndarray = bt.shaped(out, (4,))
+    return res
 
 
-def look_rotation(forward: Any, up: Any = (0.0, 1.0, 0.0), forward_axis: str = "-z") -> np.ndarray:
+def look_rotation(
+    forward: Any, up: Any = (0.0, 1.0, 0.0), forward_axis: ForwardAxis = "-z"
+) -> np.ndarray:
     """The rotation that turns a body axis to ``forward``, with body +y as near ``up`` as it
     can be.
 
@@ -208,7 +214,8 @@ def look_rotation(forward: Any, up: Any = (0.0, 1.0, 0.0), forward_axis: str = "
     b = Batch(dt, {"forward": (f, (3,)), "up": (u, (3,))})
     out = b.empty((4,))
     b.call(kernels(dt).look_rotation, out, b["forward"], b["up"], ax)
-    return b.shaped(out, (4,))
+    res: np.ndarray = b.shaped(out, (4,))
+    return res
 
 
 def align_vectors(a: Any, b: Any, weights: Any = None) -> tuple[np.ndarray, float]:
@@ -294,14 +301,11 @@ def align_vectors(a: Any, b: Any, weights: Any = None) -> tuple[np.ndarray, floa
     out = np.empty((1, 4), dtype=dt)
     try:
         rssd = kernels(dt).align_vectors(out, xa, ya, wf)
-    except DegenerateError as e:
-        if getattr(e, "arg", None) == "a" and str(getattr(e, "detail", "")).startswith("and b"):
-            new = DegenerateError(f"a {e.detail}")  # type: ignore[attr-defined]
-            new.arg, new.index, new.detail = "a", None, e.detail  # type: ignore[attr-defined]
-            raise new from None
-        raise relocate(e, (n,), {"a": (n,), "b": (n,), "weights": (n,)}) from None
     except SlerpError as e:
-        raise relocate(e, (n,), {"a": (n,), "b": (n,), "weights": (n,)}) from None
+        own: dict[str, tuple[int, ...]] = {"a": (n,), "b": (n,), "weights": (n,)}
+        if isinstance(e, DegenerateError) and str(getattr(e, "detail", "")).startswith("and b"):
+            own["a"] = ()  # about the whole problem, not about a[0]: "a and b do not ..."
+        raise relocate(e, (n,), own) from None
     return out[0], float(rssd)
 
 
