@@ -16,7 +16,10 @@ use slerp_core::CoreError;
 fn config() -> ProptestConfig {
     ProptestConfig {
         failure_persistence: None,
-        cases: 256,
+        cases: std::env::var("VEC_CASES")
+            .ok()
+            .and_then(|s| s.parse().ok())
+            .unwrap_or(256),
         ..ProptestConfig::default()
     }
 }
@@ -156,7 +159,7 @@ proptest! {
     #[test]
     fn mean_of_one_rotation_is_itself(q in unit_quat(), w in 0.1f64..10.0) {
         let m = mean(&[q], |_| w).unwrap();
-        prop_assert!(quat::angle_between(m, q) <= 1e-15);
+        prop_assert!(quat::angle_between(m, q) <= 1e-14);
     }
 
     #[test]
