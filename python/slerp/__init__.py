@@ -59,6 +59,15 @@ from slerp.series import (
 )
 from slerp.tolerance import Tolerance, parse_tolerance
 from slerp.track import METHODS, Track
+from slerp.vectors import (
+    align_vectors,
+    from_two_vectors,
+    look_rotation,
+    magnitude,
+    mean,
+    random,
+    rotate,
+)
 
 __all__ = [
     "get_threads",
@@ -110,4 +119,11 @@ __all__ = [
     "slerp_nd",
     "to_scipy",
     "unflip",
+    "align_vectors",
+    "from_two_vectors",
+    "look_rotation",
+    "magnitude",
+    "mean",
+    "random",
+    "rotate",
 ]

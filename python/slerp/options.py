@@ -20,12 +20,14 @@ __all__ = [
     "EXTRAPOLATE",
     "FORMATS",
     "LENGTH_UNITS",
+    "FORWARD_AXES",
     "METHODS",
     "PATHS",
     "PLACEMENTS",
     "SAMPLE_BY",
     "SIMPLIFY_METHODS",
     "Extrapolate",
+    "ForwardAxis",
     "Method",
     "Path",
     "Placement",
@@ -48,6 +50,9 @@ Path = Literal["short", "oriented"]
 Placement = Literal["third", "literal"]
 #: How :meth:`slerp.Track.sample` spreads frames.
 SampleBy = Literal["time", "angle"]
+#: Which body axis :func:`slerp.look_rotation` turns towards ``forward`` (``"-z"``: cameras in
+#: glTF, three.js and OpenGL; ``"+z"``: glTF models).
+ForwardAxis = Literal["-z", "+z"]
 #: The methods key reduction (simplify) can target.
 SimplifyMethod = Literal["slerp", "squad", "bezier", "nlerp", "step"]
 
@@ -70,3 +75,4 @@ FORMATS: tuple[Format, ...] = get_args(Format)
 TEXT_FORMATS: tuple[TextFormat, ...] = get_args(TextFormat)
 ANGLE_UNITS: tuple[AngleUnit, ...] = get_args(AngleUnit)
 LENGTH_UNITS: tuple[LengthUnit, ...] = get_args(LengthUnit)
+FORWARD_AXES: tuple[ForwardAxis, ...] = get_args(ForwardAxis)
