@@ -252,7 +252,7 @@ def test_bare_install_script_says_to_install_the_cli_extra(bare_venv: Path, tmp_
 
 def test_cli_extra_gives_the_command_line(cli_venv: Path, tmp_path: Path) -> None:
     r = _check(_in(cli_venv, ["slerp", "--help"], tmp_path))
-    assert r.stdout.startswith("Usage: slerp [OPTIONS] COMMAND [ARGS]...")
+    assert r.stdout.startswith("Usage: slerp [OPTIONS] [COMMAND] [ARGS]...")
     for command in ("inspect", "resample", "simplify", "convert", "interpolate", "report"):
         assert re.search(rf"^\s+{command}\s", r.stdout, re.M), command
     r = _check(_in(cli_venv, ["slerp", "--version"], tmp_path))
