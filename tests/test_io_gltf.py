@@ -255,8 +255,8 @@ def make_gltf(tmp: Path, name: str, times, raw_out, ct: int, interp="LINEAR", ex
                 "componentType": 5126,
                 "count": len(times),
                 "type": "SCALAR",
-                "min": [float(np.min(np.float32(times)))],
-                "max": [float(np.max(np.float32(times)))],
+                "min": [float(np.nanmin(np.float32(times)))],
+                "max": [float(np.nanmax(np.float32(times)))],
             },
             {
                 "bufferView": 1,

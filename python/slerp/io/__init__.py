@@ -37,6 +37,7 @@ from typing import Any
 
 from slerp.io import _bvh, _gltf_read, _gltf_write, _table
 from slerp.io._atomic import transaction
+from slerp.io._files import read_regular
 from slerp.io._model import (
     UNIT_ERROR,
     CubicSplineTrack,
@@ -104,7 +105,7 @@ def read(path: Any, *, format: str | None = None) -> Document:
     """
     p = as_path(path)
     fmt = format_of(p, format)
-    data = p.read_bytes()
+    data = read_regular(p)
     if fmt in ("gltf", "glb"):
         if fmt == "gltf" and data[:4] == b"glTF":
             fmt = "glb"

@@ -35,7 +35,9 @@ from pathlib import Path
 import numpy as np
 
 from slerp.convert import from_euler
+from slerp.io._checks import check_tracks
 from slerp.io._euler import continuous_euler, is_tait_bryan
+from slerp.io._files import parse_float, parse_int
 from slerp.io._model import (
     Document,
     FormatError,
@@ -46,6 +48,11 @@ from slerp.io._model import (
 )
 
 _TOKEN = re.compile(r"\S+")
+#: a character that a plain ASCII number or whitespace does not have (then each value is
+#: checked with :func:`slerp.io._files.parse_float`, which refuses ``1_000`` and ``١٠``)
+_NOT_PLAIN = re.compile(r"[^0-9eE+\-. \t]")
+#: joints nested deeper than this are refused (real skeletons have about 30 levels)
+MAX_DEPTH = 256
 
 
 @dataclass
@@ -158,15 +165,19 @@ def parse(path: Path, data: bytes) -> tuple[Document, BvhSource]:
             if pos >= len(toks):
                 raise err(f"{what}: expected {n} numbers", line)
             try:
-                out.append(float(toks[pos][0]))
+                out.append(parse_float(toks[pos][0]))
             except ValueError:
                 raise err(f"{what}: {toks[pos][0]!r} is not a number", toks[pos][1]) from None
             pos += 1
         return out
 
-    def joint(parent: int | None) -> None:
+    def joint(parent: int | None, depth: int = 1) -> None:
         nonlocal pos, col
         kw, li, rest = toks[pos]
+        if depth > MAX_DEPTH:
+            raise err(
+                f"joints nested deeper than {MAX_DEPTH} levels (slerp's limit for a skeleton)", li
+            )
         pos += 1
         name = " ".join(r for r in rest if r != "{").strip()
         if not name:
@@ -181,7 +192,7 @@ def parse(path: Path, data: bytes) -> tuple[Document, BvhSource]:
             _, cli, _ = toks[pos]
             pos += 1
             try:
-                n = int(toks[pos][0])
+                n = parse_int(toks[pos][0])
             except (ValueError, IndexError):
                 raise err("CHANNELS must be followed by a count", cli) from None
             pos += 1
@@ -210,7 +221,7 @@ def parse(path: Path, data: bytes) -> tuple[Document, BvhSource]:
                 pos += 1
                 return
             if t == "JOINT":
-                joint(me)
+                joint(me, depth + 1)
             elif t == "END":
                 pos += 2  # End Site
                 need("{")
@@ -235,7 +246,7 @@ def parse(path: Path, data: bytes) -> tuple[Document, BvhSource]:
     if not m:
         raise err("expected 'Frames: N' after MOTION", min(li, len(lines) - 1))
     try:
-        declared = int(m.group(1))
+        declared = parse_int(m.group(1))
     except ValueError:
         raise err(f"'Frames:' needs a whole number, got {m.group(1)!r}", li) from None
     frames_line = li
@@ -244,7 +255,7 @@ def parse(path: Path, data: bytes) -> tuple[Document, BvhSource]:
     if not m:
         raise err("expected 'Frame Time: seconds' after 'Frames:'", min(li, len(lines) - 1))
     try:
-        ft = float(m.group(1))
+        ft = parse_float(m.group(1))
     except ValueError:
         raise err(f"'Frame Time:' needs a number, got {m.group(1)!r}", li) from None
     if not np.isfinite(ft) or ft <= 0:
@@ -264,9 +275,18 @@ def parse(path: Path, data: bytes) -> tuple[Document, BvhSource]:
         rows.append(parts)
     if not rows:
         raise err("no frame rows after 'Frame Time:'", frame_time_line)
+    if any(_NOT_PLAIN.search(lines[k]) for k in row_lines):
+        for k, parts in zip(row_lines, rows):
+            for c, p in enumerate(parts):
+                try:
+                    parse_float(p)
+                except ValueError:
+                    raise err(
+                        f"value {c + 1} ({_channel_name(joints, c)}) is {p!r}, not a number", k
+                    ) from None
     try:
         values = np.array(rows, dtype=np.float64)
-    except ValueError:
+    except ValueError:  # plain characters, yet not a number ("1e", "+-1"): find it
         for k, parts in zip(row_lines, rows):
             for c, p in enumerate(parts):
                 try:
@@ -275,7 +295,7 @@ def parse(path: Path, data: bytes) -> tuple[Document, BvhSource]:
                     raise err(
                         f"value {c + 1} ({_channel_name(joints, c)}) is {p!r}, not a number", k
                     ) from None
-        raise  # pragma: no cover
+        raise  # pragma: no cover - numpy and float agree on what a number is
     fin = np.isfinite(values)
     if not fin.all():
         r, c = map(int, np.argwhere(~fin)[0])
@@ -376,8 +396,26 @@ def _grid(doc: Document, tracks: list[RotationTrack], positions: list[PositionTr
 
 
 def _frame_time(t: np.ndarray, hint: float | None) -> float:
+    """The frame time of the grid ``t`` (``hint``, the document's, for a single frame), checked
+    positive and finite; a grid that does not start at 0 s gives a warning (BVH cannot hold
+    a start time)."""
+    ft = _grid_step(t, hint)
+    if not (np.isfinite(ft) and ft > 0):
+        raise FormatError(f"BVH 'Frame Time:' must be a positive number of seconds, got {ft!r}")
+    if t[0] != 0:
+        warnings.warn(
+            FormatWarning(
+                f"BVH frames start at 0 s: the tracks start at {t[0]:g} s and are written "
+                f"{t[0]:g} s earlier (the start time is dropped)"
+            ),
+            stacklevel=4,
+        )
+    return ft
+
+
+def _grid_step(t: np.ndarray, hint: float | None) -> float:
     if len(t) < 2:
-        return hint if hint else 1.0 / 30
+        return float(hint) if hint is not None else 1.0 / 30
     d = np.diff(t)
     dt = (t[-1] - t[0]) / (len(t) - 1)
     # evenly spaced up to float32 rounding of the times (a glTF stores them as float32)
@@ -408,6 +446,16 @@ def write(
         )
     src = doc.source if isinstance(doc.source, BvhSource) else None
     tracks = list(doc.tracks if tracks is None else tracks)
+    check_tracks(tracks, "bvh")
+    groups = list(dict.fromkeys(t.animation for t in tracks if t.animation is not None))
+    if len(groups) > 1:
+        warnings.warn(
+            FormatWarning(
+                f"BVH holds one clip: the animations {groups} are written as one and their "
+                f"names are dropped"
+            ),
+            stacklevel=3,
+        )
     if src is None:
         return _write_new(doc, tracks, euler)
     mine = {t.source["joint"]: t for t in tracks if t.source.get("bvh_src") is src}

@@ -34,6 +34,7 @@ from typing import Any
 
 import numpy as np
 
+from slerp.io._files import check_uri, load_json, read_regular, uri_problem
 from slerp.io._model import Document, FormatError, RotationTrack, normalise_keys, unique_names
 
 GLB_MAGIC = 0x46546C67
@@ -56,6 +57,22 @@ COMPONENT_NAMES = {
     5125: "UNSIGNED_INT",
     5126: "FLOAT",
 }
+#: the top-level arrays of objects of a glTF (checked on read: the writer relies on them)
+TOP_ARRAYS = (
+    "accessors",
+    "animations",
+    "buffers",
+    "bufferViews",
+    "cameras",
+    "images",
+    "materials",
+    "meshes",
+    "nodes",
+    "samplers",
+    "scenes",
+    "skins",
+    "textures",
+)
 NCOMP = {"SCALAR": 1, "VEC2": 2, "VEC3": 3, "VEC4": 4, "MAT2": 4, "MAT3": 9, "MAT4": 16}
 #: glTF interpolation names → slerp method names
 INTERPOLATIONS = {"LINEAR": "slerp", "STEP": "step", "CUBICSPLINE": "cubicspline"}
@@ -66,6 +83,24 @@ NORMALIZED = {
     5122: (32767.0, True),
     5123: (65535.0, False),
 }
+
+
+F32_MAX = float(np.finfo(np.float32).max)
+#: Accessor counts above this are refused (2**32 elements is beyond any real animation).
+MAX_COUNT = 1 << 32
+#: An accessor without a ``bufferView`` (zeros, perhaps with sparse values) may have at most
+#: this many components (count × components per element): its size is not bounded by the file.
+MAX_ZERO_COMPONENTS = 1 << 24
+
+
+def _is_int(x: Any) -> bool:
+    return isinstance(x, int) and not isinstance(x, bool)
+
+
+def _short(x: Any) -> str:
+    """``repr(x)``, cut to 60 characters (a 400-digit number, a huge list)."""
+    r = repr(x)
+    return r if len(r) <= 60 else r[:57] + "..."
 
 
 def decode_normalized(c: np.ndarray, component_type: int) -> np.ndarray:
@@ -115,7 +150,104 @@ class GltfSource:
         uri = b.get("uri")
         if uri is None:
             return "glb"
-        return "data" if str(uri).startswith("data:") else "external"
+        return "data" if isinstance(uri, str) and uri.startswith("data:") else "external"
+
+    def check_references(self) -> None:
+        """What every writer relies on, checked for the whole file when it is read: each
+        buffer's ``byteLength`` and ``uri``, each image's ``uri`` (an unsafe file URI is refused
+        here, before anything is opened), and the shape of the top level (arrays of objects)."""
+        for key in TOP_ARRAYS:
+            for i, v in enumerate(self.items(key)):
+                if not isinstance(v, dict):
+                    raise self.err("must be an object", f"{key}[{i}]")
+        for key in ("extensionsUsed", "extensionsRequired"):
+            if not all(isinstance(v, str) for v in self.items(key)):
+                raise self.err("must be an array of strings", key)
+        sc = self.json.get("scene")
+        if sc is not None and not (_is_int(sc) and 0 <= sc < len(self.items("scenes"))):
+            raise self.err(f"scene {_short(sc)} does not exist", "scene")
+        for i, b in enumerate(self.items("buffers")):
+            where = f"buffers[{i}]"
+            if not isinstance(b, dict):
+                raise self.err("must be an object", where)
+            n = b.get("byteLength")
+            if not _is_int(n) or n < 0:
+                raise self.err(f"byteLength must be a non-negative integer, got {n!r}", where)
+            uri = b.get("uri")
+            if uri is not None and not (isinstance(uri, str) and uri.startswith("data:")):
+                check_uri(uri, self.path.parent, self.path, where)
+        for i, im in enumerate(self.items("images")):
+            if not isinstance(im, dict):
+                raise self.err("must be an object", f"images[{i}]")
+            uri = im.get("uri")
+            if uri is not None and not (isinstance(uri, str) and uri.startswith("data:")):
+                check_uri(uri, self.path.parent, self.path, f"images[{i}]")
+        self._check_views_and_accessors()
+        for i, sc in enumerate(self.items("scenes")):
+            ns = sc.get("nodes", [])
+            if not isinstance(ns, list) or not all(_is_int(n) for n in ns):
+                raise self.err("nodes must be an array of node indices", f"scenes[{i}].nodes")
+
+    def _check_views_and_accessors(self) -> None:
+        """Every buffer view and accessor well-formed (types and indices; the bytes are
+        checked when an accessor is read): the writer renumbers and compacts them all."""
+        nbuf = len(self.items("buffers"))
+        nview = len(self.items("bufferViews"))
+
+        def nonneg(d: dict, key: str, where: str, default: Any = 0) -> None:
+            v = d.get(key, default)
+            if not _is_int(v) or v < 0:
+                raise self.err(f"{key} must be a non-negative integer, got {_short(v)}", where)
+
+        def ref(d: dict, key: str, n: int, what: str, where: str) -> None:
+            v = d.get(key)
+            if not _is_int(v) or not 0 <= v < n:
+                raise self.err(f"{key} {_short(v)} does not exist (the file has {n} {what})", where)
+
+        for i, v in enumerate(self.items("bufferViews")):
+            w = f"bufferViews[{i}]"
+            ref(v, "buffer", nbuf, "buffers", w)
+            nonneg(v, "byteOffset", w)
+            nonneg(v, "byteLength", w, None)
+            blen = self.items("buffers")[v["buffer"]].get("byteLength")
+            end = v.get("byteOffset", 0) + v["byteLength"]
+            if _is_int(blen) and end > blen:
+                raise self.err(
+                    f"bytes {v.get('byteOffset', 0)}..{end} lie outside buffer {v['buffer']} "
+                    f"(byteLength {blen})",
+                    w,
+                )
+            st = v.get("byteStride")
+            if st is not None and (not _is_int(st) or not 4 <= st <= 252):
+                raise self.err(f"byteStride {_short(st)} must be an integer in 4..252", w)
+        for i, a in enumerate(self.items("accessors")):
+            w = f"accessors[{i}]"
+            ct, typ, count = a.get("componentType"), a.get("type"), a.get("count")
+            if not _is_int(ct) or ct not in COMPONENTS:
+                raise self.err(f"componentType {_short(ct)} is not a glTF component type", w)
+            if not isinstance(typ, str) or typ not in NCOMP:
+                raise self.err(f"type {_short(typ)} is not a glTF accessor type", w)
+            if not _is_int(count) or count < 1:
+                raise self.err(f"count must be a positive integer, got {_short(count)}", w)
+            nonneg(a, "byteOffset", w)
+            if "bufferView" in a:
+                ref(a, "bufferView", nview, "bufferViews", w)
+            sp = a.get("sparse")
+            if sp is None:
+                continue
+            sw = w + ".sparse"
+            if not isinstance(sp, dict):
+                raise self.err("must be an object", sw)
+            if not _is_int(sp.get("count")) or sp["count"] < 1:
+                raise self.err(
+                    f"count must be a positive integer, got {_short(sp.get('count'))}", sw
+                )
+            for part in ("indices", "values"):
+                d = sp.get(part)
+                if not isinstance(d, dict):
+                    raise self.err("must be an object", f"{sw}.{part}")
+                ref(d, "bufferView", nview, "bufferViews", f"{sw}.{part}")
+                nonneg(d, "byteOffset", f"{sw}.{part}")
 
     def buffer(self, i: int) -> bytes:
         if i in self._buffers:
@@ -123,7 +255,7 @@ class GltfSource:
         where = f"buffers[{i}]"
         b = self.item("buffers", i, where)
         n = b.get("byteLength")
-        if not isinstance(n, int) or n < 0:
+        if not _is_int(n) or n < 0:
             raise self.err("byteLength must be a non-negative integer", where)
         uri = b.get("uri")
         if uri is None:
@@ -141,9 +273,11 @@ class GltfSource:
             except ValueError as e:
                 raise self.err(f"data URI is not valid base64 ({e})", where) from None
         else:
-            p = self.path.parent / urllib.parse.unquote(uri)
+            p = check_uri(uri, self.path.parent, self.path, where)
             try:
-                data = p.read_bytes()
+                data = read_regular(p, n, f"buffer file {uri!r}")
+            except FormatError as e:
+                raise self.err(e.detail, where) from None
             except OSError as e:
                 raise self.err(f"cannot read {uri!r}: {e.strerror or e}", where) from None
         if len(data) > n:
@@ -157,14 +291,13 @@ class GltfSource:
         return data
 
     def external_files(self) -> list[Path]:
+        """The files next to the glTF that it refers to (buffers and images with a safe URI)."""
         out = []
-        for i, b in enumerate(self.items("buffers")):
-            if isinstance(b, dict) and self.storage(i) == "external":
-                out.append(self.path.parent / urllib.parse.unquote(b["uri"]))
-        for im in self.items("images"):
-            uri = im.get("uri") if isinstance(im, dict) else None
-            if isinstance(uri, str) and not uri.startswith("data:"):
-                out.append(self.path.parent / urllib.parse.unquote(uri))
+        for key in ("buffers", "images"):
+            for b in self.items(key):
+                uri = b.get("uri") if isinstance(b, dict) else None
+                if uri_problem(uri, self.path.parent) is None:
+                    out.append(self.path.parent / urllib.parse.unquote(uri))
         return out
 
     # --- accessors ------------------------------------------------------------------------
@@ -177,8 +310,8 @@ class GltfSource:
         length = bv.get("byteLength")
         stride = bv.get("byteStride")
         for name, val in (("byteOffset", off), ("byteLength", length)):
-            if not isinstance(val, int) or val < 0:
-                raise self.err(f"{name} must be a non-negative integer", vw)
+            if not _is_int(val) or val < 0:
+                raise self.err(f"{name} must be a non-negative integer, got {_short(val)}", vw)
         data = self.buffer(self._index(buf, "buffers", vw + ".buffer"))
         if off + length > len(data):
             raise self.err(
@@ -197,12 +330,16 @@ class GltfSource:
         ct = a.get("componentType")
         typ = a.get("type")
         count = a.get("count")
-        if ct not in COMPONENTS:
-            raise self.err(f"componentType {ct!r} is not a glTF component type", aw)
-        if typ not in NCOMP:
-            raise self.err(f"type {typ!r} is not a glTF accessor type", aw)
-        if not isinstance(count, int) or count < 1:
-            raise self.err(f"count must be a positive integer, got {count!r}", aw)
+        if not _is_int(ct) or ct not in COMPONENTS:
+            raise self.err(f"componentType {_short(ct)} is not a glTF component type", aw)
+        if not isinstance(typ, str) or typ not in NCOMP:
+            raise self.err(f"type {_short(typ)} is not a glTF accessor type", aw)
+        if not _is_int(count) or count < 1:
+            raise self.err(f"count must be a positive integer, got {_short(count)}", aw)
+        if count > MAX_COUNT:
+            raise self.err(
+                f"count {_short(count)} is more than slerp reads ({MAX_COUNT})", aw + ".count"
+            )
         dt = COMPONENTS[ct]
         nc = NCOMP[typ]
         csize = dt.itemsize
@@ -211,22 +348,33 @@ class GltfSource:
             raise self.err("matrices of 1- or 2-byte components are not supported", aw)
         v = a.get("bufferView")
         if v is None:
+            if count * nc > MAX_ZERO_COMPONENTS:
+                raise self.err(
+                    f"count {count} of {typ} without a bufferView is {count * nc} components, "
+                    f"more than slerp's limit of {MAX_ZERO_COMPONENTS} for data the file does "
+                    f"not hold",
+                    aw + ".count",
+                )
             out = np.zeros((count, nc), dtype=dt)
         else:
             data, voff, vlen, stride = self._view_bytes(
                 self._index(v, "bufferViews", aw + ".bufferView"), aw
             )
             aoff = a.get("byteOffset", 0)
-            if not isinstance(aoff, int) or aoff < 0:
-                raise self.err("byteOffset must be a non-negative integer", aw)
+            if not _is_int(aoff) or aoff < 0:
+                raise self.err(f"byteOffset must be a non-negative integer, got {_short(aoff)}", aw)
             if (voff + aoff) % csize:
                 raise self.err(
                     f"data at byte {voff + aoff} is not aligned to its {csize}-byte components",
                     aw,
                 )
             step = elem if stride is None else stride
-            if not isinstance(step, int) or step < elem:
-                raise self.err(f"bufferView byteStride {stride!r} is smaller than an element", aw)
+            if not _is_int(step) or step < elem:
+                raise self.err(
+                    f"bufferView byteStride {_short(stride)} is not an integer of at least the "
+                    f"element size {elem}",
+                    aw,
+                )
             need = aoff + (count - 1) * step + elem
             if need > vlen:
                 raise self.err(
@@ -247,14 +395,18 @@ class GltfSource:
         if not isinstance(sp, dict):
             raise self.err("must be an object", sw)
         n = sp.get("count")
-        if not isinstance(n, int) or n < 1:
-            raise self.err("count must be a positive integer", sw)
+        if not _is_int(n) or n < 1:
+            raise self.err(f"count must be a positive integer, got {_short(n)}", sw)
+        if n > out.shape[0]:
+            raise self.err(f"count {n} is more than the accessor's count {out.shape[0]}", sw)
         idx, val = sp.get("indices"), sp.get("values")
         if not isinstance(idx, dict) or not isinstance(val, dict):
             raise self.err("needs 'indices' and 'values'", sw)
         ict = idx.get("componentType")
-        if ict not in (5121, 5123, 5125):
-            raise self.err(f"indices componentType {ict!r} must be an unsigned integer type", sw)
+        if not _is_int(ict) or ict not in (5121, 5123, 5125):
+            raise self.err(
+                f"indices componentType {_short(ict)} must be an unsigned integer type", sw
+            )
         ind = self._sparse_part(idx, n, 1, COMPONENTS[ict], sw + ".indices").reshape(-1)
         vals = self._sparse_part(val, n, nc, dt, sw + ".values")
         if (ind >= out.shape[0]).any():
@@ -267,6 +419,10 @@ class GltfSource:
         v = self._index(p.get("bufferView"), "bufferViews", where + ".bufferView")
         data, voff, vlen, _ = self._view_bytes(v, where)
         off = p.get("byteOffset", 0)
+        if not _is_int(off) or off < 0:
+            raise self.err(f"byteOffset must be a non-negative integer, got {_short(off)}", where)
+        if (voff + off) % dt.itemsize:
+            raise self.err(f"data at byte {voff + off} is not aligned to its components", where)
         need = off + n * nc * dt.itemsize
         if need > vlen:
             raise self.err(f"needs bytes {off}..{need} of bufferView {v}, which has {vlen}", where)
@@ -278,14 +434,17 @@ class GltfSource:
 
 def _parse_json(text: bytes, path: Path, where: str | None = None) -> dict[str, Any]:
     try:
-        j = json.loads(text.decode("utf-8-sig"))
+        decoded = text.decode("utf-8-sig")
     except UnicodeDecodeError as e:
         raise FormatError(
             f"the JSON is not UTF-8 ({e.reason} at byte {e.start})", path, where
         ) from None
-    except json.JSONDecodeError as e:
-        loc = f"line {e.lineno} column {e.colno}"
-        raise FormatError(f"invalid JSON at {loc}: {e.msg}", path, where) from None
+
+    def fail(msg: str, e: json.JSONDecodeError | None) -> FormatError:
+        loc = "" if e is None else f" at line {e.lineno} column {e.colno}"
+        return FormatError(f"invalid JSON{loc}: {msg}", path, where)
+
+    j = load_json(decoded, fail)
     if not isinstance(j, dict):
         raise FormatError("the top level of a glTF must be a JSON object", path, where)
     asset = j.get("asset")
@@ -302,7 +461,9 @@ def _parse_json(text: bytes, path: Path, where: str | None = None) -> dict[str, 
 def load(path: Path, data: bytes, container: str) -> GltfSource:
     """Parse a .gltf or .glb file's bytes (buffers are loaded when needed)."""
     if container == "gltf":
-        return GltfSource(path, "gltf", _parse_json(data, path), data)
+        src = GltfSource(path, "gltf", _parse_json(data, path), data)
+        src.check_references()
+        return src
     if len(data) < 12:
         raise FormatError(f"a GLB needs a 12-byte header, the file has {len(data)} bytes", path)
     magic, version, length = struct.unpack_from("<III", data, 0)
@@ -337,6 +498,7 @@ def load(path: Path, data: bytes, container: str) -> GltfSource:
         src.glb_bin = rest[0][1]
         rest = rest[1:]
     src.glb_extra_chunks = rest
+    src.check_references()
     return src
 
 
@@ -400,6 +562,9 @@ def _check_times(
                 for key, bad in (("min", lambda b: t < b), ("max", lambda b: t > b)):
                     lim = a.get(key)
                     if isinstance(lim, list) and len(lim) == 1 and isinstance(lim[0], (int, float)):
+                        if not abs(lim[0]) <= F32_MAX:
+                            msgs.append(f"{name}: {key} {_short(lim[0])} is not a float32 number")
+                            continue
                         b = float(np.float32(lim[0]))
                         tol = 1e-6 * max(1.0, abs(b))
                         out = bad(b - tol) if key == "min" else bad(b + tol)
@@ -462,6 +627,8 @@ def _rotation_keys(
 
 def read(src: GltfSource, fmt: str) -> Document:
     """The rotation tracks of every animation of a parsed glTF."""
+    for i in range(len(src.items("buffers"))):  # every buffer, as a writer needs them all
+        src.buffer(i)
     anims = src.items("animations")
     tracks: list[RotationTrack] = []
     names: list[str] = []
@@ -482,8 +649,10 @@ def read(src: GltfSource, fmt: str) -> Document:
             if not isinstance(s, dict):
                 raise src.err("must be an object", sw)
             interp = s.get("interpolation", "LINEAR")
-            if interp not in INTERPOLATIONS:
-                raise src.err(f"interpolation {interp!r} is not LINEAR, STEP or CUBICSPLINE", sw)
+            if not isinstance(interp, str) or interp not in INTERPOLATIONS:
+                raise src.err(
+                    f"interpolation {_short(interp)} is not LINEAR, STEP or CUBICSPLINE", sw
+                )
             probs = _Problems()
             inp = s.get("input")
             try:
@@ -492,7 +661,10 @@ def read(src: GltfSource, fmt: str) -> Document:
                 raise src.err(f"input: {e.detail}", sw) from None
             times[si] = _check_times(src, inp, sw, probs, time_cache)
             tprobs[si] = probs
-        aname = anim.get("name") or f"animation {ai}"
+        aname = anim.get("name")
+        if aname is not None and not isinstance(aname, str):
+            raise src.err(f"name must be a string, got {_short(aname)}", aw + ".name")
+        aname = aname or f"animation {ai}"
         for ci, ch in enumerate(channels):
             cw = f"{aw}.channels[{ci}]"
             if not isinstance(ch, dict) or not isinstance(ch.get("target"), dict):
@@ -514,10 +686,12 @@ def read(src: GltfSource, fmt: str) -> Document:
             t = times[si]
             n_times = None if t is None else len(t)
             if t is None:  # the count is still known when the values are bad
+                n_times = None
                 try:
-                    n_times = int(src.item("accessors", s["input"], sw)["count"])
-                except (FormatError, KeyError, TypeError, ValueError):
-                    n_times = None
+                    c = src.item("accessors", s["input"], sw).get("count")
+                    n_times = c if _is_int(c) else None
+                except FormatError:
+                    pass
             out = s.get("output")
             try:
                 src.item("accessors", out, sw + ".output")
@@ -527,7 +701,10 @@ def read(src: GltfSource, fmt: str) -> Document:
             if got is None:
                 raise src.err(_join(probs.items + tprobs[si].items), sw)
             vals, oacc = got
-            label = nd.get("name") or f"node {node}"
+            label = nd.get("name")
+            if label is not None and not isinstance(label, str):
+                raise src.err(f"name must be a string, got {_short(label)}", f"nodes[{node}].name")
+            label = label or f"node {node}"
             if interp == "CUBICSPLINE":
                 a_t, v, b_t = vals[0::3], vals[1::3], vals[2::3]
             else:
@@ -560,6 +737,7 @@ def read(src: GltfSource, fmt: str) -> Document:
                 out_tangents=b_t,
                 non_unit_keys=n_off,
                 max_norm_error=max_err,
+                animation=aname,
                 source={
                     "gltf": (ai, ci, si, node),
                     "input": s["input"],

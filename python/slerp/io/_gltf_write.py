@@ -45,6 +45,8 @@ from typing import Any
 
 import numpy as np
 
+from slerp.io._checks import check_tracks
+from slerp.io._files import read_regular, uri_problem
 from slerp.io._gltf_read import CHUNK_BIN, CHUNK_JSON, GLB_MAGIC, NORMALIZED, GltfSource
 from slerp.io._model import Document, FormatError, FormatWarning, RotationTrack
 
@@ -139,7 +141,8 @@ def _collect(mapper, j: dict) -> set:
     seen: set = set()
 
     def f(x):
-        seen.add(x)
+        if isinstance(x, int) and not isinstance(x, bool):  # an index (other values are kept)
+            seen.add(x)
         return x
 
     mapper(j, f)
@@ -221,11 +224,10 @@ def _align(n: int, a: int) -> int:
     return (n + a - 1) // a * a
 
 
-def _safe_relative(uri: str) -> bool:
-    if uri.startswith("data:") or "://" in uri:
-        return False
-    p = Path(urllib.parse.unquote(uri))
-    return not p.is_absolute() and ".." not in p.parts and str(p) not in ("", ".")
+def _safe_relative(uri: Any, base: Path | None = None) -> bool:
+    """Whether ``uri`` may name a file next to the glTF: the reader's rule
+    (:func:`slerp.io._files.uri_problem`), so the writer never writes what the reader refuses."""
+    return uri_problem(uri, base) is None
 
 
 class _Plan:
@@ -293,6 +295,7 @@ def write(
     src = doc.source if isinstance(doc.source, GltfSource) else None
     tracks = list(doc.tracks if tracks is None else tracks)
     mine = [t for t in tracks if src is not None and t.source.get("gltf_src") is src]
+    check_tracks(tracks, "gltf")
     changed = [t for t in mine if t.changed]
     new = [t for t in tracks if src is None or t.source.get("gltf_src") is not src]
     protect = {_resolve(p) for p in protect}
@@ -386,9 +389,14 @@ def write(
             scenes.append({"nodes": []})
             j.setdefault("scene", 0)
         scene = scenes[j.get("scene", 0) if isinstance(j.get("scene", 0), int) else 0]
-        anim = {"name": "slerp", "channels": [], "samplers": []}
-        anims.append(anim)
+        groups: dict[str, dict] = {}  # one new animation per animation name
+        users: dict[tuple[str, int], str] = {}
         for t in new:
+            group = t.animation or "slerp"
+            if group not in groups:
+                groups[group] = {"name": group, "channels": [], "samplers": []}
+                anims.append(groups[group])
+            anim = groups[group]
             label = t.target or t.name
             if label in by_name:
                 node = by_name[label]
@@ -396,6 +404,13 @@ def write(
                 nodes.append({"name": label})
                 node = by_name[label] = len(nodes) - 1
                 scene.setdefault("nodes", []).append(node)
+            if (group, node) in users:
+                raise FormatError(
+                    f"tracks {users[group, node]!r} and {t.name!r} both rotate node {label!r} "
+                    f"in animation {group!r}; glTF allows one rotation channel per node and "
+                    f"animation (give them different targets or animations)"
+                )
+            users[group, node] = t.name
             s: dict[str, Any] = {}
             anim["samplers"].append(s)
             anim["channels"].append(
@@ -611,7 +626,7 @@ def _buffer_uris(
             res.append(b.get("uri"))
             continue
         uri = b.get("uri") if st == "external" else None
-        if uri is not None and _safe_relative(uri):
+        if uri is not None and _safe_relative(uri, out.parent):
             target = _resolve(out.parent / urllib.parse.unquote(uri))
             if target not in protect and target not in taken and target != _resolve(out):
                 taken.add(target)
@@ -645,12 +660,12 @@ def _companions(
     if src is not None and _resolve(out.parent) != _resolve(src.path.parent):
         for k, im in enumerate(_dicts(j.get("images"))):
             uri = im.get("uri")
-            if not isinstance(uri, str) or uri.startswith("data:") or not _safe_relative(uri):
+            if not _safe_relative(uri, src.path.parent) or not _safe_relative(uri, out.parent):
                 continue
             p = src.path.parent / urllib.parse.unquote(uri)
             try:
-                data = p.read_bytes()
-            except OSError as e:
+                data = read_regular(p, None, f"image {uri!r}")
+            except (OSError, FormatError) as e:
                 warnings.warn(
                     FormatWarning(f"images[{k}]: cannot copy {uri!r} next to the output: {e}"),
                     stacklevel=4,

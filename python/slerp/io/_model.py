@@ -91,7 +91,8 @@ def normalise_keys(q: np.ndarray, describe) -> tuple[np.ndarray, int, float]:
     far = err > UNIT_ERROR
     if far.any():
         i = int(np.argmax(far))
-        raise describe(i, float(n[i]))
+        scale = float(np.max(np.abs(q[i]))) or 1.0  # |q| without overflow (1e300 is 1e300)
+        raise describe(i, float(np.linalg.norm(q[i] / scale)) * scale)
     count = int(np.count_nonzero(err > UNIT_COUNT))
     # normalise, except keys already unit to float64 rounding (so float64 files round-trip)
     out = np.where((err > 4e-16)[:, None], q / n[:, None], q)
@@ -138,6 +139,11 @@ class RotationTrack:
         The largest ``|‖q‖ − 1|`` read.
     source : dict
         Where the track lives in its file (format-specific), and what was read.
+    animation : str or None
+        The animation (clip) the track belongs to: the glTF animation's name (``"animation 2"``
+        for an unnamed one), the JSON ``animation`` field, the CSV ``animation`` column;
+        ``None`` where the file has none (BVH). A glTF written from tracks of other formats
+        gets one animation per name.
     """
 
     name: str
@@ -151,8 +157,14 @@ class RotationTrack:
     non_unit_keys: int = 0
     max_norm_error: float = 0.0
     source: dict[str, Any] = field(default_factory=dict, repr=False)
+    animation: str | None = None
 
     def __post_init__(self) -> None:
+        if self.animation is not None and not isinstance(self.animation, str):
+            raise InvalidArgumentError(
+                f"track {self.name!r}: animation must be a string or None, got "
+                f"{type(self.animation).__name__}"
+            )
         self.times = np.ascontiguousarray(self.times, dtype=np.float64).reshape(-1)
         self.rotations = np.ascontiguousarray(self.rotations, dtype=np.float64).reshape(-1, 4)
         if self.rotations.shape[0] != self.times.shape[0]:

@@ -62,7 +62,9 @@ from typing import Any
 import numpy as np
 
 from slerp.convert import from_euler
+from slerp.io._checks import check_tracks
 from slerp.io._euler import continuous_euler
+from slerp.io._files import load_json, parse_float
 from slerp.io._model import (
     TRACK_METHODS,
     Document,
@@ -98,7 +100,23 @@ class TableSource:
 
 
 def _num(s: str) -> float:
-    return float(s)
+    return parse_float(s)
+
+
+def _rows_of(lines: list[str], first: int, err):
+    """``(k, row)`` of the CSV ``lines`` (the k-th is line ``first + k``); a CSV syntax error
+    or a field longer than the csv module's limit is a :class:`FormatError` naming the line."""
+    reader = csv.reader(lines)
+    k = 0
+    while True:
+        try:
+            row = next(reader)
+        except StopIteration:
+            return
+        except csv.Error as e:
+            raise err(f"not a CSV line ({e})", first + reader.line_num - 1) from None
+        k = reader.line_num - 1
+        yield k, row
 
 
 # --- CSV ------------------------------------------------------------------------------------
@@ -118,7 +136,10 @@ def read_csv(path: Path, data: bytes) -> Document:
     hl = next((i for i, ln in enumerate(lines) if ln.strip()), None)
     if hl is None:
         raise err("the file is empty: it needs a header such as 'time,x,y,z,w'", 1)
-    header = [h.strip() for h in next(csv.reader([lines[hl]]))]
+    hrows = [r for _, r in _rows_of([lines[hl]], hl + 1, err)]
+    if not hrows:
+        raise err("the header is not a CSV line", hl + 1)
+    header = [h.strip() for h in hrows[0]]
     if len(set(header)) != len(header):
         dup = next(h for h in header if header.count(h) > 1)
         raise err(f"column {dup!r} appears twice in the header", hl + 1)
@@ -131,12 +152,12 @@ def read_csv(path: Path, data: bytes) -> Document:
         m = _EULER_COL.match(h)
         if m:
             eul[h] = m.groups()
-    known = {"time", "track", *quat, *eul}
+    known = {"time", "track", "animation", *quat, *eul}
     unknown = [h for h in header if h not in known]
     if unknown:
         raise err(
-            f"column {unknown[0]!r} is not part of the layout (time, track, x, y, z, w or "
-            f"euler_<SEQ>_<deg|rad>_<1|2|3>)",
+            f"column {unknown[0]!r} is not part of the layout (time, track, animation, x, y, "
+            f"z, w or euler_<SEQ>_<deg|rad>_<1|2|3>)",
             hl + 1,
         )
     if quat and eul:
@@ -164,16 +185,26 @@ def read_csv(path: Path, data: bytes) -> Document:
         raise err("the header names no rotation columns (x, y, z, w or euler_...)", hl + 1)
     tcol = idx["time"]
     kcol = idx.get("track")
+    acol = idx.get("animation")
+    anims: dict[str, tuple[str, int]] = {}  # track -> (its animation, the line that said it)
     n = len(header)
     groups: dict[str, list[tuple[int, float, list[float], str]]] = {}
-    reader = csv.reader(lines[hl + 1 :])
-    for k, row in enumerate(reader):
+    for k, row in _rows_of(lines[hl + 1 :], hl + 2, err):
         li = hl + 2 + k
         if not row or all(not c.strip() for c in row):
             continue
         if len(row) != n:
             raise err(f"{len(row)} fields, the header has {n}", li)
         name = row[kcol].strip() if kcol is not None else path.stem
+        if acol is not None:
+            a = row[acol].strip()
+            was = anims.setdefault(name, (a, li))
+            if was[0] != a:
+                raise err(
+                    f"track {name!r} is in animation {a!r} here but in {was[0]!r} on line "
+                    f"{was[1]}: a track belongs to one animation",
+                    li,
+                )
         vals = []
         for c in [tcol, *rot_cols]:
             s = row[c].strip()
@@ -216,6 +247,7 @@ def read_csv(path: Path, data: bytes) -> Document:
             rotations=q,
             method="slerp",
             target=name if kcol is not None else "",
+            animation=(anims[name][0] or None) if acol is not None else None,
             seq=seq,
             non_unit_keys=off,
             max_norm_error=mx,
@@ -275,13 +307,16 @@ def write_csv(
 ) -> bytes:
     tracks = list(doc.tracks if tracks is None else tracks)
     src = doc.source if isinstance(doc.source, TableSource) and doc.source.kind == "csv" else None
+    check_tracks(tracks, "csv")
     if euler is not None:
         _check_seq(euler, FormatError)
     if src is not None and euler is None:
         layout = src.layout
     else:
         layout = _layout(euler, degrees)
-    keep = src is not None and layout == src.layout
+    src_anim = src is not None and "animation" in [h.strip() for h in src.header.split(",")]
+    want_anim = any(t.animation is not None for t in tracks)
+    keep = src is not None and layout == src.layout and (src_anim or not want_anim)
     if keep and src is not None:
         mine = [t for t in tracks if t.source.get("table_src") is src]
         if len(mine) == len(tracks) == len(doc.tracks) and not any(t.changed for t in tracks):
@@ -296,7 +331,7 @@ def write_csv(
         hdr = next(csv.reader([src.header]))
         hdr = [h.strip() for h in hdr]
     else:
-        hdr = (["track"] if multi else []) + ["time"]
+        hdr = (["track"] if multi else []) + (["animation"] if want_anim else []) + ["time"]
         if layout[0] == "quat":
             hdr += ["x", "y", "z", "w"]
         else:
@@ -317,7 +352,7 @@ def write_csv(
             continue
         vals = _rows(t, layout)
         for i in range(len(t)):
-            rec = {"track": t.name, "time": _r(t.times[i])}
+            rec = {"track": t.name, "animation": t.animation or "", "time": _r(t.times[i])}
             rec.update({c: _r(v) for c, v in zip(rcols, vals[i])})
             w.writerow([rec[h] for h in hdr])
     return buf.getvalue().encode("utf-8")
@@ -342,8 +377,13 @@ def _array(x: Any, shape_tail: tuple[int, ...], where: str, err) -> np.ndarray:
             if isinstance(c, bool) or not isinstance(c, (int, float)):
                 bad_type = (i, c)
                 break
+            if isinstance(c, int) and not -1e308 < c < 1e308:
+                raise err("is not finite (an integer beyond float64)", f"{where}[{i}]")
         if bad_type:
-            raise err(f"{bad_type[1]!r} is not a number", f"{where}[{i}]")
+            r = repr(bad_type[1])
+            raise err(f"{r if len(r) <= 60 else r[:57] + '...'} is not a number", f"{where}[{i}]")
+    if not x:
+        return np.zeros((0,) + shape_tail)
     a = np.array(x, dtype=np.float64).reshape((len(x),) + shape_tail)
     fin = np.isfinite(a.reshape(len(x), -1)).all(axis=1)
     if not fin.all():
@@ -356,11 +396,16 @@ def read_json(path: Path, data: bytes) -> Document:
         return FormatError(msg, path, where)
 
     try:
-        top = json.loads(data.decode("utf-8-sig"))
+        text = data.decode("utf-8-sig")
     except UnicodeDecodeError as e:
         raise err(f"not UTF-8 text (byte {e.start})") from None
-    except json.JSONDecodeError as e:
-        raise FormatError(f"invalid JSON: {e.msg} (column {e.colno})", path, e.lineno) from None
+
+    def fail(msg: str, e: json.JSONDecodeError | None) -> FormatError:
+        if e is None:
+            return FormatError(f"invalid JSON: {msg}", path)
+        return FormatError(f"invalid JSON: {msg} (column {e.colno})", path, e.lineno)
+
+    top = load_json(text, fail)
     if not isinstance(top, dict) or not isinstance(top.get("tracks"), list):
         raise err('the top level must be an object with a "tracks" list (see slerp.io docs)')
     src = TableSource(path, data, "json", top=top)
@@ -373,7 +418,7 @@ def read_json(path: Path, data: bytes) -> Document:
         if not isinstance(name, str):
             raise err("name must be a string", w + ".name")
         method = d.get("method", "slerp")
-        if method not in TRACK_METHODS:
+        if not isinstance(method, str) or method not in TRACK_METHODS:
             raise err(f"method must be one of {list(TRACK_METHODS)}, got {method!r}", w + ".method")
         t = _array(d.get("times"), (), w + ".times", err)
         if len(t) == 0:
@@ -406,10 +451,10 @@ def read_json(path: Path, data: bytes) -> Document:
                 raise err("must be an object with seq, unit and angles", w + ".euler")
             seq = e.get("seq")
             unit = e.get("unit", "deg")
-            if not isinstance(seq, str):
+            if not isinstance(seq, str) or not re.fullmatch(r"[XYZxyz]{3}", seq):
                 raise err("seq must be a string such as 'ZYX'", w + ".euler.seq")
             _check_seq(seq, lambda m, _w=w: err(m, _w + ".euler.seq"))
-            if unit not in ("deg", "rad"):
+            if not isinstance(unit, str) or unit not in ("deg", "rad"):
                 raise err(f"unit must be 'deg' or 'rad', got {unit!r}", w + ".euler.unit")
             ev = _array(e.get("angles"), (3,), w + ".euler.angles", err)
             if len(ev) != len(t):
@@ -427,16 +472,22 @@ def read_json(path: Path, data: bytes) -> Document:
             raise err("a cubicspline track needs in_tangents and out_tangents", w)
         if method == "cubicspline" and len(t) < 2:
             raise err("a cubicspline track needs at least 2 keys", w)
+        anim = d.get("animation")
+        if anim is not None and not isinstance(anim, str):
+            raise err(f"animation must be a string, got {type(anim).__name__}", w + ".animation")
         target = d.get("target", "")
+        if not isinstance(target, str):
+            raise err(f"target must be a string, got {type(target).__name__}", w + ".target")
         tr = RotationTrack(
             name=name,
             times=t,
             rotations=q,
             method=method,
-            target=target if isinstance(target, str) else str(target),
+            target=target,
             seq=seq,
             non_unit_keys=off,
             max_norm_error=mx,
+            animation=anim,
             **tang,
             source={
                 "table_src": src,
@@ -456,6 +507,10 @@ def read_json(path: Path, data: bytes) -> Document:
 def _track_dict(t: RotationTrack, layout: tuple[str, ...], base: dict | None) -> dict:
     d: dict[str, Any] = copy.deepcopy(base) if base else {}
     d["name"] = t.name
+    if t.animation is not None:
+        d["animation"] = t.animation
+    else:
+        d.pop("animation", None)
     if t.target or "target" in d:
         d["target"] = t.target
     d["method"] = t.method
@@ -503,6 +558,7 @@ def write_json(
 ) -> bytes:
     tracks = list(doc.tracks if tracks is None else tracks)
     src = doc.source if isinstance(doc.source, TableSource) and doc.source.kind == "json" else None
+    check_tracks(tracks, "json")
     if euler is not None:
         _check_seq(euler, FormatError)
     if (
