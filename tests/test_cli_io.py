@@ -490,15 +490,16 @@ def test_a_failing_write_leaves_nothing(tmp_path, monkeypatch):
     import slerp.io._atomic as atomic
 
     calls = {"n": 0}
-    real = atomic.os.fsync
+    real = atomic._write_file
 
-    def flaky(fd):
-        calls["n"] += 1
-        if calls["n"] == 2:  # the second file of the write (.bin, then .gltf)
-            raise OSError(28, "No space left on device")
-        real(fd)
+    def flaky(path, data, mode):
+        if str(path).endswith(".tmp"):  # a file of the write, not the journal
+            calls["n"] += 1
+            if calls["n"] == 2:  # the second file of the write (.bin, then .gltf)
+                raise OSError(28, "No space left on device")
+        real(path, data, mode)
 
-    monkeypatch.setattr(atomic.os, "fsync", flaky)
+    monkeypatch.setattr(atomic, "_write_file", flaky)
     res = run("convert", FOX, "-o", tmp_path / "fox.gltf", ok=False)
     assert res.exit_code == 1 and "No space left" in res.stderr
     assert list(tmp_path.iterdir()) == []

@@ -36,7 +36,7 @@ from pathlib import Path
 from typing import Any
 
 from slerp.io import _bvh, _gltf_read, _gltf_write, _table
-from slerp.io._atomic import transaction
+from slerp.io._atomic import recover, transaction
 from slerp.io._files import read_regular
 from slerp.io._model import (
     UNIT_ERROR,
@@ -105,6 +105,7 @@ def read(path: Any, *, format: str | None = None) -> Document:
     """
     p = as_path(path)
     fmt = format_of(p, format)
+    recover(p.parent)  # finish or undo a write to this folder that was killed midway
     data = read_regular(p)
     if fmt in ("gltf", "glb"):
         if fmt == "gltf" and data[:4] == b"glTF":

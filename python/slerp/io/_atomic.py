@@ -1,15 +1,74 @@
-"""Atomic writes: every output goes to a temporary file in its own directory and is renamed
-into place (``os.replace``) only once every file of the write is complete, so a failure never
-leaves a half-written output, and never touches an existing file that was not to be replaced.
+"""Atomic writes of one file or of several together (a ``.gltf`` and its ``.bin``).
+
+A :class:`Transaction` first *prepares* every file: a journal ``.slerp-<id>.prepare`` in the
+first target's folder lists the plan, then each file's bytes go to a temporary
+``.<name>.slerp-<id>.tmp`` next to its target (mode as the target has, or ``0666 & ~umask``
+for a new file, like any other file the user writes) and are flushed to disk. Only when all
+are complete does the journal become ``.slerp-<id>.journal`` (the commit point); each target
+that exists is hard-linked to ``.<name>.slerp-<id>.bak`` and the temporaries are renamed into
+place (``os.replace``). Then the backups and the journal are removed.
+
+Any failure before the commit point removes the temporaries and leaves every target as it
+was; a failure while renaming puts the old targets back from their backups (and removes new
+ones) — all files or none. A process killed in the middle (SIGKILL, power loss) leaves its
+journal: the next transaction in that folder, and the next :func:`slerp.io.read` of a file
+there, first *recovers* it (:func:`recover`) — a prepared write is removed, a committed one
+is completed — so no temporary survives the next run and the targets are all old or all new.
+The ``<id>`` holds the writer's process id; a journal of a process still running is left alone.
 """
 
 from __future__ import annotations
 
 import contextlib
+import json
 import os
-import tempfile
+import secrets
+import shutil
 from collections.abc import Iterator
 from pathlib import Path
+
+_PREFIX = ".slerp-"
+
+
+def _umask() -> int:
+    m = os.umask(0)
+    os.umask(m)
+    return m
+
+
+def _fsync_dir(d: Path) -> None:
+    with contextlib.suppress(OSError):
+        fd = os.open(d, os.O_RDONLY)
+        try:
+            os.fsync(fd)
+        finally:
+            os.close(fd)
+
+
+def _alive(pid: int) -> bool:
+    if pid == os.getpid():
+        return True
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except OSError:  # exists, owned by someone else
+        return True
+    return True
+
+
+def _write_file(path: Path, data: bytes, mode: int) -> None:
+    fd = os.open(path, os.O_WRONLY | os.O_CREAT | os.O_EXCL | getattr(os, "O_BINARY", 0), 0o600)
+    try:
+        with contextlib.suppress(OSError):
+            os.fchmod(fd, mode)
+        view = memoryview(data)
+        while view:
+            n = os.write(fd, view)
+            view = view[n:]
+        os.fsync(fd)
+    finally:
+        os.close(fd)
 
 
 class Transaction:
@@ -17,53 +76,175 @@ class Transaction:
     target; :meth:`commit` renames them all into place; :meth:`abort` removes them."""
 
     def __init__(self) -> None:
-        self._staged: list[tuple[Path, Path]] = []
+        self.id = f"{os.getpid()}-{secrets.token_hex(4)}"
+        self._staged: list[dict] = []  # target, tmp, bak, existed
+        self._journal: Path | None = None
         self.written: list[Path] = []
+
+    def _entry(self, path: Path) -> dict:
+        d = path.parent if str(path.parent) else Path(".")
+        return {
+            "target": str(path.absolute()),
+            "tmp": str((d / f".{path.name}{_PREFIX}{self.id}.tmp").absolute()),
+            "bak": str((d / f".{path.name}{_PREFIX}{self.id}.bak").absolute()),
+            "existed": path.exists(),
+        }
+
+    def _write_journal(self, state: str) -> None:
+        assert self._journal is not None
+        new = self._journal.with_suffix("." + state)
+        tmp = self._journal.with_suffix(f".{state}-tmp")
+        _write_file(tmp, json.dumps(self._staged).encode("utf-8"), 0o600)
+        os.replace(tmp, new)
+        if new != self._journal:
+            with contextlib.suppress(FileNotFoundError):
+                os.unlink(self._journal)
+        self._journal = new
+        _fsync_dir(new.parent)
 
     def add(self, path: Path, data: bytes) -> None:
         path = Path(path)
         d = path.parent if str(path.parent) else Path(".")
+        if self._journal is None:
+            recover(d)
+            self._journal = (d / f"{_PREFIX}{self.id}.prepare").absolute()
+        e = self._entry(path)
+        self._staged.append(e)
         try:
-            fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=d)
-        except OSError as e:  # name the file the user asked for, not the temporary one
-            raise OSError(e.errno, e.strerror, str(path)) from None
-        try:
-            with os.fdopen(fd, "wb") as f:
-                f.write(data)
-                f.flush()
-                os.fsync(f.fileno())
-        except OSError as e:
-            with contextlib.suppress(OSError):
-                os.unlink(tmp)
-            raise OSError(e.errno, e.strerror, str(path)) from None
+            self._write_journal("prepare")
+            st = path.stat() if e["existed"] else None
+            mode = (st.st_mode & 0o7777) if st is not None else (0o666 & ~_umask())
+            _write_file(Path(e["tmp"]), data, mode)
+        except OSError as err:  # name the file the user asked for, not the temporary one
+            self.abort()
+            raise OSError(err.errno, err.strerror, str(path)) from None
         except BaseException:
-            with contextlib.suppress(OSError):
-                os.unlink(tmp)
+            self.abort()
             raise
-        self._staged.append((Path(tmp), path))
 
     def commit(self) -> None:
-        for tmp, path in self._staged:
-            if path.exists():
-                with contextlib.suppress(OSError):
-                    os.chmod(tmp, path.stat().st_mode & 0o7777)
-            else:
-                with contextlib.suppress(OSError):
-                    umask = os.umask(0)
-                    os.umask(umask)
-                    os.chmod(tmp, 0o666 & ~umask)
-            try:
-                os.replace(tmp, path)
-            except OSError as e:
-                raise OSError(e.errno, e.strerror, str(path)) from None
-            self.written.append(path)
+        if not self._staged:
+            return
+        try:
+            for e in self._staged:
+                e["existed"] = os.path.lexists(e["target"])
+            self._write_journal("journal")  # the commit point
+        except BaseException:
+            self.abort()
+            raise
+        done: list[dict] = []
+        try:
+            for e in self._staged:
+                if e["existed"]:
+                    _backup(e["target"], e["bak"])
+            for e in self._staged:
+                try:
+                    os.replace(e["tmp"], e["target"])
+                except OSError as err:
+                    raise OSError(err.errno, err.strerror, e["target"]) from None
+                done.append(e)
+        except BaseException:
+            self._write_journal("rollback")
+            _roll_back(self._staged)
+            self._finish()
+            raise
+        for d in {Path(e["target"]).parent for e in self._staged}:
+            _fsync_dir(d)
+        self.written = [Path(e["target"]) for e in self._staged]
+        _clean(self._staged)
+        self._finish()
+
+    def _finish(self) -> None:
+        if self._journal is not None:
+            with contextlib.suppress(FileNotFoundError):
+                os.unlink(self._journal)
+        self._journal = None
         self._staged = []
 
     def abort(self) -> None:
-        for tmp, _ in self._staged:
+        for e in self._staged:
+            for k in ("tmp", "bak"):
+                with contextlib.suppress(FileNotFoundError):
+                    os.unlink(e[k])
+        self._finish()
+
+
+def _backup(target: str, bak: str) -> None:
+    """``bak``: the old ``target`` — a hard link, or a copy where links are not supported."""
+    try:
+        os.link(target, bak, follow_symlinks=False)
+    except OSError:
+        shutil.copy2(target, bak, follow_symlinks=False)
+
+
+def _clean(entries: list[dict]) -> None:
+    for e in entries:
+        for k in ("tmp", "bak"):
+            with contextlib.suppress(FileNotFoundError):
+                os.unlink(e[k])
+
+
+def _roll_back(entries: list[dict]) -> None:
+    """Every target as it was: old ones back from their backups, new ones removed."""
+    for e in entries:
+        if os.path.lexists(e["tmp"]):  # never renamed
+            os.unlink(e["tmp"])
+            if e["existed"] and os.path.lexists(e["bak"]):
+                os.unlink(e["bak"])
+        elif e["existed"]:
+            if os.path.lexists(e["bak"]):
+                os.replace(e["bak"], e["target"])
+        else:
+            with contextlib.suppress(FileNotFoundError):
+                os.unlink(e["target"])
+
+
+def _roll_forward(entries: list[dict]) -> None:
+    """Finish a committed write: rename what is left, remove the backups."""
+    for e in entries:
+        if os.path.lexists(e["tmp"]):
+            os.replace(e["tmp"], e["target"])
+    _clean(entries)
+
+
+def recover(folder: Path) -> None:
+    """Finish or undo the writes in ``folder`` whose process died (see the module's text);
+    remove stray temporaries of dead writers."""
+    folder = Path(folder) if str(folder) else Path(".")
+    try:
+        names = os.listdir(folder)
+    except OSError:
+        return
+    for name in names:
+        if not name.startswith(_PREFIX):
+            continue
+        stem, _, state = name[len(_PREFIX) :].rpartition(".")
+        pid = stem.split("-", 1)[0]
+        if not pid.isdigit() or _alive(int(pid)):
+            continue
+        j = folder / name
+        if state not in ("prepare", "journal", "rollback"):
             with contextlib.suppress(OSError):
-                os.unlink(tmp)
-        self._staged = []
+                os.unlink(j)  # a journal's own temporary
+            continue
+        try:
+            entries = json.loads(j.read_bytes())
+            if state == "journal":
+                _roll_forward(entries)
+            elif state == "rollback":
+                _roll_back(entries)
+            else:
+                _clean(entries)
+            os.unlink(j)
+        except (OSError, ValueError, KeyError, TypeError):
+            continue  # left for a later run (a folder not writable now, a damaged journal)
+    for name in names:  # temporaries whose journal is gone (older slerp, a cleaned journal)
+        if name.startswith(".") and (name.endswith(".tmp") or name.endswith(".bak")):
+            tag = name[:-4].rpartition(_PREFIX)[2]
+            pid = tag.split("-", 1)[0]
+            if _PREFIX in name and pid.isdigit() and not _alive(int(pid)):
+                with contextlib.suppress(OSError):
+                    os.unlink(folder / name)
 
 
 @contextlib.contextmanager
@@ -76,3 +257,12 @@ def transaction() -> Iterator[Transaction]:
         tx.abort()
         raise
     tx.commit()
+
+
+def write_atomic(path: Path, data: bytes) -> None:
+    """One file, atomically, with the mode a plain write would give it."""
+    with transaction() as tx:
+        tx.add(Path(path), data)
+
+
+__all__ = ["Transaction", "recover", "transaction", "write_atomic"]

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import os
 import re
-import tempfile
 import time
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
@@ -131,16 +130,12 @@ def _extra_tracks(tracks: Any) -> dict[str, tuple[str, sl.Track]]:
 
 
 def _write_atomic(path: Path, text: str) -> int:
+    """Write ``text`` atomically, with the mode a plain write gives (``0666 & ~umask``)."""
+    from slerp.io._atomic import write_atomic
+
     path.parent.mkdir(parents=True, exist_ok=True)
     data = text.encode("utf-8")
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "wb") as f:
-            f.write(data)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    write_atomic(path, data)
     return len(data)
 
 
