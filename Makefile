@@ -37,12 +37,37 @@ test: $(VENV)/.dev build test-rust test-python
 test-rust: check-tools
 	cargo test -p slerp-core --release
 
-test-python: $(VENV)/.dev build browser
+test-python: $(VENV)/.dev build browser gltf-validator
 	$(PY) -m pytest
 
 # The browser of the report's end-to-end test (tests/test_report_browser.py): Debian's chromium,
 # installed when /usr/bin/chromium is missing (as root, with apt-get; no browser download).
 # If it cannot be installed: a loud message, and the test skips (it fails under CI=true).
+# The Khronos glTF-Validator (npm package gltf-validator, pinned in tools/gltf-validator's
+# package-lock.json): every glTF / GLB the tests write is validated with it
+# (tests/gltf_validator.py). `npm ci` installs exactly the lock file (from npm's cache when
+# offline); if node or the package is missing the validator tests skip (they fail under CI=true).
+VALIDATOR := tools/gltf-validator
+.PHONY: gltf-validator
+gltf-validator: $(VALIDATOR)/node_modules/.package-lock.json
+
+$(VALIDATOR)/node_modules/.package-lock.json: $(VALIDATOR)/package-lock.json
+	@if command -v npm >/dev/null 2>&1; then \
+	  cd $(VALIDATOR) && npm ci --no-audit --no-fund --prefer-offline -q || \
+	  echo "!! npm ci failed: the glTF-Validator tests will be SKIPPED (FAIL under CI=true)" >&2; \
+	else \
+	  echo "!! npm not found: the glTF-Validator tests will be SKIPPED (FAIL under CI=true)" >&2; \
+	fi
+
+# Long fuzzing of every reader (>= 10^6 mutated files; FUZZ_CASES, FUZZ_SEED, FUZZ_JOBS):
+# prints the counts by outcome and fails if any outcome is not a read or a FormatError.
+FUZZ_CASES ?= 1000000
+FUZZ_SEED  ?= 1
+FUZZ_JOBS  ?= 2
+.PHONY: fuzz
+fuzz: build
+	$(PY) tests/fuzz_readers.py --cases $(FUZZ_CASES) --seed $(FUZZ_SEED) --jobs $(FUZZ_JOBS)
+
 .PHONY: browser
 browser:
 	@if [ ! -x /usr/bin/chromium ] && [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null 2>&1; then \

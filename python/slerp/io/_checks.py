@@ -43,26 +43,28 @@ def _check_track(t: RotationTrack, what: str) -> None:
     fin = np.isfinite(t.times)
     if not fin.all():
         i = int(np.argmax(~fin))
-        raise FormatError(f"{name}: time {i} is {t.times[i]} (not finite)")
+        raise FormatError(f"{name}: time {i} is {float(t.times[i])} (not finite)")
     d = np.diff(t.times)
     if (d <= 0).any():
         i = int(np.argmax(d <= 0)) + 1
         rel = "equal to" if d[i - 1] == 0 else "before"
         raise FormatError(
-            f"{name}: time {i} ({t.times[i]!r}) is {rel} time {i - 1} ({t.times[i - 1]!r}); "
-            f"times must strictly increase"
+            f"{name}: time {i} ({float(t.times[i])!r}) is {rel} time {i - 1} "
+            f"({float(t.times[i - 1])!r}); times must strictly increase"
         )
     if what == "glTF":
         big = np.abs(t.times) > F32_MAX
         if big.any():
             i = int(np.argmax(big))
             raise FormatError(
-                f"{name}: time {i} ({t.times[i]!r} s) does not fit glTF's float32 times "
+                f"{name}: time {i} ({float(t.times[i])!r} s) does not fit glTF's float32 times "
                 f"(at most {F32_MAX:.7g})"
             )
         if (t.times < 0).any():
             i = int(np.argmax(t.times < 0))
-            raise FormatError(f"{name}: time {i} is negative ({t.times[i]!r}); glTF times are >= 0")
+            raise FormatError(
+                f"{name}: time {i} is negative ({float(t.times[i])!r}); glTF times are >= 0"
+            )
     q = t.rotations
     bad = ~np.isfinite(q).all(axis=1)
     if bad.any():
