@@ -22,8 +22,11 @@ tracks) in any of the formats; written back to its own format, a document keeps 
 it does not model (see each format's module) and re-encodes only the tracks that changed —
 with no change at all the output is the input, byte for byte. Formats come from the
 extension (``.gltf``, ``.glb``, ``.bvh``, ``.csv``, ``.json``) unless ``format=`` says.
-Writes are atomic: temporary files in the target directory, renamed into place once all are
-complete.
+Writes are atomic, all files or none (:mod:`slerp.io._atomic`): temporary files next to
+their targets, renamed into place once all are complete; a write killed midway is completed
+or undone by the next write to, or read from, that folder. Readers read regular files only
+and never outside a glTF's folder (:mod:`slerp.io._files`); every problem of a file is a
+:class:`FormatError` naming where it is.
 
 Modules: :mod:`slerp.io._gltf_read` / :mod:`slerp.io._gltf_write` (glTF), :mod:`slerp.io._bvh`
 (BVH, including the channel-order convention), :mod:`slerp.io._table` (the CSV and JSON

@@ -6,8 +6,9 @@ numbers per frame. Each joint with three rotation channels gives one rotation tr
 after the joint, at times ``i · frame_time``; position channels (the root translation) are
 kept as :class:`~slerp.io.PositionTrack`\\ s. CRLF line endings are fine; a ``Frames:`` count
 that disagrees with the rows present gives a :class:`~slerp.io.FormatWarning` and the rows
-are used. A row with the wrong number of values, a value that is not a number, a non-finite
-value, a joint with one or two rotation channels are errors naming the line.
+are used (the count never sizes an allocation). A row with the wrong number of values, a
+value that is not an ASCII number, a non-finite value, a joint with one or two rotation
+channels, joints nested more than :data:`MAX_DEPTH` levels are errors naming the line.
 
 **Channel order.** A joint's rotation channels, in file order, are its *intrinsic* Euler
 sequence in slerp's (scipy's) naming: ``CHANNELS 3 Zrotation Xrotation Yrotation`` means
@@ -23,6 +24,9 @@ whole turns between frames, with up to 6 decimals. New frames (a new frame grid:
 and the positions, must then share it, uniform from time 0) are rows joined by the file's
 separator and line ending. A document from another format becomes a BVH whose ``ROOT`` is the
 one track, or a ``ROOT root`` with no channels holding one joint per track, all offsets 0.
+BVH frames start at 0 s and a file holds one clip: tracks that start later, or that come
+from several animations, are written with a :class:`~slerp.io.FormatWarning` naming what is
+dropped; a frame time that is not positive is refused.
 """
 
 from __future__ import annotations

@@ -3,8 +3,15 @@
 
 * Containers: a ``.glb``'s header, JSON chunk and BIN chunk are checked against their
   declared lengths (a truncated file names the byte counts); unknown chunks are kept.
-  Buffers are loaded when first needed: ``data:`` URIs (base64) or files relative to the
-  ``.gltf``.
+  Buffers are loaded when the file is read: ``data:`` URIs (base64) or files relative to
+  the ``.gltf``. A file URI that is absolute, has a ``..`` segment (also percent-encoded), a
+  NUL, a scheme, or leads out of the ``.gltf``'s folder through a symbolic link is refused
+  before anything is opened (one rule with the writer: :func:`slerp.io._files.uri_problem`);
+  a buffer file must be a regular file, and at most ``byteLength`` bytes of it are read.
+* Limits (memory bounded by the file): every buffer view and accessor is checked on read
+  (types, indices, extents within their buffer); an accessor without a ``bufferView`` holds
+  at most :data:`MAX_ZERO_COMPONENTS` components and any accessor at most :data:`MAX_COUNT`
+  elements; JSON at most 128 levels deep, without ``NaN`` / ``Infinity``.
 * Accessors: FLOAT and the normalised integer types, decoded with the specification's
   formulas (``f = max(c / 127, −1)`` for BYTE, ``c / 255`` for UNSIGNED_BYTE,
   ``max(c / 32767, −1)`` for SHORT, ``c / 65535`` for UNSIGNED_SHORT); ``byteStride``;
@@ -182,6 +189,9 @@ class GltfSource:
             uri = im.get("uri")
             if uri is not None and not (isinstance(uri, str) and uri.startswith("data:")):
                 check_uri(uri, self.path.parent, self.path, f"images[{i}]")
+            v = im.get("bufferView")
+            if v is not None and not (_is_int(v) and 0 <= v < len(self.items("bufferViews"))):
+                raise self.err(f"bufferView {_short(v)} does not exist", f"images[{i}]")
         self._check_views_and_accessors()
         for i, sc in enumerate(self.items("scenes")):
             ns = sc.get("nodes", [])

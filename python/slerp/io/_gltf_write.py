@@ -490,16 +490,19 @@ def _special_view_refs(j: dict) -> set:
         if isinstance(sp, dict):
             for part in ("indices", "values"):
                 if isinstance(sp.get(part), dict):
-                    out.add(sp[part].get("bufferView"))
+                    v = sp[part].get("bufferView")
+                    out.add(v if isinstance(v, int) else None)
     for im in _dicts(j.get("images")):
-        out.add(im.get("bufferView"))
+        v = im.get("bufferView")
+        out.add(v if isinstance(v, int) else None)
     for m in _dicts(j.get("meshes")):
         for p in _dicts(m.get("primitives")):
             ext = p.get("extensions")
             d = ext.get("KHR_draco_mesh_compression") if isinstance(ext, dict) else None
             if isinstance(d, dict):
-                out.add(d.get("bufferView"))
-    return out
+                v = d.get("bufferView")
+                out.add(v if isinstance(v, int) else None)
+    return {x for x in out if isinstance(x, int) and not isinstance(x, bool)}
 
 
 def _trim_views(

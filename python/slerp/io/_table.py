@@ -7,6 +7,8 @@ A header line, then one line per key. Columns, by name (any order):
 * ``time`` — seconds; strictly increasing within a track;
 * ``track`` — optional: the track's name, for several tracks in one file (their rows may be
   interleaved); without it the file holds one track named after the file;
+* ``animation`` — optional: the animation (clip) each track belongs to (one per track; empty
+  for none), so that a glTF's animations survive a trip through CSV;
 * the rotation, either ``x, y, z, w`` — a quaternion, scalar last (``w, x, y, z`` column order
   is fine, the names decide) — or three Euler-angle columns
   ``euler_<SEQ>_<deg|rad>_1``, ``..._2``, ``..._3``: angle k of sequence ``SEQ`` in scipy's
@@ -19,8 +21,9 @@ Example::
     hip,0.5,0,0,0.7071067811865476,0.7071067811865476
 
 Any other column, a line with the wrong number of fields, a value that is not a finite
-number, a time that does not increase, a quaternion further than
-:data:`slerp.io.UNIT_ERROR` from unit length: an error naming the line. Blank lines are
+number (ASCII digits only: no ``1_000``, no Arabic-Indic digits), a time that does not
+increase, a quaternion further than :data:`slerp.io.UNIT_ERROR` from unit length: an error
+naming the line. Blank lines are
 skipped. The method is not recorded (tracks read from CSV declare ``"slerp"``).
 
 JSON layout
@@ -35,11 +38,17 @@ JSON layout
        "euler": {"seq": "ZYX", "unit": "deg", "angles": [[0, 0, 0], [90, 0, 0]]}}
     ]}
 
-``name`` (default ``"track <i>"``), ``target`` and ``method`` (any of slerp's track methods,
+``name`` (default ``"track <i>"``), ``animation`` (the clip it belongs to), ``target`` and
+``method`` (any of slerp's track methods,
 or ``"cubicspline"`` with ``in_tangents`` and ``out_tangents``, lists of (x, y, z, w)) are
 optional; exactly one of ``rotations`` and ``euler`` is required. Other keys, at the top or in
 a track, are kept when the file is written back. Errors name the JSON path
 (``tracks[0].rotations[3]``) or the line and column of a syntax error.
+
+JSON is parsed strictly (``NaN`` and ``Infinity`` are not JSON) and at most
+:data:`slerp.io._files.MAX_JSON_DEPTH` levels deep. Writers refuse what the readers would
+(:mod:`slerp.io._checks`: non-finite or non-unit keys, times that do not strictly increase,
+empty tracks, two CSV tracks of one name) before anything is written.
 
 Writing: numbers as Python's shortest round-trip form (``repr``), so float64 values survive
 exactly; a file read and written back without change is byte-identical, and the lines (CSV) or
