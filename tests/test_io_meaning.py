@@ -47,24 +47,28 @@ def test_fox_keeps_its_animations_through_csv(tmp_path):
     fox = sio.read(FOX)
     sio.write(tmp_path / "fox.csv", fox)
     header = (tmp_path / "fox.csv").read_text().splitlines()[0]
-    assert header.split(",")[:3] == ["track", "animation", "time"]
+    assert header.split(",")[:4] == ["track", "animation", "target", "time"]
     back = sio.read(tmp_path / "fox.csv")
     assert [t.animation for t in back.tracks] == [t.animation for t in fox.tracks]
+    assert [t.target for t in back.tracks] == [t.target for t in fox.tracks]
     sio.write(tmp_path / "fox.glb", back)
     assert_valid([tmp_path / "fox.glb"])
     again = sio.read(tmp_path / "fox.glb")
     assert sorted({t.animation for t in again.tracks}) == ["Run", "Survey", "Walk"]
+    assert {t.target for t in again.tracks} == {t.target for t in fox.tracks}  # same joints
 
 
 def test_csv_animation_column(tmp_path):
     p = tmp_path / "a.csv"
     p.write_text("track,animation,time,x,y,z,w\nhip,Walk,0,0,0,0,1\nhip,Run,1,0,0,0,1\n")
-    with pytest.raises(sio.FormatError, match=r":3: track 'hip' is in animation 'Run'"):
+    with pytest.raises(sio.FormatError, match=r":3: track 'hip' has animation 'Run' here"):
         sio.read(p)
     p.write_text("track,animation,time,x,y,z,w\nhip,Walk,0,0,0,0,1\nknee,,0,0,0,0,1\n")
     doc = sio.read(p)
     assert [t.animation for t in doc.tracks] == ["Walk", None]
     assert sio.encode(p, doc)[0][1] == p.read_bytes()  # written back byte for byte
+    p.write_text("track,target,time,x,y,z,w\nhip,Hips,0,0,0,0,1\nknee,,0,0,0,0,1\n")
+    assert [t.target for t in sio.read(p).tracks] == ["Hips", "knee"]
 
 
 def test_two_tracks_on_one_node_and_animation_are_refused(tmp_path):

@@ -9,6 +9,8 @@ A header line, then one line per key. Columns, by name (any order):
   interleaved); without it the file holds one track named after the file;
 * ``animation`` — optional: the animation (clip) each track belongs to (one per track; empty
   for none), so that a glTF's animations survive a trip through CSV;
+* ``target`` — optional: the node or joint each track rotates (one per track; default: the
+  track's name), written when a target differs from its track's name;
 * the rotation, either ``x, y, z, w`` — a quaternion, scalar last (``w, x, y, z`` column order
   is fine, the names decide) — or three Euler-angle columns
   ``euler_<SEQ>_<deg|rad>_1``, ``..._2``, ``..._3``: angle k of sequence ``SEQ`` in scipy's
@@ -161,12 +163,12 @@ def read_csv(path: Path, data: bytes) -> Document:
         m = _EULER_COL.match(h)
         if m:
             eul[h] = m.groups()
-    known = {"time", "track", "animation", *quat, *eul}
+    known = {"time", "track", "animation", "target", *quat, *eul}
     unknown = [h for h in header if h not in known]
     if unknown:
         raise err(
-            f"column {unknown[0]!r} is not part of the layout (time, track, animation, x, y, "
-            f"z, w or euler_<SEQ>_<deg|rad>_<1|2|3>)",
+            f"column {unknown[0]!r} is not part of the layout (time, track, animation, target, "
+            f"x, y, z, w or euler_<SEQ>_<deg|rad>_<1|2|3>)",
             hl + 1,
         )
     if quat and eul:
@@ -195,7 +197,8 @@ def read_csv(path: Path, data: bytes) -> Document:
     tcol = idx["time"]
     kcol = idx.get("track")
     acol = idx.get("animation")
-    anims: dict[str, tuple[str, int]] = {}  # track -> (its animation, the line that said it)
+    gcol = idx.get("target")
+    per_track: dict[str, dict[str, tuple[str, int]]] = {"animation": {}, "target": {}}
     n = len(header)
     groups: dict[str, list[tuple[int, float, list[float], str]]] = {}
     for k, row in _rows_of(lines[hl + 1 :], hl + 2, err):
@@ -205,15 +208,16 @@ def read_csv(path: Path, data: bytes) -> Document:
         if len(row) != n:
             raise err(f"{len(row)} fields, the header has {n}", li)
         name = row[kcol].strip() if kcol is not None else path.stem
-        if acol is not None:
-            a = row[acol].strip()
-            was = anims.setdefault(name, (a, li))
-            if was[0] != a:
-                raise err(
-                    f"track {name!r} is in animation {a!r} here but in {was[0]!r} on line "
-                    f"{was[1]}: a track belongs to one animation",
-                    li,
-                )
+        for col, what in ((acol, "animation"), (gcol, "target")):
+            if col is not None:
+                a = row[col].strip()
+                was = per_track[what].setdefault(name, (a, li))
+                if was[0] != a:
+                    raise err(
+                        f"track {name!r} has {what} {a!r} here but {was[0]!r} on line "
+                        f"{was[1]}: a track has one {what}",
+                        li,
+                    )
         vals = []
         for c in [tcol, *rot_cols]:
             s = row[c].strip()
@@ -255,8 +259,10 @@ def read_csv(path: Path, data: bytes) -> Document:
             times=t,
             rotations=q,
             method="slerp",
-            target=name if kcol is not None else "",
-            animation=(anims[name][0] or None) if acol is not None else None,
+            target=(per_track["target"][name][0] or name)
+            if gcol is not None
+            else (name if kcol is not None else ""),
+            animation=(per_track["animation"][name][0] or None) if acol is not None else None,
             seq=seq,
             non_unit_keys=off,
             max_norm_error=mx,
@@ -323,9 +329,15 @@ def write_csv(
         layout = src.layout
     else:
         layout = _layout(euler, degrees)
-    src_anim = src is not None and "animation" in [h.strip() for h in src.header.split(",")]
+    src_cols = [h.strip() for h in src.header.split(",")] if src is not None else []
     want_anim = any(t.animation is not None for t in tracks)
-    keep = src is not None and layout == src.layout and (src_anim or not want_anim)
+    want_target = any(t.target and t.target != t.name for t in tracks)
+    keep = (
+        src is not None
+        and layout == src.layout
+        and ("animation" in src_cols or not want_anim)
+        and ("target" in src_cols or not want_target)
+    )
     if keep and src is not None:
         mine = [t for t in tracks if t.source.get("table_src") is src]
         if len(mine) == len(tracks) == len(doc.tracks) and not any(t.changed for t in tracks):
@@ -340,7 +352,8 @@ def write_csv(
         hdr = next(csv.reader([src.header]))
         hdr = [h.strip() for h in hdr]
     else:
-        hdr = (["track"] if multi else []) + (["animation"] if want_anim else []) + ["time"]
+        hdr = (["track"] if multi or want_target else []) + (["animation"] if want_anim else [])
+        hdr += (["target"] if want_target else []) + ["time"]
         if layout[0] == "quat":
             hdr += ["x", "y", "z", "w"]
         else:
@@ -361,7 +374,12 @@ def write_csv(
             continue
         vals = _rows(t, layout)
         for i in range(len(t)):
-            rec = {"track": t.name, "animation": t.animation or "", "time": _r(t.times[i])}
+            rec = {
+                "track": t.name,
+                "animation": t.animation or "",
+                "target": t.target if t.target != t.name else "",
+                "time": _r(t.times[i]),
+            }
             rec.update({c: _r(v) for c, v in zip(rcols, vals[i])})
             w.writerow([rec[h] for h in hdr])
     return buf.getvalue().encode("utf-8")
