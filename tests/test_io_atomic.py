@@ -215,3 +215,35 @@ def test_a_live_writers_files_are_left_alone(tmp_path):
     assert listing(tmp_path) == names
     tx.commit()
     assert listing(tmp_path) == ["a.json"]
+
+
+def dead_pid() -> int:
+    p = subprocess.Popen([sys.executable, "-c", "pass"])
+    p.wait()
+    return p.pid
+
+
+def test_recovery_takes_the_most_advanced_journal(tmp_path):
+    import json
+
+    pid = dead_pid()
+    tid = f"{pid}-0123abcd"
+    a, b = tmp_path / "a.gltf", tmp_path / "a.bin"
+    a.write_bytes(b"old a")
+    b.write_bytes(b"old b")
+    tmp_a, tmp_b = tmp_path / f".a.gltf.slerp-{tid}.tmp", tmp_path / f".a.bin.slerp-{tid}.tmp"
+    tmp_a.write_bytes(b"new a")
+    tmp_b.write_bytes(b"new b")
+    entries = [
+        {"target": str(p), "tmp": str(t), "bak": str(t.with_suffix(".bak")), "existed": True}
+        for p, t in ((a, tmp_a), (b, tmp_b))
+    ]
+    # killed between writing the commit journal and removing the prepared one
+    for state in ("prepare", "journal"):
+        (tmp_path / f".slerp-{tid}.{state}").write_text(json.dumps(entries))
+    # a file of a target whose name looks like a journal's is not touched
+    other = tmp_path / f".slerp-{pid}-x.slerp-{pid}-0000abcd.tmp"
+    other.write_bytes(b"x")
+    _atomic.recover(tmp_path)
+    assert a.read_bytes() == b"new a" and b.read_bytes() == b"new b"
+    assert listing(tmp_path) == sorted(["a.bin", "a.gltf", other.name])

@@ -22,12 +22,17 @@ from __future__ import annotations
 import contextlib
 import json
 import os
+import re
 import secrets
 import shutil
 from collections.abc import Iterator
 from pathlib import Path
 
 _PREFIX = ".slerp-"
+#: a journal's name: .slerp-<pid>-<8 hex digits>.<state>, or its temporary (-tmp)
+_JOURNAL = re.compile(
+    r"\.slerp-(?P<id>(?P<pid>[0-9]+)-[0-9a-f]{8})\.(?P<state>prepare|journal|rollback)(?P<tmp>-tmp)?"
+)
 
 
 def _umask() -> int:
@@ -208,43 +213,43 @@ def _roll_forward(entries: list[dict]) -> None:
 
 
 def recover(folder: Path) -> None:
-    """Finish or undo the writes in ``folder`` whose process died (see the module's text);
-    remove stray temporaries of dead writers."""
+    """Finish or undo the writes whose journal is in ``folder`` and whose process died (see
+    the module's text). Their temporaries and backups, which the journal lists (also those
+    in other folders), are removed; nothing else is touched."""
     folder = Path(folder) if str(folder) else Path(".")
     try:
         names = os.listdir(folder)
     except OSError:
         return
+    # the most advanced state of each dead writer's journal: a rollback was decided after the
+    # commit, a commit after the prepare (a kill between writing one and removing the last
+    # leaves two)
+    rank = {"prepare": 0, "journal": 1, "rollback": 2}
+    plans: dict[str, list[str]] = {}
     for name in names:
-        if not name.startswith(_PREFIX):
+        m = _JOURNAL.fullmatch(name)
+        if m is None or _alive(int(m.group("pid"))):
             continue
-        stem, _, state = name[len(_PREFIX) :].rpartition(".")
-        pid = stem.split("-", 1)[0]
-        if not pid.isdigit() or _alive(int(pid)):
-            continue
-        j = folder / name
-        if state not in ("prepare", "journal", "rollback"):
+        stem, state = m.group("id"), m.group("state")
+        if m.group("tmp"):
             with contextlib.suppress(OSError):
-                os.unlink(j)  # a journal's own temporary
+                os.unlink(folder / name)  # a journal's own temporary
             continue
+        plans.setdefault(stem, []).append(state)
+    for stem, states in plans.items():
+        state = max(states, key=rank.__getitem__)
         try:
-            entries = json.loads(j.read_bytes())
+            entries = json.loads((folder / f"{_PREFIX}{stem}.{state}").read_bytes())
             if state == "journal":
                 _roll_forward(entries)
             elif state == "rollback":
                 _roll_back(entries)
             else:
                 _clean(entries)
-            os.unlink(j)
+            for st in states:
+                os.unlink(folder / f"{_PREFIX}{stem}.{st}")
         except (OSError, ValueError, KeyError, TypeError):
             continue  # left for a later run (a folder not writable now, a damaged journal)
-    for name in names:  # temporaries whose journal is gone (older slerp, a cleaned journal)
-        if name.startswith(".") and (name.endswith(".tmp") or name.endswith(".bak")):
-            tag = name[:-4].rpartition(_PREFIX)[2]
-            pid = tag.split("-", 1)[0]
-            if _PREFIX in name and pid.isdigit() and not _alive(int(pid)):
-                with contextlib.suppress(OSError):
-                    os.unlink(folder / name)
 
 
 @contextlib.contextmanager
