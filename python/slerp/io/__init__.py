@@ -22,8 +22,11 @@ tracks) in any of the formats; written back to its own format, a document keeps 
 it does not model (see each format's module) and re-encodes only the tracks that changed —
 with no change at all the output is the input, byte for byte. Formats come from the
 extension (``.gltf``, ``.glb``, ``.bvh``, ``.csv``, ``.json``) unless ``format=`` says.
-Writes are atomic: temporary files in the target directory, renamed into place once all are
-complete.
+Writes are atomic, all files or none (:mod:`slerp.io._atomic`): temporary files next to
+their targets, renamed into place once all are complete; a write killed midway is completed
+or undone by the next write to, or read from, that folder. Readers read regular files only
+and never outside a glTF's folder (:mod:`slerp.io._files`); every problem of a file is a
+:class:`FormatError` naming where it is.
 
 This package only reads and writes. What is done to the tracks in between — resample,
 simplify, the summary ``slerp inspect`` prints — is :mod:`slerp.keyframes`.
@@ -41,7 +44,8 @@ from pathlib import Path
 from typing import Any
 
 from slerp.io import _bvh, _gltf_read, _gltf_write, _table, paths
-from slerp.io._atomic import transaction
+from slerp.io._atomic import recover, transaction
+from slerp.io._files import read_regular
 from slerp.io._model import (
     UNIT_ERROR,
     CubicSplineTrack,
@@ -118,7 +122,8 @@ def read(path: Any, *, format: str | None = None) -> Document:
     """
     p = as_path(path)
     fmt = format_of(p, format)
-    data = p.read_bytes()
+    recover(p.parent)  # finish or undo a write to this folder that was killed midway
+    data = read_regular(p)
     if fmt in ("gltf", "glb"):
         if fmt == "gltf" and data[:4] == b"glTF":
             fmt = "glb"
