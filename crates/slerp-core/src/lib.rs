@@ -31,11 +31,13 @@
 
 pub(crate) mod arcs;
 pub mod batch;
+pub mod clip;
 pub mod controls;
 pub mod convert;
 pub mod error;
 pub mod euler;
 pub mod fastmath;
+pub mod fk;
 pub mod glm;
 pub mod interp;
 pub mod jet;
@@ -46,7 +48,9 @@ pub mod quat;
 pub mod real;
 pub mod series;
 pub mod simd;
+pub mod skeleton;
 pub mod track;
+pub mod vtrack;
 
 pub use error::{CoreError, Result};
 pub use interp::Path;

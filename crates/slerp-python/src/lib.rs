@@ -10,6 +10,7 @@ use pyo3::prelude::*;
 
 mod errors;
 mod kernels;
+mod skeleton;
 mod track;
 
 /// View a C-contiguous array's data as items of `N` scalars.
@@ -81,6 +82,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     errors::register(m)?;
     kernels::register(m)?;
     track::register(m)?;
+    skeleton::register(m)?;
     m.add("UNIT_TOL_F64", <f64 as slerp_core::Real>::UNIT_TOL)?;
     m.add("UNIT_TOL_F32", <f32 as slerp_core::Real>::UNIT_TOL)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;

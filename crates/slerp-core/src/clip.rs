@@ -1,0 +1,387 @@
+//! Clips: per joint of a [`Skeleton`], optional rotation, translation and scale channels, each
+//! with its own key times and interpolation, sampled all at once into poses.
+//!
+//! A rotation channel is a core [`Track`] (any of its methods; glTF's LINEAR rotation is
+//! [`Method::Slerp`], STEP is [`Method::Step`]); translation and scale channels are
+//! [`VecTrack`]s. A joint without a channel takes its rest value from the skeleton.
+
+use std::sync::Arc;
+
+use crate::error::{CoreError, Result};
+use crate::quat::Quat;
+use crate::skeleton::Skeleton;
+use crate::track::{Extrapolate, Method, Track};
+use crate::vtrack::VecTrack;
+
+/// A rotation channel: a track, or one key (glTF allows one-key samplers: a constant).
+#[derive(Clone, Debug)]
+pub enum RotChannel {
+    /// Two or more keys: a core [`Track`] (built with [`Extrapolate::Clamp`]; sampling with
+    /// another rule rebuilds it with that rule).
+    Track(Arc<Track>),
+    /// A single key at a time.
+    Const(f64, Quat),
+}
+
+impl RotChannel {
+    /// Key times.
+    pub fn times(&self) -> &[f64] {
+        match self {
+            RotChannel::Track(t) => t.times(),
+            RotChannel::Const(t, _) => std::slice::from_ref(t),
+        }
+    }
+}
+
+/// The hook for glTF CUBICSPLINE rotation channels: a [`Track`] with Hermite in / out tangents
+/// (the core's `Method::CubicSpline`, added separately). Until that method exists this returns
+/// an error saying so; the Python layer calls it for `interpolation="cubicspline"` rotations.
+pub fn cubicspline_rotation_track(
+    _times: &[f64],
+    _keys: &[Quat],
+    _in_tangents: &[[f64; 4]],
+    _out_tangents: &[[f64; 4]],
+) -> Result<Track> {
+    Err(CoreError::InvalidArgument {
+        arg: "interpolation",
+        what: "'cubicspline' for rotation channels needs the core track method CubicSpline, \
+               which this build does not have yet"
+            .into(),
+    })
+}
+
+/// The channels of one joint.
+#[derive(Clone, Debug, Default)]
+pub struct JointChannels {
+    pub rotation: Option<RotChannel>,
+    pub translation: Option<VecTrack>,
+    pub scale: Option<VecTrack>,
+}
+
+/// A named clip on a skeleton.
+#[derive(Clone, Debug)]
+pub struct Clip {
+    skeleton: Arc<Skeleton>,
+    name: String,
+    channels: Vec<JointChannels>,
+    start: f64,
+    end: f64,
+}
+
+/// Frames per block: the unit of work inside a thread (and of error reporting).
+const BLOCK: usize = 256;
+
+/// A clip's rotation tracks prepared for one (method, extrapolate) choice.
+#[derive(Clone, Debug)]
+pub struct Sampler {
+    rot: Vec<Option<RotChannel>>,
+    extrapolate: Extrapolate,
+}
+
+impl Clip {
+    /// Build a clip: `channels` has one entry per joint of `skeleton` (`JointChannels::default()`
+    /// for a joint without channels).
+    pub fn new(
+        skeleton: Arc<Skeleton>,
+        name: String,
+        channels: Vec<JointChannels>,
+    ) -> Result<Clip> {
+        if channels.len() != skeleton.len() {
+            return Err(CoreError::Length {
+                arg: "channels",
+                expected: format!("{} (one entry per joint of the skeleton)", skeleton.len()),
+                got: channels.len(),
+            });
+        }
+        let (mut start, mut end) = (f64::INFINITY, f64::NEG_INFINITY);
+        for c in &channels {
+            let ts = [
+                c.rotation.as_ref().map(|r| r.times()),
+                c.translation.as_ref().map(|v| v.times()),
+                c.scale.as_ref().map(|v| v.times()),
+            ];
+            for t in ts.into_iter().flatten() {
+                start = start.min(t[0]);
+                end = end.max(t[t.len() - 1]);
+            }
+        }
+        if start > end {
+            start = 0.0;
+            end = 0.0;
+        }
+        Ok(Clip {
+            skeleton,
+            name,
+            channels,
+            start,
+            end,
+        })
+    }
+
+    /// The skeleton.
+    pub fn skeleton(&self) -> &Arc<Skeleton> {
+        &self.skeleton
+    }
+    /// The clip's name.
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+    /// Channels per joint.
+    pub fn channels(&self) -> &[JointChannels] {
+        &self.channels
+    }
+    /// Earliest key time of any channel (0 without channels).
+    pub fn start(&self) -> f64 {
+        self.start
+    }
+    /// Latest key time of any channel (0 without channels).
+    pub fn end(&self) -> f64 {
+        self.end
+    }
+    /// `end − start`.
+    pub fn duration(&self) -> f64 {
+        self.end - self.start
+    }
+
+    /// Prepare the rotation tracks for sampling with `method` (None: each channel's own) and
+    /// `extrapolate`. On failure, the joint whose channel could not be built and the error.
+    pub fn sampler(
+        &self,
+        method: Option<Method>,
+        extrapolate: Extrapolate,
+    ) -> std::result::Result<Sampler, (usize, CoreError)> {
+        let mut rot = Vec::with_capacity(self.channels.len());
+        for (j, c) in self.channels.iter().enumerate() {
+            rot.push(match &c.rotation {
+                None => None,
+                Some(RotChannel::Const(t, q)) => Some(RotChannel::Const(*t, *q)),
+                Some(RotChannel::Track(tr)) => {
+                    let m = method.unwrap_or(tr.method());
+                    if m == tr.method() && extrapolate == Extrapolate::Clamp {
+                        Some(RotChannel::Track(tr.clone()))
+                    } else {
+                        let t = Track::new(tr.times(), tr.keys(), m, extrapolate, None)
+                            .map_err(|e| (j, e))?;
+                        Some(RotChannel::Track(Arc::new(t)))
+                    }
+                }
+            });
+        }
+        Ok(Sampler { rot, extrapolate })
+    }
+
+    /// Check every query against every channel's range under `Extrapolate::Error`, naming the
+    /// first (query, joint) outside; and that every query is finite.
+    fn check_queries(&self, t: &[f64], ex: Extrapolate) -> Result<()> {
+        if let Some(i) = t.iter().position(|v| !v.is_finite()) {
+            return Err(CoreError::NonFinite { arg: "t", index: i });
+        }
+        if ex != Extrapolate::Error {
+            return Ok(());
+        }
+        for (i, &tv) in t.iter().enumerate() {
+            for (j, c) in self.channels.iter().enumerate() {
+                let paths = [
+                    ("rotation", c.rotation.as_ref().map(|r| r.times())),
+                    ("translation", c.translation.as_ref().map(|v| v.times())),
+                    ("scale", c.scale.as_ref().map(|v| v.times())),
+                ];
+                for (path, ts) in paths {
+                    if let Some(ts) = ts {
+                        let (t0, tl) = (ts[0], ts[ts.len() - 1]);
+                        if tv < t0 || tv > tl {
+                            return Err(CoreError::Times {
+                                arg: "t",
+                                index: i,
+                                what: format!(
+                                    "is {tv}, outside the time range [{t0}, {tl}] of the {path} \
+                                     channel of {}; pass extrapolate='clamp', 'extend' or \
+                                     'cycle' to allow it",
+                                    self.skeleton.describe(j)
+                                ),
+                            });
+                        }
+                    }
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// Sample every joint at every time `t` into poses laid out `(M, J)`: `rotations`
+    /// (M·J quaternions), `translations` and `scales` (M·J 3-vectors). One pass: frames are
+    /// split between threads (above 32 Ki joint-samples), each channel keeps a cursor, rotation
+    /// tracks run their SIMD kernels over blocks of frames. Each value is bit for bit what the
+    /// channel's own track gives at that time.
+    pub fn sample_into(
+        &self,
+        sampler: &Sampler,
+        t: &[f64],
+        rotations: &mut [[f64; 4]],
+        translations: &mut [[f64; 3]],
+        scales: &mut [[f64; 3]],
+    ) -> Result<()> {
+        let nj = self.channels.len();
+        let n = t.len() * nj;
+        for (arg, got) in [
+            ("rotations", rotations.len()),
+            ("translations", translations.len()),
+            ("scales", scales.len()),
+        ] {
+            if got != n {
+                return Err(CoreError::Length {
+                    arg,
+                    expected: format!("{n} (frames × joints)"),
+                    got,
+                });
+            }
+        }
+        if sampler.rot.len() != nj {
+            return Err(CoreError::Length {
+                arg: "sampler",
+                expected: nj.to_string(),
+                got: sampler.rot.len(),
+            });
+        }
+        self.check_queries(t, sampler.extrapolate)?;
+        if nj == 0 || t.is_empty() {
+            return Ok(());
+        }
+        let ex = sampler.extrapolate;
+        let frames = t.len();
+        let th = crate::par::threads();
+        let per = if th <= 1 || n < crate::par::MIN_PARALLEL {
+            frames
+        } else {
+            frames.div_ceil(th).div_ceil(BLOCK) * BLOCK
+        };
+        let body = |f0: usize, r: &mut [[f64; 4]], tr: &mut [[f64; 3]], sc: &mut [[f64; 3]]| {
+            self.sample_frames(sampler, ex, f0, &t[f0..f0 + r.len() / nj], r, tr, sc)
+        };
+        if per >= frames {
+            return body(0, rotations, translations, scales);
+        }
+        let chunks = frames.div_ceil(per);
+        let mut errs: Vec<Option<CoreError>> = vec![None; chunks];
+        rayon::scope(|s| {
+            let it = rotations
+                .chunks_mut(per * nj)
+                .zip(translations.chunks_mut(per * nj))
+                .zip(scales.chunks_mut(per * nj))
+                .zip(errs.iter_mut())
+                .enumerate();
+            for (k, (((r, tr), sc), slot)) in it {
+                let body = &body;
+                s.spawn(move |_| {
+                    if let Err(e) = body(k * per, r, tr, sc) {
+                        *slot = Some(e);
+                    }
+                });
+            }
+        });
+        match errs.into_iter().flatten().next() {
+            Some(e) => Err(e),
+            None => Ok(()),
+        }
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn sample_frames(
+        &self,
+        sampler: &Sampler,
+        ex: Extrapolate,
+        f0: usize,
+        t: &[f64],
+        rotations: &mut [[f64; 4]],
+        translations: &mut [[f64; 3]],
+        scales: &mut [[f64; 3]],
+    ) -> Result<()> {
+        let nj = self.channels.len();
+        let sk = &self.skeleton;
+        let mut scratch = [[0.0f64; 4]; BLOCK];
+        let offset = |e: CoreError, b0: usize| -> CoreError { shift(e, f0 + b0) };
+        for b0 in (0..t.len()).step_by(BLOCK) {
+            let tb = &t[b0..(b0 + BLOCK).min(t.len())];
+            let m = tb.len();
+            for j in 0..nj {
+                let c = &self.channels[j];
+                match &sampler.rot[j] {
+                    None => {
+                        let q = sk.rotations()[j];
+                        for f in 0..m {
+                            rotations[(b0 + f) * nj + j] = q;
+                        }
+                    }
+                    Some(RotChannel::Const(_, q)) => {
+                        for f in 0..m {
+                            rotations[(b0 + f) * nj + j] = *q;
+                        }
+                    }
+                    Some(RotChannel::Track(tr)) => {
+                        tr.eval_into(&mut scratch[..m], tb)
+                            .map_err(|e| offset(e, b0))?;
+                        for f in 0..m {
+                            rotations[(b0 + f) * nj + j] = scratch[f];
+                        }
+                    }
+                }
+                for (ch, rest, out) in [
+                    (&c.translation, sk.translations()[j], &mut *translations),
+                    (&c.scale, sk.scales()[j], &mut *scales),
+                ] {
+                    match ch {
+                        None => {
+                            for f in 0..m {
+                                out[(b0 + f) * nj + j] = rest;
+                            }
+                        }
+                        Some(v) => {
+                            let mut cur = 0usize;
+                            for f in 0..m {
+                                let at = v
+                                    .locate(tb[f], ex, &mut cur, f)
+                                    .map_err(|e| offset(e, b0))?;
+                                out[(b0 + f) * nj + j] = v.value_at(at);
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Shift the item index of an error by `by`.
+fn shift(e: CoreError, by: usize) -> CoreError {
+    match e {
+        CoreError::NonFinite { arg, index } => CoreError::NonFinite {
+            arg,
+            index: index + by,
+        },
+        CoreError::Degenerate { arg, index, what } => CoreError::Degenerate {
+            arg,
+            index: index + by,
+            what,
+        },
+        CoreError::Times { arg, index, what } => CoreError::Times {
+            arg,
+            index: index + by,
+            what,
+        },
+        CoreError::NotUnit {
+            arg,
+            index,
+            norm,
+            tol,
+            of,
+        } => CoreError::NotUnit {
+            arg,
+            index: index + by,
+            norm,
+            tol,
+            of,
+        },
+        e => e,
+    }
+}

@@ -1,0 +1,424 @@
+//! `_core.Skeleton`, `_core.Clip` and the pose kernels (forward kinematics, blend): frozen
+//! handles on the core types of `slerp_core::{skeleton, clip, fk}`, f64 inside.
+
+use std::collections::HashMap;
+use std::sync::{Arc, Mutex};
+
+use numpy::{PyArray1, PyArrayDyn, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2};
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+use pyo3::types::PyFloat;
+use slerp_core::clip::{
+    cubicspline_rotation_track, Clip as CoreClip, JointChannels, RotChannel as CoreRot, Sampler,
+};
+use slerp_core::controls::Placement;
+use slerp_core::euler::EulerSeq;
+use slerp_core::skeleton::{order_joints as core_order, Skeleton as CoreSkeleton};
+use slerp_core::track::{Extrapolate, Method, Track as CoreTrack};
+use slerp_core::vtrack::{VecInterp, VecTrack};
+
+use crate::errors::to_py;
+use crate::{flat, items, items_mut};
+
+fn internal(what: &str) -> PyErr {
+    PyValueError::new_err(format!("internal: {what}"))
+}
+
+fn opt_items<'a, const N: usize>(
+    a: &'a Option<PyReadonlyArray2<'_, f64>>,
+    name: &str,
+) -> PyResult<Option<&'a [[f64; N]]>> {
+    match a {
+        Some(x) => Ok(Some(items::<f64, N>(x.as_slice(), name)?)),
+        None => Ok(None),
+    }
+}
+
+#[pyclass(frozen, module = "slerp._core")]
+pub struct Skeleton {
+    inner: Arc<CoreSkeleton>,
+}
+
+#[pymethods]
+impl Skeleton {
+    #[new]
+    #[pyo3(signature = (names, parents, translations=None, rotations=None, scales=None))]
+    fn new(
+        py: Python<'_>,
+        names: Vec<String>,
+        parents: PyReadonlyArray1<'_, i64>,
+        translations: Option<PyReadonlyArray2<'_, f64>>,
+        rotations: Option<PyReadonlyArray2<'_, f64>>,
+        scales: Option<PyReadonlyArray2<'_, f64>>,
+    ) -> PyResult<Self> {
+        let p = flat(parents.as_slice(), "parents")?;
+        let t = opt_items::<3>(&translations, "translations")?;
+        let r = opt_items::<4>(&rotations, "rotations")?;
+        let s = opt_items::<3>(&scales, "scales")?;
+        let inner = CoreSkeleton::new(names, p, t, r, s).map_err(|e| to_py(py, e))?;
+        Ok(Skeleton {
+            inner: Arc::new(inner),
+        })
+    }
+
+    fn __len__(&self) -> usize {
+        self.inner.len()
+    }
+}
+
+/// Stable parents-first order of joints given in any order (see `order_joints`).
+#[pyfunction]
+fn order_joints(py: Python<'_>, names: Vec<String>, parents: Vec<i64>) -> PyResult<Vec<usize>> {
+    core_order(&names, &parents).map_err(|e| to_py(py, e))
+}
+
+/// A rotation channel under construction (a track or one key).
+#[pyclass(frozen, module = "slerp._core")]
+pub struct RotChannel {
+    inner: CoreRot,
+}
+
+/// A rotation channel: `times` (K,), `keys` (K, 4); K = 1 gives a constant channel.
+#[pyfunction]
+#[pyo3(signature = (times, keys, method, placement=None, seq=None, in_tangents=None, out_tangents=None))]
+#[allow(clippy::too_many_arguments)]
+fn rotation_channel(
+    py: Python<'_>,
+    times: PyReadonlyArray1<'_, f64>,
+    keys: PyReadonlyArray2<'_, f64>,
+    method: &str,
+    placement: Option<&str>,
+    seq: Option<&str>,
+    in_tangents: Option<PyReadonlyArray2<'_, f64>>,
+    out_tangents: Option<PyReadonlyArray2<'_, f64>>,
+) -> PyResult<RotChannel> {
+    let e = |r| to_py(py, r);
+    let t = flat(times.as_slice(), "times")?;
+    let k = items::<f64, 4>(keys.as_slice(), "rotations")?;
+    if method == "cubicspline" {
+        let a = opt_items::<4>(&in_tangents, "in_tangents")?.unwrap_or(&[]);
+        let b = opt_items::<4>(&out_tangents, "out_tangents")?.unwrap_or(&[]);
+        let tr = cubicspline_rotation_track(t, k, a, b).map_err(e)?;
+        return Ok(RotChannel {
+            inner: CoreRot::Track(Arc::new(tr)),
+        });
+    }
+    let placement = placement.map(Placement::parse).transpose().map_err(e)?;
+    let seq = seq.map(EulerSeq::parse).transpose().map_err(e)?;
+    let m = Method::parse(method, placement, seq).map_err(e)?;
+    if t.len() == 1 && k.len() == 1 {
+        // one key: a constant (validated like a track's keys)
+        slerp_core::batch::check_finite::<f64>("times", t).map_err(e)?;
+        slerp_core::batch::check_unit::<f64>("rotations", k).map_err(e)?;
+        return Ok(RotChannel {
+            inner: CoreRot::Const(t[0], k[0]),
+        });
+    }
+    let tr = CoreTrack::new(t, k, m, Extrapolate::Clamp, None).map_err(e)?;
+    Ok(RotChannel {
+        inner: CoreRot::Track(Arc::new(tr)),
+    })
+}
+
+#[pyclass(frozen, module = "slerp._core")]
+pub struct VecChannel {
+    inner: VecTrack,
+}
+
+/// A translation or scale channel.
+#[pyfunction]
+#[pyo3(signature = (times, values, interpolation, in_tangents=None, out_tangents=None))]
+fn vector_channel(
+    py: Python<'_>,
+    times: PyReadonlyArray1<'_, f64>,
+    values: PyReadonlyArray2<'_, f64>,
+    interpolation: &str,
+    in_tangents: Option<PyReadonlyArray2<'_, f64>>,
+    out_tangents: Option<PyReadonlyArray2<'_, f64>>,
+) -> PyResult<VecChannel> {
+    let e = |r| to_py(py, r);
+    let interp = VecInterp::parse(interpolation).map_err(e)?;
+    let t = flat(times.as_slice(), "times")?;
+    let v = items::<f64, 3>(values.as_slice(), "values")?;
+    let a = opt_items::<3>(&in_tangents, "in_tangents")?;
+    let b = opt_items::<3>(&out_tangents, "out_tangents")?;
+    let tan = match (a, b) {
+        (Some(a), Some(b)) => Some((a, b)),
+        (None, None) => None,
+        _ => {
+            return Err(to_py(
+                py,
+                slerp_core::CoreError::InvalidArgument {
+                    arg: "in_tangents",
+                    what: "and out_tangents must be given together".into(),
+                },
+            ))
+        }
+    };
+    let inner = VecTrack::new(t, v, interp, tan).map_err(e)?;
+    Ok(VecChannel { inner })
+}
+
+#[pyclass(frozen, module = "slerp._core")]
+pub struct Clip {
+    inner: Arc<CoreClip>,
+    samplers: Mutex<HashMap<(String, String), Arc<Sampler>>>,
+}
+
+/// Check that `names` are the option names the core parses (the options test).
+#[pyfunction]
+fn parse_vector_interpolation(py: Python<'_>, name: &str) -> PyResult<()> {
+    VecInterp::parse(name).map(|_| ()).map_err(|e| to_py(py, e))
+}
+
+fn sampler_error(py: Python<'_>, j: usize, e: slerp_core::CoreError) -> PyErr {
+    let err = to_py(py, e);
+    let _ = err.value(py).setattr("joint", j);
+    err
+}
+
+impl Clip {
+    fn sampler(
+        &self,
+        py: Python<'_>,
+        method: Option<&str>,
+        extrapolate: &str,
+    ) -> PyResult<Arc<Sampler>> {
+        let key = (method.unwrap_or("").to_string(), extrapolate.to_string());
+        if let Some(s) = self
+            .samplers
+            .lock()
+            .map_err(|_| internal("lock"))?
+            .get(&key)
+        {
+            return Ok(s.clone());
+        }
+        let ex = Extrapolate::parse(extrapolate).map_err(|e| to_py(py, e))?;
+        let m = method
+            .map(|m| Method::parse(m, None, None))
+            .transpose()
+            .map_err(|e| to_py(py, e))?;
+        let s = Arc::new(
+            self.inner
+                .sampler(m, ex)
+                .map_err(|(j, e)| sampler_error(py, j, e))?,
+        );
+        self.samplers
+            .lock()
+            .map_err(|_| internal("lock"))?
+            .insert(key, s.clone());
+        Ok(s)
+    }
+}
+
+type PoseArrays<'py> = (
+    Bound<'py, PyArrayDyn<f64>>,
+    Bound<'py, PyArrayDyn<f64>>,
+    Bound<'py, PyArrayDyn<f64>>,
+);
+
+#[pymethods]
+impl Clip {
+    #[new]
+    fn new(
+        py: Python<'_>,
+        skeleton: &Skeleton,
+        name: String,
+        rotations: Vec<Option<PyRef<'_, RotChannel>>>,
+        translations: Vec<Option<PyRef<'_, VecChannel>>>,
+        scales: Vec<Option<PyRef<'_, VecChannel>>>,
+    ) -> PyResult<Self> {
+        let n = skeleton.inner.len();
+        if rotations.len() != n || translations.len() != n || scales.len() != n {
+            return Err(internal("one channel slot per joint"));
+        }
+        let channels = (0..n)
+            .map(|j| JointChannels {
+                rotation: rotations[j].as_ref().map(|c| c.inner.clone()),
+                translation: translations[j].as_ref().map(|c| c.inner.clone()),
+                scale: scales[j].as_ref().map(|c| c.inner.clone()),
+            })
+            .collect();
+        let inner =
+            CoreClip::new(skeleton.inner.clone(), name, channels).map_err(|e| to_py(py, e))?;
+        Ok(Clip {
+            inner: Arc::new(inner),
+            samplers: Mutex::new(HashMap::new()),
+        })
+    }
+
+    #[getter]
+    fn start(&self) -> f64 {
+        self.inner.start()
+    }
+
+    #[getter]
+    fn end(&self) -> f64 {
+        self.inner.end()
+    }
+
+    /// Sample all joints at `t` (a Python float: shapes (J, ·); a 1-D float64 array of M
+    /// times: (M, J, ·)). Returns (rotations, translations, scales).
+    #[pyo3(signature = (t, method=None, extrapolate="clamp"))]
+    fn sample<'py>(
+        &self,
+        py: Python<'py>,
+        t: &Bound<'py, PyAny>,
+        method: Option<&str>,
+        extrapolate: &str,
+    ) -> PyResult<PoseArrays<'py>> {
+        let sampler = self.sampler(py, method, extrapolate)?;
+        let nj = self.inner.skeleton().len();
+        let one;
+        let arr;
+        let (ts, lead): (&[f64], Vec<usize>) = if let Ok(v) = t.cast::<PyFloat>() {
+            one = [v.value()];
+            (&one, vec![])
+        } else {
+            let a = t
+                .cast::<PyArray1<f64>>()
+                .map_err(|_| internal("t must be a float or a 1-D float64 array"))?;
+            arr = a.readonly();
+            let s = flat(arr.as_slice(), "t")?;
+            (s, vec![s.len()])
+        };
+        let shape = |k: usize| {
+            let mut s = lead.clone();
+            s.extend([nj, k]);
+            s
+        };
+        // SAFETY: new arrays, fully written below before they are returned (on error they are
+        // dropped unread).
+        let (r, tr, sc) = unsafe {
+            (
+                PyArrayDyn::<f64>::new(py, shape(4), false),
+                PyArrayDyn::<f64>::new(py, shape(3), false),
+                PyArrayDyn::<f64>::new(py, shape(3), false),
+            )
+        };
+        {
+            let mut rw = r.readwrite();
+            let mut tw = tr.readwrite();
+            let mut sw = sc.readwrite();
+            let ro = items_mut::<f64, 4>(rw.as_slice_mut(), "rotations")?;
+            let to = items_mut::<f64, 3>(tw.as_slice_mut(), "translations")?;
+            let so = items_mut::<f64, 3>(sw.as_slice_mut(), "scales")?;
+            let inner = &self.inner;
+            let res = if ts.len() * nj < 4096 {
+                inner.sample_into(&sampler, ts, ro, to, so)
+            } else {
+                py.detach(|| inner.sample_into(&sampler, ts, ro, to, so))
+            };
+            res.map_err(|e| to_py(py, e))?;
+        }
+        Ok((r, tr, sc))
+    }
+}
+
+fn pose_items<'a>(
+    r: &'a PyReadonlyArray2<'_, f64>,
+    t: &'a PyReadonlyArray2<'_, f64>,
+    s: &'a PyReadonlyArray2<'_, f64>,
+) -> PyResult<(&'a [[f64; 4]], &'a [[f64; 3]], &'a [[f64; 3]])> {
+    Ok((
+        items::<f64, 4>(r.as_slice(), "rotations")?,
+        items::<f64, 3>(t.as_slice(), "translations")?,
+        items::<f64, 3>(s.as_slice(), "scales")?,
+    ))
+}
+
+/// Forward kinematics of (N, ·) poses (N = frames × joints): (world_rotations (N, 4),
+/// world_positions (N, 3), matrices (N, 16) or None).
+#[pyfunction]
+#[pyo3(signature = (skeleton, rotations, translations, scales, matrices=false))]
+#[allow(clippy::type_complexity)]
+fn forward_kinematics<'py>(
+    py: Python<'py>,
+    skeleton: &Skeleton,
+    rotations: PyReadonlyArray2<'py, f64>,
+    translations: PyReadonlyArray2<'py, f64>,
+    scales: PyReadonlyArray2<'py, f64>,
+    matrices: bool,
+) -> PyResult<(
+    Bound<'py, PyArrayDyn<f64>>,
+    Bound<'py, PyArrayDyn<f64>>,
+    Option<Bound<'py, PyArrayDyn<f64>>>,
+)> {
+    let (r, t, s) = pose_items(&rotations, &translations, &scales)?;
+    let n = r.len();
+    let wr = PyArrayDyn::<f64>::zeros(py, vec![n, 4], false);
+    let wp = PyArrayDyn::<f64>::zeros(py, vec![n, 3], false);
+    let wm = matrices.then(|| PyArrayDyn::<f64>::zeros(py, vec![n, 16], false));
+    {
+        let mut a = wr.readwrite();
+        let mut b = wp.readwrite();
+        let mut c = wm.as_ref().map(|m| m.readwrite());
+        let ro = items_mut::<f64, 4>(a.as_slice_mut(), "world_rotations")?;
+        let po = items_mut::<f64, 3>(b.as_slice_mut(), "world_positions")?;
+        let mo = match c.as_mut() {
+            Some(m) => Some(items_mut::<f64, 16>(m.as_slice_mut(), "matrices")?),
+            None => None,
+        };
+        let sk = &skeleton.inner;
+        py.detach(|| slerp_core::fk::forward_kinematics_into(sk, r, t, s, ro, po, mo))
+            .map_err(|e| to_py(py, e))?;
+    }
+    Ok((wr, wp, wm))
+}
+
+/// Blend two (N, ·) poses with N or 1 weights and an optional N- or 1-flag mask.
+#[pyfunction]
+#[pyo3(signature = (a, b, weight, mask=None))]
+#[allow(clippy::type_complexity)]
+fn blend<'py>(
+    py: Python<'py>,
+    a: (
+        PyReadonlyArray2<'py, f64>,
+        PyReadonlyArray2<'py, f64>,
+        PyReadonlyArray2<'py, f64>,
+    ),
+    b: (
+        PyReadonlyArray2<'py, f64>,
+        PyReadonlyArray2<'py, f64>,
+        PyReadonlyArray2<'py, f64>,
+    ),
+    weight: PyReadonlyArray1<'py, f64>,
+    mask: Option<PyReadonlyArray1<'py, bool>>,
+) -> PyResult<PoseArrays<'py>> {
+    let pa = pose_items(&a.0, &a.1, &a.2)?;
+    let pb = pose_items(&b.0, &b.1, &b.2)?;
+    let w = flat(weight.as_slice(), "weight")?;
+    let m = match &mask {
+        Some(m) => Some(flat(m.as_slice(), "mask")?),
+        None => None,
+    };
+    let n = pa.0.len();
+    let r = PyArrayDyn::<f64>::zeros(py, vec![n, 4], false);
+    let t = PyArrayDyn::<f64>::zeros(py, vec![n, 3], false);
+    let s = PyArrayDyn::<f64>::zeros(py, vec![n, 3], false);
+    {
+        let mut rw = r.readwrite();
+        let mut tw = t.readwrite();
+        let mut sw = s.readwrite();
+        let ro = items_mut::<f64, 4>(rw.as_slice_mut(), "rotations")?;
+        let to = items_mut::<f64, 3>(tw.as_slice_mut(), "translations")?;
+        let so = items_mut::<f64, 3>(sw.as_slice_mut(), "scales")?;
+        py.detach(|| slerp_core::fk::blend_into(pa, pb, w, m, ro, to, so))
+            .map_err(|e| to_py(py, e))?;
+    }
+    Ok((r, t, s))
+}
+
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<Skeleton>()?;
+    m.add_class::<Clip>()?;
+    m.add_class::<RotChannel>()?;
+    m.add_class::<VecChannel>()?;
+    m.add_function(wrap_pyfunction!(order_joints, m)?)?;
+    m.add_function(wrap_pyfunction!(rotation_channel, m)?)?;
+    m.add_function(wrap_pyfunction!(vector_channel, m)?)?;
+    m.add_function(wrap_pyfunction!(parse_vector_interpolation, m)?)?;
+    m.add_function(wrap_pyfunction!(forward_kinematics, m)?)?;
+    m.add_function(wrap_pyfunction!(blend, m)?)?;
+    Ok(())
+}
