@@ -48,6 +48,7 @@ from slerp.errors import (
     SlerpError,
     TimesError,
 )
+from slerp.clip import Channel, Clip
 from slerp.interp import lerp, lin_euler, lin_mat, nlerp, slerp, slerp_nd
 from slerp.series import (
     allocate_frames,
@@ -57,6 +58,7 @@ from slerp.series import (
     local_speed,
     squad_controls,
 )
+from slerp.skeleton import Pose, Skeleton, blend, forward_kinematics
 from slerp.track import METHODS, Track
 
 __all__ = [
@@ -65,6 +67,12 @@ __all__ = [
     "simd_level",
     "METHODS",
     "Track",
+    "Channel",
+    "Clip",
+    "Pose",
+    "Skeleton",
+    "blend",
+    "forward_kinematics",
     "allocate_frames",
     "bezier_controls",
     "bisect",

@@ -28,6 +28,10 @@ __all__ = [
     "Placement",
     "SampleBy",
     "SimplifyMethod",
+    "VECTOR_INTERPOLATIONS",
+    "CHANNEL_PATHS",
+    "VectorInterpolation",
+    "ChannelPath",
 ]
 
 #: How a :class:`slerp.Track` interpolates between keys.
@@ -51,3 +55,12 @@ PATHS: tuple[Path, ...] = get_args(Path)
 PLACEMENTS: tuple[Placement, ...] = get_args(Placement)
 SAMPLE_BY: tuple[SampleBy, ...] = get_args(SampleBy)
 SIMPLIFY_METHODS: tuple[SimplifyMethod, ...] = get_args(SimplifyMethod)
+
+#: How a translation or scale channel of a :class:`slerp.Clip` interpolates (glTF's sampler
+#: interpolations STEP, LINEAR, CUBICSPLINE).
+VectorInterpolation = Literal["step", "linear", "cubicspline"]
+#: The animated paths of a joint.
+ChannelPath = Literal["rotation", "translation", "scale"]
+
+VECTOR_INTERPOLATIONS: tuple[VectorInterpolation, ...] = get_args(VectorInterpolation)
+CHANNEL_PATHS: tuple[ChannelPath, ...] = get_args(ChannelPath)

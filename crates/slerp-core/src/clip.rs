@@ -298,7 +298,7 @@ impl Clip {
     ) -> Result<()> {
         let nj = self.channels.len();
         let sk = &self.skeleton;
-        let mut scratch = [[0.0f64; 4]; BLOCK];
+        let mut scratch = vec![[0.0f64; 4]; BLOCK.min(t.len())];
         let offset = |e: CoreError, b0: usize| -> CoreError { shift(e, f0 + b0) };
         for b0 in (0..t.len()).step_by(BLOCK) {
             let tb = &t[b0..(b0 + BLOCK).min(t.len())];

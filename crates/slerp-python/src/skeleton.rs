@@ -1,7 +1,6 @@
 //! `_core.Skeleton`, `_core.Clip` and the pose kernels (forward kinematics, blend): frozen
 //! handles on the core types of `slerp_core::{skeleton, clip, fk}`, f64 inside.
 
-use std::collections::HashMap;
 use std::sync::{Arc, Mutex};
 
 use numpy::{PyArray1, PyArrayDyn, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2};
@@ -159,10 +158,17 @@ fn vector_channel(
     Ok(VecChannel { inner })
 }
 
+/// A prepared sampler for one (method, extrapolate) choice (a handful per clip at most).
+struct SamplerEntry {
+    method: Option<String>,
+    extrapolate: String,
+    sampler: Arc<Sampler>,
+}
+
 #[pyclass(frozen, module = "slerp._core")]
 pub struct Clip {
     inner: Arc<CoreClip>,
-    samplers: Mutex<HashMap<(String, String), Arc<Sampler>>>,
+    samplers: Mutex<Vec<SamplerEntry>>,
 }
 
 /// Check that `names` are the option names the core parses (the options test).
@@ -184,14 +190,14 @@ impl Clip {
         method: Option<&str>,
         extrapolate: &str,
     ) -> PyResult<Arc<Sampler>> {
-        let key = (method.unwrap_or("").to_string(), extrapolate.to_string());
-        if let Some(s) = self
-            .samplers
-            .lock()
-            .map_err(|_| internal("lock"))?
-            .get(&key)
         {
-            return Ok(s.clone());
+            let cache = self.samplers.lock().map_err(|_| internal("lock"))?;
+            let hit = cache
+                .iter()
+                .find(|e| e.method.as_deref() == method && e.extrapolate == extrapolate);
+            if let Some(e) = hit {
+                return Ok(e.sampler.clone());
+            }
         }
         let ex = Extrapolate::parse(extrapolate).map_err(|e| to_py(py, e))?;
         let m = method
@@ -206,7 +212,11 @@ impl Clip {
         self.samplers
             .lock()
             .map_err(|_| internal("lock"))?
-            .insert(key, s.clone());
+            .push(SamplerEntry {
+                method: method.map(str::to_string),
+                extrapolate: extrapolate.to_string(),
+                sampler: s.clone(),
+            });
         Ok(s)
     }
 }
@@ -243,7 +253,7 @@ impl Clip {
             CoreClip::new(skeleton.inner.clone(), name, channels).map_err(|e| to_py(py, e))?;
         Ok(Clip {
             inner: Arc::new(inner),
-            samplers: Mutex::new(HashMap::new()),
+            samplers: Mutex::new(Vec::new()),
         })
     }
 
@@ -297,12 +307,15 @@ impl Clip {
             )
         };
         {
-            let mut rw = r.readwrite();
-            let mut tw = tr.readwrite();
-            let mut sw = sc.readwrite();
-            let ro = items_mut::<f64, 4>(rw.as_slice_mut(), "rotations")?;
-            let to = items_mut::<f64, 3>(tw.as_slice_mut(), "translations")?;
-            let so = items_mut::<f64, 3>(sw.as_slice_mut(), "scales")?;
+            // SAFETY: the three arrays are new, C-contiguous and referenced nowhere else; the
+            // GIL is held or, while detached, no Python code can reach them.
+            let (ro, to, so) = unsafe {
+                (
+                    items_mut::<f64, 4>(r.as_slice_mut(), "rotations")?,
+                    items_mut::<f64, 3>(tr.as_slice_mut(), "translations")?,
+                    items_mut::<f64, 3>(sc.as_slice_mut(), "scales")?,
+                )
+            };
             let inner = &self.inner;
             let res = if ts.len() * nj < 4096 {
                 inner.sample_into(&sampler, ts, ro, to, so)
