@@ -69,7 +69,7 @@ pub struct Clip {
 }
 
 /// Frames per block: the unit of work inside a thread (and of error reporting).
-const BLOCK: usize = 256;
+const BLOCK: usize = 64;
 
 /// A clip's rotation tracks prepared for one (method, extrapolate) choice.
 #[derive(Clone, Debug)]
@@ -298,53 +298,46 @@ impl Clip {
     ) -> Result<()> {
         let nj = self.channels.len();
         let sk = &self.skeleton;
-        let mut scratch = vec![[0.0f64; 4]; BLOCK.min(t.len())];
+        let bl = BLOCK.min(t.len());
+        // rotations of a block, joint-major (each track writes a contiguous run), then
+        // transposed into the frame-major output so that every output row is written whole
+        let mut scratch = vec![[0.0f64; 4]; bl * nj];
+        let mut tcur = vec![0usize; nj];
+        let mut scur = vec![0usize; nj];
         let offset = |e: CoreError, b0: usize| -> CoreError { shift(e, f0 + b0) };
         for b0 in (0..t.len()).step_by(BLOCK) {
             let tb = &t[b0..(b0 + BLOCK).min(t.len())];
             let m = tb.len();
             for j in 0..nj {
-                let c = &self.channels[j];
+                let dst = &mut scratch[j * bl..j * bl + m];
                 match &sampler.rot[j] {
-                    None => {
-                        let q = sk.rotations()[j];
-                        for f in 0..m {
-                            rotations[(b0 + f) * nj + j] = q;
-                        }
-                    }
-                    Some(RotChannel::Const(_, q)) => {
-                        for f in 0..m {
-                            rotations[(b0 + f) * nj + j] = *q;
-                        }
-                    }
+                    None => dst.fill(sk.rotations()[j]),
+                    Some(RotChannel::Const(_, q)) => dst.fill(*q),
                     Some(RotChannel::Track(tr)) => {
-                        tr.eval_into(&mut scratch[..m], tb)
-                            .map_err(|e| offset(e, b0))?;
-                        for f in 0..m {
-                            rotations[(b0 + f) * nj + j] = scratch[f];
-                        }
+                        tr.eval_into(dst, tb).map_err(|e| offset(e, b0))?;
                     }
                 }
-                for (ch, rest, out) in [
-                    (&c.translation, sk.translations()[j], &mut *translations),
-                    (&c.scale, sk.scales()[j], &mut *scales),
-                ] {
-                    match ch {
-                        None => {
-                            for f in 0..m {
-                                out[(b0 + f) * nj + j] = rest;
-                            }
-                        }
-                        Some(v) => {
-                            let mut cur = 0usize;
-                            for f in 0..m {
-                                let at = v
-                                    .locate(tb[f], ex, &mut cur, f)
-                                    .map_err(|e| offset(e, b0))?;
-                                out[(b0 + f) * nj + j] = v.value_at(at);
-                            }
-                        }
-                    }
+            }
+            for f in 0..m {
+                let row = (b0 + f) * nj;
+                for j in 0..nj {
+                    rotations[row + j] = scratch[j * bl + f];
+                }
+                for (j, c) in self.channels.iter().enumerate() {
+                    translations[row + j] = match &c.translation {
+                        None => sk.translations()[j],
+                        Some(v) => v.value_at(
+                            v.locate(tb[f], ex, &mut tcur[j], f)
+                                .map_err(|e| offset(e, b0))?,
+                        ),
+                    };
+                    scales[row + j] = match &c.scale {
+                        None => sk.scales()[j],
+                        Some(v) => v.value_at(
+                            v.locate(tb[f], ex, &mut scur[j], f)
+                                .map_err(|e| offset(e, b0))?,
+                        ),
+                    };
                 }
             }
         }
