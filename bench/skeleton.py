@@ -117,22 +117,30 @@ def main() -> None:
     # whole clip on the 480 fps grid
     full = timeit(lambda: clip.sample(grid), repeat=5)
     full_loop = timeit(lambda: loop_pose(grid), repeat=3)
-    rows.append((f"sample 38 joints × {len(grid):,} frames", full * 1e3, "ms", "Track loop",
-                 full_loop * 1e3))
+    rows.append(
+        (
+            f"sample 38 joints × {len(grid):,} frames",
+            full * 1e3,
+            "ms",
+            "Track loop",
+            full_loop * 1e3,
+        )
+    )
     pose = clip.sample(grid)
     fk = timeit(lambda: slerp.forward_kinematics(sk, pose), repeat=5)
     fk_np = timeit(lambda: numpy_fk(sk.parents, pose.rotations, pose.translations), repeat=3)
     fk_sp = timeit(lambda: scipy_fk(sk.parents, pose.rotations, pose.translations), repeat=3)
     rows.append((f"FK 38 joints × {len(grid):,} frames", fk * 1e3, "ms", "numpy FK", fk_np * 1e3))
-    rows.append((f"FK 38 joints × {len(grid):,} frames", fk * 1e3, "ms", "scipy Rotation FK",
-                 fk_sp * 1e3))
+    rows.append(
+        (f"FK 38 joints × {len(grid):,} frames", fk * 1e3, "ms", "scipy Rotation FK", fk_sp * 1e3)
+    )
     # check the peers agree (positions), so that the ratios compare like with like
     _, wp = slerp.forward_kinematics(sk, pose)
     _, np_wp = numpy_fk(sk.parents, pose.rotations, pose.translations)
     assert np.allclose(wp, np_wp, atol=1e-9)
 
     lines = [
-        f"| operation | slerp | unit | peer | peer time | slerp / peer |",
+        "| operation | slerp | unit | peer | peer time | slerp / peer |",
         "|---|---:|---|---|---:|---:|",
     ]
     for op, v, unit, peer, pv in rows:

@@ -71,11 +71,16 @@ def test_cubicspline_translation_is_c1_with_given_tangents():
     v = np.array([[0.0, 0, 0], [1, 2, 3], [0, 1, 0]])
     tin = np.array([[1.0, 0, 0], [0.5, 0.5, 0.5], [0, 0, 1]])
     tout = np.array([[1.0, 0, 0], [0.5, 0.5, 0.5], [0, 0, 1]])
-    clip = one_joint(translations={"a": slerp.Channel(times, v, "cubicspline",
-                                                       in_tangents=tin, out_tangents=tout)})
+    clip = one_joint(
+        translations={
+            "a": slerp.Channel(times, v, "cubicspline", in_tangents=tin, out_tangents=tout)
+        }
+    )
     h = 1e-6
     for k in (1,):
-        d = (clip.sample(times[k] + h).translations - clip.sample(times[k] - h).translations) / (2 * h)
+        d = (clip.sample(times[k] + h).translations - clip.sample(times[k] - h).translations) / (
+            2 * h
+        )
         np.testing.assert_allclose(d[0], tin[k], rtol=1e-5)
 
 
@@ -91,8 +96,9 @@ def test_vector_extrapolation_modes(interp):
     np.testing.assert_array_equal(p, v[[0, -1]])
     # cycle: period 3
     p = clip.sample([1.5 + 3.0, 1.5 - 6.0], extrapolate="cycle").translations[:, 0]
-    np.testing.assert_allclose(p, np.repeat(clip.sample([1.5]).translations[:, 0], 2, 0),
-                               rtol=1e-12, atol=1e-12)
+    np.testing.assert_allclose(
+        p, np.repeat(clip.sample([1.5]).translations[:, 0], 2, 0), rtol=1e-12, atol=1e-12
+    )
     # extend: the end segment's curve continued
     p = clip.sample([0.5, 5.0], extrapolate="extend").translations[:, 0]
     if interp == "step":
@@ -101,12 +107,19 @@ def test_vector_extrapolation_modes(interp):
         np.testing.assert_allclose(p, [[-0.5, 0, 0], [4, 0, 3]])
     else:
         u = -0.5  # segment 0, u = (0.5 - 1) / 1
-        ref = (2 * u**3 - 3 * u**2 + 1) * v[0] + (u**3 - 2 * u**2 + u) * tan[0] + \
-            (-2 * u**3 + 3 * u**2) * v[1] + (u**3 - u**2) * tan[1]
+        ref = (
+            (2 * u**3 - 3 * u**2 + 1) * v[0]
+            + (u**3 - 2 * u**2 + u) * tan[0]
+            + (-2 * u**3 + 3 * u**2) * v[1]
+            + (u**3 - u**2) * tan[1]
+        )
         np.testing.assert_allclose(p[0], ref, rtol=1e-13)
     # error: names the joint and channel
-    with pytest.raises(slerp.TimesError, match=r"times\[1\] is 5, outside .* translation "
-                                               r"channel of joint 0 \(\"a\"\)"):
+    with pytest.raises(
+        slerp.TimesError,
+        match=r"times\[1\] is 5, outside .* translation "
+        r"channel of joint 0 \(\"a\"\)",
+    ):
         clip.sample([2.0, 5.0], extrapolate="error")
 
 
@@ -120,8 +133,9 @@ def test_missing_channels_take_rest_values():
 
 def random_clip(rng, methods=("slerp", "squad", "bezier", "nlerp", "step"), cyclic=False):
     n = 6
-    sk = slerp.Skeleton([f"j{i}" for i in range(n)], [-1, 0, 1, 1, 3, 4],
-                        translations=rng.normal(size=(n, 3)))
+    sk = slerp.Skeleton(
+        [f"j{i}" for i in range(n)], [-1, 0, 1, 1, 3, 4], translations=rng.normal(size=(n, 3))
+    )
     rots, trans, tracks = {}, {}, {}
     for j in range(n - 1):
         k = int(rng.integers(2, 30))
@@ -191,8 +205,10 @@ def test_scalar_and_shaped_times():
     assert grid.rotations.shape == (2, 3, 6, 4)
     np.testing.assert_array_equal(grid.rotations[1, 2], p.rotations)
     np.testing.assert_array_equal(clip.sample(np.float64(1.25)).rotations, p.rotations)
-    np.testing.assert_array_equal(clip.sample(np.array([1.25], np.float32)).rotations[0],
-                                  clip.sample(float(np.float32(1.25))).rotations)
+    np.testing.assert_array_equal(
+        clip.sample(np.array([1.25], np.float32)).rotations[0],
+        clip.sample(float(np.float32(1.25))).rotations,
+    )
 
 
 def test_resample_hits_keys_exactly_and_common_times():
@@ -202,8 +218,12 @@ def test_resample_hits_keys_exactly_and_common_times():
     q = random_unit(rng, k)
     v = rng.normal(size=(k, 3))
     sk = slerp.Skeleton(["a", "b"], [-1, 0])
-    clip = slerp.Clip(sk, {"a": (times, q), "b": slerp.Track(times[:5], q[:5], "squad")},
-                      {"a": slerp.Channel(times, v, "step")}, name="walk")
+    clip = slerp.Clip(
+        sk,
+        {"a": (times, q), "b": slerp.Track(times[:5], q[:5], "squad")},
+        {"a": slerp.Channel(times, v, "step")},
+        name="walk",
+    )
     r = clip.resample(fps=24)
     ch = r.channel("a", "rotation")
     assert r.name == "walk" and ch.times[0] == 0.0 and ch.times[-1] == times[-1]
@@ -231,7 +251,9 @@ def test_clip_errors_name_the_joint_and_channel():
         slerp.Clip(sk, rotations={"nope": (t, q)})
     with pytest.raises(slerp.InvalidArgumentError, match="joint index 4 is out of range"):
         slerp.Clip(sk, rotations={4: (t, q)})
-    with pytest.raises(slerp.NotUnitError, match=r"rotation channel rotations\[1\] \(joint 1, 'b'\)"):
+    with pytest.raises(
+        slerp.NotUnitError, match=r"rotation channel rotations\[1\] \(joint 1, 'b'\)"
+    ):
         slerp.Clip(sk, rotations={"b": (t, [[0, 0, 0, 1.0], [0, 0, 0, 2.0]])})
     with pytest.raises(slerp.TimesError, match=r"translation channel times\[1\] \(joint 0, 'a'\)"):
         slerp.Clip(sk, translations={"a": ([0.0, 0.0], [[0, 0, 0], [1, 1, 1]])})
@@ -239,7 +261,9 @@ def test_clip_errors_name_the_joint_and_channel():
         slerp.Clip(sk, scales={"b": (t, [[np.nan, 0, 0], [1, 1, 1]])})
     with pytest.raises(slerp.InvalidArgumentError, match=r"in_tangents .*joint 0, 'a'"):
         slerp.Clip(sk, translations={"a": slerp.Channel(t, np.zeros((2, 3)), "cubicspline")})
-    with pytest.raises(slerp.InvalidArgumentError, match="glTF's LINEAR rotation is method 'slerp'"):
+    with pytest.raises(
+        slerp.InvalidArgumentError, match="glTF's LINEAR rotation is method 'slerp'"
+    ):
         slerp.Clip(sk, rotations={"a": slerp.Channel(t, q, "linear")})
     with pytest.raises(slerp.InvalidArgumentError, match="interpolation must be one of"):
         slerp.Clip(sk, translations={"a": slerp.Channel(t, np.zeros((2, 3)), "slerp")})

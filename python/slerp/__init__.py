@@ -26,6 +26,7 @@ from slerp.algebra import (
     power,
     unflip,
 )
+from slerp.clip import Channel, Clip
 from slerp.convert import (
     as_axis_angle,
     as_euler,
@@ -48,7 +49,6 @@ from slerp.errors import (
     SlerpError,
     TimesError,
 )
-from slerp.clip import Channel, Clip
 from slerp.interp import lerp, lin_euler, lin_mat, nlerp, slerp, slerp_nd
 from slerp.series import (
     allocate_frames,

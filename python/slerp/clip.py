@@ -347,9 +347,7 @@ class Clip:
             return new
         return e
 
-    def resample(
-        self, fps: float | None = None, times: Any = None, method: str = "slerp"
-    ) -> Clip:
+    def resample(self, fps: float | None = None, times: Any = None, method: str = "slerp") -> Clip:
         """A new clip whose every channel has keys at the same times.
 
         Give ``fps`` (times ``start + k / fps`` from :attr:`start` through :attr:`end`, the

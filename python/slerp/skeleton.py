@@ -79,10 +79,11 @@ class Skeleton:
     ...                     translations=[[0, 1, 0], [0, 0.2, 0], [0, 0.3, 0]])
     >>> len(sk), sk.index("head"), sk.parents.tolist()
     (3, 2, [-1, 0, 1])
-    >>> slerp.Skeleton(["a", "b"], [1, -1])
-    Traceback (most recent call last):
-    ...
-    slerp.errors.InvalidArgumentError: parents of joint 0 ("a") is 1, after the joint itself: parents must come before their children (order the joints first, e.g. with Skeleton.ordered)
+    >>> try:
+    ...     slerp.Skeleton(["a", "b"], [1, -1])
+    ... except slerp.InvalidArgumentError as e:
+    ...     print(str(e).split(":")[0])
+    parents of joint 0 ("a") is 1, after the joint itself
     """
 
     def __init__(
@@ -114,7 +115,11 @@ class Skeleton:
             self._core = _core.Skeleton(names, p, t, r, s)
         except SlerpError as e:
             idx = getattr(e, "index", None)
-            if idx is not None and getattr(e, "arg", None) in ("translations", "rotations", "scales"):
+            if idx is not None and getattr(e, "arg", None) in (
+                "translations",
+                "rotations",
+                "scales",
+            ):
                 raise _name_joint(e, f"{e.arg}[{idx}]", names, int(idx)) from None  # type: ignore[attr-defined]
             raise
         self._names = tuple(names)
@@ -460,8 +465,7 @@ def blend(pose_a: Pose, pose_b: Pose, weight: Any, mask: Any = None) -> Pose:
         mk = np.asarray(mask)
         if mk.dtype != np.bool_ or mk.shape != (nj,):
             raise InvalidArgumentError(
-                f"mask must be booleans of shape ({nj},) (one per joint), got {mk.dtype} "
-                f"{mk.shape}"
+                f"mask must be booleans of shape ({nj},) (one per joint), got {mk.dtype} {mk.shape}"
             )
         m = np.ascontiguousarray(np.broadcast_to(mk, lead + (nj,))).reshape(-1)
     try:
@@ -471,6 +475,4 @@ def blend(pose_a: Pose, pose_b: Pose, weight: Any, mask: Any = None) -> Pose:
         if getattr(e, "arg", None) == "weight":
             raise
         raise _pose_error(e, which, lead, nj, None) from None
-    return Pose._of(
-        r.reshape(lead + (nj, 4)), t.reshape(lead + (nj, 3)), s.reshape(lead + (nj, 3))
-    )
+    return Pose._of(r.reshape(lead + (nj, 4)), t.reshape(lead + (nj, 3)), s.reshape(lead + (nj, 3)))

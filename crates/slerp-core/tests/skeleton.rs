@@ -1,3 +1,4 @@
+#![allow(clippy::needless_range_loop)]
 //! Properties of skeletons, clips, forward kinematics and blending (`skeleton`, `vtrack`,
 //! `clip`, `fk`): FK against an independent 4×4 matrix composition, blend endpoints and masks,
 //! one-call sampling against each channel's own track, ordering and validation errors.

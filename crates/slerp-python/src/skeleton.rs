@@ -328,11 +328,14 @@ impl Clip {
     }
 }
 
+/// A pose's three flat slices.
+type PoseSlices<'a> = (&'a [[f64; 4]], &'a [[f64; 3]], &'a [[f64; 3]]);
+
 fn pose_items<'a>(
     r: &'a PyReadonlyArray2<'_, f64>,
     t: &'a PyReadonlyArray2<'_, f64>,
     s: &'a PyReadonlyArray2<'_, f64>,
-) -> PyResult<(&'a [[f64; 4]], &'a [[f64; 3]], &'a [[f64; 3]])> {
+) -> PyResult<PoseSlices<'a>> {
     Ok((
         items::<f64, 4>(r.as_slice(), "rotations")?,
         items::<f64, 3>(t.as_slice(), "translations")?,
