@@ -241,6 +241,11 @@ def test_blend_mask_and_weight_shapes():
     c = slerp.blend(a, b, per_joint)
     np.testing.assert_array_equal(c.rotations[:, 0], a.rotations[:, 0])
     np.testing.assert_array_equal(c.rotations[:, 1], b.rotations[:, 1])
+    one = slerp.Pose(b.rotations[2], b.translations[2], b.scales[2])
+    c = slerp.blend(a, one, 1.0)
+    np.testing.assert_array_equal(c.rotations, np.broadcast_to(one.rotations, (6, 5, 4)))
+    c = slerp.blend(one, a, 0.0)
+    np.testing.assert_array_equal(c.translations, np.broadcast_to(one.translations, (6, 5, 3)))
     c = slerp.blend(a, b, np.full((6, 5), 0.25))
     np.testing.assert_allclose(c.translations, 0.75 * a.translations + 0.25 * b.translations)
 
@@ -258,7 +263,7 @@ def test_blend_errors():
     with pytest.raises(slerp.NotUnitError, match=r"pose_b.rotations\[0, 0\]"):
         slerp.blend(a, bad, 0.5)
     other = slerp.Pose(b.rotations[:2], b.translations[:2], b.scales[:2])
-    with pytest.raises(slerp.InvalidArgumentError, match="same shape"):
+    with pytest.raises(slerp.InvalidArgumentError, match="same shape \\(or one"):
         slerp.blend(a, other, 0.5)
 
 

@@ -419,6 +419,17 @@ def _weights(weight: Any, lead: tuple[int, ...], nj: int) -> np.ndarray:
     return np.ascontiguousarray(w).reshape(-1)
 
 
+def _broadcast(p: Pose, lead: tuple[int, ...]) -> Pose:
+    if p.rotations.shape[:-2] == lead:
+        return p
+    nj = p.joints
+    return Pose._of(
+        np.broadcast_to(p.rotations, lead + (nj, 4)),
+        np.broadcast_to(p.translations, lead + (nj, 3)),
+        np.broadcast_to(p.scales, lead + (nj, 3)),
+    )
+
+
 def blend(pose_a: Pose, pose_b: Pose, weight: Any, mask: Any = None) -> Pose:
     """Crossfade two poses joint by joint.
 
@@ -431,7 +442,7 @@ def blend(pose_a: Pose, pose_b: Pose, weight: Any, mask: Any = None) -> Pose:
     Parameters
     ----------
     pose_a, pose_b : Pose
-        The same shapes.
+        The same shapes, or one of them a single pose ``(J, ·)``, used at every frame.
     weight : float or array_like
         A scalar, one per frame ``(M,)``, one per joint ``(J,)``, or anything broadcasting to
         ``(M, J)`` (a 1-D weight of length M = J is refused as ambiguous).
@@ -452,12 +463,17 @@ def blend(pose_a: Pose, pose_b: Pose, weight: Any, mask: Any = None) -> Pose:
     if not isinstance(pose_a, Pose) or not isinstance(pose_b, Pose):
         raise TypeError("pose_a and pose_b must be slerp.Pose objects")
     nj = pose_a.joints
-    ra, ta, sa, lead = _flat_pose(pose_a, nj, "pose_a")
-    if pose_b.rotations.shape != pose_a.rotations.shape:
+    la, lb = pose_a.rotations.shape[:-2], pose_b.rotations.shape[:-2]
+    if pose_b.joints != nj or (la != lb and la and lb):
         raise InvalidArgumentError(
             f"pose_b has shape {pose_b.rotations.shape[:-1]} but pose_a has "
-            f"{pose_a.rotations.shape[:-1]}: blend needs poses of the same shape"
+            f"{pose_a.rotations.shape[:-1]}: blend needs poses of the same shape (or one "
+            f"single pose, used at every frame)"
         )
+    if la != lb:  # one single pose against frames: use it at every frame
+        lead = la or lb
+        pose_a, pose_b = (_broadcast(p, lead) for p in (pose_a, pose_b))
+    ra, ta, sa, lead = _flat_pose(pose_a, nj, "pose_a")
     rb, tb, sb, _ = _flat_pose(pose_b, nj, "pose_b")
     w = _weights(weight, lead, nj)
     m = None
