@@ -70,3 +70,4 @@ clean:
 bench: $(VENV)/.dev build
 	$(PIP) install -q -c requirements/bench.lock -r requirements/bench.lock
 	$(PY) bench/peers.py --markdown bench/RESULTS.md
+	$(PY) bench/skeleton.py --threads 2 --markdown bench/SKELETON.md

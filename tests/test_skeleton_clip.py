@@ -241,6 +241,10 @@ def test_resample_hits_keys_exactly_and_common_times():
         clip.resample()
     with pytest.raises(slerp.InvalidArgumentError, match="fps"):
         clip.resample(fps=0)
+    with pytest.raises(slerp.TimesError, match=r"times\[2\] is not after times\[1\]"):
+        clip.resample(times=[0.0, 1.0, 1.0])
+    with pytest.raises(slerp.InvalidArgumentError, match="two rotation channels"):
+        slerp.Clip(sk, rotations={"a": (times, q), 0: (times, q)})
 
 
 def test_clip_errors_name_the_joint_and_channel():

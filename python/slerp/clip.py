@@ -17,7 +17,7 @@ import numpy as np
 
 from slerp import _core
 from slerp._array import as_real_array, check_choice
-from slerp.errors import InvalidArgumentError, SlerpError
+from slerp.errors import InvalidArgumentError, NonFiniteError, SlerpError, TimesError
 from slerp.options import CHANNEL_PATHS, EXTRAPOLATE, METHODS, VECTOR_INTERPOLATIONS
 from slerp.skeleton import Pose, Skeleton, _name_joint
 from slerp.track import Track
@@ -181,6 +181,11 @@ class Clip:
                 raise TypeError(f"{path} channels must be a mapping joint -> channel")
             for joint, ch in given.items():
                 j = skeleton.index(joint)
+                if (j, path) in self._channels:
+                    raise InvalidArgumentError(
+                        f"joint {j} ({skeleton.names[j]!r}) has two {path} channels "
+                        f"(given by name and by index)"
+                    )
                 c = _as_channel(ch)
                 slots[path][j] = self._core_channel(j, path, c)
                 self._channels[(j, path)] = c
@@ -296,7 +301,8 @@ class Clip:
         Returns
         -------
         Pose
-            ``rotations (…, J, 4)``, ``translations (…, J, 3)``, ``scales (…, J, 3)``. Each
+            ``rotations (…, J, 4)``, ``translations (…, J, 3)``, ``scales (…, J, 3)``, float64
+            (channels are stored in float64 whatever the input dtype). Each
             rotation is bit for bit what the channel's own :class:`slerp.Track` returns at
             that time; at a key time every channel returns its key exactly.
 
@@ -380,8 +386,18 @@ class Clip:
                 ts = np.append(ts, self.end)
         else:
             ts = as_real_array(times, "times").astype(np.float64)
-            if ts.ndim != 1:
-                raise InvalidArgumentError(f"times must be 1-D, got shape {ts.shape}")
+            if ts.ndim != 1 or ts.shape[0] < 1:
+                raise InvalidArgumentError(f"times must be 1-D and not empty, got {ts.shape}")
+            bad = np.flatnonzero(~(ts[1:] > ts[:-1]))
+            if not np.all(np.isfinite(ts)):
+                raise NonFiniteError(
+                    f"times[{int(np.flatnonzero(~np.isfinite(ts))[0])}] contains NaN or infinity"
+                )
+            if bad.size:
+                raise TimesError(
+                    f"times[{int(bad[0]) + 1}] is not after times[{int(bad[0])}]: the new key "
+                    f"times must be strictly increasing"
+                )
         pose = self.sample(ts)
         names = self._skeleton.names
         out: dict[str, dict[str, Channel]] = {p: {} for p in CHANNEL_PATHS}
