@@ -139,12 +139,26 @@ def main() -> None:
     _, np_wp = numpy_fk(sk.parents, pose.rotations, pose.translations)
     assert np.allclose(wp, np_wp, atol=1e-9)
 
+    # calibration: the README's track row (105 M/s on the idle 2-core machine), in this run
+    rng = np.random.default_rng(0)
+    kq = rng.normal(size=(1000, 4))
+    kq /= np.linalg.norm(kq, axis=1, keepdims=True)
+    cal_track = slerp.Track(np.arange(1000.0), kq)
+    cal_t = np.sort(rng.uniform(0, 999, 10**6))
+    cal = 1e6 / timeit(lambda: cal_track(cal_t), repeat=5) / 1e6
+
     lines = [
         "| operation | slerp | unit | peer | peer time | slerp / peer |",
         "|---|---:|---|---|---:|---:|",
     ]
     for op, v, unit, peer, pv in rows:
         lines.append(f"| {op} | {v:.2f} | {unit} | {peer} | {pv:.2f} | {pv / v:.1f}× faster |")
+    lines.append("")
+    lines.append(
+        f"calibration: Track slerp, K = 1,000, 10⁶ sorted queries: {cal:.0f} M/s in this run "
+        f"(README: 105 M/s on the idle machine), so this run's machine is "
+        f"{105 / cal:.1f}× slower than idle"
+    )
     load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
     lines.append("")
     lines.append(
