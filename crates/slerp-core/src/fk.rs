@@ -91,6 +91,39 @@ fn check_pose(
     Ok(())
 }
 
+/// Validate one joint-sample (the FK loop does it as it goes, on every thread): a finite unit
+/// rotation, a finite translation and scale; `index` is the flat item index `m·J + j`.
+#[inline(always)]
+fn check_item(q: Quat, t: [f64; 3], s: [f64; 3], index: usize) -> Result<()> {
+    let n2 = q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3];
+    // |‖q‖ − 1| ≤ tol  ⇔  (1 − tol)² ≤ ‖q‖² ≤ (1 + tol)² (NaN fails both)
+    let tol = <f64 as crate::real::Real>::UNIT_TOL;
+    if !(n2 >= (1.0 - tol) * (1.0 - tol) && n2 <= (1.0 + tol) * (1.0 + tol)) {
+        check_unit::<f64>("rotations", std::slice::from_ref(&q)).map_err(|e| shift_to(e, index))?;
+    }
+    if !(t.iter().chain(s.iter()).all(|v| v.is_finite())) {
+        check_finite_n("translations", std::slice::from_ref(&t)).map_err(|e| shift_to(e, index))?;
+        check_finite_n("scales", std::slice::from_ref(&s)).map_err(|e| shift_to(e, index))?;
+    }
+    Ok(())
+}
+
+fn shift_to(e: CoreError, index: usize) -> CoreError {
+    match e {
+        CoreError::NonFinite { arg, .. } => CoreError::NonFinite { arg, index },
+        CoreError::NotUnit {
+            arg, norm, tol, of, ..
+        } => CoreError::NotUnit {
+            arg,
+            index,
+            norm,
+            tol,
+            of,
+        },
+        e => e,
+    }
+}
+
 /// Run `f(frame0, frames)` over frame chunks split between threads (above 32 Ki
 /// joint-frames); the error of the lowest chunk wins.
 fn run_frames<F>(frames: usize, nj: usize, f: F) -> Result<()>
@@ -168,14 +201,9 @@ pub fn forward_kinematics_into(
             got: n,
         });
     }
-    check_pose(
-        n,
-        rotations,
-        translations,
-        scales,
-        ["rotations", "translations", "scales"],
-    )?;
     for (arg, got) in [
+        ("translations", translations.len()),
+        ("scales", scales.len()),
         ("world_rotations", world_rotations.len()),
         ("world_positions", world_positions.len()),
     ] {
@@ -215,6 +243,7 @@ pub fn forward_kinematics_into(
                     translations[base + j],
                     scales[base + j],
                 );
+                check_item(q, t, s, base + j)?;
                 let l = local_linear(q, s);
                 let uniform = s[0] == s[1] && s[1] == s[2] && s[0] > 0.0;
                 let o = f * nj + j;

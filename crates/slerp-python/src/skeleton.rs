@@ -362,9 +362,11 @@ fn forward_kinematics<'py>(
 )> {
     let (r, t, s) = pose_items(&rotations, &translations, &scales)?;
     let n = r.len();
-    let wr = PyArrayDyn::<f64>::zeros(py, vec![n, 4], false);
-    let wp = PyArrayDyn::<f64>::zeros(py, vec![n, 3], false);
-    let wm = matrices.then(|| PyArrayDyn::<f64>::zeros(py, vec![n, 16], false));
+    // SAFETY (uninitialised arrays): every item is written by the core on success; on error
+    // the arrays are dropped unread.
+    let wr = unsafe { PyArrayDyn::<f64>::new(py, vec![n, 4], false) };
+    let wp = unsafe { PyArrayDyn::<f64>::new(py, vec![n, 3], false) };
+    let wm = matrices.then(|| unsafe { PyArrayDyn::<f64>::new(py, vec![n, 16], false) });
     {
         let mut a = wr.readwrite();
         let mut b = wp.readwrite();
