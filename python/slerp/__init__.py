@@ -26,6 +26,7 @@ from slerp.algebra import (
     power,
     unflip,
 )
+from slerp.clip import Channel, Clip
 from slerp.convert import (
     as_axis_angle,
     as_euler,
@@ -57,6 +58,7 @@ from slerp.series import (
     local_speed,
     squad_controls,
 )
+from slerp.skeleton import Pose, Skeleton, blend, forward_kinematics
 from slerp.tolerance import Tolerance, parse_tolerance
 from slerp.track import METHODS, Track
 from slerp.vectors import (
@@ -77,6 +79,12 @@ __all__ = [
     "Track",
     "Tolerance",
     "parse_tolerance",
+    "Channel",
+    "Clip",
+    "Pose",
+    "Skeleton",
+    "blend",
+    "forward_kinematics",
     "allocate_frames",
     "bezier_controls",
     "bisect",

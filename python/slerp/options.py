@@ -38,6 +38,10 @@ __all__ = [
     "Format",
     "LengthUnit",
     "TextFormat",
+    "VECTOR_INTERPOLATIONS",
+    "CHANNEL_PATHS",
+    "VectorInterpolation",
+    "ChannelPath",
 ]
 
 #: How a :class:`slerp.Track` interpolates between keys.
@@ -76,3 +80,12 @@ TEXT_FORMATS: tuple[TextFormat, ...] = get_args(TextFormat)
 ANGLE_UNITS: tuple[AngleUnit, ...] = get_args(AngleUnit)
 LENGTH_UNITS: tuple[LengthUnit, ...] = get_args(LengthUnit)
 FORWARD_AXES: tuple[ForwardAxis, ...] = get_args(ForwardAxis)
+
+#: How a translation or scale channel of a :class:`slerp.Clip` interpolates (glTF's sampler
+#: interpolations STEP, LINEAR, CUBICSPLINE).
+VectorInterpolation = Literal["step", "linear", "cubicspline"]
+#: The animated paths of a joint.
+ChannelPath = Literal["rotation", "translation", "scale"]
+
+VECTOR_INTERPOLATIONS: tuple[VectorInterpolation, ...] = get_args(VectorInterpolation)
+CHANNEL_PATHS: tuple[ChannelPath, ...] = get_args(ChannelPath)

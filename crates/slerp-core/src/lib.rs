@@ -32,12 +32,14 @@
 
 pub(crate) mod arcs;
 pub mod batch;
+pub mod clip;
 pub mod controls;
 pub mod convert;
 pub mod error;
 pub mod euler;
 pub mod euler_axes;
 pub mod fastmath;
+pub mod fk;
 pub mod glm;
 pub mod interp;
 pub mod jet;
@@ -49,9 +51,11 @@ pub mod real;
 pub mod rotate;
 pub mod series;
 pub mod simd;
+pub mod skeleton;
 pub mod stats;
 pub mod track;
 pub mod vectors;
+pub mod vtrack;
 
 pub use error::{CoreError, Result};
 pub use interp::Path;

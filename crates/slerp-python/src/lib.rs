@@ -25,6 +25,7 @@ use pyo3::prelude::*;
 
 mod errors;
 mod kernels;
+mod skeleton;
 mod track;
 
 /// The data of a C-contiguous array, read-only, without the borrow registry (module docs).
@@ -119,6 +120,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     errors::register(m)?;
     kernels::register(m)?;
     track::register(m)?;
+    skeleton::register(m)?;
     m.add("UNIT_TOL_F64", <f64 as slerp_core::Real>::UNIT_TOL)?;
     m.add("UNIT_TOL_F32", <f32 as slerp_core::Real>::UNIT_TOL)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
