@@ -3,6 +3,7 @@
 //! computed per query, all branch-free so blocks of queries run in SIMD.
 
 use crate::fastmath;
+use crate::lanes::LANES;
 use crate::quat::{add, dot, scale, sub, Quat};
 
 /// A great arc between two unit quaternions with its constants: `Ω = 2·atan2(|a−b|, |a+b|)`,
@@ -69,27 +70,24 @@ pub(crate) fn slerp_var_raw(a: Quat, b: Quat, u: f64) -> Quat {
     arc_at_raw(a, b, om, 1.0 / sn, 1.0 / dn, u)
 }
 
-/// Lanes per SIMD block of queries.
-pub(crate) const QL: usize = 8;
-
 /// Structure-of-arrays copy of `N` arcs for a block of lanes.
 #[derive(Clone, Copy)]
 pub(crate) struct ArcLanes {
-    pub a: [[f64; QL]; 4],
-    pub b: [[f64; QL]; 4],
-    pub om: [f64; QL],
-    pub isn: [f64; QL],
-    pub idn: [f64; QL],
+    pub a: [[f64; LANES]; 4],
+    pub b: [[f64; LANES]; 4],
+    pub om: [f64; LANES],
+    pub isn: [f64; LANES],
+    pub idn: [f64; LANES],
 }
 
 impl Default for ArcLanes {
     fn default() -> Self {
         ArcLanes {
-            a: [[0.0; QL]; 4],
-            b: [[0.0; QL]; 4],
-            om: [0.0; QL],
-            isn: [0.0; QL],
-            idn: [0.0; QL],
+            a: [[0.0; LANES]; 4],
+            b: [[0.0; LANES]; 4],
+            om: [0.0; LANES],
+            isn: [0.0; LANES],
+            idn: [0.0; LANES],
         }
     }
 }
@@ -134,10 +132,10 @@ pub(crate) enum Curve {
 /// Evaluate a block: `arcs[k]` holds, per lane, the k-th precomputed arc of the lane's
 /// segment (slerp: the keys; squad: keys, inner points; bézier: q→a, a→b, b→q).
 #[inline(always)]
-pub(crate) fn block(curve: Curve, arcs: &[ArcLanes; 3], u: &[f64; QL], out: &mut [[f64; QL]; 4]) {
+pub(crate) fn block(curve: Curve, arcs: &[ArcLanes; 3], u: &[f64; LANES], out: &mut [[f64; LANES]; 4]) {
     match curve {
         Curve::Slerp => {
-            for l in 0..QL {
+            for l in 0..LANES {
                 let r = arcs[0].at(l, u[l]);
                 for c in 0..4 {
                     out[c][l] = r[c];
@@ -145,7 +143,7 @@ pub(crate) fn block(curve: Curve, arcs: &[ArcLanes; 3], u: &[f64; QL], out: &mut
             }
         }
         Curve::Squad => {
-            for l in 0..QL {
+            for l in 0..LANES {
                 let uu = u[l];
                 let p = arcs[0].raw(l, uu);
                 let q = arcs[1].raw(l, uu);
@@ -156,7 +154,7 @@ pub(crate) fn block(curve: Curve, arcs: &[ArcLanes; 3], u: &[f64; QL], out: &mut
             }
         }
         Curve::Bezier => {
-            for l in 0..QL {
+            for l in 0..LANES {
                 let uu = u[l];
                 let p1 = arcs[0].raw(l, uu);
                 let p2 = arcs[1].raw(l, uu);

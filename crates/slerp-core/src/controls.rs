@@ -113,15 +113,15 @@ pub enum Placement {
 }
 
 impl Placement {
+    /// The names [`Placement::parse`] accepts, in this order.
+    pub const NAMES: &'static [&'static str] = &["third", "literal"];
+
     /// Parse `"third"` or `"literal"`.
     pub fn parse(s: &str) -> Result<Placement> {
         match s {
             "third" => Ok(Placement::Third),
             "literal" => Ok(Placement::Literal),
-            _ => Err(CoreError::InvalidArgument {
-                arg: "placement",
-                what: format!("must be 'third' or 'literal', got {s:?}"),
-            }),
+            _ => Err(crate::error::one_of("placement", Placement::NAMES, s)),
         }
     }
     fn factor(self) -> f64 {

@@ -98,3 +98,13 @@ impl fmt::Display for CoreError {
 }
 
 impl std::error::Error for CoreError {}
+
+/// The error for a name that is not one of `names` (the enums' `NAMES`, so that the message
+/// lists exactly what the parser accepts).
+pub(crate) fn one_of(arg: &'static str, names: &[&str], got: &str) -> CoreError {
+    let list: Vec<String> = names.iter().map(|n| format!("'{n}'")).collect();
+    CoreError::InvalidArgument {
+        arg,
+        what: format!("must be one of {}, got {got:?}", list.join(", ")),
+    }
+}

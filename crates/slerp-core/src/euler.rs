@@ -180,7 +180,7 @@ pub fn lin_euler_into<T: Real>(
 
 use crate::fastmath;
 use crate::interp::{rsqrt_near_one, unit_bounds};
-use crate::simd::{map_blocks, MapLane};
+use crate::lanes::{map_blocks, MapLane};
 
 /// One-hot masks of an axis index, so that lanes pick components without indexing.
 #[inline(always)]

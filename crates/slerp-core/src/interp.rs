@@ -10,6 +10,7 @@ use crate::error::{CoreError, Result};
 use crate::fastmath;
 use crate::par;
 use crate::quat::{add, dot, neg, scale, sinc, sub, Quat};
+use crate::lanes::{pair_blocks, PairLane};
 use crate::real::{load4, Real};
 
 /// Which of the two arcs between `q0` and `q1` (or `q0` and `-q1`) a quaternion interpolator
@@ -26,15 +27,15 @@ pub enum Path {
 }
 
 impl Path {
+    /// The names [`Path::parse`] accepts, in this order.
+    pub const NAMES: &'static [&'static str] = &["short", "oriented"];
+
     /// Parse `"short"` or `"oriented"`.
     pub fn parse(s: &str) -> Result<Path> {
         match s {
             "short" => Ok(Path::Short),
             "oriented" => Ok(Path::Oriented),
-            _ => Err(CoreError::InvalidArgument {
-                arg: "path",
-                what: format!("must be 'short' or 'oriented', got {s:?}"),
-            }),
+            _ => Err(crate::error::one_of("path", Path::NAMES, s)),
         }
     }
 }
@@ -78,11 +79,11 @@ pub fn slerp(q0: Quat, q1: Quat, t: f64, path: Path) -> Quat {
     r
 }
 
-/// The branch-free body of every slerp kernel: the result, and whether the inputs were bad
-/// (not unit within `tol`, non-finite, or antipodal on the oriented path). Written with
-/// selects only, on [`crate::fastmath`] functions, so that loops over it vectorise.
-/// `1/sqrt(x)` for `x` within a few 1e-5 of 1 (squared norms of validated unit inputs),
-/// by its Taylor series in `e = x − 1` (error below 1e-19): no square root, no division.
+/// `1/sqrt(x)` by its Taylor series to order 3 in `e = x − 1`: no square root, no division.
+/// The truncation error is about `(35/128) e⁴`: for the squared norm of an input that passes
+/// validation (`|e| ≤ 2.1e-5` at the f32 tolerance, `2e-6` at f64's) below 5e-20 resp. 5e-24,
+/// far below rounding. For other `x` the value is meaningless; such items are flagged bad by
+/// the same lane and never reach the output.
 #[inline(always)]
 pub(crate) fn rsqrt_near_one(x: f64) -> f64 {
     let e = x - 1.0;
@@ -97,6 +98,10 @@ pub(crate) fn unit_bounds(tol: f64) -> (f64, f64) {
     (lo * lo, hi * hi)
 }
 
+/// The branch-free body of every slerp kernel: the result, and whether the item needs
+/// attention (bad input: not unit within `tol`, non-finite, or antipodal on the oriented
+/// path; or beyond the fast sine's range). Written with selects only, on
+/// [`crate::fastmath`] functions, so that loops over it vectorise.
 #[inline(always)]
 pub(crate) fn slerp_lane_tol(q0: Quat, q1: Quat, t: f64, short: bool, tol: f64) -> (Quat, bool) {
     let (r, bad, far) = slerp_lane_full(q0, q1, t, short, tol);
@@ -206,6 +211,40 @@ pub fn slerp_into<T: Real>(
     t: &[T],
     path: Path,
 ) -> Result<()> {
+    pair_into(out, q0, q1, t, Pair::Slerp, path)
+}
+
+/// Which pair kernel a block runs.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Pair {
+    Slerp,
+    Nlerp,
+    Lerp,
+}
+
+crate::dispatch! {
+    fn pair_chunk<T: Real>(out: &mut [[T; 4]], q0: &[[T; 4]], q1: &[[T; 4]], t: &[T], start: usize, kind: Pair, short: bool, flagged: &mut Vec<usize>) -> () {
+        let tol = T::UNIT_TOL;
+        match kind {
+            Pair::Slerp => pair_blocks(out, q0, q1, t, start, SlerpLane { short, tol }, flagged),
+            Pair::Nlerp => pair_blocks(out, q0, q1, t, start, NlerpLane { short, tol }, flagged),
+            Pair::Lerp => pair_blocks(out, q0, q1, t, start, LerpLane { tol }, flagged),
+        }
+    }
+}
+
+/// The one driver of the pair kernels (slerp, nlerp, lerp): check lengths, run the blocks on
+/// each thread's chunk, then deal with the flagged items. A flagged item is bad input (the
+/// error names the first), or, for slerp only, an item whose `(t − ½)Ω` leaves the fast
+/// sine's range, which is recomputed with libm.
+fn pair_into<T: Real>(
+    out: &mut [[T; 4]],
+    q0: &[[T; 4]],
+    q1: &[[T; 4]],
+    t: &[T],
+    kind: Pair,
+    path: Path,
+) -> Result<()> {
     let n = out.len();
     check_len("q0", q0, n)?;
     check_len("q1", q1, n)?;
@@ -213,128 +252,18 @@ pub fn slerp_into<T: Real>(
     let short = path == Path::Short;
     par::run(out, |start, chunk| {
         let mut flagged = Vec::new();
-        slerp_chunk(chunk, q0, q1, t, start, short, &mut flagged);
-        // flagged items: bad input (raise, naming the first), or |t| so large that the fast
-        // sine's argument reduction does not cover it (compute with libm instead)
+        pair_chunk(chunk, q0, q1, t, start, kind, short, &mut flagged);
         for i in flagged {
+            if kind != Pair::Slerp {
+                // nlerp and lerp flag bad input only: report the first bad item
+                return diagnose_pair(q0, q1, t, i, chunk.len() + start - i, path);
+            }
             diagnose_pair(q0, q1, t, i, 1, path)?;
             let r = slerp_libm(load4(at(q0, i)), load4(at(q1, i)), at(t, i).to_f64(), path);
             chunk[i - start] = crate::real::store4(r);
         }
         Ok(())
     })
-}
-
-/// Lanes per SIMD block.
-pub(crate) const LANES: usize = 8;
-
-/// Run a branch-free per-item function over blocks of [`LANES`] items in structure-of-arrays
-/// form, so that the compiler vectorises it; returns false if any item was flagged bad.
-#[inline(always)]
-pub(crate) fn pair_blocks<T: Real, F: PairLane>(
-    out: &mut [[T; 4]],
-    q0: &[[T; 4]],
-    q1: &[[T; 4]],
-    t: &[T],
-    start: usize,
-    f: F,
-    flagged: &mut Vec<usize>,
-) {
-    let n = out.len();
-    let mut k = 0;
-    while k < n {
-        let m = LANES.min(n - k);
-        // gather a block into structure-of-arrays form (the last item repeats as padding)
-        let mut a = [[0.0f64; LANES]; 4];
-        let mut b = [[0.0f64; LANES]; 4];
-        let mut tt = [0.0f64; LANES];
-        if m == LANES && q0.len() > 1 && q1.len() > 1 && t.len() > 1 {
-            let i = start + k;
-            let (x, y, z) = (&q0[i..i + LANES], &q1[i..i + LANES], &t[i..i + LANES]);
-            for l in 0..LANES {
-                for c in 0..4 {
-                    a[c][l] = x[l][c].to_f64();
-                    b[c][l] = y[l][c].to_f64();
-                }
-                tt[l] = z[l].to_f64();
-            }
-        } else {
-            for l in 0..LANES {
-                let i = start + k + l.min(m - 1);
-                let (x, y) = (at(q0, i), at(q1, i));
-                for c in 0..4 {
-                    a[c][l] = x[c].to_f64();
-                    b[c][l] = y[c].to_f64();
-                }
-                tt[l] = at(t, i).to_f64();
-            }
-        }
-        let mut r = [[0.0f64; LANES]; 4];
-        let mut bl = [false; LANES];
-        for l in 0..LANES {
-            let (q, e) = f.lane(
-                [a[0][l], a[1][l], a[2][l], a[3][l]],
-                [b[0][l], b[1][l], b[2][l], b[3][l]],
-                tt[l],
-            );
-            for c in 0..4 {
-                r[c][l] = q[c];
-            }
-            bl[l] = e;
-        }
-        if m == LANES {
-            let o = &mut out[k..k + LANES];
-            for l in 0..LANES {
-                o[l] = [
-                    T::from_f64(r[0][l]),
-                    T::from_f64(r[1][l]),
-                    T::from_f64(r[2][l]),
-                    T::from_f64(r[3][l]),
-                ];
-            }
-        } else {
-            for l in 0..m {
-                out[k + l] = [
-                    T::from_f64(r[0][l]),
-                    T::from_f64(r[1][l]),
-                    T::from_f64(r[2][l]),
-                    T::from_f64(r[3][l]),
-                ];
-            }
-        }
-        if bl.iter().fold(false, |x, y| x | *y) {
-            for (l, &b) in bl.iter().enumerate().take(m) {
-                if b {
-                    flagged.push(start + k + l);
-                }
-            }
-        }
-        k += LANES;
-    }
-}
-
-crate::dispatch! {
-    fn slerp_chunk<T: Real>(out: &mut [[T; 4]], q0: &[[T; 4]], q1: &[[T; 4]], t: &[T], start: usize, short: bool, flagged: &mut Vec<usize>) -> () {
-        pair_blocks(out, q0, q1, t, start, SlerpLane { short, tol: T::UNIT_TOL }, flagged)
-    }
-}
-
-crate::dispatch! {
-    fn nlerp_chunk<T: Real>(out: &mut [[T; 4]], q0: &[[T; 4]], q1: &[[T; 4]], t: &[T], start: usize, short: bool, flagged: &mut Vec<usize>) -> () {
-        pair_blocks(out, q0, q1, t, start, NlerpLane { short, tol: T::UNIT_TOL }, flagged)
-    }
-}
-
-crate::dispatch! {
-    fn lerp_chunk<T: Real>(out: &mut [[T; 4]], q0: &[[T; 4]], q1: &[[T; 4]], t: &[T], start: usize, flagged: &mut Vec<usize>) -> () {
-        pair_blocks(out, q0, q1, t, start, LerpLane { tol: T::UNIT_TOL }, flagged)
-    }
-}
-
-/// A branch-free per-item function of a pair kernel (monomorphised and inlined into
-/// [`pair_blocks`], which a closure would not reliably be).
-pub(crate) trait PairLane: Copy {
-    fn lane(self, q0: Quat, q1: Quat, t: f64) -> (Quat, bool);
 }
 
 #[derive(Clone, Copy)]
@@ -386,7 +315,10 @@ fn nlerp_lane(q0: Quat, q1: Quat, t: f64, short: bool, tol: f64) -> (Quat, bool)
         1.0
     };
     let e1 = scale(q1, sgn);
-    let r = add(scale(q0, 1.0 - t), scale(e1, t));
+    // beyond |t| = 1e100 the squared norm of (1−t) q0 + t q1 would overflow: scale by 1/|t|
+    // (the direction is the same; below, the bits are those of the plain formula)
+    let s = if t.abs() > 1e100 { 1.0 / t.abs() } else { 1.0 };
+    let r = add(scale(q0, (1.0 - t) * s), scale(e1, t * s));
     let rr = dot(r, r);
     let r = scale(r, 1.0 / rr.sqrt());
     let r = if t == 0.0 {
@@ -462,35 +394,12 @@ pub fn nlerp_into<T: Real>(
     t: &[T],
     path: Path,
 ) -> Result<()> {
-    let n = out.len();
-    check_len("q0", q0, n)?;
-    check_len("q1", q1, n)?;
-    check_len("t", t, n)?;
-    let short = path == Path::Short;
-    par::run(out, |start, chunk| {
-        let mut flagged = Vec::new();
-        nlerp_chunk(chunk, q0, q1, t, start, short, &mut flagged);
-        if let Some(&i) = flagged.first() {
-            diagnose_pair(q0, q1, t, i, chunk.len() + start - i, path)?;
-        }
-        Ok(())
-    })
+    pair_into(out, q0, q1, t, Pair::Nlerp, path)
 }
 
 /// Batch [`lerp`] of unit quaternions.
 pub fn lerp_into<T: Real>(out: &mut [[T; 4]], q0: &[[T; 4]], q1: &[[T; 4]], t: &[T]) -> Result<()> {
-    let n = out.len();
-    check_len("q0", q0, n)?;
-    check_len("q1", q1, n)?;
-    check_len("t", t, n)?;
-    par::run(out, |start, chunk| {
-        let mut flagged = Vec::new();
-        lerp_chunk(chunk, q0, q1, t, start, &mut flagged);
-        if let Some(&i) = flagged.first() {
-            diagnose_pair(q0, q1, t, i, chunk.len() + start - i, Path::Short)?;
-        }
-        Ok(())
-    })
+    pair_into(out, q0, q1, t, Pair::Lerp, Path::Short)
 }
 
 /// Slerp of unit vectors in R^n (any n ≥ 2), the lecture's general formula

@@ -37,15 +37,16 @@ pub mod error;
 pub mod euler;
 pub mod fastmath;
 pub mod glm;
+pub(crate) mod hermite;
 pub mod interp;
 pub mod jet;
+pub mod lanes;
 pub mod matrix;
 pub mod ops;
 pub mod par;
 pub mod quat;
 pub mod real;
 pub mod series;
-pub mod simd;
 pub mod track;
 
 pub use error::{CoreError, Result};

@@ -381,7 +381,7 @@ pub fn lin_mat_into<T: Real>(
 // ---- vectorised kernels ---------------------------------------------------------------------
 
 use crate::interp::{rsqrt_near_one, unit_bounds};
-use crate::simd::{map_blocks, MapLane};
+use crate::lanes::{map_blocks, MapLane};
 
 #[derive(Clone, Copy)]
 struct AsMat3 {

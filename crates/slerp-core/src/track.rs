@@ -1,17 +1,20 @@
-//! Keyframe tracks: raw keys → validated, sign-aligned track with per-segment controls built
-//! once → sampling with a cursor (sorted queries cost O(K + M)), values and exact derivatives.
+//! Keyframe tracks: raw keys → validated track (sign-aligned, except glTF's cubic spline)
+//! with per-segment controls built once → sampling with a cursor (sorted queries cost
+//! O(K + M)), values and exact derivatives.
 
-use crate::arcs::{block, Arc, ArcLanes, Curve, QL};
-use crate::batch::{check_finite, check_unit};
+use crate::arcs::{block, Arc, ArcLanes, Curve};
+use crate::batch::{check_finite, check_finite_n, check_unit};
 use crate::controls::{bezier_controls, squad_controls, Neighbours, Placement};
-use crate::error::{CoreError, Result};
+use crate::error::{one_of, CoreError, Result};
 use crate::euler::EulerSeq;
+use crate::hermite::{self, HermLanes};
 use crate::interp::{self, Path};
 use crate::jet::{angular, gmul, gnormalize, gscale, gslerp, lift, value, GQuat, Jet, Scalar};
+use crate::lanes::LANES;
 use crate::matrix;
 use crate::par;
 use crate::quat::{self, Quat};
-use crate::real::{load, store, Real};
+use crate::real::{store, Real};
 
 /// How a track interpolates between its keys.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -30,9 +33,39 @@ pub enum Method {
     LinEuler(EulerSeq),
     /// Piecewise LinMat with projection (for comparison).
     LinMat,
+    /// glTF's `CUBICSPLINE`: Hermite on the components with per-key in- and out-tangents,
+    /// then normalised (C1 where the tangents agree). Keys and tangents are used as given
+    /// (not sign-aligned); see [`Track::with_tangents`].
+    CubicSpline,
 }
 
 impl Method {
+    /// The method names [`Method::parse`] accepts, in this order.
+    pub const NAMES: &'static [&'static str] = &[
+        "step",
+        "nlerp",
+        "slerp",
+        "squad",
+        "bezier",
+        "lin_euler",
+        "lin_mat",
+        "cubicspline",
+    ];
+
+    /// The name [`Method::parse`] reads this method from.
+    pub fn name(self) -> &'static str {
+        match self {
+            Method::Step => "step",
+            Method::Nlerp => "nlerp",
+            Method::Slerp => "slerp",
+            Method::Squad => "squad",
+            Method::Bezier(_) => "bezier",
+            Method::LinEuler(_) => "lin_euler",
+            Method::LinMat => "lin_mat",
+            Method::CubicSpline => "cubicspline",
+        }
+    }
+
     /// Parse a method name (`placement` is used by `"bezier"` only, `seq` by `"lin_euler"`).
     pub fn parse(
         name: &str,
@@ -51,15 +84,8 @@ impl Method {
                     "is needed by method 'lin_euler' (the Euler sequence to interpolate in)".into(),
             })?),
             "lin_mat" => Method::LinMat,
-            _ => {
-                return Err(CoreError::InvalidArgument {
-                    arg: "method",
-                    what: format!(
-                        "must be one of 'step', 'nlerp', 'slerp', 'squad', 'bezier', 'lin_euler', \
-                         'lin_mat', got {name:?}"
-                    ),
-                })
-            }
+            "cubicspline" => Method::CubicSpline,
+            _ => return Err(one_of("method", Method::NAMES, name)),
         };
         if placement.is_some() && !matches!(m, Method::Bezier(_)) {
             return Err(CoreError::InvalidArgument {
@@ -91,6 +117,9 @@ pub enum Extrapolate {
 }
 
 impl Extrapolate {
+    /// The names [`Extrapolate::parse`] accepts, in this order.
+    pub const NAMES: &'static [&'static str] = &["error", "clamp", "extend", "cycle"];
+
     /// Parse `"error"`, `"clamp"`, `"extend"` or `"cycle"`.
     pub fn parse(s: &str) -> Result<Extrapolate> {
         match s {
@@ -98,10 +127,7 @@ impl Extrapolate {
             "clamp" => Ok(Extrapolate::Clamp),
             "extend" => Ok(Extrapolate::Extend),
             "cycle" => Ok(Extrapolate::Cycle),
-            _ => Err(CoreError::InvalidArgument {
-                arg: "extrapolate",
-                what: format!("must be one of 'error', 'clamp', 'extend', 'cycle', got {s:?}"),
-            }),
+            _ => Err(one_of("extrapolate", Extrapolate::NAMES, s)),
         }
     }
 }
@@ -116,16 +142,35 @@ pub struct Track {
     keys: Vec<Quat>,
     method: Method,
     extrapolate: Extrapolate,
-    /// squad: s_i; bezier: a_i
-    ca: Vec<Quat>,
-    /// bezier: b_i
-    cb: Vec<Quat>,
-    /// lin_euler: angles per key (radians)
-    euler: Vec<[f64; 3]>,
-    /// lin_mat: Bar-Itzhack K matrix per key
-    kmat: Vec<[[f64; 4]; 4]>,
-    /// slerp / squad / bezier: the fixed arcs of each segment, precomputed for the SIMD path
-    arcs: Vec<[Arc; 3]>,
+    data: Data,
+}
+
+/// What a method builds at construction. `arcs` hold each segment's fixed arcs (1 for slerp,
+/// 2 for squad, 3 for bezier, segment after segment), precomputed for the SIMD path.
+#[derive(Clone, Debug)]
+enum Data {
+    /// step, nlerp: the keys alone.
+    Keys,
+    /// slerp: the arc between the keys.
+    Slerp { arcs: Vec<Arc> },
+    /// squad: the inner points `s_i`; arcs key → key, s_i → s_{i+1}.
+    Squad { s: Vec<Quat>, arcs: Vec<Arc> },
+    /// bezier: the outgoing controls `a_i`, incoming `b_i`; arcs q_i → a_i → b_{i+1} → q_{i+1}.
+    Bezier {
+        a: Vec<Quat>,
+        b: Vec<Quat>,
+        arcs: Vec<Arc>,
+    },
+    /// lin_euler: angles per key (radians).
+    LinEuler { angles: Vec<[f64; 3]> },
+    /// lin_mat: Bar-Itzhack's K matrix per key.
+    LinMat { k: Vec<[[f64; 4]; 4]> },
+    /// cubicspline: the tangents as given, and each segment's four Hermite vectors.
+    CubicSpline {
+        ins: Vec<Quat>,
+        outs: Vec<Quat>,
+        segs: Vec<hermite::Segment>,
+    },
 }
 
 /// Where a query falls.
@@ -146,12 +191,30 @@ impl Track {
     /// * `euler`: for [`Method::LinEuler`], the angles (radians) to interpolate, one triple per
     ///   key; `None` derives them from the keys (`as_euler`, then unwrapped so that no angle
     ///   jumps by more than π between keys).
+    ///
+    /// [`Method::CubicSpline`] needs tangents: use [`Track::with_tangents`].
     pub fn new(
         times: &[f64],
         keys: &[Quat],
         method: Method,
         extrapolate: Extrapolate,
         euler: Option<&[[f64; 3]]>,
+    ) -> Result<Track> {
+        Track::with_tangents(times, keys, method, extrapolate, euler, None)
+    }
+
+    /// [`Track::new`] with, for [`Method::CubicSpline`] only, the glTF tangents
+    /// `(in_tangents, out_tangents)`, one finite 4-vector each per key (per time unit, as glTF
+    /// stores them). For this method the keys and tangents are used exactly as given: no sign
+    /// alignment (the tangents belong to the keys' stored signs), so [`Track::keys`] returns
+    /// the keys as given.
+    pub fn with_tangents(
+        times: &[f64],
+        keys: &[Quat],
+        method: Method,
+        extrapolate: Extrapolate,
+        euler: Option<&[[f64; 3]]>,
+        tangents: Option<(&[Quat], &[Quat])>,
     ) -> Result<Track> {
         check_finite("times", times)?;
         if times.len() < 2 {
@@ -181,16 +244,53 @@ impl Track {
             });
         }
         check_unit::<f64>("rotations", keys)?;
-        let mut k: Vec<Quat> = Vec::with_capacity(keys.len());
-        for (i, q) in keys.iter().enumerate() {
-            let q = if i == 0 { quat::canonical(*q) } else { *q };
-            let q = if i > 0 && quat::dot(k[i - 1], q) < 0.0 {
-                quat::neg(q)
-            } else {
-                q
-            };
-            k.push(q);
+        match (method, tangents) {
+            (Method::CubicSpline, None) => {
+                return Err(CoreError::InvalidArgument {
+                    arg: "in_tangents",
+                    what: "and out_tangents are needed by method 'cubicspline' (glTF's \
+                           in-tangent and out-tangent of every key)"
+                        .into(),
+                })
+            }
+            (Method::CubicSpline, Some((ins, outs))) => {
+                for (arg, v) in [("in_tangents", ins), ("out_tangents", outs)] {
+                    if v.len() != keys.len() {
+                        return Err(CoreError::Length {
+                            arg,
+                            expected: format!("{} (one per key)", keys.len()),
+                            got: v.len(),
+                        });
+                    }
+                    check_finite_n(arg, v)?;
+                }
+            }
+            (_, Some(_)) => {
+                return Err(CoreError::InvalidArgument {
+                    arg: "in_tangents",
+                    what: format!(
+                        "and out_tangents are only used by method 'cubicspline', not {:?}",
+                        method.name()
+                    ),
+                })
+            }
+            (_, None) => {}
         }
+        let k: Vec<Quat> = if method == Method::CubicSpline {
+            keys.to_vec()
+        } else {
+            let mut k: Vec<Quat> = Vec::with_capacity(keys.len());
+            for (i, q) in keys.iter().enumerate() {
+                let q = if i == 0 { quat::canonical(*q) } else { *q };
+                let q = if i > 0 && quat::dot(k[i - 1], q) < 0.0 {
+                    quat::neg(q)
+                } else {
+                    q
+                };
+                k.push(q);
+            }
+            k
+        };
         let last = k.len() - 1;
         if extrapolate == Extrapolate::Cycle {
             let a = quat::angle_between(quat::normalize(k[0]), quat::normalize(k[last]));
@@ -206,55 +306,59 @@ impl Track {
                 });
             }
         }
-        let mut tr = Track {
-            times: times.to_vec(),
-            keys: k,
-            method,
-            extrapolate,
-            ca: vec![],
-            cb: vec![],
-            euler: vec![],
-            kmat: vec![],
-            arcs: vec![],
-        };
         let nb = Neighbours {
-            keys: &tr.keys,
-            times: &tr.times,
+            keys: &k,
+            times,
             cyclic: extrapolate == Extrapolate::Cycle,
         };
-        match method {
-            Method::Squad => tr.ca = squad_controls(&nb),
+        let segs = 0..last;
+        let data = match method {
+            Method::Step | Method::Nlerp => Data::Keys,
+            Method::Slerp => Data::Slerp {
+                arcs: segs.map(|i| Arc::new(k[i], k[i + 1])).collect(),
+            },
+            Method::Squad => {
+                let s = squad_controls(&nb);
+                let arcs = segs
+                    .flat_map(|i| [Arc::new(k[i], k[i + 1]), Arc::new(s[i], s[i + 1])])
+                    .collect();
+                Data::Squad { s, arcs }
+            }
             Method::Bezier(p) => {
                 let (a, b) = bezier_controls(&nb, p)?;
-                tr.ca = a;
-                tr.cb = b;
+                let arcs = segs
+                    .flat_map(|i| {
+                        [
+                            Arc::new(k[i], a[i]),
+                            Arc::new(a[i], b[i + 1]),
+                            Arc::new(b[i + 1], k[i + 1]),
+                        ]
+                    })
+                    .collect();
+                Data::Bezier { a, b, arcs }
             }
-            Method::LinEuler(seq) => {
-                tr.euler = match euler {
+            Method::LinEuler(seq) => Data::LinEuler {
+                angles: match euler {
                     Some(e) => {
-                        if e.len() != tr.keys.len() {
+                        if e.len() != k.len() {
                             return Err(CoreError::Length {
                                 arg: "angles",
-                                expected: tr.keys.len().to_string(),
+                                expected: k.len().to_string(),
                                 got: e.len(),
                             });
                         }
                         e.to_vec()
                     }
                     None => unwrap_angles(
-                        tr.keys
-                            .iter()
+                        k.iter()
                             .map(|q| crate::euler::as_euler(seq, *q))
                             .collect(),
                     ),
-                }
-            }
+                },
+            },
             Method::LinMat => {
-                for i in 0..last {
-                    let a = quat::angle_between(
-                        quat::normalize(tr.keys[i]),
-                        quat::normalize(tr.keys[i + 1]),
-                    );
+                for i in segs {
+                    let a = quat::angle_between(quat::normalize(k[i]), quat::normalize(k[i + 1]));
                     if (std::f64::consts::PI - a).abs() < 1e-12 {
                         return Err(CoreError::Degenerate {
                             arg: "rotations",
@@ -266,58 +370,66 @@ impl Track {
                         });
                     }
                 }
-                tr.kmat = tr
-                    .keys
-                    .iter()
-                    .map(|q| matrix::k_matrix(&matrix::as_matrix(*q)))
-                    .collect();
+                Data::LinMat {
+                    k: k
+                        .iter()
+                        .map(|q| matrix::k_matrix(&matrix::as_matrix(*q)))
+                        .collect(),
+                }
             }
-            _ => {}
-        }
-        let kq = &tr.keys;
-        tr.arcs = (0..last)
-            .map(|i| match method {
-                Method::Slerp => [Arc::new(kq[i], kq[i + 1]), Arc::default(), Arc::default()],
-                Method::Squad => [
-                    Arc::new(kq[i], kq[i + 1]),
-                    Arc::new(tr.ca[i], tr.ca[i + 1]),
-                    Arc::default(),
-                ],
-                Method::Bezier(_) => [
-                    Arc::new(kq[i], tr.ca[i]),
-                    Arc::new(tr.ca[i], tr.cb[i + 1]),
-                    Arc::new(tr.cb[i + 1], kq[i + 1]),
-                ],
-                _ => [Arc::default(); 3],
-            })
-            .collect();
-        Ok(tr)
-    }
-
-    fn curve(&self) -> Option<Curve> {
-        match self.method {
-            Method::Slerp => Some(Curve::Slerp),
-            Method::Squad => Some(Curve::Squad),
-            Method::Bezier(_) => Some(Curve::Bezier),
-            _ => None,
-        }
+            Method::CubicSpline => {
+                let (ins, outs) = tangents.expect("checked above");
+                let segs = segs
+                    .map(|i| {
+                        hermite::segment(k[i], outs[i], k[i + 1], ins[i + 1], times[i + 1] - times[i])
+                    })
+                    .collect();
+                Data::CubicSpline {
+                    ins: ins.to_vec(),
+                    outs: outs.to_vec(),
+                    segs,
+                }
+            }
+        };
+        Ok(Track {
+            times: times.to_vec(),
+            keys: k,
+            method,
+            extrapolate,
+            data,
+        })
     }
 
     /// Key times.
     pub fn times(&self) -> &[f64] {
         &self.times
     }
-    /// The sign-aligned keys the track interpolates.
+    /// The keys the track interpolates: sign-aligned, except for [`Method::CubicSpline`]
+    /// (as given).
     pub fn keys(&self) -> &[Quat] {
         &self.keys
     }
     /// Squad inner points or Bézier outgoing controls (empty for other methods).
     pub fn controls_a(&self) -> &[Quat] {
-        &self.ca
+        match &self.data {
+            Data::Squad { s, .. } => s,
+            Data::Bezier { a, .. } => a,
+            _ => &[],
+        }
     }
     /// Bézier incoming controls (empty for other methods).
     pub fn controls_b(&self) -> &[Quat] {
-        &self.cb
+        match &self.data {
+            Data::Bezier { b, .. } => b,
+            _ => &[],
+        }
+    }
+    /// Cubic-spline in-tangents and out-tangents, as given (`None` for other methods).
+    pub fn tangents(&self) -> Option<(&[Quat], &[Quat])> {
+        match &self.data {
+            Data::CubicSpline { ins, outs, .. } => Some((ins, outs)),
+            _ => None,
+        }
     }
     /// The interpolation method.
     pub fn method(&self) -> Method {
@@ -388,21 +500,27 @@ impl Track {
         let a: GQuat<S> = lift(self.keys[i]);
         let b: GQuat<S> = lift(self.keys[i + 1]);
         let one = S::c(1.0);
-        match self.method {
-            Method::Step => a,
-            Method::Slerp => gslerp(a, b, u),
-            Method::Nlerp => {
-                let s: GQuat<S> = std::array::from_fn(|k| a[k] * (one - u) + b[k] * u);
+        match (&self.data, self.method) {
+            (_, Method::Step) => a,
+            (_, Method::Slerp) => gslerp(a, b, u),
+            (_, Method::Nlerp) => {
+                // beyond |u| = 1e100 scale the line by 1/|u| (its squared norm would overflow)
+                let s = if u.val().abs() > 1e100 {
+                    one / (if u.val() < 0.0 { -u } else { u })
+                } else {
+                    one
+                };
+                let s: GQuat<S> = std::array::from_fn(|k| a[k] * ((one - u) * s) + b[k] * (u * s));
                 gnormalize(s)
             }
-            Method::Squad => {
+            (Data::Squad { s, .. }, _) => {
                 let p = gslerp(a, b, u);
-                let q = gslerp(lift(self.ca[i]), lift(self.ca[i + 1]), u);
+                let q = gslerp(lift(s[i]), lift(s[i + 1]), u);
                 gslerp(p, q, S::c(2.0) * u * (one - u))
             }
-            Method::Bezier(_) => {
-                let c1: GQuat<S> = lift(self.ca[i]);
-                let c2: GQuat<S> = lift(self.cb[i + 1]);
+            (Data::Bezier { a: ca, b: cb, .. }, _) => {
+                let c1: GQuat<S> = lift(ca[i]);
+                let c2: GQuat<S> = lift(cb[i + 1]);
                 let p1 = gslerp(a, c1, u);
                 let p2 = gslerp(c1, c2, u);
                 let p3 = gslerp(c2, b, u);
@@ -410,8 +528,8 @@ impl Track {
                 let r2 = gslerp(p2, p3, u);
                 gslerp(r1, r2, u)
             }
-            Method::LinEuler(seq) => {
-                let (e0, e1) = (self.euler[i], self.euler[i + 1]);
+            (Data::LinEuler { angles }, Method::LinEuler(seq)) => {
+                let (e0, e1) = (angles[i], angles[i + 1]);
                 let e: [S; 3] = std::array::from_fn(|k| S::c(e0[k]) * (one - u) + S::c(e1[k]) * u);
                 let q = g_from_euler(seq, e);
                 // keep the track's sign convention
@@ -421,24 +539,70 @@ impl Track {
                     q
                 }
             }
-            Method::LinMat => unreachable!("lin_mat is evaluated by lin_mat_value / lin_mat_jet"),
+            (Data::CubicSpline { segs, .. }, _) => gnormalize(hermite::raw(&segs[i], u)),
+            _ => unreachable!("lin_mat is evaluated by lin_mat_value / lin_mat_jet"),
         }
     }
 
+    /// The error for a query where the curve has no rotation: a cubic spline through zero, or
+    /// an extrapolation so far (`extend`) that the curve's angle overflows.
+    fn no_rotation(&self, t: f64, index: usize) -> CoreError {
+        if self.method == Method::CubicSpline {
+            return CoreError::Degenerate {
+                arg: "t",
+                index,
+                what: format!(
+                    "is {t}, where the cubic spline passes through zero (p(u) = 0): no \
+                     rotation there"
+                ),
+            };
+        }
+        let (t0, tl) = (self.times[0], self.times[self.times.len() - 1]);
+        CoreError::Times {
+            arg: "t",
+            index,
+            what: format!(
+                "is {t}, too far outside the track's time range [{t0}, {tl}] for \
+                 extrapolate='extend' to give a rotation (the curve's angle overflows there)"
+            ),
+        }
+    }
+
+    /// The time of segment `i` at local parameter `u` (for messages).
+    fn time_of(&self, i: usize, u: f64) -> f64 {
+        self.times[i] + u * (self.times[i + 1] - self.times[i])
+    }
+
     fn value_at(&self, at: At, index: usize) -> Result<Quat> {
-        Ok(match at {
-            At::Key(i) => self.keys[i],
-            At::Seg(i, u) if u == 1.0 => self.keys[i + 1],
-            At::Seg(i, u) => match self.method {
-                Method::Slerp => interp::slerp(self.keys[i], self.keys[i + 1], u, Path::Oriented),
-                Method::LinMat => self.lin_mat_value(i, u, index)?,
-                _ => self.segment::<f64>(i, u),
-            },
-        })
+        let (i, u) = match at {
+            At::Key(i) => return Ok(self.keys[i]),
+            At::Seg(i, u) if u == 1.0 => return Ok(self.keys[i + 1]),
+            At::Seg(i, u) => (i, u),
+        };
+        let q = match (&self.data, self.method) {
+            (_, Method::Slerp) => interp::slerp(self.keys[i], self.keys[i + 1], u, Path::Oriented),
+            (_, Method::LinMat) => self.lin_mat_value(i, u, index)?,
+            (Data::CubicSpline { segs, .. }, _) => hermite::value(&segs[i], u)
+                .ok_or_else(|| self.no_rotation(self.time_of(i, u), index))?,
+            _ => self.segment::<f64>(i, u),
+        };
+        // unit output or a typed error, whatever the query
+        if !((quat::dot(q, q) - 1.0).abs() <= 1e-6) {
+            return Err(self.no_rotation(self.time_of(i, u), index));
+        }
+        Ok(q)
+    }
+
+    fn kmat(&self) -> &[[[f64; 4]; 4]] {
+        match &self.data {
+            Data::LinMat { k } => k,
+            _ => unreachable!("only lin_mat tracks have K matrices"),
+        }
     }
 
     fn blend_k(&self, i: usize, u: f64) -> [[f64; 4]; 4] {
-        let (a, b) = (&self.kmat[i], &self.kmat[i + 1]);
+        let km = self.kmat();
+        let (a, b) = (&km[i], &km[i + 1]);
         std::array::from_fn(|r| std::array::from_fn(|c| (1.0 - u) * a[r][c] + u * b[r][c]))
     }
 
@@ -481,7 +645,8 @@ impl Track {
         if quat::dot(x, self.keys[i]) < 0.0 {
             x = quat::neg(x);
         }
-        let (a, b) = (&self.kmat[i], &self.kmat[i + 1]);
+        let km = self.kmat();
+        let (a, b) = (&km[i], &km[i + 1]);
         let kd: [[f64; 4]; 4] =
             std::array::from_fn(|r| std::array::from_fn(|cc| (b[r][cc] - a[r][cc]) * dudt));
         let mv = |m: &[[f64; 4]; 4], y: Quat| -> Quat {
@@ -511,7 +676,8 @@ impl Track {
     }
 
     /// Evaluate the track at every `t` (any order; sorted times use the cursor, O(K + M)).
-    /// Runs on several threads for large batches; slerp, squad and bezier in SIMD.
+    /// Runs on several threads for large batches; slerp, squad, bezier and cubicspline in
+    /// SIMD.
     pub fn eval_into<T: Real>(&self, out: &mut [[T; 4]], t: &[T]) -> Result<()> {
         if t.len() != out.len() {
             return Err(CoreError::Length {
@@ -522,9 +688,12 @@ impl Track {
         }
         par::run(out, |start, chunk| {
             let tc = &t[start..start + chunk.len()];
-            match self.curve() {
-                Some(c) => eval_simd(self, c, chunk, tc, start),
-                None => {
+            match &self.data {
+                Data::Slerp { arcs } => eval_arcs(self, Curve::Slerp, arcs, chunk, tc, start),
+                Data::Squad { arcs, .. } => eval_arcs(self, Curve::Squad, arcs, chunk, tc, start),
+                Data::Bezier { arcs, .. } => eval_arcs(self, Curve::Bezier, arcs, chunk, tc, start),
+                Data::CubicSpline { segs, .. } => eval_hermite(self, segs, chunk, tc, start),
+                _ => {
                     let mut cur = 0usize;
                     for (k, (o, tv)) in chunk.iter_mut().zip(tc).enumerate() {
                         let i = start + k;
@@ -545,7 +714,8 @@ impl Track {
     /// time unit²) at every `t`: exact derivatives of the curve that [`Track::eval_into`]
     /// evaluates. At a key time the derivative is the one of the segment that starts there
     /// (right-sided), except at the last key (left-sided). Clamped regions and `Step` have
-    /// zero velocity.
+    /// zero velocity. Where the curve has no rotation (a cubic spline through zero, an
+    /// `extend` so far that the angle overflows) the error says so.
     pub fn angular_into<T: Real>(
         &self,
         omega: &mut [[T; 3]],
@@ -567,10 +737,7 @@ impl Track {
             let at = self.locate(tv, &mut cur, i)?;
             let seg = match at {
                 At::Seg(s, u) => Some((s, u)),
-                At::Key(k) if self.method == Method::Step => {
-                    let _ = k;
-                    None
-                }
+                At::Key(_) if self.method == Method::Step => None,
                 At::Key(k) => {
                     let clamped = (tv < self.times[0] || tv > self.times[last])
                         && self.extrapolate == Extrapolate::Clamp;
@@ -592,7 +759,11 @@ impl Track {
                     } else {
                         self.segment(s, Jet::new(u, 1.0 / h, 0.0))
                     };
-                    angular(q)
+                    let (w, a) = angular(q);
+                    if !w.iter().chain(&a).all(|x| x.is_finite()) {
+                        return Err(self.no_rotation(tv, i));
+                    }
+                    (w, a)
                 }
             };
             omega[i] = store(w);
@@ -633,73 +804,136 @@ fn unwrap_angles(mut e: Vec<[f64; 3]>) -> Vec<[f64; 3]> {
     e
 }
 
-/// Widen and validate batch key input for [`Track::new`].
-pub fn keys_from<T: Real>(rotations: &[[T; 4]]) -> Vec<Quat> {
-    rotations.iter().map(load).collect()
+/// A block of segments gathered into lanes: what the SIMD path of [`Track::eval_into`]
+/// evaluates.
+trait SegLanes {
+    /// Put segment `seg` in lane `l`.
+    fn set(&mut self, l: usize, seg: usize);
+    /// Evaluate every lane at its `u`; flag in `bad` the lanes to evaluate by the scalar path
+    /// ([`Track::value_at`], which also reports a query with no rotation).
+    fn eval(&mut self, u: &[f64; LANES], out: &mut [[f64; LANES]; 4], bad: &mut [bool; LANES]);
+}
+
+/// Slerp, squad and bezier: `used` precomputed arcs per segment.
+struct ArcBlock<'a> {
+    curve: Curve,
+    used: usize,
+    arcs: &'a [Arc],
+    lanes: [ArcLanes; 3],
+}
+
+impl SegLanes for ArcBlock<'_> {
+    #[inline(always)]
+    fn set(&mut self, l: usize, seg: usize) {
+        let ar = &self.arcs[seg * self.used..(seg + 1) * self.used];
+        for (lanes, arc) in self.lanes.iter_mut().zip(ar) {
+            lanes.set(l, arc);
+        }
+    }
+    #[inline(always)]
+    fn eval(&mut self, u: &[f64; LANES], out: &mut [[f64; LANES]; 4], bad: &mut [bool; LANES]) {
+        // far extrapolation ('extend'): beyond the fast sine's range, take the generic (libm)
+        // evaluation of the same curve for this lane
+        for l in 0..LANES {
+            bad[l] = !(u[l].abs() <= 1e4);
+        }
+        let uu: [f64; LANES] = std::array::from_fn(|l| if bad[l] { 0.5 } else { u[l] });
+        block(self.curve, &self.lanes, &uu, out);
+    }
+}
+
+/// glTF's cubic spline: the four Hermite vectors per segment.
+struct HermBlock<'a> {
+    segs: &'a [hermite::Segment],
+    lanes: HermLanes,
+}
+
+impl SegLanes for HermBlock<'_> {
+    #[inline(always)]
+    fn set(&mut self, l: usize, seg: usize) {
+        self.lanes.set(l, &self.segs[seg]);
+    }
+    #[inline(always)]
+    fn eval(&mut self, u: &[f64; LANES], out: &mut [[f64; LANES]; 4], bad: &mut [bool; LANES]) {
+        self.lanes.eval(u, out, bad);
+    }
+}
+
+/// The SIMD path of [`Track::eval_into`]: locate each query (cursor), gather its segment into
+/// lanes, evaluate a block at once; keys hit exactly are copied through, flagged lanes take
+/// the scalar path.
+#[inline(always)]
+fn eval_blocks<T: Real, B: SegLanes>(
+    tr: &Track,
+    mut b: B,
+    out: &mut [[T; 4]],
+    t: &[T],
+    start: usize,
+) -> Result<()> {
+    const NONE: usize = usize::MAX;
+    let mut cur = 0usize;
+    let n = out.len();
+    let mut k = 0;
+    let mut u = [0.5f64; LANES];
+    let mut seg = [0usize; LANES];
+    let mut key = [NONE; LANES];
+    let mut bad = [false; LANES];
+    let mut res = [[0.0f64; LANES]; 4];
+    while k < n {
+        let m = LANES.min(n - k);
+        for l in 0..LANES {
+            key[l] = NONE;
+            let j = k + l.min(m - 1);
+            let tv = t[j].to_f64();
+            if !tv.is_finite() {
+                return Err(CoreError::NonFinite {
+                    arg: "t",
+                    index: start + j,
+                });
+            }
+            let (s, uu) = match tr.locate(tv, &mut cur, start + j)? {
+                At::Key(q) => {
+                    key[l] = q;
+                    (q.min(tr.keys.len() - 2), 0.5)
+                }
+                At::Seg(s, uu) => (s, uu),
+            };
+            u[l] = uu;
+            seg[l] = s;
+            b.set(l, s);
+        }
+        b.eval(&u, &mut res, &mut bad);
+        for l in 0..m {
+            let q = if key[l] != NONE {
+                tr.keys[key[l]]
+            } else if bad[l] {
+                tr.value_at(At::Seg(seg[l], u[l]), start + k + l)?
+            } else {
+                [res[0][l], res[1][l], res[2][l], res[3][l]]
+            };
+            out[k + l] = store(q);
+        }
+        k += LANES;
+    }
+    Ok(())
 }
 
 crate::dispatch! {
-    /// The SIMD path of [`Track::eval_into`] for slerp, squad and bezier: locate each query
-    /// (cursor), gather its segment's precomputed arcs into lanes, evaluate a block at once;
-    /// keys hit exactly are copied through.
-    fn eval_simd<T: Real>(tr: &Track, curve: Curve, out: &mut [[T; 4]], t: &[T], start: usize) -> Result<()> {
-        const NONE: usize = usize::MAX;
-        const SLOW: usize = usize::MAX - 1;
-        let mut slow = [(0usize, 0.0f64); QL];
-        let mut cur = 0usize;
-        let n = out.len();
-        let mut k = 0;
+    /// The SIMD path of [`Track::eval_into`] for slerp, squad and bezier.
+    fn eval_arcs<T: Real>(tr: &Track, curve: Curve, arcs: &[Arc], out: &mut [[T; 4]], t: &[T], start: usize) -> Result<()> {
         let used = match curve {
             Curve::Slerp => 1,
             Curve::Squad => 2,
             Curve::Bezier => 3,
         };
-        let mut arcs = [ArcLanes::default(); 3];
-        let mut u = [0.5f64; QL];
-        let mut key = [NONE; QL];
-        let mut res = [[0.0f64; QL]; 4];
-        while k < n {
-            let m = QL.min(n - k);
-            for l in 0..QL {
-                key[l] = NONE;
-                let i = start + k + l.min(m - 1);
-                let tv = t[k + l.min(m - 1)].to_f64();
-                if !tv.is_finite() {
-                    return Err(CoreError::NonFinite { arg: "t", index: i });
-                }
-                let (seg, uu) = match tr.locate(tv, &mut cur, i)? {
-                    At::Key(j) => {
-                        key[l] = j;
-                        (j.min(tr.keys.len() - 2), 0.5)
-                    }
-                    // far extrapolation ('extend'): beyond the fast sine's range, take the
-                    // generic (libm) evaluation of the same curve for this lane
-                    At::Seg(j, uu) if !(uu.abs() <= 1e4) => {
-                        key[l] = SLOW;
-                        slow[l] = (j, uu);
-                        (j, 0.5)
-                    }
-                    At::Seg(j, uu) => (j, uu),
-                };
-                u[l] = uu;
-                let ar = &tr.arcs[seg];
-                for (lanes, arc) in arcs.iter_mut().zip(ar.iter()).take(used) {
-                    lanes.set(l, arc);
-                }
-            }
-            block(curve, &arcs, &u, &mut res);
-            for l in 0..m {
-                let q = if key[l] == SLOW {
-                    tr.segment::<f64>(slow[l].0, slow[l].1)
-                } else if key[l] != NONE {
-                    tr.keys[key[l]]
-                } else {
-                    [res[0][l], res[1][l], res[2][l], res[3][l]]
-                };
-                out[k + l] = store(q);
-            }
-            k += QL;
-        }
-        Ok(())
+        let b = ArcBlock { curve, used, arcs, lanes: [ArcLanes::default(); 3] };
+        eval_blocks(tr, b, out, t, start)
+    }
+}
+
+crate::dispatch! {
+    /// The SIMD path of [`Track::eval_into`] for the cubic spline.
+    fn eval_hermite<T: Real>(tr: &Track, segs: &[hermite::Segment], out: &mut [[T; 4]], t: &[T], start: usize) -> Result<()> {
+        eval_blocks(tr, HermBlock { segs, lanes: HermLanes::default() }, out, t, start)
     }
 }

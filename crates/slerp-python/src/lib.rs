@@ -84,6 +84,14 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("UNIT_TOL_F64", <f64 as slerp_core::Real>::UNIT_TOL)?;
     m.add("UNIT_TOL_F32", <f32 as slerp_core::Real>::UNIT_TOL)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    // the names the core's parsers accept, straight from its enums (slerp.options is
+    // checked against them)
+    let names = pyo3::types::PyDict::new(m.py());
+    names.set_item("method", slerp_core::track::Method::NAMES)?;
+    names.set_item("extrapolate", slerp_core::track::Extrapolate::NAMES)?;
+    names.set_item("path", slerp_core::interp::Path::NAMES)?;
+    names.set_item("placement", slerp_core::controls::Placement::NAMES)?;
+    m.add("OPTION_NAMES", names)?;
     m.add_function(wrap_pyfunction!(set_threads, m)?)?;
     m.add_function(wrap_pyfunction!(get_threads, m)?)?;
     m.add_function(wrap_pyfunction!(simd_level, m)?)?;

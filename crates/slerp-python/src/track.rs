@@ -25,7 +25,8 @@ fn quats<'py>(py: Python<'py>, q: &[[f64; 4]]) -> Bound<'py, PyArray2<f64>> {
 #[pymethods]
 impl Track {
     #[new]
-    #[pyo3(signature = (times, keys, method, extrapolate, placement=None, seq=None, euler=None))]
+    #[pyo3(signature = (times, keys, method, extrapolate, placement=None, seq=None, euler=None, in_tangents=None, out_tangents=None))]
+    #[allow(clippy::too_many_arguments)]
     fn new(
         py: Python<'_>,
         times: PyReadonlyArray1<'_, f64>,
@@ -35,6 +36,8 @@ impl Track {
         placement: Option<&str>,
         seq: Option<&str>,
         euler: Option<PyReadonlyArray2<'_, f64>>,
+        in_tangents: Option<PyReadonlyArray2<'_, f64>>,
+        out_tangents: Option<PyReadonlyArray2<'_, f64>>,
     ) -> PyResult<Self> {
         let e = |r| to_py(py, r);
         let placement = placement.map(Placement::parse).transpose().map_err(e)?;
@@ -50,8 +53,30 @@ impl Track {
             Some(a) => Some(items::<f64, 3>(a.as_slice(), "angles")?),
             None => None,
         };
+        let ins = match &in_tangents {
+            Some(a) => Some(items::<f64, 4>(a.as_slice(), "in_tangents")?),
+            None => None,
+        };
+        let outs = match &out_tangents {
+            Some(a) => Some(items::<f64, 4>(a.as_slice(), "out_tangents")?),
+            None => None,
+        };
+        let tangents = match (ins, outs) {
+            (Some(a), Some(b)) => Some((a, b)),
+            (None, None) => None,
+            (a, _) => {
+                let (given, missing) = if a.is_some() {
+                    ("in_tangents", "out_tangents")
+                } else {
+                    ("out_tangents", "in_tangents")
+                };
+                return Err(pyo3::exceptions::PyTypeError::new_err(format!(
+                    "{given} given without {missing}: method 'cubicspline' needs both"
+                )));
+            }
+        };
         let inner = py
-            .detach(|| CoreTrack::new(t, k, method, extrapolate, ang))
+            .detach(|| CoreTrack::with_tangents(t, k, method, extrapolate, ang, tangents))
             .map_err(|r| to_py(py, r))?;
         Ok(Track { inner })
     }
@@ -90,6 +115,11 @@ impl Track {
     #[getter]
     fn keys<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
         quats(py, self.inner.keys())
+    }
+
+    #[getter]
+    fn times<'py>(&self, py: Python<'py>) -> Bound<'py, numpy::PyArray1<f64>> {
+        numpy::PyArray1::from_slice(py, self.inner.times())
     }
 
     #[getter]
