@@ -194,9 +194,12 @@ def track_rows(k: int, m: int, threads: int, with_peers: bool) -> list[Row]:
     times = np.cumsum(rng.uniform(0.5, 1.5, k))
     ts = np.sort(rng.uniform(times[0], times[-1], m))
     tu = rng.permutation(ts)
+    # glTF tangents of the size a Catmull-Rom spline would have
+    tan = np.gradient(keys, times, axis=0)
     rows = []
-    for method in ("slerp", "squad", "bezier"):
-        tr = slerp.Track(times, keys, method)
+    for method in ("slerp", "squad", "bezier", "cubicspline"):
+        kw = {"in_tangents": tan, "out_tangents": tan} if method == "cubicspline" else {}
+        tr = slerp.Track(times, keys, method, **kw)
         for label, q in (("sorted", ts), ("unsorted", tu)):
             r = m / timeit(lambda q=q, tr=tr: tr(q))
             peers = {}

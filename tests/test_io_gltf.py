@@ -363,7 +363,9 @@ def test_cubicspline_angular_velocity_matches_finite_differences():
     v = slerp.normalize(rng.normal(size=(5, 4)))
     v = slerp.unflip(v)
     a, b = 0.3 * rng.normal(size=(5, 4)), 0.3 * rng.normal(size=(5, 4))
-    tr = sio.CubicSplineTrack([0, 0.5, 1.5, 2, 3], v, a, b)
+    tr = slerp.Track(
+        [0, 0.5, 1.5, 2, 3], v, "cubicspline", extrapolate="clamp", in_tangents=a, out_tangents=b
+    )
     t = np.linspace(0.05, 2.95, 37)
     t = t[np.min(np.abs(t[:, None] - np.array([0, 0.5, 1.5, 2, 3])), axis=1) > 1e-3]
     h = 1e-6

@@ -139,10 +139,42 @@ class Batch:
 
     def call(self, fn: Callable[..., Any], *args: Any) -> None:
         """Run a core kernel, relocating a core error to the user's index."""
-        try:
-            fn(*args)
-        except SlerpError as e:
-            raise relocate(e, self.shape, self.own) from None
+        core_call(fn, *args, shape=self.shape, own=self.own)
+
+
+def core_call(
+    fn: Callable[..., Any],
+    *args: Any,
+    own: dict[str, tuple[int, ...]],
+    shape: tuple[int, ...] | None = None,
+) -> Any:
+    """``fn(*args)``, with a core error relocated to the user's own index (see
+    :func:`relocate`): the one place every caller of the core turns flat indices back.
+    ``shape`` is the batch shape the kernel ran over; ``None`` when each argument was run
+    over its own shape (a track's keys, its query times)."""
+    try:
+        return fn(*args)
+    except SlerpError as e:
+        s = own.get(getattr(e, "arg", None) or "", ()) if shape is None else shape
+        raise relocate(e, s, own) from None
+
+
+def quat_keys(
+    x: Any, name: str = "rotations", n: int | None = None, of: str = "times"
+) -> np.ndarray:
+    """A ``(K, 4)`` float64 C-contiguous array of quaternion keys (checked shape; ``n``: the
+    number of keys required, one per entry of ``of``)."""
+    a = as_real_array(x, name)
+    if a.ndim != 2 or a.shape[1] != 4:
+        raise InvalidArgumentError(
+            f"{name} must have shape (K, 4) (quaternions in (x, y, z, w) order), got shape "
+            f"{a.shape}"
+        )
+    if n is not None and a.shape[0] != n:
+        raise InvalidArgumentError(
+            f"{name} has {a.shape[0]} keys but {of} has {n}: they must have one each"
+        )
+    return np.ascontiguousarray(a, dtype=np.float64)
 
 
 def relocate(
@@ -162,6 +194,13 @@ def relocate(
     if arg not in own or flat is None:
         return e
     s = own[arg]
+    if multi is None and shape and not 0 <= int(flat) < math.prod(shape):
+        # an index past the batch (e.g. "times[0]" of an empty track): no item to point at
+        new = type(e)(f"{arg} {detail}")
+        new.arg = arg  # type: ignore[attr-defined]
+        new.index = None  # type: ignore[attr-defined]
+        new.detail = detail  # type: ignore[attr-defined]
+        return new
     if multi is None:
         multi = tuple(int(i) for i in np.unravel_index(int(flat), shape)) if shape else ()
     tail = tuple(int(m) for m in multi[len(multi) - len(s) :]) if s else ()

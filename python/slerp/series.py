@@ -13,11 +13,14 @@ from slerp._array import (
     as_real_array,
     check_choice,
     check_core,
+    core_call,
     kernels,
+    quat_keys,
     relocate,
     result_dtype,
 )
 from slerp.errors import InvalidArgumentError, SlerpError
+from slerp.options import PLACEMENTS
 
 __all__ = [
     "allocate_frames",
@@ -29,13 +32,6 @@ __all__ = [
 ]
 
 _Q = "quaternions in (x, y, z, w) order"
-
-
-def _keys(rotations: Any) -> np.ndarray:
-    a = as_real_array(rotations, "rotations")
-    if a.ndim != 2 or a.shape[1] != 4:
-        raise InvalidArgumentError(f"rotations must have shape (K, 4) ({_Q}), got shape {a.shape}")
-    return np.ascontiguousarray(a, dtype=np.float64)
 
 
 def allocate_frames(rotations: Any, total_frames: int) -> np.ndarray:
@@ -73,11 +69,9 @@ def allocate_frames(rotations: Any, total_frames: int) -> np.ndarray:
         or total_frames < 0
     ):
         raise InvalidArgumentError(f"total_frames must be an integer >= 0, got {total_frames!r}")
-    k = _keys(rotations)
-    try:
-        counts = _core.allocate_frames(k, int(total_frames))
-    except SlerpError as e:
-        raise relocate(e, (k.shape[0],), {"rotations": (k.shape[0],)}) from None
+    k = quat_keys(rotations)
+    n = (k.shape[0],)
+    counts = core_call(_core.allocate_frames, k, int(total_frames), shape=n, own={"rotations": n})
     return np.asarray(counts, dtype=np.int64)
 
 
@@ -126,6 +120,7 @@ def local_speed(samples: Any, axis: int = 0) -> np.ndarray:
         try:
             _core.local_speed(out, flat, moved.shape[-2])
         except SlerpError as e:
+            # the kernel ran over the moved axes: put the series axis back, then relocate
             idx = [int(i) for i in np.unravel_index(e.index, moved.shape[:-1])]  # type: ignore[attr-defined]
             idx.insert(ax, idx.pop(-1))
             raise relocate(e, a.shape[:-1], {"samples": a.shape[:-1]}, tuple(idx)) from None
@@ -176,7 +171,7 @@ def bisect(p: Any, q: Any) -> np.ndarray:
 def _control_track(rotations: Any, times: Any, method: str, placement: str | None, cyclic: bool):
     from slerp.track import Track
 
-    k = _keys(rotations)
+    k = quat_keys(rotations)
     t = np.arange(k.shape[0], dtype=np.float64) if times is None else times
     return Track(t, k, method, extrapolate="cycle" if cyclic else "error", placement=placement)
 
@@ -231,6 +226,6 @@ def bezier_controls(
     >>> np.degrees(slerp.angle_between(keys[:2], a[:2])).round(9)  # a_n lands on q_{n+1}
     array([30., 30.])
     """
-    check_choice("placement", placement, ("third", "literal"))
+    check_choice("placement", placement, PLACEMENTS)
     tr = _control_track(rotations, times, "bezier", placement, cyclic)
     return tr._core.controls_a, tr._core.controls_b

@@ -1,8 +1,10 @@
-"""Keyframe tracks: the lecture's "series of interpolations" (section 5).
+"""Keyframe tracks: the lecture's "series of interpolations" (section 5), and glTF's cubic
+spline.
 
-A :class:`Track` holds key times and key rotations, validated and made sign-continuous once at
-construction, with the control points of its method built once; sampling runs in the Rust
-core in one call per array of query times (sorted times cost O(K + M) thanks to a cursor).
+A :class:`Track` holds key times and key rotations, validated and (except for glTF's cubic
+spline) made sign-continuous once at construction, with the control points of its method built
+once; sampling runs in the Rust core in one call per array of query times (sorted times cost
+O(K + M) thanks to a cursor).
 """
 
 from __future__ import annotations
@@ -12,45 +14,19 @@ from typing import Any
 import numpy as np
 
 from slerp import _core
-from slerp._array import as_real_array, check_choice, relocate, result_dtype
-from slerp.errors import InvalidArgumentError, SlerpError
+from slerp._array import as_real_array, check_choice, core_call, quat_keys, result_dtype
+from slerp.errors import InvalidArgumentError
+from slerp.options import EXTRAPOLATE, METHODS, PLACEMENTS, SAMPLE_BY
 
 __all__ = ["METHODS", "Track"]
 
-#: The interpolation methods a track knows.
-METHODS = ("step", "nlerp", "slerp", "squad", "bezier", "lin_euler", "lin_mat")
-EXTRAPOLATE = ("error", "clamp", "extend", "cycle")
-PLACEMENTS = ("third", "literal")
-
 
 def _times(times: Any) -> np.ndarray:
+    """A private float64 copy of the key times (the caller's array is never kept or changed)."""
     a = as_real_array(times, "times")
     if a.ndim != 1:
         raise InvalidArgumentError(f"times must be 1-D (one time per key), got shape {a.shape}")
-    return np.ascontiguousarray(a, dtype=np.float64)
-
-
-def _keys(rotations: Any, n: int) -> np.ndarray:
-    a = as_real_array(rotations, "rotations")
-    if a.ndim != 2 or a.shape[1] != 4:
-        raise InvalidArgumentError(
-            f"rotations must have shape (K, 4) (quaternions in (x, y, z, w) order), got shape "
-            f"{a.shape}"
-        )
-    if a.shape[0] != n:
-        raise InvalidArgumentError(
-            f"rotations has {a.shape[0]} keys but times has {n}: they must have one each"
-        )
-    return np.ascontiguousarray(a, dtype=np.float64)
-
-
-def _core_call(fn, *args, shapes: dict[str, tuple[int, ...]]):
-    try:
-        return fn(*args)
-    except SlerpError as e:
-        arg = getattr(e, "arg", None)
-        shape = shapes.get(arg, ()) if arg else ()
-        raise relocate(e, shape, shapes) from None
+    return np.array(a, dtype=np.float64, order="C", copy=True)
 
 
 class Track:
@@ -59,16 +35,20 @@ class Track:
     Parameters
     ----------
     times : array_like, shape (K,)
-        Key times, finite and strictly increasing (non-uniform spacing is fine), K ≥ 2.
+        Key times, finite and strictly increasing (non-uniform spacing is fine), K ≥ 2. The
+        track keeps its own copy.
     rotations : array_like, shape (K, 4)
-        Unit quaternions (x, y, z, w). Their signs do not matter: the first key takes the
-        canonical sign (w ≥ 0) and every next key the sign nearer to its predecessor, once,
-        here; the same rotations with other signs give exactly the same track.
+        Unit quaternions (x, y, z, w). Their signs do not matter (except for
+        ``"cubicspline"``, see below): the first key takes the canonical sign (w ≥ 0) and every
+        next key the sign nearer to its predecessor, once, here; the same rotations with other
+        signs give exactly the same track.
     method : str
         ``"step"`` (hold each key), ``"nlerp"``, ``"slerp"`` (piecewise, C0: the angular
         velocity jumps at keys), ``"squad"`` (Shoemake 1987, C1), ``"bezier"`` (the lecture's
-        spherical Bézier by De Casteljau, C1), ``"lin_euler"`` (needs ``seq``) or
-        ``"lin_mat"`` (piecewise, for comparison).
+        spherical Bézier by De Casteljau, C1), ``"lin_euler"`` (needs ``seq``),
+        ``"lin_mat"`` (piecewise, for comparison) or ``"cubicspline"`` (glTF's
+        ``CUBICSPLINE``; needs ``in_tangents`` and ``out_tangents``). The names are
+        :data:`slerp.options.METHODS`.
     extrapolate : {"error", "clamp", "extend", "cycle"}
         Outside ``[times[0], times[-1]]``: raise (naming the range), hold the end keys (glTF's
         rule), continue the first / last segment's curve, or loop with period
@@ -80,18 +60,41 @@ class Track:
     seq : str, optional
         Only for ``"lin_euler"``: the Euler sequence to interpolate in. The keys' angles are
         those of :func:`slerp.as_euler`, unwrapped so that no angle jumps by more than π.
+    in_tangents, out_tangents : array_like, shape (K, 4), optional
+        Only for ``"cubicspline"``, and then both needed: glTF's in-tangent ``a_k`` and
+        out-tangent ``b_k`` of every key, finite 4-vectors per time unit, as a glTF sampler
+        stores them. Any other method refuses them.
 
     Notes
     -----
-    *At a key time* every method returns that key exactly (the sign-aligned key of
-    :attr:`rotations`). *Squad* uses inner points ``s_i = q_i exp(X_i/2)``,
-    ``X_i = −(h_i L⁻ + h_{i−1} L⁺)/(h_{i−1} + h_i)`` with ``L± = log(q_i⁻¹ q_{i±1})`` and time
+    *At a key time* every method returns that key exactly (the key of :attr:`rotations`).
+    *Squad* uses inner points ``s_i = q_i exp(X_i/2)``, ``X_i = −(h_i L⁻ + h_{i−1} L⁺)/(h_{i−1} + h_i)`` with ``L± = log(q_i⁻¹ q_{i±1})`` and time
     steps ``h``: Shoemake's points for uniform times, corrected so that the curve is C1 in time
     for non-uniform ones; ``s_0 = q_0`` and ``s_{K−1} = q_{K−1}``. *Bézier* uses the controls
     of :func:`slerp.bezier_controls`; segment i is the cubic ``q_i, a_i, b_{i+1}, q_{i+1}``
     evaluated by De Casteljau with slerp. Both are C1 in time at interior keys (and at a
     cyclic seam), and for keys evenly spaced on one great circle both reduce to slerp at
     constant angular speed.
+
+    *Cubic spline* (glTF 2.0, Appendix C): for ``t`` in ``[t_k, t_{k+1}]``,
+    ``t_d = t_{k+1} − t_k`` and ``u = (t − t_k)/t_d``::
+
+        p(u) = (2u³ − 3u² + 1) v_k + t_d (u³ − 2u² + u) b_k + (−2u³ + 3u²) v_{k+1}
+               + t_d (u³ − u²) a_{k+1},        q = p / ‖p‖
+
+    with ``v`` the keys, ``b_k`` the out-tangent of key k and ``a_{k+1}`` the in-tangent of
+    key k+1: Hermite on the four components, then normalised. It passes through every key
+    (exactly, at key times) and is C1 where ``a_k = b_k``. The signs rule above does **not**
+    apply: the tangents belong to the keys' stored signs, so neither keys nor tangents are
+    sign-aligned and :attr:`rotations` returns the keys as given (``q`` and ``-q`` keys give
+    different curves). Its angular velocity and acceleration are the exact derivatives of
+    ``p/‖p‖``. With ``extrapolate="extend"`` the end segments' cubics continue (their
+    direction is finite at every finite ``t``); a curve that passes through ``p = 0`` has no
+    rotation there, and a query there raises :class:`~slerp.errors.DegenerateError`.
+
+    *Far extrapolation*: with ``"extend"`` every query gives a unit quaternion or a typed
+    error (:class:`~slerp.errors.TimesError` where the curve's angle overflows, e.g. Squad
+    beyond ``|u| ≈ 1e77``), never NaN.
 
     Examples
     --------
@@ -113,20 +116,41 @@ class Track:
         extrapolate: str = "error",
         placement: str | None = None,
         seq: str | None = None,
+        in_tangents: Any = None,
+        out_tangents: Any = None,
         _angles: np.ndarray | None = None,
     ) -> None:
         t = _times(times)
-        k = _keys(rotations, t.shape[0])
+        k = quat_keys(rotations, "rotations", t.shape[0])
         check_choice("method", method, METHODS)
         check_choice("extrapolate", extrapolate, EXTRAPOLATE)
         if placement is not None:
             check_choice("placement", placement, PLACEMENTS)
         if seq is not None and not isinstance(seq, str):
             raise TypeError(f"seq must be a string such as 'XYZ', got {seq!r}")
-        self._dtype = result_dtype(rotations)
-        shapes = {"times": t.shape, "rotations": t.shape, "angles": t.shape}
-        self._core = _core_call(
-            _core.Track, t, k, method, extrapolate, placement, seq, _angles, shapes=shapes
+        pairs = (("in_tangents", in_tangents), ("out_tangents", out_tangents))
+        given = [n for n, v in pairs if v is not None]
+        if method != "cubicspline" and given:
+            raise InvalidArgumentError(
+                f"{given[0]} is only used by method 'cubicspline', not {method!r}"
+            )
+        if method == "cubicspline" and len(given) < 2:
+            raise InvalidArgumentError(
+                "method 'cubicspline' needs in_tangents and out_tangents (glTF's in-tangent "
+                "and out-tangent of every key, each (K, 4))"
+            )
+        tangents = (None, None)
+        arrays = [rotations]
+        if method == "cubicspline":
+            tangents = (
+                quat_keys(in_tangents, "in_tangents", t.shape[0]),
+                quat_keys(out_tangents, "out_tangents", t.shape[0]),
+            )
+            arrays += [in_tangents, out_tangents]
+        self._dtype = result_dtype(*arrays)
+        own = {n: t.shape for n in ("times", "rotations", "angles", "in_tangents", "out_tangents")}
+        self._core = core_call(
+            _core.Track, t, k, method, extrapolate, placement, seq, _angles, *tangents, own=own
         )
         self._times = t
         self._times.flags.writeable = False
@@ -139,6 +163,11 @@ class Track:
         keys = np.asarray(self._core.keys, dtype=self._dtype)
         keys.flags.writeable = False
         self._keys = keys
+        self._tangents: tuple[np.ndarray | None, np.ndarray | None] = (None, None)
+        if method == "cubicspline":
+            ta, tb = (np.array(x, dtype=self._dtype) for x in tangents)
+            ta.flags.writeable = tb.flags.writeable = False
+            self._tangents = (ta, tb)
 
     @classmethod
     def from_euler(
@@ -210,8 +239,19 @@ class Track:
 
     @property
     def rotations(self) -> np.ndarray:
-        """The sign-aligned keys the track interpolates (read-only)."""
+        """The keys the track interpolates (read-only): sign-aligned, except for
+        ``"cubicspline"`` (as given)."""
         return self._keys
+
+    @property
+    def in_tangents(self) -> np.ndarray | None:
+        """``"cubicspline"``: the in-tangents as given (read-only); None for other methods."""
+        return self._tangents[0]
+
+    @property
+    def out_tangents(self) -> np.ndarray | None:
+        """``"cubicspline"``: the out-tangents as given (read-only); None for other methods."""
+        return self._tangents[1]
 
     @property
     def method(self) -> str:
@@ -246,14 +286,14 @@ class Track:
         """Rotations at times ``t`` (any shape), shape ``t.shape + (4,)``."""
         flat, shape = self._query(t)
         out = np.empty((flat.shape[0], 4))
-        _core_call(self._core.eval, out, flat, shapes={"t": shape})
+        core_call(self._core.eval, out, flat, own={"t": shape})
         return out.reshape(shape + (4,)).astype(self._dtype, copy=False)
 
     def _angular(self, t: Any, accel: bool) -> tuple[np.ndarray, np.ndarray | None]:
         flat, shape = self._query(t)
         w = np.empty((flat.shape[0], 3))
         a = np.empty((flat.shape[0], 3)) if accel else None
-        _core_call(self._core.angular, w, a, flat, shapes={"t": shape})
+        core_call(self._core.angular, w, a, flat, own={"t": shape})
         r = (
             w.reshape(shape + (3,)).astype(self._dtype, copy=False),
             None if a is None else a.reshape(shape + (3,)).astype(self._dtype, copy=False),
@@ -307,7 +347,7 @@ class Track:
             raise InvalidArgumentError(
                 f"n must be an integer >= 2 (frames, both ends included), got {n!r}"
             )
-        check_choice("by", by, ("time", "angle"))
+        check_choice("by", by, SAMPLE_BY)
         t0, t1 = self._times[0], self._times[-1]
         if by == "time":
             ts = np.linspace(t0, t1, int(n))

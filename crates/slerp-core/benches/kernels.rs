@@ -73,6 +73,26 @@ fn tracks(c: &mut Criterion) {
             b.iter(|| tr.eval_into(&mut out, &ts).unwrap())
         });
     }
+    // glTF's cubic spline, tangents by central differences of the keys
+    let tan: Vec<[f64; 4]> = (0..k)
+        .map(|i| {
+            let (a, b) = (i.saturating_sub(1), (i + 1).min(k - 1));
+            let h = times[b] - times[a];
+            std::array::from_fn(|c| (keys[b][c] - keys[a][c]) / h)
+        })
+        .collect();
+    let tr = Track::with_tangents(
+        &times,
+        &keys,
+        Method::CubicSpline,
+        Extrapolate::Clamp,
+        None,
+        Some((&tan, &tan)),
+    )
+    .unwrap();
+    g.bench_with_input(BenchmarkId::from_parameter("cubicspline"), &tr, |b, tr| {
+        b.iter(|| tr.eval_into(&mut out, &ts).unwrap())
+    });
     g.finish();
 }
 

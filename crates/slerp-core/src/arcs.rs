@@ -132,7 +132,12 @@ pub(crate) enum Curve {
 /// Evaluate a block: `arcs[k]` holds, per lane, the k-th precomputed arc of the lane's
 /// segment (slerp: the keys; squad: keys, inner points; bézier: q→a, a→b, b→q).
 #[inline(always)]
-pub(crate) fn block(curve: Curve, arcs: &[ArcLanes; 3], u: &[f64; LANES], out: &mut [[f64; LANES]; 4]) {
+pub(crate) fn block(
+    curve: Curve,
+    arcs: &[ArcLanes; 3],
+    u: &[f64; LANES],
+    out: &mut [[f64; LANES]; 4],
+) {
     match curve {
         Curve::Slerp => {
             for l in 0..LANES {

@@ -108,3 +108,14 @@ pub(crate) fn one_of(arg: &'static str, names: &[&str], got: &str) -> CoreError 
         what: format!("must be one of {}, got {got:?}", list.join(", ")),
     }
 }
+
+/// A number for a message: plain when short, in exponent form when huge or tiny (so that
+/// `1e300` does not print as 301 digits).
+pub(crate) fn num(x: f64) -> String {
+    let a = x.abs();
+    if a != 0.0 && a.is_finite() && !(1e-4..1e16).contains(&a) {
+        format!("{x:e}")
+    } else {
+        format!("{x}")
+    }
+}

@@ -8,9 +8,9 @@
 use crate::batch::{at, check_finite, check_len};
 use crate::error::{CoreError, Result};
 use crate::fastmath;
+use crate::lanes::{pair_blocks, PairLane};
 use crate::par;
 use crate::quat::{add, dot, neg, scale, sinc, sub, Quat};
-use crate::lanes::{pair_blocks, PairLane};
 use crate::real::{load4, Real};
 
 /// Which of the two arcs between `q0` and `q1` (or `q0` and `-q1`) a quaternion interpolator

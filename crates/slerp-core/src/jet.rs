@@ -237,7 +237,21 @@ const SERIES: f64 = 1e-8;
 pub fn gexp_pure<S: Scalar>(p: [S; 3]) -> GQuat<S> {
     let y = p[0] * p[0] + p[1] * p[1] + p[2] * p[2];
     let (k, c) = if y.val() > SERIES {
-        let n = y.sqrt();
+        // |p|² overflows past |p| ≈ 1e154 (a far extrapolation): then scale before squaring
+        let n = if y.val() <= 1e300 {
+            y.sqrt()
+        } else {
+            let m = p.iter().fold(S::c(0.0), |m, &x| {
+                let a = if x.val() < 0.0 { -x } else { x };
+                if a.val() > m.val() {
+                    a
+                } else {
+                    m
+                }
+            });
+            let s: [S; 3] = std::array::from_fn(|i| p[i] / m);
+            m * (s[0] * s[0] + s[1] * s[1] + s[2] * s[2]).sqrt()
+        };
         (n.sin() / n, n.cos())
     } else {
         (

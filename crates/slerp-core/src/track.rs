@@ -5,7 +5,7 @@
 use crate::arcs::{block, Arc, ArcLanes, Curve};
 use crate::batch::{check_finite, check_finite_n, check_unit};
 use crate::controls::{bezier_controls, squad_controls, Neighbours, Placement};
-use crate::error::{one_of, CoreError, Result};
+use crate::error::{num, one_of, CoreError, Result};
 use crate::euler::EulerSeq;
 use crate::hermite::{self, HermLanes};
 use crate::interp::{self, Path};
@@ -349,11 +349,9 @@ impl Track {
                         }
                         e.to_vec()
                     }
-                    None => unwrap_angles(
-                        k.iter()
-                            .map(|q| crate::euler::as_euler(seq, *q))
-                            .collect(),
-                    ),
+                    None => {
+                        unwrap_angles(k.iter().map(|q| crate::euler::as_euler(seq, *q)).collect())
+                    }
                 },
             },
             Method::LinMat => {
@@ -371,8 +369,7 @@ impl Track {
                     }
                 }
                 Data::LinMat {
-                    k: k
-                        .iter()
+                    k: k.iter()
                         .map(|q| matrix::k_matrix(&matrix::as_matrix(*q)))
                         .collect(),
                 }
@@ -381,7 +378,13 @@ impl Track {
                 let (ins, outs) = tangents.expect("checked above");
                 let segs = segs
                     .map(|i| {
-                        hermite::segment(k[i], outs[i], k[i + 1], ins[i + 1], times[i + 1] - times[i])
+                        hermite::segment(
+                            k[i],
+                            outs[i],
+                            k[i + 1],
+                            ins[i + 1],
+                            times[i + 1] - times[i],
+                        )
                     })
                     .collect();
                 Data::CubicSpline {
@@ -449,8 +452,9 @@ impl Track {
                         arg: "t",
                         index,
                         what: format!(
-                            "is {t}, outside the track's time range [{t0}, {tl}]; pass \
-                             extrapolate='clamp', 'extend' or 'cycle' to allow it"
+                            "is {}, outside the track's time range [{t0}, {tl}]; pass \
+                             extrapolate='clamp', 'extend' or 'cycle' to allow it",
+                            num(t)
                         ),
                     })
                 }
@@ -552,8 +556,9 @@ impl Track {
                 arg: "t",
                 index,
                 what: format!(
-                    "is {t}, where the cubic spline passes through zero (p(u) = 0): no \
-                     rotation there"
+                    "is {}, where the cubic spline passes through zero (p(u) = 0): no \
+                     rotation there",
+                    num(t)
                 ),
             };
         }
@@ -562,8 +567,9 @@ impl Track {
             arg: "t",
             index,
             what: format!(
-                "is {t}, too far outside the track's time range [{t0}, {tl}] for \
-                 extrapolate='extend' to give a rotation (the curve's angle overflows there)"
+                "is {}, too far outside the track's time range [{t0}, {tl}] for \
+                 extrapolate='extend' to give a rotation (the curve's angle overflows there)",
+                num(t)
             ),
         }
     }

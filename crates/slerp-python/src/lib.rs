@@ -87,10 +87,14 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     // the names the core's parsers accept, straight from its enums (slerp.options is
     // checked against them)
     let names = pyo3::types::PyDict::new(m.py());
-    names.set_item("method", slerp_core::track::Method::NAMES)?;
-    names.set_item("extrapolate", slerp_core::track::Extrapolate::NAMES)?;
-    names.set_item("path", slerp_core::interp::Path::NAMES)?;
-    names.set_item("placement", slerp_core::controls::Placement::NAMES)?;
+    for (option, list) in [
+        ("method", slerp_core::track::Method::NAMES),
+        ("extrapolate", slerp_core::track::Extrapolate::NAMES),
+        ("path", slerp_core::interp::Path::NAMES),
+        ("placement", slerp_core::controls::Placement::NAMES),
+    ] {
+        names.set_item(option, pyo3::types::PyTuple::new(m.py(), list)?)?;
+    }
     m.add("OPTION_NAMES", names)?;
     m.add_function(wrap_pyfunction!(set_threads, m)?)?;
     m.add_function(wrap_pyfunction!(get_threads, m)?)?;

@@ -39,7 +39,6 @@ from slerp.io import _bvh, _gltf_read, _gltf_write, _table
 from slerp.io._atomic import transaction
 from slerp.io._model import (
     UNIT_ERROR,
-    CubicSplineTrack,
     Document,
     FormatError,
     FormatWarning,
@@ -51,7 +50,6 @@ from slerp.io._model import (
 __all__ = [
     "FORMATS",
     "UNIT_ERROR",
-    "CubicSplineTrack",
     "Document",
     "FormatError",
     "FormatWarning",

@@ -1,5 +1,6 @@
-"""The in-memory model shared by every format: :class:`RotationTrack`, :class:`Document`,
-the exceptions, and the glTF cubic-spline evaluation.
+"""The in-memory model shared by every format: :class:`RotationTrack`, :class:`Document` and
+the exceptions. (glTF's cubic spline is evaluated by :class:`slerp.Track`, method
+``"cubicspline"``.)
 
 A track's ``rotations`` are unit quaternions (x, y, z, w) in float64, *normalised on read*:
 glTF sample files carry keys up to ~2e-4 off unit length, and slerp's interpolators accept
@@ -21,8 +22,9 @@ from typing import Any
 
 import numpy as np
 
-from slerp.errors import InvalidArgumentError, SlerpError, TimesError
-from slerp.track import METHODS, Track
+from slerp.errors import InvalidArgumentError, SlerpError
+from slerp.options import METHODS
+from slerp.track import Track
 
 __all__ = [
     "UNIT_ERROR",
@@ -30,7 +32,6 @@ __all__ = [
     "FormatError",
     "FormatWarning",
     "RotationTrack",
-    "CubicSplineTrack",
 ]
 
 #: Keys whose norm is further than this from 1 are rejected (glTF-Validator's quaternion
@@ -39,8 +40,9 @@ UNIT_ERROR = 0.00769
 #: Keys further than this from unit length are counted in ``non_unit_keys``.
 UNIT_COUNT = 1e-6
 
-#: The methods a track may declare: the :class:`slerp.Track` methods and glTF's cubic spline.
-TRACK_METHODS = (*METHODS, "cubicspline")
+#: The methods a track may declare: the :class:`slerp.Track` methods (glTF's cubic spline
+#: among them).
+TRACK_METHODS = METHODS
 
 
 class FormatError(SlerpError):
@@ -227,9 +229,9 @@ class RotationTrack:
     def to_track(self, method: str | None = None, extrapolate: str = "clamp") -> Track:
         """A :class:`slerp.Track` that interpolates this track's keys.
 
-        ``method`` defaults to the declared one. ``"cubicspline"`` gives a
-        :class:`CubicSplineTrack` (a ``Track`` subclass) that evaluates glTF's Hermite formula
-        on the stored tangents with numpy, then normalises, as the glTF specification says.
+        ``method`` defaults to the declared one. ``"cubicspline"`` gives the core's cubic
+        spline track on the stored keys and tangents (glTF's Hermite formula, then
+        normalised, as the glTF specification says; keys and tangents as stored).
         ``extrapolate`` defaults to ``"clamp"`` (glTF's rule: hold the end keys). A single-key
         track is constant: it becomes a two-key track of that key. ``"lin_euler"`` interpolates
         Euler angles in the track's own sequence (``seq``, e.g. a BVH joint's channel order).
@@ -248,7 +250,7 @@ class RotationTrack:
                 raise InvalidArgumentError(
                     f"track {self.name!r} has no tangents: method 'cubicspline' needs them"
                 )
-            return CubicSplineTrack(t, q, a, b, extrapolate=extrapolate)
+            return Track(t, q, m, extrapolate=extrapolate, in_tangents=a, out_tangents=b)
         if m == "lin_euler":
             if not self.seq:
                 raise InvalidArgumentError(
@@ -262,172 +264,6 @@ def _same(a: np.ndarray | None, b: np.ndarray | None) -> bool:
     if a is None or b is None:
         return a is None and b is None
     return a.shape == b.shape and bool(np.array_equal(a, b))
-
-
-def _qmul(p: np.ndarray, q: np.ndarray) -> np.ndarray:
-    """Hamilton product of (N, 4) arrays without unit checks (derivatives are not unit)."""
-    px, py, pz, pw = p[:, 0], p[:, 1], p[:, 2], p[:, 3]
-    qx, qy, qz, qw = q[:, 0], q[:, 1], q[:, 2], q[:, 3]
-    return np.stack(
-        [
-            pw * qx + px * qw + py * qz - pz * qy,
-            pw * qy - px * qz + py * qw + pz * qx,
-            pw * qz + px * qy - py * qx + pz * qw,
-            pw * qw - px * qx - py * qy - pz * qz,
-        ],
-        axis=1,
-    )
-
-
-def _conj(q: np.ndarray) -> np.ndarray:
-    return q * np.array([-1.0, -1.0, -1.0, 1.0])
-
-
-class CubicSplineTrack(Track):
-    """glTF's ``CUBICSPLINE`` rotation track: Hermite on the quaternion components, then
-    normalised (glTF 2.0, Appendix C).
-
-    For ``t`` in key interval ``[t_k, t_{k+1}]``, ``td = t_{k+1} − t_k``, ``u = (t − t_k)/td``::
-
-        p(u) = (2u³ − 3u² + 1) v_k + td (u³ − 2u² + u) b_k + (−2u³ + 3u²) v_{k+1}
-               + td (u³ − u²) a_{k+1},        q = p / ‖p‖
-
-    with ``a`` the in-tangents and ``b`` the out-tangents. Evaluated with numpy in one
-    vectorised pass (no Python loop per query). Keys are used as stored: the tangents were
-    written for the stored signs, so they are *not* sign-aligned. ``angular_velocity`` and
-    ``angular_acceleration`` are the exact derivatives of the normalised curve.
-
-    Examples
-    --------
-    >>> import numpy as np
-    >>> from slerp.io import CubicSplineTrack
-    >>> q = np.array([[0, 0, 0, 1.0], [0, 0, 1, 0]])
-    >>> tr = CubicSplineTrack([0, 1], q, np.zeros((2, 4)), np.zeros((2, 4)))
-    >>> tr(0.5).round(6)
-    array([0.      , 0.      , 0.707107, 0.707107])
-    """
-
-    def __init__(
-        self,
-        times: Any,
-        values: Any,
-        in_tangents: Any,
-        out_tangents: Any,
-        *,
-        extrapolate: str = "clamp",
-    ) -> None:
-        super().__init__(times, values, "slerp", extrapolate=extrapolate)
-        self._method = "cubicspline"
-        self._v = np.ascontiguousarray(values, dtype=np.float64)
-        self._a = np.ascontiguousarray(in_tangents, dtype=np.float64).reshape(-1, 4)
-        self._b = np.ascontiguousarray(out_tangents, dtype=np.float64).reshape(-1, 4)
-        if self._a.shape != self._v.shape or self._b.shape != self._v.shape:
-            raise InvalidArgumentError("in_tangents and out_tangents need one (x, y, z, w) per key")
-        keys = np.array(self._v)
-        keys.flags.writeable = False
-        self._keys = keys
-
-    def _local(self, t: Any) -> tuple[np.ndarray, tuple[int, ...], np.ndarray, np.ndarray, Any]:
-        flat, shape = self._query(t)
-        if not np.isfinite(flat).all():
-            i = int(np.argmax(~np.isfinite(flat)))
-            raise TimesError(f"t[{i}] is not finite")
-        times = self._times
-        t0, t1 = times[0], times[-1]
-        x = flat.copy()
-        held = np.zeros(flat.shape, dtype=bool)
-        if self._extrapolate == "cycle":
-            x = t0 + np.mod(x - t0, t1 - t0)
-        elif self._extrapolate == "error":
-            out = (x < t0) | (x > t1)
-            if out.any():
-                i = int(np.argmax(out))
-                raise TimesError(
-                    f"t[{i}] = {x[i]:g} is outside the track's range [{t0:g}, {t1:g}] "
-                    f"(extrapolate='error')"
-                )
-        elif self._extrapolate == "clamp":
-            held = (x < t0) | (x > t1)
-            x = np.clip(x, t0, t1)
-        k = np.clip(np.searchsorted(times, x, side="right") - 1, 0, len(times) - 2)
-        td = times[k + 1] - times[k]
-        u = (x - times[k]) / td
-        return u, shape, k, td, held
-
-    def _poly(self, u, k, td, order):
-        """p and its first ``order`` time derivatives at local u."""
-        v0, v1 = self._v[k], self._v[k + 1]
-        b0, a1 = self._b[k], self._a[k + 1]
-        tdc = td[:, None]
-        uc = u[:, None]
-        u2, u3 = uc * uc, uc * uc * uc
-        p = (
-            (2 * u3 - 3 * u2 + 1) * v0
-            + tdc * (u3 - 2 * u2 + uc) * b0
-            + (-2 * u3 + 3 * u2) * v1
-            + tdc * (u3 - u2) * a1
-        )
-        res = [p]
-        if order >= 1:  # d/dt = (1/td) d/du
-            dp = (
-                (6 * u2 - 6 * uc) * v0
-                + tdc * (3 * u2 - 4 * uc + 1) * b0
-                + (-6 * u2 + 6 * uc) * v1
-                + tdc * (3 * u2 - 2 * uc) * a1
-            ) / tdc
-            res.append(dp)
-        if order >= 2:
-            ddp = (
-                (12 * uc - 6) * v0
-                + tdc * (6 * uc - 4) * b0
-                + (-12 * uc + 6) * v1
-                + tdc * (6 * uc - 2) * a1
-            ) / (tdc * tdc)
-            res.append(ddp)
-        return res
-
-    def __call__(self, t: Any) -> np.ndarray:
-        """Rotations at times ``t`` (any shape), shape ``t.shape + (4,)``."""
-        u, shape, k, td, _ = self._local(t)
-        (p,) = self._poly(u, k, td, 0)
-        n = np.linalg.norm(p, axis=1)
-        if (n == 0).any():
-            i = int(np.argmax(n == 0))
-            raise SlerpError(f"t[{i}]: the cubic spline passes through zero; no rotation there")
-        q = p / n[:, None]
-        # at key times the curve is the key itself (exactly, not up to rounding)
-        at0, at1 = u == 0, u == 1
-        q[at0] = self._v[k[at0]]
-        q[at1] = self._v[k[at1] + 1]
-        return q.reshape(shape + (4,))
-
-    def _angular(self, t: Any, accel: bool):
-        u, shape, k, td, held = self._local(t)
-        p, dp, ddp = self._poly(u, k, td, 2)
-        n = np.linalg.norm(p, axis=1)[:, None]
-        q = p / n
-        dn = np.einsum("ij,ij->i", q, dp)[:, None]
-        dq = (dp - q * dn) / n
-        w = 2 * _qmul(dq, _conj(q))[:, :3]
-        w[held] = 0.0
-        a = None
-        if accel:
-            ddn = (np.einsum("ij,ij->i", dq, dp) + np.einsum("ij,ij->i", q, ddp))[:, None]
-            ddq = (ddp - 2 * dq * dn - q * ddn) / n
-            a = 2 * (_qmul(ddq, _conj(q)) + _qmul(dq, _conj(dq)))[:, :3]
-            a[held] = 0.0
-            a = a.reshape(shape + (3,))
-        return w.reshape(shape + (3,)), a
-
-    def angular_velocity(self, t: Any) -> np.ndarray:
-        """World-frame angular velocity (rad/s) of the normalised Hermite curve."""
-        return self._angular(t, False)[0]
-
-    def angular_acceleration(self, t: Any) -> np.ndarray:
-        """World-frame angular acceleration (rad/s²) of the normalised Hermite curve."""
-        a = self._angular(t, True)[1]
-        assert a is not None
-        return a
 
 
 @dataclass(eq=False)

@@ -1,7 +1,7 @@
 """What the command line does, as functions: inspect, resample, simplify.
 
-All interpolation goes through :class:`slerp.Track` (one core call per array of query times)
-or, for glTF cubic splines, :class:`~slerp.io.CubicSplineTrack` (one numpy pass).
+All interpolation, glTF's cubic splines included (method ``"cubicspline"``), goes through
+:class:`slerp.Track` (one core call per array of query times).
 
 **Resample.** A track is evaluated with the chosen method (default: the one it declares) at
 ``t₀ + k / fps`` for ``k = 0, 1, ...`` up to its last key, whose time is added when the grid

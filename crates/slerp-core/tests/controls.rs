@@ -1,0 +1,71 @@
+//! Control points of the smooth curves (`controls`): `Double`, `Bisect`, and through tracks the
+//! C1 continuity that Squad's inner points and the Bézier controls are built for.
+
+mod support;
+
+use slerp_core::controls::{self, Placement};
+use slerp_core::track::{Extrapolate, Method, Track};
+use support::*;
+
+proptest! {
+    #![proptest_config(config())]
+
+    /// `Double(p, q)` is the point as far beyond q as p is before it: `slerp(p, q; 2)`.
+    #[test]
+    fn test_double_is_slerp_to_two((p, q) in short_pair()) {
+        let d = controls::double(p, q);
+        let s = interp::slerp(p, q, 2.0, Path::Oriented);
+        prop_assert!(max_abs_diff(&d, &s) < 1e-12);
+    }
+
+    /// `Bisect(p, q)` is the arc's midpoint, `slerp(p, q; 1/2)` on the oriented path.
+    #[test]
+    fn test_bisect_is_slerp_half((p, q) in short_pair()) {
+        let b = controls::bisect(p, q).unwrap();
+        let s = interp::slerp(p, q, 0.5, Path::Oriented);
+        prop_assert!(max_abs_diff(&b, &s) < 1e-12);
+    }
+
+    /// Squad and Bézier tracks are C1 in time at interior keys (non-uniform times): the
+    /// angular velocity leaving a key equals the one reaching it.
+    #[test]
+    fn test_smooth_tracks_are_c1_at_keys(q0 in unit_quat(),
+                                         steps in proptest::collection::vec((unit_vec3(), 0.05f64..1.5), 3),
+                                         h in proptest::collection::vec(0.3f64..2.0, 3)) {
+        // keys a walk of steps below 1.5 rad (a reversal by 180° has no Bézier control)
+        let mut q = vec![q0];
+        for (axis, angle) in &steps {
+            let last = *q.last().unwrap();
+            q.push(quat::normalize(quat::mul(last, convert::from_axis_angle(*axis, *angle))));
+        }
+        let times = [0.0, h[0], h[0] + h[1], h[0] + h[1] + h[2]];
+        for method in [Method::Squad, Method::Bezier(Placement::Third), Method::Bezier(Placement::Literal)] {
+            let tr = match Track::new(&times, &q, method, Extrapolate::Error, None) {
+                Ok(tr) => tr,
+                Err(CoreError::Degenerate { .. }) => continue, // a 180° reversal: no control
+                Err(e) => return Err(TestCaseError::fail(e.to_string())),
+            };
+            for &k in &times[1..3] {
+                let eps = 1e-7;
+                let mut w = [[0.0; 3]; 2];
+                tr.angular_into(&mut w, None, &[k - eps, k]).unwrap();
+                let scale = 1.0 + w[1].iter().map(|x| x.abs()).fold(0.0, f64::max);
+                prop_assert!(max_abs_diff(&w[0], &w[1]) < 1e-4 * scale, "{:?} at {}: {:?}", method, k, w);
+            }
+        }
+    }
+}
+
+#[test]
+fn test_bisect_of_antipodes_is_none() {
+    assert_eq!(controls::bisect(IDENTITY, quat::neg(IDENTITY)), None);
+}
+
+#[test]
+fn test_placement_names() {
+    for &n in Placement::NAMES {
+        Placement::parse(n).unwrap();
+    }
+    let e = Placement::parse("half").unwrap_err().to_string();
+    assert!(e.contains("'third', 'literal'"), "{e}");
+}

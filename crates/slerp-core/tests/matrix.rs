@@ -1,0 +1,106 @@
+//! Rotation matrices (scalar): round trips, the nearest rotation of any matrix, named cases.
+
+mod support;
+
+use support::*;
+
+// ---------------------------------------------------------------------------------------------
+// Matrices (scalar)
+// ---------------------------------------------------------------------------------------------
+
+proptest! {
+    #![proptest_config(config())]
+
+    /// from_matrix(as_matrix(q)) == +-q with w >= 0.
+    #[test]
+    fn test_matrix_round_trip(q in any_unit_quat()) {
+        let m = matrix::as_matrix(q);
+        let r = matrix::from_matrix(&m).unwrap();
+        prop_assert!(rot_dist(r, q) < 1e-14, "{:?} vs {:?}", r, q);
+        prop_assert!(r[3] >= 0.0);
+        prop_assert!((quat::norm(r) - 1.0).abs() < 4.0 * f64::EPSILON);
+        // an orthogonal matrix with det 1
+        let mmt = mat_mul(&m, &[m[0], m[3], m[6], m[1], m[4], m[7], m[2], m[5], m[8]]);
+        prop_assert!(max_abs_diff(&mmt, &diag(1.0, 1.0, 1.0)) < 1e-14);
+    }
+
+    /// The nearest rotation of R S (S symmetric positive semi-definite of rank >= 2, any
+    /// scale) is R.
+    #[test]
+    fn test_from_matrix_polar(
+        q in any_unit_quat(),
+        g in any_unit_quat(),
+        s in prop::array::uniform3(0.2f64..5.0),
+        log_scale in -50.0f64..50.0,
+        rank2 in any::<bool>(),
+    ) {
+        let r = matrix::as_matrix(q);
+        // S = G diag(s) G^T
+        let gm = matrix::as_matrix(g);
+        let gt = [gm[0], gm[3], gm[6], gm[1], gm[4], gm[7], gm[2], gm[5], gm[8]];
+        let d = diag(s[0], s[1], if rank2 { 0.0 } else { s[2] });
+        let sm = mat_mul(&mat_mul(&gm, &d), &gt);
+        let k = 10f64.powf(log_scale);
+        let m = mat_mul(&r, &sm).map(|v| v * k);
+        let p = matrix::from_matrix(&m).unwrap();
+        prop_assert!(rot_dist(p, q) < 1e-12, "{:e}", rot_dist(p, q));
+    }
+
+    /// Reflections are refused, rank-1 matrices have no unique answer.
+    #[test]
+    fn test_from_matrix_problems(q in any_unit_quat(), u in unit_vec3(), s in 0.1f64..10.0) {
+        let r = matrix::as_matrix(q);
+        prop_assert_eq!(matrix::from_matrix(&r.map(|v| -v)), Err(MatrixProblem::Reflection));
+        let refl = mat_mul(&r, &diag(s, 1.0, -1.0));
+        prop_assert_eq!(matrix::from_matrix(&refl), Err(MatrixProblem::Reflection));
+        // rank 1: u v^T with v = R e_x
+        let v = [r[0], r[3], r[6]];
+        let m1: Mat3 = std::array::from_fn(|k| s * u[k / 3] * v[k % 3]);
+        prop_assert_eq!(matrix::from_matrix(&m1), Err(MatrixProblem::NotUnique));
+    }
+}
+
+#[test]
+fn test_from_matrix_named() {
+    assert_eq!(matrix::from_matrix(&diag(1.0, 1.0, 1.0)), Ok(IDENTITY));
+    // scaled rotation
+    let q = convert::from_axis_angle([1.0, 2.0, 3.0], 2.0);
+    let m = matrix::as_matrix(q).map(|v| 3.5 * v);
+    assert!(rot_dist(matrix::from_matrix(&m).unwrap(), q) < 1e-15);
+    // half turn about z
+    let p = matrix::from_matrix(&diag(-1.0, -1.0, 1.0)).unwrap();
+    assert!(max_abs_diff(&p, &[0.0, 0.0, 1.0, 0.0]) < 1e-16, "{p:?}");
+    // rank 2: the projection onto the xy plane is nearest to the identity
+    let p = matrix::from_matrix(&diag(1.0, 1.0, 0.0)).unwrap();
+    assert!(rot_dist(p, IDENTITY) < 1e-15, "{p:?}");
+    // reflections
+    assert_eq!(
+        matrix::from_matrix(&diag(1.0, 1.0, -1.0)),
+        Err(MatrixProblem::Reflection)
+    );
+    assert_eq!(
+        matrix::from_matrix(&diag(-1.0, -1.0, -1.0)),
+        Err(MatrixProblem::Reflection)
+    );
+    // rank 1 and 0
+    assert_eq!(
+        matrix::from_matrix(&diag(0.0, 0.0, 1.0)),
+        Err(MatrixProblem::NotUnique)
+    );
+    assert_eq!(
+        matrix::from_matrix(&[0.0; 9]),
+        Err(MatrixProblem::NotUnique)
+    );
+}
+
+#[test]
+fn test_as_matrix_named() {
+    // 90 degrees about z maps x to y: first column (0, 1, 0)
+    let m = matrix::as_matrix(convert::from_axis_angle([0.0, 0.0, 1.0], FRAC_PI_2));
+    let want = [0.0, -1.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0];
+    assert!(max_abs_diff(&m, &want) < 1e-15, "{m:?}");
+    assert_eq!(matrix::as_matrix(IDENTITY), diag(1.0, 1.0, 1.0));
+    // q and -q give the same matrix
+    let q = [0.1, -0.7, 0.5, 0.3];
+    assert_eq!(matrix::as_matrix(q), matrix::as_matrix(quat::neg(q)));
+}
