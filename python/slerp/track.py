@@ -68,7 +68,8 @@ class Track:
     Notes
     -----
     *At a key time* every method returns that key exactly (the key of :attr:`rotations`).
-    *Squad* uses inner points ``s_i = q_i exp(X_i/2)``, ``X_i = −(h_i L⁻ + h_{i−1} L⁺)/(h_{i−1} + h_i)`` with ``L± = log(q_i⁻¹ q_{i±1})`` and time
+    *Squad* uses inner points ``s_i = q_i exp(X_i/2)``,
+    ``X_i = −(h_i L⁻ + h_{i−1} L⁺)/(h_{i−1} + h_i)`` with ``L± = log(q_i⁻¹ q_{i±1})`` and time
     steps ``h``: Shoemake's points for uniform times, corrected so that the curve is C1 in time
     for non-uniform ones; ``s_0 = q_0`` and ``s_{K−1} = q_{K−1}``. *Bézier* uses the controls
     of :func:`slerp.bezier_controls`; segment i is the cubic ``q_i, a_i, b_{i+1}, q_{i+1}``

@@ -29,6 +29,10 @@
 //! | frames allocated by angle, V(q_i) | [`series::allocate_frames`], [`series::local_speed_into`] |
 //! | exact angular velocity and acceleration | [`jet`], [`track::Track::angular_into`] |
 
+// `!(x <= y)` is the crate's idiom for "not within bounds, or NaN": the negation is what makes
+// NaN count as bad. Index loops over lanes are the form LLVM vectorises.
+#![allow(clippy::neg_cmp_op_on_partial_ord, clippy::needless_range_loop)]
+
 pub(crate) mod arcs;
 pub mod batch;
 pub mod controls;

@@ -132,7 +132,7 @@ pub fn unflip_into<T: Real>(out: &mut [[T; 4]], q: &[[T; 4]], len: usize) -> Res
             got: q.len(),
         });
     }
-    if len == 0 || q.len() % len != 0 {
+    if len == 0 || !q.len().is_multiple_of(len) {
         return Err(CoreError::Length {
             arg: "q",
             expected: format!("a multiple of {len}"),

@@ -97,14 +97,18 @@ pub fn avx512() -> bool {
 #[doc(hidden)]
 macro_rules! dispatch {
     ($(#[$m:meta])* $vis:vis fn $name:ident<$T:ident: Real>($($a:ident: $ty:ty),* $(,)?) -> $ret:ty $body:block) => {
-        $(#[$m])* $vis fn $name<$T: $crate::real::Real>($($a: $ty),*) -> $ret {
+        $(#[$m])* #[allow(clippy::too_many_arguments)]
+        $vis fn $name<$T: $crate::real::Real>($($a: $ty),*) -> $ret {
             #[inline(always)]
+            #[allow(clippy::too_many_arguments)]
             fn body<$T: $crate::real::Real>($($a: $ty),*) -> $ret $body
             #[cfg(target_arch = "x86_64")]
             {
                 #[target_feature(enable = "avx512f,avx512dq,avx512vl")]
+                #[allow(clippy::too_many_arguments)]
                 unsafe fn v512<$T: $crate::real::Real>($($a: $ty),*) -> $ret { body($($a),*) }
                 #[target_feature(enable = "avx2")]
+                #[allow(clippy::too_many_arguments)]
                 unsafe fn v256<$T: $crate::real::Real>($($a: $ty),*) -> $ret { body($($a),*) }
                 if $crate::par::avx512() {
                     // SAFETY: the CPU has these features (checked at run time).

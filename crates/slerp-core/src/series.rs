@@ -54,7 +54,7 @@ pub fn allocate_frames(angles: &[f64], total: u64) -> Vec<u64> {
 /// signs. At the two ends the one existing neighbour counts twice: `V(q_0) = ‖q_0 − q_1‖`,
 /// so that a constant-speed series has the same V everywhere. A series of one sample has V = 0.
 pub fn local_speed_into<T: Real>(out: &mut [T], q: &[[T; 4]], len: usize) -> Result<()> {
-    if q.len() != out.len() || len == 0 || q.len() % len != 0 {
+    if q.len() != out.len() || len == 0 || !q.len().is_multiple_of(len) {
         return Err(CoreError::Length {
             arg: "samples",
             expected: format!("a multiple of {len}"),

@@ -582,7 +582,7 @@ impl Track {
     fn value_at(&self, at: At, index: usize) -> Result<Quat> {
         let (i, u) = match at {
             At::Key(i) => return Ok(self.keys[i]),
-            At::Seg(i, u) if u == 1.0 => return Ok(self.keys[i + 1]),
+            At::Seg(i, 1.0) => return Ok(self.keys[i + 1]),
             At::Seg(i, u) => (i, u),
         };
         let q = match (&self.data, self.method) {
