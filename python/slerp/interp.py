@@ -35,11 +35,11 @@ from slerp._array import (
 )
 from slerp.convert import _seq
 from slerp.errors import InvalidArgumentError, SlerpError
+from slerp.options import PATHS
 
 __all__ = ["lerp", "lin_euler", "lin_mat", "nlerp", "slerp", "slerp_nd"]
 
 _Q = "quaternions in (x, y, z, w) order"
-PATHS = ("short", "oriented")
 
 
 _NDARRAY = np.ndarray

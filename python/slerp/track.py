@@ -91,11 +91,14 @@ class Track:
     different curves). Its angular velocity and acceleration are the exact derivatives of
     ``p/‖p‖``. With ``extrapolate="extend"`` the end segments' cubics continue (their
     direction is finite at every finite ``t``); a curve that passes through ``p = 0`` has no
-    rotation there, and a query there raises :class:`~slerp.errors.DegenerateError`.
+    rotation there, and a query there raises :class:`~slerp.errors.DegenerateError`. The
+    formula does not involve the angle Ω between keys: near Ω = 0 it is smooth; when stored
+    keys are near antipodal (Ω near π, e.g. ``v`` and ``-v``) with small tangents, ``p`` passes
+    near zero and the rotation turns fast there.
 
     *Far extrapolation*: with ``"extend"`` every query gives a unit quaternion or a typed
     error (:class:`~slerp.errors.TimesError` where the curve's angle overflows, e.g. Squad
-    beyond ``|u| ≈ 1e77``), never NaN.
+    beyond ``|u| ≈ 1e154``), never NaN.
 
     Examples
     --------
