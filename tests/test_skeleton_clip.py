@@ -281,14 +281,19 @@ def test_clip_errors_name_the_joint_and_channel():
         clip.sample(0.5, extrapolate="wrap")
 
 
-def test_rotation_cubicspline_hook_is_refused_until_the_core_method_lands():
+def test_rotation_cubicspline_channel_samples_as_its_own_track():
     sk = slerp.Skeleton(["a"], [-1])
-    t = [0.0, 1.0]
-    q = [[0, 0, 0, 1.0], [0, 0, 1.0, 0]]
-    z = np.zeros((2, 4))
-    ch = slerp.Channel(t, q, "cubicspline", in_tangents=z, out_tangents=z)
-    with pytest.raises(slerp.InvalidArgumentError, match="core track method CubicSpline"):
-        slerp.Clip(sk, rotations={"a": ch})
+    t = [0.0, 1.0, 2.5]
+    q = slerp.from_axis_angle([0, 0, 1], [0.0, 1.0, 2.0])
+    rng = np.random.default_rng(4)
+    a, b = rng.normal(size=(3, 4)) * 0.3, rng.normal(size=(3, 4)) * 0.3
+    ch = slerp.Channel(t, q, "cubicspline", in_tangents=a, out_tangents=b)
+    clip = slerp.Clip(sk, rotations={"a": ch})
+    ts = np.linspace(-0.5, 3.0, 41)
+    own = slerp.Track(t, q, "cubicspline", in_tangents=a, out_tangents=b, extrapolate="clamp")
+    np.testing.assert_array_equal(clip.sample(ts).rotations[:, 0], own(ts))
+    ext = slerp.Track(t, q, "cubicspline", in_tangents=a, out_tangents=b, extrapolate="extend")
+    np.testing.assert_array_equal(clip.sample(ts, extrapolate="extend").rotations[:, 0], ext(ts))
 
 
 def test_one_key_channels_are_constants():

@@ -33,21 +33,22 @@ impl RotChannel {
     }
 }
 
-/// The hook for glTF CUBICSPLINE rotation channels: a [`Track`] with Hermite in / out tangents
-/// (the core's `Method::CubicSpline`, added separately). Until that method exists this returns
-/// an error saying so; the Python layer calls it for `interpolation="cubicspline"` rotations.
+/// A glTF CUBICSPLINE rotation channel: a [`Track`] of method [`Method::CubicSpline`] with the
+/// keys' in / out tangents, clamped (glTF's rule; sampling may ask for another extrapolation).
 pub fn cubicspline_rotation_track(
-    _times: &[f64],
-    _keys: &[Quat],
-    _in_tangents: &[[f64; 4]],
-    _out_tangents: &[[f64; 4]],
+    times: &[f64],
+    keys: &[Quat],
+    in_tangents: &[[f64; 4]],
+    out_tangents: &[[f64; 4]],
 ) -> Result<Track> {
-    Err(CoreError::InvalidArgument {
-        arg: "interpolation",
-        what: "'cubicspline' for rotation channels needs the core track method CubicSpline, \
-               which this build does not have yet"
-            .into(),
-    })
+    Track::with_tangents(
+        times,
+        keys,
+        Method::CubicSpline,
+        Extrapolate::Clamp,
+        None,
+        Some((in_tangents, out_tangents)),
+    )
 }
 
 /// The channels of one joint.
@@ -160,8 +161,21 @@ impl Clip {
                     if m == tr.method() && extrapolate == Extrapolate::Clamp {
                         Some(RotChannel::Track(tr.clone()))
                     } else {
-                        let t = Track::new(tr.times(), tr.keys(), m, extrapolate, None)
-                            .map_err(|e| (j, e))?;
+                        // a cubic spline keeps its tangents (another method ignores them)
+                        let tangents = if m == Method::CubicSpline {
+                            tr.tangents()
+                        } else {
+                            None
+                        };
+                        let t = Track::with_tangents(
+                            tr.times(),
+                            tr.keys(),
+                            m,
+                            extrapolate,
+                            None,
+                            tangents,
+                        )
+                        .map_err(|e| (j, e))?;
                         Some(RotChannel::Track(Arc::new(t)))
                     }
                 }

@@ -98,3 +98,24 @@ impl fmt::Display for CoreError {
 }
 
 impl std::error::Error for CoreError {}
+
+/// The error for a name that is not one of `names` (the enums' `NAMES`, so that the message
+/// lists exactly what the parser accepts).
+pub(crate) fn one_of(arg: &'static str, names: &[&str], got: &str) -> CoreError {
+    let list: Vec<String> = names.iter().map(|n| format!("'{n}'")).collect();
+    CoreError::InvalidArgument {
+        arg,
+        what: format!("must be one of {}, got {got:?}", list.join(", ")),
+    }
+}
+
+/// A number for a message: plain when short, in exponent form when huge or tiny (so that
+/// `1e300` does not print as 301 digits).
+pub(crate) fn num(x: f64) -> String {
+    let a = x.abs();
+    if a != 0.0 && a.is_finite() && !(1e-4..1e16).contains(&a) {
+        format!("{x:e}")
+    } else {
+        format!("{x}")
+    }
+}

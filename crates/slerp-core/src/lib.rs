@@ -30,6 +30,10 @@
 //! | exact angular velocity and acceleration | [`jet`], [`track::Track::angular_into`] |
 //! | (beyond) rotating vectors, rotations from vectors, the mean | [`rotate`], [`vectors`], [`stats`] |
 
+// `!(x <= y)` is the crate's idiom for "not within bounds, or NaN": the negation is what makes
+// NaN count as bad. Index loops over lanes are the form LLVM vectorises.
+#![allow(clippy::neg_cmp_op_on_partial_ord, clippy::needless_range_loop)]
+
 pub(crate) mod arcs;
 pub mod batch;
 pub mod clip;
@@ -41,8 +45,10 @@ pub mod euler_axes;
 pub mod fastmath;
 pub mod fk;
 pub mod glm;
+pub(crate) mod hermite;
 pub mod interp;
 pub mod jet;
+pub mod lanes;
 pub mod matrix;
 pub mod ops;
 pub mod par;
@@ -50,7 +56,6 @@ pub mod quat;
 pub mod real;
 pub mod rotate;
 pub mod series;
-pub mod simd;
 pub mod skeleton;
 pub mod stats;
 pub mod track;

@@ -1,15 +1,15 @@
 //! Rotating vectors: `v' = q v q*` (and its inverse `q* v q`), scalar and batch.
 //!
-//! The batch kernel works like the others (see [`crate::simd`]): items are gathered in blocks
+//! The batch kernel works like the others (see [`crate::lanes`]): items are gathered in blocks
 //! of [`LANES`], a branch-free per-item function computes them and flags items that need
 //! attention (a non-unit or non-finite quaternion, a non-finite vector, an overflowing result);
 //! flagged items are diagnosed afterwards, so that the error names the lowest such index.
 
 use crate::batch::{check_len, check_unit_item};
 use crate::error::{CoreError, Result};
+use crate::lanes::LANES;
 use crate::quat::Quat;
 use crate::real::Real;
-use crate::simd::LANES;
 
 /// The rotation matrix of `q` scaled by `2 / |q|²` (so any non-zero `q` acts as the rotation
 /// it represents), row-major, transposed when `inverse`.

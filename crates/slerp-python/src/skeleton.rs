@@ -3,7 +3,7 @@
 
 use std::sync::{Arc, Mutex};
 
-use numpy::{PyArray1, PyArrayDyn, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2};
+use numpy::{PyArray1, PyArray2, PyArrayDyn, PyArrayMethods};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyFloat;
@@ -17,18 +17,18 @@ use slerp_core::track::{Extrapolate, Method, Track as CoreTrack};
 use slerp_core::vtrack::{VecInterp, VecTrack};
 
 use crate::errors::to_py;
-use crate::{flat, items, items_mut};
+use crate::{flat, items, items_mut, ro};
 
 fn internal(what: &str) -> PyErr {
     PyValueError::new_err(format!("internal: {what}"))
 }
 
 fn opt_items<'a, const N: usize>(
-    a: &'a Option<PyReadonlyArray2<'_, f64>>,
+    a: &'a Option<Bound<'_, PyArray2<f64>>>,
     name: &str,
 ) -> PyResult<Option<&'a [[f64; N]]>> {
     match a {
-        Some(x) => Ok(Some(items::<f64, N>(x.as_slice(), name)?)),
+        Some(x) => Ok(Some(items::<f64, N>(ro(x), name)?)),
         None => Ok(None),
     }
 }
@@ -45,12 +45,12 @@ impl Skeleton {
     fn new(
         py: Python<'_>,
         names: Vec<String>,
-        parents: PyReadonlyArray1<'_, i64>,
-        translations: Option<PyReadonlyArray2<'_, f64>>,
-        rotations: Option<PyReadonlyArray2<'_, f64>>,
-        scales: Option<PyReadonlyArray2<'_, f64>>,
+        parents: Bound<'_, PyArray1<i64>>,
+        translations: Option<Bound<'_, PyArray2<f64>>>,
+        rotations: Option<Bound<'_, PyArray2<f64>>>,
+        scales: Option<Bound<'_, PyArray2<f64>>>,
     ) -> PyResult<Self> {
-        let p = flat(parents.as_slice(), "parents")?;
+        let p = flat(ro(&parents), "parents")?;
         let t = opt_items::<3>(&translations, "translations")?;
         let r = opt_items::<4>(&rotations, "rotations")?;
         let s = opt_items::<3>(&scales, "scales")?;
@@ -83,17 +83,17 @@ pub struct RotChannel {
 #[allow(clippy::too_many_arguments)]
 fn rotation_channel(
     py: Python<'_>,
-    times: PyReadonlyArray1<'_, f64>,
-    keys: PyReadonlyArray2<'_, f64>,
+    times: Bound<'_, PyArray1<f64>>,
+    keys: Bound<'_, PyArray2<f64>>,
     method: &str,
     placement: Option<&str>,
     seq: Option<&str>,
-    in_tangents: Option<PyReadonlyArray2<'_, f64>>,
-    out_tangents: Option<PyReadonlyArray2<'_, f64>>,
+    in_tangents: Option<Bound<'_, PyArray2<f64>>>,
+    out_tangents: Option<Bound<'_, PyArray2<f64>>>,
 ) -> PyResult<RotChannel> {
     let e = |r| to_py(py, r);
-    let t = flat(times.as_slice(), "times")?;
-    let k = items::<f64, 4>(keys.as_slice(), "rotations")?;
+    let t = flat(ro(&times), "times")?;
+    let k = items::<f64, 4>(ro(&keys), "rotations")?;
     if method == "cubicspline" {
         let a = opt_items::<4>(&in_tangents, "in_tangents")?.unwrap_or(&[]);
         let b = opt_items::<4>(&out_tangents, "out_tangents")?.unwrap_or(&[]);
@@ -129,16 +129,16 @@ pub struct VecChannel {
 #[pyo3(signature = (times, values, interpolation, in_tangents=None, out_tangents=None))]
 fn vector_channel(
     py: Python<'_>,
-    times: PyReadonlyArray1<'_, f64>,
-    values: PyReadonlyArray2<'_, f64>,
+    times: Bound<'_, PyArray1<f64>>,
+    values: Bound<'_, PyArray2<f64>>,
     interpolation: &str,
-    in_tangents: Option<PyReadonlyArray2<'_, f64>>,
-    out_tangents: Option<PyReadonlyArray2<'_, f64>>,
+    in_tangents: Option<Bound<'_, PyArray2<f64>>>,
+    out_tangents: Option<Bound<'_, PyArray2<f64>>>,
 ) -> PyResult<VecChannel> {
     let e = |r| to_py(py, r);
     let interp = VecInterp::parse(interpolation).map_err(e)?;
-    let t = flat(times.as_slice(), "times")?;
-    let v = items::<f64, 3>(values.as_slice(), "values")?;
+    let t = flat(ro(&times), "times")?;
+    let v = items::<f64, 3>(ro(&values), "values")?;
     let a = opt_items::<3>(&in_tangents, "in_tangents")?;
     let b = opt_items::<3>(&out_tangents, "out_tangents")?;
     let tan = match (a, b) {
@@ -288,8 +288,8 @@ impl Clip {
             let a = t
                 .cast::<PyArray1<f64>>()
                 .map_err(|_| internal("t must be a float or a 1-D float64 array"))?;
-            arr = a.readonly();
-            let s = flat(arr.as_slice(), "t")?;
+            arr = a;
+            let s = flat(ro(&arr), "t")?;
             (s, vec![s.len()])
         };
         let shape = |k: usize| {
@@ -332,14 +332,14 @@ impl Clip {
 type PoseSlices<'a> = (&'a [[f64; 4]], &'a [[f64; 3]], &'a [[f64; 3]]);
 
 fn pose_items<'a>(
-    r: &'a PyReadonlyArray2<'_, f64>,
-    t: &'a PyReadonlyArray2<'_, f64>,
-    s: &'a PyReadonlyArray2<'_, f64>,
+    r: &'a Bound<'_, PyArray2<f64>>,
+    t: &'a Bound<'_, PyArray2<f64>>,
+    s: &'a Bound<'_, PyArray2<f64>>,
 ) -> PyResult<PoseSlices<'a>> {
     Ok((
-        items::<f64, 4>(r.as_slice(), "rotations")?,
-        items::<f64, 3>(t.as_slice(), "translations")?,
-        items::<f64, 3>(s.as_slice(), "scales")?,
+        items::<f64, 4>(ro(r), "rotations")?,
+        items::<f64, 3>(ro(t), "translations")?,
+        items::<f64, 3>(ro(s), "scales")?,
     ))
 }
 
@@ -351,9 +351,9 @@ fn pose_items<'a>(
 fn forward_kinematics<'py>(
     py: Python<'py>,
     skeleton: &Skeleton,
-    rotations: PyReadonlyArray2<'py, f64>,
-    translations: PyReadonlyArray2<'py, f64>,
-    scales: PyReadonlyArray2<'py, f64>,
+    rotations: Bound<'py, PyArray2<f64>>,
+    translations: Bound<'py, PyArray2<f64>>,
+    scales: Bound<'py, PyArray2<f64>>,
     matrices: bool,
 ) -> PyResult<(
     Bound<'py, PyArrayDyn<f64>>,
@@ -391,23 +391,23 @@ fn forward_kinematics<'py>(
 fn blend<'py>(
     py: Python<'py>,
     a: (
-        PyReadonlyArray2<'py, f64>,
-        PyReadonlyArray2<'py, f64>,
-        PyReadonlyArray2<'py, f64>,
+        Bound<'py, PyArray2<f64>>,
+        Bound<'py, PyArray2<f64>>,
+        Bound<'py, PyArray2<f64>>,
     ),
     b: (
-        PyReadonlyArray2<'py, f64>,
-        PyReadonlyArray2<'py, f64>,
-        PyReadonlyArray2<'py, f64>,
+        Bound<'py, PyArray2<f64>>,
+        Bound<'py, PyArray2<f64>>,
+        Bound<'py, PyArray2<f64>>,
     ),
-    weight: PyReadonlyArray1<'py, f64>,
-    mask: Option<PyReadonlyArray1<'py, bool>>,
+    weight: Bound<'py, PyArray1<f64>>,
+    mask: Option<Bound<'py, PyArray1<bool>>>,
 ) -> PyResult<PoseArrays<'py>> {
     let pa = pose_items(&a.0, &a.1, &a.2)?;
     let pb = pose_items(&b.0, &b.1, &b.2)?;
-    let w = flat(weight.as_slice(), "weight")?;
+    let w = flat(ro(&weight), "weight")?;
     let m = match &mask {
-        Some(m) => Some(flat(m.as_slice(), "mask")?),
+        Some(m) => Some(flat(ro(&m), "mask")?),
         None => None,
     };
     let n = pa.0.len();

@@ -48,7 +48,6 @@ from slerp.io._atomic import recover, transaction
 from slerp.io._files import read_regular
 from slerp.io._model import (
     UNIT_ERROR,
-    CubicSplineTrack,
     Document,
     FormatError,
     FormatWarning,
@@ -63,7 +62,6 @@ __all__ = [
     "GLTF_METHODS",
     "TEXT_FORMATS",
     "UNIT_ERROR",
-    "CubicSplineTrack",
     "Document",
     "FormatError",
     "FormatWarning",
