@@ -88,7 +88,7 @@ class Channel:
         self.times = _ro(np.array(t, dtype=np.float64))
         self.values = _ro(np.array(v, dtype=np.float64))
         self.interpolation = interpolation
-        tan = []
+        tan: list[np.ndarray | None] = []
         for name, x in (("in_tangents", in_tangents), ("out_tangents", out_tangents)):
             if x is None:
                 tan.append(None)
@@ -349,7 +349,7 @@ class Clip:
             multi = np.unravel_index(int(idx), shape) if shape else ()
             detail = getattr(e, "detail", str(e))
             new = type(e)(f"times[{', '.join(str(int(i)) for i in multi)}] {detail}")
-            new.arg, new.index, new.detail = "times", tuple(int(i) for i in multi), detail  # type: ignore[attr-defined]
+            new.arg, new.index, new.detail = "times", tuple(int(i) for i in multi), detail
             return new
         return e
 
@@ -400,7 +400,7 @@ class Clip:
                 )
         pose = self.sample(ts)
         names = self._skeleton.names
-        out: dict[str, dict[str, Channel]] = {p: {} for p in CHANNEL_PATHS}
+        out: dict[str, dict[str | int, Any]] = {p: {} for p in CHANNEL_PATHS}
         for (j, path), c in self._channels.items():
             if path == "rotation":
                 out[path][names[j]] = Channel(ts, pose.rotations[:, j], method)

@@ -26,10 +26,10 @@ def _name_joint(e: SlerpError, where: str, names: Sequence[str], joint: int) -> 
     """The same error class, its message saying which joint (and where) it is about."""
     detail = getattr(e, "detail", str(e))
     new = type(e)(f"{where} (joint {joint}, {names[joint]!r}) {detail}")
-    new.arg = getattr(e, "arg", None)  # type: ignore[attr-defined]
-    new.index = getattr(e, "index", None)  # type: ignore[attr-defined]
-    new.detail = detail  # type: ignore[attr-defined]
-    new.joint = names[joint]  # type: ignore[attr-defined]
+    new.arg = getattr(e, "arg", None)
+    new.index = getattr(e, "index", None)
+    new.detail = detail
+    new.joint = names[joint]
     return new
 
 
@@ -120,7 +120,7 @@ class Skeleton:
                 "rotations",
                 "scales",
             ):
-                raise _name_joint(e, f"{e.arg}[{idx}]", names, int(idx)) from None  # type: ignore[attr-defined]
+                raise _name_joint(e, f"{e.arg}[{idx}]", names, int(idx)) from None
             raise
         self._names = tuple(names)
         self._index = {nm: j for j, nm in enumerate(names)}
@@ -326,10 +326,10 @@ def _pose_error(
     if names is None:
         detail = getattr(e, "detail", str(e))
         new = type(e)(f"{where} {detail}")
-        new.arg, new.index, new.detail = arg, multi, detail  # type: ignore[attr-defined]
+        new.arg, new.index, new.detail = arg, multi, detail
         return new
     new = _name_joint(e, where, names, multi[-1])
-    new.index = multi  # type: ignore[attr-defined]
+    new.index = multi
     return new
 
 
@@ -391,8 +391,11 @@ def forward_kinematics(
     except SlerpError as e:
         raise _pose_error(e, "pose", lead, nj, skeleton.names) from None
     if mat:
-        return wm.reshape(lead + (nj, 4, 4))
-    return wr.reshape(lead + (nj, 4)), wp.reshape(lead + (nj, 3))
+        m: np.ndarray = wm.reshape(lead + (nj, 4, 4))
+        return m
+    rot: np.ndarray = wr.reshape(lead + (nj, 4))
+    pos: np.ndarray = wp.reshape(lead + (nj, 3))
+    return rot, pos
 
 
 def _weights(weight: Any, lead: tuple[int, ...], nj: int) -> np.ndarray:
