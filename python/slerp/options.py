@@ -24,12 +24,14 @@ __all__ = [
     "PATHS",
     "PLACEMENTS",
     "SAMPLE_BY",
+    "SEND",
     "SIMPLIFY_METHODS",
     "Extrapolate",
     "Method",
     "Path",
     "Placement",
     "SampleBy",
+    "Send",
     "SimplifyMethod",
     "TEXT_FORMATS",
     "AngleUnit",
@@ -55,6 +57,9 @@ SimplifyMethod = Literal["slerp", "squad", "bezier", "nlerp", "step"]
 Format = Literal["gltf", "glb", "bvh", "csv", "json"]
 #: The formats that are one self-contained text file (what ``slerp interpolate`` prints).
 TextFormat = Literal["csv", "json"]
+#: How :func:`slerp.batch.run` sends files to a Dask cluster: as paths on a file system the
+#: workers share, or as their bytes (outputs come back as bytes too).
+Send = Literal["paths", "bytes"]
 #: Units of an angle tolerance (:func:`slerp.parse_tolerance`; a bare number is degrees).
 AngleUnit = Literal["deg", "°", "rad"]
 #: Units of a length tolerance (:func:`slerp.parse_tolerance`).
@@ -70,3 +75,4 @@ FORMATS: tuple[Format, ...] = get_args(Format)
 TEXT_FORMATS: tuple[TextFormat, ...] = get_args(TextFormat)
 ANGLE_UNITS: tuple[AngleUnit, ...] = get_args(AngleUnit)
 LENGTH_UNITS: tuple[LengthUnit, ...] = get_args(LengthUnit)
+SEND: tuple[Send, ...] = get_args(Send)

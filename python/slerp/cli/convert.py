@@ -55,24 +55,22 @@ def convert(
     """
     doc = slerp.io.read(file, format=in_format)
     dst = common.output_path(file, out, in_place, doc)
-    ofmt = slerp.io.format_of(dst, out_format)
-    chosen = keyframes.select(doc, list(names))
-    own = slerp.io.same_family(doc.format, ofmt)
-    # in its own format a document keeps every track (the others as they were); --track
-    # picks what another format gets
-    subset = None if len(chosen) == len(doc.tracks) and own else chosen
-    if subset is not None and own and ofmt not in slerp.io.TEXT_FORMATS:
-        raise common.Fail(
-            "--track with the same format in and out would drop nothing from a "
-            f"{ofmt.upper()} (its other channels are kept); convert to CSV or JSON"
-        )
-    written = slerp.io.write(dst, doc, format=ofmt, tracks=subset, euler=euler, degrees=degrees)
+    res = keyframes.convert_to(
+        dst,
+        doc,
+        format=out_format,
+        euler=euler,
+        degrees=degrees,
+        names=list(names),
+        in_place=in_place,
+    )
+    written, ofmt = res.files, res.format
     summary = {
         "input": file,
         "output": [str(p) for p in written],
         "from": doc.format,
         "to": ofmt,
-        "tracks": len(chosen),
+        "tracks": res.tracks,
         "euler": euler,
     }
     common.emit(
@@ -80,7 +78,7 @@ def convert(
         quiet,
         summary,
         [
-            f"{len(chosen)} track(s): {doc.format} -> {ofmt}",
+            f"{res.tracks} track(s): {doc.format} -> {ofmt}",
             f"wrote {common.files_text(written)}",
         ],
     )

@@ -52,6 +52,7 @@ from slerp.io._model import (
     RotationTrack,
     as_path,
 )
+from slerp.io.many import expand, read_many
 from slerp.options import FORMATS, TEXT_FORMATS
 
 __all__ = [
@@ -67,10 +68,13 @@ __all__ = [
     "RotationTrack",
     "dumps",
     "encode",
+    "expand",
     "format_of",
     "paths",
     "read",
+    "read_many",
     "same_family",
+    "transaction",
     "write",
 ]
 

@@ -25,6 +25,7 @@ Modules: :mod:`~slerp.keyframes.selection` (which tracks), :mod:`~slerp.keyframe
 each with its method described.
 """
 
+from slerp.keyframes.conversion import ConvertResult, convert_to
 from slerp.keyframes.resampling import (
     MAX_SAMPLES,
     ResampledTrack,
@@ -58,6 +59,7 @@ __all__ = [
     "DENSE_LIMIT",
     "DENSE_SAMPLES",
     "MAX_SAMPLES",
+    "ConvertResult",
     "DocumentSummary",
     "Progress",
     "ResampleResult",
@@ -65,6 +67,7 @@ __all__ = [
     "SimplifiedTrack",
     "SimplifyResult",
     "TrackSummary",
+    "convert_to",
     "resample",
     "resample_times",
     "resample_to",

@@ -1,0 +1,170 @@
+"""The built-in per-file operations: the library calls behind ``slerp inspect``, ``resample``,
+``simplify`` and ``convert``, each returning an :class:`~slerp.batch.Outcome`.
+
+Each ``apply`` makes exactly the library call the one-file command makes, with the same
+arguments, so a file done by the runner is byte for byte the file the one-file command
+writes. Another operation plugs in by making an :class:`~slerp.batch.Operation` of a
+module-level function (and, for the command line, :func:`register`-ing it).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+from slerp.batch.model import Operation, Outcome
+from slerp.errors import InvalidArgumentError
+from slerp.io import Document
+from slerp.keyframes import convert_to, resample_to, simplify_to, summarize_document
+from slerp.tolerance import Tolerance, parse_tolerance
+
+__all__ = ["OPERATIONS", "get", "register"]
+
+
+def _keys(tracks: Sequence[Any], attr: str) -> int:
+    return int(sum(getattr(r, attr) for r in tracks))
+
+
+def inspect_file(doc: Document, out: Path | None, *, names: Sequence[str] | None = None) -> Outcome:
+    """``slerp inspect``: :func:`slerp.keyframes.summarize_document`."""
+    s = summarize_document(doc, names)
+    keys = _keys(s.tracks, "keys")
+    return Outcome([], keys, keys, None, s.as_dict(), s)
+
+
+def _check_fps(options: dict[str, Any]) -> dict[str, Any]:
+    fps = options.get("fps")
+    ok = isinstance(fps, (int, float)) and not isinstance(fps, bool)
+    if not (ok and math.isfinite(fps) and fps > 0):
+        raise InvalidArgumentError(f"fps must be a positive number, got {fps!r}")
+    return options
+
+
+def resample_file(
+    doc: Document,
+    out: Path,
+    *,
+    fps: float,
+    method: str | None = None,
+    by: str = "time",
+    keep_keys: bool | None = None,
+    names: Sequence[str] | None = None,
+    format: str | None = None,
+    in_place: bool = False,
+) -> Outcome:
+    """``slerp resample``: :func:`slerp.keyframes.resample_to`."""
+    res = resample_to(
+        out,
+        doc,
+        fps,
+        format=format,
+        method=method,
+        by=by,
+        keep_keys=keep_keys,
+        names=names,
+        in_place=in_place,
+    )
+    details = {
+        "fps": fps,
+        "method": method or "declared",
+        "by": by,
+        "tracks": [
+            {"name": r.name, "keys_before": r.keys_before, "keys_after": r.keys_after}
+            for r in res.tracks
+        ],
+    }
+    before, after = _keys(res.tracks, "keys_before"), _keys(res.tracks, "keys_after")
+    return Outcome(res.files, before, after, None, details, res.tracks)
+
+
+def _check_tolerance(options: dict[str, Any]) -> dict[str, Any]:
+    tol = options.get("tolerance")
+    if not isinstance(tol, Tolerance):
+        options = {**options, "tolerance": parse_tolerance(tol, kind="angle", name="tolerance")}
+    return options
+
+
+def simplify_file(
+    doc: Document,
+    out: Path,
+    *,
+    tolerance: Tolerance,
+    method: str = "slerp",
+    names: Sequence[str] | None = None,
+    format: str | None = None,
+    in_place: bool = False,
+) -> Outcome:
+    """``slerp simplify``: :func:`slerp.keyframes.simplify_to`."""
+    res = simplify_to(
+        out, doc, tolerance, format=format, method=method, names=names, in_place=in_place
+    )
+    rows = res.tracks
+    details = {
+        "tolerance_rad": res.tolerance,
+        "method": method,
+        "tracks": [
+            {
+                "name": r.name,
+                "keys_before": r.keys_before,
+                "keys_after": r.keys_after,
+                "max_error_rad": r.max_error,
+            }
+            for r in rows
+        ],
+    }
+    before, after = _keys(rows, "keys_before"), _keys(rows, "keys_after")
+    return Outcome(res.files, before, after, res.max_error, details, rows)
+
+
+def convert_file(
+    doc: Document,
+    out: Path,
+    *,
+    euler: str | None = None,
+    degrees: bool = True,
+    names: Sequence[str] | None = None,
+    format: str | None = None,
+    in_place: bool = False,
+) -> Outcome:
+    """``slerp convert``: :func:`slerp.keyframes.convert_to`."""
+    res = convert_to(
+        out, doc, format=format, euler=euler, degrees=degrees, names=names, in_place=in_place
+    )
+    details = {"from": res.source_format, "to": res.format, "tracks": res.tracks, "euler": euler}
+    return Outcome(res.files, res.keys, res.keys, None, details, None)
+
+
+#: The operations by name (what ``slerp.batch.run("resample", ...)`` looks up).
+OPERATIONS: dict[str, Operation] = {
+    "inspect": Operation("inspect", inspect_file, writes=False),
+    "resample": Operation("resample", resample_file, check=_check_fps),
+    "simplify": Operation("simplify", simplify_file, check=_check_tolerance),
+    "convert": Operation("convert", convert_file),
+}
+
+
+def register(op: Operation) -> Operation:
+    """Make ``op`` known by its name to :func:`slerp.batch.run` (and return it).
+
+    Raises
+    ------
+    InvalidArgumentError
+        Another operation has that name.
+    """
+    if op.name in OPERATIONS and OPERATIONS[op.name] is not op:
+        raise InvalidArgumentError(f"an operation named {op.name!r} is registered already")
+    OPERATIONS[op.name] = op
+    return op
+
+
+def get(operation: str | Operation) -> Operation:
+    """The :class:`~slerp.batch.Operation` ``operation`` names (or is)."""
+    if isinstance(operation, Operation):
+        return operation
+    op = OPERATIONS.get(operation) if isinstance(operation, str) else None
+    if op is None:
+        names = ", ".join(repr(k) for k in OPERATIONS)
+        raise InvalidArgumentError(f"operation must be one of {names} (got {operation!r})")
+    return op
