@@ -1,8 +1,14 @@
-"""What every command shares: the group, the options, errors and exit codes, progress, output.
+"""What every command shares: the group, the options, errors and exit codes, progress, output,
+and the inputs of the file commands: one file, or many (:func:`run_many`).
 
 Exit codes: 0 success; 1 bad input (a file that is not what its format says, a file that
 cannot be read or written, a bad option — with a one-line ``slerp: error: <what and where>``
-on stderr); 2 an internal error (a bug: please report it). Progress bars (rich, on stderr)
+on stderr); 2 an internal error (a bug: please report it). With many inputs — files, folders
+(recursive, ``--glob``) and ``-`` (paths on stdin, one a line) — :func:`slerp.batch.run` does
+them with ``--jobs`` processes or on a Dask cluster (``--scheduler``), with one progress bar
+on a terminal and a summary table at the end; ``-o`` then names an output folder; one bad file
+never stops the others, and the exit code is 2 if any file hit an internal error, else 1 if
+any was bad input. A single file keeps the one-file behaviour. Progress bars (rich, on stderr)
 appear only on work that runs past about a second, only when stdout is a terminal, and never
 with ``--quiet``; ``--json`` prints a machine-readable summary on stdout instead of text.
 """
@@ -16,16 +22,19 @@ import re
 import sys
 import time
 import warnings
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any, TypeVar
 
 import click
 
+import slerp.batch
+from slerp.batch import Result
 from slerp.errors import SlerpError
 from slerp.extras import MissingExtraError
-from slerp.io import FORMATS, Document, FormatWarning
+from slerp.io import FORMATS, Document, FormatWarning, expand
 from slerp.io.paths import output_for
+from slerp.options import SEND
 
 CONTEXT = {"help_option_names": ["-h", "--help"], "max_content_width": 100}
 
@@ -240,7 +249,13 @@ out_format_opt = click.option(
     type=click.Choice(FORMATS),
     help="Output format (default: from the extension of OUT).",
 )
-output_opt = click.option("-o", "--output", "out", metavar="OUT", help="The file to write.")
+output_opt = click.option(
+    "-o",
+    "--output",
+    "out",
+    metavar="OUT",
+    help="The file to write; with several inputs, a folder or -, the output folder.",
+)
 in_place_opt = click.option(
     "--in-place", is_flag=True, help="Allow writing over the input (OUT defaults to FILE)."
 )
@@ -254,3 +269,243 @@ track_opt = click.option(
     help="Only this track (a name or a glob such as 'Survey/*'); repeatable.",
 )
 file_arg = click.argument("file", type=click.Path(dir_okay=False))
+
+
+# --- many inputs ----------------------------------------------------------------------------------
+
+files_arg = click.argument("files", nargs=-1, required=True, metavar="FILE...")
+
+
+def batch_options(writes: bool = True) -> Callable[[F], F]:
+    """The options of many inputs: --glob, --jobs, --scheduler, --send and, for a command
+    that writes, --resume."""
+    opts = [
+        click.option(
+            "--glob",
+            "globs",
+            multiple=True,
+            metavar="PATTERN",
+            help="File names looked for in folders (default: the readable extensions "
+            "*.gltf *.glb *.bvh *.csv *.json); repeatable.",
+        ),
+        click.option(
+            "-j",
+            "--jobs",
+            type=Count(1, 4096, "processes"),
+            help="Files done in parallel processes (default: the cores).",
+        ),
+        click.option(
+            "--scheduler",
+            metavar="tcp://HOST:PORT",
+            help="Run the files on this Dask scheduler's workers (pip install 'slerp[dask]').",
+        ),
+        click.option(
+            "--send",
+            type=click.Choice(SEND),
+            default=SEND[0],
+            show_default=True,
+            help="With --scheduler: the workers share this file system (paths), or get and "
+            "return the files' bytes.",
+        ),
+    ]
+    if writes:
+        opts.append(
+            click.option(
+                "--resume",
+                is_flag=True,
+                help="Skip an input whose output exists and is newer than it.",
+            )
+        )
+
+    def decorate(fn: F) -> F:
+        for o in reversed(opts):
+            fn = o(fn)
+        return fn
+
+    return decorate
+
+
+def single(files: Sequence[str]) -> str | None:
+    """The one file of a one-file run (the command's own behaviour), else None: several
+    inputs, a folder, or ``-``."""
+    if len(files) == 1 and files[0] != "-" and not Path(files[0]).is_dir():
+        return files[0]
+    return None
+
+
+def up_to_date(src: str, out: str | None) -> bool:
+    """``--resume`` for one file: its output exists and is newer than it."""
+    if out is None:
+        return False
+    o, s = Path(out), Path(src)
+    return o.is_file() and s.exists() and o.stat().st_mtime_ns > s.stat().st_mtime_ns
+
+
+def read_inputs(files: Sequence[str]) -> list[str]:
+    """The inputs, with ``-`` replaced by the paths read from stdin (one a line)."""
+    out: list[str] = []
+    for f in files:
+        if f == "-":
+            out += [ln.strip() for ln in click.get_text_stream("stdin") if ln.strip()]
+        else:
+            out.append(f)
+    return out
+
+
+class BatchBar:
+    """One progress bar for a run (rich, on stderr): files done of all, files and frames per
+    second, the time left. Only when stdout and stderr are terminals, never with --json or
+    --quiet."""
+
+    def __init__(self, total: int, label: str, enabled: bool) -> None:
+        self.total, self.enabled = total, enabled and total > 0
+        self.t0 = time.monotonic()
+        self.files = self.frames = 0
+        self.bar: Any = None
+        if self.enabled:
+            from rich.console import Console
+            from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
+
+            self.bar = Progress(
+                TextColumn("{task.description}"),
+                BarColumn(),
+                TextColumn("{task.completed}/{task.total} files"),
+                TextColumn("{task.fields[rate]}"),
+                TimeRemainingColumn(),
+                console=Console(stderr=True),
+            )
+            self.task = self.bar.add_task(label, total=total, rate="")
+            self.bar.start()
+
+    def __call__(self, res: Result) -> None:
+        self.files += 1
+        self.frames += res.frames
+        if self.bar is None:
+            return
+        dt = max(time.monotonic() - self.t0, 1e-9)
+        rate = f"{self.files / dt:.3g} files/s, {self.frames / dt:,.0f} frames/s"
+        self.bar.update(self.task, completed=self.files, rate=rate)
+
+    def close(self) -> None:
+        if self.bar is not None:
+            self.bar.stop()
+
+
+def _cell(v: Any) -> str:
+    return "-" if v is None else str(v)
+
+
+def batch_table(results: list[Result], seconds: float) -> list[str]:
+    """The summary: one row per file (status, keys before and after, largest error, the file
+    and its output or message), then the totals."""
+    rows = []
+    for r in results:
+        err = "-" if r.max_error is None else deg(r.max_error)
+        if r.status == "ok" and r.output is not None:
+            what = f"{printable(r.input)} -> {printable(r.output)}"
+        elif r.status == "ok":
+            what = printable(r.input)
+        else:
+            what = printable(r.message or r.input)
+        rows.append((r.status, _cell(r.keys_before), _cell(r.keys_after), err, what))
+    head = ("status", "keys before", "keys after", "max error", "file")
+    w = [max(len(head[k]), *(len(row[k]) for row in rows)) for k in range(4)]
+    lines = [
+        f"{head[0]:<{w[0]}}  {head[1]:>{w[1]}}  {head[2]:>{w[2]}}  {head[3]:>{w[3]}}  {head[4]}"
+    ]
+    for row in rows:
+        lines.append(
+            f"{row[0]:<{w[0]}}  {row[1]:>{w[1]}}  {row[2]:>{w[2]}}  {row[3]:>{w[3]}}  {row[4]}"
+        )
+    t = slerp.batch.totals(results)
+    err = "" if t.max_error is None else f"; largest error {deg(t.max_error)}"
+    rate = f"{t.files / seconds:.3g} files/s" if seconds > 0 and t.files else ""
+    lines.append(
+        f"total: {t.files} files: {t.ok} ok, {t.skipped} skipped, {t.bad_input} bad input, "
+        f"{t.internal_error} internal error; keys {t.keys_before} -> {t.keys_after}{err}; "
+        f"{t.size / 1e6:.3g} MB in {seconds:.3g} s" + (f" ({rate})" if rate else "")
+    )
+    return lines
+
+
+def run_many(
+    operation: str,
+    files: Sequence[str],
+    out: str | None,
+    *,
+    quiet: bool,
+    as_json: bool,
+    jobs: int | None,
+    globs: Sequence[str],
+    scheduler: str | None,
+    send: str,
+    resume: bool = False,
+    in_place: bool = False,
+    in_format: str | None = None,
+    text: Callable[[Result], list[str]] | None = None,
+    **opts: Any,
+) -> None:
+    """Run ``operation`` over many inputs and report: the bar, ``slerp: error:`` lines on
+    stderr for the files that failed, the table (or ``--json``), the exit code."""
+    paths = read_inputs(files)
+    glob = list(globs) or None
+    total = len(expand(paths, glob, exclude=[out] if out else []))
+    tty = sys.stdout.isatty() and sys.stderr.isatty()
+    bar = BatchBar(total, operation, tty and not (quiet or as_json))
+    client = None
+    t0 = time.perf_counter()
+    try:
+        if scheduler:
+            from slerp.batch.cluster import connect
+
+            client = connect(scheduler)
+        results = slerp.batch.run(
+            operation,
+            paths,
+            out,
+            jobs,
+            client,
+            send=send,
+            glob=glob,
+            input_format=in_format,
+            in_place=in_place,
+            resume=resume,
+            progress=bar,
+            **opts,
+        )
+    finally:
+        bar.close()
+        if client is not None:
+            client.close()
+    seconds = time.perf_counter() - t0
+    for r in results:
+        for w in r.warnings:
+            click.echo(f"slerp: warning: {printable(w)}", err=True)
+        if r.status in ("bad input", "internal error"):
+            click.echo(f"slerp: error: {printable(r.message)}", err=True)
+    if as_json:
+        t = slerp.batch.totals(results)
+        doc = {
+            "operation": operation,
+            "files": [_jsonable(r.as_dict()) for r in results],
+            "totals": {**t.as_dict(), "seconds": seconds},
+        }
+        click.echo(json.dumps(doc, indent=2))
+    elif not quiet:
+        if text is not None:
+            for r in results:
+                if r.status == "ok":
+                    for ln in text(r):
+                        click.echo(ln)
+        for ln in batch_table(results, seconds):
+            click.echo(ln)
+    code = slerp.batch.exit_code(results)
+    if code:
+        raise click.exceptions.Exit(code)
+
+
+def _jsonable(d: dict[str, Any]) -> dict[str, Any]:
+    err = d.get("max_error_rad")
+    if err is not None:
+        d["max_error_deg"] = math.degrees(err)
+    return d

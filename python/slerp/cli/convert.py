@@ -10,7 +10,7 @@ from slerp.cli import common
 
 
 @click.command(context_settings=common.CONTEXT)
-@common.file_arg
+@common.files_arg
 @common.output_opt
 @click.option(
     "--euler",
@@ -27,9 +27,10 @@ from slerp.cli import common
 @common.in_place_opt
 @common.quiet_opt
 @common.json_opt
+@common.batch_options()
 @common.guard
 def convert(
-    file: str,
+    files: tuple[str, ...],
     out: str | None,
     euler: str | None,
     degrees: bool,
@@ -39,6 +40,11 @@ def convert(
     in_place: bool,
     quiet: bool,
     as_json: bool,
+    globs: tuple[str, ...],
+    jobs: int | None,
+    scheduler: str | None,
+    send: str,
+    resume: bool,
 ) -> None:
     """Convert between formats and Euler orders.
 
@@ -52,7 +58,37 @@ def convert(
       slerp convert 01_01.bvh -o 01_01_xyz.bvh --euler XYZ
       slerp convert walk.csv -o walk.glb
       slerp convert Fox.glb -o fox.csv --euler ZYX --degrees --track 'Walk/*'
+      find . -name '*.bvh' | slerp convert - -o json/ --out-format json
     """
+    file = common.single(files)
+    if file is None:
+        common.run_many(
+            "convert",
+            files,
+            out,
+            quiet=quiet,
+            as_json=as_json,
+            jobs=jobs,
+            globs=globs,
+            resume=resume,
+            scheduler=scheduler,
+            send=send,
+            in_place=in_place,
+            in_format=in_format,
+            euler=euler,
+            degrees=degrees,
+            names=list(names),
+            format=out_format,
+        )
+        return
+    if resume and common.up_to_date(file, out):
+        common.emit(
+            as_json,
+            quiet,
+            {"input": file, "output": out, "skipped": True},
+            [f"{common.printable(out)} is newer than {common.printable(file)}: skipped"],
+        )
+        return
     doc = slerp.io.read(file, format=in_format)
     dst = common.output_path(file, out, in_place, doc)
     res = keyframes.convert_to(

@@ -6,26 +6,41 @@ import click
 
 import slerp.io
 from slerp import keyframes
+from slerp.batch import Result
+from slerp.cli import common
 from slerp.cli.common import (
     CONTEXT,
     emit,
-    file_arg,
     format_opt,
     guard,
     json_opt,
     printable,
+    quiet_opt,
     track_opt,
 )
 
 
 @click.command(context_settings=CONTEXT)
-@file_arg
+@common.files_arg
 @format_opt
 @track_opt
 @json_opt
+@quiet_opt
+@common.batch_options(writes=False)
 @guard
-def inspect(file: str, in_format: str | None, names: tuple[str, ...], as_json: bool) -> None:
-    """Show the rotation tracks of FILE.
+def inspect(
+    files: tuple[str, ...],
+    in_format: str | None,
+    names: tuple[str, ...],
+    as_json: bool,
+    quiet: bool,
+    globs: tuple[str, ...],
+    jobs: int | None,
+    scheduler: str | None,
+    send: str,
+) -> None:
+    """Show the rotation tracks of FILE (or of every file of folders, or of the paths on
+    stdin with -).
 
     For each track: its keys, time range, the interpolation the file declares, the largest
     angle between consecutive keys (and when), the sign flips between consecutive keys
@@ -36,10 +51,36 @@ def inspect(file: str, in_format: str | None, names: tuple[str, ...], as_json: b
       slerp inspect Fox.glb
       slerp inspect 01_01.bvh --track 'Left*'
       slerp inspect walk.csv --json
+      slerp inspect mocap/ --glob '*.bvh' --jobs 4
     """
+    file = common.single(files)
+    if file is None:
+        common.run_many(
+            "inspect",
+            files,
+            None,
+            quiet=quiet,
+            as_json=as_json,
+            jobs=jobs,
+            globs=globs,
+            scheduler=scheduler,
+            send=send,
+            in_format=in_format,
+            text=_text,
+            names=list(names),
+        )
+        return
     doc = slerp.io.read(file, format=in_format)
     s = keyframes.summarize_document(doc, list(names))
-    summary = {"file": file, **s.as_dict()}
+    emit(as_json, quiet, {"file": file, **s.as_dict()}, lines(file, s))
+
+
+def _text(r: Result) -> list[str]:
+    return lines(str(r.input), r.value)
+
+
+def lines(file: str, s: keyframes.DocumentSummary) -> list[str]:
+    """The text ``slerp inspect`` prints for the summary ``s`` of ``file``."""
     lines = [f"{printable(file)}: {s.format}, {s.track_count} rotation track(s)"]
     if s.frame_time:
         pos = ", ".join(f"{printable(n)} ({' '.join(c)})" for n, c in s.positions)
@@ -64,4 +105,4 @@ def inspect(file: str, in_format: str | None, names: tuple[str, ...], as_json: b
                 f"{r.method + order:<11}  {f'{r.largest_step_deg:.4g}°{at}':>22}  "
                 f"{r.sign_flips:>5}  {r.non_unit_keys:>8}"
             )
-    emit(as_json, False, summary, lines)
+    return lines

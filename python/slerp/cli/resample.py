@@ -11,7 +11,7 @@ from slerp.options import METHODS, SAMPLE_BY
 
 
 @click.command(context_settings=common.CONTEXT)
-@common.file_arg
+@common.files_arg
 @common.output_opt
 @click.option(
     "--fps",
@@ -44,9 +44,10 @@ from slerp.options import METHODS, SAMPLE_BY
 @common.in_place_opt
 @common.quiet_opt
 @common.json_opt
+@common.batch_options()
 @common.guard
 def resample(
-    file: str,
+    files: tuple[str, ...],
     out: str | None,
     fps: float,
     method: str | None,
@@ -58,6 +59,11 @@ def resample(
     in_place: bool,
     quiet: bool,
     as_json: bool,
+    globs: tuple[str, ...],
+    jobs: int | None,
+    scheduler: str | None,
+    send: str,
+    resume: bool,
 ) -> None:
     """Sample rotation tracks densely at a frame rate, with a chosen method.
 
@@ -71,7 +77,39 @@ def resample(
       slerp resample Fox.glb -o fox60.glb --fps 60 --method squad
       slerp resample 01_01.bvh -o 01_01_30.bvh --fps 30
       slerp resample walk.json -o dense.json --fps 120 --by angle --track hip
+      slerp resample mocap/ -o mocap30/ --fps 30 --jobs 4
     """
+    file = common.single(files)
+    if file is None:
+        common.run_many(
+            "resample",
+            files,
+            out,
+            quiet=quiet,
+            as_json=as_json,
+            jobs=jobs,
+            globs=globs,
+            resume=resume,
+            scheduler=scheduler,
+            send=send,
+            in_place=in_place,
+            in_format=in_format,
+            fps=fps,
+            method=method,
+            by=by,
+            keep_keys=keep_keys,
+            names=list(names),
+            format=out_format,
+        )
+        return
+    if resume and common.up_to_date(file, out):
+        common.emit(
+            as_json,
+            quiet,
+            {"input": file, "output": out, "skipped": True},
+            [f"{common.printable(out)} is newer than {common.printable(file)}: skipped"],
+        )
+        return
     doc = slerp.io.read(file, format=in_format)
     dst = common.output_path(file, out, in_place, doc)
     prog = common.Progress(len(doc.tracks), "resampling", quiet)

@@ -15,7 +15,7 @@ from slerp.tolerance import parse_tolerance
 
 
 @click.command(context_settings=common.CONTEXT)
-@common.file_arg
+@common.files_arg
 @common.output_opt
 @click.option(
     "--tolerance",
@@ -36,9 +36,10 @@ from slerp.tolerance import parse_tolerance
 @common.in_place_opt
 @common.quiet_opt
 @common.json_opt
+@common.batch_options()
 @common.guard
 def simplify(
-    file: str,
+    files: tuple[str, ...],
     out: str | None,
     tolerance: str,
     method: str,
@@ -48,6 +49,11 @@ def simplify(
     in_place: bool,
     quiet: bool,
     as_json: bool,
+    globs: tuple[str, ...],
+    jobs: int | None,
+    scheduler: str | None,
+    send: str,
+    resume: bool,
 ) -> None:
     """Remove keyframes while staying within an angular tolerance.
 
@@ -62,11 +68,41 @@ def simplify(
     Examples:
       slerp simplify Fox.glb -o fox_small.glb --tolerance 0.1deg
       slerp simplify 01_01.bvh -o 01_01.json --tolerance 0.5deg --method squad
+      slerp simplify clips/ -o small/ --tolerance 0.1deg --out-format json
     """
+    file = common.single(files)
     try:
         tol = parse_tolerance(tolerance, kind="angle", name="--tolerance")
     except InvalidArgumentError as e:
         raise common.Fail(str(e)) from None
+    if file is None:
+        common.run_many(
+            "simplify",
+            files,
+            out,
+            quiet=quiet,
+            as_json=as_json,
+            jobs=jobs,
+            globs=globs,
+            resume=resume,
+            scheduler=scheduler,
+            send=send,
+            in_place=in_place,
+            in_format=in_format,
+            tolerance=tol,
+            method=method,
+            names=list(names),
+            format=out_format,
+        )
+        return
+    if resume and common.up_to_date(file, out):
+        common.emit(
+            as_json,
+            quiet,
+            {"input": file, "output": out, "skipped": True},
+            [f"{common.printable(out)} is newer than {common.printable(file)}: skipped"],
+        )
+        return
     doc = slerp.io.read(file, format=in_format)
     dst = common.output_path(file, out, in_place, doc)
     prog = common.Progress(len(keyframes.select(doc, list(names))), "simplifying", quiet)
