@@ -39,7 +39,7 @@ from slerp.batch.model import (
     totals,
 )
 from slerp.batch.operations import OPERATIONS, register
-from slerp.batch.runner import Plan, plan, run
+from slerp.batch.runner import Plan, excluded, plan, run
 
 __all__ = [
     "OPERATIONS",
@@ -51,6 +51,7 @@ __all__ = [
     "Status",
     "Task",
     "Totals",
+    "excluded",
     "exit_code",
     "plan",
     "register",

@@ -21,7 +21,7 @@ from slerp.io.many import default_jobs
 from slerp.io.paths import resolve
 from slerp.options import SEND
 
-__all__ = ["Plan", "plan", "run"]
+__all__ = ["Plan", "excluded", "plan", "run"]
 
 #: Called with each file's :class:`~slerp.batch.Result` as it finishes (a progress bar).
 OnResult = Callable[[Result], None]
@@ -44,6 +44,19 @@ def root_of(inputs: list[Path]) -> Path:
     folders of the files given."""
     tops = [_abs(p) if p.is_dir() else _abs(p).parent for p in inputs]
     return Path(os.path.commonpath(tops))
+
+
+def excluded(inputs: Iterable[Any], out_dir: Any) -> list[Path]:
+    """The output folder when it lies inside an input folder (its files are outputs, not
+    inputs); nothing when it is an input folder itself (outputs beside their inputs)."""
+    if out_dir is None:
+        return []
+    o = _abs(out_dir)
+    for p in inputs:
+        d = _abs(p)
+        if o != d and o.is_relative_to(d) and Path(p).is_dir():
+            return [o]
+    return []
 
 
 def _check_options(op: Operation, options: dict[str, Any], in_place: bool) -> dict[str, Any]:
@@ -94,7 +107,7 @@ def plan(
         raise InvalidArgumentError(f"{out} is a file; the output of many inputs is a folder")
     if resume and in_place and out is None:
         raise InvalidArgumentError("resume compares each output with its input: give -o OUTDIR")
-    files = expand(given, glob, exclude=[out] if out is not None else [])
+    files = expand(given, glob, exclude=excluded(given, out))
     root = root_of(given) if given else Path.cwd()
     tasks: list[Task] = []
     skipped: list[Result] = []

@@ -346,7 +346,7 @@ def read_inputs(files: Sequence[str]) -> list[str]:
     out: list[str] = []
     for f in files:
         if f == "-":
-            out += [ln.strip() for ln in click.get_text_stream("stdin") if ln.strip()]
+            out += [ln.strip() for ln in sys.stdin if ln.strip()]
         else:
             out.append(f)
     return out
@@ -449,7 +449,7 @@ def run_many(
     stderr for the files that failed, the table (or ``--json``), the exit code."""
     paths = read_inputs(files)
     glob = list(globs) or None
-    total = len(expand(paths, glob, exclude=[out] if out else []))
+    total = len(expand(paths, glob, exclude=slerp.batch.excluded(paths, out)))
     tty = sys.stdout.isatty() and sys.stderr.isatty()
     bar = BatchBar(total, operation, tty and not (quiet or as_json))
     client = None
