@@ -40,7 +40,7 @@ def connect(address: str) -> Any:
     require("dask", feature="--scheduler (a Dask cluster)")
     from distributed import Client
 
-    return Client(address)
+    return Client(address)  # type: ignore[no-untyped-call]
 
 
 def run_on(client: Any, tasks: list[Task], send: str, on_result: Callable[[Result], None]) -> None:
@@ -59,7 +59,7 @@ def run_on(client: Any, tasks: list[Task], send: str, on_result: Callable[[Resul
             fut = client.submit(execute, t, key=key, pure=False)
         futures[fut] = t
     try:
-        for fut in as_completed(futures):
+        for fut in as_completed(futures):  # type: ignore[no-untyped-call]
             t = futures[fut]
             try:
                 value = fut.result()

@@ -10,6 +10,7 @@ module-level function (and, for the command line, :func:`register`-ing it).
 from __future__ import annotations
 
 import math
+import numbers
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
@@ -36,8 +37,12 @@ def inspect_file(doc: Document, out: Path | None, *, names: Sequence[str] | None
 
 def _check_fps(options: dict[str, Any]) -> dict[str, Any]:
     fps = options.get("fps")
-    ok = isinstance(fps, (int, float)) and not isinstance(fps, bool)
-    if not (ok and math.isfinite(fps) and fps > 0):
+    if not (
+        isinstance(fps, numbers.Real)
+        and not isinstance(fps, bool)
+        and math.isfinite(fps)
+        and fps > 0
+    ):
         raise InvalidArgumentError(f"fps must be a positive number, got {fps!r}")
     return options
 

@@ -67,7 +67,9 @@ def execute(task: Task) -> Result:
             res.status, res.message = "bad input", _message(e, task.input)
         except Exception as e:  # noqa: BLE001 - a bug on one file is reported, the others go on
             res.status = "internal error"
-            res.message = _message(f"internal error: {type(e).__name__}: {e}", task.input)
+            res.message = _message_str(
+                _one_line(f"internal error: {type(e).__name__}: {e}"), task.input
+            )
         else:
             res.files = list(out.files)
             res.keys_before, res.keys_after = out.keys_before, out.keys_after
