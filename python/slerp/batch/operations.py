@@ -37,7 +37,7 @@ def inspect_file(doc: Document, out: Path | None, *, names: Sequence[str] | None
 
 def _check_fps(options: dict[str, Any]) -> dict[str, Any]:
     fps: Any = options.get("fps")
-    real = isinstance(fps, numbers.Real) and type(fps) is not bool
+    real = not isinstance(fps, bool) and isinstance(fps, numbers.Real)
     if not (real and math.isfinite(fps) and fps > 0):
         raise InvalidArgumentError(f"fps must be a positive number, got {fps!r}")
     return options
