@@ -80,8 +80,10 @@ clean:
 	rm -rf $(VENV) target dist python/slerp/_core*.so
 
 # The benchmark against the peers (never part of the tests): installs the peers, runs
-# bench/peers.py and writes bench/RESULTS.md.
+# bench/peers.py, bench/import_time.py and bench/datasets.py (folders of files: jobs 1 / 2 /
+# a Dask LocalCluster) and writes bench/RESULTS.md.
 bench: $(VENV)/.dev build
 	$(PIP) install -q -c requirements/bench.lock -r requirements/bench.lock
 	$(PY) bench/peers.py --markdown bench/RESULTS.md
 	$(PY) bench/import_time.py --markdown bench/RESULTS.md
+	$(PY) bench/datasets.py --markdown bench/RESULTS.md
