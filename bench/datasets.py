@@ -8,11 +8,14 @@ other sample BVH files, each resampled to 24, 30, 60 or 90 fps (or kept at its o
 turned about the vertical axis (the root joint's rotation pre-multiplied) by a different
 angle per copy: 102 files. Each run resamples every file to 30 fps into a fresh folder.
 
-Rows: files per second and MB/s (input bytes); the speed-up over ``jobs=1``; the per-file
-overhead, ``(workers × wall − loop) / files``: the time a worker spends per file beyond the
-work itself (process start-up and task transport included; for the cluster its start-up is
-reported apart). On a machine whose cores are busy with other work the parallel rows
-understate the speed-up: the load average is printed with the table.
+Rows: files per second and MB/s (input bytes); the wall-clock speed-up over ``jobs=1``; the
+CPU seconds of all the processes of the run (this one, the pool's, the cluster's nannies and
+workers — with the cluster's start-up, as each cluster row starts and closes its own); the
+per-file CPU overhead, ``(CPU − CPU of the loop) / files``: what the runner costs per file
+beyond the work itself (process start-up, imports in the workers, task transport). The CPU
+overhead does not depend on what else the machine runs; the wall-clock speed-up does (the
+load average is printed with the table): on free cores the parallel rate is about ``jobs``
+files per (work + overhead per file).
 
 ``python bench/datasets.py [--files N] [--markdown FILE]`` (``make bench`` appends the table
 to bench/RESULTS.md).
@@ -22,9 +25,11 @@ from __future__ import annotations
 
 import argparse
 import os
+import resource
 import shutil
 import tempfile
 import time
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
@@ -70,6 +75,13 @@ def make_folder(folder: Path, count: int) -> list[Path]:
     return out
 
 
+def cpu() -> float:
+    """CPU seconds of this process and of its children (and theirs) that have ended."""
+    me = resource.getrusage(resource.RUSAGE_SELF)
+    kids = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return me.ru_utime + me.ru_stime + kids.ru_utime + kids.ru_stime
+
+
 def _loop(files: list[Path], out: Path) -> float:
     t0 = time.perf_counter()
     base = files[0].parents[2]
@@ -97,49 +109,57 @@ def measure(count: int) -> tuple[list[str], dict[str, float]]:
         files = make_folder(folder, count)
         mb = sum(f.stat().st_size for f in files) / 1e6
         n = len(files)
-        rows: list[tuple[str, int, float, float | None]] = []  # label, workers, wall, overhead
-        loop = _loop(files, tmp / "loop")
-        rows.append(("plain loop (read + resample_to), no runner", 1, loop, None))
-        t1 = _runner(folder, tmp / "j1", jobs=1)
-        rows.append(("slerp.batch.run, jobs=1 (here)", 1, t1, None))
-        t2 = _runner(folder, tmp / "j2", jobs=2)
-        rows.append(("slerp.batch.run, jobs=2 (processes)", 2, t2, None))
+        rows: list[tuple[str, float, float]] = []  # label, wall, CPU seconds
+
+        def timed(label: str, fn: Callable[[], float]) -> float:
+            c0 = cpu()
+            wall = fn()
+            rows.append((label, wall, cpu() - c0))
+            return wall
+
+        loop = timed("plain loop (read + resample_to), no runner", lambda: _loop(files, tmp / "a"))
+        t1 = timed("slerp.batch.run, jobs=1 (here)", lambda: _runner(folder, tmp / "b", jobs=1))
+        t2 = timed(
+            "slerp.batch.run, jobs=2 (processes)", lambda: _runner(folder, tmp / "c", jobs=2)
+        )
         extra: dict[str, float] = {"mb": mb, "files": n}
         try:
             from distributed import Client, LocalCluster
         except ImportError:
             print("dask is not installed (pip install 'slerp[dask]'): no cluster row")
         else:
-            t0 = time.perf_counter()
-            cluster = LocalCluster(
-                n_workers=2,
-                threads_per_worker=1,
-                processes=True,
-                host="127.0.0.1",
-                dashboard_address=None,
-                silence_logs=50,
-            )
-            client = Client(cluster)
-            extra["cluster_start"] = time.perf_counter() - t0
-            try:
-                td = _runner(folder, tmp / "dask", client=client)
-                tb = _runner(folder, tmp / "dask_bytes", client=client, send="bytes")
-            finally:
-                client.close()
-                cluster.close()
-            rows.append(("slerp.batch.run, LocalCluster 2 workers, paths", 2, td, None))
-            rows.append(("slerp.batch.run, LocalCluster 2 workers, bytes", 2, tb, None))
+            for send in ("paths", "bytes"):
+
+                def on_cluster(send: str = send) -> float:
+                    t0 = time.perf_counter()
+                    cluster = LocalCluster(
+                        n_workers=2,
+                        threads_per_worker=1,
+                        processes=True,
+                        host="127.0.0.1",
+                        dashboard_address=None,
+                        silence_logs=50,
+                    )
+                    client = Client(cluster)
+                    extra["cluster_start"] = time.perf_counter() - t0
+                    try:
+                        return _runner(folder, tmp / send, client=client, send=send)
+                    finally:
+                        client.close()
+                        cluster.close()
+
+                timed(f"slerp.batch.run, LocalCluster 2 workers, {send}", on_cluster)
+        loop_cpu = rows[0][2]
         lines = [
-            "| run | files | MB | seconds | files/s | MB/s | speed-up vs jobs=1 | "
-            "overhead per file |",
-            "|---|---|---|---|---|---|---|---|",
+            "| run | files | MB | seconds | files/s | MB/s | speed-up vs jobs=1 | CPU s (all "
+            "processes) | CPU overhead per file |",
+            "|---|---|---|---|---|---|---|---|---|",
         ]
-        for label, workers, wall, _ in rows:
-            over = (workers * wall - loop) / n
-            cost = "-" if label.startswith("plain") else f"{over * 1e3:.1f} ms"
+        for label, wall, used in rows:
+            cost = "-" if label.startswith("plain") else f"{(used - loop_cpu) / n * 1e3:.1f} ms"
             lines.append(
                 f"| {label} | {n} | {mb:.1f} | {wall:.2f} | {n / wall:.1f} | {mb / wall:.2f} | "
-                f"{t1 / wall:.2f}x | {cost} |"
+                f"{t1 / wall:.2f}x | {used:.1f} | {cost} |"
             )
         extra.update(loop=loop, jobs1=t1, jobs2=t2)
         return lines, extra
@@ -159,7 +179,7 @@ def main() -> None:
         f"{int(extra['files'])} BVH files, {extra['mb']:.1f} MB, resampled to {TARGET_FPS:g} fps "
         f"({time.strftime('%Y-%m-%d')}, {cores} cores, load average {load:.1f}"
         + (
-            f"; the LocalCluster took {extra['cluster_start']:.1f} s to start, not counted"
+            f"; the LocalCluster took {extra['cluster_start']:.1f} s to start: not in its seconds, in its CPU"
             if "cluster_start" in extra
             else ""
         )

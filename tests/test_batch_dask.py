@@ -5,6 +5,7 @@ loses no file (the scheduler runs its tasks again; outputs are complete or absen
 from __future__ import annotations
 
 import faulthandler
+import json
 import os
 import shutil
 import signal
@@ -102,3 +103,21 @@ def test_a_worker_killed_mid_run_loses_no_file(client, tmp_path, folder):
     # the write the killed worker did not finish, never a partial output under its name
     assert {k: v for k, v in got.items() if not k.endswith(".tmp")} == want
     client.wait_for_workers(2, timeout=60)  # the nanny restarted it, for the next test
+
+
+def test_the_command_line_on_a_scheduler(client, tmp_path, folder):
+    from click.testing import CliRunner
+
+    from slerp.cli import main
+
+    address = client.scheduler.address
+    args = ["simplify", str(folder), "--tolerance", "0.5deg", "--out-format", "json", "--json"]
+    here = CliRunner().invoke(main, [*args, "-o", str(tmp_path / "here"), "-j", "1"])
+    there = CliRunner().invoke(
+        main, [*args, "-o", str(tmp_path / "there"), "--scheduler", address, "--send", "bytes"]
+    )
+    assert here.exit_code == there.exit_code == 1, there.stderr  # cut.bvh is bad input
+    assert contents(tmp_path / "there") == contents(tmp_path / "here")
+    a, b = json.loads(here.stdout), json.loads(there.stdout)
+    assert a["totals"]["ok"] == b["totals"]["ok"] == 4
+    assert a["totals"]["max_error_rad"] == b["totals"]["max_error_rad"]

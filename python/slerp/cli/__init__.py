@@ -15,7 +15,9 @@ module             command
 =================  =====================================================================
 
 Exit codes: 0 success; 1 bad input (a one-line ``slerp: error: <what and where>`` on stderr);
-2 an internal error (a bug). Outputs are written atomically and never over the input unless
+2 an internal error (a bug). The file commands also take several files, folders and ``-``
+(paths on stdin): :func:`slerp.batch.run` does them (``common.run_many``); one bad file never
+stops the others, and the exit code is the worst of the files'. Outputs are written atomically and never over the input unless
 ``--in-place`` is given. ``slerp`` with no command prints the help.
 """
 
@@ -41,6 +43,7 @@ def main(ctx: click.Context) -> None:
       slerp resample Fox.glb -o fox60.glb --fps 60 --method squad
       slerp simplify 01_01.bvh -o 01_01.json --tolerance 0.1deg
       slerp convert 01_01.bvh -o 01_01.csv --euler ZYX --degrees
+      slerp resample mocap/ -o mocap30/ --fps 30 --jobs 4   (folders: outputs mirror the tree)
       slerp interpolate --from 0,0,0,1 --to 0,0,1,0 --steps 4 --method slerp
 
     Exit codes: 0 success, 1 bad input (a one-line "slerp: error: ..." on stderr), 2 internal

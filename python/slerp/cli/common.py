@@ -286,18 +286,19 @@ def batch_options(writes: bool = True) -> Callable[[F], F]:
             multiple=True,
             metavar="PATTERN",
             help="File names looked for in folders (default: the readable extensions "
-            "*.gltf *.glb *.bvh *.csv *.json); repeatable.",
+            "*.gltf *.glb *.bvh *.csv *.json); repeatable. Files named are taken as they are.",
         ),
         click.option(
             "-j",
             "--jobs",
             type=Count(1, 4096, "processes"),
-            help="Files done in parallel processes (default: the cores).",
+            help="With many inputs: files done in parallel processes (default: the cores).",
         ),
         click.option(
             "--scheduler",
             metavar="tcp://HOST:PORT",
-            help="Run the files on this Dask scheduler's workers (pip install 'slerp[dask]').",
+            help="With many inputs: run the files on this Dask scheduler's workers (pip "
+            "install 'slerp[dask]'); a single file runs here.",
         ),
         click.option(
             "--send",
