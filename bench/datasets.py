@@ -179,7 +179,8 @@ def main() -> None:
         f"{int(extra['files'])} BVH files, {extra['mb']:.1f} MB, resampled to {TARGET_FPS:g} fps "
         f"({time.strftime('%Y-%m-%d')}, {cores} cores, load average {load:.1f}"
         + (
-            f"; the LocalCluster took {extra['cluster_start']:.1f} s to start: not in its seconds, in its CPU"
+            f"; the LocalCluster took {extra['cluster_start']:.1f} s to start: not in its "
+            "seconds, in its CPU"
             if "cluster_start" in extra
             else ""
         )

@@ -204,6 +204,11 @@ def test_bad_requests_are_refused_before_any_file(tmp_path, folder):
     assert not (tmp_path / "o").exists()
     res = run("resample", folder, "--fps", 10, ok=False)
     assert res.exit_code == 1 and "-o OUTDIR" in res.stderr
+    res = run(
+        "convert", folder / "bank.bvh", folder / "hip.csv", "-o", tmp_path / "x.json", ok=False
+    )
+    assert res.exit_code == 1 and "looks like a file name" in res.stderr
+    assert not (tmp_path / "x.json").exists()
     res = run("inspect", folder, tmp_path / "missing.bvh", ok=False)
     assert res.exit_code == 1 and "missing.bvh: No such file" in res.stderr
 

@@ -17,8 +17,9 @@ module             command
 Exit codes: 0 success; 1 bad input (a one-line ``slerp: error: <what and where>`` on stderr);
 2 an internal error (a bug). The file commands also take several files, folders and ``-``
 (paths on stdin): :func:`slerp.batch.run` does them (``common.run_many``); one bad file never
-stops the others, and the exit code is the worst of the files'. Outputs are written atomically and never over the input unless
-``--in-place`` is given. ``slerp`` with no command prints the help.
+stops the others, and the exit code is the worst of the files'. Outputs are written
+atomically and never over the input unless ``--in-place`` is given. ``slerp`` with no
+command prints the help.
 """
 
 from __future__ import annotations

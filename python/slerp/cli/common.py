@@ -32,7 +32,7 @@ import slerp.batch
 from slerp.batch import Result
 from slerp.errors import SlerpError
 from slerp.extras import MissingExtraError
-from slerp.io import FORMATS, Document, FormatWarning, expand
+from slerp.io import EXTENSIONS, FORMATS, Document, FormatWarning, expand
 from slerp.io.paths import output_for
 from slerp.options import SEND
 
@@ -450,6 +450,12 @@ def run_many(
     stderr for the files that failed, the table (or ``--json``), the exit code."""
     paths = read_inputs(files)
     glob = list(globs) or None
+    if out is not None and not Path(out).is_dir() and Path(out).suffix.lower() in EXTENSIONS:
+        raise Fail(
+            f"-o {out}: with several inputs, a folder or -, -o names the output folder, and "
+            f"{Path(out).name!r} looks like a file name; give a folder (use --out-format for "
+            f"the outputs' format)"
+        )
     total = len(expand(paths, glob, exclude=slerp.batch.excluded(paths, out)))
     tty = sys.stdout.isatty() and sys.stderr.isatty()
     bar = BatchBar(total, operation, tty and not (quiet or as_json))
