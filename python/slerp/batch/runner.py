@@ -94,7 +94,7 @@ def plan(
     """
     op = operations.get(operation)
     opts = _check_options(op, dict(options), in_place)
-    given = [Path(p) for p in inputs]
+    given = [Path(inputs)] if isinstance(inputs, (str, os.PathLike)) else [Path(p) for p in inputs]
     out = None if out_dir is None else Path(out_dir)
     if not op.writes and out is not None:
         raise InvalidArgumentError(f"{op.name} writes nothing: give no output folder")
@@ -191,7 +191,7 @@ def run(
     operation : {"inspect", "resample", "simplify", "convert"} or Operation
         What to do to each file (:data:`slerp.batch.OPERATIONS`, or an
         :class:`~slerp.batch.Operation` of your own).
-    inputs : iterable of str or os.PathLike
+    inputs : str, os.PathLike or an iterable of them
         Files and folders; folders are searched recursively for ``glob``
         (:func:`slerp.io.expand`).
     out_dir : str or os.PathLike, optional

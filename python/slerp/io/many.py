@@ -64,7 +64,7 @@ def expand(
 
     Parameters
     ----------
-    inputs : iterable of str or os.PathLike
+    inputs : str, os.PathLike or an iterable of them
         Files and folders. A file is taken whatever its name (``glob`` filters folders only).
     glob : str or iterable of str, optional
         Shell patterns matched against file names, case-insensitively (``"*.bvh"``).
@@ -78,6 +78,8 @@ def expand(
     InvalidArgumentError
         No input at all.
     """
+    if isinstance(inputs, (str, os.PathLike)):
+        inputs = [inputs]
     patterns = READABLE if glob is None else ((glob,) if isinstance(glob, str) else tuple(glob))
     skip = [Path(os.path.abspath(as_path(e))) for e in exclude]
     out: list[Path] = []
