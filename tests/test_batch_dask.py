@@ -119,5 +119,5 @@ def test_the_command_line_on_a_scheduler(client, tmp_path, folder):
     assert here.exit_code == there.exit_code == 1, there.stderr  # cut.bvh is bad input
     assert contents(tmp_path / "there") == contents(tmp_path / "here")
     a, b = json.loads(here.stdout), json.loads(there.stdout)
-    assert a["totals"]["ok"] == b["totals"]["ok"] == 4
+    assert a["totals"]["ok"] == b["totals"]["ok"] == 5
     assert a["totals"]["max_error_rad"] == b["totals"]["max_error_rad"]
