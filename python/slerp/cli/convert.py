@@ -52,6 +52,11 @@ def convert(
     comes out byte for byte. Between formats the rotation tracks are carried over (a BVH
     from another format needs tracks sharing one evenly spaced frame grid: resample first).
 
+    Several files, folders (recursive, --glob) or - (paths on stdin) make OUT a folder: each
+    output at its input's path below the inputs' common folder, done in --jobs processes (or
+    on --scheduler's Dask workers), with a summary table; a bad file is reported and the
+    others go on (exit 1 if any was bad, 2 on an internal error).
+
     \b
     Examples:
       slerp convert 01_01.bvh -o 01_01.json

@@ -72,6 +72,11 @@ def resample(
     LINEAR samples (other channels untouched), BVH as Euler channels in each joint's own
     order (all joints and the root translation on the new frame grid), CSV/JSON as keys.
 
+    Several files, folders (recursive, --glob) or - (paths on stdin) make OUT a folder: each
+    output at its input's path below the inputs' common folder, done in --jobs processes (or
+    on --scheduler's Dask workers), with a summary table; a bad file is reported and the
+    others go on (exit 1 if any was bad, 2 on an internal error).
+
     \b
     Examples:
       slerp resample Fox.glb -o fox60.glb --fps 60 --method squad

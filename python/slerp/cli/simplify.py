@@ -64,6 +64,11 @@ def simplify(
     keys are kept. The largest error reported is measured on the written file itself, read
     back. BVH stores a frame every frame time, so write the result as glTF, CSV or JSON.
 
+    Several files, folders (recursive, --glob) or - (paths on stdin) make OUT a folder: each
+    output at its input's path below the inputs' common folder, done in --jobs processes (or
+    on --scheduler's Dask workers), with a summary table; a bad file is reported and the
+    others go on (exit 1 if any was bad, 2 on an internal error).
+
     \b
     Examples:
       slerp simplify Fox.glb -o fox_small.glb --tolerance 0.1deg
