@@ -184,6 +184,22 @@ def test_an_internal_error_on_one_file_is_exit_2_and_the_others_go_on(tmp_path, 
     assert slerp.batch.exit_code(results) == 2
 
 
+def _die(doc, out, *, in_place=False):
+    if doc.path.name == "hip.csv":
+        os._exit(3)  # a worker process killed (a signal, out of memory)
+    return Outcome([], 1, 1)
+
+
+def test_a_dying_worker_process_is_an_internal_error_never_a_hang(tmp_path, folder):
+    results = slerp.batch.run(Operation("die", _die), [folder], tmp_path / "o", jobs=2)
+    assert [r.input for r in results] == sio.expand([folder])
+    by = {r.input.name: r for r in results}
+    assert by["hip.csv"].status == "internal error"
+    assert "a worker process died" in by["hip.csv"].message
+    assert {r.status for r in results} <= {"ok", "bad input", "internal error"}
+    assert slerp.batch.exit_code(results) == 2
+
+
 def test_bad_requests_are_refused_before_any_file(tmp_path, folder):
     with pytest.raises(InvalidArgumentError, match="fps"):
         slerp.batch.run("resample", [folder], tmp_path / "o", jobs=1, fps=-1)

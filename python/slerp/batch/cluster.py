@@ -6,8 +6,9 @@ system the workers share; with ``send="bytes"`` it gets the input's bytes
 (:func:`slerp.batch.tasks.pack`) and returns the output's, written here. A worker that dies
 mid-task loses nothing: the scheduler runs the task again on another worker (up to its
 ``allowed-failures``, 3 by default), and since every output is written atomically an output
-is complete or absent, never partial. A task lost more often than that is reported as an
-internal error, and the other files go on.
+is complete or absent, never partial (a worker killed in the middle of a write may leave
+its hidden temporary file, ``.NAME.*.tmp``, beside the output). A task lost more often than
+that is reported as an internal error, and the other files go on.
 
 dask is imported here only, through :func:`slerp.extras.require`, so that ``import slerp``
 and ``import slerp.batch`` do not load it.

@@ -229,6 +229,9 @@ def run(
         says, cannot be read or written, or the operation refuses it: the message says why)
         or ``"internal error"`` (a bug, or a worker lost three times on a cluster). One bad
         file never stops the others; :func:`slerp.batch.exit_code` is the command line's.
+        A local worker process that dies (a signal, out of memory) breaks its pool: the files
+        not done by then are reported as internal errors, not run again (a Dask cluster runs
+        them again elsewhere).
 
     Raises
     ------
