@@ -25,6 +25,7 @@ __all__ = [
     "PATHS",
     "PLACEMENTS",
     "SAMPLE_BY",
+    "SEND",
     "SIMPLIFY_METHODS",
     "Extrapolate",
     "ForwardAxis",
@@ -32,6 +33,7 @@ __all__ = [
     "Path",
     "Placement",
     "SampleBy",
+    "Send",
     "SimplifyMethod",
     "TEXT_FORMATS",
     "AngleUnit",
@@ -64,6 +66,9 @@ SimplifyMethod = Literal["slerp", "squad", "bezier", "nlerp", "step"]
 Format = Literal["gltf", "glb", "bvh", "csv", "json"]
 #: The formats that are one self-contained text file (what ``slerp interpolate`` prints).
 TextFormat = Literal["csv", "json"]
+#: How :func:`slerp.batch.run` sends files to a Dask cluster: as paths on a file system the
+#: workers share, or as their bytes (outputs come back as bytes too).
+Send = Literal["paths", "bytes"]
 #: Units of an angle tolerance (:func:`slerp.parse_tolerance`; a bare number is degrees).
 AngleUnit = Literal["deg", "°", "rad"]
 #: Units of a length tolerance (:func:`slerp.parse_tolerance`).
@@ -89,3 +94,4 @@ ChannelPath = Literal["rotation", "translation", "scale"]
 
 VECTOR_INTERPOLATIONS: tuple[VectorInterpolation, ...] = get_args(VectorInterpolation)
 CHANNEL_PATHS: tuple[ChannelPath, ...] = get_args(ChannelPath)
+SEND: tuple[Send, ...] = get_args(Send)

@@ -10,7 +10,7 @@ from slerp.cli import common
 
 
 @click.command(context_settings=common.CONTEXT)
-@common.file_arg
+@common.files_arg
 @common.output_opt
 @click.option(
     "--euler",
@@ -27,9 +27,10 @@ from slerp.cli import common
 @common.in_place_opt
 @common.quiet_opt
 @common.json_opt
+@common.batch_options()
 @common.guard
 def convert(
-    file: str,
+    files: tuple[str, ...],
     out: str | None,
     euler: str | None,
     degrees: bool,
@@ -39,6 +40,11 @@ def convert(
     in_place: bool,
     quiet: bool,
     as_json: bool,
+    globs: tuple[str, ...],
+    jobs: int | None,
+    scheduler: str | None,
+    send: str,
+    resume: bool,
 ) -> None:
     """Convert between formats and Euler orders.
 
@@ -46,33 +52,66 @@ def convert(
     comes out byte for byte. Between formats the rotation tracks are carried over (a BVH
     from another format needs tracks sharing one evenly spaced frame grid: resample first).
 
+    Several files, folders (recursive, --glob) or - (paths on stdin) make OUT a folder: each
+    output at its input's path below the inputs' common folder, done in --jobs processes (or
+    on --scheduler's Dask workers), with a summary table; a bad file is reported and the
+    others go on (exit 1 if any was bad, 2 on an internal error).
+
     \b
     Examples:
       slerp convert 01_01.bvh -o 01_01.json
       slerp convert 01_01.bvh -o 01_01_xyz.bvh --euler XYZ
       slerp convert walk.csv -o walk.glb
       slerp convert Fox.glb -o fox.csv --euler ZYX --degrees --track 'Walk/*'
+      find . -name '*.bvh' | slerp convert - -o json/ --out-format json
     """
+    file = common.single(files)
+    if file is None:
+        common.run_many(
+            "convert",
+            files,
+            out,
+            quiet=quiet,
+            as_json=as_json,
+            jobs=jobs,
+            globs=globs,
+            resume=resume,
+            scheduler=scheduler,
+            send=send,
+            in_place=in_place,
+            in_format=in_format,
+            euler=euler,
+            degrees=degrees,
+            names=list(names),
+            format=out_format,
+        )
+        return
+    if resume and common.up_to_date(file, out):
+        common.emit(
+            as_json,
+            quiet,
+            {"input": file, "output": out, "skipped": True},
+            [f"{common.printable(out)} is newer than {common.printable(file)}: skipped"],
+        )
+        return
     doc = slerp.io.read(file, format=in_format)
     dst = common.output_path(file, out, in_place, doc)
-    ofmt = slerp.io.format_of(dst, out_format)
-    chosen = keyframes.select(doc, list(names))
-    own = slerp.io.same_family(doc.format, ofmt)
-    # in its own format a document keeps every track (the others as they were); --track
-    # picks what another format gets
-    subset = None if len(chosen) == len(doc.tracks) and own else chosen
-    if subset is not None and own and ofmt not in slerp.io.TEXT_FORMATS:
-        raise common.Fail(
-            "--track with the same format in and out would drop nothing from a "
-            f"{ofmt.upper()} (its other channels are kept); convert to CSV or JSON"
-        )
-    written = slerp.io.write(dst, doc, format=ofmt, tracks=subset, euler=euler, degrees=degrees)
+    res = keyframes.convert_to(
+        dst,
+        doc,
+        format=out_format,
+        euler=euler,
+        degrees=degrees,
+        names=list(names),
+        in_place=in_place,
+    )
+    written, ofmt = res.files, res.format
     summary = {
         "input": file,
         "output": [str(p) for p in written],
         "from": doc.format,
         "to": ofmt,
-        "tracks": len(chosen),
+        "tracks": res.tracks,
         "euler": euler,
     }
     common.emit(
@@ -80,7 +119,7 @@ def convert(
         quiet,
         summary,
         [
-            f"{len(chosen)} track(s): {doc.format} -> {ofmt}",
+            f"{res.tracks} track(s): {doc.format} -> {ofmt}",
             f"wrote {common.files_text(written)}",
         ],
     )
