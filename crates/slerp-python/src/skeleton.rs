@@ -289,7 +289,7 @@ impl Clip {
                 .cast::<PyArray1<f64>>()
                 .map_err(|_| internal("t must be a float or a 1-D float64 array"))?;
             arr = a;
-            let s = flat(ro(&arr), "t")?;
+            let s = flat(ro(arr), "t")?;
             (s, vec![s.len()])
         };
         let shape = |k: usize| {
@@ -407,7 +407,7 @@ fn blend<'py>(
     let pb = pose_items(&b.0, &b.1, &b.2)?;
     let w = flat(ro(&weight), "weight")?;
     let m = match &mask {
-        Some(m) => Some(flat(ro(&m), "mask")?),
+        Some(m) => Some(flat(ro(m), "mask")?),
         None => None,
     };
     let n = pa.0.len();
