@@ -6,11 +6,13 @@ else becomes float64), never modifies its inputs and returns new arrays.
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, overload
 
 import numpy as np
 
 from slerp._array import Batch, as_real_array, check_core, kernels, relocate, result_dtype
+from slerp._core import small as _small
+from slerp._typing import Array32, Array64, ArrayLike, Real32, Scalar32, Scalar64
 from slerp.errors import InvalidArgumentError, SlerpError
 
 __all__ = [
@@ -30,6 +32,14 @@ __all__ = [
 _Q = "quaternions in (x, y, z, w) order"
 
 
+def _relocated(e: SlerpError, x: Any, core: int, *names: str) -> SlerpError:
+    """A fast-path core error relocated as the general path does: every argument named has
+    the batch shape of ``x`` less its ``core`` trailing dimensions."""
+    shape = tuple(np.shape(x))
+    batch = shape[: len(shape) - core]
+    return relocate(e, batch, dict.fromkeys(names, batch))
+
+
 def _quat(x: Any, name: str) -> np.ndarray:
     a = as_real_array(x, name)
     check_core(a, name, (4,), _Q)
@@ -44,7 +54,7 @@ def _binary(op: str, p: Any, q: Any, core_out: tuple[int, ...]) -> Any:
     return b.shaped(out, core_out)
 
 
-def _unary(op: str, q: Any) -> np.ndarray:
+def _unary(op: str, q: Any) -> Any:
     dt = result_dtype(q)
     b = Batch(dt, {"q": (_quat(q, "q"), (4,))})
     out = b.empty((4,))
@@ -52,7 +62,11 @@ def _unary(op: str, q: Any) -> np.ndarray:
     return b.shaped(out, (4,))
 
 
-def multiply(p: Any, q: Any) -> np.ndarray:
+@overload
+def multiply(p: Array32, q: Array32) -> Array32: ...
+@overload
+def multiply(p: ArrayLike, q: ArrayLike) -> Array64: ...
+def multiply(p: ArrayLike, q: ArrayLike) -> Any:
     """Hamilton product ``p q``: the rotation ``q`` followed by ``p``.
 
     Parameters
@@ -71,10 +85,20 @@ def multiply(p: Any, q: Any) -> np.ndarray:
     >>> slerp.multiply(i, j)  # i j = k
     array([0., 0., 1., 0.])
     """
+    try:
+        r = _small.quat2(0, p, q)
+    except SlerpError as e:
+        raise _relocated(e, p, 1, "p", "q") from None
+    if r is not None:
+        return r
     return _binary("multiply", p, q, (4,))
 
 
-def dot(p: Any, q: Any) -> Any:
+@overload
+def dot(p: Array32, q: Array32) -> Scalar32: ...
+@overload
+def dot(p: ArrayLike, q: ArrayLike) -> Scalar64: ...
+def dot(p: ArrayLike, q: ArrayLike) -> Any:
     """Euclidean dot product in R^4, ``cos Ω`` for unit quaternions.
 
     Examples
@@ -83,10 +107,20 @@ def dot(p: Any, q: Any) -> Any:
     >>> float(slerp.dot([0, 0, 0, 1.0], [0, 0, 1.0, 0]))
     0.0
     """
+    try:
+        r = _small.quat2(1, p, q)
+    except SlerpError as e:
+        raise _relocated(e, p, 1, "p", "q") from None
+    if r is not None:
+        return r
     return _binary("dot", p, q, ())
 
 
-def angle_between(p: Any, q: Any) -> Any:
+@overload
+def angle_between(p: Array32, q: Array32) -> Scalar32: ...
+@overload
+def angle_between(p: ArrayLike, q: ArrayLike) -> Scalar64: ...
+def angle_between(p: ArrayLike, q: ArrayLike) -> Any:
     """Rotation angle (radians, in [0, π]) taking ``p`` to ``q``; the same for ``q`` and ``-q``.
 
     Computed as ``4·atan2(min(‖p−q‖, ‖p+q‖), max(‖p−q‖, ‖p+q‖))``, accurate to a few ulps at
@@ -106,10 +140,20 @@ def angle_between(p: Any, q: Any) -> Any:
     >>> round(float(slerp.angle_between([0, 0, 0, 1], -q)), 12)  # -q: same rotation
     1.570796326795
     """
+    try:
+        r = _small.quat2(2, p, q)
+    except SlerpError as e:
+        raise _relocated(e, p, 1, "p", "q") from None
+    if r is not None:
+        return r
     return _binary("angle_between", p, q, ())
 
 
-def conjugate(q: Any) -> np.ndarray:
+@overload
+def conjugate(q: Array32) -> Array32: ...
+@overload
+def conjugate(q: ArrayLike) -> Array64: ...
+def conjugate(q: ArrayLike) -> Any:
     """Conjugate ``(-x, -y, -z, w)``: the inverse rotation of a unit quaternion.
 
     Examples
@@ -118,10 +162,20 @@ def conjugate(q: Any) -> np.ndarray:
     >>> slerp.conjugate([1.0, 2, 3, 4])
     array([-1., -2., -3.,  4.])
     """
+    try:
+        r = _small.quat1(0, q, False)
+    except SlerpError as e:
+        raise _relocated(e, q, 1, "q") from None
+    if r is not None:
+        return r
     return _unary("conjugate", q)
 
 
-def inverse(q: Any) -> np.ndarray:
+@overload
+def inverse(q: Array32) -> Array32: ...
+@overload
+def inverse(q: ArrayLike) -> Array64: ...
+def inverse(q: ArrayLike) -> Any:
     """Multiplicative inverse ``conj(q) / ‖q‖²``. The zero quaternion raises DegenerateError.
 
     Examples
@@ -130,10 +184,20 @@ def inverse(q: Any) -> np.ndarray:
     >>> slerp.inverse([0, 0, 0, 2.0])
     array([-0. , -0. , -0. ,  0.5])
     """
+    try:
+        r = _small.quat1(1, q, False)
+    except SlerpError as e:
+        raise _relocated(e, q, 1, "q") from None
+    if r is not None:
+        return r
     return _unary("inverse", q)
 
 
-def normalize(q: Any) -> np.ndarray:
+@overload
+def normalize(q: Array32) -> Array32: ...
+@overload
+def normalize(q: ArrayLike) -> Array64: ...
+def normalize(q: ArrayLike) -> Any:
     """``q / ‖q‖`` (no overflow for any finite input). The zero quaternion raises
     DegenerateError.
 
@@ -143,10 +207,20 @@ def normalize(q: Any) -> np.ndarray:
     >>> slerp.normalize([0, 0, 3.0, 4.0])
     array([0. , 0. , 0.6, 0.8])
     """
+    try:
+        r = _small.quat1(2, q, False)
+    except SlerpError as e:
+        raise _relocated(e, q, 1, "q") from None
+    if r is not None:
+        return r
     return _unary("normalize", q)
 
 
-def exp(q: Any) -> np.ndarray:
+@overload
+def exp(q: Array32) -> Array32: ...
+@overload
+def exp(q: ArrayLike) -> Array64: ...
+def exp(q: ArrayLike) -> Any:
     """Quaternion exponential ``e^w (cos‖v‖ + v̂ sin‖v‖)`` of ``q = (v, w)``.
 
     For a pure quaternion ``(Ω n̂, 0)`` this is the unit quaternion ``cos Ω + n̂ sin Ω``, the
@@ -161,7 +235,11 @@ def exp(q: Any) -> np.ndarray:
     return _unary("exp", q)
 
 
-def log(q: Any) -> np.ndarray:
+@overload
+def log(q: Array32) -> Array32: ...
+@overload
+def log(q: ArrayLike) -> Array64: ...
+def log(q: ArrayLike) -> Any:
     """Quaternion logarithm ``ln‖q‖ + v̂ atan2(‖v‖, w)`` (principal branch, ‖vector‖ ≤ π).
 
     For a negative real quaternion every axis is a logarithm; the x axis is returned:
@@ -176,7 +254,11 @@ def log(q: Any) -> np.ndarray:
     return _unary("log", q)
 
 
-def power(q: Any, t: Any) -> np.ndarray:
+@overload
+def power(q: Array32, t: Real32) -> Array32: ...
+@overload
+def power(q: ArrayLike, t: ArrayLike) -> Array64: ...
+def power(q: ArrayLike, t: ArrayLike) -> Any:
     """``q^t = exp(t log q)``; for unit ``q = cos Ω + v̂ sin Ω`` it is ``cos tΩ + v̂ sin tΩ``.
 
     Parameters
@@ -200,7 +282,11 @@ def power(q: Any, t: Any) -> np.ndarray:
     return b.shaped(out, (4,))
 
 
-def canonical(q: Any) -> np.ndarray:
+@overload
+def canonical(q: Array32) -> Array32: ...
+@overload
+def canonical(q: ArrayLike) -> Array64: ...
+def canonical(q: ArrayLike) -> Any:
     """The sign of each quaternion with ``w > 0``; when ``w == 0``, the first non-zero of
     x, y, z is made positive (scipy's rule; ``-0.0`` counts as zero). ``q`` and the result are
     the same rotation.
@@ -214,7 +300,11 @@ def canonical(q: Any) -> np.ndarray:
     return _unary("canonical", q)
 
 
-def unflip(q: Any, axis: int = 0) -> np.ndarray:
+@overload
+def unflip(q: Array32, axis: int = 0) -> Array32: ...
+@overload
+def unflip(q: ArrayLike, axis: int = 0) -> Array64: ...
+def unflip(q: ArrayLike, axis: int = 0) -> Any:
     """Make a series of quaternions sign-continuous along ``axis``.
 
     The first quaternion along the axis is kept; each next one is negated when its dot product

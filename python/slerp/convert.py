@@ -7,7 +7,7 @@ scipy's ``Rotation``. Every function broadcasts, keeps float32 as float32, retur
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, overload
 
 import numpy as np
 
@@ -18,9 +18,12 @@ from slerp._array import (
     check_core,
     kernels,
     map_one,
+    relocate,
     result_dtype,
 )
-from slerp.errors import InvalidArgumentError
+from slerp._core import small as _small
+from slerp._typing import Array32, Array64, ArrayLike, Real32
+from slerp.errors import InvalidArgumentError, SlerpError
 
 __all__ = [
     "as_axis_angle",
@@ -40,6 +43,14 @@ __all__ = [
 _Q = "quaternions in (x, y, z, w) order"
 
 
+def _relocated(e: SlerpError, x: Any, core: int, name: str) -> SlerpError:
+    """A fast-path core error relocated as the general path does (``x`` with ``core``
+    trailing dimensions, ``atleast_1d`` as the general path reads it)."""
+    shape = tuple(np.shape(x)) or (1,)
+    batch = shape[: len(shape) - core]
+    return relocate(e, batch, {name: batch})
+
+
 def _seq(seq: Any) -> str:
     if not isinstance(seq, str):
         raise TypeError(f"seq must be a string such as 'XYZ' or 'zyx', got {seq!r}")
@@ -47,7 +58,11 @@ def _seq(seq: Any) -> str:
     return seq
 
 
-def from_euler(seq: str, angles: Any, degrees: bool = False) -> np.ndarray:
+@overload
+def from_euler(seq: str, angles: Array32, degrees: bool = False) -> Array32: ...
+@overload
+def from_euler(seq: str, angles: ArrayLike, degrees: bool = False) -> Array64: ...
+def from_euler(seq: str, angles: ArrayLike, degrees: bool = False) -> Any:
     """Unit quaternions from Euler angles about 1, 2 or 3 axes.
 
     Parameters
@@ -90,6 +105,12 @@ def from_euler(seq: str, angles: Any, degrees: bool = False) -> np.ndarray:
     >>> slerp.from_euler("xy", [[10, 20]], degrees=True).shape
     (1, 4)
     """
+    try:
+        r = _small.from_euler(seq, angles, degrees)
+    except SlerpError as e:
+        raise _relocated(e, angles, 1, "angles") from None
+    if r is not None:
+        return r
     if not isinstance(seq, str):
         raise TypeError(f"seq must be a string such as 'XYZ', 'zx' or 'z', got {seq!r}")
     n = kernels(np.dtype(np.float64)).check_axes(seq)
@@ -108,7 +129,11 @@ def from_euler(seq: str, angles: Any, degrees: bool = False) -> np.ndarray:
     return res
 
 
-def as_euler(q: Any, seq: str, degrees: bool = False) -> np.ndarray:
+@overload
+def as_euler(q: Array32, seq: str, degrees: bool = False) -> Array32: ...
+@overload
+def as_euler(q: ArrayLike, seq: str, degrees: bool = False) -> Array64: ...
+def as_euler(q: ArrayLike, seq: str, degrees: bool = False) -> Any:
     """Euler angles of unit quaternions (the direct method of Bernardes & Zwaan, as scipy).
 
     Ranges: first and third angles in [−π, π]; the second in [0, π] for proper sequences and in
@@ -123,12 +148,22 @@ def as_euler(q: Any, seq: str, degrees: bool = False) -> np.ndarray:
     >>> slerp.as_euler(q, "xyz", degrees=True).round(9)
     array([10., 20., 30.])
     """
+    try:
+        r = _small.as_euler(q, seq, degrees)
+    except SlerpError as e:
+        raise _relocated(e, q, 1, "q") from None
+    if r is not None:
+        return r
     s = _seq(seq)
     deg = check_bool("degrees", degrees)
     return map_one("as_euler", q, "q", (4,), _Q, (3,), s, deg)
 
 
-def from_matrix(m: Any) -> np.ndarray:
+@overload
+def from_matrix(m: Array32) -> Array32: ...
+@overload
+def from_matrix(m: ArrayLike) -> Array64: ...
+def from_matrix(m: ArrayLike) -> Any:
     """Unit quaternions (canonical sign, w ≥ 0) of the rotations nearest to matrices.
 
     For an exact rotation matrix this is its quaternion; for any other 3×3 matrix with
@@ -154,6 +189,12 @@ def from_matrix(m: Any) -> np.ndarray:
     >>> slerp.from_matrix(2.0 * np.eye(3))  # nearest rotation of a scaled identity
     array([0., 0., 0., 1.])
     """
+    try:
+        r = _small.from_matrix(m)
+    except SlerpError as e:
+        raise _relocated(e, m, 2, "m") from None
+    if r is not None:
+        return r
     a = as_real_array(m, "m")
     if a.ndim < 2 or a.shape[-2:] not in ((3, 3), (4, 4)):
         raise InvalidArgumentError(
@@ -164,7 +205,11 @@ def from_matrix(m: Any) -> np.ndarray:
     return map_one("from_matrix", m, "m", (d, d), "matrices", (4,))
 
 
-def as_matrix(q: Any, homogeneous: bool = False) -> np.ndarray:
+@overload
+def as_matrix(q: Array32, homogeneous: bool = False) -> Array32: ...
+@overload
+def as_matrix(q: ArrayLike, homogeneous: bool = False) -> Array64: ...
+def as_matrix(q: ArrayLike, homogeneous: bool = False) -> Any:
     """Rotation matrices (acting on column vectors, ``v' = M v``) of unit quaternions.
 
     Parameters
@@ -181,12 +226,22 @@ def as_matrix(q: Any, homogeneous: bool = False) -> np.ndarray:
            [ 1.,  0.,  0.],
            [ 0.,  0.,  1.]])
     """
+    try:
+        r = _small.quat1(4, q, homogeneous)
+    except SlerpError as e:
+        raise _relocated(e, q, 1, "q") from None
+    if r is not None:
+        return r
     h = check_bool("homogeneous", homogeneous)
     d = 4 if h else 3
     return map_one("as_matrix", q, "q", (4,), _Q, (d, d))
 
 
-def from_axis_angle(axis: Any, angle: Any, degrees: bool = False) -> np.ndarray:
+@overload
+def from_axis_angle(axis: Array32, angle: Real32, degrees: bool = False) -> Array32: ...
+@overload
+def from_axis_angle(axis: ArrayLike, angle: ArrayLike, degrees: bool = False) -> Array64: ...
+def from_axis_angle(axis: ArrayLike, angle: ArrayLike, degrees: bool = False) -> Any:
     """Rotation by ``angle`` about ``axis``: ``(sin(angle/2) n̂, cos(angle/2))``.
 
     Parameters
@@ -213,7 +268,11 @@ def from_axis_angle(axis: Any, angle: Any, degrees: bool = False) -> np.ndarray:
     return b.shaped(out, (4,))
 
 
-def as_axis_angle(q: Any, degrees: bool = False) -> tuple[np.ndarray, Any]:
+@overload
+def as_axis_angle(q: Array32, degrees: bool = False) -> tuple[Array32, np.float32 | Array32]: ...
+@overload
+def as_axis_angle(q: ArrayLike, degrees: bool = False) -> tuple[Array64, np.float64 | Array64]: ...
+def as_axis_angle(q: ArrayLike, degrees: bool = False) -> Any:
     """Unit axes (..., 3) and angles (...) in [0, π] of unit quaternions.
 
     The identity gives axis (1, 0, 0) and angle 0; a half-turn gives the axis whose first
@@ -237,7 +296,11 @@ def as_axis_angle(q: Any, degrees: bool = False) -> tuple[np.ndarray, Any]:
     return b.shaped(axis, (3,)), b.shaped(angle, ())
 
 
-def from_rotvec(v: Any, degrees: bool = False) -> np.ndarray:
+@overload
+def from_rotvec(v: Array32, degrees: bool = False) -> Array32: ...
+@overload
+def from_rotvec(v: ArrayLike, degrees: bool = False) -> Array64: ...
+def from_rotvec(v: ArrayLike, degrees: bool = False) -> Any:
     """Unit quaternions of rotation vectors (axis × angle), exact for tiny angles.
 
     Examples
@@ -246,11 +309,21 @@ def from_rotvec(v: Any, degrees: bool = False) -> np.ndarray:
     >>> slerp.from_rotvec([0, 0, np.pi]).round(12) + 0.0
     array([0., 0., 1., 0.])
     """
+    try:
+        r = _small.from_rotvec(v, degrees)
+    except SlerpError as e:
+        raise _relocated(e, v, 1, "v") from None
+    if r is not None:
+        return r
     deg = check_bool("degrees", degrees)
     return map_one("from_rotvec", v, "v", (3,), "rotation vectors", (4,), deg)
 
 
-def as_rotvec(q: Any, degrees: bool = False) -> np.ndarray:
+@overload
+def as_rotvec(q: Array32, degrees: bool = False) -> Array32: ...
+@overload
+def as_rotvec(q: ArrayLike, degrees: bool = False) -> Array64: ...
+def as_rotvec(q: ArrayLike, degrees: bool = False) -> Any:
     """Rotation vectors (length = angle in [0, π]) of unit quaternions.
 
     Examples
@@ -259,11 +332,21 @@ def as_rotvec(q: Any, degrees: bool = False) -> np.ndarray:
     >>> slerp.as_rotvec(slerp.from_rotvec([0.1, -0.2, 0.3])).round(12)
     array([ 0.1, -0.2,  0.3])
     """
+    try:
+        r = _small.quat1(5, q, degrees)
+    except SlerpError as e:
+        raise _relocated(e, q, 1, "q") from None
+    if r is not None:
+        return r
     deg = check_bool("degrees", degrees)
     return map_one("as_rotvec", q, "q", (4,), _Q, (3,), deg)
 
 
-def from_wxyz(a: Any) -> np.ndarray:
+@overload
+def from_wxyz(a: Array32) -> Array32: ...
+@overload
+def from_wxyz(a: ArrayLike) -> Array64: ...
+def from_wxyz(a: ArrayLike) -> Any:
     """Reorder quaternions from (w, x, y, z) — Eigen's constructor, numpy-quaternion, GLM's
     ``quat(w, x, y, z)``, BVH-era tools — to this library's (x, y, z, w).
 
@@ -278,7 +361,11 @@ def from_wxyz(a: Any) -> np.ndarray:
     return np.array(x[..., [1, 2, 3, 0]], dtype=result_dtype(a))
 
 
-def as_wxyz(q: Any) -> np.ndarray:
+@overload
+def as_wxyz(q: Array32) -> Array32: ...
+@overload
+def as_wxyz(q: ArrayLike) -> Array64: ...
+def as_wxyz(q: ArrayLike) -> Any:
     """Reorder quaternions from (x, y, z, w) to (w, x, y, z).
 
     Examples
@@ -292,7 +379,7 @@ def as_wxyz(q: Any) -> np.ndarray:
     return np.array(x[..., [3, 0, 1, 2]], dtype=result_dtype(q))
 
 
-def from_scipy(r: Any) -> np.ndarray:
+def from_scipy(r: Any) -> Array64:
     """Quaternions (x, y, z, w) of a ``scipy.spatial.transform.Rotation``.
 
     Examples

@@ -18,11 +18,13 @@ Throughout, ``Ω`` is the angle between the two unit quaternions seen as vectors
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, Literal, overload
 
 import numpy as np
+from numpy.typing import NDArray
 
-from slerp import _core
+from slerp._core import small as _small
+from slerp._typing import Array32, Array64, ArrayLike, Real32
 from slerp._array import (
     Batch,
     as_real_array,
@@ -35,37 +37,36 @@ from slerp._array import (
 )
 from slerp.convert import _seq
 from slerp.errors import InvalidArgumentError, SlerpError
+from slerp.options import PATHS, Path
 
 __all__ = ["lerp", "lin_euler", "lin_mat", "nlerp", "slerp", "slerp_nd"]
 
 _Q = "quaternions in (x, y, z, w) order"
-PATHS = ("short", "oriented")
 
 
-_NDARRAY = np.ndarray
-_FAST_OPS = {"slerp": 0, "nlerp": 1}
+_FAST_OPS: dict[str, Literal[0, 1]] = {"slerp": 0, "nlerp": 1}
 
 
-def _one_pair(op: str, q0: Any, q1: Any, t: Any, path: str) -> np.ndarray | None:
-    """The small-call fast path: float64 arrays ``q0``, ``q1`` of one shape ``(..., 4)`` and a
-    Python float or float64 array of the batch shape for ``t`` (checked in Rust, no copies).
-    Returns None for anything else, which then takes the general path."""
-    if type(q0) is _NDARRAY and type(q1) is _NDARRAY and (type(t) is float or type(t) is _NDARRAY):
-        if path == "short":
-            short = True
-        elif path == "oriented":
-            short = False
-        else:
-            return None
-        try:
-            return _core.f64.pairn(_FAST_OPS[op], q0, q1, t, short)
-        except SlerpError as e:
-            bs = q0.shape[:-1]
-            raise relocate(e, bs, {"q0": bs, "q1": bs, "t": np.shape(t)}) from None
-    return None
+def _one_pair(op: str, q0: Any, q1: Any, t: Any, path: str) -> NDArray[np.float64] | None:
+    """The small-call fast path: float64 arrays (or lists of numbers) ``q0``, ``q1`` of one
+    shape ``(..., 4)`` and a Python number or float64 array of the batch shape for ``t``
+    (checked in Rust, no copies). Returns None for anything else, which then takes the general
+    path."""
+    if path == "short":
+        short = True
+    elif path == "oriented":
+        short = False
+    else:
+        return None
+    try:
+        r: NDArray[np.float64] | None = _small.pair(_FAST_OPS[op], q0, q1, t, short)
+    except SlerpError as e:
+        bs = tuple(np.shape(q0))[:-1]
+        raise relocate(e, bs, {"q0": bs, "q1": bs, "t": np.shape(t)}) from None
+    return r
 
 
-def _out(out: Any, b: Batch, inputs: tuple[Any, ...]) -> np.ndarray:
+def _out(out: Any, b: Batch, inputs: tuple[Any, ...]) -> Any:
     """Check a caller's ``out=`` array and return its flat (n, 4) view."""
     want = b.shape + (4,)
     if type(out) is not np.ndarray:
@@ -82,7 +83,7 @@ def _out(out: Any, b: Batch, inputs: tuple[Any, ...]) -> np.ndarray:
     return out.reshape(-1, 4)
 
 
-def _run_pair(op: str, q0: Any, q1: Any, t: Any, path: str | None, out: Any) -> np.ndarray:
+def _run_pair(op: str, q0: Any, q1: Any, t: Any, path: str | None, out: Any) -> Any:
     """slerp / nlerp / lerp: the fast path, else check, broadcast and run the core kernel."""
     if out is None and path is not None:
         fast = _one_pair(op, q0, q1, t, path)
@@ -109,9 +110,22 @@ def _pair(q0: Any, q1: Any, t: Any) -> tuple[np.dtype, Batch]:
     return dt, Batch(dt, {"q0": (a0, (4,)), "q1": (a1, (4,)), "t": (tt, ())})
 
 
+@overload
 def slerp(
-    q0: Any, q1: Any, t: Any, path: str = "short", *, out: np.ndarray | None = None
-) -> np.ndarray:
+    q0: Array32, q1: Array32, t: Real32, path: Path = "short", *, out: Array32 | None = None
+) -> Array32: ...
+@overload
+def slerp(
+    q0: ArrayLike, q1: ArrayLike, t: ArrayLike, path: Path = "short", *, out: Array64 | None = None
+) -> Array64: ...
+def slerp(
+    q0: ArrayLike,
+    q1: ArrayLike,
+    t: ArrayLike,
+    path: Path = "short",
+    *,
+    out: Array32 | Array64 | None = None,
+) -> Any:
     """Spherical linear interpolation of unit quaternions (Shoemake 1985).
 
     ``slerp(q0, q1; t) = sin((1−t)Ω)/sin Ω · q0 + sin(tΩ)/sin Ω · q1 = q0 (q0⁻¹ q1)^t``:
@@ -167,9 +181,22 @@ def slerp(
     return _run_pair("slerp", q0, q1, t, path, out)
 
 
+@overload
 def nlerp(
-    q0: Any, q1: Any, t: Any, path: str = "short", *, out: np.ndarray | None = None
-) -> np.ndarray:
+    q0: Array32, q1: Array32, t: Real32, path: Path = "short", *, out: Array32 | None = None
+) -> Array32: ...
+@overload
+def nlerp(
+    q0: ArrayLike, q1: ArrayLike, t: ArrayLike, path: Path = "short", *, out: Array64 | None = None
+) -> Array64: ...
+def nlerp(
+    q0: ArrayLike,
+    q1: ArrayLike,
+    t: ArrayLike,
+    path: Path = "short",
+    *,
+    out: Array32 | Array64 | None = None,
+) -> Any:
     """Normalised linear interpolation: ``((1−t) q0 + t q1) / ‖(1−t) q0 + t q1‖``.
 
     The same great arc as :func:`slerp`, not at constant speed: the chord is cut into equal
@@ -203,7 +230,13 @@ def nlerp(
     return _run_pair("nlerp", q0, q1, t, path, out)
 
 
-def lerp(q0: Any, q1: Any, t: Any, *, out: np.ndarray | None = None) -> np.ndarray:
+@overload
+def lerp(q0: Array32, q1: Array32, t: Real32, *, out: Array32 | None = None) -> Array32: ...
+@overload
+def lerp(q0: ArrayLike, q1: ArrayLike, t: ArrayLike, *, out: Array64 | None = None) -> Array64: ...
+def lerp(
+    q0: ArrayLike, q1: ArrayLike, t: ArrayLike, *, out: Array32 | Array64 | None = None
+) -> Any:
     """The lecture's Lerp: the straight line ``(1−t) q0 + t q1`` in H, **not** normalised.
 
     Inside (0, 1) the result leaves the unit sphere (its norm drops to ``cos(Ω/2)`` at
@@ -231,7 +264,11 @@ def lerp(q0: Any, q1: Any, t: Any, *, out: np.ndarray | None = None) -> np.ndarr
     return _run_pair("lerp", q0, q1, t, None, out)
 
 
-def slerp_nd(p0: Any, p1: Any, t: Any) -> np.ndarray:
+@overload
+def slerp_nd(p0: Array32, p1: Array32, t: Real32) -> Array32: ...
+@overload
+def slerp_nd(p0: ArrayLike, p1: ArrayLike, t: ArrayLike) -> Array64: ...
+def slerp_nd(p0: ArrayLike, p1: ArrayLike, t: ArrayLike) -> Any:
     """Slerp between unit vectors of R^n (n ≥ 2), the lecture's general formula.
 
     ``sin((1−t)Ω)/sin Ω · p0 + sin(tΩ)/sin Ω · p1`` with ``cos Ω = p0·p1``: the great arc of
@@ -272,7 +309,15 @@ def slerp_nd(p0: Any, p1: Any, t: Any) -> np.ndarray:
     return b.shaped(out, (n,))
 
 
-def lin_euler(e0: Any, e1: Any, t: Any, seq: str, degrees: bool = False) -> np.ndarray:
+@overload
+def lin_euler(
+    e0: Array32, e1: Array32, t: Real32, seq: str, degrees: bool = False
+) -> Array32: ...
+@overload
+def lin_euler(
+    e0: ArrayLike, e1: ArrayLike, t: ArrayLike, seq: str, degrees: bool = False
+) -> Array64: ...
+def lin_euler(e0: ArrayLike, e1: ArrayLike, t: ArrayLike, seq: str, degrees: bool = False) -> Any:
     """The lecture's LinEuler: the component-wise line ``(1−t) e0 + t e1`` of Euler triples.
 
     The simplest scheme, and its speed is not uniform: equal steps of the angles are not equal
@@ -317,7 +362,11 @@ def lin_euler(e0: Any, e1: Any, t: Any, seq: str, degrees: bool = False) -> np.n
     return b.shaped(out, (3,))
 
 
-def lin_mat(m0: Any, m1: Any, t: Any, project: bool = True) -> np.ndarray:
+@overload
+def lin_mat(m0: Array32, m1: Array32, t: Real32, project: bool = True) -> Array32: ...
+@overload
+def lin_mat(m0: ArrayLike, m1: ArrayLike, t: ArrayLike, project: bool = True) -> Array64: ...
+def lin_mat(m0: ArrayLike, m1: ArrayLike, t: ArrayLike, project: bool = True) -> Any:
     """The lecture's LinMat: the element-wise line ``(1−t) M0 + t M1`` between matrices.
 
     The blend of two rotation matrices is not a rotation (it shrinks, down to singular for

@@ -14,6 +14,7 @@ import numpy as np
 from slerp import _core
 from slerp._array import as_real_array, check_choice, relocate, result_dtype
 from slerp.errors import InvalidArgumentError, SlerpError
+from slerp.options import Extrapolate, Method, Placement, SampleBy
 
 __all__ = ["METHODS", "Track"]
 
@@ -108,13 +109,26 @@ class Track:
         self,
         times: Any,
         rotations: Any,
-        method: str = "slerp",
+        method: Method = "slerp",
         *,
-        extrapolate: str = "error",
-        placement: str | None = None,
+        extrapolate: Extrapolate = "error",
+        placement: Placement | None = None,
         seq: str | None = None,
-        _angles: np.ndarray | None = None,
     ) -> None:
+        self._init(times, rotations, method, extrapolate, placement, seq, None)
+
+    def _init(
+        self,
+        times: Any,
+        rotations: Any,
+        method: str,
+        extrapolate: str,
+        placement: str | None,
+        seq: str | None,
+        angles: np.ndarray | None,
+    ) -> None:
+        """The constructor's body; ``angles`` (K, 3), radians: the key angles of a
+        ``"lin_euler"`` track as given (:meth:`from_euler`), not derived from the keys."""
         t = _times(times)
         k = _keys(rotations, t.shape[0])
         check_choice("method", method, METHODS)
@@ -126,7 +140,7 @@ class Track:
         self._dtype = result_dtype(rotations)
         shapes = {"times": t.shape, "rotations": t.shape, "angles": t.shape}
         self._core = _core_call(
-            _core.Track, t, k, method, extrapolate, placement, seq, _angles, shapes=shapes
+            _core.Track, t, k, method, extrapolate, placement, seq, angles, shapes=shapes
         )
         self._times = t
         self._times.flags.writeable = False
@@ -147,10 +161,10 @@ class Track:
         seq: str,
         angles: Any,
         degrees: bool = False,
-        method: str = "slerp",
+        method: Method = "slerp",
         *,
-        extrapolate: str = "error",
-        placement: str | None = None,
+        extrapolate: Extrapolate = "error",
+        placement: Placement | None = None,
     ) -> Track:
         """A track from Euler angles ``(K, 3)`` in sequence ``seq`` (see
         :func:`slerp.from_euler`). With ``method="lin_euler"`` the given angles themselves are
@@ -169,9 +183,9 @@ class Track:
         a = np.asarray(angles, dtype=np.float64)
         ang = np.ascontiguousarray(np.radians(a) if degrees else a).reshape(-1, 3)
         if method == "lin_euler":
-            return cls(
-                times, q, method, extrapolate=extrapolate, placement=placement, seq=seq, _angles=ang
-            )
+            tr = cls.__new__(cls)
+            tr._init(times, q, method, extrapolate, placement, seq, ang)
+            return tr
         return cls(times, q, method, extrapolate=extrapolate, placement=placement)
 
     @classmethod
@@ -179,10 +193,10 @@ class Track:
         cls,
         times: Any,
         m: Any,
-        method: str = "slerp",
+        method: Method = "slerp",
         *,
-        extrapolate: str = "error",
-        placement: str | None = None,
+        extrapolate: Extrapolate = "error",
+        placement: Placement | None = None,
         seq: str | None = None,
     ) -> Track:
         """A track from rotation matrices ``(K, 3, 3)`` or ``(K, 4, 4)`` (nearest rotations,
@@ -285,7 +299,7 @@ class Track:
         assert a is not None
         return a
 
-    def sample(self, n: int, by: str = "time") -> tuple[np.ndarray, np.ndarray]:
+    def sample(self, n: int, by: SampleBy = "time") -> tuple[np.ndarray, np.ndarray]:
         """``n`` frames from the first key time to the last: ``(times, rotations)``.
 
         ``by="time"``: uniform in time. ``by="angle"``: the lecture's reparametrization —

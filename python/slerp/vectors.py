@@ -25,6 +25,7 @@ from typing import Any
 
 import numpy as np
 
+from slerp._core import small as _small
 from slerp._array import (
     F64,
     Batch,
@@ -97,6 +98,13 @@ def rotate(q: Any, v: Any, inverse: bool = False) -> np.ndarray:
     array([[ 0., -1.,  0.],
            [ 1.,  0.,  0.]])
     """
+    try:
+        r = _small.rotate(q, v, inverse)
+    except SlerpError as e:
+        shape = tuple(np.shape(q))[:-1]
+        raise relocate(e, shape, {"q": shape, "v": shape}) from None
+    if r is not None:
+        return r
     inv = check_bool("inverse", inverse)
     a = as_real_array(q, "q")
     check_core(a, "q", (4,), _Q)
@@ -487,6 +495,13 @@ def magnitude(q: Any) -> Any:
     >>> np.degrees(slerp.magnitude(q)).round(9)
     array([ 30., 180.,  90.])
     """
+    try:
+        r = _small.quat1(3, q, False)
+    except SlerpError as e:
+        shape = tuple(np.shape(q))[:-1]
+        raise relocate(e, shape, {"q": shape}) from None
+    if r is not None:
+        return r
     a = as_real_array(q, "q")
     check_core(a, "q", (4,), _Q)
     dt = result_dtype(q)

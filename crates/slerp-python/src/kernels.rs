@@ -113,55 +113,6 @@ macro_rules! kernels {
                 run!(py, core::interp::nlerp_into::<T>(o, a, b, s, p))
             }
 
-            /// The small-call fast path of slerp / nlerp (`op` 0 / 1): `q0`, `q1` contiguous
-            /// arrays of this dtype with the same shape `(..., 4)`, `t` a Python float or a
-            /// contiguous array of this dtype with shape `q0.shape[:-1]`. Returns a new array of
-            /// `q0`'s shape, or None when the arguments are anything else (the caller then takes
-            /// the general path, with its checks and broadcasting).
-            #[pyfunction]
-            pub fn pairn<'py>(py: Python<'py>, op: u8, q0: &Bound<'py, PyAny>, q1: &Bound<'py, PyAny>, t: &Bound<'py, PyAny>, short: bool) -> PyResult<Option<Bound<'py, numpy::PyArrayDyn<T>>>> {
-                let (Ok(x0), Ok(x1)) = (q0.cast::<numpy::PyArrayDyn<T>>(), q1.cast::<numpy::PyArrayDyn<T>>()) else {
-                    return Ok(None);
-                };
-                let shape = x0.shape();
-                if shape.last() != Some(&4) || x1.shape() != shape || !x0.is_c_contiguous() || !x1.is_c_contiguous() {
-                    return Ok(None);
-                }
-                let batch = &shape[..shape.len() - 1];
-                let tscalar;
-                let tarr = if let Ok(v) = t.cast::<pyo3::types::PyFloat>() {
-                    tscalar = [<T as core::Real>::from_f64(v.value())];
-                    None
-                } else {
-                    let Ok(a) = t.cast::<numpy::PyArrayDyn<T>>() else { return Ok(None) };
-                    if a.shape() != batch || !a.is_c_contiguous() {
-                        return Ok(None);
-                    }
-                    tscalar = [<T as core::Real>::from_f64(0.0)];
-                    Some(a)
-                };
-                let path = if short { core::Path::Short } else { core::Path::Oriented };
-                let out = unsafe { numpy::PyArrayDyn::<T>::new(py, shape, false) };
-                // The arrays are C-contiguous (checked) and of this dtype; `out` is new and ours
-                // alone. Their data are taken without the borrow registry (see `ro`).
-                let n = x0.len() / 4;
-                let a = items::<T, 4>(ro(x0), "q0")?;
-                let b = items::<T, 4>(ro(x1), "q1")?;
-                let ts: &[T] = match &tarr {
-                    Some(ta) => flat(ro(ta), "t")?,
-                    None => &tscalar,
-                };
-                let o = items_mut::<T, 4>(rw(&out), "out")?;
-                let mut call = move || match op {
-                    0 => core::interp::slerp_into::<T>(o, a, b, ts, path),
-                    _ => core::interp::nlerp_into::<T>(o, a, b, ts, path),
-                };
-                // small batches keep the GIL: releasing it costs more than the work
-                let r = if n < 4096 { call() } else { py.detach(call) };
-                r.map_err(|e| to_py(py, e))?;
-                Ok(Some(out))
-            }
-
             #[pyfunction]
             pub fn lerp(py: Python<'_>, out: QOut<'_>, q0: Q<'_>, q1: Q<'_>, t: S<'_>) -> PyResult<()> {
                 let (o, a, b, s) = (items_mut(rw(&out), "out")?, items(ro(&q0), "q0")?, items(ro(&q1), "q1")?, flat(ro(&t), "t")?);
@@ -337,7 +288,6 @@ macro_rules! kernels {
                 m.add_function(wrap_pyfunction!(slerp, &m)?)?;
                 m.add_function(wrap_pyfunction!(nlerp, &m)?)?;
                 m.add_function(wrap_pyfunction!(lerp, &m)?)?;
-                m.add_function(wrap_pyfunction!(pairn, &m)?)?;
                 m.add_function(wrap_pyfunction!(slerp_nd, &m)?)?;
                 m.add_function(wrap_pyfunction!(glm, &m)?)?;
                 m.add_function(wrap_pyfunction!(from_euler, &m)?)?;
@@ -359,8 +309,7 @@ macro_rules! kernels {
                 m.add_function(wrap_pyfunction!(look_rotation, &m)?)?;
                 m.add_function(wrap_pyfunction!(align_vectors, &m)?)?;
                 m.add_function(wrap_pyfunction!(mean, &m)?)?;
-                parent.add_submodule(&m)?;
-                Ok(())
+                crate::add_submodule(parent, &m)
             }
         }
     };

@@ -25,6 +25,7 @@ use pyo3::prelude::*;
 
 mod errors;
 mod kernels;
+mod small;
 mod track;
 
 /// The data of a C-contiguous array, read-only, without the borrow registry (module docs).
@@ -95,6 +96,22 @@ pub(crate) fn flat_mut<'a, T>(
     s.map_err(|_| PyValueError::new_err(format!("internal: {name} is not C-contiguous")))
 }
 
+/// Add `sub` to `parent` as the submodule `slerp._core.<name>`, importable by that name
+/// (`sys.modules`), as type checkers and stubtest expect of a package's submodule.
+pub(crate) fn add_submodule(
+    parent: &Bound<'_, PyModule>,
+    sub: &Bound<'_, PyModule>,
+) -> PyResult<()> {
+    let name = format!("slerp._core.{}", sub.name()?);
+    parent.add_submodule(sub)?;
+    sub.setattr("__name__", &name)?;
+    parent
+        .py()
+        .import("sys")?
+        .getattr("modules")?
+        .set_item(name, sub)
+}
+
 /// Limit the threads the batch kernels use (None: every core).
 #[pyfunction]
 #[pyo3(signature = (n=None))]
@@ -118,6 +135,7 @@ fn simd_level() -> &'static str {
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     errors::register(m)?;
     kernels::register(m)?;
+    small::register(m)?;
     track::register(m)?;
     m.add("UNIT_TOL_F64", <f64 as slerp_core::Real>::UNIT_TOL)?;
     m.add("UNIT_TOL_F32", <f32 as slerp_core::Real>::UNIT_TOL)?;

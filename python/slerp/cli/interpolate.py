@@ -2,13 +2,15 @@
 
 from __future__ import annotations
 
+from typing import cast
+
 import click
 import numpy as np
 
 import slerp
 import slerp.io
 from slerp.cli import common
-from slerp.options import METHODS, TEXT_FORMATS
+from slerp.options import METHODS, TEXT_FORMATS, Method
 
 #: The most steps one call prints (each a line of output).
 MAX_STEPS = 10_000_000
@@ -76,12 +78,12 @@ def interpolate(
     if euler is not None:
         a = common.numbers(q_from, 3, "--from")
         b = common.numbers(q_to, 3, "--to")
-        tr = slerp.Track.from_euler([0.0, 1.0], euler, [a, b], degrees=degrees, method=method)
+        tr = slerp.Track.from_euler([0.0, 1.0], euler, [a, b], degrees=degrees, method=cast(Method, method))
     else:
         if method == "lin_euler":
             raise common.Fail("--method lin_euler interpolates Euler angles: give --euler SEQ")
         qs = [_quaternion(q_from, "--from"), _quaternion(q_to, "--to")]
-        tr = slerp.Track([0.0, 1.0], np.stack(qs), method)
+        tr = slerp.Track([0.0, 1.0], np.stack(qs), cast(Method, method))
     t = np.linspace(0.0, 1.0, steps + 1)
     rt = slerp.io.RotationTrack(name="interpolated", times=t, rotations=tr(t), method="slerp")
     fmt = "json" if as_json else out_format

@@ -43,7 +43,7 @@ import math
 import tempfile
 from collections.abc import Callable, Sequence
 from pathlib import Path
-from typing import Any, NamedTuple
+from typing import Any, NamedTuple, cast
 
 import numpy as np
 
@@ -63,7 +63,7 @@ from slerp.io import (
     write,
 )
 from slerp.keyframes.selection import Progress, _subset, select
-from slerp.options import SIMPLIFY_METHODS
+from slerp.options import SIMPLIFY_METHODS, Method
 from slerp.tolerance import Tolerance, ToleranceLike, parse_tolerance
 from slerp.track import Track
 
@@ -136,7 +136,7 @@ def _errors(
     at: np.ndarray,
     ref: np.ndarray,
 ) -> np.ndarray:
-    tr = Track(times[keep], rotations[keep], method, extrapolate="clamp")
+    tr = Track(times[keep], rotations[keep], cast(Method, method), extrapolate="clamp")
     return np.asarray(angle_between(tr(at), ref))
 
 

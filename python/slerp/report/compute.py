@@ -13,11 +13,13 @@ All rotation maths goes through slerp's own functions; numpy is used only for bo
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import cast
 
 import numpy as np
 import numpy.typing as npt
 
 import slerp as sl
+from slerp.options import Method, Placement
 
 #: The two-rotation methods, in the lecture's order: name -> label.
 PAIR_METHODS: dict[str, str] = {
@@ -150,7 +152,7 @@ def _pair_track(name: str, pair: Pair) -> sl.Track:
         return sl.Track.from_euler(
             [0.0, 1.0], SEQ, np.stack([pair.e0, pair.e1]), degrees=True, method="lin_euler"
         )
-    m = "nlerp" if name == "lerp" else name
+    m = cast(Method, "nlerp" if name == "lerp" else name)
     return sl.Track([0.0, 1.0], np.stack([pair.q0, pair.q1]), m)
 
 
@@ -191,8 +193,8 @@ def analyse_pair(pair: Pair, methods: list[str]) -> dict[str, float]:
     lq = sl.lerp(pair.q0, pair.q1, tq)
     sq = sl.slerp(pair.q0, pair.q1, tq)
     pair.quarters = {"t": tq, "lerp": lq, "lerp_unit": sl.normalize(lq), "slerp": sq}
-    lparts = sl.angle_between(pair.quarters["lerp_unit"][:-1], pair.quarters["lerp_unit"][1:])
-    sparts = sl.angle_between(sq[:-1], sq[1:])
+    lparts = np.asarray(sl.angle_between(pair.quarters["lerp_unit"][:-1], pair.quarters["lerp_unit"][1:]))
+    sparts = np.asarray(sl.angle_between(sq[:-1], sq[1:]))
     chords = np.linalg.norm(np.diff(lq, axis=0), axis=-1)
     for k in range(4):
         metrics[f"quarters.lerp.part_deg.{k + 1}"] = float(_deg(lparts[k]))
@@ -211,7 +213,7 @@ def analyse_pair(pair: Pair, methods: list[str]) -> dict[str, float]:
             pair.skipped[name] = str(e)
             continue
         unit = sl.unflip(sl.normalize(raw))
-        steps = sl.angle_between(unit[:-1], unit[1:])
+        steps = np.asarray(sl.angle_between(unit[:-1], unit[1:]))
         v = sl.local_speed(unit)
         dist = arc_distance(unit, pair.q0, pair.q1)
         pm = PairMethod(name, PAIR_METHODS[name], t, raw, unit, steps, v, dist, ts, speed)
@@ -270,7 +272,7 @@ def series_tracks(
     out: dict[str, sl.Track] = {}
     for name in methods:
         m, placement, _ = SERIES_METHODS[name]
-        out[name] = sl.Track(times, keys, m, placement=placement)
+        out[name] = sl.Track(times, keys, cast(Method, m), placement=cast("Placement | None", placement))
     return out
 
 

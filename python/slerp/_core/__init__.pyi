@@ -1,0 +1,96 @@
+"""Type stubs of ``slerp._core``, the compiled PyO3 binding of the Rust core (private).
+
+The kernels come twice, in the submodules :mod:`slerp._core.f64` and :mod:`slerp._core.f32`
+(one per dtype, the same functions); :mod:`slerp._core.small` holds the small-call fast path.
+Every kernel takes C-contiguous arrays of its dtype that the Python layer has checked,
+broadcast and flattened, writes ``out`` and returns None; bad values raise the exceptions
+below (``slerp.errors`` re-exports them).
+"""
+
+from typing import Final
+
+import numpy as np
+from numpy.typing import NDArray
+
+from slerp.options import Extrapolate, Method, Placement
+
+from . import f32 as f32
+from . import f64 as f64
+from . import small as small
+
+__version__: Final[str]
+UNIT_TOL_F64: Final[float]
+UNIT_TOL_F32: Final[float]
+
+class SlerpError(ValueError):
+    """Base class of every error slerp raises for bad input (a ValueError)."""
+
+class NonFiniteError(SlerpError):
+    """An input holds NaN or infinity."""
+
+class NotUnitError(SlerpError):
+    """A quaternion (or vector) that must be unit is not, within the documented tolerance."""
+
+class DegenerateError(SlerpError):
+    """The input has no unique answer."""
+
+class InvalidArgumentError(SlerpError):
+    """An option is not one of the valid values, or an array has the wrong shape."""
+
+class TimesError(SlerpError):
+    """Key times are not strictly increasing, or a query time lies outside a track."""
+
+def set_threads(n: int | None = None) -> None:
+    """Limit the threads the batch kernels use (None: every core)."""
+
+def get_threads() -> int:
+    """Threads the batch kernels use."""
+
+def simd_level() -> str:
+    """The SIMD code path the kernels take on this machine ("avx512", "avx2", "sse2", ...)."""
+
+def allocate_frames(keys: NDArray[np.float64], total: int) -> list[int]:
+    """Frame counts per key interval (``keys`` (K, 4)), summing to ``total``."""
+
+def local_speed(out: NDArray[np.float64], q: NDArray[np.float64], len: int) -> None:
+    """V(q_i) along series of ``len`` samples (``q`` (n, 4), ``out`` (n,))."""
+
+class Track:
+    """A frozen core track (float64): keys, method data and extrapolation, built once.
+
+    ``euler`` (K, 3) holds the key angles (radians, in ``seq``) of a ``"lin_euler"`` track
+    when they are given rather than derived from the keys.
+    """
+
+    def __new__(
+        cls,
+        times: NDArray[np.float64],
+        keys: NDArray[np.float64],
+        method: Method,
+        extrapolate: Extrapolate,
+        placement: Placement | None = None,
+        seq: str | None = None,
+        euler: NDArray[np.float64] | None = None,
+    ) -> Track: ...
+    def eval(self, out: NDArray[np.float64], t: NDArray[np.float64]) -> None:
+        """Rotations (n, 4) at the times ``t`` (n,)."""
+
+    def angular(
+        self,
+        omega: NDArray[np.float64],
+        alpha: NDArray[np.float64] | None,
+        t: NDArray[np.float64],
+    ) -> None:
+        """Angular velocity (n, 3) and, when ``alpha`` is given, acceleration at ``t``."""
+
+    @property
+    def keys(self) -> NDArray[np.float64]:
+        """The sign-aligned keys (K, 4)."""
+
+    @property
+    def controls_a(self) -> NDArray[np.float64]:
+        """The first control point of each key (squad's s_i, Bézier's a_i), (K, 4)."""
+
+    @property
+    def controls_b(self) -> NDArray[np.float64]:
+        """The second control point of each key (Bézier's b_i), (K, 4)."""

@@ -1,0 +1,29 @@
+"""The small-call fast path (ARCHITECTURE.md): the everyday calls on one quaternion (or one
+batch shape) without the Python layer's broadcasting machinery.
+
+Each function takes the user's arguments as they came and returns the float64 result (a numpy
+scalar for a 0-d one), or None when they are anything but exact float64 numpy arrays
+(aligned, C-contiguous, one batch shape) or lists / tuples of Python numbers of the core
+shape, with options of the exact types and valid values: the caller then runs the general
+path. Core errors are raised as the general path's, before relocation.
+"""
+
+from typing import Any, Literal
+
+import numpy as np
+from numpy.typing import NDArray
+
+def quat2(op: Literal[0, 1, 2], p: object, q: object) -> Any | None:
+    """``multiply`` (0), ``dot`` (1), ``angle_between`` (2)."""
+
+def quat1(op: Literal[0, 1, 2, 3, 4, 5], q: object, flag: object) -> Any | None:
+    """``conjugate`` (0), ``inverse`` (1), ``normalize`` (2), ``magnitude`` (3),
+    ``as_matrix`` (4, ``flag`` homogeneous), ``as_rotvec`` (5, ``flag`` degrees)."""
+
+def as_euler(q: object, seq: object, degrees: object) -> NDArray[np.float64] | None: ...
+def from_euler(seq: object, angles: object, degrees: object) -> NDArray[np.float64] | None: ...
+def from_matrix(m: object) -> NDArray[np.float64] | None: ...
+def from_rotvec(v: object, degrees: object) -> NDArray[np.float64] | None: ...
+def rotate(q: object, v: object, inverse: object) -> NDArray[np.float64] | None: ...
+def pair(op: Literal[0, 1], q0: object, q1: object, t: object, short: bool) -> NDArray[np.float64] | None:
+    """``slerp`` (0) / ``nlerp`` (1) on the short or the oriented path."""
