@@ -62,13 +62,17 @@ browser:
 	fi
 
 # The gates CI runs before the tests (.ci/run): formatting, clippy, ruff, mypy (strict on
-# python/slerp, configured in pyproject.toml).
-lint: $(VENV)/.dev check-tools
+# python/slerp, configured in pyproject.toml), the public signatures as users' type checkers
+# see them (tests/typing, mypy --strict with warn_unused_ignores) and the stubs of the
+# compiled module against the built module (stubtest; it imports the extension, hence build).
+lint: $(VENV)/.dev check-tools build
 	cargo fmt --all -- --check
 	PYO3_PYTHON=$(abspath $(PY)) cargo clippy --all-targets -- -D warnings
 	$(VENV)/bin/ruff check .
 	$(VENV)/bin/ruff format --check .
 	$(VENV)/bin/mypy
+	$(VENV)/bin/mypy tests/typing
+	$(PY) -m mypy.stubtest slerp._core
 
 # The abi3 wheel (one file for every CPython >= 3.10 on this platform) and the sdist, in dist/.
 # tests/test_wheel.py installs such a wheel into a fresh venv with no Rust toolchain on PATH.

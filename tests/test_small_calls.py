@@ -97,8 +97,9 @@ def unitish(draw: Any, core: tuple[int, ...], batch: tuple[int, ...], values: An
                 norms = np.linalg.norm(raw, axis=-1, keepdims=True)
                 return np.where(norms > 1e-3, raw / norms, raw)
         if len(core) == 2:
-            q = np.array([0.1, -0.2, 0.3, 0.9]) + np.resize(raw, 4) * 1e-3
-            m = slerp.as_matrix(slerp.normalize(np.nan_to_num(q)), homogeneous=core == (4, 4))
+            d = np.clip(np.nan_to_num(np.resize(raw, 4)), -1, 1) * 1e-3
+            q = slerp.normalize(np.array([0.1, -0.2, 0.3, 0.9]) + d)
+            m = slerp.as_matrix(q, homogeneous=core == (4, 4))
             return np.broadcast_to(m, batch + core).copy()
     return raw[:n].reshape(batch + core)
 
@@ -126,9 +127,14 @@ def test_fast_path_equals_general_path(name: str, data: Any) -> None:
 def test_float32_takes_the_general_path_and_stays_float32(name: str) -> None:
     f, cores = CALLS[name]
     q = slerp.normalize([0.1, -0.2, 0.3, 0.9])
-    pick = {(4,): q, (3,): np.array([0.3, -0.1, 0.2]), (2,): np.array([0.3, 0.1]),
-            (1,): np.array([0.3]), (3, 3): slerp.as_matrix(q),
-            (4, 4): slerp.as_matrix(q, homogeneous=True)}
+    pick = {
+        (4,): q,
+        (3,): np.array([0.3, -0.1, 0.2]),
+        (2,): np.array([0.3, 0.1]),
+        (1,): np.array([0.3]),
+        (3, 3): slerp.as_matrix(q),
+        (4, 4): slerp.as_matrix(q, homogeneous=True),
+    }
     args = [pick[c] for c in cores]
     r32 = f(*(a.astype(np.float32) for a in args))
     assert np.asarray(r32).dtype == np.float32
@@ -156,7 +162,7 @@ def test_the_fast_path_is_taken_for_float64_arrays_and_lists() -> None:
     [
         lambda q: small.quat2(0, q.astype(np.float32), q),  # float32
         lambda q: small.quat2(0, q, np.stack([q, q])),  # broadcasting
-        lambda q: small.quat1(0, np.stack([q, q])[:, ::1][::2], False),  # a strided view
+        lambda q: small.quat1(0, np.stack([q, q], axis=-1)[:, 0], False),  # a strided view
         lambda q: small.quat1(0, [True, False, False, True], False),  # bools
         lambda q: small.quat1(0, [np.float32(0), 0.0, 0.0, 1.0], False),  # numpy scalars
         lambda q: small.quat1(0, [2**70, 0, 0, 1], False),  # an int beyond i64
@@ -188,8 +194,11 @@ def test_unaligned_arrays_take_the_general_path() -> None:
         (lambda: slerp.inverse([0.0, 0.0, 0.0, 0.0]), slerp.DegenerateError, "q"),
         (lambda: slerp.normalize(np.zeros((2, 4))), slerp.DegenerateError, "q[0]"),
         (lambda: slerp.rotate([0, 0, 0, 2.0], [1.0, 0, 0]), slerp.NotUnitError, "q"),
-        (lambda: slerp.rotate(np.array([[0, 0, 0, 1.0]] * 2), [[1, 0, 0], [np.nan, 0, 0]]),
-         slerp.NonFiniteError, "v[1]"),
+        (
+            lambda: slerp.rotate(np.array([[0, 0, 0, 1.0]] * 2), [[1, 0, 0], [np.nan, 0, 0]]),
+            slerp.NonFiniteError,
+            "v[1]",
+        ),
         (lambda: slerp.as_matrix([np.nan, 0, 0, 1.0]), slerp.NonFiniteError, "q"),
         (lambda: slerp.from_matrix(-np.eye(3)), slerp.DegenerateError, "m"),
         (lambda: slerp.from_euler("z", np.inf), slerp.NonFiniteError, "angles"),

@@ -189,8 +189,10 @@ def test_wheel_is_abi3_and_requires_only_numpy(wheel: Path) -> None:
     assert re.search(r"^slerp\s*=\s*slerp\.__main__:main$", eps, re.M), eps
     assert "slerp/py.typed" in names
     assert "slerp/report/assets/viewer.bundle.js" in names
-    (core,) = [n for n in names if n.startswith("slerp/_core")]
+    (core,) = [n for n in names if n.startswith("slerp/_core") and not n.endswith(".pyi")]
     assert core.endswith(".abi3.so"), core
+    stubs = {"__init__", "f64", "f32", "small"}
+    assert {f"slerp/_core/{s}.pyi" for s in stubs} <= set(names), "the _core stubs"
 
 
 def test_sdist_holds_the_sources_and_licenses(tmp_path: Path) -> None:

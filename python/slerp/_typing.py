@@ -7,8 +7,6 @@ other array_like, so ``mypy`` and pyright know the result's dtype.
 
 from __future__ import annotations
 
-from typing import Union
-
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
@@ -19,7 +17,7 @@ Array32 = NDArray[np.float32]
 #: A float64 array (what a function returns for every other input).
 Array64 = NDArray[np.float64]
 #: A float32 argument that does not decide the dtype (Python numbers do not count).
-Real32 = Union[float, Array32]
+Real32 = float | Array32
 #: The result of a reduction to shape ``(...)``: a numpy scalar for one item, else an array.
-Scalar64 = Union[np.float64, Array64]
-Scalar32 = Union[np.float32, Array32]
+Scalar64 = np.float64 | Array64
+Scalar32 = np.float32 | Array32

@@ -25,7 +25,12 @@ SERIES_TIMES = np.array([0.0, 1.0, 1.5, 3.0, 4.0])
 SERIES_EULER = np.array(
     [[0, 0, 0], [90, 20, 0], [120, 60, -30], [200, 30, 10], [260, 0, 0]], dtype=float
 )
-SERIES_METHODS: tuple[tuple[Method, Placement | None], ...] = (("slerp", None), ("squad", None), ("bezier", "third"), ("bezier", "literal"))
+SERIES_METHODS: tuple[tuple[Method, Placement | None], ...] = (
+    ("slerp", None),
+    ("squad", None),
+    ("bezier", "third"),
+    ("bezier", "literal"),
+)
 
 
 @dataclass

@@ -23,8 +23,6 @@ from typing import Any, Literal, overload
 import numpy as np
 from numpy.typing import NDArray
 
-from slerp._core import small as _small
-from slerp._typing import Array32, Array64, ArrayLike, Real32
 from slerp._array import (
     Batch,
     as_real_array,
@@ -35,6 +33,8 @@ from slerp._array import (
     relocate,
     result_dtype,
 )
+from slerp._core import small as _small
+from slerp._typing import Array32, Array64, ArrayLike, Real32
 from slerp.convert import _seq
 from slerp.errors import InvalidArgumentError, SlerpError
 from slerp.options import PATHS, Path
@@ -310,9 +310,7 @@ def slerp_nd(p0: ArrayLike, p1: ArrayLike, t: ArrayLike) -> Any:
 
 
 @overload
-def lin_euler(
-    e0: Array32, e1: Array32, t: Real32, seq: str, degrees: bool = False
-) -> Array32: ...
+def lin_euler(e0: Array32, e1: Array32, t: Real32, seq: str, degrees: bool = False) -> Array32: ...
 @overload
 def lin_euler(
     e0: ArrayLike, e1: ArrayLike, t: ArrayLike, seq: str, degrees: bool = False

@@ -25,7 +25,6 @@ from typing import Any
 
 import numpy as np
 
-from slerp._core import small as _small
 from slerp._array import (
     F64,
     Batch,
@@ -37,6 +36,7 @@ from slerp._array import (
     relocate,
     result_dtype,
 )
+from slerp._core import small as _small
 from slerp.errors import DegenerateError, InvalidArgumentError, SlerpError
 from slerp.options import FORWARD_AXES, ForwardAxis
 

@@ -7,7 +7,7 @@ broadcast and flattened, writes ``out`` and returns None; bad values raise the e
 below (``slerp.errors`` re-exports them).
 """
 
-from typing import Final
+from typing import Final, final
 
 import numpy as np
 from numpy.typing import NDArray
@@ -17,6 +17,27 @@ from slerp.options import Extrapolate, Method, Placement
 from . import f32 as f32
 from . import f64 as f64
 from . import small as small
+
+__all__ = [
+    "DegenerateError",
+    "InvalidArgumentError",
+    "NonFiniteError",
+    "NotUnitError",
+    "SlerpError",
+    "TimesError",
+    "Track",
+    "UNIT_TOL_F32",
+    "UNIT_TOL_F64",
+    "__version__",
+    "allocate_frames",
+    "f32",
+    "f64",
+    "get_threads",
+    "local_speed",
+    "set_threads",
+    "simd_level",
+    "small",
+]
 
 __version__: Final[str]
 UNIT_TOL_F64: Final[float]
@@ -55,6 +76,7 @@ def allocate_frames(keys: NDArray[np.float64], total: int) -> list[int]:
 def local_speed(out: NDArray[np.float64], q: NDArray[np.float64], len: int) -> None:
     """V(q_i) along series of ``len`` samples (``q`` (n, 4), ``out`` (n,))."""
 
+@final
 class Track:
     """A frozen core track (float64): keys, method data and extrapolation, built once.
 

@@ -13,6 +13,17 @@ from typing import Any, Literal
 import numpy as np
 from numpy.typing import NDArray
 
+__all__ = [
+    "as_euler",
+    "from_euler",
+    "from_matrix",
+    "from_rotvec",
+    "pair",
+    "quat1",
+    "quat2",
+    "rotate",
+]
+
 def quat2(op: Literal[0, 1, 2], p: object, q: object) -> Any | None:
     """``multiply`` (0), ``dot`` (1), ``angle_between`` (2)."""
 
@@ -25,5 +36,7 @@ def from_euler(seq: object, angles: object, degrees: object) -> NDArray[np.float
 def from_matrix(m: object) -> NDArray[np.float64] | None: ...
 def from_rotvec(v: object, degrees: object) -> NDArray[np.float64] | None: ...
 def rotate(q: object, v: object, inverse: object) -> NDArray[np.float64] | None: ...
-def pair(op: Literal[0, 1], q0: object, q1: object, t: object, short: bool) -> NDArray[np.float64] | None:
+def pair(
+    op: Literal[0, 1], q0: object, q1: object, t: object, short: bool
+) -> NDArray[np.float64] | None:
     """``slerp`` (0) / ``nlerp`` (1) on the short or the oriented path."""

@@ -78,7 +78,9 @@ def interpolate(
     if euler is not None:
         a = common.numbers(q_from, 3, "--from")
         b = common.numbers(q_to, 3, "--to")
-        tr = slerp.Track.from_euler([0.0, 1.0], euler, [a, b], degrees=degrees, method=cast(Method, method))
+        tr = slerp.Track.from_euler(
+            [0.0, 1.0], euler, [a, b], degrees=degrees, method=cast(Method, method)
+        )
     else:
         if method == "lin_euler":
             raise common.Fail("--method lin_euler interpolates Euler angles: give --euler SEQ")

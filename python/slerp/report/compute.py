@@ -193,7 +193,9 @@ def analyse_pair(pair: Pair, methods: list[str]) -> dict[str, float]:
     lq = sl.lerp(pair.q0, pair.q1, tq)
     sq = sl.slerp(pair.q0, pair.q1, tq)
     pair.quarters = {"t": tq, "lerp": lq, "lerp_unit": sl.normalize(lq), "slerp": sq}
-    lparts = np.asarray(sl.angle_between(pair.quarters["lerp_unit"][:-1], pair.quarters["lerp_unit"][1:]))
+    lparts = np.asarray(
+        sl.angle_between(pair.quarters["lerp_unit"][:-1], pair.quarters["lerp_unit"][1:])
+    )
     sparts = np.asarray(sl.angle_between(sq[:-1], sq[1:]))
     chords = np.linalg.norm(np.diff(lq, axis=0), axis=-1)
     for k in range(4):
@@ -272,7 +274,9 @@ def series_tracks(
     out: dict[str, sl.Track] = {}
     for name in methods:
         m, placement, _ = SERIES_METHODS[name]
-        out[name] = sl.Track(times, keys, cast(Method, m), placement=cast("Placement | None", placement))
+        out[name] = sl.Track(
+            times, keys, cast(Method, m), placement=cast("Placement | None", placement)
+        )
     return out
 
 
