@@ -84,8 +84,9 @@ clean:
 	rm -rf $(VENV) target dist python/slerp/_core*.so
 
 # The benchmark against the peers (never part of the tests): installs the peers, runs
-# bench/peers.py and writes bench/RESULTS.md.
+# bench/peers.py, bench/import_time.py and bench/small_calls.py and writes bench/RESULTS.md.
 bench: $(VENV)/.dev build
 	$(PIP) install -q -c requirements/bench.lock -r requirements/bench.lock
 	$(PY) bench/peers.py --markdown bench/RESULTS.md
 	$(PY) bench/import_time.py --markdown bench/RESULTS.md
+	$(PY) bench/small_calls.py --markdown bench/RESULTS.md
