@@ -24,6 +24,7 @@ from slerp._array import (
 from slerp._core import small as _small
 from slerp._typing import Array32, Array64, ArrayLike, Real32
 from slerp.errors import InvalidArgumentError, SlerpError
+from slerp.options import AxesSeq, EulerSeq
 
 __all__ = [
     "as_axis_angle",
@@ -59,10 +60,10 @@ def _seq(seq: Any) -> str:
 
 
 @overload
-def from_euler(seq: str, angles: Array32, degrees: bool = False) -> Array32: ...
+def from_euler(seq: AxesSeq, angles: Array32, degrees: bool = False) -> Array32: ...
 @overload
-def from_euler(seq: str, angles: ArrayLike, degrees: bool = False) -> Array64: ...
-def from_euler(seq: str, angles: ArrayLike, degrees: bool = False) -> Any:
+def from_euler(seq: AxesSeq, angles: ArrayLike, degrees: bool = False) -> Array64: ...
+def from_euler(seq: AxesSeq, angles: ArrayLike, degrees: bool = False) -> Any:
     """Unit quaternions from Euler angles about 1, 2 or 3 axes.
 
     Parameters
@@ -130,10 +131,10 @@ def from_euler(seq: str, angles: ArrayLike, degrees: bool = False) -> Any:
 
 
 @overload
-def as_euler(q: Array32, seq: str, degrees: bool = False) -> Array32: ...
+def as_euler(q: Array32, seq: EulerSeq, degrees: bool = False) -> Array32: ...
 @overload
-def as_euler(q: ArrayLike, seq: str, degrees: bool = False) -> Array64: ...
-def as_euler(q: ArrayLike, seq: str, degrees: bool = False) -> Any:
+def as_euler(q: ArrayLike, seq: EulerSeq, degrees: bool = False) -> Array64: ...
+def as_euler(q: ArrayLike, seq: EulerSeq, degrees: bool = False) -> Any:
     """Euler angles of unit quaternions (the direct method of Bernardes & Zwaan, as scipy).
 
     Ranges: first and third angles in [−π, π]; the second in [0, π] for proper sequences and in

@@ -8,13 +8,13 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 import slerp as sl
-from slerp.options import Method, Placement
+from slerp.options import EulerSeq, Method, Placement
 
 if TYPE_CHECKING:  # rich is the `cli` extra: imported only when a table is printed
     from rich.console import Console
 
 #: The built-in pair: a start and an end orientation as intrinsic ZYX Euler angles, degrees.
-SEQ = "ZYX"
+SEQ: EulerSeq = "ZYX"
 E0 = np.array([0.0, 0.0, 0.0])
 E1 = np.array([120.0, 40.0, -30.0])
 TS = np.array([0.0, 0.25, 0.5, 0.75, 1.0])

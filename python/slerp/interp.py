@@ -37,7 +37,7 @@ from slerp._core import small as _small
 from slerp._typing import Array32, Array64, ArrayLike, Real32
 from slerp.convert import _seq
 from slerp.errors import InvalidArgumentError, SlerpError
-from slerp.options import PATHS, Path
+from slerp.options import PATHS, EulerSeq, Path
 
 __all__ = ["lerp", "lin_euler", "lin_mat", "nlerp", "slerp", "slerp_nd"]
 
@@ -310,12 +310,16 @@ def slerp_nd(p0: ArrayLike, p1: ArrayLike, t: ArrayLike) -> Any:
 
 
 @overload
-def lin_euler(e0: Array32, e1: Array32, t: Real32, seq: str, degrees: bool = False) -> Array32: ...
+def lin_euler(
+    e0: Array32, e1: Array32, t: Real32, seq: EulerSeq, degrees: bool = False
+) -> Array32: ...
 @overload
 def lin_euler(
-    e0: ArrayLike, e1: ArrayLike, t: ArrayLike, seq: str, degrees: bool = False
+    e0: ArrayLike, e1: ArrayLike, t: ArrayLike, seq: EulerSeq, degrees: bool = False
 ) -> Array64: ...
-def lin_euler(e0: ArrayLike, e1: ArrayLike, t: ArrayLike, seq: str, degrees: bool = False) -> Any:
+def lin_euler(
+    e0: ArrayLike, e1: ArrayLike, t: ArrayLike, seq: EulerSeq, degrees: bool = False
+) -> Any:
     """The lecture's LinEuler: the component-wise line ``(1−t) e0 + t e1`` of Euler triples.
 
     The simplest scheme, and its speed is not uniform: equal steps of the angles are not equal

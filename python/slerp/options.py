@@ -26,6 +26,10 @@ __all__ = [
     "PLACEMENTS",
     "SAMPLE_BY",
     "SIMPLIFY_METHODS",
+    "EULER_SEQS",
+    "AXES_SEQS",
+    "AxesSeq",
+    "EulerSeq",
     "Extrapolate",
     "ForwardAxis",
     "Method",
@@ -53,6 +57,80 @@ SampleBy = Literal["time", "angle"]
 #: Which body axis :func:`slerp.look_rotation` turns towards ``forward`` (``"-z"``: cameras in
 #: glTF, three.js and OpenGL; ``"+z"``: glTF models).
 ForwardAxis = Literal["-z", "+z"]
+#: A sequence of three Euler axes (:func:`slerp.as_euler`, :func:`slerp.lin_euler`, a
+#: ``"lin_euler"`` track): upper case intrinsic (about the moving axes), lower case extrinsic,
+#: no axis next to itself; proper (``"ZXZ"``) and Tait–Bryan (``"ZYX"``) sequences.
+EulerSeq = Literal[
+    "XYX",
+    "XYZ",
+    "XZX",
+    "XZY",
+    "YXY",
+    "YXZ",
+    "YZX",
+    "YZY",
+    "ZXY",
+    "ZXZ",
+    "ZYX",
+    "ZYZ",
+    "xyx",
+    "xyz",
+    "xzx",
+    "xzy",
+    "yxy",
+    "yxz",
+    "yzx",
+    "yzy",
+    "zxy",
+    "zxz",
+    "zyx",
+    "zyz",
+]
+#: One to three Euler axes (:func:`slerp.from_euler`), with the same rules.
+AxesSeq = Literal[
+    "X",
+    "Y",
+    "Z",
+    "x",
+    "y",
+    "z",
+    "XY",
+    "XZ",
+    "YX",
+    "YZ",
+    "ZX",
+    "ZY",
+    "xy",
+    "xz",
+    "yx",
+    "yz",
+    "zx",
+    "zy",
+    "XYX",
+    "XYZ",
+    "XZX",
+    "XZY",
+    "YXY",
+    "YXZ",
+    "YZX",
+    "YZY",
+    "ZXY",
+    "ZXZ",
+    "ZYX",
+    "ZYZ",
+    "xyx",
+    "xyz",
+    "xzx",
+    "xzy",
+    "yxy",
+    "yxz",
+    "yzx",
+    "yzy",
+    "zxy",
+    "zxz",
+    "zyx",
+    "zyz",
+]
 #: The methods key reduction (simplify) can target.
 SimplifyMethod = Literal["slerp", "squad", "bezier", "nlerp", "step"]
 
@@ -76,3 +154,5 @@ TEXT_FORMATS: tuple[TextFormat, ...] = get_args(TextFormat)
 ANGLE_UNITS: tuple[AngleUnit, ...] = get_args(AngleUnit)
 LENGTH_UNITS: tuple[LengthUnit, ...] = get_args(LengthUnit)
 FORWARD_AXES: tuple[ForwardAxis, ...] = get_args(ForwardAxis)
+EULER_SEQS: tuple[EulerSeq, ...] = get_args(EulerSeq)
+AXES_SEQS: tuple[AxesSeq, ...] = get_args(AxesSeq)

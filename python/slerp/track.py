@@ -14,7 +14,7 @@ import numpy as np
 from slerp import _core
 from slerp._array import as_real_array, check_choice, relocate, result_dtype
 from slerp.errors import InvalidArgumentError, SlerpError
-from slerp.options import Extrapolate, Method, Placement, SampleBy
+from slerp.options import AxesSeq, EulerSeq, Extrapolate, Method, Placement, SampleBy
 
 __all__ = ["METHODS", "Track"]
 
@@ -113,7 +113,7 @@ class Track:
         *,
         extrapolate: Extrapolate = "error",
         placement: Placement | None = None,
-        seq: str | None = None,
+        seq: EulerSeq | None = None,
     ) -> None:
         self._init(times, rotations, method, extrapolate, placement, seq, None)
 
@@ -158,7 +158,7 @@ class Track:
     def from_euler(
         cls,
         times: Any,
-        seq: str,
+        seq: AxesSeq,
         angles: Any,
         degrees: bool = False,
         method: Method = "slerp",
@@ -197,7 +197,7 @@ class Track:
         *,
         extrapolate: Extrapolate = "error",
         placement: Placement | None = None,
-        seq: str | None = None,
+        seq: EulerSeq | None = None,
     ) -> Track:
         """A track from rotation matrices ``(K, 3, 3)`` or ``(K, 4, 4)`` (nearest rotations,
         see :func:`slerp.from_matrix`).

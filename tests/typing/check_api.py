@@ -83,3 +83,12 @@ slerp.Track([0.0, 1.0], [lst, lst], method, extrapolate=extrapolate)
 # --- wrong types ---------------------------------------------------------------------------------
 slerp.slerp(q64, q64, 0.5, out=q32)  # type: ignore[arg-type]
 slerp.as_matrix(q64, homogeneous="yes")  # type: ignore[call-overload]
+
+# --- Euler sequences: three axes for as_euler / lin_euler, one to three for from_euler ------------
+slerp.as_euler(q64, "zxz")
+slerp.from_euler("zx", [0.1, 0.2])
+slerp.lin_euler(v64, v64, 0.5, "XYZ")
+slerp.as_euler(q64, "XYZX")  # type: ignore[call-overload]
+slerp.as_euler(q64, "ZZY")  # type: ignore[call-overload]
+slerp.from_euler("zxY", v64)  # type: ignore[call-overload]
+slerp.as_euler(q64, "z")  # type: ignore[call-overload]

@@ -10,7 +10,7 @@ import numpy as np
 import slerp
 import slerp.io
 from slerp.cli import common
-from slerp.options import METHODS, TEXT_FORMATS, Method
+from slerp.options import METHODS, TEXT_FORMATS, AxesSeq, Method
 
 #: The most steps one call prints (each a line of output).
 MAX_STEPS = 10_000_000
@@ -79,7 +79,7 @@ def interpolate(
         a = common.numbers(q_from, 3, "--from")
         b = common.numbers(q_to, 3, "--to")
         tr = slerp.Track.from_euler(
-            [0.0, 1.0], euler, [a, b], degrees=degrees, method=cast(Method, method)
+            [0.0, 1.0], cast(AxesSeq, euler), [a, b], degrees=degrees, method=cast(Method, method)
         )
     else:
         if method == "lin_euler":

@@ -19,7 +19,7 @@ import numpy as np
 import numpy.typing as npt
 
 import slerp as sl
-from slerp.options import Method, Placement
+from slerp.options import EulerSeq, Method, Placement
 
 #: The two-rotation methods, in the lecture's order: name -> label.
 PAIR_METHODS: dict[str, str] = {
@@ -37,7 +37,7 @@ SERIES_METHODS: dict[str, tuple[str, str | None, str]] = {
     "bezier_literal": ("bezier", "literal", "Bézier (literal)"),
 }
 #: The Euler sequence LinEuler interpolates in.
-SEQ = "ZYX"
+SEQ: EulerSeq = "ZYX"
 #: Samples of t in [0, 1] for the two-rotation measurements (100 equal steps of t).
 PAIR_SAMPLES = 101
 #: Points of t for the angular-speed curves.
