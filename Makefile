@@ -63,7 +63,8 @@ browser:
 
 # The gates CI runs before the tests (.ci/run): formatting, clippy, ruff, mypy (strict on
 # python/slerp, configured in pyproject.toml), the public signatures as users' type checkers
-# see them (tests/typing, mypy --strict with warn_unused_ignores) and the stubs of the
+# see them (tests/typing: mypy --strict with warn_unused_ignores, and pyright, which runs on
+# the system's node) and the stubs of the
 # compiled module against the built module (stubtest; it imports the extension, hence build).
 lint: $(VENV)/.dev check-tools build
 	cargo fmt --all -- --check
@@ -72,6 +73,7 @@ lint: $(VENV)/.dev check-tools build
 	$(VENV)/bin/ruff format --check .
 	$(VENV)/bin/mypy
 	$(VENV)/bin/mypy tests/typing
+	$(VENV)/bin/pyright
 	$(PY) -m mypy.stubtest slerp._core
 
 # The abi3 wheel (one file for every CPython >= 3.10 on this platform) and the sdist, in dist/.

@@ -74,8 +74,12 @@ slerp.look_rotation(v64, forward_axis="+z")
 slerp.look_rotation(v64, forward_axis="z")  # type: ignore[arg-type]
 
 # an option held in a variable: a str is refused, a variable of the Literal type passes
-name = "squad"
-slerp.Track([0.0, 1.0], [lst, lst], name)  # type: ignore[arg-type]
+
+
+def from_user(name: str) -> None:
+    slerp.Track([0.0, 1.0], [lst, lst], name)  # type: ignore[arg-type]
+
+
 method: Method = "squad"
 extrapolate: Extrapolate = "clamp"
 slerp.Track([0.0, 1.0], [lst, lst], method, extrapolate=extrapolate)
