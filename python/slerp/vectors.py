@@ -21,7 +21,7 @@ from __future__ import annotations
 
 import math
 import operator
-from typing import Any
+from typing import Any, overload
 
 import numpy as np
 
@@ -37,6 +37,7 @@ from slerp._array import (
     result_dtype,
 )
 from slerp._core import small as _small
+from slerp._typing import Array32, Array64, ArrayLike, Scalar32, Scalar64
 from slerp.errors import DegenerateError, InvalidArgumentError, SlerpError
 from slerp.options import FORWARD_AXES, ForwardAxis
 
@@ -60,7 +61,11 @@ def _vectors(x: Any, name: str) -> np.ndarray:
     return a
 
 
-def rotate(q: Any, v: Any, inverse: bool = False) -> np.ndarray:
+@overload
+def rotate(q: Array32, v: Array32, inverse: bool = False) -> Array32: ...
+@overload
+def rotate(q: ArrayLike, v: ArrayLike, inverse: bool = False) -> Array64: ...
+def rotate(q: ArrayLike, v: ArrayLike, inverse: bool = False) -> Any:
     """Rotate vectors: ``v' = q v q*`` (scipy's ``Rotation.apply``).
 
     Parameters
@@ -117,7 +122,11 @@ def rotate(q: Any, v: Any, inverse: bool = False) -> np.ndarray:
     return res
 
 
-def from_two_vectors(a: Any, b: Any) -> np.ndarray:
+@overload
+def from_two_vectors(a: Array32, b: Array32) -> Array32: ...
+@overload
+def from_two_vectors(a: ArrayLike, b: ArrayLike) -> Array64: ...
+def from_two_vectors(a: ArrayLike, b: ArrayLike) -> Any:
     """The shortest rotation taking the direction of ``a`` to the direction of ``b``.
 
     The rotation about ``a × b`` by the angle between them, equal (as a rotation, to 1e-12)
@@ -172,9 +181,15 @@ def from_two_vectors(a: Any, b: Any) -> np.ndarray:
     return res
 
 
+@overload
+def look_rotation(forward: Array32, up: Array32, forward_axis: ForwardAxis = "-z") -> Array32: ...
+@overload
 def look_rotation(
-    forward: Any, up: Any = (0.0, 1.0, 0.0), forward_axis: ForwardAxis = "-z"
-) -> np.ndarray:
+    forward: ArrayLike, up: ArrayLike = (0.0, 1.0, 0.0), forward_axis: ForwardAxis = "-z"
+) -> Array64: ...
+def look_rotation(
+    forward: ArrayLike, up: ArrayLike = (0.0, 1.0, 0.0), forward_axis: ForwardAxis = "-z"
+) -> Any:
     """The rotation that turns a body axis to ``forward``, with body +y as near ``up`` as it
     can be.
 
@@ -226,7 +241,15 @@ def look_rotation(
     return res
 
 
-def align_vectors(a: Any, b: Any, weights: Any = None) -> tuple[np.ndarray, float]:
+@overload
+def align_vectors(
+    a: Array32, b: Array32, weights: Array32 | None = None
+) -> tuple[Array32, float]: ...
+@overload
+def align_vectors(
+    a: ArrayLike, b: ArrayLike, weights: ArrayLike | None = None
+) -> tuple[Array64, float]: ...
+def align_vectors(a: ArrayLike, b: ArrayLike, weights: ArrayLike | None = None) -> Any:
     """The rotation that best maps the vectors ``b`` onto ``a`` in least squares (Wahba's
     problem), with scipy's ``Rotation.align_vectors`` semantics.
 
@@ -335,7 +358,17 @@ def _axes(axis: Any, nd: int) -> tuple[int, ...]:
     return tuple(sorted(set(out)))
 
 
-def mean(q: Any, weights: Any = None, axis: Any = None) -> np.ndarray:
+@overload
+def mean(
+    q: Array32, weights: Array32 | None = None, axis: int | tuple[int, ...] | None = None
+) -> Array32: ...
+@overload
+def mean(
+    q: ArrayLike, weights: ArrayLike | None = None, axis: int | tuple[int, ...] | None = None
+) -> Array64: ...
+def mean(
+    q: ArrayLike, weights: ArrayLike | None = None, axis: int | tuple[int, ...] | None = None
+) -> Any:
     """The chordal mean of rotations (scipy's ``Rotation.mean``), with the canonical sign.
 
     The rotation ``R`` that minimises ``Σ wᵢ ‖Rᵢ − R‖²_F`` over the rotation matrices:
@@ -427,7 +460,10 @@ def mean(q: Any, weights: Any = None, axis: Any = None) -> np.ndarray:
     return r
 
 
-def random(n: Any = None, rng: Any = None) -> np.ndarray:
+def random(
+    n: int | None = None,
+    rng: int | np.random.Generator | np.random.SeedSequence | None = None,
+) -> Array64:
     """Uniformly distributed random rotations (the Haar measure on SO(3)).
 
     Four independent standard normal numbers, normalised: the 4-D Gaussian is isotropic, so
@@ -473,7 +509,11 @@ def random(n: Any = None, rng: Any = None) -> np.ndarray:
     return out[0] if n is None else out
 
 
-def magnitude(q: Any) -> Any:
+@overload
+def magnitude(q: Array32) -> Scalar32: ...
+@overload
+def magnitude(q: ArrayLike) -> Scalar64: ...
+def magnitude(q: ArrayLike) -> Any:
     """The rotation angle of unit quaternions, in [0, π] (scipy's ``Rotation.magnitude``);
     the same for ``q`` and ``-q``.
 

@@ -71,7 +71,7 @@ track = slerp.Track([0.0, 1.0], [lst, lst])
 track.sample(5, by="angle")
 track.sample(5, by="distance")  # type: ignore[arg-type]
 slerp.look_rotation(v64, forward_axis="+z")
-slerp.look_rotation(v64, forward_axis="z")  # type: ignore[arg-type]
+slerp.look_rotation(v64, forward_axis="z")  # type: ignore[call-overload]
 
 # an option held in a variable: a str is refused, a variable of the Literal type passes
 
@@ -88,7 +88,7 @@ slerp.Track([0.0, 1.0], [lst, lst], method, extrapolate=extrapolate)
 slerp.slerp(q64, q64, 0.5, out=q32)  # type: ignore[arg-type]
 slerp.as_matrix(q64, homogeneous="yes")  # type: ignore[call-overload]
 
-# --- Euler sequences: three axes for as_euler / lin_euler, one to three for from_euler ------------
+# --- Euler sequences: three axes for as_euler / lin_euler, one to three for from_euler
 slerp.as_euler(q64, "zxz")
 slerp.from_euler("zx", [0.1, 0.2])
 slerp.lin_euler(v64, v64, 0.5, "XYZ")
@@ -96,3 +96,16 @@ slerp.as_euler(q64, "XYZX")  # type: ignore[call-overload]
 slerp.as_euler(q64, "ZZY")  # type: ignore[call-overload]
 slerp.from_euler("zxY", v64)  # type: ignore[call-overload]
 slerp.as_euler(q64, "z")  # type: ignore[call-overload]
+
+# --- vectors ---------------------------------------------------------------------------------
+assert_type(slerp.rotate(q64, v64), F64)
+assert_type(slerp.rotate(q32, np.zeros(3, dtype=np.float32), inverse=True), F32)
+assert_type(slerp.from_two_vectors(v64, [0.0, 1.0, 0.0]), F64)
+assert_type(slerp.look_rotation([0.0, 0.0, -1.0]), F64)
+qs = np.stack([q64, q64])
+assert_type(slerp.mean(qs, axis=0), F64)
+assert_type(slerp.random(3, rng=7), F64)
+rot, rssd = slerp.align_vectors([v64], [v64])
+assert_type(rot, F64)
+assert_type(rssd, float)
+slerp.rotate(q64, v64, inverse="yes")  # type: ignore[call-overload]
