@@ -107,7 +107,7 @@ def unitish(draw: Any, core: tuple[int, ...], batch: tuple[int, ...], values: An
 @st.composite
 def case(draw: Any, name: str) -> tuple[np.ndarray, ...]:
     _, cores = CALLS[name]
-    batch = draw(st.sampled_from([(), (1,), (3,), (2, 2)]))
+    batch = draw(st.sampled_from([(), (1,), (3,), (2, 2), (0,)]))
     return tuple(unitish(draw, c, batch, draw(st.sampled_from([FINITE, ANY]))) for c in cores)
 
 

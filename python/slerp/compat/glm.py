@@ -29,11 +29,12 @@ GLM divides by ``sin(acos(x·y)) ≈ 0`` and returns a meaningless quaternion, i
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, overload
 
 import numpy as np
 
 from slerp._array import Batch, as_real_array, check_core, kernels, result_dtype
+from slerp._typing import Array32, Array64, ArrayLike, Real32
 
 __all__ = ["lerp", "mix", "slerp"]
 
@@ -51,7 +52,11 @@ def _run(op: str, x: Any, y: Any, a: Any) -> np.ndarray:
     return np.asarray(b.shaped(out, (4,)))
 
 
-def mix(x: Any, y: Any, a: Any) -> np.ndarray:
+@overload
+def mix(x: Array32, y: Array32, a: Real32) -> Array32: ...
+@overload
+def mix(x: ArrayLike, y: ArrayLike, a: ArrayLike) -> Array64: ...
+def mix(x: ArrayLike, y: ArrayLike, a: ArrayLike) -> Any:
     """GLM ``mix(x, y, a)``: ``(sin((1−a)θ) x + sin(aθ) y) / sin θ``, ``θ = acos(x·y)``.
 
     No sign flip (the long way when ``x·y < 0``); when ``x·y > 1 − ε`` the component-wise
@@ -68,7 +73,11 @@ def mix(x: Any, y: Any, a: Any) -> np.ndarray:
     return _run("mix", x, y, a)
 
 
-def slerp(x: Any, y: Any, a: Any) -> np.ndarray:
+@overload
+def slerp(x: Array32, y: Array32, a: Real32) -> Array32: ...
+@overload
+def slerp(x: ArrayLike, y: ArrayLike, a: ArrayLike) -> Array64: ...
+def slerp(x: ArrayLike, y: ArrayLike, a: ArrayLike) -> Any:
     """GLM ``slerp(x, y, a)``: as :func:`mix`, after negating ``y`` when ``x·y < 0``.
 
     Examples
@@ -81,7 +90,11 @@ def slerp(x: Any, y: Any, a: Any) -> np.ndarray:
     return _run("slerp", x, y, a)
 
 
-def lerp(x: Any, y: Any, a: Any) -> np.ndarray:
+@overload
+def lerp(x: Array32, y: Array32, a: Real32) -> Array32: ...
+@overload
+def lerp(x: ArrayLike, y: ArrayLike, a: ArrayLike) -> Array64: ...
+def lerp(x: ArrayLike, y: ArrayLike, a: ArrayLike) -> Any:
     """GLM ``lerp(x, y, a)``: ``x (1 − a) + y a``, not normalised, no sign flip.
 
     Examples
