@@ -22,6 +22,9 @@ use slerp_core as core;
 use crate::errors::to_py;
 use crate::{flat, flat_mut, items, items_mut, ro, rw};
 
+/// A core kernel from quaternions to quaternions.
+type Unary = fn(&mut [[f64; 4]], &[[f64; 4]]) -> core::Result<()>;
+
 /// Below this many items the call keeps the GIL: releasing it costs more than the work.
 const KEEP_GIL: usize = 4096;
 
@@ -215,7 +218,7 @@ pub fn quat1<'py>(
         0..=2 => {
             let out = new_out(py, batch, &[4]);
             let o = items_mut::<f64, 4>(rw(&out), "out")?;
-            let k: fn(&mut [[f64; 4]], &[[f64; 4]]) -> core::Result<()> = match op {
+            let k: Unary = match op {
                 0 => core::ops::conjugate_into::<f64>,
                 1 => core::ops::inverse_into::<f64>,
                 _ => core::ops::normalize_into::<f64>,
