@@ -42,6 +42,10 @@ __all__ = [
     "Format",
     "LengthUnit",
     "TextFormat",
+    "VECTOR_INTERPOLATIONS",
+    "CHANNEL_PATHS",
+    "VectorInterpolation",
+    "ChannelPath",
 ]
 
 #: How a :class:`slerp.Track` interpolates between keys.
@@ -156,3 +160,12 @@ LENGTH_UNITS: tuple[LengthUnit, ...] = get_args(LengthUnit)
 FORWARD_AXES: tuple[ForwardAxis, ...] = get_args(ForwardAxis)
 EULER_SEQS: tuple[EulerSeq, ...] = get_args(EulerSeq)
 AXES_SEQS: tuple[AxesSeq, ...] = get_args(AxesSeq)
+
+#: How a translation or scale channel of a :class:`slerp.Clip` interpolates (glTF's sampler
+#: interpolations STEP, LINEAR, CUBICSPLINE).
+VectorInterpolation = Literal["step", "linear", "cubicspline"]
+#: The animated paths of a joint.
+ChannelPath = Literal["rotation", "translation", "scale"]
+
+VECTOR_INTERPOLATIONS: tuple[VectorInterpolation, ...] = get_args(VectorInterpolation)
+CHANNEL_PATHS: tuple[ChannelPath, ...] = get_args(ChannelPath)

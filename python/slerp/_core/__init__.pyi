@@ -19,24 +19,34 @@ from . import f64 as f64
 from . import small as small
 
 __all__ = [
+    "Clip",
     "DegenerateError",
     "InvalidArgumentError",
     "NonFiniteError",
     "NotUnitError",
+    "RotChannel",
+    "Skeleton",
     "SlerpError",
     "TimesError",
     "Track",
     "UNIT_TOL_F32",
     "UNIT_TOL_F64",
+    "VecChannel",
     "__version__",
     "allocate_frames",
+    "blend",
     "f32",
     "f64",
+    "forward_kinematics",
     "get_threads",
     "local_speed",
+    "order_joints",
+    "parse_vector_interpolation",
+    "rotation_channel",
     "set_threads",
     "simd_level",
     "small",
+    "vector_channel",
 ]
 
 __version__: Final[str]
@@ -116,3 +126,95 @@ class Track:
     @property
     def controls_b(self) -> NDArray[np.float64]:
         """The second control point of each key (Bézier's b_i), (K, 4)."""
+
+# --- skeletons and clips (crates/slerp-python/src/skeleton.rs) -------------------------------
+
+@final
+class Skeleton:
+    """A frozen core skeleton: joint names, parents (parents first) and rest transforms."""
+
+    def __new__(
+        cls,
+        names: list[str],
+        parents: NDArray[np.int64],
+        translations: NDArray[np.float64] | None = None,
+        rotations: NDArray[np.float64] | None = None,
+        scales: NDArray[np.float64] | None = None,
+    ) -> Skeleton: ...
+    def __len__(self) -> int: ...
+
+@final
+class RotChannel:
+    """A rotation channel of a clip (a core track, or a constant for one key)."""
+
+@final
+class VecChannel:
+    """A translation or scale channel of a clip."""
+
+@final
+class Clip:
+    """A frozen core clip: a skeleton and per joint an optional channel of each path."""
+
+    def __new__(
+        cls,
+        skeleton: Skeleton,
+        name: str,
+        rotations: list[RotChannel | None],
+        translations: list[VecChannel | None],
+        scales: list[VecChannel | None],
+    ) -> Clip: ...
+    @property
+    def start(self) -> float: ...
+    @property
+    def end(self) -> float: ...
+    def sample(
+        self,
+        t: float | NDArray[np.float64],
+        method: str | None = None,
+        extrapolate: str = "clamp",
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+        """Sample all joints at `t` (a Python float: shapes (J, ·); a 1-D float64 array of M
+        times: (M, J, ·)). Returns (rotations, translations, scales)."""
+
+def order_joints(names: list[str], parents: list[int]) -> list[int]:
+    """Stable parents-first order of joints given in any order."""
+
+def rotation_channel(
+    times: NDArray[np.float64],
+    keys: NDArray[np.float64],
+    method: str,
+    placement: str | None = None,
+    seq: str | None = None,
+    in_tangents: NDArray[np.float64] | None = None,
+    out_tangents: NDArray[np.float64] | None = None,
+) -> RotChannel:
+    """A rotation channel: `times` (K,), `keys` (K, 4); K = 1 gives a constant channel."""
+
+def vector_channel(
+    times: NDArray[np.float64],
+    values: NDArray[np.float64],
+    interpolation: str,
+    in_tangents: NDArray[np.float64] | None = None,
+    out_tangents: NDArray[np.float64] | None = None,
+) -> VecChannel:
+    """A translation or scale channel."""
+
+def parse_vector_interpolation(name: str) -> None:
+    """Check that `names` are the option names the core parses (the options test)."""
+
+def forward_kinematics(
+    skeleton: Skeleton,
+    rotations: NDArray[np.float64],
+    translations: NDArray[np.float64],
+    scales: NDArray[np.float64],
+    matrices: bool = False,
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64] | None]:
+    """Forward kinematics of (N, ·) poses: (world_rotations (N, 4), world_positions (N, 3),
+    matrices (N, 16) or None)."""
+
+_Pose = tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]
+
+def blend(
+    a: _Pose, b: _Pose, weight: NDArray[np.float64], mask: NDArray[np.bool_] | None = None
+) -> _Pose:
+    """Blend two (N, ·) poses with N or 1 weights and an optional N- or 1-flag mask."""
