@@ -18,10 +18,9 @@ Throughout, ``Ω`` is the angle between the two unit quaternions seen as vectors
 
 from __future__ import annotations
 
-from typing import Any, Literal, overload
+from typing import Any, overload
 
 import numpy as np
-from numpy.typing import NDArray
 
 from slerp._array import (
     Batch,
@@ -44,26 +43,11 @@ __all__ = ["lerp", "lin_euler", "lin_mat", "nlerp", "slerp", "slerp_nd"]
 _Q = "quaternions in (x, y, z, w) order"
 
 
-_FAST_OPS: dict[str, Literal[0, 1]] = {"slerp": 0, "nlerp": 1}
-
-
-def _one_pair(op: str, q0: Any, q1: Any, t: Any, path: str) -> NDArray[np.float64] | None:
-    """The small-call fast path: float64 arrays (or lists of numbers) ``q0``, ``q1`` of one
-    shape ``(..., 4)`` and a Python number or float64 array of the batch shape for ``t``
-    (checked in Rust, no copies). Returns None for anything else, which then takes the general
-    path."""
-    if path == "short":
-        short = True
-    elif path == "oriented":
-        short = False
-    else:
-        return None
-    try:
-        r: NDArray[np.float64] | None = _small.pair(_FAST_OPS[op], q0, q1, t, short)
-    except SlerpError as e:
-        bs = tuple(np.shape(q0))[:-1]
-        raise relocate(e, bs, {"q0": bs, "q1": bs, "t": np.shape(t)}) from None
-    return r
+def _pair_error(e: SlerpError, q0: Any, t: Any) -> SlerpError:
+    """A core error of the small-call fast path, relocated as the general path does (q0 and
+    q1 share one batch shape there)."""
+    bs = tuple(np.shape(q0))[:-1]
+    return relocate(e, bs, {"q0": bs, "q1": bs, "t": np.shape(t)})
 
 
 def _out(out: Any, b: Batch, inputs: tuple[Any, ...]) -> Any:
@@ -84,11 +68,7 @@ def _out(out: Any, b: Batch, inputs: tuple[Any, ...]) -> Any:
 
 
 def _run_pair(op: str, q0: Any, q1: Any, t: Any, path: str | None, out: Any) -> Any:
-    """slerp / nlerp / lerp: the fast path, else check, broadcast and run the core kernel."""
-    if out is None and path is not None:
-        fast = _one_pair(op, q0, q1, t, path)
-        if fast is not None:
-            return fast
+    """slerp / nlerp / lerp (the general path): check, broadcast and run the core kernel."""
     extra = () if path is None else (check_choice("path", path, PATHS),)
     dt, b = _pair(q0, q1, t)
     fn = getattr(kernels(dt), op)
@@ -178,6 +158,14 @@ def slerp(
     >>> np.degrees(slerp.angle_between(q0, q)).round(9)
     array([ 0., 45., 90.])
     """
+    if out is None and (path == "short" or path == "oriented"):
+        # the small-call fast path (ARCHITECTURE.md): float64 arrays of one shape or lists
+        try:
+            r = _small.pair(0, q0, q1, t, path == "short")
+        except SlerpError as e:
+            raise _pair_error(e, q0, t) from None
+        if r is not None:
+            return r
     return _run_pair("slerp", q0, q1, t, path, out)
 
 
@@ -227,6 +215,14 @@ def nlerp(
     >>> np.degrees(slerp.angle_between([0, 0, 0, 1.0], q)).round(6)
     np.float64(21.598161)
     """
+    if out is None and (path == "short" or path == "oriented"):
+        # the small-call fast path (ARCHITECTURE.md): float64 arrays of one shape or lists
+        try:
+            r = _small.pair(1, q0, q1, t, path == "short")
+        except SlerpError as e:
+            raise _pair_error(e, q0, t) from None
+        if r is not None:
+            return r
     return _run_pair("nlerp", q0, q1, t, path, out)
 
 
