@@ -211,3 +211,32 @@ def test_errors_through_the_fast_path_name_the_argument(
 ) -> None:
     with pytest.raises(error, match="^" + re.escape(where) + " "):
         call()
+
+
+@settings(max_examples=60, deadline=None)
+@given(
+    st.sampled_from([(), (1,), (3,), (2, 2)]),
+    st.lists(FINITE, min_size=16, max_size=16),
+    st.one_of(FINITE, st.integers(-3, 3)),
+    st.sampled_from(["short", "oriented"]),
+)
+def test_slerp_with_scalars_and_time_arrays(
+    batch: tuple[int, ...], raw: list[float], t: float, path: Any
+) -> None:
+    n = int(np.prod(batch))
+    q = np.resize(np.array(raw), (2, n, 4)) + [0, 0, 0, 2]
+    q0, q1 = (slerp.normalize(x).reshape(batch + (4,)) for x in q)
+    ts = np.full(batch, float(t))
+    for f in (slerp.slerp, slerp.nlerp):
+        # a Python number t (the fast path) and a 0-d array t (the general path)
+        same(lambda f=f: f(q0, q1, t, path), lambda f=f: f(strided(q0), q1, np.array(t), path))
+        # a float64 array t of the batch shape (fast) and a strided copy of q0 (general)
+        same(lambda f=f: f(q0, q1, ts, path), lambda f=f: f(strided(q0), q1, ts, path))
+
+
+@given(st.one_of(ANY, st.integers(-720, 720)), st.booleans())
+def test_from_euler_of_one_python_number(angle: float, degrees: bool) -> None:
+    same(
+        lambda: slerp.from_euler("y", angle, degrees=degrees),
+        lambda: slerp.from_euler("y", np.array(angle, dtype=np.float64), degrees=degrees),
+    )
