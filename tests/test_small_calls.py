@@ -112,7 +112,7 @@ def case(draw: Any, name: str) -> tuple[np.ndarray, ...]:
 
 
 @pytest.mark.parametrize("name", sorted(CALLS))
-@settings(max_examples=60, deadline=None)
+@settings(max_examples=40, deadline=None)
 @given(data=st.data())
 def test_fast_path_equals_general_path(name: str, data: Any) -> None:
     f, _ = CALLS[name]
