@@ -87,13 +87,19 @@ browser:
 	fi
 
 # The gates CI runs before the tests (.ci/run): formatting, clippy, ruff, mypy (strict on
-# python/slerp, configured in pyproject.toml).
-lint: $(VENV)/.dev check-tools
+# python/slerp, configured in pyproject.toml), the public signatures as users' type checkers
+# see them (tests/typing: mypy --strict with warn_unused_ignores, and pyright, which runs on
+# the system's node) and the stubs of the
+# compiled module against the built module (stubtest; it imports the extension, hence build).
+lint: $(VENV)/.dev check-tools build
 	cargo fmt --all -- --check
 	PYO3_PYTHON=$(abspath $(PY)) cargo clippy --all-targets -- -D warnings
 	$(VENV)/bin/ruff check .
 	$(VENV)/bin/ruff format --check .
 	$(VENV)/bin/mypy
+	$(VENV)/bin/mypy tests/typing
+	$(VENV)/bin/pyright
+	$(PY) -m mypy.stubtest slerp._core
 
 # The abi3 wheel (one file for every CPython >= 3.10 on this platform) and the sdist, in dist/.
 # tests/test_wheel.py installs such a wheel into a fresh venv with no Rust toolchain on PATH.
@@ -105,11 +111,12 @@ clean:
 	rm -rf $(VENV) target dist python/slerp/_core*.so
 
 # The benchmark against the peers (never part of the tests): installs the peers, runs
-# bench/peers.py, bench/import_time.py and bench/datasets.py (folders of files: jobs 1 / 2 /
-# a Dask LocalCluster) and writes bench/RESULTS.md.
+# bench/peers.py, bench/import_time.py, bench/small_calls.py and bench/datasets.py (folders of
+# files: jobs 1 / 2 / a Dask LocalCluster) and writes bench/RESULTS.md.
 bench: $(VENV)/.dev build
 	$(PIP) install -q -c requirements/bench.lock -r requirements/bench.lock
 	$(PY) bench/peers.py --markdown bench/RESULTS.md
 	$(PY) bench/import_time.py --markdown bench/RESULTS.md
+	$(PY) bench/small_calls.py --markdown bench/RESULTS.md
 	$(PY) bench/skeleton.py --threads 2 --markdown bench/SKELETON.md
 	$(PY) bench/datasets.py --markdown bench/RESULTS.md

@@ -159,9 +159,9 @@ class Clip:
     def __init__(
         self,
         skeleton: Skeleton,
-        rotations: Mapping[str | int, Any] | None = None,
-        translations: Mapping[str | int, Any] | None = None,
-        scales: Mapping[str | int, Any] | None = None,
+        rotations: Mapping[str, Any] | Mapping[int, Any] | Mapping[str | int, Any] | None = None,
+        translations: Mapping[str, Any] | Mapping[int, Any] | Mapping[str | int, Any] | None = None,
+        scales: Mapping[str, Any] | Mapping[int, Any] | Mapping[str | int, Any] | None = None,
         *,
         name: str = "",
     ) -> None:
@@ -349,7 +349,7 @@ class Clip:
             multi = np.unravel_index(int(idx), shape) if shape else ()
             detail = getattr(e, "detail", str(e))
             new = type(e)(f"times[{', '.join(str(int(i)) for i in multi)}] {detail}")
-            new.arg, new.index, new.detail = "times", tuple(int(i) for i in multi), detail
+            new.arg, new.index, new.detail = "times", tuple(int(i) for i in multi), detail  # type: ignore[attr-defined]
             return new
         return e
 

@@ -8,12 +8,13 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 import slerp as sl
+from slerp.options import EulerSeq, Method, Placement
 
 if TYPE_CHECKING:  # rich is the `cli` extra: imported only when a table is printed
     from rich.console import Console
 
 #: The built-in pair: a start and an end orientation as intrinsic ZYX Euler angles, degrees.
-SEQ = "ZYX"
+SEQ: EulerSeq = "ZYX"
 E0 = np.array([0.0, 0.0, 0.0])
 E1 = np.array([120.0, 40.0, -30.0])
 TS = np.array([0.0, 0.25, 0.5, 0.75, 1.0])
@@ -24,7 +25,12 @@ SERIES_TIMES = np.array([0.0, 1.0, 1.5, 3.0, 4.0])
 SERIES_EULER = np.array(
     [[0, 0, 0], [90, 20, 0], [120, 60, -30], [200, 30, 10], [260, 0, 0]], dtype=float
 )
-SERIES_METHODS = (("slerp", None), ("squad", None), ("bezier", "third"), ("bezier", "literal"))
+SERIES_METHODS: tuple[tuple[Method, Placement | None], ...] = (
+    ("slerp", None),
+    ("squad", None),
+    ("bezier", "third"),
+    ("bezier", "literal"),
+)
 
 
 @dataclass

@@ -16,7 +16,18 @@ import numpy as np
 from slerp import _core
 from slerp._array import as_real_array, check_choice, core_call, quat_keys, result_dtype
 from slerp.errors import InvalidArgumentError
-from slerp.options import EXTRAPOLATE, METHODS, PLACEMENTS, SAMPLE_BY
+from slerp.options import (
+    EXTRAPOLATE,
+    METHODS,
+    PLACEMENTS,
+    SAMPLE_BY,
+    AxesSeq,
+    EulerSeq,
+    Extrapolate,
+    Method,
+    Placement,
+    SampleBy,
+)
 
 __all__ = ["METHODS", "Track"]
 
@@ -115,15 +126,32 @@ class Track:
         self,
         times: Any,
         rotations: Any,
-        method: str = "slerp",
+        method: Method = "slerp",
         *,
-        extrapolate: str = "error",
-        placement: str | None = None,
-        seq: str | None = None,
+        extrapolate: Extrapolate = "error",
+        placement: Placement | None = None,
+        seq: EulerSeq | None = None,
         in_tangents: Any = None,
         out_tangents: Any = None,
-        _angles: np.ndarray | None = None,
     ) -> None:
+        self._init(
+            times, rotations, method, extrapolate, placement, seq, None, in_tangents, out_tangents
+        )
+
+    def _init(
+        self,
+        times: Any,
+        rotations: Any,
+        method: str,
+        extrapolate: str,
+        placement: str | None,
+        seq: str | None,
+        angles: np.ndarray | None,
+        in_tangents: Any = None,
+        out_tangents: Any = None,
+    ) -> None:
+        """The constructor's body; ``angles`` (K, 3), radians: the key angles of a
+        ``"lin_euler"`` track as given (:meth:`from_euler`), not derived from the keys."""
         t = _times(times)
         k = quat_keys(rotations, "rotations", t.shape[0])
         check_choice("method", method, METHODS)
@@ -154,7 +182,7 @@ class Track:
         self._dtype = result_dtype(*arrays)
         own = {n: t.shape for n in ("times", "rotations", "angles", "in_tangents", "out_tangents")}
         self._core = core_call(
-            _core.Track, t, k, method, extrapolate, placement, seq, _angles, *tangents, own=own
+            _core.Track, t, k, method, extrapolate, placement, seq, angles, *tangents, own=own
         )
         self._times = t
         self._times.flags.writeable = False
@@ -177,13 +205,13 @@ class Track:
     def from_euler(
         cls,
         times: Any,
-        seq: str,
+        seq: AxesSeq,
         angles: Any,
         degrees: bool = False,
-        method: str = "slerp",
+        method: Method = "slerp",
         *,
-        extrapolate: str = "error",
-        placement: str | None = None,
+        extrapolate: Extrapolate = "error",
+        placement: Placement | None = None,
     ) -> Track:
         """A track from Euler angles ``(K, 3)`` in sequence ``seq`` (see
         :func:`slerp.from_euler`). With ``method="lin_euler"`` the given angles themselves are
@@ -202,9 +230,9 @@ class Track:
         a = np.asarray(angles, dtype=np.float64)
         ang = np.ascontiguousarray(np.radians(a) if degrees else a).reshape(-1, 3)
         if method == "lin_euler":
-            return cls(
-                times, q, method, extrapolate=extrapolate, placement=placement, seq=seq, _angles=ang
-            )
+            tr = cls.__new__(cls)
+            tr._init(times, q, method, extrapolate, placement, seq, ang)
+            return tr
         return cls(times, q, method, extrapolate=extrapolate, placement=placement)
 
     @classmethod
@@ -212,11 +240,11 @@ class Track:
         cls,
         times: Any,
         m: Any,
-        method: str = "slerp",
+        method: Method = "slerp",
         *,
-        extrapolate: str = "error",
-        placement: str | None = None,
-        seq: str | None = None,
+        extrapolate: Extrapolate = "error",
+        placement: Placement | None = None,
+        seq: EulerSeq | None = None,
     ) -> Track:
         """A track from rotation matrices ``(K, 3, 3)`` or ``(K, 4, 4)`` (nearest rotations,
         see :func:`slerp.from_matrix`).
@@ -329,7 +357,7 @@ class Track:
         assert a is not None
         return a
 
-    def sample(self, n: int, by: str = "time") -> tuple[np.ndarray, np.ndarray]:
+    def sample(self, n: int, by: SampleBy = "time") -> tuple[np.ndarray, np.ndarray]:
         """``n`` frames from the first key time to the last: ``(times, rotations)``.
 
         ``by="time"``: uniform in time. ``by="angle"``: the lecture's reparametrization —
