@@ -30,6 +30,7 @@ __all__ = [
     "TimesError",
     "Track",
     "UNIT_TOL_F32",
+    "OPTION_NAMES",
     "UNIT_TOL_F64",
     "VecChannel",
     "__version__",
@@ -50,6 +51,8 @@ __all__ = [
 ]
 
 __version__: Final[str]
+#: The names each option's core parser accepts (checked against slerp.options by a test).
+OPTION_NAMES: Final[dict[str, tuple[str, ...]]]
 UNIT_TOL_F64: Final[float]
 UNIT_TOL_F32: Final[float]
 
@@ -103,6 +106,8 @@ class Track:
         placement: Placement | None = None,
         seq: str | None = None,
         euler: NDArray[np.float64] | None = None,
+        in_tangents: NDArray[np.float64] | None = None,
+        out_tangents: NDArray[np.float64] | None = None,
     ) -> Track: ...
     def eval(self, out: NDArray[np.float64], t: NDArray[np.float64]) -> None:
         """Rotations (n, 4) at the times ``t`` (n,)."""
@@ -116,8 +121,12 @@ class Track:
         """Angular velocity (n, 3) and, when ``alpha`` is given, acceleration at ``t``."""
 
     @property
+    def times(self) -> NDArray[np.float64]:
+        """The key times (K,)."""
+
+    @property
     def keys(self) -> NDArray[np.float64]:
-        """The sign-aligned keys (K, 4)."""
+        """The keys (K, 4): sign-aligned, except for ``"cubicspline"`` (as given)."""
 
     @property
     def controls_a(self) -> NDArray[np.float64]:
