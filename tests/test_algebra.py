@@ -91,6 +91,20 @@ def test_power_double_angle(q, t):
     assert np.allclose(slerp.multiply(a, a), slerp.power(q, 2 * t), atol=1e-13)
 
 
+@pytest.mark.parametrize(
+    "v", [(5e-324, 1e-323, 0.0), (1e-310, 3e-310, -2e-310), (5e-324, 0.0, 0.0), (1e-200, 1e-200, 0)]
+)
+def test_power_of_a_subnormal_vector_part_near_minus_one(v):
+    # q = (v, -1): the half-power is the pure quaternion along v; the axis must be unit even
+    # when v's components are subnormal (they were divided by their rounded norm before)
+    q = np.array([*v, -1.0])
+    h = slerp.power(q, 0.5)
+    assert np.allclose(slerp.multiply(h, h), q, atol=1e-14)
+    u = np.array(v) * 2.0**600
+    assert np.allclose(h[:3], u / np.linalg.norm(u), atol=1e-15)
+    assert abs(np.linalg.norm(slerp.log(q)[:3]) - np.pi) < 1e-15
+
+
 @SET
 @given(unit_quaternions(), unit_quaternions())
 def test_angle_between_matches_scipy(p, q):
