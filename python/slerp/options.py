@@ -40,6 +40,8 @@ __all__ = [
     "TextFormat",
     "VECTOR_INTERPOLATIONS",
     "CHANNEL_PATHS",
+    "BVH_UNITS",
+    "BvhUnit",
     "VectorInterpolation",
     "ChannelPath",
 ]
@@ -87,5 +89,10 @@ VectorInterpolation = Literal["step", "linear", "cubicspline"]
 #: The animated paths of a joint.
 ChannelPath = Literal["rotation", "translation", "scale"]
 
+#: The named length units of a BVH file (its unit is not in the file): centimetres (what most
+#: exporters write, the default), metres, inches; a number instead is metres per BVH unit.
+BvhUnit = Literal["cm", "m", "in"]
+
 VECTOR_INTERPOLATIONS: tuple[VectorInterpolation, ...] = get_args(VectorInterpolation)
+BVH_UNITS: tuple[BvhUnit, ...] = get_args(BvhUnit)
 CHANNEL_PATHS: tuple[ChannelPath, ...] = get_args(ChannelPath)

@@ -54,8 +54,10 @@ from slerp.io._model import (
     FormatWarning,
     PositionTrack,
     RotationTrack,
+    VectorTrack,
     as_path,
 )
+from slerp.io._units import DEFAULT_BVH_UNIT
 from slerp.options import FORMATS, TEXT_FORMATS
 
 __all__ = [
@@ -69,6 +71,7 @@ __all__ = [
     "FormatWarning",
     "PositionTrack",
     "RotationTrack",
+    "VectorTrack",
     "dumps",
     "encode",
     "format_of",
@@ -158,6 +161,7 @@ def encode(
     tracks: list[RotationTrack] | None = None,
     euler: str | None = None,
     degrees: bool = True,
+    bvh_unit: Any = DEFAULT_BVH_UNIT,
 ) -> list[tuple[Path, bytes]]:
     """The files (path, bytes) that :func:`write` would write, without writing them."""
     out = as_path(path)
@@ -171,7 +175,7 @@ def encode(
             raise FormatError(
                 "glTF stores quaternions; euler= applies to BVH, CSV and JSON outputs"
             )
-        return _gltf_write.write(doc, out, fmt, tracks=tracks, protect=protect)
+        return _gltf_write.write(doc, out, fmt, tracks=tracks, protect=protect, bvh_unit=bvh_unit)
     if fmt == "bvh":
         return [(out, _bvh.write(doc, out, tracks=tracks, euler=euler))]
     if fmt == "csv":
@@ -217,6 +221,7 @@ def write(
     tracks: list[RotationTrack] | None = None,
     euler: str | None = None,
     degrees: bool = True,
+    bvh_unit: Any = DEFAULT_BVH_UNIT,
 ) -> list[Path]:
     """Write a document (or a list of tracks) to ``path``, atomically.
 
@@ -235,13 +240,25 @@ def write(
         CSV / JSON: write Euler angles in this sequence instead of quaternions.
     degrees : bool
         Euler angles in degrees (default) or radians (CSV / JSON).
+    bvh_unit : {"cm", "m", "in"} or float
+        The length unit of a BVH, for conversions between BVH and glTF (metres): default
+        ``"cm"``; a number is metres per BVH unit (:mod:`slerp.io._units`). A glTF written from
+        a BVH states it in ``asset.extras.slerp.bvh_unit``.
 
     Returns
     -------
     list of Path
         The files written (a .gltf may come with its .bin).
     """
-    files = encode(path, doc, format=format, tracks=tracks, euler=euler, degrees=degrees)
+    files = encode(
+        path,
+        doc,
+        format=format,
+        tracks=tracks,
+        euler=euler,
+        degrees=degrees,
+        bvh_unit=bvh_unit,
+    )
     with transaction() as tx:
         for k, (p, data) in enumerate(files):
             if k:  # a companion (a .bin, an image) may live in a sub-folder of the output's

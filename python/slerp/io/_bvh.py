@@ -50,6 +50,7 @@ from slerp.io._model import (
     RotationTrack,
     unique_names,
 )
+from slerp.skeleton import Skeleton
 
 _TOKEN = re.compile(r"\S+")
 #: a character that a plain ASCII number or whitespace does not have (then each value is
@@ -66,6 +67,7 @@ class Joint:
     channels: list[str]
     col: int  # first column of this joint in the rows
     channels_line: int  # 0-based line index of its CHANNELS line (-1: none)
+    offset: tuple[float, float, float] = (0.0, 0.0, 0.0)
 
     def rotation_cols(self) -> list[int]:
         return [self.col + k for k, c in enumerate(self.channels) if c.lower().endswith("rotation")]
@@ -149,6 +151,7 @@ def parse(path: Path, data: bytes) -> tuple[Document, BvhSource]:
     if motion_line is None:
         raise err("no MOTION section (the file is truncated?)", len(lines) - 1)
     joints: list[Joint] = []
+    layout: list[tuple[str, int, tuple[float, ...] | None]] = []  # joints and End Sites, in order
     pos = 1
     col = 0
 
@@ -189,7 +192,7 @@ def parse(path: Path, data: bytes) -> tuple[Document, BvhSource]:
         pos += len([r for r in rest if r != "{"])
         need("{")
         _, oli, _ = need("OFFSET")
-        numbers(3, "OFFSET", oli)
+        offset = numbers(3, "OFFSET", oli)
         channels: list[str] = []
         cli = -1
         if pos < len(toks) and toks[pos][0].upper() == "CHANNELS":
@@ -208,7 +211,8 @@ def parse(path: Path, data: bytes) -> tuple[Document, BvhSource]:
                 if c.lower() not in {f"{a}{k}" for a in "xyz" for k in ("rotation", "position")}:
                     raise err(f"unknown channel {c!r} of joint {name!r}", cli)
         me = len(joints)
-        joints.append(Joint(name, parent, channels, col, cli))
+        joints.append(Joint(name, parent, channels, col, cli, tuple(offset)))
+        layout.append(("joint", me, None))
         col += len(channels)
         rot = [c for c in channels if c.lower().endswith("rotation")]
         if rot and (len(rot) != 3 or len({c[0].lower() for c in rot}) != 3):
@@ -230,7 +234,7 @@ def parse(path: Path, data: bytes) -> tuple[Document, BvhSource]:
                 pos += 2  # End Site
                 need("{")
                 _, oli, _ = need("OFFSET")
-                numbers(3, "OFFSET", oli)
+                layout.append(("end", me, tuple(numbers(3, "OFFSET", oli))))
                 need("}")
             else:
                 raise err(f"unexpected {toks[pos][0]!r} in joint {name!r}", toks[pos][1])
@@ -336,6 +340,7 @@ def parse(path: Path, data: bytes) -> tuple[Document, BvhSource]:
     times = np.arange(len(rows), dtype=np.float64) * ft
     tracks, positions = [], []
     names = unique_names([j.name for j in joints])
+    skeleton = _skeleton(path, joints, names, layout)
     for ji, (j, name) in enumerate(zip(joints, names)):
         rc = j.rotation_cols()
         if rc:
@@ -348,7 +353,7 @@ def parse(path: Path, data: bytes) -> tuple[Document, BvhSource]:
                 method="slerp",
                 target=j.name,
                 seq=seq,
-                source={"bvh_src": src, "joint": ji},
+                source={"bvh_src": src, "joint": ji, "skeleton_joint": name},
             )
             tr._remember()
             tracks.append(tr)
@@ -359,7 +364,7 @@ def parse(path: Path, data: bytes) -> tuple[Document, BvhSource]:
                 times=times,
                 values=values[:, pc],
                 channels=tuple(j.channels[c - j.col] for c in pc),
-                source={"bvh_src": src, "joint": ji},
+                source={"bvh_src": src, "joint": ji, "skeleton_joint": name},
             )
             pt._remember()
             positions.append(pt)
@@ -371,8 +376,43 @@ def parse(path: Path, data: bytes) -> tuple[Document, BvhSource]:
         positions=positions,
         warnings=doc_warnings,
         source=src,
+        skeleton=skeleton,
     )
     return doc, src
+
+
+def _skeleton(path: Path, joints: list[Joint], names: list[str], layout: list) -> Skeleton:
+    """The BVH hierarchy as a :class:`slerp.Skeleton`, in file order: each joint with its
+    ``OFFSET`` as rest translation, each End Site a leaf joint named ``<parent>_end`` (``_2``,
+    ``_3`` … where that name is taken)."""
+    taken = set(names)
+    sk_names: list[str] = []
+    parents: list[int] = []
+    offsets: list[tuple[float, ...]] = []
+    where: dict[int, int] = {}
+    for kind, ji, off in layout:
+        if kind == "joint":
+            j = joints[ji]
+            where[ji] = len(sk_names)
+            sk_names.append(names[ji])
+            parents.append(-1 if j.parent is None else where[j.parent])
+            offsets.append(j.offset)
+            continue
+        base = f"{names[ji]}_end"
+        cand, k = base, 1
+        while cand in taken:
+            k += 1
+            cand = f"{base}_{k}"
+        taken.add(cand)
+        sk_names.append(cand)
+        parents.append(where[ji])
+        offsets.append(off)
+    off = np.array(offsets, dtype=np.float64)
+    bad = ~np.isfinite(off).all(axis=1)
+    if bad.any():
+        k = int(np.argmax(bad))
+        raise FormatError(f"the OFFSET of {sk_names[k]!r} is not finite ({off[k].tolist()})", path)
+    return Skeleton(sk_names, np.array(parents, dtype=np.int64), off)
 
 
 def _channel_name(joints: list[Joint], c: int) -> str:

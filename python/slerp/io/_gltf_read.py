@@ -41,8 +41,17 @@ from typing import Any
 
 import numpy as np
 
+from slerp.errors import SlerpError
 from slerp.io._files import check_uri, load_json, read_regular, uri_problem
-from slerp.io._model import Document, FormatError, RotationTrack, normalise_keys, unique_names
+from slerp.io._model import (
+    Document,
+    FormatError,
+    RotationTrack,
+    VectorTrack,
+    normalise_keys,
+    unique_names,
+)
+from slerp.skeleton import Skeleton
 
 GLB_MAGIC = 0x46546C67
 CHUNK_JSON = 0x4E4F534A
@@ -83,6 +92,10 @@ TOP_ARRAYS = (
 NCOMP = {"SCALAR": 1, "VEC2": 2, "VEC3": 3, "VEC4": 4, "MAT2": 4, "MAT3": 9, "MAT4": 16}
 #: glTF interpolation names → slerp method names
 INTERPOLATIONS = {"LINEAR": "slerp", "STEP": "step", "CUBICSPLINE": "cubicspline"}
+#: glTF sampler interpolations → :class:`slerp.Channel` interpolations (translation, scale)
+VECTOR_INTERPOLATIONS = {"LINEAR": "linear", "STEP": "step", "CUBICSPLINE": "cubicspline"}
+#: the vector paths a clip holds
+VECTOR_PATHS = ("translation", "scale")
 #: normalised integer decode: divisor, and whether the result is clamped at -1 (signed)
 NORMALIZED = {
     5120: (127.0, True),
@@ -642,6 +655,9 @@ def read(src: GltfSource, fmt: str) -> Document:
     anims = src.items("animations")
     tracks: list[RotationTrack] = []
     names: list[str] = []
+    vectors: list[VectorTrack] = []
+    vnames: list[str] = []
+    anim_names: list[str] = []
     time_cache: dict[int, Any] = {}
     for ai, anim in enumerate(anims):
         aw = f"animations[{ai}]"
@@ -675,15 +691,20 @@ def read(src: GltfSource, fmt: str) -> Document:
         if aname is not None and not isinstance(aname, str):
             raise src.err(f"name must be a string, got {_short(aname)}", aw + ".name")
         aname = aname or f"animation {ai}"
+        anim_names.append(aname)
         for ci, ch in enumerate(channels):
             cw = f"{aw}.channels[{ci}]"
             if not isinstance(ch, dict) or not isinstance(ch.get("target"), dict):
                 raise src.err("must be an object with a target", cw)
             tgt = ch["target"]
-            if tgt.get("path") != "rotation" or tgt.get("node") is None:
-                continue
+            if tgt.get("node") is None or tgt.get("path") not in ("rotation", *VECTOR_PATHS):
+                continue  # weights, KHR_animation_pointer: carried untouched
             node = tgt["node"]
             nd = src.item("nodes", node, cw + ".target.node")
+            if tgt["path"] in VECTOR_PATHS:
+                vectors.append(_vector_track(src, anim, ai, ci, ch, node, times, tprobs, aname))
+                vnames.append(vectors[-1].name if len(anims) < 2 else f"{aname}/{vectors[-1].name}")
+                continue
             si = ch.get("sampler")
             if not isinstance(si, int) or not 0 <= si < len(samplers):
                 raise src.err(
@@ -767,4 +788,217 @@ def read(src: GltfSource, fmt: str) -> Document:
     for tr, n in zip(tracks, unique_names(names)):
         tr.name = n
         tr._remember()
-    return Document(tracks=tracks, format=fmt, path=src.path, source=src)
+    for vt, n in zip(vectors, unique_names(vnames)):
+        vt.name = n
+    skeleton, joint_names = gltf_skeleton(
+        src,
+        [tr.source["gltf"][3] for tr in tracks] + [vt.source["node"] for vt in vectors],
+    )
+    for tr in [*tracks, *vectors]:
+        node = tr.source["gltf"][3] if "gltf" in tr.source else tr.source["node"]
+        tr.source["skeleton_joint"] = joint_names[node]
+    return Document(
+        tracks=tracks,
+        format=fmt,
+        path=src.path,
+        source=src,
+        skeleton=skeleton,
+        vectors=vectors,
+        animations=anim_names,
+    )
+
+
+def _vector_track(
+    src: GltfSource,
+    anim: dict,
+    ai: int,
+    ci: int,
+    ch: dict,
+    node: int,
+    times: dict[int, np.ndarray | None],
+    tprobs: dict[int, _Problems],
+    aname: str,
+) -> VectorTrack:
+    """The translation or scale channel ``ci`` of animation ``ai`` (checked: VEC3, FLOAT or a
+    normalised integer type, as many keys as times, three per time for CUBICSPLINE, finite)."""
+    aw = f"animations[{ai}]"
+    cw = f"{aw}.channels[{ci}]"
+    samplers = anim.get("samplers", [])
+    si = ch.get("sampler")
+    if not _is_int(si) or not 0 <= si < len(samplers):
+        raise src.err(f"sampler {si!r} does not exist (the animation has {len(samplers)})", cw)
+    s = samplers[si]
+    sw = f"{aw}.samplers[{si}]"
+    path = ch["target"]["path"]
+    interp = s.get("interpolation", "LINEAR")
+    t = times[si]
+    if t is None:
+        raise src.err(_join(tprobs[si].items) or "the input times are unreadable", sw)
+    out = s.get("output")
+    try:
+        raw, a = src.accessor_raw(out, sw + ".output")
+    except FormatError as e:
+        raise src.err(f"output: {e.detail}", sw) from None
+    name = f"output accessor {out}"
+    ct = a.get("componentType")
+    if a.get("type") != "VEC3":
+        raise src.err(f"{name} must be VEC3 for a {path}, is {a.get('type')}", sw)
+    if ct == 5126:
+        vals = raw.astype(np.float64)
+    elif ct in NORMALIZED and a.get("normalized", False):
+        vals = decode_normalized(raw, ct)
+    else:
+        raise src.err(
+            f"{name}: {COMPONENT_NAMES.get(ct, ct)} {path}s must be FLOAT or normalized", sw
+        )
+    per = 3 if interp == "CUBICSPLINE" else 1
+    if interp == "CUBICSPLINE" and len(t) < 2:
+        raise src.err(f"CUBICSPLINE needs at least 2 keys, the input has {len(t)}", sw)
+    if vals.shape[0] != per * len(t):
+        what = "3 × " if per == 3 else ""
+        raise src.err(
+            f"{name} has {vals.shape[0]} elements, {what}the {len(t)} times need {per * len(t)}",
+            sw,
+        )
+    if not np.isfinite(vals).all():
+        i = int(np.argmax(~np.isfinite(vals).all(axis=1)))
+        raise src.err(f"{name}: element {i} is not finite", sw)
+    nd = src.item("nodes", node, cw + ".target.node")
+    label = nd.get("name")
+    if label is not None and not isinstance(label, str):
+        raise src.err(f"name must be a string, got {_short(label)}", f"nodes[{node}].name")
+    label = label or f"node {node}"
+    a_t = b_t = None
+    v = vals
+    if per == 3:
+        a_t, v, b_t = vals[0::3], vals[1::3], vals[2::3]
+    return VectorTrack(
+        name=label,
+        times=t,
+        values=v,
+        path=path,
+        interpolation=VECTOR_INTERPOLATIONS[interp],
+        target=label,
+        in_tangents=a_t,
+        out_tangents=b_t,
+        animation=aname,
+        source={"gltf_channel": (ai, ci, si), "node": node, "output": out},
+    )
+
+
+def _node_trs(src: GltfSource, i: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Node ``i``'s rest translation, rotation (unit, x y z w) and scale; a ``matrix`` is
+    decomposed (translation, column norms as scales, the sign of a mirroring on x, the
+    rotation of the normalised columns)."""
+    nd = src.item("nodes", i, f"nodes[{i}]")
+    w = f"nodes[{i}]"
+
+    def vec(key: str, n: int, default: list[float]) -> np.ndarray:
+        v = nd.get(key, default)
+        if (
+            not isinstance(v, list)
+            or len(v) != n
+            or not all(isinstance(x, (int, float)) and not isinstance(x, bool) for x in v)
+            or not all(abs(x) <= F32_MAX for x in v)
+        ):
+            raise src.err(
+                f"{key} must be {n} finite float32 numbers, got {_short(v)}", f"{w}.{key}"
+            )
+        return np.array([float(x) for x in v], dtype=np.float64)
+
+    if "matrix" in nd:
+        m = vec("matrix", 16, []).reshape(4, 4).T  # column-major in the file
+        t = m[:3, 3].copy()
+        a = m[:3, :3]
+        s = np.linalg.norm(a, axis=0)
+        if (s == 0).any():
+            raise src.err("matrix has a zero column (a zero scale)", f"{w}.matrix")
+        if np.linalg.det(a) < 0:
+            s[0] = -s[0]
+        rm = a / s
+        from slerp.convert import from_matrix
+
+        try:
+            q = np.asarray(from_matrix(rm), dtype=np.float64)
+        except SlerpError as e:
+            raise src.err(f"matrix is not translation × rotation × scale ({e})", w) from None
+        return t, q, s
+    t = vec("translation", 3, [0.0, 0.0, 0.0])
+    q = vec("rotation", 4, [0.0, 0.0, 0.0, 1.0])
+    n = float(np.linalg.norm(q))
+    if abs(n - 1.0) > 0.00769:
+        raise src.err(f"rotation is not a unit quaternion (norm {n:.6g})", f"{w}.rotation")
+    return t, q / n, vec("scale", 3, [1.0, 1.0, 1.0])
+
+
+def gltf_skeleton(src: GltfSource, animated: list[int]) -> tuple[Skeleton | None, dict[int, str]]:
+    """The skeleton of a glTF: the joints of every skin, the animated nodes and their
+    descendants (the nodes an animation moves, such as a BVH's End Sites), and all their
+    ancestors, ordered parents first (:meth:`slerp.Skeleton.ordered`), with the nodes' rest
+    transforms. Joint names are the node names (``"node 3"`` unnamed), made unique with ``#2``;
+    the map from node index to joint name is returned with it."""
+    nodes = src.items("nodes")
+    parent: dict[int, int] = {}
+    for i, nd in enumerate(nodes):
+        ch = nd.get("children", [])
+        if not isinstance(ch, list):
+            raise src.err("children must be an array", f"nodes[{i}].children")
+        for c in ch:
+            if not _is_int(c) or not 0 <= c < len(nodes):
+                raise src.err(f"child {_short(c)} does not exist", f"nodes[{i}].children")
+            if c in parent:
+                raise src.err(
+                    f"node {c} is a child of nodes {parent[c]} and {i} (a node has one parent)",
+                    f"nodes[{i}].children",
+                )
+            parent[c] = i
+    want: set[int] = set(animated)
+    children: dict[int, list[int]] = {}
+    for c, p in parent.items():
+        children.setdefault(p, []).append(c)
+    stack = list(want)
+    while stack:  # the nodes an animation moves: the animated nodes' descendants
+        for c in children.get(stack.pop(), []):
+            if c not in want:
+                want.add(c)
+                stack.append(c)
+    for k, skin in enumerate(src.items("skins")):
+        js = skin.get("joints", [])
+        if not isinstance(js, list) or not all(_is_int(j) and 0 <= j < len(nodes) for j in js):
+            raise src.err("joints must be an array of node indices", f"skins[{k}].joints")
+        want.update(js)
+    chosen: set[int] = set()
+    for n in want:
+        seen = 0
+        while n not in chosen and seen <= len(nodes):
+            chosen.add(n)
+            seen += 1
+            if n not in parent:
+                break
+            n = parent[n]
+        if seen > len(nodes):
+            raise src.err("the node hierarchy has a cycle", f"nodes[{n}]")
+    if not chosen:
+        return None, {}
+    idx = sorted(chosen)
+    pos = {n: k for k, n in enumerate(idx)}
+    labels = []
+    for n in idx:
+        lab = nodes[n].get("name")
+        if lab is not None and not isinstance(lab, str):
+            raise src.err(f"name must be a string, got {_short(lab)}", f"nodes[{n}].name")
+        labels.append(lab or f"node {n}")
+    labels = unique_names(labels)
+    trs = [_node_trs(src, n) for n in idx]
+    parents = [pos[parent[n]] if n in parent else -1 for n in idx]
+    try:
+        sk, _perm = Skeleton.ordered(
+            labels,
+            np.array(parents, dtype=np.int64),
+            np.array([x[0] for x in trs]),
+            np.array([x[1] for x in trs]),
+            np.array([x[2] for x in trs]),
+        )
+    except SlerpError as e:
+        raise src.err(f"the node hierarchy cannot be a skeleton: {e}", "nodes") from None
+    return sk, {n: labels[pos[n]] for n in idx}

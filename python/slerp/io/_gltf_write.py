@@ -46,9 +46,12 @@ from typing import Any
 import numpy as np
 
 from slerp.io._checks import check_tracks
+from slerp.io._clips import joint_of
 from slerp.io._files import read_regular, uri_problem
 from slerp.io._gltf_read import CHUNK_BIN, CHUNK_JSON, GLB_MAGIC, NORMALIZED, GltfSource
 from slerp.io._model import Document, FormatError, FormatWarning, RotationTrack
+from slerp.io._rig import bvh_translations, hierarchy_nodes
+from slerp.io._units import DEFAULT_BVH_UNIT, describe, metres_per_unit
 
 METHOD_TO_GLTF = {"slerp": "LINEAR", "step": "STEP", "cubicspline": "CUBICSPLINE"}
 #: extensions known to hold no accessor / bufferView / buffer indices beyond those handled here
@@ -289,10 +292,13 @@ def write(
     *,
     tracks: list[RotationTrack] | None = None,
     protect: set[Path] | frozenset = frozenset(),
+    bvh_unit: Any = DEFAULT_BVH_UNIT,
 ) -> list[tuple[Path, bytes]]:
     """The files (path, bytes) that hold ``doc`` as a glTF at ``out`` (``container`` "gltf"
-    or "glb"). ``protect``: files that must not be written (the inputs)."""
+    or "glb"). ``protect``: files that must not be written (the inputs). ``bvh_unit``: the
+    length unit of a BVH document (:mod:`slerp.io._units`)."""
     src = doc.source if isinstance(doc.source, GltfSource) else None
+    hier = src is None and doc.format == "bvh" and doc.skeleton is not None
     tracks = list(doc.tracks if tracks is None else tracks)
     mine = [t for t in tracks if src is not None and t.source.get("gltf_src") is src]
     check_tracks(tracks, "gltf")
@@ -357,6 +363,31 @@ def write(
         if interp != "LINEAR" or "interpolation" in s:
             s["interpolation"] = interp
 
+    def vector_accessors(times: np.ndarray, values: np.ndarray, s: dict) -> None:
+        t32 = np.asarray(times, dtype="<f4")
+        key = t32.tobytes()
+        if key not in in_cache:
+            in_cache[key] = plan.accessor(
+                {
+                    "bufferView": plan.view(key, 0),
+                    "componentType": 5126,
+                    "count": int(t32.shape[0]),
+                    "type": "SCALAR",
+                    "min": [float(t32.min())],
+                    "max": [float(t32.max())],
+                }
+            )
+        v32 = np.ascontiguousarray(values, dtype="<f4")
+        s["input"] = in_cache[key]
+        s["output"] = plan.accessor(
+            {
+                "bufferView": plan.view(v32.tobytes(), 0),
+                "componentType": 5126,
+                "count": int(v32.shape[0]),
+                "type": "VEC3",
+            }
+        )
+
     for t in changed:
         ai, ci, _, _ = t.source["gltf"]
         anim = anims[ai]
@@ -391,13 +422,33 @@ def write(
         scene = scenes[j.get("scene", 0) if isinstance(j.get("scene", 0), int) else 0]
         groups: dict[str, dict] = {}  # one new animation per animation name
         users: dict[tuple[str, int], str] = {}
+        default_group = "slerp"
+        if hier:
+            default_group = doc.path.stem if doc.path is not None else "slerp"
+            by_name = hierarchy_nodes(doc, nodes, scene, metres_per_unit(bvh_unit))
+            j["asset"]["extras"] = {"slerp": {"bvh_unit": describe(bvh_unit)}}
+            for pt in doc.positions:
+                group = default_group
+                if group not in groups:
+                    groups[group] = {"name": group, "channels": [], "samplers": []}
+                    anims.append(groups[group])
+                vs = bvh_translations(doc, pt) * metres_per_unit(bvh_unit)
+                s = {}
+                groups[group]["samplers"].append(s)
+                groups[group]["channels"].append(
+                    {
+                        "sampler": len(groups[group]["samplers"]) - 1,
+                        "target": {"node": by_name[joint_of(pt)], "path": "translation"},
+                    }
+                )
+                vector_accessors(pt.times, vs, s)
         for t in new:
-            group = t.animation or "slerp"
+            group = t.animation or default_group
             if group not in groups:
                 groups[group] = {"name": group, "channels": [], "samplers": []}
                 anims.append(groups[group])
             anim = groups[group]
-            label = t.target or t.name
+            label = (joint_of(t) if hier else None) or t.target or t.name
             if label in by_name:
                 node = by_name[label]
             else:

@@ -31,6 +31,7 @@ __all__ = [
     "FormatWarning",
     "RotationTrack",
     "CubicSplineTrack",
+    "VectorTrack",
 ]
 
 #: Keys whose norm is further than this from 1 are rejected (glTF-Validator's quaternion
@@ -464,6 +465,32 @@ class PositionTrack:
 
 
 @dataclass(eq=False)
+class VectorTrack:
+    """A glTF ``translation`` or ``scale`` channel of a file (the BVH position channels are
+    :class:`PositionTrack`).
+
+    ``values`` (K, 3) float64 as stored (metres for translations); ``interpolation`` is
+    ``"step"``, ``"linear"`` or ``"cubicspline"`` (then with ``in_tangents`` /
+    ``out_tangents``, per second, as stored); ``path`` is ``"translation"`` or ``"scale"``;
+    ``name``, ``target``, ``animation`` and ``source`` as for :class:`RotationTrack`.
+    """
+
+    name: str
+    times: np.ndarray
+    values: np.ndarray
+    path: str
+    interpolation: str = "linear"
+    target: str = ""
+    in_tangents: np.ndarray | None = None
+    out_tangents: np.ndarray | None = None
+    animation: str | None = None
+    source: dict[str, Any] = field(default_factory=dict, repr=False)
+
+    def __len__(self) -> int:
+        return int(self.times.shape[0])
+
+
+@dataclass(eq=False)
 class Document:
     """What :func:`slerp.io.read` returns: the rotation tracks of one file.
 
@@ -480,6 +507,17 @@ class Document:
         BVH only: the position channels (the root translation).
     warnings : list of str
         What the reader found odd (also issued as :class:`FormatWarning`).
+    skeleton : slerp.Skeleton or None
+        The joints the file animates (glTF: skins' joints, animated nodes and their
+        ancestors; BVH: the hierarchy with End Sites), None for CSV / JSON.
+    vectors : list of VectorTrack
+        glTF only: the translation and scale channels.
+    animations : list of str
+        glTF only: every animation's name, in file order (one clip each).
+
+    :attr:`clips` is the document's animations as :class:`slerp.Clip` objects, built from
+    :attr:`tracks`, :attr:`vectors` and :attr:`positions` when asked (one model: a track
+    replaced in :attr:`tracks` is what the clips then hold).
     """
 
     tracks: list[RotationTrack]
@@ -489,6 +527,18 @@ class Document:
     positions: list[PositionTrack] = field(default_factory=list)
     warnings: list[str] = field(default_factory=list)
     source: Any = field(default=None, repr=False)
+    skeleton: Any = None
+    vectors: list[VectorTrack] = field(default_factory=list)
+    animations: list[str] = field(default_factory=list)
+
+    @property
+    def clips(self) -> list[Any]:
+        """The document's clips (:class:`slerp.Clip`), one per animation (glTF: names kept;
+        BVH: one, named after the file), built from the tracks (see
+        :func:`slerp.io._clips.clips_of`)."""
+        from slerp.io._clips import clips_of
+
+        return clips_of(self)
 
     def track(self, name: str) -> RotationTrack:
         """The track called ``name``."""
