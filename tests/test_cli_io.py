@@ -306,7 +306,8 @@ def test_convert_between_formats_and_euler_orders(tmp_path):
 
 def test_convert_gltf_animations_to_bvh_needs_one_grid(tmp_path):
     res = run("convert", FOX, "-o", tmp_path / "f.bvh", ok=False)
-    assert res.exit_code == 1 and "share one frame grid" in res.stderr
+    # the whole document goes by clips (one BVH each); Run's keys are off the 1/24 s grid
+    assert res.exit_code == 1 and "'Run'" in res.stderr and "evenly spaced frame grid" in res.stderr
     run("convert", FOX, "-o", tmp_path / "f.bvh", "--track", "Survey/*", "-q")
     b = sio.read(tmp_path / "f.bvh")
     assert len(b.tracks) == 20 and len(b.tracks[0]) == 83

@@ -453,3 +453,110 @@ def test_bvh_unit_is_checked():
         sio.encode("x.glb", sio.read(CMU), bvh_unit="furlong")
     with pytest.raises(slerp.InvalidArgumentError, match="bvh_unit"):
         sio.encode("x.glb", sio.read(CMU), bvh_unit=-1.0)
+
+
+# --- writers: glTF -> BVH -> glTF, BVH -> glTF -> BVH -----------------------------------------
+
+
+def _bvh_frames(path):
+    b = sio.read(path)
+    return b, np.arange(len(b.tracks[0])) * b.frame_time
+
+
+def _by_name(doc, clip, ts, names):
+    _, pos = slerp.forward_kinematics(doc.skeleton, clip.sample(ts))
+    return pos[:, [doc.skeleton.index(n) for n in names]]
+
+
+@pytest.mark.parametrize(
+    "name", ["khronos/RiggedFigure.glb", "blender_io_roundtrip/03_skinned_cylinder.gltf"]
+)
+def test_gltf_to_bvh_to_gltf_keeps_world_positions(tmp_path, name):
+    from gltf_validator import assert_valid
+
+    g = sio.read(GLTF / name)
+    (clip,) = g.clips
+    scaled = [
+        n
+        for j, n in enumerate(g.skeleton.names)
+        if np.any(
+            np.abs(clip.sample(np.linspace(clip.start, clip.end, 50)).scales[:, j] - 1) > 1e-9
+        )
+    ]
+    out = tmp_path / "o.bvh"
+    if scaled:
+        with pytest.warns(sio.FormatWarning, match="dropped the scales of joint") as rec:
+            sio.write(out, g)
+        assert any(scaled[0] in str(w.message) for w in rec)
+    else:
+        sio.write(out, g)
+    b, ts = _bvh_frames(out)
+    back = tmp_path / "back.glb"
+    sio.write(back, b)
+    assert_valid([back])
+    g2 = sio.read(back)
+    assert [c.name for c in g2.clips] == ["o"]
+    names = [n for n in g.skeleton.names if n in set(b.skeleton.names)]
+    assert set(g.skeleton.names) <= set(b.skeleton.names)
+    # scale excluded: compare the joints with no scaled ancestor (or self)
+    sk = g.skeleton
+
+    def free(n):
+        j = sk.index(n)
+        while j >= 0:
+            if sk.names[j] in scaled:
+                return False
+            j = int(sk.parents[j])
+        return True
+
+    names = [n for n in names if free(n)]
+    assert names
+    ts32 = np.float32(ts).astype(np.float64)
+    want = _by_name(g, clip, ts32, names)
+    got_bvh = _by_name(b, b.clips[0], ts, names) * 0.01
+    got_gltf = _by_name(g2, g2.clips[0], ts32, names)
+    size = max(np.ptp(want.reshape(-1, 3), axis=0).max(), 1e-9)
+    np.testing.assert_allclose(got_bvh, want, rtol=0, atol=1e-6 * size)
+    np.testing.assert_allclose(got_gltf, want, rtol=0, atol=1e-6 * size)
+
+
+def test_gltf_with_several_clips_writes_one_bvh_per_clip(tmp_path):
+    fox = sio.read(GLTF / "khronos" / "Fox.glb")
+    # Run's keys skip 4.8 frames once: no even frame grid, so a BVH of it is refused
+    with pytest.raises(sio.FormatError, match="'Run'.*resample first"):
+        sio.encode(tmp_path / "fox.bvh", fox)
+    with pytest.raises(sio.FormatError, match="no clip named 'Jump'"):
+        sio.encode(tmp_path / "x.bvh", fox, clip="Jump")
+    only = sio.write(tmp_path / "walk.bvh", fox, clip="Walk")
+    assert [p.name for p in only] == ["walk.bvh"]
+    b, ts = _bvh_frames(tmp_path / "walk.bvh")
+    assert b.frame_time == pytest.approx(1 / 24, rel=1e-9)
+    names = list(fox.skeleton.names)
+    want = _by_name(fox, fox.clips[1], ts, names)
+    got = _by_name(b, b.clips[0], ts, names) * 0.01
+    size = np.ptp(want.reshape(-1, 3), axis=0).max()
+    np.testing.assert_allclose(got, want, rtol=0, atol=1e-6 * size)
+    fox.tracks = [t for t in fox.tracks if t.animation != "Run"]
+    fox.vectors = [t for t in fox.vectors if t.animation != "Run"]
+    fox.animations = ["Survey", "Walk"]
+    with pytest.warns(sio.FormatWarning, match="one per clip"):
+        written = sio.write(tmp_path / "fox.bvh", fox)
+    assert [p.name for p in written] == ["fox_Survey.bvh", "fox_Walk.bvh"]
+    assert (tmp_path / "fox_Walk.bvh").read_bytes() == (tmp_path / "walk.bvh").read_bytes()
+
+
+@pytest.mark.parametrize("bvh", [CMU, DATA / "bvh" / "bvh_python_tests" / "test_mocapbank.bvh"])
+def test_bvh_to_gltf_to_bvh_restores_channel_orders(tmp_path, bvh):
+    a = sio.read(bvh)
+    sio.write(tmp_path / "a.gltf", a)
+    sio.write(tmp_path / "b.bvh", sio.read(tmp_path / "a.gltf"))
+    b = sio.read(tmp_path / "b.bvh")
+    assert b.skeleton.names == a.skeleton.names
+    ja, jb = a.source.joints, b.source.joints
+    assert [j.channels for j in ja] == [j.channels for j in jb]
+    ts = np.arange(len(b.tracks[0])) * b.frame_time
+    assert len(ts) == len(a.tracks[0])
+    want = _world(a, a.clips[0], ts)
+    got = _world(b, b.clips[0], ts)
+    size = np.ptp(want.reshape(-1, 3), axis=0).max()
+    np.testing.assert_allclose(got, want, rtol=0, atol=1e-6 * size)

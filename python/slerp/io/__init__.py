@@ -43,7 +43,7 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
-from slerp.io import _bvh, _gltf_read, _gltf_write, _table, paths
+from slerp.io import _bvh, _gltf_read, _gltf_write, _rig, _table, paths
 from slerp.io._atomic import recover, transaction
 from slerp.io._files import read_regular
 from slerp.io._model import (
@@ -57,7 +57,7 @@ from slerp.io._model import (
     VectorTrack,
     as_path,
 )
-from slerp.io._units import DEFAULT_BVH_UNIT
+from slerp.io._units import DEFAULT_BVH_UNIT, describe, metres_per_unit
 from slerp.options import FORMATS, TEXT_FORMATS
 
 __all__ = [
@@ -162,6 +162,7 @@ def encode(
     euler: str | None = None,
     degrees: bool = True,
     bvh_unit: Any = DEFAULT_BVH_UNIT,
+    clip: str | None = None,
 ) -> list[tuple[Path, bytes]]:
     """The files (path, bytes) that :func:`write` would write, without writing them."""
     out = as_path(path)
@@ -177,6 +178,12 @@ def encode(
             )
         return _gltf_write.write(doc, out, fmt, tracks=tracks, protect=protect, bvh_unit=bvh_unit)
     if fmt == "bvh":
+        if _rig.writes_skeleton(doc, tracks):
+            return _rig.write_bvh(
+                doc, out, euler, metres_per_unit(bvh_unit), describe(bvh_unit), clip
+            )
+        if clip is not None:
+            raise FormatError("clip= applies to a glTF document with a skeleton written as BVH")
         return [(out, _bvh.write(doc, out, tracks=tracks, euler=euler))]
     if fmt == "csv":
         return [(out, _table.write_csv(doc, tracks, euler, degrees))]
@@ -222,6 +229,7 @@ def write(
     euler: str | None = None,
     degrees: bool = True,
     bvh_unit: Any = DEFAULT_BVH_UNIT,
+    clip: str | None = None,
 ) -> list[Path]:
     """Write a document (or a list of tracks) to ``path``, atomically.
 
@@ -244,6 +252,14 @@ def write(
         The length unit of a BVH, for conversions between BVH and glTF (metres): default
         ``"cm"``; a number is metres per BVH unit (:mod:`slerp.io._units`). A glTF written from
         a BVH states it in ``asset.extras.slerp.bvh_unit``.
+    clip : str, optional
+        glTF → BVH: write only the clip (animation) of this name. A BVH holds one clip: a
+        glTF document with a joint hierarchy and several animations is otherwise written as
+        one BVH per clip, ``<stem>_<clip name>.bvh``, with a :class:`FormatWarning` saying
+        so (see :mod:`slerp.io._rig` for what the BVH holds: offsets from rest translations,
+        varying translations as position channels, rest rotations folded in, each joint's
+        channel order from its node's ``extras.bvh`` or ``euler`` or ZXY, scale dropped with
+        a warning naming the joints).
 
     Returns
     -------
@@ -258,6 +274,7 @@ def write(
         euler=euler,
         degrees=degrees,
         bvh_unit=bvh_unit,
+        clip=clip,
     )
     with transaction() as tx:
         for k, (p, data) in enumerate(files):

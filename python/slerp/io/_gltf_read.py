@@ -140,6 +140,8 @@ class GltfSource:
     raw: bytes
     glb_bin: bytes | None = None
     glb_extra_chunks: list[tuple[int, bytes]] = field(default_factory=list)
+    #: skeleton joint name → node index (set by :func:`read`)
+    joint_nodes: dict[str, int] = field(default_factory=dict)
     _buffers: dict[int, bytes] = field(default_factory=dict)
 
     def err(self, detail: str, where: str | None = None) -> FormatError:
@@ -794,6 +796,7 @@ def read(src: GltfSource, fmt: str) -> Document:
         src,
         [tr.source["gltf"][3] for tr in tracks] + [vt.source["node"] for vt in vectors],
     )
+    src.joint_nodes = {name: n for n, name in joint_names.items()}
     for tr in [*tracks, *vectors]:
         node = tr.source["gltf"][3] if "gltf" in tr.source else tr.source["node"]
         tr.source["skeleton_joint"] = joint_names[node]

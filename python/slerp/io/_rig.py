@@ -16,9 +16,9 @@ from typing import Any
 import numpy as np
 
 from slerp.io._clips import _bvh_translation, joint_of
-from slerp.io._model import Document, unique_names
+from slerp.io._model import Document, FormatError, FormatWarning, unique_names
 
-__all__ = ["bvh_channels", "bvh_translations", "hierarchy_nodes"]
+__all__ = ["bvh_channels", "bvh_translations", "clip_bvh", "hierarchy_nodes", "write_bvh"]
 
 
 def bvh_channels(doc: Document) -> dict[str, list[str]]:
@@ -64,3 +64,189 @@ def hierarchy_nodes(doc: Document, nodes: list, scene: dict, metres: float) -> d
         else:
             nodes[by_name[sk.names[p]]].setdefault("children", []).append(by_name[name])
     return by_name
+
+
+# --- glTF (a document with a skeleton) -> BVH -----------------------------------------------
+
+#: The channel order of a joint that did not come from a BVH (and no ``euler=`` says): ZXY,
+#: the order most BVH files use (Biovision's own, MotionBuilder's, Blender's default).
+DEFAULT_BVH_ORDER = "ZXY"
+
+
+def _node_extras(doc: Document, joint: str) -> dict:
+    src = doc.source
+    n = getattr(src, "joint_nodes", {}).get(joint)
+    if n is None:
+        return {}
+    ex = src.json["nodes"][n].get("extras")
+    bvh = ex.get("bvh") if isinstance(ex, dict) else None
+    return bvh if isinstance(bvh, dict) else {}
+
+
+def _grid_step(clip: Any, where: str) -> tuple[float, int]:
+    """The frame time of a clip whose keys all lie on one even grid from 0, and the frame
+    count through its end."""
+    ts = np.unique(np.concatenate([np.asarray(c.times) for c in clip.channels.values()]))
+    if ts.size < 2:
+        return 1.0, 1
+    d = float(np.min(np.diff(ts)))
+    if ts[-1] > 0:  # the step that fits the whole span (float32 key times are rounded)
+        d = float(ts[-1]) / max(1, round(float(ts[-1]) / d))
+    fps = round(1.0 / d)
+
+    def fits(step: float) -> bool:
+        k = ts / step
+        return bool(np.all(np.abs(k - np.round(k)) <= 1e-3))
+
+    if fps > 0 and abs(fps * d - 1.0) < 1e-5 and fits(1.0 / fps):
+        d = 1.0 / fps  # a whole frame rate: 1/24 rather than its float32 rounding
+    if not fits(d):
+        raise FormatError(
+            f"clip {clip.name!r}: its key times do not lie on one evenly spaced frame grid "
+            f"(smallest step {d:g} s), which a BVH needs: resample first (slerp resample --fps)",
+            where,
+        )
+    return d, int(np.round(ts[-1] / d)) + 1
+
+
+def _join(v: Any) -> str:
+    return " ".join(_fmt(float(x)) for x in v)
+
+
+def _fmt(x: float) -> str:
+    s = f"{x:.9f}".rstrip("0").rstrip(".")
+    return "0" if s in ("-0", "", "-") else s
+
+
+def clip_bvh(
+    doc: Document, clip: Any, euler: Any, metres: float, where: str
+) -> tuple[bytes, list[str]]:
+    """One clip as BVH text: joints in the skeleton's hierarchy, OFFSET the rest translation
+    (in BVH units), a varying translation as position channels, the local rotation (rest
+    rotation folded in) as three rotation channels per joint, End Sites where a glTF node
+    says it was one (``extras.bvh.end_site``). Returns the bytes and the warnings."""
+    from slerp.io._euler import continuous_euler
+
+    sk = clip.skeleton
+    ft, n = _grid_step(clip, where)
+    ts = np.arange(n) * ft
+    pose = clip.sample(ts)
+    notes: list[str] = []
+    scaled = [sk.names[j] for j in range(len(sk)) if np.any(np.abs(pose.scales[:, j] - 1) > 1e-9)]
+    if scaled:
+        notes.append(
+            f"clip {clip.name!r}: BVH has no scale: dropped the scales of joint(s) "
+            f"{', '.join(scaled[:10])}{' …' if len(scaled) > 10 else ''}"
+        )
+    kids: dict[int, list[int]] = {}
+    for j, p in enumerate(sk.parents):
+        kids.setdefault(int(p), []).append(j)
+    lines = ["HIERARCHY"]
+    cols: list[np.ndarray] = []
+
+    def order_of(name: str, ex: dict) -> tuple[list[str], str]:
+        orig = ex.get("channels")
+        if isinstance(euler, str):
+            seq = euler
+        elif isinstance(euler, dict) and name in euler:
+            seq = euler[name]
+        elif isinstance(orig, list) and all(isinstance(c, str) for c in orig):
+            seq = "".join(c[0].upper() for c in orig if c.lower().endswith("rotation"))
+        else:
+            seq = DEFAULT_BVH_ORDER
+        pos = []
+        if isinstance(orig, list):
+            pos = [c for c in orig if isinstance(c, str) and c.lower().endswith("position")]
+        return pos, seq.upper()
+
+    def joint(j: int, depth: int) -> None:
+        name = sk.names[j]
+        ind = "  " * depth
+        ex = _node_extras(doc, name)
+        t = pose.translations[:, j] / metres
+        has_rot = clip.channel(j, "rotation") is not None
+        if ex.get("end_site") and not kids.get(j) and not has_rot:
+            lines.extend([f"{ind}End Site", f"{ind}{{", f"{ind}  OFFSET " + _join(t[0])])
+            lines.append(f"{ind}}}")
+            return
+        kw = "ROOT" if sk.parents[j] < 0 else "JOINT"
+        pos, seq = order_of(name, ex)
+        if not pos and np.any(t != t[0]):
+            pos = ["Xposition", "Yposition", "Zposition"]
+        offset = sk.translations[j] / metres if pos else t[0]
+        chans = pos + [f"{a}rotation" for a in seq]
+        lines.extend([f"{ind}{kw} {name}", f"{ind}{{", f"{ind}  OFFSET " + _join(offset)])
+        lines.append(f"{ind}  CHANNELS {len(chans)} " + " ".join(chans))
+        for c in pos:
+            cols.append(t[:, "xyz".index(c[0].lower())])
+        ang = continuous_euler(pose.rotations[:, j], seq, True)
+        cols.extend(ang.T)
+        for c in kids.get(j, []):
+            joint(c, depth + 1)
+        lines.append(f"{ind}}}")
+
+    for r in kids.get(-1, []):
+        joint(r, 0)
+    lines += ["MOTION", f"Frames: {n}", f"Frame Time: {ft:.10g}"]
+    table = np.stack(cols, axis=1) if cols else np.zeros((n, 0))
+    lines += [" ".join(map(_fmt, row)) for row in table]
+    return ("\n".join(lines) + "\n").encode("ascii", "replace"), notes
+
+
+def _file_part(name: str) -> str:
+    return "".join(ch if ch.isalnum() or ch in "-_." else "_" for ch in name) or "clip"
+
+
+def write_bvh(
+    doc: Document, out: Any, euler: Any, metres: float, unit_text: str, clip: str | None
+) -> list[tuple[Any, bytes]]:
+    """BVH file(s) of a glTF document with a skeleton: the clip named ``clip``, the one clip,
+    or one file per clip (``<stem>_<clip name>.bvh``, with a :class:`FormatWarning` saying
+    so). Lengths are divided by ``metres`` (metres per BVH unit)."""
+    import warnings
+
+    clips = doc.clips
+    if clip is not None:
+        chosen = [c for c in clips if c.name == clip]
+        if not chosen:
+            raise FormatError(
+                f"no clip named {clip!r}; the clips are {[c.name for c in clips]}", doc.path
+            )
+    else:
+        chosen = clips
+    if not chosen:
+        raise FormatError("the document has no clip to write as BVH", doc.path)
+    notes: list[str] = []
+    files = []
+    if len(chosen) == 1:
+        data, w = clip_bvh(doc, chosen[0], euler, metres, str(out))
+        files.append((out, data))
+        notes += w
+    else:
+        used: set[str] = set()
+        for c in chosen:
+            stem = f"{out.stem}_{_file_part(c.name)}"
+            while stem in used:
+                stem += "_"
+            used.add(stem)
+            p = out.with_name(stem + out.suffix)
+            data, w = clip_bvh(doc, c, euler, metres, str(p))
+            files.append((p, data))
+            notes += w
+        notes.insert(
+            0,
+            f"a BVH holds one clip: wrote {len(files)} files, one per clip "
+            f"({', '.join(p.name for p, _ in files)}), lengths in {unit_text}; clip= picks one",
+        )
+    for msg in notes:
+        warnings.warn(FormatWarning(msg), stacklevel=4)
+    return files
+
+
+def writes_skeleton(doc: Document, tracks: Any) -> bool:
+    """Whether a BVH of ``doc`` is written from its clips (a glTF document whose skeleton is
+    a hierarchy, written whole) rather than from its rotation tracks alone."""
+    sk = doc.skeleton
+    if doc.format not in ("gltf", "glb") or sk is None or not np.any(sk.parents >= 0):
+        return False
+    return tracks is None or {id(t) for t in tracks} == {id(t) for t in doc.tracks}
