@@ -560,3 +560,33 @@ def test_bvh_to_gltf_to_bvh_restores_channel_orders(tmp_path, bvh):
     got = _world(b, b.clips[0], ts)
     size = np.ptp(want.reshape(-1, 3), axis=0).max()
     np.testing.assert_allclose(got, want, rtol=0, atol=1e-6 * size)
+
+
+# --- the command line: --bvh-unit and --clip -------------------------------------------------
+
+
+def _cli(*args, ok=True):
+    from click.testing import CliRunner
+
+    from slerp.cli import main
+
+    res = CliRunner().invoke(main, [str(a) for a in args], catch_exceptions=False)
+    if ok:
+        assert res.exit_code == 0, (res.output, res.stderr)
+    return res
+
+
+def test_cli_convert_bvh_unit_and_clip(tmp_path):
+    res = _cli("convert", CMU, "-o", tmp_path / "w.glb", "--bvh-unit", "0.05644", "--json")
+    summary = json.loads(res.stdout)
+    assert summary["bvh_unit"] == "0.05644 m (0.05644 m per BVH unit)"
+    g = sio.read(tmp_path / "w.glb")
+    hip = g.skeleton.index("LHipJoint")
+    b = sio.read(CMU)
+    np.testing.assert_allclose(
+        g.skeleton.translations[hip], b.skeleton.translations[hip] * 0.05644, rtol=1e-15
+    )
+    _cli("convert", GLTF / "khronos" / "Fox.glb", "-o", tmp_path / "walk.bvh", "--clip", "Walk")
+    assert sio.read(tmp_path / "walk.bvh").clips[0].name == "walk"
+    bad = _cli("convert", CMU, "-o", tmp_path / "x.glb", "--bvh-unit", "furlong", ok=False)
+    assert bad.exit_code == 1 and "bvh_unit" in bad.stderr

@@ -17,7 +17,9 @@ np.float64(45.0)
 
 :func:`read` returns a :class:`Document`: its ``tracks`` (:class:`RotationTrack`: name, times,
 unit quaternions x y z w, the method the file declares, the node or joint it belongs to) and,
-for BVH, the frame time and position channels. :func:`write` writes a document (or a list of
+for BVH, the frame time and position channels; for glTF the translation and scale channels
+(``vectors``). ``doc.skeleton`` and ``doc.clips`` (:class:`slerp.Clip`, one per glTF
+animation, one for a BVH) are the same data as whole skeletal clips. :func:`write` writes a document (or a list of
 tracks) in any of the formats; written back to its own format, a document keeps everything
 it does not model (see each format's module) and re-encodes only the tracks that changed —
 with no change at all the output is the input, byte for byte. Formats come from the
@@ -33,7 +35,10 @@ simplify, the summary ``slerp inspect`` prints — is :mod:`slerp.keyframes`.
 
 Modules: :mod:`slerp.io._gltf_read` / :mod:`slerp.io._gltf_write` (glTF), :mod:`slerp.io._bvh`
 (BVH, including the channel-order convention), :mod:`slerp.io._table` (the CSV and JSON
-layouts), :mod:`slerp.io._model` (the document model shared by all), :mod:`slerp.io._atomic`
+layouts), :mod:`slerp.io._model` (the document model shared by all), :mod:`slerp.io._clips`
+(a document's :attr:`Document.clips`, built from its tracks), :mod:`slerp.io._rig` (skeletons
+into files: BVH → glTF node hierarchy, glTF → BVH by clips), :mod:`slerp.io._units` (the
+BVH length unit), :mod:`slerp.io._atomic`
 (all-or-nothing writes), :mod:`slerp.io.paths` (public: the files a document came from, and
 the check that an output does not overwrite them).
 """
