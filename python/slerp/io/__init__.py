@@ -19,16 +19,18 @@ np.float64(45.0)
 unit quaternions x y z w, the method the file declares, the node or joint it belongs to) and,
 for BVH, the frame time and position channels; for glTF the translation and scale channels
 (``vectors``). ``doc.skeleton`` and ``doc.clips`` (:class:`slerp.Clip`, one per glTF
-animation, one for a BVH) are the same data as whole skeletal clips. :func:`write` writes a document (or a list of
-tracks) in any of the formats; written back to its own format, a document keeps everything
-it does not model (see each format's module) and re-encodes only the tracks that changed —
-with no change at all the output is the input, byte for byte. Formats come from the
-extension (``.gltf``, ``.glb``, ``.bvh``, ``.csv``, ``.json``) unless ``format=`` says.
-Writes are atomic, all files or none (:mod:`slerp.io._atomic`): temporary files next to
-their targets, renamed into place once all are complete; a write killed midway is completed
-or undone by the next write to, or read from, that folder. Readers read regular files only
-and never outside a glTF's folder (:mod:`slerp.io._files`); every problem of a file is a
-:class:`FormatError` naming where it is.
+animation, one for a BVH) are the same data as whole skeletal clips.
+
+:func:`write` writes a document (or a list of tracks) in any of the formats; written back to
+its own format, a document keeps everything it does not model (see each format's module) and
+re-encodes only the tracks that changed — with no change at all the output is the input,
+byte for byte. Formats come from the extension (``.gltf``, ``.glb``, ``.bvh``, ``.csv``,
+``.json``) unless ``format=`` says. Writes are atomic, all files or none
+(:mod:`slerp.io._atomic`): temporary files next to their targets, renamed into place once
+all are complete; a write killed midway is completed or undone by the next write to, or read
+from, that folder. Readers read regular files only and never outside a glTF's folder
+(:mod:`slerp.io._files`); every problem of a file is a :class:`FormatError` naming where it
+is.
 
 This package only reads and writes. What is done to the tracks in between — resample,
 simplify, the summary ``slerp inspect`` prints — is :mod:`slerp.keyframes`.
