@@ -368,6 +368,11 @@ def run_case(fmt: str, data: bytes, work: Path, seconds: int = CASE_SECONDS) -> 
                 doc = sio.read(p)
             except sio.FormatError:
                 return "FormatError"
+            try:  # the clips of what was read, sampled (or a FormatError saying why not)
+                for clip in doc.clips:
+                    clip.sample(np.array([clip.start, 0.5 * (clip.start + clip.end), clip.end]))
+            except sio.FormatError:
+                return "read, clips refused"
             try:
                 sio.encode(work / f"out.{fmt}", doc)
                 if doc.tracks:  # a changed track (q -> -q, the same rotations) and a new file
