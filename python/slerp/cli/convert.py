@@ -7,7 +7,6 @@ import click
 import slerp.io
 from slerp import keyframes
 from slerp.cli import common
-from slerp.io._units import describe as describe_unit
 
 
 @click.command(context_settings=common.CONTEXT)
@@ -110,7 +109,7 @@ def convert(
         "euler": euler,
     }
     if "bvh" in (doc.format, ofmt) and doc.format != ofmt:
-        summary["bvh_unit"] = describe_unit(bvh_unit)
+        summary["bvh_unit"] = slerp.io.describe_bvh_unit(bvh_unit)
     common.emit(
         as_json,
         quiet,

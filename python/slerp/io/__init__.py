@@ -79,6 +79,7 @@ __all__ = [
     "PositionTrack",
     "RotationTrack",
     "VectorTrack",
+    "describe_bvh_unit",
     "dumps",
     "encode",
     "format_of",
@@ -88,6 +89,8 @@ __all__ = [
     "write",
 ]
 
+#: ``describe_bvh_unit("cm")`` → ``"cm (0.01 m per BVH unit)"``: a BVH unit as outputs state it.
+describe_bvh_unit = describe
 #: The methods a glTF sampler can declare (LINEAR, STEP, CUBICSPLINE), in slerp's names.
 GLTF_METHODS: tuple[str, ...] = tuple(_gltf_write.METHOD_TO_GLTF)
 #: The extension of each format. The formats' names are :data:`slerp.options.FORMATS`
