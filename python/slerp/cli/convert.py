@@ -21,6 +21,21 @@ from slerp.cli import common
 @click.option(
     "--degrees/--radians", default=True, show_default=True, help="Unit of CSV/JSON Euler angles."
 )
+@click.option(
+    "--bvh-unit",
+    "bvh_unit",
+    default="cm",
+    show_default=True,
+    metavar="cm|m|in|SCALE",
+    help="The length unit of a BVH (glTF is metres): cm, m, in, or SCALE metres per BVH unit "
+    "(CMU clips: 0.05644).",
+)
+@click.option(
+    "--clip",
+    "clip",
+    metavar="NAME",
+    help="glTF -> BVH: write only this clip (animation); otherwise one BVH per clip.",
+)
 @common.track_opt
 @common.format_opt
 @common.out_format_opt
@@ -34,6 +49,8 @@ def convert(
     out: str | None,
     euler: str | None,
     degrees: bool,
+    bvh_unit: str,
+    clip: str | None,
     names: tuple[str, ...],
     in_format: str | None,
     out_format: str | None,
@@ -50,7 +67,10 @@ def convert(
 
     The same format in and out (and no --euler) is a lossless round trip: an unchanged file
     comes out byte for byte. Between formats the rotation tracks are carried over (a BVH
-    from another format needs tracks sharing one evenly spaced frame grid: resample first).
+    from another format needs tracks sharing one evenly spaced frame grid: resample first);
+    BVH <-> glTF carries the skeleton: the hierarchy, offsets (scaled by --bvh-unit), root
+    motion and each joint's channel order; a glTF with several animations becomes one BVH
+    per clip unless --clip picks one.
 
     Several files, folders (recursive, --glob) or - (paths on stdin) make OUT a folder: each
     output at its input's path below the inputs' common folder, done in --jobs processes (or
@@ -62,6 +82,8 @@ def convert(
       slerp convert 01_01.bvh -o 01_01.json
       slerp convert 01_01.bvh -o 01_01_xyz.bvh --euler XYZ
       slerp convert walk.csv -o walk.glb
+      slerp convert 01_01.bvh -o 01_01.glb --bvh-unit 0.05644
+      slerp convert Fox.glb -o walk.bvh --clip Walk
       slerp convert Fox.glb -o fox.csv --euler ZYX --degrees --track 'Walk/*'
       find . -name '*.bvh' | slerp convert - -o json/ --out-format json
     """
@@ -104,6 +126,8 @@ def convert(
         degrees=degrees,
         names=list(names),
         in_place=in_place,
+        bvh_unit=bvh_unit,
+        clip=clip,
     )
     written, ofmt = res.files, res.format
     summary = {
@@ -114,6 +138,8 @@ def convert(
         "tracks": res.tracks,
         "euler": euler,
     }
+    if "bvh" in (doc.format, ofmt) and doc.format != ofmt:
+        summary["bvh_unit"] = slerp.io.describe_bvh_unit(bvh_unit)
     common.emit(
         as_json,
         quiet,
@@ -121,5 +147,6 @@ def convert(
         [
             f"{res.tracks} track(s): {doc.format} -> {ofmt}",
             f"wrote {common.files_text(written)}",
+            *([f"BVH unit: {summary['bvh_unit']}"] if "bvh_unit" in summary else []),
         ],
     )

@@ -17,23 +17,30 @@ np.float64(45.0)
 
 :func:`read` returns a :class:`Document`: its ``tracks`` (:class:`RotationTrack`: name, times,
 unit quaternions x y z w, the method the file declares, the node or joint it belongs to) and,
-for BVH, the frame time and position channels. :func:`write` writes a document (or a list of
-tracks) in any of the formats; written back to its own format, a document keeps everything
-it does not model (see each format's module) and re-encodes only the tracks that changed —
-with no change at all the output is the input, byte for byte. Formats come from the
-extension (``.gltf``, ``.glb``, ``.bvh``, ``.csv``, ``.json``) unless ``format=`` says.
-Writes are atomic, all files or none (:mod:`slerp.io._atomic`): temporary files next to
-their targets, renamed into place once all are complete; a write killed midway is completed
-or undone by the next write to, or read from, that folder. Readers read regular files only
-and never outside a glTF's folder (:mod:`slerp.io._files`); every problem of a file is a
-:class:`FormatError` naming where it is.
+for BVH, the frame time and position channels; for glTF the translation and scale channels
+(``vectors``). ``doc.skeleton`` and ``doc.clips`` (:class:`slerp.Clip`, one per glTF
+animation, one for a BVH) are the same data as whole skeletal clips.
+
+:func:`write` writes a document (or a list of tracks) in any of the formats; written back to
+its own format, a document keeps everything it does not model (see each format's module) and
+re-encodes only the tracks that changed — with no change at all the output is the input,
+byte for byte. Formats come from the extension (``.gltf``, ``.glb``, ``.bvh``, ``.csv``,
+``.json``) unless ``format=`` says. Writes are atomic, all files or none
+(:mod:`slerp.io._atomic`): temporary files next to their targets, renamed into place once
+all are complete; a write killed midway is completed or undone by the next write to, or read
+from, that folder. Readers read regular files only and never outside a glTF's folder
+(:mod:`slerp.io._files`); every problem of a file is a :class:`FormatError` naming where it
+is.
 
 This package only reads and writes. What is done to the tracks in between — resample,
 simplify, the summary ``slerp inspect`` prints — is :mod:`slerp.keyframes`.
 
 Modules: :mod:`slerp.io._gltf_read` / :mod:`slerp.io._gltf_write` (glTF), :mod:`slerp.io._bvh`
 (BVH, including the channel-order convention), :mod:`slerp.io._table` (the CSV and JSON
-layouts), :mod:`slerp.io._model` (the document model shared by all), :mod:`slerp.io._atomic`
+layouts), :mod:`slerp.io._model` (the document model shared by all), :mod:`slerp.io._clips`
+(a document's :attr:`Document.clips`, built from its tracks), :mod:`slerp.io._rig` (skeletons
+into files: BVH → glTF node hierarchy, glTF → BVH by clips), :mod:`slerp.io._units` (the
+BVH length unit), :mod:`slerp.io._atomic`
 (all-or-nothing writes), :mod:`slerp.io.paths` (public: the files a document came from, and
 the check that an output does not overwrite them).
 """
@@ -43,7 +50,7 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
-from slerp.io import _bvh, _gltf_read, _gltf_write, _table, paths
+from slerp.io import _bvh, _gltf_read, _gltf_write, _rig, _table, paths
 from slerp.io._atomic import recover, transaction
 from slerp.io._files import read_regular
 from slerp.io._model import (
@@ -53,8 +60,10 @@ from slerp.io._model import (
     FormatWarning,
     PositionTrack,
     RotationTrack,
+    VectorTrack,
     as_path,
 )
+from slerp.io._units import DEFAULT_BVH_UNIT, describe, metres_per_unit
 from slerp.io.many import expand, read_many
 from slerp.options import FORMATS, TEXT_FORMATS
 
@@ -68,6 +77,8 @@ __all__ = [
     "FormatWarning",
     "PositionTrack",
     "RotationTrack",
+    "VectorTrack",
+    "describe_bvh_unit",
     "dumps",
     "encode",
     "expand",
@@ -80,6 +91,8 @@ __all__ = [
     "write",
 ]
 
+#: ``describe_bvh_unit("cm")`` → ``"cm (0.01 m per BVH unit)"``: a BVH unit as outputs state it.
+describe_bvh_unit = describe
 #: The methods a glTF sampler can declare (LINEAR, STEP, CUBICSPLINE), in slerp's names.
 GLTF_METHODS: tuple[str, ...] = tuple(_gltf_write.METHOD_TO_GLTF)
 #: The extension of each format. The formats' names are :data:`slerp.options.FORMATS`
@@ -160,6 +173,8 @@ def encode(
     tracks: list[RotationTrack] | None = None,
     euler: str | None = None,
     degrees: bool = True,
+    bvh_unit: Any = DEFAULT_BVH_UNIT,
+    clip: str | None = None,
 ) -> list[tuple[Path, bytes]]:
     """The files (path, bytes) that :func:`write` would write, without writing them."""
     out = as_path(path)
@@ -173,8 +188,14 @@ def encode(
             raise FormatError(
                 "glTF stores quaternions; euler= applies to BVH, CSV and JSON outputs"
             )
-        return _gltf_write.write(doc, out, fmt, tracks=tracks, protect=protect)
+        return _gltf_write.write(doc, out, fmt, tracks=tracks, protect=protect, bvh_unit=bvh_unit)
     if fmt == "bvh":
+        if _rig.writes_skeleton(doc, tracks):
+            return _rig.write_bvh(
+                doc, out, euler, metres_per_unit(bvh_unit), describe(bvh_unit), clip
+            )
+        if clip is not None:
+            raise FormatError("clip= applies to a glTF document with a skeleton written as BVH")
         return [(out, _bvh.write(doc, out, tracks=tracks, euler=euler))]
     if fmt == "csv":
         return [(out, _table.write_csv(doc, tracks, euler, degrees))]
@@ -219,6 +240,8 @@ def write(
     tracks: list[RotationTrack] | None = None,
     euler: str | None = None,
     degrees: bool = True,
+    bvh_unit: Any = DEFAULT_BVH_UNIT,
+    clip: str | None = None,
 ) -> list[Path]:
     """Write a document (or a list of tracks) to ``path``, atomically.
 
@@ -237,13 +260,34 @@ def write(
         CSV / JSON: write Euler angles in this sequence instead of quaternions.
     degrees : bool
         Euler angles in degrees (default) or radians (CSV / JSON).
+    bvh_unit : {"cm", "m", "in"} or float
+        The length unit of a BVH, for conversions between BVH and glTF (metres): default
+        ``"cm"``; a number is metres per BVH unit (:mod:`slerp.io._units`). A glTF written from
+        a BVH states it in ``asset.extras.slerp.bvh_unit``.
+    clip : str, optional
+        glTF → BVH: write only the clip (animation) of this name. A BVH holds one clip: a
+        glTF document with a joint hierarchy and several animations is otherwise written as
+        one BVH per clip, ``<stem>_<clip name>.bvh``, with a :class:`FormatWarning` saying
+        so (see :mod:`slerp.io._rig` for what the BVH holds: offsets from rest translations,
+        varying translations as position channels, rest rotations folded in, each joint's
+        channel order from its node's ``extras.bvh`` or ``euler`` or ZXY, scale dropped with
+        a warning naming the joints).
 
     Returns
     -------
     list of Path
         The files written (a .gltf may come with its .bin).
     """
-    files = encode(path, doc, format=format, tracks=tracks, euler=euler, degrees=degrees)
+    files = encode(
+        path,
+        doc,
+        format=format,
+        tracks=tracks,
+        euler=euler,
+        degrees=degrees,
+        bvh_unit=bvh_unit,
+        clip=clip,
+    )
     with transaction() as tx:
         for k, (p, data) in enumerate(files):
             if k:  # a companion (a .bin, an image) may live in a sub-folder of the output's

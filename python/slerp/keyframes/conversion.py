@@ -39,6 +39,8 @@ def convert_to(
     degrees: bool = True,
     names: Sequence[str] | None = None,
     in_place: bool = False,
+    bvh_unit: Any = "cm",
+    clip: str | None = None,
 ) -> ConvertResult:
     """Write ``doc`` to ``path`` in the format of its extension (or ``format``), atomically.
 
@@ -50,6 +52,11 @@ def convert_to(
         CSV/JSON Euler angles in degrees (default) or radians.
     names : sequence of str, optional
         The tracks another format gets (names or globs, :func:`select`).
+    bvh_unit : str or float, optional
+        BVH in or out: metres per BVH length unit (``"cm"``, the default, ``"m"``, ``"in"``
+        or a number), see :func:`slerp.io.write`.
+    clip : str, optional
+        BVH out: the one clip to write (a BVH holds one clip).
 
     Raises
     ------
@@ -80,6 +87,17 @@ def convert_to(
             "--track with the same format in and out would drop nothing from a "
             f"{ofmt.upper()} (its other channels are kept); convert to CSV or JSON"
         )
-    written = write(dst, doc, format=ofmt, tracks=subset, euler=euler, degrees=degrees)
+    if subset is not None and {id(t) for t in subset} == {id(t) for t in doc.tracks}:
+        subset = None  # the whole document: a glTF skeleton goes to BVH by clips
+    written = write(
+        dst,
+        doc,
+        format=ofmt,
+        tracks=subset,
+        euler=euler,
+        degrees=degrees,
+        bvh_unit=bvh_unit,
+        clip=clip,
+    )
     keys = sum(len(t) for t in chosen)
     return ConvertResult(written, doc.format, ofmt, len(chosen), keys)
