@@ -314,3 +314,20 @@ def test_skeleton_ordered_any_order():
             assert names.index(sk.names[p]) == parents[perm[j]]
     with pytest.raises(slerp.InvalidArgumentError, match="cycle"):
         slerp.Skeleton.ordered(["a", "b", "c"], [-1, 2, 1])
+
+
+def test_skeleton_pickles_to_an_equal_skeleton():
+    # documents (which hold a skeleton) travel to worker processes by pickle
+    import pickle
+
+    sk = slerp.Skeleton(
+        ["hip", "knee", "toe"],
+        [-1, 0, 1],
+        translations=[[0, 1, 0], [0, -0.5, 0], [0, -0.4, 0.1]],
+        rotations=slerp.from_axis_angle([0, 0, 1], [0.0, 0.3, -0.2]),
+        scales=[[1, 1, 1], [1, 2, 1], [1, 1, 1]],
+    )
+    back = pickle.loads(pickle.dumps(sk))
+    assert back.names == sk.names
+    for a in ("parents", "translations", "rotations", "scales"):
+        np.testing.assert_array_equal(getattr(back, a), getattr(sk, a))

@@ -199,6 +199,13 @@ class Skeleton:
         """Rest local scales ``(J, 3)`` (read-only)."""
         return self._s
 
+    def __reduce__(self) -> tuple[Any, ...]:
+        # picklable (documents travel to worker processes): rebuilt from its public parts
+        return (
+            type(self),
+            (list(self.names), self.parents, self.translations, self.rotations, self.scales),
+        )
+
     def __len__(self) -> int:
         return len(self._names)
 
