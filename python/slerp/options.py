@@ -45,7 +45,17 @@ __all__ = [
 ]
 
 #: How a :class:`slerp.Track` interpolates between keys.
-Method = Literal["step", "nlerp", "slerp", "squad", "bezier", "lin_euler", "lin_mat", "cubicspline"]
+Method = Literal[
+    "step",
+    "nlerp",
+    "slerp",
+    "squad",
+    "bezier",
+    "lin_euler",
+    "lin_mat",
+    "cubicspline",
+    "rotation_spline",
+]
 #: What a track does outside its keys' time range.
 Extrapolate = Literal["error", "clamp", "extend", "cycle"]
 #: Which of the two arcs between q0 and q1 an interpolator takes.

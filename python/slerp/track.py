@@ -46,8 +46,9 @@ class Track:
         ``"step"`` (hold each key), ``"nlerp"``, ``"slerp"`` (piecewise, C0: the angular
         velocity jumps at keys), ``"squad"`` (Shoemake 1987, C1), ``"bezier"`` (the lecture's
         spherical Bézier by De Casteljau, C1), ``"lin_euler"`` (needs ``seq``),
-        ``"lin_mat"`` (piecewise, for comparison) or ``"cubicspline"`` (glTF's
-        ``CUBICSPLINE``; needs ``in_tangents`` and ``out_tangents``). The names are
+        ``"lin_mat"`` (piecewise, for comparison), ``"cubicspline"`` (glTF's
+        ``CUBICSPLINE``; needs ``in_tangents`` and ``out_tangents``) or ``"rotation_spline"``
+        (scipy's ``RotationSpline`` solved to convergence, C2). The names are
         :data:`slerp.options.METHODS`.
     extrapolate : {"error", "clamp", "extend", "cycle"}
         Outside ``[times[0], times[-1]]``: raise (naming the range), hold the end keys (glTF's
@@ -95,6 +96,25 @@ class Track:
     formula does not involve the angle Ω between keys: near Ω = 0 it is smooth; when stored
     keys are near antipodal (Ω near π, e.g. ``v`` and ``-v``) with small tangents, ``p`` passes
     near zero and the rotation turns fast there.
+
+    *Rotation spline* (C2; scipy's ``RotationSpline`` construction): in segment k, with
+    ``h_k = t_{k+1} − t_k`` and ``u = (t − t_k)/h_k``::
+
+        q(t) = q_k exp(θ_k(u)/2),
+        θ_k(u) = (u³ − 2u² + u) h_k ω_k + (−2u³ + 3u²) v_k + (u³ − u²) h_k A(v_k) ω_{k+1}
+
+    with ``v_k = log(q_k⁻¹ q_{k+1})`` the step's rotation vector (angle Ω_k ≤ π), ``ω_k`` the
+    body-frame angular rate at key k and ``A(v)`` the matrix taking a body rate to the rotation
+    vector's rate. The interior rates solve the C2 conditions (angular acceleration continuous
+    at every key), by Newton's method in the core to a step below 1e-14 of the rates' scale
+    (scipy stops after 10 fixed-point iterations at 1e-9, and does not converge for large
+    steps); a system that does not converge raises :class:`~slerp.errors.DegenerateError`
+    (no silent fallback). End conditions are scipy's: the rate at each end is the end step's
+    rotation vector over its duration. With ``extrapolate="cycle"`` the rates solve the
+    periodic system instead, so the angular acceleration is also continuous at the seam.
+    Near Ω = 0 the exponential and logarithm use their series (smooth, exact); steps up to
+    Ω = π are fine (``A`` stays bounded below 2π) and the curve stays C2; at exactly Ω = π the
+    step's axis is the one the key quaternions' logarithm gives.
 
     *Far extrapolation*: with ``"extend"`` every query gives a unit quaternion or a typed
     error (:class:`~slerp.errors.TimesError` where the curve's angle overflows, e.g. Squad

@@ -55,6 +55,7 @@ pub mod par;
 pub mod quat;
 pub mod real;
 pub mod rotate;
+pub(crate) mod rspline;
 pub mod series;
 pub mod skeleton;
 pub mod stats;

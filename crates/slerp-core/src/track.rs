@@ -37,6 +37,9 @@ pub enum Method {
     /// then normalised (C1 where the tangents agree). Keys and tangents are used as given
     /// (not sign-aligned); see [`Track::with_tangents`].
     CubicSpline,
+    /// scipy's `RotationSpline` solved to convergence: rotation vectors cubic in time per
+    /// segment, angular velocity and acceleration continuous (C2); see [`crate::rspline`].
+    RotationSpline,
 }
 
 impl Method {
@@ -50,6 +53,7 @@ impl Method {
         "lin_euler",
         "lin_mat",
         "cubicspline",
+        "rotation_spline",
     ];
 
     /// The name [`Method::parse`] reads this method from.
@@ -63,6 +67,7 @@ impl Method {
             Method::LinEuler(_) => "lin_euler",
             Method::LinMat => "lin_mat",
             Method::CubicSpline => "cubicspline",
+            Method::RotationSpline => "rotation_spline",
         }
     }
 
@@ -85,6 +90,7 @@ impl Method {
             })?),
             "lin_mat" => Method::LinMat,
             "cubicspline" => Method::CubicSpline,
+            "rotation_spline" => Method::RotationSpline,
             _ => return Err(one_of("method", Method::NAMES, name)),
         };
         if placement.is_some() && !matches!(m, Method::Bezier(_)) {
@@ -171,6 +177,8 @@ enum Data {
         outs: Vec<Quat>,
         segs: Vec<hermite::Segment>,
     },
+    /// rotation_spline: each segment's cubic rotation vector.
+    RotationSpline { segs: Vec<crate::rspline::Segment> },
 }
 
 /// Where a query falls.
@@ -393,6 +401,9 @@ impl Track {
                     segs,
                 }
             }
+            Method::RotationSpline => Data::RotationSpline {
+                segs: crate::rspline::build(times, &k, extrapolate == Extrapolate::Cycle)?,
+            },
         };
         Ok(Track {
             times: times.to_vec(),
@@ -544,6 +555,7 @@ impl Track {
                 }
             }
             (Data::CubicSpline { segs, .. }, _) => gnormalize(hermite::raw(&segs[i], u)),
+            (Data::RotationSpline { segs }, _) => crate::rspline::eval(a, &segs[i], u),
             _ => unreachable!("lin_mat is evaluated by lin_mat_value / lin_mat_jet"),
         }
     }

@@ -1,0 +1,366 @@
+//! scipy's `RotationSpline`, solved to convergence: a C2 rotation spline.
+//!
+//! In segment `i` (keys `q_i → q_{i+1}`, step `h_i`, local parameter `u = (t − t_i)/h_i`)
+//!
+//! `q(t) = q_i exp(θ_i(u)/2)`, `θ_i(u) = (u³−2u²+u) h_i ω_i + (−2u³+3u²) v_i + (u³−u²) h_i A(v_i) ω_{i+1}`,
+//!
+//! a cubic rotation vector with `θ_i(0) = 0`, `θ_i(1) = v_i = log(q_i* q_{i+1})` (the step's
+//! rotation vector, angle ≤ π), body-frame angular rate `ω_i` at the start and `ω_{i+1}` at the
+//! end (`A(v) = J_r(v)⁻¹` maps a body rate to the rotation vector's rate). The interior rates are
+//! the solution of the C2 conditions (the body-frame angular acceleration at the end of segment
+//! `i−1` equals the one at the start of segment `i`), a block-tridiagonal nonlinear system solved
+//! by Newton's method with an exact Jacobian (the nonlinear term is quadratic in the rate, so
+//! its derivative follows exactly from two evaluations by polarisation) and a backtracking line
+//! search, to a step below 1e-14 of the rates' scale. End conditions (scipy's): `ω_0 = v_0/h_0`,
+//! `ω_{K−1} = v_{K−2}/h_{K−2}`. Cyclic (`extrapolate="cycle"`): all rates unknown with
+//! `ω_{K−1} ≡ ω_0`, a cyclic block system (solved by bordering, O(K)), so the angular
+//! acceleration is continuous at the seam too. If Newton does not converge in [`MAX_ITER`]
+//! iterations the construction fails with a typed error (no silent fallback).
+
+use crate::error::{CoreError, Result};
+use crate::jet::{gexp_pure, glog_unit, gmul, GQuat, Jet, Scalar};
+use crate::quat::{self, Quat};
+
+/// Most Newton iterations before the construction gives up.
+pub const MAX_ITER: usize = 100;
+/// Convergence: the last Newton step is below this times the rates' scale.
+pub const TOL: f64 = 1e-14;
+
+/// One segment: `θ(u) = u (c + u (b + u a))`, stored `[a, b, c]` (in `u`, not time).
+pub(crate) type Segment = [[f64; 3]; 3];
+
+type V3 = [f64; 3];
+type M3 = [[f64; 3]; 3];
+
+fn add(a: V3, b: V3) -> V3 {
+    std::array::from_fn(|i| a[i] + b[i])
+}
+fn sub(a: V3, b: V3) -> V3 {
+    std::array::from_fn(|i| a[i] - b[i])
+}
+fn sc(a: V3, s: f64) -> V3 {
+    a.map(|x| x * s)
+}
+fn mv(m: &M3, v: V3) -> V3 {
+    std::array::from_fn(|r| m[r][0] * v[0] + m[r][1] * v[1] + m[r][2] * v[2])
+}
+fn mm(a: &M3, b: &M3) -> M3 {
+    std::array::from_fn(|r| std::array::from_fn(|c| (0..3).map(|k| a[r][k] * b[k][c]).sum()))
+}
+fn msub(a: &M3, b: &M3) -> M3 {
+    std::array::from_fn(|r| std::array::from_fn(|c| a[r][c] - b[r][c]))
+}
+fn madd(a: &M3, b: &M3) -> M3 {
+    std::array::from_fn(|r| std::array::from_fn(|c| a[r][c] + b[r][c]))
+}
+fn mscale(a: &M3, s: f64) -> M3 {
+    a.map(|r| r.map(|x| x * s))
+}
+fn eye(s: f64) -> M3 {
+    std::array::from_fn(|r| std::array::from_fn(|c| if r == c { s } else { 0.0 }))
+}
+fn cols(f: impl Fn(usize) -> V3) -> M3 {
+    let c: [V3; 3] = std::array::from_fn(f);
+    std::array::from_fn(|r| std::array::from_fn(|k| c[k][r]))
+}
+fn norm_inf(v: V3) -> f64 {
+    v.iter().fold(0.0f64, |m, x| m.max(x.abs()))
+}
+
+/// Inverse of a 3×3 matrix, `None` if singular or not finite.
+fn inv(m: &M3) -> Option<M3> {
+    let c = |r: usize, k: usize| {
+        let (r1, r2) = ((r + 1) % 3, (r + 2) % 3);
+        let (k1, k2) = ((k + 1) % 3, (k + 2) % 3);
+        m[r1][k1] * m[r2][k2] - m[r1][k2] * m[r2][k1]
+    };
+    let det = m[0][0] * c(0, 0) + m[0][1] * c(0, 1) + m[0][2] * c(0, 2);
+    if !(det.abs() > 0.0) || !det.is_finite() {
+        return None;
+    }
+    Some(std::array::from_fn(|r| {
+        std::array::from_fn(|k| c(k, r) / det)
+    }))
+}
+
+/// Body-frame angular acceleration `vec(2 q* q'')` of `q = exp(θ/2)` where `θ = v` with time
+/// derivatives `θ' = d`, `θ'' = s` (exact, through the jets).
+fn alpha_body(v: V3, d: V3, s: V3) -> V3 {
+    let p: [Jet; 3] = std::array::from_fn(|k| Jet::new(0.5 * v[k], 0.5 * d[k], 0.5 * s[k]));
+    let q = gexp_pure(p);
+    let val: Quat = q.map(|x| x.v);
+    let dd: Quat = q.map(|x| x.dd);
+    let r = quat::mul(quat::conj(val), dd);
+    [2.0 * r[0], 2.0 * r[1], 2.0 * r[2]]
+}
+
+/// Per segment: the rotation vector `v`, `J_r(v)` and `A(v) = J_r(v)⁻¹`.
+struct Step {
+    v: V3,
+    h: f64,
+    a: M3,
+    j: M3,
+}
+
+/// The rotation vector `log(q0* q1)` (angle in [0, π]; the keys are sign-aligned).
+fn rotvec(q0: Quat, q1: Quat) -> V3 {
+    let l = glog_unit::<f64>(quat::mul(quat::conj(q0), q1));
+    sc(l, 2.0)
+}
+
+/// The body-frame C2 residual at the key between `p` (ending there) and `n` (starting there):
+/// rates `w0` (start of `p`), `w1` (the key), `w2` (end of `n`).
+fn residual(p: &Step, n: &Step, w0: V3, w1: V3, w2: V3) -> V3 {
+    let d = mv(&p.a, w1);
+    let s_end = add(
+        sc(p.v, -6.0 / (p.h * p.h)),
+        sc(add(sc(w0, 2.0), sc(d, 4.0)), 1.0 / p.h),
+    );
+    let a_end = alpha_body(p.v, d, s_end);
+    let dn = mv(&n.a, w2);
+    let a_start = sub(
+        sc(n.v, 6.0 / (n.h * n.h)),
+        sc(add(sc(w1, 4.0), sc(dn, 2.0)), 1.0 / n.h),
+    );
+    sub(a_end, a_start)
+}
+
+/// The Jacobian blocks `(L, D, U)` of [`residual`] in `w0`, `w1`, `w2`.
+fn jacobian(p: &Step, n: &Step, w1: V3) -> (M3, M3, M3) {
+    let d = mv(&p.a, w1);
+    // the nonlinear term N(d) = alpha_body(v, d, 0) is quadratic in d: dN·e = (N(d+εe) − N(d−εe))/(2ε)
+    let eps = norm_inf(d).max(1e-3);
+    let g = cols(|k| {
+        let mut e = [0.0; 3];
+        e[k] = eps;
+        sc(
+            sub(
+                alpha_body(p.v, add(d, e), [0.0; 3]),
+                alpha_body(p.v, sub(d, e), [0.0; 3]),
+            ),
+            0.5 / eps,
+        )
+    });
+    let l = mscale(&p.j, 2.0 / p.h);
+    let dm = madd(&eye(4.0 / p.h + 4.0 / n.h), &mm(&g, &p.a));
+    let u = mscale(&n.a, 2.0 / n.h);
+    (l, dm, u)
+}
+
+/// Solve the block-tridiagonal system `L_k x_{k−1} + D_k x_k + U_k x_{k+1} = r_k` (no
+/// coupling outside `0..n`) by block elimination; several right-hand sides.
+fn solve_tri<const R: usize>(l: &[M3], d: &[M3], u: &[M3], r: &mut [[V3; R]]) -> Option<()> {
+    let n = d.len();
+    let mut cp: Vec<M3> = Vec::with_capacity(n);
+    let mut dinv = inv(&d[0])?;
+    cp.push(mm(&dinv, &u[0]));
+    for c in 0..R {
+        r[0][c] = mv(&dinv, r[0][c]);
+    }
+    for k in 1..n {
+        let m = msub(&d[k], &mm(&l[k], &cp[k - 1]));
+        dinv = inv(&m)?;
+        cp.push(mm(&dinv, &u[k]));
+        for c in 0..R {
+            let rhs = sub(r[k][c], mv(&l[k], r[k - 1][c]));
+            r[k][c] = mv(&dinv, rhs);
+        }
+    }
+    for k in (0..n - 1).rev() {
+        for c in 0..R {
+            r[k][c] = sub(r[k][c], mv(&cp[k], r[k + 1][c]));
+        }
+    }
+    Some(())
+}
+
+/// Solve the linear system of a Newton step: unknowns `x_0..x_{n−1}`; cyclic couples `x_0`
+/// and `x_{n−1}` through `L_0`, `U_{n−1}` (bordering on `x_0`).
+fn solve(l: &[M3], d: &[M3], u: &[M3], r: &[V3], cyclic: bool) -> Option<Vec<V3>> {
+    let n = d.len();
+    if !cyclic {
+        let mut b: Vec<[V3; 1]> = r.iter().map(|&x| [x]).collect();
+        solve_tri(l, d, u, &mut b)?;
+        return Some(b.into_iter().map(|x| x[0]).collect());
+    }
+    if n == 1 {
+        let m = madd(&madd(&d[0], &l[0]), &u[0]);
+        return Some(vec![mv(&inv(&m)?, r[0])]);
+    }
+    // interior 1..n: T y = r, T Z = B (B: the coupling of the interior rows to x_0)
+    let m = n - 1;
+    let mut b: Vec<[V3; 4]> = (1..n)
+        .map(|k| [r[k], [0.0; 3], [0.0; 3], [0.0; 3]])
+        .collect();
+    let mut cpl: Vec<M3> = vec![[[0.0; 3]; 3]; m];
+    cpl[0] = madd(&cpl[0], &l[1]);
+    cpl[m - 1] = madd(&cpl[m - 1], &u[n - 1]);
+    for (row, c) in b.iter_mut().zip(&cpl) {
+        for k in 0..3 {
+            row[k + 1] = [c[0][k], c[1][k], c[2][k]];
+        }
+    }
+    let mut li = l[1..].to_vec();
+    li[0] = [[0.0; 3]; 3];
+    let mut ui = u[1..].to_vec();
+    ui[m - 1] = [[0.0; 3]; 3];
+    solve_tri(&li, &d[1..], &ui, &mut b)?;
+    // row 0: L_0 x_{n−1} + D_0 x_0 + U_0 x_1 = r_0, with x_int = y − Z x_0
+    let z = |i: usize| cols(|k| b[i][k + 1]);
+    let (zf, zl) = (z(0), z(m - 1));
+    let s = msub(&msub(&d[0], &mm(&u[0], &zf)), &mm(&l[0], &zl));
+    let rhs = sub(sub(r[0], mv(&u[0], b[0][0])), mv(&l[0], b[m - 1][0]));
+    let x0 = mv(&inv(&s)?, rhs);
+    let mut x = vec![x0];
+    for row in &b {
+        x.push(sub(row[0], mv(&cols(|k| row[k + 1]), x0)));
+    }
+    Some(x)
+}
+
+fn not_converged(what: String) -> CoreError {
+    CoreError::Degenerate {
+        arg: "rotations",
+        index: 0,
+        what,
+    }
+}
+
+/// Build the segments of the C2 spline through sign-aligned keys (see the module doc).
+pub(crate) fn build(times: &[f64], keys: &[Quat], cyclic: bool) -> Result<Vec<Segment>> {
+    let ns = keys.len() - 1;
+    let steps: Vec<Step> = (0..ns)
+        .map(|i| {
+            let v = rotvec(keys[i], keys[i + 1]);
+            // J_r(v): columns are the body accelerations of a unit θ'' at θ' = 0
+            let j = cols(|k| {
+                let mut e = [0.0; 3];
+                e[k] = 1.0;
+                alpha_body(v, [0.0; 3], e)
+            });
+            let a = inv(&j).unwrap_or([[f64::NAN; 3]; 3]);
+            Step {
+                v,
+                h: times[i + 1] - times[i],
+                a,
+                j,
+            }
+        })
+        .collect();
+    let nk = keys.len();
+    let mut w: Vec<V3> = vec![[0.0; 3]; nk];
+    w[0] = sc(steps[0].v, 1.0 / steps[0].h);
+    w[nk - 1] = sc(steps[ns - 1].v, 1.0 / steps[ns - 1].h);
+    for k in 1..nk - 1 {
+        w[k] = sc(
+            add(
+                sc(steps[k - 1].v, 1.0 / steps[k - 1].h),
+                sc(steps[k].v, 1.0 / steps[k].h),
+            ),
+            0.5,
+        );
+    }
+    // unknown keys: interior (1..K−1) or, cyclic, 0..K−1 with ω_{K−1} ≡ ω_0
+    let unknowns: Vec<usize> = if cyclic {
+        (0..nk - 1).collect()
+    } else {
+        (1..nk - 1).collect()
+    };
+    if cyclic {
+        w[0] = sc(add(w[0], w[nk - 1]), 0.5);
+        w[nk - 1] = w[0];
+    }
+    if !unknowns.is_empty() {
+        let scale = steps
+            .iter()
+            .map(|s| norm_inf(s.v) / s.h)
+            .fold(0.0f64, f64::max)
+            .max(f64::MIN_POSITIVE);
+        // the neighbours of key k: segment ending at k, segment starting at k, their outer rates
+        let prev = |k: usize| if k == 0 { ns - 1 } else { k - 1 };
+        let res = |w: &[V3]| -> Vec<V3> {
+            unknowns
+                .iter()
+                .map(|&k| {
+                    let p = prev(k);
+                    residual(&steps[p], &steps[k], w[p], w[k], w[k + 1])
+                })
+                .collect()
+        };
+        let rnorm = |r: &[V3]| r.iter().map(|&x| norm_inf(x)).fold(0.0f64, f64::max);
+        let mut r = res(&w);
+        let mut converged = false;
+        for _ in 0..MAX_ITER {
+            let (mut lb, mut db, mut ub) = (Vec::new(), Vec::new(), Vec::new());
+            for &k in &unknowns {
+                let (l, d, u) = jacobian(&steps[prev(k)], &steps[k], w[k]);
+                lb.push(l);
+                db.push(d);
+                ub.push(u);
+            }
+            let neg: Vec<V3> = r.iter().map(|&x| sc(x, -1.0)).collect();
+            let Some(dx) = solve(&lb, &db, &ub, &neg, cyclic) else {
+                break;
+            };
+            let r0 = rnorm(&r);
+            let mut t = 1.0;
+            let (mut wn, mut rn);
+            loop {
+                wn = w.clone();
+                for (&k, dk) in unknowns.iter().zip(&dx) {
+                    wn[k] = add(w[k], sc(*dk, t));
+                }
+                if cyclic {
+                    wn[nk - 1] = wn[0];
+                }
+                rn = res(&wn);
+                let n1 = rnorm(&rn);
+                if n1.is_finite()
+                    && (n1 <= r0 * (1.0 - 1e-4 * t) || n1 <= 1e-13 * scale || t < 1e-3)
+                {
+                    break;
+                }
+                t *= 0.5;
+            }
+            let step = dx.iter().map(|&x| norm_inf(x)).fold(0.0f64, f64::max) * t;
+            let wmax = wn.iter().map(|&x| norm_inf(x)).fold(0.0f64, f64::max);
+            w = wn;
+            r = rn;
+            if !(step.is_finite()) {
+                break;
+            }
+            if step <= TOL * (scale + wmax) {
+                converged = true;
+                break;
+            }
+        }
+        if !converged {
+            return Err(not_converged(format!(
+                "give a rotation_spline whose C2 system did not converge in {MAX_ITER} Newton \
+                 iterations (residual {:.3e}); the keys or their times are too irregular for it",
+                rnorm(&r)
+            )));
+        }
+    }
+    Ok(steps
+        .iter()
+        .enumerate()
+        .map(|(i, s)| {
+            let m0 = sc(w[i], s.h);
+            let m1 = sc(mv(&s.a, w[i + 1]), s.h);
+            let a = sub(add(m0, m1), sc(s.v, 2.0));
+            let b = sub(sub(sc(s.v, 3.0), sc(m0, 2.0)), m1);
+            [a, b, m0]
+        })
+        .collect())
+}
+
+/// The rotation of segment `seg` starting at key `q` at local parameter `u`, on any scalar.
+#[inline(always)]
+pub(crate) fn eval<S: Scalar>(q: GQuat<S>, seg: &Segment, u: S) -> GQuat<S> {
+    let half = S::c(0.5);
+    let th: [S; 3] = std::array::from_fn(|k| {
+        u * (S::c(seg[2][k]) + u * (S::c(seg[1][k]) + u * S::c(seg[0][k]))) * half
+    });
+    gmul(q, gexp_pure(th))
+}
