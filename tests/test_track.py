@@ -372,7 +372,7 @@ def test_unknown_options():
     with pytest.raises(
         slerp.InvalidArgumentError,
         match=r"method must be one of \['step', 'nlerp', 'slerp', 'squad', 'bezier', "
-        r"'lin_euler', 'lin_mat', 'cubicspline'\], got 'cubic'",
+        r"'lin_euler', 'lin_mat', 'cubicspline', 'rotation_spline'\], got 'cubic'",
     ):
         slerp.Track([0.0, 1.0], walk(2), "cubic")
     with pytest.raises(slerp.InvalidArgumentError, match="extrapolate must be one of"):
