@@ -18,7 +18,7 @@
 //! iterations the construction fails with a typed error (no silent fallback).
 
 use crate::error::{CoreError, Result};
-use crate::jet::{gexp_pure, glog_unit, gmul, GQuat, Jet, Scalar};
+use crate::jet::{exp_coeffs, gexp_pure, glog_unit, gmul, GQuat, Jet, Scalar};
 use crate::quat::{self, Quat};
 
 /// Most Newton iterations before the construction gives up.
@@ -83,23 +83,105 @@ fn inv(m: &M3) -> Option<M3> {
     }))
 }
 
-/// Body-frame angular acceleration `vec(2 q* q'')` of `q = exp(θ/2)` where `θ = v` with time
-/// derivatives `θ' = d`, `θ'' = s` (exact, through the jets).
-fn alpha_body(v: V3, d: V3, s: V3) -> V3 {
-    let p: [Jet; 3] = std::array::from_fn(|k| Jet::new(0.5 * v[k], 0.5 * d[k], 0.5 * s[k]));
-    let q = gexp_pure(p);
-    let val: Quat = q.map(|x| x.v);
-    let dd: Quat = q.map(|x| x.dd);
-    let r = quat::mul(quat::conj(val), dd);
-    [2.0 * r[0], 2.0 * r[1], 2.0 * r[2]]
+/// The body-frame angular acceleration of `q = exp(θ/2)` at a fixed `θ = v`, for any
+/// derivatives `θ' = d`, `θ'' = s`: `vec(2 q* q'')`, exact (the jets' chain rule written out
+/// once, so that one sine and cosine serve every direction).
+struct Accel {
+    p: V3,
+    q0: Quat,
+    k: [f64; 3],
+    c: [f64; 3],
 }
 
-/// Per segment: the rotation vector `v`, `J_r(v)` and `A(v) = J_r(v)⁻¹`.
+impl Accel {
+    fn new(v: V3) -> Accel {
+        let p = sc(v, 0.5);
+        let (k, c) = exp_coeffs(Jet::new(
+            quat::dot([p[0], p[1], p[2], 0.0], [p[0], p[1], p[2], 0.0]),
+            1.0,
+            0.0,
+        ));
+        let q0 = [p[0] * k.v, p[1] * k.v, p[2] * k.v, c.v];
+        Accel {
+            p,
+            q0,
+            k: [k.v, k.d, k.dd],
+            c: [c.v, c.d, c.dd],
+        }
+    }
+
+    fn at(&self, d: V3, s: V3) -> V3 {
+        let p = self.p;
+        let (p1, p2) = (sc(d, 0.5), sc(s, 0.5));
+        let dot = |a: V3, b: V3| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+        let y1 = 2.0 * dot(p, p1);
+        let y2 = 2.0 * (dot(p1, p1) + dot(p, p2));
+        let (k, c) = (self.k, self.c);
+        let k1 = k[1] * y1;
+        let k2 = k[2] * y1 * y1 + k[1] * y2;
+        let c2 = c[2] * y1 * y1 + c[1] * y2;
+        let qdd: Quat = [
+            p2[0] * k[0] + 2.0 * p1[0] * k1 + p[0] * k2,
+            p2[1] * k[0] + 2.0 * p1[1] * k1 + p[1] * k2,
+            p2[2] * k[0] + 2.0 * p1[2] * k1 + p[2] * k2,
+            c2,
+        ];
+        let r = quat::mul(quat::conj(self.q0), qdd);
+        [2.0 * r[0], 2.0 * r[1], 2.0 * r[2]]
+    }
+}
+
+/// Per segment: the rotation vector `v`, `J_r(v)`, `A(v) = J_r(v)⁻¹`, and the symmetric
+/// bilinear form `Q` of the body acceleration's nonlinear term: for `θ = v`, `θ' = d`,
+/// `θ'' = s` the body-frame angular acceleration is exactly `J s + Q(d, d)` (linear in `s`,
+/// quadratic in `d`), so both are taken once from the jets and Newton needs no more
+/// transcendental functions.
 struct Step {
     v: V3,
     h: f64,
     a: M3,
     j: M3,
+    /// `q[i][k] = Q(e_i, e_k)` (a 3-vector), symmetric in `i, k`.
+    q: [[V3; 3]; 3],
+}
+
+impl Step {
+    fn new(q0: Quat, q1: Quat, h: f64) -> Step {
+        let v = rotvec(q0, q1);
+        let e = |i: usize| -> V3 { std::array::from_fn(|k| if k == i { 1.0 } else { 0.0 }) };
+        let z = [0.0; 3];
+        let acc = Accel::new(v);
+        let alpha_body = |_: V3, d: V3, s: V3| acc.at(d, s);
+        // J_r(v): the body accelerations of a unit θ'' at θ' = 0
+        let j = cols(|k| alpha_body(v, z, e(k)));
+        let a = inv(&j).unwrap_or([[f64::NAN; 3]; 3]);
+        let n: [V3; 3] = std::array::from_fn(|i| alpha_body(v, e(i), z));
+        let q = std::array::from_fn(|i| {
+            std::array::from_fn(|k| {
+                if i == k {
+                    n[i]
+                } else {
+                    // polarisation: Q(e_i, e_k) = (N(e_i + e_k) − N(e_i) − N(e_k)) / 2
+                    sc(sub(sub(alpha_body(v, add(e(i), e(k)), z), n[i]), n[k]), 0.5)
+                }
+            })
+        });
+        Step { v, h, a, j, q }
+    }
+
+    /// `Q(d, e)`.
+    fn quad(&self, d: V3, e: V3) -> V3 {
+        let mut o = [0.0; 3];
+        for i in 0..3 {
+            for k in 0..3 {
+                let w = d[i] * e[k];
+                for c in 0..3 {
+                    o[c] += w * self.q[i][k][c];
+                }
+            }
+        }
+        o
+    }
 }
 
 /// The rotation vector `log(q0* q1)` (angle in [0, π]; the keys are sign-aligned).
@@ -116,7 +198,7 @@ fn residual(p: &Step, n: &Step, w0: V3, w1: V3, w2: V3) -> V3 {
         sc(p.v, -6.0 / (p.h * p.h)),
         sc(add(sc(w0, 2.0), sc(d, 4.0)), 1.0 / p.h),
     );
-    let a_end = alpha_body(p.v, d, s_end);
+    let a_end = add(mv(&p.j, s_end), p.quad(d, d));
     let dn = mv(&n.a, w2);
     let a_start = sub(
         sc(n.v, 6.0 / (n.h * n.h)),
@@ -128,18 +210,11 @@ fn residual(p: &Step, n: &Step, w0: V3, w1: V3, w2: V3) -> V3 {
 /// The Jacobian blocks `(L, D, U)` of [`residual`] in `w0`, `w1`, `w2`.
 fn jacobian(p: &Step, n: &Step, w1: V3) -> (M3, M3, M3) {
     let d = mv(&p.a, w1);
-    // the nonlinear term N(d) = alpha_body(v, d, 0) is quadratic in d: dN·e = (N(d+εe) − N(d−εe))/(2ε)
-    let eps = norm_inf(d).max(1e-3);
+    // d/dd Q(d, d) = 2 Q(d, ·)
     let g = cols(|k| {
         let mut e = [0.0; 3];
-        e[k] = eps;
-        sc(
-            sub(
-                alpha_body(p.v, add(d, e), [0.0; 3]),
-                alpha_body(p.v, sub(d, e), [0.0; 3]),
-            ),
-            0.5 / eps,
-        )
+        e[k] = 2.0;
+        p.quad(d, e)
     });
     let l = mscale(&p.j, 2.0 / p.h);
     let dm = madd(&eye(4.0 / p.h + 4.0 / n.h), &mm(&g, &p.a));
@@ -230,22 +305,7 @@ fn not_converged(what: String) -> CoreError {
 pub(crate) fn build(times: &[f64], keys: &[Quat], cyclic: bool) -> Result<Vec<Segment>> {
     let ns = keys.len() - 1;
     let steps: Vec<Step> = (0..ns)
-        .map(|i| {
-            let v = rotvec(keys[i], keys[i + 1]);
-            // J_r(v): columns are the body accelerations of a unit θ'' at θ' = 0
-            let j = cols(|k| {
-                let mut e = [0.0; 3];
-                e[k] = 1.0;
-                alpha_body(v, [0.0; 3], e)
-            });
-            let a = inv(&j).unwrap_or([[f64::NAN; 3]; 3]);
-            Step {
-                v,
-                h: times[i + 1] - times[i],
-                a,
-                j,
-            }
-        })
+        .map(|i| Step::new(keys[i], keys[i + 1], times[i + 1] - times[i]))
         .collect();
     let nk = keys.len();
     let mut w: Vec<V3> = vec![[0.0; 3]; nk];
