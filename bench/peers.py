@@ -197,7 +197,7 @@ def track_rows(k: int, m: int, threads: int, with_peers: bool) -> list[Row]:
     # glTF tangents of the size a Catmull-Rom spline would have
     tan = np.gradient(keys, times, axis=0)
     rows = []
-    for method in ("slerp", "squad", "bezier", "cubicspline"):
+    for method in ("slerp", "squad", "bezier", "cubicspline", "rotation_spline"):
         kw = {"in_tangents": tan, "out_tangents": tan} if method == "cubicspline" else {}
         tr = slerp.Track(times, keys, method, **kw)
         for label, q in (("sorted", ts), ("unsorted", tu)):
@@ -208,6 +208,18 @@ def track_rows(k: int, m: int, threads: int, with_peers: bool) -> list[Row]:
             rows.append(
                 Row(f"track {method}, K={k}, {label}", m, "float64", threads, r, peers, 5 * 8)
             )
+    # construction of the C2 spline (one track of K keys per item)
+    r = 1 / timeit(lambda: slerp.Track(times, keys, "rotation_spline"))
+    peers = {}
+    if with_peers:
+        try:
+            from scipy.spatial.transform import Rotation, RotationSpline
+
+            rot = Rotation.from_quat(keys)
+            peers = peer_rates({"scipy RotationSpline": (lambda: RotationSpline(times, rot), 1)}, 1)
+        except ImportError:
+            pass
+    rows.append(Row(f"build rotation_spline, K={k}", 1, "float64", threads, r, peers))
     return rows
 
 
@@ -220,7 +232,7 @@ def track_peers(method, times, keys, ts):
         if method == "slerp":
             s = Slerp(times, Rotation.from_quat(keys))
             fns["scipy Slerp"] = (lambda: s(ts), m)
-        if method == "squad":
+        if method in ("squad", "rotation_spline"):
             sp = RotationSpline(times, Rotation.from_quat(keys))
             fns["scipy RotationSpline (cubic)"] = (lambda: sp(ts), m)
     except ImportError:

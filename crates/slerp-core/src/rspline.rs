@@ -18,7 +18,9 @@
 //! iterations the construction fails with a typed error (no silent fallback).
 
 use crate::error::{CoreError, Result};
+use crate::fastmath;
 use crate::jet::{exp_coeffs, gexp_pure, glog_unit, gmul, GQuat, Jet, Scalar};
+use crate::lanes::LANES;
 use crate::quat::{self, Quat};
 
 /// Most Newton iterations before the construction gives up.
@@ -423,4 +425,69 @@ pub(crate) fn eval<S: Scalar>(q: GQuat<S>, seg: &Segment, u: S) -> GQuat<S> {
         u * (S::c(seg[2][k]) + u * (S::c(seg[1][k]) + u * S::c(seg[0][k]))) * half
     });
     gmul(q, gexp_pure(th))
+}
+
+/// Structure-of-arrays copy of a block of lanes' segments (start key and cubic) for the SIMD
+/// path: one fast sine/cosine per query.
+#[derive(Clone, Copy)]
+pub(crate) struct RsLanes {
+    key: [[f64; LANES]; 4],
+    seg: [[[f64; LANES]; 3]; 3],
+}
+
+impl Default for RsLanes {
+    fn default() -> Self {
+        RsLanes {
+            key: [[0.0; LANES]; 4],
+            seg: [[[0.0; LANES]; 3]; 3],
+        }
+    }
+}
+
+impl RsLanes {
+    #[inline(always)]
+    pub fn set(&mut self, l: usize, key: &Quat, seg: &Segment) {
+        for c in 0..4 {
+            self.key[c][l] = key[c];
+        }
+        for j in 0..3 {
+            for c in 0..3 {
+                self.seg[j][c][l] = seg[j][c];
+            }
+        }
+    }
+
+    /// Evaluate every lane; `bad[l]` where the half angle is beyond the fast sine's range or
+    /// not finite (the caller takes the scalar path there).
+    #[inline(always)]
+    pub fn eval(&self, u: &[f64; LANES], out: &mut [[f64; LANES]; 4], bad: &mut [bool; LANES]) {
+        for l in 0..LANES {
+            let uu = u[l];
+            let p: [f64; 3] = std::array::from_fn(|k| {
+                0.5 * uu * (self.seg[2][k][l] + uu * (self.seg[1][k][l] + uu * self.seg[0][k][l]))
+            });
+            let y = p[0] * p[0] + p[1] * p[1] + p[2] * p[2];
+            let n = y.sqrt();
+            let ok = n <= fastmath::SIN_RANGE;
+            let (s, c) = fastmath::sin_cos(if ok { n } else { 0.0 });
+            let small = y <= 1e-8;
+            let k = if small {
+                1.0 - y / 6.0 + y * y / 120.0
+            } else {
+                s / n
+            };
+            let c = if small {
+                1.0 - y / 2.0 + y * y / 24.0
+            } else {
+                c
+            };
+            let e = [p[0] * k, p[1] * k, p[2] * k, c];
+            let q: Quat = std::array::from_fn(|cc| self.key[cc][l]);
+            let r = quat::mul(q, e);
+            for cc in 0..4 {
+                out[cc][l] = r[cc];
+            }
+            bad[l] = !ok;
+        }
+    }
 }

@@ -694,8 +694,8 @@ impl Track {
     }
 
     /// Evaluate the track at every `t` (any order; sorted times use the cursor, O(K + M)).
-    /// Runs on several threads for large batches; slerp, squad, bezier and cubicspline in
-    /// SIMD.
+    /// Runs on several threads for large batches; slerp, squad, bezier, cubicspline and
+    /// rotation_spline in SIMD.
     pub fn eval_into<T: Real>(&self, out: &mut [[T; 4]], t: &[T]) -> Result<()> {
         if t.len() != out.len() {
             return Err(CoreError::Length {
@@ -711,6 +711,7 @@ impl Track {
                 Data::Squad { arcs, .. } => eval_arcs(self, Curve::Squad, arcs, chunk, tc, start),
                 Data::Bezier { arcs, .. } => eval_arcs(self, Curve::Bezier, arcs, chunk, tc, start),
                 Data::CubicSpline { segs, .. } => eval_hermite(self, segs, chunk, tc, start),
+                Data::RotationSpline { segs } => eval_rspline(self, segs, chunk, tc, start),
                 _ => {
                     let mut cur = 0usize;
                     for (k, (o, tv)) in chunk.iter_mut().zip(tc).enumerate() {
@@ -877,6 +878,24 @@ impl SegLanes for HermBlock<'_> {
     }
 }
 
+/// The C2 rotation spline: start key and cubic rotation vector per segment.
+struct RsBlock<'a> {
+    keys: &'a [Quat],
+    segs: &'a [crate::rspline::Segment],
+    lanes: crate::rspline::RsLanes,
+}
+
+impl SegLanes for RsBlock<'_> {
+    #[inline(always)]
+    fn set(&mut self, l: usize, seg: usize) {
+        self.lanes.set(l, &self.keys[seg], &self.segs[seg]);
+    }
+    #[inline(always)]
+    fn eval(&mut self, u: &[f64; LANES], out: &mut [[f64; LANES]; 4], bad: &mut [bool; LANES]) {
+        self.lanes.eval(u, out, bad);
+    }
+}
+
 /// The SIMD path of [`Track::eval_into`]: locate each query (cursor), gather its segment into
 /// lanes, evaluate a block at once; keys hit exactly are copied through, flagged lanes take
 /// the scalar path.
@@ -953,5 +972,13 @@ crate::dispatch! {
     /// The SIMD path of [`Track::eval_into`] for the cubic spline.
     fn eval_hermite<T: Real>(tr: &Track, segs: &[hermite::Segment], out: &mut [[T; 4]], t: &[T], start: usize) -> Result<()> {
         eval_blocks(tr, HermBlock { segs, lanes: HermLanes::default() }, out, t, start)
+    }
+}
+
+crate::dispatch! {
+    /// The SIMD path of [`Track::eval_into`] for the C2 rotation spline.
+    fn eval_rspline<T: Real>(tr: &Track, segs: &[crate::rspline::Segment], out: &mut [[T; 4]], t: &[T], start: usize) -> Result<()> {
+        let b = RsBlock { keys: &tr.keys, segs, lanes: crate::rspline::RsLanes::default() };
+        eval_blocks(tr, b, out, t, start)
     }
 }

@@ -180,3 +180,37 @@ fn the_c2_check_discriminates_squad_is_only_c1() {
         "squad's angular acceleration should jump at keys"
     );
 }
+
+#[test]
+fn simd_path_agrees_with_the_jets_and_far_extension_is_unit() {
+    let (t, q) = keys(9, 13, 0.5, 2.0);
+    let tr = Track::new(&t, &q, Method::RotationSpline, Extrapolate::Extend, None).unwrap();
+    let (t0, tl) = (t[0], t[8]);
+    let ts: Vec<f64> = (0..997)
+        .map(|i| t0 - 2.0 + (tl - t0 + 4.0) * i as f64 / 996.0)
+        .chain([-1e7, 1e9, 1e30])
+        .collect();
+    let mut out = vec![[0.0; 4]; ts.len()];
+    tr.eval_into(&mut out, &ts).unwrap();
+    for o in &out {
+        assert!((quat::dot(*o, *o) - 1.0).abs() < 1e-12);
+    }
+    // where the cubic's angle overflows: a typed error, not NaN
+    let mut one = [[0.0; 4]];
+    assert!(matches!(
+        tr.eval_into(&mut one, &[1e300]),
+        Err(slerp_core::error::CoreError::Times { .. })
+    ));
+    // integrate the exact angular velocity from the SIMD values: a short step forward agrees
+    let (w, _) = rates(&tr, &ts[..997]);
+    let dt = 1e-7;
+    let later: Vec<f64> = ts[..997].iter().map(|x| x + dt).collect();
+    let mut o2 = vec![[0.0; 4]; later.len()];
+    tr.eval_into(&mut o2, &later).unwrap();
+    for i in 0..997 {
+        let dq = quat::mul(o2[i], quat::conj(out[i]));
+        let l = quat::log(dq);
+        let est = [2.0 * l[0] / dt, 2.0 * l[1] / dt, 2.0 * l[2] / dt];
+        assert!(rel(est, w[i]) < 1e-5, "{i}: {est:?} vs {:?}", w[i]);
+    }
+}
