@@ -211,6 +211,13 @@ fn residual(p: &Step, n: &Step, w0: V3, w1: V3, w2: V3) -> V3 {
 
 /// The Jacobian blocks `(L, D, U)` of [`residual`] in `w0`, `w1`, `w2`.
 fn jacobian(p: &Step, n: &Step, w1: V3) -> (M3, M3, M3) {
+    let l = mscale(&p.j, 2.0 / p.h);
+    let u = mscale(&n.a, 2.0 / n.h);
+    (l, diagonal(p, n, w1), u)
+}
+
+/// The diagonal block `D` of [`jacobian`] (the only one that depends on the rates).
+fn diagonal(p: &Step, n: &Step, w1: V3) -> M3 {
     let d = mv(&p.a, w1);
     // d/dd Q(d, d) = 2 Q(d, ·)
     let g = cols(|k| {
@@ -218,10 +225,7 @@ fn jacobian(p: &Step, n: &Step, w1: V3) -> (M3, M3, M3) {
         e[k] = 2.0;
         p.quad(d, e)
     });
-    let l = mscale(&p.j, 2.0 / p.h);
-    let dm = madd(&eye(4.0 / p.h + 4.0 / n.h), &mm(&g, &p.a));
-    let u = mscale(&n.a, 2.0 / n.h);
-    (l, dm, u)
+    madd(&eye(4.0 / p.h + 4.0 / n.h), &mm(&g, &p.a))
 }
 
 /// Solve the block-tridiagonal system `L_k x_{k−1} + D_k x_k + U_k x_{k+1} = r_k` (no
@@ -352,13 +356,19 @@ pub(crate) fn build(times: &[f64], keys: &[Quat], cyclic: bool) -> Result<Vec<Se
         let rnorm = |r: &[V3]| r.iter().map(|&x| norm_inf(x)).fold(0.0f64, f64::max);
         let mut r = res(&w);
         let mut converged = false;
-        for _ in 0..MAX_ITER {
-            let (mut lb, mut db, mut ub) = (Vec::new(), Vec::new(), Vec::new());
-            for &k in &unknowns {
-                let (l, d, u) = jacobian(&steps[prev(k)], &steps[k], w[k]);
-                lb.push(l);
-                db.push(d);
-                ub.push(u);
+        // L and U do not depend on the rates: built once; D is rebuilt each iteration
+        let (mut lb, mut db, mut ub) = (Vec::new(), Vec::new(), Vec::new());
+        for &k in &unknowns {
+            let (l, d, u) = jacobian(&steps[prev(k)], &steps[k], w[k]);
+            lb.push(l);
+            db.push(d);
+            ub.push(u);
+        }
+        for it in 0..MAX_ITER {
+            if it > 0 {
+                for (d, &k) in db.iter_mut().zip(&unknowns) {
+                    *d = diagonal(&steps[prev(k)], &steps[k], w[k]);
+                }
             }
             let neg: Vec<V3> = r.iter().map(|&x| sc(x, -1.0)).collect();
             let Some(dx) = solve(&lb, &db, &ub, &neg, cyclic) else {
