@@ -37,6 +37,9 @@ pub enum Method {
     /// then normalised (C1 where the tangents agree). Keys and tangents are used as given
     /// (not sign-aligned); see [`Track::with_tangents`].
     CubicSpline,
+    /// scipy's `RotationSpline` solved to convergence: rotation vectors cubic in time per
+    /// segment, angular velocity and acceleration continuous (C2); see [`crate::rspline`].
+    RotationSpline,
 }
 
 impl Method {
@@ -50,6 +53,7 @@ impl Method {
         "lin_euler",
         "lin_mat",
         "cubicspline",
+        "rotation_spline",
     ];
 
     /// The name [`Method::parse`] reads this method from.
@@ -63,6 +67,7 @@ impl Method {
             Method::LinEuler(_) => "lin_euler",
             Method::LinMat => "lin_mat",
             Method::CubicSpline => "cubicspline",
+            Method::RotationSpline => "rotation_spline",
         }
     }
 
@@ -85,6 +90,7 @@ impl Method {
             })?),
             "lin_mat" => Method::LinMat,
             "cubicspline" => Method::CubicSpline,
+            "rotation_spline" => Method::RotationSpline,
             _ => return Err(one_of("method", Method::NAMES, name)),
         };
         if placement.is_some() && !matches!(m, Method::Bezier(_)) {
@@ -171,6 +177,8 @@ enum Data {
         outs: Vec<Quat>,
         segs: Vec<hermite::Segment>,
     },
+    /// rotation_spline: each segment's cubic rotation vector.
+    RotationSpline { segs: Vec<crate::rspline::Segment> },
 }
 
 /// Where a query falls.
@@ -393,6 +401,9 @@ impl Track {
                     segs,
                 }
             }
+            Method::RotationSpline => Data::RotationSpline {
+                segs: crate::rspline::build(times, &k, extrapolate == Extrapolate::Cycle)?,
+            },
         };
         Ok(Track {
             times: times.to_vec(),
@@ -544,6 +555,7 @@ impl Track {
                 }
             }
             (Data::CubicSpline { segs, .. }, _) => gnormalize(hermite::raw(&segs[i], u)),
+            (Data::RotationSpline { segs }, _) => crate::rspline::eval(a, &segs[i], u),
             _ => unreachable!("lin_mat is evaluated by lin_mat_value / lin_mat_jet"),
         }
     }
@@ -682,8 +694,8 @@ impl Track {
     }
 
     /// Evaluate the track at every `t` (any order; sorted times use the cursor, O(K + M)).
-    /// Runs on several threads for large batches; slerp, squad, bezier and cubicspline in
-    /// SIMD.
+    /// Runs on several threads for large batches; slerp, squad, bezier, cubicspline and
+    /// rotation_spline in SIMD.
     pub fn eval_into<T: Real>(&self, out: &mut [[T; 4]], t: &[T]) -> Result<()> {
         if t.len() != out.len() {
             return Err(CoreError::Length {
@@ -699,6 +711,7 @@ impl Track {
                 Data::Squad { arcs, .. } => eval_arcs(self, Curve::Squad, arcs, chunk, tc, start),
                 Data::Bezier { arcs, .. } => eval_arcs(self, Curve::Bezier, arcs, chunk, tc, start),
                 Data::CubicSpline { segs, .. } => eval_hermite(self, segs, chunk, tc, start),
+                Data::RotationSpline { segs } => eval_rspline(self, segs, chunk, tc, start),
                 _ => {
                     let mut cur = 0usize;
                     for (k, (o, tv)) in chunk.iter_mut().zip(tc).enumerate() {
@@ -865,6 +878,24 @@ impl SegLanes for HermBlock<'_> {
     }
 }
 
+/// The C2 rotation spline: start key and cubic rotation vector per segment.
+struct RsBlock<'a> {
+    keys: &'a [Quat],
+    segs: &'a [crate::rspline::Segment],
+    lanes: crate::rspline::RsLanes,
+}
+
+impl SegLanes for RsBlock<'_> {
+    #[inline(always)]
+    fn set(&mut self, l: usize, seg: usize) {
+        self.lanes.set(l, &self.keys[seg], &self.segs[seg]);
+    }
+    #[inline(always)]
+    fn eval(&mut self, u: &[f64; LANES], out: &mut [[f64; LANES]; 4], bad: &mut [bool; LANES]) {
+        self.lanes.eval(u, out, bad);
+    }
+}
+
 /// The SIMD path of [`Track::eval_into`]: locate each query (cursor), gather its segment into
 /// lanes, evaluate a block at once; keys hit exactly are copied through, flagged lanes take
 /// the scalar path.
@@ -941,5 +972,13 @@ crate::dispatch! {
     /// The SIMD path of [`Track::eval_into`] for the cubic spline.
     fn eval_hermite<T: Real>(tr: &Track, segs: &[hermite::Segment], out: &mut [[T; 4]], t: &[T], start: usize) -> Result<()> {
         eval_blocks(tr, HermBlock { segs, lanes: HermLanes::default() }, out, t, start)
+    }
+}
+
+crate::dispatch! {
+    /// The SIMD path of [`Track::eval_into`] for the C2 rotation spline.
+    fn eval_rspline<T: Real>(tr: &Track, segs: &[crate::rspline::Segment], out: &mut [[T; 4]], t: &[T], start: usize) -> Result<()> {
+        let b = RsBlock { keys: &tr.keys, segs, lanes: crate::rspline::RsLanes::default() };
+        eval_blocks(tr, b, out, t, start)
     }
 }
