@@ -3,7 +3,7 @@ the control points of the smooth curves (``double``, ``bisect``, Squad and Bézi
 
 from __future__ import annotations
 
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -20,7 +20,10 @@ from slerp._array import (
     result_dtype,
 )
 from slerp.errors import InvalidArgumentError, SlerpError
-from slerp.options import PLACEMENTS
+from slerp.options import PLACEMENTS, Method, Placement
+
+if TYPE_CHECKING:
+    from slerp.track import Track
 
 __all__ = [
     "allocate_frames",
@@ -136,7 +139,8 @@ def _binary(op: str, p: Any, q: Any) -> np.ndarray:
     b = Batch(dt, {"p": (ap, (4,)), "q": (aq, (4,))})
     out = b.empty((4,))
     b.call(getattr(kernels(dt), op), out, b["p"], b["q"])
-    return b.shaped(out, (4,))
+    r: np.ndarray = b.shaped(out, (4,))
+    return r
 
 
 def double(p: Any, q: Any) -> np.ndarray:
@@ -168,7 +172,9 @@ def bisect(p: Any, q: Any) -> np.ndarray:
     return _binary("bisect", p, q)
 
 
-def _control_track(rotations: Any, times: Any, method: str, placement: str | None, cyclic: bool):
+def _control_track(
+    rotations: Any, times: Any, method: Method, placement: Placement | None, cyclic: bool
+) -> Track:
     from slerp.track import Track
 
     k = quat_keys(rotations)
@@ -192,11 +198,12 @@ def squad_controls(rotations: Any, times: Any = None, *, cyclic: bool = False) -
     >>> np.allclose(slerp.squad_controls(keys), keys)  # coaxial, evenly spaced: s_i = q_i
     True
     """
-    return _control_track(rotations, times, "squad", None, cyclic)._core.controls_a
+    a: np.ndarray = _control_track(rotations, times, "squad", None, cyclic)._core.controls_a
+    return a
 
 
 def bezier_controls(
-    rotations: Any, times: Any = None, placement: str = "third", *, cyclic: bool = False
+    rotations: Any, times: Any = None, placement: Placement = "third", *, cyclic: bool = False
 ) -> tuple[np.ndarray, np.ndarray]:
     """The lecture's spherical Bézier controls ``(a, b)``, each ``(K, 4)``: segment i is the
     cubic ``q_i, a_i, b_{i+1}, q_{i+1}`` evaluated by De Casteljau with slerp.

@@ -191,7 +191,7 @@ class Track:
                 "method 'cubicspline' needs in_tangents and out_tangents (glTF's in-tangent "
                 "and out-tangent of every key, each (K, 4))"
             )
-        tangents = (None, None)
+        tangents: tuple[np.ndarray | None, np.ndarray | None] = (None, None)
         arrays = [rotations]
         if method == "cubicspline":
             tangents = (
