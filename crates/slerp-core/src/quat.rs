@@ -120,12 +120,12 @@ fn vnorm(q: Quat) -> f64 {
     norm([q[0], q[1], q[2], 0.0])
 }
 
-/// The unit vector along the (non-zero) vector part of `q`. The vector is first scaled by an
-/// exact power of two into the normal range: dividing subnormal components by their (rounded,
-/// subnormal) norm would give an axis off unit length by up to ~10 % and so a wrong logarithm.
+/// `v / |v|` for any finite non-zero 3-vector: scaled first by an exact power of two, so that
+/// subnormal and huge vectors give a unit result too (`[5e-324, 0, 0]` gives `[1, 0, 0]`;
+/// dividing subnormal components by their rounded, subnormal norm can be ~10 % off unit).
 #[inline]
-fn unit_axis(q: Quat) -> [f64; 3] {
-    let m = q[0].abs().max(q[1].abs()).max(q[2].abs());
+pub fn unit3(v: [f64; 3]) -> [f64; 3] {
+    let m = v[0].abs().max(v[1].abs()).max(v[2].abs());
     let s = if m < 1e-150 {
         2f64.powi(600)
     } else if m > 1e150 {
@@ -133,9 +133,9 @@ fn unit_axis(q: Quat) -> [f64; 3] {
     } else {
         1.0
     };
-    let u = [q[0] * s, q[1] * s, q[2] * s];
-    let n = (u[0] * u[0] + u[1] * u[1] + u[2] * u[2]).sqrt();
-    [u[0] / n, u[1] / n, u[2] / n]
+    let w = [v[0] * s, v[1] * s, v[2] * s];
+    let n = (w[0] * w[0] + w[1] * w[1] + w[2] * w[2]).sqrt();
+    [w[0] / n, w[1] / n, w[2] / n]
 }
 
 /// Quaternion exponential `e^w (cos|v| + v̂ sin|v|)` of any quaternion `(v, w)`.
@@ -159,7 +159,7 @@ pub fn log(q: Quat) -> Quat {
     if a > 0.0 {
         // unit axis first, then the angle: (angle / |v|) overflows for subnormal |v|
         let ang = a.atan2(w);
-        let u = unit_axis(q);
+        let u = unit3([q[0], q[1], q[2]]);
         [u[0] * ang, u[1] * ang, u[2] * ang, n.ln()]
     } else if w > 0.0 {
         [q[0] / w, q[1] / w, q[2] / w, n.ln()]

@@ -31,22 +31,7 @@ pub fn norm3(v: Vec3) -> f64 {
     quat::norm([v[0], v[1], v[2], 0.0])
 }
 
-/// `v / |v|` for any finite non-zero vector: scaled first by an exact power of two, so that
-/// subnormal and huge vectors give a unit result too (`[5e-324, 0, 0]` gives `[1, 0, 0]`).
-#[inline]
-pub fn unit3(v: Vec3) -> Vec3 {
-    let m = v[0].abs().max(v[1].abs()).max(v[2].abs());
-    let s = if m < 1e-150 {
-        2f64.powi(600)
-    } else if m > 1e150 {
-        2f64.powi(-600)
-    } else {
-        1.0
-    };
-    let w = [v[0] * s, v[1] * s, v[2] * s];
-    let n = dot3(w, w).sqrt();
-    [w[0] / n, w[1] / n, w[2] / n]
-}
+pub use crate::quat::unit3;
 
 /// The axis scipy's `align_vectors` picks for a half-turn between exactly antiparallel unit
 /// vectors, built from the vector `p` it aligns onto: zero at the component of `p` with the

@@ -342,6 +342,19 @@ def up_to_date(src: str, out: str | None) -> bool:
     return o.is_file() and s.exists() and o.stat().st_mtime_ns > s.stat().st_mtime_ns
 
 
+def skipped(resume: bool, src: str, out: str | None, as_json: bool, quiet: bool) -> bool:
+    """``--resume`` for one file: when its output is up to date, say so and return True."""
+    if not (resume and up_to_date(src, out)):
+        return False
+    emit(
+        as_json,
+        quiet,
+        {"input": src, "output": out, "skipped": True},
+        [f"{printable(out)} is newer than {printable(src)}: skipped"],
+    )
+    return True
+
+
 def read_inputs(files: Sequence[str]) -> list[str]:
     """The inputs, with ``-`` replaced by the paths read from stdin (one a line)."""
     out: list[str] = []

@@ -100,13 +100,7 @@ def simplify(
             format=out_format,
         )
         return
-    if resume and common.up_to_date(file, out):
-        common.emit(
-            as_json,
-            quiet,
-            {"input": file, "output": out, "skipped": True},
-            [f"{common.printable(out)} is newer than {common.printable(file)}: skipped"],
-        )
+    if common.skipped(resume, file, out, as_json, quiet):
         return
     doc = slerp.io.read(file, format=in_format)
     dst = common.output_path(file, out, in_place, doc)
