@@ -49,13 +49,13 @@ def _is_scipy_rotation(x: Any) -> bool:
     return t.__module__.startswith("scipy.spatial.transform") and hasattr(x, "as_quat")
 
 
-def result_dtype(*xs: Any) -> np.dtype:
+def result_dtype(*xs: Any) -> np.dtype[Any]:
     """float32 when every array argument is float32 (Python scalars do not count), else
     float64."""
     kinds = [
         np.asarray(x).dtype
         for x in xs
-        if not (isinstance(x, numbers.Real) and not isinstance(x, np.generic))
+        if not (not isinstance(x, np.generic) and isinstance(x, numbers.Real))
     ]
     if kinds and all(k == F32 for k in kinds):
         return F32

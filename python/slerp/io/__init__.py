@@ -109,14 +109,14 @@ def format_of(path: Any, format: str | None = None) -> str:
         if f not in FORMATS:
             raise FormatError(f"unknown format {format!r}; the formats are {', '.join(FORMATS)}")
         return f
-    f = EXTENSIONS.get(p.suffix.lower())
-    if f is None:
+    by_ext = EXTENSIONS.get(p.suffix.lower())
+    if by_ext is None:
         raise FormatError(
             f"cannot tell the format from the extension {p.suffix!r}; use one of "
             f"{', '.join(EXTENSIONS)} or name the format ({', '.join(FORMATS)})",
             p,
         )
-    return f
+    return by_ext
 
 
 def read(path: Any, *, format: str | None = None) -> Document:

@@ -27,6 +27,7 @@ import secrets
 import shutil
 from collections.abc import Iterator
 from pathlib import Path
+from typing import Any
 
 _PREFIX = ".slerp-"
 #: a journal's name: .slerp-<pid>-<8 hex digits>.<state>, or its temporary (-tmp)
@@ -82,11 +83,11 @@ class Transaction:
 
     def __init__(self) -> None:
         self.id = f"{os.getpid()}-{secrets.token_hex(4)}"
-        self._staged: list[dict] = []  # target, tmp, bak, existed
+        self._staged: list[dict[str, Any]] = []  # target, tmp, bak, existed
         self._journal: Path | None = None
         self.written: list[Path] = []
 
-    def _entry(self, path: Path) -> dict:
+    def _entry(self, path: Path) -> dict[str, Any]:
         d = path.parent if str(path.parent) else Path(".")
         return {
             "target": str(path.absolute()),
@@ -137,7 +138,7 @@ class Transaction:
         except BaseException:
             self.abort()
             raise
-        done: list[dict] = []
+        done: list[dict[str, Any]] = []
         try:
             for e in self._staged:
                 if e["existed"]:
@@ -182,14 +183,14 @@ def _backup(target: str, bak: str) -> None:
         shutil.copy2(target, bak, follow_symlinks=False)
 
 
-def _clean(entries: list[dict]) -> None:
+def _clean(entries: list[dict[str, Any]]) -> None:
     for e in entries:
         for k in ("tmp", "bak"):
             with contextlib.suppress(FileNotFoundError):
                 os.unlink(e[k])
 
 
-def _roll_back(entries: list[dict]) -> None:
+def _roll_back(entries: list[dict[str, Any]]) -> None:
     """Every target as it was: old ones back from their backups, new ones removed."""
     for e in entries:
         if os.path.lexists(e["tmp"]):  # never renamed
@@ -204,7 +205,7 @@ def _roll_back(entries: list[dict]) -> None:
                 os.unlink(e["target"])
 
 
-def _roll_forward(entries: list[dict]) -> None:
+def _roll_forward(entries: list[dict[str, Any]]) -> None:
     """Finish a committed write: rename what is left, remove the backups."""
     for e in entries:
         if os.path.lexists(e["tmp"]):

@@ -35,6 +35,7 @@ import re
 import warnings
 from dataclasses import dataclass
 from pathlib import Path
+from typing import cast
 
 import numpy as np
 
@@ -50,6 +51,7 @@ from slerp.io._model import (
     RotationTrack,
     unique_names,
 )
+from slerp.options import AxesSeq
 from slerp.skeleton import Skeleton
 
 _TOKEN = re.compile(r"\S+")
@@ -211,7 +213,7 @@ def parse(path: Path, data: bytes) -> tuple[Document, BvhSource]:
                 if c.lower() not in {f"{a}{k}" for a in "xyz" for k in ("rotation", "position")}:
                     raise err(f"unknown channel {c!r} of joint {name!r}", cli)
         me = len(joints)
-        joints.append(Joint(name, parent, channels, col, cli, tuple(offset)))
+        joints.append(Joint(name, parent, channels, col, cli, (offset[0], offset[1], offset[2])))
         layout.append(("joint", me, None))
         col += len(channels)
         rot = [c for c in channels if c.lower().endswith("rotation")]
@@ -271,7 +273,7 @@ def parse(path: Path, data: bytes) -> tuple[Document, BvhSource]:
     frame_time_line = li
     row_lines = [k for k in range(li + 1, len(lines)) if lines[k].strip()]
     nch = col
-    rows = []
+    rows: list[list[str]] = []
     for k in row_lines:
         parts = lines[k].split()
         if len(parts) != nch:
@@ -345,7 +347,9 @@ def parse(path: Path, data: bytes) -> tuple[Document, BvhSource]:
         rc = j.rotation_cols()
         if rc:
             seq = j.seq()
-            q = from_euler(seq, values[:, rc], degrees=True)
+            # the channels were checked (x/y/z rotation) as the hierarchy was read, and
+            # from_euler checks the sequence again at run time
+            q = from_euler(cast(AxesSeq, seq), values[:, rc], degrees=True)
             tr = RotationTrack(
                 name=name,
                 times=times,
@@ -381,7 +385,12 @@ def parse(path: Path, data: bytes) -> tuple[Document, BvhSource]:
     return doc, src
 
 
-def _skeleton(path: Path, joints: list[Joint], names: list[str], layout: list) -> Skeleton:
+def _skeleton(
+    path: Path,
+    joints: list[Joint],
+    names: list[str],
+    layout: list[tuple[str, int, tuple[float, ...] | None]],
+) -> Skeleton:
     """The BVH hierarchy as a :class:`slerp.Skeleton`, in file order: each joint with its
     ``OFFSET`` as rest translation, each End Site a leaf joint named ``<parent>_end`` (``_2``,
     ``_3`` … where that name is taken)."""
@@ -390,7 +399,7 @@ def _skeleton(path: Path, joints: list[Joint], names: list[str], layout: list) -
     parents: list[int] = []
     offsets: list[tuple[float, ...]] = []
     where: dict[int, int] = {}
-    for kind, ji, off in layout:
+    for kind, ji, end_off in layout:
         if kind == "joint":
             j = joints[ji]
             where[ji] = len(sk_names)
@@ -406,7 +415,8 @@ def _skeleton(path: Path, joints: list[Joint], names: list[str], layout: list) -
         taken.add(cand)
         sk_names.append(cand)
         parents.append(where[ji])
-        offsets.append(off)
+        assert end_off is not None  # an End Site's entry carries its OFFSET
+        offsets.append(end_off)
     off = np.array(offsets, dtype=np.float64)
     bad = ~np.isfinite(off).all(axis=1)
     if bad.any():
@@ -422,7 +432,7 @@ def _channel_name(joints: list[Joint], c: int) -> str:
     return "?"  # pragma: no cover
 
 
-def _grid(doc: Document, tracks: list[RotationTrack], positions: list[PositionTrack]):
+def _grid(doc: Document, tracks: list[RotationTrack], positions: list[PositionTrack]) -> np.ndarray:
     items = [(t.name, t.times) for t in tracks] + [
         (p.name + " positions", p.times) for p in positions
     ]
@@ -539,6 +549,7 @@ def write(
                     if same_grid:
                         replace[c] = toks[k]
                     else:
+                        assert cols is not None  # made when not same_grid
                         cols[:, c] = toks[k]
                 if new_seq != j.seq():
                     lines[j.channels_line] = _channels_line(lines[j.channels_line], j, new_seq)
@@ -548,11 +559,12 @@ def write(
             p = pos.get(ji)
             if p is not None and p.changed:
                 for k, c in enumerate(pc):
-                    toks = [_fmt(x, src.decimals) for x in p.values[:, k]]
+                    ptoks = [_fmt(x, src.decimals) for x in p.values[:, k]]
                     if same_grid:
-                        replace[c] = toks
+                        replace[c] = ptoks
                     else:
-                        cols[:, c] = toks
+                        assert cols is not None  # made when not same_grid
+                        cols[:, c] = ptoks
             elif not same_grid:
                 raise FormatError(
                     f"joint {j.name!r}: its positions are on the old frame grid; resample them too"
@@ -576,6 +588,7 @@ def write(
             lines[li] = line
         body = lines
     else:
+        assert cols is not None  # made when not same_grid
         ft = _frame_time(grid, doc.frame_time)
         lines[src.frames_line] = _replace_number(lines[src.frames_line], str(n))
         if ft != src.frame_time:

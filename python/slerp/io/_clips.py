@@ -89,6 +89,7 @@ def _clip(doc: Document, name: str, items: list[tuple[str, Any]]) -> Clip:
     paths: dict[str, dict[str, Any]] = {"rotation": {}, "translation": {}, "scale": {}}
     for kind, tr in items:
         joint = (joint_of(tr) or getattr(tr, "target", "") or tr.name) if flat else joint_of(tr)
+        assert joint is not None  # not flat: every track names its joint (``flat`` above)
         if kind == "rotation":
             path, ch = "rotation", _rotation_channel(tr)
         elif kind == "vector":

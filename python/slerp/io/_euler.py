@@ -3,33 +3,39 @@
 from __future__ import annotations
 
 import math
+from typing import cast
 
 import numpy as np
+from numpy.typing import NDArray
 
 from slerp.convert import as_euler
+from slerp.options import EulerSeq
+
+F64Array = NDArray[np.float64]
 
 
 def is_tait_bryan(seq: str) -> bool:
     return len(seq) == 3 and len({c.lower() for c in seq}) == 3
 
 
-def alternative(e: np.ndarray, seq: str) -> np.ndarray:
+def alternative(e: F64Array, seq: str) -> F64Array:
     """The other Euler triple of the same rotations (radians): ``(a + π, π − b, c + π)`` for
     Tait–Bryan sequences, ``(a + π, −b, c + π)`` for proper ones."""
-    alt = e.copy()
+    alt: F64Array = e.copy()
     alt[..., 0] += np.pi
     alt[..., 2] += np.pi
     alt[..., 1] = (np.pi - e[..., 1]) if is_tait_bryan(seq) else -e[..., 1]
     return alt
 
 
-def _wrap_near(x: np.ndarray, ref: np.ndarray) -> np.ndarray:
-    return x - 2 * np.pi * np.round((x - ref) / (2 * np.pi))
+def _wrap_near(x: F64Array, ref: F64Array) -> F64Array:
+    out: F64Array = x - 2 * np.pi * np.round((x - ref) / (2 * np.pi))
+    return out
 
 
 def continuous_euler(
     q: np.ndarray, seq: str, degrees: bool, reference: np.ndarray | None = None
-) -> np.ndarray:
+) -> F64Array:
     """Euler angles ``(K, 3)`` of unit quaternions ``q`` in ``seq``, choosing for each key one
     of its two Euler triples, shifted by whole turns.
 
@@ -40,7 +46,10 @@ def continuous_euler(
     previous key's, so no angle jumps by a turn, and the middle angle may leave its principal
     range rather than make the other two jump by 180°.
     """
-    e1 = as_euler(np.asarray(q, dtype=np.float64), seq, degrees=False).reshape(-1, 3)
+    # ``seq`` comes from a file's channel order or layout, checked by its reader; as_euler
+    # checks it again at run time (InvalidArgumentError), so the cast only names its type.
+    e1 = as_euler(np.asarray(q, dtype=np.float64), cast(EulerSeq, seq), degrees=False)
+    e1 = e1.reshape(-1, 3)
     if e1.shape[0] == 0:
         return e1
     e2 = alternative(e1, seq)

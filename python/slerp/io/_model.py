@@ -16,14 +16,15 @@ tracks that changed from those that did not and write the untouched ones back as
 from __future__ import annotations
 
 import dataclasses
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 
 from slerp.errors import InvalidArgumentError, SlerpError
-from slerp.options import METHODS
+from slerp.options import METHODS, EulerSeq, Extrapolate, Method
 from slerp.track import Track
 
 __all__ = [
@@ -78,7 +79,9 @@ class FormatWarning(UserWarning):
     rows present)."""
 
 
-def normalise_keys(q: np.ndarray, describe) -> tuple[np.ndarray, int, float]:
+def normalise_keys(
+    q: np.ndarray, describe: Callable[[int, float | None], Exception]
+) -> tuple[np.ndarray, int, float]:
     """Unit copies of quaternion keys ``q`` (K, 4), with the count of keys off by more than
     :data:`UNIT_COUNT` and the largest norm error. ``describe(i, norm)`` gives the error
     message for key ``i`` when a key is off by more than :data:`UNIT_ERROR` or not finite."""
@@ -249,7 +252,11 @@ class RotationTrack:
         track is constant: it becomes a two-key track of that key. ``"lin_euler"`` interpolates
         Euler angles in the track's own sequence (``seq``, e.g. a BVH joint's channel order).
         """
-        m = self.method if method is None else method
+        # The names stay ``str`` here (they come from files and callers); Track checks each
+        # against its option list at run time (InvalidArgumentError), so the casts only
+        # hand that check over to it.
+        m = cast(Method, self.method if method is None else method)
+        ext = cast(Extrapolate, extrapolate)
         t, q = self.times, self.rotations
         a, b = self.in_tangents, self.out_tangents
         if len(self) == 1:
@@ -263,14 +270,14 @@ class RotationTrack:
                 raise InvalidArgumentError(
                     f"track {self.name!r} has no tangents: method 'cubicspline' needs them"
                 )
-            return Track(t, q, m, extrapolate=extrapolate, in_tangents=a, out_tangents=b)
+            return Track(t, q, m, extrapolate=ext, in_tangents=a, out_tangents=b)
         if m == "lin_euler":
             if not self.seq:
                 raise InvalidArgumentError(
                     f"track {self.name!r} has no Euler sequence: method 'lin_euler' needs one"
                 )
-            return Track(t, q, m, extrapolate=extrapolate, seq=self.seq)
-        return Track(t, q, m, extrapolate=extrapolate)
+            return Track(t, q, m, extrapolate=ext, seq=cast(EulerSeq, self.seq))
+        return Track(t, q, m, extrapolate=ext)
 
 
 def _same(a: np.ndarray | None, b: np.ndarray | None) -> bool:

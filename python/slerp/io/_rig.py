@@ -41,7 +41,9 @@ def _num(v: np.ndarray) -> list[float]:
     return [float(x) for x in v]
 
 
-def hierarchy_nodes(doc: Document, nodes: list, scene: dict, metres: float) -> dict[str, int]:
+def hierarchy_nodes(
+    doc: Document, nodes: list[dict[str, Any]], scene: dict[str, Any], metres: float
+) -> dict[str, int]:
     """Append ``doc.skeleton``'s joints to ``nodes`` (roots to ``scene``), return name → node."""
     sk = doc.skeleton
     chans = bvh_channels(doc)
@@ -73,7 +75,7 @@ def hierarchy_nodes(doc: Document, nodes: list, scene: dict, metres: float) -> d
 DEFAULT_BVH_ORDER = "ZXY"
 
 
-def _node_extras(doc: Document, joint: str) -> dict:
+def _node_extras(doc: Document, joint: str) -> dict[str, Any]:
     src = doc.source
     n = getattr(src, "joint_nodes", {}).get(joint)
     if n is None:
@@ -144,7 +146,7 @@ def clip_bvh(
     lines = ["HIERARCHY"]
     cols: list[np.ndarray] = []
 
-    def order_of(name: str, ex: dict) -> tuple[list[str], str]:
+    def order_of(name: str, ex: dict[str, Any]) -> tuple[list[str], str]:
         orig = ex.get("channels")
         if isinstance(euler, str):
             seq = euler
@@ -181,8 +183,8 @@ def clip_bvh(
             cols.append(t[:, "xyz".index(c[0].lower())])
         ang = continuous_euler(pose.rotations[:, j], seq, True)
         cols.extend(ang.T)
-        for c in kids.get(j, []):
-            joint(c, depth + 1)
+        for kid in kids.get(j, []):
+            joint(kid, depth + 1)
         lines.append(f"{ind}}}")
 
     for r in kids.get(-1, []):

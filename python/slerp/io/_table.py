@@ -66,9 +66,10 @@ import io
 import json
 import re
 import warnings
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 
@@ -85,11 +86,12 @@ from slerp.io._model import (
     normalise_keys,
     unique_names,
 )
+from slerp.options import EulerSeq
 
 _EULER_COL = re.compile(r"^euler_([XYZxyz]{3})_(deg|rad)_([123])$")
 
 
-def _check_seq(seq: str, err) -> None:
+def _check_seq(seq: str, err: Callable[[str], Exception]) -> None:
     from slerp.convert import _seq
 
     try:
@@ -114,7 +116,9 @@ def _num(s: str) -> float:
     return parse_float(s)
 
 
-def _rows_of(lines: list[str], first: int, err):
+def _rows_of(
+    lines: list[str], first: int, err: Callable[[str, int], FormatError]
+) -> Iterator[tuple[int, list[str]]]:
     """``(k, row)`` of the CSV ``lines`` (the k-th is line ``first + k``); a CSV syntax error
     or a field longer than the csv module's limit is a :class:`FormatError` naming the line."""
     reader = csv.reader(lines)
@@ -222,12 +226,12 @@ def read_csv(path: Path, data: bytes) -> Document:
         for c in [tcol, *rot_cols]:
             s = row[c].strip()
             try:
-                v = _num(s)
+                num = _num(s)
             except ValueError:
                 raise err(f"{header[c]} is {s!r}, not a number", li) from None
-            if not np.isfinite(v):
+            if not np.isfinite(num):
                 raise err(f"{header[c]} is {s} (not finite)", li)
-            vals.append(v)
+            vals.append(num)
         g = groups.setdefault(name, [])
         if g and vals[0] <= g[-1][1]:
             raise err(
@@ -245,14 +249,19 @@ def read_csv(path: Path, data: bytes) -> Document:
         v = np.array([r[2] for r in g])
         if layout[0] == "quat":
 
-            def bad(i, norm, _g=g):
+            def bad(
+                i: int,
+                norm: float | None,
+                _g: list[tuple[int, float, list[float], str]] = g,
+            ) -> FormatError:
                 what = "not finite" if norm is None else f"not a unit quaternion (norm {norm:.6g})"
                 return err(f"x, y, z, w is {what}", _g[i][0])
 
             q, off, mx = normalise_keys(v, bad)
             seq = None
         else:
-            q = from_euler(layout[1], v, degrees=layout[2] == "deg")
+            # layout[1] passed _check_seq when the header was read
+            q = from_euler(cast(EulerSeq, layout[1]), v, degrees=layout[2] == "deg")
             off, mx, seq = 0, 0.0, layout[1]
         tr = RotationTrack(
             name=name,
@@ -392,7 +401,9 @@ def _orig_order(src: TableSource, doc: Document) -> list[RotationTrack]:
 # --- JSON -----------------------------------------------------------------------------------
 
 
-def _array(x: Any, shape_tail: tuple[int, ...], where: str, err) -> np.ndarray:
+def _array(
+    x: Any, shape_tail: tuple[int, ...], where: str, err: Callable[[str, str], FormatError]
+) -> np.ndarray:
     if not isinstance(x, list):
         raise err(f"must be a list, got {type(x).__name__}", where)
     bad_type = None
@@ -465,7 +476,7 @@ def read_json(path: Path, data: bytes) -> Document:
         if has_q:
             v = _array(d["rotations"], (4,), w + ".rotations", err)
 
-            def bad(k, norm, _w=w):
+            def bad(k: int, norm: float | None, _w: str = w) -> FormatError:
                 what = "not finite" if norm is None else f"not a unit quaternion (norm {norm:.6g})"
                 return err(f"is {what}", f"{_w}.rotations[{k}]")
 
@@ -473,28 +484,33 @@ def read_json(path: Path, data: bytes) -> Document:
                 raise err(f"has {len(v)} keys, times has {len(t)}", w + ".rotations")
             q, off, mx = normalise_keys(v, bad)
         else:
-            e = d["euler"]
-            if not isinstance(e, dict):
+            eu = d["euler"]
+            if not isinstance(eu, dict):
                 raise err("must be an object with seq, unit and angles", w + ".euler")
-            seq = e.get("seq")
-            unit = e.get("unit", "deg")
+            seq = eu.get("seq")
+            unit = eu.get("unit", "deg")
             if not isinstance(seq, str) or not re.fullmatch(r"[XYZxyz]{3}", seq):
                 raise err("seq must be a string such as 'ZYX'", w + ".euler.seq")
-            _check_seq(seq, lambda m, _w=w: err(m, _w + ".euler.seq"))
+
+            def seq_err(m: str, _w: str = w) -> FormatError:
+                return err(m, _w + ".euler.seq")
+
+            _check_seq(seq, seq_err)
             if not isinstance(unit, str) or unit not in ("deg", "rad"):
                 raise err(f"unit must be 'deg' or 'rad', got {unit!r}", w + ".euler.unit")
-            ev = _array(e.get("angles"), (3,), w + ".euler.angles", err)
+            ev = _array(eu.get("angles"), (3,), w + ".euler.angles", err)
             if len(ev) != len(t):
                 raise err(f"has {len(ev)} keys, times has {len(t)}", w + ".euler.angles")
-            q = from_euler(seq, ev, degrees=unit == "deg")
+            # seq passed the pattern and _check_seq just above
+            q = from_euler(cast(EulerSeq, seq), ev, degrees=unit == "deg")
             off, mx = 0, 0.0
-        tang = {}
-        for k in ("in_tangents", "out_tangents"):
-            if k in d:
-                a = _array(d[k], (4,), f"{w}.{k}", err)
+        tang: dict[str, np.ndarray] = {}
+        for key in ("in_tangents", "out_tangents"):
+            if key in d:
+                a = _array(d[key], (4,), f"{w}.{key}", err)
                 if len(a) != len(t):
-                    raise err(f"has {len(a)} keys, times has {len(t)}", f"{w}.{k}")
-                tang[k] = a
+                    raise err(f"has {len(a)} keys, times has {len(t)}", f"{w}.{key}")
+                tang[key] = a
         if method == "cubicspline" and len(tang) != 2:
             raise err("a cubicspline track needs in_tangents and out_tangents", w)
         if method == "cubicspline" and len(t) < 2:
@@ -531,7 +547,9 @@ def read_json(path: Path, data: bytes) -> Document:
     return Document(tracks=tracks, format="json", path=path, source=src)
 
 
-def _track_dict(t: RotationTrack, layout: tuple[str, ...], base: dict | None) -> dict:
+def _track_dict(
+    t: RotationTrack, layout: tuple[str, ...], base: dict[str, Any] | None
+) -> dict[str, Any]:
     d: dict[str, Any] = copy.deepcopy(base) if base else {}
     d["name"] = t.name
     if t.animation is not None:
@@ -584,7 +602,9 @@ def write_json(
     degrees: bool = True,
 ) -> bytes:
     tracks = list(doc.tracks if tracks is None else tracks)
-    src = doc.source if isinstance(doc.source, TableSource) and doc.source.kind == "json" else None
+    src: TableSource | None = (
+        doc.source if isinstance(doc.source, TableSource) and doc.source.kind == "json" else None
+    )
     check_tracks(tracks, "json")
     if euler is not None:
         _check_seq(euler, FormatError)
@@ -600,7 +620,7 @@ def write_json(
     out = []
     for t in tracks:
         base = None
-        if src is not None and t.source.get("table_src") is src:
+        if t.source.get("table_src") is src and src is not None:
             base = src.top["tracks"][t.source["index"]]
             if not t.changed and euler is None:
                 out.append(base)
