@@ -37,7 +37,7 @@ import struct
 import urllib.parse
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, TypeGuard, cast
 
 import numpy as np
 
@@ -57,7 +57,7 @@ GLB_MAGIC = 0x46546C67
 CHUNK_JSON = 0x4E4F534A
 CHUNK_BIN = 0x004E4942
 
-COMPONENTS = {
+COMPONENTS: dict[int, np.dtype[Any]] = {
     5120: np.dtype("<i1"),
     5121: np.dtype("<u1"),
     5122: np.dtype("<i2"),
@@ -65,7 +65,8 @@ COMPONENTS = {
     5125: np.dtype("<u4"),
     5126: np.dtype("<f4"),
 }
-COMPONENT_NAMES = {
+#: keyed by ``object``: looked up with whatever a file's componentType is
+COMPONENT_NAMES: dict[object, str] = {
     5120: "BYTE",
     5121: "UNSIGNED_BYTE",
     5122: "SHORT",
@@ -113,7 +114,7 @@ MAX_COUNT = 1 << 32
 MAX_ZERO_COMPONENTS = 1 << 24
 
 
-def _is_int(x: Any) -> bool:
+def _is_int(x: Any) -> TypeGuard[int]:
     return isinstance(x, int) and not isinstance(x, bool)
 
 
@@ -219,12 +220,12 @@ class GltfSource:
         nbuf = len(self.items("buffers"))
         nview = len(self.items("bufferViews"))
 
-        def nonneg(d: dict, key: str, where: str, default: Any = 0) -> None:
+        def nonneg(d: dict[str, Any], key: str, where: str, default: Any = 0) -> None:
             v = d.get(key, default)
             if not _is_int(v) or v < 0:
                 raise self.err(f"{key} must be a non-negative integer, got {_short(v)}", where)
 
-        def ref(d: dict, key: str, n: int, what: str, where: str) -> None:
+        def ref(d: dict[str, Any], key: str, n: int, what: str, where: str) -> None:
             v = d.get(key)
             if not _is_int(v) or not 0 <= v < n:
                 raise self.err(f"{key} {_short(v)} does not exist (the file has {n} {what})", where)
@@ -321,8 +322,8 @@ class GltfSource:
         for key in ("buffers", "images"):
             for b in self.items(key):
                 uri = b.get("uri") if isinstance(b, dict) else None
-                if uri_problem(uri, self.path.parent) is None:
-                    out.append(self.path.parent / urllib.parse.unquote(uri))
+                if uri_problem(uri, self.path.parent) is None:  # so uri is a safe str
+                    out.append(self.path.parent / urllib.parse.unquote(cast(str, uri)))
         return out
 
     # --- accessors ------------------------------------------------------------------------
@@ -342,7 +343,8 @@ class GltfSource:
             raise self.err(
                 f"bytes {off}..{off + length} lie outside buffer {buf} ({len(data)} bytes)", vw
             )
-        return data, off, length, stride
+        # off and length passed the non-negative integer check above
+        return data, cast(int, off), cast(int, length), stride
 
     def _index(self, i: Any, key: str, where: str) -> int:
         self.item(key, i, where)
@@ -440,7 +442,9 @@ class GltfSource:
             raise self.err("indices must strictly increase", sw)
         out[ind] = vals
 
-    def _sparse_part(self, p: dict, n: int, nc: int, dt: np.dtype, where: str) -> np.ndarray:
+    def _sparse_part(
+        self, p: dict[str, Any], n: int, nc: int, dt: np.dtype, where: str
+    ) -> np.ndarray:
         v = self._index(p.get("bufferView"), "bufferViews", where + ".bufferView")
         data, voff, vlen, _ = self._view_bytes(v, where)
         off = p.get("byteOffset", 0)
@@ -451,7 +455,10 @@ class GltfSource:
         need = off + n * nc * dt.itemsize
         if need > vlen:
             raise self.err(f"needs bytes {off}..{need} of bufferView {v}, which has {vlen}", where)
-        return np.frombuffer(data, dtype=dt, count=n * nc, offset=voff + off).reshape(n, nc).copy()
+        part: np.ndarray = (
+            np.frombuffer(data, dtype=dt, count=n * nc, offset=voff + off).reshape(n, nc).copy()
+        )
+        return part
 
 
 # --- containers ----------------------------------------------------------------------------
@@ -543,15 +550,19 @@ class _Problems:
             self.items.append(s)
 
 
+#: accessor -> (its times or None, the problems found): each input accessor is checked once
+_TimeCache = dict[int, tuple["np.ndarray | None", list[str]]]
+
+
 def _check_times(
-    src: GltfSource, acc: int, where: str, probs: _Problems, cache: dict
+    src: GltfSource, acc: int, where: str, probs: _Problems, cache: _TimeCache
 ) -> np.ndarray | None:
     if acc in cache:
         t, msgs = cache[acc]
         for m in msgs:
             probs.add(m)
         return t
-    msgs: list[str] = []
+    msgs = []
     t = None
     try:
         raw, a = src.accessor_raw(acc, where + ".input")
@@ -584,7 +595,7 @@ def _check_times(
                         f"{name}: times must strictly increase, but time {i} ({t[i]:g}) <= "
                         f"time {i - 1} ({t[i - 1]:g})"
                     )
-                for key, bad in (("min", lambda b: t < b), ("max", lambda b: t > b)):
+                for key in ("min", "max"):
                     lim = a.get(key)
                     if isinstance(lim, list) and len(lim) == 1 and isinstance(lim[0], (int, float)):
                         if not abs(lim[0]) <= F32_MAX:
@@ -592,7 +603,7 @@ def _check_times(
                             continue
                         b = float(np.float32(lim[0]))
                         tol = 1e-6 * max(1.0, abs(b))
-                        out = bad(b - tol) if key == "min" else bad(b + tol)
+                        out = t < b - tol if key == "min" else t > b + tol
                         if out.any():
                             i = int(np.argmax(out))
                             msgs.append(
@@ -660,7 +671,7 @@ def read(src: GltfSource, fmt: str) -> Document:
     vectors: list[VectorTrack] = []
     vnames: list[str] = []
     anim_names: list[str] = []
-    time_cache: dict[int, Any] = {}
+    time_cache: _TimeCache = {}
     for ai, anim in enumerate(anims):
         aw = f"animations[{ai}]"
         if not isinstance(anim, dict):
@@ -687,7 +698,8 @@ def read(src: GltfSource, fmt: str) -> Document:
                 src.item("accessors", inp, sw + ".input")
             except FormatError as e:
                 raise src.err(f"input: {e.detail}", sw) from None
-            times[si] = _check_times(src, inp, sw, probs, time_cache)
+            # src.item just checked that inp is the index of an accessor
+            times[si] = _check_times(src, cast(int, inp), sw, probs, time_cache)
             tprobs[si] = probs
         aname = anim.get("name")
         if aname is not None and not isinstance(aname, str):
@@ -707,11 +719,12 @@ def read(src: GltfSource, fmt: str) -> Document:
                 vectors.append(_vector_track(src, anim, ai, ci, ch, node, times, tprobs, aname))
                 vnames.append(vectors[-1].name if len(anims) < 2 else f"{aname}/{vectors[-1].name}")
                 continue
-            si = ch.get("sampler")
-            if not isinstance(si, int) or not 0 <= si < len(samplers):
+            sampler = ch.get("sampler")
+            if not isinstance(sampler, int) or not 0 <= sampler < len(samplers):
                 raise src.err(
-                    f"sampler {si!r} does not exist (the animation has {len(samplers)})", cw
+                    f"sampler {sampler!r} does not exist (the animation has {len(samplers)})", cw
                 )
+            si = sampler
             s = samplers[si]
             sw = f"{aw}.samplers[{si}]"
             interp = s.get("interpolation", "LINEAR")
@@ -738,13 +751,21 @@ def read(src: GltfSource, fmt: str) -> Document:
             if label is not None and not isinstance(label, str):
                 raise src.err(f"name must be a string, got {_short(label)}", f"nodes[{node}].name")
             label = label or f"node {node}"
+            a_t: np.ndarray | None
+            b_t: np.ndarray | None
             if interp == "CUBICSPLINE":
                 a_t, v, b_t = vals[0::3], vals[1::3], vals[2::3]
             else:
                 a_t = b_t = None
                 v = vals
 
-            def bad(i: int, norm: float | None, _sw=sw, _out=out, _per=3 if a_t is not None else 1):
+            def bad(
+                i: int,
+                norm: float | None,
+                _sw: str = sw,
+                _out: Any = out,
+                _per: int = 3 if a_t is not None else 1,
+            ) -> FormatError:
                 e = _per * i + (1 if _per == 3 else 0)
                 what = "not finite" if norm is None else f"not a unit quaternion (norm {norm:.6g})"
                 return src.err(
@@ -756,7 +777,11 @@ def read(src: GltfSource, fmt: str) -> Document:
                 q, n_off, max_err = normalise_keys(v, bad)
             except FormatError as e:
                 raise src.err(_join([e.detail] + tprobs[si].items), sw) from None
-            if a_t is not None and not (np.isfinite(a_t).all() and np.isfinite(b_t).all()):
+            if (
+                a_t is not None
+                and b_t is not None  # set with a_t
+                and not (np.isfinite(a_t).all() and np.isfinite(b_t).all())
+            ):
                 probs.add(f"output accessor {out}: a tangent is not finite")
             if probs.items or tprobs[si].items or t is None:
                 raise src.err(_join(probs.items + tprobs[si].items), sw)
@@ -797,9 +822,10 @@ def read(src: GltfSource, fmt: str) -> Document:
         [tr.source["gltf"][3] for tr in tracks] + [vt.source["node"] for vt in vectors],
     )
     src.joint_nodes = {name: n for n, name in joint_names.items()}
-    for tr in [*tracks, *vectors]:
-        node = tr.source["gltf"][3] if "gltf" in tr.source else tr.source["node"]
-        tr.source["skeleton_joint"] = joint_names[node]
+    animated: list[RotationTrack | VectorTrack] = [*tracks, *vectors]
+    for trk in animated:
+        node = trk.source["gltf"][3] if "gltf" in trk.source else trk.source["node"]
+        trk.source["skeleton_joint"] = joint_names[node]
     return Document(
         tracks=tracks,
         format=fmt,
@@ -813,10 +839,10 @@ def read(src: GltfSource, fmt: str) -> Document:
 
 def _vector_track(
     src: GltfSource,
-    anim: dict,
+    anim: dict[str, Any],
     ai: int,
     ci: int,
-    ch: dict,
+    ch: dict[str, Any],
     node: int,
     times: dict[int, np.ndarray | None],
     tprobs: dict[int, _Problems],
