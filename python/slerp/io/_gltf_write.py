@@ -40,8 +40,9 @@ import json
 import struct
 import urllib.parse
 import warnings
+from collections.abc import Callable
 from pathlib import Path
-from typing import Any
+from typing import Any, TypeGuard
 
 import numpy as np
 
@@ -86,11 +87,19 @@ def encode_normalized(f: np.ndarray, component_type: int) -> np.ndarray:
 # --- references ------------------------------------------------------------------------------
 
 
-def _dicts(x: Any) -> list[dict]:
+#: a glTF JSON object
+Json = dict[str, Any]
+#: rewrites one reference (an index, or whatever value a file holds there)
+RefFn = Callable[[Any], Any]
+#: applies a RefFn to every reference of one kind in a glTF JSON
+RefMapper = Callable[[Json, RefFn], None]
+
+
+def _dicts(x: Any) -> list[Json]:
     return [v for v in x if isinstance(v, dict)] if isinstance(x, list) else []
 
 
-def _map_accessor_refs(j: dict, fn) -> None:
+def _map_accessor_refs(j: Json, fn: RefFn) -> None:
     for m in _dicts(j.get("meshes")):
         for p in _dicts(m.get("primitives")):
             at = p.get("attributes")
@@ -119,7 +128,7 @@ def _map_accessor_refs(j: dict, fn) -> None:
                 at[k] = fn(at[k])
 
 
-def _map_view_refs(j: dict, fn) -> None:
+def _map_view_refs(j: Json, fn: RefFn) -> None:
     for a in _dicts(j.get("accessors")):
         if "bufferView" in a:
             a["bufferView"] = fn(a["bufferView"])
@@ -140,10 +149,10 @@ def _map_view_refs(j: dict, fn) -> None:
                 d["bufferView"] = fn(d["bufferView"])
 
 
-def _collect(mapper, j: dict) -> set:
-    seen: set = set()
+def _collect(mapper: RefMapper, j: Json) -> set[int]:
+    seen: set[int] = set()
 
-    def f(x):
+    def f(x: Any) -> Any:
         if isinstance(x, int) and not isinstance(x, bool):  # an index (other values are kept)
             seen.add(x)
         return x
@@ -163,7 +172,7 @@ def _extension_names(x: Any, out: set[str]) -> None:
             _extension_names(v, out)
 
 
-def _gc_allowed(j: dict) -> bool:
+def _gc_allowed(j: Json) -> bool:
     names: set[str] = set()
     _extension_names(j, names)
     for k in ("extensionsUsed", "extensionsRequired"):
@@ -227,7 +236,7 @@ def _align(n: int, a: int) -> int:
     return (n + a - 1) // a * a
 
 
-def _safe_relative(uri: Any, base: Path | None = None) -> bool:
+def _safe_relative(uri: Any, base: Path | None = None) -> TypeGuard[str]:
     """Whether ``uri`` may name a file next to the glTF: the reader's rule
     (:func:`slerp.io._files.uri_problem`), so the writer never writes what the reader refuses."""
     return uri_problem(uri, base) is None
@@ -237,20 +246,20 @@ class _Plan:
     """New accessors and buffer views, referred to by negative placeholders until placed."""
 
     def __init__(self) -> None:
-        self.accessors: list[dict] = []
-        self.views: list[tuple[dict, bytes, int]] = []  # (view dict, data, buffer)
+        self.accessors: list[Json] = []
+        self.views: list[tuple[Json, bytes, int]] = []  # (view dict, data, buffer)
 
     def view(self, data: bytes, buffer: int) -> int:
         self.views.append(({"buffer": buffer, "byteLength": len(data)}, data, buffer))
         return -len(self.views)
 
-    def accessor(self, acc: dict) -> int:
+    def accessor(self, acc: Json) -> int:
         self.accessors.append(acc)
         return -len(self.accessors)
 
 
 def _place(
-    items: list, orphans: list[int], new: list, refs_mapper, j: dict
+    items: list[Json], orphans: list[int], new: list[Json], refs_mapper: RefMapper, j: Json
 ) -> tuple[dict[int, int], dict[int, int]]:
     """Put ``new`` items into orphan slots of ``items`` first, append the rest, delete left-over
     orphans, renumber references with ``refs_mapper``; return placeholder → final index, and
@@ -274,7 +283,7 @@ def _place(
         else:
             remap[i] = i - shift
 
-    def fn(x):
+    def fn(x: Any) -> Any:
         if isinstance(x, int) and not isinstance(x, bool):
             x = final.get(x, x)
             return remap.get(x, x)
@@ -291,7 +300,7 @@ def write(
     container: str,
     *,
     tracks: list[RotationTrack] | None = None,
-    protect: set[Path] | frozenset = frozenset(),
+    protect: set[Path] | frozenset[Path] = frozenset(),
     bvh_unit: Any = DEFAULT_BVH_UNIT,
 ) -> list[tuple[Path, bytes]]:
     """The files (path, bytes) that hold ``doc`` as a glTF at ``out`` (``container`` "gltf"
@@ -314,8 +323,9 @@ def write(
     else:
         j = copy.deepcopy(src.json)
         n_buf = len(src.items("buffers"))
-        original = [src.buffer(i) for i in range(n_buf)]
-        buffers = [bytearray(b) for b in original]
+        read_bufs = [src.buffer(i) for i in range(n_buf)]
+        original = list(read_bufs)
+        buffers = [bytearray(b) for b in read_bufs]
         storage = [src.storage(i) for i in range(n_buf)]
 
     if src is not None and not changed and not new and container == src.container:
@@ -330,7 +340,7 @@ def write(
     in_cache: dict[bytes, int] = {}
     anims = j.setdefault("animations", []) if (changed or new) else j.get("animations", [])
 
-    def new_accessors(t: RotationTrack, s: dict, buf: int, keep_input: int | None) -> None:
+    def new_accessors(t: RotationTrack, s: Json, buf: int, keep_input: int | None) -> None:
         t32, stored, interp, ct, norm = _encode_track(t)
         if keep_input is not None:
             s_in = keep_input
@@ -363,7 +373,7 @@ def write(
         if interp != "LINEAR" or "interpolation" in s:
             s["interpolation"] = interp
 
-    def vector_accessors(times: np.ndarray, values: np.ndarray, s: dict) -> None:
+    def vector_accessors(times: np.ndarray, values: np.ndarray, s: Json) -> None:
         t32 = np.asarray(times, dtype="<f4")
         key = t32.tobytes()
         if key not in in_cache:
@@ -412,7 +422,8 @@ def write(
             storage.append("new")
             original.append(None)
         nodes = j.setdefault("nodes", [])
-        by_name = {}
+        # node name (whatever the file holds: a str, or None) -> node
+        by_name: dict[Any, int] = {}
         for i, n in enumerate(_dicts(nodes)):
             by_name.setdefault(n.get("name"), i)
         scenes = j.setdefault("scenes", [])
@@ -420,12 +431,13 @@ def write(
             scenes.append({"nodes": []})
             j.setdefault("scene", 0)
         scene = scenes[j.get("scene", 0) if isinstance(j.get("scene", 0), int) else 0]
-        groups: dict[str, dict] = {}  # one new animation per animation name
+        groups: dict[str, Json] = {}  # one new animation per animation name
         users: dict[tuple[str, int], str] = {}
         default_group = "slerp"
         if hier:
             default_group = doc.path.stem if doc.path is not None else "slerp"
-            by_name = hierarchy_nodes(doc, nodes, scene, metres_per_unit(bvh_unit))
+            # a copy typed as by_name (keys looked up with joint_of's str | None)
+            by_name = {**hierarchy_nodes(doc, nodes, scene, metres_per_unit(bvh_unit))}
             j["asset"]["extras"] = {"slerp": {"bvh_unit": describe(bvh_unit)}}
             for pt in doc.positions:
                 group = default_group
@@ -462,7 +474,7 @@ def write(
                     f"animation (give them different targets or animations)"
                 )
             users[group, node] = t.name
-            s: dict[str, Any] = {}
+            s = {}
             anim["samplers"].append(s)
             anim["channels"].append(
                 {"sampler": len(anim["samplers"]) - 1, "target": {"node": node, "path": "rotation"}}
@@ -476,7 +488,7 @@ def write(
     orphans = (
         sorted(c for c in candidates if c not in refs and 0 <= c < len(accessors)) if gc else []
     )
-    view_candidates: set[int] = set()
+    view_candidates: set[Any] = set()  # bufferView values of orphans (JSON values)
     for c in orphans:
         a = accessors[c]
         if isinstance(a, dict):
@@ -495,36 +507,38 @@ def write(
     compact = {views[v].get("buffer") for v in vorph if isinstance(views[v], dict)}
     trimmed = _trim_views(j, view_candidates, set(vorph), buffers, compact)
     placed, remap = _place(views, vorph, [v for v, _, _ in plan.views], _map_view_refs, j)
-    new_view_index = {placed[-(k + 1)]: (*plan.views[k], None) for k in range(len(plan.views))}
-    for v, (data, b, residue) in trimmed.items():
-        new_view_index[remap[v]] = (views[remap[v]], data, b, residue)
+    new_view_index: dict[int, tuple[Json, bytes, int, int | None]] = {
+        placed[-(k + 1)]: (*plan.views[k], None) for k in range(len(plan.views))
+    }
+    for v, (tdata, tb, tres) in trimmed.items():
+        new_view_index[remap[v]] = (views[remap[v]], tdata, tb, tres)
     new_idx = set(new_view_index)
 
     for b in sorted(x for x in compact if isinstance(x, int) and 0 <= x < len(buffers)):
         _compact(views, new_idx, b, buffers)
     for vi in sorted(new_view_index):
         vd, data, b, residue = new_view_index[vi]
-        buf = buffers[b]
+        bbuf = buffers[b]
         if residue is None:
-            off = _align(len(buf), 4)
+            off = _align(len(bbuf), 4)
         else:  # a trimmed old view keeps its offset modulo 16 (its accessors' alignment)
-            off = len(buf) + ((residue - len(buf)) % 16)
-        buf.extend(b"\0" * (off - len(buf)))
-        buf.extend(data)
+            off = len(bbuf) + ((residue - len(bbuf)) % 16)
+        bbuf.extend(b"\0" * (off - len(bbuf)))
+        bbuf.extend(data)
         vd["byteOffset"] = off
-    for b, bd in zip(_dicts(j.get("buffers")), buffers):
+    for bj, bd in zip(_dicts(j.get("buffers")), buffers):
         bd_len = len(bd)
-        b["byteLength"] = bd_len
+        bj["byteLength"] = bd_len
 
     uris = _buffer_uris(j, storage, out, container, protect, src)
-    for i, b in enumerate(_dicts(j.get("buffers"))):
+    for i, bj in enumerate(_dicts(j.get("buffers"))):
         if uris[i] is None:
-            b.pop("uri", None)
+            bj.pop("uri", None)
         elif storage[i] == "data" and original[i] is not None and bytes(buffers[i]) != original[i]:
-            head = b["uri"].partition(",")[0]
-            b["uri"] = head + "," + base64.b64encode(bytes(buffers[i])).decode("ascii")
+            head = bj["uri"].partition(",")[0]
+            bj["uri"] = head + "," + base64.b64encode(bytes(buffers[i])).decode("ascii")
         elif storage[i] != "data":
-            b["uri"] = uris[i]
+            bj["uri"] = uris[i]
     if container == "glb" and buffers and "uri" in j["buffers"][0]:
         del j["buffers"][0]["uri"]
     files = [(out, _serialise(j, buffers, container, src))]
@@ -532,10 +546,10 @@ def write(
     return files
 
 
-def _special_view_refs(j: dict) -> set:
+def _special_view_refs(j: Json) -> set[int]:
     """Buffer views used other than as an accessor's base view (images, sparse parts, Draco):
     their bytes are not laid out by accessors, so they are never trimmed."""
-    out: set = set()
+    out: set[int | None] = set()
     for a in _dicts(j.get("accessors")):
         sp = a.get("sparse")
         if isinstance(sp, dict):
@@ -557,7 +571,7 @@ def _special_view_refs(j: dict) -> set:
 
 
 def _trim_views(
-    j: dict, candidates: set, dead: set[int], buffers: list[bytearray], compact: set
+    j: Json, candidates: set[Any], dead: set[int], buffers: list[bytearray], compact: set[Any]
 ) -> dict[int, tuple[bytes, int, int]]:
     """Shrink the buffer views that lost some of their accessors (a file that packs many
     outputs in one view) to the bytes their remaining accessors use. Returns, per trimmed view
@@ -611,11 +625,19 @@ def _trim_views(
     return out
 
 
-_ELEM = {5120: 1, 5121: 1, 5122: 2, 5123: 2, 5125: 4, 5126: 4}
-_NCOMP = {"SCALAR": 1, "VEC2": 2, "VEC3": 3, "VEC4": 4, "MAT2": 4, "MAT3": 9, "MAT4": 16}
+_ELEM: dict[object, int] = {5120: 1, 5121: 1, 5122: 2, 5123: 2, 5125: 4, 5126: 4}
+_NCOMP: dict[object, int] = {
+    "SCALAR": 1,
+    "VEC2": 2,
+    "VEC3": 3,
+    "VEC4": 4,
+    "MAT2": 4,
+    "MAT3": 9,
+    "MAT4": 16,
+}
 
 
-def _view_buffer(j: dict, acc: Any) -> int:
+def _view_buffer(j: Json, acc: Any) -> int:
     try:
         v = j["accessors"][acc]["bufferView"]
         b = j["bufferViews"][v]["buffer"]
@@ -624,7 +646,7 @@ def _view_buffer(j: dict, acc: Any) -> int:
         return 0
 
 
-def _compact(views: list, new_idx: set[int], b: int, buffers: list[bytearray]) -> None:
+def _compact(views: list[Any], new_idx: set[int], b: int, buffers: list[bytearray]) -> None:
     """Rebuild buffer ``b`` from the byte ranges its remaining (old) views use, keeping each
     range's offset modulo 16 so every alignment is preserved."""
     old = [
@@ -665,7 +687,12 @@ def _resolve(p: Path) -> Path:
 
 
 def _buffer_uris(
-    j: dict, storage: list[str], out: Path, container: str, protect: set[Path], src
+    j: Json,
+    storage: list[str],
+    out: Path,
+    container: str,
+    protect: set[Path],
+    src: GltfSource | None,
 ) -> list[str | None]:
     """The uri each buffer gets in the output (None: in the GLB BIN chunk)."""
     res: list[str | None] = []
@@ -700,7 +727,14 @@ def _buffer_uris(
 
 
 def _companions(
-    j, buffers, storage, original, out: Path, container: str, protect: set[Path], src
+    j: Json,
+    buffers: list[bytearray],
+    storage: list[str],
+    original: list[bytes | None],
+    out: Path,
+    container: str,
+    protect: set[Path],
+    src: GltfSource | None,
 ) -> list[tuple[Path, bytes]]:
     files = []
     for i, b in enumerate(_dicts(j.get("buffers"))):
@@ -729,7 +763,7 @@ def _companions(
     return files
 
 
-def _serialise(j: dict, buffers: list[bytearray], container: str, src) -> bytes:
+def _serialise(j: Json, buffers: list[bytearray], container: str, src: GltfSource | None) -> bytes:
     if container == "gltf":
         return (json.dumps(j, indent=2, ensure_ascii=False) + "\n").encode("utf-8")
     text = json.dumps(j, separators=(",", ":"), ensure_ascii=False).encode("utf-8")
