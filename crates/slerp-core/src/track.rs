@@ -138,6 +138,24 @@ impl Extrapolate {
     }
 }
 
+/// The segment `i` with `ts[i] <= t < ts[i + 1]` for `ts[0] <= t < ts[last]`: the cursor's
+/// segment or the next one when they hold `t` (sorted queries, O(1)), else a binary search;
+/// the cursor moves there. Shared by rotation tracks and vector channels.
+#[inline(always)]
+pub(crate) fn cursor_segment(ts: &[f64], t: f64, cur: &mut usize) -> usize {
+    let last = ts.len() - 1;
+    let c = *cur;
+    let i = if c < last && ts[c] <= t && t < ts[c + 1] {
+        c
+    } else if c + 2 <= last && ts[c + 1] <= t && t < ts[c + 2] {
+        c + 1
+    } else {
+        ts.partition_point(|&x| x <= t) - 1
+    };
+    *cur = i;
+    i
+}
+
 /// Largest angle (rad) between the first and last keys of a cyclic track.
 pub const CYCLE_TOL: f64 = 1e-6;
 
@@ -492,15 +510,7 @@ impl Track {
         if t == tl {
             return Ok(At::Key(last));
         }
-        let c = *cur;
-        let i = if c < last && ts[c] <= t && t < ts[c + 1] {
-            c
-        } else if c + 2 <= last && ts[c + 1] <= t && t < ts[c + 2] {
-            c + 1
-        } else {
-            ts.partition_point(|&x| x <= t) - 1
-        };
-        *cur = i;
+        let i = cursor_segment(ts, t, cur);
         if t == ts[i] {
             return Ok(At::Key(i));
         }

@@ -224,15 +224,7 @@ impl VecTrack {
         if t == tl {
             return Ok(VAt::Key(last));
         }
-        let c = *cur;
-        let i = if c < last && ts[c] <= t && t < ts[c + 1] {
-            c
-        } else if c + 2 <= last && ts[c + 1] <= t && t < ts[c + 2] {
-            c + 1
-        } else {
-            ts.partition_point(|&x| x <= t) - 1
-        };
-        *cur = i;
+        let i = crate::track::cursor_segment(ts, t, cur);
         if t == ts[i] || self.interp == VecInterp::Step {
             return Ok(VAt::Key(i));
         }
