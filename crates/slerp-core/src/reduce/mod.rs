@@ -1,0 +1,563 @@
+//! Simplification of whole clips under an object-space bound (the Animation Compression
+//! Library's error metric), measured by forward kinematics of the whole skeleton.
+//!
+//! **The metric.** For a joint `p` at a frame, its *vertices* are its object-space position
+//! `x_p` and the three shell vertices `x_p + d·A_p e_k` (`k` = x, y, z; `A_p` its world linear
+//! part, scale included; `d` the shell distance): the points a skinned vertex at distance `d`
+//! along the joint's local axes would follow. The error of a candidate pose is, per frame and
+//! joint, the largest distance between a vertex of the candidate and the same vertex of the
+//! reference ([`shell_errors_into`]).
+//!
+//! **The reduction** ([`reduce`]) picks keys among the frames of a grid (the reference pose's
+//! times) for every channel marked for reduction, plays rotations by slerp and translations /
+//! scales linearly between them, and returns keys whose FK error is at most each joint's
+//! tolerance at every grid frame:
+//! 1. *Budgets from the hierarchy* (ozz-animation's idea): a rotation error of angle `a` at a
+//!    joint `j` moves a point at distance `r` from `j` by at most `2 sin(a/2)·r`; a translation
+//!    error `δ` moves the subtree by at most `σ_parent·|δ|` (`σ`: the parent's largest world
+//!    axis scale); a scale error `Δs` moves a point by at most `|Δs|/s_j·r`. Per frame, `r` is
+//!    the distance from `x_j` to each vertex of `j`'s subtree and the tolerance that vertex's
+//!    joint has: the budget of a channel is the largest local error (angle, or length) that
+//!    keeps every vertex of the subtree within its tolerance, times a multiplier `m(f)`.
+//!    With `levers` (the default), a rotation channel is measured more exactly, by its
+//!    *lever arms* ([`rotation_levers`]): the displacement `|(E − I) w_p|` each candidate
+//!    error rotation `E` gives the subtree's vertices, direction included (a twist about a
+//!    bone moves the points on its axis not at all), against the multiplier alone.
+//! 2. *Greedy key selection per channel* under its per-frame budget (from each kept key, the
+//!    farthest next key whose segment stays within the budget at every frame it spans:
+//!    exponential then binary search); with `refit`, each candidate segment's end value is
+//!    fitted to the frames it spans (weighted least squares with its start value fixed; a
+//!    Gauss–Newton step in the tangent space for slerp rotations) instead of being the
+//!    sample there, and the chosen keys are then refitted all together (key times fixed,
+//!    Lawson's reweighting towards the minimax fit), kept only where that lowers the largest
+//!    error/budget ratio without passing any budget.
+//! 3. *Verification by FK*: every frame and joint of the candidate is measured against the
+//!    reference; where a joint's vertex exceeds its tolerance, the multipliers of every
+//!    reduced channel on its chain (itself and its ancestors) are scaled down by the ratio (and
+//!    [`TIGHTEN`]) over the segment of that channel containing the frame, and step 2 runs
+//!    again for those channels. After [`FULL_ROUNDS`] such rounds the repair is local
+//!    (`split_worst`): per violation, the channel on the chain whose local error there spends
+//!    the largest share of its budget gets a key at that frame holding the sample (one per
+//!    segment and round), nothing else is solved again (a round costs one FK instead of a
+//!    greedy sweep and refit of every channel on the chain; the multipliers are still
+//!    tightened, so a channel solved again later keeps the fix); a round where no key can be
+//!    inserted solves again as before. After [`MAX_ROUNDS`] rounds every channel on a chain
+//!    still over keeps every frame (exact values), until no joint is over (or every such
+//!    channel is exact: what is left is the quantisation's). The errors returned are those measured on the final keys.
+//!
+//! `quantize` rounds rotation keys as glTF's normalised integers do (then renormalises, to a
+//! value that the same rounding maps back to itself), inside the loop, so the bound includes
+//! the quantisation.
+
+mod fit;
+mod metric;
+mod repair;
+mod segment;
+
+use rayon::prelude::*;
+
+use crate::error::{CoreError, Result};
+use crate::fk::forward_kinematics_into;
+use crate::interp::{self, Path};
+use crate::quat::{self, Quat};
+use crate::skeleton::Skeleton;
+
+use fit::*;
+pub use metric::shell_errors_into;
+use metric::*;
+use repair::*;
+use segment::*;
+
+/// Extra factor applied to the ratio tolerance/error when a chain's budgets are tightened.
+pub const TIGHTEN: f64 = 0.95;
+/// FK verification rounds before the chains still over their bound keep every frame.
+pub const MAX_ROUNDS: usize = 24;
+/// FK rounds that solve whole channels again before local repairs take over (see
+/// [`Settings::full_rounds`]).
+pub const FULL_ROUNDS: usize = 3;
+/// Reweighting iterations of one refit.
+const REFIT_ITERS: usize = 5;
+
+/// A pose of `F·J` joint-samples, frame major.
+#[derive(Clone, Copy)]
+pub struct PoseRef<'a> {
+    pub rotations: &'a [Quat],
+    pub translations: &'a [[f64; 3]],
+    pub scales: &'a [[f64; 3]],
+}
+
+/// How rotation keys are stored.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Quantize {
+    /// f64 as given (the file's float32 is measured by the caller on the file).
+    None,
+    /// glTF's normalised signed integers of this many bits (16 or 8).
+    Bits(u32),
+}
+
+impl Quantize {
+    /// The option names ("int16", "int8").
+    pub const NAMES: [&'static str; 2] = ["int16", "int8"];
+
+    /// `None` or one of [`Quantize::NAMES`].
+    pub fn parse(s: Option<&str>) -> Result<Quantize> {
+        match s {
+            None => Ok(Quantize::None),
+            Some("int16") => Ok(Quantize::Bits(16)),
+            Some("int8") => Ok(Quantize::Bits(8)),
+            Some(other) => Err(CoreError::InvalidArgument {
+                arg: "quantize",
+                what: format!("must be None, 'int16' or 'int8', got {other:?}"),
+            }),
+        }
+    }
+
+    /// `q` as the file will hold it: each component rounded to `c / (2^(b−1) − 1)`, decoded
+    /// and renormalised; repeated until rounding the renormalised value gives the same
+    /// integers (usually at once), so that writing the result again changes nothing.
+    pub fn apply(self, q: Quat) -> Quat {
+        let Quantize::Bits(b) = self else { return q };
+        let m = ((1u64 << (b - 1)) - 1) as f64;
+        let enc = |v: Quat| -> [f64; 4] { v.map(|x| (x * m).round().clamp(-m, m)) };
+        let dec = |c: [f64; 4]| -> Quat { quat::normalize(c.map(|x| (x / m).max(-1.0))) };
+        let mut c = enc(q);
+        for _ in 0..6 {
+            let n = enc(dec(c));
+            if n == c {
+                break;
+            }
+            c = n;
+        }
+        dec(c)
+    }
+}
+
+/// What [`reduce`] does with one channel (per joint and path).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Role {
+    /// No channel: the rest value (the reference holds it).
+    Rest,
+    /// Kept as it is (a constant or a step channel); a rotation is quantised.
+    Keep,
+    /// Reduced.
+    Reduce,
+}
+
+/// One reduced channel: its joint, path (0 rotation, 1 translation, 2 scale), the grid frames
+/// kept as keys and their values (translations / scales use the first three components).
+#[derive(Clone, Debug)]
+pub struct Channel {
+    pub joint: usize,
+    pub path: usize,
+    pub keys: Vec<usize>,
+    pub values: Vec<[f64; 4]>,
+}
+
+/// What [`reduce`] returns: the channels (in joint, then path order), the final error per
+/// frame and joint (`F·J`), and the FK rounds it took.
+#[derive(Clone, Debug)]
+pub struct Reduced {
+    pub channels: Vec<Channel>,
+    pub errors: Vec<f64>,
+    pub rounds: usize,
+}
+
+/// The settings of [`reduce`].
+#[derive(Clone, Debug)]
+pub struct Settings {
+    /// Shell distance (object-space units).
+    pub shell: f64,
+    /// Tolerance per joint (object-space units), on the joint's four vertices.
+    pub tolerances: Vec<f64>,
+    /// Refit key values by least squares.
+    pub refit: bool,
+    /// How rotation keys are stored.
+    pub quantize: Quantize,
+    /// Initial budget multiplier (1: each channel may use its whole chain's tolerance).
+    pub start: f64,
+    /// FK verification rounds before the chains still over keep every frame (0: the first
+    /// selection, unverified; [`MAX_ROUNDS`] is the default).
+    pub max_rounds: usize,
+    /// Measure a rotation channel's error by its lever arms (the displacement of each subtree
+    /// vertex, direction included) instead of its angle times the longest arm.
+    pub levers: bool,
+    /// FK rounds that tighten budgets and solve the channels again; later rounds (up to
+    /// `max_rounds`) repair locally instead, by a key at the worst frame ([`split_worst`]).
+    pub full_rounds: usize,
+}
+
+/// A channel's samples on the grid and its base budget per frame.
+pub(super) struct Work {
+    pub(super) joint: usize,
+    pub(super) path: usize,
+    pub(super) samples: Vec<[f64; 4]>,
+    pub(super) base: Vec<f64>,
+    pub(super) mult: Vec<f64>,
+    pub(super) keys: Vec<usize>,
+    pub(super) values: Vec<[f64; 4]>,
+    pub(super) dirty: bool,
+    pub(super) exact: bool,
+    /// Keys patched in place by [`split_worst`] (no new solve this round).
+    pub(super) patched: bool,
+    pub(super) levers: Levers,
+}
+
+/// Reduce the channels whose role is [`Role::Reduce`] (see the module docs). `times` (F,
+/// strictly increasing) is the grid, `reference` the pose at those times (`F·J`), `roles` per
+/// joint (rotation, translation, scale).
+pub fn reduce(
+    skeleton: &Skeleton,
+    times: &[f64],
+    reference: PoseRef<'_>,
+    roles: &[[Role; 3]],
+    settings: &Settings,
+) -> Result<Reduced> {
+    let nj = skeleton.len();
+    let frames = times.len();
+    check_shell(settings.shell)?;
+    crate::batch::check_len("roles", roles, nj)?;
+    crate::batch::check_len("tolerances", &settings.tolerances, nj)?;
+    crate::batch::check_finite("times", times)?;
+    if let Some(i) = (1..frames).find(|&i| !(times[i] > times[i - 1])) {
+        return Err(CoreError::Times {
+            arg: "times",
+            index: i,
+            what: "is not after the one before: the grid must be strictly increasing".into(),
+        });
+    }
+    if let Some(j) = settings
+        .tolerances
+        .iter()
+        .position(|t| !(t.is_finite() && *t >= 0.0))
+    {
+        return Err(CoreError::InvalidArgument {
+            arg: "tolerances",
+            what: format!("of {} must be finite and >= 0", skeleton.describe(j)),
+        });
+    }
+    if !(settings.start > 0.0 && settings.start.is_finite()) {
+        return Err(CoreError::InvalidArgument {
+            arg: "start",
+            what: format!("must be finite and > 0, got {}", settings.start),
+        });
+    }
+    let n = frames * nj;
+    crate::batch::check_len("reference.rotations", reference.rotations, n)?;
+    crate::batch::check_len("reference.translations", reference.translations, n)?;
+    crate::batch::check_len("reference.scales", reference.scales, n)?;
+    let wm = world(skeleton, reference)?;
+    if frames == 0 {
+        return Ok(Reduced {
+            channels: Vec::new(),
+            errors: Vec::new(),
+            rounds: 0,
+        });
+    }
+    let subs = subtrees(skeleton);
+    let sample = |j: usize, path: usize| -> Vec<[f64; 4]> {
+        (0..frames)
+            .map(|f| {
+                let i = f * nj + j;
+                match path {
+                    0 => reference.rotations[i],
+                    1 => {
+                        let t = reference.translations[i];
+                        [t[0], t[1], t[2], 0.0]
+                    }
+                    _ => {
+                        let s = reference.scales[i];
+                        [s[0], s[1], s[2], 0.0]
+                    }
+                }
+            })
+            .collect()
+    };
+    let todo: Vec<(usize, usize)> = roles
+        .iter()
+        .enumerate()
+        .flat_map(|(j, r)| {
+            (0..3)
+                .filter(move |&p| r[p] == Role::Reduce)
+                .map(move |p| (j, p))
+        })
+        .collect();
+    let mut work: Vec<Work> = todo
+        .par_iter()
+        .map(|&(j, path)| {
+            let levers = if path == 0 && settings.levers {
+                rotation_levers(skeleton, frames, &wm, settings, &subs, j)
+            } else {
+                None
+            };
+            let base = if levers.is_some() {
+                vec![1.0; frames]
+            } else {
+                base_budgets(
+                    skeleton,
+                    frames,
+                    reference.scales,
+                    &wm,
+                    settings,
+                    &subs,
+                    j,
+                    path,
+                )
+            };
+            Work {
+                joint: j,
+                path,
+                samples: sample(j, path),
+                base,
+                mult: vec![settings.start; frames],
+                keys: Vec::new(),
+                values: Vec::new(),
+                dirty: true,
+                exact: false,
+                patched: false,
+                levers,
+            }
+        })
+        .collect();
+    // the candidate pose: reference, with kept rotation channels quantised
+    let mut cand_r = reference.rotations.to_vec();
+    let cand_t = reference.translations.to_vec();
+    let cand_s = reference.scales.to_vec();
+    let mut cand_t = cand_t;
+    let mut cand_s = cand_s;
+    if settings.quantize != Quantize::None {
+        for (j, r) in roles.iter().enumerate() {
+            if r[0] == Role::Keep {
+                for f in 0..frames {
+                    cand_r[f * nj + j] = settings.quantize.apply(cand_r[f * nj + j]);
+                }
+            }
+        }
+    }
+    let chains: Vec<Vec<usize>> = (0..nj).map(|j| chain(skeleton, j)).collect();
+    let mut of_joint: Vec<Vec<usize>> = vec![Vec::new(); nj];
+    for (i, w) in work.iter().enumerate() {
+        of_joint[w.joint].push(i);
+    }
+    let mut errors = vec![0.0; n];
+    let mut rounds = 0;
+    let mut cm = vec![[0.0; 16]; n];
+    let mut wr = vec![[0.0; 4]; n];
+    let mut wp = vec![[0.0; 3]; n];
+    let max_rounds = settings.max_rounds;
+    for round in 0.. {
+        rounds = round + 1;
+        let (do_refit, quant) = (settings.refit, settings.quantize);
+        work.par_iter_mut().filter(|w| w.dirty).for_each(|w| {
+            if w.patched {
+                w.patched = false;
+                return;
+            }
+            if w.exact {
+                w.keys = (0..frames).collect();
+                w.values = if w.path == 0 {
+                    w.samples.iter().map(|q| quant.apply(*q)).collect()
+                } else {
+                    w.samples.clone()
+                };
+                return;
+            }
+            let budget: Vec<f64> = w.base.iter().zip(&w.mult).map(|(b, m)| b * m).collect();
+            let (k, v) = solve(
+                w.path, &w.levers, times, &w.samples, &budget, do_refit, quant,
+            );
+            w.keys = k;
+            w.values = v;
+        });
+        for w in work.iter_mut().filter(|w| w.dirty) {
+            w.dirty = false;
+            let got = play(w.path, times, &w.keys, &w.values);
+            for (f, g) in got.into_iter().enumerate() {
+                let i = f * nj + w.joint;
+                match w.path {
+                    0 => cand_r[i] = g,
+                    1 => cand_t[i] = v3(g),
+                    _ => cand_s[i] = v3(g),
+                }
+            }
+        }
+        forward_kinematics_into(
+            skeleton,
+            &cand_r,
+            &cand_t,
+            &cand_s,
+            &mut wr,
+            &mut wp,
+            Some(&mut cm),
+        )?;
+        errors_from(&wm, &cm, settings.shell, &mut errors);
+        let over: Vec<(usize, usize, f64)> = (0..n)
+            .filter_map(|i| {
+                let (f, j) = (i / nj, i % nj);
+                let t = settings.tolerances[j];
+                (errors[i] > t).then(|| (f, j, if errors[i] > 0.0 { t / errors[i] } else { 0.0 }))
+            })
+            .collect();
+        if over.is_empty() {
+            break;
+        }
+        if round >= max_rounds {
+            // every channel on a chain still over keeps every frame, exactly
+            let mut marked = false;
+            for &(_, j, _) in &over {
+                for &a in &chains[j] {
+                    for &wi in &of_joint[a] {
+                        if !work[wi].exact {
+                            work[wi].exact = true;
+                            work[wi].dirty = true;
+                            marked = true;
+                        }
+                    }
+                }
+            }
+            if !marked {
+                break; // all exact already: what is left is the quantisation's
+            }
+            continue;
+        }
+        // after the first full rounds, a local repair (a key at the worst frame of the
+        // segment that spends the most) where it can; the budgets are tightened all the same,
+        // so that a channel solved again later keeps what the repair fixed
+        let repaired = round >= settings.full_rounds
+            && split_worst(
+                &mut work, &over, &errors, nj, &chains, &of_joint, times, quant,
+            ) > 0;
+        // per channel, the factor its multipliers get this round (min over violations)
+        let mut fac: Vec<Vec<f64>> = work.iter().map(|_| Vec::new()).collect();
+        for (f, j, r) in over {
+            for &a in &chains[j] {
+                for &wi in &of_joint[a] {
+                    let w = &work[wi];
+                    let fa = &mut fac[wi];
+                    if fa.is_empty() {
+                        fa.resize(frames, 1.0);
+                    }
+                    // the segment of this channel's keys that holds frame f
+                    let s = w.keys.partition_point(|&k| k <= f);
+                    let lo = w.keys[s.saturating_sub(1)];
+                    let hi = if s < w.keys.len() { w.keys[s] } else { lo };
+                    let x = r * TIGHTEN;
+                    for v in &mut fa[lo..=hi] {
+                        *v = v.min(x);
+                    }
+                }
+            }
+        }
+        for (w, fa) in work.iter_mut().zip(fac) {
+            if !fa.is_empty() {
+                w.dirty |= !repaired;
+                for (m, x) in w.mult.iter_mut().zip(fa) {
+                    *m *= x;
+                }
+            }
+        }
+    }
+    Ok(Reduced {
+        channels: work
+            .into_iter()
+            .map(|w| Channel {
+                joint: w.joint,
+                path: w.path,
+                keys: w.keys,
+                values: w.values,
+            })
+            .collect(),
+        errors,
+        rounds,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn chain_skeleton() -> Skeleton {
+        Skeleton::new(
+            vec!["a".into(), "b".into(), "c".into()],
+            &[-1, 0, 1],
+            Some(&[[0.0; 3], [1.0, 0.0, 0.0], [1.0, 0.0, 0.0]]),
+            None,
+            None,
+        )
+        .unwrap()
+    }
+
+    #[test]
+    fn quantize_is_idempotent() {
+        let q = quat::normalize([0.3, -0.2, 0.7, 0.5]);
+        let a = Quantize::Bits(16).apply(q);
+        assert_eq!(Quantize::Bits(16).apply(a), a);
+        assert!(quat::angle_between(a, q) < 1e-4);
+    }
+
+    #[test]
+    fn reduced_chain_stays_within_tolerance() {
+        let sk = chain_skeleton();
+        let frames = 200;
+        let times: Vec<f64> = (0..frames).map(|f| f as f64 / 60.0).collect();
+        let mut r = Vec::new();
+        let mut t = Vec::new();
+        let mut s = Vec::new();
+        for &x in &times {
+            for j in 0..3 {
+                let a = (x * (1.0 + j as f64)).sin() * 0.8;
+                r.push([0.0, 0.0, (a / 2.0).sin(), (a / 2.0).cos()]);
+                t.push(if j == 0 {
+                    [x, 0.1 * (3.0 * x).sin(), 0.0]
+                } else {
+                    [1.0, 0.0, 0.0]
+                });
+                s.push([1.0; 3]);
+            }
+        }
+        let pose = PoseRef {
+            rotations: &r,
+            translations: &t,
+            scales: &s,
+        };
+        let roles = [
+            [Role::Reduce, Role::Reduce, Role::Rest],
+            [Role::Reduce, Role::Rest, Role::Rest],
+            [Role::Reduce, Role::Rest, Role::Rest],
+        ];
+        for (refit, full_rounds) in [(false, FULL_ROUNDS), (true, FULL_ROUNDS), (true, 0)] {
+            let settings = Settings {
+                shell: 0.1,
+                tolerances: vec![0.01; 3],
+                refit,
+                quantize: Quantize::None,
+                start: 1.0,
+                max_rounds: MAX_ROUNDS,
+                levers: true,
+                full_rounds,
+            };
+            let out = reduce(&sk, &times, pose, &roles, &settings).unwrap();
+            assert!(out.errors.iter().all(|&e| e <= 0.01));
+            // measured again, from the keys, by the public metric
+            let (mut cr, mut ct) = (r.clone(), t.clone());
+            for c in &out.channels {
+                let got = play(c.path, &times, &c.keys, &c.values);
+                for (f, g) in got.into_iter().enumerate() {
+                    match c.path {
+                        0 => cr[f * 3 + c.joint] = g,
+                        _ => ct[f * 3 + c.joint] = v3(g),
+                    }
+                }
+            }
+            let cand = PoseRef {
+                rotations: &cr,
+                translations: &ct,
+                scales: &s,
+            };
+            let mut e = vec![0.0; 3 * frames];
+            shell_errors_into(&sk, pose, cand, 0.1, &mut e).unwrap();
+            assert!(e.iter().all(|&v| v <= 0.01 + 1e-12));
+            let kept: usize = out.channels.iter().map(|c| c.keys.len()).sum();
+            assert!(kept < 4 * frames);
+        }
+    }
+}
