@@ -269,3 +269,206 @@ pub(super) fn base_budgets(
     }
     out
 }
+
+/// World matrix (row-major 4×4) of a joint from its parent's world matrix (`None`: a root)
+/// and its local rotation, translation and scale: `M = M_p · [R(q) diag(s) | t]`.
+#[allow(dead_code)] // for the passes after the rounds (prune, cubic)
+#[inline]
+pub(super) fn compose(parent: Option<&[f64; 16]>, q: Quat, t: [f64; 3], s: [f64; 3]) -> [f64; 16] {
+    let r = crate::matrix::as_matrix(q);
+    let l = [
+        r[0] * s[0],
+        r[1] * s[1],
+        r[2] * s[2],
+        t[0],
+        r[3] * s[0],
+        r[4] * s[1],
+        r[5] * s[2],
+        t[1],
+        r[6] * s[0],
+        r[7] * s[1],
+        r[8] * s[2],
+        t[2],
+    ];
+    let Some(p) = parent else {
+        return [
+            l[0], l[1], l[2], l[3], l[4], l[5], l[6], l[7], l[8], l[9], l[10], l[11], 0.0, 0.0,
+            0.0, 1.0,
+        ];
+    };
+    let mut m = [0.0; 16];
+    for row in 0..3 {
+        for c in 0..4 {
+            let mut v = p[row * 4] * l[c] + p[row * 4 + 1] * l[4 + c] + p[row * 4 + 2] * l[8 + c];
+            if c == 3 {
+                v += p[row * 4 + 3];
+            }
+            m[row * 4 + c] = v;
+        }
+    }
+    m[15] = 1.0;
+    m
+}
+
+/// Safety margin of a local check against the tolerance (the full FK pass and the file's
+/// float32 may differ from [`subtree_ratio`]'s arithmetic in the last bits).
+#[allow(dead_code)] // for the passes after the rounds (prune, cubic)
+pub(super) const LOCAL_MARGIN: f64 = 1.0 - 1e-9;
+
+/// The largest error/tolerance ratio over the joints of `j`'s subtree (`sub` = `subs[j]`,
+/// parents before children, `j` first) at the frames `f0..f1` of the candidate pose `cand`
+/// (`F·J`, frame major), against the reference's world matrices `wm`; `cm` holds the
+/// candidate's current world matrices, of which only `j`'s parent is read. `scratch` (any
+/// length) is reused; on return it holds the subtree's new world matrices, frame major
+/// (`(f − f0)·sub.len() + i` for `sub[i]`), for the caller to copy into `cm` if it accepts the
+/// change. A joint of tolerance 0 with any error gives infinity.
+#[allow(dead_code)] // for the passes after the rounds (prune, cubic)
+#[allow(clippy::too_many_arguments)]
+pub(super) fn subtree_ratio(
+    skeleton: &Skeleton,
+    sub: &[usize],
+    (f0, f1): (usize, usize),
+    cand: PoseRef<'_>,
+    cm: &[[f64; 16]],
+    wm: &[[f64; 16]],
+    settings: &Settings,
+    scratch: &mut Vec<[f64; 16]>,
+) -> f64 {
+    let nj = skeleton.len();
+    let parents = skeleton.parents();
+    let ns = sub.len();
+    scratch.clear();
+    scratch.resize((f1 - f0) * ns, [0.0; 16]);
+    // per member, its parent's place in `sub` (None: outside the subtree, or a root)
+    let local: Vec<Option<usize>> = sub
+        .iter()
+        .enumerate()
+        .map(|(i, &p)| {
+            let q = parents[p]?;
+            if i == 0 {
+                return None;
+            }
+            sub[..i].iter().position(|&x| x == q)
+        })
+        .collect();
+    let mut worst: f64 = 0.0;
+    for f in f0..f1 {
+        let row = (f - f0) * ns;
+        for (i, &p) in sub.iter().enumerate() {
+            let at = f * nj + p;
+            let parent = match (parents[p], local[i]) {
+                (None, _) => None,
+                (Some(_), Some(k)) => Some(scratch[row + k]),
+                (Some(q), None) => Some(cm[f * nj + q]),
+            };
+            let m = compose(
+                parent.as_ref(),
+                cand.rotations[at],
+                cand.translations[at],
+                cand.scales[at],
+            );
+            scratch[row + i] = m;
+            let mut e: f64 = 0.0;
+            for k in 0..4 {
+                e = e.max(dist(
+                    vertex(&wm[at], settings.shell, k),
+                    vertex(&m, settings.shell, k),
+                ));
+            }
+            let t = settings.tolerances[p];
+            let r = if e == 0.0 {
+                0.0
+            } else if t > 0.0 {
+                e / t
+            } else {
+                f64::INFINITY
+            };
+            worst = worst.max(r);
+        }
+    }
+    worst
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn subtree_ratio_matches_the_full_fk() {
+        // a - b - c, b - d: the subtree of b at frames 1..3, its parent from `cm`
+        let sk = Skeleton::new(
+            vec!["a".into(), "b".into(), "c".into(), "d".into()],
+            &[-1, 0, 1, 1],
+            Some(&[[0.0; 3], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]),
+            None,
+            None,
+        )
+        .unwrap();
+        let (nj, frames) = (4, 4);
+        let mut r = Vec::new();
+        let mut t = Vec::new();
+        let mut s = Vec::new();
+        for f in 0..frames {
+            for j in 0..nj {
+                let a = 0.3 * (f + 2 * j) as f64;
+                r.push(quat::normalize([a.sin(), 0.2, a.cos() * 0.5, 1.0]));
+                t.push([0.5 + j as f64, 0.1 * f as f64, 0.0]);
+                s.push([1.0, 1.0 + 0.1 * j as f64, 0.9]);
+            }
+        }
+        let reference = PoseRef {
+            rotations: &r,
+            translations: &t,
+            scales: &s,
+        };
+        let wm = world(&sk, reference).unwrap();
+        let mut r2 = r.clone();
+        for f in 0..frames {
+            r2[f * nj + 1] = quat::normalize([0.1, 0.0, 0.0, 1.0]);
+        }
+        let cand = PoseRef {
+            rotations: &r2,
+            translations: &t,
+            scales: &s,
+        };
+        let cm = world(&sk, cand).unwrap();
+        let settings = Settings {
+            shell: 0.2,
+            tolerances: vec![0.5; nj],
+            refit: false,
+            quantize: Quantize::None,
+            start: 1.0,
+            max_rounds: MAX_ROUNDS,
+            levers: true,
+            full_rounds: FULL_ROUNDS,
+        };
+        let subs = subtrees(&sk);
+        let mut scratch = Vec::new();
+        // the parent's matrices from the reference: the subtree is posed from scratch
+        let got = subtree_ratio(
+            &sk,
+            &subs[1],
+            (1, 3),
+            cand,
+            &wm,
+            &wm,
+            &settings,
+            &mut scratch,
+        );
+        let mut e = vec![0.0; nj * frames];
+        errors_from(&wm, &cm, settings.shell, &mut e);
+        let want = (1..3)
+            .flat_map(|f| subs[1].iter().map(move |&p| f * nj + p))
+            .map(|i| e[i] / 0.5)
+            .fold(0.0, f64::max);
+        assert!(want > 0.0);
+        assert!((got - want).abs() <= 1e-12 * want, "{got} vs {want}");
+        for (k, &p) in subs[1].iter().enumerate() {
+            for f in 1..3 {
+                let m = scratch[(f - 1) * subs[1].len() + k];
+                let w = cm[f * nj + p];
+                assert!(m.iter().zip(&w).all(|(a, b)| (a - b).abs() <= 1e-12));
+            }
+        }
+    }
+}
