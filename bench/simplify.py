@@ -1,6 +1,8 @@
 """Object-space simplification (issue 14): bytes, keys, true error and time per tolerance, for
 CMU 01_01 (beside the Animation Compression Library's figures quoted in the issue),
-test_freebvh.bvh and Fox.glb; and the angle mode at equal true error.
+test_freebvh.bvh and Fox.glb; and, at equal true error, the angle mode and gltf-transform's
+``resample`` (the pinned npm package of tools/gltf-transform: ``make gltf-transform``; without
+node or the package those cells say why, and a loud message is printed).
 
 Run: ``.venv/bin/python bench/simplify.py [--quick]`` (writes bench/SIMPLIFY.md). 2 threads.
 The "true error" is measured on the glb written, read back, against the original (metres):
@@ -19,6 +21,10 @@ import numpy as np
 import slerp
 import slerp.io as sio
 from slerp.keyframes import measure_clip, simplify, simplify_clips_to
+from slerp.keyframes.world import _grids, scale_clip
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import gltf_transform as gt  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 DATA = ROOT / "tests" / "data"
@@ -28,6 +34,9 @@ FILES = [
     ("Fox", DATA / "gltf" / "khronos" / "Fox.glb", None),
 ]
 TOLERANCES = [0.01, 0.001]
+# gltf-transform's --tolerance settings scanned (per quaternion component / translation unit),
+# then bisected between the last within the bound and the first over (bench/gltf_transform.py)
+GT_GRID = [1e-6, 3e-6, 1e-5, 3e-5, 1e-4, 3e-4, 1e-3, 3e-3, 1e-2, 3e-2, 1e-1]
 ANGLES = [0.01, 0.02, 0.03, 0.05, 0.07, 0.1, 0.15, 0.2, 0.3, 0.4, 0.5, 0.7, 1.0, 1.5, 2.0]
 ACL = {  # ACL 2.1, default settings, 3 cm shell, on CMU 01_01 (issue 14)
     0.01: "64,368 B (53:1), true error 1.33 cm, 0.15–0.17 s",
@@ -45,7 +54,7 @@ channels rarely share key times), ≤ 1 s on 2 threads (here about 1.1 s of wall
 1.8 s of CPU for the whole command, 1.3–1.6 s of it in the core, since the FK rounds after
 the third repair locally instead of solving whole chains again: it was 3–5 s of CPU;
 `--no-refit` takes about 0.5 s of CPU in the core and keeps about 11.5%); at 0.1 cm ≤ 45%
-(here 43.5%). gltf-transform's resample was not run.
+(here 43.5%).
 """
 
 
@@ -66,14 +75,95 @@ def angle_mode(doc, unit, tol):
     return best
 
 
+class GltfTransform:
+    """gltf-transform's ``resample`` on one file: its dense glb (every frame a key: slerp's own
+    converter for a BVH, the file itself for a glb), each setting run once and measured
+    against the original (metres, the metric of slerp's rows, at the same check times)."""
+
+    def __init__(self, path: Path, doc, bvh_unit, unit: float, tmp: Path) -> None:
+        self.tmp, self.stem = tmp, path.stem
+        if doc.format == "bvh":
+            self.dense = tmp / f"{path.stem}.glb"
+            sio.write(self.dense, doc, bvh_unit=bvh_unit)
+            self.convert = f"`slerp convert {path.name} -o {self.dense.name} --bvh-unit {bvh_unit}`"
+        else:
+            self.dense, self.convert = path, f"the file itself ({path.name})"
+        self.refs = [scale_clip(c, unit) if unit != 1.0 else c for c in doc.clips]
+        self.times = [_grids(r)[1] for r in self.refs]
+        dense = sio.read(self.dense).clips
+        self.rot_before = sum(_keys(c, "rotation") for c in dense)
+        self.keys_before = sum(_keys(c) for c in dense)
+        self.bytes_before = self.dense.stat().st_size
+        self.copy_s = gt.run(["gltf-transform", "copy", str(self.dense), str(tmp / "copy.glb")])
+        self.runs: dict[float, dict] = {}
+
+    def error(self, x: float) -> float:
+        """The true object-space error (m) of ``resample --tolerance x`` (run once per x)."""
+        if x not in self.runs:
+            out = self.tmp / f"{self.stem}_resampled_{x:g}.glb"
+            cmd = gt.resample_command(self.dense, out, x)
+            wall = gt.run(cmd)
+            back = {c.name: c for c in sio.read(out).clips}
+            err = 0.0
+            angle = (0.0, "", 0)
+            for ref, t in zip(self.refs, self.times):
+                b = back[ref.name]
+                err = max(err, float(measure_clip(ref, b, t).max()))
+                a = _local_angles(ref, b, t)
+                if a.size and a.max() > angle[0]:
+                    f, j = np.unravel_index(int(np.argmax(a)), a.shape)
+                    angle = (float(a.max()), ref.skeleton.names[j], int(f))
+            self.runs[x] = {
+                "err": err,
+                "angle": angle,
+                "rot": sum(_keys(c, "rotation") for c in back.values()),
+                "keys": sum(_keys(c) for c in back.values()),
+                "bytes": out.stat().st_size,
+                "wall": wall,
+                "cmd": " ".join(gt.resample_command(self.dense.name, "out.glb", x)),
+            }
+            print(f"  gltf-transform {x:g}: {self.runs[x]}", flush=True)
+        return self.runs[x]["err"]
+
+    def cell(self, tol: float, refine: int) -> str:
+        """The bench cell: the largest setting within ``tol`` (m), its keys, bytes, error, time."""
+        x = gt.largest_within(self.error, GT_GRID, tol, refine=refine)
+        if x is None:
+            return f"none within (--tolerance {GT_GRID[0]:g} already over)"
+        r = self.runs[x]
+        return (
+            f"{r['cmd']}: {r['rot']} rotation keys ({100 * r['rot'] / self.rot_before:.1f}%), "
+            f"{r['keys']} / {self.keys_before} keys, {self.bytes_before:,} → {r['bytes']:,} B, "
+            f"true error {r['err'] * 100:.4f} cm, {r['wall']:.2f} s (copy: {self.copy_s:.2f} s)"
+        )
+
+
+def _keys(clip, path: str | None = None) -> int:
+    return sum(len(ch.times) for (_, p), ch in clip.channels.items() if path in (None, p))
+
+
+def _local_angles(a, b, t) -> np.ndarray:
+    """The local rotation angle (°) between two clips' poses, per time and joint."""
+    qa, qb = a.sample(t).rotations, b.sample(t).rotations
+    return np.degrees(2 * np.arccos(np.clip(np.abs(np.sum(qa * qb, axis=-1)), 0.0, 1.0)))
+
+
 def main(quick: bool = False) -> None:
     slerp.set_threads(2)
     rows = []
     tmp = Path(tempfile.mkdtemp())
+    why_not_gt = gt.available()
+    if why_not_gt is not None:
+        print(f"!! gltf-transform NOT RUN: {why_not_gt}: its column stays empty", file=sys.stderr)
+    overshoot = ""
+    converts: list[tuple[str, str]] = []
     for label, path, bvh_unit in FILES:
         doc = sio.read(path)
         unit = sio.metres_per_bvh_unit(bvh_unit) if doc.format == "bvh" else 1.0
         rot_before = sum(len(t) for t in doc.tracks)
+        gtr = GltfTransform(path, doc, bvh_unit, unit, tmp) if why_not_gt is None else None
+        if gtr is not None:
+            converts.append((label, gtr.convert))
         for tol in TOLERANCES:
             for q in (None, "int16"):
                 kw = {"bvh_unit": bvh_unit} if bvh_unit is not None else {}
@@ -102,15 +192,38 @@ def main(quick: bool = False) -> None:
                     }
                 )
                 print(rows[-1], flush=True)
-            if not quick and "fail" not in rows[-1]:
+            # the comparisons go on the last row of this tolerance that holds (int16 may not)
+            last = next((r for r in reversed(rows[-2:]) if "fail" not in r), rows[-1])
+            if not quick and "fail" not in last:
                 am = angle_mode(doc, unit, tol)
-                rows[-1]["angle"] = (
+                last["angle"] = (
                     "none within"
                     if am is None
                     else f"{am[0]}°: {am[1]} rotation keys ({100 * am[1] / rot_before:.1f}%), "
                     f"true error {am[2] * 100:.3f} cm"
                 )
-                print(rows[-1]["angle"], flush=True)
+                print(last["angle"], flush=True)
+            if "fail" not in last:
+                last["gltf_transform"] = (
+                    f"not run: {why_not_gt}" if gtr is None else gtr.cell(tol, 1 if quick else 4)
+                )
+                print(last["gltf_transform"], flush=True)
+        if gtr is not None and label == "CMU 01_01":
+            x = gt.tolerance_for_angle(0.5)
+            gtr.error(x)
+            r = gtr.runs[x]
+            overshoot = (
+                f"gltf-transform's --tolerance is per quaternion component: {x:.6g} = sin(0.5°/2) "
+                f"is the setting meant as 0.5° (the component a 0.5° turn about an axis changes). "
+                f"On 01_01 (`{r['cmd']}`) it leaves a largest local rotation error of "
+                f"{r['angle'][0]:.2f}° (joint {r['angle'][1]}, frame {r['angle'][2]}; true "
+                f"object-space error {r['err'] * 100:.2f} cm, {r['rot']} rotation keys): each "
+                f"dropped key is tested against the slerp from the last kept key to the next "
+                f"original one, the keys dropped before it are not tested again, so errors add "
+                f"up along a run of dropped keys (a reimplementation of that test in Python "
+                f"kept the same keys). `slerp simplify --tolerance 0.5deg` holds 0.5°."
+            )
+            print(overshoot, flush=True)
     out = ROOT / "bench" / "SIMPLIFY.md"
     lines = [
         "# Object-space simplification (issue 14)",
@@ -126,14 +239,15 @@ def main(quick: bool = False) -> None:
         "tolerance.",
         "",
         "| file | tolerance | storage | bytes in → glb | rotation keys kept | all keys "
-        "| true error | wall / CPU time | ACL 2.1 (issue) | angle mode at ≤ equal true error |",
-        "|---|---|---|---|---|---|---|---|---|---|",
+        "| true error | wall / CPU time | ACL 2.1 (issue) | angle mode at ≤ equal true error "
+        "| gltf-transform resample at ≤ equal true error |",
+        "|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for r in rows:
         if "fail" in r:
             lines.append(
                 f"| {r['file']} | {r['tol_cm']:g} cm | {r['quantize']} | — | — | — | "
-                f"cannot hold: {r['fail'].split(':', 1)[-1].strip()} | | | |"
+                f"cannot hold: {r['fail'].split(':', 1)[-1].strip()} | | | | |"
             )
             continue
         acl = ACL.get(r["tol_cm"] / 100, "") if r["file"] == "CMU 01_01" else ""
@@ -141,8 +255,23 @@ def main(quick: bool = False) -> None:
             f"| {r['file']} | {r['tol_cm']:g} cm | {r['quantize']} | {r['bytes_before']:,} → "
             f"{r['bytes']:,} | {r['rot_keys']} | {r['keys']} | {r['err_cm']:.4f} cm | "
             f"{r['time_s']:.2f} / {r['cpu_s']:.2f} s | {acl if r['quantize'] == 'int16' else ''} | "
-            f"{r.get('angle', '')} |"
+            f"{r.get('angle', '')} | {r.get('gltf_transform', '')} |"
         )
+    lines += [
+        "",
+        f"gltf-transform {gt.VERSION} (tools/gltf-transform, `make gltf-transform`): the dense "
+        "original as a glb, every frame a key ("
+        + "; ".join(f"{label}: {c}" for label, c in converts)
+        + "), then `gltf-transform resample IN out.glb --tolerance X` for X in "
+        + ", ".join(f"{x:g}" for x in GT_GRID)
+        + " up to the first over the bound, bisected 4 times in log scale between the last "
+        "within and that one (1 time with --quick); the cell gives the largest X found whose "
+        "true error (read back with slerp.io, measured as slerp's rows) stays within the "
+        "tolerance, the command, its wall time and, beside it, that of `gltf-transform copy IN "
+        "out.glb` (node's start, reading and writing: no resampling).",
+    ]
+    if overshoot:
+        lines += ["", overshoot]
     out.write_text("\n".join(lines) + "\n" + NOTES)
     print(f"wrote {out}")
 
