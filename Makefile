@@ -112,11 +112,29 @@ clean:
 
 # The benchmark against the peers (never part of the tests): installs the peers, runs
 # bench/peers.py, bench/import_time.py, bench/small_calls.py and bench/datasets.py (folders of
-# files: jobs 1 / 2 / a Dask LocalCluster) and writes bench/RESULTS.md.
-bench: $(VENV)/.dev build
+# files: jobs 1 / 2 / a Dask LocalCluster) and writes bench/RESULTS.md; bench/simplify.py
+# (beside gltf-transform) writes bench/SIMPLIFY.md.
+bench: $(VENV)/.dev build gltf-transform
 	$(PIP) install -q -c requirements/bench.lock -r requirements/bench.lock
 	$(PY) bench/peers.py --markdown bench/RESULTS.md
 	$(PY) bench/import_time.py --markdown bench/RESULTS.md
 	$(PY) bench/small_calls.py --markdown bench/RESULTS.md
 	$(PY) bench/skeleton.py --threads 2 --markdown bench/SKELETON.md
 	$(PY) bench/datasets.py --markdown bench/RESULTS.md
+	$(PY) bench/simplify.py
+
+# gltf-transform's CLI (npm package @gltf-transform/cli, pinned in tools/gltf-transform's
+# package-lock.json), run by bench/simplify.py beside `slerp simplify` (its `resample`); only
+# `make bench` installs it, never `make test`. Without npm the benchmark says so, loudly and
+# in its gltf-transform column.
+GLTF_TRANSFORM := tools/gltf-transform
+.PHONY: gltf-transform
+gltf-transform: $(GLTF_TRANSFORM)/node_modules/.package-lock.json
+
+$(GLTF_TRANSFORM)/node_modules/.package-lock.json: $(GLTF_TRANSFORM)/package-lock.json
+	@if command -v npm >/dev/null 2>&1; then \
+	  cd $(GLTF_TRANSFORM) && npm ci --no-audit --no-fund --prefer-offline -q || \
+	  echo "!! npm ci failed: bench/simplify.py will NOT RUN gltf-transform" >&2; \
+	else \
+	  echo "!! npm not found: bench/simplify.py will NOT RUN gltf-transform" >&2; \
+	fi

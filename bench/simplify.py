@@ -154,7 +154,12 @@ def main(quick: bool = False) -> None:
     tmp = Path(tempfile.mkdtemp())
     why_not_gt = gt.available()
     if why_not_gt is not None:
-        print(f"!! gltf-transform NOT RUN: {why_not_gt}: its column stays empty", file=sys.stderr)
+        bar = "!" * 78
+        print(
+            f"{bar}\n!! gltf-transform NOT RUN: {why_not_gt}.\n!! Its column in "
+            f"bench/SIMPLIFY.md says so instead of giving numbers.\n{bar}",
+            file=sys.stderr,
+        )
     overshoot = ""
     converts: list[tuple[str, str]] = []
     for label, path, bvh_unit in FILES:
