@@ -15,6 +15,7 @@ within a bound (:func:`largest_within`); bench/simplify.py does the measuring wi
 
 from __future__ import annotations
 
+import json
 import math
 import shutil
 import subprocess
@@ -60,6 +61,21 @@ def run(args: list[str]) -> float:
     if r.returncode != 0:
         raise RuntimeError(f"{' '.join(args)} failed ({r.returncode}): {r.stderr or r.stdout}")
     return dt
+
+
+def time_transform(src: Path | str, tolerance: float, repeats: int = 5) -> float:
+    """The seconds of the resample transform alone (the best of ``repeats``, each on a fresh
+    read of ``src``; tools/gltf-transform/time_resample.mjs): no node start, no file I/O."""
+    r = subprocess.run(
+        ["node", str(TOOL / "time_resample.mjs"), str(src), f"{tolerance:g}", str(repeats)],
+        capture_output=True,
+        text=True,
+        timeout=600,
+        check=False,
+    )
+    if r.returncode != 0:
+        raise RuntimeError(f"time_resample.mjs failed ({r.returncode}): {r.stderr or r.stdout}")
+    return float(json.loads(r.stdout.strip().splitlines()[-1])["seconds"])
 
 
 def tolerance_for_angle(degrees: float) -> float:

@@ -37,7 +37,8 @@ TOLERANCES = [0.01, 0.001]
 # gltf-transform's --tolerance settings scanned (per quaternion component / translation unit),
 # then bisected between the last within the bound and the first over (bench/gltf_transform.py)
 GT_GRID = [1e-6, 3e-6, 1e-5, 3e-5, 1e-4, 3e-4, 1e-3, 3e-3, 1e-2, 3e-2, 1e-1]
-ANGLES = [0.01, 0.02, 0.03, 0.05, 0.07, 0.1, 0.15, 0.2, 0.3, 0.4, 0.5, 0.7, 1.0, 1.5, 2.0]
+ANGLES = [0.001, 0.002, 0.005, 0.01, 0.02, 0.03, 0.05, 0.07, 0.1, 0.15, 0.2, 0.3, 0.4]
+ANGLES += [0.5, 0.7, 1.0, 1.5, 2.0]
 ACL = {  # ACL 2.1, default settings, 3 cm shell, on CMU 01_01 (issue 14)
     0.01: "64,368 B (53:1), true error 1.33 cm, 0.15–0.17 s",
     0.001: "165,857 B (20.6:1), true error 0.176 cm, 0.15–0.17 s",
@@ -81,9 +82,11 @@ class GltfTransform:
     against the original (metres, the metric of slerp's rows, at the same check times)."""
 
     def __init__(self, path: Path, doc, bvh_unit, unit: float, tmp: Path) -> None:
-        self.tmp, self.stem = tmp, path.stem
+        # a folder of its own: the slerp rows write their output at tmp/<stem>.glb
+        self.tmp, self.stem = tmp / "gltf-transform", path.stem
+        self.tmp.mkdir(exist_ok=True)
         if doc.format == "bvh":
-            self.dense = tmp / f"{path.stem}.glb"
+            self.dense = self.tmp / f"{path.stem}.glb"
             sio.write(self.dense, doc, bvh_unit=bvh_unit)
             self.convert = f"`slerp convert {path.name} -o {self.dense.name} --bvh-unit {bvh_unit}`"
         else:
@@ -94,7 +97,8 @@ class GltfTransform:
         self.rot_before = sum(_keys(c, "rotation") for c in dense)
         self.keys_before = sum(_keys(c) for c in dense)
         self.bytes_before = self.dense.stat().st_size
-        self.copy_s = gt.run(["gltf-transform", "copy", str(self.dense), str(tmp / "copy.glb")])
+        copy = ["gltf-transform", "copy", str(self.dense), str(self.tmp / "copy.glb")]
+        self.copy_s = gt.run(copy)
         self.runs: dict[float, dict] = {}
 
     def error(self, x: float) -> float:
@@ -134,7 +138,8 @@ class GltfTransform:
         return (
             f"{r['cmd']}: {r['rot']} rotation keys ({100 * r['rot'] / self.rot_before:.1f}%), "
             f"{r['keys']} / {self.keys_before} keys, {self.bytes_before:,} → {r['bytes']:,} B, "
-            f"true error {r['err'] * 100:.4f} cm, {r['wall']:.2f} s (copy: {self.copy_s:.2f} s)"
+            f"true error {r['err'] * 100:.4f} cm, {r['wall']:.2f} s (copy: {self.copy_s:.2f} s; "
+            f"the transform alone: {gt.time_transform(self.dense, x):.3f} s)"
         )
 
 
@@ -273,7 +278,8 @@ def main(quick: bool = False) -> None:
         "within and that one (1 time with --quick); the cell gives the largest X found whose "
         "true error (read back with slerp.io, measured as slerp's rows) stays within the "
         "tolerance, the command, its wall time and, beside it, that of `gltf-transform copy IN "
-        "out.glb` (node's start, reading and writing: no resampling).",
+        "out.glb` (node's start, reading and writing: no resampling) and that of the resample "
+        "transform alone (`node tools/gltf-transform/time_resample.mjs IN X`, best of 5).",
     ]
     if overshoot:
         lines += ["", overshoot]
