@@ -23,6 +23,8 @@ import time
 from collections.abc import Callable, Sequence
 from pathlib import Path
 
+import numpy as np
+
 ROOT = Path(__file__).resolve().parents[1]
 TOOL = ROOT / "tools" / "gltf-transform"
 BIN = TOOL / "node_modules" / ".bin" / "gltf-transform"
@@ -135,3 +137,48 @@ def largest_within(
         else:
             hi = mid
     return lo
+
+
+def kept_keys(times: np.ndarray, values: np.ndarray, tolerance: float) -> np.ndarray:
+    """The indices of the keys that gltf-transform's resample keeps of one LINEAR rotation
+    channel (``times`` (n,), ``values`` (n, 4) in (x, y, z, w)): keyframe-resample's test,
+    written again here to check what it does. A key is kept when one of its components is
+    more than ``tolerance`` from the slerp between the last kept key and the next original key
+    at its time, or when the angles from the last kept key to it and from it to the next add
+    up to pi or more; the first and last keys are kept.
+
+    >>> import slerp
+    >>> t = np.linspace(0, 1, 11)
+    >>> kept_keys(t, slerp.from_axis_angle([0, 0, 1], t), 1e-6).tolist()   # one slerp arc
+    [0, 10]
+    """
+    t = np.asarray(times, dtype=np.float64)
+    v = np.asarray(values, dtype=np.float64)
+    n = len(t)
+    keep = [0] if n else []
+    for i in range(1, n - 1):
+        p = keep[-1]
+        if t[i] == t[i + 1] or (i == 1 and t[i] == t[0]):
+            continue
+        u = (t[i] - t[p]) / (t[i + 1] - t[p])
+        a, b = v[p], v[i + 1]
+        c = float(a @ b)
+        if c < 0:
+            b, c = -b, -c
+        if 1.0 - c > 1e-6:
+            om = math.acos(c)
+            s = (a * math.sin((1 - u) * om) + b * math.sin(u * om)) / math.sin(om)
+        else:
+            s = a * (1 - u) + b * u
+        angle = _angle(v[p], v[i]) + _angle(v[i], v[i + 1])
+        if np.any(np.abs(v[i] - s) > tolerance) or angle + 2.220446049250313e-16 >= math.pi:
+            keep.append(i)
+    if n > 1:
+        keep.append(n - 1)
+    return np.asarray(keep, dtype=np.int64)
+
+
+def _angle(a: np.ndarray, b: np.ndarray) -> float:
+    """gl-matrix's quat.getAngle, as keyframe-resample calls it: the rotation angle between."""
+    d = float(a @ b)
+    return math.acos(min(1.0, max(-1.0, 2 * d * d - 1)))

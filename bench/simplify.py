@@ -125,9 +125,26 @@ class GltfTransform:
                 "bytes": out.stat().st_size,
                 "wall": wall,
                 "cmd": " ".join(gt.resample_command(self.dense.name, "out.glb", x)),
+                "out": out,
             }
             print(f"  gltf-transform {x:g}: {self.runs[x]}", flush=True)
         return self.runs[x]["err"]
+
+    def same_keys(self, x: float) -> tuple[int, int]:
+        """On how many of the rotation channels gltf-transform kept at setting ``x`` the keys
+        that :func:`gltf_transform.kept_keys` (its test written again) keeps: (same, all)."""
+        dense = {c.name: c for c in sio.read(self.dense).clips}
+        back = {c.name: c for c in sio.read(self.runs[x]["out"]).clips}
+        same = total = 0
+        for name, c in dense.items():
+            for (j, p), ch in c.channels.items():
+                if p != "rotation":
+                    continue
+                total += 1
+                k = gt.kept_keys(ch.times, ch.values, x)
+                got = np.asarray(back[name].channels[(j, p)].times)
+                same += len(k) == len(got) and np.array_equal(np.asarray(ch.times)[k], got)
+        return same, total
 
     def cell(self, tol: float, refine: int) -> str:
         """The bench cell: the largest setting within ``tol`` (m), its keys, bytes, error, time."""
@@ -136,7 +153,7 @@ class GltfTransform:
             return f"none within (--tolerance {GT_GRID[0]:g} already over)"
         r = self.runs[x]
         return (
-            f"{r['cmd']}: {r['rot']} rotation keys ({100 * r['rot'] / self.rot_before:.1f}%), "
+            f"`{r['cmd']}`: {r['rot']} rotation keys ({100 * r['rot'] / self.rot_before:.1f}%), "
             f"{r['keys']} / {self.keys_before} keys, {self.bytes_before:,} → {r['bytes']:,} B, "
             f"true error {r['err'] * 100:.4f} cm, {r['wall']:.2f} s (copy: {self.copy_s:.2f} s; "
             f"the transform alone: {gt.time_transform(self.dense, x):.3f} s)"
@@ -222,6 +239,7 @@ def main(quick: bool = False) -> None:
             x = gt.tolerance_for_angle(0.5)
             gtr.error(x)
             r = gtr.runs[x]
+            same, total = gtr.same_keys(x)
             overshoot = (
                 f"gltf-transform's --tolerance is per quaternion component: {x:.6g} = sin(0.5°/2) "
                 f"is the setting meant as 0.5° (the component a 0.5° turn about an axis changes). "
@@ -230,8 +248,9 @@ def main(quick: bool = False) -> None:
                 f"object-space error {r['err'] * 100:.2f} cm, {r['rot']} rotation keys): each "
                 f"dropped key is tested against the slerp from the last kept key to the next "
                 f"original one, the keys dropped before it are not tested again, so errors add "
-                f"up along a run of dropped keys (a reimplementation of that test in Python "
-                f"kept the same keys). `slerp simplify --tolerance 0.5deg` holds 0.5°."
+                f"up along a run of dropped keys (that test written again in Python, "
+                f"bench/gltf_transform.kept_keys, keeps the same keys on {same} of the {total} "
+                f"rotation channels). `slerp simplify --tolerance 0.5deg` holds 0.5°."
             )
             print(overshoot, flush=True)
     out = ROOT / "bench" / "SIMPLIFY.md"
@@ -267,8 +286,7 @@ def main(quick: bool = False) -> None:
             f"{r['time_s']:.2f} / {r['cpu_s']:.2f} s | {acl if r['quantize'] == 'int16' else ''} | "
             f"{r.get('angle', '')} | {r.get('gltf_transform', '')} |"
         )
-    lines += [
-        "",
+    how = (
         f"gltf-transform {gt.VERSION} (tools/gltf-transform, `make gltf-transform`): the dense "
         "original as a glb, every frame a key ("
         + "; ".join(f"{label}: {c}" for label, c in converts)
@@ -279,8 +297,11 @@ def main(quick: bool = False) -> None:
         "true error (read back with slerp.io, measured as slerp's rows) stays within the "
         "tolerance, the command, its wall time and, beside it, that of `gltf-transform copy IN "
         "out.glb` (node's start, reading and writing: no resampling) and that of the resample "
-        "transform alone (`node tools/gltf-transform/time_resample.mjs IN X`, best of 5).",
-    ]
+        "transform alone (`node tools/gltf-transform/time_resample.mjs IN X`, best of 5)."
+    )
+    if why_not_gt is not None:
+        how = f"gltf-transform was NOT RUN: {why_not_gt} (`make gltf-transform` installs it)."
+    lines += ["", how]
     if overshoot:
         lines += ["", overshoot]
     out.write_text("\n".join(lines) + "\n" + NOTES)

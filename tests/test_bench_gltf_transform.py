@@ -70,3 +70,18 @@ def test_resample_command_and_run_refuse_other_programs():
     assert cmd == ["gltf-transform", "resample", "in.glb", "out.glb", "--tolerance", "0.00086"]
     with pytest.raises(ValueError, match="not a gltf-transform command"):
         gt.run(["ls"])
+
+
+def test_kept_keys_one_arc_and_a_corner():
+    t = np.linspace(0, 1, 11)
+    arc = slerp.from_axis_angle([0, 0, 1], t)
+    assert gt.kept_keys(t, arc, 1e-6).tolist() == [0, 10]  # every inner key on the slerp
+    assert gt.kept_keys(t, -arc, 1e-6).tolist() == [0, 10]  # the same rotations, q -> -q
+    # about z up to t = 0.5, then about x: the corner key is off the chord, the others are not
+    corner = slerp.multiply(
+        slerp.from_axis_angle([1, 0, 0], np.maximum(t - 0.5, 0)),
+        slerp.from_axis_angle([0, 0, 1], np.minimum(t, 0.5)),
+    )
+    assert gt.kept_keys(t, corner, 1e-6).tolist() == [0, 5, 10]
+    # per component: a tolerance above the corner's largest component offset keeps no corner
+    assert gt.kept_keys(t, corner, 0.5).tolist() == [0, 10]
