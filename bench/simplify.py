@@ -98,7 +98,7 @@ class GltfTransform:
         self.keys_before = sum(_keys(c) for c in dense)
         self.bytes_before = self.dense.stat().st_size
         copy = ["gltf-transform", "copy", str(self.dense), str(self.tmp / "copy.glb")]
-        self.copy_s = gt.run(copy)
+        self.copy_s = min(gt.run(copy) for _ in range(3))
         self.runs: dict[float, dict] = {}
 
     def error(self, x: float) -> float:
@@ -152,10 +152,12 @@ class GltfTransform:
         if x is None:
             return f"none within (--tolerance {GT_GRID[0]:g} already over)"
         r = self.runs[x]
+        again = gt.resample_command(self.dense, self.tmp / "again.glb", x)
+        wall = min([r["wall"], *(gt.run(again) for _ in range(2))])  # the best of 3 runs
         return (
             f"`{r['cmd']}`: {r['rot']} rotation keys ({100 * r['rot'] / self.rot_before:.1f}%), "
             f"{r['keys']} / {self.keys_before} keys, {self.bytes_before:,} → {r['bytes']:,} B, "
-            f"true error {r['err'] * 100:.4f} cm, {r['wall']:.2f} s (copy: {self.copy_s:.2f} s; "
+            f"true error {r['err'] * 100:.4f} cm, {wall:.2f} s (copy: {self.copy_s:.2f} s; "
             f"the transform alone: {gt.time_transform(self.dense, x):.3f} s)"
         )
 
@@ -295,9 +297,10 @@ def main(quick: bool = False) -> None:
         + " up to the first over the bound, bisected 4 times in log scale between the last "
         "within and that one (1 time with --quick); the cell gives the largest X found whose "
         "true error (read back with slerp.io, measured as slerp's rows) stays within the "
-        "tolerance, the command, its wall time and, beside it, that of `gltf-transform copy IN "
-        "out.glb` (node's start, reading and writing: no resampling) and that of the resample "
-        "transform alone (`node tools/gltf-transform/time_resample.mjs IN X`, best of 5)."
+        "tolerance, the command, its wall time (best of 3) and, beside it, that of "
+        "`gltf-transform copy IN out.glb` (node's start, reading and writing: no resampling) "
+        "and that of the resample transform alone "
+        "(`node tools/gltf-transform/time_resample.mjs IN X`, best of 5)."
     )
     if why_not_gt is not None:
         how = f"gltf-transform was NOT RUN: {why_not_gt} (`make gltf-transform` installs it)."
