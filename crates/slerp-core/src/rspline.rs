@@ -61,10 +61,6 @@ fn mscale(a: &M3, s: f64) -> M3 {
 fn eye(s: f64) -> M3 {
     std::array::from_fn(|r| std::array::from_fn(|c| if r == c { s } else { 0.0 }))
 }
-fn cols(f: impl Fn(usize) -> V3) -> M3 {
-    let c: [V3; 3] = std::array::from_fn(f);
-    std::array::from_fn(|r| std::array::from_fn(|k| c[k][r]))
-}
 fn norm_inf(v: V3) -> f64 {
     v.iter().fold(0.0f64, |m, x| m.max(x.abs()))
 }
@@ -84,16 +80,6 @@ fn inv(m: &M3) -> Option<M3> {
     Some(std::array::from_fn(|r| {
         std::array::from_fn(|k| c(k, r) * id)
     }))
-}
-
-/// The body-frame angular acceleration of `q = exp(θ/2)` at a fixed `θ = v`, for any
-/// derivatives `θ' = d`, `θ'' = s`: `vec(2 q* q'')`, exact (the jets' chain rule written out
-/// once, so that one sine and cosine serve every direction).
-struct Accel {
-    p: V3,
-    q0: Quat,
-    k: [f64; 3],
-    c: [f64; 3],
 }
 
 /// The series of `k(y) = sin(√y)/√y = Σ (−y)ʲ/(2j+1)!` and of its first two derivatives, to
@@ -131,97 +117,114 @@ fn sinc_jet(y: f64, k: f64, c: f64) -> [f64; 3] {
     }
 }
 
-impl Accel {
-    /// From the step's unit quaternion `r = q_i* q_{i+1}` (`w ≥ 0`): its rotation vector `v`
-    /// (one arctangent; `r` itself is `exp(v/2)`, so no sine or cosine is needed).
-    fn new(r: Quat) -> (Accel, V3) {
-        let s2 = r[0] * r[0] + r[1] * r[1] + r[2] * r[2];
-        let s = s2.sqrt();
-        let cw = r[3];
-        // half angle n = atan2(s, w) ∈ [0, π/2]; k = sin(n)/n = s/n
-        let n = fastmath::atan2_pos(s, cw.max(0.0));
-        let y = n * n;
-        let k = if s2 > 1e-300 { s / n } else { 1.0 };
-        let p = [r[0] / k, r[1] / k, r[2] / k];
-        let kk = sinc_jet(y, k, cw);
-        let acc = Accel {
-            p,
-            q0: r,
-            k: kk,
-            c: [cw, -0.5 * kk[0], -0.5 * kk[1]],
-        };
-        (acc, sc(p, 2.0))
-    }
-
-    fn at(&self, d: V3, s: V3) -> V3 {
-        let p = self.p;
-        let (p1, p2) = (sc(d, 0.5), sc(s, 0.5));
-        let dot = |a: V3, b: V3| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
-        let y1 = 2.0 * dot(p, p1);
-        let y2 = 2.0 * (dot(p1, p1) + dot(p, p2));
-        let (k, c) = (self.k, self.c);
-        let k1 = k[1] * y1;
-        let k2 = k[2] * y1 * y1 + k[1] * y2;
-        let c2 = c[2] * y1 * y1 + c[1] * y2;
-        let qdd: Quat = [
-            p2[0] * k[0] + 2.0 * p1[0] * k1 + p[0] * k2,
-            p2[1] * k[0] + 2.0 * p1[1] * k1 + p[1] * k2,
-            p2[2] * k[0] + 2.0 * p1[2] * k1 + p[2] * k2,
-            c2,
-        ];
-        let r = quat::mul(quat::conj(self.q0), qdd);
-        [2.0 * r[0], 2.0 * r[1], 2.0 * r[2]]
-    }
+fn dot(a: V3, b: V3) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+fn cross(a: V3, b: V3) -> V3 {
+    [
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    ]
 }
 
-/// Per segment: the rotation vector `v`, `J_r(v)`, `A(v) = J_r(v)⁻¹`, and the symmetric
-/// bilinear form `Q` of the body acceleration's nonlinear term: for `θ = v`, `θ' = d`,
-/// `θ'' = s` the body-frame angular acceleration is exactly `J s + Q(d, d)` (linear in `s`,
-/// quadratic in `d`), so both are taken once from the jets and Newton needs no more
-/// transcendental functions.
+/// Per segment: the rotation vector `v`, `J = J_r(v)`, `A = J_r(v)⁻¹` and what the body-frame
+/// angular acceleration's nonlinear term needs. For `q = exp(θ/2)` at `θ = v` with `θ' = d`,
+/// `θ'' = s`, write `p = v/2`, `r = exp(p) = (r_v, r_w)`, `k(y) = sin(√y)/√y` and `c(y) =
+/// cos(√y)` with their `y`-derivatives at `y = |p|²` (`K0, K1, K2`, `C1 = −K0/2`,
+/// `C2 = −K1/2`), and `M = r_w I − [r_v]×` (so that `vec(r* b) = M b_v − b_w r_v`): the body
+/// acceleration `vec(2 r* q'')` is exactly `J s + Q(d, d)` with
+///
+/// * `J = K0 M + y pᵀ`, `y = 2 K1 M p − 2 C1 r_v`,
+/// * `Q(d, d) = G(d) d / 2`, `G(d) = 2 K1 (p·d) M + x pᵀ + y dᵀ` its derivative in `d`,
+///   `x = 2 M (K1 d + 2 K2 (p·d) p) − 4 C2 (p·d) r_v`
+///
+/// (the jets' chain rule for `q''` written out once), so one arctangent per segment serves the
+/// whole Newton solve.
 struct Step {
     v: V3,
     h: f64,
     a: M3,
     j: M3,
-    /// `q[i][k] = Q(e_i, e_k)` (a 3-vector), symmetric in `i, k`.
-    q: [[V3; 3]; 3],
+    p: V3,
+    rw: f64,
+    rv: V3,
+    k1: f64,
+    k2: f64,
+    c2: f64,
+    y: V3,
 }
 
 impl Step {
+    /// From the keys `q0 → q1` (sign-aligned: the step quaternion `r = q0* q1` has `w ≥ 0`);
+    /// `r` itself is `exp(v/2)`, so its half angle (one arctangent) is the only transcendental.
     fn new(q0: Quat, q1: Quat, h: f64) -> Step {
-        let (acc, v) = Accel::new(quat::mul(quat::conj(q0), q1));
-        let e = |i: usize| -> V3 { std::array::from_fn(|k| if k == i { 1.0 } else { 0.0 }) };
-        let z = [0.0; 3];
-        let alpha_body = |_: V3, d: V3, s: V3| acc.at(d, s);
-        // J_r(v): the body accelerations of a unit θ'' at θ' = 0
-        let j = cols(|k| alpha_body(v, z, e(k)));
+        let r = quat::mul(quat::conj(q0), q1);
+        let rv = [r[0], r[1], r[2]];
+        let s2 = dot(rv, rv);
+        let s = s2.sqrt();
+        let rw = r[3];
+        // half angle n = atan2(s, w) ∈ [0, π/2]; k = sin(n)/n = s/n
+        let n = fastmath::atan2_pos(s, rw.max(0.0));
+        let k = if s2 > 1e-300 { s / n } else { 1.0 };
+        let p = sc(rv, 1.0 / k);
+        let [k0, k1, k2] = sinc_jet(n * n, k, rw);
+        let c1 = -0.5 * k0;
+        let mp = sub(sc(p, rw), cross(rv, p));
+        let y = sub(sc(mp, 2.0 * k1), sc(rv, 2.0 * c1));
+        let j: M3 = std::array::from_fn(|row| {
+            std::array::from_fn(|col| k0 * skew_m(rw, rv, row, col) + y[row] * p[col])
+        });
         let a = inv(&j).unwrap_or([[f64::NAN; 3]; 3]);
-        let n: [V3; 3] = std::array::from_fn(|i| alpha_body(v, e(i), z));
-        // polarisation: Q(e_i, e_k) = (N(e_i + e_k) − N(e_i) − N(e_k)) / 2, once per pair
-        let pair =
-            |i: usize, k: usize| sc(sub(sub(alpha_body(v, add(e(i), e(k)), z), n[i]), n[k]), 0.5);
-        let (q01, q02, q12) = (pair(0, 1), pair(0, 2), pair(1, 2));
-        let q = [[n[0], q01, q02], [q01, n[1], q12], [q02, q12, n[2]]];
-        Step { v, h, a, j, q }
+        Step {
+            v: sc(p, 2.0),
+            h,
+            a,
+            j,
+            p,
+            rw,
+            rv,
+            k1,
+            k2,
+            c2: -0.5 * k1,
+            y,
+        }
     }
 
-    /// `G(d) = 2 Q(d, ·)` as a matrix (column k is `2 Q(d, e_k)`): the derivative of the
-    /// quadratic term `Q(d, d)` in `d`, and `Q(d, d) = G(d) d / 2`.
+    /// `G(d)` (see [`Step`]): the derivative of the quadratic term `Q(d, d) = G(d) d / 2`.
     fn grad(&self, d: V3) -> M3 {
-        std::array::from_fn(|c| {
-            std::array::from_fn(|k| {
-                2.0 * (d[0] * self.q[0][k][c] + d[1] * self.q[1][k][c] + d[2] * self.q[2][k][c])
+        let pd = dot(self.p, d);
+        let u = add(sc(d, self.k1), sc(self.p, 2.0 * self.k2 * pd));
+        let mu = sub(sc(u, self.rw), cross(self.rv, u));
+        let x = sub(sc(mu, 2.0), sc(self.rv, 4.0 * self.c2 * pd));
+        let s = 2.0 * self.k1 * pd;
+        std::array::from_fn(|row| {
+            std::array::from_fn(|col| {
+                s * skew_m(self.rw, self.rv, row, col) + x[row] * self.p[col] + self.y[row] * d[col]
             })
         })
     }
 }
 
+/// Entry `(row, col)` of `M = r_w I − [r_v]×`.
+#[inline(always)]
+fn skew_m(rw: f64, rv: V3, row: usize, col: usize) -> f64 {
+    match (row, col) {
+        (0, 0) | (1, 1) | (2, 2) => rw,
+        (0, 1) => rv[2],
+        (0, 2) => -rv[1],
+        (1, 0) => -rv[2],
+        (1, 2) => rv[0],
+        (2, 0) => rv[1],
+        _ => -rv[0],
+    }
+}
+
 /// The body-frame C2 residual at the key between `p` (ending there) and `n` (starting there):
-/// rates `w0` (start of `p`), `w1` (the key), `w2` (end of `n`); with `G(A_p w1)` of
-/// [`Step::grad`], which the Jacobian's diagonal block needs at the same rates.
-fn residual(p: &Step, n: &Step, w0: V3, w1: V3, w2: V3) -> (V3, M3) {
-    let d = mv(&p.a, w1);
+/// rates `w0` (start of `p`), `w1` (the key), `w2` (end of `n`), with `d = A_p w1`; also
+/// `G(d)` (the Jacobian's diagonal block needs it) and `A_n w2` (the next key's `d`).
+#[inline(always)]
+fn residual(p: &Step, n: &Step, w0: V3, w1: V3, w2: V3, d: V3) -> (V3, M3, V3) {
     let g = p.grad(d);
     let s_end = add(
         sc(p.v, -6.0 / (p.h * p.h)),
@@ -233,99 +236,44 @@ fn residual(p: &Step, n: &Step, w0: V3, w1: V3, w2: V3) -> (V3, M3) {
         sc(n.v, 6.0 / (n.h * n.h)),
         sc(add(sc(w1, 4.0), sc(dn, 2.0)), 1.0 / n.h),
     );
-    (sub(a_end, a_start), g)
-}
-
-/// The Jacobian blocks `L`, `U` of [`residual`] in `w0` and `w2` (constant).
-fn off_diagonal(p: &Step, n: &Step) -> (M3, M3) {
-    (mscale(&p.j, 2.0 / p.h), mscale(&n.a, 2.0 / n.h))
-}
-
-/// The diagonal block `D` (in `w1`, the only one that depends on the rates), from `G` of
-/// [`residual`]: `(4/h_p + 4/h_n) I + G A_p` (`J_p A_p = I`).
-fn diagonal(p: &Step, n: &Step, g: &M3) -> M3 {
-    madd(&eye(4.0 / p.h + 4.0 / n.h), &mm(g, &p.a))
-}
-
-/// Solve the block-tridiagonal system `L_k x_{k−1} + D_k x_k + U_k x_{k+1} = r_k` (no
-/// coupling outside `0..n`) by block elimination; several right-hand sides.
-fn solve_tri<const R: usize>(
-    l: &[M3],
-    d: &[M3],
-    u: &[M3],
-    r: &mut [[V3; R]],
-    cp: &mut Vec<M3>,
-) -> Option<()> {
-    let n = d.len();
-    cp.clear();
-    let mut dinv = inv(&d[0])?;
-    cp.push(mm(&dinv, &u[0]));
-    for c in 0..R {
-        r[0][c] = mv(&dinv, r[0][c]);
-    }
-    for k in 1..n {
-        let m = msub(&d[k], &mm(&l[k], &cp[k - 1]));
-        dinv = inv(&m)?;
-        cp.push(mm(&dinv, &u[k]));
-        for c in 0..R {
-            let rhs = sub(r[k][c], mv(&l[k], r[k - 1][c]));
-            r[k][c] = mv(&dinv, rhs);
-        }
-    }
-    for k in (0..n - 1).rev() {
-        for c in 0..R {
-            r[k][c] = sub(r[k][c], mv(&cp[k], r[k + 1][c]));
-        }
-    }
-    Some(())
+    (sub(a_end, a_start), g, dn)
 }
 
 /// Scratch of [`build`], kept per thread between constructions (up to [`KEEP_BYTES`]) so that a
 /// construction neither allocates nor touches fresh pages.
+///
+/// The Newton system's row `j` (the C2 condition at key `k`, between segments `p` and `n`) is
+/// `L x_{j−1} + D x_j + U x_{j+1} = −r` with `L = 2 J_p / h_p`, `D = (4/h_p + 4/h_n) I + G A_p`,
+/// `U = 2 A_n / h_n`. Each row is multiplied by `A_p` (`A_p J_p = I`), so that `L` becomes the
+/// scalar `2/h_p`: the block elimination then needs no matrix product with `L`, and the
+/// right-hand sides of the cyclic border stay cheap.
 #[derive(Default)]
 struct Work {
     steps: Vec<Step>,
     w: Vec<V3>,
     wn: Vec<V3>,
-    r: Vec<V3>,
-    rn: Vec<V3>,
-    g: Vec<M3>,
-    gn: Vec<M3>,
-    lb: Vec<M3>,
-    ub: Vec<M3>,
-    db: Vec<M3>,
-    cp: Vec<M3>,
-    b1: Vec<[V3; 1]>,
-    b4: Vec<[V3; 4]>,
-    li: Vec<M3>,
-    ui: Vec<M3>,
+    /// `A_p U` per row (constant).
+    up: Vec<M3>,
+    /// Forward elimination: `C_j = m_j⁻¹ U'_j`, `y_j`, and (cyclic) the border columns `Z_j`.
+    c: Vec<M3>,
+    y: Vec<V3>,
+    z: Vec<M3>,
     dx: Vec<V3>,
+    /// Cyclic: the border row's (key 0's) diagonal block and right-hand side.
+    bd: M3,
+    brhs: V3,
 }
 
-/// The most scratch memory a thread keeps between constructions (about 3,400 keys).
+/// The most scratch memory a thread keeps between constructions (about 6,000 keys).
 const KEEP_BYTES: usize = 4 << 20;
 
 impl Work {
     fn bytes(&self) -> usize {
         use std::mem::size_of;
         self.steps.capacity() * size_of::<Step>()
-            + (self.w.capacity()
-                + self.wn.capacity()
-                + self.r.capacity()
-                + self.rn.capacity()
-                + self.dx.capacity()
-                + self.b1.capacity())
+            + (self.w.capacity() + self.wn.capacity() + self.y.capacity() + self.dx.capacity())
                 * size_of::<V3>()
-            + (self.g.capacity()
-                + self.gn.capacity()
-                + self.lb.capacity()
-                + self.ub.capacity()
-                + self.db.capacity()
-                + self.cp.capacity()
-                + self.li.capacity()
-                + self.ui.capacity())
-                * size_of::<M3>()
-            + self.b4.capacity() * size_of::<[V3; 4]>()
+            + (self.up.capacity() + self.c.capacity() + self.z.capacity()) * size_of::<M3>()
     }
 }
 
@@ -333,68 +281,150 @@ thread_local! {
     static WORK: std::cell::RefCell<Work> = std::cell::RefCell::new(Work::default());
 }
 
-/// Solve the linear system of a Newton step into `ws.dx`: unknowns `x_0..x_{n−1}`; cyclic
-/// couples `x_0` and `x_{n−1}` through `L_0`, `U_{n−1}` (bordering on `x_0`). `r` is the
-/// residual (the right-hand side is `−r`).
-#[allow(clippy::too_many_arguments)]
-fn solve(
-    l: &[M3],
-    d: &[M3],
-    u: &[M3],
-    r: &[V3],
+/// The layout of the unknowns: rows `0..n`, row `j` the key `j + off` (open: the interior keys
+/// `1..K−1`; cyclic: keys `0..K−1`, with `ω_{K−1} ≡ ω_0`).
+#[derive(Clone, Copy)]
+struct Layout {
+    n: usize,
+    off: usize,
+    ns: usize,
     cyclic: bool,
-    out: &mut Vec<V3>,
-    cp: &mut Vec<M3>,
-    b1: &mut Vec<[V3; 1]>,
-    b4: &mut Vec<[V3; 4]>,
-    li: &mut Vec<M3>,
-    ui: &mut Vec<M3>,
-) -> Option<()> {
-    let n = d.len();
-    out.clear();
-    if !cyclic {
-        b1.clear();
-        b1.extend(r.iter().map(|&x| [sc(x, -1.0)]));
-        solve_tri(l, d, u, b1, cp)?;
-        out.extend(b1.iter().map(|x| x[0]));
-        return Some(());
-    }
-    if n == 1 {
-        let m = madd(&madd(&d[0], &l[0]), &u[0]);
-        out.push(mv(&inv(&m)?, sc(r[0], -1.0)));
-        return Some(());
-    }
-    // interior 1..n: T y = r, T Z = B (B: the coupling of the interior rows to x_0)
-    let m = n - 1;
-    b4.clear();
-    b4.extend((1..n).map(|k| [sc(r[k], -1.0), [0.0; 3], [0.0; 3], [0.0; 3]]));
-    let mut put = |row: usize, c: &M3| {
-        for k in 0..3 {
-            b4[row][k + 1] = add(b4[row][k + 1], [c[0][k], c[1][k], c[2][k]]);
+}
+
+impl Layout {
+    fn prev(&self, k: usize) -> usize {
+        if k == 0 {
+            self.ns - 1
+        } else {
+            k - 1
         }
-    };
-    put(0, &l[1]);
-    put(m - 1, &u[n - 1]);
-    li.clear();
-    li.extend_from_slice(&l[1..]);
-    li[0] = [[0.0; 3]; 3];
-    ui.clear();
-    ui.extend_from_slice(&u[1..]);
-    ui[m - 1] = [[0.0; 3]; 3];
-    solve_tri(li, &d[1..], ui, b4, cp)?;
-    let b = &*b4;
-    // row 0: L_0 x_{n−1} + D_0 x_0 + U_0 x_1 = r_0, with x_int = y − Z x_0
-    let z = |i: usize| cols(|k| b[i][k + 1]);
-    let (zf, zl) = (z(0), z(m - 1));
-    let s = msub(&msub(&d[0], &mm(&u[0], &zf)), &mm(&l[0], &zl));
-    let rhs = sub(
-        sub(sc(r[0], -1.0), mv(&u[0], b[0][0])),
-        mv(&l[0], b[m - 1][0]),
-    );
+    }
+}
+
+/// One pass over the rows at the rates `w`: the residual's largest entry and, when `full`, the
+/// forward elimination of the (preconditioned) Newton system at `w` into `ws.c`, `ws.y` (and
+/// `ws.z`, `ws.bd`, `ws.brhs` when cyclic). The second value is false where a pivot block is
+/// singular or not finite (the factors are then unusable).
+fn sweep(lay: Layout, steps: &[Step], w: &[V3], full: bool, ws: &mut Work) -> (f64, bool) {
+    let Layout { n, off, cyclic, .. } = lay;
+    let Work {
+        up,
+        c,
+        y,
+        z,
+        bd,
+        brhs,
+        ..
+    } = ws;
+    if full {
+        c.resize(n, [[0.0; 3]; 3]);
+        y.resize(n, [0.0; 3]);
+        if cyclic {
+            z.resize(n, [[0.0; 3]; 3]);
+        }
+    }
+    let mut rmax = 0.0f64;
+    let mut ok = true;
+    let k0 = off;
+    let mut d = mv(&steps[lay.prev(k0)].a, w[k0]);
+    for j in 0..n {
+        let k = j + off;
+        let (sp, sn) = (&steps[lay.prev(k)], &steps[k]);
+        let (r, g, dn) = residual(sp, sn, w[lay.prev(k)], w[k], w[k + 1], d);
+        d = dn;
+        rmax = rmax.max(norm_inf(r));
+        if !full {
+            continue;
+        }
+        // A_p D = (4/h_p + 4/h_n) A_p + A_p G A_p; right-hand side −A_p r
+        let ga = mm(&g, &sp.a);
+        let dg = mm(&sp.a, &ga);
+        let cc = 4.0 / sp.h + 4.0 / sn.h;
+        let dp: M3 = std::array::from_fn(|a| std::array::from_fn(|b| cc * sp.a[a][b] + dg[a][b]));
+        let rhs = sc(mv(&sp.a, r), -1.0);
+        let l = 2.0 / sp.h;
+        if cyclic && j == 0 {
+            *bd = dp;
+            *brhs = rhs;
+            continue;
+        }
+        // cyclic: rows 1..n form the inner system (its first row has no inner predecessor)
+        let first = if cyclic { j == 1 } else { j == 0 };
+        let m = if first {
+            dp
+        } else {
+            msub(&dp, &mscale(&c[j - 1], l))
+        };
+        let Some(mi) = inv(&m) else {
+            ok = false;
+            continue;
+        };
+        c[j] = if j + 1 < n {
+            mm(&mi, &up[j])
+        } else {
+            [[0.0; 3]; 3]
+        };
+        y[j] = mv(
+            &mi,
+            if first {
+                rhs
+            } else {
+                sub(rhs, sc(y[j - 1], l))
+            },
+        );
+        if cyclic {
+            // the border columns: row 1 couples to x_0 through L' = l I, row n−1 through U'
+            let mut b = if first {
+                eye(l)
+            } else {
+                mscale(&z[j - 1], -l)
+            };
+            if j == n - 1 {
+                b = madd(&b, &up[j]);
+            }
+            z[j] = mm(&mi, &b);
+        }
+    }
+    (rmax, ok)
+}
+
+/// Back substitution after a full [`sweep`]: the Newton step into `ws.y`; `None` where the
+/// cyclic border's block is singular.
+fn back(lay: Layout, steps: &[Step], ws: &mut Work) -> Option<()> {
+    let Layout { n, cyclic, ns, .. } = lay;
+    let Work {
+        up,
+        c,
+        y,
+        z,
+        bd,
+        brhs,
+        ..
+    } = ws;
+    if !cyclic {
+        for j in (0..n - 1).rev() {
+            y[j] = sub(y[j], mv(&c[j], y[j + 1]));
+        }
+        return Some(());
+    }
+    let l0 = 2.0 / steps[ns - 1].h;
+    if n == 1 {
+        // one segment whose ends are the same key: L, D and U all act on x_0
+        let m = madd(&madd(bd, &eye(l0)), &up[0]);
+        y[0] = mv(&inv(&m)?, *brhs);
+        return Some(());
+    }
+    for j in (1..n - 1).rev() {
+        y[j] = sub(y[j], mv(&c[j], y[j + 1]));
+        z[j] = msub(&z[j], &mm(&c[j], &z[j + 1]));
+    }
+    // row 0: l0 x_{n−1} + D'_0 x_0 + U'_0 x_1 = rhs_0, with x_j = y_j − Z_j x_0
+    let s = msub(&msub(bd, &mm(&up[0], &z[1])), &mscale(&z[n - 1], l0));
+    let rhs = sub(sub(*brhs, mv(&up[0], y[1])), sc(y[n - 1], l0));
     let x0 = mv(&inv(&s)?, rhs);
-    out.push(x0);
-    for row in b {
-        out.push(sub(row[0], mv(&cols(|k| row[k + 1]), x0)));
+    y[0] = x0;
+    for j in 1..n {
+        y[j] = sub(y[j], mv(&z[j], x0));
     }
     Some(())
 }
@@ -419,28 +449,44 @@ pub(crate) fn build(times: &[f64], keys: &[Quat], cyclic: bool) -> Result<Vec<Se
 
 fn build_in(times: &[f64], keys: &[Quat], cyclic: bool, ws: &mut Work) -> Result<Vec<Segment>> {
     let ns = keys.len() - 1;
-    let Work {
-        steps,
-        w,
-        wn,
-        r,
-        rn,
-        g,
-        gn,
-        lb,
-        ub,
-        db,
-        cp,
-        b1,
-        b4,
-        li,
-        ui,
-        dx,
-    } = ws;
+    let mut steps = std::mem::take(&mut ws.steps);
     steps.clear();
     steps.extend((0..ns).map(|i| Step::new(keys[i], keys[i + 1], times[i + 1] - times[i])));
-    let steps = &*steps;
-    let nk = keys.len();
+    let mut w = std::mem::take(&mut ws.w);
+    let mut wn = std::mem::take(&mut ws.wn);
+    let mut dx = std::mem::take(&mut ws.dx);
+    let out = solve_rates(&steps, cyclic, ws, &mut w, &mut wn, &mut dx).map(|()| {
+        steps
+            .iter()
+            .enumerate()
+            .map(|(i, s)| {
+                let m0 = sc(w[i], s.h);
+                let m1 = sc(mv(&s.a, w[i + 1]), s.h);
+                let a = sub(add(m0, m1), sc(s.v, 2.0));
+                let b = sub(sub(sc(s.v, 3.0), sc(m0, 2.0)), m1);
+                [a, b, m0]
+            })
+            .collect()
+    });
+    ws.steps = steps;
+    ws.w = w;
+    ws.wn = wn;
+    ws.dx = dx;
+    out
+}
+
+/// The rates at every key (into `w`): initial guess, then Newton with a backtracking line
+/// search (see the module doc).
+fn solve_rates(
+    steps: &[Step],
+    cyclic: bool,
+    ws: &mut Work,
+    w: &mut Vec<V3>,
+    wn: &mut Vec<V3>,
+    dx: &mut Vec<V3>,
+) -> Result<()> {
+    let ns = steps.len();
+    let nk = ns + 1;
     w.clear();
     w.resize(nk, [0.0; 3]);
     w[0] = sc(steps[0].v, 1.0 / steps[0].h);
@@ -455,111 +501,82 @@ fn build_in(times: &[f64], keys: &[Quat], cyclic: bool, ws: &mut Work) -> Result
         );
     }
     // unknown keys: interior (1..K−1) or, cyclic, 0..K−1 with ω_{K−1} ≡ ω_0
-    let unknowns = if cyclic { 0..nk - 1 } else { 1..nk - 1 };
+    let lay = Layout {
+        n: if cyclic { nk - 1 } else { nk - 2 },
+        off: if cyclic { 0 } else { 1 },
+        ns,
+        cyclic,
+    };
     if cyclic {
         w[0] = sc(add(w[0], w[nk - 1]), 0.5);
         w[nk - 1] = w[0];
     }
-    if !unknowns.is_empty() {
-        let scale = steps
-            .iter()
-            .map(|s| norm_inf(s.v) / s.h)
-            .fold(0.0f64, f64::max)
-            .max(f64::MIN_POSITIVE);
-        // the neighbours of key k: segment ending at k, segment starting at k, their outer rates
-        let prev = |k: usize| if k == 0 { ns - 1 } else { k - 1 };
-        let res = |w: &[V3], r: &mut Vec<V3>, g: &mut Vec<M3>| {
-            r.clear();
-            g.clear();
-            for k in unknowns.clone() {
-                let p = prev(k);
-                let (rk, gk) = residual(&steps[p], &steps[k], w[p], w[k], w[k + 1]);
-                r.push(rk);
-                g.push(gk);
-            }
-        };
-        let rnorm = |r: &[V3]| r.iter().map(|&x| norm_inf(x)).fold(0.0f64, f64::max);
-        res(w, r, g);
-        let mut converged = false;
-        // L and U do not depend on the rates: built once; D is rebuilt each iteration
-        lb.clear();
-        ub.clear();
-        for k in unknowns.clone() {
-            let (l, u) = off_diagonal(&steps[prev(k)], &steps[k]);
-            lb.push(l);
-            ub.push(u);
+    if lay.n == 0 {
+        return Ok(());
+    }
+    let scale = steps
+        .iter()
+        .map(|s| norm_inf(s.v) / s.h)
+        .fold(0.0f64, f64::max)
+        .max(f64::MIN_POSITIVE);
+    // U' = A_p U = (2/h_n) A_p A_n does not depend on the rates: built once
+    ws.up.clear();
+    ws.up.extend((0..lay.n).map(|j| {
+        let k = j + lay.off;
+        let (sp, sn) = (&steps[lay.prev(k)], &steps[k]);
+        mscale(&mm(&sp.a, &sn.a), 2.0 / sn.h)
+    }));
+    wn.clear();
+    wn.extend_from_slice(w);
+    let (mut r0, mut ok) = sweep(lay, steps, w, true, ws);
+    let mut last_full: Option<f64> = None;
+    for _ in 0..MAX_ITER {
+        if !ok || back(lay, steps, ws).is_none() {
+            break;
         }
-        wn.clear();
-        wn.extend_from_slice(w);
-        let mut last_full: Option<f64> = None;
-        for _ in 0..MAX_ITER {
-            db.clear();
-            db.extend(
-                unknowns
-                    .clone()
-                    .zip(g.iter())
-                    .map(|(k, gk)| diagonal(&steps[prev(k)], &steps[k], gk)),
-            );
-            if solve(lb, db, ub, r, cyclic, dx, cp, b1, b4, li, ui).is_none() {
-                break;
+        std::mem::swap(dx, &mut ws.y);
+        let dmax = dx.iter().map(|&x| norm_inf(x)).fold(0.0f64, f64::max);
+        let mut t = 1.0;
+        let (step, converged) = loop {
+            for (j, dk) in dx.iter().enumerate() {
+                let k = j + lay.off;
+                wn[k] = add(w[k], sc(*dk, t));
             }
-            let r0 = rnorm(r);
-            let mut t = 1.0;
-            loop {
-                for (k, dk) in unknowns.clone().zip(dx.iter()) {
-                    wn[k] = add(w[k], sc(*dk, t));
-                }
-                if cyclic {
-                    wn[nk - 1] = wn[0];
-                }
-                res(wn, rn, gn);
-                let n1 = rnorm(rn);
-                if n1.is_finite()
-                    && (n1 <= r0 * (1.0 - 1e-4 * t) || n1 <= 1e-13 * scale || t < 1e-3)
-                {
-                    break;
-                }
-                t *= 0.5;
+            if cyclic {
+                wn[nk - 1] = wn[0];
             }
-            let step = dx.iter().map(|&x| norm_inf(x)).fold(0.0f64, f64::max) * t;
+            let step = dmax * t;
             let wmax = wn.iter().map(|&x| norm_inf(x)).fold(0.0f64, f64::max);
-            std::mem::swap(w, wn);
-            std::mem::swap(r, rn);
-            std::mem::swap(g, gn);
-            if !(step.is_finite()) {
-                break;
-            }
             let tol = TOL * (scale + wmax);
             // converged: this step is below the tolerance, or two full Newton steps in a row
             // contract quadratically so far that the next one (≈ step³/previous², the
-            // quadratic model's prediction) is ten times below it
+            // quadratic model's prediction) is ten times below it; then the residual at the
+            // new rates is only checked (no factors needed)
             let predicted = last_full.map_or(f64::INFINITY, |s0| step * (step / s0) * (step / s0));
-            if step <= tol || (t == 1.0 && step < 1e-3 * scale.max(wmax) && predicted <= 0.1 * tol)
+            let conv = step <= tol
+                || (t == 1.0 && step < 1e-3 * scale.max(wmax) && predicted <= 0.1 * tol);
+            let (n1, ok1) = sweep(lay, steps, wn, !conv, ws);
+            if n1.is_finite() && (n1 <= r0 * (1.0 - 1e-4 * t) || n1 <= 1e-13 * scale || t < 1e-3)
             {
-                converged = true;
-                break;
+                r0 = n1;
+                ok = ok1;
+                break (step, conv);
             }
-            last_full = (t == 1.0).then_some(step);
+            t *= 0.5;
+        };
+        std::mem::swap(w, wn);
+        if !(step.is_finite()) {
+            break;
         }
-        if !converged {
-            return Err(not_converged(format!(
-                "give a rotation_spline whose C2 system did not converge in {MAX_ITER} Newton \
-                 iterations (residual {:.3e}); the keys or their times are too irregular for it",
-                rnorm(r)
-            )));
+        if converged {
+            return Ok(());
         }
+        last_full = (t == 1.0).then_some(step);
     }
-    Ok(steps
-        .iter()
-        .enumerate()
-        .map(|(i, s)| {
-            let m0 = sc(w[i], s.h);
-            let m1 = sc(mv(&s.a, w[i + 1]), s.h);
-            let a = sub(add(m0, m1), sc(s.v, 2.0));
-            let b = sub(sub(sc(s.v, 3.0), sc(m0, 2.0)), m1);
-            [a, b, m0]
-        })
-        .collect())
+    Err(not_converged(format!(
+        "give a rotation_spline whose C2 system did not converge in {MAX_ITER} Newton \
+         iterations (residual {r0:.3e}); the keys or their times are too irregular for it"
+    )))
 }
 
 /// The rotation of segment `seg` starting at key `q` at local parameter `u`, on any scalar.
