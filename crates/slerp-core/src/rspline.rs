@@ -34,35 +34,62 @@ pub(crate) type Segment = [[f64; 3]; 3];
 type V3 = [f64; 3];
 type M3 = [[f64; 3]; 3];
 
+#[inline(always)]
 fn add(a: V3, b: V3) -> V3 {
     std::array::from_fn(|i| a[i] + b[i])
 }
+#[inline(always)]
 fn sub(a: V3, b: V3) -> V3 {
     std::array::from_fn(|i| a[i] - b[i])
 }
+#[inline(always)]
 fn sc(a: V3, s: f64) -> V3 {
     a.map(|x| x * s)
 }
+#[inline(always)]
 fn mv(m: &M3, v: V3) -> V3 {
     std::array::from_fn(|r| m[r][0] * v[0] + m[r][1] * v[1] + m[r][2] * v[2])
 }
+#[inline(always)]
 fn mm(a: &M3, b: &M3) -> M3 {
     std::array::from_fn(|r| std::array::from_fn(|c| (0..3).map(|k| a[r][k] * b[k][c]).sum()))
 }
+#[inline(always)]
 fn msub(a: &M3, b: &M3) -> M3 {
     std::array::from_fn(|r| std::array::from_fn(|c| a[r][c] - b[r][c]))
 }
+#[inline(always)]
 fn madd(a: &M3, b: &M3) -> M3 {
     std::array::from_fn(|r| std::array::from_fn(|c| a[r][c] + b[r][c]))
 }
+#[inline(always)]
 fn mscale(a: &M3, s: f64) -> M3 {
     a.map(|r| r.map(|x| x * s))
 }
+#[inline(always)]
 fn eye(s: f64) -> M3 {
     std::array::from_fn(|r| std::array::from_fn(|c| if r == c { s } else { 0.0 }))
 }
+#[inline(always)]
 fn norm_inf(v: V3) -> f64 {
     v.iter().fold(0.0f64, |m, x| m.max(x.abs()))
+}
+
+/// Inverse of a 3×3 matrix, NaN if singular or not finite (branch-free, for the lanes).
+#[inline(always)]
+fn inv_nan(m: &M3) -> M3 {
+    let c = |r: usize, k: usize| {
+        let (r1, r2) = ((r + 1) % 3, (r + 2) % 3);
+        let (k1, k2) = ((k + 1) % 3, (k + 2) % 3);
+        m[r1][k1] * m[r2][k2] - m[r1][k2] * m[r2][k1]
+    };
+    let det = m[0][0] * c(0, 0) + m[0][1] * c(0, 1) + m[0][2] * c(0, 2);
+    let id = if det.abs() > 0.0 && det.is_finite() {
+        1.0 / det
+    } else {
+        f64::NAN
+    };
+    std::array::from_fn(|r| std::array::from_fn(|k| c(k, r) * id))
 }
 
 /// Inverse of a 3×3 matrix, `None` if singular or not finite.
@@ -107,19 +134,26 @@ const SINC: [[f64; 11]; 3] = {
 /// `k(y) = sin(√y)/√y` and its first two derivatives in `y`, from `sin(√y)/√y` and
 /// `cos(√y)` already known: by their series below `y = 1/4` (to `y¹⁰`: truncation below 1e-25),
 /// else `k' = (cos − k)/(2y)`, `k'' = (−k/2 − 3k')/(2y)` (cancellation below 1e-15 there).
+#[inline(always)]
 fn sinc_jet(y: f64, k: f64, c: f64) -> [f64; 3] {
+    // both branches, then a select (branch-free, for the lanes)
+    let horner = |c: &[f64; 11]| c.iter().rev().fold(0.0, |acc, &x| acc * y + x);
+    let series = [horner(&SINC[0]), horner(&SINC[1]), horner(&SINC[2])];
+    let yc = if y < 0.25 { 1.0 } else { y };
+    let k1 = (c - k) / (2.0 * yc);
+    let closed = [k, k1, (-0.5 * k - 3.0 * k1) / (2.0 * yc)];
     if y < 0.25 {
-        let horner = |c: &[f64; 11]| c.iter().rev().fold(0.0, |acc, &x| acc * y + x);
-        [horner(&SINC[0]), horner(&SINC[1]), horner(&SINC[2])]
+        series
     } else {
-        let k1 = (c - k) / (2.0 * y);
-        [k, k1, (-0.5 * k - 3.0 * k1) / (2.0 * y)]
+        closed
     }
 }
 
+#[inline(always)]
 fn dot(a: V3, b: V3) -> f64 {
     a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 }
+#[inline(always)]
 fn cross(a: V3, b: V3) -> V3 {
     [
         a[1] * b[2] - a[2] * b[1],
@@ -158,6 +192,7 @@ struct Step {
 impl Step {
     /// From the keys `q0 → q1` (sign-aligned: the step quaternion `r = q0* q1` has `w ≥ 0`);
     /// `r` itself is `exp(v/2)`, so its half angle (one arctangent) is the only transcendental.
+    #[inline(always)]
     fn new(q0: Quat, q1: Quat, h: f64) -> Step {
         let r = quat::mul(quat::conj(q0), q1);
         let rv = [r[0], r[1], r[2]];
@@ -166,7 +201,7 @@ impl Step {
         let rw = r[3];
         // half angle n = atan2(s, w) ∈ [0, π/2]; k = sin(n)/n = s/n
         let n = fastmath::atan2_pos(s, rw.max(0.0));
-        let k = if s2 > 1e-300 { s / n } else { 1.0 };
+        let k = if s2 > 1e-300 { s / n.max(1e-300) } else { 1.0 };
         let p = sc(rv, 1.0 / k);
         let [k0, k1, k2] = sinc_jet(n * n, k, rw);
         let c1 = -0.5 * k0;
@@ -175,7 +210,7 @@ impl Step {
         let j: M3 = std::array::from_fn(|row| {
             std::array::from_fn(|col| k0 * skew_m(rw, rv, row, col) + y[row] * p[col])
         });
-        let a = inv(&j).unwrap_or([[f64::NAN; 3]; 3]);
+        let a = inv_nan(&j);
         Step {
             v: sc(p, 2.0),
             h,
@@ -192,6 +227,7 @@ impl Step {
     }
 
     /// `G(d)` (see [`Step`]): the derivative of the quadratic term `Q(d, d) = G(d) d / 2`.
+    #[inline(always)]
     fn grad(&self, d: V3) -> M3 {
         let pd = dot(self.p, d);
         let u = add(sc(d, self.k1), sc(self.p, 2.0 * self.k2 * pd));
@@ -220,23 +256,201 @@ fn skew_m(rw: f64, rv: V3, row: usize, col: usize) -> f64 {
     }
 }
 
-/// The body-frame C2 residual at the key between `p` (ending there) and `n` (starting there):
-/// rates `w0` (start of `p`), `w1` (the key), `w2` (end of `n`), with `d = A_p w1`; also
-/// `G(d)` (the Jacobian's diagonal block needs it) and `A_n w2` (the next key's `d`).
+type L = [f64; LANES];
+
+/// [`Step`]s of [`LANES`] consecutive segments in structure-of-arrays form, so that the
+/// per-segment work runs vectorised (the lanes past the last segment repeat it).
+#[derive(Clone, Copy, Default)]
+struct StepBlk {
+    v: [L; 3],
+    h: L,
+    a: [[L; 3]; 3],
+    j: [[L; 3]; 3],
+    p: [L; 3],
+    rw: L,
+    rv: [L; 3],
+    k1: L,
+    k2: L,
+    c2: L,
+    y: [L; 3],
+}
+
 #[inline(always)]
-fn residual(p: &Step, n: &Step, w0: V3, w1: V3, w2: V3, d: V3) -> (V3, M3, V3) {
-    let g = p.grad(d);
-    let s_end = add(
-        sc(p.v, -6.0 / (p.h * p.h)),
-        sc(add(sc(w0, 2.0), sc(d, 4.0)), 1.0 / p.h),
-    );
-    let a_end = add(mv(&p.j, s_end), sc(mv(&g, d), 0.5));
-    let dn = mv(&n.a, w2);
-    let a_start = sub(
-        sc(n.v, 6.0 / (n.h * n.h)),
-        sc(add(sc(w1, 4.0), sc(dn, 2.0)), 1.0 / n.h),
-    );
-    (sub(a_end, a_start), g, dn)
+fn get3(x: &[L; 3], l: usize) -> V3 {
+    [x[0][l], x[1][l], x[2][l]]
+}
+#[inline(always)]
+fn get33(x: &[[L; 3]; 3], l: usize) -> M3 {
+    std::array::from_fn(|r| get3(&x[r], l))
+}
+#[inline(always)]
+fn set3(x: &mut [L; 3], l: usize, v: V3) {
+    for c in 0..3 {
+        x[c][l] = v[c];
+    }
+}
+#[inline(always)]
+fn set33(x: &mut [[L; 3]; 3], l: usize, m: &M3) {
+    for r in 0..3 {
+        set3(&mut x[r], l, m[r]);
+    }
+}
+
+impl StepBlk {
+    #[inline(always)]
+    fn get(&self, l: usize) -> Step {
+        Step {
+            v: get3(&self.v, l),
+            h: self.h[l],
+            a: get33(&self.a, l),
+            j: get33(&self.j, l),
+            p: get3(&self.p, l),
+            rw: self.rw[l],
+            rv: get3(&self.rv, l),
+            k1: self.k1[l],
+            k2: self.k2[l],
+            c2: self.c2[l],
+            y: get3(&self.y, l),
+        }
+    }
+    #[inline(always)]
+    fn set(&mut self, l: usize, s: &Step) {
+        set3(&mut self.v, l, s.v);
+        self.h[l] = s.h;
+        set33(&mut self.a, l, &s.a);
+        set33(&mut self.j, l, &s.j);
+        set3(&mut self.p, l, s.p);
+        self.rw[l] = s.rw;
+        set3(&mut self.rv, l, s.rv);
+        self.k1[l] = s.k1;
+        self.k2[l] = s.k2;
+        self.c2[l] = s.c2;
+        set3(&mut self.y, l, s.y);
+    }
+}
+
+/// Per segment `i` at the rates `w`, with `d = A_i ω_{i+1}`: the body-frame angular
+/// acceleration at its end (`ae`, `J s_end + Q(d, d)`) and at its start (`as`), and (full
+/// sweeps) `e = (4/h) A + A G(d) A`, segment `i`'s part of the preconditioned diagonal block of
+/// key `i+1`'s row.
+#[derive(Clone, Copy, Default)]
+struct SegBlk {
+    ae: [L; 3],
+    st: [L; 3],
+    e: [[L; 3]; 3],
+}
+
+/// The segments' [`Step`]s (lanes), from sign-aligned keys.
+#[inline(always)]
+fn fill_body(blk: &mut [StepBlk], times: &[f64], keys: &[Quat]) {
+    let ns = keys.len() - 1;
+    for (b, out) in blk.iter_mut().enumerate() {
+        let mut q0 = [[0.0; LANES]; 4];
+        let mut q1 = [[0.0; LANES]; 4];
+        let mut h = [0.0; LANES];
+        for l in 0..LANES {
+            let i = (b * LANES + l).min(ns - 1);
+            for c in 0..4 {
+                q0[c][l] = keys[i][c];
+                q1[c][l] = keys[i + 1][c];
+            }
+            h[l] = times[i + 1] - times[i];
+        }
+        for l in 0..LANES {
+            let s = Step::new(
+                std::array::from_fn(|c| q0[c][l]),
+                std::array::from_fn(|c| q1[c][l]),
+                h[l],
+            );
+            out.set(l, &s);
+        }
+    }
+}
+
+/// [`SegBlk`] of every segment at the rates `w` (`FULL`: with `e`).
+#[inline(always)]
+fn seg_body<const FULL: bool>(blk: &[StepBlk], w: &[V3], out: &mut [SegBlk]) {
+    let ns = w.len() - 1;
+    for (b, (sb, ob)) in blk.iter().zip(out.iter_mut()).enumerate() {
+        let mut w0 = [[0.0; LANES]; 3];
+        let mut w1 = [[0.0; LANES]; 3];
+        for l in 0..LANES {
+            let i = (b * LANES + l).min(ns - 1);
+            set3(&mut w0, l, w[i]);
+            set3(&mut w1, l, w[i + 1]);
+        }
+        for l in 0..LANES {
+            let s = sb.get(l);
+            let (wa, wb) = (get3(&w0, l), get3(&w1, l));
+            let d = mv(&s.a, wb);
+            let g = s.grad(d);
+            let ih = 1.0 / s.h;
+            let s_end = add(
+                sc(s.v, -6.0 * ih * ih),
+                sc(add(sc(wa, 2.0), sc(d, 4.0)), ih),
+            );
+            set3(&mut ob.ae, l, add(mv(&s.j, s_end), sc(mv(&g, d), 0.5)));
+            let st = sub(sc(s.v, 6.0 * ih * ih), sc(add(sc(wa, 4.0), sc(d, 2.0)), ih));
+            set3(&mut ob.st, l, st);
+            if FULL {
+                let aga = mm(&s.a, &mm(&g, &s.a));
+                let e: M3 = std::array::from_fn(|r| {
+                    std::array::from_fn(|c| 4.0 * ih * s.a[r][c] + aga[r][c])
+                });
+                set33(&mut ob.e, l, &e);
+            }
+        }
+    }
+}
+
+/// Define `$name(args)` running `$body(args)` compiled for AVX-512, AVX2 or the baseline,
+/// chosen at run time (the same source: results are identical, no FMA is used; only the
+/// vector width changes).
+macro_rules! widen {
+    ($name:ident, $body:ident $(::<$g:tt>)?, ($($a:ident: $t:ty),*)) => {
+        fn $name($($a: $t),*) {
+            #[cfg(target_arch = "x86_64")]
+            {
+                #[target_feature(enable = "avx512f,avx512dq,avx512vl")]
+                unsafe fn v512($($a: $t),*) {
+                    $body$(::<$g>)?($($a),*)
+                }
+                #[target_feature(enable = "avx2")]
+                unsafe fn v256($($a: $t),*) {
+                    $body$(::<$g>)?($($a),*)
+                }
+                if crate::par::avx512() {
+                    // SAFETY: the CPU has these features (checked at run time).
+                    return unsafe { v512($($a),*) };
+                }
+                if std::is_x86_feature_detected!("avx2") {
+                    // SAFETY: as above.
+                    return unsafe { v256($($a),*) };
+                }
+            }
+            $body$(::<$g>)?($($a),*)
+        }
+    };
+}
+
+widen!(fill_wide, fill_body, (blk: &mut [StepBlk], times: &[f64], keys: &[Quat]));
+widen!(seg_full, seg_body::<true>, (blk: &[StepBlk], w: &[V3], out: &mut [SegBlk]));
+widen!(seg_res, seg_body::<false>, (blk: &[StepBlk], w: &[V3], out: &mut [SegBlk]));
+
+fn fill_steps(blk: &mut Vec<StepBlk>, times: &[f64], keys: &[Quat]) {
+    let ns = keys.len() - 1;
+    blk.clear();
+    blk.resize(ns.div_ceil(LANES), StepBlk::default());
+    fill_wide(blk, times, keys)
+}
+
+fn seg_pass(blk: &[StepBlk], w: &[V3], full: bool, out: &mut Vec<SegBlk>) {
+    out.resize(blk.len(), SegBlk::default());
+    if full {
+        seg_full(blk, w, out)
+    } else {
+        seg_res(blk, w, out)
+    }
 }
 
 /// Scratch of [`build`], kept per thread between constructions (up to [`KEEP_BYTES`]) so that a
@@ -249,7 +463,8 @@ fn residual(p: &Step, n: &Step, w0: V3, w1: V3, w2: V3, d: V3) -> (V3, M3, V3) {
 /// right-hand sides of the cyclic border stay cheap.
 #[derive(Default)]
 struct Work {
-    steps: Vec<Step>,
+    steps: Vec<StepBlk>,
+    seg: Vec<SegBlk>,
     w: Vec<V3>,
     wn: Vec<V3>,
     /// `A_p U` per row (constant).
@@ -267,10 +482,25 @@ struct Work {
 /// The most scratch memory a thread keeps between constructions (about 6,000 keys).
 const KEEP_BYTES: usize = 4 << 20;
 
+/// Segment `i`'s `A`, `h` and `v`.
+#[inline(always)]
+fn seg_a(st: &[StepBlk], i: usize) -> M3 {
+    get33(&st[i / LANES].a, i % LANES)
+}
+#[inline(always)]
+fn seg_h(st: &[StepBlk], i: usize) -> f64 {
+    st[i / LANES].h[i % LANES]
+}
+#[inline(always)]
+fn seg_v(st: &[StepBlk], i: usize) -> V3 {
+    get3(&st[i / LANES].v, i % LANES)
+}
+
 impl Work {
     fn bytes(&self) -> usize {
         use std::mem::size_of;
-        self.steps.capacity() * size_of::<Step>()
+        self.steps.capacity() * size_of::<StepBlk>()
+            + self.seg.capacity() * size_of::<SegBlk>()
             + (self.w.capacity() + self.wn.capacity() + self.y.capacity() + self.dx.capacity())
                 * size_of::<V3>()
             + (self.up.capacity() + self.c.capacity() + self.z.capacity()) * size_of::<M3>()
@@ -305,9 +535,10 @@ impl Layout {
 /// forward elimination of the (preconditioned) Newton system at `w` into `ws.c`, `ws.y` (and
 /// `ws.z`, `ws.bd`, `ws.brhs` when cyclic). The second value is false where a pivot block is
 /// singular or not finite (the factors are then unusable).
-fn sweep(lay: Layout, steps: &[Step], w: &[V3], full: bool, ws: &mut Work) -> (f64, bool) {
+fn sweep(lay: Layout, steps: &[StepBlk], w: &[V3], full: bool, ws: &mut Work) -> (f64, bool) {
     let Layout { n, off, cyclic, .. } = lay;
     let Work {
+        seg,
         up,
         c,
         y,
@@ -316,6 +547,8 @@ fn sweep(lay: Layout, steps: &[Step], w: &[V3], full: bool, ws: &mut Work) -> (f
         brhs,
         ..
     } = ws;
+    seg_pass(steps, w, full, seg);
+    let seg = &*seg;
     if full {
         c.resize(n, [[0.0; 3]; 3]);
         y.resize(n, [0.0; 3]);
@@ -325,24 +558,23 @@ fn sweep(lay: Layout, steps: &[Step], w: &[V3], full: bool, ws: &mut Work) -> (f
     }
     let mut rmax = 0.0f64;
     let mut ok = true;
-    let k0 = off;
-    let mut d = mv(&steps[lay.prev(k0)].a, w[k0]);
     for j in 0..n {
         let k = j + off;
-        let (sp, sn) = (&steps[lay.prev(k)], &steps[k]);
-        let (r, g, dn) = residual(sp, sn, w[lay.prev(k)], w[k], w[k + 1], d);
-        d = dn;
+        let p = lay.prev(k);
+        let (bp, lp) = (&seg[p / LANES], p % LANES);
+        let (bk, lk) = (&seg[k / LANES], k % LANES);
+        let r = sub(get3(&bp.ae, lp), get3(&bk.st, lk));
         rmax = rmax.max(norm_inf(r));
         if !full {
             continue;
         }
-        // A_p D = (4/h_p + 4/h_n) A_p + A_p G A_p; right-hand side −A_p r
-        let ga = mm(&g, &sp.a);
-        let dg = mm(&sp.a, &ga);
-        let cc = 4.0 / sp.h + 4.0 / sn.h;
-        let dp: M3 = std::array::from_fn(|a| std::array::from_fn(|b| cc * sp.a[a][b] + dg[a][b]));
-        let rhs = sc(mv(&sp.a, r), -1.0);
-        let l = 2.0 / sp.h;
+        // A_p D = E_p + (4/h_n) A_p; right-hand side −A_p r
+        let ap = seg_a(steps, p);
+        let cn = 4.0 / seg_h(steps, k);
+        let ep = get33(&bp.e, lp);
+        let dp: M3 = std::array::from_fn(|a| std::array::from_fn(|b| ep[a][b] + cn * ap[a][b]));
+        let rhs = sc(mv(&ap, r), -1.0);
+        let l = 2.0 / seg_h(steps, p);
         if cyclic && j == 0 {
             *bd = dp;
             *brhs = rhs;
@@ -374,11 +606,7 @@ fn sweep(lay: Layout, steps: &[Step], w: &[V3], full: bool, ws: &mut Work) -> (f
         );
         if cyclic {
             // the border columns: row 1 couples to x_0 through L' = l I, row n−1 through U'
-            let mut b = if first {
-                eye(l)
-            } else {
-                mscale(&z[j - 1], -l)
-            };
+            let mut b = if first { eye(l) } else { mscale(&z[j - 1], -l) };
             if j == n - 1 {
                 b = madd(&b, &up[j]);
             }
@@ -390,7 +618,7 @@ fn sweep(lay: Layout, steps: &[Step], w: &[V3], full: bool, ws: &mut Work) -> (f
 
 /// Back substitution after a full [`sweep`]: the Newton step into `ws.y`; `None` where the
 /// cyclic border's block is singular.
-fn back(lay: Layout, steps: &[Step], ws: &mut Work) -> Option<()> {
+fn back(lay: Layout, steps: &[StepBlk], ws: &mut Work) -> Option<()> {
     let Layout { n, cyclic, ns, .. } = lay;
     let Work {
         up,
@@ -407,7 +635,7 @@ fn back(lay: Layout, steps: &[Step], ws: &mut Work) -> Option<()> {
         }
         return Some(());
     }
-    let l0 = 2.0 / steps[ns - 1].h;
+    let l0 = 2.0 / seg_h(steps, ns - 1);
     if n == 1 {
         // one segment whose ends are the same key: L, D and U all act on x_0
         let m = madd(&madd(bd, &eye(l0)), &up[0]);
@@ -450,20 +678,18 @@ pub(crate) fn build(times: &[f64], keys: &[Quat], cyclic: bool) -> Result<Vec<Se
 fn build_in(times: &[f64], keys: &[Quat], cyclic: bool, ws: &mut Work) -> Result<Vec<Segment>> {
     let ns = keys.len() - 1;
     let mut steps = std::mem::take(&mut ws.steps);
-    steps.clear();
-    steps.extend((0..ns).map(|i| Step::new(keys[i], keys[i + 1], times[i + 1] - times[i])));
+    fill_steps(&mut steps, times, keys);
     let mut w = std::mem::take(&mut ws.w);
     let mut wn = std::mem::take(&mut ws.wn);
     let mut dx = std::mem::take(&mut ws.dx);
-    let out = solve_rates(&steps, cyclic, ws, &mut w, &mut wn, &mut dx).map(|()| {
-        steps
-            .iter()
-            .enumerate()
-            .map(|(i, s)| {
-                let m0 = sc(w[i], s.h);
-                let m1 = sc(mv(&s.a, w[i + 1]), s.h);
-                let a = sub(add(m0, m1), sc(s.v, 2.0));
-                let b = sub(sub(sc(s.v, 3.0), sc(m0, 2.0)), m1);
+    let out = solve_rates(&steps, ns, cyclic, ws, &mut w, &mut wn, &mut dx).map(|()| {
+        (0..ns)
+            .map(|i| {
+                let (h, v) = (seg_h(&steps, i), seg_v(&steps, i));
+                let m0 = sc(w[i], h);
+                let m1 = sc(mv(&seg_a(&steps, i), w[i + 1]), h);
+                let a = sub(add(m0, m1), sc(v, 2.0));
+                let b = sub(sub(sc(v, 3.0), sc(m0, 2.0)), m1);
                 [a, b, m0]
             })
             .collect()
@@ -478,27 +704,22 @@ fn build_in(times: &[f64], keys: &[Quat], cyclic: bool, ws: &mut Work) -> Result
 /// The rates at every key (into `w`): initial guess, then Newton with a backtracking line
 /// search (see the module doc).
 fn solve_rates(
-    steps: &[Step],
+    steps: &[StepBlk],
+    ns: usize,
     cyclic: bool,
     ws: &mut Work,
     w: &mut Vec<V3>,
     wn: &mut Vec<V3>,
     dx: &mut Vec<V3>,
 ) -> Result<()> {
-    let ns = steps.len();
     let nk = ns + 1;
+    let chord = |i: usize| sc(seg_v(steps, i), 1.0 / seg_h(steps, i));
     w.clear();
     w.resize(nk, [0.0; 3]);
-    w[0] = sc(steps[0].v, 1.0 / steps[0].h);
-    w[nk - 1] = sc(steps[ns - 1].v, 1.0 / steps[ns - 1].h);
+    w[0] = chord(0);
+    w[nk - 1] = chord(ns - 1);
     for k in 1..nk - 1 {
-        w[k] = sc(
-            add(
-                sc(steps[k - 1].v, 1.0 / steps[k - 1].h),
-                sc(steps[k].v, 1.0 / steps[k].h),
-            ),
-            0.5,
-        );
+        w[k] = sc(add(chord(k - 1), chord(k)), 0.5);
     }
     // unknown keys: interior (1..K−1) or, cyclic, 0..K−1 with ω_{K−1} ≡ ω_0
     let lay = Layout {
@@ -514,17 +735,19 @@ fn solve_rates(
     if lay.n == 0 {
         return Ok(());
     }
-    let scale = steps
-        .iter()
-        .map(|s| norm_inf(s.v) / s.h)
+    let scale = (0..ns)
+        .map(|i| norm_inf(seg_v(steps, i)) / seg_h(steps, i))
         .fold(0.0f64, f64::max)
         .max(f64::MIN_POSITIVE);
     // U' = A_p U = (2/h_n) A_p A_n does not depend on the rates: built once
     ws.up.clear();
     ws.up.extend((0..lay.n).map(|j| {
         let k = j + lay.off;
-        let (sp, sn) = (&steps[lay.prev(k)], &steps[k]);
-        mscale(&mm(&sp.a, &sn.a), 2.0 / sn.h)
+        let p = lay.prev(k);
+        mscale(
+            &mm(&seg_a(steps, p), &seg_a(steps, k)),
+            2.0 / seg_h(steps, k),
+        )
     }));
     wn.clear();
     wn.extend_from_slice(w);
@@ -556,8 +779,7 @@ fn solve_rates(
             let conv = step <= tol
                 || (t == 1.0 && step < 1e-3 * scale.max(wmax) && predicted <= 0.1 * tol);
             let (n1, ok1) = sweep(lay, steps, wn, !conv, ws);
-            if n1.is_finite() && (n1 <= r0 * (1.0 - 1e-4 * t) || n1 <= 1e-13 * scale || t < 1e-3)
-            {
+            if n1.is_finite() && (n1 <= r0 * (1.0 - 1e-4 * t) || n1 <= 1e-13 * scale || t < 1e-3) {
                 r0 = n1;
                 ok = ok1;
                 break (step, conv);
