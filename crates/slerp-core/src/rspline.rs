@@ -439,7 +439,7 @@ widen!(seg_res, seg_body::<false>, (blk: &[StepBlk], w: &[V3], out: &mut [SegBlk
 
 fn fill_steps(blk: &mut Vec<StepBlk>, times: &[f64], keys: &[Quat]) {
     let ns = keys.len() - 1;
-    blk.clear();
+    // every lane is written below: no clearing pass over the kept scratch
     blk.resize(ns.div_ceil(LANES), StepBlk::default());
     fill_wide(blk, times, keys)
 }
