@@ -587,10 +587,9 @@ fn sweep(lay: Layout, steps: &[StepBlk], w: &[V3], full: bool, ws: &mut Work) ->
         } else {
             msub(&dp, &mscale(&c[j - 1], l))
         };
-        let Some(mi) = inv(&m) else {
-            ok = false;
-            continue;
-        };
+        // branch-free inverse: a singular or non-finite pivot leaves NaN (checked once)
+        let mi = inv_nan(&m);
+        ok &= mi.iter().flatten().all(|x| x.is_finite());
         c[j] = if j + 1 < n {
             mm(&mi, &up[j])
         } else {
