@@ -75,38 +75,40 @@ fn norm_inf(v: V3) -> f64 {
     v.iter().fold(0.0f64, |m, x| m.max(x.abs()))
 }
 
-/// Inverse of a 3×3 matrix, NaN if singular or not finite (branch-free, for the lanes).
+/// The adjugate and determinant of a 3×3 matrix (`m⁻¹ = adj / det`).
 #[inline(always)]
-fn inv_nan(m: &M3) -> M3 {
+fn adjugate(m: &M3) -> (M3, f64) {
     let c = |r: usize, k: usize| {
         let (r1, r2) = ((r + 1) % 3, (r + 2) % 3);
         let (k1, k2) = ((k + 1) % 3, (k + 2) % 3);
         m[r1][k1] * m[r2][k2] - m[r1][k2] * m[r2][k1]
     };
     let det = m[0][0] * c(0, 0) + m[0][1] * c(0, 1) + m[0][2] * c(0, 2);
+    (
+        std::array::from_fn(|r| std::array::from_fn(|k| c(k, r))),
+        det,
+    )
+}
+
+/// Inverse of a 3×3 matrix, NaN if singular or not finite (branch-free, for the lanes).
+#[inline(always)]
+fn inv_nan(m: &M3) -> M3 {
+    let (adj, det) = adjugate(m);
     let id = if det.abs() > 0.0 && det.is_finite() {
         1.0 / det
     } else {
         f64::NAN
     };
-    std::array::from_fn(|r| std::array::from_fn(|k| c(k, r) * id))
+    mscale(&adj, id)
 }
 
 /// Inverse of a 3×3 matrix, `None` if singular or not finite.
 fn inv(m: &M3) -> Option<M3> {
-    let c = |r: usize, k: usize| {
-        let (r1, r2) = ((r + 1) % 3, (r + 2) % 3);
-        let (k1, k2) = ((k + 1) % 3, (k + 2) % 3);
-        m[r1][k1] * m[r2][k2] - m[r1][k2] * m[r2][k1]
-    };
-    let det = m[0][0] * c(0, 0) + m[0][1] * c(0, 1) + m[0][2] * c(0, 2);
+    let (adj, det) = adjugate(m);
     if !(det.abs() > 0.0) || !det.is_finite() {
         return None;
     }
-    let id = 1.0 / det;
-    Some(std::array::from_fn(|r| {
-        std::array::from_fn(|k| c(k, r) * id)
-    }))
+    Some(mscale(&adj, 1.0 / det))
 }
 
 /// The series of `k(y) = sin(√y)/√y = Σ (−y)ʲ/(2j+1)!` and of its first two derivatives, to
@@ -587,29 +589,30 @@ fn sweep(lay: Layout, steps: &[StepBlk], w: &[V3], full: bool, ws: &mut Work) ->
         } else {
             msub(&dp, &mscale(&c[j - 1], l))
         };
-        // branch-free inverse: a singular or non-finite pivot leaves NaN (checked once)
-        let mi = inv_nan(&m);
-        ok &= mi.iter().flatten().all(|x| x.is_finite());
+        // m⁻¹ = adj(m) / det: the products with the adjugate run while the division is
+        // under way (it is on the rows' dependency chain); a singular or non-finite pivot
+        // leaves the flag false, checked once after the pass
+        let (adj, det) = adjugate(&m);
+        let id = 1.0 / det;
+        ok &= det.abs() > 0.0 && det.is_finite() && id.is_finite();
         c[j] = if j + 1 < n {
-            mm(&mi, &up[j])
+            mscale(&mm(&adj, &up[j]), id)
         } else {
             [[0.0; 3]; 3]
         };
-        y[j] = mv(
-            &mi,
-            if first {
-                rhs
-            } else {
-                sub(rhs, sc(y[j - 1], l))
-            },
-        );
+        let b = if first {
+            rhs
+        } else {
+            sub(rhs, sc(y[j - 1], l))
+        };
+        y[j] = sc(mv(&adj, b), id);
         if cyclic {
             // the border columns: row 1 couples to x_0 through L' = l I, row n−1 through U'
             let mut b = if first { eye(l) } else { mscale(&z[j - 1], -l) };
             if j == n - 1 {
                 b = madd(&b, &up[j]);
             }
-            z[j] = mm(&mi, &b);
+            z[j] = mscale(&mm(&adj, &b), id);
         }
     }
     (rmax, ok)
