@@ -9,13 +9,19 @@
 //! end (`A(v) = J_r(v)⁻¹` maps a body rate to the rotation vector's rate). The interior rates are
 //! the solution of the C2 conditions (the body-frame angular acceleration at the end of segment
 //! `i−1` equals the one at the start of segment `i`), a block-tridiagonal nonlinear system solved
-//! by Newton's method with an exact Jacobian (the nonlinear term is quadratic in the rate, so
-//! its derivative follows exactly from two evaluations by polarisation) and a backtracking line
-//! search, to a step below 1e-14 of the rates' scale. End conditions (scipy's): `ω_0 = v_0/h_0`,
+//! by Newton's method with an exact Jacobian (the nonlinear term is quadratic in the rate; it
+//! and its derivative are written out in closed form from the step quaternion, see [`Step`])
+//! and a backtracking line search, to a step below 1e-14 of the rates' scale. End conditions (scipy's): `ω_0 = v_0/h_0`,
 //! `ω_{K−1} = v_{K−2}/h_{K−2}`. Cyclic (`extrapolate="cycle"`): all rates unknown with
 //! `ω_{K−1} ≡ ω_0`, a cyclic block system (solved by bordering, O(K)), so the angular
 //! acceleration is continuous at the seam too. If Newton does not converge in [`MAX_ITER`]
 //! iterations the construction fails with a typed error (no silent fallback).
+//!
+//! Cost: each row of the Newton system is multiplied by `A_p` (its lower block becomes a
+//! scalar); everything per segment (the steps, the end and start accelerations, the
+//! preconditioned diagonal blocks) runs in structure-of-arrays lanes compiled for AVX-512 /
+//! AVX2 at run time, and one pass per Newton step computes the residual and the block
+//! elimination together (the last step only checks the residual).
 
 use crate::error::{CoreError, Result};
 use crate::fastmath;
