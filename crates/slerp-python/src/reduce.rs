@@ -58,18 +58,30 @@ fn shell_errors<'py>(
     Ok(out)
 }
 
-/// One reduced channel: (joint, path index, kept frame indices (K,), values (K, 4)).
+/// In- and out-tangents (K, 4) of a CUBICSPLINE channel.
+type TangentsOut<'py> = (Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<f64>>);
+
+/// One reduced channel: (joint, path index, kept frame indices (K,), values (K, 4),
+/// tangents: None (linear) or (in, out) (K, 4) each, glTF CUBICSPLINE).
 type ChannelOut<'py> = (
     usize,
     usize,
     Bound<'py, PyArray1<i64>>,
     Bound<'py, PyArray2<f64>>,
+    Option<TangentsOut<'py>>,
 );
 
+fn rows<'py>(py: Python<'py>, v: &[[f64; 4]], what: &str) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let vals: Vec<Vec<f64>> = v.iter().map(|v| v.to_vec()).collect();
+    PyArray2::from_vec2(py, &vals)
+        .map_err(|_| pyo3::exceptions::PyValueError::new_err(format!("internal: {what}")))
+}
+
 /// Reduce the channels with role 2 (0 rest, 1 kept, 2 reduced; roles (J, 3)) on the grid
-/// `times`: (channels, errors (F·J,), rounds).
+/// `times`: (channels, errors (F·J,), rounds). `cubic`: channels may come back as glTF
+/// CUBICSPLINE (with tangents) where that keeps fewer keys within the bound.
 #[pyfunction]
-#[pyo3(signature = (names, parents, times, reference, roles, tolerances, shell, refit, quantize, start, max_rounds=24, levers=true, full_rounds=3))]
+#[pyo3(signature = (names, parents, times, reference, roles, tolerances, shell, refit, quantize, start, max_rounds=24, levers=true, full_rounds=3, cubic=false))]
 #[allow(clippy::too_many_arguments, clippy::type_complexity)]
 fn reduce_clip<'py>(
     py: Python<'py>,
@@ -86,6 +98,7 @@ fn reduce_clip<'py>(
     max_rounds: usize,
     levers: bool,
     full_rounds: usize,
+    cubic: bool,
 ) -> PyResult<(Vec<ChannelOut<'py>>, Bound<'py, PyArray1<f64>>, usize)> {
     let sk = skeleton(py, names, &parents)?;
     let t = flat(ro(&times), "times")?;
@@ -112,6 +125,7 @@ fn reduce_clip<'py>(
         max_rounds,
         levers,
         full_rounds,
+        cubic,
     };
     let out = py
         .detach(|| reduce::reduce(&sk, t, p, &roles, &settings))
@@ -121,13 +135,16 @@ fn reduce_clip<'py>(
         .into_iter()
         .map(|c| {
             let keys: Vec<i64> = c.keys.iter().map(|&k| k as i64).collect();
-            let vals: Vec<Vec<f64>> = c.values.iter().map(|v| v.to_vec()).collect();
+            let tangents = match &c.tangents {
+                Some((a, b)) => Some((rows(py, a, "in_tangents")?, rows(py, b, "out_tangents")?)),
+                None => None,
+            };
             Ok((
                 c.joint,
                 c.path,
                 PyArray1::from_vec(py, keys),
-                PyArray2::from_vec2(py, &vals)
-                    .map_err(|_| pyo3::exceptions::PyValueError::new_err("internal: values"))?,
+                rows(py, &c.values, "values")?,
+                tangents,
             ))
         })
         .collect::<PyResult<Vec<_>>>()?;

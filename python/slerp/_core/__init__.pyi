@@ -266,8 +266,22 @@ def reduce_clip(
     max_rounds: int = 24,
     levers: bool = True,
     full_rounds: int = 3,
-) -> tuple[list[tuple[int, int, NDArray[np.int64], NDArray[np.float64]]], NDArray[np.float64], int]:
-    """Reduce the channels with role 2 on the grid ``times``: (channels, errors, rounds)."""
+    cubic: bool = False,
+) -> tuple[
+    list[
+        tuple[
+            int,
+            int,
+            NDArray[np.int64],
+            NDArray[np.float64],
+            tuple[NDArray[np.float64], NDArray[np.float64]] | None,
+        ]
+    ],
+    NDArray[np.float64],
+    int,
+]:
+    """Reduce the channels with role 2 on the grid ``times``: (channels, errors, rounds); a
+    channel's last item is None (linear) or its (in, out) CUBICSPLINE tangents."""
 
 def quantize_rotations(rotations: NDArray[np.float64], quantize: str) -> NDArray[np.float64]:
     """Rotations (N, 4) as a glTF file stores them with ``quantize``, decoded."""

@@ -143,6 +143,7 @@ def clip_summary(res: Any) -> dict[str, Any]:
         "time": res.time,
         "rounds": res.rounds,
         "attempts": res.attempts,
+        "cubic_channels": res.cubic_channels,
     }
 
 
@@ -156,6 +157,7 @@ def simplify_world_file(
     bvh_unit: Any = "cm",
     quantize: str | None = None,
     refit: bool = True,
+    cubic: bool = False,
     format: str | None = None,
     in_place: bool = False,
 ) -> Outcome:
@@ -169,6 +171,7 @@ def simplify_world_file(
         bvh_unit=bvh_unit,
         quantize=quantize,
         refit=refit,
+        cubic=cubic,
         format=format,
         in_place=in_place,
     )

@@ -64,6 +64,13 @@ from slerp.tolerance import Tolerance, parse_tolerance
     help="Length mode: refit key values by least squares (fewer keys).",
 )
 @click.option(
+    "--cubic",
+    is_flag=True,
+    default=False,
+    help="Length mode, glTF output: write a channel as CUBICSPLINE where that keeps fewer "
+    "keys within the bound (a cubic key stores 3 values: fewer keys, not always fewer bytes).",
+)
+@click.option(
     "--report",
     "report",
     default=None,
@@ -94,6 +101,7 @@ def simplify(
     bvh_unit: str,
     quantize: str | None,
     refit: bool,
+    cubic: bool,
     report: str | None,
     method: str,
     names: tuple[str, ...],
@@ -143,7 +151,7 @@ def simplify(
         if tol.kind == "length":
             world = _world_options(shell, joints, method, names)
         else:
-            _angle_only(shell, joints, quantize, refit, report)
+            _angle_only(shell, joints, quantize, refit, report, cubic)
     except InvalidArgumentError as e:
         raise common.Fail(str(e)) from None
     if tol.kind == "length":
@@ -152,6 +160,7 @@ def simplify(
             "bvh_unit": bvh_unit,
             "quantize": quantize,
             "refit": refit,
+            "cubic": cubic,
             **world,
         }
         if file is None:
@@ -277,7 +286,12 @@ def _world_options(
 
 
 def _angle_only(
-    shell: str, joints: tuple[str, ...], quantize: str | None, refit: bool, report: str | None
+    shell: str,
+    joints: tuple[str, ...],
+    quantize: str | None,
+    refit: bool,
+    report: str | None,
+    cubic: bool = False,
 ) -> None:
     given = [
         name
@@ -287,6 +301,7 @@ def _angle_only(
             ("--quantize", quantize is not None),
             ("--no-refit", not refit),
             ("--report", report is not None),
+            ("--cubic", cubic),
         )
         if on
     ]
@@ -332,6 +347,7 @@ def _one_world(
         "tolerance_m": tol.metres,
         "shell_m": opts["shell"].metres,
         "quantize": opts["quantize"],
+        "cubic": opts["cubic"],
         "bvh_unit": slerp.io.describe_bvh_unit(opts["bvh_unit"]) if doc.format == "bvh" else None,
         "bytes_before": res.bytes_before,
         "bytes_after": res.bytes_after,
@@ -344,7 +360,9 @@ def _one_world(
         rb, ra = c.keys("rotation")
         lines.append(
             f"{common.printable(c.clip)}: {c.keys_before} -> {c.keys_after} keys (rotation "
-            f"{rb} -> {ra}); largest error {_cm(c.max_error)} at "
+            f"{rb} -> {ra})"
+            + (f", {c.cubic_channels} channels CUBICSPLINE" if opts["cubic"] else "")
+            + f"; largest error {_cm(c.max_error)} at "
             f"{common.printable(c.joint)}, frame {c.frame} (t = {c.time:.6g} s)"
         )
     unit = f"; BVH unit {summary['bvh_unit']}" if summary["bvh_unit"] else ""

@@ -42,7 +42,15 @@ input, a grid twice as fine (up to :data:`ATTEMPTS` times), else
 :class:`~slerp.errors.InvalidArgumentError`.
 
 Output channels: rotations ``"slerp"`` (glTF LINEAR), translations and scales ``"linear"``;
-constant (one-key) and STEP channels are kept as they are.
+constant (one-key) and STEP channels are kept as they are. With ``cubic=True`` a reduced
+channel is written as ``"cubicspline"`` (glTF CUBICSPLINE: in-tangent, value, out-tangent per
+key) where a Hermite curve fitted to the samples keeps fewer keys and the FK of its subtree
+stays within the bound at every grid frame (the core's ``reduce/cubic.rs``); the final
+measurement above plays it as the file does. It is opt-in because a cubic key stores three
+values: fewer keys can still be more bytes (a float rotation key is 20 bytes linear, 52
+cubic). With ``quantize``, a cubic rotation's tangents are clamped to the normalised range
+[-1, 1] inside the fit and rounded as the file rounds them, so the file keeps the integer
+storage (no FLOAT fallback).
 """
 
 from __future__ import annotations
@@ -131,6 +139,8 @@ class ChannelReduction:
     path: str
     keys_before: int
     keys_after: int
+    #: Written as glTF CUBICSPLINE (a cubic key counts once).
+    cubic: bool = False
 
 
 @dataclass
@@ -190,6 +200,11 @@ class ClipSimplification:
     @property
     def keys_after(self) -> int:
         return sum(c.keys_after for c in self.channels)
+
+    @property
+    def cubic_channels(self) -> int:
+        """How many channels went CUBICSPLINE (``cubic=True``)."""
+        return sum(c.cubic for c in self.channels)
 
     def keys(self, path: str) -> tuple[int, int]:
         """(before, after) keys of the channels on ``path``."""
@@ -348,6 +363,7 @@ def simplify_clip(
     metres_per_unit: float = 1.0,
     refit: bool = True,
     quantize: str | None = None,
+    cubic: bool = False,
 ) -> tuple[Clip, ClipSimplification]:
     """A copy of ``clip`` with fewer keys, within an object-space bound (see the module docs).
 
@@ -370,6 +386,9 @@ def simplify_clip(
     quantize : {None, "int16", "int8"}
         Round rotation keys as a glTF file stores them as normalised integers, inside the
         bound.
+    cubic : bool
+        Write a channel as ``"cubicspline"`` (glTF CUBICSPLINE) where that keeps fewer keys
+        within the bound (see the module docs: fewer keys, not always fewer bytes).
 
     Returns
     -------
@@ -396,9 +415,16 @@ def simplify_clip(
     (242, True, True)
     >>> res.joint in sk.names
     True
+    >>> smooth, cres = slerp.simplify_clip(clip, "1cm", cubic=True)
+    >>> cres.keys_after < res.keys_after, cres.cubic_channels, cres.max_error <= 0.01
+    (True, 2, True)
+    >>> smooth.channel("hip", "rotation").interpolation
+    'cubicspline'
     """
     if not isinstance(clip, Clip):
         raise TypeError(f"clip must be a slerp.Clip, got {type(clip).__name__}")
+    if not isinstance(cubic, bool):
+        raise TypeError(f"cubic must be a bool, got {cubic!r}")
     _check_quantize(quantize)
     unit = _unit(metres_per_unit)
     tol = length_tolerance(tolerance).metres
@@ -416,7 +442,9 @@ def simplify_clip(
             # between grid frames a continuous input is followed by chords: a finer grid
             dense *= 2
             grid, check = _grids(clip, dense)
-        new, rounds = _reduce(clip, grid, roles, target / unit, d / unit, refit, quantize)
+        new, rounds = _reduce(
+            clip, grid, roles, target / unit, d / unit, refit, quantize, cubic=cubic
+        )
         errors = measure_clip(clip, new, check, shell=d, metres_per_unit=unit)
         excess = errors.max(axis=0) - tols if errors.size else np.zeros(len(names))
         if not (excess > 0).any():
@@ -435,7 +463,12 @@ def simplify_clip(
     for (jn, path), c in clip.channels.items():
         nc = new.channel(jn, path)
         assert nc is not None
-        rows.append(ChannelReduction(jn, path, len(c.times), len(nc.times)))
+        is_cubic = bool(
+            roles[sk.index(jn), CHANNEL_PATHS.index(path)] == 2
+            and isinstance(nc, Channel)
+            and nc.interpolation == "cubicspline"
+        )
+        rows.append(ChannelReduction(jn, path, len(c.times), len(nc.times), is_cubic))
         key_times[(jn, path)] = np.asarray(nc.times)
     return new, ClipSimplification(
         clip=clip.name,
@@ -460,6 +493,8 @@ def _reduce(
     shell: float,
     refit: bool,
     quantize: str | None,
+    *,
+    cubic: bool = False,
 ) -> tuple[Clip, int]:
     """One core reduction on ``grid`` (lengths in the clip's unit): the new clip, FK rounds."""
     sk = clip.skeleton
@@ -478,11 +513,18 @@ def _reduce(
             bool(refit),
             quantize,
             START,
+            cubic=cubic,
         )
-        for j, k, keys, values in chans:
+        for j, k, keys, values, tangents in chans:
             path = CHANNEL_PATHS[k]
             v = np.asarray(values)
-            if path == "rotation":
+            if tangents is not None:
+                n = 4 if path == "rotation" else 3
+                a, b = (np.asarray(x)[:, :n] for x in tangents)
+                out[path][names[j]] = Channel(
+                    grid[keys], v[:, :n], "cubicspline", in_tangents=a, out_tangents=b
+                )
+            elif path == "rotation":
                 out[path][names[j]] = Channel(grid[keys], v, "slerp")
             else:
                 out[path][names[j]] = Channel(grid[keys], v[:, :3], "linear")
@@ -552,6 +594,7 @@ def simplify_clips_to(
     bvh_unit: Any = "cm",
     quantize: str | None = None,
     refit: bool = True,
+    cubic: bool = False,
     format: str | None = None,
     in_place: bool = False,
     progress: Callable[[], None] | None = None,
@@ -566,7 +609,8 @@ def simplify_clips_to(
     measured at every check time against the original (in metres); a clip that the file's
     storage (float32 times and translations, ``quantize``'s integers) pushed over is
     simplified again with its tolerances tightened by the excess (up to :data:`ATTEMPTS`
-    times).
+    times). ``cubic``: as :func:`simplify_clip`'s; the CUBICSPLINE channels are written as
+    such and measured as the file plays them.
 
     Raises
     ------
@@ -633,6 +677,7 @@ def simplify_clips_to(
                 joint_tolerances=g2,
                 refit=refit,
                 quantize=quantize,
+                cubic=cubic,
             )
             news.append(new)
             results.append(res)

@@ -49,6 +49,7 @@
 //! value that the same rounding maps back to itself), inside the loop, so the bound includes
 //! the quantisation.
 
+mod cubic;
 mod fit;
 mod metric;
 mod repair;
@@ -62,6 +63,7 @@ use crate::interp::{self, Path};
 use crate::quat::{self, Quat};
 use crate::skeleton::Skeleton;
 
+pub use cubic::{Tangents, CUBIC_TRIES};
 use fit::*;
 pub use metric::shell_errors_into;
 use metric::*;
@@ -151,6 +153,9 @@ pub struct Channel {
     pub path: usize,
     pub keys: Vec<usize>,
     pub values: Vec<[f64; 4]>,
+    /// `Some`: a glTF CUBICSPLINE channel ([`Settings::cubic`]), the in- and out-tangents of
+    /// each key; `None`: linear (slerp for rotations).
+    pub tangents: Option<Tangents>,
 }
 
 /// What [`reduce`] returns: the channels (in joint, then path order), the final error per
@@ -184,6 +189,10 @@ pub struct Settings {
     /// FK rounds that tighten budgets and solve the channels again; later rounds (up to
     /// `max_rounds`) repair locally instead, by a key at the worst frame ([`split_worst`]).
     pub full_rounds: usize,
+    /// After the rounds, write a channel as glTF CUBICSPLINE where that keeps fewer keys
+    /// within the same bound (see `cubic.rs`). Opt-in: a cubic key stores three values (in-
+    /// tangent, value, out-tangent), so fewer keys may still mean more bytes.
+    pub cubic: bool,
 }
 
 /// A channel's samples on the grid and its base budget per frame.
@@ -456,14 +465,39 @@ pub fn reduce(
             }
         }
     }
+    // CUBICSPLINE where it keeps fewer keys (after the other passes on the linear keys)
+    let mut tangents: Vec<Option<Tangents>> = (0..work.len()).map(|_| None).collect();
+    if settings.cubic {
+        let mut cand = cubic::Candidate {
+            rotations: &mut cand_r,
+            translations: &mut cand_t,
+            scales: &mut cand_s,
+            world: &mut cm,
+        };
+        tangents = cubic::cubic_pass(skeleton, times, &mut work, &mut cand, &wm, settings, &subs);
+        if tangents.iter().any(Option::is_some) {
+            forward_kinematics_into(
+                skeleton,
+                &cand_r,
+                &cand_t,
+                &cand_s,
+                &mut wr,
+                &mut wp,
+                Some(&mut cm),
+            )?;
+            errors_from(&wm, &cm, settings.shell, &mut errors);
+        }
+    }
     Ok(Reduced {
         channels: work
             .into_iter()
-            .map(|w| Channel {
+            .zip(tangents)
+            .map(|(w, tangents)| Channel {
                 joint: w.joint,
                 path: w.path,
                 keys: w.keys,
                 values: w.values,
+                tangents,
             })
             .collect(),
         errors,
@@ -534,6 +568,7 @@ mod tests {
                 max_rounds: MAX_ROUNDS,
                 levers: true,
                 full_rounds,
+                cubic: false,
             };
             let out = reduce(&sk, &times, pose, &roles, &settings).unwrap();
             assert!(out.errors.iter().all(|&e| e <= 0.01));
