@@ -144,14 +144,16 @@ fn lsq<const N: usize>(rows: &[([f64; N], f64, [f64; 4])], lambda: f64) -> Optio
 }
 
 /// The segment from `(a, v0)` to frame `c` fitted to the frames `a < f ≤ c` of `x` (samples
-/// sign-aligned), stored as `quant` stores it; and whether it is then within `budget` at every
-/// frame it spans.
+/// sign-aligned) and to the midpoints `xm` between the frames it spans (what the input plays
+/// there: slerp / lerp of the samples), stored as `quant` stores it; and whether it is then
+/// within `budget` at every frame and midpoint it spans (a midpoint by the budgets and lever
+/// arms of both its frames).
 #[allow(clippy::too_many_arguments)]
 fn fit_segment(
     path: usize,
     lev: &Levers,
     times: &[f64],
-    x: &[[f64; 4]],
+    (x, xm): (&[[f64; 4]], &[[f64; 4]]),
     w: &[f64],
     budget: &[f64],
     a: usize,
@@ -168,62 +170,82 @@ fn fit_segment(
         }
     };
     let sub = |p: [f64; 4], q: [f64; 4]| -> [f64; 4] { std::array::from_fn(|k| p[k] - q[k]) };
+    let add = |p: [f64; 4], q: [f64; 4]| -> [f64; 4] { std::array::from_fn(|k| p[k] + q[k]) };
     let scale = |p: [f64; 4], s: f64| -> [f64; 4] { p.map(|v| v * s) };
     let tangents = |v1: [f64; 4], bb: [f64; 4], aa: [f64; 4]| Seg {
         v1,
         out0: store_tangent(path, scale(bb, 1.0 / dt), quant),
         in1: store_tangent(path, scale(aa, 1.0 / dt), quant),
     };
+    let u_of = |t: f64| (t - times[a]) / dt;
+    let mid = |m: usize| 0.5 * (times[m] + times[m + 1]);
     let check = |s: &Seg| {
         let (bb, aa) = (scale(s.out0, dt), scale(s.in1, dt));
-        (a + 1..=c).all(|f| {
-            let u = (times[f] - times[a]) / dt;
-            local_error(path, lev, f, hermite(path, v0, bb, s.v1, aa, u), x[f]) <= budget[f]
-        })
-    };
-    let chord_seg = |v1: [f64; 4]| {
-        let ch = sub(v1, v0);
-        tangents(v1, ch, ch)
+        let at = |u: f64| hermite(path, v0, bb, s.v1, aa, u);
+        (a + 1..=c).all(|f| local_error(path, lev, f, at(u_of(times[f])), x[f]) <= budget[f])
+            && (a..c).all(|m| {
+                let g = at(u_of(mid(m)));
+                local_error(path, lev, m, g, xm[m]) <= budget[m]
+                    && local_error(path, lev, m + 1, g, xm[m]) <= budget[m + 1]
+            })
     };
     if c == a + 1 {
-        // a line to the sample (what the linear greedy accepts as its shortest step)
+        // one step: a rotation follows the slerp arc (tangents its derivative at both ends),
+        // a vector the line
         let v1 = if path == 0 { quant.apply(x[c]) } else { x[c] };
-        return (chord_seg(v1), true);
+        let (bb, aa) = if path == 0 {
+            let mut r = quat::mul(quat::conj(v0), v1);
+            if r[3] < 0.0 {
+                r = quat::neg(r);
+            }
+            let l = quat::log(r);
+            (quat::mul(v0, l), quat::mul(v1, l))
+        } else {
+            (sub(v1, v0), sub(v1, v0))
+        };
+        let s = tangents(v1, bb, aa);
+        return (s, true);
     }
-    let total: f64 = w[a + 1..=c].iter().sum();
-    let (wf, lambda) = if total > 0.0 && total.is_finite() {
-        (1.0, RIDGE * total)
+    let weight = |f: usize| w[f];
+    let total: f64 = (a + 1..=c).map(weight).sum();
+    let (uniform, lambda) = if total > 0.0 && total.is_finite() {
+        (false, RIDGE * total)
     } else {
-        (0.0, RIDGE * (c - a) as f64)
+        (true, RIDGE * (c - a) as f64)
     };
-    let weight = |f: usize| if wf > 0.0 { w[f] } else { 1.0 };
+    let weight = |f: usize| if uniform { 1.0 } else { w[f] };
+    // the points fitted: the frames after a, and the midpoints (weighted as the tighter of
+    // their two frames)
+    let points: Vec<(f64, f64, [f64; 4])> = (a + 1..=c)
+        .map(|f| (u_of(times[f]), weight(f), x[f]))
+        .chain((a..c).map(|m| (u_of(mid(m)), weight(m).max(weight(m + 1)), xm[m])))
+        .collect();
     let chord = sub(x[c], v0);
     // unknowns: v1 − x_c, Δ b_0 − chord, Δ a_1 − chord; the base curve is the chord line
-    let rows: Vec<([f64; 3], f64, [f64; 4])> = (a + 1..=c)
-        .map(|f| {
-            let u = (times[f] - times[a]) / dt;
+    let rows: Vec<([f64; 3], f64, [f64; 4])> = points
+        .iter()
+        .map(|&(u, wt, y)| {
             let h = basis(u);
-            let y = std::array::from_fn(|k| x[f][k] - (v0[k] + u * chord[k]));
-            ([h[2], h[1], h[3]], weight(f), y)
+            let y = std::array::from_fn(|k| y[k] - (v0[k] + u * chord[k]));
+            ([h[2], h[1], h[3]], wt, y)
         })
         .collect();
     let Some(d) = lsq::<3>(&rows, lambda) else {
-        return (chord_seg(value(x[c])), false);
+        return (tangents(value(x[c]), chord, chord), false);
     };
-    let add = |p: [f64; 4], q: [f64; 4]| -> [f64; 4] { std::array::from_fn(|k| p[k] + q[k]) };
     let mut v1 = value(add(x[c], d[0]));
     let (mut bb, mut aa) = (add(chord, d[1]), add(chord, d[2]));
     if path == 0 {
         // the tangents again, with the stored (unit, quantised) end value fixed
         let ch = sub(v1, v0);
-        let rows: Vec<([f64; 2], f64, [f64; 4])> = (a + 1..=c)
-            .map(|f| {
-                let u = (times[f] - times[a]) / dt;
+        let rows: Vec<([f64; 2], f64, [f64; 4])> = points
+            .iter()
+            .map(|&(u, wt, y)| {
                 let h = basis(u);
                 let y = std::array::from_fn(|k| {
-                    x[f][k] - (h[0] * v0[k] + h[2] * v1[k] + (h[1] + h[3]) * ch[k])
+                    y[k] - (h[0] * v0[k] + h[2] * v1[k] + (h[1] + h[3]) * ch[k])
                 });
-                ([h[1], h[3]], weight(f), y)
+                ([h[1], h[3]], wt, y)
             })
             .collect();
         match lsq::<2>(&rows, lambda) {
@@ -288,6 +310,11 @@ pub(super) fn greedy_cubic(
             }
         }
     }
+    // what the input plays halfway between frames (slerp / lerp of the samples)
+    let xm: Vec<[f64; 4]> = (0..n.saturating_sub(1))
+        .map(|f| interp_at(path, x[f], x[f + 1], 0.5))
+        .map(|m| if path == 0 { quat::normalize(m) } else { m })
+        .collect();
     let w: Vec<f64> = iso_budget(lev, budget)
         .iter()
         .map(|&b| 1.0 / b.max(1e-12).powi(2))
@@ -302,7 +329,7 @@ pub(super) fn greedy_cubic(
     let mut guess = 2;
     while a + 1 < n {
         let v0 = *out.values.last().unwrap_or(&first);
-        let fit = |c: usize| fit_segment(path, lev, times, &x, &w, budget, a, v0, c, quant);
+        let fit = |c: usize| fit_segment(path, lev, times, (&x, &xm), &w, budget, a, v0, c, quant);
         let (c, s) = farthest(a, n, guess, fit(a + 1).0, |c| {
             let (s, ok) = fit(c);
             ok.then_some(s)
@@ -375,6 +402,17 @@ impl Candidate<'_> {
             .collect()
     }
 
+    /// The world matrices of the subtree `sub` from `scratch` ([`subtree_ratio`]'s, over all
+    /// frames).
+    fn adopt(&mut self, sub: &[usize], nj: usize, scratch: &[[f64; 16]]) {
+        let ns = sub.len();
+        for (f, row) in scratch.chunks_exact(ns).enumerate() {
+            for (m, &p) in row.iter().zip(sub) {
+                self.world[f * nj + p] = *m;
+            }
+        }
+    }
+
     fn pose(&self) -> PoseRef<'_> {
         PoseRef {
             rotations: self.rotations,
@@ -384,24 +422,67 @@ impl Candidate<'_> {
     }
 }
 
+/// The pose halfway between consecutive frames of `p` (`F·J` → `(F−1)·J`): slerp / lerp of
+/// each joint's two samples, what a linear (slerp) channel plays there.
+fn midpoints(p: PoseRef<'_>, nj: usize) -> (Vec<Quat>, Vec<[f64; 3]>, Vec<[f64; 3]>) {
+    let n = p.rotations.len().saturating_sub(nj);
+    let half = |a: [f64; 3], b: [f64; 3]| std::array::from_fn(|k| 0.5 * (a[k] + b[k]));
+    (
+        (0..n)
+            .map(|i| interp::slerp(p.rotations[i], p.rotations[i + nj], 0.5, Path::Short))
+            .collect(),
+        (0..n)
+            .map(|i| half(p.translations[i], p.translations[i + nj]))
+            .collect(),
+        (0..n)
+            .map(|i| half(p.scales[i], p.scales[i + nj]))
+            .collect(),
+    )
+}
+
+/// A cubic channel played halfway between consecutive grid frames.
+fn play_cubic_mid(path: usize, times: &[f64], c: &Cubic) -> Vec<[f64; 4]> {
+    let mut out = Vec::with_capacity(times.len().saturating_sub(1));
+    for s in 0..c.keys.len() - 1 {
+        let (a, b) = (c.keys[s], c.keys[s + 1]);
+        let dt = times[b] - times[a];
+        let bb = c.tangents.1[s].map(|v| v * dt);
+        let aa = c.tangents.0[s + 1].map(|v| v * dt);
+        for m in a..b {
+            let u = (0.5 * (times[m] + times[m + 1]) - times[a]) / dt;
+            out.push(hermite(path, c.values[s], bb, c.values[s + 1], aa, u));
+        }
+    }
+    out
+}
+
 /// The cubic pass (see the module docs): channels of `work` that go cubic get their keys and
 /// values replaced; returns their tangents (`None`: the channel stays linear). `cand` must be
-/// the pose the channels play (and `cand.world` its world matrices); both are updated.
+/// the pose the channels play (and `cand.world` its world matrices); both are updated. Besides
+/// the grid frames, the subtree is checked halfway between them, against the reference played
+/// linearly there (what a BVH or a LINEAR input plays), so a curve that meets the samples
+/// does not swing between them.
+#[allow(clippy::too_many_arguments)]
 pub(super) fn cubic_pass(
     skeleton: &Skeleton,
     times: &[f64],
+    reference: PoseRef<'_>,
     work: &mut [Work],
     cand: &mut Candidate<'_>,
     wm: &[[f64; 16]],
     settings: &Settings,
     subs: &[Vec<usize>],
-) -> Vec<Option<Tangents>> {
+) -> Result<Vec<Option<Tangents>>> {
     let nj = skeleton.len();
     let frames = times.len();
     let quant = settings.quantize;
     let budget =
         |w: &Work| -> Vec<f64> { w.base.iter().zip(&w.mult).map(|(b, m)| b * m).collect() };
     let eligible = |w: &Work| !w.exact && w.keys.len() > 2 && frames > 2;
+    let mut out: Vec<Option<Tangents>> = (0..work.len()).map(|_| None).collect();
+    if !work.iter().any(eligible) {
+        return Ok(out);
+    }
     // first fits, in parallel, under each channel's final budgets
     let first: Vec<Option<Cubic>> = work
         .par_iter()
@@ -410,56 +491,65 @@ pub(super) fn cubic_pass(
                 .then(|| greedy_cubic(w.path, &w.levers, times, &w.samples, &budget(w), quant))
         })
         .collect();
-    let mut out: Vec<Option<Tangents>> = (0..work.len()).map(|_| None).collect();
+    // the reference and the candidate halfway between frames
+    let (rr, rt, rs) = midpoints(reference, nj);
+    let wm_mid = world(
+        skeleton,
+        PoseRef {
+            rotations: &rr,
+            translations: &rt,
+            scales: &rs,
+        },
+    )?;
+    let (mut mr, mut mt, mut ms) = midpoints(cand.pose(), nj);
+    let mut mw = world(
+        skeleton,
+        PoseRef {
+            rotations: &mr,
+            translations: &mt,
+            scales: &ms,
+        },
+    )?;
+    let mut mid = Candidate {
+        rotations: &mut mr,
+        translations: &mut mt,
+        scales: &mut ms,
+        world: &mut mw,
+    };
     let mut scratch = Vec::new();
+    // the largest ratio of j's subtree over frames (or midpoints) f0..f1
+    let ratio = |c: &Candidate<'_>, w: &[[f64; 16]], j: usize, r: (usize, usize), s: &mut _| {
+        subtree_ratio(skeleton, &subs[j], r, c.pose(), c.world, w, settings, s)
+    };
     for (wi, fit) in first.into_iter().enumerate() {
         let Some(mut fit) = fit else { continue };
         let w = &work[wi];
         let (j, path) = (w.joint, w.path);
         let mut b = budget(w);
         let old = cand.get(nj, j, path, frames);
+        let old_mid = mid.get(nj, j, path, frames - 1);
         let mut target = w.samples.clone();
         let mut drawn = vec![false; frames];
         for attempt in 0..CUBIC_TRIES {
             if fit.keys.len() >= w.keys.len() {
                 break;
             }
-            let played = play_cubic(path, times, &fit);
-            cand.set(nj, j, path, &played);
+            cand.set(nj, j, path, &play_cubic(path, times, &fit));
+            mid.set(nj, j, path, &play_cubic_mid(path, times, &fit));
             let ratios: Vec<f64> = fit
                 .keys
                 .windows(2)
                 .map(|k| {
-                    subtree_ratio(
-                        skeleton,
-                        &subs[j],
-                        (k[0], k[1] + 1),
-                        cand.pose(),
-                        cand.world,
-                        wm,
-                        settings,
-                        &mut scratch,
-                    )
+                    let r = ratio(cand, wm, j, (k[0], k[1] + 1), &mut scratch);
+                    r.max(ratio(&mid, &wm_mid, j, (k[0], k[1]), &mut scratch))
                 })
                 .collect();
             if ratios.iter().all(|&r| r <= LOCAL_MARGIN) {
                 // accepted: the subtree's world matrices follow
-                subtree_ratio(
-                    skeleton,
-                    &subs[j],
-                    (0, frames),
-                    cand.pose(),
-                    cand.world,
-                    wm,
-                    settings,
-                    &mut scratch,
-                );
-                let ns = subs[j].len();
-                for f in 0..frames {
-                    for (i, &p) in subs[j].iter().enumerate() {
-                        cand.world[f * nj + p] = scratch[f * ns + i];
-                    }
-                }
+                ratio(cand, wm, j, (0, frames), &mut scratch);
+                cand.adopt(&subs[j], nj, &scratch);
+                ratio(&mid, &wm_mid, j, (0, frames - 1), &mut scratch);
+                mid.adopt(&subs[j], nj, &scratch);
                 let w = &mut work[wi];
                 w.keys = fit.keys;
                 w.values = fit.values;
@@ -468,45 +558,42 @@ pub(super) fn cubic_pass(
             }
             // where the subtree is over (often where this channel's linear error offset its
             // children's), the curve is drawn to the linear candidate's value there, which the
-            // FK rounds accepted, with a share of the budget that halves at each failure
-            let mut seen = vec![false; frames];
+            // FK rounds accepted, with a share of the budget that halves at each failure (a
+            // midpoint over: both its frames)
+            let mut over = vec![false; frames];
             for (k, r) in fit.keys.windows(2).zip(&ratios) {
                 if *r <= LOCAL_MARGIN {
                     continue;
                 }
                 for f in k[0]..=k[1] {
-                    if std::mem::replace(&mut seen[f], true) {
-                        continue;
+                    if ratio(cand, wm, j, (f, f + 1), &mut scratch) > LOCAL_MARGIN {
+                        over[f] = true;
                     }
-                    let rf = subtree_ratio(
-                        skeleton,
-                        &subs[j],
-                        (f, f + 1),
-                        cand.pose(),
-                        cand.world,
-                        wm,
-                        settings,
-                        &mut scratch,
-                    );
-                    if rf > LOCAL_MARGIN {
-                        if drawn[f] {
-                            b[f] *= 0.5;
-                        } else {
-                            drawn[f] = true;
-                            target[f] = old[f];
-                            b[f] *= DRAWN;
-                        }
+                    if f < k[1] && ratio(&mid, &wm_mid, j, (f, f + 1), &mut scratch) > LOCAL_MARGIN
+                    {
+                        over[f] = true;
+                        over[f + 1] = true;
                     }
                 }
             }
+            for f in (0..frames).filter(|&f| over[f]) {
+                if drawn[f] {
+                    b[f] *= 0.5;
+                } else {
+                    drawn[f] = true;
+                    target[f] = old[f];
+                    b[f] *= DRAWN;
+                }
+            }
             cand.set(nj, j, path, &old);
+            mid.set(nj, j, path, &old_mid);
             if attempt + 1 == CUBIC_TRIES {
                 break;
             }
             fit = greedy_cubic(path, &w.levers, times, &target, &b, quant);
         }
     }
-    out
+    Ok(out)
 }
 
 #[cfg(test)]

@@ -474,7 +474,9 @@ pub fn reduce(
             scales: &mut cand_s,
             world: &mut cm,
         };
-        tangents = cubic::cubic_pass(skeleton, times, &mut work, &mut cand, &wm, settings, &subs);
+        tangents = cubic::cubic_pass(
+            skeleton, times, reference, &mut work, &mut cand, &wm, settings, &subs,
+        )?;
         if tangents.iter().any(Option::is_some) {
             forward_kinematics_into(
                 skeleton,
