@@ -291,7 +291,22 @@ pub(super) struct Cubic {
     pub(super) tangents: Tangents,
 }
 
-/// Greedy cubic keys of one channel within `budget` (see the module docs).
+impl Cubic {
+    /// The keys up to the last one before frame `f` (at least the first): the segments that
+    /// end before `f`, which a change of the targets or budgets at frames `>= f` leaves as
+    /// they are; the last key's out-tangent dropped (the next segment's).
+    fn before(mut self, f: usize) -> Cubic {
+        let k = self.keys.partition_point(|&k| k < f).max(1);
+        self.keys.truncate(k);
+        self.values.truncate(k);
+        self.tangents.0.truncate(k);
+        self.tangents.1.truncate(k - 1);
+        self
+    }
+}
+
+/// Greedy cubic keys of one channel within `budget` (see the module docs), after the keys of
+/// `prefix` (from the first frame when `None`).
 pub(super) fn greedy_cubic(
     path: usize,
     lev: &Levers,
@@ -299,6 +314,7 @@ pub(super) fn greedy_cubic(
     samples: &[[f64; 4]],
     budget: &[f64],
     quant: Quantize,
+    prefix: Option<Cubic>,
 ) -> Cubic {
     let n = times.len();
     // sign-aligned samples (each nearer its predecessor): the curve is fitted on components
@@ -320,12 +336,12 @@ pub(super) fn greedy_cubic(
         .map(|&b| 1.0 / b.max(1e-12).powi(2))
         .collect();
     let first = if path == 0 { quant.apply(x[0]) } else { x[0] };
-    let mut out = Cubic {
+    let mut out = prefix.unwrap_or_else(|| Cubic {
         keys: vec![0],
         values: vec![first],
         tangents: (vec![[0.0; 4]], Vec::new()),
-    };
-    let mut a = 0;
+    });
+    let mut a = *out.keys.last().unwrap_or(&0);
     let mut guess = 2;
     while a + 1 < n {
         let v0 = *out.values.last().unwrap_or(&first);
@@ -422,6 +438,72 @@ impl Candidate<'_> {
     }
 }
 
+/// Per frame of `cand`, the largest error/tolerance ratio over the joints of the subtree `sub`
+/// (parents first) against the reference's world matrices `wm`: [`subtree_ratio`] frame by
+/// frame in one sweep (the parent map computed once); `mats` gets the subtree's world
+/// matrices, frame major, as [`subtree_ratio`]'s scratch (for [`Candidate::adopt`]).
+fn frame_ratios(
+    skeleton: &Skeleton,
+    sub: &[usize],
+    cand: &Candidate<'_>,
+    wm: &[[f64; 16]],
+    settings: &Settings,
+    mats: &mut Vec<[f64; 16]>,
+) -> Vec<f64> {
+    let nj = skeleton.len();
+    let parents = skeleton.parents();
+    let ns = sub.len();
+    let n = cand.rotations.len() / nj.max(1);
+    let local: Vec<Option<usize>> = sub
+        .iter()
+        .enumerate()
+        .map(|(i, &p)| {
+            let q = parents[p]?;
+            sub[..i].iter().position(|&x| x == q)
+        })
+        .collect();
+    mats.clear();
+    mats.resize(n * ns, [0.0; 16]);
+    (0..n)
+        .map(|f| {
+            let row = f * ns;
+            let mut worst: f64 = 0.0;
+            for (i, &p) in sub.iter().enumerate() {
+                let at = f * nj + p;
+                let parent = match (parents[p], local[i]) {
+                    (None, _) => None,
+                    (Some(_), Some(k)) => Some(mats[row + k]),
+                    (Some(q), None) => Some(cand.world[f * nj + q]),
+                };
+                let m = compose(
+                    parent.as_ref(),
+                    cand.rotations[at],
+                    cand.translations[at],
+                    cand.scales[at],
+                );
+                mats[row + i] = m;
+                let mut e: f64 = 0.0;
+                for k in 0..4 {
+                    e = e.max(dist(
+                        vertex(&wm[at], settings.shell, k),
+                        vertex(&m, settings.shell, k),
+                    ));
+                }
+                let t = settings.tolerances[p];
+                let r = if e == 0.0 {
+                    0.0
+                } else if t > 0.0 {
+                    e / t
+                } else {
+                    f64::INFINITY
+                };
+                worst = worst.max(r);
+            }
+            worst
+        })
+        .collect()
+}
+
 /// The pose halfway between consecutive frames of `p` (`F·J` → `(F−1)·J`): slerp / lerp of
 /// each joint's two samples, what a linear (slerp) channel plays there.
 fn midpoints(p: PoseRef<'_>, nj: usize) -> (Vec<Quat>, Vec<[f64; 3]>, Vec<[f64; 3]>) {
@@ -487,8 +569,17 @@ pub(super) fn cubic_pass(
     let first: Vec<Option<Cubic>> = work
         .par_iter()
         .map(|w| {
-            eligible(w)
-                .then(|| greedy_cubic(w.path, &w.levers, times, &w.samples, &budget(w), quant))
+            eligible(w).then(|| {
+                greedy_cubic(
+                    w.path,
+                    &w.levers,
+                    times,
+                    &w.samples,
+                    &budget(w),
+                    quant,
+                    None,
+                )
+            })
         })
         .collect();
     // the reference and the candidate halfway between frames
@@ -516,10 +607,10 @@ pub(super) fn cubic_pass(
         scales: &mut ms,
         world: &mut mw,
     };
-    let mut scratch = Vec::new();
-    // the largest ratio of j's subtree over frames (or midpoints) f0..f1
-    let ratio = |c: &Candidate<'_>, w: &[[f64; 16]], j: usize, r: (usize, usize), s: &mut _| {
-        subtree_ratio(skeleton, &subs[j], r, c.pose(), c.world, w, settings, s)
+    let (mut mats, mut mats_mid) = (Vec::new(), Vec::new());
+    // per frame (or midpoint) the largest ratio of j's subtree; its world matrices in `m`
+    let ratios = |c: &Candidate<'_>, w: &[[f64; 16]], j: usize, m: &mut Vec<_>| {
+        frame_ratios(skeleton, &subs[j], c, w, settings, m)
     };
     for (wi, fit) in first.into_iter().enumerate() {
         let Some(mut fit) = fit else { continue };
@@ -536,20 +627,12 @@ pub(super) fn cubic_pass(
             }
             cand.set(nj, j, path, &play_cubic(path, times, &fit));
             mid.set(nj, j, path, &play_cubic_mid(path, times, &fit));
-            let ratios: Vec<f64> = fit
-                .keys
-                .windows(2)
-                .map(|k| {
-                    let r = ratio(cand, wm, j, (k[0], k[1] + 1), &mut scratch);
-                    r.max(ratio(&mid, &wm_mid, j, (k[0], k[1]), &mut scratch))
-                })
-                .collect();
-            if ratios.iter().all(|&r| r <= LOCAL_MARGIN) {
+            let rf = ratios(cand, wm, j, &mut mats);
+            let rm = ratios(&mid, &wm_mid, j, &mut mats_mid);
+            if rf.iter().chain(&rm).all(|&r| r <= LOCAL_MARGIN) {
                 // accepted: the subtree's world matrices follow
-                ratio(cand, wm, j, (0, frames), &mut scratch);
-                cand.adopt(&subs[j], nj, &scratch);
-                ratio(&mid, &wm_mid, j, (0, frames - 1), &mut scratch);
-                mid.adopt(&subs[j], nj, &scratch);
+                cand.adopt(&subs[j], nj, &mats);
+                mid.adopt(&subs[j], nj, &mats_mid);
                 let w = &mut work[wi];
                 w.keys = fit.keys;
                 w.values = fit.values;
@@ -560,20 +643,11 @@ pub(super) fn cubic_pass(
             // children's), the curve is drawn to the linear candidate's value there, which the
             // FK rounds accepted, with a share of the budget that halves at each failure (a
             // midpoint over: both its frames)
-            let mut over = vec![false; frames];
-            for (k, r) in fit.keys.windows(2).zip(&ratios) {
-                if *r <= LOCAL_MARGIN {
-                    continue;
-                }
-                for f in k[0]..=k[1] {
-                    if ratio(cand, wm, j, (f, f + 1), &mut scratch) > LOCAL_MARGIN {
-                        over[f] = true;
-                    }
-                    if f < k[1] && ratio(&mid, &wm_mid, j, (f, f + 1), &mut scratch) > LOCAL_MARGIN
-                    {
-                        over[f] = true;
-                        over[f + 1] = true;
-                    }
+            let mut over: Vec<bool> = rf.iter().map(|&r| r > LOCAL_MARGIN).collect();
+            for (m, &r) in rm.iter().enumerate() {
+                if r > LOCAL_MARGIN {
+                    over[m] = true;
+                    over[m + 1] = true;
                 }
             }
             for f in (0..frames).filter(|&f| over[f]) {
@@ -590,7 +664,10 @@ pub(super) fn cubic_pass(
             if attempt + 1 == CUBIC_TRIES {
                 break;
             }
-            fit = greedy_cubic(path, &w.levers, times, &target, &b, quant);
+            // the segments that end before the first frame changed stay as they are
+            let from = over.iter().position(|&o| o).unwrap_or(frames);
+            let prefix = fit.before(from);
+            fit = greedy_cubic(path, &w.levers, times, &target, &b, quant, Some(prefix));
         }
     }
     Ok(out)
@@ -628,7 +705,7 @@ mod tests {
         let b = vec![0.0005; 600];
         let (lin, _) = solve(0, &None, &times, &q, &b, true, Quantize::None);
         for quant in [Quantize::None, Quantize::Bits(16)] {
-            let c = greedy_cubic(0, &None, &times, &q, &b, quant);
+            let c = greedy_cubic(0, &None, &times, &q, &b, quant, None);
             assert!(
                 c.keys.len() < lin.len(),
                 "{} vs {}",
@@ -652,11 +729,206 @@ mod tests {
     #[test]
     fn zero_budget_keeps_every_frame() {
         let (times, q) = wave(40);
-        let c = greedy_cubic(0, &None, &times, &q, &[0.0; 40], Quantize::None);
+        let c = greedy_cubic(0, &None, &times, &q, &[0.0; 40], Quantize::None, None);
         let got = play_cubic(0, &times, &c);
         assert!(got
             .iter()
             .zip(&q)
             .all(|(g, x)| quat::angle_between(*g, *x) == 0.0));
+    }
+
+    #[test]
+    fn reduce_with_cubic_keeps_fewer_keys_within_the_bound() {
+        // a - b - c, rotations and the root's translation moving; 3 shell vertices at 0.1
+        let sk = Skeleton::new(
+            vec!["a".into(), "b".into(), "c".into()],
+            &[-1, 0, 1],
+            Some(&[[0.0; 3], [1.0, 0.0, 0.0], [1.0, 0.0, 0.0]]),
+            None,
+            None,
+        )
+        .unwrap();
+        let frames = 300;
+        let times: Vec<f64> = (0..frames).map(|f| f as f64 / 60.0).collect();
+        let (mut r, mut t, mut s) = (Vec::new(), Vec::new(), Vec::new());
+        for &x in &times {
+            for j in 0..3 {
+                let a = (x * (1.0 + j as f64)).sin() * 0.8;
+                r.push(quat::exp([0.1 * a, 0.0, 0.5 * a, 0.0]));
+                t.push(if j == 0 {
+                    [x, 0.1 * (3.0 * x).sin(), 0.0]
+                } else {
+                    [1.0, 0.0, 0.0]
+                });
+                s.push([1.0; 3]);
+            }
+        }
+        let pose = PoseRef {
+            rotations: &r,
+            translations: &t,
+            scales: &s,
+        };
+        let roles = [
+            [Role::Reduce, Role::Reduce, Role::Rest],
+            [Role::Reduce, Role::Rest, Role::Rest],
+            [Role::Reduce, Role::Rest, Role::Rest],
+        ];
+        let mut settings = Settings {
+            shell: 0.1,
+            tolerances: vec![0.002; 3],
+            refit: true,
+            quantize: Quantize::None,
+            start: 1.0,
+            max_rounds: MAX_ROUNDS,
+            levers: true,
+            full_rounds: FULL_ROUNDS,
+            cubic: false,
+        };
+        let lin = reduce(&sk, &times, pose, &roles, &settings).unwrap();
+        assert!(lin.channels.iter().all(|c| c.tangents.is_none()));
+        for quant in [Quantize::None, Quantize::Bits(16)] {
+            settings.cubic = true;
+            settings.quantize = quant;
+            let out = reduce(&sk, &times, pose, &roles, &settings).unwrap();
+            assert!(out.errors.iter().all(|&e| e <= 0.002));
+            let keys = |o: &Reduced| o.channels.iter().map(|c| c.keys.len()).sum::<usize>();
+            assert!(keys(&out) < keys(&lin), "{} vs {}", keys(&out), keys(&lin));
+            assert!(out.channels.iter().any(|c| c.tangents.is_some()));
+            // measured again from the keys and tangents, by the public metric, at the frames
+            // and halfway between them (against the reference played linearly there)
+            let mut cr = r.clone();
+            let mut ct = t.clone();
+            let mut mr = midpoints(pose, 3).0;
+            let mut mt = midpoints(pose, 3).1;
+            for c in &out.channels {
+                let (got, mid) = match &c.tangents {
+                    Some(tan) => {
+                        let cu = Cubic {
+                            keys: c.keys.clone(),
+                            values: c.values.clone(),
+                            tangents: tan.clone(),
+                        };
+                        (
+                            play_cubic(c.path, &times, &cu),
+                            play_cubic_mid(c.path, &times, &cu),
+                        )
+                    }
+                    None => {
+                        let g = play(c.path, &times, &c.keys, &c.values);
+                        let m = (0..frames - 1)
+                            .map(|f| interp_at(c.path, g[f], g[f + 1], 0.5))
+                            .collect();
+                        (g, m)
+                    }
+                };
+                for (f, g) in got.into_iter().enumerate() {
+                    match c.path {
+                        0 => cr[f * 3 + c.joint] = g,
+                        _ => ct[f * 3 + c.joint] = v3(g),
+                    }
+                }
+                for (f, g) in mid.into_iter().enumerate() {
+                    match c.path {
+                        0 => mr[f * 3 + c.joint] = g,
+                        _ => mt[f * 3 + c.joint] = v3(g),
+                    }
+                }
+            }
+            let cand = PoseRef {
+                rotations: &cr,
+                translations: &ct,
+                scales: &s,
+            };
+            let mut e = vec![0.0; 3 * frames];
+            shell_errors_into(&sk, pose, cand, 0.1, &mut e).unwrap();
+            assert!(e.iter().all(|&v| v <= 0.002 + 1e-12));
+            let (rr, rt, rs) = midpoints(pose, 3);
+            let refm = PoseRef {
+                rotations: &rr,
+                translations: &rt,
+                scales: &rs,
+            };
+            let candm = PoseRef {
+                rotations: &mr,
+                translations: &mt,
+                scales: &rs,
+            };
+            let mut e = vec![0.0; 3 * (frames - 1)];
+            shell_errors_into(&sk, refm, candm, 0.1, &mut e).unwrap();
+            assert!(e.iter().all(|&v| v <= 0.002 + 1e-12));
+        }
+    }
+
+    #[test]
+    fn frame_ratios_match_subtree_ratio() {
+        let sk = Skeleton::new(
+            vec!["a".into(), "b".into(), "c".into(), "d".into()],
+            &[-1, 0, 1, 1],
+            Some(&[[0.0; 3], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]),
+            None,
+            None,
+        )
+        .unwrap();
+        let (nj, frames) = (4, 5);
+        let (mut r, mut t, mut s) = (Vec::new(), Vec::new(), Vec::new());
+        for f in 0..frames {
+            for j in 0..nj {
+                let a = 0.3 * (f + 2 * j) as f64;
+                r.push(quat::normalize([a.sin(), 0.2, a.cos() * 0.5, 1.0]));
+                t.push([0.5 + j as f64, 0.1 * f as f64, 0.0]);
+                s.push([1.0, 1.0 + 0.1 * j as f64, 0.9]);
+            }
+        }
+        let wm = world(
+            &sk,
+            PoseRef {
+                rotations: &r,
+                translations: &t,
+                scales: &s,
+            },
+        )
+        .unwrap();
+        let mut r2 = r.clone();
+        for f in 0..frames {
+            r2[f * nj + 1] = quat::normalize([0.1 * f as f64, 0.0, 0.0, 1.0]);
+        }
+        let mut cm = wm.clone();
+        let settings = Settings {
+            shell: 0.2,
+            tolerances: vec![0.5; nj],
+            refit: false,
+            quantize: Quantize::None,
+            start: 1.0,
+            max_rounds: MAX_ROUNDS,
+            levers: true,
+            full_rounds: FULL_ROUNDS,
+            cubic: true,
+        };
+        let subs = subtrees(&sk);
+        let (mut t2, mut s2) = (t.clone(), s.clone());
+        let cand = Candidate {
+            rotations: &mut r2,
+            translations: &mut t2,
+            scales: &mut s2,
+            world: &mut cm,
+        };
+        let mut mats = Vec::new();
+        let got = frame_ratios(&sk, &subs[1], &cand, &wm, &settings, &mut mats);
+        let mut scratch = Vec::new();
+        for f in 0..frames {
+            let want = subtree_ratio(
+                &sk,
+                &subs[1],
+                (f, f + 1),
+                cand.pose(),
+                cand.world,
+                &wm,
+                &settings,
+                &mut scratch,
+            );
+            assert_eq!(got[f], want);
+            assert_eq!(&mats[f * 3..f * 3 + 3], &scratch[..]);
+        }
+        assert!(got.iter().any(|&g| g > 0.0));
     }
 }
