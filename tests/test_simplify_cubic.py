@@ -102,7 +102,9 @@ def _frames(clip):
 
 
 def _cubic(clip):
-    return [k for k, c in clip.channels.items() if getattr(c, "interpolation", None) == "cubicspline"]
+    return [
+        k for k, c in clip.channels.items() if getattr(c, "interpolation", None) == "cubicspline"
+    ]
 
 
 @pytest.fixture(scope="module")
@@ -155,7 +157,11 @@ def test_cmu_glb_cubic(tmp_path, quantize):
         acc = json.loads(_json_chunk(tmp_path / "cmu_True.glb"))
         # every rotation output, CUBICSPLINE tangents included, stays normalised int16
         samplers = acc["animations"][0]["samplers"]
-        rot = {c["sampler"] for c in acc["animations"][0]["channels"] if c["target"]["path"] == "rotation"}
+        rot = {
+            c["sampler"]
+            for c in acc["animations"][0]["channels"]
+            if c["target"]["path"] == "rotation"
+        }
         types = {acc["accessors"][samplers[s]["output"]]["componentType"] for s in rot}
         assert types == {5122}
 
@@ -184,7 +190,9 @@ def test_freebvh_glb_int8(tmp_path, freebvh):
     file keeps int8 (no FLOAT fallback, no warning: pytest turns warnings into errors)."""
     doc = sio.read(FREEBVH)
     out = tmp_path / "free8.glb"
-    r = slerp.keyframes.simplify_clips_to(out, doc, "10cm", bvh_unit="cm", quantize="int8", cubic=True)
+    r = slerp.keyframes.simplify_clips_to(
+        out, doc, "10cm", bvh_unit="cm", quantize="int8", cubic=True
+    )
     back = sio.read(out).clips[0]
     err = _error(freebvh, back, _frames(freebvh), unit=0.01, unit_b=1.0)
     assert err.max() <= 0.1 + 1e-9
@@ -251,9 +259,20 @@ def test_cli_cubic(tmp_path):
     c = s["clips"][0]
     assert c["cubic_channels"] == len(_cubic(sio.read(out).clips[0])) > 0
     assert s["max_error_m"] <= 0.01
-    r = CliRunner().invoke(main, ["simplify", str(FREEBVH), "-o", str(out), "--tolerance", "1cm", "--cubic"])
+    r = CliRunner().invoke(
+        main, ["simplify", str(FREEBVH), "-o", str(out), "--tolerance", "1cm", "--cubic"]
+    )
     assert r.exit_code == 0 and "channels CUBICSPLINE" in r.output, r.output
     r = CliRunner().invoke(
-        main, ["simplify", str(FREEBVH), "-o", str(tmp_path / "a.json"), "--tolerance", "0.5deg", "--cubic"]
+        main,
+        [
+            "simplify",
+            str(FREEBVH),
+            "-o",
+            str(tmp_path / "a.json"),
+            "--tolerance",
+            "0.5deg",
+            "--cubic",
+        ],
     )
     assert r.exit_code != 0 and "--cubic applies to a length tolerance" in r.output, r.output
