@@ -12,18 +12,26 @@
 //! **The fit** ([`greedy_cubic`]): from each kept key (its value fixed), the farthest next key
 //! (the doubling + bisection of [`farthest`]) whose segment, fitted to the samples it spans, is
 //! within the channel's budget (the final per-frame budgets of the FK rounds, lever arms
-//! included) at every frame. A segment's fit is weighted linear least squares on the components
-//! (the samples sign-aligned, weights `1/budget²` as [`solve`]'s), its unknowns the offsets of
-//! `v_{k+1}`, `Δ b_k`, `Δ a_{k+1}` from the chord line (a tiny ridge towards the chord keeps
-//! short segments determined); a rotation's end value is then normalised and quantised, and the
-//! two tangents fitted again with it fixed. With `quantize`, tangents are clamped to `[-1, 1]`
-//! (what a normalised integer holds) and rounded as the file rounds them, inside the check.
+//! included) at every frame and at every midpoint between frames (against the samples played
+//! linearly there, by the budgets of both its frames). A segment's fit is weighted linear least
+//! squares on the components at those frames and midpoints (the samples sign-aligned, weights
+//! `1/budget²` as [`solve`]'s), its unknowns the offsets of `v_{k+1}`, `Δ b_k`, `Δ a_{k+1}` from
+//! the chord line (a tiny ridge towards the chord keeps short segments determined); a
+//! rotation's end value is then normalised and quantised, and the two tangents fitted again
+//! with it fixed. A one-frame segment follows the slerp arc (its tangents the arc's
+//! derivative). With `quantize`, tangents are clamped to `[-1, 1]` (what a normalised integer
+//! holds) and rounded as the file rounds them, inside the check.
 //!
-//! **The check** ([`cubic_pass`]): the cubic channel is played at every grid frame into the
-//! candidate pose and its joint's subtree measured by [`subtree_ratio`] (per segment); if a
-//! segment is over, the budget there is tightened by the ratio (and [`TIGHTEN`]) and the
-//! channel fitted again, up to [`CUBIC_TRIES`] times; accepted channels update the candidate
-//! pose and world matrices, so later channels are checked against them.
+//! **The check** ([`cubic_pass`]): the cubic channel is played at every grid frame and halfway
+//! between frames into the candidate pose, and its joint's subtree measured frame by frame
+//! ([`frame_ratios`], [`subtree_ratio`]'s arithmetic) against the reference there (halfway:
+//! the reference played linearly, what a BVH or LINEAR input plays; a continuous input has a
+//! dense grid, and the caller measures it densely again). Where the subtree is over — often
+//! where this channel's linear error offset its children's — the curve is drawn to the accepted
+//! linear candidate's value at that frame with [`DRAWN`] of the budget (halved at each later
+//! failure there), and the channel fitted again after its unchanged segments, up to
+//! [`CUBIC_TRIES`] times; else it stays linear. Accepted channels update the candidate pose and
+//! world matrices (frames and midpoints), so later channels are checked against them.
 
 use super::*;
 
