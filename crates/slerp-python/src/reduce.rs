@@ -69,7 +69,7 @@ type ChannelOut<'py> = (
 /// Reduce the channels with role 2 (0 rest, 1 kept, 2 reduced; roles (J, 3)) on the grid
 /// `times`: (channels, errors (F·J,), rounds).
 #[pyfunction]
-#[pyo3(signature = (names, parents, times, reference, roles, tolerances, shell, refit, quantize, start, max_rounds=24, levers=true, full_rounds=3))]
+#[pyo3(signature = (names, parents, times, reference, roles, tolerances, shell, refit, quantize, start, max_rounds=24, levers=true, full_rounds=3, prune=true))]
 #[allow(clippy::too_many_arguments, clippy::type_complexity)]
 fn reduce_clip<'py>(
     py: Python<'py>,
@@ -86,6 +86,7 @@ fn reduce_clip<'py>(
     max_rounds: usize,
     levers: bool,
     full_rounds: usize,
+    prune: bool,
 ) -> PyResult<(Vec<ChannelOut<'py>>, Bound<'py, PyArray1<f64>>, usize)> {
     let sk = skeleton(py, names, &parents)?;
     let t = flat(ro(&times), "times")?;
@@ -112,6 +113,7 @@ fn reduce_clip<'py>(
         max_rounds,
         levers,
         full_rounds,
+        prune,
     };
     let out = py
         .detach(|| reduce::reduce(&sk, t, p, &roles, &settings))

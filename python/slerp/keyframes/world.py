@@ -348,6 +348,7 @@ def simplify_clip(
     metres_per_unit: float = 1.0,
     refit: bool = True,
     quantize: str | None = None,
+    prune: bool = True,
 ) -> tuple[Clip, ClipSimplification]:
     """A copy of ``clip`` with fewer keys, within an object-space bound (see the module docs).
 
@@ -370,6 +371,9 @@ def simplify_clip(
     quantize : {None, "int16", "int8"}
         Round rotation keys as a glTF file stores them as normalised integers, inside the
         bound.
+    prune : bool
+        After the FK rounds, remove every key whose removal (with its two neighbours
+        refitted) keeps the channel's subtree within its tolerances (fewer keys).
 
     Returns
     -------
@@ -416,7 +420,9 @@ def simplify_clip(
             # between grid frames a continuous input is followed by chords: a finer grid
             dense *= 2
             grid, check = _grids(clip, dense)
-        new, rounds = _reduce(clip, grid, roles, target / unit, d / unit, refit, quantize)
+        new, rounds = _reduce(
+            clip, grid, roles, target / unit, d / unit, refit, quantize, prune=prune
+        )
         errors = measure_clip(clip, new, check, shell=d, metres_per_unit=unit)
         excess = errors.max(axis=0) - tols if errors.size else np.zeros(len(names))
         if not (excess > 0).any():
@@ -460,6 +466,8 @@ def _reduce(
     shell: float,
     refit: bool,
     quantize: str | None,
+    *,
+    prune: bool = True,
 ) -> tuple[Clip, int]:
     """One core reduction on ``grid`` (lengths in the clip's unit): the new clip, FK rounds."""
     sk = clip.skeleton
@@ -478,6 +486,7 @@ def _reduce(
             bool(refit),
             quantize,
             START,
+            prune=bool(prune),
         )
         for j, k, keys, values in chans:
             path = CHANNEL_PATHS[k]
@@ -552,6 +561,7 @@ def simplify_clips_to(
     bvh_unit: Any = "cm",
     quantize: str | None = None,
     refit: bool = True,
+    prune: bool = True,
     format: str | None = None,
     in_place: bool = False,
     progress: Callable[[], None] | None = None,
@@ -633,6 +643,7 @@ def simplify_clips_to(
                 joint_tolerances=g2,
                 refit=refit,
                 quantize=quantize,
+                prune=prune,
             )
             news.append(new)
             results.append(res)

@@ -441,6 +441,7 @@ mod tests {
             max_rounds: MAX_ROUNDS,
             levers: true,
             full_rounds: FULL_ROUNDS,
+            prune: true,
         };
         let subs = subtrees(&sk);
         let mut scratch = Vec::new();

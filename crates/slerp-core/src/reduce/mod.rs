@@ -51,6 +51,7 @@
 
 mod fit;
 mod metric;
+mod prune;
 mod repair;
 mod segment;
 
@@ -65,6 +66,7 @@ use crate::skeleton::Skeleton;
 use fit::*;
 pub use metric::shell_errors_into;
 use metric::*;
+use prune::*;
 use repair::*;
 use segment::*;
 
@@ -184,6 +186,9 @@ pub struct Settings {
     /// FK rounds that tighten budgets and solve the channels again; later rounds (up to
     /// `max_rounds`) repair locally instead, by a key at the worst frame ([`split_worst`]).
     pub full_rounds: usize,
+    /// After the rounds converge (no joint over), remove the keys whose removal keeps every
+    /// joint of the channel's subtree within its tolerance ([`prune`](prune::prune)).
+    pub prune: bool,
 }
 
 /// A channel's samples on the grid and its base budget per frame.
@@ -344,6 +349,7 @@ pub fn reduce(
     let mut wr = vec![[0.0; 4]; n];
     let mut wp = vec![[0.0; 3]; n];
     let max_rounds = settings.max_rounds;
+    let mut converged = false;
     for round in 0.. {
         rounds = round + 1;
         let (do_refit, quant) = (settings.refit, settings.quantize);
@@ -398,6 +404,7 @@ pub fn reduce(
             })
             .collect();
         if over.is_empty() {
+            converged = true;
             break;
         }
         if round >= max_rounds {
@@ -454,6 +461,27 @@ pub fn reduce(
                     *m *= x;
                 }
             }
+        }
+    }
+    if settings.prune && converged {
+        let cand = Candidate {
+            r: &mut cand_r,
+            t: &mut cand_t,
+            s: &mut cand_s,
+            cm: &mut cm,
+        };
+        if prune(skeleton, times, &wm, &subs, settings, &mut work, cand) > 0 {
+            // the errors returned are those of a full FK of the final keys
+            forward_kinematics_into(
+                skeleton,
+                &cand_r,
+                &cand_t,
+                &cand_s,
+                &mut wr,
+                &mut wp,
+                Some(&mut cm),
+            )?;
+            errors_from(&wm, &cm, settings.shell, &mut errors);
         }
     }
     Ok(Reduced {
@@ -534,6 +562,7 @@ mod tests {
                 max_rounds: MAX_ROUNDS,
                 levers: true,
                 full_rounds,
+                prune: true,
             };
             let out = reduce(&sk, &times, pose, &roles, &settings).unwrap();
             assert!(out.errors.iter().all(|&e| e <= 0.01));
