@@ -288,15 +288,31 @@ def _safe_relative(uri: Any, base: Path | None = None) -> TypeGuard[str]:
 
 
 class _Plan:
-    """New accessors and buffer views, referred to by negative placeholders until placed."""
+    """New accessors and buffer views, referred to by negative placeholders until placed.
+
+    The new data of one buffer is pooled: one buffer view holds every new key-time array
+    (``kind`` "input") and one every new output array, each at a ``byteOffset`` aligned to 4
+    bytes (a multiple of every component size), instead of a buffer view per accessor."""
 
     def __init__(self) -> None:
         self.accessors: list[Json] = []
-        self.views: list[tuple[Json, bytes, int]] = []  # (view dict, data, buffer)
+        self.views: list[tuple[Json, bytearray, int]] = []  # (view dict, data, buffer)
+        self._pool: dict[tuple[int, str], int] = {}
 
-    def view(self, data: bytes, buffer: int) -> int:
-        self.views.append(({"buffer": buffer, "byteLength": len(data)}, data, buffer))
-        return -len(self.views)
+    def view(self, data: bytes, buffer: int, kind: str) -> Json:
+        """Place ``data`` in the pooled view of ``(buffer, kind)``: the accessor fields that
+        point at it (``bufferView`` placeholder and, past the start, ``byteOffset``)."""
+        key = (buffer, kind)
+        if key not in self._pool:
+            self.views.append(({"buffer": buffer, "byteLength": 0}, bytearray(), buffer))
+            self._pool[key] = len(self.views) - 1
+        k = self._pool[key]
+        vd, pool, _ = self.views[k]
+        off = _align(len(pool), 4)
+        pool.extend(b"\0" * (off - len(pool)))
+        pool.extend(data)
+        vd["byteLength"] = len(pool)
+        return {"bufferView": -(k + 1), "byteOffset": off} if off else {"bufferView": -(k + 1)}
 
     def accessor(self, acc: Json) -> int:
         self.accessors.append(acc)
@@ -402,10 +418,9 @@ def write(
         else:
             key = t32.tobytes()
             if key not in in_cache:
-                v = plan.view(key, buf)
                 in_cache[key] = plan.accessor(
                     {
-                        "bufferView": v,
+                        **plan.view(key, buf, "input"),
                         "componentType": 5126,
                         "count": int(t32.shape[0]),
                         "type": "SCALAR",
@@ -414,8 +429,7 @@ def write(
                     }
                 )
             s_in = in_cache[key]
-        v = plan.view(stored.tobytes(), buf)
-        acc: dict[str, Any] = {"bufferView": v, "componentType": ct}
+        acc: dict[str, Any] = {**plan.view(stored.tobytes(), buf, "output"), "componentType": ct}
         if norm:
             acc["normalized"] = True
         acc.update({"count": int(stored.shape[0]), "type": "VEC4"})
@@ -441,7 +455,7 @@ def write(
         if keep_input is None and key not in in_cache:
             in_cache[key] = plan.accessor(
                 {
-                    "bufferView": plan.view(key, buf),
+                    **plan.view(key, buf, "input"),
                     "componentType": 5126,
                     "count": int(t32.shape[0]),
                     "type": "SCALAR",
@@ -453,7 +467,7 @@ def write(
         s["input"] = in_cache[key] if keep_input is None else keep_input
         s["output"] = plan.accessor(
             {
-                "bufferView": plan.view(v32.tobytes(), buf),
+                **plan.view(v32.tobytes(), buf, "output"),
                 "componentType": 5126,
                 "count": int(v32.shape[0]),
                 "type": "VEC3",

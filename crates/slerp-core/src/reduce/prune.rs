@@ -15,6 +15,13 @@
 
 use super::*;
 
+fn cpu_ns() -> u64 {
+    std::fs::read_to_string("/proc/thread-self/schedstat")
+        .ok()
+        .and_then(|s| s.split_whitespace().next()?.parse().ok())
+        .unwrap_or(0)
+}
+static COMPOSES: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
 /// Most passes over all channels.
 pub const PRUNE_PASSES: usize = 4;
 
@@ -112,7 +119,8 @@ fn refit_pair(
     free: (usize, usize),
     quant: Quantize,
 ) {
-    for _ in 0..2 {
+    let gn: usize = std::env::var("SLERP_PRUNE_GN").ok().and_then(|v| v.parse().ok()).unwrap_or(2);
+    for _ in 0..gn {
         // normal equations of the deltas of v[free.0], v[free.1]
         let (mut a11, mut a12, mut a22) = (0.0, 0.0, 0.0);
         let (mut b1, mut b2) = ([0.0; 3], [0.0; 3]);
@@ -149,6 +157,87 @@ fn refit_pair(
     }
 }
 
+/// Per member of a subtree (`sub`, parents first), its parent's place in `sub` (`None`: the
+/// subtree's root, whose parent's matrices come from `cm`).
+fn local_parents(skeleton: &Skeleton, sub: &[usize]) -> Vec<Option<usize>> {
+    let parents = skeleton.parents();
+    sub.iter()
+        .enumerate()
+        .map(|(i, &p)| {
+            if i == 0 {
+                return None;
+            }
+            let q = parents[p]?;
+            sub[..i].iter().position(|&x| x == q)
+        })
+        .collect()
+}
+
+/// Whether every joint of `sub` stays within [`LOCAL_MARGIN`] of its tolerance at the frames
+/// `f0..f1`: [`subtree_ratio`]'s arithmetic (the same [`compose`] and vertices), frames
+/// taken from `first` outwards (where a removal changes most), stopping at the first joint
+/// over. On `true`, `scratch` holds the subtree's new world matrices as `subtree_ratio`
+/// leaves them.
+#[allow(clippy::too_many_arguments)]
+fn subtree_within(
+    skeleton: &Skeleton,
+    sub: &[usize],
+    local: &[Option<usize>],
+    (f0, f1): (usize, usize),
+    first: usize,
+    cand: PoseRef<'_>,
+    cm: &[[f64; 16]],
+    wm: &[[f64; 16]],
+    settings: &Settings,
+    scratch: &mut Vec<[f64; 16]>,
+) -> f64 {
+    let nj = skeleton.len();
+    let parents = skeleton.parents();
+    let ns = sub.len();
+    scratch.clear();
+    scratch.resize((f1 - f0) * ns, [0.0; 16]);
+    let first = first.clamp(f0, f1 - 1);
+    let (below, above) = (first - f0, f1 - 1 - first);
+    for d in 0..=below.max(above) {
+        for f in [first + d, first.wrapping_sub(d)] {
+            if f < f0 || f >= f1 || (d == 0 && f != first) {
+                continue;
+            }
+            if d > 0 && f == first + d && f == first.wrapping_sub(d) {
+                continue;
+            }
+            let row = (f - f0) * ns;
+            for (i, &p) in sub.iter().enumerate() {
+                let at = f * nj + p;
+                let parent = match (parents[p], local[i]) {
+                    (None, _) => None,
+                    (Some(_), Some(k)) => Some(scratch[row + k]),
+                    (Some(q), None) => Some(cm[f * nj + q]),
+                };
+                let m = compose(
+                    parent.as_ref(),
+                    cand.rotations[at],
+                    cand.translations[at],
+                    cand.scales[at],
+                );
+                scratch[row + i] = m;
+                COMPOSES.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                let t = settings.tolerances[p] * LOCAL_MARGIN;
+                let t2 = t * t;
+                for k in 0..4 {
+                    let (a, b) = (vertex(&wm[at], settings.shell, k), vertex(&m, settings.shell, k));
+                    let d = [a[0] - b[0], a[1] - b[1], a[2] - b[2]];
+                    let e2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+                    if e2 > t2 {
+                        return if t > 0.0 { e2.sqrt() / t } else { f64::INFINITY };
+                    }
+                }
+            }
+        }
+    }
+    0.0
+}
+
 /// Remove keys of the reduced channels while the candidate stays within every tolerance (see
 /// the module docs). `cm` must hold the world matrices of the candidate; on return the
 /// candidate and `cm` are those of the pruned keys. Returns the keys removed.
@@ -172,17 +261,57 @@ pub(super) fn prune(
     }
     let refit_on = std::env::var("SLERP_PRUNE_REFIT").map_or(true, |v| v != "0");
     let weights: Vec<Vec<f64>> = work.iter().map(weights).collect();
+    let locals: Vec<Vec<Option<usize>>> = work
+        .iter()
+        .map(|w| local_parents(skeleton, &subs[w.joint]))
+        .collect();
+    let mut acc = [0usize; 2];
+    let mut tm = [0u64; 2];
+    let skip1: f64 = std::env::var("SLERP_PRUNE_SKIP1").ok().and_then(|v| v.parse().ok()).unwrap_or(f64::INFINITY);
+    // per channel, the joints whose candidate a removal's check reads: its chain (the
+    // parent's matrices) and its subtree
+    let deps: Vec<Vec<usize>> = work
+        .iter()
+        .map(|w| {
+            if std::env::var("SLERP_PRUNE_OWN").is_ok() {
+                return vec![w.joint];
+            }
+            let mut d = chain(skeleton, w.joint);
+            d.extend(subs[w.joint].iter().skip(1));
+            d
+        })
+        .collect();
+    // when each joint-sample of the candidate last changed (a clock of acceptances), and per
+    // channel key when its removal was last refused (0: never tried): a refused key whose
+    // window saw no change since is not tried again
+    let mut stamp = vec![0u32; times.len() * nj];
+    let mut clock: u32 = 1;
+    let mut refused: Vec<Vec<u32>> = work.iter().map(|w| vec![0; w.keys.len()]).collect();
     let mut scratch = Vec::new();
     let mut saved: Vec<[f64; 4]> = Vec::new();
     let mut removed = 0;
+    let dbg = std::env::var("SLERP_PRUNE_DEBUG").is_ok();
+    let mut tries = [0usize; 2];
+    let mut cost = [0usize; 2];
     for _ in 0..PRUNE_PASSES {
+        let t0 = cpu_ns();
         let mut gone = 0;
         for &wi in &order {
             let w = &mut work[wi];
             let (j, path) = (w.joint, w.path);
             let sub = &subs[j];
             let mut s = 1;
+            let rej = &mut refused[wi];
             while s + 1 < w.keys.len() {
+                if rej[s] > 0 {
+                    let a = w.keys[s.saturating_sub(2)];
+                    let c = w.keys[(s + 2).min(w.keys.len() - 1)];
+                    let seen = (a..=c).all(|f| deps[wi].iter().all(|&p| stamp[f * nj + p] <= rej[s]));
+                    if seen {
+                        s += 1;
+                        continue;
+                    }
+                }
                 // first the plain removal, then with the neighbours refitted
                 let mut accepted = false;
                 for attempt in 0..(1 + refit_on as usize) {
@@ -198,7 +327,9 @@ pub(super) fn prune(
                     v.remove(s - lo_k);
                     if attempt == 1 {
                         let (i1, i2) = (s - 1 - lo_k, s - lo_k);
+                        let c0 = cpu_ns();
                         refit_pair(path, times, &w.samples, &weights[wi], &k, &mut v, (i1, i2), quant);
+                        tm[0] += cpu_ns() - c0;
                     }
                     let (ka, kb) = (s - 1 - lo_k, s - lo_k);
                     if path == 0 && quat::dot(v[ka], v[kb]) < 0.0 {
@@ -219,16 +350,21 @@ pub(super) fn prune(
                         let (g, _, _) = at(path, times, &k, &v, f);
                         cand.set(path, i, g);
                     }
-                    let ratio = {
+                    tries[attempt] += 1;
+                    cost[attempt] += (f1 - f0) * sub.len();
+                    let c0 = cpu_ns();
+                    let ok = {
                         let pose = PoseRef {
                             rotations: cand.r,
                             translations: cand.t,
                             scales: cand.s,
                         };
-                        subtree_ratio(
+                        subtree_within(
                             skeleton,
                             sub,
+                            &locals[wi],
                             (f0, f1),
+                            w.keys[s],
                             pose,
                             cand.cm,
                             wm,
@@ -236,15 +372,30 @@ pub(super) fn prune(
                             &mut scratch,
                         )
                     };
-                    if ratio <= LOCAL_MARGIN {
+                    tm[1] += cpu_ns() - c0;
+                    if ok > 0.0 && attempt == 0 && ok > skip1 {
+                        tm[1] += 0;
+                        for (f, old) in (f0..f1).zip(&saved) {
+                            cand.set(path, f * nj + j, *old);
+                        }
+                        break;
+                    }
+                    if ok == 0.0 {
+                        acc[attempt] += 1;
                         let ns = sub.len();
                         for f in f0..f1 {
                             for (m, &p) in sub.iter().enumerate() {
                                 cand.cm[f * nj + p] = scratch[(f - f0) * ns + m];
                             }
                         }
+                        clock += 1;
+                        for f in f0..f1 {
+                            stamp[f * nj + j] = clock;
+                        }
+                        let n_new = k.len();
                         w.keys.splice(lo_k..=hi_k, k);
                         w.values.splice(lo_k..=hi_k, v);
+                        rej.splice(lo_k..=hi_k, std::iter::repeat_n(0, n_new));
                         accepted = true;
                         break;
                     }
@@ -255,11 +406,15 @@ pub(super) fn prune(
                 if accepted {
                     gone += 1;
                 } else {
+                    rej[s] = clock;
                     s += 1;
                 }
             }
         }
         removed += gone;
+        if dbg {
+            eprintln!("prune pass: {gone} gone, {:?} tries {tries:?} cost {cost:?} acc {acc:?} tm {tm:?} composes {}", (cpu_ns() - t0) as f64 * 1e-6, COMPOSES.swap(0, std::sync::atomic::Ordering::Relaxed));
+        }
         if gone == 0 {
             break;
         }
