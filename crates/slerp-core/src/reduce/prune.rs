@@ -182,7 +182,7 @@ fn local_parents(skeleton: &Skeleton, sub: &[usize]) -> Vec<Option<usize>> {
 /// [`subtree_ratio`]'s arithmetic (the same [`compose`] and vertices; the test checks they
 /// agree), the frames taken from `first` outwards (where a removal changes most), stopping
 /// at the first vertex over. On 0, `scratch` holds the subtree's new world matrices as
-/// `subtree_ratio` leaves them.
+/// `subtree_ratio` leaves them (its first `(f1 − f0)·sub.len()` entries).
 #[allow(clippy::too_many_arguments)]
 fn subtree_within(
     skeleton: &Skeleton,
@@ -199,8 +199,12 @@ fn subtree_within(
     let nj = skeleton.len();
     let parents = skeleton.parents();
     let ns = sub.len();
-    scratch.clear();
-    scratch.resize((f1 - f0) * ns, [0.0; 16]);
+    // every entry read is written first (parents before children, frame by frame): grow it
+    // without clearing (zeroing it at every try cost a third of the pass)
+    let need = (f1 - f0) * ns;
+    if scratch.len() < need {
+        scratch.resize(need, [0.0; 16]);
+    }
     // from `first` outwards
     let mut order: Vec<usize> = (f0..f1).collect();
     order.sort_by_key(|&f| (f.abs_diff(first), f));
@@ -371,4 +375,179 @@ pub(super) fn prune(
         }
     }
     removed
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A 4-joint skeleton (a root, a chain of two and a branch) and a moving pose.
+    fn setup(frames: usize) -> (Skeleton, Vec<f64>, Vec<Quat>, Vec<[f64; 3]>, Vec<[f64; 3]>) {
+        let sk = Skeleton::new(
+            vec!["a".into(), "b".into(), "c".into(), "d".into()],
+            &[-1, 0, 1, 0],
+            None,
+            None,
+            None,
+        )
+        .unwrap();
+        let times: Vec<f64> = (0..frames).map(|f| f as f64 / 60.0).collect();
+        let (mut r, mut t, mut s) = (Vec::new(), Vec::new(), Vec::new());
+        for &x in &times {
+            for j in 0..4 {
+                let a = (x * (1.0 + 0.7 * j as f64)).sin() * 0.9;
+                let b = (x * 2.3 + j as f64).cos() * 0.4;
+                r.push(quat::normalize([
+                    (b / 2.0).sin(),
+                    0.0,
+                    (a / 2.0).sin(),
+                    1.0,
+                ]));
+                t.push(match j {
+                    0 => [x, 0.1 * (3.0 * x).sin(), 0.0],
+                    3 => [0.0, 0.8, 0.0],
+                    _ => [1.0, 0.0, 0.0],
+                });
+                s.push([1.0; 3]);
+            }
+        }
+        (sk, times, r, t, s)
+    }
+
+    fn settings(tol: f64, quantize: Quantize, prune: bool) -> Settings {
+        Settings {
+            shell: 0.1,
+            tolerances: vec![tol; 4],
+            refit: true,
+            quantize,
+            start: 1.0,
+            max_rounds: MAX_ROUNDS,
+            levers: true,
+            full_rounds: FULL_ROUNDS,
+            prune,
+        }
+    }
+
+    #[test]
+    fn the_early_exit_check_agrees_with_subtree_ratio() {
+        let (sk, _, r, t, s) = setup(12);
+        let reference = PoseRef {
+            rotations: &r,
+            translations: &t,
+            scales: &s,
+        };
+        let wm = world(&sk, reference).unwrap();
+        let mut r2 = r.clone();
+        for f in 0..12 {
+            r2[f * 4 + 1] =
+                quat::normalize(quat::mul(r[f * 4 + 1], [0.01 * f as f64, 0.0, 0.0, 1.0]));
+        }
+        let cand = PoseRef {
+            rotations: &r2,
+            translations: &t,
+            scales: &s,
+        };
+        let cm = world(&sk, cand).unwrap();
+        let subs = subtrees(&sk);
+        let local = local_parents(&sk, &subs[1]);
+        let (mut a, mut b) = (Vec::new(), Vec::new());
+        let ratio = subtree_ratio(
+            &sk,
+            &subs[1],
+            (2, 9),
+            cand,
+            &cm,
+            &wm,
+            &settings(0.01, Quantize::None, true),
+            &mut a,
+        );
+        assert!(ratio > 0.0);
+        // tolerances just above and just below the largest error
+        for (scale, within) in [(1.001, true), (0.999, false)] {
+            let st = settings(0.01 * ratio * scale, Quantize::None, true);
+            let got = subtree_within(
+                &sk,
+                &subs[1],
+                &local,
+                (2, 9),
+                5,
+                cand,
+                &cm,
+                &wm,
+                &st,
+                &mut b,
+            );
+            assert_eq!(got == 0.0, within, "{got} at {scale}");
+        }
+        // on success the scratch holds the same world matrices as subtree_ratio's
+        assert!(a.iter().zip(&b).all(|(x, y)| x == y));
+    }
+
+    #[test]
+    fn prune_keeps_fewer_keys_within_the_bound_whatever_the_threads() {
+        let frames = 240;
+        let (sk, times, r, t, s) = setup(frames);
+        let pose = PoseRef {
+            rotations: &r,
+            translations: &t,
+            scales: &s,
+        };
+        let roles = [
+            [Role::Reduce, Role::Reduce, Role::Rest],
+            [Role::Reduce, Role::Rest, Role::Rest],
+            [Role::Reduce, Role::Rest, Role::Rest],
+            [Role::Reduce, Role::Rest, Role::Rest],
+        ];
+        for quantize in [Quantize::None, Quantize::Bits(16)] {
+            let keys = |p: bool, threads: usize| {
+                let st = settings(0.005, quantize, p);
+                let pool = rayon::ThreadPoolBuilder::new()
+                    .num_threads(threads)
+                    .build()
+                    .unwrap();
+                pool.install(|| reduce(&sk, &times, pose, &roles, &st).unwrap())
+            };
+            let (plain, pruned) = (keys(false, 2), keys(true, 2));
+            let count = |o: &Reduced| o.channels.iter().map(|c| c.keys.len()).sum::<usize>();
+            assert!(
+                count(&pruned) < count(&plain),
+                "{} vs {}",
+                count(&pruned),
+                count(&plain)
+            );
+            // the errors returned are the full FK's of the final keys, measured again here
+            let (mut cr, mut ct) = (r.clone(), t.clone());
+            for c in &pruned.channels {
+                for (f, g) in play(c.path, &times, &c.keys, &c.values)
+                    .into_iter()
+                    .enumerate()
+                {
+                    match c.path {
+                        0 => cr[f * 4 + c.joint] = g,
+                        _ => ct[f * 4 + c.joint] = v3(g),
+                    }
+                }
+                if c.path == 0 {
+                    assert!(c.values.iter().all(|v| quantize.apply(*v) == *v));
+                }
+            }
+            let cand = PoseRef {
+                rotations: &cr,
+                translations: &ct,
+                scales: &s,
+            };
+            let mut e = vec![0.0; 4 * frames];
+            shell_errors_into(&sk, pose, cand, 0.1, &mut e).unwrap();
+            assert!(e.iter().all(|&v| v <= 0.005));
+            assert!(e
+                .iter()
+                .zip(&pruned.errors)
+                .all(|(a, b)| (a - b).abs() <= 1e-12));
+            // one thread or two: the same keys and values
+            let one = keys(true, 1);
+            for (a, b) in one.channels.iter().zip(&pruned.channels) {
+                assert_eq!((&a.keys, &a.values), (&b.keys, &b.values));
+            }
+        }
+    }
 }
