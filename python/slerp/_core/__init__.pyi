@@ -266,6 +266,7 @@ def reduce_clip(
     max_rounds: int = 24,
     levers: bool = True,
     full_rounds: int = 3,
+    prune: bool = True,
 ) -> tuple[list[tuple[int, int, NDArray[np.int64], NDArray[np.float64]]], NDArray[np.float64], int]:
     """Reduce the channels with role 2 on the grid ``times``: (channels, errors, rounds)."""
 

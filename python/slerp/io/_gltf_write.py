@@ -11,7 +11,10 @@ A document read from a glTF is written back from its own JSON and buffers:
   ``"step"`` → STEP, ``"cubicspline"`` → CUBICSPLINE with the [in-tangent, value,
   out-tangent] layout; other methods have no glTF form and are refused). Changed tracks with
   equal times share one input accessor; a track whose times did not change keeps its input
-  accessor. A sampler shared with another channel is copied, not changed.
+  accessor. A sampler shared with another channel is copied, not changed. The new data of a
+  buffer is pooled in two new buffer views, one for key times and one for outputs, each
+  accessor at a ``byteOffset`` aligned to 4 bytes (a multiple of every component size, as
+  the specification requires), instead of one view per accessor.
 * Accessors and buffer views that only the rewritten samplers used are dropped and their
   bytes removed from the buffer; their index slots are reused by the new accessors first, so
   the indices of everything else move as little as possible (references are renumbered in
@@ -652,7 +655,7 @@ def write(
     trimmed = _trim_views(j, view_candidates, set(vorph), buffers, compact)
     placed, remap = _place(views, vorph, [v for v, _, _ in plan.views], _map_view_refs, j)
     new_view_index: dict[int, tuple[Json, bytes, int, int | None]] = {
-        placed[-(k + 1)]: (*plan.views[k], None) for k in range(len(plan.views))
+        placed[-(k + 1)]: (vd, bytes(data), b, None) for k, (vd, data, b) in enumerate(plan.views)
     }
     for v, (tdata, tb, tres) in trimmed.items():
         new_view_index[remap[v]] = (views[remap[v]], tdata, tb, tres)

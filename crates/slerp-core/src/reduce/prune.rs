@@ -381,8 +381,11 @@ pub(super) fn prune(
 mod tests {
     use super::*;
 
+    /// A skeleton, its grid and a pose (rotations, translations, scales).
+    type Setup = (Skeleton, Vec<f64>, Vec<Quat>, Vec<[f64; 3]>, Vec<[f64; 3]>);
+
     /// A 4-joint skeleton (a root, a chain of two and a branch) and a moving pose.
-    fn setup(frames: usize) -> (Skeleton, Vec<f64>, Vec<Quat>, Vec<[f64; 3]>, Vec<[f64; 3]>) {
+    fn setup(frames: usize) -> Setup {
         let sk = Skeleton::new(
             vec!["a".into(), "b".into(), "c".into(), "d".into()],
             &[-1, 0, 1, 0],
