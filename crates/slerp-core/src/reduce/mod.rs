@@ -471,7 +471,18 @@ pub fn reduce(
             cm: &mut cm,
         };
         if prune(skeleton, times, &wm, &subs, settings, &mut work, cand) > 0 {
-            // the errors returned are those of a full FK of the final keys
+            // the errors returned are those of a full FK of the final keys, played again
+            for w in &work {
+                let got = play(w.path, times, &w.keys, &w.values);
+                for (f, g) in got.into_iter().enumerate() {
+                    let i = f * nj + w.joint;
+                    match w.path {
+                        0 => cand_r[i] = g,
+                        1 => cand_t[i] = v3(g),
+                        _ => cand_s[i] = v3(g),
+                    }
+                }
+            }
             forward_kinematics_into(
                 skeleton,
                 &cand_r,

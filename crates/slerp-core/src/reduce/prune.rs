@@ -542,10 +542,7 @@ mod tests {
             let mut e = vec![0.0; 4 * frames];
             shell_errors_into(&sk, pose, cand, 0.1, &mut e).unwrap();
             assert!(e.iter().all(|&v| v <= 0.005));
-            assert!(e
-                .iter()
-                .zip(&pruned.errors)
-                .all(|(a, b)| (a - b).abs() <= 1e-12));
+            assert_eq!(e, pruned.errors);
             // one thread or two: the same keys and values
             let one = keys(true, 1);
             for (a, b) in one.channels.iter().zip(&pruned.channels) {
