@@ -140,8 +140,9 @@ def test_cmu_glb_cubic(tmp_path, quantize):
     err = _error(orig, back, frames, unit=CMU_UNIT, unit_b=1.0)
     assert err.max() <= tol + 1e-9, err.max()
     # the library measures at the glTF's float32 key times, the test at the BVH's own (a
-    # float32 time is off by up to ~1e-7 relative: the curves move by that much there)
-    np.testing.assert_allclose(err.max(), r.clips[0].max_error, rtol=5e-5)
+    # float32 time is off by up to 6e-8 relative, ~1.4e-6 s at 01_01's 23 s; a vertex moving
+    # at up to ~3 m/s moves by ~4e-6 m in that time)
+    np.testing.assert_allclose(err.max(), r.clips[0].max_error, rtol=0, atol=5e-6)
     # between frames the file plays as written: the library's playback of the read-back clip
     # is the specification's Hermite (evaluated here), and the error there is reported
     mid = (frames[:-1] + frames[1:]) / 2

@@ -81,7 +81,7 @@ fn rows<'py>(py: Python<'py>, v: &[[f64; 4]], what: &str) -> PyResult<Bound<'py,
 /// `times`: (channels, errors (F·J,), rounds). `cubic`: channels may come back as glTF
 /// CUBICSPLINE (with tangents) where that keeps fewer keys within the bound.
 #[pyfunction]
-#[pyo3(signature = (names, parents, times, reference, roles, tolerances, shell, refit, quantize, start, max_rounds=24, levers=true, full_rounds=3, cubic=false))]
+#[pyo3(signature = (names, parents, times, reference, roles, tolerances, shell, refit, quantize, start, max_rounds=24, levers=true, full_rounds=3, cubic=false, prune=true))]
 #[allow(clippy::too_many_arguments, clippy::type_complexity)]
 fn reduce_clip<'py>(
     py: Python<'py>,
@@ -99,6 +99,7 @@ fn reduce_clip<'py>(
     levers: bool,
     full_rounds: usize,
     cubic: bool,
+    prune: bool,
 ) -> PyResult<(Vec<ChannelOut<'py>>, Bound<'py, PyArray1<f64>>, usize)> {
     let sk = skeleton(py, names, &parents)?;
     let t = flat(ro(&times), "times")?;
@@ -126,6 +127,7 @@ fn reduce_clip<'py>(
         levers,
         full_rounds,
         cubic,
+        prune,
     };
     let out = py
         .detach(|| reduce::reduce(&sk, t, p, &roles, &settings))

@@ -267,6 +267,7 @@ def reduce_clip(
     levers: bool = True,
     full_rounds: int = 3,
     cubic: bool = False,
+    prune: bool = True,
 ) -> tuple[
     list[
         tuple[

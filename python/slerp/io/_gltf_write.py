@@ -11,7 +11,10 @@ A document read from a glTF is written back from its own JSON and buffers:
   ``"step"`` → STEP, ``"cubicspline"`` → CUBICSPLINE with the [in-tangent, value,
   out-tangent] layout; other methods have no glTF form and are refused). Changed tracks with
   equal times share one input accessor; a track whose times did not change keeps its input
-  accessor. A sampler shared with another channel is copied, not changed.
+  accessor. A sampler shared with another channel is copied, not changed. The new data of a
+  buffer is pooled in two new buffer views, one for key times and one for outputs, each
+  accessor at a ``byteOffset`` aligned to 4 bytes (a multiple of every component size, as
+  the specification requires), instead of one view per accessor.
 * Accessors and buffer views that only the rewritten samplers used are dropped and their
   bytes removed from the buffer; their index slots are reused by the new accessors first, so
   the indices of everything else move as little as possible (references are renumbered in
@@ -288,15 +291,31 @@ def _safe_relative(uri: Any, base: Path | None = None) -> TypeGuard[str]:
 
 
 class _Plan:
-    """New accessors and buffer views, referred to by negative placeholders until placed."""
+    """New accessors and buffer views, referred to by negative placeholders until placed.
+
+    The new data of one buffer is pooled: one buffer view holds every new key-time array
+    (``kind`` "input") and one every new output array, each at a ``byteOffset`` aligned to 4
+    bytes (a multiple of every component size), instead of a buffer view per accessor."""
 
     def __init__(self) -> None:
         self.accessors: list[Json] = []
-        self.views: list[tuple[Json, bytes, int]] = []  # (view dict, data, buffer)
+        self.views: list[tuple[Json, bytearray, int]] = []  # (view dict, data, buffer)
+        self._pool: dict[tuple[int, str], int] = {}
 
-    def view(self, data: bytes, buffer: int) -> int:
-        self.views.append(({"buffer": buffer, "byteLength": len(data)}, data, buffer))
-        return -len(self.views)
+    def view(self, data: bytes, buffer: int, kind: str) -> Json:
+        """Place ``data`` in the pooled view of ``(buffer, kind)``: the accessor fields that
+        point at it (``bufferView`` placeholder and, past the start, ``byteOffset``)."""
+        key = (buffer, kind)
+        if key not in self._pool:
+            self.views.append(({"buffer": buffer, "byteLength": 0}, bytearray(), buffer))
+            self._pool[key] = len(self.views) - 1
+        k = self._pool[key]
+        vd, pool, _ = self.views[k]
+        off = _align(len(pool), 4)
+        pool.extend(b"\0" * (off - len(pool)))
+        pool.extend(data)
+        vd["byteLength"] = len(pool)
+        return {"bufferView": -(k + 1), "byteOffset": off} if off else {"bufferView": -(k + 1)}
 
     def accessor(self, acc: Json) -> int:
         self.accessors.append(acc)
@@ -402,10 +421,9 @@ def write(
         else:
             key = t32.tobytes()
             if key not in in_cache:
-                v = plan.view(key, buf)
                 in_cache[key] = plan.accessor(
                     {
-                        "bufferView": v,
+                        **plan.view(key, buf, "input"),
                         "componentType": 5126,
                         "count": int(t32.shape[0]),
                         "type": "SCALAR",
@@ -414,8 +432,7 @@ def write(
                     }
                 )
             s_in = in_cache[key]
-        v = plan.view(stored.tobytes(), buf)
-        acc: dict[str, Any] = {"bufferView": v, "componentType": ct}
+        acc: dict[str, Any] = {**plan.view(stored.tobytes(), buf, "output"), "componentType": ct}
         if norm:
             acc["normalized"] = True
         acc.update({"count": int(stored.shape[0]), "type": "VEC4"})
@@ -441,7 +458,7 @@ def write(
         if keep_input is None and key not in in_cache:
             in_cache[key] = plan.accessor(
                 {
-                    "bufferView": plan.view(key, buf),
+                    **plan.view(key, buf, "input"),
                     "componentType": 5126,
                     "count": int(t32.shape[0]),
                     "type": "SCALAR",
@@ -453,7 +470,7 @@ def write(
         s["input"] = in_cache[key] if keep_input is None else keep_input
         s["output"] = plan.accessor(
             {
-                "bufferView": plan.view(v32.tobytes(), buf),
+                **plan.view(v32.tobytes(), buf, "output"),
                 "componentType": 5126,
                 "count": int(v32.shape[0]),
                 "type": "VEC3",
@@ -638,7 +655,7 @@ def write(
     trimmed = _trim_views(j, view_candidates, set(vorph), buffers, compact)
     placed, remap = _place(views, vorph, [v for v, _, _ in plan.views], _map_view_refs, j)
     new_view_index: dict[int, tuple[Json, bytes, int, int | None]] = {
-        placed[-(k + 1)]: (*plan.views[k], None) for k in range(len(plan.views))
+        placed[-(k + 1)]: (vd, bytes(data), b, None) for k, (vd, data, b) in enumerate(plan.views)
     }
     for v, (tdata, tb, tres) in trimmed.items():
         new_view_index[remap[v]] = (views[remap[v]], tdata, tb, tres)

@@ -364,6 +364,7 @@ def simplify_clip(
     refit: bool = True,
     quantize: str | None = None,
     cubic: bool = False,
+    prune: bool = True,
 ) -> tuple[Clip, ClipSimplification]:
     """A copy of ``clip`` with fewer keys, within an object-space bound (see the module docs).
 
@@ -389,6 +390,9 @@ def simplify_clip(
     cubic : bool
         Write a channel as ``"cubicspline"`` (glTF CUBICSPLINE) where that keeps fewer keys
         within the bound (see the module docs: fewer keys, not always fewer bytes).
+    prune : bool
+        After the FK rounds, remove every key whose removal (with its two neighbours
+        refitted) keeps the channel's subtree within its tolerances (fewer keys).
 
     Returns
     -------
@@ -443,7 +447,15 @@ def simplify_clip(
             dense *= 2
             grid, check = _grids(clip, dense)
         new, rounds = _reduce(
-            clip, grid, roles, target / unit, d / unit, refit, quantize, cubic=cubic
+            clip,
+            grid,
+            roles,
+            target / unit,
+            d / unit,
+            refit,
+            quantize,
+            cubic=cubic,
+            prune=prune,
         )
         errors = measure_clip(clip, new, check, shell=d, metres_per_unit=unit)
         excess = errors.max(axis=0) - tols if errors.size else np.zeros(len(names))
@@ -495,6 +507,7 @@ def _reduce(
     quantize: str | None,
     *,
     cubic: bool = False,
+    prune: bool = True,
 ) -> tuple[Clip, int]:
     """One core reduction on ``grid`` (lengths in the clip's unit): the new clip, FK rounds."""
     sk = clip.skeleton
@@ -514,6 +527,7 @@ def _reduce(
             quantize,
             START,
             cubic=cubic,
+            prune=bool(prune),
         )
         for j, k, keys, values, tangents in chans:
             path = CHANNEL_PATHS[k]
@@ -595,6 +609,7 @@ def simplify_clips_to(
     quantize: str | None = None,
     refit: bool = True,
     cubic: bool = False,
+    prune: bool = True,
     format: str | None = None,
     in_place: bool = False,
     progress: Callable[[], None] | None = None,
@@ -678,6 +693,7 @@ def simplify_clips_to(
                 refit=refit,
                 quantize=quantize,
                 cubic=cubic,
+                prune=prune,
             )
             news.append(new)
             results.append(res)

@@ -24,7 +24,7 @@
 //!
 //! **The check** ([`cubic_pass`]): the cubic channel is played at every grid frame and halfway
 //! between frames into the candidate pose, and its joint's subtree measured frame by frame
-//! ([`frame_ratios`], [`subtree_ratio`]'s arithmetic) against the reference there (halfway:
+//! ([`frame_ratios`], [`pose_subtree`]'s arithmetic) against the reference there (halfway:
 //! the reference played linearly, what a BVH or LINEAR input plays; a continuous input has a
 //! dense grid, and the caller measures it densely again). Where the subtree is over — often
 //! where this channel's linear error offset its children's — the curve is drawn to the accepted
@@ -387,14 +387,6 @@ pub(super) fn play_cubic(path: usize, times: &[f64], c: &Cubic) -> Vec<[f64; 4]>
     out
 }
 
-/// The candidate pose the pass updates, with its world matrices.
-pub(super) struct Candidate<'a> {
-    pub(super) rotations: &'a mut [Quat],
-    pub(super) translations: &'a mut [[f64; 3]],
-    pub(super) scales: &'a mut [[f64; 3]],
-    pub(super) world: &'a mut [[f64; 16]],
-}
-
 impl Candidate<'_> {
     fn set(&mut self, nj: usize, j: usize, path: usize, v: &[[f64; 4]]) {
         for (f, g) in v.iter().enumerate() {
@@ -426,7 +418,7 @@ impl Candidate<'_> {
             .collect()
     }
 
-    /// The world matrices of the subtree `sub` from `scratch` ([`subtree_ratio`]'s, over all
+    /// The world matrices of the subtree `sub` from `scratch` ([`pose_subtree`]'s, over all
     /// frames).
     fn adopt(&mut self, sub: &[usize], nj: usize, scratch: &[[f64; 16]]) {
         let ns = sub.len();
@@ -447,9 +439,9 @@ impl Candidate<'_> {
 }
 
 /// Per frame of `cand`, the largest error/tolerance ratio over the joints of the subtree `sub`
-/// (parents first) against the reference's world matrices `wm`: [`subtree_ratio`] frame by
+/// (parents first) against the reference's world matrices `wm`: [`pose_subtree`] frame by
 /// frame in one sweep (the parent map computed once); `mats` gets the subtree's world
-/// matrices, frame major, as [`subtree_ratio`]'s scratch (for [`Candidate::adopt`]).
+/// matrices, frame major, as [`pose_subtree`]'s scratch (for [`Candidate::adopt`]).
 fn frame_ratios(
     skeleton: &Skeleton,
     sub: &[usize],
@@ -459,54 +451,26 @@ fn frame_ratios(
     mats: &mut Vec<[f64; 16]>,
 ) -> Vec<f64> {
     let nj = skeleton.len();
-    let parents = skeleton.parents();
     let ns = sub.len();
     let n = cand.rotations.len() / nj.max(1);
-    let local: Vec<Option<usize>> = sub
-        .iter()
-        .enumerate()
-        .map(|(i, &p)| {
-            let q = parents[p]?;
-            sub[..i].iter().position(|&x| x == q)
-        })
-        .collect();
+    let local = local_parents(skeleton, sub);
     mats.clear();
     mats.resize(n * ns, [0.0; 16]);
+    let pose = cand.pose();
     (0..n)
         .map(|f| {
-            let row = f * ns;
+            let row = &mut mats[f * ns..(f + 1) * ns];
             let mut worst: f64 = 0.0;
-            for (i, &p) in sub.iter().enumerate() {
-                let at = f * nj + p;
-                let parent = match (parents[p], local[i]) {
-                    (None, _) => None,
-                    (Some(_), Some(k)) => Some(mats[row + k]),
-                    (Some(q), None) => Some(cand.world[f * nj + q]),
-                };
-                let m = compose(
-                    parent.as_ref(),
-                    cand.rotations[at],
-                    cand.translations[at],
-                    cand.scales[at],
-                );
-                mats[row + i] = m;
-                let mut e: f64 = 0.0;
-                for k in 0..4 {
-                    e = e.max(dist(
-                        vertex(&wm[at], settings.shell, k),
-                        vertex(&m, settings.shell, k),
-                    ));
-                }
-                let t = settings.tolerances[p];
-                let r = if e == 0.0 {
-                    0.0
-                } else if t > 0.0 {
-                    e / t
-                } else {
-                    f64::INFINITY
-                };
-                worst = worst.max(r);
-            }
+            pose_subtree(skeleton, sub, &local, f, pose, cand.world, row, |i, m| {
+                let p = sub[i];
+                worst = worst.max(ratio(
+                    &wm[f * nj + p],
+                    m,
+                    settings.shell,
+                    settings.tolerances[p],
+                ));
+                true
+            });
             worst
         })
         .collect()
@@ -791,6 +755,7 @@ mod tests {
             levers: true,
             full_rounds: FULL_ROUNDS,
             cubic: false,
+            prune: true,
         };
         let lin = reduce(&sk, &times, pose, &roles, &settings).unwrap();
         assert!(lin.channels.iter().all(|c| c.tangents.is_none()));
@@ -911,6 +876,7 @@ mod tests {
             levers: true,
             full_rounds: FULL_ROUNDS,
             cubic: true,
+            prune: true,
         };
         let subs = subtrees(&sk);
         let (mut t2, mut s2) = (t.clone(), s.clone());

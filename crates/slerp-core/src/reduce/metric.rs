@@ -272,7 +272,6 @@ pub(super) fn base_budgets(
 
 /// World matrix (row-major 4×4) of a joint from its parent's world matrix (`None`: a root)
 /// and its local rotation, translation and scale: `M = M_p · [R(q) diag(s) | t]`.
-#[allow(dead_code)] // for the passes after the rounds (prune, cubic)
 #[inline]
 pub(super) fn compose(parent: Option<&[f64; 16]>, q: Quat, t: [f64; 3], s: [f64; 3]) -> [f64; 16] {
     let r = crate::matrix::as_matrix(q);
@@ -311,9 +310,82 @@ pub(super) fn compose(parent: Option<&[f64; 16]>, q: Quat, t: [f64; 3], s: [f64;
 }
 
 /// Safety margin of a local check against the tolerance (the full FK pass and the file's
-/// float32 may differ from [`subtree_ratio`]'s arithmetic in the last bits).
-#[allow(dead_code)] // for the passes after the rounds (prune, cubic)
+/// float32 may differ from [`pose_subtree`]'s arithmetic in the last bits).
 pub(super) const LOCAL_MARGIN: f64 = 1.0 - 1e-9;
+
+/// Per member of a subtree (`sub`, parents before children, its root first), its parent's
+/// place in `sub` (`None`: the subtree's root, whose parent's matrices come from outside).
+pub(super) fn local_parents(skeleton: &Skeleton, sub: &[usize]) -> Vec<Option<usize>> {
+    let parents = skeleton.parents();
+    sub.iter()
+        .enumerate()
+        .map(|(i, &p)| {
+            if i == 0 {
+                return None;
+            }
+            let q = parents[p]?;
+            sub[..i].iter().position(|&x| x == q)
+        })
+        .collect()
+}
+
+/// The error/tolerance ratio of one joint-sample: the largest distance between the four
+/// vertices of world matrix `m` and the reference's `r`, over `tol` (0 when equal; infinity
+/// for a tolerance of 0 with any error).
+#[inline]
+pub(super) fn ratio(r: &[f64; 16], m: &[f64; 16], shell: f64, tol: f64) -> f64 {
+    let mut e: f64 = 0.0;
+    for k in 0..4 {
+        e = e.max(dist(vertex(r, shell, k), vertex(m, shell, k)));
+    }
+    if e == 0.0 {
+        0.0
+    } else if tol > 0.0 {
+        e / tol
+    } else {
+        f64::INFINITY
+    }
+}
+
+/// The world matrices of the subtree `sub` (`local`: [`local_parents`]) at frame `f` of the
+/// candidate pose `cand` (`F·J`, frame major) into `row` (`sub.len()`): parents inside the
+/// subtree from `row`, the root's parent from `world` (the candidate's world matrices).
+/// `visit(i, m)` sees each member's matrix as it is made, parents first; it returns false to
+/// stop (the rest of `row` is then left as it was), and so does this function.
+#[allow(clippy::too_many_arguments)]
+#[inline]
+pub(super) fn pose_subtree(
+    skeleton: &Skeleton,
+    sub: &[usize],
+    local: &[Option<usize>],
+    f: usize,
+    cand: PoseRef<'_>,
+    world: &[[f64; 16]],
+    row: &mut [[f64; 16]],
+    mut visit: impl FnMut(usize, &[f64; 16]) -> bool,
+) -> bool {
+    let nj = skeleton.len();
+    let parents = skeleton.parents();
+    for (i, &p) in sub.iter().enumerate() {
+        let at = f * nj + p;
+        let parent = match (parents[p], local[i]) {
+            (None, _) => None,
+            (Some(_), Some(k)) => Some(row[k]),
+            (Some(q), None) => Some(world[f * nj + q]),
+        };
+        let m = compose(
+            parent.as_ref(),
+            cand.rotations[at],
+            cand.translations[at],
+            cand.scales[at],
+        );
+        row[i] = m;
+        if !visit(i, &m) {
+            return false;
+        }
+    }
+    true
+}
 
 /// The largest error/tolerance ratio over the joints of `j`'s subtree (`sub` = `subs[j]`,
 /// parents before children, `j` first) at the frames `f0..f1` of the candidate pose `cand`
@@ -321,8 +393,10 @@ pub(super) const LOCAL_MARGIN: f64 = 1.0 - 1e-9;
 /// candidate's current world matrices, of which only `j`'s parent is read. `scratch` (any
 /// length) is reused; on return it holds the subtree's new world matrices, frame major
 /// (`(f − f0)·sub.len() + i` for `sub[i]`), for the caller to copy into `cm` if it accepts the
-/// change. A joint of tolerance 0 with any error gives infinity.
-#[allow(dead_code)] // for the passes after the rounds (prune, cubic)
+/// change. A joint of tolerance 0 with any error gives infinity. The plain form of the
+/// sweeps the passes run (prune's early-exit check, cubic's per-frame ratios), which the tests
+/// compare with it and with the full FK.
+#[cfg(test)]
 #[allow(clippy::too_many_arguments)]
 pub(super) fn subtree_ratio(
     skeleton: &Skeleton,
@@ -335,56 +409,23 @@ pub(super) fn subtree_ratio(
     scratch: &mut Vec<[f64; 16]>,
 ) -> f64 {
     let nj = skeleton.len();
-    let parents = skeleton.parents();
     let ns = sub.len();
+    let local = local_parents(skeleton, sub);
     scratch.clear();
     scratch.resize((f1 - f0) * ns, [0.0; 16]);
-    // per member, its parent's place in `sub` (None: outside the subtree, or a root)
-    let local: Vec<Option<usize>> = sub
-        .iter()
-        .enumerate()
-        .map(|(i, &p)| {
-            let q = parents[p]?;
-            if i == 0 {
-                return None;
-            }
-            sub[..i].iter().position(|&x| x == q)
-        })
-        .collect();
     let mut worst: f64 = 0.0;
     for f in f0..f1 {
-        let row = (f - f0) * ns;
-        for (i, &p) in sub.iter().enumerate() {
-            let at = f * nj + p;
-            let parent = match (parents[p], local[i]) {
-                (None, _) => None,
-                (Some(_), Some(k)) => Some(scratch[row + k]),
-                (Some(q), None) => Some(cm[f * nj + q]),
-            };
-            let m = compose(
-                parent.as_ref(),
-                cand.rotations[at],
-                cand.translations[at],
-                cand.scales[at],
-            );
-            scratch[row + i] = m;
-            let mut e: f64 = 0.0;
-            for k in 0..4 {
-                e = e.max(dist(
-                    vertex(&wm[at], settings.shell, k),
-                    vertex(&m, settings.shell, k),
-                ));
-            }
-            let t = settings.tolerances[p];
-            let r = if e == 0.0 {
-                0.0
-            } else if t > 0.0 {
-                e / t
-            } else {
-                f64::INFINITY
-            };
-            worst = worst.max(r);
-        }
+        let row = &mut scratch[(f - f0) * ns..(f - f0 + 1) * ns];
+        pose_subtree(skeleton, sub, &local, f, cand, cm, row, |i, m| {
+            let p = sub[i];
+            worst = worst.max(ratio(
+                &wm[f * nj + p],
+                m,
+                settings.shell,
+                settings.tolerances[p],
+            ));
+            true
+        });
     }
     worst
 }
@@ -442,6 +483,7 @@ mod tests {
             levers: true,
             full_rounds: FULL_ROUNDS,
             cubic: false,
+            prune: true,
         };
         let subs = subtrees(&sk);
         let mut scratch = Vec::new();

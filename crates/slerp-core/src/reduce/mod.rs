@@ -52,6 +52,7 @@
 mod cubic;
 mod fit;
 mod metric;
+mod prune;
 mod repair;
 mod segment;
 
@@ -67,6 +68,7 @@ pub use cubic::{Tangents, CUBIC_TRIES};
 use fit::*;
 pub use metric::shell_errors_into;
 use metric::*;
+use prune::*;
 use repair::*;
 use segment::*;
 
@@ -193,6 +195,18 @@ pub struct Settings {
     /// within the same bound (see `cubic.rs`). Opt-in: a cubic key stores three values (in-
     /// tangent, value, out-tangent), so fewer keys may still mean more bytes.
     pub cubic: bool,
+    /// After the rounds converge (no joint over), remove the keys whose removal keeps every
+    /// joint of the channel's subtree within its tolerance ([`prune`](prune::prune)).
+    pub prune: bool,
+}
+
+/// The candidate pose that the passes after the rounds update (prune, cubic), with its world
+/// matrices (`F·J`, frame major).
+pub(super) struct Candidate<'a> {
+    pub(super) rotations: &'a mut [Quat],
+    pub(super) translations: &'a mut [[f64; 3]],
+    pub(super) scales: &'a mut [[f64; 3]],
+    pub(super) world: &'a mut [[f64; 16]],
 }
 
 /// A channel's samples on the grid and its base budget per frame.
@@ -353,6 +367,7 @@ pub fn reduce(
     let mut wr = vec![[0.0; 4]; n];
     let mut wp = vec![[0.0; 3]; n];
     let max_rounds = settings.max_rounds;
+    let mut converged = false;
     for round in 0.. {
         rounds = round + 1;
         let (do_refit, quant) = (settings.refit, settings.quantize);
@@ -407,6 +422,7 @@ pub fn reduce(
             })
             .collect();
         if over.is_empty() {
+            converged = true;
             break;
         }
         if round >= max_rounds {
@@ -465,19 +481,36 @@ pub fn reduce(
             }
         }
     }
-    // CUBICSPLINE where it keeps fewer keys (after the other passes on the linear keys)
-    let mut tangents: Vec<Option<Tangents>> = (0..work.len()).map(|_| None).collect();
-    if settings.cubic {
-        let mut cand = cubic::Candidate {
+    // the passes after the rounds change the candidate; a full FK of it gives the errors
+    // returned (and the world matrices the next pass starts from)
+    let mut changed = false;
+    if settings.prune && converged {
+        let cand = Candidate {
             rotations: &mut cand_r,
             translations: &mut cand_t,
             scales: &mut cand_s,
             world: &mut cm,
         };
-        tangents = cubic::cubic_pass(
-            skeleton, times, reference, &mut work, &mut cand, &wm, settings, &subs,
-        )?;
-        if tangents.iter().any(Option::is_some) {
+        if prune(skeleton, times, &wm, &subs, settings, &mut work, cand) > 0 {
+            // the final keys played again (linear: the cubic pass comes after)
+            for w in &work {
+                let got = play(w.path, times, &w.keys, &w.values);
+                for (f, g) in got.into_iter().enumerate() {
+                    let i = f * nj + w.joint;
+                    match w.path {
+                        0 => cand_r[i] = g,
+                        1 => cand_t[i] = v3(g),
+                        _ => cand_s[i] = v3(g),
+                    }
+                }
+            }
+            changed = true;
+        }
+    }
+    // CUBICSPLINE where it keeps fewer keys (after the other passes on the linear keys)
+    let mut tangents: Vec<Option<Tangents>> = (0..work.len()).map(|_| None).collect();
+    if settings.cubic {
+        if changed {
             forward_kinematics_into(
                 skeleton,
                 &cand_r,
@@ -487,8 +520,29 @@ pub fn reduce(
                 &mut wp,
                 Some(&mut cm),
             )?;
-            errors_from(&wm, &cm, settings.shell, &mut errors);
         }
+        let mut cand = Candidate {
+            rotations: &mut cand_r,
+            translations: &mut cand_t,
+            scales: &mut cand_s,
+            world: &mut cm,
+        };
+        tangents = cubic::cubic_pass(
+            skeleton, times, reference, &mut work, &mut cand, &wm, settings, &subs,
+        )?;
+        changed |= tangents.iter().any(Option::is_some);
+    }
+    if changed {
+        forward_kinematics_into(
+            skeleton,
+            &cand_r,
+            &cand_t,
+            &cand_s,
+            &mut wr,
+            &mut wp,
+            Some(&mut cm),
+        )?;
+        errors_from(&wm, &cm, settings.shell, &mut errors);
     }
     Ok(Reduced {
         channels: work
@@ -571,6 +625,7 @@ mod tests {
                 levers: true,
                 full_rounds,
                 cubic: false,
+                prune: true,
             };
             let out = reduce(&sk, &times, pose, &roles, &settings).unwrap();
             assert!(out.errors.iter().all(|&e| e <= 0.01));

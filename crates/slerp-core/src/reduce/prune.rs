@@ -1,0 +1,509 @@
+//! Key removal after the FK rounds: the greedy selection leaves slack (most frames are well
+//! under their tolerance), so interior keys are tried one by one and dropped where the FK of
+//! the channel's subtree over the merged segment stays within every tolerance.
+//!
+//! For each reduced channel (roots first, then joint order; rotation, translation, scale) and
+//! each interior key, from the left: the key is removed and the channel played between its two
+//! neighbours; if the subtree's error ratio over the frames between them (the arithmetic of
+//! [`pose_subtree`], stopping at the first vertex over) is at most [`LOCAL_MARGIN`], the
+//! removal is kept. Otherwise the two neighbours' values are refitted to the samples of the
+//! frames they span (weighted least squares, the outer keys fixed; a Gauss–Newton step in the
+//! tangent space for rotations, then quantised as the file stores them) and the wider range is
+//! checked the same way (unless the plain removal was over by more than [`REFIT_WITHIN`]
+//! times). An accepted change updates the candidate pose and its world matrices
+//! (`cm`) over the subtree and frames it touched, so later checks build on it. Passes repeat
+//! while keys go (at most [`PRUNE_PASSES`]). Channels are taken in joint order (roots first: on CMU 01_01
+//! that keeps slightly fewer keys than leaves first, and the refit about 18% fewer than
+//! plain removal alone). Sequential, so the result does not depend on the
+//! thread count.
+
+use super::*;
+
+/// Passes over all channels (the second finds about a tenth of the first's keys, a third
+/// hardly any).
+pub const PRUNE_PASSES: usize = 2;
+/// A plain removal found this far over (the ratio at the first vertex over) is not tried
+/// again with its neighbours refitted: a local refit hardly ever makes up for so much.
+const REFIT_WITHIN: f64 = 2.0;
+
+impl Candidate<'_> {
+    fn value_at(&self, path: usize, i: usize) -> [f64; 4] {
+        match path {
+            0 => self.rotations[i],
+            1 => {
+                let t = self.translations[i];
+                [t[0], t[1], t[2], 0.0]
+            }
+            _ => {
+                let s = self.scales[i];
+                [s[0], s[1], s[2], 0.0]
+            }
+        }
+    }
+
+    fn set_at(&mut self, path: usize, i: usize, v: [f64; 4]) {
+        match path {
+            0 => self.rotations[i] = v,
+            1 => self.translations[i] = v3(v),
+            _ => self.scales[i] = v3(v),
+        }
+    }
+}
+
+/// Per-frame weights of a channel's fits: the squared longest lever arm of a rotation with
+/// levers (its error moves that vertex by `|E − I|` times the arm, in tolerances), else the
+/// inverse squared base budget.
+fn weights(w: &Work) -> Vec<f64> {
+    match &w.levers {
+        Some(l) => l
+            .iter()
+            .map(|o| {
+                o.iter()
+                    .map(|v| v[0] * v[0] + v[1] * v[1] + v[2] * v[2])
+                    .fold(0.0, f64::max)
+                    .max(1e-300)
+            })
+            .collect(),
+        None => w.base.iter().map(|&b| 1.0 / b.max(1e-12).powi(2)).collect(),
+    }
+}
+
+/// The residual of the channel's value `g` against the sample `x`: a tangent vector
+/// (`log(g⁻¹ x)`, body frame) for a rotation, the difference for a vector.
+fn residual(path: usize, g: [f64; 4], x: [f64; 4]) -> [f64; 3] {
+    if path == 0 {
+        let mut d = quat::mul(quat::conj(g), x);
+        if d[3] < 0.0 {
+            d = quat::neg(d);
+        }
+        let l = quat::log(d);
+        [l[0], l[1], l[2]]
+    } else {
+        [x[0] - g[0], x[1] - g[1], x[2] - g[2]]
+    }
+}
+
+fn nudge(path: usize, v: [f64; 4], d: [f64; 3], quant: Quantize) -> [f64; 4] {
+    if path == 0 {
+        quant.apply(quat::normalize(quat::mul(
+            v,
+            quat::exp([d[0], d[1], d[2], 0.0]),
+        )))
+    } else {
+        [v[0] + d[0], v[1] + d[1], v[2] + d[2], 0.0]
+    }
+}
+
+/// The value at frame `f` of keys `k` / values `v` (`k[0] ≤ f ≤ k[last]`), and the hat
+/// weights of the segment's two keys: (segment index, weight of its start, weight of its end).
+fn at(path: usize, times: &[f64], k: &[usize], v: &[[f64; 4]], f: usize) -> ([f64; 4], usize, f64) {
+    let s = k.partition_point(|&x| x <= f).clamp(1, k.len() - 1) - 1;
+    let (a, c) = (k[s], k[s + 1]);
+    let u = ((times[f] - times[a]) / (times[c] - times[a])).clamp(0.0, 1.0);
+    (interp_at(path, v[s], v[s + 1], u), s, u)
+}
+
+/// Refit the values `v[free.0]` and `v[free.1]` (two neighbouring keys of the window `k` /
+/// `v`; the window's other keys stay fixed) to the samples `x` over `k[0]..=k[last]`: one
+/// Gauss–Newton step of weighted least squares (weights `wt` per frame) on the hat-function
+/// model, in the tangent space for a rotation (then stored as `quant` stores it).
+#[allow(clippy::too_many_arguments)]
+fn refit_pair(
+    path: usize,
+    times: &[f64],
+    x: &[[f64; 4]],
+    wt: &[f64],
+    k: &[usize],
+    v: &mut [[f64; 4]],
+    free: (usize, usize),
+    quant: Quantize,
+) {
+    // the normal equations of the deltas of v[free.0], v[free.1]
+    let (mut a11, mut a12, mut a22) = (0.0, 0.0, 0.0);
+    let (mut b1, mut b2) = ([0.0; 3], [0.0; 3]);
+    for f in k[0]..=k[k.len() - 1] {
+        let (g, s, u) = at(path, times, k, v, f);
+        let r = residual(path, g, x[f]);
+        let phi = |i: usize| -> f64 {
+            if i == s {
+                1.0 - u
+            } else if i == s + 1 {
+                u
+            } else {
+                0.0
+            }
+        };
+        let (p, q) = (phi(free.0), phi(free.1));
+        let w = wt[f];
+        a11 += w * p * p;
+        a12 += w * p * q;
+        a22 += w * q * q;
+        for m in 0..3 {
+            b1[m] += w * p * r[m];
+            b2[m] += w * q * r[m];
+        }
+    }
+    let det = a11 * a22 - a12 * a12;
+    if !(det > 1e-12 * a11 * a22 && det.is_finite()) {
+        return;
+    }
+    let d1: [f64; 3] = std::array::from_fn(|m| (a22 * b1[m] - a12 * b2[m]) / det);
+    let d2: [f64; 3] = std::array::from_fn(|m| (a11 * b2[m] - a12 * b1[m]) / det);
+    v[free.0] = nudge(path, v[free.0], d1, quant);
+    v[free.1] = nudge(path, v[free.1], d2, quant);
+}
+
+/// 0 when every joint of `sub` stays within [`LOCAL_MARGIN`] of its tolerance at the frames
+/// `f0..f1`, else the error/tolerance ratio of the first vertex found over:
+/// [`pose_subtree`]'s arithmetic (the same [`compose`] and vertices; the test checks they
+/// agree), the frames taken from `first` outwards (where a removal changes most), stopping
+/// at the first vertex over. On 0, `scratch` holds the subtree's new world matrices as
+/// `subtree_ratio` leaves them (its first `(f1 − f0)·sub.len()` entries).
+#[allow(clippy::too_many_arguments)]
+fn subtree_within(
+    skeleton: &Skeleton,
+    sub: &[usize],
+    local: &[Option<usize>],
+    (f0, f1): (usize, usize),
+    first: usize,
+    cand: PoseRef<'_>,
+    cm: &[[f64; 16]],
+    wm: &[[f64; 16]],
+    settings: &Settings,
+    scratch: &mut Vec<[f64; 16]>,
+) -> f64 {
+    let nj = skeleton.len();
+    let ns = sub.len();
+    // every entry read is written first (parents before children, frame by frame): grow it
+    // without clearing (zeroing it at every try cost a third of the pass)
+    let need = (f1 - f0) * ns;
+    if scratch.len() < need {
+        scratch.resize(need, [0.0; 16]);
+    }
+    // from `first` outwards
+    let mut order: Vec<usize> = (f0..f1).collect();
+    order.sort_by_key(|&f| (f.abs_diff(first), f));
+    for f in order {
+        let row = &mut scratch[(f - f0) * ns..(f - f0 + 1) * ns];
+        let mut over = 0.0;
+        let within = pose_subtree(skeleton, sub, local, f, cand, cm, row, |i, m| {
+            let p = sub[i];
+            let r = ratio(&wm[f * nj + p], m, settings.shell, settings.tolerances[p]);
+            if r > LOCAL_MARGIN {
+                over = r / LOCAL_MARGIN;
+            }
+            over == 0.0
+        });
+        if !within {
+            return over;
+        }
+    }
+    0.0
+}
+
+/// Remove keys of the reduced channels while the candidate stays within every tolerance (see
+/// the module docs). `cand.world` must hold the world matrices of the candidate; on return the
+/// candidate and `cm` are those of the pruned keys. Returns the keys removed.
+pub(super) fn prune(
+    skeleton: &Skeleton,
+    times: &[f64],
+    wm: &[[f64; 16]],
+    subs: &[Vec<usize>],
+    settings: &Settings,
+    work: &mut [Work],
+    mut cand: Candidate<'_>,
+) -> usize {
+    let nj = skeleton.len();
+    let quant = settings.quantize;
+    let weights: Vec<Vec<f64>> = work.iter().map(weights).collect();
+    let mut scratch = Vec::new();
+    let mut saved: Vec<[f64; 4]> = Vec::new();
+    let mut removed = 0;
+    for _ in 0..PRUNE_PASSES {
+        let mut gone = 0;
+        // roots first (the channels are in joint order, parents before children)
+        for (wi, w) in work.iter_mut().enumerate() {
+            let (j, path) = (w.joint, w.path);
+            let sub = &subs[j];
+            if sub.iter().any(|&p| settings.tolerances[p] <= 0.0) {
+                // a tolerance of 0 asks for the samples exactly: nothing to prune above it
+                continue;
+            }
+            let local = local_parents(skeleton, sub);
+            let mut s = 1;
+            while s + 1 < w.keys.len() {
+                // the plain removal, then with the two neighbours refitted
+                let mut accepted = false;
+                for refit in [false, true] {
+                    let last = w.keys.len() - 1;
+                    let (lo_k, hi_k) = if refit {
+                        (s.saturating_sub(2), (s + 2).min(last))
+                    } else {
+                        (s - 1, s + 1)
+                    };
+                    let mut k: Vec<usize> = w.keys[lo_k..=hi_k].to_vec();
+                    let mut v: Vec<[f64; 4]> = w.values[lo_k..=hi_k].to_vec();
+                    k.remove(s - lo_k);
+                    v.remove(s - lo_k);
+                    let (ia, ib) = (s - 1 - lo_k, s - lo_k);
+                    if refit {
+                        refit_pair(
+                            path,
+                            times,
+                            &w.samples,
+                            &weights[wi],
+                            &k,
+                            &mut v,
+                            (ia, ib),
+                            quant,
+                        );
+                    }
+                    if path == 0 && quat::dot(v[ia], v[ib]) < 0.0 {
+                        continue;
+                    }
+                    // the frames whose value changes: between the outer keys, and an outer
+                    // key itself where it is a refitted end of the channel
+                    let f0 = if refit && lo_k == s - 1 {
+                        k[0]
+                    } else {
+                        k[0] + 1
+                    };
+                    let kl = k[k.len() - 1];
+                    let f1 = if refit && hi_k == s + 1 { kl + 1 } else { kl };
+                    if f1 <= f0 {
+                        continue;
+                    }
+                    saved.clear();
+                    for f in f0..f1 {
+                        let i = f * nj + j;
+                        saved.push(cand.value_at(path, i));
+                        cand.set_at(path, i, at(path, times, &k, &v, f).0);
+                    }
+                    let over = {
+                        let pose = PoseRef {
+                            rotations: cand.rotations,
+                            translations: cand.translations,
+                            scales: cand.scales,
+                        };
+                        subtree_within(
+                            skeleton,
+                            sub,
+                            &local,
+                            (f0, f1),
+                            w.keys[s],
+                            pose,
+                            cand.world,
+                            wm,
+                            settings,
+                            &mut scratch,
+                        )
+                    };
+                    if over == 0.0 {
+                        let ns = sub.len();
+                        for f in f0..f1 {
+                            for (m, &p) in sub.iter().enumerate() {
+                                cand.world[f * nj + p] = scratch[(f - f0) * ns + m];
+                            }
+                        }
+                        w.keys.splice(lo_k..=hi_k, k);
+                        w.values.splice(lo_k..=hi_k, v);
+                        accepted = true;
+                        break;
+                    }
+                    for (f, old) in (f0..f1).zip(&saved) {
+                        cand.set_at(path, f * nj + j, *old);
+                    }
+                    if over > REFIT_WITHIN {
+                        break;
+                    }
+                }
+                if accepted {
+                    gone += 1;
+                } else {
+                    s += 1;
+                }
+            }
+        }
+        removed += gone;
+        if gone == 0 {
+            break;
+        }
+    }
+    removed
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A skeleton, its grid and a pose (rotations, translations, scales).
+    type Setup = (Skeleton, Vec<f64>, Vec<Quat>, Vec<[f64; 3]>, Vec<[f64; 3]>);
+
+    /// A 4-joint skeleton (a root, a chain of two and a branch) and a moving pose.
+    fn setup(frames: usize) -> Setup {
+        let sk = Skeleton::new(
+            vec!["a".into(), "b".into(), "c".into(), "d".into()],
+            &[-1, 0, 1, 0],
+            None,
+            None,
+            None,
+        )
+        .unwrap();
+        let times: Vec<f64> = (0..frames).map(|f| f as f64 / 60.0).collect();
+        let (mut r, mut t, mut s) = (Vec::new(), Vec::new(), Vec::new());
+        for &x in &times {
+            for j in 0..4 {
+                let a = (x * (1.0 + 0.7 * j as f64)).sin() * 0.9;
+                let b = (x * 2.3 + j as f64).cos() * 0.4;
+                r.push(quat::normalize([
+                    (b / 2.0).sin(),
+                    0.0,
+                    (a / 2.0).sin(),
+                    1.0,
+                ]));
+                t.push(match j {
+                    0 => [x, 0.1 * (3.0 * x).sin(), 0.0],
+                    3 => [0.0, 0.8, 0.0],
+                    _ => [1.0, 0.0, 0.0],
+                });
+                s.push([1.0; 3]);
+            }
+        }
+        (sk, times, r, t, s)
+    }
+
+    fn settings(tol: f64, quantize: Quantize, prune: bool) -> Settings {
+        Settings {
+            shell: 0.1,
+            tolerances: vec![tol; 4],
+            refit: true,
+            quantize,
+            start: 1.0,
+            max_rounds: MAX_ROUNDS,
+            levers: true,
+            full_rounds: FULL_ROUNDS,
+            cubic: false,
+            prune,
+        }
+    }
+
+    #[test]
+    fn the_early_exit_check_agrees_with_subtree_ratio() {
+        let (sk, _, r, t, s) = setup(12);
+        let reference = PoseRef {
+            rotations: &r,
+            translations: &t,
+            scales: &s,
+        };
+        let wm = world(&sk, reference).unwrap();
+        let mut r2 = r.clone();
+        for f in 0..12 {
+            r2[f * 4 + 1] =
+                quat::normalize(quat::mul(r[f * 4 + 1], [0.01 * f as f64, 0.0, 0.0, 1.0]));
+        }
+        let cand = PoseRef {
+            rotations: &r2,
+            translations: &t,
+            scales: &s,
+        };
+        let cm = world(&sk, cand).unwrap();
+        let subs = subtrees(&sk);
+        let local = local_parents(&sk, &subs[1]);
+        let (mut a, mut b) = (Vec::new(), Vec::new());
+        let ratio = subtree_ratio(
+            &sk,
+            &subs[1],
+            (2, 9),
+            cand,
+            &cm,
+            &wm,
+            &settings(0.01, Quantize::None, true),
+            &mut a,
+        );
+        assert!(ratio > 0.0);
+        // tolerances just above and just below the largest error
+        for (scale, within) in [(1.001, true), (0.999, false)] {
+            let st = settings(0.01 * ratio * scale, Quantize::None, true);
+            let got = subtree_within(
+                &sk,
+                &subs[1],
+                &local,
+                (2, 9),
+                5,
+                cand,
+                &cm,
+                &wm,
+                &st,
+                &mut b,
+            );
+            assert_eq!(got == 0.0, within, "{got} at {scale}");
+        }
+        // on success the scratch holds the same world matrices as subtree_ratio's
+        assert!(a.iter().zip(&b).all(|(x, y)| x == y));
+    }
+
+    #[test]
+    fn prune_keeps_fewer_keys_within_the_bound_whatever_the_threads() {
+        let frames = 240;
+        let (sk, times, r, t, s) = setup(frames);
+        let pose = PoseRef {
+            rotations: &r,
+            translations: &t,
+            scales: &s,
+        };
+        let roles = [
+            [Role::Reduce, Role::Reduce, Role::Rest],
+            [Role::Reduce, Role::Rest, Role::Rest],
+            [Role::Reduce, Role::Rest, Role::Rest],
+            [Role::Reduce, Role::Rest, Role::Rest],
+        ];
+        for quantize in [Quantize::None, Quantize::Bits(16)] {
+            let keys = |p: bool, threads: usize| {
+                let st = settings(0.005, quantize, p);
+                let pool = rayon::ThreadPoolBuilder::new()
+                    .num_threads(threads)
+                    .build()
+                    .unwrap();
+                pool.install(|| reduce(&sk, &times, pose, &roles, &st).unwrap())
+            };
+            let (plain, pruned) = (keys(false, 2), keys(true, 2));
+            let count = |o: &Reduced| o.channels.iter().map(|c| c.keys.len()).sum::<usize>();
+            assert!(
+                count(&pruned) < count(&plain),
+                "{} vs {}",
+                count(&pruned),
+                count(&plain)
+            );
+            // the errors returned are the full FK's of the final keys, measured again here
+            let (mut cr, mut ct) = (r.clone(), t.clone());
+            for c in &pruned.channels {
+                for (f, g) in play(c.path, &times, &c.keys, &c.values)
+                    .into_iter()
+                    .enumerate()
+                {
+                    match c.path {
+                        0 => cr[f * 4 + c.joint] = g,
+                        _ => ct[f * 4 + c.joint] = v3(g),
+                    }
+                }
+                if c.path == 0 {
+                    assert!(c.values.iter().all(|v| quantize.apply(*v) == *v));
+                }
+            }
+            let cand = PoseRef {
+                rotations: &cr,
+                translations: &ct,
+                scales: &s,
+            };
+            let mut e = vec![0.0; 4 * frames];
+            shell_errors_into(&sk, pose, cand, 0.1, &mut e).unwrap();
+            assert!(e.iter().all(|&v| v <= 0.005));
+            assert_eq!(e, pruned.errors);
+            // one thread or two: the same keys and values
+            let one = keys(true, 1);
+            for (a, b) in one.channels.iter().zip(&pruned.channels) {
+                assert_eq!((&a.keys, &a.values), (&b.keys, &b.values));
+            }
+        }
+    }
+}
