@@ -176,9 +176,10 @@ pub(super) fn fit_end(
         let steps = 1;
         for _ in 0..steps {
             let (mut num, mut den) = ([0.0; 3], 0.0);
+            let seg = Seg::new(path, va, vc);
             for f in a + 1..=c {
                 let u = (times[f] - times[a]) / span;
-                let g = interp_at(path, va, vc, u);
+                let g = seg.at(u);
                 let r = if path == 0 {
                     let mut d = quat::mul(quat::conj(g), x[f]);
                     if d[3] < 0.0 {
@@ -207,9 +208,10 @@ pub(super) fn fit_end(
     if path == 0 {
         vc = quant.apply(vc);
     }
-    let ok = (a + 1..=c).all(|f| {
+    let seg = Seg::new(path, va, vc);
+    let ok = (a + 1..=c).rev().all(|f| {
         let u = (times[f] - times[a]) / span;
-        local_error(path, lev, f, interp_at(path, va, vc, u), x[f]) <= budget[f]
+        within(path, lev, f, seg.at(u), x[f], budget[f])
     });
     (vc, ok)
 }

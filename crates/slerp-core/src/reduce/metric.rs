@@ -142,7 +142,9 @@ pub(super) fn inverse3(a: &[f64; 9]) -> Option<[f64; 9]> {
 /// joint's position and shell vertices), `σ · A⁻¹ (v − x_j) / tol` with `A` the parent's world
 /// linear part (identity for a root) and `σ` its largest axis scale, so that a local rotation
 /// error `E` moves that vertex by at most `tol · |(E − I) w|`; the longest [`LEVERS`] (and
-/// those at least half as long as the longest). `None` when a parent's transform is singular.
+/// those at least half as long as the longest), longest first. `None` when a parent's
+/// transform is singular.
+#[allow(dead_code)] // the reduction computes every channel's at once (`rotation_levers_of`)
 pub(super) fn rotation_levers(
     skeleton: &Skeleton,
     frames: usize,
@@ -151,51 +153,115 @@ pub(super) fn rotation_levers(
     subs: &[Vec<usize>],
     j: usize,
 ) -> Levers {
-    let nj = skeleton.len();
-    let shell = settings.shell;
-    let mut out = Vec::with_capacity(frames);
-    for f in 0..frames {
-        let base = f * nj;
-        let (inv, sigma) = match skeleton.parents()[j] {
-            None => ([1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0], 1.0),
-            Some(p) => {
-                let m = &wm[base + p];
-                let a = [m[0], m[1], m[2], m[4], m[5], m[6], m[8], m[9], m[10]];
-                let sigma = (0..3)
-                    .map(|c| (a[c] * a[c] + a[3 + c] * a[3 + c] + a[6 + c] * a[6 + c]).sqrt())
-                    .fold(0.0, f64::max);
-                (inverse3(&a)?, sigma)
-            }
-        };
-        let xj = vertex(&wm[base + j], shell, 0);
-        let mut arms: Vec<([f64; 3], f64)> = Vec::new();
-        for &p in &subs[j] {
-            let k = sigma / settings.tolerances[p].max(1e-150);
-            for v in 0..4 {
-                let x = vertex(&wm[base + p], shell, v);
-                let d = [x[0] - xj[0], x[1] - xj[1], x[2] - xj[2]];
-                let o = [
-                    k * (inv[0] * d[0] + inv[1] * d[1] + inv[2] * d[2]),
-                    k * (inv[3] * d[0] + inv[4] * d[1] + inv[5] * d[2]),
-                    k * (inv[6] * d[0] + inv[7] * d[1] + inv[8] * d[2]),
-                ];
-                let r = (o[0] * o[0] + o[1] * o[1] + o[2] * o[2]).sqrt();
-                if r > 0.0 {
-                    arms.push((o, r));
+    let mut arms = Vec::new();
+    (0..frames)
+        .map(|f| levers_at(skeleton, wm, settings, &subs[j], j, f, &mut arms))
+        .collect()
+}
+
+/// [`rotation_levers`] of each joint of `joints` (`None` entries stay `None`), computed frame
+/// by frame for all of them (each frame's world matrices are read once, from cache), over
+/// chunks of frames in parallel. The same values as [`rotation_levers`], bit for bit.
+pub(super) fn rotation_levers_of(
+    skeleton: &Skeleton,
+    frames: usize,
+    wm: &[[f64; 16]],
+    settings: &Settings,
+    subs: &[Vec<usize>],
+    joints: &[Option<usize>],
+) -> Vec<Levers> {
+    const CHUNK: usize = 128;
+    let chunks: Vec<usize> = (0..frames.div_ceil(CHUNK)).collect();
+    let parts: Vec<Vec<Levers>> = chunks
+        .par_iter()
+        .map(|&c| {
+            let (f0, f1) = (c * CHUNK, ((c + 1) * CHUNK).min(frames));
+            let mut out: Vec<Levers> = joints
+                .iter()
+                .map(|j| j.map(|_| Vec::with_capacity(f1 - f0)))
+                .collect();
+            let mut arms = Vec::new();
+            for f in f0..f1 {
+                for (o, j) in out.iter_mut().zip(joints) {
+                    let (Some(v), Some(j)) = (o.as_mut(), j) else {
+                        continue;
+                    };
+                    match levers_at(skeleton, wm, settings, &subs[*j], *j, f, &mut arms) {
+                        Some(l) => v.push(l),
+                        None => *o = None,
+                    }
                 }
             }
+            out
+        })
+        .collect();
+    let mut out: Vec<Levers> = joints
+        .iter()
+        .map(|j| j.map(|_| Vec::with_capacity(frames)))
+        .collect();
+    for part in parts {
+        for (o, p) in out.iter_mut().zip(part) {
+            match (o.as_mut(), p) {
+                (Some(v), Some(p)) => v.extend(p),
+                _ => *o = None,
+            }
         }
-        arms.sort_by(|a, b| b.1.total_cmp(&a.1));
-        let top = arms.first().map_or(0.0, |a| a.1);
-        out.push(
-            arms.iter()
-                .enumerate()
-                .take_while(|(i, a)| *i < LEVERS || a.1 >= 0.5 * top)
-                .map(|(_, a)| a.0)
-                .collect(),
-        );
     }
-    Some(out)
+    out
+}
+
+/// The lever arms of joint `j` (subtree `sub`) at frame `f` (see [`rotation_levers`]);
+/// `arms` is scratch.
+fn levers_at(
+    skeleton: &Skeleton,
+    wm: &[[f64; 16]],
+    settings: &Settings,
+    sub: &[usize],
+    j: usize,
+    f: usize,
+    arms: &mut Vec<([f64; 3], f64)>,
+) -> Option<Vec<[f64; 3]>> {
+    let nj = skeleton.len();
+    let shell = settings.shell;
+    let base = f * nj;
+    let (inv, sigma) = match skeleton.parents()[j] {
+        None => ([1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0], 1.0),
+        Some(p) => {
+            let m = &wm[base + p];
+            let a = [m[0], m[1], m[2], m[4], m[5], m[6], m[8], m[9], m[10]];
+            let sigma = (0..3)
+                .map(|c| (a[c] * a[c] + a[3 + c] * a[3 + c] + a[6 + c] * a[6 + c]).sqrt())
+                .fold(0.0, f64::max);
+            (inverse3(&a)?, sigma)
+        }
+    };
+    let xj = vertex(&wm[base + j], shell, 0);
+    arms.clear();
+    for &p in sub {
+        let k = sigma / settings.tolerances[p].max(1e-150);
+        for v in 0..4 {
+            let x = vertex(&wm[base + p], shell, v);
+            let d = [x[0] - xj[0], x[1] - xj[1], x[2] - xj[2]];
+            let o = [
+                k * (inv[0] * d[0] + inv[1] * d[1] + inv[2] * d[2]),
+                k * (inv[3] * d[0] + inv[4] * d[1] + inv[5] * d[2]),
+                k * (inv[6] * d[0] + inv[7] * d[1] + inv[8] * d[2]),
+            ];
+            let r = (o[0] * o[0] + o[1] * o[1] + o[2] * o[2]).sqrt();
+            if r > 0.0 {
+                arms.push((o, r));
+            }
+        }
+    }
+    arms.sort_by(|a, b| b.1.total_cmp(&a.1));
+    let top = arms.first().map_or(0.0, |a| a.1);
+    Some(
+        arms.iter()
+            .enumerate()
+            .take_while(|(i, a)| *i < LEVERS || a.1 >= 0.5 * top)
+            .map(|(_, a)| a.0)
+            .collect(),
+    )
 }
 
 #[allow(clippy::too_many_arguments)]

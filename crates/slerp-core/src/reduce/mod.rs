@@ -281,14 +281,15 @@ pub fn reduce(
                 .map(move |p| (j, p))
         })
         .collect();
+    let lever_joints: Vec<Option<usize>> = todo
+        .iter()
+        .map(|&(j, path)| (path == 0 && settings.levers).then_some(j))
+        .collect();
+    let all_levers = rotation_levers_of(skeleton, frames, &wm, settings, &subs, &lever_joints);
     let mut work: Vec<Work> = todo
         .par_iter()
-        .map(|&(j, path)| {
-            let levers = if path == 0 && settings.levers {
-                rotation_levers(skeleton, frames, &wm, settings, &subs, j)
-            } else {
-                None
-            };
+        .zip(all_levers)
+        .map(|(&(j, path), levers)| {
             let base = if levers.is_some() {
                 vec![1.0; frames]
             } else {

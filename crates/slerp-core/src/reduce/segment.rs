@@ -9,16 +9,99 @@ pub(super) fn v3(x: [f64; 4]) -> [f64; 3] {
 }
 
 pub(super) fn interp_at(path: usize, a: [f64; 4], b: [f64; 4], u: f64) -> [f64; 4] {
-    if path == 0 {
-        interp::slerp(a, b, u, Path::Short)
-    } else {
-        std::array::from_fn(|k| {
-            if k < 3 {
-                (1.0 - u) * a[k] + u * b[k]
-            } else {
-                0.0
-            }
-        })
+    Seg::new(path, a, b).at(u)
+}
+
+/// One segment's interpolant with what depends on its two ends alone computed once: the
+/// short-path end, the normalised ends, `|a − b|`, `|a + b|` and the arc `Ω` of a slerp
+/// (per frame then one sine/cosine pair and a normalisation). The same arithmetic as
+/// [`interp::slerp`] on the short path, in the same order: the values are bit for bit
+/// those of `interp::slerp(a, b, u, Path::Short)` (or the linear blend of a translation /
+/// scale).
+#[derive(Clone, Copy)]
+pub(super) struct Seg {
+    path: usize,
+    q0: [f64; 4],
+    e1: [f64; 4],
+    a: [f64; 4],
+    b: [f64; 4],
+    dn: f64,
+    sn: f64,
+    om: f64,
+}
+
+impl Seg {
+    #[inline(always)]
+    pub(super) fn new(path: usize, q0: [f64; 4], q1: [f64; 4]) -> Seg {
+        if path != 0 {
+            return Seg {
+                path,
+                q0,
+                e1: q1,
+                a: q0,
+                b: q1,
+                dn: 0.0,
+                sn: 0.0,
+                om: 0.0,
+            };
+        }
+        let x0 = quat::dot(q0, q0);
+        let x1 = quat::dot(q1, q1);
+        let sgn = if quat::dot(q0, q1) < 0.0 { -1.0 } else { 1.0 };
+        let e1 = quat::scale(q1, sgn);
+        let a = quat::scale(q0, interp::rsqrt_near_one(x0));
+        let b = quat::scale(e1, interp::rsqrt_near_one(x1));
+        let dd = quat::sub(a, b);
+        let ss = quat::add(a, b);
+        let dn = quat::dot(dd, dd).sqrt();
+        let sn = quat::dot(ss, ss).sqrt();
+        let om = 2.0 * crate::fastmath::atan2_pos(dn, sn);
+        Seg {
+            path,
+            q0,
+            e1,
+            a,
+            b,
+            dn,
+            sn,
+            om,
+        }
+    }
+
+    /// The value at `u` (0: the first end, 1: the second, as given).
+    #[inline(always)]
+    pub(super) fn at(&self, u: f64) -> [f64; 4] {
+        let (a, b) = (self.a, self.b);
+        if self.path != 0 {
+            return std::array::from_fn(|k| {
+                if k < 3 {
+                    (1.0 - u) * a[k] + u * b[k]
+                } else {
+                    0.0
+                }
+            });
+        }
+        let t = u;
+        let om = self.om;
+        if !((t - 0.5).abs() * om <= crate::fastmath::SIN_RANGE) && t.is_finite() {
+            return interp::slerp_libm(self.q0, self.e1, t, Path::Short);
+        }
+        let (sp, cp) = crate::fastmath::sin_cos((t - 0.5) * om);
+        let hc = cp / self.sn;
+        let hs = sp / self.dn;
+        let small = om < 1e-8;
+        let ca = if small { 1.0 - t } else { hc - hs };
+        let cb = if small { t } else { hc + hs };
+        let r = quat::add(quat::scale(a, ca), quat::scale(b, cb));
+        let k = 1.0 / quat::dot(r, r).sqrt();
+        let r = quat::scale(r, k);
+        if t == 0.0 {
+            self.q0
+        } else if t == 1.0 {
+            self.e1
+        } else {
+            r
+        }
     }
 }
 
@@ -65,7 +148,42 @@ pub(super) fn local_error(
     worst.sqrt()
 }
 
-/// Keys a and c alone within `budget` at every frame strictly between them.
+/// Whether `local_error(path, lev, f, got, want) <= budget`, the same answer, sooner: with
+/// levers, an error rotation of half-angle sine `s` moves no arm `w` by more than `2 s |w|`
+/// (the longest arm is first), so a frame clearly within the budget by that bound skips the
+/// arms; and the arms stop at the first one clearly over.
+#[inline(always)]
+pub(super) fn within(
+    path: usize,
+    lev: &Levers,
+    f: usize,
+    got: [f64; 4],
+    want: [f64; 4],
+    budget: f64,
+) -> bool {
+    let Some(l) = lev else {
+        return local_error(path, lev, f, got, want) <= budget;
+    };
+    if path != 0 {
+        return local_error(path, lev, f, got, want) <= budget;
+    }
+    let arms = &l[f];
+    let Some(o) = arms.first() else {
+        return 0.0 <= budget;
+    };
+    let e = quat::mul(got, quat::conj(want));
+    let s2 = e[0] * e[0] + e[1] * e[1] + e[2] * e[2];
+    let r2 = o[0] * o[0] + o[1] * o[1] + o[2] * o[2];
+    let bb = budget * budget;
+    // the margins cover the rounding of the bound and of the arms' own arithmetic
+    if 4.0 * s2 * r2 <= bb * (1.0 - 1e-9) {
+        return true;
+    }
+    local_error(path, lev, f, got, want) <= budget
+}
+
+/// Keys a and c alone within `budget` at every frame strictly between them (the frames
+/// nearest `c` first: a longer segment that fails usually fails in what it adds).
 pub(super) fn segment_ok(
     path: usize,
     lev: &Levers,
@@ -79,9 +197,10 @@ pub(super) fn segment_ok(
         return true;
     }
     let span = times[c] - times[a];
-    (a + 1..c).all(|f| {
+    let seg = Seg::new(path, x[a], x[c]);
+    (a + 1..c).rev().all(|f| {
         let u = (times[f] - times[a]) / span;
-        local_error(path, lev, f, interp_at(path, x[a], x[c], u), x[f]) <= budget[f]
+        within(path, lev, f, seg.at(u), x[f], budget[f])
     })
 }
 
@@ -156,19 +275,82 @@ pub(super) fn play(
     values: &[[f64; 4]],
 ) -> Vec<[f64; 4]> {
     let mut out = Vec::with_capacity(times.len());
+    play_into(path, times, keys, values, &mut out);
+    out
+}
+
+/// [`play`] into `out` (cleared first).
+pub(super) fn play_into(
+    path: usize,
+    times: &[f64],
+    keys: &[usize],
+    values: &[[f64; 4]],
+    out: &mut Vec<[f64; 4]>,
+) {
+    out.clear();
     for s in 0..keys.len() - 1 {
         let (a, c) = (keys[s], keys[s + 1]);
         out.push(values[s]);
         let span = times[c] - times[a];
+        let seg = Seg::new(path, values[s], values[s + 1]);
         for f in a + 1..c {
-            out.push(interp_at(
-                path,
-                values[s],
-                values[s + 1],
-                (times[f] - times[a]) / span,
-            ));
+            out.push(seg.at((times[f] - times[a]) / span));
         }
     }
     out.push(values[keys.len() - 1]);
-    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn q(i: usize) -> [f64; 4] {
+        let a = i as f64;
+        quat::normalize([(0.7 * a).sin(), (1.3 * a).cos(), 0.4 * (0.2 * a).sin(), 0.9])
+    }
+
+    #[test]
+    fn seg_is_slerp_bit_for_bit() {
+        // near and far pairs, q vs -q, equal ends, and the ends themselves
+        let pairs = [
+            (q(1), q(2)),
+            (q(1), quat::neg(q(9))),
+            (q(3), q(3)),
+            (
+                q(4),
+                quat::normalize(quat::add(q(4), [1e-10, 0.0, 0.0, 0.0])),
+            ),
+        ];
+        for (a, b) in pairs {
+            let seg = Seg::new(0, a, b);
+            for k in 0..=64 {
+                let u = k as f64 / 64.0;
+                let want = interp::slerp(a, b, u, Path::Short);
+                assert_eq!(
+                    seg.at(u).map(f64::to_bits),
+                    want.map(f64::to_bits),
+                    "u = {u}"
+                );
+            }
+            let lin = Seg::new(1, a, b);
+            assert_eq!(lin.at(0.25)[3], 0.0);
+            assert_eq!(lin.at(0.25)[0], 0.75 * a[0] + 0.25 * b[0]);
+        }
+    }
+
+    #[test]
+    fn within_agrees_with_local_error() {
+        // one frame, arms of several lengths (longest first, as rotation_levers keeps them)
+        let arms = vec![vec![[3.0, 0.5, 0.0], [0.0, 2.0, 1.0], [0.1, 0.0, 0.2]]];
+        let lev: Levers = Some(arms);
+        let want = q(5);
+        for k in 0..200 {
+            let e = quat::exp([1e-4 * k as f64, -3e-5 * k as f64, 2e-5, 0.0]);
+            let got = quat::mul(e, want);
+            let err = local_error(0, &lev, 0, got, want);
+            for b in [0.0, 0.5 * err, err, err * (1.0 + 1e-15), 2.0 * err, 1.0] {
+                assert_eq!(within(0, &lev, 0, got, want, b), err <= b, "k {k} b {b}");
+            }
+        }
+    }
 }
