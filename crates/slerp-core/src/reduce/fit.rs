@@ -54,6 +54,7 @@ pub(super) fn lsq(times: &[f64], keys: &[usize], w: &[f64], y: &[[f64; 3]]) -> V
 /// Residuals at every grid frame of the channel played through `keys` / `values`: the
 /// linear difference, or the tangent vector `log(g⁻¹ x)` (half-angle, body frame) of a
 /// rotation; and the local error (length, or angle).
+#[allow(dead_code)] // the tests' measure; the solve uses `residuals_into`
 pub(super) fn residuals(
     path: usize,
     lev: &Levers,
@@ -62,31 +63,60 @@ pub(super) fn residuals(
     keys: &[usize],
     values: &[[f64; 4]],
 ) -> (Vec<[f64; 3]>, Vec<f64>) {
-    let g = play(path, times, keys, values);
-    let mut r = Vec::with_capacity(g.len());
-    let mut e = Vec::with_capacity(g.len());
-    for (f, (g, x)) in g.iter().zip(x).enumerate() {
+    let mut s = Scratch::default();
+    residuals_into(path, lev, times, x, keys, values, true, &mut s);
+    (s.r, s.e)
+}
+
+/// The buffers of [`residuals_into`]: the played channel, the residuals, the errors.
+#[derive(Default)]
+pub(super) struct Scratch {
+    g: Vec<[f64; 4]>,
+    r: Vec<[f64; 3]>,
+    e: Vec<f64>,
+}
+
+/// [`residuals`] into `s.r` (only `with_r`; otherwise left empty) and `s.e`, the same values.
+#[allow(clippy::too_many_arguments)]
+pub(super) fn residuals_into(
+    path: usize,
+    lev: &Levers,
+    times: &[f64],
+    x: &[[f64; 4]],
+    keys: &[usize],
+    values: &[[f64; 4]],
+    with_r: bool,
+    s: &mut Scratch,
+) {
+    play_into(path, times, keys, values, &mut s.g);
+    s.r.clear();
+    s.e.clear();
+    for (f, (g, x)) in s.g.iter().zip(x).enumerate() {
         if path == 0 {
-            let mut d = quat::mul(quat::conj(*g), *x);
-            if d[3] < 0.0 {
-                d = quat::neg(d);
+            if with_r {
+                let mut d = quat::mul(quat::conj(*g), *x);
+                if d[3] < 0.0 {
+                    d = quat::neg(d);
+                }
+                let l = quat::log(d);
+                s.r.push([l[0], l[1], l[2]]);
             }
-            let l = quat::log(d);
-            r.push([l[0], l[1], l[2]]);
-            e.push(local_error(path, lev, f, *g, *x));
+            s.e.push(local_error(path, lev, f, *g, *x));
         } else {
             let d = [x[0] - g[0], x[1] - g[1], x[2] - g[2]];
-            r.push(d);
-            e.push((d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt());
+            if with_r {
+                s.r.push(d);
+            }
+            s.e.push((d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt());
         }
     }
-    (r, e)
 }
 
 /// Refit key values (key times fixed) to the samples: weighted least squares, reweighted
 /// towards the frames nearest their budget (Lawson's iteration towards the minimax fit);
 /// for rotations each step is a Gauss–Newton step in the tangent space. Returns the values
-/// with the smallest largest error/budget ratio met.
+/// with the smallest largest error/budget ratio met, the local errors of `start` and those of
+/// the values returned (as [`residuals`] gives them).
 #[allow(clippy::too_many_arguments)]
 pub(super) fn refit(
     path: usize,
@@ -97,10 +127,11 @@ pub(super) fn refit(
     budget: &[f64],
     iso: &[f64],
     start: Vec<[f64; 4]>,
-) -> Vec<[f64; 4]> {
+) -> (Vec<[f64; 4]>, Vec<f64>, Vec<f64>) {
     let inv: Vec<f64> = budget.iter().map(|&b| 1.0 / b.max(1e-12)).collect();
     let mut w: Vec<f64> = iso.iter().map(|&b| 1.0 / b.max(1e-12).powi(2)).collect();
     let mut q = start;
+    // the sign of a key changes neither the channel played (up to its sign) nor any error
     if path == 0 {
         for s in 1..q.len() {
             if quat::dot(q[s - 1], q[s]) < 0.0 {
@@ -108,17 +139,23 @@ pub(super) fn refit(
             }
         }
     }
-    let mut best: Option<(f64, Vec<[f64; 4]>)> = None;
+    let mut s = Scratch::default();
+    let mut best: Option<(f64, Vec<[f64; 4]>, Vec<f64>)> = None;
+    let mut first: Vec<f64> = Vec::new();
     for it in 0..REFIT_ITERS {
-        let (r, e) = residuals(path, lev, times, x, keys, &q);
+        residuals_into(path, lev, times, x, keys, &q, true, &mut s);
+        let e = &s.e;
+        if it == 0 {
+            first = e.clone();
+        }
         let worst = e.iter().zip(&inv).map(|(e, i)| e * i).fold(0.0, f64::max);
-        if best.as_ref().is_none_or(|(b, _)| worst < *b) {
-            best = Some((worst, q.clone()));
+        if best.as_ref().is_none_or(|(b, _, _)| worst < *b) {
+            best = Some((worst, q.clone(), e.clone()));
         }
         if it > 0 {
             // Lawson: weights grow where the error is near or over its budget
             let total: f64 = w.iter().sum();
-            for ((w, e), i) in w.iter_mut().zip(&e).zip(&inv) {
+            for ((w, e), i) in w.iter_mut().zip(e).zip(&inv) {
                 *w *= (e * i / worst.max(1e-300)).max(1e-3);
             }
             let now: f64 = w.iter().sum();
@@ -128,25 +165,20 @@ pub(super) fn refit(
                 }
             }
         }
-        let delta = lsq(times, keys, &w, &r);
-        q = q
-            .iter()
-            .zip(&delta)
-            .map(|(q, d)| {
-                if path == 0 {
-                    quat::normalize(quat::mul(*q, quat::exp([d[0], d[1], d[2], 0.0])))
-                } else {
-                    [q[0] + d[0], q[1] + d[1], q[2] + d[2], 0.0]
-                }
-            })
-            .collect();
+        let delta = lsq(times, keys, &w, &s.r);
+        for (q, d) in q.iter_mut().zip(&delta) {
+            *q = if path == 0 {
+                quat::normalize(quat::mul(*q, quat::exp([d[0], d[1], d[2], 0.0])))
+            } else {
+                [q[0] + d[0], q[1] + d[1], q[2] + d[2], 0.0]
+            };
+        }
     }
-    let (r, e) = residuals(path, lev, times, x, keys, &q);
-    let _ = r;
-    let worst = e.iter().zip(&inv).map(|(e, i)| e * i).fold(0.0, f64::max);
+    residuals_into(path, lev, times, x, keys, &q, false, &mut s);
+    let worst = s.e.iter().zip(&inv).map(|(e, i)| e * i).fold(0.0, f64::max);
     match best {
-        Some((b, v)) if b <= worst => v,
-        _ => q,
+        Some((b, v, e)) if b <= worst => (v, first, e),
+        _ => (q, first, s.e),
     }
 }
 
@@ -297,24 +329,24 @@ pub(super) fn solve(
         return (keys, values);
     }
     let (keys, values) = greedy_fit(path, lev, times, x, budget, &iso, quant);
-    let ratio = |v: &[[f64; 4]]| -> f64 {
-        let (_, e) = residuals(path, lev, times, x, &keys, v);
+    let ratio_of = |e: &[f64]| -> f64 {
         e.iter()
             .zip(budget)
             .map(|(e, b)| if *e == 0.0 { 0.0 } else { e / b })
             .fold(0.0, f64::max)
     };
-    let better = qz(refit(
-        path,
-        lev,
-        times,
-        x,
-        &keys,
-        budget,
-        &iso,
-        values.clone(),
-    ));
-    let (r0, r1) = (ratio(&values), ratio(&better));
+    let (refitted, e0, e1) = refit(path, lev, times, x, &keys, budget, &iso, values.clone());
+    let r0 = ratio_of(&e0);
+    // rotations quantised after the refit are measured again
+    let (better, r1) = if path == 0 && quant != Quantize::None {
+        let better = qz(refitted);
+        let mut s = Scratch::default();
+        residuals_into(path, lev, times, x, &keys, &better, false, &mut s);
+        let r1 = ratio_of(&s.e);
+        (better, r1)
+    } else {
+        (refitted, ratio_of(&e1))
+    };
     if r1 <= 1.0 && r1 < r0 {
         (keys, better)
     } else {

@@ -253,15 +253,29 @@ fn levers_at(
             }
         }
     }
-    arms.sort_by(|a, b| b.1.total_cmp(&a.1));
-    let top = arms.first().map_or(0.0, |a| a.1);
-    Some(
-        arms.iter()
-            .enumerate()
-            .take_while(|(i, a)| *i < LEVERS || a.1 >= 0.5 * top)
-            .map(|(_, a)| a.0)
-            .collect(),
-    )
+    // the longest LEVERS (ties: the first found, as a stable sort by length would keep)
+    // and any other at least half as long as the longest; the longest first, the others in
+    // any order (only their largest displacement counts)
+    let order = |a: &(usize, f64), b: &(usize, f64)| b.1.total_cmp(&a.1).then(a.0.cmp(&b.0));
+    let mut idx: Vec<(usize, f64)> = arms.iter().enumerate().map(|(i, a)| (i, a.1)).collect();
+    if idx.len() > LEVERS {
+        idx.select_nth_unstable_by(LEVERS - 1, order);
+    }
+    let head = idx.len().min(LEVERS);
+    let Some(first) = idx[..head].iter().copied().min_by(order) else {
+        return Some(Vec::new());
+    };
+    let top = first.1;
+    let mut out = Vec::with_capacity(head);
+    out.push(arms[first.0].0);
+    out.extend(
+        idx[..head]
+            .iter()
+            .filter(|a| a.0 != first.0)
+            .chain(idx[head..].iter().filter(|a| a.1 >= 0.5 * top))
+            .map(|a| arms[a.0].0),
+    );
+    Some(out)
 }
 
 #[allow(clippy::too_many_arguments)]
