@@ -254,28 +254,21 @@ fn levers_at(
         }
     }
     // the longest LEVERS (ties: the first found, as a stable sort by length would keep)
-    // and any other at least half as long as the longest; the longest first, the others in
-    // any order (only their largest displacement counts)
+    // and any other at least half as long as the longest, longest first
     let order = |a: &(usize, f64), b: &(usize, f64)| b.1.total_cmp(&a.1).then(a.0.cmp(&b.0));
     let mut idx: Vec<(usize, f64)> = arms.iter().enumerate().map(|(i, a)| (i, a.1)).collect();
     if idx.len() > LEVERS {
         idx.select_nth_unstable_by(LEVERS - 1, order);
     }
     let head = idx.len().min(LEVERS);
-    let Some(first) = idx[..head].iter().copied().min_by(order) else {
-        return Some(Vec::new());
-    };
-    let top = first.1;
-    let mut out = Vec::with_capacity(head);
-    out.push(arms[first.0].0);
-    out.extend(
-        idx[..head]
-            .iter()
-            .filter(|a| a.0 != first.0)
-            .chain(idx[head..].iter().filter(|a| a.1 >= 0.5 * top))
-            .map(|a| arms[a.0].0),
-    );
-    Some(out)
+    let top = idx[..head].iter().map(|a| a.1).fold(0.0, f64::max);
+    let mut keep: Vec<(usize, f64)> = idx[..head]
+        .iter()
+        .chain(idx[head..].iter().filter(|a| a.1 >= 0.5 * top))
+        .copied()
+        .collect();
+    keep.sort_unstable_by(order);
+    Some(keep.into_iter().map(|a| arms[a.0].0).collect())
 }
 
 #[allow(clippy::too_many_arguments)]

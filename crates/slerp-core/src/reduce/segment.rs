@@ -134,9 +134,22 @@ pub(super) fn local_error(
             a[0] * b[1] - a[1] * b[0],
         ]
     };
+    // an arm `o` moves by `2|v × o|·|e|` (c = v × o is orthogonal to v and to v × c), at most
+    // `2|v||o|` (`|v|` = sin(a/2)): an arm that cannot pass the largest displacement found so
+    // far by either bound is skipped (the margin covers rounding), so the result is the same,
+    // bit for bit, in fewer steps (the arms are longest first)
+    let vv = v[0] * v[0] + v[1] * v[1] + v[2] * v[2];
+    let s4 = 4.0 * vv * (1.0 + 1e-9);
+    let e4 = 4.0 * (vv + w * w) * (1.0 + 1e-9);
     let mut worst: f64 = 0.0;
     for o in &l[f] {
+        if s4 * (o[0] * o[0] + o[1] * o[1] + o[2] * o[2]) < worst {
+            continue;
+        }
         let c = cross(v, *o);
+        if e4 * (c[0] * c[0] + c[1] * c[1] + c[2] * c[2]) < worst {
+            continue;
+        }
         let cc = cross(v, c);
         let d = [
             2.0 * (w * c[0] + cc[0]),
