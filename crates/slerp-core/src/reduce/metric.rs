@@ -112,7 +112,8 @@ pub(super) fn chain(skeleton: &Skeleton, j: usize) -> Vec<usize> {
 
 /// Lever arms of a rotation channel per frame: the offsets from the joint to the vertices of
 /// its subtree, in its parent's frame, divided by each vertex's tolerance (see
-/// [`rotation_levers`]). `None` for translations and scales.
+/// [`rotation_levers`]), **longest first** (`local_error` stops at the first arm too short to
+/// matter). `None` for translations and scales.
 pub(super) type Levers = Option<Vec<Vec<[f64; 3]>>>;
 
 /// Most lever arms kept per frame (the longest: the others are checked by the FK pass).

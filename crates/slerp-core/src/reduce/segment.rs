@@ -137,14 +137,15 @@ pub(super) fn local_error(
     // an arm `o` moves by `2|v × o|·|e|` (c = v × o is orthogonal to v and to v × c), at most
     // `2|v||o|` (`|v|` = sin(a/2)): an arm that cannot pass the largest displacement found so
     // far by either bound is skipped (the margin covers rounding), so the result is the same,
-    // bit for bit, in fewer steps (the arms are longest first)
+    // bit for bit, in fewer steps; the arms are longest first (see `Levers`), so once the
+    // first bound fails for one, it fails for every arm after it
     let vv = v[0] * v[0] + v[1] * v[1] + v[2] * v[2];
     let s4 = 4.0 * vv * (1.0 + 1e-9);
     let e4 = 4.0 * (vv + w * w) * (1.0 + 1e-9);
     let mut worst: f64 = 0.0;
     for o in &l[f] {
         if s4 * (o[0] * o[0] + o[1] * o[1] + o[2] * o[2]) < worst {
-            continue;
+            break;
         }
         let c = cross(v, *o);
         if e4 * (c[0] * c[0] + c[1] * c[1] + c[2] * c[2]) < worst {
@@ -164,7 +165,7 @@ pub(super) fn local_error(
 /// Whether `local_error(path, lev, f, got, want) <= budget`, the same answer, sooner: with
 /// levers, an error rotation of half-angle sine `s` moves no arm `w` by more than `2 s |w|`
 /// (the longest arm is first), so a frame clearly within the budget by that bound skips the
-/// arms; and the arms stop at the first one clearly over.
+/// arms.
 #[inline(always)]
 pub(super) fn within(
     path: usize,
