@@ -65,8 +65,8 @@ from slerp.io import (
     format_of,
     metres_per_bvh_unit,
     paths,
+    transaction,
     with_clips,
-    write,
 )
 from slerp.keyframes.simplification import _scratch_read
 from slerp.options import CHANNEL_PATHS, QUANTIZE
@@ -542,6 +542,17 @@ def _bytes_of(doc: Document) -> int:
     return sum(p.stat().st_size for p in paths.input_files(doc) if p.exists())
 
 
+def _write_encoded(files: list[tuple[Path, bytes]]) -> list[Path]:
+    """Write what :func:`slerp.io.encode` made (the bytes just measured), atomically, as
+    :func:`slerp.io.write` would (which would encode them again)."""
+    with transaction() as tx:
+        for k, (p, data) in enumerate(files):
+            if k:  # a companion (a .bin) may live in a sub-folder of the output's
+                p.parent.mkdir(parents=True, exist_ok=True)
+            tx.add(p, data)
+    return tx.written
+
+
 def simplify_clips_to(
     path: Any,
     doc: Document,
@@ -655,7 +666,7 @@ def simplify_clips_to(
                     over = True
                     goal[k][n] = max(0.0, goal[k][n] - 1.5 * excess)
         if not over:
-            files = write(out, new_doc, format=fmt, **kw)
+            files = _write_encoded(encoded)
             return WorldSimplifyResult(
                 files=files,
                 clips=results,

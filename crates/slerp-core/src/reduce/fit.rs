@@ -51,6 +51,23 @@ pub(super) fn lsq(times: &[f64], keys: &[usize], w: &[f64], y: &[[f64; 3]]) -> V
     rhs
 }
 
+/// The vector part of [`quat::log`] (`v̂ atan2(|v|, w)`, the same bits), without the
+/// logarithm of the norm that the fits never read.
+#[inline(always)]
+pub(super) fn tangent(q: [f64; 4]) -> [f64; 3] {
+    let a = quat::norm([q[0], q[1], q[2], 0.0]);
+    let w = q[3];
+    if a > 0.0 {
+        let ang = a.atan2(w);
+        let u = quat::unit3([q[0], q[1], q[2]]);
+        [u[0] * ang, u[1] * ang, u[2] * ang]
+    } else if w > 0.0 {
+        [q[0] / w, q[1] / w, q[2] / w]
+    } else {
+        [std::f64::consts::PI, 0.0, 0.0]
+    }
+}
+
 /// Residuals at every grid frame of the channel played through `keys` / `values`: the
 /// linear difference, or the tangent vector `log(g⁻¹ x)` (half-angle, body frame) of a
 /// rotation; and the local error (length, or angle).
@@ -98,8 +115,7 @@ pub(super) fn residuals_into(
                 if d[3] < 0.0 {
                     d = quat::neg(d);
                 }
-                let l = quat::log(d);
-                s.r.push([l[0], l[1], l[2]]);
+                s.r.push(tangent(d));
             }
             s.e.push(local_error(path, lev, f, *g, *x));
         } else {
@@ -217,8 +233,7 @@ pub(super) fn fit_end(
                     if d[3] < 0.0 {
                         d = quat::neg(d);
                     }
-                    let l = quat::log(d);
-                    [l[0], l[1], l[2]]
+                    tangent(d)
                 } else {
                     [x[f][0] - g[0], x[f][1] - g[1], x[f][2] - g[2]]
                 };
@@ -357,6 +372,23 @@ pub(super) fn solve(
 #[cfg(test)]
 mod refit_tests {
     use super::*;
+
+    #[test]
+    fn tangent_is_the_log_vector() {
+        for q in [
+            quat::normalize([0.3, -0.2, 0.7, 0.5]),
+            [0.0, 0.0, 0.0, 1.0],
+            [1e-300, 0.0, 0.0, 1.0],
+            [0.0, 1.0, 0.0, 0.0],
+            [0.0, 0.0, 0.0, -1.0],
+        ] {
+            let l = quat::log(q);
+            assert_eq!(
+                tangent(q).map(f64::to_bits),
+                [l[0], l[1], l[2]].map(f64::to_bits)
+            );
+        }
+    }
 
     fn wave(n: usize) -> (Vec<f64>, Vec<[f64; 4]>) {
         let times: Vec<f64> = (0..n).map(|f| f as f64 / 120.0).collect();
