@@ -51,14 +51,19 @@ pub(super) fn lsq(times: &[f64], keys: &[usize], w: &[f64], y: &[[f64; 3]]) -> V
     rhs
 }
 
-/// The vector part of [`quat::log`] (`v̂ atan2(|v|, w)`, the same bits), without the
-/// logarithm of the norm that the fits never read.
+/// The vector part of [`quat::log`] (`v̂ atan2(|v|, w)`), without the logarithm of the norm
+/// that the fits never read, and for `w ≥ 0` (every residual: the sign is fixed first) with
+/// the crate's branch-free arctangent (about 1 ulp; libm's elsewhere, the same bits as `log`).
 #[inline(always)]
 pub(super) fn tangent(q: [f64; 4]) -> [f64; 3] {
     let a = quat::norm([q[0], q[1], q[2], 0.0]);
     let w = q[3];
     if a > 0.0 {
-        let ang = a.atan2(w);
+        let ang = if w >= 0.0 {
+            crate::fastmath::atan2_pos(a, w)
+        } else {
+            a.atan2(w)
+        };
         let u = quat::unit3([q[0], q[1], q[2]]);
         [u[0] * ang, u[1] * ang, u[2] * ang]
     } else if w > 0.0 {
