@@ -140,8 +140,8 @@ pub(super) fn local_error(
     // bit for bit, in fewer steps; the arms are longest first (see `Levers`), so once the
     // first bound fails for one, it fails for every arm after it
     let vv = v[0] * v[0] + v[1] * v[1] + v[2] * v[2];
-    let s4 = 4.0 * vv * (1.0 + 1e-9);
     let e4 = 4.0 * (vv + w * w) * (1.0 + 1e-9);
+    let s4 = vv * e4;
     let mut worst: f64 = 0.0;
     for o in &l[f] {
         if s4 * (o[0] * o[0] + o[1] * o[1] + o[2] * o[2]) < worst {
@@ -187,10 +187,12 @@ pub(super) fn within(
     };
     let e = quat::mul(got, quat::conj(want));
     let s2 = e[0] * e[0] + e[1] * e[1] + e[2] * e[2];
+    let n2 = s2 + e[3] * e[3];
     let r2 = o[0] * o[0] + o[1] * o[1] + o[2] * o[2];
     let bb = budget * budget;
-    // the margins cover the rounding of the bound and of the arms' own arithmetic
-    if 4.0 * s2 * r2 <= bb * (1.0 - 1e-9) {
+    // `|(E − I) o| ≤ 2|v||o||E|`; the margins cover the rounding of the bound and of the
+    // arms' own arithmetic
+    if 4.0 * s2 * n2 * r2 <= bb * (1.0 - 1e-9) {
         return true;
     }
     local_error(path, lev, f, got, want) <= budget
