@@ -115,11 +115,12 @@ def freebvh():
 # --- the bound, on the file written ---------------------------------------------------------------
 
 
-@pytest.mark.parametrize("quantize", [None, "int16"])
-def test_cmu_glb_cubic(tmp_path, quantize):
+# int16 at 0.1 cm: at 1 cm the pruned linear keys are already so few that no int16 channel
+# (tangents clamped to [-1, 1]) goes cubic
+@pytest.mark.parametrize(("quantize", "tol"), [(None, 0.01), ("int16", 0.001)])
+def test_cmu_glb_cubic(tmp_path, quantize, tol):
     doc = sio.read(CMU)
     orig = doc.clips[0]
-    tol = 0.01
     res = {}
     for cubic in (False, True):
         out = tmp_path / f"cmu_{cubic}.glb"
