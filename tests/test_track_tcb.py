@@ -3,6 +3,8 @@
 documented KB tangents, tension 1 stops, bias ±1 leans to one chord, continuity breaks C1 in
 the documented direction; per-key arrays, q vs −q keys, float32, cyclic seams, bad input."""
 
+import re
+
 import numpy as np
 import pytest
 from hypothesis import assume, given, settings
@@ -119,7 +121,22 @@ def test_one_sided_velocities_are_the_kb_tangents(seed, tcb, m):
     t, c, b = tcb
     # at exactly (0, 0, 0) Bézier keeps the lecture's controls (next test)
     assume(method == "squad" or (t, c, b) != (0, 0, 0))
-    tr = _track(times, keys, method, placement, tension=t, continuity=c, bias=b)
+    try:
+        tr = _track(times, keys, method, placement, tension=t, continuity=c, bias=b)
+    except slerp.DegenerateError as e:
+        # refused only where a control would sit a half turn or more from its key (no rotation
+        # holds such a tangent): check that it is so at an interior Bezier key, with the
+        # tangent the formula gives (a control's angle from its key: f h |w|, f = 1 literal)
+        assert "Kochanek-Bartels tangent" in str(e)
+        k = int(re.search(r"rotations\[(\d+)\]", str(e)).group(1))
+        if method == "bezier" and 1 <= k <= 4:
+            plain = _track(times, keys, method, "third")
+            eo, ei = _expected(plain, method, k, t, c, b)
+            f = 1.0 if placement == "literal" else 1 / 3
+            h_out, h_in = times[k + 1] - times[k], times[k] - times[k - 1]
+            far = f * max(np.linalg.norm(eo) * h_out, np.linalg.norm(ei) * h_in)
+            assert far >= np.pi * (1 - 1e-9), far
+        return
     # the documented formula is the tangent for placement "third"; "literal" is 3 times it
     f = 3.0 if placement == "literal" else 1.0
     for i in range(1, 5):
@@ -390,3 +407,13 @@ def test_other_methods_refuse_tcb(method, name):
         rf"not '{method}'",
     ):
         slerp.Track(times, keys, method, **{name: 0.0})
+
+
+def test_bezier_literal_tangent_past_a_half_turn_is_refused():
+    # continuity 1, bias 1 on "literal" placement: the outgoing control would be more than
+    # 180 degrees from its key, where no rotation gives the tangent asked for
+    times, keys = _walk(6, 0)
+    with pytest.raises(slerp.DegenerateError, match=r"rotations\[\d\].*Kochanek-Bartels"):
+        slerp.Track(times, keys, "bezier", placement="literal", continuity=1.0, bias=1.0)
+    # the same keys with "third" placement hold it
+    slerp.Track(times, keys, "bezier", placement="third", continuity=1.0, bias=1.0)

@@ -147,7 +147,10 @@ class Track:
     own chord (a corner, "box"), ``c = +1`` the other side's. At an open end the missing
     neighbour is the mirror image of the other, so ``V⁺_0 = (1−t)(1+bc)·Δ`` and
     ``V⁻_{K−1} = (1−t)(1−bc)·Δ`` with ``Δ`` the end chord's velocity. Keys stay exact at key
-    times; near Ω = 0 and up to Ω = π the logarithms are those of the controls above.
+    times; near Ω = 0 and up to Ω = π the logarithms are those of the controls above. A
+    setting that would put a control (or inner point) a half turn or more from its key —
+    large ``c``/``b`` on long steps, above all with ``placement="literal"`` — has no rotation
+    that holds its tangent and raises :class:`~slerp.errors.DegenerateError` naming the key.
 
     *Cubic spline* (glTF 2.0, Appendix C): for ``t`` in ``[t_k, t_{k+1}]``,
     ``t_d = t_{k+1} − t_k`` and ``u = (t − t_k)/t_d``::

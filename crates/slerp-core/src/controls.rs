@@ -189,8 +189,24 @@ fn is_zero(p: (f64, f64, f64)) -> bool {
 }
 
 /// `q exp(v)` for a vector `v` (a point at log-distance `v` from `q` in `q`'s frame).
-fn at_log(q: Quat, v: [f64; 3]) -> Quat {
-    normalize(quat::mul(q, quat::exp([v[0], v[1], v[2], 0.0])))
+/// The control `q exp(v)` of key `index` at log offset `v` (half-angle); an offset of π/2 or
+/// more (a control a half turn or more from its key) is refused: the curve would leave the key
+/// along the shorter way to that control, not along the tangent asked for.
+fn at_log(q: Quat, v: [f64; 3], index: usize) -> Result<Quat> {
+    let n = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+    if !(n < std::f64::consts::FRAC_PI_2) {
+        return Err(CoreError::Degenerate {
+            arg: "rotations",
+            index,
+            what: format!(
+                "needs a control {:.1} degrees from this key for its Kochanek-Bartels tangent \
+                 (180 or more: no rotation holds that tangent); lower tension / continuity / \
+                 bias here, use placement 'third', or add keys",
+                (2.0 * n).to_degrees()
+            ),
+        });
+    }
+    Ok(normalize(quat::mul(q, quat::exp([v[0], v[1], v[2], 0.0]))))
 }
 
 /// Squad inner points (Shoemake 1987), corrected for non-uniform key times, with
@@ -212,7 +228,7 @@ fn at_log(q: Quat, v: [f64; 3]) -> Quat {
 /// 2, in rad) at the key. Open ends: `s_0 = q_0`, `s_{K−1} = q_{K−1}` at (0, 0, 0) (the end
 /// segments start/finish at the slerp velocity), else the mirror rule of [`Tcb`]. Cyclic
 /// tracks use the wrap-around neighbours.
-pub(crate) fn squad_controls(n: &Neighbours<'_>, tcb: &Tcb<'_>) -> (Vec<Quat>, Vec<Quat>) {
+pub(crate) fn squad_controls(n: &Neighbours<'_>, tcb: &Tcb<'_>) -> Result<(Vec<Quat>, Vec<Quat>)> {
     let k = n.keys.len();
     let mut so = Vec::with_capacity(k);
     let mut si = Vec::with_capacity(k);
@@ -227,11 +243,11 @@ pub(crate) fn squad_controls(n: &Neighbours<'_>, tcb: &Tcb<'_>) -> (Vec<Quat>, V
                 let (wm, wp) = (hn * ap, hp - hn * (bp - 1.0));
                 let xo: [f64; 3] =
                     std::array::from_fn(|j| -(wm * lm[j] + wp * lp[j]) / (hp + hn) / 2.0);
-                so.push(at_log(q, xo));
+                so.push(at_log(q, xo, i)?);
                 let (wm, wp) = (hn - hp * (am - 1.0), hp * bm);
                 let xi: [f64; 3] =
                     std::array::from_fn(|j| -(wm * lm[j] + wp * lp[j]) / (hp + hn) / 2.0);
-                si.push(at_log(q, xi));
+                si.push(at_log(q, xi, i)?);
             }
             _ if is_zero(p) => {
                 so.push(q);
@@ -241,15 +257,15 @@ pub(crate) fn squad_controls(n: &Neighbours<'_>, tcb: &Tcb<'_>) -> (Vec<Quat>, V
                 // mirror: L⁻ = −L⁺; X⁺ = ((1−t)(1+bc) − 1) L⁺, X⁻ = (1 − (1−t)(1−bc)) L⁺
                 let lp = log_rel(q, align(x, q));
                 let (fo, fi) = ((ap + bp) / 2.0 - 1.0, 1.0 - (am + bm) / 2.0);
-                so.push(at_log(q, lp.map(|v| fo * v / 2.0)));
-                si.push(at_log(q, lp.map(|v| fi * v / 2.0)));
+                so.push(at_log(q, lp.map(|v| fo * v / 2.0), i)?);
+                si.push(at_log(q, lp.map(|v| fi * v / 2.0), i)?);
             }
             (Some((pv, _)), None) => {
                 // mirror: L⁺ = −L⁻; X⁻ = ((1−t)(1−bc) − 1) L⁻, X⁺ = (1 − (1−t)(1+bc)) L⁻
                 let lm = log_rel(q, align(pv, q));
                 let (fi, fo) = ((am + bm) / 2.0 - 1.0, 1.0 - (ap + bp) / 2.0);
-                so.push(at_log(q, lm.map(|v| fo * v / 2.0)));
-                si.push(at_log(q, lm.map(|v| fi * v / 2.0)));
+                so.push(at_log(q, lm.map(|v| fo * v / 2.0), i)?);
+                si.push(at_log(q, lm.map(|v| fi * v / 2.0), i)?);
             }
             (None, None) => {
                 so.push(q);
@@ -257,7 +273,7 @@ pub(crate) fn squad_controls(n: &Neighbours<'_>, tcb: &Tcb<'_>) -> (Vec<Quat>, V
             }
         }
     }
-    (so, si)
+    Ok((so, si))
 }
 
 /// Where the Bézier control points sit along the tangent.
@@ -343,8 +359,8 @@ pub(crate) fn bezier_controls(
             };
             let vo: [f64; 3] = std::array::from_fn(|j| (ap * di[j] + bp * dout[j]) / 2.0);
             let vi: [f64; 3] = std::array::from_fn(|j| (am * di[j] + bm * dout[j]) / 2.0);
-            a.push(at_log(q, vo.map(|v| f * hn * v)));
-            b.push(at_log(q, vi.map(|v| -f * hp * v)));
+            a.push(at_log(q, vo.map(|v| f * hn * v), i)?);
+            b.push(at_log(q, vi.map(|v| -f * hp * v), i)?);
             continue;
         }
         match (n.prev(i), n.next(i)) {
@@ -450,7 +466,7 @@ mod tests {
                         bias: &[0.0],
                     },
                 ] {
-                    let (so, si) = squad_controls(&n, &tcb);
+                    let (so, si) = squad_controls(&n, &tcb).unwrap();
                     assert_eq!(so, old, "seed {seed}");
                     assert_eq!(si, old, "seed {seed}");
                 }

@@ -398,7 +398,7 @@ impl Track {
                 arcs: segs.map(|i| Arc::new(k[i], k[i + 1])).collect(),
             },
             Method::Squad => {
-                let (s_out, s_in) = squad_controls(&nb, &tcb);
+                let (s_out, s_in) = squad_controls(&nb, &tcb)?;
                 let arcs = segs
                     .flat_map(|i| [Arc::new(k[i], k[i + 1]), Arc::new(s_out[i], s_in[i + 1])])
                     .collect();
