@@ -48,14 +48,15 @@ ACL = {  # ACL 2.1, default settings, 3 cm shell, on CMU 01_01 (issue 14)
 NOTES = """
 Notes. Fox.glb holds a mesh and textures, so its bytes hardly change; its skeleton is about
 100 units long, so 1 cm is a tight bound there, and int16 rotation steps (~0.003°) alone move
-its paws by more than 1 mm: simplify says so instead of writing a file over the bound. The
-issue's targets on 01_01 at 1 cm: ≤ 10% of rotation keys (here 10.4%), glb ≤ 110 KB
-with int16 (here about 129 KB: 4 bytes of float32 time per key are about a third of it,
-channels rarely share key times), ≤ 1 s on 2 threads (here about 1.1 s of wall time and
-1.8 s of CPU for the whole command, 1.3–1.6 s of it in the core, since the FK rounds after
-the third repair locally instead of solving whole chains again: it was 3–5 s of CPU;
-`--no-refit` takes about 0.5 s of CPU in the core and keeps about 11.5%); at 0.1 cm ≤ 45%
-(here 43.5%).
+its paws by more than 1 mm: simplify says so instead of writing a file over the bound.
+The issue's targets on 01_01: at 1 cm ≤ 10% of the rotation keys (6.06% since the pruning
+pass; 10.4% before it) and an int16 glb ≤ 110 KB (81,240 B, 42:1 against the BVH's 3.41 MB
+of 40 bytes per bone and sample; ACL 64,368 B: 1.26 times ACL's binary codec); at 0.1 cm
+≤ 45% (33.3%); ≤ 1 s on 2 threads for the whole command at 1 cm: not met, see the time
+column (most of it in the core: the greedy sweeps and Lawson refits of the three full
+rounds, then the local repairs and the pruning pass). `--cubic` (CUBICSPLINE channels where
+they keep fewer keys) keeps 19% fewer rotation keys at 1 cm and 34% fewer at 0.1 cm as float,
+in a larger file: a cubic key holds three values.
 """
 
 
@@ -194,11 +195,13 @@ def main(quick: bool = False) -> None:
         if gtr is not None:
             converts.append((label, gtr.convert))
         for tol in TOLERANCES:
-            for q in (None, "int16"):
+            for q, cubic in ((None, False), ("int16", False), (None, True)):
                 kw = {"bvh_unit": bvh_unit} if bvh_unit is not None else {}
                 t0, c0 = time.perf_counter(), time.process_time()
                 try:
-                    r = simplify_clips_to(tmp / f"{path.stem}.glb", doc, tol, quantize=q, **kw)
+                    r = simplify_clips_to(
+                        tmp / f"{path.stem}.glb", doc, tol, quantize=q, cubic=cubic, **kw
+                    )
                 except (slerp.InvalidArgumentError, sio.FormatError) as e:
                     rows.append({"file": label, "tol_cm": tol * 100, "quantize": q, "fail": str(e)})
                     print(rows[-1], flush=True)
@@ -209,7 +212,7 @@ def main(quick: bool = False) -> None:
                     {
                         "file": label,
                         "tol_cm": tol * 100,
-                        "quantize": q or "float",
+                        "quantize": (q or "float") + (", --cubic" if cubic else ""),
                         "bytes_before": r.bytes_before,
                         "bytes": r.bytes_after,
                         "rot_keys": f"{ra} / {rot_before} ({100 * ra / rot_before:.1f}%)",
@@ -221,8 +224,10 @@ def main(quick: bool = False) -> None:
                     }
                 )
                 print(rows[-1], flush=True)
-            # the comparisons go on the last row of this tolerance that holds (int16 may not)
-            last = next((r for r in reversed(rows[-2:]) if "fail" not in r), rows[-1])
+            # the comparisons go on the last linear row of this tolerance that holds (int16 may
+            # not)
+            linear = rows[-3:-1]
+            last = next((r for r in reversed(linear) if "fail" not in r), linear[-1])
             if not quick and "fail" not in last:
                 am = angle_mode(doc, unit, tol)
                 last["angle"] = (
@@ -259,12 +264,12 @@ def main(quick: bool = False) -> None:
     lines = [
         "# Object-space simplification (issue 14)",
         "",
-        "`.venv/bin/python bench/simplify.py` (2 threads, on a machine shared by several jobs:",
-        "wall times are indicative; the process CPU time beside them). Tolerance = bound on the",
+        "`.venv/bin/python bench/simplify.py` (2 threads; wall times are indicative on this shared",
+        "2-core machine, the process CPU time beside them). Tolerance = bound on the",
         "object-space distance of every joint and its 3 shell vertices (3 cm) at every frame;",
         "*true error* measured on the glb written, read back. Command of a row:",
         "`slerp simplify 01_01.bvh -o out.glb --tolerance 1cm --bvh-unit 0.05644 "
-        "[--quantize int16]`",
+        "[--quantize int16] [--cubic]`",
         "(test_freebvh: `--bvh-unit cm`). Angle mode: `slerp simplify FILE --tolerance A`, the",
         "largest A of the list in the script whose true object-space error stays within the",
         "tolerance.",

@@ -100,9 +100,26 @@ proptest! {
             stop.angular_into(&mut w, None, &times).unwrap();
             prop_assert!(w.iter().flatten().all(|x| x.abs() < 1e-12), "{:?}: {:?}", method, w);
             for cc in [0.0, c, -c] {
-                let tr = Track::with_tcb(&times, &q, method, Extrapolate::Error, Tcb {
+                // a setting whose control would sit a half turn or more from its key is
+                // refused, naming it (no rotation holds that tangent)
+                let tr = match Track::with_tcb(&times, &q, method, Extrapolate::Error, Tcb {
                     tension: &[t], continuity: &[cc], bias: &[b],
-                }).unwrap();
+                }) {
+                    Ok(tr) => tr,
+                    Err(CoreError::Degenerate { what, .. })
+                        if what.contains("Kochanek-Bartels tangent") =>
+                    {
+                        // never for moderate settings: then every control is well within a
+                        // half turn (steps <= 1.5 rad, weights <= 2.25, durations within 2x)
+                        let (lo, hi) = h.iter().fold((f64::MAX, 0.0f64), |(l, u), &x| (l.min(x), u.max(x)));
+                        prop_assert!(
+                            !(t >= 0.0 && cc.abs() <= 0.5 && b.abs() <= 0.5 && hi <= 2.0 * lo),
+                            "{:?} t={} c={} b={}: {}", method, t, cc, b, what
+                        );
+                        continue;
+                    }
+                    Err(e) => panic!("{method:?} t={t} c={cc} b={b}: {e}"),
+                };
                 let mut at = vec![[0.0; 4]; times.len()];
                 tr.eval_into(&mut at, &times).unwrap();
                 prop_assert_eq!(&at[..], tr.keys());
