@@ -269,29 +269,6 @@ fn fit_segment(
     (s, ok)
 }
 
-/// The angle-like budget that weights the fits: with levers, the angle that moves the
-/// longest lever by its budget (as [`solve`] weights its fits).
-fn iso_budget(lev: &Levers, budget: &[f64]) -> Vec<f64> {
-    match lev {
-        Some(l) => l
-            .iter()
-            .zip(budget)
-            .map(|(o, b)| {
-                let r = o
-                    .iter()
-                    .map(|v| (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt())
-                    .fold(0.0, f64::max);
-                if r > 0.0 {
-                    b / r
-                } else {
-                    f64::INFINITY
-                }
-            })
-            .collect(),
-        None => budget.to_vec(),
-    }
-}
-
 /// A cubic channel: key frames, values, and tangents.
 pub(super) struct Cubic {
     pub(super) keys: Vec<usize>,
@@ -388,36 +365,6 @@ pub(super) fn play_cubic(path: usize, times: &[f64], c: &Cubic) -> Vec<[f64; 4]>
 }
 
 impl Candidate<'_> {
-    fn set(&mut self, nj: usize, j: usize, path: usize, v: &[[f64; 4]]) {
-        for (f, g) in v.iter().enumerate() {
-            let i = f * nj + j;
-            match path {
-                0 => self.rotations[i] = *g,
-                1 => self.translations[i] = v3(*g),
-                _ => self.scales[i] = v3(*g),
-            }
-        }
-    }
-
-    fn get(&self, nj: usize, j: usize, path: usize, frames: usize) -> Vec<[f64; 4]> {
-        (0..frames)
-            .map(|f| {
-                let i = f * nj + j;
-                match path {
-                    0 => self.rotations[i],
-                    1 => {
-                        let t = self.translations[i];
-                        [t[0], t[1], t[2], 0.0]
-                    }
-                    _ => {
-                        let s = self.scales[i];
-                        [s[0], s[1], s[2], 0.0]
-                    }
-                }
-            })
-            .collect()
-    }
-
     /// The world matrices of the subtree `sub` from `scratch` ([`pose_subtree`]'s, over all
     /// frames).
     fn adopt(&mut self, sub: &[usize], nj: usize, scratch: &[[f64; 16]]) {
@@ -426,14 +373,6 @@ impl Candidate<'_> {
             for (m, &p) in row.iter().zip(sub) {
                 self.world[f * nj + p] = *m;
             }
-        }
-    }
-
-    fn pose(&self) -> PoseRef<'_> {
-        PoseRef {
-            rotations: self.rotations,
-            translations: self.translations,
-            scales: self.scales,
         }
     }
 }
@@ -589,16 +528,16 @@ pub(super) fn cubic_pass(
         let w = &work[wi];
         let (j, path) = (w.joint, w.path);
         let mut b = budget(w);
-        let old = cand.get(nj, j, path, frames);
-        let old_mid = mid.get(nj, j, path, frames - 1);
+        let old = cand.channel(nj, j, path, frames);
+        let old_mid = mid.channel(nj, j, path, frames - 1);
         let mut target = w.samples.clone();
         let mut drawn = vec![false; frames];
         for attempt in 0..CUBIC_TRIES {
             if fit.keys.len() >= w.keys.len() {
                 break;
             }
-            cand.set(nj, j, path, &play_cubic(path, times, &fit));
-            mid.set(nj, j, path, &play_cubic_mid(path, times, &fit));
+            cand.set_channel(nj, j, path, &play_cubic(path, times, &fit));
+            mid.set_channel(nj, j, path, &play_cubic_mid(path, times, &fit));
             let rf = ratios(cand, wm, j, &mut mats);
             let rm = ratios(&mid, &wm_mid, j, &mut mats_mid);
             if rf.iter().chain(&rm).all(|&r| r <= LOCAL_MARGIN) {
@@ -631,8 +570,8 @@ pub(super) fn cubic_pass(
                     b[f] *= DRAWN;
                 }
             }
-            cand.set(nj, j, path, &old);
-            mid.set(nj, j, path, &old_mid);
+            cand.set_channel(nj, j, path, &old);
+            mid.set_channel(nj, j, path, &old_mid);
             if attempt + 1 == CUBIC_TRIES {
                 break;
             }

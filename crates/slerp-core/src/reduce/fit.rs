@@ -316,26 +316,8 @@ pub(super) fn solve(
     quant: Quantize,
 ) -> (Vec<usize>, Vec<[f64; 4]>) {
     let n = times.len();
-    // the weights of the fits: an isotropic budget (with levers, the angle that moves the
-    // longest lever by its budget)
-    let iso: Vec<f64> = match lev {
-        Some(l) => l
-            .iter()
-            .zip(budget)
-            .map(|(o, b)| {
-                let r = o
-                    .iter()
-                    .map(|v| (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt());
-                let r = r.fold(0.0, f64::max);
-                if r > 0.0 {
-                    b / r
-                } else {
-                    f64::INFINITY
-                }
-            })
-            .collect(),
-        None => budget.to_vec(),
-    };
+    // the weights of the fits: an isotropic budget
+    let iso = iso_budget(lev, budget);
     let qz = |v: Vec<[f64; 4]>| -> Vec<[f64; 4]> {
         if path == 0 {
             v.into_iter().map(|q| quant.apply(q)).collect()
@@ -371,6 +353,29 @@ pub(super) fn solve(
         (keys, better)
     } else {
         (keys, values)
+    }
+}
+
+/// The angle-like budget that weights the fits: with levers, the angle that moves the
+/// longest lever by its budget.
+pub(super) fn iso_budget(lev: &Levers, budget: &[f64]) -> Vec<f64> {
+    match lev {
+        Some(l) => l
+            .iter()
+            .zip(budget)
+            .map(|(o, b)| {
+                let r = o
+                    .iter()
+                    .map(|v| (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt())
+                    .fold(0.0, f64::max);
+                if r > 0.0 {
+                    b / r
+                } else {
+                    f64::INFINITY
+                }
+            })
+            .collect(),
+        None => budget.to_vec(),
     }
 }
 

@@ -209,6 +209,85 @@ pub(super) struct Candidate<'a> {
     pub(super) world: &'a mut [[f64; 16]],
 }
 
+/// The value of joint-sample `i` of a pose for `path` (0 rotation, 1 translation, 2 scale;
+/// translations and scales in the first three components).
+#[inline]
+pub(super) fn pose_value(pose: PoseRef<'_>, path: usize, i: usize) -> [f64; 4] {
+    match path {
+        0 => pose.rotations[i],
+        1 => {
+            let t = pose.translations[i];
+            [t[0], t[1], t[2], 0.0]
+        }
+        _ => {
+            let s = pose.scales[i];
+            [s[0], s[1], s[2], 0.0]
+        }
+    }
+}
+
+impl Candidate<'_> {
+    pub(super) fn pose(&self) -> PoseRef<'_> {
+        PoseRef {
+            rotations: self.rotations,
+            translations: self.translations,
+            scales: self.scales,
+        }
+    }
+
+    /// The value of joint-sample `i` for `path`.
+    pub(super) fn value_at(&self, path: usize, i: usize) -> [f64; 4] {
+        pose_value(self.pose(), path, i)
+    }
+
+    /// Set joint-sample `i` for `path`.
+    pub(super) fn set_at(&mut self, path: usize, i: usize, v: [f64; 4]) {
+        match path {
+            0 => self.rotations[i] = v,
+            1 => self.translations[i] = v3(v),
+            _ => self.scales[i] = v3(v),
+        }
+    }
+
+    /// Joint `j`'s channel `path` at `frames` frames (`nj` joints).
+    pub(super) fn channel(&self, nj: usize, j: usize, path: usize, frames: usize) -> Vec<[f64; 4]> {
+        (0..frames)
+            .map(|f| self.value_at(path, f * nj + j))
+            .collect()
+    }
+
+    /// Set joint `j`'s channel `path` to `v`, one value a frame.
+    pub(super) fn set_channel(&mut self, nj: usize, j: usize, path: usize, v: &[[f64; 4]]) {
+        for (f, g) in v.iter().enumerate() {
+            self.set_at(path, f * nj + j, *g);
+        }
+    }
+
+    /// The world matrices of the candidate by a full FK, and its errors against `wm`.
+    #[allow(clippy::too_many_arguments)]
+    pub(super) fn measure(
+        &mut self,
+        skeleton: &Skeleton,
+        wm: &[[f64; 16]],
+        shell: f64,
+        wr: &mut [Quat],
+        wp: &mut [[f64; 3]],
+        errors: &mut [f64],
+    ) -> Result<()> {
+        forward_kinematics_into(
+            skeleton,
+            self.rotations,
+            self.translations,
+            self.scales,
+            wr,
+            wp,
+            Some(self.world),
+        )?;
+        errors_from(wm, self.world, shell, errors);
+        Ok(())
+    }
+}
+
 /// A channel's samples on the grid and its base budget per frame.
 pub(super) struct Work {
     pub(super) joint: usize,
@@ -279,20 +358,7 @@ pub fn reduce(
     let subs = subtrees(skeleton);
     let sample = |j: usize, path: usize| -> Vec<[f64; 4]> {
         (0..frames)
-            .map(|f| {
-                let i = f * nj + j;
-                match path {
-                    0 => reference.rotations[i],
-                    1 => {
-                        let t = reference.translations[i];
-                        [t[0], t[1], t[2], 0.0]
-                    }
-                    _ => {
-                        let s = reference.scales[i];
-                        [s[0], s[1], s[2], 0.0]
-                    }
-                }
-            })
+            .map(|f| pose_value(reference, path, f * nj + j))
             .collect()
     };
     let todo: Vec<(usize, usize)> = roles
@@ -393,28 +459,24 @@ pub fn reduce(
             w.keys = k;
             w.values = v;
         });
-        for w in work.iter_mut().filter(|w| w.dirty) {
-            w.dirty = false;
-            let got = play(w.path, times, &w.keys, &w.values);
-            for (f, g) in got.into_iter().enumerate() {
-                let i = f * nj + w.joint;
-                match w.path {
-                    0 => cand_r[i] = g,
-                    1 => cand_t[i] = v3(g),
-                    _ => cand_s[i] = v3(g),
-                }
+        {
+            let mut cand = Candidate {
+                rotations: &mut cand_r,
+                translations: &mut cand_t,
+                scales: &mut cand_s,
+                world: &mut cm,
+            };
+            for w in work.iter_mut().filter(|w| w.dirty) {
+                w.dirty = false;
+                cand.set_channel(
+                    nj,
+                    w.joint,
+                    w.path,
+                    &play(w.path, times, &w.keys, &w.values),
+                );
             }
+            cand.measure(skeleton, &wm, settings.shell, &mut wr, &mut wp, &mut errors)?;
         }
-        forward_kinematics_into(
-            skeleton,
-            &cand_r,
-            &cand_t,
-            &cand_s,
-            &mut wr,
-            &mut wp,
-            Some(&mut cm),
-        )?;
-        errors_from(&wm, &cm, settings.shell, &mut errors);
         let over: Vec<(usize, usize, f64)> = (0..n)
             .filter_map(|i| {
                 let (f, j) = (i / nj, i % nj);
@@ -485,65 +547,43 @@ pub fn reduce(
     // the passes after the rounds change the candidate; a full FK of it gives the errors
     // returned (and the world matrices the next pass starts from)
     let mut changed = false;
-    if settings.prune && converged {
-        let cand = Candidate {
-            rotations: &mut cand_r,
-            translations: &mut cand_t,
-            scales: &mut cand_s,
-            world: &mut cm,
-        };
-        if prune(skeleton, times, &wm, &subs, settings, &mut work, cand) > 0 {
-            // the final keys played again (linear: the cubic pass comes after)
-            for w in &work {
-                let got = play(w.path, times, &w.keys, &w.values);
-                for (f, g) in got.into_iter().enumerate() {
-                    let i = f * nj + w.joint;
-                    match w.path {
-                        0 => cand_r[i] = g,
-                        1 => cand_t[i] = v3(g),
-                        _ => cand_s[i] = v3(g),
-                    }
-                }
-            }
-            changed = true;
-        }
-    }
-    // CUBICSPLINE where it keeps fewer keys (after the other passes on the linear keys)
     let mut tangents: Vec<Option<Tangents>> = (0..work.len()).map(|_| None).collect();
-    if settings.cubic {
-        if changed {
-            forward_kinematics_into(
-                skeleton,
-                &cand_r,
-                &cand_t,
-                &cand_s,
-                &mut wr,
-                &mut wp,
-                Some(&mut cm),
-            )?;
-        }
+    {
         let mut cand = Candidate {
             rotations: &mut cand_r,
             translations: &mut cand_t,
             scales: &mut cand_s,
             world: &mut cm,
         };
-        tangents = cubic::cubic_pass(
-            skeleton, times, reference, &mut work, &mut cand, &wm, settings, &subs,
-        )?;
-        changed |= tangents.iter().any(Option::is_some);
-    }
-    if changed {
-        forward_kinematics_into(
-            skeleton,
-            &cand_r,
-            &cand_t,
-            &cand_s,
-            &mut wr,
-            &mut wp,
-            Some(&mut cm),
-        )?;
-        errors_from(&wm, &cm, settings.shell, &mut errors);
+        if settings.prune
+            && converged
+            && prune(skeleton, times, &wm, &subs, settings, &mut work, &mut cand) > 0
+        {
+            // the final keys played again (linear: the cubic pass comes after)
+            for w in &work {
+                cand.set_channel(
+                    nj,
+                    w.joint,
+                    w.path,
+                    &play(w.path, times, &w.keys, &w.values),
+                );
+            }
+            changed = true;
+        }
+        // CUBICSPLINE where it keeps fewer keys (after the other passes on the linear keys)
+        if settings.cubic {
+            if changed {
+                cand.measure(skeleton, &wm, settings.shell, &mut wr, &mut wp, &mut errors)?;
+            }
+            tangents = cubic::cubic_pass(
+                skeleton, times, reference, &mut work, &mut cand, &wm, settings, &subs,
+            )?;
+            changed |= tangents.iter().any(Option::is_some);
+        }
+        // the errors returned: a full FK of the final candidate
+        if changed {
+            cand.measure(skeleton, &wm, settings.shell, &mut wr, &mut wp, &mut errors)?;
+        }
     }
     Ok(Reduced {
         channels: work

@@ -26,30 +26,6 @@ pub const PRUNE_PASSES: usize = 2;
 /// again with its neighbours refitted: a local refit hardly ever makes up for so much.
 const REFIT_WITHIN: f64 = 2.0;
 
-impl Candidate<'_> {
-    fn value_at(&self, path: usize, i: usize) -> [f64; 4] {
-        match path {
-            0 => self.rotations[i],
-            1 => {
-                let t = self.translations[i];
-                [t[0], t[1], t[2], 0.0]
-            }
-            _ => {
-                let s = self.scales[i];
-                [s[0], s[1], s[2], 0.0]
-            }
-        }
-    }
-
-    fn set_at(&mut self, path: usize, i: usize, v: [f64; 4]) {
-        match path {
-            0 => self.rotations[i] = v,
-            1 => self.translations[i] = v3(v),
-            _ => self.scales[i] = v3(v),
-        }
-    }
-}
-
 /// Per-frame weights of a channel's fits: the squared longest lever arm of a rotation with
 /// levers (its error moves that vertex by `|E − I|` times the arm, in tolerances), else the
 /// inverse squared base budget.
@@ -211,7 +187,7 @@ pub(super) fn prune(
     subs: &[Vec<usize>],
     settings: &Settings,
     work: &mut [Work],
-    mut cand: Candidate<'_>,
+    cand: &mut Candidate<'_>,
 ) -> usize {
     let nj = skeleton.len();
     let quant = settings.quantize;
