@@ -364,10 +364,10 @@ pub(super) fn iso_budget(lev: &Levers, budget: &[f64]) -> Vec<f64> {
             .iter()
             .zip(budget)
             .map(|(o, b)| {
+                // the arms are longest first (`Levers`)
                 let r = o
-                    .iter()
-                    .map(|v| (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt())
-                    .fold(0.0, f64::max);
+                    .first()
+                    .map_or(0.0, |v| (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt());
                 if r > 0.0 {
                     b / r
                 } else {

@@ -112,7 +112,7 @@ pub(super) fn chain(skeleton: &Skeleton, j: usize) -> Vec<usize> {
 
 /// Lever arms of a rotation channel per frame: the offsets from the joint to the vertices of
 /// its subtree, in its parent's frame, divided by each vertex's tolerance (see
-/// [`rotation_levers`]), **longest first** (`local_error` stops at the first arm too short to
+/// [`levers_at`]), **longest first** (`local_error` stops at the first arm too short to
 /// matter). `None` for translations and scales.
 pub(super) type Levers = Option<Vec<Vec<[f64; 3]>>>;
 
@@ -139,30 +139,9 @@ pub(super) fn inverse3(a: &[f64; 9]) -> Option<[f64; 9]> {
     Some(c.map(|v| v / det))
 }
 
-/// Per frame, the lever arms of joint `j`'s rotation: for every vertex of its subtree (each
-/// joint's position and shell vertices), `σ · A⁻¹ (v − x_j) / tol` with `A` the parent's world
-/// linear part (identity for a root) and `σ` its largest axis scale, so that a local rotation
-/// error `E` moves that vertex by at most `tol · |(E − I) w|`; the longest [`LEVERS`] (and
-/// those at least half as long as the longest), longest first. `None` when a parent's
-/// transform is singular.
-#[allow(dead_code)] // the reduction computes every channel's at once (`rotation_levers_of`)
-pub(super) fn rotation_levers(
-    skeleton: &Skeleton,
-    frames: usize,
-    wm: &[[f64; 16]],
-    settings: &Settings,
-    subs: &[Vec<usize>],
-    j: usize,
-) -> Levers {
-    let mut arms = Vec::new();
-    (0..frames)
-        .map(|f| levers_at(skeleton, wm, settings, &subs[j], j, f, &mut arms))
-        .collect()
-}
-
-/// [`rotation_levers`] of each joint of `joints` (`None` entries stay `None`), computed frame
-/// by frame for all of them (each frame's world matrices are read once, from cache), over
-/// chunks of frames in parallel. The same values as [`rotation_levers`], bit for bit.
+/// The lever arms ([`levers_at`], per frame) of each joint of `joints` (`None` entries stay
+/// `None`), computed frame by frame for all of them (each frame's world matrices are read
+/// once, from cache), over chunks of frames in parallel.
 pub(super) fn rotation_levers_of(
     skeleton: &Skeleton,
     frames: usize,
@@ -211,8 +190,12 @@ pub(super) fn rotation_levers_of(
     out
 }
 
-/// The lever arms of joint `j` (subtree `sub`) at frame `f` (see [`rotation_levers`]);
-/// `arms` is scratch.
+/// The lever arms of joint `j`'s rotation (subtree `sub`) at frame `f`: for every vertex of
+/// its subtree (each joint's position and shell vertices), `σ · A⁻¹ (v − x_j) / tol` with `A`
+/// the parent's world linear part (identity for a root) and `σ` its largest axis scale, so
+/// that a local rotation error `E` moves that vertex by at most `tol · |(E − I) w|`; the
+/// longest [`LEVERS`] (and those at least half as long as the longest), longest first.
+/// `None` when a parent's transform is singular. `arms` is scratch.
 fn levers_at(
     skeleton: &Skeleton,
     wm: &[[f64; 16]],

@@ -20,7 +20,7 @@
 //!    joint has: the budget of a channel is the largest local error (angle, or length) that
 //!    keeps every vertex of the subtree within its tolerance, times a multiplier `m(f)`.
 //!    With `levers` (the default), a rotation channel is measured more exactly, by its
-//!    *lever arms* ([`rotation_levers`]): the displacement `|(E − I) w_p|` each candidate
+//!    *lever arms* ([`rotation_levers_of`]): the displacement `|(E − I) w_p|` each candidate
 //!    error rotation `E` gives the subtree's vertices, direction included (a twist about a
 //!    bone moves the points on its axis not at all), against the multiplier alone.
 //! 2. *Greedy key selection per channel* under its per-frame budget (from each kept key, the

@@ -356,7 +356,7 @@ mod tests {
 
     #[test]
     fn within_agrees_with_local_error() {
-        // one frame, arms of several lengths (longest first, as rotation_levers keeps them)
+        // one frame, arms of several lengths (longest first, as levers_at keeps them)
         let arms = vec![vec![[3.0, 0.5, 0.0], [0.0, 2.0, 1.0], [0.1, 0.0, 0.2]]];
         let lev: Levers = Some(arms);
         let want = q(5);
