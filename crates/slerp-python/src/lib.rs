@@ -100,6 +100,15 @@ pub(crate) fn flat_mut<'a, T>(
 
 /// Add `sub` to `parent` as the submodule `slerp._core.<name>`, importable by that name
 /// (`sys.modules`), as type checkers and stubtest expect of a package's submodule.
+/// Rows of 4 (quaternions, or 4-vectors) as a new (K, 4) array: one copy of the flat buffer
+/// (not a Vec per row).
+pub(crate) fn quats<'py>(py: Python<'py>, q: &[[f64; 4]]) -> Bound<'py, numpy::PyArray2<f64>> {
+    use numpy::PyArrayMethods;
+    numpy::PyArray1::from_slice(py, q.as_flattened())
+        .reshape([q.len(), 4])
+        .expect("rows of 4")
+}
+
 pub(crate) fn add_submodule(
     parent: &Bound<'_, PyModule>,
     sub: &Bound<'_, PyModule>,

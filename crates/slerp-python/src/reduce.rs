@@ -7,7 +7,7 @@ use slerp_core::reduce::{self, PoseRef, Quantize, Role, Settings};
 use slerp_core::skeleton::Skeleton as CoreSkeleton;
 
 use crate::errors::to_py;
-use crate::{flat, items, items_mut, ro};
+use crate::{flat, items, items_mut, quats, ro};
 
 type Pose<'py> = (
     Bound<'py, PyArray2<f64>>,
@@ -71,12 +71,6 @@ type ChannelOut<'py> = (
     Option<TangentsOut<'py>>,
 );
 
-fn rows<'py>(py: Python<'py>, v: &[[f64; 4]], what: &str) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    let vals: Vec<Vec<f64>> = v.iter().map(|v| v.to_vec()).collect();
-    PyArray2::from_vec2(py, &vals)
-        .map_err(|_| pyo3::exceptions::PyValueError::new_err(format!("internal: {what}")))
-}
-
 /// Reduce the channels with role 2 (0 rest, 1 kept, 2 reduced; roles (J, 3)) on the grid
 /// `times`: (channels, errors (F·J,), rounds). `cubic`: channels may come back as glTF
 /// CUBICSPLINE (with tangents) where that keeps fewer keys within the bound.
@@ -105,16 +99,17 @@ fn reduce_clip<'py>(
     let t = flat(ro(&times), "times")?;
     let p = pose(&reference)?;
     let rl = items::<i64, 3>(ro(&roles), "roles")?;
-    let roles: Vec<[Role; 3]> = rl
+    let roles = rl
         .iter()
         .map(|r| {
-            r.map(|v| match v {
-                2 => Role::Reduce,
-                1 => Role::Keep,
-                _ => Role::Rest,
-            })
+            Ok([
+                Role::from_code(r[0])?,
+                Role::from_code(r[1])?,
+                Role::from_code(r[2])?,
+            ])
         })
-        .collect();
+        .collect::<slerp_core::error::Result<Vec<[Role; 3]>>>()
+        .map_err(|e| to_py(py, e))?;
     debug_assert_eq!(reduce::MAX_ROUNDS, 24, "the signature's default");
     debug_assert_eq!(reduce::FULL_ROUNDS, 3, "the signature's default");
     let settings = Settings {
@@ -137,19 +132,19 @@ fn reduce_clip<'py>(
         .into_iter()
         .map(|c| {
             let keys: Vec<i64> = c.keys.iter().map(|&k| k as i64).collect();
-            let tangents = match &c.tangents {
-                Some((a, b)) => Some((rows(py, a, "in_tangents")?, rows(py, b, "out_tangents")?)),
-                None => None,
-            };
-            Ok((
+            let tangents = c
+                .tangents
+                .as_ref()
+                .map(|(a, b)| (quats(py, a), quats(py, b)));
+            (
                 c.joint,
                 c.path,
                 PyArray1::from_vec(py, keys),
-                rows(py, &c.values, "values")?,
+                quats(py, &c.values),
                 tangents,
-            ))
+            )
         })
-        .collect::<PyResult<Vec<_>>>()?;
+        .collect();
     Ok((channels, PyArray1::from_vec(py, out.errors), out.rounds))
 }
 
@@ -166,9 +161,7 @@ fn quantize_rotations<'py>(
     {
         let mut w = out.readwrite();
         let o = items_mut::<f64, 4>(w.as_slice_mut(), "out")?;
-        for (o, r) in o.iter_mut().zip(r) {
-            *o = q.apply(*r);
-        }
+        q.apply_into(o, r).map_err(|e| to_py(py, e))?;
     }
     Ok(out)
 }

@@ -1,24 +1,17 @@
 //! `_core.Track`: a frozen handle on a core [`slerp_core::track::Track`] (f64 inside).
 
-use numpy::{PyArray1, PyArray2, PyArrayMethods};
+use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
 use slerp_core::controls::{Placement, Tcb};
 use slerp_core::euler::EulerSeq;
 use slerp_core::track::{Extrapolate, Method, Track as CoreTrack};
 
 use crate::errors::to_py;
-use crate::{flat, flat_mut, items, items_mut, ro, rw};
+use crate::{flat, flat_mut, items, items_mut, quats, ro, rw};
 
 #[pyclass(frozen, module = "slerp._core")]
 pub struct Track {
     inner: CoreTrack,
-}
-
-fn quats<'py>(py: Python<'py>, q: &[[f64; 4]]) -> Bound<'py, PyArray2<f64>> {
-    // one copy of the flat buffer (not a Vec per row)
-    PyArray1::from_slice(py, q.as_flattened())
-        .reshape([q.len(), 4])
-        .expect("rows of 4")
 }
 
 /// A Kochanek–Bartels parameter as a slice (empty when not given: 0 at every key).

@@ -154,6 +154,18 @@ def simplify(
             _angle_only(shell, joints, quantize, refit, report, cubic)
     except InvalidArgumentError as e:
         raise common.Fail(str(e)) from None
+    # what run_many takes for many inputs, whichever mode
+    many: dict[str, Any] = {
+        "quiet": quiet,
+        "as_json": as_json,
+        "jobs": jobs,
+        "globs": globs,
+        "resume": resume,
+        "scheduler": scheduler,
+        "send": send,
+        "in_place": in_place,
+        "in_format": in_format,
+    }
     if tol.kind == "length":
         opts = {
             "tolerance": tol,
@@ -166,22 +178,7 @@ def simplify(
         if file is None:
             if report is not None:
                 raise common.Fail("--report is for one input file")
-            common.run_many(
-                "simplify_world",
-                files,
-                out,
-                quiet=quiet,
-                as_json=as_json,
-                jobs=jobs,
-                globs=globs,
-                resume=resume,
-                scheduler=scheduler,
-                send=send,
-                in_place=in_place,
-                in_format=in_format,
-                format=out_format,
-                **opts,
-            )
+            common.run_many("simplify_world", files, out, **many, format=out_format, **opts)
             return
         _one_world(file, out, in_format, out_format, in_place, quiet, as_json, resume, report, opts)
         return
@@ -190,15 +187,7 @@ def simplify(
             "simplify",
             files,
             out,
-            quiet=quiet,
-            as_json=as_json,
-            jobs=jobs,
-            globs=globs,
-            resume=resume,
-            scheduler=scheduler,
-            send=send,
-            in_place=in_place,
-            in_format=in_format,
+            **many,
             tolerance=tol,
             method=method,
             names=list(names),

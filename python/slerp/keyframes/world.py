@@ -32,7 +32,10 @@ every interval (the keys are chosen among those), and the result is measured on 
    its tolerance, the budgets of every channel on its chain are tightened around that frame
    and step 2 runs again, until no frame is over (chains still over after the last round
    keep every frame there). ``quantize`` rounds rotation keys as the file will store them
-   inside this loop, so the bound includes the quantisation.
+   inside this loop, so the bound includes the quantisation;
+4. with ``prune`` (the default), once no joint is over: every key whose removal (its two
+   neighbours refitted) keeps the FK of its channel's subtree within every tolerance over
+   the merged segment is removed.
 
 Finally the simplified clip is sampled through :meth:`slerp.Clip.sample` (the public path)
 at every check time and measured against the original again; the reported error is that

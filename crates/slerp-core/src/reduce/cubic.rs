@@ -586,6 +586,7 @@ pub(super) fn cubic_pass(
 
 #[cfg(test)]
 mod tests {
+    use super::super::fixtures::*;
     use super::*;
 
     fn wave(n: usize) -> (Vec<f64>, Vec<[f64; 4]>) {
@@ -651,51 +652,17 @@ mod tests {
     #[test]
     fn reduce_with_cubic_keeps_fewer_keys_within_the_bound() {
         // a - b - c, rotations and the root's translation moving; 3 shell vertices at 0.1
-        let sk = Skeleton::new(
-            vec!["a".into(), "b".into(), "c".into()],
-            &[-1, 0, 1],
-            Some(&[[0.0; 3], [1.0, 0.0, 0.0], [1.0, 0.0, 0.0]]),
-            None,
-            None,
-        )
-        .unwrap();
+        let sk = chain3();
         let frames = 300;
         let times: Vec<f64> = (0..frames).map(|f| f as f64 / 60.0).collect();
-        let (mut r, mut t, mut s) = (Vec::new(), Vec::new(), Vec::new());
-        for &x in &times {
-            for j in 0..3 {
-                let a = (x * (1.0 + j as f64)).sin() * 0.8;
-                r.push(quat::exp([0.1 * a, 0.0, 0.5 * a, 0.0]));
-                t.push(if j == 0 {
-                    [x, 0.1 * (3.0 * x).sin(), 0.0]
-                } else {
-                    [1.0, 0.0, 0.0]
-                });
-                s.push([1.0; 3]);
-            }
-        }
+        let (r, t, s) = chain_pose(&times, |a| quat::exp([0.1 * a, 0.0, 0.5 * a, 0.0]));
         let pose = PoseRef {
             rotations: &r,
             translations: &t,
             scales: &s,
         };
-        let roles = [
-            [Role::Reduce, Role::Reduce, Role::Rest],
-            [Role::Reduce, Role::Rest, Role::Rest],
-            [Role::Reduce, Role::Rest, Role::Rest],
-        ];
-        let mut settings = Settings {
-            shell: 0.1,
-            tolerances: vec![0.002; 3],
-            refit: true,
-            quantize: Quantize::None,
-            start: 1.0,
-            max_rounds: MAX_ROUNDS,
-            levers: true,
-            full_rounds: FULL_ROUNDS,
-            cubic: false,
-            prune: true,
-        };
+        let roles = CHAIN_ROLES;
+        let mut settings = settings(0.1, vec![0.002; 3]);
         let lin = reduce(&sk, &times, pose, &roles, &settings).unwrap();
         assert!(lin.channels.iter().all(|c| c.tangents.is_none()));
         for quant in [Quantize::None, Quantize::Bits(16)] {
@@ -773,24 +740,8 @@ mod tests {
 
     #[test]
     fn frame_ratios_match_subtree_ratio() {
-        let sk = Skeleton::new(
-            vec!["a".into(), "b".into(), "c".into(), "d".into()],
-            &[-1, 0, 1, 1],
-            Some(&[[0.0; 3], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]),
-            None,
-            None,
-        )
-        .unwrap();
         let (nj, frames) = (4, 5);
-        let (mut r, mut t, mut s) = (Vec::new(), Vec::new(), Vec::new());
-        for f in 0..frames {
-            for j in 0..nj {
-                let a = 0.3 * (f + 2 * j) as f64;
-                r.push(quat::normalize([a.sin(), 0.2, a.cos() * 0.5, 1.0]));
-                t.push([0.5 + j as f64, 0.1 * f as f64, 0.0]);
-                s.push([1.0, 1.0 + 0.1 * j as f64, 0.9]);
-            }
-        }
+        let (sk, (r, t, s)) = branch4(frames);
         let wm = world(
             &sk,
             PoseRef {
@@ -806,16 +757,9 @@ mod tests {
         }
         let mut cm = wm.clone();
         let settings = Settings {
-            shell: 0.2,
-            tolerances: vec![0.5; nj],
             refit: false,
-            quantize: Quantize::None,
-            start: 1.0,
-            max_rounds: MAX_ROUNDS,
-            levers: true,
-            full_rounds: FULL_ROUNDS,
             cubic: true,
-            prune: true,
+            ..settings(0.2, vec![0.5; nj])
         };
         let subs = subtrees(&sk);
         let (mut t2, mut s2) = (t.clone(), s.clone());

@@ -76,7 +76,7 @@ pub(super) fn tangent(q: [f64; 4]) -> [f64; 3] {
 /// Residuals at every grid frame of the channel played through `keys` / `values`: the
 /// linear difference, or the tangent vector `log(g⁻¹ x)` (half-angle, body frame) of a
 /// rotation; and the local error (length, or angle).
-#[allow(dead_code)] // the tests' measure; the solve uses `residuals_into`
+#[cfg(test)] // the tests' measure; the solve uses `residuals_into`
 pub(super) fn residuals(
     path: usize,
     lev: &Levers,

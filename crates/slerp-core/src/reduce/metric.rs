@@ -489,31 +489,14 @@ pub(super) fn subtree_ratio(
 
 #[cfg(test)]
 mod tests {
+    use super::super::fixtures::*;
     use super::*;
 
     #[test]
     fn subtree_ratio_matches_the_full_fk() {
         // a - b - c, b - d: the subtree of b at frames 1..3, its parent from `cm`
-        let sk = Skeleton::new(
-            vec!["a".into(), "b".into(), "c".into(), "d".into()],
-            &[-1, 0, 1, 1],
-            Some(&[[0.0; 3], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]),
-            None,
-            None,
-        )
-        .unwrap();
         let (nj, frames) = (4, 4);
-        let mut r = Vec::new();
-        let mut t = Vec::new();
-        let mut s = Vec::new();
-        for f in 0..frames {
-            for j in 0..nj {
-                let a = 0.3 * (f + 2 * j) as f64;
-                r.push(quat::normalize([a.sin(), 0.2, a.cos() * 0.5, 1.0]));
-                t.push([0.5 + j as f64, 0.1 * f as f64, 0.0]);
-                s.push([1.0, 1.0 + 0.1 * j as f64, 0.9]);
-            }
-        }
+        let (sk, (r, t, s)) = branch4(frames);
         let reference = PoseRef {
             rotations: &r,
             translations: &t,
@@ -531,16 +514,9 @@ mod tests {
         };
         let cm = world(&sk, cand).unwrap();
         let settings = Settings {
-            shell: 0.2,
-            tolerances: vec![0.5; nj],
             refit: false,
-            quantize: Quantize::None,
-            start: 1.0,
-            max_rounds: MAX_ROUNDS,
-            levers: true,
-            full_rounds: FULL_ROUNDS,
             cubic: false,
-            prune: true,
+            ..settings(0.2, vec![0.5; nj])
         };
         let subs = subtrees(&sk);
         let mut scratch = Vec::new();

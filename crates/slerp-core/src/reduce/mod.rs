@@ -134,6 +134,15 @@ impl Quantize {
         }
         dec(c)
     }
+
+    /// [`Quantize::apply`] to every rotation of `q`, into `out` (same length).
+    pub fn apply_into(self, out: &mut [Quat], q: &[Quat]) -> Result<()> {
+        crate::batch::check_len("out", out, q.len())?;
+        for (o, r) in out.iter_mut().zip(q) {
+            *o = self.apply(*r);
+        }
+        Ok(())
+    }
 }
 
 /// What [`reduce`] does with one channel (per joint and path).
@@ -145,6 +154,21 @@ pub enum Role {
     Keep,
     /// Reduced.
     Reduce,
+}
+
+impl Role {
+    /// The role of code 0 (rest), 1 (keep) or 2 (reduce): the binding's encoding.
+    pub fn from_code(code: i64) -> Result<Role> {
+        match code {
+            0 => Ok(Role::Rest),
+            1 => Ok(Role::Keep),
+            2 => Ok(Role::Reduce),
+            _ => Err(CoreError::InvalidArgument {
+                arg: "roles",
+                what: format!("must be 0 (rest), 1 (keep) or 2 (reduce), got {code}"),
+            }),
+        }
+    }
 }
 
 /// One reduced channel: its joint, path (0 rotation, 1 translation, 2 scale), the grid frames
@@ -602,11 +626,32 @@ pub fn reduce(
     })
 }
 
+/// What the reduction's tests share: two small skeletons with moving poses, and settings.
 #[cfg(test)]
-mod tests {
+pub(super) mod fixtures {
     use super::*;
 
-    fn chain_skeleton() -> Skeleton {
+    /// A pose of `F·J` joint-samples, frame major: rotations, translations, scales.
+    pub(crate) type Pose = (Vec<Quat>, Vec<[f64; 3]>, Vec<[f64; 3]>);
+
+    /// The settings the tests start from (override fields with `..settings(...)`).
+    pub(crate) fn settings(shell: f64, tolerances: Vec<f64>) -> Settings {
+        Settings {
+            shell,
+            tolerances,
+            refit: true,
+            quantize: Quantize::None,
+            start: 1.0,
+            max_rounds: MAX_ROUNDS,
+            levers: true,
+            full_rounds: FULL_ROUNDS,
+            cubic: false,
+            prune: true,
+        }
+    }
+
+    /// A chain a - b - c, bones of length 1 along x.
+    pub(crate) fn chain3() -> Skeleton {
         Skeleton::new(
             vec!["a".into(), "b".into(), "c".into()],
             &[-1, 0, 1],
@@ -616,6 +661,59 @@ mod tests {
         )
         .unwrap()
     }
+
+    /// The chain's motion at `times`: joint j turns by `rotation(sin(x (1 + j)) · 0.8)`, the
+    /// root also moves (its translation), the other joints keep their rest translation.
+    pub(crate) fn chain_pose(times: &[f64], rotation: impl Fn(f64) -> Quat) -> Pose {
+        let (mut r, mut t, mut s) = (Vec::new(), Vec::new(), Vec::new());
+        for &x in times {
+            for j in 0..3 {
+                r.push(rotation((x * (1.0 + j as f64)).sin() * 0.8));
+                t.push(if j == 0 {
+                    [x, 0.1 * (3.0 * x).sin(), 0.0]
+                } else {
+                    [1.0, 0.0, 0.0]
+                });
+                s.push([1.0; 3]);
+            }
+        }
+        (r, t, s)
+    }
+
+    /// The chain's roles: every rotation reduced, and the root's translation.
+    pub(crate) const CHAIN_ROLES: [[Role; 3]; 3] = [
+        [Role::Reduce, Role::Reduce, Role::Rest],
+        [Role::Reduce, Role::Rest, Role::Rest],
+        [Role::Reduce, Role::Rest, Role::Rest],
+    ];
+
+    /// a - b - c with a branch b - d, and a pose at `frames` frames with non-uniform scales.
+    pub(crate) fn branch4(frames: usize) -> (Skeleton, Pose) {
+        let sk = Skeleton::new(
+            vec!["a".into(), "b".into(), "c".into(), "d".into()],
+            &[-1, 0, 1, 1],
+            Some(&[[0.0; 3], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]),
+            None,
+            None,
+        )
+        .unwrap();
+        let (mut r, mut t, mut s) = (Vec::new(), Vec::new(), Vec::new());
+        for f in 0..frames {
+            for j in 0..4 {
+                let a = 0.3 * (f + 2 * j) as f64;
+                r.push(quat::normalize([a.sin(), 0.2, a.cos() * 0.5, 1.0]));
+                t.push([0.5 + j as f64, 0.1 * f as f64, 0.0]);
+                s.push([1.0, 1.0 + 0.1 * j as f64, 0.9]);
+            }
+        }
+        (sk, (r, t, s))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::fixtures::*;
+    use super::*;
 
     #[test]
     fn quantize_is_idempotent() {
@@ -627,48 +725,22 @@ mod tests {
 
     #[test]
     fn reduced_chain_stays_within_tolerance() {
-        let sk = chain_skeleton();
+        let sk = chain3();
         let frames = 200;
         let times: Vec<f64> = (0..frames).map(|f| f as f64 / 60.0).collect();
-        let mut r = Vec::new();
-        let mut t = Vec::new();
-        let mut s = Vec::new();
-        for &x in &times {
-            for j in 0..3 {
-                let a = (x * (1.0 + j as f64)).sin() * 0.8;
-                r.push([0.0, 0.0, (a / 2.0).sin(), (a / 2.0).cos()]);
-                t.push(if j == 0 {
-                    [x, 0.1 * (3.0 * x).sin(), 0.0]
-                } else {
-                    [1.0, 0.0, 0.0]
-                });
-                s.push([1.0; 3]);
-            }
-        }
+        let (r, t, s) = chain_pose(&times, |a| [0.0, 0.0, (a / 2.0).sin(), (a / 2.0).cos()]);
         let pose = PoseRef {
             rotations: &r,
             translations: &t,
             scales: &s,
         };
-        let roles = [
-            [Role::Reduce, Role::Reduce, Role::Rest],
-            [Role::Reduce, Role::Rest, Role::Rest],
-            [Role::Reduce, Role::Rest, Role::Rest],
-        ];
         for (refit, full_rounds) in [(false, FULL_ROUNDS), (true, FULL_ROUNDS), (true, 0)] {
             let settings = Settings {
-                shell: 0.1,
-                tolerances: vec![0.01; 3],
                 refit,
-                quantize: Quantize::None,
-                start: 1.0,
-                max_rounds: MAX_ROUNDS,
-                levers: true,
                 full_rounds,
-                cubic: false,
-                prune: true,
+                ..settings(0.1, vec![0.01; 3])
             };
-            let out = reduce(&sk, &times, pose, &roles, &settings).unwrap();
+            let out = reduce(&sk, &times, pose, &CHAIN_ROLES, &settings).unwrap();
             assert!(out.errors.iter().all(|&e| e <= 0.01));
             // measured again, from the keys, by the public metric
             let (mut cr, mut ct) = (r.clone(), t.clone());

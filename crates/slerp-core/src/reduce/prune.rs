@@ -350,16 +350,9 @@ mod tests {
 
     fn settings(tol: f64, quantize: Quantize, prune: bool) -> Settings {
         Settings {
-            shell: 0.1,
-            tolerances: vec![tol; 4],
-            refit: true,
             quantize,
-            start: 1.0,
-            max_rounds: MAX_ROUNDS,
-            levers: true,
-            full_rounds: FULL_ROUNDS,
-            cubic: false,
             prune,
+            ..super::super::fixtures::settings(0.1, vec![tol; 4])
         }
     }
 
