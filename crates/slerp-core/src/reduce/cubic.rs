@@ -395,12 +395,15 @@ fn frame_ratios(
     let local = local_parents(skeleton, sub);
     mats.clear();
     mats.resize(n * ns, [0.0; 16]);
-    let pose = cand.pose();
+    let posed = Sliced {
+        pose: cand.pose(),
+        world: cand.world,
+    };
     (0..n)
         .map(|f| {
             let row = &mut mats[f * ns..(f + 1) * ns];
             let mut worst: f64 = 0.0;
-            pose_subtree(skeleton, sub, &local, f, pose, cand.world, row, |i, m| {
+            pose_subtree(skeleton, sub, &local, f, &posed, row, |i, m| {
                 let p = sub[i];
                 worst = worst.max(ratio(
                     &wm[f * nj + p],

@@ -404,38 +404,61 @@ pub(super) fn ratio(r: &[f64; 16], m: &[f64; 16], shell: f64, tol: f64) -> f64 {
     }
 }
 
+/// Where [`pose_subtree`] reads a candidate: the local rotation, translation and scale of
+/// joint-sample `i` (`F·J`, frame major), and its world matrix.
+pub(super) trait Posed {
+    fn local(&self, i: usize) -> (Quat, [f64; 3], [f64; 3]);
+    fn world(&self, i: usize) -> [f64; 16];
+}
+
+/// A candidate pose and its world matrices, as slices.
+#[derive(Clone, Copy)]
+pub(super) struct Sliced<'a> {
+    pub(super) pose: PoseRef<'a>,
+    pub(super) world: &'a [[f64; 16]],
+}
+
+impl Posed for Sliced<'_> {
+    #[inline(always)]
+    fn local(&self, i: usize) -> (Quat, [f64; 3], [f64; 3]) {
+        (
+            self.pose.rotations[i],
+            self.pose.translations[i],
+            self.pose.scales[i],
+        )
+    }
+
+    #[inline(always)]
+    fn world(&self, i: usize) -> [f64; 16] {
+        self.world[i]
+    }
+}
+
 /// The world matrices of the subtree `sub` (`local`: [`local_parents`]) at frame `f` of the
-/// candidate pose `cand` (`F·J`, frame major) into `row` (`sub.len()`): parents inside the
-/// subtree from `row`, the root's parent from `world` (the candidate's world matrices).
+/// candidate `cand` into `row` (`sub.len()`): parents inside the subtree from `row`, the
+/// root's parent from the candidate's world matrices (the only ones read).
 /// `visit(i, m)` sees each member's matrix as it is made, parents first; it returns false to
 /// stop (the rest of `row` is then left as it was), and so does this function.
-#[allow(clippy::too_many_arguments)]
 #[inline]
 pub(super) fn pose_subtree(
     skeleton: &Skeleton,
     sub: &[usize],
     local: &[Option<usize>],
     f: usize,
-    cand: PoseRef<'_>,
-    world: &[[f64; 16]],
+    cand: &impl Posed,
     row: &mut [[f64; 16]],
     mut visit: impl FnMut(usize, &[f64; 16]) -> bool,
 ) -> bool {
     let nj = skeleton.len();
     let parents = skeleton.parents();
     for (i, &p) in sub.iter().enumerate() {
-        let at = f * nj + p;
         let parent = match (parents[p], local[i]) {
             (None, _) => None,
             (Some(_), Some(k)) => Some(row[k]),
-            (Some(q), None) => Some(world[f * nj + q]),
+            (Some(q), None) => Some(cand.world(f * nj + q)),
         };
-        let m = compose(
-            parent.as_ref(),
-            cand.rotations[at],
-            cand.translations[at],
-            cand.scales[at],
-        );
+        let (q, t, s) = cand.local(f * nj + p);
+        let m = compose(parent.as_ref(), q, t, s);
         row[i] = m;
         if !visit(i, &m) {
             return false;
@@ -473,7 +496,11 @@ pub(super) fn subtree_ratio(
     let mut worst: f64 = 0.0;
     for f in f0..f1 {
         let row = &mut scratch[(f - f0) * ns..(f - f0 + 1) * ns];
-        pose_subtree(skeleton, sub, &local, f, cand, cm, row, |i, m| {
+        let posed = Sliced {
+            pose: cand,
+            world: cm,
+        };
+        pose_subtree(skeleton, sub, &local, f, &posed, row, |i, m| {
             let p = sub[i];
             worst = worst.max(ratio(
                 &wm[f * nj + p],

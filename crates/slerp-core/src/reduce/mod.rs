@@ -25,12 +25,17 @@
 //!    bone moves the points on its axis not at all), against the multiplier alone.
 //! 2. *Greedy key selection per channel* under its per-frame budget (from each kept key, the
 //!    farthest next key whose segment stays within the budget at every frame it spans:
-//!    exponential then binary search); with `refit`, each candidate segment's end value is
-//!    fitted to the frames it spans (weighted least squares with its start value fixed; a
-//!    Gauss–Newton step in the tangent space for slerp rotations) instead of being the
-//!    sample there, and the chosen keys are then refitted all together (key times fixed,
-//!    Lawson's reweighting towards the minimax fit), kept only where that lowers the largest
-//!    error/budget ratio without passing any budget.
+//!    exponential then binary search), keys holding the samples. With `refit` and without
+//!    `prune`, each candidate segment's end value is instead fitted to the frames it spans
+//!    (weighted least squares with its start value fixed; a Gauss–Newton step in the
+//!    tangent space for slerp rotations), and the chosen keys are then refitted all
+//!    together (key times fixed, Lawson's reweighting towards the minimax fit), kept only
+//!    where that lowers the largest error/budget ratio without passing any budget. With
+//!    `prune` (the default) the rounds only need keys within the bound, and the pruning
+//!    pass does the refitting: on CMU 01_01 at 1 cm the plain rounds converge in 6 FK
+//!    rounds instead of 10 (float) or 20 (int16), in a third of the time, and the pruned
+//!    result keeps as few keys (5169 rotation keys as int16 either way; Fox.glb 4–7% more,
+//!    test_freebvh 1–2% fewer).
 //! 3. *Verification by FK*: every frame and joint of the candidate is measured against the
 //!    reference; where a joint's vertex exceeds its tolerance, the multipliers of every
 //!    reduced channel on its chain (itself and its ancestors) are scaled down by the ratio (and
@@ -43,7 +48,9 @@
 //!    tightened, so a channel solved again later keeps the fix); a round where no key can be
 //!    inserted solves again as before. After [`MAX_ROUNDS`] rounds every channel on a chain
 //!    still over keeps every frame (exact values), until no joint is over (or every such
-//!    channel is exact: what is left is the quantisation's). The errors returned are those measured on the final keys.
+//!    channel is exact: what is left is the quantisation's).
+//! 4. *Pruning* ([`Settings::prune`], once no joint is over): see `prune.rs`. The errors
+//!    returned are those a full FK measures on the final keys.
 //!
 //! `quantize` rounds rotation keys as glTF's normalised integers do (then renormalises, to a
 //! value that the same rounding maps back to itself), inside the loop, so the bound includes
@@ -200,7 +207,9 @@ pub struct Settings {
     pub shell: f64,
     /// Tolerance per joint (object-space units), on the joint's four vertices.
     pub tolerances: Vec<f64>,
-    /// Refit key values by least squares.
+    /// Refit key values by least squares: with `prune`, the two neighbours of each key the
+    /// pruning pass tries to remove; without, in the rounds' greedy selection (fitted segment
+    /// ends, then the keys of each channel all together).
     pub refit: bool,
     /// How rotation keys are stored.
     pub quantize: Quantize,
@@ -461,7 +470,9 @@ pub fn reduce(
     let mut converged = false;
     for round in 0.. {
         rounds = round + 1;
-        let (do_refit, quant) = (settings.refit, settings.quantize);
+        // with pruning, the rounds only need keys within the bound: the plain greedy (keys
+        // on samples) converges in fewer, cheaper rounds, and the pruning pass refits
+        let (do_refit, quant) = (settings.refit && !settings.prune, settings.quantize);
         work.par_iter_mut().filter(|w| w.dirty).for_each(|w| {
             if w.patched {
                 w.patched = false;

@@ -14,8 +14,16 @@
 //! (`cm`) over the subtree and frames it touched, so later checks build on it. Passes repeat
 //! while keys go (at most [`PRUNE_PASSES`]). Channels are taken in joint order (roots first: on CMU 01_01
 //! that keeps slightly fewer keys than leaves first, and the refit about 18% fewer than
-//! plain removal alone). Sequential, so the result does not depend on the
-//! thread count.
+//! plain removal alone). Without [`Settings::refit`] only plain removals are tried, so every
+//! key keeps a sample.
+//!
+//! **Parallel, with the sequential result.** A channel's tries read and write only its
+//! joint's samples and its subtree's world matrices, and read its parent's: so once a
+//! joint's channels are done, its children's subtrees are pruned at once ([`prune_tree`],
+//! rayon), each in the same order as before. Channels whose order matters (an ancestor and a
+//! descendant) keep it, so the keys do not depend on the thread count (the test compares one
+//! thread with two). On CMU 01_01 the subtrees of the legs, arms and neck run beside each
+//! other; the chain from the hips to the thorax stays sequential.
 
 use super::*;
 
@@ -142,8 +150,7 @@ fn subtree_within(
     local: &[Option<usize>],
     (f0, f1): (usize, usize),
     first: usize,
-    cand: PoseRef<'_>,
-    cm: &[[f64; 16]],
+    cand: &impl Posed,
     wm: &[[f64; 16]],
     settings: &Settings,
     scratch: &mut Vec<[f64; 16]>,
@@ -162,7 +169,7 @@ fn subtree_within(
     for f in order {
         let row = &mut scratch[(f - f0) * ns..(f - f0 + 1) * ns];
         let mut over = 0.0;
-        let within = pose_subtree(skeleton, sub, local, f, cand, cm, row, |i, m| {
+        let within = pose_subtree(skeleton, sub, local, f, cand, row, |i, m| {
             let p = sub[i];
             let r = ratio(&wm[f * nj + p], m, settings.shell, settings.tolerances[p]);
             if r > LOCAL_MARGIN {
@@ -175,6 +182,129 @@ fn subtree_within(
         }
     }
     0.0
+}
+
+/// The candidate pose and its world matrices, shared by the tasks that prune disjoint
+/// subtrees at once ([`prune_tree`]): raw pointers into a [`Candidate`]'s slices, borrowed
+/// mutably for `'a` (so nothing else touches them meanwhile). Every access is bounds-checked;
+/// what makes them free of data races is the order of the tasks ([`Shared::view`]).
+struct Shared<'a> {
+    r: *mut Quat,
+    t: *mut [f64; 3],
+    s: *mut [f64; 3],
+    w: *mut [f64; 16],
+    n: usize,
+    _borrow: std::marker::PhantomData<&'a mut [f64]>,
+}
+
+// SAFETY: the pointers are only dereferenced through a `View`, whose contract keeps the
+// tasks on disjoint joint-samples (see `Shared::view`).
+unsafe impl Send for Shared<'_> {}
+unsafe impl Sync for Shared<'_> {}
+
+impl<'a> Shared<'a> {
+    fn new(c: &'a mut Candidate<'_>) -> Shared<'a> {
+        let n = c.rotations.len();
+        assert!(c.translations.len() == n && c.scales.len() == n && c.world.len() == n);
+        Shared {
+            r: c.rotations.as_mut_ptr(),
+            t: c.translations.as_mut_ptr(),
+            s: c.scales.as_mut_ptr(),
+            w: c.world.as_mut_ptr(),
+            n,
+            _borrow: std::marker::PhantomData,
+        }
+    }
+
+    /// Access for the task that prunes joint `j`'s channels.
+    ///
+    /// # Safety
+    /// While the view is used, no other thread may write `j`'s samples or the world matrices
+    /// of `j`'s subtree or of `j`'s parent, nor read what the task writes: `j`'s samples and
+    /// its subtree's world matrices. [`prune_tree`] keeps this: a joint's task starts once its
+    /// ancestors' channels are done, and the tasks that run at once are in disjoint subtrees.
+    unsafe fn view(&self) -> View<'_, 'a> {
+        View(self)
+    }
+}
+
+/// [`Shared`] as one task sees it (see [`Shared::view`]).
+#[derive(Clone, Copy)]
+struct View<'s, 'a>(&'s Shared<'a>);
+
+impl View<'_, '_> {
+    fn value_at(self, path: usize, i: usize) -> [f64; 4] {
+        assert!(i < self.0.n);
+        // SAFETY: in bounds; no other thread writes it (the view's contract)
+        unsafe {
+            match path {
+                0 => self.0.r.add(i).read(),
+                1 => {
+                    let t = self.0.t.add(i).read();
+                    [t[0], t[1], t[2], 0.0]
+                }
+                _ => {
+                    let s = self.0.s.add(i).read();
+                    [s[0], s[1], s[2], 0.0]
+                }
+            }
+        }
+    }
+
+    fn set_at(self, path: usize, i: usize, v: [f64; 4]) {
+        assert!(i < self.0.n);
+        // SAFETY: in bounds; this task alone reads or writes it (the view's contract)
+        unsafe {
+            match path {
+                0 => self.0.r.add(i).write(v),
+                1 => self.0.t.add(i).write(v3(v)),
+                _ => self.0.s.add(i).write(v3(v)),
+            }
+        }
+    }
+
+    fn set_world(self, i: usize, m: [f64; 16]) {
+        assert!(i < self.0.n);
+        // SAFETY: in bounds; this task alone reads or writes it (the view's contract)
+        unsafe { self.0.w.add(i).write(m) }
+    }
+}
+
+impl Posed for View<'_, '_> {
+    #[inline(always)]
+    fn local(&self, i: usize) -> (Quat, [f64; 3], [f64; 3]) {
+        assert!(i < self.0.n);
+        // SAFETY: in bounds; no other thread writes it (the view's contract)
+        unsafe {
+            (
+                self.0.r.add(i).read(),
+                self.0.t.add(i).read(),
+                self.0.s.add(i).read(),
+            )
+        }
+    }
+
+    #[inline(always)]
+    fn world(&self, i: usize) -> [f64; 16] {
+        assert!(i < self.0.n);
+        // SAFETY: in bounds; no other thread writes it (the view's contract)
+        unsafe { self.0.w.add(i).read() }
+    }
+}
+
+/// One joint's channels with their fit weights ([`weights`]), behind a lock that only that
+/// joint's task takes.
+type JointChannels<'w> = std::sync::Mutex<Vec<(&'w mut Work, Vec<f64>)>>;
+
+/// What every pruning task reads: the problem, each joint's children and channels.
+struct Ctx<'a, 'w> {
+    skeleton: &'a Skeleton,
+    times: &'a [f64],
+    wm: &'a [[f64; 16]],
+    subs: &'a [Vec<usize>],
+    settings: &'a Settings,
+    children: Vec<Vec<usize>>,
+    channels: Vec<JointChannels<'w>>,
 }
 
 /// Remove keys of the reduced channels while the candidate stays within every tolerance (see
@@ -190,122 +320,169 @@ pub(super) fn prune(
     cand: &mut Candidate<'_>,
 ) -> usize {
     let nj = skeleton.len();
-    let quant = settings.quantize;
-    let weights: Vec<Vec<f64>> = work.iter().map(weights).collect();
-    let mut scratch = Vec::new();
-    let mut saved: Vec<[f64; 4]> = Vec::new();
+    let mut children: Vec<Vec<usize>> = vec![Vec::new(); nj];
+    let mut roots = Vec::new();
+    for (j, p) in skeleton.parents().iter().enumerate() {
+        match p {
+            Some(p) => children[*p].push(j),
+            None => roots.push(j),
+        }
+    }
+    let mut channels: Vec<Vec<(&mut Work, Vec<f64>)>> = (0..nj).map(|_| Vec::new()).collect();
+    for w in work.iter_mut() {
+        let wt = weights(w);
+        channels[w.joint].push((w, wt));
+    }
+    let ctx = Ctx {
+        skeleton,
+        times,
+        wm,
+        subs,
+        settings,
+        children,
+        channels: channels.into_iter().map(std::sync::Mutex::new).collect(),
+    };
+    let shared = Shared::new(cand);
     let mut removed = 0;
     for _ in 0..PRUNE_PASSES {
-        let mut gone = 0;
-        // roots first (the channels are in joint order, parents before children)
-        for (wi, w) in work.iter_mut().enumerate() {
-            let (j, path) = (w.joint, w.path);
-            let sub = &subs[j];
-            if sub.iter().any(|&p| settings.tolerances[p] <= 0.0) {
-                // a tolerance of 0 asks for the samples exactly: nothing to prune above it
-                continue;
-            }
-            let local = local_parents(skeleton, sub);
-            let mut s = 1;
-            while s + 1 < w.keys.len() {
-                // the plain removal, then with the two neighbours refitted
-                let mut accepted = false;
-                for refit in [false, true] {
-                    let last = w.keys.len() - 1;
-                    let (lo_k, hi_k) = if refit {
-                        (s.saturating_sub(2), (s + 2).min(last))
-                    } else {
-                        (s - 1, s + 1)
-                    };
-                    let mut k: Vec<usize> = w.keys[lo_k..=hi_k].to_vec();
-                    let mut v: Vec<[f64; 4]> = w.values[lo_k..=hi_k].to_vec();
-                    k.remove(s - lo_k);
-                    v.remove(s - lo_k);
-                    let (ia, ib) = (s - 1 - lo_k, s - lo_k);
-                    if refit {
-                        refit_pair(
-                            path,
-                            times,
-                            &w.samples,
-                            &weights[wi],
-                            &k,
-                            &mut v,
-                            (ia, ib),
-                            quant,
-                        );
-                    }
-                    if path == 0 && quat::dot(v[ia], v[ib]) < 0.0 {
-                        continue;
-                    }
-                    // the frames whose value changes: between the outer keys, and an outer
-                    // key itself where it is a refitted end of the channel
-                    let f0 = if refit && lo_k == s - 1 {
-                        k[0]
-                    } else {
-                        k[0] + 1
-                    };
-                    let kl = k[k.len() - 1];
-                    let f1 = if refit && hi_k == s + 1 { kl + 1 } else { kl };
-                    if f1 <= f0 {
-                        continue;
-                    }
-                    saved.clear();
-                    for f in f0..f1 {
-                        let i = f * nj + j;
-                        saved.push(cand.value_at(path, i));
-                        cand.set_at(path, i, at(path, times, &k, &v, f).0);
-                    }
-                    let over = {
-                        let pose = PoseRef {
-                            rotations: cand.rotations,
-                            translations: cand.translations,
-                            scales: cand.scales,
-                        };
-                        subtree_within(
-                            skeleton,
-                            sub,
-                            &local,
-                            (f0, f1),
-                            w.keys[s],
-                            pose,
-                            cand.world,
-                            wm,
-                            settings,
-                            &mut scratch,
-                        )
-                    };
-                    if over == 0.0 {
-                        let ns = sub.len();
-                        for f in f0..f1 {
-                            for (m, &p) in sub.iter().enumerate() {
-                                cand.world[f * nj + p] = scratch[(f - f0) * ns + m];
-                            }
-                        }
-                        w.keys.splice(lo_k..=hi_k, k);
-                        w.values.splice(lo_k..=hi_k, v);
-                        accepted = true;
-                        break;
-                    }
-                    for (f, old) in (f0..f1).zip(&saved) {
-                        cand.set_at(path, f * nj + j, *old);
-                    }
-                    if over > REFIT_WITHIN {
-                        break;
-                    }
-                }
-                if accepted {
-                    gone += 1;
-                } else {
-                    s += 1;
-                }
-            }
-        }
+        let gone: usize = roots
+            .par_iter()
+            .map(|&r| prune_tree(&ctx, &shared, r))
+            .sum();
         removed += gone;
         if gone == 0 {
             break;
         }
     }
     removed
+}
+
+/// One pass over joint `j`'s channels, then over its children's subtrees, at once (they are
+/// disjoint: what one task writes, no other reads). Returns the keys removed.
+fn prune_tree(ctx: &Ctx<'_, '_>, shared: &Shared<'_>, j: usize) -> usize {
+    let mut gone = 0;
+    {
+        // SAFETY: `j`'s ancestors' channels are done (this task starts after them) and the
+        // tasks running beside this one prune disjoint subtrees (siblings' and theirs), which
+        // neither read nor write `j`'s samples, its subtree's or its parent's world matrices
+        let view = unsafe { shared.view() };
+        let mut mine = ctx.channels[j]
+            .lock()
+            .unwrap_or_else(std::sync::PoisonError::into_inner);
+        for (w, wt) in mine.iter_mut() {
+            gone += prune_channel(ctx, view, w, wt);
+        }
+    }
+    gone + ctx.children[j]
+        .par_iter()
+        .map(|&c| prune_tree(ctx, shared, c))
+        .sum::<usize>()
+}
+
+/// One pass over the interior keys of one channel (the module docs). Returns the keys removed.
+fn prune_channel(ctx: &Ctx<'_, '_>, cand: View<'_, '_>, w: &mut Work, weights: &[f64]) -> usize {
+    let (skeleton, times, settings) = (ctx.skeleton, ctx.times, ctx.settings);
+    let nj = skeleton.len();
+    let quant = settings.quantize;
+    let (j, path) = (w.joint, w.path);
+    let sub = &ctx.subs[j];
+    if sub.iter().any(|&p| settings.tolerances[p] <= 0.0) {
+        // a tolerance of 0 asks for the samples exactly: nothing to prune above it
+        return 0;
+    }
+    let local = local_parents(skeleton, sub);
+    let mut scratch = Vec::new();
+    let mut saved: Vec<[f64; 4]> = Vec::new();
+    let mut gone = 0;
+    let mut s = 1;
+    while s + 1 < w.keys.len() {
+        // the plain removal, then with the two neighbours refitted
+        let mut accepted = false;
+        for refit in [false, true] {
+            if refit && !settings.refit {
+                break;
+            }
+            let last = w.keys.len() - 1;
+            let (lo_k, hi_k) = if refit {
+                (s.saturating_sub(2), (s + 2).min(last))
+            } else {
+                (s - 1, s + 1)
+            };
+            let mut k: Vec<usize> = w.keys[lo_k..=hi_k].to_vec();
+            let mut v: Vec<[f64; 4]> = w.values[lo_k..=hi_k].to_vec();
+            k.remove(s - lo_k);
+            v.remove(s - lo_k);
+            let (ia, ib) = (s - 1 - lo_k, s - lo_k);
+            if refit {
+                refit_pair(
+                    path,
+                    times,
+                    &w.samples,
+                    weights,
+                    &k,
+                    &mut v,
+                    (ia, ib),
+                    quant,
+                );
+            }
+            if path == 0 && quat::dot(v[ia], v[ib]) < 0.0 {
+                continue;
+            }
+            // the frames whose value changes: between the outer keys, and an outer key
+            // itself where it is a refitted end of the channel
+            let f0 = if refit && lo_k == s - 1 {
+                k[0]
+            } else {
+                k[0] + 1
+            };
+            let kl = k[k.len() - 1];
+            let f1 = if refit && hi_k == s + 1 { kl + 1 } else { kl };
+            if f1 <= f0 {
+                continue;
+            }
+            saved.clear();
+            for f in f0..f1 {
+                let i = f * nj + j;
+                saved.push(cand.value_at(path, i));
+                cand.set_at(path, i, at(path, times, &k, &v, f).0);
+            }
+            let over = subtree_within(
+                skeleton,
+                sub,
+                &local,
+                (f0, f1),
+                w.keys[s],
+                &cand,
+                ctx.wm,
+                settings,
+                &mut scratch,
+            );
+            if over == 0.0 {
+                let ns = sub.len();
+                for f in f0..f1 {
+                    for (m, &p) in sub.iter().enumerate() {
+                        cand.set_world(f * nj + p, scratch[(f - f0) * ns + m]);
+                    }
+                }
+                w.keys.splice(lo_k..=hi_k, k);
+                w.values.splice(lo_k..=hi_k, v);
+                accepted = true;
+                break;
+            }
+            for (f, old) in (f0..f1).zip(&saved) {
+                cand.set_at(path, f * nj + j, *old);
+            }
+            if over > REFIT_WITHIN {
+                break;
+            }
+        }
+        if accepted {
+            gone += 1;
+        } else {
+            s += 1;
+        }
+    }
+    gone
 }
 
 #[cfg(test)]
@@ -399,8 +576,10 @@ mod tests {
                 &local,
                 (2, 9),
                 5,
-                cand,
-                &cm,
+                &Sliced {
+                    pose: cand,
+                    world: &cm,
+                },
                 &wm,
                 &st,
                 &mut b,
@@ -427,22 +606,38 @@ mod tests {
             [Role::Reduce, Role::Rest, Role::Rest],
         ];
         for quantize in [Quantize::None, Quantize::Bits(16)] {
-            let keys = |p: bool, threads: usize| {
-                let st = settings(0.005, quantize, p);
+            let keys = |refit: bool, p: bool, threads: usize| {
+                let st = Settings {
+                    refit,
+                    ..settings(0.005, quantize, p)
+                };
                 let pool = rayon::ThreadPoolBuilder::new()
                     .num_threads(threads)
                     .build()
                     .unwrap();
                 pool.install(|| reduce(&sk, &times, pose, &roles, &st).unwrap())
             };
-            let (plain, pruned) = (keys(false, 2), keys(true, 2));
+            // the rounds alone (keys on samples), then pruned: plain removals only, and with
+            // the neighbours refitted
+            let plain = keys(false, false, 2);
+            let removed = keys(false, true, 2);
+            let pruned = keys(true, true, 2);
             let count = |o: &Reduced| o.channels.iter().map(|c| c.keys.len()).sum::<usize>();
             assert!(
-                count(&pruned) < count(&plain),
-                "{} vs {}",
+                count(&pruned) < count(&removed) && count(&removed) < count(&plain),
+                "{} vs {} vs {}",
                 count(&pruned),
+                count(&removed),
                 count(&plain)
             );
+            // without refitting, every key holds a sample (as the file stores it)
+            for c in &removed.channels {
+                for (k, v) in c.keys.iter().zip(&c.values) {
+                    let x = pose_value(pose, c.path, k * 4 + c.joint);
+                    let want = if c.path == 0 { quantize.apply(x) } else { x };
+                    assert_eq!(*v, want);
+                }
+            }
             // the errors returned are the full FK's of the final keys, measured again here
             let (mut cr, mut ct) = (r.clone(), t.clone());
             for c in &pruned.channels {
@@ -469,7 +664,7 @@ mod tests {
             assert!(e.iter().all(|&v| v <= 0.005));
             assert_eq!(e, pruned.errors);
             // one thread or two: the same keys and values
-            let one = keys(true, 1);
+            let one = keys(true, true, 1);
             for (a, b) in one.channels.iter().zip(&pruned.channels) {
                 assert_eq!((&a.keys, &a.values), (&b.keys, &b.values));
             }
