@@ -198,6 +198,41 @@ def test_no_refit_and_quantized(fox, freebvh):
         slerp.simplify_clip(fox[1], "1cm", quantize="int8")
 
 
+def _moved_keys(clip, new):
+    """Per reduced channel of ``new``: how many of its keys differ from ``clip``'s sample at
+    the same time (a rotation up to its sign), and how many keys it has."""
+    moved = total = 0
+    for key, ch in new.channels.items():
+        orig = clip.channels[key]
+        t = np.asarray(ch.times)
+        if len(t) < 2:
+            continue
+        ot = np.asarray(orig.times)
+        idx = np.searchsorted(ot, t)
+        assert np.array_equal(ot[idx], t), key  # keys at the original's frames
+        v = np.asarray(ch.values if isinstance(ch, slerp.Channel) else ch.rotations)
+        o = np.asarray(orig.values if isinstance(orig, slerp.Channel) else orig.rotations)[idx]
+        d = np.abs(v - o).max(-1)
+        if v.shape[1] == 4:
+            d = np.minimum(d, np.abs(v + o).max(-1))
+        moved += int((d > 1e-12).sum())
+        total += len(t)
+    return moved, total
+
+
+def test_no_refit_keeps_samples_and_refit_moves_keys(freebvh):
+    """``refit=False``: every key is the original's sample at its time; the default refits
+    (keys move off the samples) and keeps fewer keys under the same bound."""
+    plain, rp = slerp.simplify_clip(freebvh, "1cm", metres_per_unit=0.01, refit=False)
+    fitted, rf = slerp.simplify_clip(freebvh, "1cm", metres_per_unit=0.01)
+    moved, total = _moved_keys(freebvh, plain)
+    assert moved == 0 and total > 0
+    moved, total = _moved_keys(freebvh, fitted)
+    assert moved > 0.2 * total, (moved, total)
+    assert rf.keys("rotation")[1] < rp.keys("rotation")[1]
+    assert max(rp.max_error, rf.max_error) <= 0.01
+
+
 def test_scales_in_play(freebvh):
     """A joint whose scale moves (uniform and not) is reduced under the same bound."""
     sk = freebvh.skeleton

@@ -24,18 +24,20 @@ every interval (the keys are chosen among those), and the result is measured on 
    translation error moves the subtree by its length times the parent's scale, a scale error
    by its relative size times ``r``);
 2. *greedy* key selection per channel under its budgets (from each kept key, the farthest
-   next key whose segment holds), then, with ``refit``, the key values are refitted by least
-   squares against the original samples (exact for linear translations and scales;
-   Gauss–Newton in the tangent space for slerp rotations; key times fixed) and the worst
-   frame of every segment still over its budget becomes a key;
+   next key whose segment holds), keys on the samples; with ``refit`` and ``prune=False``,
+   the key values are instead fitted by least squares against the original samples (exact
+   for linear translations and scales; Gauss–Newton in the tangent space for slerp
+   rotations; key times fixed). With ``prune`` the pruning pass (4.) does the refitting,
+   and the rounds converge sooner;
 3. *verification* by FK of the whole candidate against the original: where a joint is over
    its tolerance, the budgets of every channel on its chain are tightened around that frame
    and step 2 runs again, until no frame is over (chains still over after the last round
    keep every frame there). ``quantize`` rounds rotation keys as the file will store them
    inside this loop, so the bound includes the quantisation;
-4. with ``prune`` (the default), once no joint is over: every key whose removal (its two
-   neighbours refitted) keeps the FK of its channel's subtree within every tolerance over
-   the merged segment is removed.
+4. with ``prune`` (the default), once no joint is over: every key whose removal (with
+   ``refit``, its two neighbours refitted) keeps the FK of its channel's subtree within
+   every tolerance over the merged segment is removed (disjoint subtrees at once, with the
+   same result on any number of threads).
 
 Finally the simplified clip is sampled through :meth:`slerp.Clip.sample` (the public path)
 at every check time and measured against the original again; the reported error is that
@@ -386,7 +388,9 @@ def simplify_clip(
         The clip's length unit in metres: 1 for glTF; a BVH clip's lengths are in the file's
         unit (``slerp.io.metres_per_bvh_unit``-style: 0.01 for cm, 0.05644 for CMU's).
     refit : bool
-        Refit key values by least squares after choosing key times (fewer keys).
+        Refit key values by least squares (fewer keys): the neighbours of each key the
+        pruning pass removes, or, with ``prune=False``, the keys the rounds choose. False:
+        every key holds a sample (rounded as the file stores it).
     quantize : {None, "int16", "int8"}
         Round rotation keys as a glTF file stores them as normalised integers, inside the
         bound.
