@@ -39,12 +39,12 @@ const REFIT_WITHIN: f64 = 2.0;
 /// inverse squared base budget.
 fn weights(w: &Work) -> Vec<f64> {
     match &w.levers {
+        // the arms are longest first (`Levers`)
         Some(l) => l
             .iter()
             .map(|o| {
-                o.iter()
-                    .map(|v| v[0] * v[0] + v[1] * v[1] + v[2] * v[2])
-                    .fold(0.0, f64::max)
+                o.first()
+                    .map_or(0.0, |v| v[0] * v[0] + v[1] * v[1] + v[2] * v[2])
                     .max(1e-300)
             })
             .collect(),
@@ -78,13 +78,54 @@ fn nudge(path: usize, v: [f64; 4], d: [f64; 3], quant: Quantize) -> [f64; 4] {
     }
 }
 
-/// The value at frame `f` of keys `k` / values `v` (`k[0] ≤ f ≤ k[last]`), and the hat
-/// weights of the segment's two keys: (segment index, weight of its start, weight of its end).
-fn at(path: usize, times: &[f64], k: &[usize], v: &[[f64; 4]], f: usize) -> ([f64; 4], usize, f64) {
-    let s = k.partition_point(|&x| x <= f).clamp(1, k.len() - 1) - 1;
-    let (a, c) = (k[s], k[s + 1]);
-    let u = ((times[f] - times[a]) / (times[c] - times[a])).clamp(0.0, 1.0);
-    (interp_at(path, v[s], v[s + 1], u), s, u)
+/// The keys `k` / values `v` played at the frames `f0..f1` (within `k[0]..=k[last]`), one
+/// segment's interpolant ([`Seg`]) at a time: `visit(f, value, s, u)` with `s` the segment
+/// (the last key's frame belongs to the last segment, at `u` = 1) and `u` the hat weight of
+/// its end.
+fn sweep(
+    path: usize,
+    times: &[f64],
+    k: &[usize],
+    v: &[[f64; 4]],
+    (f0, f1): (usize, usize),
+    mut visit: impl FnMut(usize, [f64; 4], usize, f64),
+) {
+    let mut s = k.partition_point(|&x| x <= f0).clamp(1, k.len() - 1) - 1;
+    let mut seg = Seg::new(path, v[s], v[s + 1]);
+    for f in f0..f1 {
+        while s + 2 < k.len() && f >= k[s + 1] {
+            s += 1;
+            seg = Seg::new(path, v[s], v[s + 1]);
+        }
+        let (a, c) = (k[s], k[s + 1]);
+        let u = ((times[f] - times[a]) / (times[c] - times[a])).clamp(0.0, 1.0);
+        visit(f, seg.at(u), s, u);
+    }
+}
+
+/// The frames `f0..f1` from `first` outwards: by distance to `first`, the earlier of two
+/// frames at the same distance first.
+fn outwards(f0: usize, f1: usize, first: usize) -> impl Iterator<Item = usize> {
+    // the next frame down (at most `first`) and up (after it)
+    let mut down = first.min(f1.saturating_sub(1)) as isize;
+    let mut up = (first + 1).max(f0);
+    std::iter::from_fn(move || {
+        let d_ok = down >= f0 as isize && f1 > f0;
+        let u_ok = up < f1;
+        let take_down = match (d_ok, u_ok) {
+            (false, false) => return None,
+            (true, false) => true,
+            (false, true) => false,
+            (true, true) => first - down as usize <= up - first,
+        };
+        if take_down {
+            down -= 1;
+            Some((down + 1) as usize)
+        } else {
+            up += 1;
+            Some(up - 1)
+        }
+    })
 }
 
 /// Refit the values `v[free.0]` and `v[free.1]` (two neighbouring keys of the window `k` /
@@ -105,28 +146,34 @@ fn refit_pair(
     // the normal equations of the deltas of v[free.0], v[free.1]
     let (mut a11, mut a12, mut a22) = (0.0, 0.0, 0.0);
     let (mut b1, mut b2) = ([0.0; 3], [0.0; 3]);
-    for f in k[0]..=k[k.len() - 1] {
-        let (g, s, u) = at(path, times, k, v, f);
-        let r = residual(path, g, x[f]);
-        let phi = |i: usize| -> f64 {
-            if i == s {
-                1.0 - u
-            } else if i == s + 1 {
-                u
-            } else {
-                0.0
+    sweep(
+        path,
+        times,
+        k,
+        v,
+        (k[0], k[k.len() - 1] + 1),
+        |f, g, s, u| {
+            let r = residual(path, g, x[f]);
+            let phi = |i: usize| -> f64 {
+                if i == s {
+                    1.0 - u
+                } else if i == s + 1 {
+                    u
+                } else {
+                    0.0
+                }
+            };
+            let (p, q) = (phi(free.0), phi(free.1));
+            let w = wt[f];
+            a11 += w * p * p;
+            a12 += w * p * q;
+            a22 += w * q * q;
+            for m in 0..3 {
+                b1[m] += w * p * r[m];
+                b2[m] += w * q * r[m];
             }
-        };
-        let (p, q) = (phi(free.0), phi(free.1));
-        let w = wt[f];
-        a11 += w * p * p;
-        a12 += w * p * q;
-        a22 += w * q * q;
-        for m in 0..3 {
-            b1[m] += w * p * r[m];
-            b2[m] += w * q * r[m];
-        }
-    }
+        },
+    );
     let det = a11 * a22 - a12 * a12;
     if !(det > 1e-12 * a11 * a22 && det.is_finite()) {
         return;
@@ -163,10 +210,7 @@ fn subtree_within(
     if scratch.len() < need {
         scratch.resize(need, [0.0; 16]);
     }
-    // from `first` outwards
-    let mut order: Vec<usize> = (f0..f1).collect();
-    order.sort_by_key(|&f| (f.abs_diff(first), f));
-    for f in order {
+    for f in outwards(f0, f1, first) {
         let row = &mut scratch[(f - f0) * ns..(f - f0 + 1) * ns];
         let mut over = 0.0;
         let within = pose_subtree(skeleton, sub, local, f, cand, row, |i, m| {
@@ -441,11 +485,11 @@ fn prune_channel(ctx: &Ctx<'_, '_>, cand: View<'_, '_>, w: &mut Work, weights: &
                 continue;
             }
             saved.clear();
-            for f in f0..f1 {
+            sweep(path, times, &k, &v, (f0, f1), |f, g, _, _| {
                 let i = f * nj + j;
                 saved.push(cand.value_at(path, i));
-                cand.set_at(path, i, at(path, times, &k, &v, f).0);
-            }
+                cand.set_at(path, i, g);
+            });
             let over = subtree_within(
                 skeleton,
                 sub,
@@ -531,6 +575,37 @@ mod tests {
             prune,
             ..super::super::fixtures::settings(0.1, vec![tol; 4])
         }
+    }
+
+    #[test]
+    fn outwards_is_the_frames_sorted_by_distance() {
+        for (f0, f1) in [(0, 0), (0, 1), (3, 9), (5, 6), (2, 20)] {
+            for first in 0..25 {
+                let mut want: Vec<usize> = (f0..f1).collect();
+                want.sort_by_key(|&f| (f.abs_diff(first), f));
+                let got: Vec<usize> = outwards(f0, f1, first).collect();
+                assert_eq!(got, want, "{f0}..{f1} from {first}");
+            }
+        }
+    }
+
+    #[test]
+    fn sweep_plays_as_interp_at() {
+        let times: Vec<f64> = (0..20).map(|f| (f as f64).powf(1.1)).collect();
+        let k = [2, 5, 6, 11, 17];
+        let v: Vec<[f64; 4]> = (0..5)
+            .map(|i| quat::normalize([0.1 * i as f64, 0.3, -0.2 * i as f64, 1.0]))
+            .collect();
+        let mut n = 0;
+        sweep(0, &times, &k, &v, (2, 18), |f, g, s, u| {
+            let s2 = k.partition_point(|&x| x <= f).clamp(1, k.len() - 1) - 1;
+            let u2 =
+                ((times[f] - times[k[s2]]) / (times[k[s2 + 1]] - times[k[s2]])).clamp(0.0, 1.0);
+            assert_eq!((s, u), (s2, u2), "frame {f}");
+            assert_eq!(g, interp_at(0, v[s2], v[s2 + 1], u2));
+            n += 1;
+        });
+        assert_eq!(n, 16);
     }
 
     #[test]
