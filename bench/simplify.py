@@ -34,6 +34,7 @@ FILES = [
     ("Fox", DATA / "gltf" / "khronos" / "Fox.glb", None),
 ]
 TOLERANCES = [0.01, 0.001]
+REPEAT = 3  # simplify runs per row, the fastest reported (1 with --quick)
 # gltf-transform's --tolerance settings scanned (per quaternion component / translation unit),
 # then bisected between the last within the bound and the first over (bench/gltf_transform.py)
 GT_GRID = [1e-6, 3e-6, 1e-5, 3e-5, 1e-4, 3e-4, 1e-3, 3e-3, 1e-2, 3e-2, 1e-1]
@@ -49,16 +50,16 @@ NOTES = """
 Notes. Fox.glb holds a mesh and textures, so its bytes hardly change; its skeleton is about
 100 units long, so 1 cm is a tight bound there, and int16 rotation steps (~0.003°) alone move
 its paws by more than 1 mm: simplify says so instead of writing a file over the bound.
-The issue's targets on 01_01: at 1 cm ≤ 10% of the rotation keys (6.06% since the pruning
-pass; 10.4% before it) and an int16 glb ≤ 110 KB (81,240 B, 42:1 against the BVH's 3.41 MB
-of 40 bytes per bone and sample; ACL 64,368 B: 1.26 times ACL's binary codec); at 0.1 cm
-≤ 45% (33.3%); ≤ 1 s on 2 threads for the whole command at 1 cm: met as float only on the
-best runs (best of 3 on the idle machine: 0.89–0.90 s float, 1.07–1.18 s int16, whose
-quantised keys take 20 FK rounds against 10; single runs in the time column), about 0.8 s
-(float) to 1.0 s (int16) of it in the core: the greedy sweeps and Lawson refits of the three
-full rounds, then the local repairs and the pruning pass. `--cubic` (CUBICSPLINE channels where
-they keep fewer keys) keeps 19% fewer rotation keys at 1 cm and 34% fewer at 0.1 cm as float,
-in a larger file: a cubic key holds three values.
+The issue's targets on 01_01: at 1 cm ≤ 10% of the rotation keys (6.06%; 10.4% before the
+pruning pass) and an int16 glb ≤ 110 KB (81,336 B, 42:1 against the BVH's 3.41 MB of 40
+bytes per bone and sample; ACL 64,368 B: 1.26 times ACL's binary codec); at 0.1 cm ≤ 45%
+(33.2%); ≤ 1 s on 2 threads for the whole command at 1 cm: about 0.53–0.65 s, float or int16
+(the time column), of which about 0.38 s in the core: 60 ms of budgets and lever arms, six FK
+rounds of plain greedy keys (~110 ms; before, fitted keys took 10 rounds as float and 20 as
+int16, 1.0–1.2 s in all), and the pruning pass (~180 ms, the disjoint subtrees at once); the
+rest is the measurements on the grid and on the file read back, and encoding. `--cubic`
+(CUBICSPLINE channels where they keep fewer keys) keeps 15% fewer rotation keys at 1 cm and
+about a third fewer at 0.1 cm as float, in a larger file: a cubic key holds three values.
 """
 
 
@@ -199,16 +200,20 @@ def main(quick: bool = False) -> None:
         for tol in TOLERANCES:
             for q, cubic in ((None, False), ("int16", False), (None, True)):
                 kw = {"bvh_unit": bvh_unit} if bvh_unit is not None else {}
-                t0, c0 = time.perf_counter(), time.process_time()
                 try:
-                    r = simplify_clips_to(
-                        tmp / f"{path.stem}.glb", doc, tol, quantize=q, cubic=cubic, **kw
-                    )
+                    # the fastest of REPEAT runs (wall and CPU time each)
+                    dt = cpu = float("inf")
+                    for _ in range(1 if quick else REPEAT):
+                        t0, c0 = time.perf_counter(), time.process_time()
+                        r = simplify_clips_to(
+                            tmp / f"{path.stem}.glb", doc, tol, quantize=q, cubic=cubic, **kw
+                        )
+                        dt = min(dt, time.perf_counter() - t0)
+                        cpu = min(cpu, time.process_time() - c0)
                 except (slerp.InvalidArgumentError, sio.FormatError) as e:
                     rows.append({"file": label, "tol_cm": tol * 100, "quantize": q, "fail": str(e)})
                     print(rows[-1], flush=True)
                     continue
-                dt, cpu = time.perf_counter() - t0, time.process_time() - c0
                 ra = sum(c.keys("rotation")[1] for c in r.clips)
                 rows.append(
                     {
@@ -266,9 +271,10 @@ def main(quick: bool = False) -> None:
     lines = [
         "# Object-space simplification (issue 14)",
         "",
-        "`.venv/bin/python bench/simplify.py` (2 threads; wall times are indicative on this shared",
-        "2-core machine, the process CPU time beside them). Tolerance = bound on the",
-        "object-space distance of every joint and its 3 shell vertices (3 cm) at every frame;",
+        "`.venv/bin/python bench/simplify.py` (2 threads; wall times, the fastest of 3 runs, are",
+        "indicative on this shared 2-core machine, the process CPU time beside them).",
+        "Tolerance = bound on the object-space distance of every joint and its 3 shell",
+        "vertices (3 cm) at every frame;",
         "*true error* measured on the glb written, read back. Command of a row:",
         "`slerp simplify 01_01.bvh -o out.glb --tolerance 1cm --bvh-unit 0.05644 "
         "[--quantize int16] [--cubic]`",
