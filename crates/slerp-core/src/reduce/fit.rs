@@ -316,8 +316,6 @@ pub(super) fn solve(
     quant: Quantize,
 ) -> (Vec<usize>, Vec<[f64; 4]>) {
     let n = times.len();
-    // the weights of the fits: an isotropic budget
-    let iso = iso_budget(lev, budget);
     let qz = |v: Vec<[f64; 4]>| -> Vec<[f64; 4]> {
         if path == 0 {
             v.into_iter().map(|q| quant.apply(q)).collect()
@@ -330,6 +328,8 @@ pub(super) fn solve(
         let values = qz(keys.iter().map(|&k| x[k]).collect());
         return (keys, values);
     }
+    // the weights of the fits: an isotropic budget
+    let iso = iso_budget(lev, budget);
     let (keys, values) = greedy_fit(path, lev, times, x, budget, &iso, quant);
     let ratio_of = |e: &[f64]| -> f64 {
         e.iter()
