@@ -266,7 +266,9 @@ impl<'a> Shared<'a> {
     /// While the view is used, no other thread may write `j`'s samples or the world matrices
     /// of `j`'s subtree or of `j`'s parent, nor read what the task writes: `j`'s samples and
     /// its subtree's world matrices. [`prune_tree`] keeps this: a joint's task starts once its
-    /// ancestors' channels are done, and the tasks that run at once are in disjoint subtrees.
+    /// ancestors' channels are done, and the tasks that run at once are in disjoint subtrees
+    /// (a [`Skeleton`]'s parents come before their children, so its children lists make a
+    /// tree).
     unsafe fn view(&self) -> View<'_, 'a> {
         View(self)
     }
