@@ -549,33 +549,46 @@ pub fn reduce(
             && split_worst(
                 &mut work, &over, &errors, nj, &chains, &of_joint, times, quant,
             ) > 0;
-        // per channel, the factor its multipliers get this round (min over violations)
-        let mut fac: Vec<Vec<f64>> = work.iter().map(|_| Vec::new()).collect();
-        for (f, j, r) in over {
+        // per channel and frame, the smallest ratio tolerance / error of the violations
+        // there on the chains it is on
+        let mut low: Vec<Vec<f64>> = work.iter().map(|_| Vec::new()).collect();
+        for &(f, j, r) in &over {
             for &a in &chains[j] {
                 for &wi in &of_joint[a] {
-                    let w = &work[wi];
-                    let fa = &mut fac[wi];
-                    if fa.is_empty() {
-                        fa.resize(frames, 1.0);
+                    let l = &mut low[wi];
+                    if l.is_empty() {
+                        l.resize(frames, f64::INFINITY);
                     }
-                    // the segment of this channel's keys that holds frame f
-                    let s = w.keys.partition_point(|&k| k <= f);
-                    let lo = w.keys[s.saturating_sub(1)];
-                    let hi = if s < w.keys.len() { w.keys[s] } else { lo };
-                    let x = r * TIGHTEN;
+                    l[f] = l[f].min(r);
+                }
+            }
+        }
+        // the factor its multipliers get this round: over the segment of its keys that holds
+        // a violation (both keys included), TIGHTEN times the smallest ratio held there (a
+        // key's frame belongs to the segment it starts; the last key's to itself alone)
+        for (w, l) in work.iter_mut().zip(low) {
+            if l.is_empty() {
+                continue;
+            }
+            debug_assert_eq!(w.keys.first(), Some(&0));
+            let mut fa = vec![1.0f64; frames];
+            let k = &w.keys;
+            for s in 0..k.len() {
+                let (lo, end, hi) = match k.get(s + 1) {
+                    Some(&hi) => (k[s], hi, hi),
+                    None => (k[s], k[s] + 1, k[s]),
+                };
+                let m = l[lo..end].iter().fold(f64::INFINITY, |a, &b| a.min(b));
+                if m < f64::INFINITY {
+                    let x = m * TIGHTEN;
                     for v in &mut fa[lo..=hi] {
                         *v = v.min(x);
                     }
                 }
             }
-        }
-        for (w, fa) in work.iter_mut().zip(fac) {
-            if !fa.is_empty() {
-                w.dirty |= !repaired;
-                for (m, x) in w.mult.iter_mut().zip(fa) {
-                    *m *= x;
-                }
+            w.dirty |= !repaired;
+            for (m, x) in w.mult.iter_mut().zip(fa) {
+                *m *= x;
             }
         }
     }
