@@ -114,7 +114,60 @@ pub(super) fn chain(skeleton: &Skeleton, j: usize) -> Vec<usize> {
 /// its subtree, in its parent's frame, divided by each vertex's tolerance (see
 /// [`levers_at`]), **longest first** (`local_error` stops at the first arm too short to
 /// matter). `None` for translations and scales.
-pub(super) type Levers = Option<Vec<Vec<[f64; 3]>>>;
+pub(super) type Levers = Option<Arms>;
+
+/// The lever arms of one channel, frame by frame, in one buffer: frame `f`'s are
+/// `arms[f]` (a slice, longest first).
+#[derive(Clone, Debug, Default)]
+pub(crate) struct Arms {
+    data: Vec<[f64; 3]>,
+    /// `data[start[f]..start[f + 1]]` are frame `f`'s (one more entry than frames).
+    start: Vec<usize>,
+}
+
+impl Arms {
+    pub(super) fn with_capacity(frames: usize) -> Arms {
+        let mut start = Vec::with_capacity(frames + 1);
+        start.push(0);
+        Arms {
+            data: Vec::with_capacity(frames * LEVERS),
+            start,
+        }
+    }
+
+    /// The arms of frame by frame lists (the tests' form).
+    #[cfg(test)]
+    pub(super) fn from_frames(frames: Vec<Vec<[f64; 3]>>) -> Arms {
+        let mut a = Arms::with_capacity(frames.len());
+        for f in frames {
+            a.data.extend(f);
+            a.start.push(a.data.len());
+        }
+        a
+    }
+
+    /// Each frame's arms, in frame order.
+    pub(super) fn iter(&self) -> impl Iterator<Item = &[[f64; 3]]> + '_ {
+        self.start.windows(2).map(|w| &self.data[w[0]..w[1]])
+    }
+
+    /// The next frames, from `other`.
+    fn append(&mut self, other: &Arms) {
+        let base = self.data.len();
+        self.data.extend_from_slice(&other.data);
+        self.start
+            .extend(other.start[1..].iter().map(|&s| s + base));
+    }
+}
+
+impl std::ops::Index<usize> for Arms {
+    type Output = [[f64; 3]];
+
+    #[inline(always)]
+    fn index(&self, f: usize) -> &[[f64; 3]] {
+        &self.data[self.start[f]..self.start[f + 1]]
+    }
+}
 
 /// Most lever arms kept per frame (the longest: the others are checked by the FK pass).
 pub(super) const LEVERS: usize = 24;
@@ -158,17 +211,16 @@ pub(super) fn rotation_levers_of(
             let (f0, f1) = (c * CHUNK, ((c + 1) * CHUNK).min(frames));
             let mut out: Vec<Levers> = joints
                 .iter()
-                .map(|j| j.map(|_| Vec::with_capacity(f1 - f0)))
+                .map(|j| j.map(|_| Arms::with_capacity(f1 - f0)))
                 .collect();
-            let mut arms = Vec::new();
+            let mut scratch = LeverScratch::default();
             for f in f0..f1 {
                 for (o, j) in out.iter_mut().zip(joints) {
                     let (Some(v), Some(j)) = (o.as_mut(), j) else {
                         continue;
                     };
-                    match levers_at(skeleton, wm, settings, &subs[*j], *j, f, &mut arms) {
-                        Some(l) => v.push(l),
-                        None => *o = None,
+                    if !levers_at(skeleton, wm, settings, &subs[*j], *j, f, &mut scratch, v) {
+                        *o = None;
                     }
                 }
             }
@@ -177,12 +229,12 @@ pub(super) fn rotation_levers_of(
         .collect();
     let mut out: Vec<Levers> = joints
         .iter()
-        .map(|j| j.map(|_| Vec::with_capacity(frames)))
+        .map(|j| j.map(|_| Arms::with_capacity(frames)))
         .collect();
     for part in parts {
         for (o, p) in out.iter_mut().zip(part) {
             match (o.as_mut(), p) {
-                (Some(v), Some(p)) => v.extend(p),
+                (Some(v), Some(p)) => v.append(&p),
                 _ => *o = None,
             }
         }
@@ -190,12 +242,21 @@ pub(super) fn rotation_levers_of(
     out
 }
 
+/// The buffers [`levers_at`] reuses: every arm with its length, and an order of them.
+#[derive(Default)]
+struct LeverScratch {
+    arms: Vec<([f64; 3], f64)>,
+    idx: Vec<(usize, f64)>,
+}
+
 /// The lever arms of joint `j`'s rotation (subtree `sub`) at frame `f`: for every vertex of
 /// its subtree (each joint's position and shell vertices), `σ · A⁻¹ (v − x_j) / tol` with `A`
 /// the parent's world linear part (identity for a root) and `σ` its largest axis scale, so
 /// that a local rotation error `E` moves that vertex by at most `tol · |(E − I) w|`; the
-/// longest [`LEVERS`] (and those at least half as long as the longest), longest first.
-/// `None` when a parent's transform is singular. `arms` is scratch.
+/// longest [`LEVERS`] (and those at least half as long as the longest), longest first,
+/// appended to `out` as its next frame. False (and nothing appended) when a parent's
+/// transform is singular. `arms` and `idx` are scratch.
+#[allow(clippy::too_many_arguments)]
 fn levers_at(
     skeleton: &Skeleton,
     wm: &[[f64; 16]],
@@ -203,8 +264,10 @@ fn levers_at(
     sub: &[usize],
     j: usize,
     f: usize,
-    arms: &mut Vec<([f64; 3], f64)>,
-) -> Option<Vec<[f64; 3]>> {
+    scratch: &mut LeverScratch,
+    out: &mut Arms,
+) -> bool {
+    let LeverScratch { arms, idx } = scratch;
     let nj = skeleton.len();
     let shell = settings.shell;
     let base = f * nj;
@@ -216,7 +279,10 @@ fn levers_at(
             let sigma = (0..3)
                 .map(|c| (a[c] * a[c] + a[3 + c] * a[3 + c] + a[6 + c] * a[6 + c]).sqrt())
                 .fold(0.0, f64::max);
-            (inverse3(&a)?, sigma)
+            let Some(inv) = inverse3(&a) else {
+                return false;
+            };
+            (inv, sigma)
         }
     };
     let xj = vertex(&wm[base + j], shell, 0);
@@ -240,19 +306,25 @@ fn levers_at(
     // the longest LEVERS (ties: the first found, as a stable sort by length would keep)
     // and any other at least half as long as the longest, longest first
     let order = |a: &(usize, f64), b: &(usize, f64)| b.1.total_cmp(&a.1).then(a.0.cmp(&b.0));
-    let mut idx: Vec<(usize, f64)> = arms.iter().enumerate().map(|(i, a)| (i, a.1)).collect();
+    idx.clear();
+    idx.extend(arms.iter().enumerate().map(|(i, a)| (i, a.1)));
     if idx.len() > LEVERS {
         idx.select_nth_unstable_by(LEVERS - 1, order);
     }
     let head = idx.len().min(LEVERS);
     let top = idx[..head].iter().map(|a| a.1).fold(0.0, f64::max);
-    let mut keep: Vec<(usize, f64)> = idx[..head]
-        .iter()
-        .chain(idx[head..].iter().filter(|a| a.1 >= 0.5 * top))
-        .copied()
-        .collect();
-    keep.sort_unstable_by(order);
-    Some(keep.into_iter().map(|a| arms[a.0].0).collect())
+    // the head, then the others at least half as long as the longest, moved up behind it
+    let mut keep = head;
+    for i in head..idx.len() {
+        if idx[i].1 >= 0.5 * top {
+            idx.swap(keep, i);
+            keep += 1;
+        }
+    }
+    idx[..keep].sort_unstable_by(order);
+    out.data.extend(idx[..keep].iter().map(|a| arms[a.0].0));
+    out.start.push(out.data.len());
+    true
 }
 
 #[allow(clippy::too_many_arguments)]

@@ -358,7 +358,7 @@ mod tests {
     fn within_agrees_with_local_error() {
         // one frame, arms of several lengths (longest first, as levers_at keeps them)
         let arms = vec![vec![[3.0, 0.5, 0.0], [0.0, 2.0, 1.0], [0.1, 0.0, 0.2]]];
-        let lev: Levers = Some(arms);
+        let lev: Levers = Some(Arms::from_frames(arms));
         let want = q(5);
         for k in 0..200 {
             let e = quat::exp([1e-4 * k as f64, -3e-5 * k as f64, 2e-5, 0.0]);
