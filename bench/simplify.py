@@ -53,8 +53,9 @@ its paws by more than 1 mm: simplify says so instead of writing a file over the 
 The issue's targets on 01_01: at 1 cm ≤ 10% of the rotation keys (6.06%; 10.4% before the
 pruning pass) and an int16 glb ≤ 110 KB (81,336 B, 42:1 against the BVH's 3.41 MB of 40
 bytes per bone and sample; ACL 64,368 B: 1.26 times ACL's binary codec); at 0.1 cm ≤ 45%
-(33.2%); ≤ 1 s on 2 threads for the whole command at 1 cm: 0.55 s int16, 0.54 s float (the
-time column, fastest of 3; single runs 0.5–0.8 s on this shared machine), of which about
+(33.2%); ≤ 1 s on 2 threads at 1 cm: the simplification of the read file to the glb
+written (`simplify_clips_to`) 0.55 s int16, 0.54 s float (the time column, fastest of 3;
+single runs 0.5–0.8 s on this shared machine), of which about
 0.38 s in the core: 60 ms of budgets and lever arms, six FK
 rounds of plain greedy keys (~110 ms; before, fitted keys took 10 rounds as float and 20 as
 int16, 1.0–1.2 s in all), and the pruning pass (~180 ms, the disjoint subtrees at once); the
