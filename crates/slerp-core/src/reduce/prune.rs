@@ -23,7 +23,9 @@
 //! rayon), each in the same order as before. Channels whose order matters (an ancestor and a
 //! descendant) keep it, so the keys do not depend on the thread count (the test compares one
 //! thread with two). On CMU 01_01 the subtrees of the legs, arms and neck run beside each
-//! other; the chain from the hips to the thorax stays sequential.
+//! other. A long channel (at least 2 × [`BLOCK`] keys: the hips, the spine) is also cut
+//! into blocks of keys pruned at once, its tries reading and writing only frames inside their
+//! block; the keys next to the cuts are tried after, in order ([`prune_channel`]).
 
 use super::*;
 
@@ -268,7 +270,8 @@ impl<'a> Shared<'a> {
     /// its subtree's world matrices. [`prune_tree`] keeps this: a joint's task starts once its
     /// ancestors' channels are done, and the tasks that run at once are in disjoint subtrees
     /// (a [`Skeleton`]'s parents come before their children, so its children lists make a
-    /// tree).
+    /// tree). The blocks of one channel ([`prune_channel`]) also run at once: each reads and
+    /// writes only the frames strictly between its end keys, which no other block's do.
     unsafe fn view(&self) -> View<'_, 'a> {
         View(self)
     }
@@ -425,37 +428,151 @@ fn prune_tree(ctx: &Ctx<'_, '_>, shared: &Shared<'_>, j: usize) -> usize {
         .sum::<usize>()
 }
 
+/// A channel with at least twice this many keys is pruned in blocks of this many keys at once
+/// (see [`prune_channel`]).
+pub const BLOCK: usize = 64;
+
 /// One pass over the interior keys of one channel (the module docs). Returns the keys removed.
+///
+/// A long channel is cut into blocks of [`BLOCK`] keys (by key count, so the cut does not
+/// depend on the thread count): a try reads and writes only the frames between the keys two
+/// places either side of the one it removes, so the tries whose keys all lie inside one block
+/// touch frames no other block's tries do, and the blocks run at once (rayon). The keys next
+/// to a block's ends are tried after, in order, on the merged keys.
 fn prune_channel(ctx: &Ctx<'_, '_>, cand: View<'_, '_>, w: &mut Work, weights: &[f64]) -> usize {
-    let (skeleton, times, settings) = (ctx.skeleton, ctx.times, ctx.settings);
-    let nj = skeleton.len();
-    let quant = settings.quantize;
-    let (j, path) = (w.joint, w.path);
+    let settings = ctx.settings;
+    let j = w.joint;
     let sub = &ctx.subs[j];
     if sub.iter().any(|&p| settings.tolerances[p] <= 0.0) {
         // a tolerance of 0 asks for the samples exactly: nothing to prune above it
         return 0;
     }
-    let local = local_parents(skeleton, sub);
-    let mut scratch = Vec::new();
-    let mut saved: Vec<[f64; 4]> = Vec::new();
+    let local = local_parents(ctx.skeleton, sub);
+    let tr = Tries {
+        ctx,
+        cand,
+        j,
+        path: w.path,
+        sub,
+        local: &local,
+        samples: &w.samples,
+        weights,
+    };
+    let (mut keys, mut values) = (std::mem::take(&mut w.keys), std::mem::take(&mut w.values));
+    let n = keys.len();
     let mut gone = 0;
-    let mut s = 1;
-    while s + 1 < w.keys.len() {
-        // the plain removal, then with the two neighbours refitted
-        let mut accepted = false;
+    let mut todo: Option<Vec<bool>> = None;
+    if n >= 2 * BLOCK {
+        let mut ends: Vec<usize> = (0..n - 1).step_by(BLOCK).collect();
+        ends.push(n - 1);
+        let blocks: Vec<(Vec<usize>, Vec<[f64; 4]>)> = ends
+            .windows(2)
+            .map(|e| (keys[e[0]..=e[1]].to_vec(), values[e[0]..=e[1]].to_vec()))
+            .collect();
+        let done: Vec<(Vec<usize>, Vec<[f64; 4]>, usize)> = blocks
+            .into_par_iter()
+            .map(|(mut k, mut v)| {
+                let g = tr.run(&mut k, &mut v, (2, 2), None);
+                (k, v, g)
+            })
+            .collect();
+        // the blocks merged (each end key once), and what is left to try: the keys next to
+        // an end
+        keys.clear();
+        values.clear();
+        let mut left = Vec::with_capacity(n);
+        for (b, (k, v, g)) in done.into_iter().enumerate() {
+            gone += g;
+            let skip = usize::from(b > 0);
+            let last = k.len() - 1;
+            for (i, (kf, vf)) in k.into_iter().zip(v).enumerate().skip(skip) {
+                keys.push(kf);
+                values.push(vf);
+                left.push(i <= 1 || i + 1 >= last);
+            }
+        }
+        todo = Some(left);
+    }
+    gone += tr.run(&mut keys, &mut values, (1, 1), todo.as_mut());
+    w.keys = keys;
+    w.values = values;
+    gone
+}
+
+/// What the tries of one channel read: the problem, the candidate, the channel (joint `j`,
+/// `path`, its subtree and parent map, samples and fit weights).
+struct Tries<'t, 'c> {
+    ctx: &'t Ctx<'t, 'c>,
+    cand: View<'t, 't>,
+    j: usize,
+    path: usize,
+    sub: &'t [usize],
+    local: &'t [Option<usize>],
+    samples: &'t [[f64; 4]],
+    weights: &'t [f64],
+}
+
+impl Tries<'_, '_> {
+    /// Try the keys of `k` / `v` from index `first` while `tail` keys are left after them (a
+    /// removed key's place is tried again: the next key moved there), only those `todo` marks
+    /// (all without it; it follows the removals). Returns the keys removed.
+    fn run(
+        &self,
+        k: &mut Vec<usize>,
+        v: &mut Vec<[f64; 4]>,
+        (first, tail): (usize, usize),
+        mut todo: Option<&mut Vec<bool>>,
+    ) -> usize {
+        let mut scratch = Vec::new();
+        let mut saved: Vec<[f64; 4]> = Vec::new();
+        let mut gone = 0;
+        let mut s = first;
+        while s + tail < k.len() {
+            if let Some(t) = todo.as_deref() {
+                if !t[s] {
+                    s += 1;
+                    continue;
+                }
+            }
+            if self.try_remove(k, v, s, &mut scratch, &mut saved) {
+                gone += 1;
+                if let Some(t) = todo.as_deref_mut() {
+                    // the next key, now at `s`, is tried with its new window
+                    t.remove(s);
+                    t[s] = true;
+                }
+            } else {
+                s += 1;
+            }
+        }
+        gone
+    }
+
+    /// Remove key `s` of `k` / `v` if the subtree stays within its tolerances: the plain
+    /// removal, then (with refit) with the two neighbours refitted. True if it went.
+    fn try_remove(
+        &self,
+        k_all: &mut Vec<usize>,
+        v_all: &mut Vec<[f64; 4]>,
+        s: usize,
+        scratch: &mut Vec<[f64; 16]>,
+        saved: &mut Vec<[f64; 4]>,
+    ) -> bool {
+        let (ctx, cand, j, path, sub) = (self.ctx, self.cand, self.j, self.path, self.sub);
+        let (skeleton, times, settings) = (ctx.skeleton, ctx.times, ctx.settings);
+        let nj = skeleton.len();
         for refit in [false, true] {
             if refit && !settings.refit {
                 break;
             }
-            let last = w.keys.len() - 1;
+            let last = k_all.len() - 1;
             let (lo_k, hi_k) = if refit {
                 (s.saturating_sub(2), (s + 2).min(last))
             } else {
                 (s - 1, s + 1)
             };
-            let mut k: Vec<usize> = w.keys[lo_k..=hi_k].to_vec();
-            let mut v: Vec<[f64; 4]> = w.values[lo_k..=hi_k].to_vec();
+            let mut k: Vec<usize> = k_all[lo_k..=hi_k].to_vec();
+            let mut v: Vec<[f64; 4]> = v_all[lo_k..=hi_k].to_vec();
             k.remove(s - lo_k);
             v.remove(s - lo_k);
             let (ia, ib) = (s - 1 - lo_k, s - lo_k);
@@ -463,12 +580,12 @@ fn prune_channel(ctx: &Ctx<'_, '_>, cand: View<'_, '_>, w: &mut Work, weights: &
                 refit_pair(
                     path,
                     times,
-                    &w.samples,
-                    weights,
+                    self.samples,
+                    self.weights,
                     &k,
                     &mut v,
                     (ia, ib),
-                    quant,
+                    settings.quantize,
                 );
             }
             if path == 0 && quat::dot(v[ia], v[ib]) < 0.0 {
@@ -495,13 +612,13 @@ fn prune_channel(ctx: &Ctx<'_, '_>, cand: View<'_, '_>, w: &mut Work, weights: &
             let over = subtree_within(
                 skeleton,
                 sub,
-                &local,
+                self.local,
                 (f0, f1),
-                w.keys[s],
+                k_all[s],
                 &cand,
                 ctx.wm,
                 settings,
-                &mut scratch,
+                scratch,
             );
             if over == 0.0 {
                 let ns = sub.len();
@@ -510,25 +627,19 @@ fn prune_channel(ctx: &Ctx<'_, '_>, cand: View<'_, '_>, w: &mut Work, weights: &
                         cand.set_world(f * nj + p, scratch[(f - f0) * ns + m]);
                     }
                 }
-                w.keys.splice(lo_k..=hi_k, k);
-                w.values.splice(lo_k..=hi_k, v);
-                accepted = true;
-                break;
+                k_all.splice(lo_k..=hi_k, k);
+                v_all.splice(lo_k..=hi_k, v);
+                return true;
             }
-            for (f, old) in (f0..f1).zip(&saved) {
+            for (f, old) in (f0..f1).zip(saved.iter()) {
                 cand.set_at(path, f * nj + j, *old);
             }
             if over > REFIT_WITHIN {
                 break;
             }
         }
-        if accepted {
-            gone += 1;
-        } else {
-            s += 1;
-        }
+        false
     }
-    gone
 }
 
 #[cfg(test)]
@@ -669,7 +780,13 @@ mod tests {
 
     #[test]
     fn prune_keeps_fewer_keys_within_the_bound_whatever_the_threads() {
-        let frames = 240;
+        // 3000 frames: channels long enough to be pruned in blocks
+        for frames in [240, 3000] {
+            prune_case(frames);
+        }
+    }
+
+    fn prune_case(frames: usize) {
         let (sk, times, r, t, s) = setup(frames);
         let pose = PoseRef {
             rotations: &r,
@@ -697,6 +814,12 @@ mod tests {
             // the rounds alone (keys on samples), then pruned: plain removals only, and with
             // the neighbours refitted
             let plain = keys(false, false, 2);
+            let longest = plain.channels.iter().map(|c| c.keys.len()).max();
+            assert_eq!(
+                longest >= Some(2 * BLOCK),
+                frames > 1000,
+                "{longest:?} keys"
+            );
             let removed = keys(false, true, 2);
             let pruned = keys(true, true, 2);
             let count = |o: &Reduced| o.channels.iter().map(|c| c.keys.len()).sum::<usize>();
