@@ -116,47 +116,56 @@ pub(super) fn chain(skeleton: &Skeleton, j: usize) -> Vec<usize> {
 /// matter). `None` for translations and scales.
 pub(super) type Levers = Option<Arms>;
 
-/// The lever arms of one channel, frame by frame, in one buffer: frame `f`'s are
-/// `arms[f]` (a slice, longest first).
+/// Frames per block of [`Arms`] (each block is made by one task).
+const ARM_BLOCK: usize = 128;
+
+/// The lever arms of one channel, frame by frame, in blocks of [`ARM_BLOCK`] frames: frame
+/// `f`'s are `arms[f]` (a slice, longest first).
 #[derive(Clone, Debug, Default)]
 pub(crate) struct Arms {
+    blocks: Vec<ArmBlock>,
+}
+
+/// The arms of consecutive frames in one buffer.
+#[derive(Clone, Debug, Default)]
+pub(crate) struct ArmBlock {
     data: Vec<[f64; 3]>,
-    /// `data[start[f]..start[f + 1]]` are frame `f`'s (one more entry than frames).
+    /// `data[start[i]..start[i + 1]]` are the block's frame `i`'s (one more entry than frames).
     start: Vec<usize>,
 }
 
-impl Arms {
-    pub(super) fn with_capacity(frames: usize) -> Arms {
+impl ArmBlock {
+    fn with_capacity(frames: usize) -> ArmBlock {
         let mut start = Vec::with_capacity(frames + 1);
         start.push(0);
-        Arms {
+        ArmBlock {
             data: Vec::with_capacity(frames * LEVERS),
             start,
         }
     }
+}
 
+impl Arms {
     /// The arms of frame by frame lists (the tests' form).
     #[cfg(test)]
     pub(super) fn from_frames(frames: Vec<Vec<[f64; 3]>>) -> Arms {
-        let mut a = Arms::with_capacity(frames.len());
-        for f in frames {
-            a.data.extend(f);
-            a.start.push(a.data.len());
+        let mut blocks = Vec::new();
+        for chunk in frames.chunks(ARM_BLOCK) {
+            let mut b = ArmBlock::with_capacity(chunk.len());
+            for f in chunk {
+                b.data.extend(f);
+                b.start.push(b.data.len());
+            }
+            blocks.push(b);
         }
-        a
+        Arms { blocks }
     }
 
     /// Each frame's arms, in frame order.
     pub(super) fn iter(&self) -> impl Iterator<Item = &[[f64; 3]]> + '_ {
-        self.start.windows(2).map(|w| &self.data[w[0]..w[1]])
-    }
-
-    /// The next frames, from `other`.
-    fn append(&mut self, other: &Arms) {
-        let base = self.data.len();
-        self.data.extend_from_slice(&other.data);
-        self.start
-            .extend(other.start[1..].iter().map(|&s| s + base));
+        self.blocks
+            .iter()
+            .flat_map(|b| b.start.windows(2).map(move |w| &b.data[w[0]..w[1]]))
     }
 }
 
@@ -165,7 +174,9 @@ impl std::ops::Index<usize> for Arms {
 
     #[inline(always)]
     fn index(&self, f: usize) -> &[[f64; 3]] {
-        &self.data[self.start[f]..self.start[f + 1]]
+        let b = &self.blocks[f / ARM_BLOCK];
+        let i = f % ARM_BLOCK;
+        &b.data[b.start[i]..b.start[i + 1]]
     }
 }
 
@@ -203,15 +214,14 @@ pub(super) fn rotation_levers_of(
     subs: &[Vec<usize>],
     joints: &[Option<usize>],
 ) -> Vec<Levers> {
-    const CHUNK: usize = 128;
-    let chunks: Vec<usize> = (0..frames.div_ceil(CHUNK)).collect();
-    let parts: Vec<Vec<Levers>> = chunks
+    let chunks: Vec<usize> = (0..frames.div_ceil(ARM_BLOCK)).collect();
+    let parts: Vec<Vec<Option<ArmBlock>>> = chunks
         .par_iter()
         .map(|&c| {
-            let (f0, f1) = (c * CHUNK, ((c + 1) * CHUNK).min(frames));
-            let mut out: Vec<Levers> = joints
+            let (f0, f1) = (c * ARM_BLOCK, ((c + 1) * ARM_BLOCK).min(frames));
+            let mut out: Vec<Option<ArmBlock>> = joints
                 .iter()
-                .map(|j| j.map(|_| Arms::with_capacity(f1 - f0)))
+                .map(|j| j.map(|_| ArmBlock::with_capacity(f1 - f0)))
                 .collect();
             let mut scratch = LeverScratch::default();
             for f in f0..f1 {
@@ -227,14 +237,12 @@ pub(super) fn rotation_levers_of(
             out
         })
         .collect();
-    let mut out: Vec<Levers> = joints
-        .iter()
-        .map(|j| j.map(|_| Arms::with_capacity(frames)))
-        .collect();
+    // each channel's blocks in frame order (moved, not copied)
+    let mut out: Vec<Levers> = joints.iter().map(|j| j.map(|_| Arms::default())).collect();
     for part in parts {
         for (o, p) in out.iter_mut().zip(part) {
             match (o.as_mut(), p) {
-                (Some(v), Some(p)) => v.append(&p),
+                (Some(v), Some(p)) => v.blocks.push(p),
                 _ => *o = None,
             }
         }
@@ -265,7 +273,7 @@ fn levers_at(
     j: usize,
     f: usize,
     scratch: &mut LeverScratch,
-    out: &mut Arms,
+    out: &mut ArmBlock,
 ) -> bool {
     let LeverScratch { arms, idx } = scratch;
     let nj = skeleton.len();
