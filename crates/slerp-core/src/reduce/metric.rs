@@ -80,10 +80,71 @@ pub fn shell_errors_into(
     let n = reference.rotations.len();
     crate::batch::check_len("candidate.rotations", candidate.rotations, n)?;
     crate::batch::check_len("errors", out, n)?;
+    let nj = skeleton.len();
+    let whole = |p: PoseRef<'_>| p.translations.len() == n && p.scales.len() == n;
+    if nj > 0
+        && n.is_multiple_of(nj)
+        && whole(reference)
+        && whole(candidate)
+        && shell_errors_chunked(skeleton, reference, candidate, shell, out).is_ok()
+    {
+        return Ok(());
+    }
+    // a bad input: forward kinematics of the whole arrays names it (item `f·J + j`)
     let a = world(skeleton, reference)?;
     let b = world(skeleton, candidate)?;
     errors_from(&a, &b, shell, out);
     Ok(())
+}
+
+/// Frames posed at a time by [`shell_errors_chunked`].
+const ERROR_FRAMES: usize = 64;
+
+/// [`shell_errors_into`] on valid inputs (every length `n`, a multiple of the joints), in
+/// chunks of [`ERROR_FRAMES`] frames: each chunk's world matrices live in a buffer of its
+/// thread's, so no `F·J` array of matrices is made (two of 11 MB on CMU 01_01, three calls
+/// per clip). The same arithmetic per frame, so the same errors. Split into one contiguous
+/// run of frames per thread ([`crate::par::threads`]); an error (a bad input) is left to the
+/// caller to name.
+fn shell_errors_chunked(
+    skeleton: &Skeleton,
+    reference: PoseRef<'_>,
+    candidate: PoseRef<'_>,
+    shell: f64,
+    out: &mut [f64],
+) -> Result<()> {
+    let nj = skeleton.len();
+    let frames = out.len() / nj;
+    let run = |f0: usize, out: &mut [f64]| -> Result<()> {
+        let m = ERROR_FRAMES.min(out.len() / nj) * nj;
+        let (mut wr, mut wp) = (vec![[0.0; 4]; m], vec![[0.0; 3]; m]);
+        let (mut a, mut b) = (vec![[0.0; 16]; m], vec![[0.0; 16]; m]);
+        for (c, o) in out.chunks_mut(m.max(1)).enumerate() {
+            let i0 = f0 * nj + c * m;
+            let r = i0..i0 + o.len();
+            for (pose, w) in [(reference, &mut a), (candidate, &mut b)] {
+                forward_kinematics_into(
+                    skeleton,
+                    &pose.rotations[r.clone()],
+                    &pose.translations[r.clone()],
+                    &pose.scales[r.clone()],
+                    &mut wr[..o.len()],
+                    &mut wp[..o.len()],
+                    Some(&mut w[..o.len()]),
+                )?;
+            }
+            errors_from(&a[..o.len()], &b[..o.len()], shell, o);
+        }
+        Ok(())
+    };
+    let th = crate::par::threads();
+    if th <= 1 || out.len() < crate::par::MIN_PARALLEL {
+        return run(0, out);
+    }
+    let per = frames.div_ceil(th);
+    out.par_chunks_mut(per * nj)
+        .enumerate()
+        .try_for_each(|(k, o)| run(k * per, o))
 }
 
 /// Subtree members of every joint (itself first).
@@ -598,6 +659,45 @@ pub(super) fn subtree_ratio(
 mod tests {
     use super::super::fixtures::*;
     use super::*;
+
+    #[test]
+    fn shell_errors_in_chunks_are_those_of_the_whole_arrays() {
+        // 9000 frames of 4 joints: past MIN_PARALLEL (split between threads), 64 frames a chunk
+        let (nj, frames) = (4, 9000);
+        let (sk, (r, t, s)) = branch4(frames);
+        let reference = PoseRef {
+            rotations: &r,
+            translations: &t,
+            scales: &s,
+        };
+        let r2: Vec<Quat> = r
+            .iter()
+            .enumerate()
+            .map(|(i, q)| quat::normalize(quat::mul(*q, [1e-3 * (i % 7) as f64, 0.0, 0.0, 1.0])))
+            .collect();
+        let cand = PoseRef {
+            rotations: &r2,
+            ..reference
+        };
+        let mut got = vec![0.0; nj * frames];
+        shell_errors_into(&sk, reference, cand, 0.2, &mut got).unwrap();
+        let (a, b) = (world(&sk, reference).unwrap(), world(&sk, cand).unwrap());
+        let mut want = vec![0.0; nj * frames];
+        errors_from(&a, &b, 0.2, &mut want);
+        assert_eq!(got, want);
+        assert!(got.iter().any(|&e| e > 0.0));
+        // a bad rotation deep in the arrays: named by its index over the whole arrays, as the
+        // whole-array forward kinematics names it
+        let mut r3 = r2.clone();
+        r3[7000 * nj + 2] = [0.0; 4];
+        let bad = PoseRef {
+            rotations: &r3,
+            ..reference
+        };
+        let e = shell_errors_into(&sk, reference, bad, 0.2, &mut got).unwrap_err();
+        assert_eq!(e.to_string(), world(&sk, bad).unwrap_err().to_string());
+        assert!(e.to_string().contains("28002"), "{e}");
+    }
 
     #[test]
     fn subtree_ratio_matches_the_full_fk() {
