@@ -50,22 +50,22 @@ NOTES = """
 Notes. Fox.glb holds a mesh and textures, so its bytes hardly change; its skeleton is about
 100 units long, so 1 cm is a tight bound there, and int16 rotation steps (~0.003°) alone move
 its paws by more than 1 mm: simplify says so instead of writing a file over the bound.
-The issue's targets on 01_01: at 1 cm ≤ 10% of the rotation keys (6.06%; 10.4% before the
-pruning pass) and an int16 glb ≤ 110 KB (81,336 B, 42:1 against the BVH's 3.41 MB of 40
+The issue's targets on 01_01: at 1 cm ≤ 10% of the rotation keys (6.04%; 10.4% before the
+pruning pass) and an int16 glb ≤ 110 KB (81,256 B, 42:1 against the BVH's 3.41 MB of 40
 bytes per bone and sample; ACL 64,368 B: 1.26 times ACL's binary codec); at 0.1 cm ≤ 45%
 (33.2%); ≤ 1 s on 2 threads at 1 cm: the simplification of the read file to the glb
-written (`simplify_clips_to`) 0.55 s int16, 0.54 s float (the time column, fastest of 3;
-single runs 0.5–0.8 s on this shared machine), of which about
-0.38 s in the core: 60 ms of budgets and lever arms, six FK
-rounds of plain greedy keys (~110 ms; before, fitted keys took 10 rounds as float and 20 as
-int16, 1.0–1.2 s in all), and the pruning pass (~180 ms, the disjoint subtrees at once); the
-rest is the measurements on the grid and on the file read back, and encoding. The whole
-command (`time slerp simplify 01_01.bvh -o out.glb --tolerance 1cm --bvh-unit 0.05644
---quantize int16`, a fresh process) took 0.93–1.11 s in six runs here: the rows time the
-simplification (as ACL's 0.15 s does), the command adds the interpreter and imports (0.18 s)
-and reading the BVH (0.07 s). `--cubic`
-(CUBICSPLINE channels where they keep fewer keys) keeps 15% fewer rotation keys at 1 cm and
-28% fewer at 0.1 cm as float, in a larger file: a cubic key holds three values.
+written (`simplify_clips_to`) 0.40 s int16, 0.47 s float (the time column, fastest of 3;
+single runs about 0.5 s, up to 0.8 s on this shared machine), of which about 0.35 s in the
+core: 60 ms of budgets and lever arms, six FK rounds of plain greedy keys (~115 ms; before,
+fitted keys took 10 rounds as float and 20 as int16, 1.0–1.2 s in all), and the pruning pass
+(~170 ms: disjoint subtrees, and blocks of 64 keys of a long channel, at once); the rest is
+the measurements on the grid and on the file read back, and encoding. The whole command
+(`time slerp simplify 01_01.bvh -o out.glb --tolerance 1cm --bvh-unit 0.05644 --quantize
+int16`, a fresh process) took 0.83–1.02 s in six runs here: the rows time the simplification
+(as ACL's 0.15 s does); the command adds the interpreter and imports (0.18 s) and reading
+the BVH (0.07 s). `--cubic`
+(CUBICSPLINE channels where they keep fewer keys) keeps 17% fewer rotation keys at 1 cm and
+31% fewer at 0.1 cm as float, in a larger file: a cubic key holds three values.
 """
 
 
