@@ -34,7 +34,7 @@
 //!    `prune` (the default) the rounds only need keys within the bound, and the pruning
 //!    pass does the refitting: on CMU 01_01 at 1 cm the plain rounds converge in 6 FK
 //!    rounds instead of 10 (float) or 20 (int16), in a third of the time, and the pruned
-//!    result keeps as few keys (5169 rotation keys as int16 either way; Fox.glb 4–7% more,
+//!    result keeps as few keys (5169 rotation keys as int16 either way; Fox.glb 1–2% more,
 //!    test_freebvh 1–2% fewer).
 //! 3. *Verification by FK*: every frame and joint of the candidate is measured against the
 //!    reference; where a joint's vertex exceeds its tolerance, the multipliers of every
