@@ -361,13 +361,10 @@ pub(super) fn solve(
 pub(super) fn iso_budget(lev: &Levers, budget: &[f64]) -> Vec<f64> {
     match lev {
         Some(l) => l
-            .iter()
+            .longest_squared()
             .zip(budget)
-            .map(|(o, b)| {
-                // the arms are longest first (`Levers`)
-                let r = o
-                    .first()
-                    .map_or(0.0, |v| (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt());
+            .map(|(r2, b)| {
+                let r = r2.sqrt();
                 if r > 0.0 {
                     b / r
                 } else {

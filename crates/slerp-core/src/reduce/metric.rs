@@ -222,11 +222,16 @@ impl Arms {
         Arms { blocks }
     }
 
-    /// Each frame's arms, in frame order.
-    pub(super) fn iter(&self) -> impl Iterator<Item = &[[f64; 3]]> + '_ {
-        self.blocks
-            .iter()
-            .flat_map(|b| b.start.windows(2).map(move |w| &b.data[w[0]..w[1]]))
+    /// Per frame, in frame order, the squared length of its longest arm (its first; 0 for a
+    /// frame without arms).
+    pub(super) fn longest_squared(&self) -> impl Iterator<Item = f64> + '_ {
+        self.blocks.iter().flat_map(|b| {
+            b.start.windows(2).map(move |w| {
+                b.data[w[0]..w[1]]
+                    .first()
+                    .map_or(0.0, |v| v[0] * v[0] + v[1] * v[1] + v[2] * v[2])
+            })
+        })
     }
 }
 

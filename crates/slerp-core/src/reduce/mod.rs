@@ -269,12 +269,12 @@ impl Candidate<'_> {
     }
 
     /// The value of joint-sample `i` for `path`.
-    pub(super) fn value_at(&self, path: usize, i: usize) -> [f64; 4] {
+    fn value_at(&self, path: usize, i: usize) -> [f64; 4] {
         pose_value(self.pose(), path, i)
     }
 
     /// Set joint-sample `i` for `path`.
-    pub(super) fn set_at(&mut self, path: usize, i: usize, v: [f64; 4]) {
+    fn set_at(&mut self, path: usize, i: usize, v: [f64; 4]) {
         match path {
             0 => self.rotations[i] = v,
             1 => self.translations[i] = v3(v),

@@ -41,15 +41,7 @@ const REFIT_WITHIN: f64 = 2.0;
 /// inverse squared base budget.
 fn weights(w: &Work) -> Vec<f64> {
     match &w.levers {
-        // the arms are longest first (`Levers`)
-        Some(l) => l
-            .iter()
-            .map(|o| {
-                o.first()
-                    .map_or(0.0, |v| v[0] * v[0] + v[1] * v[1] + v[2] * v[2])
-                    .max(1e-300)
-            })
-            .collect(),
+        Some(l) => l.longest_squared().map(|r2| r2.max(1e-300)).collect(),
         None => w.base.iter().map(|&b| 1.0 / b.max(1e-12).powi(2)).collect(),
     }
 }
