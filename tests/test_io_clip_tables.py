@@ -255,9 +255,9 @@ def test_json_clip_keeps_cubicspline_and_step(tmp_path):
             "cubicspline",
             in_tangents=tan,
             out_tangents=tan,
-            source={"skeleton_joint": "a"},
+            joint="a",
         ),
-        sio.RotationTrack("b", [0.0, 2.0], q[[0, 2]], "step", source={"skeleton_joint": "b"}),
+        sio.RotationTrack("b", [0.0, 2.0], q[[0, 2]], "step", joint="b"),
     ]
     doc = sio.Document(clip_tracks, "json-clip", skeleton=sk)
     (p,) = sio.write(tmp_path / "k.json", doc, format="json-clip")
@@ -283,7 +283,7 @@ def test_json_clip_keeps_cubicspline_and_step(tmp_path):
 def test_json_clip_errors_name_the_place(tmp_path, edit, message):
     sk = slerp.Skeleton(["a"], [-1])
     q = slerp.from_axis_angle([0, 0, 1], [0.0, 1.0])
-    tr = sio.RotationTrack("a", [0.0, 1.0], q, source={"skeleton_joint": "a"})
+    tr = sio.RotationTrack("a", [0.0, 1.0], q, joint="a")
     (p,) = sio.write(tmp_path / "e.json", sio.Document([tr], "json-clip", skeleton=sk))
     j = json.loads(p.read_text())
     edit(j)

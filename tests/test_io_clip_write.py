@@ -275,7 +275,7 @@ def test_quantize_reads_back_within_its_rounding(tmp_path, quantize, ct, div):
     j, bufs = raw_gltf(out)
     back = sio.read(out)
     rot = [t for t in back.tracks]
-    assert rot and all(t.source["componentType"] == ct and t.source["normalized"] for t in rot)
+    assert rot and all(t.storage.component_type == ct and t.storage.normalized for t in rot)
     for a in j["animations"]:
         for c in a["channels"]:
             acc = j["accessors"][a["samplers"][c["sampler"]]["output"]]
@@ -317,7 +317,7 @@ def test_quantize_warns_when_cubic_tangents_cannot_be_stored(tmp_path):
     new = sio.with_clips(doc, [_remake(clip, chans)], quantize="int16")
     with pytest.warns(sio.FormatWarning, match="tangents leave.*written as FLOAT"):
         sio.write(tmp_path / "o.glb", new)
-    assert sio.read(tmp_path / "o.glb").tracks[0].source["componentType"] == 5126
+    assert sio.read(tmp_path / "o.glb").tracks[0].storage.component_type == 5126
 
 
 # --- with_clips: errors -----------------------------------------------------------------------
@@ -358,12 +358,12 @@ def test_an_animation_left_without_channels_is_refused(tmp_path):
 
 def test_input_document_is_not_changed():
     doc = sio.read(GLTF / "khronos" / "Fox.glb")
-    before = [(t.times.copy(), t.rotations.copy(), dict(t.source)) for t in doc.tracks]
+    before = [(t.times.copy(), t.rotations.copy(), t.storage, t.origin) for t in doc.tracks]
     sio.with_clips(doc, [c.resample(fps=10) for c in doc.clips], quantize="int8")
-    for t, (tt, q, s) in zip(doc.tracks, before):
+    for t, (tt, q, s, o) in zip(doc.tracks, before):
         np.testing.assert_array_equal(t.times, tt)
         np.testing.assert_array_equal(t.rotations, q)
-        assert t.source == s and not t.changed
+        assert t.storage is s and t.origin is o and not t.changed
 
 
 # --- BVH documents ----------------------------------------------------------------------------
@@ -716,7 +716,7 @@ def test_bvh_quantized_into_gltf(tmp_path):
     doc = sio.read(MOCAPBANK)
     sio.write(tmp_path / "q.glb", sio.with_clips(doc, doc.clips, quantize="int16"))
     g = sio.read(tmp_path / "q.glb")
-    assert {t.source["componentType"] for t in g.tracks} == {5122}
+    assert {t.storage.component_type for t in g.tracks} == {5122}
     ts = np.arange(len(doc.tracks[0])) * doc.frame_time
     want = _world(doc, doc.clips[0], ts) * 0.01
     got = _world(g, g.clips[0], _f32(ts))

@@ -307,7 +307,7 @@ def test_gltf_tracks_are_the_clips_view(tmp_path):
     flipped = tr.with_keys(tr.times, new)
     doc.replace(tr, flipped)
     (clip,) = doc.clips
-    j = clip.skeleton.index(tr.source["skeleton_joint"])
+    j = clip.skeleton.index(tr.joint)
     np.testing.assert_array_equal(clip.sample(tr.times).rotations[:, j], flipped.rotations)
 
 

@@ -524,7 +524,7 @@ def test_changing_one_track_keeps_everything_else(tmp_path, name, pick):
             d1 = b1[v1["buffer"]][v1.get("byteOffset", 0) :][: v1["byteLength"]]
             assert d0 == d1
     # every other channel: same target, same sampler settings, same data bytes
-    ai_c, ci_c = tr.source["gltf"][:2]
+    ai_c, ci_c = tr.origin.animation, tr.origin.channel
     assert len(j0["animations"]) == len(j1["animations"])
     for ai, (a0, a1) in enumerate(zip(j0["animations"], j1["animations"])):
         assert [c["target"] for c in a0["channels"]] == [c["target"] for c in a1["channels"]]

@@ -47,8 +47,10 @@ from slerp.io._model import (
     Document,
     FormatError,
     FormatWarning,
+    HierarchyJoint,
     PositionTrack,
     RotationTrack,
+    origin_in,
     unique_names,
 )
 from slerp.options import AxesSeq
@@ -357,7 +359,8 @@ def parse(path: Path, data: bytes) -> tuple[Document, BvhSource]:
                 method="slerp",
                 target=j.name,
                 seq=seq,
-                source={"bvh_src": src, "joint": ji, "skeleton_joint": name},
+                joint=name,
+                origin=HierarchyJoint(src, ji),
             )
             tr._remember()
             tracks.append(tr)
@@ -368,7 +371,8 @@ def parse(path: Path, data: bytes) -> tuple[Document, BvhSource]:
                 times=times,
                 values=values[:, pc],
                 channels=tuple(j.channels[c - j.col] for c in pc),
-                source={"bvh_src": src, "joint": ji, "skeleton_joint": name},
+                joint=name,
+                origin=HierarchyJoint(src, ji),
             )
             pt._remember()
             positions.append(pt)
@@ -512,8 +516,10 @@ def write(
         )
     if src is None:
         return _write_new(doc, tracks, euler)
-    mine = {t.source["joint"]: t for t in tracks if t.source.get("bvh_src") is src}
-    pos = {p.source["joint"]: p for p in doc.positions if p.source.get("bvh_src") is src}
+    mine = {o.index: t for t in tracks if (o := origin_in(t, HierarchyJoint, src)) is not None}
+    pos = {
+        o.index: p for p in doc.positions if (o := origin_in(p, HierarchyJoint, src)) is not None
+    }
     order_change = euler is not None and any(
         j.rotation_cols() and j.seq() != euler for j in src.joints
     )

@@ -60,7 +60,6 @@ def _make_document(
     for cname, chans in clips:
         for ch in chans:
             joint, p = ch["joint"], ch["path"]
-            src = {"skeleton_joint": joint, "where": ch.get("where")}
             name = _track_name(joint, cname, several)
             if p == "rotation":
                 where = ch.get("where") or joint
@@ -81,8 +80,8 @@ def _make_document(
                     seq=ch.get("seq"),
                     non_unit_keys=off,
                     max_norm_error=mx,
-                    source=src,
                     animation=cname,
+                    joint=joint,
                 )
                 tr._remember()
                 tracks.append(tr)
@@ -98,7 +97,7 @@ def _make_document(
                         in_tangents=ch.get("in_tangents"),
                         out_tangents=ch.get("out_tangents"),
                         animation=cname,
-                        source=src,
+                        joint=joint,
                     )
                 )
     doc = Document(

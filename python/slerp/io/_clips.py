@@ -1,14 +1,15 @@
 """A document's clips: :class:`slerp.Clip` objects built from its per-channel tracks.
 
 One model: a :class:`~slerp.io.Document` holds its channels once, as tracks
-(:attr:`~slerp.io.Document.tracks` for rotations, :attr:`~slerp.io.Document.vectors` for glTF
+(:attr:`~slerp.io.Document.tracks` for rotations, :attr:`~slerp.io.Document.vectors` for
 translations and scales, :attr:`~slerp.io.Document.positions` for BVH position channels), and
 its :attr:`~slerp.io.Document.skeleton`; :func:`clips_of` makes the clips from those arrays
 when they are asked for, so a track replaced in the document is what its clip then holds.
+(This module knows the tracks, not the document: the document calls it.)
 
-* Each track names its joint in ``source["skeleton_joint"]`` (set by the readers). Tracks
-  without one (CSV, JSON, tracks made by hand) go on a flat skeleton per clip: one root joint
-  per track, named after the track's ``target`` (or its name), rest transforms identity.
+* Each track names its joint in ``joint`` (set by the readers). Tracks without one (CSV,
+  JSON, tracks made by hand) go on a flat skeleton per clip: one root joint per track, named
+  after the track's ``target`` (or its name), rest transforms identity.
 * Clips: glTF one per animation, in file order, named as the file names them (``"animation
   2"`` for an unnamed one), also for an animation whose channels are all carried untouched
   (``weights``, ``KHR_animation_pointer``: then the clip has no channels); BVH one, named after
@@ -21,27 +22,28 @@ when they are asked for, so a track replaced in the document is what its clip th
 
 from __future__ import annotations
 
-from typing import Any
+from collections.abc import Sequence
+from pathlib import Path
+from typing import cast
 
 import numpy as np
 
 from slerp.clip import Channel, Clip
 from slerp.errors import SlerpError
-from slerp.io._model import Document, FormatError
+from slerp.io._tracks import FormatError, PositionTrack, RotationTrack, VectorTrack
+from slerp.options import EulerSeq
 from slerp.skeleton import Skeleton
 from slerp.track import Track
 
-__all__ = ["clips_of", "joint_of"]
+__all__ = ["clip_names", "clips_of"]
+
+#: one channel of a clip in the making: a rotation track, a translation / scale, a BVH position
+Item = RotationTrack | VectorTrack | PositionTrack
 
 
-def joint_of(track: Any) -> str | None:
-    """The skeleton joint a track animates, as its reader recorded it (None: unknown)."""
-    return track.source.get("skeleton_joint") if isinstance(track.source, dict) else None
-
-
-def _rotation_channel(tr: Any) -> Channel | Track:
+def _rotation_channel(tr: RotationTrack) -> Channel | Track:
     if tr.method == "lin_euler":
-        return Track(tr.times, tr.rotations, "lin_euler", seq=tr.seq)
+        return Track(tr.times, tr.rotations, "lin_euler", seq=cast("EulerSeq | None", tr.seq))
     if tr.method == "cubicspline":
         return Channel(
             tr.times,
@@ -53,7 +55,7 @@ def _rotation_channel(tr: Any) -> Channel | Track:
     return Channel(tr.times, tr.rotations, tr.method)
 
 
-def _bvh_translation(pt: Any, offset: np.ndarray) -> Channel:
+def _bvh_translation(pt: PositionTrack, offset: np.ndarray) -> Channel:
     v = np.tile(np.asarray(offset, dtype=np.float64), (len(pt.times), 1))
     vals = np.asarray(pt.values, dtype=np.float64).reshape(len(pt.times), -1)
     for k, c in enumerate(pt.channels):
@@ -61,38 +63,75 @@ def _bvh_translation(pt: Any, offset: np.ndarray) -> Channel:
     return Channel(pt.times, v, "linear")
 
 
-def clips_of(doc: Document) -> list[Clip]:
-    """The clips of ``doc`` (see the module's description)."""
-    default = doc.path.stem if doc.path is not None else ""
-    order: list[str] = list(getattr(doc, "animations", None) or [])
-    groups: dict[str, list[tuple[str, Any]]] = {n: [] for n in order}
-    for kind, items in (("rotation", doc.tracks), ("vector", doc.vectors), ("bvh", doc.positions)):
-        for tr in items:
-            name = getattr(tr, "animation", None)
-            name = default if name is None else name
-            groups.setdefault(name, []).append((kind, tr))
-    if not groups and doc.skeleton is not None:
+def _groups(
+    tracks: Sequence[RotationTrack],
+    vectors: Sequence[VectorTrack],
+    positions: Sequence[PositionTrack],
+    skeleton: Skeleton | None,
+    animations: Sequence[str],
+    path: Path | None,
+) -> dict[str, list[Item]]:
+    default = path.stem if path is not None else ""
+    groups: dict[str, list[Item]] = {n: [] for n in animations}
+    items: list[Item] = [*tracks, *vectors, *positions]
+    for tr in items:
+        name = None if isinstance(tr, PositionTrack) else tr.animation
+        groups.setdefault(default if name is None else name, []).append(tr)
+    if not groups and skeleton is not None:
         groups[default] = []
-    return [_clip(doc, name, items) for name, items in groups.items()]
+    return groups
 
 
-def _clip(doc: Document, name: str, items: list[tuple[str, Any]]) -> Clip:
-    sk = doc.skeleton
-    flat = sk is None or any(joint_of(tr) is None for _, tr in items)
+def clip_names(
+    tracks: Sequence[RotationTrack],
+    vectors: Sequence[VectorTrack],
+    positions: Sequence[PositionTrack],
+    skeleton: Skeleton | None,
+    animations: Sequence[str],
+    path: Path | None,
+) -> list[str]:
+    """The names of the clips :func:`clips_of` makes, in order, with no clip built."""
+    return list(_groups(tracks, vectors, positions, skeleton, animations, path))
+
+
+def clips_of(
+    tracks: Sequence[RotationTrack],
+    vectors: Sequence[VectorTrack],
+    positions: Sequence[PositionTrack],
+    skeleton: Skeleton | None,
+    animations: Sequence[str],
+    path: Path | None,
+) -> list[Clip]:
+    """The clips of a document's channels (see the module's description); ``path`` is the
+    file (its stem names a clip without an animation name, and errors name it)."""
+    groups = _groups(tracks, vectors, positions, skeleton, animations, path)
+    return [_clip(skeleton, path, name, items) for name, items in groups.items()]
+
+
+def _label(tr: Item, flat: bool) -> str:
+    if not flat:
+        assert tr.joint is not None  # not flat: every track names its joint
+        return tr.joint
+    return tr.joint or getattr(tr, "target", "") or tr.name
+
+
+def _clip(sk: Skeleton | None, where: Path | None, name: str, items: list[Item]) -> Clip:
+    flat = sk is None or any(tr.joint is None for tr in items)
     if flat:  # tracks without a skeleton: one root joint per track
-        labels = []
-        for _, tr in items:
-            lab = joint_of(tr) or getattr(tr, "target", "") or tr.name
-            if lab not in labels:
-                labels.append(lab)
+        labels = list(dict.fromkeys(_label(tr, True) for tr in items))
         sk = Skeleton(labels, np.full(len(labels), -1, dtype=np.int64))
-    paths: dict[str, dict[str, Any]] = {"rotation": {}, "translation": {}, "scale": {}}
-    for kind, tr in items:
-        joint = (joint_of(tr) or getattr(tr, "target", "") or tr.name) if flat else joint_of(tr)
-        assert joint is not None  # not flat: every track names its joint (``flat`` above)
-        if kind == "rotation":
+    assert sk is not None
+    paths: dict[str, dict[str, tuple[str, Channel | Track]]] = {
+        "rotation": {},
+        "translation": {},
+        "scale": {},
+    }
+    for tr in items:
+        joint = _label(tr, flat)
+        ch: Channel | Track
+        if isinstance(tr, RotationTrack):
             path, ch = "rotation", _rotation_channel(tr)
-        elif kind == "vector":
+        elif isinstance(tr, VectorTrack):
             path = tr.path
             ch = Channel(
                 tr.times,
@@ -107,7 +146,7 @@ def _clip(doc: Document, name: str, items: list[tuple[str, Any]]) -> Clip:
             raise FormatError(
                 f"clip {name!r}: joint {joint!r} has two {path} channels (tracks "
                 f"{paths[path][joint][0]!r} and {tr.name!r}); a clip holds one per joint and path",
-                doc.path,
+                where,
             )
         paths[path][joint] = (tr.name, ch)
     try:
@@ -119,4 +158,4 @@ def _clip(doc: Document, name: str, items: list[tuple[str, Any]]) -> Clip:
             name=name,
         )
     except SlerpError as e:
-        raise FormatError(f"clip {name!r}: {e}", doc.path) from None
+        raise FormatError(f"clip {name!r}: {e}", where) from None

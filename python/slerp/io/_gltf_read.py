@@ -46,7 +46,9 @@ from slerp.io._files import check_uri, load_json, read_regular, uri_problem
 from slerp.io._model import (
     Document,
     FormatError,
+    Origin,
     RotationTrack,
+    Storage,
     VectorTrack,
     normalise_keys,
     unique_names,
@@ -129,6 +131,19 @@ def decode_normalized(c: np.ndarray, component_type: int) -> np.ndarray:
     div, signed = NORMALIZED[component_type]
     f = np.asarray(c, dtype=np.float64) / div
     return np.maximum(f, -1.0) if signed else f
+
+
+@dataclass(frozen=True, eq=False)
+class GltfChannel(Origin):
+    """Where a channel lives in a glTF (``file``: its :class:`GltfSource`): channel
+    ``channel`` of ``animations[animation]``, targeting ``nodes[node]``; ``channel`` is None
+    for a channel :func:`slerp.io.with_clips` adds to that animation. ``had_minmax``: the
+    rotation output accessor had ``min`` / ``max`` (a re-encoded one gets them too)."""
+
+    animation: int
+    node: int
+    channel: int | None = None
+    had_minmax: bool = False
 
 
 @dataclass
@@ -796,16 +811,8 @@ def read(src: GltfSource, fmt: str) -> Document:
                 non_unit_keys=n_off,
                 max_norm_error=max_err,
                 animation=aname,
-                source={
-                    "gltf": (ai, ci, si, node),
-                    "input": s["input"],
-                    "output": out,
-                    "componentType": oacc.get("componentType"),
-                    "normalized": bool(oacc.get("normalized", False)),
-                    "animation": aname,
-                    "had_minmax": "min" in oacc and "max" in oacc,
-                    "gltf_src": src,
-                },
+                storage=Storage(oacc["componentType"], bool(oacc.get("normalized", False))),
+                origin=GltfChannel(src, ai, node, ci, "min" in oacc and "max" in oacc),
             )
             tracks.append(tr)
             names.append(f"{aname}/{label}" if len(anims) > 1 else label)
@@ -818,15 +825,12 @@ def read(src: GltfSource, fmt: str) -> Document:
     for vt, n in zip(vectors, unique_names(vnames)):
         vt.name = n
         vt._remember()
-    skeleton, joint_names = gltf_skeleton(
-        src,
-        [tr.source["gltf"][3] for tr in tracks] + [vt.source["node"] for vt in vectors],
-    )
-    src.joint_nodes = {name: n for n, name in joint_names.items()}
     animated: list[RotationTrack | VectorTrack] = [*tracks, *vectors]
-    for trk in animated:
-        node = trk.source["gltf"][3] if "gltf" in trk.source else trk.source["node"]
-        trk.source["skeleton_joint"] = joint_names[node]
+    nodes = [cast(GltfChannel, trk.origin).node for trk in animated]
+    skeleton, joint_names = gltf_skeleton(src, nodes)
+    src.joint_nodes = {name: n for n, name in joint_names.items()}
+    for trk, node in zip(animated, nodes):
+        trk.joint = joint_names[node]
     return Document(
         tracks=tracks,
         format=fmt,
@@ -912,13 +916,7 @@ def _vector_track(
         in_tangents=a_t,
         out_tangents=b_t,
         animation=aname,
-        source={
-            "gltf_channel": (ai, ci, si),
-            "node": node,
-            "input": s["input"],
-            "output": out,
-            "gltf_src": src,
-        },
+        origin=GltfChannel(src, ai, node, ci),
     )
 
 

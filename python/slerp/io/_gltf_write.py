@@ -56,10 +56,23 @@ import numpy as np
 
 from slerp.io._checks import F32_MAX, check_tracks
 from slerp.io._clip_tables import CLIP_FORMATS
-from slerp.io._clips import joint_of
 from slerp.io._files import read_regular, uri_problem
-from slerp.io._gltf_read import CHUNK_BIN, CHUNK_JSON, GLB_MAGIC, NORMALIZED, GltfSource
-from slerp.io._model import Document, FormatError, FormatWarning, RotationTrack, VectorTrack
+from slerp.io._gltf_read import (
+    CHUNK_BIN,
+    CHUNK_JSON,
+    GLB_MAGIC,
+    NORMALIZED,
+    GltfChannel,
+    GltfSource,
+)
+from slerp.io._model import (
+    Document,
+    FormatError,
+    FormatWarning,
+    RotationTrack,
+    VectorTrack,
+    origin_in,
+)
 from slerp.io._rig import bvh_translations, hierarchy_nodes
 from slerp.io._units import DEFAULT_BVH_UNIT, describe, metres_per_unit
 
@@ -257,16 +270,16 @@ def _encode_track(t: RotationTrack) -> tuple[np.ndarray, np.ndarray, str, int, b
         vals = t.rotations
     if not np.isfinite(vals).all():
         raise FormatError(f"track {t.name!r}: a key is not finite")
-    ct = t.source.get("componentType", 5126)
-    norm = bool(t.source.get("normalized", False))
+    ct = t.storage.component_type
+    norm = t.storage.normalized
     if ct in NORMALIZED and norm:
         lo = -1.0 if ct in (5120, 5122) else 0.0
         if (vals < lo).any() or (vals > 1.0).any():
-            if t.source.get("quantize"):
+            if t.storage.quantize:
                 warnings.warn(
                     FormatWarning(
                         f"track {t.name!r}: its CUBICSPLINE tangents leave [-1, 1], which "
-                        f"quantize={t.source['quantize']!r} cannot store: written as FLOAT"
+                        f"quantize={t.storage.quantize!r} cannot store: written as FLOAT"
                     ),
                     stacklevel=5,
                 )
@@ -376,15 +389,16 @@ def write(
     table = src is None and doc.format in CLIP_FORMATS and doc.skeleton is not None
     hier = table or (src is None and doc.format == "bvh" and doc.skeleton is not None)
     tracks = list(doc.tracks if tracks is None else tracks)
-    mine = [t for t in tracks if src is not None and t.source.get("gltf_src") is src]
+    # each channel of this file with its place; a channel to add has no channel index
+    mine = [(t, o) for t in tracks if (o := origin_in(t, GltfChannel, src)) is not None]
     check_tracks(tracks, "gltf")
     # channels added to the file's animations (slerp.io.with_clips) and channels changed
-    added = [t for t in mine if "gltf_add" in t.source]
-    changed = [t for t in mine if "gltf_add" not in t.source and t.changed]
-    new = [t for t in tracks if src is None or t.source.get("gltf_src") is not src]
-    vmine = [v for v in doc.vectors if src is not None and v.source.get("gltf_src") is src]
-    vadded = [v for v in vmine if "gltf_add" in v.source]
-    vchanged = [v for v in vmine if "gltf_add" not in v.source and v.changed]
+    added = [(t, o) for t, o in mine if o.channel is None]
+    changed = [(t, o, o.channel) for t, o in mine if o.channel is not None and t.changed]
+    new = [t for t in tracks if origin_in(t, GltfChannel, src) is None]
+    vmine = [(v, o) for v in doc.vectors if (o := origin_in(v, GltfChannel, src)) is not None]
+    vadded = [(v, o) for v, o in vmine if o.channel is None]
+    vchanged = [(v, o, o.channel) for v, o in vmine if o.channel is not None and v.changed]
     dropped = sorted(set(doc.dropped_channels)) if src is not None else []
     edits = bool(changed or added or vchanged or vadded or dropped)
     protect = {_resolve(p) for p in protect}
@@ -414,7 +428,9 @@ def write(
     in_cache: dict[bytes, int] = {}
     anims = j.setdefault("animations", []) if (edits or new) else j.get("animations", [])
 
-    def new_accessors(t: RotationTrack, s: Json, buf: int, keep_input: int | None) -> None:
+    def new_accessors(
+        t: RotationTrack, s: Json, buf: int, keep_input: int | None, minmax: bool
+    ) -> None:
         t32, stored, interp, ct, norm = _encode_track(t)
         if keep_input is not None:
             s_in = keep_input
@@ -436,7 +452,7 @@ def write(
         if norm:
             acc["normalized"] = True
         acc.update({"count": int(stored.shape[0]), "type": "VEC4"})
-        if t.source.get("had_minmax"):
+        if minmax:
             conv = float if ct == 5126 else int
             acc["min"] = [conv(x) for x in stored.min(axis=0)]
             acc["max"] = [conv(x) for x in stored.max(axis=0)]
@@ -493,19 +509,17 @@ def write(
         candidates.update(x for x in (old_in, old_out) if isinstance(x, int))
         return s, old_in, old_out
 
-    for t in changed:
-        ai, ci, _, _ = t.source["gltf"]
-        s, old_in, old_out = own_sampler(anims[ai], ci)
-        read_t = t.source["read"][0]
-        keep = old_in if np.array_equal(read_t, t.times) else None
+    for t, o, ci in changed:
+        s, old_in, old_out = own_sampler(anims[o.animation], ci)
+        assert t.as_read is not None  # read from this file
+        keep = old_in if np.array_equal(t.as_read.times, t.times) else None
         buf = _view_buffer(j, old_out)
-        new_accessors(t, s, buf, keep)
-    for vt in vchanged:
-        ai, ci, _ = vt.source["gltf_channel"]
+        new_accessors(t, s, buf, keep, o.had_minmax)
+    for vt, o, ci in vchanged:
         t32, v32, interp = _encode_vector(vt)
-        s, old_in, old_out = own_sampler(anims[ai], ci)
-        read_t = vt.source["read"][0]
-        keep = old_in if np.array_equal(read_t, vt.times) else None
+        s, old_in, old_out = own_sampler(anims[o.animation], ci)
+        assert vt.as_read is not None  # read from this file
+        keep = old_in if np.array_equal(vt.as_read.times, vt.times) else None
         vector_accessors(t32, v32, s, _view_buffer(j, old_out), keep, interp)
     if (added or vadded) and not buffers:  # pragma: no cover - a file with animations has one
         raise FormatError("the glTF has no buffer to add channels to", doc.path)
@@ -515,9 +529,9 @@ def write(
         for ci, c in enumerate(_dicts(a.get("channels")))
         if (ai, ci) not in set(dropped)
     }
-    extra: list[RotationTrack | VectorTrack] = [*added, *vadded]
-    for item in extra:
-        ai, node = item.source["gltf_add"]
+    extra: list[tuple[RotationTrack | VectorTrack, GltfChannel]] = [*added, *vadded]
+    for item, o in extra:
+        ai, node = o.animation, o.node
         path = item.path if isinstance(item, VectorTrack) else "rotation"
         if (ai, node, path) in taken:
             raise FormatError(
@@ -535,7 +549,7 @@ def write(
             t32, v32, interp = _encode_vector(item)
             vector_accessors(t32, v32, s, 0, None, interp)
         else:
-            new_accessors(item, s, 0, None)
+            new_accessors(item, s, 0, None, False)
     _drop_channels(anims, dropped, candidates)
 
     if new or table:
@@ -560,7 +574,7 @@ def write(
         if hier:
             default_group = doc.path.stem if doc.path is not None else "slerp"
             metres = 1.0 if table else metres_per_unit(bvh_unit)
-            # a copy typed as by_name (keys looked up with joint_of's str | None)
+            # a copy typed as by_name (keys looked up with a track's joint, str | None)
             by_name = {**hierarchy_nodes(doc, nodes, scene, metres)}
             if not table:
                 j["asset"]["extras"] = {"slerp": {"bvh_unit": describe(bvh_unit)}}
@@ -575,7 +589,7 @@ def write(
                 groups[group]["channels"].append(
                     {
                         "sampler": len(groups[group]["samplers"]) - 1,
-                        "target": {"node": by_name[joint_of(pt)], "path": "translation"},
+                        "target": {"node": by_name[pt.joint], "path": "translation"},
                     }
                 )
                 vector_accessors(pt.times, vs, s)
@@ -592,7 +606,7 @@ def write(
                 groups[group] = {"name": group, "channels": [], "samplers": []}
                 anims.append(groups[group])
             anim = groups[group]
-            label = (joint_of(t) if hier else None) or t.target or t.name
+            label = (t.joint if hier else None) or t.target or t.name
             if label in by_name:
                 node = by_name[label]
             else:
@@ -611,7 +625,7 @@ def write(
             anim["channels"].append(
                 {"sampler": len(anim["samplers"]) - 1, "target": {"node": node, "path": "rotation"}}
             )
-            new_accessors(t, s, 0, None)
+            new_accessors(t, s, 0, None, False)
         for vt in doc.vectors if table else []:  # a clip table's translations and scales
             group = vt.animation or default_group
             if group not in groups:
@@ -623,7 +637,7 @@ def write(
             groups[group]["channels"].append(
                 {
                     "sampler": len(groups[group]["samplers"]) - 1,
-                    "target": {"node": by_name[joint_of(vt)], "path": vt.path},
+                    "target": {"node": by_name[vt.joint], "path": vt.path},
                 }
             )
             vector_accessors(t32, v32, s, 0, None, interp)

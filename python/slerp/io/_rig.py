@@ -19,7 +19,7 @@ from typing import Any
 
 import numpy as np
 
-from slerp.io._clips import _bvh_translation, joint_of
+from slerp.io._clips import _bvh_translation
 from slerp.io._model import Document, FormatError, FormatWarning, unique_names
 
 __all__ = [
@@ -45,7 +45,7 @@ def bvh_channels(doc: Document) -> dict[str, list[str]]:
 def bvh_translations(doc: Document, pt: Any) -> np.ndarray:
     """The (K, 3) local translations of a BVH position track, in the file's unit."""
     sk = doc.skeleton
-    return _bvh_translation(pt, sk.translations[sk.index(joint_of(pt))]).values
+    return _bvh_translation(pt, sk.translations[sk.index(pt.joint)]).values
 
 
 def _num(v: np.ndarray) -> list[float]:

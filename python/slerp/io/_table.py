@@ -82,8 +82,10 @@ from slerp.io._model import (
     Document,
     FormatError,
     FormatWarning,
+    Origin,
     RotationTrack,
     normalise_keys,
+    origin_in,
     unique_names,
 )
 from slerp.options import EulerSeq
@@ -98,6 +100,18 @@ def _check_seq(seq: str, err: Callable[[str], Exception]) -> None:
         _seq(seq)
     except Exception as e:  # noqa: BLE001 - the core's message is the detail
         raise err(f"{seq!r} is not an Euler sequence ({e})") from None
+
+
+@dataclass(frozen=True, eq=False)
+class TableRows(Origin):
+    """Where a track lives in a CSV (its ``lines``, as read) or JSON (its ``index`` in
+    ``"tracks"``) file (``file``: its :class:`TableSource`), with its Euler angles as read
+    (``euler_values`` in ``euler_unit``, for tracks stored as Euler angles)."""
+
+    lines: tuple[str, ...] = ()
+    index: int = -1
+    euler_values: np.ndarray | None = None
+    euler_unit: str | None = None
 
 
 @dataclass
@@ -275,12 +289,12 @@ def read_csv(path: Path, data: bytes) -> Document:
             seq=seq,
             non_unit_keys=off,
             max_norm_error=mx,
-            source={
-                "table_src": src,
-                "lines": [r[3] for r in g],
-                "euler_values": v if seq else None,
-                "euler_unit": layout[2] if seq else None,
-            },
+            origin=TableRows(
+                src,
+                lines=tuple(r[3] for r in g),
+                euler_values=v if seq else None,
+                euler_unit=layout[2] if seq else None,
+            ),
         )
         tr._remember()
         tracks.append(tr)
@@ -299,12 +313,13 @@ def _rows(t: RotationTrack, layout: tuple[str, ...]) -> np.ndarray:
     if layout[0] == "quat":
         return t.rotations
     ref = None
-    ev = t.source.get("euler_values")
-    read = t.source.get("read")
-    unit = t.source.get("euler_unit", "deg")
+    o = t.origin if isinstance(t.origin, TableRows) else None
+    ev = o.euler_values if o is not None else None
+    read = t.as_read
+    unit = (o.euler_unit if o is not None else None) or "deg"
     if ev is not None and t.seq == layout[1] and read is not None and len(ev):
         # the file's own angles at the nearest key read, converted to the output unit
-        idx = np.clip(np.searchsorted(read[0], t.times), 0, len(ev) - 1)
+        idx = np.clip(np.searchsorted(read.times, t.times), 0, len(ev) - 1)
         ref = ev[idx]
         if unit != layout[2]:
             ref = np.degrees(ref) if layout[2] == "deg" else np.radians(ref)
@@ -348,7 +363,7 @@ def write_csv(
         and ("target" in src_cols or not want_target)
     )
     if keep and src is not None:
-        mine = [t for t in tracks if t.source.get("table_src") is src]
+        mine = [t for t in tracks if origin_in(t, TableRows, src) is not None]
         if len(mine) == len(tracks) == len(doc.tracks) and not any(t.changed for t in tracks):
             if [t.name for t in tracks] == [t.name for t in _orig_order(src, doc)]:
                 return src.raw
@@ -377,8 +392,9 @@ def write_csv(
     )
     for t in tracks:
         _warn_cubic(t, "csv")
-        if keep and t.source.get("table_src") is src and not t.changed:
-            for ln in t.source["lines"]:
+        rows = origin_in(t, TableRows, src)
+        if keep and rows is not None and not t.changed:
+            for ln in rows.lines:
                 buf.write(ln + eol)
             continue
         vals = _rows(t, layout)
@@ -395,7 +411,7 @@ def write_csv(
 
 
 def _orig_order(src: TableSource, doc: Document) -> list[RotationTrack]:
-    return [t for t in doc.tracks if t.source.get("table_src") is src]
+    return [t for t in doc.tracks if origin_in(t, TableRows, src) is not None]
 
 
 # --- JSON -----------------------------------------------------------------------------------
@@ -531,13 +547,14 @@ def read_json(path: Path, data: bytes) -> Document:
             non_unit_keys=off,
             max_norm_error=mx,
             animation=anim,
-            **tang,
-            source={
-                "table_src": src,
-                "index": i,
-                "euler_values": ev,
-                "euler_unit": d["euler"].get("unit", "deg") if has_e else None,
-            },
+            in_tangents=tang.get("in_tangents"),
+            out_tangents=tang.get("out_tangents"),
+            origin=TableRows(
+                src,
+                index=i,
+                euler_values=ev,
+                euler_unit=d["euler"].get("unit", "deg") if has_e else None,
+            ),
         )
         tracks.append(tr)
         names.append(name)
@@ -612,16 +629,17 @@ def write_json(
         src is not None
         and euler is None
         and len(tracks) == len(doc.tracks)
-        and all(t.source.get("table_src") is src and not t.changed for t in tracks)
-        and [t.source["index"] for t in tracks] == list(range(len(src.top["tracks"])))
+        and all(origin_in(t, TableRows, src) is not None and not t.changed for t in tracks)
+        and [cast(TableRows, t.origin).index for t in tracks] == list(range(len(src.top["tracks"])))
     ):
         return src.raw
     top: dict[str, Any] = {k: v for k, v in src.top.items()} if src is not None else {}
     out = []
     for t in tracks:
         base = None
-        if t.source.get("table_src") is src and src is not None:
-            base = src.top["tracks"][t.source["index"]]
+        rows = origin_in(t, TableRows, src)
+        if rows is not None and src is not None:
+            base = src.top["tracks"][rows.index]
             if not t.changed and euler is None:
                 out.append(base)
                 continue

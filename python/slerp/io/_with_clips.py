@@ -53,8 +53,16 @@ import numpy as np
 
 from slerp.clip import Channel, Clip
 from slerp.errors import InvalidArgumentError
-from slerp.io._clips import joint_of
-from slerp.io._model import Document, FormatWarning, PositionTrack, RotationTrack, VectorTrack
+from slerp.io._gltf_read import GltfChannel, GltfSource
+from slerp.io._model import (
+    Document,
+    FormatWarning,
+    PositionTrack,
+    RotationTrack,
+    Storage,
+    VectorTrack,
+    origin_in,
+)
 from slerp.io._rig import frame_grid
 from slerp.options import QUANTIZE
 from slerp.track import Track
@@ -131,7 +139,7 @@ class _Edit:
         self.default = doc.path.stem if doc.path is not None else ""
         self.names = {t.name for t in doc.tracks}
         self.vnames = {v.name for v in doc.vectors}
-        self.gltf = doc.format in ("gltf", "glb") and doc.source is not None
+        self.gltf = isinstance(doc.source, GltfSource)
         self.grid_step: float | None = None  # BVH: the new frame time
 
     def anim_of(self, tr: Any) -> str:
@@ -145,10 +153,10 @@ class _Edit:
             items += [(kind, i, t) for i, t in enumerate(seq) if t is not None]
         items += [("positions", i, p) for i, p in enumerate(self.positions)]
         items = [it for it in items if self.anim_of(it[2]) == name]
-        flat = self.doc.skeleton is None or any(joint_of(t) is None for _, _, t in items)
+        flat = self.doc.skeleton is None or any(t.joint is None for _, _, t in items)
 
         def label(t: Any) -> str:
-            j = joint_of(t)
+            j = t.joint
             return str((j or getattr(t, "target", "") or t.name) if flat else j)
 
         have: dict[tuple[str, str], tuple[str, int]] = {}
@@ -196,7 +204,7 @@ class _Edit:
         for joint, path in chans:
             j = sk.index(joint)
             if path == "rotation":
-                old = next((t for t in self.tracks if t is not None and joint_of(t) == joint), None)
+                old = next((t for t in self.tracks if t is not None and t.joint == joint), None)
                 out[(joint, path)] = Channel(
                     grid, pose.rotations[:, j], old.method if old is not None else "slerp"
                 )
@@ -210,12 +218,12 @@ class _Edit:
     def note(self, clip: Clip, joint: str, path: str, why: str) -> None:
         self.notes.append(f"clip {clip.name!r}: {why}: the {path} of joint {joint!r} is dropped")
 
-    def storage(self, source: dict[str, Any]) -> dict[str, Any]:
-        if self.quantize is not None:
-            source["componentType"] = QUANTIZE_TYPES[self.quantize]
-            source["normalized"] = True
-            source["quantize"] = self.quantize
-        return source
+    def storage(self, old: Storage) -> Storage:
+        """The glTF storage of a rotation channel of the given clips: ``quantize``'s, or
+        ``old``."""
+        if self.quantize is None:
+            return old
+        return Storage(QUANTIZE_TYPES[self.quantize], True, self.quantize)
 
     def rotation(
         self, clip: Clip, joint: str, ch: Channel | Track, at: tuple[str, int] | None
@@ -236,9 +244,9 @@ class _Edit:
             )
             if same and self.quantize is None:
                 return
-            src = self.storage(dict(old.source))
+            storage = self.storage(old.storage)
             if same:
-                self.tracks[at[1]] = dataclasses.replace(old, source=src)
+                self.tracks[at[1]] = dataclasses.replace(old, storage=storage)
                 return
             self.tracks[at[1]] = dataclasses.replace(
                 old,
@@ -250,15 +258,13 @@ class _Edit:
                 seq=seq if seq is not None else old.seq,
                 non_unit_keys=0,
                 max_norm_error=0.0,
-                source=src,
+                storage=storage,
             )
             return
         if self.doc.format == "bvh":
             self.note(clip, joint, "rotation", "the BVH joint has no rotation channels")
             return
-        source: dict[str, Any] = {"skeleton_joint": joint} if not self.flat_doc else {}
-        if self.gltf:
-            source.update(self.gltf_add(clip, joint))
+        origin = self.gltf_add(clip, joint) if self.gltf else None
         anim = None if clip.name == self.default and not self.gltf else clip.name
         base = f"{clip.name}/{joint}" if len(self.doc.animations) > 1 else joint
         self.tracks.append(
@@ -271,8 +277,10 @@ class _Edit:
                 in_tangents=a,
                 out_tangents=b,
                 seq=seq,
-                source=self.storage(source),
                 animation=anim,
+                joint=None if self.flat_doc else joint,
+                storage=self.storage(Storage()),
+                origin=origin,
             )
         )
 
@@ -280,8 +288,10 @@ class _Edit:
     def flat_doc(self) -> bool:
         return self.doc.skeleton is None
 
-    def gltf_add(self, clip: Clip, joint: str) -> dict[str, Any]:
+    def gltf_add(self, clip: Clip, joint: str) -> GltfChannel:
+        """The place of a channel added to the clip's animation, on the joint's node."""
         src = self.doc.source
+        assert isinstance(src, GltfSource)
         ai = self.doc.animations.index(clip.name)
         node = src.joint_nodes[joint]
         if "matrix" in src.json["nodes"][node]:
@@ -290,7 +300,7 @@ class _Edit:
                 f"(nodes[{node}]) has a matrix: glTF animates only nodes with translation, "
                 f"rotation and scale"
             )
-        return {"gltf_src": src, "gltf_add": (ai, node), "animation": clip.name, "node": node}
+        return GltfChannel(src, ai, node)
 
     def vector(
         self, clip: Clip, joint: str, path: str, ch: Channel, at: tuple[str, int] | None
@@ -316,11 +326,10 @@ class _Edit:
                     interpolation=interp,
                     in_tangents=a,
                     out_tangents=b,
-                    source=dict(old.source),
                 )
             return
         base = f"{clip.name}/{joint}" if len(self.doc.animations) > 1 else joint
-        source = {"skeleton_joint": joint, **self.gltf_add(clip, joint)}
+        origin = self.gltf_add(clip, joint)
         self.vectors.append(
             VectorTrack(
                 _unique(base, self.vnames),
@@ -332,7 +341,8 @@ class _Edit:
                 in_tangents=a,
                 out_tangents=b,
                 animation=clip.name,
-                source=source,
+                joint=joint,
+                origin=origin,
             )
         )
 
@@ -361,9 +371,7 @@ class _Edit:
         old = self.positions[at[1]]
         vals = np.ascontiguousarray(v[:, axes])
         if not (_same(old.times, times) and _same(old.values, vals)):
-            self.positions[at[1]] = dataclasses.replace(
-                old, times=np.array(times), values=vals, source=dict(old.source)
-            )
+            self.positions[at[1]] = dataclasses.replace(old, times=np.array(times), values=vals)
 
     def drop(self, clip: Clip, key: tuple[str, str], kind: str, i: int) -> None:
         joint, path = key
@@ -375,10 +383,9 @@ class _Edit:
         seq: list[Any] = self.tracks if kind == "tracks" else self.vectors
         t = seq[i]
         seq[i] = None
-        if self.gltf:
-            where = t.source.get("gltf") if kind == "tracks" else t.source.get("gltf_channel")
-            if where is not None:
-                self.dropped.append((int(where[0]), int(where[1])))
+        o = origin_in(t, GltfChannel, self.doc.source)
+        if self.gltf and o is not None and o.channel is not None:
+            self.dropped.append((o.animation, o.channel))
 
     def frame_time(self) -> float | None:
         ft = self.doc.frame_time
@@ -431,7 +438,7 @@ def with_clips(
     >>> dense = slerp.io.with_clips(doc, [doc.clips[0].resample(fps=4)], quantize="int16")
     >>> _ = slerp.io.write(os.path.join(d, "dense.glb"), dense)
     >>> back = slerp.io.read(os.path.join(d, "dense.glb")).tracks[0]
-    >>> len(back), back.source["componentType"]          # 5122: SHORT, normalised
+    >>> len(back), back.storage.component_type          # 5122: SHORT, normalised
     (5, 5122)
     >>> import shutil; shutil.rmtree(d)
     """

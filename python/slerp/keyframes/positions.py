@@ -13,7 +13,7 @@ channels' together; a BVH's frames).
 >>> from slerp import keyframes
 >>> sk = slerp.Skeleton(["hips", "head"], [-1, 0], translations=[[0, 1, 0], [0, 0.5, 0]])
 >>> tilt = slerp.from_axis_angle([0, 0, 1], np.radians([0, 90]))
->>> hips = slerp.io.RotationTrack("hips", [0.0, 1.0], tilt, source={"skeleton_joint": "hips"})
+>>> hips = slerp.io.RotationTrack("hips", [0.0, 1.0], tilt, joint="hips")
 >>> doc = slerp.io.Document([hips], format="json-clip", skeleton=sk)
 >>> (table,) = keyframes.positions(doc, fps=2, joints=["head"])
 >>> table.names, table.times.tolist(), table.unit

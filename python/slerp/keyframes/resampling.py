@@ -303,7 +303,7 @@ def _resample(
                 [np.interp(times, p.times, p.values[:, k]) for k in range(p.values.shape[1])],
                 axis=1,
             )
-            pos.append(dataclasses.replace(p, times=times, values=vals, source=p.source))
+            pos.append(dataclasses.replace(p, times=times, values=vals))
             vrep.append(
                 ResampledTrack(p.name, len(p.times), len(times), "translation", clip_name(doc, p))
             )

@@ -136,7 +136,7 @@ def summarize_skeleton(doc: Document) -> SkeletonSummary | None:
     >>> from slerp import keyframes
     >>> sk = slerp.Skeleton(["hips", "head"], [-1, 0])
     >>> keys = slerp.from_axis_angle([0, 0, 1], [0.0, 1.0])
-    >>> tr = slerp.io.RotationTrack("head", [0.0, 2.0], keys, source={"skeleton_joint": "head"})
+    >>> tr = slerp.io.RotationTrack("head", [0.0, 2.0], keys, joint="head")
     >>> s = keyframes.summarize_skeleton(slerp.io.Document([tr], "json-clip", skeleton=sk))
     >>> [(j.name, j.depth) for j in s.joints], s.clips[0].duration, s.clips[0].channels
     ([('hips', 0), ('head', 1)], 2.0, {1: [('rotation', 'slerp', 2)]})
