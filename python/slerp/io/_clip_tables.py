@@ -76,6 +76,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from slerp.clip import Channel, Clip
+from slerp.io import formats
 from slerp.io._model import (
     Document,
     FormatError,
@@ -121,10 +122,12 @@ def _scaled_channel(c: Channel | Track, s: float) -> Channel:
 
 def metric_clips(doc: Document, bvh_unit: Any = "cm") -> tuple[list[Clip], str | None]:
     """``doc``'s clips with lengths in metres, and what a BVH's lengths were (``None`` for the
-    formats that are metres already: glTF, and these tables). A BVH's skeleton offsets and
-    translation channels are multiplied by :func:`slerp.io._units.metres_per_unit`."""
+    formats that are metres already, :attr:`slerp.io.formats.Format.metres`: glTF, and these
+    tables). A BVH's skeleton offsets and translation channels are multiplied by
+    :func:`slerp.io._units.metres_per_unit`."""
     clips = doc.clips
-    if doc.format != "bvh":
+    row = formats.find(doc.format)
+    if row is None or row.metres:
         metres_per_unit(bvh_unit)  # a bad unit is an error whatever the input
         return clips, None
     s = metres_per_unit(bvh_unit)
@@ -362,12 +365,8 @@ def encode(
     clip: str | None,
     world: bool,
 ) -> list[tuple[Path, bytes]]:
-    """The file(s) of ``doc`` in the clip table ``fmt`` (see the module's description)."""
-    if world and fmt != "csv-wide":
-        raise FormatError(
-            f"world= adds position columns to a csv-wide table; {fmt} "
-            + ("has the positions always" if fmt == "npz" else "holds keys, not samples")
-        )
+    """The file(s) of ``doc`` in the clip table ``fmt`` (see the module's description;
+    ``world`` applies to a wide CSV, :func:`slerp.io.encode` refuses it for the others)."""
     clips, source_unit = metric_clips(doc, bvh_unit)
     chosen = choose_clips(clips, clip, doc.path)
     if fmt == "json-clip":

@@ -35,7 +35,7 @@ from slerp.options import EulerSeq
 from slerp.skeleton import Skeleton
 from slerp.track import Track
 
-__all__ = ["clip_names", "clips_of"]
+__all__ = ["clip_sizes", "clips_of"]
 
 #: one channel of a clip in the making: a rotation track, a translation / scale, a BVH position
 Item = RotationTrack | VectorTrack | PositionTrack
@@ -82,16 +82,18 @@ def _groups(
     return groups
 
 
-def clip_names(
+def clip_sizes(
     tracks: Sequence[RotationTrack],
     vectors: Sequence[VectorTrack],
     positions: Sequence[PositionTrack],
     skeleton: Skeleton | None,
     animations: Sequence[str],
     path: Path | None,
-) -> list[str]:
-    """The names of the clips :func:`clips_of` makes, in order, with no clip built."""
-    return list(_groups(tracks, vectors, positions, skeleton, animations, path))
+) -> dict[str, int]:
+    """The clips :func:`clips_of` makes, in order, and how many channels each holds (no clip
+    is built)."""
+    groups = _groups(tracks, vectors, positions, skeleton, animations, path)
+    return {name: len(items) for name, items in groups.items()}
 
 
 def clips_of(

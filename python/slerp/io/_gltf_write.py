@@ -54,8 +54,8 @@ from typing import Any, TypeGuard
 
 import numpy as np
 
+from slerp.io import formats
 from slerp.io._checks import F32_MAX, check_tracks
-from slerp.io._clip_tables import CLIP_FORMATS
 from slerp.io._files import read_regular, uri_problem
 from slerp.io._gltf_read import (
     CHUNK_BIN,
@@ -384,10 +384,12 @@ def write(
     or "glb"). ``protect``: files that must not be written (the inputs). ``bvh_unit``: the
     length unit of a BVH document (:mod:`slerp.io._units`)."""
     src = doc.source if isinstance(doc.source, GltfSource) else None
-    # a node hierarchy from the skeleton: a BVH's (its unit converted to metres) or a clip
-    # table's (metres already, translation / scale channels in doc.vectors)
-    table = src is None and doc.format in CLIP_FORMATS and doc.skeleton is not None
-    hier = table or (src is None and doc.format == "bvh" and doc.skeleton is not None)
+    # a node hierarchy from the skeleton of a document of a format that holds translations:
+    # a BVH's (its unit converted to metres) or a clip table's (metres already, translation /
+    # scale channels in doc.vectors)
+    row = formats.find(doc.format)
+    hier = src is None and doc.skeleton is not None and row is not None and row.holds("translation")
+    table = hier and row is not None and row.metres
     tracks = list(doc.tracks if tracks is None else tracks)
     # each channel of this file with its place; a channel to add has no channel index
     mine = [(t, o) for t in tracks if (o := origin_in(t, GltfChannel, src)) is not None]

@@ -13,7 +13,7 @@ from typing import Any
 
 from slerp.clip import Clip
 from slerp.errors import InvalidArgumentError
-from slerp.io._clips import clip_names, clips_of
+from slerp.io._clips import clip_sizes, clips_of
 from slerp.io._tracks import (
     TRACK_METHODS,
     UNIT_COUNT,
@@ -111,10 +111,10 @@ class Document:
             self.tracks, self.vectors, self.positions, self.skeleton, self.animations, self.path
         )
 
-    @property
-    def clip_names(self) -> list[str]:
-        """The names of :attr:`clips`, in order, without building them."""
-        return clip_names(
+    def clip_sizes(self) -> dict[str, int]:
+        """The names of :attr:`clips`, in order, and how many channels each holds (without
+        building them)."""
+        return clip_sizes(
             self.tracks, self.vectors, self.positions, self.skeleton, self.animations, self.path
         )
 

@@ -53,6 +53,7 @@ import numpy as np
 
 from slerp.clip import Channel, Clip
 from slerp.errors import InvalidArgumentError
+from slerp.io import formats
 from slerp.io._gltf_read import GltfChannel, GltfSource
 from slerp.io._model import (
     Document,
@@ -140,6 +141,12 @@ class _Edit:
         self.names = {t.name for t in doc.tracks}
         self.vnames = {v.name for v in doc.vectors}
         self.gltf = isinstance(doc.source, GltfSource)
+        row = formats.find(doc.format)
+        #: BVH: samples on one frame grid, each joint's channels fixed, no scale
+        self.frames = row is not None and row.uniform_frames
+        self.fixed = row is not None and row.fixed_channels
+        self.scales = row is None or row.holds("scale")
+        self.title = row.title if row is not None else doc.format.upper()
         self.grid_step: float | None = None  # BVH: the new frame time
 
     def anim_of(self, tr: Any) -> str:
@@ -163,20 +170,20 @@ class _Edit:
         for kind, i, t in items:
             path = "rotation" if kind == "tracks" else "translation"
             have[(label(t), t.path if kind == "vectors" else path)] = (kind, i)
-        given = self.bvh_frames(clip) if self.doc.format == "bvh" else clip.channels
+        given = self.bvh_frames(clip) if self.frames else clip.channels
         for (joint, path), ch in given.items():
             if path == "rotation":
                 self.rotation(clip, joint, ch, have.get((joint, path)))
             elif self.gltf:
                 assert isinstance(ch, Channel)  # Clip refuses a Track on a vector path
                 self.vector(clip, joint, path, ch, have.get((joint, path)))
-            elif self.doc.format == "bvh" and path == "translation":
+            elif self.fixed and path == "translation":
                 assert isinstance(ch, Channel)
                 self.bvh_translation(clip, joint, ch, have.get((joint, path)))
-            elif path == "scale" and self.doc.format == "bvh":
+            elif path == "scale" and self.fixed and not self.scales:
                 assert isinstance(ch, Channel)
                 if np.any(ch.values != 1.0):
-                    self.note(clip, joint, path, "BVH has no scale")
+                    self.note(clip, joint, path, f"{self.title} has no scale")
             else:
                 self.note(clip, joint, path, f"{self.doc.format.upper()} holds rotations only")
         for key, (kind, i) in have.items():
@@ -261,8 +268,8 @@ class _Edit:
                 storage=storage,
             )
             return
-        if self.doc.format == "bvh":
-            self.note(clip, joint, "rotation", "the BVH joint has no rotation channels")
+        if self.fixed:
+            self.note(clip, joint, "rotation", f"the {self.title} joint has no rotation channels")
             return
         origin = self.gltf_add(clip, joint) if self.gltf else None
         anim = None if clip.name == self.default and not self.gltf else clip.name
@@ -364,7 +371,7 @@ class _Edit:
             if k not in axes and np.any(np.abs(v[:, k] - offset[k]) > 1e-9 * size)
         ]
         if moving:
-            why = "the BVH joint has no position channels for axis " + ", ".join(moving)
+            why = f"the {self.title} joint has no position channels for axis " + ", ".join(moving)
             self.note(clip, joint, "translation", why + " (its OFFSET holds)")
         if at is None:
             return
@@ -375,10 +382,11 @@ class _Edit:
 
     def drop(self, clip: Clip, key: tuple[str, str], kind: str, i: int) -> None:
         joint, path = key
-        if kind == "positions" or (self.doc.format == "bvh"):
+        if kind == "positions" or self.fixed:
             raise InvalidArgumentError(
                 f"clips: clip {clip.name!r} has no {path} channel for joint {joint!r}, which the "
-                f"BVH holds; a BVH joint's channels are fixed: give the clip a constant channel"
+                f"{self.title} holds; a {self.title} joint's channels are fixed: give the clip a "
+                f"constant channel"
             )
         seq: list[Any] = self.tracks if kind == "tracks" else self.vectors
         t = seq[i]

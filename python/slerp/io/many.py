@@ -27,16 +27,32 @@ import multiprocessing
 import os
 from collections.abc import Iterable, Iterator
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from slerp.errors import InvalidArgumentError, SlerpError
+from slerp.io import formats
+from slerp.io._dispatch import read
 from slerp.io._model import Document, as_path
 
 __all__ = ["READABLE", "default_jobs", "expand", "read_many"]
 
-#: The file names a folder is searched for by default: the extensions :func:`slerp.io.read`
-#: knows (a ``.bin`` or a texture is part of a ``.gltf``, not a file of its own).
-READABLE: tuple[str, ...] = ("*.gltf", "*.glb", "*.bvh", "*.csv", "*.json", "*.npz")
+
+def readable() -> tuple[str, ...]:
+    """The file names a folder is searched for by default (``READABLE``): one pattern per
+    extension of the format table (:func:`slerp.io.formats.readable_extensions`: ``*.gltf``,
+    ``*.glb``, ``*.bvh``, ``*.csv``, ``*.json``, ``*.npz`` and those of formats registered
+    since; a ``.bin`` or a texture is part of a ``.gltf``, not a file of its own)."""
+    return tuple(f"*{e}" for e in formats.readable_extensions())
+
+
+def __getattr__(name: str) -> Any:
+    if name == "READABLE":  # a view of the format table, as it is when read
+        return readable()
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+if TYPE_CHECKING:
+    READABLE: tuple[str, ...]
 
 
 def default_jobs() -> int:
@@ -80,7 +96,7 @@ def expand(
     """
     if isinstance(inputs, (str, os.PathLike)):
         inputs = [inputs]
-    patterns = READABLE if glob is None else ((glob,) if isinstance(glob, str) else tuple(glob))
+    patterns = readable() if glob is None else ((glob,) if isinstance(glob, str) else tuple(glob))
     skip = [Path(os.path.abspath(as_path(e))) for e in exclude]
     out: list[Path] = []
     seen: set[Path] = set()
@@ -112,8 +128,6 @@ def expand(
 
 
 def _read(path: Path, format: str | None) -> Document | SlerpError | OSError:
-    from slerp.io import read  # the package imports this module
-
     try:
         return read(path, format=format)
     except (SlerpError, OSError) as e:

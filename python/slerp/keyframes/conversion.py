@@ -16,8 +16,9 @@ from pathlib import Path
 from typing import Any
 
 from slerp.errors import InvalidArgumentError
-from slerp.io import TEXT_FORMATS, Document, format_of, paths, same_family, write
-from slerp.keyframes.selection import clip_name, select_channels, warn_not_carried
+from slerp.io import Document, formats, paths, same_family, write
+from slerp.io.formats import Format
+from slerp.keyframes.selection import by_clips, clip_name, select_channels, warn_not_carried
 
 __all__ = ["ConvertResult", "convert_to"]
 
@@ -83,10 +84,13 @@ def convert_to(
     >>> import shutil; shutil.rmtree(d)
     """
     dst = paths.check_output(path, doc, in_place=in_place)
-    ofmt = format_of(dst, format)
+    out = formats.for_path(dst, format)
+    ofmt = out.name
     chosen = select_channels(doc, names, clip)
     own = same_family(doc.format, ofmt)
-    if clip is not None and own and doc.format != "bvh" and ofmt not in TEXT_FORMATS:
+    # in its own family, a format of several clips that keeps the document's other channels
+    # (glTF) would write every clip anyway
+    if clip is not None and own and out.clips == "many" and not out.selects_tracks:
         raise InvalidArgumentError(
             f"--clip with {ofmt.upper()} in and out would drop nothing (a glTF keeps every "
             f"animation); convert to BVH, CSV or JSON to write one clip"
@@ -94,14 +98,14 @@ def convert_to(
     # in its own format a document keeps every track (the others as they were); names pick
     # what another format gets
     subset = None if len(chosen) == len(doc.tracks) and own else chosen
-    if subset is not None and own and ofmt not in TEXT_FORMATS:
+    if subset is not None and own and not out.selects_tracks:
         raise InvalidArgumentError(
             "--track with the same format in and out would drop nothing from a "
             f"{ofmt.upper()} (its other channels are kept); convert to CSV or JSON"
         )
     if subset is not None and {id(t) for t in subset} == {id(t) for t in doc.tracks}:
         subset = None  # the whole document: a glTF skeleton goes to BVH by clips
-    if ofmt == "bvh" and doc.format in ("gltf", "glb") and not names:
+    if by_clips(doc, ofmt, names):
         subset = None  # whole clips on the skeleton (``clip`` picks one)
     warn_not_carried(doc, ofmt, subset, clip)
     written = write(
@@ -121,15 +125,17 @@ def convert_to(
         ofmt,
         len(chosen),
         keys,
-        _clips_written(doc, ofmt, chosen, subset, clip),
+        _clips_written(doc, out, chosen, subset, clip),
     )
 
 
 def _clips_written(
-    doc: Document, fmt: str, chosen: list[Any], subset: list[Any] | None, clip: str | None
+    doc: Document, dst: Format, chosen: list[Any], subset: list[Any] | None, clip: str | None
 ) -> list[dict[str, Any]]:
-    """Per clip: the rotation, translation and scale channels the output holds."""
-    whole = fmt in ("gltf", "glb") or (fmt == "bvh" and (subset is None or doc.format == "bvh"))
+    """Per clip: the rotation, translation and scale channels the output holds (a write of
+    chosen tracks carries the document's other channels only into a format of several clips
+    that keeps them, glTF)."""
+    whole = dst.holds("translation") and (subset is None or dst.clips == "many")
     out: dict[str, dict[str, Any]] = {}
 
     def row(name: str) -> dict[str, Any]:
@@ -140,7 +146,7 @@ def _clips_written(
     if whole:
         for v in doc.vectors:
             if clip is None or clip_name(doc, v) == clip:
-                if fmt != "bvh" or v.path == "translation":
+                if dst.holds(v.path):
                     row(clip_name(doc, v))[v.path] += 1
         for p in doc.positions:
             row(clip_name(doc, p))["translation"] += 1

@@ -43,11 +43,12 @@ import numpy as np
 
 from slerp.clip import Channel, Clip
 from slerp.errors import InvalidArgumentError
-from slerp.io import Document, FormatError, RotationTrack, VectorTrack, format_of, paths, write
+from slerp.io import Document, FormatError, RotationTrack, VectorTrack, formats, paths, write
 from slerp.keyframes.selection import (
     Progress,
     _subset,
     _vectors_of,
+    by_clips,
     clip_name,
     select_channels,
     warn_not_carried,
@@ -259,6 +260,13 @@ def resample(
     return new, report
 
 
+def _frames(fmt: str) -> bool:
+    """Whether format ``fmt`` holds samples on one frame grid (BVH; False for a document made
+    in memory)."""
+    row = formats.find(fmt)
+    return row is not None and row.uniform_frames
+
+
 def _resample(
     doc: Document,
     fps: float,
@@ -274,7 +282,7 @@ def _resample(
     fps = _check_fps(fps)
     chosen = select_channels(doc, names, clip)
     if uniform is None:
-        uniform = doc.format == "bvh"
+        uniform = _frames(doc.format)
     report: list[ResampledTrack] = []
     if uniform:
         if by != "time":
@@ -419,12 +427,13 @@ def resample_to(
     not be one of ``doc``'s files unless ``in_place`` (:func:`slerp.io.paths.check_output`).
     """
     out = paths.check_output(path, doc, in_place=in_place)
-    fmt = format_of(out, format)
+    fmt = formats.for_path(out, format).name
     chosen = select_channels(doc, names, clip)
-    uniform = fmt == "bvh"
+    uniform = _frames(fmt)  # the output holds one frame grid (BVH)
+    framed = _frames(doc.format)  # the input's frames are samples on one grid
     if keep_keys is None:
-        keep_keys = doc.format != "bvh"
-    if uniform and doc.format != "bvh":
+        keep_keys = not framed
+    if uniform and not framed:
         keep_keys = False
     new, report, vrep = _resample(
         doc,
@@ -433,14 +442,14 @@ def resample_to(
         by=by,
         names=names,
         keep_keys=keep_keys,
-        uniform=uniform and doc.format == "bvh",
+        uniform=uniform and framed,
         progress=progress,
         clip=clip,
     )
     subset = _subset(doc, new, fmt, chosen)
-    if fmt == "bvh" and doc.format in ("gltf", "glb") and not names:
+    if by_clips(doc, fmt, names):
         subset = None  # the whole clips (or the one named), on the skeleton
     warn_not_carried(new, fmt, subset, clip)
-    bvh_clip = clip if fmt == "bvh" and doc.format in ("gltf", "glb") else None
-    files = write(out, new, format=fmt, tracks=subset, clip=bvh_clip)
+    one_clip = clip if by_clips(doc, fmt, None) else None  # the clip the output holds
+    files = write(out, new, format=fmt, tracks=subset, clip=one_clip)
     return ResampleResult(new, files, report, fmt, vrep)

@@ -8,10 +8,11 @@ from collections.abc import Callable, Sequence
 from typing import Any
 
 from slerp.errors import InvalidArgumentError
-from slerp.io import Document, FormatWarning, RotationTrack, VectorTrack, same_family
+from slerp.io import Document, FormatWarning, RotationTrack, VectorTrack, formats, same_family
 
 __all__ = [
     "Progress",
+    "by_clips",
     "check_clip",
     "clip_name",
     "select",
@@ -65,15 +66,14 @@ def warn_not_carried(
     ``doc`` (of ``clip`` only, if given) that a write as ``fmt`` of ``tracks`` (None: the
     whole document) does not carry, naming joint and path; returns the ``"joint path"``
     items. CSV and JSON hold rotations only; a BVH of chosen tracks (not the whole skeleton)
-    holds their rotations only. (A glTF and the clip tables — ``csv-wide``, ``json-clip``,
-    ``npz`` — hold everything; a BVH of a whole glTF skeleton says itself which scales it
-    drops; a BVH keeps its own position channels; a whole document written as CSV / JSON is
-    warned about by :func:`slerp.io.write` itself.)"""
-    if fmt in ("gltf", "glb", "csv-wide", "json-clip", "npz"):
+    holds their rotations only. (A format that holds translations and scales — glTF, the clip
+    tables — holds everything; a whole document is warned about by the writer itself — a BVH
+    of a whole glTF skeleton names the scales it drops, a CSV / JSON the channels it cannot
+    hold, :func:`slerp.io.write`; in its own family a document keeps its channels.)"""
+    out = formats.get(fmt)
+    if out.holds("translation") and out.holds("scale"):
         return []
-    if fmt == "bvh" and (tracks is None or doc.format == "bvh"):
-        return []
-    if fmt in ("csv", "json") and tracks is None:
+    if tracks is None or same_family(doc.format, fmt):
         return []
     default = doc.path.stem if doc.path is not None else ""
 
@@ -82,10 +82,9 @@ def warn_not_carried(
         return clip is None or (default if a is None else a) == clip
 
     items = [f"{v.name} {v.path}" for v in doc.vectors if in_clip(v)]
-    if doc.format != fmt:
-        items += [f"{p.name} translation" for p in doc.positions if in_clip(p)]
+    items += [f"{p.name} translation" for p in doc.positions if in_clip(p)]
     if items:
-        what = "rotation tracks" if fmt == "bvh" else f"{fmt.upper()} rotations"
+        what = "rotation tracks" if out.skeleton else f"{fmt.upper()} rotations"
         more = f" and {len(items) - 12} more" if len(items) > 12 else ""
         warnings.warn(
             FormatWarning(
@@ -94,6 +93,23 @@ def warn_not_carried(
             stacklevel=3,
         )
     return items
+
+
+def by_clips(doc: Document, fmt: str, names: Sequence[str] | None) -> bool:
+    """Whether a write of ``doc`` as ``fmt`` takes whole clips on the document's skeleton
+    rather than chosen tracks: ``fmt`` holds one clip of a skeleton (a BVH, an ``.npz``) and
+    the document, of another family, holds clips on a skeleton in metres (a glTF, a JSON
+    clip), and no track was picked by name (``clip`` picks the clip)."""
+    out, own = formats.get(fmt), formats.find(doc.format)
+    return (
+        not names
+        and out.clips == "one"
+        and out.skeleton
+        and own is not None
+        and own.skeleton
+        and own.metres
+        and not same_family(doc.format, fmt)
+    )
 
 
 def clip_name(doc: Document, t: Any) -> str:

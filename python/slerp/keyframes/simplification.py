@@ -52,12 +52,11 @@ from slerp.errors import InvalidArgumentError
 from slerp.interp import nlerp as interp_nlerp
 from slerp.interp import slerp as interp_slerp
 from slerp.io import (
-    GLTF_METHODS,
     Document,
     FormatError,
     RotationTrack,
     encode,
-    format_of,
+    formats,
     paths,
     read,
     write,
@@ -576,21 +575,23 @@ def simplify_to(
     tol = _angle_tolerance(tolerance)
     _check_method(method)
     out = paths.check_output(path, doc, in_place=in_place)
-    fmt = format_of(out, format)
-    if fmt == "bvh":
+    dst = formats.for_path(out, format)
+    fmt = dst.name
+    if dst.uniform_frames:
         raise FormatError(
-            "BVH stores one frame every frame time, so it cannot hold simplified keys; "
+            f"{dst.title} stores one frame every frame time, so it cannot hold simplified keys; "
             "write glTF, CSV or JSON (-o out.glb / out.csv / out.json)"
         )
-    if fmt in ("csv-wide", "npz"):
+    if dst.shared_times:
         raise FormatError(
             f"{fmt} holds a clip sampled at every key time, so it cannot hold simplified "
             "keys; write json-clip, glTF, CSV or JSON"
         )
-    if fmt in ("gltf", "glb") and method not in GLTF_METHODS:
+    if dst.method_recorded and method not in dst.interpolations:
         raise FormatError(
-            f"glTF has no {method} interpolation (LINEAR is slerp, STEP is step); use "
-            f"--method slerp, or write JSON, which records the method"
+            f"{dst.title} has no {method} interpolation (it records "
+            f"{', '.join(dst.interpolations)}); use --method slerp, or write JSON, which "
+            f"records the method"
         )
     chosen = select(doc, names)
     refs = {t.name: _reference(t, method, doc.frame_time is not None) for t in chosen}

@@ -75,7 +75,7 @@ from slerp.io import (
     Document,
     FormatError,
     encode,
-    format_of,
+    formats,
     metres_per_bvh_unit,
     paths,
     transaction,
@@ -659,17 +659,19 @@ def simplify_clips_to(
     tol = length_tolerance(tolerance)
     d = length_tolerance(shell, "shell")
     out = paths.check_output(path, doc, in_place=in_place)
-    fmt = format_of(out, format)
-    if fmt == "bvh":
+    dst, src = formats.for_path(out, format), formats.find(doc.format)
+    fmt = dst.name
+    if dst.uniform_frames:
         raise FormatError(
-            "BVH stores one frame every frame time, so it cannot hold simplified keys; write "
-            "glTF (-o out.glb), which holds every channel"
+            f"{dst.title} stores one frame every frame time, so it cannot hold simplified "
+            "keys; write glTF (-o out.glb), which holds every channel"
         )
-    unit = metres_per_bvh_unit(bvh_unit) if doc.format == "bvh" else 1.0
+    metric = src is None or src.metres  # else lengths in the file's unit (BVH)
+    unit = 1.0 if metric else metres_per_bvh_unit(bvh_unit)
     originals = doc.clips
     refs = [scale_clip(c, unit) if unit != 1.0 else c for c in originals]
-    if fmt in ("csv", "json") and any(
-        p != "rotation" and len(ch.times) > 1
+    if any(
+        not dst.holds(p) and len(ch.times) > 1
         for c in originals
         for (_, p), ch in c.channels.items()
     ):
@@ -678,7 +680,7 @@ def simplify_clips_to(
             f"scales too: the bound could not hold in the file; write glTF (-o out.glb)"
         )
     base = doc
-    if doc.format == "bvh" and fmt in ("gltf", "glb"):
+    if not metric and dst.with_clips:  # BVH -> glTF: the clips go into the glTF document
         base = _scratch_read(encode(out, doc, format=fmt, bvh_unit=bvh_unit), out, fmt)
     start = base.clips
     jt = dict(joint_tolerances or {})
@@ -718,7 +720,7 @@ def simplify_clips_to(
             if progress is not None and attempt == 1:
                 progress()
         new_doc = with_clips(base, news, quantize=quantize)
-        kw: dict[str, Any] = {"bvh_unit": bvh_unit} if base.format == "bvh" else {}
+        kw: dict[str, Any] = {"bvh_unit": bvh_unit} if base is doc and not metric else {}
         encoded = encode(out, new_doc, format=fmt, **kw)
         back = {c.name: c for c in _scratch_read(encoded, out, fmt).clips}
         over = False

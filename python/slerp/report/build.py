@@ -415,7 +415,8 @@ def report_from_file(
     chosen = mo.pick_clip(clips, clip, name) if (clip is not None or clips) else None
     if chosen is not None and clip is None and not mo.has_hierarchy(chosen):
         chosen = None  # flat tracks (CSV, JSON): no skeleton to draw
-    unit = "BVH units" if doc.format == "bvh" else "m"
+    row = sio.formats.find(doc.format)
+    unit = "m" if row is None or row.metres else f"{row.title} units"  # a BVH's own unit
     return build_report(
         output_path,
         keys=keys,

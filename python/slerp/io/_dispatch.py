@@ -1,0 +1,312 @@
+"""Reading and writing through the format table (:mod:`slerp.io.formats`): :func:`read`,
+:func:`encode`, :func:`write`, :func:`dumps`, and what a write between families leaves out
+(:func:`_dropped`). Public as :mod:`slerp.io`'s functions.
+"""
+
+from __future__ import annotations
+
+import warnings
+from pathlib import Path
+from typing import Any
+
+from slerp.io import _clip_tables, formats, paths
+from slerp.io._atomic import recover, transaction
+from slerp.io._clip_tables import PositionTable
+from slerp.io._files import read_regular
+from slerp.io._model import Document, FormatError, FormatWarning, RotationTrack, as_path
+from slerp.io._units import DEFAULT_BVH_UNIT
+from slerp.io.formats import Format, WriteOptions
+from slerp.options import POSITIONS_FORMATS
+
+__all__ = [
+    "dumps",
+    "encode",
+    "encode_positions",
+    "extension_of",
+    "format_of",
+    "read",
+    "same_family",
+    "write",
+    "write_positions",
+]
+
+
+def extension_of(format: str) -> str:
+    """The extension a file of ``format`` gets (``"csv-wide"`` → ``".csv"``).
+
+    >>> from slerp.io import extension_of
+    >>> extension_of("npz"), extension_of("json-clip"), extension_of("glb")
+    ('.npz', '.json', '.glb')
+    """
+    return formats.extension_of(format)
+
+
+def format_of(path: Any, format: str | None = None) -> str:
+    """The format name for ``path``: ``format`` if given, else from the extension (the
+    extension's owner in :mod:`slerp.io.formats`; a shared extension's content is not
+    looked at here, :func:`read` does)."""
+    return formats.for_path(path, format).name
+
+
+def read(path: Any, *, format: str | None = None) -> Document:
+    """Read the rotation tracks of a file.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+    format : {"gltf", "glb", "bvh", "csv", "json", "csv-wide", "json-clip", "npz"}, optional
+        Overrides the extension. Without it a ``.csv`` whose header is a wide table's is
+        read as ``"csv-wide"``, a ``.json`` whose ``"layout"`` is ``"slerp-clip"`` as
+        ``"json-clip"`` (:mod:`slerp.io._clip_tables`).
+
+    Raises
+    ------
+    FormatError
+        The file is not what its format says: the message names what and where.
+    OSError
+        The file cannot be read.
+    """
+    p = as_path(path)
+    fmt = formats.for_path(p, format)
+    recover(p.parent)  # finish or undo a write to this folder that was killed midway
+    data = read_regular(p)
+    if format is None:
+        fmt = formats.sniffed(p, data)  # a wide CSV, a JSON clip: by their content
+    return fmt.read(p, data)
+
+
+def _names(names: list[str]) -> str:
+    shown = ", ".join(repr(n) for n in names[:8])
+    return f"{len(names)} joint(s) ({shown}{', ...' if len(names) > 8 else ''})"
+
+
+def _or(names: list[str]) -> str:
+    """``"a, b or c"``."""
+    return " or ".join([", ".join(names[:-1]), names[-1]]) if len(names) > 1 else "".join(names)
+
+
+def _dropped(doc: Document, fmt: Format, tracks: list[RotationTrack] | None) -> list[str]:
+    """What a write of ``doc`` as ``fmt`` leaves out that the document holds, by joint and
+    path (each becomes a :class:`FormatWarning`): in another family, what the document's own
+    format carries only within its family (``Format.dropped``: glTF's ``weights`` and
+    ``KHR_animation_pointer`` channels); clips without channels, where ``fmt`` cannot hold
+    them (glTF); in a format of rotation tracks only (CSV / JSON) of a whole document (no
+    ``tracks=`` chosen), translation, scale and BVH position channels."""
+    if formats.same_family(doc.format, fmt.name):
+        return []
+    notes: list[str] = []
+    own = formats.find(doc.format)
+    if own is not None and own.dropped is not None:
+        notes += own.dropped(doc, fmt)
+    if not fmt.empty_clips:
+        empty = [name for name, n in doc.clip_sizes().items() if n == 0]
+        if empty:  # a glTF animation needs a channel
+            notes.append(
+                f"{fmt.title} has no animation without channels: dropped the clip(s) {empty}"
+            )
+    if fmt.channels == {"rotation"} and tracks is None:  # tracks=: the caller chose
+        keepers = [r.name for r in formats.holding(("translation", "scale"))]
+        alt = (
+            ", ".join(keepers[:-1]) + f" or {keepers[-1]}" if len(keepers) > 1 else "".join(keepers)
+        )
+        keep = f"; {fmt.name} holds rotation tracks only ({alt} keep them)"
+        for path in ("translation", "scale"):
+            js = sorted({v.target or v.name for v in doc.vectors if v.path == path})
+            if js:
+                notes.append(f"dropped the {path} channels of {_names(js)}{keep}")
+        if doc.positions:
+            js = [p.name for p in doc.positions]
+            notes.append(f"dropped the BVH position channels of {_names(js)}{keep}")
+    return notes
+
+
+def same_family(a: str, b: str) -> bool:
+    """Whether a document read as format ``a``, written as format ``b``, is written in its own
+    format (glTF and GLB are one family): then it keeps what it does not model, and its
+    untouched tracks are written back as they were; between families only the tracks are
+    carried over.
+
+    >>> same_family("gltf", "glb"), same_family("bvh", "bvh"), same_family("bvh", "json")
+    (True, True, False)
+    """
+    return formats.same_family(a, b)
+
+
+def encode(
+    path: Any,
+    doc: Document | list[RotationTrack],
+    *,
+    format: str | None = None,
+    tracks: list[RotationTrack] | None = None,
+    euler: str | None = None,
+    degrees: bool = True,
+    bvh_unit: Any = DEFAULT_BVH_UNIT,
+    clip: str | None = None,
+    world: bool = False,
+) -> list[tuple[Path, bytes]]:
+    """The files (path, bytes) that :func:`write` would write, without writing them."""
+    out = as_path(path)
+    fmt = formats.for_path(out, format)
+    if not isinstance(doc, Document):
+        doc = Document(tracks=list(doc), format="tracks")
+    own = formats.find(doc.format)
+    if format is None and own is not None and out.suffix.lower() in own.extensions:
+        fmt = own  # a wide CSV or JSON clip written to its extension stays one
+    same = doc.path is not None and paths.same_file(out, doc.path)
+    protect = frozenset() if same else frozenset(paths.input_files(doc))
+    if world and not fmt.world_columns:
+        able = _or([r.name for r in formats.rows() if r.world_columns])
+        raise FormatError(f"world= adds position columns to a {able} table, not to {fmt.name}")
+    for note in _dropped(doc, fmt, tracks):
+        warnings.warn(FormatWarning(note), stacklevel=3)
+    if fmt.write is None:
+        raise FormatError(f"slerp reads {fmt.name} files but does not write them", out)
+    options = WriteOptions(tracks, euler, degrees, bvh_unit, clip, world, protect)
+    return fmt.write(doc, out, options)
+
+
+def dumps(
+    doc: Document | list[RotationTrack],
+    format: str = "csv",
+    *,
+    tracks: list[RotationTrack] | None = None,
+    euler: str | None = None,
+    degrees: bool = True,
+) -> bytes:
+    """The bytes of ``doc`` in a self-contained text format (``"csv"`` or ``"json"``, see
+    :data:`TEXT_FORMATS`), for a stream rather than a file.
+
+    >>> import numpy as np, slerp.io
+    >>> t = slerp.io.RotationTrack("hip", [0.0, 1.0], np.array([[0, 0, 0, 1.0]] * 2))
+    >>> print(slerp.io.dumps([t], "csv").decode(), end="")
+    time,x,y,z,w
+    0.0,0.0,0.0,0.0,1.0
+    1.0,0.0,0.0,0.0,1.0
+    """
+    row = formats.find(str(format).lower())
+    if row is None or not row.text or row.write is None:
+        text = _or([r.name for r in formats.rows() if r.text])
+        raise FormatError(f"dumps writes {text}, not {format!r}; use write() for files")
+    if not isinstance(doc, Document):
+        doc = Document(tracks=list(doc), format="tracks")
+    files = row.write(doc, Path("-" + row.extensions[0]), WriteOptions(tracks, euler, degrees))
+    if len(files) != 1:  # pragma: no cover - a text row writes one file
+        raise FormatError(f"{row.name} makes {len(files)} files; dumps returns one")
+    return files[0][1]
+
+
+def write(
+    path: Any,
+    doc: Document | list[RotationTrack],
+    *,
+    format: str | None = None,
+    tracks: list[RotationTrack] | None = None,
+    euler: str | None = None,
+    degrees: bool = True,
+    bvh_unit: Any = DEFAULT_BVH_UNIT,
+    clip: str | None = None,
+    world: bool = False,
+) -> list[Path]:
+    """Write a document (or a list of tracks) to ``path``, atomically.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The output; its extension picks the format unless ``format`` is given (a document
+        read from a wide CSV or a JSON clip stays one in a ``.csv`` / ``.json``).
+    doc : Document or list of RotationTrack
+        What to write. A document written to its own format keeps what it does not model;
+        in another format a new file is made from the tracks.
+    tracks : list of RotationTrack, optional
+        Write only these tracks (default: all of ``doc.tracks``). In its own format a document
+        keeps its other tracks' data unchanged anyway.
+    euler : str, optional
+        BVH: the channel order of every joint (an intrinsic sequence such as ``"ZXY"``);
+        CSV / JSON: write Euler angles in this sequence instead of quaternions.
+    degrees : bool
+        Euler angles in degrees (default) or radians (CSV / JSON).
+    bvh_unit : {"cm", "m", "in"} or float
+        The length unit of a BVH, for conversions between BVH and glTF (metres): default
+        ``"cm"``; a number is metres per BVH unit (:mod:`slerp.io._units`). A glTF written from
+        a BVH states it in ``asset.extras.slerp.bvh_unit``.
+    clip : str, optional
+        glTF → BVH: write only the clip (animation) of this name. A BVH holds one clip: a
+        glTF document with a joint hierarchy and several animations is otherwise written as
+        one BVH per clip, ``<stem>_<clip name>.bvh``, with a :class:`FormatWarning` saying
+        so (see :mod:`slerp.io._rig` for what the BVH holds: offsets from rest translations,
+        varying translations as position channels, rest rotations folded in, each joint's
+        channel order from its node's ``extras.bvh`` or ``euler`` or ZXY, scale dropped with
+        a warning naming the joints). ``"csv-wide"`` / ``"npz"``: the clip to write (they
+        hold one clip; otherwise one file per clip, ``<stem>_<clip name>``, warned);
+        ``"json-clip"``: the one clip to write (default all).
+    world : bool
+        ``"csv-wide"``: add each joint's world position columns (``<joint>.position.x[m]``,
+        by :func:`slerp.forward_kinematics`).
+
+    Returns
+    -------
+    list of Path
+        The files written (a .gltf may come with its .bin).
+    """
+    files = encode(
+        path,
+        doc,
+        format=format,
+        tracks=tracks,
+        euler=euler,
+        degrees=degrees,
+        bvh_unit=bvh_unit,
+        clip=clip,
+        world=world,
+    )
+    with transaction() as tx:
+        for k, (p, data) in enumerate(files):
+            if k:  # a companion (a .bin, an image) may live in a sub-folder of the output's
+                p.parent.mkdir(parents=True, exist_ok=True)
+            tx.add(p, data)
+    return tx.written
+
+
+def encode_positions(
+    path: Any, table: PositionTable | list[PositionTable], *, format: str | None = None
+) -> list[tuple[Path, bytes]]:
+    """The files (path, bytes) :func:`write_positions` would write."""
+    out = as_path(path)
+    fmt = formats.for_path(out, format).name
+    if fmt not in POSITIONS_FORMATS:
+        raise FormatError(
+            f"world positions are written as {', '.join(POSITIONS_FORMATS)}, not as {fmt}", out
+        )
+    tables = [table] if isinstance(table, PositionTable) else list(table)
+    if not tables:
+        raise FormatError("no positions to write (no clip)", out)
+    outs = _clip_tables.per_clip(out, [t.clip for t in tables], "a positions file")
+    return [(p, _clip_tables.encode_positions(p, t, fmt)) for p, t in zip(outs, tables)]
+
+
+def write_positions(
+    path: Any, table: PositionTable | list[PositionTable], *, format: str | None = None
+) -> list[Path]:
+    """Write world joint positions (a :class:`PositionTable`, what
+    :func:`slerp.keyframes.positions` computes) to ``path``, atomically: ``.csv`` a wide
+    table (``time``, ``<joint>.position.x[m]`` ...), ``.json`` ``{"layout":
+    "slerp-positions", "unit": "m", "clip", "names", "parents", "times", "positions"}``,
+    ``.npz`` the arrays ``names``, ``parents``, ``times``, ``positions``, ``unit``, ``clip``
+    (:mod:`slerp.io._clip_tables`). Several tables (clips) go to one file each,
+    ``<stem>_<clip name>``, with a :class:`FormatWarning` saying so.
+
+    >>> import os, tempfile, numpy as np, slerp.io
+    >>> t = slerp.io.PositionTable(["hip"], np.array([-1]), np.array([0.0, 1.0]),
+    ...                            np.array([[[0, 1.0, 0]], [[0, 1.5, 0]]]), clip="jump")
+    >>> d = tempfile.mkdtemp()
+    >>> p = slerp.io.write_positions(os.path.join(d, "jump.npz"), t)[0]
+    >>> z = np.load(p)   # allow_pickle=False, numpy's default
+    >>> str(z["unit"]), z["names"].tolist(), z["positions"][1, 0].tolist()
+    ('m', ['hip'], [0.0, 1.5, 0.0])
+    >>> import shutil; shutil.rmtree(d)
+    """
+    files = encode_positions(path, table, format=format)
+    with transaction() as tx:
+        for p, data in files:
+            tx.add(p, data)
+    return tx.written
