@@ -9,7 +9,18 @@ scipy, glTF, three.js and Eigen's storage), Hamilton product, active rotations. 
 >>> q1 = slerp.from_euler("ZYX", [90, 0, 0], degrees=True)
 >>> np.degrees(slerp.angle_between(q0, slerp.slerp(q0, q1, 0.25))).round(9)
 np.float64(22.5)
+
+The array functions load with the package; what they do not need loads on first use (PEP 562):
+clips and skeletons (``slerp.Clip``, ``slerp.Skeleton``, ...), tolerances
+(``slerp.parse_tolerance``) and the keyframes operations (``slerp.simplify_clip``,
+``slerp.ClipSimplification``). ``import slerp`` loads neither :mod:`slerp.io` nor
+:mod:`slerp.keyframes`.
 """
+
+from __future__ import annotations
+
+import importlib
+from typing import TYPE_CHECKING, Any
 
 from slerp._core import __version__
 from slerp._threads import get_threads, set_threads, simd_level
@@ -26,7 +37,6 @@ from slerp.algebra import (
     power,
     unflip,
 )
-from slerp.clip import Channel, Clip
 from slerp.convert import (
     as_axis_angle,
     as_euler,
@@ -58,8 +68,6 @@ from slerp.series import (
     local_speed,
     squad_controls,
 )
-from slerp.skeleton import Pose, Skeleton, blend, forward_kinematics
-from slerp.tolerance import Tolerance, parse_tolerance
 from slerp.track import METHODS, Track
 from slerp.vectors import (
     align_vectors,
@@ -135,9 +143,38 @@ __all__ = [
     "random",
     "rotate",
 ]
-
-# whole-clip simplification under an object-space bound (imported last: slerp.keyframes
-# stands on the modules above)
-from slerp.keyframes.world import ClipSimplification, simplify_clip  # noqa: E402
-
 __all__ += ["ClipSimplification", "simplify_clip"]
+
+#: The names loaded on first use, and their modules.
+_LAZY = {
+    "Channel": "slerp.clip",
+    "Clip": "slerp.clip",
+    "Pose": "slerp.skeleton",
+    "Skeleton": "slerp.skeleton",
+    "blend": "slerp.skeleton",
+    "forward_kinematics": "slerp.skeleton",
+    "Tolerance": "slerp.tolerance",
+    "parse_tolerance": "slerp.tolerance",
+    # whole-clip simplification under an object-space bound
+    "ClipSimplification": "slerp.keyframes.world",
+    "simplify_clip": "slerp.keyframes.world",
+}
+
+if TYPE_CHECKING:  # what the type checkers see (at run time: __getattr__)
+    from slerp.clip import Channel, Clip
+    from slerp.keyframes.world import ClipSimplification, simplify_clip
+    from slerp.skeleton import Pose, Skeleton, blend, forward_kinematics
+    from slerp.tolerance import Tolerance, parse_tolerance
+
+
+def __getattr__(name: str) -> Any:
+    module = _LAZY.get(name)
+    if module is None:
+        raise AttributeError(f"module 'slerp' has no attribute {name!r}")
+    value = getattr(importlib.import_module(module), name)
+    globals()[name] = value  # once: the next look-up finds it
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted({*globals(), *_LAZY})

@@ -206,10 +206,6 @@ def _gc_allowed(j: Json) -> bool:
 # --- encoding ----------------------------------------------------------------------------------
 
 
-def _f32_list(a: np.ndarray) -> list[float]:
-    return [float(x) for x in a]
-
-
 def _times32(name: str, times: np.ndarray, interp: str) -> np.ndarray:
     """A channel's key times as glTF stores them (float32), checked."""
     if len(times) < 1:

@@ -65,6 +65,7 @@ from slerp.io._model import (
     origin_in,
 )
 from slerp.io._rig import frame_grid
+from slerp.io._tracks import _same
 from slerp.options import QUANTIZE
 from slerp.track import Track
 
@@ -72,12 +73,6 @@ __all__ = ["QUANTIZE_TYPES", "with_clips"]
 
 #: The glTF componentType of each ``quantize`` option (normalised signed integers).
 QUANTIZE_TYPES = {"int16": 5122, "int8": 5120}
-
-
-def _same(a: np.ndarray | None, b: np.ndarray | None) -> bool:
-    if a is None or b is None:
-        return a is None and b is None
-    return a.shape == b.shape and bool(np.array_equal(a, b))
 
 
 def _rotation_parts(ch: Channel | Track) -> tuple[Any, ...]:
