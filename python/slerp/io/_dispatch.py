@@ -144,7 +144,9 @@ def encode(
     clip: str | None = None,
     world: bool = False,
 ) -> list[tuple[Path, bytes]]:
-    """The files (path, bytes) that :func:`write` would write, without writing them."""
+    """The files (path, bytes) that :func:`write` would write, without writing them: every
+    file of the write (a ``.gltf``'s buffers and copied images, one file per clip), so that a
+    caller can plan all of its outputs before writing any."""
     out = as_path(path)
     fmt = formats.for_path(out, format)
     if not isinstance(doc, Document):
@@ -246,7 +248,16 @@ def write(
     Returns
     -------
     list of Path
-        The files written (a .gltf may come with its .bin).
+        The files written: those :func:`encode` returns, in its order (a ``.gltf`` with its
+        buffers, named after it — ``<stem>.bin`` —, and, in another folder than its input's,
+        the input's images; one file per clip where the format holds one clip).
+
+    Raises
+    ------
+    FormatError
+        Besides what the format cannot hold: a ``.gltf``'s buffer or image would replace an
+        existing file that the ``.gltf`` being replaced does not refer to (and that holds
+        other bytes). Nothing is written then.
     """
     files = encode(
         path,

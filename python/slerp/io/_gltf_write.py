@@ -34,10 +34,17 @@ scale channels (a BVH's lengths converted with ``bvh_unit``; a table's are metre
 
 Containers: ``.glb`` keeps buffer 0 in its BIN chunk and unknown chunks after it;
 ``.gltf`` keeps ``data:`` buffers embedded (re-encoded if they changed) and external buffers
-external, under their own name next to the output unless that would overwrite an input
-file (then ``<output stem>.bin``). Converting ``.glb`` → ``.gltf`` puts buffer 0 in
+external. **An external buffer is named after the glTF it belongs to**: ``<output
+stem>.bin`` (``<output stem>_<i>.bin`` for several; ``-1``, ``-2`` appended where an input
+file has the name), so two outputs in one folder never share one; written in place over its
+own ``.gltf``, a buffer keeps its name. Converting ``.glb`` → ``.gltf`` puts buffer 0 in
 ``<output stem>.bin``; ``.gltf`` → ``.glb`` moves buffer 0 into the BIN chunk. External
-images are copied next to an output in another directory.
+images are copied next to an output in another directory, under their own uri. **A buffer or
+image never replaces a file the write did not plan**: a file already at its path may be
+replaced only when the glTF that the output replaces refers to it (its own old buffer), or
+when it holds the very bytes to be written; otherwise the write is refused
+(:class:`FormatError` naming the file) before anything is written. :func:`write` returns
+every file, so a caller plans all of them (:func:`slerp.io.encode`).
 """
 
 from __future__ import annotations
@@ -45,6 +52,7 @@ from __future__ import annotations
 import base64
 import copy
 import json
+import os
 import struct
 import urllib.parse
 import warnings
@@ -892,10 +900,14 @@ def _buffer_uris(
     protect: set[Path],
     src: GltfSource | None,
 ) -> list[str | None]:
-    """The uri each buffer gets in the output (None: in the GLB BIN chunk)."""
+    """The uri each buffer gets in the output (None: in the GLB BIN chunk). An external
+    buffer is named after the output (``<output stem>.bin``, ``<output stem>_<i>.bin`` for
+    several), skipping names an input file or another buffer of this write has (``-1``,
+    ``-2`` ...); written over its own ``.gltf`` (in place), a buffer keeps its name."""
     res: list[str | None] = []
     taken: set[Path] = set()
     bufs = _dicts(j.get("buffers"))
+    in_place = src is not None and _resolve(src.path) == _resolve(out)
     for i, b in enumerate(bufs):
         st = storage[i] if i < len(storage) else "new"
         if container == "glb" and i == 0:
@@ -905,9 +917,9 @@ def _buffer_uris(
             res.append(b.get("uri"))
             continue
         uri = b.get("uri") if st == "external" else None
-        if uri is not None and _safe_relative(uri, out.parent):
+        if in_place and uri is not None and _safe_relative(uri, out.parent):
             target = _resolve(out.parent / urllib.parse.unquote(uri))
-            if target not in protect and target not in taken and target != _resolve(out):
+            if target not in taken and target != _resolve(out):
                 taken.add(target)
                 res.append(uri)
                 continue
@@ -924,6 +936,51 @@ def _buffer_uris(
     return res
 
 
+def _referenced(gltf: Path) -> set[Path]:
+    """The files (resolved) that the glTF now at ``gltf`` refers to — its external buffers
+    and images —, or nothing when there is no such file or it is not a glTF."""
+    try:
+        data = read_regular(gltf, None, "the output")
+    except (OSError, FormatError):
+        return set()
+    if data[:4] == struct.pack("<I", GLB_MAGIC):
+        if len(data) < 20:
+            return set()
+        n = struct.unpack_from("<I", data, 12)[0]
+        data = data[20 : 20 + n]
+    try:
+        j = json.loads(data)
+    except (ValueError, RecursionError):
+        return set()
+    out: set[Path] = set()
+    for key in ("buffers", "images"):
+        items = j.get(key) if isinstance(j, dict) else None
+        for b in _dicts(items):
+            uri = b.get("uri")
+            if _safe_relative(uri, gltf.parent):
+                out.add(_resolve(gltf.parent / urllib.parse.unquote(uri)))
+    return out
+
+
+def _check_companion(target: Path, data: bytes, out: Path, what: str, owned: set[Path]) -> None:
+    """Refuse to write ``target`` (a buffer or image of the glTF written at ``out``) over a
+    file the write did not plan: an existing file may be replaced only when the glTF that
+    ``out`` replaces refers to it (``owned``), or when it holds these very bytes."""
+    t = _resolve(target)
+    if t in owned or not os.path.lexists(t):
+        return
+    try:
+        same = t.is_file() and t.stat().st_size == len(data) and t.read_bytes() == data
+    except OSError:
+        same = False
+    if not same:
+        raise FormatError(
+            f"{what} would be written to {target}, which exists and is not a file of the "
+            f"{out.name} being replaced; move it away or write {out.name} to another folder",
+            out,
+        )
+
+
 def _companions(
     j: Json,
     buffers: list[bytearray],
@@ -934,7 +991,11 @@ def _companions(
     protect: set[Path],
     src: GltfSource | None,
 ) -> list[tuple[Path, bytes]]:
+    """The files beside the output: its external buffers and, for an output in another
+    folder than its input's, the input's external images (under their own uri). None
+    replaces a file the write did not plan (:func:`_check_companion`)."""
     files = []
+    owned: set[Path] | None = None
     for i, b in enumerate(_dicts(j.get("buffers"))):
         uri = b.get("uri")
         if uri is None or str(uri).startswith("data:"):
@@ -942,6 +1003,8 @@ def _companions(
         target = out.parent / urllib.parse.unquote(uri)
         if _resolve(target) in protect:  # pragma: no cover - _buffer_uris avoids it
             raise FormatError(f"buffer {i} would overwrite the input {target}")
+        owned = _referenced(out) if owned is None else owned
+        _check_companion(target, bytes(buffers[i]), out, f"buffers[{i}]", owned)
         files.append((target, bytes(buffers[i])))
     if src is not None and _resolve(out.parent) != _resolve(src.path.parent):
         for k, im in enumerate(_dicts(j.get("images"))):
@@ -957,7 +1020,10 @@ def _companions(
                     stacklevel=4,
                 )
                 continue
-            files.append((out.parent / urllib.parse.unquote(uri), data))
+            target = out.parent / urllib.parse.unquote(uri)
+            owned = _referenced(out) if owned is None else owned
+            _check_companion(target, data, out, f"images[{k}] ({uri})", owned)
+            files.append((target, data))
     return files
 
 
