@@ -111,3 +111,16 @@ rot, rssd = slerp.align_vectors([v64], [v64])
 assert_type(rot, F64)
 assert_type(rssd, float)
 slerp.rotate(q64, v64, inverse="yes")  # type: ignore[call-overload]
+
+# --- names loaded on first use (PEP 562): the type checkers see them as the real ones --------
+sk = slerp.Skeleton(["hip"], [-1])
+assert_type(sk, slerp.Skeleton)
+clip = slerp.Clip(sk, {"hip": slerp.Channel([0.0, 1.0], np.stack([q64, q64]))})
+assert_type(clip, slerp.Clip)
+slerp.blend(clip.sample([0.5]), clip.sample([0.5]), 0.5)
+assert_type(slerp.parse_tolerance("1cm"), slerp.Tolerance)
+small, result = slerp.simplify_clip(clip, 0.01)
+assert_type(small, slerp.Clip)
+assert_type(result, slerp.ClipSimplification)
+slerp.simplify_clip("walk.glb", 0.01)  # type: ignore[arg-type]
+slerp.Skeleton(["hip"], [-1]).no_such_attribute  # type: ignore[attr-defined]
