@@ -216,7 +216,9 @@ def test_the_cycle_finder_finds_a_lazy_import_circle():
     graph[a] = imports_of(a, src)
     graph["slerp.io._clips"] = imports_of("slerp.io._clips", "from slerp.io._model import X")
     assert cycles(graph) == [["slerp.io._clips", "slerp.io._model"]]
-    guarded = "from typing import TYPE_CHECKING\nif TYPE_CHECKING:\n    from slerp.io import _clips\n"
+    guarded = (
+        "from typing import TYPE_CHECKING\nif TYPE_CHECKING:\n    from slerp.io import _clips\n"
+    )
     assert imports_of(a, guarded) == set()
     assert imports_of("slerp.io", "from . import formats, paths") == {
         "slerp.io.formats",
@@ -235,10 +237,14 @@ def test_no_import_circle_among_the_modules():
 
 #: The format packages: the table, each family's module and the readers and writers behind
 #: them. Only these may name a format.
-FORMAT_PACKAGES = ("io/formats/",) + tuple(
-    f"io/_{m}.py"
-    for m in ("gltf_read", "gltf_write", "bvh", "rig", "table", "clip_tables", "clip_readers")
-) + ("io/_checks.py",)
+FORMAT_PACKAGES = (
+    ("io/formats/",)
+    + tuple(
+        f"io/_{m}.py"
+        for m in ("gltf_read", "gltf_write", "bvh", "rig", "table", "clip_tables", "clip_readers")
+    )
+    + ("io/_checks.py",)
+)
 
 #: Comparisons of format names outside the format packages that another change removes (the
 #: command line and the batch runner are being rewritten to one path per command): each is

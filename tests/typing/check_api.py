@@ -123,4 +123,4 @@ small, result = slerp.simplify_clip(clip, 0.01)
 assert_type(small, slerp.Clip)
 assert_type(result, slerp.ClipSimplification)
 slerp.simplify_clip("walk.glb", 0.01)  # type: ignore[arg-type]
-slerp.Skeleton(["hip"], [-1]).no_such_attribute  # type: ignore[attr-defined]
+_ = slerp.Skeleton(["hip"], [-1]).no_such_attribute  # type: ignore[attr-defined]
