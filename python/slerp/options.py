@@ -156,12 +156,17 @@ AxesSeq = Literal[
 #: The methods key reduction (simplify) can target.
 SimplifyMethod = Literal["slerp", "squad", "bezier", "nlerp", "step"]
 
-#: The file formats of :mod:`slerp.io` (the extension decides unless ``format=`` says):
-#: rotation tracks (``"csv"``, ``"json"``), files with skeletons (glTF, BVH), and the clip
-#: tables for data work (``"csv-wide"``: one row per frame; ``"json-clip"``: clips with
-#: their hierarchy; ``"npz"``: numpy arrays), :mod:`slerp.io._clip_tables`.
+#: The built-in file formats of :mod:`slerp.io`, as a type (the extension decides unless
+#: ``format=`` says): rotation tracks (``"csv"``, ``"json"``), files with skeletons (glTF,
+#: BVH), and the clip tables for data work (``"csv-wide"``: one row per frame;
+#: ``"json-clip"``: clips with their hierarchy; ``"npz"``: numpy arrays). What each holds,
+#: its extensions, reader and writer are its row of the format table,
+#: :mod:`slerp.io.formats` (a test checks that its built-in rows are these names, in this
+#: order); :data:`slerp.io.FORMATS` lists the table's rows, a format registered at run time
+#: included.
 Format = Literal["gltf", "glb", "bvh", "csv", "json", "csv-wide", "json-clip", "npz"]
-#: The formats that are one self-contained text file (what ``slerp interpolate`` prints).
+#: The formats that are one self-contained text file (what ``slerp interpolate`` prints): the
+#: built-in rows with ``text`` of :mod:`slerp.io.formats` (:data:`slerp.io.TEXT_FORMATS`).
 TextFormat = Literal["csv", "json"]
 #: How :func:`slerp.batch.run` sends files to a Dask cluster: as paths on a file system the
 #: workers share, or as their bytes (outputs come back as bytes too).
