@@ -241,7 +241,16 @@ FORMAT_PACKAGES = (
     ("io/formats/",)
     + tuple(
         f"io/_{m}.py"
-        for m in ("gltf_read", "gltf_write", "bvh", "rig", "table", "clip_tables", "clip_readers")
+        for m in (
+            "gltf_read",
+            "gltf_write",
+            "gltf_files",
+            "bvh",
+            "rig",
+            "table",
+            "clip_tables",
+            "clip_readers",
+        )
     )
     + ("io/_checks.py",)
 )

@@ -52,19 +52,17 @@ from __future__ import annotations
 import base64
 import copy
 import json
-import os
 import struct
-import urllib.parse
 import warnings
 from collections.abc import Callable
 from pathlib import Path
-from typing import Any, TypeGuard
+from typing import Any
 
 import numpy as np
 
 from slerp.io import formats
 from slerp.io._checks import F32_MAX, check_tracks
-from slerp.io._files import read_regular, uri_problem
+from slerp.io._gltf_files import buffer_uris, companions, resolve
 from slerp.io._gltf_read import (
     CHUNK_BIN,
     CHUNK_JSON,
@@ -301,12 +299,6 @@ def _align(n: int, a: int) -> int:
     return (n + a - 1) // a * a
 
 
-def _safe_relative(uri: Any, base: Path | None = None) -> TypeGuard[str]:
-    """Whether ``uri`` may name a file next to the glTF: the reader's rule
-    (:func:`slerp.io._files.uri_problem`), so the writer never writes what the reader refuses."""
-    return uri_problem(uri, base) is None
-
-
 class _Plan:
     """New accessors and buffer views, referred to by negative placeholders until placed.
 
@@ -407,7 +399,7 @@ def write(
     vchanged = [(v, o, o.channel) for v, o in vmine if o.channel is not None and v.changed]
     dropped = sorted(set(doc.dropped_channels)) if src is not None else []
     edits = bool(changed or added or vchanged or vadded or dropped)
-    protect = {_resolve(p) for p in protect}
+    protect = {resolve(p) for p in protect}
 
     if src is None:
         j: dict[str, Any] = {"asset": {"version": "2.0", "generator": "slerp"}}
@@ -423,10 +415,10 @@ def write(
         storage = [src.storage(i) for i in range(n_buf)]
 
     if src is not None and not edits and not new and container == src.container:
-        uris = _buffer_uris(j, storage, out, container, protect, src)
+        uris = buffer_uris(j, storage, out, container, protect, src)
         if all(uris[i] == b.get("uri") for i, b in enumerate(_dicts(j.get("buffers")))):
             files = [(out, src.raw)]
-            files += _companions(j, buffers, storage, original, out, container, protect, src)
+            files += companions(j, buffers, storage, original, out, container, protect, src)
             return files
 
     plan = _Plan()
@@ -697,7 +689,7 @@ def write(
         bd_len = len(bd)
         bj["byteLength"] = bd_len
 
-    uris = _buffer_uris(j, storage, out, container, protect, src)
+    uris = buffer_uris(j, storage, out, container, protect, src)
     for i, bj in enumerate(_dicts(j.get("buffers"))):
         if uris[i] is None:
             bj.pop("uri", None)
@@ -713,7 +705,7 @@ def write(
             if j.get(k) == []:
                 del j[k]
     files = [(out, _serialise(j, buffers, container, src))]
-    files += _companions(j, buffers, storage, original, out, container, protect, src)
+    files += companions(j, buffers, storage, original, out, container, protect, src)
     return files
 
 
@@ -883,148 +875,6 @@ def _compact(views: list[Any], new_idx: set[int], b: int, buffers: list[bytearra
                     views[i]["byteOffset"] = off + sh
                 break
     buffers[b] = out
-
-
-def _resolve(p: Path) -> Path:
-    try:
-        return Path(p).resolve()
-    except OSError:
-        return Path(p).absolute()
-
-
-def _buffer_uris(
-    j: Json,
-    storage: list[str],
-    out: Path,
-    container: str,
-    protect: set[Path],
-    src: GltfSource | None,
-) -> list[str | None]:
-    """The uri each buffer gets in the output (None: in the GLB BIN chunk). An external
-    buffer is named after the output (``<output stem>.bin``, ``<output stem>_<i>.bin`` for
-    several), skipping names an input file or another buffer of this write has (``-1``,
-    ``-2`` ...); written over its own ``.gltf`` (in place), a buffer keeps its name."""
-    res: list[str | None] = []
-    taken: set[Path] = set()
-    bufs = _dicts(j.get("buffers"))
-    in_place = src is not None and _resolve(src.path) == _resolve(out)
-    for i, b in enumerate(bufs):
-        st = storage[i] if i < len(storage) else "new"
-        if container == "glb" and i == 0:
-            res.append(None)
-            continue
-        if st == "data":
-            res.append(b.get("uri"))
-            continue
-        uri = b.get("uri") if st == "external" else None
-        if in_place and uri is not None and _safe_relative(uri, out.parent):
-            target = _resolve(out.parent / urllib.parse.unquote(uri))
-            if target not in taken and target != _resolve(out):
-                taken.add(target)
-                res.append(uri)
-                continue
-        base = out.stem if len(bufs) == 1 else f"{out.stem}_{i}"
-        k = 0
-        while True:
-            name = f"{base}.bin" if k == 0 else f"{base}-{k}.bin"
-            target = _resolve(out.parent / name)
-            if target not in protect and target not in taken:
-                break
-            k += 1
-        taken.add(target)
-        res.append(urllib.parse.quote(name))
-    return res
-
-
-def _referenced(gltf: Path) -> set[Path]:
-    """The files (resolved) that the glTF now at ``gltf`` refers to — its external buffers
-    and images —, or nothing when there is no such file or it is not a glTF."""
-    try:
-        data = read_regular(gltf, None, "the output")
-    except (OSError, FormatError):
-        return set()
-    if data[:4] == struct.pack("<I", GLB_MAGIC):
-        if len(data) < 20:
-            return set()
-        n = struct.unpack_from("<I", data, 12)[0]
-        data = data[20 : 20 + n]
-    try:
-        j = json.loads(data)
-    except (ValueError, RecursionError):
-        return set()
-    out: set[Path] = set()
-    for key in ("buffers", "images"):
-        items = j.get(key) if isinstance(j, dict) else None
-        for b in _dicts(items):
-            uri = b.get("uri")
-            if _safe_relative(uri, gltf.parent):
-                out.add(_resolve(gltf.parent / urllib.parse.unquote(uri)))
-    return out
-
-
-def _check_companion(target: Path, data: bytes, out: Path, what: str, owned: set[Path]) -> None:
-    """Refuse to write ``target`` (a buffer or image of the glTF written at ``out``) over a
-    file the write did not plan: an existing file may be replaced only when the glTF that
-    ``out`` replaces refers to it (``owned``), or when it holds these very bytes."""
-    t = _resolve(target)
-    if t in owned or not os.path.lexists(t):
-        return
-    try:
-        same = t.is_file() and t.stat().st_size == len(data) and t.read_bytes() == data
-    except OSError:
-        same = False
-    if not same:
-        raise FormatError(
-            f"{what} would be written to {target}, which exists and is not a file of the "
-            f"{out.name} being replaced; move it away or write {out.name} to another folder",
-            out,
-        )
-
-
-def _companions(
-    j: Json,
-    buffers: list[bytearray],
-    storage: list[str],
-    original: list[bytes | None],
-    out: Path,
-    container: str,
-    protect: set[Path],
-    src: GltfSource | None,
-) -> list[tuple[Path, bytes]]:
-    """The files beside the output: its external buffers and, for an output in another
-    folder than its input's, the input's external images (under their own uri). None
-    replaces a file the write did not plan (:func:`_check_companion`)."""
-    files = []
-    owned: set[Path] | None = None
-    for i, b in enumerate(_dicts(j.get("buffers"))):
-        uri = b.get("uri")
-        if uri is None or str(uri).startswith("data:"):
-            continue
-        target = out.parent / urllib.parse.unquote(uri)
-        if _resolve(target) in protect:  # pragma: no cover - _buffer_uris avoids it
-            raise FormatError(f"buffer {i} would overwrite the input {target}")
-        owned = _referenced(out) if owned is None else owned
-        _check_companion(target, bytes(buffers[i]), out, f"buffers[{i}]", owned)
-        files.append((target, bytes(buffers[i])))
-    if src is not None and _resolve(out.parent) != _resolve(src.path.parent):
-        for k, im in enumerate(_dicts(j.get("images"))):
-            uri = im.get("uri")
-            if not _safe_relative(uri, src.path.parent) or not _safe_relative(uri, out.parent):
-                continue
-            p = src.path.parent / urllib.parse.unquote(uri)
-            try:
-                data = read_regular(p, None, f"image {uri!r}")
-            except (OSError, FormatError) as e:
-                warnings.warn(
-                    FormatWarning(f"images[{k}]: cannot copy {uri!r} next to the output: {e}"),
-                    stacklevel=4,
-                )
-                continue
-            target = out.parent / urllib.parse.unquote(uri)
-            owned = _referenced(out) if owned is None else owned
-            _check_companion(target, data, out, f"images[{k}] ({uri})", owned)
-            files.append((target, data))
-    return files
 
 
 def _serialise(j: Json, buffers: list[bytearray], container: str, src: GltfSource | None) -> bytes:
