@@ -15,7 +15,7 @@ import pytest
 
 import slerp.io as sio
 from slerp.io._files import MAX_JSON_DEPTH, parse_float, parse_int, uri_problem
-from slerp.io._gltf_write import _safe_relative
+from slerp.io._gltf_files import safe_relative as _safe_relative
 
 DATA = Path(__file__).resolve().parent / "data"
 BASE = {"asset": {"version": "2.0"}}
