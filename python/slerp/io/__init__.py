@@ -42,19 +42,20 @@ simplify, the summary ``slerp inspect`` prints — is :mod:`slerp.keyframes`.
 
 Modules: :mod:`slerp.io.formats` (the format table; one module per family:
 :mod:`~slerp.io.formats.gltf`, :mod:`~slerp.io.formats.bvh`, :mod:`~slerp.io.formats.tracks`,
-:mod:`~slerp.io.formats.clip_tables`, each the row and the adapters of its readers and
-writers), :mod:`slerp.io._dispatch` (:func:`read`, :func:`write`, ... through the table),
-:mod:`slerp.io._gltf_read` / :mod:`slerp.io._gltf_write` (glTF), :mod:`slerp.io._bvh` (BVH,
-including the channel-order convention), :mod:`slerp.io._table` (the CSV and JSON layouts),
-:mod:`slerp.io._tracks` (the tracks and what a reader records beside the keys: ``joint``,
-``origin``, ``storage``, ``as_read``), :mod:`slerp.io._model` (the document), :mod:`slerp.io._clips`
-(a document's :attr:`Document.clips`, built from its tracks), :mod:`slerp.io._rig` (skeletons
-into files: BVH → glTF node hierarchy, glTF → BVH by clips), :mod:`slerp.io._units` (the
-BVH length unit), :mod:`slerp.io._clip_tables` / :mod:`slerp.io._clip_readers` (the clip
-tables for data work: wide CSV, JSON clip, npz, and world positions), :mod:`slerp.io._atomic`
-(all-or-nothing writes), :mod:`slerp.io._with_clips` (:func:`with_clips`: changed clips back
-into a document, to be written), :mod:`slerp.io.paths` (public: the files a document came from,
-and the check that an output does not overwrite them).
+:mod:`~slerp.io.formats.clip_tables`, each the row and the adapters of its readers and writers),
+:mod:`slerp.io._dispatch` (:func:`read`, :func:`write`, ... through the table),
+:mod:`slerp.io._gltf_read` / :mod:`slerp.io._gltf_write` (glTF; its companion files, named after
+it and never over a file the write did not plan, :mod:`slerp.io._gltf_files`),
+:mod:`slerp.io._bvh` (BVH, including the channel-order convention), :mod:`slerp.io._table` (the
+CSV and JSON layouts), :mod:`slerp.io._tracks` (the tracks and what a reader records beside the
+keys: ``joint``, ``origin``, ``storage``, ``as_read``), :mod:`slerp.io._model` (the document),
+:mod:`slerp.io._clips` (a document's :attr:`Document.clips`, built from its tracks),
+:mod:`slerp.io._rig` (skeletons into files: BVH → glTF node hierarchy, glTF → BVH by clips),
+:mod:`slerp.io._units` (the BVH length unit), :mod:`slerp.io._clip_tables` /
+:mod:`slerp.io._clip_readers` (the clip tables for data work: wide CSV, JSON clip, npz, and
+world positions), :mod:`slerp.io._atomic` (all-or-nothing writes), :mod:`slerp.io._with_clips`
+(:func:`with_clips`: changed clips back into a document, to be written), :mod:`slerp.io.paths`
+(public: the files a document came from, and the check that an output does not overwrite them).
 """
 
 from __future__ import annotations
