@@ -115,8 +115,8 @@ def _check_companion(target: Path, data: bytes, out: Path, what: str, owned: set
     file the write did not plan: an existing file may be replaced only when the glTF that
     ``out`` replaces refers to it (``owned``), or when it holds these very bytes."""
     t = resolve(target)
-    if t in owned or not os.path.lexists(t):
-        return
+    if t in owned or not os.path.lexists(t) or (t.is_dir() and not t.is_symlink()):
+        return  # (a folder in the way: the write fails as it renames, and replaces nothing)
     try:
         same = t.is_file() and t.stat().st_size == len(data) and t.read_bytes() == data
     except OSError:
