@@ -34,10 +34,17 @@ scale channels (a BVH's lengths converted with ``bvh_unit``; a table's are metre
 
 Containers: ``.glb`` keeps buffer 0 in its BIN chunk and unknown chunks after it;
 ``.gltf`` keeps ``data:`` buffers embedded (re-encoded if they changed) and external buffers
-external, under their own name next to the output unless that would overwrite an input
-file (then ``<output stem>.bin``). Converting ``.glb`` → ``.gltf`` puts buffer 0 in
+external. **An external buffer is named after the glTF it belongs to**: ``<output
+stem>.bin`` (``<output stem>_<i>.bin`` for several; ``-1``, ``-2`` appended where an input
+file has the name), so two outputs in one folder never share one; written in place over its
+own ``.gltf``, a buffer keeps its name. Converting ``.glb`` → ``.gltf`` puts buffer 0 in
 ``<output stem>.bin``; ``.gltf`` → ``.glb`` moves buffer 0 into the BIN chunk. External
-images are copied next to an output in another directory.
+images are copied next to an output in another directory, under their own uri. **A buffer or
+image never replaces a file the write did not plan**: a file already at its path may be
+replaced only when the glTF that the output replaces refers to it (its own old buffer), or
+when it holds the very bytes to be written; otherwise the write is refused
+(:class:`FormatError` naming the file) before anything is written. :func:`write` returns
+every file, so a caller plans all of them (:func:`slerp.io.encode`).
 """
 
 from __future__ import annotations
@@ -46,20 +53,32 @@ import base64
 import copy
 import json
 import struct
-import urllib.parse
 import warnings
 from collections.abc import Callable
 from pathlib import Path
-from typing import Any, TypeGuard
+from typing import Any
 
 import numpy as np
 
+from slerp.io import formats
 from slerp.io._checks import F32_MAX, check_tracks
-from slerp.io._clip_tables import CLIP_FORMATS
-from slerp.io._clips import joint_of
-from slerp.io._files import read_regular, uri_problem
-from slerp.io._gltf_read import CHUNK_BIN, CHUNK_JSON, GLB_MAGIC, NORMALIZED, GltfSource
-from slerp.io._model import Document, FormatError, FormatWarning, RotationTrack, VectorTrack
+from slerp.io._gltf_files import buffer_uris, companions, resolve
+from slerp.io._gltf_read import (
+    CHUNK_BIN,
+    CHUNK_JSON,
+    GLB_MAGIC,
+    NORMALIZED,
+    GltfChannel,
+    GltfSource,
+)
+from slerp.io._model import (
+    Document,
+    FormatError,
+    FormatWarning,
+    RotationTrack,
+    VectorTrack,
+    origin_in,
+)
 from slerp.io._rig import bvh_translations, hierarchy_nodes
 from slerp.io._units import DEFAULT_BVH_UNIT, describe, metres_per_unit
 
@@ -193,10 +212,6 @@ def _gc_allowed(j: Json) -> bool:
 # --- encoding ----------------------------------------------------------------------------------
 
 
-def _f32_list(a: np.ndarray) -> list[float]:
-    return [float(x) for x in a]
-
-
 def _times32(name: str, times: np.ndarray, interp: str) -> np.ndarray:
     """A channel's key times as glTF stores them (float32), checked."""
     if len(times) < 1:
@@ -257,16 +272,16 @@ def _encode_track(t: RotationTrack) -> tuple[np.ndarray, np.ndarray, str, int, b
         vals = t.rotations
     if not np.isfinite(vals).all():
         raise FormatError(f"track {t.name!r}: a key is not finite")
-    ct = t.source.get("componentType", 5126)
-    norm = bool(t.source.get("normalized", False))
+    ct = t.storage.component_type
+    norm = t.storage.normalized
     if ct in NORMALIZED and norm:
         lo = -1.0 if ct in (5120, 5122) else 0.0
         if (vals < lo).any() or (vals > 1.0).any():
-            if t.source.get("quantize"):
+            if t.storage.quantize:
                 warnings.warn(
                     FormatWarning(
                         f"track {t.name!r}: its CUBICSPLINE tangents leave [-1, 1], which "
-                        f"quantize={t.source['quantize']!r} cannot store: written as FLOAT"
+                        f"quantize={t.storage.quantize!r} cannot store: written as FLOAT"
                     ),
                     stacklevel=5,
                 )
@@ -282,12 +297,6 @@ def _encode_track(t: RotationTrack) -> tuple[np.ndarray, np.ndarray, str, int, b
 
 def _align(n: int, a: int) -> int:
     return (n + a - 1) // a * a
-
-
-def _safe_relative(uri: Any, base: Path | None = None) -> TypeGuard[str]:
-    """Whether ``uri`` may name a file next to the glTF: the reader's rule
-    (:func:`slerp.io._files.uri_problem`), so the writer never writes what the reader refuses."""
-    return uri_problem(uri, base) is None
 
 
 class _Plan:
@@ -371,23 +380,26 @@ def write(
     or "glb"). ``protect``: files that must not be written (the inputs). ``bvh_unit``: the
     length unit of a BVH document (:mod:`slerp.io._units`)."""
     src = doc.source if isinstance(doc.source, GltfSource) else None
-    # a node hierarchy from the skeleton: a BVH's (its unit converted to metres) or a clip
-    # table's (metres already, translation / scale channels in doc.vectors)
-    table = src is None and doc.format in CLIP_FORMATS and doc.skeleton is not None
-    hier = table or (src is None and doc.format == "bvh" and doc.skeleton is not None)
+    # a node hierarchy from the skeleton of a document of a format that holds translations:
+    # a BVH's (its unit converted to metres) or a clip table's (metres already, translation /
+    # scale channels in doc.vectors)
+    row = formats.find(doc.format)
+    hier = src is None and doc.skeleton is not None and row is not None and row.holds("translation")
+    table = hier and row is not None and row.metres
     tracks = list(doc.tracks if tracks is None else tracks)
-    mine = [t for t in tracks if src is not None and t.source.get("gltf_src") is src]
+    # each channel of this file with its place; a channel to add has no channel index
+    mine = [(t, o) for t in tracks if (o := origin_in(t, GltfChannel, src)) is not None]
     check_tracks(tracks, "gltf")
     # channels added to the file's animations (slerp.io.with_clips) and channels changed
-    added = [t for t in mine if "gltf_add" in t.source]
-    changed = [t for t in mine if "gltf_add" not in t.source and t.changed]
-    new = [t for t in tracks if src is None or t.source.get("gltf_src") is not src]
-    vmine = [v for v in doc.vectors if src is not None and v.source.get("gltf_src") is src]
-    vadded = [v for v in vmine if "gltf_add" in v.source]
-    vchanged = [v for v in vmine if "gltf_add" not in v.source and v.changed]
+    added = [(t, o) for t, o in mine if o.channel is None]
+    changed = [(t, o, o.channel) for t, o in mine if o.channel is not None and t.changed]
+    new = [t for t in tracks if origin_in(t, GltfChannel, src) is None]
+    vmine = [(v, o) for v in doc.vectors if (o := origin_in(v, GltfChannel, src)) is not None]
+    vadded = [(v, o) for v, o in vmine if o.channel is None]
+    vchanged = [(v, o, o.channel) for v, o in vmine if o.channel is not None and v.changed]
     dropped = sorted(set(doc.dropped_channels)) if src is not None else []
     edits = bool(changed or added or vchanged or vadded or dropped)
-    protect = {_resolve(p) for p in protect}
+    protect = {resolve(p) for p in protect}
 
     if src is None:
         j: dict[str, Any] = {"asset": {"version": "2.0", "generator": "slerp"}}
@@ -403,10 +415,10 @@ def write(
         storage = [src.storage(i) for i in range(n_buf)]
 
     if src is not None and not edits and not new and container == src.container:
-        uris = _buffer_uris(j, storage, out, container, protect, src)
+        uris = buffer_uris(j, storage, out, container, protect, src)
         if all(uris[i] == b.get("uri") for i, b in enumerate(_dicts(j.get("buffers")))):
             files = [(out, src.raw)]
-            files += _companions(j, buffers, storage, original, out, container, protect, src)
+            files += companions(j, buffers, storage, original, out, container, protect, src)
             return files
 
     plan = _Plan()
@@ -414,7 +426,9 @@ def write(
     in_cache: dict[bytes, int] = {}
     anims = j.setdefault("animations", []) if (edits or new) else j.get("animations", [])
 
-    def new_accessors(t: RotationTrack, s: Json, buf: int, keep_input: int | None) -> None:
+    def new_accessors(
+        t: RotationTrack, s: Json, buf: int, keep_input: int | None, minmax: bool
+    ) -> None:
         t32, stored, interp, ct, norm = _encode_track(t)
         if keep_input is not None:
             s_in = keep_input
@@ -436,7 +450,7 @@ def write(
         if norm:
             acc["normalized"] = True
         acc.update({"count": int(stored.shape[0]), "type": "VEC4"})
-        if t.source.get("had_minmax"):
+        if minmax:
             conv = float if ct == 5126 else int
             acc["min"] = [conv(x) for x in stored.min(axis=0)]
             acc["max"] = [conv(x) for x in stored.max(axis=0)]
@@ -493,19 +507,17 @@ def write(
         candidates.update(x for x in (old_in, old_out) if isinstance(x, int))
         return s, old_in, old_out
 
-    for t in changed:
-        ai, ci, _, _ = t.source["gltf"]
-        s, old_in, old_out = own_sampler(anims[ai], ci)
-        read_t = t.source["read"][0]
-        keep = old_in if np.array_equal(read_t, t.times) else None
+    for t, o, ci in changed:
+        s, old_in, old_out = own_sampler(anims[o.animation], ci)
+        assert t.as_read is not None  # read from this file
+        keep = old_in if np.array_equal(t.as_read.times, t.times) else None
         buf = _view_buffer(j, old_out)
-        new_accessors(t, s, buf, keep)
-    for vt in vchanged:
-        ai, ci, _ = vt.source["gltf_channel"]
+        new_accessors(t, s, buf, keep, o.had_minmax)
+    for vt, o, ci in vchanged:
         t32, v32, interp = _encode_vector(vt)
-        s, old_in, old_out = own_sampler(anims[ai], ci)
-        read_t = vt.source["read"][0]
-        keep = old_in if np.array_equal(read_t, vt.times) else None
+        s, old_in, old_out = own_sampler(anims[o.animation], ci)
+        assert vt.as_read is not None  # read from this file
+        keep = old_in if np.array_equal(vt.as_read.times, vt.times) else None
         vector_accessors(t32, v32, s, _view_buffer(j, old_out), keep, interp)
     if (added or vadded) and not buffers:  # pragma: no cover - a file with animations has one
         raise FormatError("the glTF has no buffer to add channels to", doc.path)
@@ -515,9 +527,9 @@ def write(
         for ci, c in enumerate(_dicts(a.get("channels")))
         if (ai, ci) not in set(dropped)
     }
-    extra: list[RotationTrack | VectorTrack] = [*added, *vadded]
-    for item in extra:
-        ai, node = item.source["gltf_add"]
+    extra: list[tuple[RotationTrack | VectorTrack, GltfChannel]] = [*added, *vadded]
+    for item, o in extra:
+        ai, node = o.animation, o.node
         path = item.path if isinstance(item, VectorTrack) else "rotation"
         if (ai, node, path) in taken:
             raise FormatError(
@@ -535,7 +547,7 @@ def write(
             t32, v32, interp = _encode_vector(item)
             vector_accessors(t32, v32, s, 0, None, interp)
         else:
-            new_accessors(item, s, 0, None)
+            new_accessors(item, s, 0, None, False)
     _drop_channels(anims, dropped, candidates)
 
     if new or table:
@@ -560,7 +572,7 @@ def write(
         if hier:
             default_group = doc.path.stem if doc.path is not None else "slerp"
             metres = 1.0 if table else metres_per_unit(bvh_unit)
-            # a copy typed as by_name (keys looked up with joint_of's str | None)
+            # a copy typed as by_name (keys looked up with a track's joint, str | None)
             by_name = {**hierarchy_nodes(doc, nodes, scene, metres)}
             if not table:
                 j["asset"]["extras"] = {"slerp": {"bvh_unit": describe(bvh_unit)}}
@@ -575,7 +587,7 @@ def write(
                 groups[group]["channels"].append(
                     {
                         "sampler": len(groups[group]["samplers"]) - 1,
-                        "target": {"node": by_name[joint_of(pt)], "path": "translation"},
+                        "target": {"node": by_name[pt.joint], "path": "translation"},
                     }
                 )
                 vector_accessors(pt.times, vs, s)
@@ -592,7 +604,7 @@ def write(
                 groups[group] = {"name": group, "channels": [], "samplers": []}
                 anims.append(groups[group])
             anim = groups[group]
-            label = (joint_of(t) if hier else None) or t.target or t.name
+            label = (t.joint if hier else None) or t.target or t.name
             if label in by_name:
                 node = by_name[label]
             else:
@@ -611,7 +623,7 @@ def write(
             anim["channels"].append(
                 {"sampler": len(anim["samplers"]) - 1, "target": {"node": node, "path": "rotation"}}
             )
-            new_accessors(t, s, 0, None)
+            new_accessors(t, s, 0, None, False)
         for vt in doc.vectors if table else []:  # a clip table's translations and scales
             group = vt.animation or default_group
             if group not in groups:
@@ -623,7 +635,7 @@ def write(
             groups[group]["channels"].append(
                 {
                     "sampler": len(groups[group]["samplers"]) - 1,
-                    "target": {"node": by_name[joint_of(vt)], "path": vt.path},
+                    "target": {"node": by_name[vt.joint], "path": vt.path},
                 }
             )
             vector_accessors(t32, v32, s, 0, None, interp)
@@ -677,7 +689,7 @@ def write(
         bd_len = len(bd)
         bj["byteLength"] = bd_len
 
-    uris = _buffer_uris(j, storage, out, container, protect, src)
+    uris = buffer_uris(j, storage, out, container, protect, src)
     for i, bj in enumerate(_dicts(j.get("buffers"))):
         if uris[i] is None:
             bj.pop("uri", None)
@@ -693,7 +705,7 @@ def write(
             if j.get(k) == []:
                 del j[k]
     files = [(out, _serialise(j, buffers, container, src))]
-    files += _companions(j, buffers, storage, original, out, container, protect, src)
+    files += companions(j, buffers, storage, original, out, container, protect, src)
     return files
 
 
@@ -863,90 +875,6 @@ def _compact(views: list[Any], new_idx: set[int], b: int, buffers: list[bytearra
                     views[i]["byteOffset"] = off + sh
                 break
     buffers[b] = out
-
-
-def _resolve(p: Path) -> Path:
-    try:
-        return Path(p).resolve()
-    except OSError:
-        return Path(p).absolute()
-
-
-def _buffer_uris(
-    j: Json,
-    storage: list[str],
-    out: Path,
-    container: str,
-    protect: set[Path],
-    src: GltfSource | None,
-) -> list[str | None]:
-    """The uri each buffer gets in the output (None: in the GLB BIN chunk)."""
-    res: list[str | None] = []
-    taken: set[Path] = set()
-    bufs = _dicts(j.get("buffers"))
-    for i, b in enumerate(bufs):
-        st = storage[i] if i < len(storage) else "new"
-        if container == "glb" and i == 0:
-            res.append(None)
-            continue
-        if st == "data":
-            res.append(b.get("uri"))
-            continue
-        uri = b.get("uri") if st == "external" else None
-        if uri is not None and _safe_relative(uri, out.parent):
-            target = _resolve(out.parent / urllib.parse.unquote(uri))
-            if target not in protect and target not in taken and target != _resolve(out):
-                taken.add(target)
-                res.append(uri)
-                continue
-        base = out.stem if len(bufs) == 1 else f"{out.stem}_{i}"
-        k = 0
-        while True:
-            name = f"{base}.bin" if k == 0 else f"{base}-{k}.bin"
-            target = _resolve(out.parent / name)
-            if target not in protect and target not in taken:
-                break
-            k += 1
-        taken.add(target)
-        res.append(urllib.parse.quote(name))
-    return res
-
-
-def _companions(
-    j: Json,
-    buffers: list[bytearray],
-    storage: list[str],
-    original: list[bytes | None],
-    out: Path,
-    container: str,
-    protect: set[Path],
-    src: GltfSource | None,
-) -> list[tuple[Path, bytes]]:
-    files = []
-    for i, b in enumerate(_dicts(j.get("buffers"))):
-        uri = b.get("uri")
-        if uri is None or str(uri).startswith("data:"):
-            continue
-        target = out.parent / urllib.parse.unquote(uri)
-        if _resolve(target) in protect:  # pragma: no cover - _buffer_uris avoids it
-            raise FormatError(f"buffer {i} would overwrite the input {target}")
-        files.append((target, bytes(buffers[i])))
-    if src is not None and _resolve(out.parent) != _resolve(src.path.parent):
-        for k, im in enumerate(_dicts(j.get("images"))):
-            uri = im.get("uri")
-            if not _safe_relative(uri, src.path.parent) or not _safe_relative(uri, out.parent):
-                continue
-            p = src.path.parent / urllib.parse.unquote(uri)
-            try:
-                data = read_regular(p, None, f"image {uri!r}")
-            except (OSError, FormatError) as e:
-                warnings.warn(
-                    FormatWarning(f"images[{k}]: cannot copy {uri!r} next to the output: {e}"),
-                    stacklevel=4,
-                )
-                continue
-            files.append((out.parent / urllib.parse.unquote(uri), data))
-    return files
 
 
 def _serialise(j: Json, buffers: list[bytearray], container: str, src: GltfSource | None) -> bytes:
