@@ -546,17 +546,21 @@ def test_real_process_exit_codes(tmp_path):
 
 
 def test_progress_bar_only_on_a_terminal(monkeypatch):
-    from slerp.cli.common import Progress
+    from slerp.cli.common import Activity
 
-    assert not Progress(10, "x", quiet=False).enabled  # pytest's stdout is not a tty
+    assert not Activity("x", quiet=False).enabled  # pytest's stdout is not a tty
     monkeypatch.setattr(sys.stdout, "isatty", lambda: True)
-    assert Progress(10, "x", quiet=False).enabled
-    assert not Progress(10, "x", quiet=True).enabled
-    p = Progress(10, "x", quiet=False)
-    p.t0 -= 5  # as if a second had passed
-    p()
-    assert p.bar is not None
-    p.close()
+    monkeypatch.setattr(sys.stderr, "isatty", lambda: True)
+    assert Activity("x", quiet=False).enabled
+    assert not Activity("x", quiet=True).enabled
+    with Activity("x", quiet=False) as a:
+        a(3, 10)
+        assert a.bar is None  # not before about a second
+        a.start()  # as the timer does
+        assert a.bar is not None and a.bar.tasks[0].completed == 3
+        a(4, 10)
+        assert a.bar.tasks[0].completed == 4 and a.bar.tasks[0].total == 10
+    assert not a.enabled
 
 
 # --- issue 10: simplify a curve, limits, no command, odd names, clear messages ------------------

@@ -93,8 +93,8 @@ def test_positions_several_clips_one_file_each(tmp_path):
     [
         (["--joints", "Hips,Tail"], "slerp: error: no joint named 'Tail'; the joints are 'Hips'"),
         (["--clip", "Jog"], "slerp: error: no clip named 'Jog'; the clips are ['01_01']"),
-        (["--fps", "0"], "slerp: error: fps must be finite and > 0, got 0.0"),
-        (["--bvh-unit", "furlong"], "slerp: error: bvh_unit must be one of cm, m, in"),
+        (["--fps", "0"], "slerp: error: --fps must be a positive number, got 0.0"),
+        (["--bvh-unit", "furlong"], "slerp: error: --bvh-unit must be one of cm, m, in"),
     ],
 )
 def test_positions_errors_are_one_line_and_exit_1(tmp_path, args, message):

@@ -7,10 +7,14 @@ from __future__ import annotations
 import dataclasses
 from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
-from typing import Any, Literal, NamedTuple
+from typing import TYPE_CHECKING, Any, Literal, NamedTuple
+
+if TYPE_CHECKING:
+    from slerp.batch.spec import Spec
 
 __all__ = [
     "STATUSES",
+    "ErrorUnit",
     "Operation",
     "Outcome",
     "Result",
@@ -26,6 +30,8 @@ __all__ = [
 #: :class:`OSError`, a missing extra); or a bug (any other exception, or a lost worker).
 Status = Literal["ok", "skipped", "bad input", "internal error"]
 STATUSES: tuple[Status, ...] = ("ok", "skipped", "bad input", "internal error")
+#: The unit of an operation's largest error: radians (an angle) or metres (a length).
+ErrorUnit = Literal["rad", "m"]
 
 
 @dataclasses.dataclass
@@ -39,12 +45,14 @@ class Outcome:
     keys_before, keys_after : int or None
         Keys of the tracks worked on, before and after.
     max_error : float or None
-        The largest error (radians) where the operation measures one.
+        The largest error where the operation measures one, in ``max_error_unit``.
     details : dict
         JSON-ready values: what the one-file command's ``--json`` tells.
     value : object
         The operation's own report (e.g. a :class:`slerp.keyframes.DocumentSummary`); it
         travels back from the worker, so it should be small and picklable.
+    max_error_unit : {"rad", "m"}
+        The unit of ``max_error``: an angle (radians) or a length (metres).
     """
 
     files: list[Path] = dataclasses.field(default_factory=list)
@@ -53,17 +61,14 @@ class Outcome:
     max_error: float | None = None
     details: dict[str, Any] = dataclasses.field(default_factory=dict)
     value: Any = None
+    max_error_unit: ErrorUnit = "rad"
 
 
 def _same_suffix(src: Path, options: Mapping[str, Any]) -> str:
-    from slerp.io import EXTENSIONS
+    from slerp.io import extension_of
 
     fmt = options.get("format")
-    if fmt is None:
-        return src.suffix
-    ext = {f: e for e, f in EXTENSIONS.items()}
-    ext.update({"csv-wide": ".csv", "json-clip": ".json"})  # formats that share an extension
-    return ext.get(str(fmt).lower().lstrip("."), src.suffix)
+    return src.suffix if fmt is None else extension_of(str(fmt))
 
 
 @dataclasses.dataclass(frozen=True)
@@ -83,10 +88,23 @@ class Operation:
         Whether it writes one output per input (then the runner needs an output folder).
     check : callable, optional
         ``check(options) -> options``: validates (and normalises) the options once, before
-        any file is read; raises :class:`~slerp.errors.InvalidArgumentError`.
+        any file is read; raises :class:`~slerp.errors.InvalidArgumentError`. (An operation
+        with a ``spec`` is checked by it first.)
     suffix : callable, optional
         ``suffix(input, options) -> str``: the extension of an input's output (default: the
         extension of the format ``options["format"]`` names, else the input's own).
+    spec : Spec, optional
+        Its options (:class:`~slerp.batch.spec.Spec`): checked, defaults filled in, before any
+        file is read; without one the options are those ``apply`` takes.
+    in_place : bool
+        Whether it may write over its input when asked (``in_place=True``).
+    probe : bool
+        Whether it refuses some output formats before it looks at the document: a folder run
+        then asks it once per output format, before any file is read, and refuses the run
+        once, naming the formats it takes (see :func:`slerp.batch.plan`).
+
+    ``apply`` may also take ``progress``: ``progress(done, total)``, called as the work on
+    one file goes on, when the file runs here (a one-file command's progress bar).
     """
 
     name: str
@@ -94,6 +112,9 @@ class Operation:
     writes: bool = True
     check: Callable[[dict[str, Any]], dict[str, Any]] | None = None
     suffix: Callable[[Path, Mapping[str, Any]], str] = _same_suffix
+    spec: Spec | None = None
+    in_place: bool = True
+    probe: bool = False
 
 
 @dataclasses.dataclass(frozen=True)
@@ -120,11 +141,16 @@ class Result:
         The output planned for it (``None`` for an operation that does not write).
     message : str or None
         Why it is not ``"ok"``, in one line naming the file (``"skipped"``: up to date).
+    reason : str or None
+        The same, as the error itself said it (``message`` adds the file's name where the
+        error did not give it).
     files : list of Path
         The files written.
     keys_before, keys_after : int or None
     max_error : float or None
-        Radians, where the operation measures an error.
+        Where the operation measures an error, in ``max_error_unit``.
+    max_error_unit : {"rad", "m"}
+        Radians (an angle) or metres (a length).
     frames : int
         Frames of the input (its longest track's keys), for the progress rate.
     size : int
@@ -153,6 +179,8 @@ class Result:
     warnings: list[str] = dataclasses.field(default_factory=list)
     details: dict[str, Any] = dataclasses.field(default_factory=dict)
     value: Any = dataclasses.field(default=None, repr=False)
+    reason: str | None = None
+    max_error_unit: ErrorUnit = "rad"
 
     @property
     def ok(self) -> bool:
@@ -169,7 +197,7 @@ class Result:
             "files": [str(p) for p in self.files],
             "keys_before": self.keys_before,
             "keys_after": self.keys_after,
-            "max_error_rad": self.max_error,
+            f"max_error_{self.max_error_unit}": self.max_error,
             "frames": self.frames,
             "bytes": self.size,
             "seconds": self.seconds,
@@ -191,17 +219,18 @@ class Totals(NamedTuple):
     max_error: float | None
     frames: int
     size: int
+    max_error_unit: ErrorUnit = "rad"
 
     def as_dict(self) -> dict[str, Any]:
         d = self._asdict()
-        d["max_error_rad"] = d.pop("max_error")
+        d[f"max_error_{d.pop('max_error_unit')}"] = d.pop("max_error")
         d["bytes"] = d.pop("size")
         return d
 
 
 def totals(results: Sequence[Result]) -> Totals:
-    """Counts by status, keys before and after, the largest error, frames and bytes of the
-    files done.
+    """Counts by status, keys before and after, the largest error (of the unit of the
+    first file done that measured one), frames and bytes of the files done.
 
     >>> from pathlib import Path
     >>> from slerp.batch import Result, totals
@@ -212,7 +241,9 @@ def totals(results: Sequence[Result]) -> Totals:
     (2, 1, 1, 10, 4, 0.01)
     """
     done = [r for r in results if r.status == "ok"]
-    errs = [r.max_error for r in done if r.max_error is not None]
+    measured = [r for r in done if r.max_error is not None]
+    unit: ErrorUnit = measured[0].max_error_unit if measured else "rad"
+    errs = [r.max_error for r in measured if r.max_error is not None and r.max_error_unit == unit]
     return Totals(
         len(results),
         len(done),
@@ -224,6 +255,7 @@ def totals(results: Sequence[Result]) -> Totals:
         max(errs) if errs else None,
         sum(r.frames for r in done),
         sum(r.size for r in done),
+        unit,
     )
 
 

@@ -1,131 +1,447 @@
-"""The built-in per-file operations: the library calls behind ``slerp inspect``, ``resample``,
-``simplify`` and ``convert``, each returning an :class:`~slerp.batch.Outcome`.
+"""The built-in per-file operations — the library calls behind ``slerp inspect``, ``resample``,
+``simplify`` (both modes), ``convert``, ``positions`` and ``report`` — and their options,
+each declared once (:class:`~slerp.batch.spec.Option`).
 
-Each ``apply`` makes exactly the library call the one-file command makes, with the same
-arguments, so a file done by the runner is byte for byte the file the one-file command
-writes. Another operation plugs in by making an :class:`~slerp.batch.Operation` of a
-module-level function (and, for the command line, :func:`register`-ing it).
+The command line builds its options from these declarations and runs every file, one or many,
+through :func:`slerp.batch.run` (:mod:`slerp.cli.common`); each ``apply`` makes the library
+call with the checked options (:meth:`~slerp.batch.spec.Spec.call`), so a file done in a folder
+run is byte for byte the file the one-file command writes, and the one-file summary comes
+from the same :class:`~slerp.batch.Outcome`. Another operation plugs in by making an
+:class:`~slerp.batch.Operation` of a module-level function (and, for the command line,
+:func:`register`-ing it).
 """
 
 from __future__ import annotations
 
+import dataclasses
 import math
-import numbers
-from collections.abc import Mapping, Sequence
+import os
+from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
+from slerp import keyframes
 from slerp.batch.model import Operation, Outcome
-from slerp.errors import InvalidArgumentError
-from slerp.io import Document, extension_of, metres_per_bvh_unit
-from slerp.keyframes import (
-    convert_to,
-    positions_to,
-    resample_to,
-    simplify_clips_to,
-    simplify_to,
-    summarize_document,
+from slerp.batch.spec import (
+    Option,
+    Spec,
+    angle,
+    boolean,
+    choice,
+    joint_tolerances,
+    length,
+    name_list,
+    optional,
+    positive,
+    relabel,
+    split_names,
+    text,
+    tolerance,
 )
-from slerp.tolerance import Tolerance, parse_tolerance
+from slerp.errors import InvalidArgumentError
+from slerp.io import (
+    FORMATS,
+    Document,
+    describe_bvh_unit,
+    extension_of,
+    metres_per_bvh_unit,
+    metric_clips,
+    same_family,
+)
+from slerp.options import (
+    ANGLE_UNITS,
+    LENGTH_UNITS,
+    METHODS,
+    POSITIONS_FORMATS,
+    QUANTIZE,
+    SAMPLE_BY,
+    SIMPLIFY_METHODS,
+)
+from slerp.tolerance import Tolerance
 
 __all__ = ["OPERATIONS", "get", "register"]
+
+#: ``progress(done, total)``, called as an operation's work on one file goes on.
+Progress = Callable[[int, int], None]
+
+
+# --- the options, once ---------------------------------------------------------------------
+
+
+def _report_path(value: Any, label: str) -> str:
+    """A report's path; the report needs the ``report`` extra, asked before any work."""
+    from slerp.extras import require
+
+    if not isinstance(value, (str, os.PathLike)):
+        raise InvalidArgumentError(f"{label} must be a path, got {value!r}")
+    require("report", feature=label)
+    return os.fspath(value)
+
+
+OUT_FORMAT = Option(
+    "format",
+    "--out-format",
+    "Output format (default: from the extension of OUT).",
+    kind="choice",
+    choices=FORMATS,
+    param="out_format",
+    check=optional(choice(FORMATS)),
+)
+TRACKS = Option(
+    "names",
+    "--track",
+    "Only this track (a name or a glob such as 'Survey/*'); repeatable.",
+    multiple=True,
+    metavar="NAME",
+    check=name_list,
+)
+BVH_UNIT = Option(
+    "bvh_unit",
+    "--bvh-unit",
+    "The length unit of a BVH (glTF and the outputs are metres): cm, m, in, or SCALE metres "
+    "per BVH unit (CMU clips: 0.05644).",
+    default="cm",
+    show_default=True,
+    metavar="cm|m|in|SCALE",
+    check=relabel(metres_per_bvh_unit, "bvh_unit"),
+)
+TOLERANCE = Option(
+    "tolerance",
+    "--tolerance",
+    "Largest error allowed at any original frame. An angle (0.1deg, 0.002rad, or a number of "
+    "degrees) bounds each rotation track; a length (1cm, 2mm, 0.01m) bounds the object-space "
+    "position of every joint and its shell vertices (whole clips).",
+    required=True,
+    metavar="ANGLE|LENGTH",
+    units=(*ANGLE_UNITS, *LENGTH_UNITS),
+    check=tolerance,
+)
+
+RESAMPLE = Spec(
+    (
+        Option(
+            "fps",
+            "--fps",
+            f"Samples per second (at most {keyframes.MAX_SAMPLES:,} samples in all).",
+            kind="number",
+            required=True,
+            check=positive,
+        ),
+        Option(
+            "method",
+            "--method",
+            "Interpolation to sample with (default: each track's declared method).",
+            kind="choice",
+            choices=METHODS,
+            check=optional(choice(METHODS)),
+        ),
+        Option(
+            "by",
+            "--by",
+            "Samples uniform in time, or uniform in swept angle (same count).",
+            default=SAMPLE_BY[0],
+            kind="choice",
+            choices=SAMPLE_BY,
+            show_default=True,
+            check=choice(SAMPLE_BY),
+        ),
+        Option(
+            "keep_keys",
+            "--keep-keys/--grid-only",
+            "Also sample at the original key times, so the result passes through every key "
+            "(default for keyframed input: glTF, CSV, JSON), or only on the frame grid (default "
+            "for BVH input, whose frames are samples, not keys; BVH output is always grid only).",
+            kind="switch",
+            check=optional(boolean),
+        ),
+        Option(
+            "clip",
+            "--clip",
+            "Only this clip (a glTF animation; a BVH's one clip is named after its file); the "
+            "others are kept as they are.",
+            metavar="NAME",
+            check=optional(text),
+        ),
+        TRACKS,
+        OUT_FORMAT,
+    )
+)
+
+SIMPLIFY = Spec(
+    (
+        dataclasses.replace(TOLERANCE, check=angle),
+        Option(
+            "method",
+            "--method",
+            "Interpolation the kept keys will be played with (glTF: slerp or step).",
+            default=SIMPLIFY_METHODS[0],
+            kind="choice",
+            choices=SIMPLIFY_METHODS,
+            show_default=True,
+            check=choice(SIMPLIFY_METHODS),
+        ),
+        TRACKS,
+        OUT_FORMAT,
+    )
+)
+
+SIMPLIFY_WORLD = Spec(
+    (
+        dataclasses.replace(TOLERANCE, check=length),
+        Option(
+            "shell",
+            "--shell",
+            "Length mode: the shell distance of the virtual vertices along each joint's axes.",
+            default="3cm",
+            show_default=True,
+            metavar="LENGTH",
+            units=LENGTH_UNITS,
+            check=length,
+        ),
+        Option(
+            "joint_tolerances",
+            "--joint",
+            "Length mode: this joint's own tolerance (repeatable).",
+            multiple=True,
+            metavar="NAME=LENGTH",
+            param="joints",
+            units=LENGTH_UNITS,
+            check=joint_tolerances,
+        ),
+        dataclasses.replace(
+            BVH_UNIT, help="Length mode: the length unit of a BVH input (CMU clips: 0.05644)."
+        ),
+        Option(
+            "quantize",
+            "--quantize",
+            "Length mode, glTF output: rotations as normalised integers, inside the bound.",
+            kind="choice",
+            choices=QUANTIZE,
+            check=optional(choice(QUANTIZE)),
+        ),
+        Option(
+            "refit",
+            "--refit/--no-refit",
+            "Length mode: refit key values by least squares (fewer keys).",
+            default=True,
+            kind="switch",
+            show_default=True,
+            check=boolean,
+        ),
+        Option(
+            "cubic",
+            "--cubic",
+            "Length mode, glTF output: write a channel as CUBICSPLINE where that keeps fewer "
+            "keys within the bound (a cubic key stores 3 values: fewer keys, not always fewer "
+            "bytes).",
+            default=False,
+            kind="flag",
+            check=boolean,
+        ),
+        Option(
+            "report",
+            "--report",
+            "Length mode: write an HTML page of the error over time per joint, keys marked.",
+            metavar="HTML",
+            check=optional(_report_path),
+            passed=False,
+            writes=True,
+        ),
+        OUT_FORMAT,
+    )
+)
+
+CONVERT = Spec(
+    (
+        Option(
+            "euler",
+            "--euler",
+            "BVH: every joint's channel order (e.g. ZXY); CSV/JSON: write Euler angles in SEQ "
+            "(ZYX intrinsic, zyx extrinsic) instead of quaternions.",
+            metavar="SEQ",
+            check=optional(text),
+        ),
+        Option(
+            "degrees",
+            "--degrees/--radians",
+            "Unit of CSV/JSON Euler angles.",
+            default=True,
+            kind="switch",
+            show_default=True,
+            check=boolean,
+        ),
+        BVH_UNIT,
+        Option(
+            "clip",
+            "--clip",
+            "Write only this clip (animation): glTF -> BVH, otherwise one BVH per clip; -> "
+            "CSV/JSON, that clip's tracks.",
+            metavar="NAME",
+            check=optional(text),
+        ),
+        TRACKS,
+        OUT_FORMAT,
+    )
+)
+
+POSITIONS = Spec(
+    (
+        Option(
+            "fps",
+            "--fps",
+            "Frames per second (default: the clip's own key times; a BVH's frames).",
+            kind="number",
+            check=optional(positive),
+        ),
+        Option(
+            "joints",
+            "--joints",
+            "Only these joints: names or globs, comma-separated or repeated (default: all).",
+            multiple=True,
+            metavar="NAMES",
+            check=split_names,
+        ),
+        Option(
+            "clip",
+            "--clip",
+            "Only this clip (glTF animation); otherwise one output per clip.",
+            metavar="NAME",
+            check=optional(text),
+        ),
+        BVH_UNIT,
+        dataclasses.replace(
+            OUT_FORMAT,
+            choices=POSITIONS_FORMATS,
+            check=optional(choice(POSITIONS_FORMATS)),
+        ),
+    )
+)
+
+INSPECT = Spec((TRACKS,))
+
+REPORT = Spec(
+    (
+        Option(
+            "methods",
+            "--methods",
+            "Methods to show, comma-separated (e.g. 'slerp,squad,bezier'); default: all.",
+            check=optional(text),
+        ),
+        Option(
+            "track",
+            "--track",
+            "The track of FILE to show (default: the one that turns most).",
+            check=optional(text),
+        ),
+        Option(
+            "clip",
+            "--clip",
+            "The clip (animation) of FILE to play as a stick figure (default: the first).",
+            check=optional(text),
+        ),
+        Option(
+            "resample_fps",
+            "--resample-fps",
+            "Keys per second of the stick figure's resampled versions.",
+            default=10.0,
+            kind="number",
+            show_default=True,
+            check=positive,
+        ),
+    )
+)
+
+
+# --- the operations ------------------------------------------------------------------------
 
 
 def _keys(tracks: Sequence[Any], attr: str) -> int:
     return int(sum(getattr(r, attr) for r in tracks))
 
 
-def inspect_file(doc: Document, out: Path | None, *, names: Sequence[str] | None = None) -> Outcome:
+def _ticks(progress: Progress | None, total: int) -> Callable[[], None] | None:
+    """A callback for a library call that ticks once per item done, as ``progress``."""
+    if progress is None:
+        return None
+    done = [0]
+    progress(0, total)
+
+    def tick() -> None:
+        done[0] += 1
+        progress(done[0], total)
+
+    return tick
+
+
+def inspect_file(
+    doc: Document, out: Path | None, *, names: Sequence[str] | None = None
+) -> Outcome:
     """``slerp inspect``: :func:`slerp.keyframes.summarize_document`."""
-    s = summarize_document(doc, names)
+    s = keyframes.summarize_document(doc, names)
     keys = _keys(s.tracks, "keys")
     return Outcome([], keys, keys, None, s.as_dict(), s)
 
 
-def _check_fps(options: dict[str, Any]) -> dict[str, Any]:
-    fps: Any = options.get("fps")
-    real = not isinstance(fps, bool) and isinstance(fps, numbers.Real)
-    if not (real and math.isfinite(fps) and fps > 0):
-        raise InvalidArgumentError(f"fps must be a positive number, got {fps!r}")
-    return options
-
-
 def resample_file(
-    doc: Document,
-    out: Path,
-    *,
-    fps: float,
-    method: str | None = None,
-    by: str = "time",
-    keep_keys: bool | None = None,
-    names: Sequence[str] | None = None,
-    format: str | None = None,
-    in_place: bool = False,
-    clip: str | None = None,
+    doc: Document, out: Path, *, in_place: bool, progress: Progress | None = None, **options: Any
 ) -> Outcome:
     """``slerp resample``: :func:`slerp.keyframes.resample_to`."""
-    res = resample_to(
+    res = keyframes.resample_to(
         out,
         doc,
-        fps,
-        format=format,
-        method=method,
-        by=by,
-        keep_keys=keep_keys,
-        names=names,
         in_place=in_place,
-        clip=clip,
+        progress=_ticks(progress, len(doc.tracks)),
+        **RESAMPLE.call(options),
     )
     details = {
-        "fps": fps,
-        "method": method or "declared",
-        "by": by,
+        "fps": options["fps"],
+        "method": options["method"] or "declared",
+        "by": options["by"],
         "tracks": [
             {"name": r.name, "keys_before": r.keys_before, "keys_after": r.keys_after}
             for r in res.tracks
         ],
+        "channels": [
+            {"name": r.name, "path": r.path, "keys_before": r.keys_before, "keys_after": r.keys_after}
+            for r in res.vectors
+        ],
+        "clips": res.clips(),
     }
     before, after = _keys(res.tracks, "keys_before"), _keys(res.tracks, "keys_after")
-    return Outcome(res.files, before, after, None, details, res.tracks)
-
-
-def _check_tolerance(options: dict[str, Any]) -> dict[str, Any]:
-    tol = options.get("tolerance")
-    if not isinstance(tol, Tolerance):
-        options = {**options, "tolerance": parse_tolerance(tol, kind="angle", name="tolerance")}
-    return options
+    return Outcome(res.files, before, after, None, details, res)
 
 
 def simplify_file(
-    doc: Document,
-    out: Path,
-    *,
-    tolerance: Tolerance,
-    method: str = "slerp",
-    names: Sequence[str] | None = None,
-    format: str | None = None,
-    in_place: bool = False,
+    doc: Document, out: Path, *, in_place: bool, progress: Progress | None = None, **options: Any
 ) -> Outcome:
-    """``slerp simplify``: :func:`slerp.keyframes.simplify_to`."""
-    res = simplify_to(
-        out, doc, tolerance, format=format, method=method, names=names, in_place=in_place
+    """``slerp simplify --tolerance ANGLE``: :func:`slerp.keyframes.simplify_to`."""
+    tol: Tolerance = options["tolerance"]
+    total = len(keyframes.select(doc, options["names"]))
+    res = keyframes.simplify_to(
+        out, doc, in_place=in_place, progress=_ticks(progress, total), **SIMPLIFY.call(options)
     )
     rows = res.tracks
+    before, after = _keys(rows, "keys_before"), _keys(rows, "keys_after")
     details = {
-        "tolerance_rad": res.tolerance,
-        "method": method,
+        "tolerance_rad": tol.radians,
+        "tolerance_deg": tol.degrees,
+        "method": options["method"],
+        "keys_before": before,
+        "keys_after": after,
+        "max_error_rad": res.max_error,
+        "max_error_deg": math.degrees(res.max_error),
         "tracks": [
             {
                 "name": r.name,
                 "keys_before": r.keys_before,
                 "keys_after": r.keys_after,
                 "max_error_rad": r.max_error,
+                "max_error_deg": math.degrees(r.max_error),
             }
             for r in rows
         ],
     }
-    before, after = _keys(rows, "keys_before"), _keys(rows, "keys_after")
-    return Outcome(res.files, before, after, res.max_error, details, rows)
+    return Outcome(res.files, before, after, res.max_error, details, res)
 
 
 def clip_summary(res: Any) -> dict[str, Any]:
@@ -147,97 +463,89 @@ def clip_summary(res: Any) -> dict[str, Any]:
     }
 
 
+def _source_unit(doc: Document, bvh_unit: Any) -> str | None:
+    """How ``doc``'s lengths were read (``"cm (0.01 m per BVH unit)"``), or None where they
+    are metres."""
+    # TODO(format-table): "does this format store lengths in a unit of its own, the one
+    # --bvh-unit names?" — today slerp.io.metric_clips answers for a document
+    return metric_clips(doc, bvh_unit)[1]
+
+
+def _unit_of_format(fmt: str, bvh_unit: Any) -> str | None:
+    """As :func:`_source_unit`, for a file of format ``fmt``."""
+    # TODO(format-table): the same question, asked of a format (not of a document read)
+    return metric_clips(Document([], format=fmt), bvh_unit)[1]
+
+
 def simplify_world_file(
-    doc: Document,
-    out: Path,
-    *,
-    tolerance: Tolerance,
-    shell: Tolerance,
-    joint_tolerances: dict[str, Tolerance] | None = None,
-    bvh_unit: Any = "cm",
-    quantize: str | None = None,
-    refit: bool = True,
-    cubic: bool = False,
-    format: str | None = None,
-    in_place: bool = False,
+    doc: Document, out: Path, *, in_place: bool, progress: Progress | None = None, **options: Any
 ) -> Outcome:
-    """``slerp simplify --tolerance LENGTH``: :func:`slerp.keyframes.simplify_clips_to`."""
-    res = simplify_clips_to(
+    """``slerp simplify --tolerance LENGTH``: :func:`slerp.keyframes.simplify_clips_to`, and
+    the HTML report when ``report`` names one (:func:`slerp.report.simplify_report`)."""
+    res = keyframes.simplify_clips_to(
         out,
         doc,
-        tolerance,
-        shell=shell,
-        joint_tolerances=joint_tolerances,
-        bvh_unit=bvh_unit,
-        quantize=quantize,
-        refit=refit,
-        cubic=cubic,
-        format=format,
         in_place=in_place,
+        progress=_ticks(progress, len(doc.clips)),
+        **SIMPLIFY_WORLD.call(options),
     )
+    report = options["report"]
+    if report is not None:
+        from slerp.report import simplify_report
+
+        simplify_report(report, res.clips)
     details = {
-        "tolerance_m": tolerance.metres,
-        "shell_m": shell.metres,
-        "quantize": quantize,
+        "mode": "object-space",
+        "tolerance_m": options["tolerance"].metres,
+        "shell_m": options["shell"].metres,
+        "quantize": options["quantize"],
+        "cubic": options["cubic"],
+        "bvh_unit": _source_unit(doc, options["bvh_unit"]),
         "bytes_before": res.bytes_before,
         "bytes_after": res.bytes_after,
+        "max_error_m": res.max_error,
         "clips": [clip_summary(c) for c in res.clips],
+        **({"report": report} if report is not None else {}),
     }
     before = sum(c.keys_before for c in res.clips)
     after = sum(c.keys_after for c in res.clips)
-    # the runner's max_error is an angle (radians): the metres are in details
-    return Outcome(res.files, before, after, None, details, res.clips)
+    return Outcome(res.files, before, after, res.max_error, details, res.clips, max_error_unit="m")
 
 
-def convert_file(
-    doc: Document,
-    out: Path,
-    *,
-    euler: str | None = None,
-    degrees: bool = True,
-    names: Sequence[str] | None = None,
-    format: str | None = None,
-    in_place: bool = False,
-    clip: str | None = None,
-) -> Outcome:
+def convert_file(doc: Document, out: Path, *, in_place: bool, **options: Any) -> Outcome:
     """``slerp convert``: :func:`slerp.keyframes.convert_to`."""
-    res = convert_to(
-        out,
-        doc,
-        format=format,
-        euler=euler,
-        degrees=degrees,
-        names=names,
-        in_place=in_place,
-        clip=clip,
-    )
-    details = {"from": res.source_format, "to": res.format, "tracks": res.tracks, "euler": euler}
-    return Outcome(res.files, res.keys, res.keys, None, details, None)
+    res = keyframes.convert_to(out, doc, in_place=in_place, **CONVERT.call(options))
+    details: dict[str, Any] = {
+        "from": res.source_format,
+        "to": res.format,
+        "tracks": res.tracks,
+        "euler": options["euler"],
+        "clips": res.clips,
+    }
+    unit = options["bvh_unit"]
+    crossed = _source_unit(doc, unit) is not None or _unit_of_format(res.format, unit) is not None
+    if crossed and not same_family(res.source_format, res.format):  # the unit was used
+        details["bvh_unit"] = describe_bvh_unit(unit)
+    return Outcome(res.files, res.keys, res.keys, None, details, res)
 
 
-def positions_file(
-    doc: Document,
-    out: Path,
-    *,
-    fps: float | None = None,
-    joints: Sequence[str] | None = None,
-    clip: str | None = None,
-    bvh_unit: Any = "cm",
-    format: str | None = None,
-    in_place: bool = False,
-) -> Outcome:
+def positions_file(doc: Document, out: Path, *, in_place: bool, **options: Any) -> Outcome:
     """``slerp positions``: :func:`slerp.keyframes.positions_to`."""
-    res = positions_to(
-        out,
-        doc,
-        fps=fps,
-        joints=joints,
-        clip=clip,
-        bvh_unit=bvh_unit,
-        format=format,
-        in_place=in_place,
-    )
-    return Outcome(res.files, None, None, None, res.as_dict(), None)
+    res = keyframes.positions_to(out, doc, in_place=in_place, **POSITIONS.call(options))
+    details = {"from": doc.format, **res.as_dict()}
+    del details["output"]
+    return Outcome(res.files, None, None, None, details, res)
+
+
+def report_file(doc: Document, out: Path, *, in_place: bool, **options: Any) -> Outcome:
+    """``slerp report FILE``: :func:`slerp.report.report_from_file` (which reads the file
+    itself: the page names it)."""
+    from slerp.report import report_from_file
+
+    if doc.path is None:  # pragma: no cover - the runner reads every input from a file
+        raise InvalidArgumentError("the report is made from a file")
+    r = report_from_file(doc.path, out, **REPORT.call(options))
+    return Outcome([r.path], None, None, None, {"report": str(r.path)}, r)
 
 
 def _positions_suffix(src: Path, options: Mapping[str, Any]) -> str:
@@ -246,22 +554,24 @@ def _positions_suffix(src: Path, options: Mapping[str, Any]) -> str:
     return ".csv" if fmt is None else extension_of(str(fmt))
 
 
-def _check_positions(options: dict[str, Any]) -> dict[str, Any]:
-    if options.get("fps") is not None:
-        _check_fps(options)
-    metres_per_bvh_unit(options.get("bvh_unit", "cm"))
-    return options
+def _report_suffix(src: Path, options: Mapping[str, Any]) -> str:
+    return ".html"
 
 
 #: The operations by name (what ``slerp.batch.run("resample", ...)`` looks up).
 OPERATIONS: dict[str, Operation] = {
-    "inspect": Operation("inspect", inspect_file, writes=False),
-    "resample": Operation("resample", resample_file, check=_check_fps),
-    "simplify": Operation("simplify", simplify_file, check=_check_tolerance),
-    "simplify_world": Operation("simplify_world", simplify_world_file),
-    "convert": Operation("convert", convert_file),
+    "inspect": Operation("inspect", inspect_file, writes=False, spec=INSPECT),
+    "resample": Operation("resample", resample_file, spec=RESAMPLE),
+    "simplify": Operation("simplify", simplify_file, spec=SIMPLIFY, probe=True),
+    "simplify_world": Operation(
+        "simplify_world", simplify_world_file, spec=SIMPLIFY_WORLD, probe=True
+    ),
+    "convert": Operation("convert", convert_file, spec=CONVERT),
     "positions": Operation(
-        "positions", positions_file, check=_check_positions, suffix=_positions_suffix
+        "positions", positions_file, spec=POSITIONS, suffix=_positions_suffix, in_place=False
+    ),
+    "report": Operation(
+        "report", report_file, spec=REPORT, suffix=_report_suffix, in_place=False
     ),
 }
 

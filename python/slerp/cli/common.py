@@ -18,8 +18,10 @@ from __future__ import annotations
 import functools
 import json
 import math
+import os
 import re
 import sys
+import threading
 import time
 import warnings
 from collections.abc import Callable, Sequence
@@ -29,11 +31,11 @@ from typing import Any, TypeVar
 import click
 
 import slerp.batch
-from slerp.batch import Result
+from slerp.batch import Option, Result, Spec
 from slerp.errors import SlerpError
 from slerp.extras import MissingExtraError
-from slerp.io import EXTENSIONS, FORMATS, Document, FormatWarning, expand
-from slerp.io.paths import output_for
+from slerp.io import EXTENSIONS, FORMATS, FormatWarning, expand
+from slerp.io.many import READABLE
 from slerp.options import SEND
 
 CONTEXT = {"help_option_names": ["-h", "--help"], "max_content_width": 100}
@@ -127,43 +129,6 @@ def guard(fn: F) -> F:
     return wrapper  # type: ignore[return-value]
 
 
-class Progress:
-    """A rich progress bar on stderr that appears only once the work has run ~1 s, only on a
-    terminal, never with --quiet. Call it once per item done."""
-
-    def __init__(self, total: int, label: str, quiet: bool) -> None:
-        self.total, self.label = total, label
-        self.enabled = not quiet and sys.stdout.isatty() and total > 1
-        self.t0 = time.monotonic()
-        self.done = 0
-        self.bar: Any = None
-        self.task: Any = None
-
-    def __call__(self) -> None:
-        self.done += 1
-        if not self.enabled:
-            return
-        if self.bar is None and time.monotonic() - self.t0 > 0.8:
-            from rich.console import Console
-            from rich.progress import Progress as Bar
-
-            self.bar = Bar(console=Console(stderr=True), transient=True)
-            self.bar.start()
-            self.task = self.bar.add_task(self.label, total=self.total, completed=self.done)
-        elif self.bar is not None:
-            self.bar.update(self.task, completed=self.done)
-
-    def close(self) -> None:
-        if self.bar is not None:
-            self.bar.stop()
-
-
-def output_path(src: str, out: str | None, in_place: bool, doc: Document) -> Path:
-    """The output of a command that writes: ``-o OUT``, or the input itself with
-    ``--in-place``; never one of the input's files without ``--in-place``."""
-    return output_for(src, out, doc, in_place=in_place)
-
-
 def emit(as_json: bool, quiet: bool, summary: dict[str, Any], lines: list[str]) -> None:
     """The summary as JSON (``--json``), or the text lines unless ``--quiet``."""
     if as_json:
@@ -236,18 +201,46 @@ class Count(click.ParamType):  # type: ignore[type-arg]  # generic from click 8.
         return int(v)
 
 
-# --- options shared by the file commands ----------------------------------------------------------
+
+# --- the file commands' options, from the operations' declarations --------------------------
+
+
+def option(o: Option) -> Callable[[F], F]:
+    """The click option of ``o`` (:class:`slerp.batch.Option`)."""
+    kw: dict[str, Any] = {"help": o.help, "show_default": o.show_default}
+    if o.metavar is not None:
+        kw["metavar"] = o.metavar
+    if o.kind == "switch":
+        return click.option(o.flag, o.key, default=o.default, **kw)
+    if o.kind == "flag":
+        return click.option(o.flag, o.key, is_flag=True, default=bool(o.default), **kw)
+    if o.kind == "number":
+        kw["type"] = float
+    elif o.kind == "choice":
+        kw["type"] = click.Choice(o.choices)
+    if o.multiple:
+        return click.option(o.flag, o.key, multiple=True, **kw)
+    return click.option(o.flag, o.key, default=o.default, required=o.required, **kw)
+
+
+def _options(specs: Sequence[Spec]) -> list[Option]:
+    """Every option of ``specs`` once (the first declaration of a name)."""
+    seen: dict[str, Option] = {}
+    for spec in specs:
+        for o in spec.options:
+            seen.setdefault(o.name, o)
+    return list(seen.values())
+
+
+def _reads() -> str:
+    return " ".join(READABLE)
+
 
 format_opt = click.option(
     "--format",
     "in_format",
     type=click.Choice(FORMATS),
     help="Input format (default: from the extension).",
-)
-out_format_opt = click.option(
-    "--out-format",
-    type=click.Choice(FORMATS),
-    help="Output format (default: from the extension of OUT).",
 )
 output_opt = click.option(
     "-o",
@@ -259,24 +252,14 @@ output_opt = click.option(
 in_place_opt = click.option(
     "--in-place", is_flag=True, help="Allow writing over the input (OUT defaults to FILE)."
 )
-quiet_opt = click.option("-q", "--quiet", is_flag=True, help="No progress bar, no summary text.")
-json_opt = click.option("--json", "as_json", is_flag=True, help="Print a JSON summary.")
-track_opt = click.option(
-    "--track",
-    "names",
-    multiple=True,
-    metavar="NAME",
-    help="Only this track (a name or a glob such as 'Survey/*'); repeatable.",
+quiet_opt = click.option(
+    "-q", "--quiet", is_flag=True, help="No progress bar, no summary text, no warnings."
 )
-file_arg = click.argument("file", type=click.Path(dir_okay=False))
-
-
-# --- many inputs ----------------------------------------------------------------------------------
-
+json_opt = click.option("--json", "as_json", is_flag=True, help="Print a JSON summary.")
 files_arg = click.argument("files", nargs=-1, required=True, metavar="FILE...")
 
 
-def batch_options(writes: bool = True) -> Callable[[F], F]:
+def batch_options(writes: bool = True) -> list[Callable[[F], F]]:
     """The options of many inputs: --glob, --jobs, --scheduler, --send and, for a command
     that writes, --resume."""
     opts = [
@@ -285,9 +268,8 @@ def batch_options(writes: bool = True) -> Callable[[F], F]:
             "globs",
             multiple=True,
             metavar="PATTERN",
-            help="File names looked for in folders (default: the readable extensions "
-            "*.gltf *.glb *.bvh *.csv *.json *.npz); repeatable. Files named are taken as "
-            "they are.",
+            help=f"File names looked for in folders (default: the readable extensions "
+            f"{_reads()}); repeatable. Files named are taken as they are.",
         ),
         click.option(
             "-j",
@@ -306,8 +288,8 @@ def batch_options(writes: bool = True) -> Callable[[F], F]:
             type=click.Choice(SEND),
             default=SEND[0],
             show_default=True,
-            help="With --scheduler: the workers share this file system (paths), or get and "
-            "return the files' bytes.",
+            help="With --scheduler: the workers share this file system (paths), or get the "
+            "inputs' bytes (outputs always come back to be checked and written here).",
         ),
     ]
     if writes:
@@ -318,13 +300,82 @@ def batch_options(writes: bool = True) -> Callable[[F], F]:
                 help="Skip an input whose output exists and is newer than it.",
             )
         )
+    return opts
+
+
+def file_command(*operations: str, in_place: bool = True) -> Callable[[F], F]:
+    """The parameters of a file command whose options are those ``operations`` declare
+    (:data:`slerp.batch.OPERATIONS`): FILE..., -o, the operations' options, --format,
+    --in-place (if ``in_place``), -q, --json, and the options of many inputs."""
+    ops = [slerp.batch.OPERATIONS[name] for name in operations]
+    writes = any(op.writes for op in ops)
+    specs = [op.spec for op in ops if op.spec is not None]
+    decorators: list[Callable[[F], F]] = [files_arg]
+    if writes:
+        decorators.append(output_opt)
+    decorators += [option(o) for o in _options(specs)]
+    decorators.append(format_opt)
+    if writes and in_place:
+        decorators.append(in_place_opt)
+    decorators += [quiet_opt, json_opt, *batch_options(writes)]
 
     def decorate(fn: F) -> F:
-        for o in reversed(opts):
-            fn = o(fn)
+        for d in reversed(decorators):
+            fn = d(fn)
         return fn
 
     return decorate
+
+
+def given(o: Option, value: Any) -> str | None:
+    """How the command line named ``o`` if it was given a value other than its default,
+    else None (a switch by the flag given: ``--no-refit``)."""
+    if o.multiple:
+        return o.flag if value else None
+    if value == o.default:
+        return None
+    if o.kind == "switch":
+        on, off = o.flag.split("/")
+        return on if value else off
+    return o.flag
+
+
+def option_values(operation: str, params: dict[str, Any]) -> dict[str, Any]:
+    """The options of ``operation`` from the command's click parameters, by name."""
+    spec = slerp.batch.OPERATIONS[operation].spec
+    assert spec is not None
+    return {o.name: params[o.key] for o in spec.options if o.key in params}
+
+
+_BARE = re.compile(
+    r"(?:.*=)?[-+]?(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][-+]?[0-9]+)?", re.ASCII | re.DOTALL
+)
+
+
+def detached_units(files: Sequence[str], options: Sequence[Option], params: dict[str, Any]) -> None:
+    """``--tolerance 1 cm``: the unit, a word of its own, was taken for an input file; say
+    so, and what was meant."""
+    for o in options:
+        if not o.units:
+            continue
+        values = params.get(o.key)
+        for v in values if isinstance(values, tuple) else [values]:
+            if not isinstance(v, str) or not _BARE.fullmatch(v.strip()):
+                continue
+            for f in files:
+                if f in o.units and not os.path.lexists(f):
+                    raise Fail(
+                        f"{o.flag} {v} {f}: a space between the number and its unit makes "
+                        f"{f!r} an input file; did you mean {o.flag} {v}{f}?"
+                    )
+
+
+# --- one file or many -----------------------------------------------------------------------
+
+#: ``summary(file, result)`` and ``lines(file, result)``: a one-file command's JSON summary and
+#: text, from its :class:`slerp.batch.Result`.
+Summary = Callable[[str, Result], dict[str, Any]]
+Lines = Callable[[str, Result], list[str]]
 
 
 def single(files: Sequence[str]) -> str | None:
@@ -335,25 +386,163 @@ def single(files: Sequence[str]) -> str | None:
     return None
 
 
-def up_to_date(src: str, out: str | None) -> bool:
-    """``--resume`` for one file: its output exists and is newer than it."""
-    if out is None:
-        return False
-    o, s = Path(out), Path(src)
-    return o.is_file() and s.exists() and o.stat().st_mtime_ns > s.stat().st_mtime_ns
+def run_command(
+    operation: str,
+    params: dict[str, Any],
+    summary: Summary,
+    lines: Lines,
+    *,
+    label: str,
+    text: Callable[[Result], list[str]] | None = None,
+) -> None:
+    """A file command: its options (``params``, click's) checked once and run through
+    :func:`slerp.batch.run_file` for one file or :func:`slerp.batch.run` for many; then
+    the one-file summary (``summary`` / ``lines``) or the folder table, and the exit code."""
+    files: tuple[str, ...] = params["files"]
+    op = slerp.batch.OPERATIONS[operation]
+    assert op.spec is not None
+    detached_units(files, op.spec.options, params)
+    opts = option_values(operation, params)
+    common = {
+        "in_place": params.get("in_place", False),
+        "input_format": params.get("in_format"),
+        "resume": params.get("resume", False),
+    }
+    quiet, as_json = params["quiet"], params["as_json"]
+    file = single(files)
+    if file is None:
+        run_many(
+            operation,
+            files,
+            params.get("out"),
+            quiet=quiet,
+            as_json=as_json,
+            jobs=params["jobs"],
+            globs=params["globs"],
+            scheduler=params["scheduler"],
+            send=params["send"],
+            text=text,
+            **common,
+            **opts,
+        )
+        return
+    run_one(operation, file, params.get("out"), opts, summary, lines, label, quiet, as_json, **common)
 
 
-def skipped(resume: bool, src: str, out: str | None, as_json: bool, quiet: bool) -> bool:
-    """``--resume`` for one file: when its output is up to date, say so and return True."""
-    if not (resume and up_to_date(src, out)):
-        return False
-    emit(
-        as_json,
-        quiet,
-        {"input": src, "output": out, "skipped": True},
-        [f"{printable(out)} is newer than {printable(src)}: skipped"],
-    )
-    return True
+def run_one(
+    operation: str,
+    file: str,
+    out: str | None,
+    opts: dict[str, Any],
+    summary: Summary,
+    lines: Lines,
+    label: str,
+    quiet: bool,
+    as_json: bool,
+    *,
+    in_place: bool = False,
+    input_format: str | None = None,
+    resume: bool = False,
+) -> Result:
+    """One file through :func:`slerp.batch.run_file`: the progress bar of its work on a
+    terminal, then its summary, its warnings and its error (exit 1, or 2 for a bug)."""
+    with Activity(f"{label} {printable(file)}", quiet or as_json) as bar:
+        r = slerp.batch.run_file(
+            operation,
+            file,
+            out,
+            input_format=input_format,
+            in_place=in_place,
+            resume=resume,
+            progress=bar,
+            spelling="cli",
+            **opts,
+        )
+    if r.status == "skipped":
+        emit(
+            as_json,
+            quiet,
+            {"input": file, "output": out, "skipped": True},
+            [f"{printable(out)} is newer than {printable(file)}: skipped"],
+        )
+    elif r.status == "ok":
+        emit(as_json, quiet, summary(file, r), lines(file, r))
+    if not quiet:
+        for w in r.warnings:
+            click.echo(f"slerp: warning: {printable(w)}", err=True)
+    if r.status in ("bad input", "internal error"):
+        raise Fail(r.reason or r.message or r.status, 2 if r.status == "internal error" else 1)
+    return r
+
+
+class Activity:
+    """The progress of one file's work (rich, on stderr): what is done, a spinner, how much
+    of it (``done/total`` tracks or clips, when the operation says) and the time so far. It
+    appears once the work has run about a second, only on a terminal, never with --quiet or
+    --json; call it as ``bar(done, total)``."""
+
+    DELAY = 0.8
+
+    def __init__(self, label: str, quiet: bool) -> None:
+        self.label = label
+        self.enabled = not quiet and sys.stdout.isatty() and sys.stderr.isatty()
+        self.done, self.total = 0, 0
+        self.bar: Any = None
+        self.task: Any = None
+        self._lock = threading.Lock()
+        self._timer: threading.Timer | None = None
+
+    def __enter__(self) -> Activity:
+        if self.enabled:
+            self._timer = threading.Timer(self.DELAY, self.start)
+            self._timer.daemon = True
+            self._timer.start()
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+    def start(self) -> None:
+        """Show the bar now."""
+        from rich.console import Console
+        from rich.progress import (
+            BarColumn,
+            MofNCompleteColumn,
+            Progress,
+            SpinnerColumn,
+            TextColumn,
+            TimeElapsedColumn,
+        )
+
+        with self._lock:
+            if self.bar is not None or not self.enabled:
+                return
+            self.bar = Progress(
+                SpinnerColumn(),
+                TextColumn("{task.description}"),
+                BarColumn(),
+                MofNCompleteColumn(),
+                TimeElapsedColumn(),
+                console=Console(stderr=True),
+                transient=True,
+            )
+            total = self.total if self.total > 1 else None
+            self.task = self.bar.add_task(self.label, total=total, completed=self.done)
+            self.bar.start()
+
+    def __call__(self, done: int, total: int) -> None:
+        with self._lock:
+            self.done, self.total = done, total
+            if self.bar is not None:
+                self.bar.update(self.task, completed=done, total=total if total > 1 else None)
+
+    def close(self) -> None:
+        if self._timer is not None:
+            self._timer.cancel()
+        with self._lock:
+            self.enabled = False
+            if self.bar is not None:
+                self.bar.stop()
 
 
 def read_inputs(files: Sequence[str]) -> list[str]:
@@ -410,12 +599,24 @@ def _cell(v: Any) -> str:
     return "-" if v is None else str(v)
 
 
+def cm(metres: float) -> str:
+    """A length in metres, printed in centimetres."""
+    return f"{metres * 100:.4g} cm"
+
+
+def error_text(value: float | None, unit: str) -> str:
+    """A largest error as the tables print it: degrees for an angle, cm for a length."""
+    if value is None:
+        return "-"
+    return cm(value) if unit == "m" else deg(value)
+
+
 def batch_table(results: list[Result], seconds: float) -> list[str]:
     """The summary: one row per file (status, keys before and after, largest error, the file
     and its output or message), then the totals."""
     rows = []
     for r in results:
-        err = "-" if r.max_error is None else deg(r.max_error)
+        err = error_text(r.max_error, r.max_error_unit)
         if r.status == "ok" and r.output is not None:
             what = f"{printable(r.input)} -> {printable(r.output)}"
         elif r.status == "ok":
@@ -424,7 +625,7 @@ def batch_table(results: list[Result], seconds: float) -> list[str]:
             what = printable(r.message or r.input)
         rows.append((r.status, _cell(r.keys_before), _cell(r.keys_after), err, what))
     head = ("status", "keys before", "keys after", "max error", "file")
-    w = [max(len(head[k]), *(len(row[k]) for row in rows)) for k in range(4)]
+    w = [max([len(head[k]), *(len(row[k]) for row in rows)]) for k in range(4)]
     lines = [
         f"{head[0]:<{w[0]}}  {head[1]:>{w[1]}}  {head[2]:>{w[2]}}  {head[3]:>{w[3]}}  {head[4]}"
     ]
@@ -433,7 +634,7 @@ def batch_table(results: list[Result], seconds: float) -> list[str]:
             f"{row[0]:<{w[0]}}  {row[1]:>{w[1]}}  {row[2]:>{w[2]}}  {row[3]:>{w[3]}}  {row[4]}"
         )
     t = slerp.batch.totals(results)
-    err = "" if t.max_error is None else f"; largest error {deg(t.max_error)}"
+    err = "" if t.max_error is None else f"; largest error {error_text(t.max_error, t.max_error_unit)}"
     rate = f"{t.files / seconds:.3g} files/s" if seconds > 0 and t.files else ""
     lines.append(
         f"total: {t.files} files: {t.ok} ok, {t.skipped} skipped, {t.bad_input} bad input, "
@@ -441,6 +642,10 @@ def batch_table(results: list[Result], seconds: float) -> list[str]:
         f"{t.size / 1e6:.3g} MB in {seconds:.3g} s" + (f" ({rate})" if rate else "")
     )
     return lines
+
+
+def _named(message: str, path: Path) -> str:
+    return message if str(path) in message else f"{path}: {message}"
 
 
 def run_many(
@@ -456,12 +661,13 @@ def run_many(
     send: str,
     resume: bool = False,
     in_place: bool = False,
-    in_format: str | None = None,
+    input_format: str | None = None,
     text: Callable[[Result], list[str]] | None = None,
     **opts: Any,
 ) -> None:
     """Run ``operation`` over many inputs and report: the bar, ``slerp: error:`` lines on
-    stderr for the files that failed, the table (or ``--json``), the exit code."""
+    stderr for the files that failed, their warnings (each naming its file; none with
+    ``--quiet``), the table (or ``--json``), the exit code."""
     paths = read_inputs(files)
     glob = list(globs) or None
     if out is not None and not Path(out).is_dir() and Path(out).suffix.lower() in EXTENSIONS:
@@ -471,6 +677,12 @@ def run_many(
             f"the outputs' format)"
         )
     total = len(expand(paths, glob, exclude=slerp.batch.excluded(paths, out)))
+    if not total:
+        looked = " ".join(glob) if glob else _reads()
+        raise Fail(
+            f"no input file: {', '.join(printable(p) for p in paths)} hold(s) no file named "
+            f"{looked}; give --glob to look for others"
+        )
     tty = sys.stdout.isatty() and sys.stderr.isatty()
     bar = BatchBar(total, operation, tty and not (quiet or as_json))
     client = None
@@ -488,10 +700,11 @@ def run_many(
             client,
             send=send,
             glob=glob,
-            input_format=in_format,
+            input_format=input_format,
             in_place=in_place,
             resume=resume,
             progress=bar,
+            spelling="cli",
             **opts,
         )
     finally:
@@ -500,8 +713,9 @@ def run_many(
             client.close()
     seconds = time.perf_counter() - t0
     for r in results:
-        for w in r.warnings:
-            click.echo(f"slerp: warning: {printable(w)}", err=True)
+        if not quiet:
+            for w in r.warnings:
+                click.echo(f"slerp: warning: {printable(_named(w, r.input))}", err=True)
         if r.status in ("bad input", "internal error"):
             click.echo(f"slerp: error: {printable(r.message)}", err=True)
     if as_json:
@@ -509,7 +723,7 @@ def run_many(
         doc = {
             "operation": operation,
             "files": [_jsonable(r.as_dict()) for r in results],
-            "totals": {**t.as_dict(), "seconds": seconds},
+            "totals": {**_jsonable(t.as_dict()), "seconds": seconds},
         }
         click.echo(json.dumps(doc, indent=2))
     elif not quiet:

@@ -1,44 +1,23 @@
-"""``slerp inspect``: the summary of a file's rotation tracks (:mod:`slerp.keyframes`)."""
+"""``slerp inspect``: the summary of a file's rotation tracks
+(:func:`slerp.keyframes.summarize_document`, through the ``"inspect"`` operation of
+:mod:`slerp.batch`)."""
 
 from __future__ import annotations
 
+from typing import Any
+
 import click
 
-import slerp.io
 from slerp import keyframes
 from slerp.batch import Result
 from slerp.cli import common
-from slerp.cli.common import (
-    CONTEXT,
-    emit,
-    format_opt,
-    guard,
-    json_opt,
-    printable,
-    quiet_opt,
-    track_opt,
-)
+from slerp.cli.common import printable
 
 
-@click.command(context_settings=CONTEXT)
-@common.files_arg
-@format_opt
-@track_opt
-@json_opt
-@quiet_opt
-@common.batch_options(writes=False)
-@guard
-def inspect(
-    files: tuple[str, ...],
-    in_format: str | None,
-    names: tuple[str, ...],
-    as_json: bool,
-    quiet: bool,
-    globs: tuple[str, ...],
-    jobs: int | None,
-    scheduler: str | None,
-    send: str,
-) -> None:
+@click.command(context_settings=common.CONTEXT)
+@common.file_command("inspect")
+@common.guard
+def inspect(**params: Any) -> None:
     """Show the rotation tracks of FILE (or of every file of folders, or of the paths on
     stdin with -).
 
@@ -56,26 +35,15 @@ def inspect(
       slerp inspect walk.csv --json
       slerp inspect mocap/ --glob '*.bvh' --jobs 4
     """
-    file = common.single(files)
-    if file is None:
-        common.run_many(
-            "inspect",
-            files,
-            None,
-            quiet=quiet,
-            as_json=as_json,
-            jobs=jobs,
-            globs=globs,
-            scheduler=scheduler,
-            send=send,
-            in_format=in_format,
-            text=_text,
-            names=list(names),
-        )
-        return
-    doc = slerp.io.read(file, format=in_format)
-    s = keyframes.summarize_document(doc, list(names))
-    emit(as_json, quiet, {"file": file, **s.as_dict()}, lines(file, s))
+    common.run_command(
+        "inspect", params, summary, lambda file, r: lines(file, r.value), label="reading",
+        text=_text,
+    )
+
+
+def summary(file: str, r: Result) -> dict[str, Any]:
+    """The one-file ``--json`` summary."""
+    return {"file": file, **r.details}
 
 
 def _text(r: Result) -> list[str]:

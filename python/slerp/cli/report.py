@@ -1,10 +1,24 @@
-"""``slerp report``: the HTML report for a file's keys or the built-in set (:mod:`slerp.report`)."""
+"""``slerp report``: the HTML report for a file's keys or the built-in set (:mod:`slerp.report`;
+a FILE goes through the ``"report"`` operation of :mod:`slerp.batch`, like every file
+command: its output is planned, never over the input)."""
 
 from __future__ import annotations
 
+from typing import Any
+
 import click
 
+from slerp.batch import OPERATIONS, Result
 from slerp.cli import common
+
+SPEC = OPERATIONS["report"].spec
+assert SPEC is not None
+
+
+def _options(fn: Any) -> Any:
+    for o in reversed(SPEC.options):
+        fn = common.option(o)(fn)
+    return fn
 
 
 @click.command(context_settings=common.CONTEXT)
@@ -17,40 +31,9 @@ from slerp.cli import common
     show_default=True,
     help="The HTML file to write.",
 )
-@click.option(
-    "--methods",
-    default=None,
-    help="Methods to show, comma-separated (e.g. 'slerp,squad,bezier'); default: all.",
-)
-@click.option(
-    "--track",
-    "track",
-    default=None,
-    help="The track of FILE to show (default: the one that turns most).",
-)
-@click.option(
-    "--clip",
-    "clip",
-    default=None,
-    help="The clip (animation) of FILE to play as a stick figure (default: the first).",
-)
-@click.option(
-    "--resample-fps",
-    "resample_fps",
-    type=click.FloatRange(min=0, min_open=True),
-    default=10.0,
-    show_default=True,
-    help="Keys per second of the stick figure's resampled versions.",
-)
+@_options
 @common.guard
-def report(
-    file: str | None,
-    output: str,
-    methods: str | None,
-    track: str | None,
-    clip: str | None,
-    resample_fps: float,
-) -> None:
+def report(file: str | None, output: str, **params: Any) -> None:
     """Build the HTML report for the keys of FILE (any format slerp reads), or for the
     built-in keyframe set when no FILE is given.
 
@@ -69,14 +52,21 @@ def report(
       slerp report 01_01.bvh -o hips.html --track Hips --methods slerp,squad
       slerp report Fox.glb -o walk.html --clip Walk --resample-fps 5
     """
-    from slerp.report import build_report, report_from_file
-
+    opts = common.option_values("report", params)
     if file is None:
-        if track is not None or clip is not None:
+        from slerp.report import build_report
+
+        if opts["track"] is not None or opts["clip"] is not None:
             raise common.Fail("--track and --clip need a FILE to pick from")
-        r = build_report(output, methods=methods)
-    else:
-        r = report_from_file(
-            file, output, methods=methods, track=track, clip=clip, resample_fps=resample_fps
-        )
-    click.echo(f"report written to {common.printable(r.path)}")
+        r = build_report(output, methods=opts["methods"])
+        click.echo(f"report written to {common.printable(r.path)}")
+        return
+    common.run_one("report", file, output, opts, _summary, _lines, "reporting", False, False)
+
+
+def _summary(file: str, r: Result) -> dict[str, Any]:
+    return {"input": file, **r.details}
+
+
+def _lines(file: str, r: Result) -> list[str]:
+    return [f"report written to {common.printable(r.details['report'])}"]

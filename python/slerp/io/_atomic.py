@@ -27,7 +27,7 @@ import secrets
 import shutil
 from collections.abc import Iterator
 from pathlib import Path
-from typing import Any
+from typing import Any, cast
 
 _PREFIX = ".slerp-"
 #: a journal's name: .slerp-<pid>-<8 hex digits>.<state>, or its temporary (-tmp)
@@ -256,6 +256,12 @@ def recover(folder: Path) -> None:
 @contextlib.contextmanager
 def transaction() -> Iterator[Transaction]:
     """``with transaction() as tx: tx.add(path, data)`` — all files land, or none."""
+    from slerp.io.paths import capturing  # a command planning its writes (slerp.io.paths)
+
+    if (rec := capturing()) is not None:  # record the files instead of writing them
+        yield cast(Transaction, rec)
+        rec.commit()
+        return
     tx = Transaction()
     try:
         yield tx

@@ -47,6 +47,14 @@ def default_jobs() -> int:
         return max(1, os.cpu_count() or 1)
 
 
+def _real(p: Path) -> Path:
+    """``p`` absolute, with symbolic links and ``..`` resolved (as far as they exist)."""
+    try:
+        return p.resolve()
+    except OSError:
+        return Path(os.path.abspath(p))
+
+
 def _matches(name: str, patterns: tuple[str, ...]) -> bool:
     low = name.lower()
     return any(fnmatch.fnmatchcase(low, p.lower()) for p in patterns)
@@ -69,7 +77,9 @@ def expand(
     glob : str or iterable of str, optional
         Shell patterns matched against file names, case-insensitively (``"*.bvh"``).
     exclude : iterable of str or os.PathLike
-        Folders whose files are left out (an output folder inside an input folder).
+        Folders whose files are left out (an output folder inside an input folder), symbolic
+        links resolved on both sides: a file reached through a link into such a folder is
+        left out too.
 
     Raises
     ------
@@ -81,14 +91,14 @@ def expand(
     if isinstance(inputs, (str, os.PathLike)):
         inputs = [inputs]
     patterns = READABLE if glob is None else ((glob,) if isinstance(glob, str) else tuple(glob))
-    skip = [Path(os.path.abspath(as_path(e))) for e in exclude]
+    skip = [_real(as_path(e)) for e in exclude]
     out: list[Path] = []
     seen: set[Path] = set()
     given = 0
 
     def add(p: Path) -> None:
         key = Path(os.path.abspath(p))
-        if key not in seen and not any(key.is_relative_to(s) for s in skip):
+        if key not in seen and not (skip and any(_real(p).is_relative_to(s) for s in skip)):
             seen.add(key)
             out.append(p)
 
