@@ -589,4 +589,4 @@ def test_cli_convert_bvh_unit_and_clip(tmp_path):
     _cli("convert", GLTF / "khronos" / "Fox.glb", "-o", tmp_path / "walk.bvh", "--clip", "Walk")
     assert sio.read(tmp_path / "walk.bvh").clips[0].name == "walk"
     bad = _cli("convert", CMU, "-o", tmp_path / "x.glb", "--bvh-unit", "furlong", ok=False)
-    assert bad.exit_code == 1 and "bvh_unit" in bad.stderr
+    assert bad.exit_code == 1 and "--bvh-unit" in bad.stderr

@@ -23,7 +23,8 @@ gathers the results in input order. A task reads its input with :func:`slerp.io.
 applies the :class:`Operation` with its writes captured; the files it would write are checked
 here against the inputs and every other output (:class:`slerp.io.paths.OutputPlan`) and
 written in one transaction; whatever goes wrong with one file becomes its result's status and
-message, never an exception that stops the others. :func:`totals` and :func:`exit_code` sum a run up as the command line does.
+message, never an exception that stops the others. :func:`totals` and :func:`exit_code` sum
+a run up as the command line does.
 
 The built-in operations (:data:`OPERATIONS`) make exactly the one-file commands' library calls
 (:mod:`slerp.batch.operations`); another per-file operation plugs in as an

@@ -373,9 +373,7 @@ def _ticks(progress: Progress | None, total: int) -> Callable[[], None] | None:
     return tick
 
 
-def inspect_file(
-    doc: Document, out: Path | None, *, names: Sequence[str] | None = None
-) -> Outcome:
+def inspect_file(doc: Document, out: Path | None, *, names: Sequence[str] | None = None) -> Outcome:
     """``slerp inspect``: :func:`slerp.keyframes.summarize_document`."""
     s = keyframes.summarize_document(doc, names)
     keys = _keys(s.tracks, "keys")
@@ -402,7 +400,12 @@ def resample_file(
             for r in res.tracks
         ],
         "channels": [
-            {"name": r.name, "path": r.path, "keys_before": r.keys_before, "keys_after": r.keys_after}
+            {
+                "name": r.name,
+                "path": r.path,
+                "keys_before": r.keys_before,
+                "keys_after": r.keys_after,
+            }
             for r in res.vectors
         ],
         "clips": res.clips(),
@@ -570,9 +573,7 @@ OPERATIONS: dict[str, Operation] = {
     "positions": Operation(
         "positions", positions_file, spec=POSITIONS, suffix=_positions_suffix, in_place=False
     ),
-    "report": Operation(
-        "report", report_file, spec=REPORT, suffix=_report_suffix, in_place=False
-    ),
+    "report": Operation("report", report_file, spec=REPORT, suffix=_report_suffix, in_place=False),
 }
 
 

@@ -130,7 +130,9 @@ def _refusal(op: Operation, fmt: str, options: Mapping[str, Any]) -> str | None:
     return None
 
 
-def _preflight(op: Operation, tasks: list[Task], options: Mapping[str, Any], spelling: Spelling) -> None:
+def _preflight(
+    op: Operation, tasks: list[Task], options: Mapping[str, Any], spelling: Spelling
+) -> None:
     """A folder run of an operation that refuses some output formats: refused once, before
     any file is read, naming the formats it takes."""
     if not op.probe or not tasks or "format" not in options:
@@ -370,10 +372,11 @@ def run_file(
     >>> r = slerp.batch.run_file("resample", d / "hip.csv", d / "hip.json", fps=4)
     >>> r.status, r.keys_before, r.keys_after, [p.name for p in r.files]
     ('ok', 2, 5, ['hip.json'])
-    >>> r = slerp.batch.run_file("convert", d / "hip.csv", d / "hip.csv")
-    Traceback (most recent call last):
-    ...
-    slerp.errors.InvalidArgumentError: ... is the input; pass in_place=True to overwrite it
+    >>> try:
+    ...     slerp.batch.run_file("convert", d / "hip.csv", d / "hip.csv")
+    ... except slerp.InvalidArgumentError as e:
+    ...     print(str(e).split(" is ")[1])
+    the input; pass in_place=True to overwrite it
     >>> import shutil; shutil.rmtree(d)
     """
     p = plan_file(

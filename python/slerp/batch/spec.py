@@ -287,8 +287,7 @@ def joint_tolerances(value: Any, label: str) -> dict[str, Tolerance] | None:
             pairs.append((name, v))
     else:
         raise InvalidArgumentError(
-            f"{label} must map joint names to lengths (or be NAME=LENGTH strings), got "
-            f"{value!r}"
+            f"{label} must map joint names to lengths (or be NAME=LENGTH strings), got {value!r}"
         )
     out: dict[str, Tolerance] = {}
     for name, v in pairs:

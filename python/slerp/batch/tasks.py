@@ -211,4 +211,3 @@ def execute_packed(task: Task, payload: Payload) -> Done:
     if task.input.exists():
         res.size = task.input.stat().st_size
     return done
-

@@ -201,7 +201,6 @@ class Count(click.ParamType):  # type: ignore[type-arg]  # generic from click 8.
         return int(v)
 
 
-
 # --- the file commands' options, from the operations' declarations --------------------------
 
 
@@ -426,7 +425,9 @@ def run_command(
             **opts,
         )
         return
-    run_one(operation, file, params.get("out"), opts, summary, lines, label, quiet, as_json, **common)
+    run_one(
+        operation, file, params.get("out"), opts, summary, lines, label, quiet, as_json, **common
+    )
 
 
 def run_one(
@@ -634,7 +635,11 @@ def batch_table(results: list[Result], seconds: float) -> list[str]:
             f"{row[0]:<{w[0]}}  {row[1]:>{w[1]}}  {row[2]:>{w[2]}}  {row[3]:>{w[3]}}  {row[4]}"
         )
     t = slerp.batch.totals(results)
-    err = "" if t.max_error is None else f"; largest error {error_text(t.max_error, t.max_error_unit)}"
+    err = (
+        ""
+        if t.max_error is None
+        else f"; largest error {error_text(t.max_error, t.max_error_unit)}"
+    )
     rate = f"{t.files / seconds:.3g} files/s" if seconds > 0 and t.files else ""
     lines.append(
         f"total: {t.files} files: {t.ok} ok, {t.skipped} skipped, {t.bad_input} bad input, "

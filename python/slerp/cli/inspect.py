@@ -36,7 +36,11 @@ def inspect(**params: Any) -> None:
       slerp inspect mocap/ --glob '*.bvh' --jobs 4
     """
     common.run_command(
-        "inspect", params, summary, lambda file, r: lines(file, r.value), label="reading",
+        "inspect",
+        params,
+        summary,
+        lambda file, r: lines(file, r.value),
+        label="reading",
         text=_text,
     )
 

@@ -11,12 +11,11 @@ import click
 from slerp.batch import OPERATIONS, Result
 from slerp.cli import common
 
-SPEC = OPERATIONS["report"].spec
-assert SPEC is not None
-
 
 def _options(fn: Any) -> Any:
-    for o in reversed(SPEC.options):
+    spec = OPERATIONS["report"].spec
+    assert spec is not None
+    for o in reversed(spec.options):
         fn = common.option(o)(fn)
     return fn
 

@@ -154,4 +154,3 @@ def world_lines(file: str, r: Result) -> list[str]:
     if "report" in d:
         out.append(f"report {common.printable(d['report'])}")
     return out
-
