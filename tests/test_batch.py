@@ -12,6 +12,7 @@ import select
 import shutil
 import subprocess
 import sys
+from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
@@ -264,11 +265,12 @@ def test_import_slerp_does_not_load_dask():
     assert out.stdout.strip() == "[]"
 
 
-def _on_a_terminal(args: list[str]) -> str:
-    """Run ``slerp ARGS`` with stdout and stderr on a pseudo-terminal; all it printed."""
+def _on_a_terminal(args: list[str], python: Sequence[str] = ("-m", "slerp.cli")) -> str:
+    """Run ``slerp ARGS`` (``python ... ARGS``) with stdout and stderr on a pseudo-terminal;
+    all it printed."""
     leader, follower = pty.openpty()
     proc = subprocess.Popen(
-        [sys.executable, "-m", "slerp.cli", *args],
+        [sys.executable, *python, *args],
         stdout=follower,
         stderr=follower,
         stdin=subprocess.DEVNULL,

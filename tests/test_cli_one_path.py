@@ -20,7 +20,10 @@ from slerp.cli import main
 from slerp.io import extension_of
 
 DATA = Path(__file__).resolve().parent / "data"
-BVH = [DATA / "bvh/bvh_python_tests/test_freebvh.bvh", DATA / "bvh/bvh_python_tests/test_mocapbank.bvh"]
+BVH = [
+    DATA / "bvh/bvh_python_tests/test_freebvh.bvh",
+    DATA / "bvh/bvh_python_tests/test_mocapbank.bvh",
+]
 GLB = [DATA / "gltf/khronos/RiggedFigure.glb", DATA / "gltf/khronos/BoxAnimated.glb"]
 FOX = [DATA / "gltf/khronos/Fox.glb"] * 2  # clips Survey, Walk, Run
 
@@ -116,7 +119,9 @@ def _folder(tmp_path: Path, case: Case) -> list[Path]:
 
 
 def _tree(folder: Path) -> dict[str, bytes]:
-    return {p.relative_to(folder).as_posix(): p.read_bytes() for p in folder.rglob("*") if p.is_file()}
+    return {
+        p.relative_to(folder).as_posix(): p.read_bytes() for p in folder.rglob("*") if p.is_file()
+    }
 
 
 @pytest.mark.parametrize("case", CASES, ids=[x.id for x in CASES])

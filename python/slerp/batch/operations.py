@@ -359,11 +359,13 @@ def _keys(tracks: Sequence[Any], attr: str) -> int:
     return int(sum(getattr(r, attr) for r in tracks))
 
 
-def _ticks(progress: Progress | None, total: int) -> Callable[[], None] | None:
-    """A callback for a library call that ticks once per item done, as ``progress``."""
+def _ticks(progress: Progress | None, count: Callable[[], int]) -> Callable[[], None] | None:
+    """A callback for a library call that ticks once per item done (of ``count()``, asked
+    only when there is a ``progress`` to tell), as ``progress``."""
     if progress is None:
         return None
     done = [0]
+    total = count()
     progress(0, total)
 
     def tick() -> None:
@@ -388,7 +390,7 @@ def resample_file(
         out,
         doc,
         in_place=in_place,
-        progress=_ticks(progress, len(doc.tracks)),
+        progress=_ticks(progress, lambda: len(doc.tracks)),
         **RESAMPLE.call(options),
     )
     details = {
@@ -419,9 +421,12 @@ def simplify_file(
 ) -> Outcome:
     """``slerp simplify --tolerance ANGLE``: :func:`slerp.keyframes.simplify_to`."""
     tol: Tolerance = options["tolerance"]
-    total = len(keyframes.select(doc, options["names"]))
     res = keyframes.simplify_to(
-        out, doc, in_place=in_place, progress=_ticks(progress, total), **SIMPLIFY.call(options)
+        out,
+        doc,
+        in_place=in_place,
+        progress=_ticks(progress, lambda: len(keyframes.select(doc, options["names"]))),
+        **SIMPLIFY.call(options),
     )
     rows = res.tracks
     before, after = _keys(rows, "keys_before"), _keys(rows, "keys_after")
@@ -489,7 +494,7 @@ def simplify_world_file(
         out,
         doc,
         in_place=in_place,
-        progress=_ticks(progress, len(doc.clips)),
+        progress=_ticks(progress, lambda: len(doc.clips)),
         **SIMPLIFY_WORLD.call(options),
     )
     report = options["report"]

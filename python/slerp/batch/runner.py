@@ -152,8 +152,8 @@ def _preflight(
         what = f"{group[0].input}" + (f" and {n - 1} other input(s)" if n > 1 else "")
         flag = _say(spelling, "--out-format", "format=")
         raise InvalidArgumentError(
-            f"{what} would be written as {fmt}, which {op.name} cannot write: "
-            f"{why.split('; ')[0]}; pass {flag} with one of {', '.join(takes)}"
+            f"{what} would be written as {fmt}: {why.split('; ')[0]}; pass {flag} with one "
+            f"of {', '.join(takes)}"
         )
 
 

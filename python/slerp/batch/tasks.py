@@ -77,6 +77,8 @@ def fail(res: Result, status: Status, reason: str) -> Result:
     res.reason = reason
     res.message = _named(reason, res.input)
     res.files = []
+    res.keys_before = res.keys_after = res.max_error = None
+    res.details, res.value = {}, None
     return res
 
 
