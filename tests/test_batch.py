@@ -307,3 +307,46 @@ def test_progress_only_on_a_terminal_never_in_json_or_a_pipe(tmp_path, folder):
     )
     assert piped.returncode == 1
     assert "frames/s" not in piped.stdout + piped.stderr and "total: 7 files" in piped.stdout
+
+
+def test_sigkill_of_a_jobs_2_run_changes_no_input_and_leaves_no_partial_output(tmp_path):
+    """The runner writes each input's files in one transaction, here: a run killed at any
+    moment (its workers too) leaves every input as it was and every output complete (the
+    bytes of an unkilled run) or absent; the next run recovers what was left and finishes."""
+    import random
+    import signal
+    import time
+
+    d = tmp_path / "in"
+    d.mkdir()
+    for k in range(6):
+        shutil.copy(BANK if k % 2 else FREE, d / f"clip{k}.bvh")
+    shutil.copy(CUBE, d)
+    shutil.copy(CUBE.with_suffix(".bin"), d)
+    inputs = {p.name: p.read_bytes() for p in d.iterdir()}
+    args = ["convert", str(d), "--out-format", "gltf", "-q"]
+    ref = tmp_path / "ref"
+    run(*args, "-o", ref, "-j", "1")
+    want = {p.relative_to(ref).as_posix(): p.read_bytes() for p in ref.rglob("*") if p.is_file()}
+    rng = random.Random(7)
+    for trial in range(6):
+        out = tmp_path / f"out{trial}"
+        proc = subprocess.Popen(
+            [sys.executable, "-m", "slerp.cli", *args, "-o", str(out), "-j", "2"],
+            stdout=subprocess.DEVNULL,
+            stderr=subprocess.DEVNULL,
+            start_new_session=True,
+        )
+        time.sleep(rng.uniform(0.5, 4.0))
+        os.killpg(proc.pid, signal.SIGKILL)  # the runner and its worker processes
+        proc.wait(timeout=60)
+        assert {p.name: p.read_bytes() for p in d.iterdir()} == inputs
+        got = {p.relative_to(out).as_posix(): p for p in out.rglob("*") if p.is_file()}
+        for name, p in got.items():
+            if not p.name.startswith("."):  # a killed transaction's journal or temporary
+                assert p.read_bytes() == want[name], (trial, name)
+        run(*args, "-o", out, "-j", "1")  # the next run recovers and finishes
+        done = {
+            p.relative_to(out).as_posix(): p.read_bytes() for p in out.rglob("*") if p.is_file()
+        }
+        assert done == want, trial

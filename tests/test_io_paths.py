@@ -50,14 +50,6 @@ def test_check_output_refuses_every_name_of_an_input(cube, how):
     assert paths.check_output(out, doc, in_place=True) == out
 
 
-def test_output_for(cube):
-    doc = sio.read(cube)
-    assert paths.output_for(cube, None, doc, in_place=True) == cube
-    assert paths.output_for(cube, cube.parent / "o.glb", doc) == cube.parent / "o.glb"
-    with pytest.raises(slerp.InvalidArgumentError, match="no output: give -o OUT"):
-        paths.output_for(cube, None, doc)
-
-
 def test_same_file_and_resolve(tmp_path):
     (tmp_path / "a").write_text("x")
     (tmp_path / "b").symlink_to(tmp_path / "a")

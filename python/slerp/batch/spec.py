@@ -141,13 +141,6 @@ class Spec:
     def names(self) -> tuple[str, ...]:
         return tuple(o.name for o in self.options)
 
-    def get(self, name: str) -> Option:
-        """The option ``name``."""
-        for o in self.options:
-            if o.name == name:
-                return o
-        raise KeyError(name)
-
     def check(self, given: Mapping[str, Any], spelling: Spelling = "python") -> dict[str, Any]:
         """Every option's value, checked and normalised, defaults filled in.
 

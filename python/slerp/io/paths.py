@@ -1,11 +1,17 @@
-"""Where a write may go: the files a document came from, and the check that an output does
-not overwrite one of them by accident.
+"""Where a write may go: the files a document came from, the check that an output does not
+overwrite one of them by accident, and the plan of every file a command writes.
 
 A document read from a file depends on that file and, for a ``.gltf``, on its external
 buffers. :func:`input_files` lists them; :func:`check_output` refuses an output that is one
 of them (after resolving symbolic links and ``..``) unless the caller allows it, which the
 command line does only with ``--in-place``. (Which URIs a glTF may refer to is the glTF
 modules' own rule.)
+
+A command plans its writes before making any (:mod:`slerp.batch`): inside :func:`capture`,
+every write of :mod:`slerp.io` records its files, as bytes, instead of writing them; an
+:class:`OutputPlan` of the run's inputs and planned outputs checks them (never over an input,
+never one file for two outputs, never over an existing companion the command did not make,
+never a name longer than the folder takes) before they are written in one transaction.
 
 >>> import pathlib, tempfile, slerp, slerp.io
 >>> from slerp.io import paths
@@ -45,7 +51,6 @@ __all__ = [
     "check_output",
     "input_files",
     "name_limit",
-    "output_for",
     "resolve",
     "same_file",
 ]
@@ -102,27 +107,6 @@ def check_output(out: Any, doc: Document | None = None, *, in_place: bool = Fals
                 f"{out} is {what}; pass --in-place (in_place=True) to overwrite it"
             )
     return p
-
-
-def output_for(
-    source: Any, output: Any = None, doc: Document | None = None, *, in_place: bool = False
-) -> Path:
-    """Where a command that rewrites ``source`` writes: ``output``, checked with
-    :func:`check_output`, or ``source`` itself when no output is given and ``in_place``.
-
-    Raises
-    ------
-    InvalidArgumentError
-        No output and not ``in_place``, or an output that is one of ``doc``'s files.
-    """
-    if output is None:
-        if not in_place:
-            raise InvalidArgumentError(
-                "no output: give -o OUT (output=...), or --in-place (in_place=True) to "
-                "overwrite the input"
-            )
-        return as_path(source)
-    return check_output(output, doc, in_place=in_place)
 
 
 # --- what a command will write: captured, then checked before anything is written ----------
