@@ -321,6 +321,13 @@ def test_messages_speak_the_command_line(tmp_path):
     assert "pass --in-place" in line and "in_place" not in line
     line = error_line(run("resample", src, "-o", tmp_path / "b.bvh", "--fps", -3, code=1))
     assert "--fps must be a positive number" in line
+    # a buffer of the input, known once it is read: the library's own check, in CLI words
+    for name in (CUBE.name, CUBE.with_suffix(".bin").name):
+        shutil.copy(CUBE.parent / name, tmp_path / name)
+    line = error_line(
+        run("convert", tmp_path / CUBE.name, "-o", tmp_path / "03_animated_cube.bin", code=1)
+    )
+    assert "a file the input refers to" in line and "--in-place" in line and "in_place" not in line
     # the Python API says the Python names
     with pytest.raises(InvalidArgumentError, match=r"in_place=True"):
         slerp.batch.run_file("convert", src, src)

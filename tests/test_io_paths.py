@@ -44,9 +44,12 @@ def test_check_output_refuses_every_name_of_an_input(cube, how):
         out.symlink_to(cube)
     if how == "buffer-symlink":
         out.symlink_to(d / "03_animated_cube.bin")
-    with pytest.raises(slerp.InvalidArgumentError, match="--in-place") as e:
+    with pytest.raises(slerp.InvalidArgumentError, match="pass in_place=True") as e:
         paths.check_output(out, doc)
     assert ("a buffer" in str(e.value)) == how.startswith("buffer")
+    with paths.spelled("cli"), pytest.raises(slerp.InvalidArgumentError) as e:
+        paths.check_output(out, doc)  # as the command line says it
+    assert "pass --in-place to overwrite it" in str(e.value) and "in_place" not in str(e.value)
     assert paths.check_output(out, doc, in_place=True) == out
 
 

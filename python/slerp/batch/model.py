@@ -127,6 +127,8 @@ class Task:
     operation: Operation
     options: Mapping[str, Any]
     input_format: str | None = None
+    #: how its messages name options: ``"python"`` keywords or ``"cli"`` flags
+    spelling: Literal["python", "cli"] = "python"
 
 
 @dataclasses.dataclass

@@ -243,7 +243,7 @@ def plan(
             if resume and dst.exists() and dst.stat().st_mtime_ns > f.stat().st_mtime_ns:
                 skipped.append(Result(f, "skipped", dst, f"{f}: {dst} is newer; skipped"))
                 continue
-        tasks.append(Task(i, f, dst, op, opts, input_format))
+        tasks.append(Task(i, f, dst, op, opts, input_format, spelling))
     _preflight(op, tasks, opts, spelling)
     return Plan(files, tasks, skipped, writes, True)
 
@@ -316,7 +316,7 @@ def plan_file(
             if dst.stat().st_mtime_ns > src.stat().st_mtime_ns:
                 skip = Result(src, "skipped", dst, f"{src}: {dst} is newer; skipped")
                 return Plan([src], [], [skip], writes, False)
-    task = Task(0, src, dst, op, opts, input_format)
+    task = Task(0, src, dst, op, opts, input_format, spelling)
     return Plan([src], [task], [], writes, False)
 
 

@@ -95,7 +95,12 @@ def execute(task: Task, progress: Callable[[int, int], None] | None = None) -> D
     t0 = time.perf_counter()
     res = Result(task.input, "ok", task.output)
     done = Done(res)
-    with _WARNINGS, warnings.catch_warnings(record=True) as caught, paths.capture() as files:
+    with (
+        _WARNINGS,
+        warnings.catch_warnings(record=True) as caught,
+        paths.capture() as files,
+        paths.spelled(task.spelling),
+    ):
         warnings.simplefilter("always", FormatWarning)
         try:
             res.size = task.input.stat().st_size

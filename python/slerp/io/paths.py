@@ -24,7 +24,7 @@ True
 ...     paths.check_output(d / "sub" / ".." / "hip.csv", doc)
 ... except slerp.InvalidArgumentError as e:
 ...     print(str(e).split(" is ", 1)[1])
-the input; pass --in-place (in_place=True) to overwrite it
+the input; pass in_place=True to overwrite it
 >>> paths.check_output(d / "hip.json", doc).name
 'hip.json'
 >>> import shutil; shutil.rmtree(d)
@@ -53,6 +53,7 @@ __all__ = [
     "name_limit",
     "resolve",
     "same_file",
+    "spelled",
 ]
 
 
@@ -85,6 +86,24 @@ def input_files(doc: Document) -> set[Path]:
     return files
 
 
+#: How messages name options: as Python keywords, or as the command line's flags
+#: (:func:`spelled`).
+_SPELLING: contextvars.ContextVar[str] = contextvars.ContextVar(
+    "slerp_io_spelling", default="python"
+)
+
+
+@contextlib.contextmanager
+def spelled(spelling: str) -> Iterator[None]:
+    """Inside ``with spelled("cli"):``, the output checks' messages name the command line's
+    flags (``--in-place``) instead of Python keywords (``in_place=True``)."""
+    token = _SPELLING.set(spelling)
+    try:
+        yield
+    finally:
+        _SPELLING.reset(token)
+
+
 def check_output(out: Any, doc: Document | None = None, *, in_place: bool = False) -> Path:
     """``out`` as a :class:`~pathlib.Path`, after checking that it is not one of the files
     ``doc`` was read from (:func:`input_files`), unless ``in_place``.
@@ -103,9 +122,8 @@ def check_output(out: Any, doc: Document | None = None, *, in_place: bool = Fals
                 if doc.path is not None and same_file(p, doc.path)
                 else ("a file the input refers to (a buffer)")
             )
-            raise InvalidArgumentError(
-                f"{out} is {what}; pass --in-place (in_place=True) to overwrite it"
-            )
+            flag = "--in-place" if _SPELLING.get() == "cli" else "in_place=True"
+            raise InvalidArgumentError(f"{out} is {what}; pass {flag} to overwrite it")
     return p
 
 
