@@ -309,6 +309,8 @@ POSITIONS = Spec(
             check=optional(text),
         ),
         BVH_UNIT,
+        # TODO(format-table): "which formats hold a world-positions table?" (today the list
+        # slerp.options.POSITIONS_FORMATS, which slerp.io.write_positions checks)
         dataclasses.replace(
             OUT_FORMAT,
             choices=POSITIONS_FORMATS,

@@ -467,7 +467,7 @@ def run(
     Parameters
     ----------
     operation : {"inspect", "resample", "simplify", "simplify_world", "convert", \
-"positions"} or Operation
+"positions", "report"} or Operation
         What to do to each file (:data:`slerp.batch.OPERATIONS`, or an
         :class:`~slerp.batch.Operation` of your own).
     inputs : str, os.PathLike or an iterable of them
