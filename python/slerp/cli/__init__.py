@@ -12,15 +12,19 @@ module             command
 ``positions``      ``slerp positions``: :func:`slerp.keyframes.positions_to`
 ``demo``           ``slerp demo``: :mod:`slerp.demo` and the report
 ``report``         ``slerp report``: :mod:`slerp.report`
-``common``         the group, shared options, errors and exit codes, progress, output
+``common``         the group, shared options, errors and exit codes, progress, output,
+                   the file commands' options and their one path through slerp.batch
 =================  =====================================================================
 
 Exit codes: 0 success; 1 bad input (a one-line ``slerp: error: <what and where>`` on stderr);
-2 an internal error (a bug). The file commands also take several files, folders and ``-``
-(paths on stdin): :func:`slerp.batch.run` does them (``common.run_many``); one bad file never
-stops the others, and the exit code is the worst of the files'. Outputs are written
-atomically and never over the input unless ``--in-place`` is given. ``slerp`` with no
-command prints the help.
+2 an internal error (a bug). The file commands (``inspect``, ``resample``, ``simplify``,
+``convert``, ``positions``, ``report FILE``) take their options from the operations of
+:mod:`slerp.batch`, declared once, and run through it: one file with
+:func:`slerp.batch.run_file`, several files, folders and ``-`` (paths on stdin) with
+:func:`slerp.batch.run` (``common.run_command``); one bad file never stops the others, and the
+exit code is the worst of the files'. Every file a command writes is planned and checked
+before any is written, all atomically, never over an input unless ``--in-place`` is given.
+``slerp`` with no command prints the help.
 """
 
 from __future__ import annotations

@@ -1,16 +1,20 @@
 """What every command shares: the group, the options, errors and exit codes, progress, output,
-and the inputs of the file commands: one file, or many (:func:`run_many`).
+and the file commands: their click options, derived from the options each operation declares
+once (:mod:`slerp.batch.spec`, :func:`file_command`), and their one path — one file through
+:func:`slerp.batch.run_file`, or many through :func:`slerp.batch.run` (:func:`run_command`).
 
 Exit codes: 0 success; 1 bad input (a file that is not what its format says, a file that
-cannot be read or written, a bad option — with a one-line ``slerp: error: <what and where>``
-on stderr); 2 an internal error (a bug: please report it). With many inputs — files, folders
-(recursive, ``--glob``) and ``-`` (paths on stdin, one a line) — :func:`slerp.batch.run` does
-them with ``--jobs`` processes or on a Dask cluster (``--scheduler``), with one progress bar
-on a terminal and a summary table at the end; ``-o`` then names an output folder; one bad file
-never stops the others, and the exit code is 2 if any file hit an internal error, else 1 if
-any was bad input. A single file keeps the one-file behaviour. Progress bars (rich, on stderr)
-appear only on work that runs past about a second, only when stdout is a terminal, and never
-with ``--quiet``; ``--json`` prints a machine-readable summary on stdout instead of text.
+cannot be read or written, a bad option, an output refused because it would land on an input
+or another output — with a one-line ``slerp: error: <what and where>`` on stderr); 2 an
+internal error (a bug: please report it). With many inputs — files, folders (recursive,
+``--glob``) and ``-`` (paths on stdin, one a line) — :func:`slerp.batch.run` does them with
+``--jobs`` processes or on a Dask cluster (``--scheduler``), with one progress bar on a
+terminal and a summary table at the end; ``-o`` then names an output folder; one bad file
+never stops the others, each warning names its file, and the exit code is 2 if any file hit
+an internal error, else 1 if any was bad input. One file prints the command's own summary,
+made from the same :class:`slerp.batch.Result`. Progress bars (rich, on stderr) appear only
+on work that runs past about a second, only on a terminal, and never with ``--quiet`` (which
+also silences warnings) or ``--json``, which prints a machine-readable summary on stdout.
 """
 
 from __future__ import annotations
