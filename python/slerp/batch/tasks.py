@@ -164,6 +164,8 @@ def pack(task: Task) -> Payload:
     worker reports it)."""
     main = Path(os.path.abspath(task.input))
     files = [main]
+    # TODO(format-table): "can a file of this format refer to other files (a .gltf's
+    # buffers and images)?" — until the table says, every input is read here to find out
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", FormatWarning)
