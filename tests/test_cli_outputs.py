@@ -123,7 +123,8 @@ def test_a_foreign_bin_beside_a_new_gltf_is_refused(tmp_path):
     before = digest(tmp_path)
     res = run("convert", FOX, "-o", tmp_path / "x.gltf", code=1)
     line = error_line(res)
-    assert str(tmp_path / "x.bin") in line and "did not make it" in line
+    # refused by the glTF writer itself (slerp.io), before the runner's plan sees it
+    assert str(tmp_path / "x.bin") in line and "is not a file of the x.gltf" in line
     assert digest(tmp_path) == before  # no x.gltf either
 
 

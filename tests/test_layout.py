@@ -259,11 +259,7 @@ FORMAT_PACKAGES = (
 #: command line and the batch runner are being rewritten to one path per command): each is
 #: (module, code). The test fails on any other, and on these once they are gone and still
 #: listed.
-PENDING = {
-    ("batch/model.py", "{'csv-wide': '.csv', 'json-clip': '.json'}"),
-    ("cli/convert.py", "'bvh' in (doc.format, ofmt)"),
-    ("cli/simplify.py", "doc.format == 'bvh'"),
-}
+PENDING: set[tuple[str, str]] = set()
 
 
 def _strings(node: ast.AST | None) -> list[str]:

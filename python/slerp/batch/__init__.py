@@ -21,7 +21,7 @@ mirrored under the output folder), then runs each file's :class:`Task` — here 
 or on a Dask cluster with ``client=`` (:mod:`slerp.batch.cluster`; the ``dask`` extra) — and
 gathers the results in input order. A task reads its input with :func:`slerp.io.read` and
 applies the :class:`Operation` with its writes captured; the files it would write are checked
-here against the inputs and every other output (:class:`slerp.io.paths.OutputPlan`) and
+here against the inputs and every other output (:class:`slerp.batch.outputs.OutputPlan`) and
 written in one transaction; whatever goes wrong with one file becomes its result's status and
 message, never an exception that stops the others. :func:`totals` and :func:`exit_code` sum
 a run up as the command line does.

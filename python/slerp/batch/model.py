@@ -11,6 +11,7 @@ from typing import TYPE_CHECKING, Any, Literal, NamedTuple
 
 if TYPE_CHECKING:
     from slerp.batch.spec import Spec
+    from slerp.io.formats import Format
 
 __all__ = [
     "STATUSES",
@@ -98,10 +99,11 @@ class Operation:
         file is read; without one the options are those ``apply`` takes.
     in_place : bool
         Whether it may write over its input when asked (``in_place=True``).
-    probe : bool
-        Whether it refuses some output formats before it looks at the document: a folder run
-        then asks it once per output format, before any file is read, and refuses the run
-        once, naming the formats it takes (see :func:`slerp.batch.plan`).
+    refuses : callable, optional
+        ``refuses(format, options) -> str | None``: why it cannot write the format
+        (a :class:`slerp.io.formats.Format` row) whatever the document, or None. A folder run
+        asks it once per output format, before any file is read, and refuses the run once,
+        naming the formats it takes (see :func:`slerp.batch.plan`).
 
     ``apply`` may also take ``progress``: ``progress(done, total)``, called as the work on
     one file goes on, when the file runs here (a one-file command's progress bar).
@@ -114,7 +116,7 @@ class Operation:
     suffix: Callable[[Path, Mapping[str, Any]], str] = _same_suffix
     spec: Spec | None = None
     in_place: bool = True
-    probe: bool = False
+    refuses: Callable[[Format, Mapping[str, Any]], str | None] | None = None
 
 
 @dataclasses.dataclass(frozen=True)

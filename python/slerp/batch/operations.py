@@ -44,8 +44,8 @@ from slerp.io import (
     Document,
     describe_bvh_unit,
     extension_of,
+    formats,
     metres_per_bvh_unit,
-    metric_clips,
     same_family,
 )
 from slerp.options import (
@@ -309,8 +309,7 @@ POSITIONS = Spec(
             check=optional(text),
         ),
         BVH_UNIT,
-        # TODO(format-table): "which formats hold a world-positions table?" (today the list
-        # slerp.options.POSITIONS_FORMATS, which slerp.io.write_positions checks)
+        # the formats of a world-positions table (slerp.io.write_positions), not documents
         dataclasses.replace(
             OUT_FORMAT,
             choices=POSITIONS_FORMATS,
@@ -476,15 +475,15 @@ def clip_summary(res: Any) -> dict[str, Any]:
 def _source_unit(doc: Document, bvh_unit: Any) -> str | None:
     """How ``doc``'s lengths were read (``"cm (0.01 m per BVH unit)"``), or None where they
     are metres."""
-    # TODO(format-table): "does this format store lengths in a unit of its own, the one
-    # --bvh-unit names?" — today slerp.io.metric_clips answers for a document
-    return metric_clips(doc, bvh_unit)[1]
+    return _unit_of_format(doc.format, bvh_unit)
 
 
 def _unit_of_format(fmt: str, bvh_unit: Any) -> str | None:
-    """As :func:`_source_unit`, for a file of format ``fmt``."""
-    # TODO(format-table): the same question, asked of a format (not of a document read)
-    return metric_clips(Document([], format=fmt), bvh_unit)[1]
+    """As :func:`_source_unit`, for a file of format ``fmt``: the format table says whether
+    its lengths are metres (:attr:`slerp.io.formats.Format.metres`)."""
+    row = formats.find(fmt)
+    metres_per_bvh_unit(bvh_unit)  # a bad unit is an error whatever the format
+    return None if row is None or row.metres else describe_bvh_unit(bvh_unit)
 
 
 def simplify_world_file(
@@ -568,13 +567,21 @@ def _report_suffix(src: Path, options: Mapping[str, Any]) -> str:
     return ".html"
 
 
+def _simplify_refuses(dst: formats.Format, options: Mapping[str, Any]) -> str | None:
+    return keyframes.output_refusal(dst, str(options.get("method") or "slerp"))
+
+
+def _world_refuses(dst: formats.Format, options: Mapping[str, Any]) -> str | None:
+    return keyframes.clips_output_refusal(dst)
+
+
 #: The operations by name (what ``slerp.batch.run("resample", ...)`` looks up).
 OPERATIONS: dict[str, Operation] = {
     "inspect": Operation("inspect", inspect_file, writes=False, spec=INSPECT),
     "resample": Operation("resample", resample_file, spec=RESAMPLE),
-    "simplify": Operation("simplify", simplify_file, spec=SIMPLIFY, probe=True),
+    "simplify": Operation("simplify", simplify_file, spec=SIMPLIFY, refuses=_simplify_refuses),
     "simplify_world": Operation(
-        "simplify_world", simplify_world_file, spec=SIMPLIFY_WORLD, probe=True
+        "simplify_world", simplify_world_file, spec=SIMPLIFY_WORLD, refuses=_world_refuses
     ),
     "convert": Operation("convert", convert_file, spec=CONVERT),
     "positions": Operation(

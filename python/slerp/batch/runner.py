@@ -1,7 +1,7 @@
 """The runner: plan the outputs of many inputs (:func:`plan`) or of one (:func:`plan_file`),
 then run the tasks here, in parallel processes, or on a Dask cluster (:func:`run`,
 :func:`run_file`), and write what each one made once every file of it is allowed
-(:class:`slerp.io.paths.OutputPlan`)."""
+(:class:`slerp.batch.outputs.OutputPlan`)."""
 
 from __future__ import annotations
 
@@ -10,21 +10,20 @@ import concurrent.futures as cf
 import inspect
 import multiprocessing
 import os
-import tempfile
-import warnings
 from collections.abc import Callable, Iterable, Mapping
 from concurrent.futures.process import BrokenProcessPool
 from pathlib import Path
-from typing import Any, NamedTuple, cast
+from typing import Any, NamedTuple
 
 from slerp.batch import operations
 from slerp.batch.model import Operation, Result, Task
+from slerp.batch.outputs import Collision, OutputPlan
 from slerp.batch.spec import Spelling
 from slerp.batch.tasks import Done, commit, execute
-from slerp.errors import InvalidArgumentError, SlerpError
-from slerp.io import Document, expand, extension_of, format_of
+from slerp.errors import InvalidArgumentError
+from slerp.io import expand, format_of, formats
 from slerp.io.many import default_jobs
-from slerp.io.paths import Collision, OutputPlan, capture, resolve
+from slerp.io.paths import resolve
 from slerp.options import SEND
 
 __all__ = ["Plan", "excluded", "plan", "plan_file", "run", "run_file"]
@@ -95,39 +94,13 @@ def _check_options(
     return op.check(options) if op.check is not None else options
 
 
-class _NotRead(Exception):
-    """The operation reached for the document: no format refusal came before."""
-
-
-class _Unread:
-    """A document that is not there: the probe of :func:`_refusal`."""
-
-    path = None
-    source = None
-
-    def __getattr__(self, name: str) -> Any:
-        raise _NotRead(name)
-
-
 def _refusal(op: Operation, fmt: str, options: Mapping[str, Any]) -> str | None:
-    """Why ``op`` refuses to write ``fmt`` whatever the document, or None.
-
-    # TODO(format-table): "can format F hold what this operation writes (simplified keys at
-    # free times; not only a uniform frame grid, nor a clip sampled at every key time)?" —
-    # until the table answers, the operation is asked itself: it is applied to a document
-    # that is not there, and a refusal raised before it reaches for the document is the
-    # format's (nothing is written: its writes are captured).
-    """
-    out = Path(tempfile.gettempdir(), "slerp-probe" + extension_of(fmt))
-    try:
-        with capture(), warnings.catch_warnings():
-            warnings.simplefilter("ignore")
-            op.apply(cast(Document, _Unread()), out, **{**options, "format": fmt})
-    except _NotRead:
+    """Why ``op`` refuses to write ``fmt`` whatever the document (its ``refuses``, asked of the
+    format's row), or None."""
+    if op.refuses is None:
         return None
-    except SlerpError as e:
-        return " ".join(str(e).split())
-    return None
+    why = op.refuses(formats.get(fmt), options)
+    return None if why is None else " ".join(why.split())
 
 
 def _preflight(
@@ -135,7 +108,7 @@ def _preflight(
 ) -> None:
     """A folder run of an operation that refuses some output formats: refused once, before
     any file is read, naming the formats it takes."""
-    if not op.probe or not tasks or "format" not in options:
+    if op.refuses is None or not tasks or "format" not in options:
         return
     by_format: dict[str, list[Task]] = {}
     for t in tasks:
@@ -145,9 +118,7 @@ def _preflight(
         why = _refusal(op, fmt, options)
         if why is None:
             continue
-        from slerp.io import FORMATS
-
-        takes = [f for f in FORMATS if _refusal(op, f, options) is None]
+        takes = [f for f in formats.names() if _refusal(op, f, options) is None]
         n = len(group)
         what = f"{group[0].input}" + (f" and {n - 1} other input(s)" if n > 1 else "")
         flag = _say(spelling, "--out-format", "format=")
@@ -336,7 +307,7 @@ def run_file(
     same path as a folder run's (:func:`run`) — the options checked once, the file read,
     the operation applied with its writes captured, every file it would write checked
     (never an input, nor a file named twice, nor an existing companion it did not make:
-    :class:`slerp.io.paths.OutputPlan`) and only then written, all or none.
+    :class:`slerp.batch.outputs.OutputPlan`) and only then written, all or none.
 
     Parameters
     ----------
@@ -520,7 +491,7 @@ def run(
     Every file an input's work writes — its output, the files per clip beside it, a
     ``.gltf``'s buffers — is made by the worker as bytes, then checked here, in the order of
     the inputs, against the inputs and every other output of the run
-    (:class:`slerp.io.paths.OutputPlan`) and written in one transaction: an output is never
+    (:class:`slerp.batch.outputs.OutputPlan`) and written in one transaction: an output is never
     written over an input or another input's output (the later input is refused, naming
     both), nor over an existing companion the run did not make.
 

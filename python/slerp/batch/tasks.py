@@ -22,9 +22,10 @@ from collections.abc import Callable
 from pathlib import Path
 
 from slerp.batch.model import Result, Status, Task
+from slerp.batch.outputs import Collision, OutputPlan
 from slerp.errors import SlerpError
 from slerp.extras import MissingExtraError
-from slerp.io import FormatWarning, paths, read, transaction
+from slerp.io import FormatWarning, formats, paths, read, transaction
 
 __all__ = ["Done", "Payload", "commit", "execute", "execute_packed", "fail", "pack"]
 
@@ -129,9 +130,9 @@ def execute(task: Task, progress: Callable[[int, int], None] | None = None) -> D
     return done
 
 
-def commit(done: Done, plan: paths.OutputPlan, *, make_dirs: bool = False) -> Result:
+def commit(done: Done, plan: OutputPlan, *, make_dirs: bool = False) -> Result:
     """Write what ``done`` captured, all files or none, once ``plan`` allows every one of
-    them (:meth:`slerp.io.paths.OutputPlan.check`); a refusal or a failed write makes the
+    them (:meth:`slerp.batch.outputs.OutputPlan.check`); a refusal or a failed write makes the
     result ``"bad input"`` and leaves every file as it was. ``make_dirs`` creates the
     folders of the files (a folder run's mirrored tree); otherwise only a companion's (as
     :func:`slerp.io.write` does)."""
@@ -146,7 +147,7 @@ def commit(done: Done, plan: paths.OutputPlan, *, make_dirs: bool = False) -> Re
                 if make_dirs or k:
                     p.parent.mkdir(parents=True, exist_ok=True)
                 tx.add(p, data)
-    except paths.Collision as e:
+    except Collision as e:
         return fail(res, "bad input", f"{e}; nothing was written for it")
     except OSError as e:
         return fail(res, "bad input", _reason(e))
@@ -158,14 +159,19 @@ def commit(done: Done, plan: paths.OutputPlan, *, make_dirs: bool = False) -> Re
 
 
 def pack(task: Task) -> Payload:
-    """The input's files as bytes, for a worker without the file system: the file itself and
-    the files it refers to (a ``.gltf``'s buffers and images, found by reading it here with
-    :func:`slerp.io.read`; a file that cannot be read is sent as it is, or not at all, and the
-    worker reports it)."""
+    """The input's files as bytes, for a worker without the file system: the file itself
+    and, for a format whose files refer to others (:attr:`slerp.io.formats.Format.companions`:
+    a glTF's buffers and images), the files it refers to, found by reading it here with
+    :func:`slerp.io.read` (a file that cannot be read is sent as it is, or not at all, and
+    the worker reports it)."""
     main = Path(os.path.abspath(task.input))
     files = [main]
-    # TODO(format-table): "can a file of this format refer to other files (a .gltf's
-    # buffers and images)?" — until the table says, every input is read here to find out
+    try:
+        companions = formats.for_path(main, task.input_format).companions
+    except SlerpError:
+        companions = True  # not known by its name: read it here to find out
+    if not companions:
+        return _payload(main, files)
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", FormatWarning)
@@ -174,6 +180,10 @@ def pack(task: Task) -> Payload:
         pass  # the worker reads it again and says why not
     else:
         files += sorted(f for f in paths.input_files(doc) if f != paths.resolve(main))
+    return _payload(main, files)
+
+
+def _payload(main: Path, files: list[Path]) -> Payload:
     base = Path(os.path.commonpath([f.parent for f in files]))
     data: dict[str, bytes] = {}
     for f in files:

@@ -20,6 +20,7 @@ The ``<id>`` holds the writer's process id; a journal of a process still running
 from __future__ import annotations
 
 import contextlib
+import contextvars
 import json
 import os
 import re
@@ -253,11 +254,70 @@ def recover(folder: Path) -> None:
             continue  # left for a later run (a folder not writable now, a damaged journal)
 
 
+# --- what a command will write: captured, then checked before anything is written ----------
+
+
+class _Recorder:
+    """A transaction that records its files instead of writing them (see :func:`capture`):
+    they join the capture when it commits, so a write that fails midway records nothing."""
+
+    def __init__(self, into: list[tuple[Path, bytes]]) -> None:
+        self._into = into
+        self._files: list[tuple[Path, bytes]] = []
+        self.written: list[Path] = []
+
+    def add(self, path: Path, data: bytes) -> None:
+        p = Path(path)
+        self._files.append((p, bytes(data)))
+        self.written.append(p)
+
+    def commit(self) -> None:
+        self._into.extend(self._files)
+        self._files = []
+
+
+_CAPTURE: contextvars.ContextVar[list[tuple[Path, bytes]] | None] = contextvars.ContextVar(
+    "slerp_io_capture", default=None
+)
+
+
+def capturing() -> _Recorder | None:
+    """The recorder a write made now must use instead of writing (:func:`capture`), or None.
+    :func:`transaction` asks it."""
+    into = _CAPTURE.get()
+    return None if into is None else _Recorder(into)
+
+
+@contextlib.contextmanager
+def capture() -> Iterator[list[tuple[Path, bytes]]]:
+    """Inside ``with capture() as files:``, every write of :mod:`slerp.io` in this thread
+    (:func:`slerp.io.write`, :func:`slerp.io.write_positions`, :func:`slerp.io.transaction`)
+    records its files, ``(path, bytes)`` in the order they would be written, in ``files``
+    instead of writing them; the writers return the paths as if written. Nothing on disk
+    changes (but for a companion's folder a writer may create). The batch runner
+    (:mod:`slerp.batch`) runs each file's operation so, checks every file it would write
+    (:class:`slerp.batch.outputs.OutputPlan`) and only then writes them, in one transaction.
+
+    >>> import os, tempfile, numpy as np, slerp.io
+    >>> t = slerp.io.RotationTrack("hip", [0.0, 1.0], np.array([[0, 0, 0, 1.0]] * 2))
+    >>> d = tempfile.mkdtemp()
+    >>> with capture() as files:
+    ...     written = slerp.io.write(os.path.join(d, "hip.json"), [t])
+    >>> [p.name for p in written], [p.name for p, _ in files], os.listdir(d)
+    (['hip.json'], ['hip.json'], [])
+    >>> os.rmdir(d)
+    """
+    files: list[tuple[Path, bytes]] = []
+    token = _CAPTURE.set(files)
+    try:
+        yield files
+    finally:
+        _CAPTURE.reset(token)
+
+
 @contextlib.contextmanager
 def transaction() -> Iterator[Transaction]:
     """``with transaction() as tx: tx.add(path, data)`` — all files land, or none."""
-    from slerp.io.paths import capturing  # a command planning its writes (slerp.io.paths)
-
     if (rec := capturing()) is not None:  # record the files instead of writing them
         yield cast(Transaction, rec)
         rec.commit()

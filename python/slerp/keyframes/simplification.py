@@ -77,6 +77,7 @@ __all__ = [
     "simplify",
     "simplify_keys",
     "simplify_to",
+    "output_refusal",
 ]
 
 #: Samples of the track's own curve inside each key interval, when the curve between keys is
@@ -543,6 +544,34 @@ def _measure_encoded(
     return res
 
 
+def output_refusal(dst: formats.Format, method: str = "slerp") -> str | None:
+    """Why simplified keys of ``method`` cannot be written as the format ``dst`` (whatever
+    the document), or None: :func:`simplify_to` refuses such an output before it reads a
+    track, and a folder run refuses it once, before any file is read.
+
+    >>> from slerp.io import formats
+    >>> output_refusal(formats.get("glb")) is None, output_refusal(formats.get("bvh"))[:19]
+    (True, 'BVH stores one fram')
+    """
+    if dst.uniform_frames:
+        return (
+            f"{dst.title} stores one frame every frame time, so it cannot hold simplified keys; "
+            "write glTF, CSV or JSON (-o out.glb / out.csv / out.json)"
+        )
+    if dst.shared_times:
+        return (
+            f"{dst.name} holds a clip sampled at every key time, so it cannot hold simplified "
+            "keys; write json-clip, glTF, CSV or JSON"
+        )
+    if dst.method_recorded and method not in dst.interpolations:
+        return (
+            f"{dst.title} has no {method} interpolation (it records "
+            f"{', '.join(dst.interpolations)}); use --method slerp, or write JSON, which "
+            f"records the method"
+        )
+    return None
+
+
 def simplify_to(
     path: Any,
     doc: Document,
@@ -577,22 +606,9 @@ def simplify_to(
     out = paths.check_output(path, doc, in_place=in_place)
     dst = formats.for_path(out, format)
     fmt = dst.name
-    if dst.uniform_frames:
-        raise FormatError(
-            f"{dst.title} stores one frame every frame time, so it cannot hold simplified keys; "
-            "write glTF, CSV or JSON (-o out.glb / out.csv / out.json)"
-        )
-    if dst.shared_times:
-        raise FormatError(
-            f"{fmt} holds a clip sampled at every key time, so it cannot hold simplified "
-            "keys; write json-clip, glTF, CSV or JSON"
-        )
-    if dst.method_recorded and method not in dst.interpolations:
-        raise FormatError(
-            f"{dst.title} has no {method} interpolation (it records "
-            f"{', '.join(dst.interpolations)}); use --method slerp, or write JSON, which "
-            f"records the method"
-        )
+    why = output_refusal(dst, method)
+    if why is not None:
+        raise FormatError(why)
     chosen = select(doc, names)
     refs = {t.name: _reference(t, method, doc.frame_time is not None) for t in chosen}
     encoded: list[tuple[Path, bytes]] = []

@@ -96,6 +96,7 @@ __all__ = [
     "ChannelReduction",
     "ClipSimplification",
     "WorldSimplifyResult",
+    "clips_output_refusal",
     "length_tolerance",
     "measure_clip",
     "scale_clip",
@@ -616,6 +617,25 @@ def _write_encoded(files: list[tuple[Path, bytes]]) -> list[Path]:
     return tx.written
 
 
+def clips_output_refusal(dst: formats.Format) -> str | None:
+    """Why clips simplified under a length bound cannot be written as the format ``dst``
+    (whatever the document), or None: :func:`simplify_clips_to` refuses such an output before
+    it reads a clip, and a folder run refuses it once, before any file is read.
+
+    >>> from slerp.io import formats
+    >>> clips_output_refusal(formats.get("glb")) is None
+    True
+    >>> clips_output_refusal(formats.get("bvh"))[:3]
+    'BVH'
+    """
+    if dst.uniform_frames:
+        return (
+            f"{dst.title} stores one frame every frame time, so it cannot hold simplified "
+            "keys; write glTF (-o out.glb), which holds every channel"
+        )
+    return None
+
+
 def simplify_clips_to(
     path: Any,
     doc: Document,
@@ -661,11 +681,9 @@ def simplify_clips_to(
     out = paths.check_output(path, doc, in_place=in_place)
     dst, src = formats.for_path(out, format), formats.find(doc.format)
     fmt = dst.name
-    if dst.uniform_frames:
-        raise FormatError(
-            f"{dst.title} stores one frame every frame time, so it cannot hold simplified "
-            "keys; write glTF (-o out.glb), which holds every channel"
-        )
+    why = clips_output_refusal(dst)
+    if why is not None:
+        raise FormatError(why)
     metric = src is None or src.metres  # else lengths in the file's unit (BVH)
     unit = 1.0 if metric else metres_per_bvh_unit(bvh_unit)
     originals = doc.clips

@@ -146,6 +146,9 @@ class Format:
         :func:`slerp.io.with_clips` puts a clip's every channel (rotation, translation, scale)
         back into a document read from it, each channel with its own keys (glTF; the others
         take their rotation tracks, or samples on their frame grid).
+    companions : bool
+        A file of it may refer to other files (a glTF's buffers and images), which a reader
+        reads beside it and a copy of it must carry along.
     dropped : callable, optional
         What a document of this format loses written as another family's format (e.g. the
         glTF channels slerp carries untouched), for the warnings of :func:`slerp.io.write`.
@@ -175,6 +178,7 @@ class Format:
     empty_clips: bool = True
     world_columns: bool = False
     with_clips: bool = False
+    companions: bool = False
     dropped: Dropped | None = field(default=None, compare=False)
 
     def holds(self, path: str) -> bool:

@@ -109,6 +109,7 @@ GLTF = Format(
     keeps=_KEEPS,
     empty_clips=False,
     with_clips=True,
+    companions=True,
     dropped=dropped,
 )
 GLB = dataclasses.replace(
