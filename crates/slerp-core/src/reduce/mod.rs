@@ -57,11 +57,12 @@
 //! the quantisation.
 
 mod cubic;
+mod engine;
 mod fit;
 mod metric;
 mod prune;
-mod repair;
 mod segment;
+mod shell;
 
 use rayon::prelude::*;
 
@@ -72,12 +73,13 @@ use crate::quat::{self, Quat};
 use crate::skeleton::Skeleton;
 
 pub use cubic::{Tangents, CUBIC_TRIES};
+use engine::Rounds;
 use fit::*;
 pub use metric::shell_errors_into;
 use metric::*;
 use prune::*;
-use repair::*;
 use segment::*;
+use shell::ShellMetric;
 
 /// Extra factor applied to the ratio tolerance/error when a chain's budgets are tightened.
 pub const TIGHTEN: f64 = 0.95;
@@ -86,6 +88,10 @@ pub const MAX_ROUNDS: usize = 24;
 /// FK rounds that solve whole channels again before local repairs take over (see
 /// [`Settings::full_rounds`]).
 pub const FULL_ROUNDS: usize = 3;
+/// Prunings at most ([`Settings::prune`]): a pruning whose result the full FK finds over a
+/// tolerance (its local check and the FK differ in the last bits) is repaired by further
+/// rounds, and pruned once more; after that the converged keys are kept.
+pub const PRUNINGS: usize = 2;
 /// Reweighting iterations of one refit.
 const REFIT_ITERS: usize = 5;
 
@@ -443,10 +449,6 @@ pub fn reduce(
         .collect();
     // the candidate pose: reference, with kept rotation channels quantised
     let mut cand_r = reference.rotations.to_vec();
-    let cand_t = reference.translations.to_vec();
-    let cand_s = reference.scales.to_vec();
-    let mut cand_t = cand_t;
-    let mut cand_s = cand_s;
     if settings.quantize != Quantize::None {
         for (j, r) in roles.iter().enumerate() {
             if r[0] == Role::Keep {
@@ -456,181 +458,26 @@ pub fn reduce(
             }
         }
     }
-    let chains: Vec<Vec<usize>> = (0..nj).map(|j| chain(skeleton, j)).collect();
-    let mut of_joint: Vec<Vec<usize>> = vec![Vec::new(); nj];
-    for (i, w) in work.iter().enumerate() {
-        of_joint[w.joint].push(i);
-    }
-    let mut errors = vec![0.0; n];
-    let mut rounds = 0;
-    let mut cm = vec![[0.0; 16]; n];
-    let mut wr = vec![[0.0; 4]; n];
-    let mut wp = vec![[0.0; 3]; n];
-    let max_rounds = settings.max_rounds;
-    let mut converged = false;
-    for round in 0.. {
-        rounds = round + 1;
-        // with pruning, the rounds only need keys within the bound: the plain greedy (keys
-        // on samples) converges in fewer, cheaper rounds, and the pruning pass refits
-        let (do_refit, quant) = (settings.refit && !settings.prune, settings.quantize);
-        work.par_iter_mut().filter(|w| w.dirty).for_each(|w| {
-            if w.patched {
-                w.patched = false;
-                return;
-            }
-            if w.exact {
-                w.keys = (0..frames).collect();
-                w.values = if w.path == 0 {
-                    w.samples.iter().map(|q| quant.apply(*q)).collect()
-                } else {
-                    w.samples.clone()
-                };
-                return;
-            }
-            let budget: Vec<f64> = w.base.iter().zip(&w.mult).map(|(b, m)| b * m).collect();
-            let (k, v) = solve(
-                w.path, &w.levers, times, &w.samples, &budget, do_refit, quant,
-            );
-            w.keys = k;
-            w.values = v;
-        });
-        {
-            let mut cand = Candidate {
-                rotations: &mut cand_r,
-                translations: &mut cand_t,
-                scales: &mut cand_s,
-                world: &mut cm,
-            };
-            for w in work.iter_mut().filter(|w| w.dirty) {
-                w.dirty = false;
-                cand.set_channel(
-                    nj,
-                    w.joint,
-                    w.path,
-                    &play(w.path, times, &w.keys, &w.values),
-                );
-            }
-            cand.measure(skeleton, &wm, settings.shell, &mut wr, &mut wp, &mut errors)?;
-        }
-        let over: Vec<(usize, usize, f64)> = (0..n)
-            .filter_map(|i| {
-                let (f, j) = (i / nj, i % nj);
-                let t = settings.tolerances[j];
-                (errors[i] > t).then(|| (f, j, if errors[i] > 0.0 { t / errors[i] } else { 0.0 }))
-            })
-            .collect();
-        if over.is_empty() {
-            converged = true;
-            break;
-        }
-        if round >= max_rounds {
-            // every channel on a chain still over keeps every frame, exactly
-            let mut marked = false;
-            for &(_, j, _) in &over {
-                for &a in &chains[j] {
-                    for &wi in &of_joint[a] {
-                        if !work[wi].exact {
-                            work[wi].exact = true;
-                            work[wi].dirty = true;
-                            marked = true;
-                        }
-                    }
-                }
-            }
-            if !marked {
-                break; // all exact already: what is left is the quantisation's
-            }
-            continue;
-        }
-        // after the first full rounds, a local repair (a key at the worst frame of the
-        // segment that spends the most) where it can; the budgets are tightened all the same,
-        // so that a channel solved again later keeps what the repair fixed
-        let repaired = round >= settings.full_rounds
-            && split_worst(
-                &mut work, &over, &errors, nj, &chains, &of_joint, times, quant,
-            ) > 0;
-        // per channel and frame, the smallest ratio tolerance / error of the violations
-        // there on the chains it is on
-        let mut low: Vec<Vec<f64>> = work.iter().map(|_| Vec::new()).collect();
-        for &(f, j, r) in &over {
-            for &a in &chains[j] {
-                for &wi in &of_joint[a] {
-                    let l = &mut low[wi];
-                    if l.is_empty() {
-                        l.resize(frames, f64::INFINITY);
-                    }
-                    l[f] = l[f].min(r);
-                }
-            }
-        }
-        // the factor its multipliers get this round: over the segment of its keys that holds
-        // a violation (both keys included), TIGHTEN times the smallest ratio held there (a
-        // key's frame belongs to the segment it starts; the last key's to itself alone)
-        for (w, l) in work.iter_mut().zip(low) {
-            if l.is_empty() {
-                continue;
-            }
-            debug_assert_eq!(w.keys.first(), Some(&0));
-            let mut fa = vec![1.0f64; frames];
-            let k = &w.keys;
-            for s in 0..k.len() {
-                let (lo, end, hi) = match k.get(s + 1) {
-                    Some(&hi) => (k[s], hi, hi),
-                    None => (k[s], k[s] + 1, k[s]),
-                };
-                let m = l[lo..end].iter().fold(f64::INFINITY, |a, &b| a.min(b));
-                if m < f64::INFINITY {
-                    let x = m * TIGHTEN;
-                    for v in &mut fa[lo..=hi] {
-                        *v = v.min(x);
-                    }
-                }
-            }
-            w.dirty |= !repaired;
-            for (m, x) in w.mult.iter_mut().zip(fa) {
-                *m *= x;
-            }
-        }
-    }
-    // the passes after the rounds change the candidate; a full FK of it gives the errors
-    // returned (and the world matrices the next pass starts from)
-    let mut changed = false;
+    let cand = (
+        cand_r,
+        reference.translations.to_vec(),
+        reference.scales.to_vec(),
+    );
+    let mut metric = ShellMetric::new(skeleton, times, settings, wm, subs, &work, cand);
+    let rounds = Rounds {
+        max_rounds: settings.max_rounds,
+        full_rounds: settings.full_rounds,
+        passes: if settings.prune { PRUNINGS } else { 0 },
+    };
+    let outcome = engine::run(&mut metric, &mut work, rounds)?;
+    // CUBICSPLINE where it keeps fewer keys (after the other passes on the linear keys); the
+    // engine's last measure is of the final linear keys (its world matrices the pass's start)
     let mut tangents: Vec<Option<Tangents>> = (0..work.len()).map(|_| None).collect();
-    {
-        let mut cand = Candidate {
-            rotations: &mut cand_r,
-            translations: &mut cand_t,
-            scales: &mut cand_s,
-            world: &mut cm,
-        };
-        if settings.prune
-            && converged
-            && prune(skeleton, times, &wm, &subs, settings, &mut work, &mut cand) > 0
-        {
-            // the final keys played again (linear: the cubic pass comes after)
-            for w in &work {
-                cand.set_channel(
-                    nj,
-                    w.joint,
-                    w.path,
-                    &play(w.path, times, &w.keys, &w.values),
-                );
-            }
-            changed = true;
-        }
-        // CUBICSPLINE where it keeps fewer keys (after the other passes on the linear keys)
-        if settings.cubic {
-            if changed {
-                cand.measure(skeleton, &wm, settings.shell, &mut wr, &mut wp, &mut errors)?;
-            }
-            tangents = cubic::cubic_pass(
-                skeleton, times, reference, &mut work, &mut cand, &wm, settings, &subs,
-            )?;
-            changed |= tangents.iter().any(Option::is_some);
-        }
+    if settings.cubic {
+        tangents = metric.cubic(reference, &mut work)?;
         // the errors returned: a full FK of the final candidate
-        if changed {
-            cand.measure(skeleton, &wm, settings.shell, &mut wr, &mut wp, &mut errors)?;
+        if tangents.iter().any(Option::is_some) {
+            metric.measure_errors()?;
         }
     }
     Ok(Reduced {
@@ -645,8 +492,8 @@ pub fn reduce(
                 tangents,
             })
             .collect(),
-        errors,
-        rounds,
+        errors: metric.errors,
+        rounds: outcome.rounds,
     })
 }
 

@@ -512,32 +512,14 @@ impl Tries<'_, '_> {
         &self,
         k: &mut Vec<usize>,
         v: &mut Vec<[f64; 4]>,
-        (first, tail): (usize, usize),
-        mut todo: Option<&mut Vec<bool>>,
+        ends: (usize, usize),
+        todo: Option<&mut Vec<bool>>,
     ) -> usize {
         let mut scratch = Vec::new();
         let mut saved: Vec<[f64; 4]> = Vec::new();
-        let mut gone = 0;
-        let mut s = first;
-        while s + tail < k.len() {
-            if let Some(t) = todo.as_deref() {
-                if !t[s] {
-                    s += 1;
-                    continue;
-                }
-            }
-            if self.try_remove(k, v, s, &mut scratch, &mut saved) {
-                gone += 1;
-                if let Some(t) = todo.as_deref_mut() {
-                    // the next key, now at `s`, is tried with its new window
-                    t.remove(s);
-                    t[s] = true;
-                }
-            } else {
-                s += 1;
-            }
-        }
-        gone
+        engine::removal_pass(k, v, ends, todo, |k, v, s| {
+            self.try_remove(k, v, s, &mut scratch, &mut saved)
+        })
     }
 
     /// Remove key `s` of `k` / `v` if the subtree stays within its tolerances: the plain

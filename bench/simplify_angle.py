@@ -1,0 +1,151 @@
+"""Angle-mode simplify (issue 24: one reduction engine): rotation keys kept and time, per file of
+tests/data and method, at 0.1° and 0.5°, on two code trees side by side.
+
+Each row is ``slerp.keyframes.simplify_to`` (what ``slerp simplify FILE --tolerance A`` runs)
+on one input, written where the golden test writes it (the input's own format; a BVH as glb),
+or as JSON-tracks for the methods glTF cannot hold (nlerp, squad, bezier). "keys" counts the
+rotation keys of the file written, read back; the time is the wall time of the call, the
+fastest of ``--repeat`` runs (this 2-core machine is shared: indicative only).
+
+Run one tree, writing its rows as JSON (the tree's own ``slerp`` is imported: run it with that
+tree's interpreter)::
+
+    /work/main/.venv/bin/python bench/simplify_angle.py --json /tmp/before.json
+    .venv/bin/python bench/simplify_angle.py --json /tmp/after.json
+
+then the table of both: ``python bench/simplify_angle.py --compare /tmp/before.json
+/tmp/after.json --markdown bench/SIMPLIFY_ANGLE.md``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+DATA = ROOT / "tests" / "data"
+FILES = [
+    "bvh/cmu/01_01.bvh",
+    "bvh/bvh_python_tests/test_freebvh.bvh",
+    "bvh/bvh_python_tests/test_mocapbank.bvh",
+    "gltf/khronos/AnimatedTriangle.gltf",
+    "gltf/khronos/BoxAnimated.glb",
+    "gltf/khronos/Fox.glb",
+    "gltf/khronos/RiggedFigure.glb",
+    "gltf/khronos/SimpleSkin.gltf",
+    "gltf/blender_io_roundtrip/01_cs_rotate.gltf",
+    "gltf/blender_io_roundtrip/03_animated_cube.gltf",
+    "gltf/blender_io_roundtrip/03_skinned_cylinder.gltf",
+]
+TOLERANCES = ["0.1deg", "0.5deg"]
+METHODS = ["slerp", "step", "nlerp", "squad", "bezier"]
+
+
+def run(repeat: int, methods: list[str], files: list[str]) -> list[dict[str, object]]:
+    import slerp.io
+    from slerp.keyframes import simplify_to
+
+    rows: list[dict[str, object]] = []
+    for rel in files:
+        src = DATA / rel
+        doc = slerp.io.read(src)
+        for method in methods:
+            ext = ".glb" if src.suffix == ".bvh" else src.suffix
+            if method not in ("slerp", "step"):
+                ext = ".json"
+            for tol in TOLERANCES:
+                best = float("inf")
+                keys: int | str = "-"
+                err = None
+                with tempfile.TemporaryDirectory() as d:
+                    out = Path(d) / f"out{ext}"
+                    for _ in range(repeat):
+                        t0 = time.perf_counter()
+                        try:
+                            res = simplify_to(out, doc, tol, method=method)
+                        except Exception as e:  # noqa: BLE001 - a row says why it failed
+                            keys = f"error: {type(e).__name__}: {e}"[:120]
+                            break
+                        best = min(best, time.perf_counter() - t0)
+                        back = slerp.io.read(out)
+                        keys = int(sum(len(t) for t in back.tracks))
+                        err = res.max_error
+                rows.append(
+                    {
+                        "file": rel,
+                        "method": method,
+                        "tolerance": tol,
+                        "keys_before": int(sum(len(t) for t in doc.tracks)),
+                        "keys": keys,
+                        "seconds": best if best < float("inf") else None,
+                        "max_error_deg": None if err is None else float(err) * 57.29577951308232,
+                    }
+                )
+                print(json.dumps(rows[-1]), file=sys.stderr)
+    return rows
+
+
+def compare(before: list[dict[str, object]], after: list[dict[str, object]]) -> str:
+    key = lambda r: (r["file"], r["method"], r["tolerance"])  # noqa: E731
+    old = {key(r): r for r in before}
+    lines = [
+        "| file | method | tolerance | keys in | keys before → after | time before → after (s) |",
+        "|---|---|---|---|---|---|",
+    ]
+    worse = []
+    for r in after:
+        o = old.get(key(r))
+        if o is None:
+            continue
+
+        def t(x: object) -> str:
+            return "-" if x is None else f"{x:.3f}"
+
+        kb, ka = o["keys"], r["keys"]
+        mark = ""
+        if isinstance(kb, int) and isinstance(ka, int) and ka > kb:
+            mark = " **more**"
+            worse.append(key(r))
+        lines.append(
+            f"| {Path(str(r['file'])).name} | {r['method']} | {r['tolerance']} | "
+            f"{r['keys_before']} | {kb} → {ka}{mark} | {t(o['seconds'])} → {t(r['seconds'])} |"
+        )
+    lines.append("")
+    lines.append(
+        f"Rows with more keys after than before: {len(worse)}"
+        + (f" ({', '.join(map(str, worse))})" if worse else "")
+    )
+    return "\n".join(lines) + "\n"
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__)
+    ap.add_argument("--json", help="run this tree and write its rows here")
+    ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--methods", default=",".join(METHODS))
+    ap.add_argument("--files", default=None, help="comma-separated substrings of FILES")
+    ap.add_argument("--compare", nargs=2, metavar=("BEFORE", "AFTER"))
+    ap.add_argument("--markdown", help="with --compare: write the table here")
+    a = ap.parse_args(argv)
+    if a.json:
+        files = FILES
+        if a.files:
+            files = [f for f in FILES if any(s in f for s in a.files.split(","))]
+        rows = run(a.repeat, a.methods.split(","), files)
+        Path(a.json).write_text(json.dumps(rows, indent=1) + "\n")
+    if a.compare:
+        b, c = (json.loads(Path(p).read_text()) for p in a.compare)
+        table = compare(b, c)
+        if a.markdown:
+            Path(a.markdown).write_text(table)
+        else:
+            print(table)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
