@@ -1,10 +1,12 @@
-//! `_core.shell_errors`, `_core.reduce_clip`, `_core.quantize_rotations`: the object-space
-//! simplification of `slerp_core::reduce` (error metric, key selection, quantisation).
+//! `_core.shell_errors`, `_core.reduce_clip`, `_core.quantize_rotations`, `_core.reduce_angles`:
+//! the simplification of `slerp_core::reduce` (the object-space metric, key selection,
+//! quantisation; the angle metric of one rotation track).
 
 use numpy::{PyArray1, PyArray2, PyArrayMethods};
 use pyo3::prelude::*;
-use slerp_core::reduce::{self, PoseRef, Quantize, Role, Settings};
+use slerp_core::reduce::{self, AngleSettings, AngleTrack, PoseRef, Quantize, Role, Settings};
 use slerp_core::skeleton::Skeleton as CoreSkeleton;
+use slerp_core::track::Method;
 
 use crate::errors::to_py;
 use crate::{flat, items, items_mut, quats, ro};
@@ -166,9 +168,52 @@ fn quantize_rotations<'py>(
     Ok(out)
 }
 
+/// The angle-mode reduction of one rotation track (N frames, strictly increasing `times`, unit
+/// `rotations` (N, 4)) played by `method` within `tolerance` radians at every frame (`held`:
+/// a step measured just before each frame too): (kept frame indices (K,), the error at every
+/// frame (N,), rounds).
+#[pyfunction]
+#[pyo3(signature = (times, rotations, tolerance, method, held=false, passes=64))]
+#[allow(clippy::type_complexity)]
+fn reduce_angles<'py>(
+    py: Python<'py>,
+    times: Bound<'py, PyArray1<f64>>,
+    rotations: Bound<'py, PyArray2<f64>>,
+    tolerance: f64,
+    method: &str,
+    held: bool,
+    passes: usize,
+) -> PyResult<(Bound<'py, PyArray1<i64>>, Bound<'py, PyArray1<f64>>, usize)> {
+    debug_assert_eq!(reduce::ANGLE_PASSES, 64, "the signature's default");
+    let method = Method::parse(method, None, None).map_err(|e| to_py(py, e))?;
+    let track = AngleTrack {
+        times: flat(ro(&times), "times")?,
+        rotations: items::<f64, 4>(ro(&rotations), "rotations")?,
+    };
+    let settings = AngleSettings {
+        tolerance,
+        method,
+        held,
+        passes,
+    };
+    let mut out = py
+        .detach(|| reduce::reduce_angles(&[track], &settings))
+        .map_err(|e| to_py(py, e))?;
+    let r = out.pop().ok_or_else(|| {
+        pyo3::exceptions::PyValueError::new_err("internal: reduce_angles returned no track")
+    })?;
+    let keys: Vec<i64> = r.keys.iter().map(|&k| k as i64).collect();
+    Ok((
+        PyArray1::from_vec(py, keys),
+        PyArray1::from_vec(py, r.errors),
+        r.rounds,
+    ))
+}
+
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(shell_errors, m)?)?;
     m.add_function(wrap_pyfunction!(reduce_clip, m)?)?;
     m.add_function(wrap_pyfunction!(quantize_rotations, m)?)?;
+    m.add_function(wrap_pyfunction!(reduce_angles, m)?)?;
     Ok(())
 }

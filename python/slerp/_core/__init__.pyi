@@ -49,6 +49,7 @@ __all__ = [
     "small",
     "vector_channel",
     "quantize_rotations",
+    "reduce_angles",
     "reduce_clip",
     "shell_errors",
 ]
@@ -240,7 +241,7 @@ def blend(
 ) -> _Pose:
     """Blend two (N, ·) poses with N or 1 weights and an optional N- or 1-flag mask."""
 
-# --- object-space simplification (crates/slerp-python/src/reduce.rs) -------------------------
+# --- simplification: object space and angle (crates/slerp-python/src/reduce.rs) -------------
 
 def shell_errors(
     names: list[str],
@@ -286,3 +287,14 @@ def reduce_clip(
 
 def quantize_rotations(rotations: NDArray[np.float64], quantize: str) -> NDArray[np.float64]:
     """Rotations (N, 4) as a glTF file stores them with ``quantize``, decoded."""
+
+def reduce_angles(
+    times: NDArray[np.float64],
+    rotations: NDArray[np.float64],
+    tolerance: float,
+    method: str,
+    held: bool = False,
+    passes: int = 64,
+) -> tuple[NDArray[np.int64], NDArray[np.float64], int]:
+    """The angle-mode reduction of one rotation track: (kept frame indices, the error at
+    every frame in radians, rounds)."""

@@ -17,19 +17,24 @@ the midpoints beside them) join the reference and the search runs again, up to
 which jumps at each key, is measured just before each jump instead
 (``simplify_keys(..., held=True)``).
 
-* slerp, nlerp, step — whose segments depend on their two end keys only — are reduced
-  greedily: from each kept key, the farthest key whose segment stays within the bound at
+The search is the core's (``slerp_core::reduce::reduce_angles``: the one reduction engine
+of the object-space mode too, with a per-track angle metric), on the reference frames:
+
+* slerp, nlerp, step — whose segments depend on their two end keys only — start from the
+  greedy choice: from each kept key, the farthest key whose segment stays within the bound at
   every frame it spans (exponential then binary search, each candidate segment checked on all
   its frames).
-* squad and Bézier — whose controls use the neighbouring keys — by insertion: in every key
-  interval still violating the bound, its worst frame becomes a key (Douglas–Peucker, all
-  intervals at once), re-evaluating the whole track after each round.
+* squad and Bézier — whose controls use the neighbouring keys — start from the end keys.
 
-Then a removal pass drops every kept key whose removal keeps the bound (checked on the frames
-that the removal can affect, with the method's own neighbourhood: one key each side for
-slerp, two for squad and Bézier); then the whole track is evaluated again at every reference
-frame through :class:`slerp.Track`, and if rounding made any frame exceed the bound the
-insertion resumes. Finally the result is measured at every check frame; where rounding
+Then, until no reference frame is over the bound, in every key interval still violating it
+its worst frame becomes a key (Douglas–Peucker, all intervals at once), the whole track
+evaluated again after each round; then a removal pass drops every kept key whose removal keeps
+the bound (checked on the frames that the removal can affect, with the method's own
+neighbourhood: one key each side for slerp, nlerp and step, two for squad and Bézier); then
+the whole track is evaluated again at every reference frame, and if any frame exceeds the
+bound the insertion resumes. Every evaluation is :class:`slerp.Track`'s own code over the kept
+keys (squad's and Bézier's controls from the kept neighbours), so the core measures what the
+track written plays. Finally the result is measured at every check frame; where rounding
 (:func:`simplify_to`: the output format's storage, float32 or normalised integers, measured
 on the encoded file read back) pushed a track over, that track is simplified again with the
 tolerance tightened by the excess (at most :data:`ATTEMPTS` times). The reported error is
@@ -43,14 +48,13 @@ import math
 import tempfile
 from collections.abc import Callable, Sequence
 from pathlib import Path
-from typing import Any, NamedTuple, cast
+from typing import Any, NamedTuple
 
 import numpy as np
 
+from slerp import _core
 from slerp.algebra import angle_between
 from slerp.errors import InvalidArgumentError
-from slerp.interp import nlerp as interp_nlerp
-from slerp.interp import slerp as interp_slerp
 from slerp.io import (
     GLTF_METHODS,
     Document,
@@ -93,11 +97,9 @@ DENSE_LIMIT = 1024
 #: How many times simplify tightens a track's tolerance by the excess that rounding added.
 ATTEMPTS = 4
 
-#: Keys on each side of a key that its removal can affect: 1 for the methods whose segments
-#: depend on their end keys only, 2 for those whose controls use the neighbours.
-_NEIGHBOURS = {"slerp": 1, "nlerp": 1, "step": 1, "squad": 2, "bezier": 2}
-assert set(_NEIGHBOURS) == set(SIMPLIFY_METHODS)
-_LOCAL = tuple(m for m in SIMPLIFY_METHODS if _NEIGHBOURS[m] == 1)
+#: The methods whose segments depend on their two end keys only (a track declaring one of them
+#: is its keys: nothing between them to sample).
+_LOCAL = ("slerp", "nlerp", "step")
 
 
 class SimplifiedTrack(NamedTuple):
@@ -128,18 +130,6 @@ def _check_method(method: str) -> None:
         )
 
 
-def _errors(
-    times: np.ndarray,
-    rotations: np.ndarray,
-    keep: np.ndarray,
-    method: str,
-    at: np.ndarray,
-    ref: np.ndarray,
-) -> np.ndarray:
-    tr = Track(times[keep], rotations[keep], cast(Method, method), extrapolate="clamp")
-    return np.asarray(angle_between(tr(at), ref))
-
-
 def simplify_keys(
     times: Any,
     rotations: Any,
@@ -152,139 +142,64 @@ def simplify_keys(
     """Indices of the keys to keep, and the error at every original key (radians).
 
     ``rotations`` are the track's values at ``times`` (its keys); the bound
-    ``angle(interpolated, original) <= tolerance`` is enforced at every one of them.
-    ``tolerance`` is an angle for :func:`slerp.parse_tolerance`: ``"0.1deg"``, ``"0.002rad"``,
-    or a number of **degrees**. ``held`` (step only): the frames are samples of a continuous
-    curve, so a step, which holds each key up to the next, must also be within the bound of
-    the frame at the next kept key's time, just before it jumps; the error returned then
-    includes that. Where two neighbouring frames are already further apart than the bound,
-    no choice of keys can hold it there: the error returned says so (it exceeds ``tolerance``).
+    ``angle(interpolated, original) <= tolerance`` is enforced at every one of them, the kept
+    keys played by :class:`slerp.Track` with ``method`` (the search is the core's: see the
+    module docs). First and last keys are always kept; a track of at most two keys keeps them.
+    Where two neighbouring frames are already further apart than the bound, no choice of
+    keys can hold it there: the error returned says so (it exceeds ``tolerance``).
+
+    Parameters
+    ----------
+    times : array_like, shape (N,)
+        Strictly increasing.
+    rotations : array_like, shape (N, 4)
+        Unit quaternions (x, y, z, w).
+    tolerance : str, float or Tolerance
+        An angle for :func:`slerp.parse_tolerance`: ``"0.1deg"``, ``"0.002rad"``, or a number
+        of **degrees**.
+    method : str
+        One of :data:`slerp.options.SIMPLIFY_METHODS`.
+    held : bool
+        Step only: the frames are samples of a continuous curve, so a step, which holds each
+        key up to the next, must also be within the bound of the frame at the next kept key's
+        time, just before it jumps; the error returned then includes that.
+    max_rounds : int
+        Removal passes at most: after each, the whole track is measured again and, where it
+        is over, keys are inserted again; after the last, the keys of the insertion are kept.
+
+    Returns
+    -------
+    (ndarray of int, ndarray of float)
+        The indices kept, increasing, and the error at every key of the input (radians).
+
+    Examples
+    --------
+    >>> import numpy as np, slerp
+    >>> from slerp.keyframes import simplify_keys
+    >>> t = np.linspace(0, 1, 11)
+    >>> q = slerp.from_axis_angle([0, 0, 1], np.radians(90 * t))   # one turn at even speed
+    >>> keep, err = simplify_keys(t, q, "0.01deg")
+    >>> keep.tolist(), bool(err.max() < 1e-9)
+    ([0, 10], True)
+    >>> bent = slerp.multiply(q, slerp.from_axis_angle([1, 0, 0], np.radians(5 * t**2)))
+    >>> keep, err = simplify_keys(t, bent, "0.1deg", "squad")
+    >>> len(keep) < 11, bool(err.max() <= np.radians(0.1))
+    (True, True)
     """
     tol = _angle_tolerance(tolerance)
     _check_method(method)
-    t = np.ascontiguousarray(times, dtype=np.float64)
-    q = np.ascontiguousarray(rotations, dtype=np.float64)
-    n = len(t)
     if held and method != "step":
         raise InvalidArgumentError(f"held applies to method 'step' only, not {method!r}")
-    if n <= 2 and not held:
-        return np.arange(n), np.zeros(n)
-    if held:
-        # the farthest reach from each kept key is optimal when a segment that holds also
-        # holds when shortened, as here: no insertion or removal pass is needed
-        keep = _greedy(t, q, tol, method, held=True)
-        return keep, _held_errors(t, q, keep)
-    keep = _greedy(t, q, tol, method) if method in _LOCAL else np.array([0, n - 1])
-    for _ in range(max_rounds):
-        keep = _insert(t, q, keep, tol, method)
-        keep = _remove(t, q, keep, tol, method)
-        err = _errors(t, q, keep, method, t, q)
-        if err.max() <= tol:
-            return keep, err
-    raise AssertionError("simplify did not converge")  # pragma: no cover
-
-
-def _held_errors(t: np.ndarray, q: np.ndarray, keep: np.ndarray) -> np.ndarray:
-    """A step through the kept keys against every frame, at the frame and just before it."""
-    held = keep[np.clip(np.searchsorted(keep, np.arange(len(t)), side="right") - 1, 0, None)]
-    before = keep[np.clip(np.searchsorted(keep, np.arange(len(t)), side="left") - 1, 0, None)]
-    at: np.ndarray = np.asarray(angle_between(q[held], q))
-    err: np.ndarray = np.maximum(at, np.asarray(angle_between(q[before], q)))
-    return err
-
-
-def _segment_ok(
-    t: np.ndarray, q: np.ndarray, a: int, j: int, tol: float, method: str, held: bool = False
-) -> bool:
-    """Whether the keys a and j alone (a segment of a local method) are within ``tol`` of every
-    frame strictly between them (and of frame j itself, for a ``held`` step)."""
-    if j <= a + 1 and not held:
-        return True
-    mid = slice(a + 1, j + 1 if held else j)
-    if method == "step":
-        got = q[a]
-    else:
-        u = (t[mid] - t[a]) / (t[j] - t[a])
-        f = interp_slerp if method == "slerp" else interp_nlerp
-        got = f(q[a], q[j], u)
-    return bool(np.max(angle_between(got, q[mid])) <= tol)
-
-
-def _greedy(
-    t: np.ndarray, q: np.ndarray, tol: float, method: str, held: bool = False
-) -> np.ndarray:
-    """For methods whose segments depend on their two keys only: from each kept key, the
-    farthest next key (exponential, then binary search) whose segment is within the bound.
-    Every accepted segment is checked; the search only picks which to check."""
-    n = len(t)
-    keep = [0]
-    a = 0
-    while a < n - 1:
-        ok, s, bad = a + 1, 2, None
-        while True:
-            j = min(a + s, n - 1)
-            if _segment_ok(t, q, a, j, tol, method, held):
-                ok = j
-                if j == n - 1:
-                    break
-                s *= 2
-            else:
-                bad = j
-                break
-        if bad is not None:
-            lo, hi = ok, bad
-            while hi - lo > 1:
-                m = (lo + hi) // 2
-                if _segment_ok(t, q, a, m, tol, method, held):
-                    lo = m
-                else:
-                    hi = m
-            ok = lo
-        keep.append(ok)
-        a = ok
-    return np.array(keep)
-
-
-def _insert(t: np.ndarray, q: np.ndarray, keep: np.ndarray, tol: float, method: str) -> np.ndarray:
-    n = len(t)
-    while True:
-        err = _errors(t, q, keep, method, t, q)
-        bad = err > tol
-        if not bad.any():
-            return keep
-        seg = np.clip(np.searchsorted(t[keep], t, side="right") - 1, 0, len(keep) - 2)
-        idx = np.nonzero(bad)[0]
-        order = np.lexsort((-err[idx], seg[idx]))
-        s_sorted = seg[idx][order]
-        first = np.concatenate([[True], s_sorted[1:] != s_sorted[:-1]])
-        add = idx[order][first]
-        new = np.union1d(keep, add)
-        if len(new) == len(keep):  # pragma: no cover - a bad frame is never a kept key
-            return keep
-        keep = new
-        if len(keep) == n:
-            return keep
-
-
-def _remove(
-    t: np.ndarray, q: np.ndarray, keep_in: np.ndarray, tol: float, method: str
-) -> np.ndarray:
-    w = _NEIGHBOURS[method]
-    keep = [int(k) for k in keep_in]
-    i = 1
-    while i < len(keep) - 1:
-        lo = max(0, i - w - 1)
-        hi = min(len(keep) - 1, i + w + 1)
-        cand = keep[lo:i] + keep[i + 1 : hi + 1]
-        a = keep[max(0, i - w)]
-        b = keep[min(len(keep) - 1, i + w)]
-        frames = np.arange(a, b + 1)
-        err = _errors(t, q, np.array(cand), method, t[frames], q[frames])
-        if err.max() <= tol:
-            del keep[i]
-        else:
-            i += 1
-    return np.array(keep)
+    if isinstance(max_rounds, bool) or not isinstance(max_rounds, int) or max_rounds < 1:
+        raise InvalidArgumentError(f"max_rounds must be an int >= 1, got {max_rounds!r}")
+    t = np.ascontiguousarray(times, dtype=np.float64).reshape(-1)
+    q = np.ascontiguousarray(rotations, dtype=np.float64)
+    if q.ndim != 2 or q.shape[1] != 4 or len(q) != len(t):
+        raise InvalidArgumentError(
+            f"rotations must have shape ({len(t)}, 4), one per time, got {q.shape}"
+        )
+    keep, err, _ = _core.reduce_angles(t, q, tol, method, held, max_rounds)
+    return np.asarray(keep, dtype=np.intp), np.asarray(err)
 
 
 @dataclasses.dataclass

@@ -78,20 +78,10 @@ pub(super) struct Rounds {
     pub(super) passes: usize,
 }
 
-/// What [`run`] did: the rounds, whether no unit is over, whether a pruning changed keys.
-#[derive(Clone, Copy, Debug)]
-pub(super) struct Outcome {
-    pub(super) rounds: usize,
-    pub(super) converged: bool,
-    pub(super) pruned: bool,
-}
-
-/// The rounds, then the pruning (see the module docs). On return the metric's candidate
-/// plays the channels' keys, and its last measure is of that candidate.
-pub(super) fn run<M: Metric>(m: &mut M, work: &mut [Work], s: Rounds) -> Result<Outcome> {
+/// The rounds, then the pruning (see the module docs); the rounds it took. On return the
+/// metric's candidate plays the channels' keys, and its last measure is of that candidate.
+pub(super) fn run<M: Metric>(m: &mut M, work: &mut [Work], s: Rounds) -> Result<usize> {
     let mut rounds = 0;
-    let mut converged = false;
-    let mut pruned = false;
     let mut passes = 0;
     let mut round = 0;
     // violations carried from a measure after pruning into the next round's repair
@@ -113,7 +103,6 @@ pub(super) fn run<M: Metric>(m: &mut M, work: &mut [Work], s: Rounds) -> Result<
             if passes < s.passes {
                 passes += 1;
                 if m.prune(work) > 0 {
-                    pruned = true;
                     for w in work.iter() {
                         m.update(w);
                     }
@@ -124,7 +113,6 @@ pub(super) fn run<M: Metric>(m: &mut M, work: &mut [Work], s: Rounds) -> Result<
                     }
                 }
             }
-            converged = true;
             break;
         }
         if round >= s.max_rounds {
@@ -152,11 +140,7 @@ pub(super) fn run<M: Metric>(m: &mut M, work: &mut [Work], s: Rounds) -> Result<
         tighten(m, work, &over, repaired);
         round += 1;
     }
-    Ok(Outcome {
-        rounds,
-        converged,
-        pruned,
-    })
+    Ok(rounds)
 }
 
 /// Solve every dirty channel (in parallel): a patched one keeps its keys, an exact one takes

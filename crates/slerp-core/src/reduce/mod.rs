@@ -56,6 +56,7 @@
 //! value that the same rounding maps back to itself), inside the loop, so the bound includes
 //! the quantisation.
 
+mod angle;
 mod cubic;
 mod engine;
 mod fit;
@@ -72,6 +73,9 @@ use crate::interp::{self, Path};
 use crate::quat::{self, Quat};
 use crate::skeleton::Skeleton;
 
+pub use angle::{
+    reduce_angles, AngleReduced, AngleSettings, AngleTrack, ANGLE_METHODS, ANGLE_PASSES,
+};
 pub use cubic::{Tangents, CUBIC_TRIES};
 use engine::Rounds;
 use fit::*;
@@ -469,7 +473,7 @@ pub fn reduce(
         full_rounds: settings.full_rounds,
         passes: if settings.prune { PRUNINGS } else { 0 },
     };
-    let outcome = engine::run(&mut metric, &mut work, rounds)?;
+    let rounds = engine::run(&mut metric, &mut work, rounds)?;
     // CUBICSPLINE where it keeps fewer keys (after the other passes on the linear keys); the
     // engine's last measure is of the final linear keys (its world matrices the pass's start)
     let mut tangents: Vec<Option<Tangents>> = (0..work.len()).map(|_| None).collect();
@@ -493,7 +497,7 @@ pub fn reduce(
             })
             .collect(),
         errors: metric.errors,
-        rounds: outcome.rounds,
+        rounds: rounds,
     })
 }
 
