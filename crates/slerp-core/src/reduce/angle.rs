@@ -196,10 +196,10 @@ pub fn reduce_angles(
     Ok(out.into_iter().flatten().collect())
 }
 
-/// The angle between two rotations as the kernels' `angle_between` measures it.
-#[inline]
-fn angle(a: Quat, b: Quat) -> f64 {
-    quat::angle_between(quat::normalize(a), quat::normalize(b))
+/// The angle between each of `got` and the same item of `want`, into `out` (same length): the
+/// kernel behind `slerp.angle_between`, so the bits the caller measures.
+fn angles_into(out: &mut [f64], got: &[Quat], want: &[Quat]) -> Result<()> {
+    crate::ops::angle_between_into(out, got, want)
 }
 
 /// The engine's view of [`reduce_angles`]: per unit (a track, its work index) its reference
@@ -238,19 +238,19 @@ impl AngleMetric<'_> {
         out: &mut Vec<f64>,
     ) -> Result<()> {
         let at = &t.times[range.clone()];
+        let want = &t.rotations[range];
         let mut got = vec![[0.0; 4]; at.len()];
         track.eval_into(&mut got, at)?;
         out.clear();
-        out.extend(
-            got.iter()
-                .zip(&t.rotations[range.clone()])
-                .map(|(g, x)| angle(*g, *x)),
-        );
+        out.resize(at.len(), 0.0);
+        angles_into(out, &got, want)?;
         if self.settings.held {
             let before: Vec<f64> = at.iter().map(|x| x.next_down()).collect();
             track.eval_into(&mut got, &before)?;
-            for ((o, g), x) in out.iter_mut().zip(&got).zip(&t.rotations[range]) {
-                *o = o.max(angle(*g, *x));
+            let mut e = vec![0.0; at.len()];
+            angles_into(&mut e, &got, want)?;
+            for (o, x) in out.iter_mut().zip(e) {
+                *o = o.max(x);
             }
         }
         Ok(())
@@ -446,11 +446,12 @@ mod tests {
             Method::Squad,
             Method::Bezier(crate::controls::Placement::Third),
         ] {
-            let s = settings(0.01, method);
-            let r = &reduce_angles(&tracks, &s).unwrap()[0];
+            // a step holds a key: frames about 0.03 apart need a looser bound
+            let tol = if method == Method::Step { 0.1 } else { 0.01 };
+            let r = &reduce_angles(&tracks, &settings(tol, method)).unwrap()[0];
             assert!(r.keys.len() < times.len(), "{method:?}: {}", r.keys.len());
             assert_eq!((r.keys[0], *r.keys.last().unwrap()), (0, 199));
-            assert!(r.errors.iter().all(|&e| e <= 0.01), "{method:?}");
+            assert!(r.errors.iter().all(|&e| e <= tol), "{method:?}");
         }
     }
 
