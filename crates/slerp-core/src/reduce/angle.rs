@@ -180,6 +180,7 @@ pub fn reduce_angles(
         max_rounds: frames + 1,
         full_rounds: 0,
         passes: settings.passes,
+        measured_segments: true,
     };
     let rounds = engine::run(&mut metric, &mut work, rounds)?;
     let mut done = work
@@ -188,7 +189,7 @@ pub fn reduce_angles(
         .map(|(w, e)| AngleReduced {
             keys: w.keys,
             errors: e,
-            rounds: rounds,
+            rounds,
         });
     for o in out.iter_mut().filter(|o| o.is_none()) {
         *o = done.next();

@@ -76,6 +76,10 @@ pub(super) struct Rounds {
     pub(super) full_rounds: usize,
     /// Prunings at most (0: none); see the module docs.
     pub(super) passes: usize,
+    /// A local repair splits each segment of the keys the round measured at most once
+    /// (Douglas–Peucker: the errors of the others were measured on other keys), instead of
+    /// each segment of the keys as the repair makes them.
+    pub(super) measured_segments: bool,
 }
 
 /// The rounds, then the pruning (see the module docs); the rounds it took. On return the
@@ -136,7 +140,8 @@ pub(super) fn run<M: Metric>(m: &mut M, work: &mut [Work], s: Rounds) -> Result<
         // after the first full rounds, a local repair (a key at the worst frame of the
         // segment that spends the most) where it can; the budgets are tightened all the same,
         // so that a channel solved again later keeps what the repair fixed
-        let repaired = round >= s.full_rounds && split_worst(m, work, &over) > 0;
+        let repaired =
+            round >= s.full_rounds && split_worst(m, work, &over, s.measured_segments) > 0;
         tighten(m, work, &over, repaired);
         round += 1;
     }
@@ -211,14 +216,22 @@ fn tighten<M: Metric>(m: &M, work: &mut [Work], over: &[Over], repaired: bool) {
 /// Local repair of a candidate over its bound: for every violation (worst first), the channel
 /// on the unit's chain whose error there spends the largest share of its budget
 /// ([`Metric::share`]) gets a key at that frame holding the sample ([`Metric::key_value`]),
-/// one key per segment and round; the segment is split, the rest of the channel is left as it
-/// is. Returns the keys inserted.
-pub(super) fn split_worst<M: Metric>(m: &M, work: &mut [Work], over: &[Over]) -> usize {
+/// one key per segment and round (with `measured`, per segment of the keys as the round
+/// found them); the segment is split, the rest of the channel is left as it is. Returns the
+/// keys inserted.
+pub(super) fn split_worst<M: Metric>(
+    m: &M,
+    work: &mut [Work],
+    over: &[Over],
+    measured: bool,
+) -> usize {
     let mut inserted = 0;
     let mut order: Vec<&Over> = over.iter().collect();
     order.sort_by(|a, b| b.error.total_cmp(&a.error));
-    // per channel, the segments (by start key) split this round
-    let mut split: Vec<Vec<usize>> = vec![Vec::new(); work.len()];
+    // per channel, the segments (by start key) split this round, and with `measured` its
+    // keys as the round found them
+    let mut split: Vec<std::collections::HashSet<usize>> = vec![Default::default(); work.len()];
+    let mut found: Vec<Option<Vec<usize>>> = vec![None; work.len()];
     for o in order {
         let f = o.frame;
         let mut best: Option<(f64, usize)> = None;
@@ -240,10 +253,15 @@ pub(super) fn split_worst<M: Metric>(m: &M, work: &mut [Work], over: &[Over]) ->
         let v = m.key_value(&work[wi], f);
         let w = &mut work[wi];
         let s = w.keys.partition_point(|&k| k <= f);
-        if split[wi].contains(&w.keys[s - 1]) {
+        let start = if measured {
+            let keys = found[wi].get_or_insert_with(|| w.keys.clone());
+            keys[keys.partition_point(|&k| k <= f) - 1]
+        } else {
+            w.keys[s - 1]
+        };
+        if !split[wi].insert(start) {
             continue; // measured again next round
         }
-        split[wi].push(w.keys[s - 1]);
         w.keys.insert(s, f);
         w.values.insert(s, v);
         w.dirty = true;

@@ -207,6 +207,28 @@ impl ArmBlock {
 }
 
 impl Arms {
+    /// The arms of `frames` frames: `arms_of(f, out)` appends frame `f`'s to `out` (empty),
+    /// longest first.
+    pub(super) fn from_fn(
+        frames: usize,
+        mut arms_of: impl FnMut(usize, &mut Vec<[f64; 3]>),
+    ) -> Arms {
+        let mut blocks = Vec::with_capacity(frames.div_ceil(ARM_BLOCK));
+        let mut buf = Vec::new();
+        for f0 in (0..frames).step_by(ARM_BLOCK) {
+            let f1 = (f0 + ARM_BLOCK).min(frames);
+            let mut b = ArmBlock::with_capacity(f1 - f0);
+            for f in f0..f1 {
+                buf.clear();
+                arms_of(f, &mut buf);
+                b.data.extend_from_slice(&buf);
+                b.start.push(b.data.len());
+            }
+            blocks.push(b);
+        }
+        Arms { blocks }
+    }
+
     /// The arms of frame by frame lists (the tests' form).
     #[cfg(test)]
     pub(super) fn from_frames(frames: Vec<Vec<[f64; 3]>>) -> Arms {

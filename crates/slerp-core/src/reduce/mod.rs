@@ -83,7 +83,7 @@ pub use metric::shell_errors_into;
 use metric::*;
 use prune::*;
 use segment::*;
-use shell::ShellMetric;
+use shell::{ShellMetric, Twins};
 
 /// Extra factor applied to the ratio tolerance/error when a chain's budgets are tightened.
 pub const TIGHTEN: f64 = 0.95;
@@ -390,7 +390,6 @@ pub fn reduce(
     crate::batch::check_len("reference.rotations", reference.rotations, n)?;
     crate::batch::check_len("reference.translations", reference.translations, n)?;
     crate::batch::check_len("reference.scales", reference.scales, n)?;
-    let wm = world(skeleton, reference)?;
     if frames == 0 {
         return Ok(Reduced {
             channels: Vec::new(),
@@ -398,6 +397,21 @@ pub fn reduce(
             rounds: 0,
         });
     }
+    // the grid frames, then the left side of each frame where a kept channel changes
+    let twins = Twins::find(roles, reference, frames);
+    let ext;
+    let pose = if twins.is_empty() {
+        reference
+    } else {
+        ext = twins.extend(roles, reference);
+        PoseRef {
+            rotations: &ext.0,
+            translations: &ext.1,
+            scales: &ext.2,
+        }
+    };
+    let all = frames + twins.of.len();
+    let wm = world(skeleton, pose)?;
     let subs = subtrees(skeleton);
     let sample = |j: usize, path: usize| -> Vec<[f64; 4]> {
         (0..frames)
@@ -417,24 +431,25 @@ pub fn reduce(
         .iter()
         .map(|&(j, path)| (path == 0 && settings.levers).then_some(j))
         .collect();
-    let all_levers = rotation_levers_of(skeleton, frames, &wm, settings, &subs, &lever_joints);
+    let all_levers = rotation_levers_of(skeleton, all, &wm, settings, &subs, &lever_joints);
     let mut work: Vec<Work> = todo
         .par_iter()
         .zip(all_levers)
         .map(|(&(j, path), levers)| {
+            let levers = levers.map(|a| twins.fold_arms(a));
             let base = if levers.is_some() {
                 vec![1.0; frames]
             } else {
-                base_budgets(
+                twins.fold_min(base_budgets(
                     skeleton,
-                    frames,
-                    reference.scales,
+                    all,
+                    pose.scales,
                     &wm,
                     settings,
                     &subs,
                     j,
                     path,
-                )
+                ))
             };
             Work {
                 joint: j,
@@ -452,26 +467,23 @@ pub fn reduce(
         })
         .collect();
     // the candidate pose: reference, with kept rotation channels quantised
-    let mut cand_r = reference.rotations.to_vec();
+    let mut cand_r = pose.rotations.to_vec();
     if settings.quantize != Quantize::None {
         for (j, r) in roles.iter().enumerate() {
             if r[0] == Role::Keep {
-                for f in 0..frames {
+                for f in 0..all {
                     cand_r[f * nj + j] = settings.quantize.apply(cand_r[f * nj + j]);
                 }
             }
         }
     }
-    let cand = (
-        cand_r,
-        reference.translations.to_vec(),
-        reference.scales.to_vec(),
-    );
-    let mut metric = ShellMetric::new(skeleton, times, settings, wm, subs, &work, cand);
+    let cand = (cand_r, pose.translations.to_vec(), pose.scales.to_vec());
+    let mut metric = ShellMetric::new(skeleton, times, settings, wm, subs, &work, cand, twins);
     let rounds = Rounds {
         max_rounds: settings.max_rounds,
         full_rounds: settings.full_rounds,
         passes: if settings.prune { PRUNINGS } else { 0 },
+        measured_segments: false,
     };
     let rounds = engine::run(&mut metric, &mut work, rounds)?;
     // CUBICSPLINE where it keeps fewer keys (after the other passes on the linear keys); the
@@ -496,8 +508,8 @@ pub fn reduce(
                 tangents,
             })
             .collect(),
-        errors: metric.errors,
-        rounds: rounds,
+        errors: metric.grid_errors(),
+        rounds,
     })
 }
 

@@ -27,6 +27,7 @@
 //! into blocks of keys pruned at once, its tries reading and writing only frames inside their
 //! block; the keys next to the cuts are tried after, in order ([`prune_channel`]).
 
+use super::shell::Twins;
 use super::*;
 
 /// Passes over all channels (the second finds about a tenth of the first's keys, a third
@@ -179,11 +180,12 @@ fn refit_pair(
 }
 
 /// 0 when every joint of `sub` stays within [`LOCAL_MARGIN`] of its tolerance at the frames
-/// `f0..f1`, else the error/tolerance ratio of the first vertex found over:
-/// [`pose_subtree`]'s arithmetic (the same [`compose`] and vertices; the test checks they
-/// agree), the frames taken from `first` outwards (where a removal changes most), stopping
-/// at the first vertex over. On 0, `scratch` holds the subtree's new world matrices as
-/// `subtree_ratio` leaves them (its first `(f1 − f0)·sub.len()` entries).
+/// `f0..f1` and at the frames `extra` (twins, see `shell.rs`), else the error/tolerance ratio
+/// of the first vertex found over: [`pose_subtree`]'s arithmetic (the same [`compose`] and
+/// vertices; the test checks they agree), the frames taken from `first` outwards (where a
+/// removal changes most), then `extra`, stopping at the first vertex over. On 0, `scratch`
+/// holds the subtree's new world matrices as `subtree_ratio` leaves them (its first
+/// `(f1 − f0)·sub.len()` entries), then those of `extra`'s frames.
 #[allow(clippy::too_many_arguments)]
 fn subtree_within(
     skeleton: &Skeleton,
@@ -191,6 +193,7 @@ fn subtree_within(
     local: &[Option<usize>],
     (f0, f1): (usize, usize),
     first: usize,
+    extra: &[usize],
     cand: &impl Posed,
     wm: &[[f64; 16]],
     settings: &Settings,
@@ -200,12 +203,15 @@ fn subtree_within(
     let ns = sub.len();
     // every entry read is written first (parents before children, frame by frame): grow it
     // without clearing (zeroing it at every try cost a third of the pass)
-    let need = (f1 - f0) * ns;
+    let need = (f1 - f0 + extra.len()) * ns;
     if scratch.len() < need {
         scratch.resize(need, [0.0; 16]);
     }
-    for f in outwards(f0, f1, first) {
-        let row = &mut scratch[(f - f0) * ns..(f - f0 + 1) * ns];
+    let rows = outwards(f0, f1, first)
+        .map(|f| (f, f - f0))
+        .chain(extra.iter().enumerate().map(|(i, &f)| (f, f1 - f0 + i)));
+    for (f, r) in rows {
+        let row = &mut scratch[r * ns..(r + 1) * ns];
         let mut over = 0.0;
         let within = pose_subtree(skeleton, sub, local, f, cand, row, |i, m| {
             let p = sub[i];
@@ -340,6 +346,7 @@ type JointChannels<'w> = std::sync::Mutex<Vec<(&'w mut Work, Vec<f64>)>>;
 /// What every pruning task reads: the problem, each joint's children and channels.
 struct Ctx<'a, 'w> {
     skeleton: &'a Skeleton,
+    twins: &'a Twins,
     times: &'a [f64],
     wm: &'a [[f64; 16]],
     subs: &'a [Vec<usize>],
@@ -351,12 +358,14 @@ struct Ctx<'a, 'w> {
 /// Remove keys of the reduced channels while the candidate stays within every tolerance (see
 /// the module docs). `cand.world` must hold the world matrices of the candidate; on return the
 /// candidate and `cm` are those of the pruned keys. Returns the keys removed.
+#[allow(clippy::too_many_arguments)]
 pub(super) fn prune(
     skeleton: &Skeleton,
     times: &[f64],
     wm: &[[f64; 16]],
     subs: &[Vec<usize>],
     settings: &Settings,
+    twins: &Twins,
     work: &mut [Work],
     cand: &mut Candidate<'_>,
 ) -> usize {
@@ -376,6 +385,7 @@ pub(super) fn prune(
     }
     let ctx = Ctx {
         skeleton,
+        twins,
         times,
         wm,
         subs,
@@ -583,12 +593,20 @@ impl Tries<'_, '_> {
                 saved.push(cand.value_at(path, i));
                 cand.set_at(path, i, g);
             });
+            // the twins of the frames changed: their values follow
+            let tw = ctx.twins.within(f0, f1);
+            let extra: Vec<usize> = tw.clone().map(|v| ctx.twins.frames + v).collect();
+            for (&t, &kf) in extra.iter().zip(&ctx.twins.of[tw]) {
+                saved.push(cand.value_at(path, t * nj + j));
+                cand.set_at(path, t * nj + j, cand.value_at(path, kf * nj + j));
+            }
             let over = subtree_within(
                 skeleton,
                 sub,
                 self.local,
                 (f0, f1),
                 k_all[s],
+                &extra,
                 &cand,
                 ctx.wm,
                 settings,
@@ -596,16 +614,18 @@ impl Tries<'_, '_> {
             );
             if over == 0.0 {
                 let ns = sub.len();
-                for f in f0..f1 {
+                let frames = (f0..f1).chain(extra.iter().copied());
+                for (r, f) in frames.enumerate() {
                     for (m, &p) in sub.iter().enumerate() {
-                        cand.set_world(f * nj + p, scratch[(f - f0) * ns + m]);
+                        cand.set_world(f * nj + p, scratch[r * ns + m]);
                     }
                 }
                 k_all.splice(lo_k..=hi_k, k);
                 v_all.splice(lo_k..=hi_k, v);
                 return true;
             }
-            for (f, old) in (f0..f1).zip(saved.iter()) {
+            let frames = (f0..f1).chain(extra.iter().copied());
+            for (f, old) in frames.zip(saved.iter()) {
                 cand.set_at(path, f * nj + j, *old);
             }
             if over > REFIT_WITHIN {
@@ -738,6 +758,7 @@ mod tests {
                 &local,
                 (2, 9),
                 5,
+                &[],
                 &Sliced {
                     pose: cand,
                     world: &cm,
