@@ -67,7 +67,7 @@ from slerp.io import (
     write,
 )
 from slerp.keyframes.selection import Progress, _subset, select
-from slerp.options import SIMPLIFY_METHODS, Method
+from slerp.options import SIMPLIFY_METHODS
 from slerp.tolerance import Tolerance, ToleranceLike, parse_tolerance
 from slerp.track import Track
 

@@ -16,6 +16,16 @@ squad or Bézier rotation track), :data:`DENSE_SAMPLES` − 1 evenly spaced time
 every interval (the keys are chosen among those), and the result is measured on a grid
 :data:`DENSE_CHECK` times finer still.
 
+**Where the bound holds.** A viewer samples at its own rate, so the result is measured not
+only at the check grid's times but also at the fractions :data:`BETWEEN` of every interval
+of it (its midpoints) and just before every key of a STEP channel, where that channel still
+holds its previous key while the continuous channels are already at the key's time: a pose
+no grid frame holds, in which the step's descendants see their simplified ancestors from
+another side. The core holds the bound there itself (each such left side is a frame of its
+FK checks, its budgets and its pruning: ``reduce/shell.rs``); the final measurement covers
+all of these times, and ``errors`` reports, per check time, the largest error from it up to
+the next one.
+
 **Algorithm** (the core's ``slerp_core::reduce``; details there):
 
 1. per-joint, per-frame *budgets* from the hierarchy (ozz-animation's bound: a rotation error
@@ -40,11 +50,11 @@ every interval (the keys are chosen among those), and the result is measured on 
    same result on any number of threads).
 
 Finally the simplified clip is sampled through :meth:`slerp.Clip.sample` (the public path)
-at every check time and measured against the original again; the reported error is that
-measurement, never the loop's own. A clip over the bound there (a check time between grid
-frames) is simplified again with the tolerance tightened by the excess and, for a continuous
-input, a grid twice as fine (up to :data:`ATTEMPTS` times), else
-:class:`~slerp.errors.InvalidArgumentError`.
+at every check time, the midpoints and both sides of every step key, and measured against
+the original again; the reported error is that measurement, never the loop's own. A clip
+over the bound there (a time between grid frames) is simplified again with the tolerance
+tightened by the excess and, for a continuous input, a grid twice as fine (up to
+:data:`ATTEMPTS` times), else :class:`~slerp.errors.InvalidArgumentError`.
 
 Output channels: rotations ``"slerp"`` (glTF LINEAR), translations and scales ``"linear"``;
 constant (one-key) and STEP channels are kept as they are. With ``cubic=True`` a reduced
@@ -89,6 +99,7 @@ from slerp.track import Track
 
 __all__ = [
     "ATTEMPTS",
+    "BETWEEN",
     "DEFAULT_SHELL",
     "DENSE_CHECK",
     "DENSE_SAMPLES",
@@ -112,11 +123,14 @@ DENSE_CHECK = 4
 #: Times a clip is simplified again with a tightened tolerance when the final measurement
 #: finds it over.
 ATTEMPTS = 4
+#: Fractions of every interval of the check grid where the result is measured too.
+BETWEEN = (0.5,)
+#: Between check times, an error up to this (metres) is the rounding of two interpolations
+#: of the same curve (a tolerance of 0 keeps the samples, not the last bits in between).
+ROUNDING = 1e-12
 #: The budget multiplier the core starts from (1: each channel may use the whole tolerance
 #: of the vertices below it; the FK verification tightens where the chain adds up).
 START = 1.0
-
-_LOCAL_ROTATIONS = ("slerp",)
 
 
 def length_tolerance(value: Any, name: str = "tolerance") -> Tolerance:
@@ -152,9 +166,11 @@ class ChannelReduction:
 class ClipSimplification:
     """What :func:`simplify_clip` did to one clip.
 
-    ``errors`` is the measured error (metres) at every check time (``times``) and joint, of
-    the simplified clip against the original; ``max_error`` its largest value, at joint
-    ``joint`` and check frame ``frame`` (time ``time``). ``tolerances`` per joint (metres).
+    ``errors`` is the measured error (metres) of the simplified clip against the original per
+    check time (``times``) and joint: the largest from that check time up to the next (at
+    it, halfway to the next, and just before any step key between them; see the module
+    docs); ``max_error`` its largest value, at joint ``joint`` and check frame ``frame``
+    (time ``time``: the start of that interval). ``tolerances`` per joint (metres).
     """
 
     clip: str
@@ -250,6 +266,42 @@ def _grids(clip: Clip, dense: int = DENSE_SAMPLES) -> tuple[np.ndarray, np.ndarr
         grid = _subdivide(times, dense)
         return grid, _subdivide(grid, DENSE_CHECK)
     return times, times
+
+
+def _checks(clip: Clip, check: np.ndarray) -> np.ndarray:
+    """Where a clip is measured: the check grid ``check``, the fractions :data:`BETWEEN` of
+    each of its intervals (a viewer at another rate samples there), and just before every key
+    of a step channel but the first (``np.nextafter`` below it: the channel still holds the
+    previous key there while the others are at the key's time)."""
+    if not len(check):
+        return check
+    parts = [check]
+    if len(check) > 1:
+        gaps = np.diff(check)
+        parts += [check[:-1] + f * gaps for f in BETWEEN]
+    for c in clip.channels.values():
+        if _is_step(c) and len(c.times) > 1:
+            parts.append(np.nextafter(np.asarray(c.times[1:], dtype=np.float64), -np.inf))
+    return np.unique(np.concatenate(parts))
+
+
+def _measure_between(
+    original: Clip, candidate: Clip, check: np.ndarray, shell: float, unit: float = 1.0
+) -> np.ndarray:
+    """Per check time and joint (``(len(check), J)``, metres), the largest error of
+    ``candidate`` measured from that check time up to the next: at it and at the times
+    :func:`_checks` adds in that interval."""
+    times = _checks(original, check)
+    err = measure_clip(original, candidate, times, shell=shell, metres_per_unit=unit)
+    if len(times) == len(check) or not err.size:
+        return err
+    # between check times both clips interpolate: what is left of equal curves is rounding
+    between = ~np.isin(times, check)
+    err[between] = np.where(err[between] <= ROUNDING, 0.0, err[between])
+    at = np.clip(np.searchsorted(check, times, side="right") - 1, 0, len(check) - 1)
+    out = np.zeros((len(check), err.shape[1]))
+    np.maximum.at(out, at, err)
+    return out
 
 
 def _pose_arrays(clip: Clip, times: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -464,7 +516,7 @@ def simplify_clip(
             cubic=cubic,
             prune=prune,
         )
-        errors = measure_clip(clip, new, check, shell=d, metres_per_unit=unit)
+        errors = _measure_between(clip, new, check, d, unit)
         excess = errors.max(axis=0) - tols if errors.size else np.zeros(len(names))
         if not (excess > 0).any():
             break
@@ -696,7 +748,7 @@ def simplify_clips_to(
         for c, ref, g in zip(start, refs, goal):
             # the base clip differs from the original by the conversion's rounding: spend
             # that from the budget first
-            t_ref = _grids(ref)[1]
+            t_ref = _checks(ref, _grids(ref)[1])
             lag = measure_clip(ref, c, t_ref, shell=d) if unit != 1.0 or base is not doc else None
             g2 = dict(g)
             if lag is not None and lag.size:
@@ -724,7 +776,7 @@ def simplify_clips_to(
         over = False
         for k, (ref, res) in enumerate(zip(refs, results)):
             b = back[res.clip]
-            err = measure_clip(ref, b, res.times, shell=d)
+            err = _measure_between(ref, b, res.times, d)
             res.errors = err
             res.tolerances = dict(budget[k])
             worst = err.max(axis=0) if err.size else np.zeros(0)
