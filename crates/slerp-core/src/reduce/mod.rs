@@ -611,6 +611,93 @@ mod tests {
     }
 
     #[test]
+    fn both_sides_of_a_step_stay_within_tolerance() {
+        // a - b - c: a turns about a moving axis (reduced), b is a step below it (kept) that
+        // turns c's bone by a large angle every 7 frames. Just before a switch b still holds
+        // its previous turn while a is already at the frame: a pose no grid frame holds, in
+        // which a's error moves c another way. Those left sides are checked by FK here
+        // (without the twin frames the worst of them is 1.34 times the tolerance).
+        let sk = chain3();
+        let frames = 150;
+        let times: Vec<f64> = (0..frames).map(|f| f as f64 / 30.0).collect();
+        let (mut r, t, s) = chain_pose(&times, |a| {
+            quat::exp([0.8 * (2.0 * a).sin(), 0.6 * (3.0 * a).cos(), 0.4 * a, 0.0])
+        });
+        for f in 0..frames {
+            let k = (f / 7) as f64;
+            let v = [
+                1.5 * (1.7 * k).sin(),
+                1.5 * (2.3 * k).cos(),
+                1.2 * (0.9 * k).sin(),
+            ];
+            r[f * 3 + 1] = quat::exp([v[0], v[1], v[2], 0.0]);
+        }
+        let pose = PoseRef {
+            rotations: &r,
+            translations: &t,
+            scales: &s,
+        };
+        let roles = [
+            [Role::Reduce, Role::Rest, Role::Rest],
+            [Role::Keep, Role::Rest, Role::Rest],
+            [Role::Reduce, Role::Rest, Role::Rest],
+        ];
+        for quantize in [Quantize::None, Quantize::Bits(16)] {
+            let settings = Settings {
+                quantize,
+                ..settings(0.1, vec![0.005; 3])
+            };
+            let out = reduce(&sk, &times, pose, &roles, &settings).unwrap();
+            let mut cr = r.clone();
+            for c in &out.channels {
+                for (f, g) in play(c.path, &times, &c.keys, &c.values)
+                    .into_iter()
+                    .enumerate()
+                {
+                    cr[f * 3 + c.joint] = g;
+                }
+            }
+            for f in 0..frames {
+                cr[f * 3 + 1] = quantize.apply(r[f * 3 + 1]);
+            }
+            // the left side of every switch: b from the frame before
+            let (mut lr, mut lc) = (Vec::new(), Vec::new());
+            let mut switches = 0;
+            for k in (1..frames).filter(|&k| r[k * 3 + 1] != r[(k - 1) * 3 + 1]) {
+                switches += 1;
+                for j in 0..3 {
+                    let f = if j == 1 { k - 1 } else { k };
+                    lr.push(r[f * 3 + j]);
+                    lc.push(cr[f * 3 + j]);
+                }
+            }
+            assert_eq!(switches, 21);
+            let n = lr.len();
+            let (lt, ls) = (t[..n].to_vec(), s[..n].to_vec());
+            let left = |rot: &[Quat]| -> Vec<f64> {
+                let mut e = vec![0.0; n];
+                let a = PoseRef {
+                    rotations: &lr,
+                    translations: &lt,
+                    scales: &ls,
+                };
+                let b = PoseRef {
+                    rotations: rot,
+                    ..a
+                };
+                shell_errors_into(&sk, a, b, 0.1, &mut e).unwrap();
+                e
+            };
+            let e = left(&lc);
+            let worst = e.iter().fold(0.0f64, |a, &b| a.max(b));
+            assert!(worst <= 0.005, "{quantize:?}: {worst}");
+            assert!(worst > 0.001, "the left sides are a real test: {worst}");
+            // the errors returned hold both sides of each frame
+            assert!(out.errors.iter().all(|&x| x <= 0.005));
+        }
+    }
+
+    #[test]
     fn reduced_chain_stays_within_tolerance() {
         let sk = chain3();
         let frames = 200;
