@@ -285,7 +285,7 @@ def _checks(clip: Clip, check: np.ndarray) -> np.ndarray:
 
 
 def _measure_between(
-    original: Clip, candidate: Clip, check: np.ndarray, shell: float, unit: float = 1.0
+    original: Clip, candidate: Clip, check: np.ndarray, shell: Any, unit: float = 1.0
 ) -> np.ndarray:
     """Per check time and joint (``(len(check), J)``, metres), the largest error of
     ``candidate`` measured from that check time up to the next: at it and at the times
