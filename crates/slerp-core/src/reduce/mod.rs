@@ -1,5 +1,13 @@
 //! Simplification of whole clips under an object-space bound (the Animation Compression
-//! Library's error metric), measured by forward kinematics of the whole skeleton.
+//! Library's error metric), measured by forward kinematics of the whole skeleton; and of
+//! rotation tracks one by one under an angle ([`reduce_angles`], `angle.rs`).
+//!
+//! **One engine, two metrics.** The rounds below (solve, verify, repair, tighten, prune)
+//! are `engine.rs`'s, written once against an error metric (the `Metric` trait, as ACL's
+//! `itransform_error_metric`): the object-space shell metric of [`reduce`] (`shell.rs`:
+//! FK, lever arms, budgets; `prune.rs` its pruning) and the per-channel angle metric of
+//! [`reduce_angles`] (`angle.rs`: each track against its own frames, played by
+//! [`crate::track::Track`] itself, channels independent).
 //!
 //! **The metric.** For a joint `p` at a frame, its *vertices* are its object-space position
 //! `x_p` and the three shell vertices `x_p + d·A_p e_k` (`k` = x, y, z; `A_p` its world linear
@@ -51,6 +59,11 @@
 //!    channel is exact: what is left is the quantisation's).
 //! 4. *Pruning* ([`Settings::prune`], once no joint is over): see `prune.rs`. The errors
 //!    returned are those a full FK measures on the final keys.
+//!
+//! **Both sides of a step.** A kept channel (step or constant) holds its value between grid
+//! frames, so the pose just before a frame where one changes (the kept channels of the frame
+//! before, the others at the frame) is checked too, as a *twin* frame of that frame (its FK,
+//! its lever arms and budgets, its pruning: `shell.rs`).
 //!
 //! `quantize` rounds rotation keys as glTF's normalised integers do (then renormalises, to a
 //! value that the same rounding maps back to itself), inside the loop, so the bound includes
@@ -232,7 +245,7 @@ pub struct Settings {
     /// vertex, direction included) instead of its angle times the longest arm.
     pub levers: bool,
     /// FK rounds that tighten budgets and solve the channels again; later rounds (up to
-    /// `max_rounds`) repair locally instead, by a key at the worst frame ([`split_worst`]).
+    /// `max_rounds`) repair locally instead, by a key at the worst frame (`split_worst`).
     pub full_rounds: usize,
     /// After the rounds, write a channel as glTF CUBICSPLINE where that keeps fewer keys
     /// within the same bound (see `cubic.rs`). Opt-in: a cubic key stores three values (in-
