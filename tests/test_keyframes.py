@@ -18,6 +18,7 @@ import slerp
 import slerp.io as sio
 from conftest import rot_angle
 from slerp import keyframes as ops
+from slerp.errors import InvalidArgumentError
 from slerp.options import SIMPLIFY_METHODS
 
 DATA = Path(__file__).resolve().parent / "data"
@@ -189,6 +190,41 @@ def test_simplify_keeps_all_keys_of_a_track_that_needs_them():
     assert len(keep) == 20
     keep, _ = ops.simplify_keys(np.arange(20.0), np.tile([0, 0, 0, 1.0], (20, 1)), 0.0)
     assert keep.tolist() == [0, 19]
+
+
+def test_simplify_keys_short_and_bad_inputs():
+    for n in (0, 1, 2):
+        keep, err = ops.simplify_keys(np.arange(float(n)), np.tile([0, 0, 0, 1.0], (n, 1)), 0.1)
+        assert keep.tolist() == list(range(n)) and err.tolist() == [0.0] * n
+    t = np.arange(4.0)
+    q = np.tile([0, 0, 0, 1.0], (4, 1))
+    with pytest.raises(InvalidArgumentError, match=r"shape \(4, 4\)"):
+        ops.simplify_keys(t, q[:, :3], 0.1)
+    with pytest.raises(InvalidArgumentError, match="max_rounds"):
+        ops.simplify_keys(t, q, 0.1, max_rounds=0)
+    with pytest.raises(InvalidArgumentError, match="held"):
+        ops.simplify_keys(t, q, 0.1, "slerp", held=True)
+    bad = q.copy()
+    bad[2] = [0, 0, 0, 2.0]
+    with pytest.raises(slerp.SlerpError, match=r"rotations\[2\]"):
+        ops.simplify_keys(t, bad, 0.1)
+    with pytest.raises(slerp.SlerpError, match="strictly increasing"):
+        ops.simplify_keys(t[::-1], q, 0.1)
+
+
+def test_simplify_keys_held_step_checks_before_each_key():
+    # a held step holds each key up to the next: at the next kept key's time, just before it
+    # jumps, it still shows the previous one, and that frame too stays within the bound
+    t = np.linspace(0, 1, 41)
+    q = slerp.from_axis_angle([0, 0, 1], np.radians(10 * t))
+    tol = math.radians(0.5)
+    keep, err = ops.simplify_keys(t, q, "0.5deg", "step", held=True)
+    tr = slerp.Track(t[keep], q[keep], "step", extrapolate="clamp")
+    before = rot_angle(tr(np.nextafter(t, -np.inf)), q)
+    assert max(before.max(), rot_angle(tr(t), q).max()) <= tol
+    np.testing.assert_array_equal(err, np.maximum(before, rot_angle(tr(t), q)))
+    plain, _ = ops.simplify_keys(t, q, "0.5deg", "step")
+    assert len(keep) > len(plain)
 
 
 @pytest.mark.parametrize("method", ["slerp", "squad"])

@@ -194,6 +194,8 @@ def simplify_keys(
         raise InvalidArgumentError(f"max_rounds must be an int >= 1, got {max_rounds!r}")
     t = np.ascontiguousarray(times, dtype=np.float64).reshape(-1)
     q = np.ascontiguousarray(rotations, dtype=np.float64)
+    if q.size == 0:
+        q = q.reshape(0, 4)
     if q.ndim != 2 or q.shape[1] != 4 or len(q) != len(t):
         raise InvalidArgumentError(
             f"rotations must have shape ({len(t)}, 4), one per time, got {q.shape}"
