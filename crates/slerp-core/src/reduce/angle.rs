@@ -166,7 +166,6 @@ pub fn reduce_angles(
             }
         })
         .collect();
-    let frames = long.iter().map(|t| t.times.len()).max().unwrap_or(0);
     let mut metric = AngleMetric {
         units: (0..long.len()).collect(),
         errors: vec![Vec::new(); long.len()],
@@ -176,8 +175,10 @@ pub fn reduce_angles(
         settings: *settings,
     };
     let rounds = Rounds {
-        // each round puts a key in every interval over the bound: never reached
-        max_rounds: frames + 1,
+        // no fallback to every frame: each round puts a key in every interval over the bound
+        // (a frame no key fixes is no violation), so the rounds between two prunings end
+        // within a track's frames, and the prunings are at most `passes`
+        max_rounds: usize::MAX,
         full_rounds: 0,
         passes: settings.passes,
         measured_segments: true,
