@@ -294,12 +294,13 @@ def _measure_between(
     err = measure_clip(original, candidate, times, shell=shell, metres_per_unit=unit)
     if len(times) == len(check) or not err.size:
         return err
+    # every check time is one of ``times`` (sorted), the others lie between check times
+    starts = np.searchsorted(times, check)
+    between = np.ones(len(times), dtype=bool)
+    between[starts] = False
     # between check times both clips interpolate: what is left of equal curves is rounding
-    between = ~np.isin(times, check)
     err[between] = np.where(err[between] <= ROUNDING, 0.0, err[between])
-    at = np.clip(np.searchsorted(check, times, side="right") - 1, 0, len(check) - 1)
-    out = np.zeros((len(check), err.shape[1]))
-    np.maximum.at(out, at, err)
+    out: np.ndarray = np.maximum.reduceat(err, starts, axis=0)
     return out
 
 
