@@ -66,6 +66,29 @@ int16`, a fresh process) took 0.83–1.02 s in six runs here: the rows time the 
 the BVH (0.07 s). `--cubic`
 (CUBICSPLINE channels where they keep fewer keys) keeps 17% fewer rotation keys at 1 cm and
 31% fewer at 0.1 cm as float, in a larger file: a cubic key holds three values.
+
+**One reduction engine (issue 24).** The angle mode runs on the core's engine
+(`reduce/engine.rs`) with the per-track angle metric (`reduce/angle.rs`) beside the shell
+metric; bench/SIMPLIFY_ANGLE.md (`bench/simplify_angle.py`) has a row per tests/data file,
+method and tolerance (0.1°, 0.5°), main and this code side by side: the same rotation keys on
+all 96 rows that run (none more, none fewer; 14 fail the same way on both sides), 215.7 s of
+rows before, 21.4 s after (CMU 01_01 slerp at 0.1°: 8.3 s → 0.22 s; squad 23.0 s → 2.6 s;
+the rest of a row is the writer, JSON for nlerp / squad / bezier).
+
+**The bound between frames (issue 23).** A step channel holds its key up to the next one, so
+just before it switches its descendants see their reduced ancestors from the old side: a
+pose no grid frame holds. The core now checks that left side of every switch as a frame of
+its own (FK, budgets, lever arms, pruning: `reduce/shell.rs`), and the final measurement
+adds the midpoint of every check interval and the left side of every step key. On 50 random
+clips (hip → spine LINEAR, a STEP arm turning every 7 frames, hand LINEAR; 3 cm, the test's
+clip of tests/test_simplify_between.py) measured by `slerp.forward_kinematics` at 0.5, 0.9
+and 0.99 of every interval and just before every step key: 33 of 50 over the bound before
+(worst 1.58 times it), 0 after (worst 0.998), keys 2832 → 2861 (+1%). CMU 01_01 (no step
+channel) keeps its keys exactly (int16: 5157 rotation / 5460 keys, 0.9995 cm; float: 5154 /
+5452, 0.9998 cm); the measurement at the midpoints costs about 0.08 s of CPU
+(`simplify_clips_to`, int16, fastest of 8 in one process: 0.715 s CPU without them, 0.794 s
+with; against main, interleaved runs on this loaded machine, load 7: 0.69 → 0.79 s CPU,
+1.38 → 1.63 s wall), so about 0.44 s where the table above has 0.40 s.
 """
 
 
