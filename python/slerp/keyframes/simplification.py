@@ -440,17 +440,6 @@ def _scratch_read(files: list[tuple[Path, bytes]], out: Path, fmt: str) -> Docum
         return read(root / out.name, format=fmt)
 
 
-def _write_encoded(files: list[tuple[Path, bytes]]) -> list[Path]:
-    """Write what :func:`slerp.io.encode` made (the bytes just measured), atomically, as
-    :func:`slerp.io.write` would (which would encode them again)."""
-    with transaction() as tx:
-        for k, (p, data) in enumerate(files):
-            if k:  # a companion (a .bin) may live in a sub-folder of the output's
-                p.parent.mkdir(parents=True, exist_ok=True)
-            tx.add(p, data)
-    return tx.written
-
-
 def _measure_encoded(
     files: list[tuple[Path, bytes]],
     out: Path,
@@ -529,6 +518,10 @@ def simplify_to(
         return _measure_encoded(encoded, out, fmt, method, chosen, refs)
 
     new, rows, _ = _simplify_tracks(doc, tol, method, chosen, measure, progress, refs)
-    # the bytes measured last are those of ``new``: they are the file
-    files = _write_encoded(encoded)
-    return SimplifyResult(new, files, rows, tol, method, fmt)
+    # the bytes measured last are those of ``new``: they are written, not encoded again
+    with transaction() as tx:
+        for k, (p, data) in enumerate(encoded):
+            if k:  # a companion (a .bin) may live in a sub-folder of the output's
+                p.parent.mkdir(parents=True, exist_ok=True)
+            tx.add(p, data)
+    return SimplifyResult(new, tx.written, rows, tol, method, fmt)

@@ -88,9 +88,10 @@ from slerp.io import (
     format_of,
     metres_per_bvh_unit,
     paths,
+    transaction,
     with_clips,
 )
-from slerp.keyframes.simplification import _scratch_read, _write_encoded
+from slerp.keyframes.simplification import _scratch_read
 from slerp.options import CHANNEL_PATHS, QUANTIZE
 from slerp.skeleton import Skeleton
 from slerp.tolerance import Tolerance, parse_tolerance
@@ -655,6 +656,17 @@ class WorldSimplifyResult:
 
 def _bytes_of(doc: Document) -> int:
     return sum(p.stat().st_size for p in paths.input_files(doc) if p.exists())
+
+
+def _write_encoded(files: list[tuple[Path, bytes]]) -> list[Path]:
+    """Write what :func:`slerp.io.encode` made (the bytes just measured), atomically, as
+    :func:`slerp.io.write` would (which would encode them again)."""
+    with transaction() as tx:
+        for k, (p, data) in enumerate(files):
+            if k:  # a companion (a .bin) may live in a sub-folder of the output's
+                p.parent.mkdir(parents=True, exist_ok=True)
+            tx.add(p, data)
+    return tx.written
 
 
 def simplify_clips_to(
