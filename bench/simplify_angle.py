@@ -28,19 +28,9 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 DATA = ROOT / "tests" / "data"
-FILES = [
-    "bvh/cmu/01_01.bvh",
-    "bvh/bvh_python_tests/test_freebvh.bvh",
-    "bvh/bvh_python_tests/test_mocapbank.bvh",
-    "gltf/khronos/AnimatedTriangle.gltf",
-    "gltf/khronos/BoxAnimated.glb",
-    "gltf/khronos/Fox.glb",
-    "gltf/khronos/RiggedFigure.glb",
-    "gltf/khronos/SimpleSkin.gltf",
-    "gltf/blender_io_roundtrip/01_cs_rotate.gltf",
-    "gltf/blender_io_roundtrip/03_animated_cube.gltf",
-    "gltf/blender_io_roundtrip/03_skinned_cylinder.gltf",
-]
+sys.path.insert(0, str(ROOT / "tests"))
+from golden import INPUTS as FILES  # noqa: E402 - every readable file of tests/data
+
 TOLERANCES = ["0.1deg", "0.5deg"]
 METHODS = ["slerp", "step", "nlerp", "squad", "bezier"]
 
