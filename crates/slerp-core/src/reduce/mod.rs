@@ -1,5 +1,13 @@
 //! Simplification of whole clips under an object-space bound (the Animation Compression
-//! Library's error metric), measured by forward kinematics of the whole skeleton.
+//! Library's error metric), measured by forward kinematics of the whole skeleton; and of
+//! rotation tracks one by one under an angle ([`reduce_angles`], `angle.rs`).
+//!
+//! **One engine, two metrics.** The rounds below (solve, verify, repair, tighten, prune)
+//! are `engine.rs`'s, written once against an error metric (the `Metric` trait, as ACL's
+//! `itransform_error_metric`): the object-space shell metric of [`reduce`] (`shell.rs`:
+//! FK, lever arms, budgets; `prune.rs` its pruning) and the per-channel angle metric of
+//! [`reduce_angles`] (`angle.rs`: each track against its own frames, played by
+//! [`crate::track::Track`] itself, channels independent).
 //!
 //! **The metric.** For a joint `p` at a frame, its *vertices* are its object-space position
 //! `x_p` and the three shell vertices `x_p + d·A_p e_k` (`k` = x, y, z; `A_p` its world linear
@@ -52,16 +60,23 @@
 //! 4. *Pruning* ([`Settings::prune`], once no joint is over): see `prune.rs`. The errors
 //!    returned are those a full FK measures on the final keys.
 //!
+//! **Both sides of a step.** A kept channel (step or constant) holds its value between grid
+//! frames, so the pose just before a frame where one changes (the kept channels of the frame
+//! before, the others at the frame) is checked too, as a *twin* frame of that frame (its FK,
+//! its lever arms and budgets, its pruning: `shell.rs`).
+//!
 //! `quantize` rounds rotation keys as glTF's normalised integers do (then renormalises, to a
 //! value that the same rounding maps back to itself), inside the loop, so the bound includes
 //! the quantisation.
 
+mod angle;
 mod cubic;
+mod engine;
 mod fit;
 mod metric;
 mod prune;
-mod repair;
 mod segment;
+mod shell;
 
 use rayon::prelude::*;
 
@@ -71,13 +86,17 @@ use crate::interp::{self, Path};
 use crate::quat::{self, Quat};
 use crate::skeleton::Skeleton;
 
+pub use angle::{
+    reduce_angles, AngleReduced, AngleSettings, AngleTrack, ANGLE_METHODS, ANGLE_PASSES,
+};
 pub use cubic::{Tangents, CUBIC_TRIES};
+use engine::Rounds;
 use fit::*;
 pub use metric::shell_errors_into;
 use metric::*;
 use prune::*;
-use repair::*;
 use segment::*;
+use shell::{ShellMetric, Twins};
 
 /// Extra factor applied to the ratio tolerance/error when a chain's budgets are tightened.
 pub const TIGHTEN: f64 = 0.95;
@@ -86,6 +105,10 @@ pub const MAX_ROUNDS: usize = 24;
 /// FK rounds that solve whole channels again before local repairs take over (see
 /// [`Settings::full_rounds`]).
 pub const FULL_ROUNDS: usize = 3;
+/// Prunings at most ([`Settings::prune`]): a pruning whose result the full FK finds over a
+/// tolerance (its local check and the FK differ in the last bits) is repaired by further
+/// rounds, and pruned once more; after that the converged keys are kept.
+pub const PRUNINGS: usize = 2;
 /// Reweighting iterations of one refit.
 const REFIT_ITERS: usize = 5;
 
@@ -222,7 +245,7 @@ pub struct Settings {
     /// vertex, direction included) instead of its angle times the longest arm.
     pub levers: bool,
     /// FK rounds that tighten budgets and solve the channels again; later rounds (up to
-    /// `max_rounds`) repair locally instead, by a key at the worst frame ([`split_worst`]).
+    /// `max_rounds`) repair locally instead, by a key at the worst frame (`split_worst`).
     pub full_rounds: usize,
     /// After the rounds, write a channel as glTF CUBICSPLINE where that keeps fewer keys
     /// within the same bound (see `cubic.rs`). Opt-in: a cubic key stores three values (in-
@@ -380,7 +403,6 @@ pub fn reduce(
     crate::batch::check_len("reference.rotations", reference.rotations, n)?;
     crate::batch::check_len("reference.translations", reference.translations, n)?;
     crate::batch::check_len("reference.scales", reference.scales, n)?;
-    let wm = world(skeleton, reference)?;
     if frames == 0 {
         return Ok(Reduced {
             channels: Vec::new(),
@@ -388,6 +410,21 @@ pub fn reduce(
             rounds: 0,
         });
     }
+    // the grid frames, then the left side of each frame where a kept channel changes
+    let twins = Twins::find(roles, reference, frames);
+    let ext;
+    let pose = if twins.is_empty() {
+        reference
+    } else {
+        ext = twins.extend(roles, reference);
+        PoseRef {
+            rotations: &ext.0,
+            translations: &ext.1,
+            scales: &ext.2,
+        }
+    };
+    let all = frames + twins.of.len();
+    let wm = world(skeleton, pose)?;
     let subs = subtrees(skeleton);
     let sample = |j: usize, path: usize| -> Vec<[f64; 4]> {
         (0..frames)
@@ -407,24 +444,25 @@ pub fn reduce(
         .iter()
         .map(|&(j, path)| (path == 0 && settings.levers).then_some(j))
         .collect();
-    let all_levers = rotation_levers_of(skeleton, frames, &wm, settings, &subs, &lever_joints);
+    let all_levers = rotation_levers_of(skeleton, all, &wm, settings, &subs, &lever_joints);
     let mut work: Vec<Work> = todo
         .par_iter()
         .zip(all_levers)
         .map(|(&(j, path), levers)| {
+            let levers = levers.map(|a| twins.fold_arms(a));
             let base = if levers.is_some() {
                 vec![1.0; frames]
             } else {
-                base_budgets(
+                twins.fold_min(base_budgets(
                     skeleton,
-                    frames,
-                    reference.scales,
+                    all,
+                    pose.scales,
                     &wm,
                     settings,
                     &subs,
                     j,
                     path,
-                )
+                ))
             };
             Work {
                 joint: j,
@@ -442,195 +480,33 @@ pub fn reduce(
         })
         .collect();
     // the candidate pose: reference, with kept rotation channels quantised
-    let mut cand_r = reference.rotations.to_vec();
-    let cand_t = reference.translations.to_vec();
-    let cand_s = reference.scales.to_vec();
-    let mut cand_t = cand_t;
-    let mut cand_s = cand_s;
+    let mut cand_r = pose.rotations.to_vec();
     if settings.quantize != Quantize::None {
         for (j, r) in roles.iter().enumerate() {
             if r[0] == Role::Keep {
-                for f in 0..frames {
+                for f in 0..all {
                     cand_r[f * nj + j] = settings.quantize.apply(cand_r[f * nj + j]);
                 }
             }
         }
     }
-    let chains: Vec<Vec<usize>> = (0..nj).map(|j| chain(skeleton, j)).collect();
-    let mut of_joint: Vec<Vec<usize>> = vec![Vec::new(); nj];
-    for (i, w) in work.iter().enumerate() {
-        of_joint[w.joint].push(i);
-    }
-    let mut errors = vec![0.0; n];
-    let mut rounds = 0;
-    let mut cm = vec![[0.0; 16]; n];
-    let mut wr = vec![[0.0; 4]; n];
-    let mut wp = vec![[0.0; 3]; n];
-    let max_rounds = settings.max_rounds;
-    let mut converged = false;
-    for round in 0.. {
-        rounds = round + 1;
-        // with pruning, the rounds only need keys within the bound: the plain greedy (keys
-        // on samples) converges in fewer, cheaper rounds, and the pruning pass refits
-        let (do_refit, quant) = (settings.refit && !settings.prune, settings.quantize);
-        work.par_iter_mut().filter(|w| w.dirty).for_each(|w| {
-            if w.patched {
-                w.patched = false;
-                return;
-            }
-            if w.exact {
-                w.keys = (0..frames).collect();
-                w.values = if w.path == 0 {
-                    w.samples.iter().map(|q| quant.apply(*q)).collect()
-                } else {
-                    w.samples.clone()
-                };
-                return;
-            }
-            let budget: Vec<f64> = w.base.iter().zip(&w.mult).map(|(b, m)| b * m).collect();
-            let (k, v) = solve(
-                w.path, &w.levers, times, &w.samples, &budget, do_refit, quant,
-            );
-            w.keys = k;
-            w.values = v;
-        });
-        {
-            let mut cand = Candidate {
-                rotations: &mut cand_r,
-                translations: &mut cand_t,
-                scales: &mut cand_s,
-                world: &mut cm,
-            };
-            for w in work.iter_mut().filter(|w| w.dirty) {
-                w.dirty = false;
-                cand.set_channel(
-                    nj,
-                    w.joint,
-                    w.path,
-                    &play(w.path, times, &w.keys, &w.values),
-                );
-            }
-            cand.measure(skeleton, &wm, settings.shell, &mut wr, &mut wp, &mut errors)?;
-        }
-        let over: Vec<(usize, usize, f64)> = (0..n)
-            .filter_map(|i| {
-                let (f, j) = (i / nj, i % nj);
-                let t = settings.tolerances[j];
-                (errors[i] > t).then(|| (f, j, if errors[i] > 0.0 { t / errors[i] } else { 0.0 }))
-            })
-            .collect();
-        if over.is_empty() {
-            converged = true;
-            break;
-        }
-        if round >= max_rounds {
-            // every channel on a chain still over keeps every frame, exactly
-            let mut marked = false;
-            for &(_, j, _) in &over {
-                for &a in &chains[j] {
-                    for &wi in &of_joint[a] {
-                        if !work[wi].exact {
-                            work[wi].exact = true;
-                            work[wi].dirty = true;
-                            marked = true;
-                        }
-                    }
-                }
-            }
-            if !marked {
-                break; // all exact already: what is left is the quantisation's
-            }
-            continue;
-        }
-        // after the first full rounds, a local repair (a key at the worst frame of the
-        // segment that spends the most) where it can; the budgets are tightened all the same,
-        // so that a channel solved again later keeps what the repair fixed
-        let repaired = round >= settings.full_rounds
-            && split_worst(
-                &mut work, &over, &errors, nj, &chains, &of_joint, times, quant,
-            ) > 0;
-        // per channel and frame, the smallest ratio tolerance / error of the violations
-        // there on the chains it is on
-        let mut low: Vec<Vec<f64>> = work.iter().map(|_| Vec::new()).collect();
-        for &(f, j, r) in &over {
-            for &a in &chains[j] {
-                for &wi in &of_joint[a] {
-                    let l = &mut low[wi];
-                    if l.is_empty() {
-                        l.resize(frames, f64::INFINITY);
-                    }
-                    l[f] = l[f].min(r);
-                }
-            }
-        }
-        // the factor its multipliers get this round: over the segment of its keys that holds
-        // a violation (both keys included), TIGHTEN times the smallest ratio held there (a
-        // key's frame belongs to the segment it starts; the last key's to itself alone)
-        for (w, l) in work.iter_mut().zip(low) {
-            if l.is_empty() {
-                continue;
-            }
-            debug_assert_eq!(w.keys.first(), Some(&0));
-            let mut fa = vec![1.0f64; frames];
-            let k = &w.keys;
-            for s in 0..k.len() {
-                let (lo, end, hi) = match k.get(s + 1) {
-                    Some(&hi) => (k[s], hi, hi),
-                    None => (k[s], k[s] + 1, k[s]),
-                };
-                let m = l[lo..end].iter().fold(f64::INFINITY, |a, &b| a.min(b));
-                if m < f64::INFINITY {
-                    let x = m * TIGHTEN;
-                    for v in &mut fa[lo..=hi] {
-                        *v = v.min(x);
-                    }
-                }
-            }
-            w.dirty |= !repaired;
-            for (m, x) in w.mult.iter_mut().zip(fa) {
-                *m *= x;
-            }
-        }
-    }
-    // the passes after the rounds change the candidate; a full FK of it gives the errors
-    // returned (and the world matrices the next pass starts from)
-    let mut changed = false;
+    let cand = (cand_r, pose.translations.to_vec(), pose.scales.to_vec());
+    let mut metric = ShellMetric::new(skeleton, times, settings, wm, subs, &work, cand, twins);
+    let rounds = Rounds {
+        max_rounds: settings.max_rounds,
+        full_rounds: settings.full_rounds,
+        passes: if settings.prune { PRUNINGS } else { 0 },
+        measured_segments: false,
+    };
+    let rounds = engine::run(&mut metric, &mut work, rounds)?;
+    // CUBICSPLINE where it keeps fewer keys (after the other passes on the linear keys); the
+    // engine's last measure is of the final linear keys (its world matrices the pass's start)
     let mut tangents: Vec<Option<Tangents>> = (0..work.len()).map(|_| None).collect();
-    {
-        let mut cand = Candidate {
-            rotations: &mut cand_r,
-            translations: &mut cand_t,
-            scales: &mut cand_s,
-            world: &mut cm,
-        };
-        if settings.prune
-            && converged
-            && prune(skeleton, times, &wm, &subs, settings, &mut work, &mut cand) > 0
-        {
-            // the final keys played again (linear: the cubic pass comes after)
-            for w in &work {
-                cand.set_channel(
-                    nj,
-                    w.joint,
-                    w.path,
-                    &play(w.path, times, &w.keys, &w.values),
-                );
-            }
-            changed = true;
-        }
-        // CUBICSPLINE where it keeps fewer keys (after the other passes on the linear keys)
-        if settings.cubic {
-            if changed {
-                cand.measure(skeleton, &wm, settings.shell, &mut wr, &mut wp, &mut errors)?;
-            }
-            tangents = cubic::cubic_pass(
-                skeleton, times, reference, &mut work, &mut cand, &wm, settings, &subs,
-            )?;
-            changed |= tangents.iter().any(Option::is_some);
-        }
+    if settings.cubic {
+        tangents = metric.cubic(reference, &mut work)?;
         // the errors returned: a full FK of the final candidate
-        if changed {
-            cand.measure(skeleton, &wm, settings.shell, &mut wr, &mut wp, &mut errors)?;
+        if tangents.iter().any(Option::is_some) {
+            metric.measure_errors()?;
         }
     }
     Ok(Reduced {
@@ -645,7 +521,7 @@ pub fn reduce(
                 tangents,
             })
             .collect(),
-        errors,
+        errors: metric.grid_errors(),
         rounds,
     })
 }
@@ -745,6 +621,93 @@ mod tests {
         let a = Quantize::Bits(16).apply(q);
         assert_eq!(Quantize::Bits(16).apply(a), a);
         assert!(quat::angle_between(a, q) < 1e-4);
+    }
+
+    #[test]
+    fn both_sides_of_a_step_stay_within_tolerance() {
+        // a - b - c: a turns about a moving axis (reduced), b is a step below it (kept) that
+        // turns c's bone by a large angle every 7 frames. Just before a switch b still holds
+        // its previous turn while a is already at the frame: a pose no grid frame holds, in
+        // which a's error moves c another way. Those left sides are checked by FK here
+        // (without the twin frames the worst of them is 1.34 times the tolerance).
+        let sk = chain3();
+        let frames = 150;
+        let times: Vec<f64> = (0..frames).map(|f| f as f64 / 30.0).collect();
+        let (mut r, t, s) = chain_pose(&times, |a| {
+            quat::exp([0.8 * (2.0 * a).sin(), 0.6 * (3.0 * a).cos(), 0.4 * a, 0.0])
+        });
+        for f in 0..frames {
+            let k = (f / 7) as f64;
+            let v = [
+                1.5 * (1.7 * k).sin(),
+                1.5 * (2.3 * k).cos(),
+                1.2 * (0.9 * k).sin(),
+            ];
+            r[f * 3 + 1] = quat::exp([v[0], v[1], v[2], 0.0]);
+        }
+        let pose = PoseRef {
+            rotations: &r,
+            translations: &t,
+            scales: &s,
+        };
+        let roles = [
+            [Role::Reduce, Role::Rest, Role::Rest],
+            [Role::Keep, Role::Rest, Role::Rest],
+            [Role::Reduce, Role::Rest, Role::Rest],
+        ];
+        for quantize in [Quantize::None, Quantize::Bits(16)] {
+            let settings = Settings {
+                quantize,
+                ..settings(0.1, vec![0.005; 3])
+            };
+            let out = reduce(&sk, &times, pose, &roles, &settings).unwrap();
+            let mut cr = r.clone();
+            for c in &out.channels {
+                for (f, g) in play(c.path, &times, &c.keys, &c.values)
+                    .into_iter()
+                    .enumerate()
+                {
+                    cr[f * 3 + c.joint] = g;
+                }
+            }
+            for f in 0..frames {
+                cr[f * 3 + 1] = quantize.apply(r[f * 3 + 1]);
+            }
+            // the left side of every switch: b from the frame before
+            let (mut lr, mut lc) = (Vec::new(), Vec::new());
+            let mut switches = 0;
+            for k in (1..frames).filter(|&k| r[k * 3 + 1] != r[(k - 1) * 3 + 1]) {
+                switches += 1;
+                for j in 0..3 {
+                    let f = if j == 1 { k - 1 } else { k };
+                    lr.push(r[f * 3 + j]);
+                    lc.push(cr[f * 3 + j]);
+                }
+            }
+            assert_eq!(switches, 21);
+            let n = lr.len();
+            let (lt, ls) = (t[..n].to_vec(), s[..n].to_vec());
+            let left = |rot: &[Quat]| -> Vec<f64> {
+                let mut e = vec![0.0; n];
+                let a = PoseRef {
+                    rotations: &lr,
+                    translations: &lt,
+                    scales: &ls,
+                };
+                let b = PoseRef {
+                    rotations: rot,
+                    ..a
+                };
+                shell_errors_into(&sk, a, b, 0.1, &mut e).unwrap();
+                e
+            };
+            let e = left(&lc);
+            let worst = e.iter().fold(0.0f64, |a, &b| a.max(b));
+            assert!(worst <= 0.005, "{quantize:?}: {worst}");
+            assert!(worst > 0.001, "the left sides are a real test: {worst}");
+            // the errors returned hold both sides of each frame
+            assert!(out.errors.iter().all(|&x| x <= 0.005));
+        }
     }
 
     #[test]
