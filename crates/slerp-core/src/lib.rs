@@ -57,6 +57,7 @@ pub mod quat;
 pub mod real;
 pub mod reduce;
 pub mod rotate;
+pub mod rigid;
 pub(crate) mod rspline;
 pub mod series;
 pub mod skeleton;
