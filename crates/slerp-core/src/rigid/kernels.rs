@@ -1,0 +1,375 @@
+//! Batch kernels of [`super`]: `*_into(out, ...)` over f32 / f64 storage, each input holding
+//! `out.len()` items or one, validated first (the first bad item is named).
+
+use super::*;
+use crate::batch::{at, check_finite, check_finite_n, check_len, check_unit};
+use crate::error::{CoreError, Result};
+use crate::interp::Path;
+use crate::quat;
+use crate::real::{load, store, Real};
+// ---------------------------------------------------------------------------------------------
+// batch kernels
+// ---------------------------------------------------------------------------------------------
+
+/// Batch [`from_rt`]: `r` unit quaternions, `t` finite translations (each `out.len()` items or
+/// one).
+pub fn from_rt_into<T: Real>(out: &mut [[T; 8]], r: &[[T; 4]], t: &[[T; 3]]) -> Result<()> {
+    check_len("r", r, out.len())?;
+    check_len("t", t, out.len())?;
+    check_unit("r", r)?;
+    check_finite_n("t", t)?;
+    crate::par::run(out, |start, chunk| {
+        for (k, o) in chunk.iter_mut().enumerate() {
+            let i = start + k;
+            *o = store(from_rt(quat::normalize(load(at(r, i))), load(at(t, i))));
+        }
+        Ok(())
+    })
+}
+
+/// Batch [`to_rt`] of unit dual quaternions.
+pub fn to_rt_into<T: Real>(r: &mut [[T; 4]], t: &mut [[T; 3]], s: &[[T; 8]]) -> Result<()> {
+    check_len("s", s, r.len())?;
+    if t.len() != r.len() {
+        return Err(CoreError::Length {
+            arg: "t",
+            expected: r.len().to_string(),
+            got: t.len(),
+        });
+    }
+    check_unit_dq("s", s)?;
+    for i in 0..r.len() {
+        let (q, v) = to_rt(&load(at(s, i)));
+        r[i] = store(q);
+        t[i] = store(v);
+    }
+    Ok(())
+}
+
+/// Batch [`mul`] of any finite dual quaternions.
+pub fn multiply_into<T: Real>(out: &mut [[T; 8]], a: &[[T; 8]], b: &[[T; 8]]) -> Result<()> {
+    check_len("a", a, out.len())?;
+    check_len("b", b, out.len())?;
+    check_finite_n("a", a)?;
+    check_finite_n("b", b)?;
+    crate::par::run(out, |start, chunk| {
+        for (k, o) in chunk.iter_mut().enumerate() {
+            let i = start + k;
+            *o = store(mul(&load(at(a, i)), &load(at(b, i))));
+        }
+        Ok(())
+    })
+}
+
+/// Batch [`conj`] of any finite dual quaternions.
+pub fn conjugate_into<T: Real>(out: &mut [[T; 8]], s: &[[T; 8]]) -> Result<()> {
+    check_len("s", s, out.len())?;
+    check_finite_n("s", s)?;
+    for (i, o) in out.iter_mut().enumerate() {
+        *o = store(conj(&load(at(s, i))));
+    }
+    Ok(())
+}
+
+/// Batch [`normalize`]: finite dual quaternions with a non-zero real part.
+pub fn normalize_into<T: Real>(out: &mut [[T; 8]], s: &[[T; 8]]) -> Result<()> {
+    check_len("s", s, out.len())?;
+    check_finite_n("s", s)?;
+    for (i, o) in out.iter_mut().enumerate() {
+        let x = load(at(s, i));
+        if quat::norm(real(&x)) == 0.0 {
+            return Err(CoreError::Degenerate {
+                arg: "s",
+                index: i,
+                what: "has a zero real part, which is no rotation: it cannot be normalised".into(),
+            });
+        }
+        *o = store(normalize(&x));
+    }
+    Ok(())
+}
+
+/// Batch [`transform`] of points `x` by unit dual quaternions `s` (`inverse`: the inverse
+/// motions).
+pub fn transform_into<T: Real>(
+    out: &mut [[T; 3]],
+    s: &[[T; 8]],
+    x: &[[T; 3]],
+    inverse: bool,
+) -> Result<()> {
+    check_len("s", s, out.len())?;
+    check_len("x", x, out.len())?;
+    check_unit_dq("s", s)?;
+    check_finite_n("x", x)?;
+    crate::par::run(out, |start, chunk| {
+        for (k, o) in chunk.iter_mut().enumerate() {
+            let i = start + k;
+            *o = store(transform(&load(at(s, i)), load(at(x, i)), inverse));
+        }
+        Ok(())
+    })
+}
+
+/// Batch [`from_matrix`] over 4×4 row-major matrices (`m.len() == 16 · out.len()`): finite,
+/// last row `[0, 0, 0, 1]` (to 1e-6), 3×3 block not a reflection and of rank ≥ 2.
+pub fn from_matrix_into<T: Real>(out: &mut [[T; 8]], m: &[T]) -> Result<()> {
+    if m.len() != out.len() * 16 {
+        return Err(CoreError::Length {
+            arg: "m",
+            expected: (out.len() * 16).to_string(),
+            got: m.len(),
+        });
+    }
+    check_finite("m", m).map_err(|e| match e {
+        CoreError::NonFinite { arg, index } => CoreError::NonFinite {
+            arg,
+            index: index / 16,
+        },
+        other => other,
+    })?;
+    crate::par::run(out, |start, chunk| {
+        for (k, o) in chunk.iter_mut().enumerate() {
+            let i = start + k;
+            let x: Mat4 = std::array::from_fn(|j| m[i * 16 + j].to_f64());
+            let last = [x[12], x[13], x[14], x[15]];
+            if last
+                .iter()
+                .zip([0.0, 0.0, 0.0, 1.0])
+                .any(|(a, b)| (a - b).abs() > 1e-6)
+            {
+                return Err(CoreError::Degenerate {
+                    arg: "m",
+                    index: i,
+                    what: "is not a rigid transform (its last row must be [0, 0, 0, 1])".into(),
+                });
+            }
+            *o = store(from_matrix(&x).map_err(|p| {
+                CoreError::Degenerate {
+                    arg: "m",
+                    index: i,
+                    what: match p {
+                        crate::matrix::MatrixProblem::Reflection => {
+                            "has a reflection (determinant < 0) as its 3x3 block, not a rotation"
+                        }
+                        crate::matrix::MatrixProblem::NotUnique => {
+                            "has a 3x3 block of rank < 2, with no unique nearest rotation"
+                        }
+                    }
+                    .into(),
+                }
+            })?);
+        }
+        Ok(())
+    })
+}
+
+/// Batch [`as_matrix`] into 4×4 row-major matrices (`out.len() == 16 · s.len()`).
+pub fn as_matrix_into<T: Real>(out: &mut [T], s: &[[T; 8]]) -> Result<()> {
+    if out.len() != s.len() * 16 {
+        return Err(CoreError::Length {
+            arg: "out",
+            expected: (s.len() * 16).to_string(),
+            got: out.len(),
+        });
+    }
+    check_unit_dq("s", s)?;
+    for (i, x) in s.iter().enumerate() {
+        let m = as_matrix(&load(x));
+        for j in 0..16 {
+            out[i * 16 + j] = T::from_f64(m[j]);
+        }
+    }
+    Ok(())
+}
+
+/// Batch [`as_exp_coords`] (twists `(ω, v)`) of unit dual quaternions.
+pub fn as_exp_coords_into<T: Real>(out: &mut [[T; 6]], s: &[[T; 8]]) -> Result<()> {
+    check_len("s", s, out.len())?;
+    check_unit_dq("s", s)?;
+    crate::par::run(out, |start, chunk| {
+        for (k, o) in chunk.iter_mut().enumerate() {
+            *o = store(as_exp_coords(&quat_norm_dq(load(at(s, start + k)))));
+        }
+        Ok(())
+    })
+}
+
+/// Batch [`from_exp_coords`] of finite twists.
+pub fn from_exp_coords_into<T: Real>(out: &mut [[T; 8]], x: &[[T; 6]]) -> Result<()> {
+    check_len("x", x, out.len())?;
+    check_finite_n("x", x)?;
+    crate::par::run(out, |start, chunk| {
+        for (k, o) in chunk.iter_mut().enumerate() {
+            *o = store(from_exp_coords(load(at(x, start + k))));
+        }
+        Ok(())
+    })
+}
+
+/// Batch [`power`]: `σ^u` for unit dual quaternions and finite exponents.
+pub fn power_into<T: Real>(out: &mut [[T; 8]], s: &[[T; 8]], u: &[T]) -> Result<()> {
+    check_len("s", s, out.len())?;
+    check_len("u", u, out.len())?;
+    check_unit_dq("s", s)?;
+    check_finite("u", u)?;
+    crate::par::run(out, |start, chunk| {
+        for (k, o) in chunk.iter_mut().enumerate() {
+            let i = start + k;
+            *o = store(power(&quat_norm_dq(load(at(s, i))), at(u, i).to_f64()));
+        }
+        Ok(())
+    })
+}
+
+/// A validated unit dual quaternion made unit to rounding (the tolerance admits 1e-6).
+#[inline(always)]
+fn quat_norm_dq(s: Dq) -> Dq {
+    normalize(&s)
+}
+
+/// The items of a pair kernel: both ends unit dual quaternions, `t` finite; on the oriented
+/// path a full turn between the ends (`r0* r1 = −1`) has no unique screw.
+fn check_pair<T: Real>(n: usize, s0: &[[T; 8]], s1: &[[T; 8]], t: &[T], path: Path) -> Result<()> {
+    check_len("s0", s0, n)?;
+    check_len("s1", s1, n)?;
+    check_len("t", t, n)?;
+    check_unit_dq("s0", s0)?;
+    check_unit_dq("s1", s1)?;
+    check_finite("t", t)?;
+    if path == Path::Oriented {
+        for i in 0..n {
+            let a = real(&load(at(s0, i)));
+            let b = real(&load(at(s1, i)));
+            let d = quat::mul(quat::conj(a), b);
+            if d[0] == 0.0 && d[1] == 0.0 && d[2] == 0.0 && d[3] < 0.0 {
+                return Err(CoreError::Degenerate {
+                    arg: "s1",
+                    index: i,
+                    what: "is a full turn from s0 on the oriented path (real parts antipodal): \
+                           no unique screw joins them; use path=\"short\""
+                        .into(),
+                });
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Batch [`sclerp`]: `s0`, `s1` unit dual quaternions, `t` finite (each `out.len()` items or
+/// one). The validated inputs are made unit to rounding before interpolating; `t = 0` and
+/// `t = 1` return the ends as given.
+pub fn sclerp_into<T: Real>(
+    out: &mut [[T; 8]],
+    s0: &[[T; 8]],
+    s1: &[[T; 8]],
+    t: &[T],
+    path: Path,
+) -> Result<()> {
+    check_pair(out.len(), s0, s1, t, path)?;
+    crate::par::run(out, |start, chunk| {
+        for (k, o) in chunk.iter_mut().enumerate() {
+            let i = start + k;
+            let tt = at(t, i).to_f64();
+            let (x0, x1) = (at(s0, i), at(s1, i));
+            *o = if tt == 0.0 {
+                *x0
+            } else if tt == 1.0 {
+                store(path_end(&load(x0), &load(x1), path))
+            } else {
+                let a = quat_norm_dq(load(x0));
+                let b = quat_norm_dq(load(x1));
+                store(sclerp(&a, &b, tt, path))
+            };
+        }
+        Ok(())
+    })
+}
+
+/// Batch [`dlb`] of pairs: as [`sclerp_into`].
+pub fn dlb_into<T: Real>(
+    out: &mut [[T; 8]],
+    s0: &[[T; 8]],
+    s1: &[[T; 8]],
+    t: &[T],
+    path: Path,
+) -> Result<()> {
+    check_pair(out.len(), s0, s1, t, path)?;
+    crate::par::run(out, |start, chunk| {
+        for (k, o) in chunk.iter_mut().enumerate() {
+            let i = start + k;
+            let tt = at(t, i).to_f64();
+            let (x0, x1) = (at(s0, i), at(s1, i));
+            *o = if tt == 0.0 {
+                *x0
+            } else if tt == 1.0 {
+                store(path_end(&load(x0), &load(x1), path))
+            } else {
+                store(dlb(&load(x0), &load(x1), tt, path))
+            };
+        }
+        Ok(())
+    })
+}
+
+/// Batch [`blend`]: `s` holds `out.len()` groups of `len` consecutive unit dual quaternions;
+/// `weights` one finite weight per item of `s` (or one for all). A group whose weights sum to
+/// zero, or whose blend has a zero real part, is a [`CoreError::Degenerate`] naming the
+/// group's first weight.
+pub fn blend_into<T: Real>(
+    out: &mut [[T; 8]],
+    s: &[[T; 8]],
+    weights: &[T],
+    len: usize,
+) -> Result<()> {
+    if len == 0 {
+        return Err(CoreError::Length {
+            arg: "s",
+            expected: "at least 1 motion per blend".into(),
+            got: 0,
+        });
+    }
+    if s.len() != out.len() * len {
+        return Err(CoreError::Length {
+            arg: "s",
+            expected: (out.len() * len).to_string(),
+            got: s.len(),
+        });
+    }
+    if weights.len() != s.len() && weights.len() != 1 {
+        return Err(CoreError::Length {
+            arg: "weights",
+            expected: format!("{} or 1", s.len()),
+            got: weights.len(),
+        });
+    }
+    check_unit_dq("s", s)?;
+    check_finite("weights", weights)?;
+    crate::par::run(out, |start, chunk| {
+        let mut buf: Vec<Dq> = Vec::with_capacity(len);
+        for (k, o) in chunk.iter_mut().enumerate() {
+            let g = start + k;
+            let first = g * len;
+            buf.clear();
+            buf.extend(s[first..first + len].iter().map(|x| quat_norm_dq(load(x))));
+            let w = |i: usize| at(weights, first + i).to_f64();
+            match blend(&buf, w) {
+                Some(b) => *o = store(b),
+                None => {
+                    return Err(CoreError::Degenerate {
+                        arg: "weights",
+                        index: if weights.len() == 1 { 0 } else { first },
+                        what: "starts a blend whose weights sum to zero (or whose blended \
+                               rotation is zero): it has no rigid motion"
+                            .into(),
+                    })
+                }
+            }
+        }
+        Ok(())
+    })
+}
+
+/// Batch validation [`check_frames`] (kept here for the rigid and scipy-compatible layers).
+pub fn check_frames_into<T: Real>(m: &[T], dim: usize) -> Result<()> {
+    check_frames("matrix", m, dim)
+}
