@@ -26,6 +26,7 @@ use pyo3::prelude::*;
 mod errors;
 mod kernels;
 mod reduce;
+mod rigid;
 mod skeleton;
 mod small;
 mod track;
@@ -150,6 +151,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     track::register(m)?;
     skeleton::register(m)?;
     reduce::register(m)?;
+    rigid::register(m)?;
     m.add("UNIT_TOL_F64", <f64 as slerp_core::Real>::UNIT_TOL)?;
     m.add("UNIT_TOL_F32", <f32 as slerp_core::Real>::UNIT_TOL)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
