@@ -7,7 +7,7 @@ broadcast and flattened, writes ``out`` and returns None; bad values raise the e
 below (``slerp.errors`` re-exports them).
 """
 
-from typing import Final, final
+from typing import Final, Literal, final
 
 import numpy as np
 from numpy.typing import NDArray
@@ -24,6 +24,7 @@ __all__ = [
     "InvalidArgumentError",
     "NonFiniteError",
     "NotUnitError",
+    "RigidTrack",
     "RotChannel",
     "Skeleton",
     "SlerpError",
@@ -141,6 +142,27 @@ class Track:
     @property
     def controls_b(self) -> NDArray[np.float64]:
         """The incoming control point of each key (squad's s⁻_i, Bézier's b_i), (K, 4)."""
+
+# --- rigid motions (crates/slerp-python/src/rigid.rs) -----------------------------------------
+
+@final
+class RigidTrack:
+    """A frozen core rigid track (float64): keys (K, 8), real part then dual part, each x y z w;
+    method "sclerp" or "bezier"; extrapolation "error", "clamp" or "extend"."""
+
+    def __new__(
+        cls,
+        times: NDArray[np.float64],
+        keys: NDArray[np.float64],
+        method: Literal["sclerp", "bezier"],
+        extrapolate: Extrapolate,
+    ) -> RigidTrack: ...
+    @property
+    def keys(self) -> NDArray[np.float64]:
+        """The keys as the track holds them (sign-aligned, normalised): a new (K, 8) array."""
+
+    def eval(self, out: NDArray[np.float64], t: NDArray[np.float64]) -> None:
+        """Evaluate at the query times `t` into `out` (n, 8)."""
 
 # --- skeletons and clips (crates/slerp-python/src/skeleton.rs) -------------------------------
 

@@ -22,10 +22,24 @@ __all__ = [
     "bisect",
     "check_axes",
     "check_forward_axis",
+    "check_frames",
     "check_seq",
     "check_unit",
+    "dlb",
     "dot",
     "double",
+    "dq_as_exp_coords",
+    "dq_as_matrix",
+    "dq_blend",
+    "dq_check_unit",
+    "dq_from_exp_coords",
+    "dq_from_matrix",
+    "dq_from_rt",
+    "dq_multiply",
+    "dq_power",
+    "dq_to_rt",
+    "dq_transform",
+    "dq_unary",
     "from_axis_angle",
     "from_euler",
     "from_euler_axes",
@@ -42,6 +56,7 @@ __all__ = [
     "nlerp",
     "power",
     "rotate",
+    "sclerp",
     "slerp",
     "slerp_nd",
     "unary",
@@ -96,3 +111,24 @@ def align_vectors(out: _A, a: _A, b: _A, weights: _A | None = None) -> float:
     returns the rssd."""
 
 def mean(out: _A, q: _A, len: int, weights: _A | None = None) -> None: ...
+
+# --- rigid motions (crates/slerp-python/src/rigid.rs): dual quaternions (n, 8), real part then
+# dual part, each x y z w
+
+def dq_from_rt(out: _A, r: _A, t: _A) -> None: ...
+def dq_to_rt(r: _A, t: _A, s: _A) -> None: ...
+def dq_multiply(out: _A, a: _A, b: _A) -> None: ...
+def dq_unary(op: Literal["conjugate", "normalize"], out: _A, s: _A) -> None: ...
+def dq_check_unit(s: _A) -> None: ...
+def dq_transform(out: _A, s: _A, x: _A, inverse: bool) -> None: ...
+def dq_from_matrix(out: _A, m: _A) -> None: ...
+def dq_as_matrix(out: _A, s: _A) -> None: ...
+def dq_as_exp_coords(out: _A, s: _A) -> None: ...
+def dq_from_exp_coords(out: _A, x: _A) -> None: ...
+def dq_power(out: _A, s: _A, u: _A) -> None: ...
+def sclerp(out: _A, s0: _A, s1: _A, t: _A, path: Path) -> None: ...
+def dlb(out: _A, s0: _A, s1: _A, t: _A, path: Path) -> None: ...
+def dq_blend(out: _A, s: _A, weights: _A, len: int) -> None: ...
+def check_frames(m: _A) -> None:
+    """Matrices `(n, d, d)` (d = 3 or 4) that are proper frames: positive determinant,
+    and for d = 4 the last row exactly [0, 0, 0, 1]."""
