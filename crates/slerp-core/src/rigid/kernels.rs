@@ -11,12 +11,12 @@ use crate::real::{load, store, Real};
 // batch kernels
 // ---------------------------------------------------------------------------------------------
 
-/// Batch [`from_rt`]: `r` unit quaternions, `t` finite translations (each `out.len()` items or
+/// Batch [`from_rt`]: `r` (named `q` in errors) unit quaternions, `t` finite translations (each `out.len()` items or
 /// one).
 pub fn from_rt_into<T: Real>(out: &mut [[T; 8]], r: &[[T; 4]], t: &[[T; 3]]) -> Result<()> {
-    check_len("r", r, out.len())?;
+    check_len("q", r, out.len())?;
     check_len("t", t, out.len())?;
-    check_unit("r", r)?;
+    check_unit("q", r)?;
     check_finite_n("t", t)?;
     crate::par::run(out, |start, chunk| {
         for (k, o) in chunk.iter_mut().enumerate() {
