@@ -1,0 +1,113 @@
+//! scipy's conventions reproduced, for the `slerp.scipy` façade (as [`crate::glm`] reproduces
+//! GLM's): the arithmetic is this crate's, the conventions where scipy's results differ from
+//! this crate's own are scipy's.
+//!
+//! * [`as_matrix`]: the rotation matrix in the homogeneous form
+//!   `(w² + x² − y² − z², 2(xy − zw), …) / |q|²`, which is exact where the quaternion's
+//!   components are equal in magnitude (a quarter turn about an axis gives exact zeros on the
+//!   diagonal, as scipy's); [`crate::matrix::as_matrix`] uses `1 − 2(y² + z²)`.
+//! * [`from_matrix_into`]: the nearest rotation ([`crate::matrix::from_matrix_into`]) with
+//!   scipy's sign (Shepperd's: the component of largest magnitude positive, the first of
+//!   x, y, z, w among equals) instead of `w ≥ 0`, and scipy's refusal of a non-positive
+//!   determinant (a singular matrix too, which has a nearest rotation).
+//! * [`compose_into`]: the product renormalised, as scipy's composition.
+
+use crate::batch::{at, check_finite_n, check_len};
+use crate::error::Result;
+use crate::quat::{self, Quat};
+use crate::real::{load, store, Real};
+
+/// The rotation matrix (row-major) of a non-zero quaternion in the homogeneous form, divided
+/// by `|q|²`.
+#[inline]
+pub fn as_matrix(q: Quat) -> [f64; 9] {
+    let [x, y, z, w] = q;
+    let (xx, yy, zz, ww) = (x * x, y * y, z * z, w * w);
+    let s = 1.0 / (xx + yy + zz + ww);
+    let (xy, xz, yz) = (x * y, x * z, y * z);
+    let (xw, yw, zw) = (x * w, y * w, z * w);
+    [
+        (ww + xx - yy - zz) * s,
+        2.0 * (xy - zw) * s,
+        2.0 * (xz + yw) * s,
+        2.0 * (xy + zw) * s,
+        (ww - xx + yy - zz) * s,
+        2.0 * (yz - xw) * s,
+        2.0 * (xz - yw) * s,
+        2.0 * (yz + xw) * s,
+        (ww - xx - yy + zz) * s,
+    ]
+}
+
+/// `q` or `−q`: the one whose component of largest magnitude is positive (the first of x, y,
+/// z, w among equals): the sign of Shepperd's method, and scipy's `from_matrix`.
+#[inline]
+pub fn shepperd_sign(q: Quat) -> Quat {
+    let mut k = 0;
+    for i in 1..4 {
+        if q[i].abs() > q[k].abs() {
+            k = i;
+        }
+    }
+    if q[k] < 0.0 {
+        quat::neg(q)
+    } else {
+        q
+    }
+}
+
+/// Batch [`as_matrix`] of unit quaternions into 3×3 row-major matrices
+/// (`out.len() == 9 · q.len()`).
+pub fn as_matrix_into<T: Real>(out: &mut [T], q: &[[T; 4]]) -> Result<()> {
+    if out.len() != 9 * q.len() {
+        return Err(crate::error::CoreError::Length {
+            arg: "out",
+            expected: (9 * q.len()).to_string(),
+            got: out.len(),
+        });
+    }
+    crate::batch::check_unit("q", q)?;
+    let (chunks, _) = out.as_chunks_mut::<9>();
+    crate::par::run(chunks, |start, chunk| {
+        for (k, o) in chunk.iter_mut().enumerate() {
+            *o = store(as_matrix(load(&q[start + k])));
+        }
+        Ok(())
+    })
+}
+
+/// The quaternions (scipy's sign, [`shepperd_sign`]) of the rotations nearest to 3×3
+/// matrices (`m.len() == 9 · out.len()`), refusing a non-positive determinant
+/// ([`crate::rigid::check_frames`]).
+pub fn from_matrix_into<T: Real>(out: &mut [[T; 4]], m: &[T]) -> Result<()> {
+    crate::rigid::check_frames("matrix", m, 3)?;
+    crate::matrix::from_matrix_into(out, m, 3)?;
+    for o in out.iter_mut() {
+        *o = store(shepperd_sign(load(o)));
+    }
+    Ok(())
+}
+
+/// `out = normalize(p q)`: scipy's composition (any finite non-zero quaternions).
+pub fn compose_into<T: Real>(out: &mut [[T; 4]], p: &[[T; 4]], q: &[[T; 4]]) -> Result<()> {
+    check_len("p", p, out.len())?;
+    check_len("q", q, out.len())?;
+    check_finite_n("p", p)?;
+    check_finite_n("q", q)?;
+    crate::par::run(out, |start, chunk| {
+        for (k, o) in chunk.iter_mut().enumerate() {
+            let i = start + k;
+            let r = quat::mul(load(at(p, i)), load(at(q, i)));
+            let n = quat::norm(r);
+            if !(n > 0.0 && n.is_finite()) {
+                return Err(crate::error::CoreError::Degenerate {
+                    arg: "p",
+                    index: i,
+                    what: "times q is zero or overflows: no rotation".into(),
+                });
+            }
+            *o = store(quat::scale(r, 1.0 / n));
+        }
+        Ok(())
+    })
+}
