@@ -59,6 +59,7 @@ pub mod reduce;
 pub mod rigid;
 pub mod rotate;
 pub(crate) mod rspline;
+pub mod scipy_compat;
 pub mod series;
 pub mod skeleton;
 pub mod stats;
