@@ -27,6 +27,7 @@ mod errors;
 mod kernels;
 mod reduce;
 mod rigid;
+mod scipy_compat;
 mod skeleton;
 mod small;
 mod track;
@@ -152,6 +153,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     skeleton::register(m)?;
     reduce::register(m)?;
     rigid::register(m)?;
+    scipy_compat::register(m)?;
     m.add("UNIT_TOL_F64", <f64 as slerp_core::Real>::UNIT_TOL)?;
     m.add("UNIT_TOL_F32", <f32 as slerp_core::Real>::UNIT_TOL)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
