@@ -56,6 +56,9 @@ __all__ = [
     "nlerp",
     "power",
     "rotate",
+    "scipy_as_matrix",
+    "scipy_compose",
+    "scipy_from_matrix",
     "sclerp",
     "slerp",
     "slerp_nd",
@@ -132,3 +135,14 @@ def dq_blend(out: _A, s: _A, weights: _A, len: int) -> None: ...
 def check_frames(m: _A) -> None:
     """Matrices `(n, d, d)` (d = 3 or 4) that are proper frames: positive determinant,
     and for d = 4 the last row exactly [0, 0, 0, 1]."""
+
+# --- scipy's conventions for slerp.scipy (crates/slerp-python/src/scipy_compat.rs)
+
+def scipy_as_matrix(out: _A, q: _A) -> None:
+    """Rotation matrices (n, 3, 3) of unit quaternions, scipy's homogeneous form."""
+
+def scipy_from_matrix(out: _A, m: _A) -> None:
+    """Quaternions (scipy's sign) of the rotations nearest to matrices (n, 3, 3)."""
+
+def scipy_compose(out: _A, p: _A, q: _A) -> None:
+    """`normalize(p q)`."""
