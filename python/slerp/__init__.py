@@ -50,6 +50,23 @@ from slerp.errors import (
     TimesError,
 )
 from slerp.interp import lerp, lin_euler, lin_mat, nlerp, slerp, slerp_nd
+from slerp.rigid import (
+    RigidTrack,
+    dlb,
+    dlb_blend,
+    dq_as_exp_coords,
+    dq_as_matrix,
+    dq_as_rt,
+    dq_from_exp_coords,
+    dq_from_matrix,
+    dq_from_rt,
+    dq_inverse,
+    dq_multiply,
+    dq_normalize,
+    dq_power,
+    dq_transform,
+    sclerp,
+)
 from slerp.series import (
     allocate_frames,
     bezier_controls,
@@ -134,6 +151,22 @@ __all__ = [
     "mean",
     "random",
     "rotate",
+    # rigid motions (unit dual quaternions: real part then dual part, each x y z w)
+    "RigidTrack",
+    "dlb",
+    "dlb_blend",
+    "dq_as_exp_coords",
+    "dq_as_matrix",
+    "dq_as_rt",
+    "dq_from_exp_coords",
+    "dq_from_matrix",
+    "dq_from_rt",
+    "dq_inverse",
+    "dq_multiply",
+    "dq_normalize",
+    "dq_power",
+    "dq_transform",
+    "sclerp",
 ]
 
 # whole-clip simplification under an object-space bound (imported last: slerp.keyframes
