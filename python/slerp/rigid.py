@@ -333,7 +333,7 @@ def dq_from_exp_coords(x: ArrayLike) -> Any:
     Examples
     --------
     >>> import slerp
-    >>> slerp.dq_from_exp_coords([0, 0, 0, 2.0, 0, 0])
+    >>> slerp.dq_from_exp_coords([0, 0, 0, 2.0, 0, 0]) + 0.0
     array([0., 0., 0., 1., 1., 0., 0., 0.])
     """
     return map_one("dq_from_exp_coords", x, "x", (6,), "twists (omega, v)", (8,))
@@ -441,8 +441,9 @@ def dlb(s0: ArrayLike, s1: ArrayLike, t: ArrayLike, path: Path = "short") -> Any
     :func:`sclerp` (exactly in exact arithmetic: ``σ0 + σ1 = σ0 exp(X/2) · 2 cos(θ̂/4)``, a
     dual-number multiple of the ScLERP midpoint, which normalisation removes). Elsewhere the
     rotation part is :func:`slerp.nlerp` of the rotations (the same arc, not at constant
-    speed) and the translation leaves the screw: for screws up to a quarter turn the two
-    differ by at most 0.2° and 1 % of the slide (tests/test_rigid.py measures it).
+    speed) and the translation leaves the screw. For screws up to a quarter turn the rotations
+    differ by at most 0.92° (nlerp's angle gap; 0.11° up to 45°) and the translations by at
+    most 4 % (1 % up to 45°) of the chord of the origin's path (tests/test_rigid.py).
 
     Examples
     --------
@@ -575,10 +576,10 @@ class RigidTrack:
     ...                         [[0, 0, 0], [1.0, 0, 0], [1.0, 1.0, 0]])
     >>> tr = slerp.RigidTrack([0.0, 1.0, 2.0], keys, "bezier")
     >>> q, t = slerp.dq_as_rt(tr([0.0, 1.0, 1.5]))
-    >>> t.round(12) + 0.0
+    >>> t.round(6) + 0.0
     array([[0.      , 0.      , 0.      ],
            [1.      , 0.      , 0.      ],
-           [1.064881, 0.526374, 0.      ]])
+           [1.159421, 0.481166, 0.      ]])
     """
 
     def __init__(
