@@ -11,9 +11,9 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
-from mpref import _norm, _vec
 
 import slerp
+from mpref import _norm, _vec
 from slerp.errors import DegenerateError, InvalidArgumentError, NotUnitError, TimesError
 
 mp.mp.dps = 50
