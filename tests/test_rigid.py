@@ -292,6 +292,22 @@ def test_sclerp_accuracy_mpmath(theta: float) -> None:
     assert worst_t < 4e-15, worst_t
 
 
+def test_rigid_transform_power_mpmath() -> None:
+    """``RigidTransform ** u`` is the screw scaled by u: ScLERP from the identity (50 digits)."""
+    from slerp.scipy import RigidTransform, Rotation
+
+    rng = np.random.default_rng(10)
+    tf = RigidTransform.from_components(
+        rng.normal(scale=3, size=(6, 3)), Rotation.from_quat(rng.normal(size=(6, 4)))
+    )
+    ident = slerp.dq_from_rt([0, 0, 0, 1.0], [0, 0, 0])
+    for u in (0.4, -1.5, 2.5):
+        got = (tf**u).as_dual_quat()
+        for g, d in zip(got, tf.as_dual_quat()):
+            e_r, e_t = err_to_ref(g, exact_sclerp(ident, d, u))
+            assert e_r < 1e-15 and e_t < 1e-14, (u, e_r, e_t)
+
+
 def test_sclerp_exact_half_turn() -> None:
     """A half-turn screw about z through (1, 0, 0), sliding 2: midway a quarter turn about the
     same line, slid 1 (either direction of the half turn is short: r0·r1 = 0)."""

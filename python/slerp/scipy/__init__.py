@@ -48,9 +48,9 @@ def to_scipy(obj: Rotation | RigidTransform) -> Any:
     from scipy.spatial import transform as st
 
     if isinstance(obj, Rotation):
-        return st.Rotation.from_quat(obj.as_quat())
+        return st.Rotation(obj.as_quat(), normalize=False)
     if isinstance(obj, RigidTransform):
-        return st.RigidTransform.from_matrix(obj.as_matrix())
+        return st.RigidTransform(obj.as_matrix(), normalize=False)
     raise TypeError(
         f"to_scipy takes a slerp.scipy Rotation or RigidTransform, got {type(obj).__name__}"
     )
