@@ -231,7 +231,7 @@ def test_messages_and_types() -> None:
 
 
 def test_pickle_copy_and_setitem() -> None:
-    r = Rotation.random((2, 3), rng=1) if False else Rotation.random(shape=(2, 3), rng=1)
+    r = Rotation.random(shape=(2, 3), rng=1)
     for x in (pickle.loads(pickle.dumps(r)), copy.deepcopy(r), copy.copy(r)):
         np.testing.assert_array_equal(x.as_quat(), r.as_quat())
     tf = RigidTransform.from_components(np.ones(3), r)
