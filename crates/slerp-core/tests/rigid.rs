@@ -416,3 +416,33 @@ fn test_rigid_track() {
     assert_eq!(RigidMethod::parse("bezier").unwrap(), RigidMethod::Bezier);
     assert!(RigidMethod::parse("squad").is_err());
 }
+
+#[test]
+fn test_frames_kernels() {
+    let a = rigid::from_rt(
+        convert::from_axis_angle([1.0, 2.0, 3.0], 0.7),
+        [1.0, -2.0, 0.5],
+    );
+    let b = rigid::from_rt(
+        convert::from_axis_angle([0.0, 1.0, 0.0], -1.2),
+        [0.3, 0.0, 4.0],
+    );
+    let (ma, mb) = (rigid::as_matrix(&a), rigid::as_matrix(&b));
+    let mut out = [0.0f64; 16];
+    rigid::frames_multiply_into(&mut out, &ma, &mb).unwrap();
+    let ab = rigid::as_matrix(&rigid::mul(&a, &b));
+    assert!(max_abs_diff(&out, &ab) < 1e-14);
+    assert_eq!(out[12..], [0.0, 0.0, 0.0, 1.0]);
+    let x = [[0.5, -1.0, 2.0]];
+    let mut y = [[0.0f64; 3]];
+    rigid::frames_apply_into(&mut y, &ma, &x, false).unwrap();
+    assert!(max_abs_diff(&y[0], &rigid::transform(&a, x[0], false)) < 1e-14);
+    let mut z = [[0.0f64; 3]];
+    rigid::frames_apply_into(&mut z, &ma, &y, true).unwrap();
+    assert!(max_abs_diff(&z[0], &x[0]) < 1e-14);
+    let bad = [f64::NAN; 16];
+    assert!(matches!(
+        rigid::frames_multiply_into(&mut out, &bad, &mb),
+        Err(CoreError::NonFinite { arg: "a", .. })
+    ));
+}

@@ -128,6 +128,18 @@ macro_rules! rigid_kernels {
                 run!(py, core::blend_into::<T>(o, a, w, len))
             }
 
+            #[pyfunction]
+            pub fn frames_multiply(py: Python<'_>, out: M<'_>, a: M<'_>, b: M<'_>) -> PyResult<()> {
+                let (o, x, y) = (flat_mut(rw(&out), "out")?, flat(ro(&a), "a")?, flat(ro(&b), "b")?);
+                run!(py, core::frames_multiply_into::<T>(o, x, y))
+            }
+
+            #[pyfunction]
+            pub fn frames_apply(py: Python<'_>, out: A<'_>, m: M<'_>, x: A<'_>, inverse: bool) -> PyResult<()> {
+                let (o, a, b) = (items_mut(rw(&out), "out")?, flat(ro(&m), "matrix")?, items(ro(&x), "x")?);
+                run!(py, core::frames_apply_into::<T>(o, a, b, inverse))
+            }
+
             /// Matrices `(n, d, d)` (d = 3 or 4) that are proper frames: positive determinant,
             /// and for d = 4 the last row exactly [0, 0, 0, 1].
             #[pyfunction]
@@ -154,6 +166,8 @@ macro_rules! rigid_kernels {
                 m.add_function(wrap_pyfunction!(dlb, &m)?)?;
                 m.add_function(wrap_pyfunction!(dq_blend, &m)?)?;
                 m.add_function(wrap_pyfunction!(check_frames, &m)?)?;
+                m.add_function(wrap_pyfunction!(frames_multiply, &m)?)?;
+                m.add_function(wrap_pyfunction!(frames_apply, &m)?)?;
                 Ok(())
             }
         }

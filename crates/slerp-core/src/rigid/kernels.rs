@@ -111,7 +111,9 @@ pub fn transform_into<T: Real>(
 }
 
 /// Batch [`from_matrix`] over 4×4 row-major matrices (`m.len() == 16 · out.len()`): finite,
-/// last row `[0, 0, 0, 1]` (to 1e-6), 3×3 block not a reflection and of rank ≥ 2.
+/// last row `[0, 0, 0, 1]` (to 1e-6), 3×3 block not a reflection and of rank ≥ 2. The
+/// rotations are [`crate::matrix::from_matrix_into`]'s (its vectorised closed form for
+/// orthonormal blocks, the eigen method for the others; the error messages are its own).
 pub fn from_matrix_into<T: Real>(out: &mut [[T; 8]], m: &[T]) -> Result<()> {
     if m.len() != out.len() * 16 {
         return Err(CoreError::Length {
@@ -120,44 +122,78 @@ pub fn from_matrix_into<T: Real>(out: &mut [[T; 8]], m: &[T]) -> Result<()> {
             got: m.len(),
         });
     }
-    check_finite("m", m).map_err(|e| match e {
-        CoreError::NonFinite { arg, index } => CoreError::NonFinite {
-            arg,
-            index: index / 16,
-        },
-        other => other,
-    })?;
+    let mut q: Vec<[T; 4]> = vec![[T::from_f64(0.0); 4]; out.len()];
+    crate::matrix::from_matrix_into(&mut q, m, 4)?;
     crate::par::run(out, |start, chunk| {
         for (k, o) in chunk.iter_mut().enumerate() {
             let i = start + k;
-            let x: Mat4 = std::array::from_fn(|j| m[i * 16 + j].to_f64());
-            let last = [x[12], x[13], x[14], x[15]];
-            if last
-                .iter()
-                .zip([0.0, 0.0, 0.0, 1.0])
-                .any(|(a, b)| (a - b).abs() > 1e-6)
-            {
-                return Err(CoreError::Degenerate {
-                    arg: "m",
-                    index: i,
-                    what: "is not a rigid transform (its last row must be [0, 0, 0, 1])".into(),
-                });
-            }
-            *o = store(from_matrix(&x).map_err(|p| {
-                CoreError::Degenerate {
-                    arg: "m",
-                    index: i,
-                    what: match p {
-                        crate::matrix::MatrixProblem::Reflection => {
-                            "has a reflection (determinant < 0) as its 3x3 block, not a rotation"
-                        }
-                        crate::matrix::MatrixProblem::NotUnique => {
-                            "has a 3x3 block of rank < 2, with no unique nearest rotation"
-                        }
+            let t = [m[i * 16 + 3], m[i * 16 + 7], m[i * 16 + 11]].map(|v| v.to_f64());
+            *o = store(from_rt(quat::normalize(load(&q[i])), t));
+        }
+        Ok(())
+    })
+}
+
+/// `out = a b` of rigid 4×4 row-major matrices (`[[R, t], [0, 1]]`, each `16 · n` scalars
+/// or 16): `[[R_a R_b, R_a t_b + t_a], [0, 1]]`, the last row written exactly. Any finite
+/// matrices (their last rows are not read).
+pub fn frames_multiply_into<T: Real>(out: &mut [T], a: &[T], b: &[T]) -> Result<()> {
+    let (o, _) = out.as_chunks_mut::<16>();
+    let (x, _) = a.as_chunks::<16>();
+    let (y, _) = b.as_chunks::<16>();
+    check_len("a", x, o.len())?;
+    check_len("b", y, o.len())?;
+    check_finite("a", a)?;
+    check_finite("b", b)?;
+    crate::par::run(o, |start, chunk| {
+        for (k, r) in chunk.iter_mut().enumerate() {
+            let i = start + k;
+            let p = at(x, i).map(|v| v.to_f64());
+            let q = at(y, i).map(|v| v.to_f64());
+            let mut z = [0.0f64; 16];
+            for row in 0..3 {
+                for col in 0..4 {
+                    let mut acc = p[row * 4] * q[col] + p[row * 4 + 1] * q[4 + col];
+                    acc += p[row * 4 + 2] * q[8 + col];
+                    if col == 3 {
+                        acc += p[row * 4 + 3];
                     }
-                    .into(),
+                    z[row * 4 + col] = acc;
                 }
-            })?);
+            }
+            z[15] = 1.0;
+            *r = store(z);
+        }
+        Ok(())
+    })
+}
+
+/// Points `x` (3-vectors) moved by rigid 4×4 row-major matrices `m`: `R x + t`, or with
+/// `inverse` `Rᵀ (x − t)`; each input `n` items or one. Any finite values.
+pub fn frames_apply_into<T: Real>(
+    out: &mut [[T; 3]],
+    m: &[T],
+    x: &[[T; 3]],
+    inverse: bool,
+) -> Result<()> {
+    let (mm, _) = m.as_chunks::<16>();
+    check_len("matrix", mm, out.len())?;
+    check_len("x", x, out.len())?;
+    check_finite("matrix", m)?;
+    check_finite_n("x", x)?;
+    crate::par::run(out, |start, chunk| {
+        for (k, o) in chunk.iter_mut().enumerate() {
+            let i = start + k;
+            let a = at(mm, i).map(|v| v.to_f64());
+            let v = load(at(x, i));
+            *o = store(if inverse {
+                let d = [v[0] - a[3], v[1] - a[7], v[2] - a[11]];
+                std::array::from_fn(|c| a[c] * d[0] + a[4 + c] * d[1] + a[8 + c] * d[2])
+            } else {
+                std::array::from_fn(|r| {
+                    a[r * 4] * v[0] + a[r * 4 + 1] * v[1] + a[r * 4 + 2] * v[2] + a[r * 4 + 3]
+                })
+            });
         }
         Ok(())
     })
