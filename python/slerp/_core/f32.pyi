@@ -40,6 +40,8 @@ __all__ = [
     "dq_to_rt",
     "dq_transform",
     "dq_unary",
+    "frames_apply",
+    "frames_multiply",
     "from_axis_angle",
     "from_euler",
     "from_euler_axes",
@@ -135,6 +137,9 @@ def dq_blend(out: _A, s: _A, weights: _A, len: int) -> None: ...
 def check_frames(m: _A) -> None:
     """Matrices `(n, d, d)` (d = 3 or 4) that are proper frames: positive determinant,
     and for d = 4 the last row exactly [0, 0, 0, 1]."""
+
+def frames_multiply(out: _A, a: _A, b: _A) -> None: ...
+def frames_apply(out: _A, m: _A, x: _A, inverse: bool) -> None: ...
 
 # --- scipy's conventions for slerp.scipy (crates/slerp-python/src/scipy_compat.rs)
 

@@ -16,6 +16,7 @@ from typing import Any
 import numpy as np
 
 from slerp import convert, rigid, vectors
+from slerp._array import Batch
 from slerp._core import f64 as _k
 from slerp.errors import DegenerateError, InvalidArgumentError
 from slerp.scipy._extra import mean_axes
@@ -261,16 +262,14 @@ class RigidTransform:
         v = _asfloat(vector, "vector")
         if v.ndim == 0 or v.shape[-1] != 3:
             raise InvalidArgumentError(f"Expected vector to have shape (..., 3), got {v.shape}.")
-        m = self._matrix
         try:
-            np.broadcast_shapes(m.shape[:-2], v.shape[:-1])
-        except ValueError:
+            b = Batch(np.dtype(_F), {"matrix": (self._matrix, (4, 4)), "x": (v, (3,))})
+        except InvalidArgumentError:
             raise InvalidArgumentError("operands could not be broadcast together") from None
-        r = m[..., :3, :3]
-        t = m[..., :3, 3]
-        if inverse:
-            return np.einsum("...ji,...j->...i", r, v - t)
-        return np.einsum("...ij,...j->...i", r, v) + t
+        out = b.empty((3,))
+        b.call(_k.frames_apply, out, b["matrix"], b["x"], bool(inverse))
+        res: np.ndarray = b.shaped(out, (3,))
+        return res
 
     def __mul__(self, other: Any) -> RigidTransform:
         """Composition: ``a * b`` applies ``b`` first."""
@@ -278,13 +277,15 @@ class RigidTransform:
             return NotImplemented
         a, b = self._matrix, other._matrix
         try:
-            np.broadcast_shapes(a.shape[:-2], b.shape[:-2])
-        except ValueError:
+            bt = Batch(np.dtype(_F), {"a": (a, (4, 4)), "b": (b, (4, 4))})
+        except InvalidArgumentError:
             raise InvalidArgumentError(
                 f"Cannot broadcast {a.shape[:-2]} transforms in first to {b.shape[:-2]} "
                 "transforms in second object."
             ) from None
-        return _tf(a @ b)
+        out = bt.empty((4, 4))
+        bt.call(_k.frames_multiply, out, bt["a"], bt["b"])
+        return _tf(bt.shaped(out, (4, 4)))
 
     def inv(self) -> RigidTransform:
         """The inverse transforms: ``[[Rᵀ, −Rᵀ t], [0, 1]]``."""

@@ -18,7 +18,7 @@ from typing import Any
 import numpy as np
 
 from slerp import algebra, convert, vectors
-from slerp._array import Batch, core_call
+from slerp._array import Batch, core_call, relocate
 from slerp._core import f64 as _k
 from slerp.errors import (
     DegenerateError,
@@ -26,6 +26,7 @@ from slerp.errors import (
     NonFiniteError,
     SlerpError,
 )
+from slerp.vectors import rotate as _rotate
 
 __all__ = ["Rotation"]
 
@@ -85,6 +86,12 @@ def _gimbal_warning(middle: np.ndarray, proper: bool, degrees: bool) -> None:
     """scipy's gimbal-lock warning: the middle angle within 1e-7 rad of its lock values."""
     eps = math.degrees(_GIMBAL) if degrees else _GIMBAL
     half = 90.0 if degrees else math.pi / 2
+    if middle.ndim == 0:
+        m = float(middle)
+        near_one = (m <= eps or m >= 2 * half - eps) if proper else abs(m) >= half - eps
+        if not near_one:
+            return
+        middle = np.atleast_1d(middle)
     if proper:
         full = 2 * half
         near = (middle <= eps) | (middle >= full - eps)
@@ -125,13 +132,41 @@ def _new(q: np.ndarray) -> Rotation:
     return r
 
 
+def _normalized(quat: Any) -> np.ndarray:
+    """``slerp.normalize`` (float64) with scipy's messages."""
+    try:
+        q = algebra.normalize(quat)
+    except InvalidArgumentError:
+        raise InvalidArgumentError(
+            f"Expected `quat` to have shape (..., 4), got {np.shape(quat)}."
+        ) from None
+    except DegenerateError as e:
+        raise _fail(DegenerateError, "Found zero norm quaternions in `quat`.", e) from None
+    except NonFiniteError as e:
+        raise _fail(NonFiniteError, "Found non-finite quaternions in `quat`.", e) from None
+    return q if q.dtype == _F else q.astype(_F)
+
+
+def _run(fn: Any, out: np.ndarray, *args: Any, batch: tuple[int, ...], name: str) -> None:
+    """A core kernel over flattened items; an error relocated into the user's shape."""
+    try:
+        fn(out, *args)
+    except SlerpError as e:
+        raise relocate(e, batch, {name: batch}) from None
+
+
 def quat_as_matrix(q: np.ndarray) -> np.ndarray:
     """Rotation matrices (..., 3, 3) of unit quaternions, scipy's homogeneous form (exact
     zeros where scipy's are): ``slerp_core::scipy_compat::as_matrix``."""
+    if not q.flags.c_contiguous:
+        q = np.ascontiguousarray(q)
+    if q.ndim == 1:
+        out = np.empty((1, 3, 3))
+        _run(_k.scipy_as_matrix, out, q.reshape(1, 4), batch=(), name="q")
+        return out[0]
     batch = q.shape[:-1]
     out = np.empty(batch + (3, 3))
-    flat = np.ascontiguousarray(q, dtype=_F).reshape(-1, 4)
-    core_call(_k.scipy_as_matrix, out.reshape(-1, 3, 3), flat, shape=batch, own={"q": batch})
+    _run(_k.scipy_as_matrix, out.reshape(-1, 3, 3), q.reshape(-1, 4), batch=batch, name="q")
     return out
 
 
@@ -204,18 +239,19 @@ class Rotation:
         copy: bool = True,
         scalar_first: bool = False,
     ) -> None:
+        if normalize and not scalar_first:
+            # the common case, on the small-call fast path of slerp.normalize
+            if isinstance(quat, np.ndarray) and quat.dtype != _F:
+                quat = _asfloat(quat, "quat")
+            self._quat = _normalized(quat)
+            return
         q = _asfloat(quat, "quat")
         if q.ndim == 0 or q.shape[-1] != 4:
             raise InvalidArgumentError(f"Expected `quat` to have shape (..., 4), got {q.shape}.")
         if scalar_first:
             q = q[..., [1, 2, 3, 0]]
         if normalize:
-            try:
-                q = algebra.normalize(q)
-            except DegenerateError as e:
-                raise _fail(DegenerateError, "Found zero norm quaternions in `quat`.", e) from None
-            except NonFiniteError as e:
-                raise _fail(NonFiniteError, "Found non-finite quaternions in `quat`.", e) from None
+            q = _normalized(q)
         elif copy or q is quat:
             q = np.array(q, dtype=_F, copy=True)
         self._quat = q
@@ -405,7 +441,7 @@ class Rotation:
         """Rotate vectors (..., 3) (``inverse``: by the inverse rotations); the batch shapes
         broadcast."""
         try:
-            return vectors_rotate(self._quat, vectors, inverse)
+            return _rotate(self._quat, vectors, inverse=inverse)
         except InvalidArgumentError as e:
             shape = np.shape(vectors)
             if not shape or shape[-1] != 3:
@@ -423,15 +459,20 @@ class Rotation:
         if not isinstance(other, Rotation):
             return NotImplemented
         p, q = self._quat, other._quat
+        # renormalised as scipy's: repeated products would otherwise drift from unit
+        if p.shape == q.shape or p.ndim == 1 or q.ndim == 1:
+            if p.flags.c_contiguous and q.flags.c_contiguous:
+                out = np.empty(p.shape if p.ndim >= q.ndim else q.shape)
+                _k.scipy_compose(out.reshape(-1, 4), p.reshape(-1, 4), q.reshape(-1, 4))
+                return _new(out)
         try:
-            b = Batch(_F, {"p": (p, (4,)), "q": (q, (4,))})
+            b = Batch(np.dtype(_F), {"p": (p, (4,)), "q": (q, (4,))})
         except InvalidArgumentError:
             raise InvalidArgumentError(
                 f"Cannot broadcast {p.shape[:-1]} rotations in first to {q.shape[:-1]} "
                 "rotations in second object."
             ) from None
         out = b.empty((4,))
-        # renormalised as scipy's: repeated products would otherwise drift from unit
         b.call(_k.scipy_compose, out, b["p"], b["q"])
         return _new(b.shaped(out, (4,)))
 
@@ -606,7 +647,3 @@ class Rotation:
     def __setstate__(self, state: tuple[np.ndarray, bool]) -> None:
         self._quat = np.array(state[0], dtype=_F, copy=True)
 
-
-def vectors_rotate(q: np.ndarray, v: Any, inverse: bool) -> np.ndarray:
-    """``slerp.rotate`` with scipy's float64 result for integer vectors."""
-    return vectors.rotate(q, _asfloat(v, "vectors"), inverse=inverse)
