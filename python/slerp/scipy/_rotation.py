@@ -162,7 +162,10 @@ def quat_as_matrix(q: np.ndarray) -> np.ndarray:
         q = np.ascontiguousarray(q)
     if q.ndim == 1:
         out = np.empty((1, 3, 3))
-        _run(_k.scipy_as_matrix, out, q.reshape(1, 4), batch=(), name="q")
+        try:
+            _k.scipy_as_matrix(out, q.reshape(1, 4))
+        except SlerpError as e:
+            raise relocate(e, (), {"q": ()}) from None
         return out[0]
     batch = q.shape[:-1]
     out = np.empty(batch + (3, 3))
@@ -261,7 +264,11 @@ class Rotation:
     @staticmethod
     def from_quat(quat: Any, *, scalar_first: bool = False) -> Rotation:
         """From quaternions (..., 4), normalised; (x, y, z, w) unless ``scalar_first``."""
-        return Rotation(quat, scalar_first=scalar_first)
+        if scalar_first or (isinstance(quat, np.ndarray) and quat.dtype != _F):
+            return Rotation(quat, scalar_first=scalar_first)
+        r = object.__new__(Rotation)
+        r._quat = _normalized(quat)
+        return r
 
     @staticmethod
     def from_matrix(matrix: Any, *, assume_valid: bool = False) -> Rotation:
@@ -460,6 +467,8 @@ class Rotation:
             return NotImplemented
         p, q = self._quat, other._quat
         # renormalised as scipy's: repeated products would otherwise drift from unit
+        if p.ndim == 1 and q.ndim == 1:  # one pair: the small-call paths
+            return _new(algebra.normalize(algebra.multiply(p, q)))
         if p.shape == q.shape or p.ndim == 1 or q.ndim == 1:
             if p.flags.c_contiguous and q.flags.c_contiguous:
                 out = np.empty(p.shape if p.ndim >= q.ndim else q.shape)
@@ -496,7 +505,7 @@ class Rotation:
             return self.inv()
         if not self._quat.size:
             return _new(np.array(self._quat, copy=True))
-        return _new(algebra.power(algebra.canonical(self._quat), float(n)))
+        return _new(convert.from_rotvec(float(n) * convert.as_rotvec(self._quat)))
 
     def inv(self) -> Rotation:
         """The inverse rotations (the conjugates; the sign of w kept)."""
