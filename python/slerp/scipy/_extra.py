@@ -11,7 +11,7 @@ elements as constants) are numpy arithmetic here.
 from __future__ import annotations
 
 import math
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 
@@ -33,14 +33,16 @@ def quat_from_mrp(mrp: Any) -> np.ndarray:
     if not np.all(np.isfinite(p)):
         raise InvalidArgumentError("`mrp` contains NaN or infinity")
     s = np.einsum("...i,...i->...", p, p)[..., None]
-    return np.concatenate([2.0 * p, 1.0 - s], axis=-1) / (1.0 + s)
+    q: np.ndarray = np.concatenate([2.0 * p, 1.0 - s], axis=-1) / (1.0 + s)
+    return q
 
 
 def quat_as_mrp(q: np.ndarray) -> np.ndarray:
     """``p = ±v / (1 + |w|)``, the sign that makes ``w ≥ 0`` (so ``|p| ≤ 1``, θ ≤ π)."""
     w = q[..., 3:4]
     sign = np.where(w < 0, -1.0, 1.0)
-    return sign * q[..., :3] / (1.0 + np.abs(w))
+    p: np.ndarray = sign * q[..., :3] / (1.0 + np.abs(w))
+    return p
 
 
 # --- Davenport angles ----------------------------------------------------------------------
@@ -62,7 +64,8 @@ def _unit_axes(axes: np.ndarray) -> np.ndarray:
     n = np.linalg.norm(axes, axis=-1, keepdims=True)
     if np.any(n == 0) or not np.all(np.isfinite(n)):
         raise DegenerateError("Davenport axes must be finite and non-zero vectors")
-    return axes / n
+    u: np.ndarray = axes / n
+    return u
 
 
 def _orthogonal(a: np.ndarray, b: np.ndarray) -> bool:
@@ -103,7 +106,8 @@ def quat_from_davenport(axes: Any, order: Any, angles: Any, degrees: bool) -> np
             q = algebra.multiply(qi, q) if extrinsic else algebra.multiply(q, qi)
     assert q is not None
     shape = np.broadcast_shapes(ax.shape[:-2], an.shape[:-1]) + (4,)
-    return np.ascontiguousarray(np.broadcast_to(q, shape))
+    out: np.ndarray = np.ascontiguousarray(np.broadcast_to(q, shape))
+    return out
 
 
 def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -149,7 +153,9 @@ def quat_as_davenport(
     if ax.ndim == 2 and np.all((ax == 0) | (ax == 1)) and np.all(ax.sum(axis=1) == 1):
         # coordinate axes: the Euler sequence they name, decomposed directly
         seq = "".join("xyz"[int(i)] for i in np.argmax(ax, axis=1))
-        e = convert.as_euler(q, seq if extrinsic else seq.upper(), degrees=degrees)  # type: ignore[arg-type]
+        e: np.ndarray = convert.as_euler(
+            q, cast(Any, seq if extrinsic else seq.upper()), degrees=degrees
+        )
         if not suppress_warnings and e.size:
             _gimbal_warning(e[..., 1], seq[0] == seq[2], degrees)
         return e
@@ -353,7 +359,7 @@ def _hurwitz() -> np.ndarray:
     return np.array(out)
 
 
-def _even_perms() -> list[tuple[int, int, int, int]]:
+def _even_perms() -> list[tuple[int, ...]]:
     import itertools
 
     out = []
@@ -399,15 +405,15 @@ def group_quats(group: Any, axis: Any) -> np.ndarray:
         if group == "I":
             q = _icosians()
         elif group == "O":
-            q = list(_hurwitz())
+            rows = list(_hurwitz())
             for i in range(4):
                 for j in range(i + 1, 4):
                     for si in (1, -1):
                         for sj in (1, -1):
                             v = np.zeros(4)
                             v[i], v[j] = si / math.sqrt(2), sj / math.sqrt(2)
-                            q.append(v)
-            q = np.array(q)
+                            rows.append(v)
+            q = np.array(rows)
         else:
             q = _hurwitz()
         return np.ascontiguousarray(_dedupe(q))

@@ -9,9 +9,8 @@ application are products of the 4×4 matrices.
 
 from __future__ import annotations
 
-import numbers
 from collections.abc import Iterable, Iterator
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 
@@ -24,6 +23,7 @@ from slerp.scipy._rotation import (
     Rotation,
     _asfloat,
     _fail,
+    _is_int,
     _new,
     _shape_arg,
     quat_as_matrix,
@@ -58,7 +58,7 @@ def _check_last_row(m: np.ndarray) -> None:
         idx = () if bad.ndim == 0 else tuple(int(i[0]) for i in np.nonzero(bad))
         raise DegenerateError(
             f"Expected last row of transformation matrix {idx} to be exactly [0, 0, 0, 1], "
-            f"got {m[idx + (3, Ellipsis)]}"
+            f"got {m[cast(Any, idx + (3, Ellipsis))]}"
         )
 
 
@@ -189,10 +189,7 @@ class RigidTransform:
         """The identity: one, ``num``, or of ``shape``."""
         if num is not None and shape is not None:
             raise InvalidArgumentError("Only one of `num` and `shape` can be specified.")
-        if shape is not None and not (
-            (isinstance(shape, (numbers.Integral, np.integer)) and not isinstance(shape, bool))
-            or isinstance(shape, tuple)
-        ):
+        if shape is not None and not (_is_int(shape) or isinstance(shape, tuple)):
             raise InvalidArgumentError("`shape` must be an int or a tuple of ints or None.")
         s = _shape_arg(num, shape)
         m = np.zeros((s if s is not None else ()) + (4, 4))

@@ -13,7 +13,7 @@ import numbers
 import operator
 import warnings
 from collections.abc import Iterable, Iterator
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 
@@ -108,6 +108,11 @@ def _gimbal_warning(middle: np.ndarray, proper: bool, degrees: bool) -> None:
         )
 
 
+def _is_int(x: object) -> bool:
+    """An integer (Python's or numpy's), not a bool."""
+    return isinstance(x, (numbers.Integral, np.integer)) and type(x) is not bool
+
+
 def _shape_arg(num: Any, shape: Any) -> tuple[int, ...] | None:
     """The batch shape of ``identity`` / ``random`` (None: one rotation)."""
     if num is not None and shape is not None:
@@ -116,11 +121,9 @@ def _shape_arg(num: Any, shape: Any) -> tuple[int, ...] | None:
         if num is None:
             return None
         return (operator.index(num),)
-    if isinstance(shape, (numbers.Integral, np.integer)) and not isinstance(shape, bool):
+    if _is_int(shape):
         return (int(shape),)
-    if isinstance(shape, tuple) and all(
-        isinstance(s, (numbers.Integral, np.integer)) and not isinstance(s, bool) for s in shape
-    ):
+    if isinstance(shape, tuple) and all(_is_int(s) for s in shape):
         return tuple(int(s) for s in shape)
     raise InvalidArgumentError(f"`shape` must be an int or a tuple of ints or None, got {shape!r}")
 
@@ -166,7 +169,8 @@ def quat_as_matrix(q: np.ndarray) -> np.ndarray:
             _k.scipy_as_matrix(out, q.reshape(1, 4))
         except SlerpError as e:
             raise relocate(e, (), {"q": ()}) from None
-        return out[0]
+        res: np.ndarray = out[0]
+        return res
     batch = q.shape[:-1]
     out = np.empty(batch + (3, 3))
     _run(_k.scipy_as_matrix, out.reshape(-1, 3, 3), q.reshape(-1, 4), batch=batch, name="q")
@@ -308,7 +312,7 @@ class Rotation:
         case extrinsic); ``angles`` of shape (..., len(seq)), or a number for one axis."""
         _check_seq(seq, False)
         try:
-            return _new(convert.from_euler(seq, angles, degrees=degrees))
+            return _new(convert.from_euler(cast(Any, seq), angles, degrees=degrees))
         except InvalidArgumentError as e:
             raise _fail(
                 InvalidArgumentError,
@@ -425,9 +429,8 @@ class Rotation:
         """Euler angles (..., 3) in ``seq`` (3 axes). Within 1e-7 rad of gimbal lock scipy's
         ``UserWarning`` is raised (unless ``suppress_warnings``); the angles returned there are
         an exact decomposition (slerp's), not scipy's third-angle-zero approximation."""
-        intrinsic = _check_seq(seq, True)
-        e = convert.as_euler(self._quat, seq, degrees=degrees)  # type: ignore[arg-type]
-        del intrinsic
+        _check_seq(seq, True)
+        e: np.ndarray = convert.as_euler(self._quat, cast(Any, seq), degrees=degrees)
         if not suppress_warnings and e.size:
             _gimbal_warning(e[..., 1], seq[0].lower() == seq[2].lower(), degrees)
         return e
@@ -655,4 +658,3 @@ class Rotation:
 
     def __setstate__(self, state: tuple[np.ndarray, bool]) -> None:
         self._quat = np.array(state[0], dtype=_F, copy=True)
-

@@ -1,0 +1,224 @@
+"""``slerp.scipy`` beside slerp's functional API and scipy itself, in one process.
+
+``python bench/scipy_facade.py [--n N] [--markdown FILE]`` times each call of the façade
+(``slerp.scipy.Rotation`` / ``Slerp`` / ``RotationSpline`` / ``RigidTransform``), the
+functional call doing the same work (the same semantics: e.g. a composition renormalised as
+scipy's, ``from_matrix`` with its determinant check), and scipy's own call, on the same seeded
+inputs, batched (N = 10⁶ by default) and on one rotation, and writes the table with two
+ratios: façade / functional (the façade's overhead; the target is ≤ 1.5) and scipy / façade
+(above 1: the façade is faster). Batched rows are the fastest of 3 runs; one-rotation rows
+the fastest of 7 loops of ≥ 50 ms (per call).
+"""
+
+from __future__ import annotations
+
+import argparse
+import platform
+import time
+from collections.abc import Callable
+
+import numpy as np
+import scipy
+from scipy.spatial import transform as sst
+
+import slerp
+from slerp import scipy as ss
+
+Fn = Callable[[], object]
+
+
+def best_of(fn: Fn, repeat: int = 3) -> float:
+    fn()
+    best = float("inf")
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        fn()
+        best = min(best, time.perf_counter() - t0)
+    return best
+
+
+def per_call(fn: Fn, repeat: int = 7, min_time: float = 0.05) -> float:
+    fn()
+    n = 1
+    while True:
+        t0 = time.perf_counter()
+        for _ in range(n):
+            fn()
+        if time.perf_counter() - t0 >= min_time:
+            break
+        n *= 2
+    best = float("inf")
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        for _ in range(n):
+            fn()
+        best = min(best, (time.perf_counter() - t0) / n)
+    return best
+
+
+def cases(n: int) -> list[tuple[str, Fn, Fn, Fn]]:
+    """(call, façade, functional twin, scipy) on n items (n = 1: single objects)."""
+    rng = np.random.default_rng(0)
+    shape = () if n == 1 else (n,)
+    q = rng.normal(size=shape + (4,))
+    q /= np.linalg.norm(q, axis=-1, keepdims=True)
+    q2 = rng.normal(size=shape + (4,))
+    q2 /= np.linalg.norm(q2, axis=-1, keepdims=True)
+    v = rng.normal(size=shape + (3,))
+    t = rng.normal(size=shape + (3,))
+    m = slerp.as_matrix(q)
+    e = slerp.as_euler(q, "xyz")
+    rv = slerp.as_rotvec(q)
+    r, r2 = ss.Rotation.from_quat(q), ss.Rotation.from_quat(q2)
+    s, s2 = sst.Rotation.from_quat(q), sst.Rotation.from_quat(q2)
+    tf = ss.RigidTransform.from_components(t, r)
+    stf = sst.RigidTransform.from_components(t, s)
+    dq = slerp.dq_from_rt(q, t)
+    dq2 = slerp.dq_from_rt(q2, t[::-1] if n > 1 else t)
+    tf2 = ss.RigidTransform.from_dual_quat(dq2)
+    stf2 = sst.RigidTransform.from_dual_quat(dq2)
+    k = slerp._core.f64  # the façade's own scipy-convention kernels, for the functional twins
+
+    def compose() -> object:
+        return slerp.normalize(slerp.multiply(q, q2))
+
+    def from_matrix_checked() -> object:
+        k.check_frames(np.reshape(m, (-1, 3, 3)))
+        return slerp.from_matrix(m)
+
+    rows: list[tuple[str, Fn, Fn, Fn]] = [
+        (
+            "from_quat",
+            lambda: ss.Rotation.from_quat(q),
+            lambda: slerp.normalize(q),
+            lambda: sst.Rotation.from_quat(q),
+        ),
+        ("as_quat", lambda: r.as_quat(), lambda: np.array(q, copy=True), lambda: s.as_quat()),
+        ("as_matrix", lambda: r.as_matrix(), lambda: slerp.as_matrix(q), lambda: s.as_matrix()),
+        (
+            "from_matrix",
+            lambda: ss.Rotation.from_matrix(m),
+            from_matrix_checked,
+            lambda: sst.Rotation.from_matrix(m),
+        ),
+        (
+            "from_euler xyz",
+            lambda: ss.Rotation.from_euler("xyz", e),
+            lambda: slerp.from_euler("xyz", e),
+            lambda: sst.Rotation.from_euler("xyz", e),
+        ),
+        (
+            "as_euler xyz",
+            lambda: r.as_euler("xyz"),
+            lambda: slerp.as_euler(q, "xyz"),
+            lambda: s.as_euler("xyz"),
+        ),
+        (
+            "from_rotvec",
+            lambda: ss.Rotation.from_rotvec(rv),
+            lambda: slerp.from_rotvec(rv),
+            lambda: sst.Rotation.from_rotvec(rv),
+        ),
+        ("as_rotvec", lambda: r.as_rotvec(), lambda: slerp.as_rotvec(q), lambda: s.as_rotvec()),
+        ("apply", lambda: r.apply(v), lambda: slerp.rotate(q, v), lambda: s.apply(v)),
+        ("r1 * r2", lambda: r * r2, compose, lambda: s * s2),
+        ("inv", lambda: r.inv(), lambda: slerp.conjugate(q), lambda: s.inv()),
+        ("magnitude", lambda: r.magnitude(), lambda: slerp.magnitude(q), lambda: s.magnitude()),
+        ("r ** 0.5", lambda: r**0.5, lambda: slerp.power(slerp.canonical(q), 0.5), lambda: s**0.5),
+        (
+            "approx_equal",
+            lambda: r.approx_equal(r2),
+            lambda: slerp.angle_between(q, q2) < 1e-8,
+            lambda: s.approx_equal(s2),
+        ),
+    ]
+    if n > 1:
+        rows.append(("mean", lambda: r.mean(), lambda: slerp.mean(q), lambda: s.mean()))
+        kk = 1000
+        times = np.arange(kk, dtype=float)
+        keys = q[:kk]
+        tq = np.linspace(0, kk - 1, n)
+        sl, ssl = ss.Slerp(times, r[:kk]), sst.Slerp(times, s[:kk])
+        tr = slerp.Track(times, keys, "slerp")
+        rows.append(("Slerp(t), K = 1000", lambda: sl(tq), lambda: tr(tq), lambda: ssl(tq)))
+        sp, ssp = ss.RotationSpline(times, r[:kk]), sst.RotationSpline(times, s[:kk])
+        trs = slerp.Track(times, keys, "rotation_spline", extrapolate="extend")
+        rows.append(("RotationSpline(t)", lambda: sp(tq), lambda: trs(tq), lambda: ssp(tq)))
+    rows += [
+        (
+            "RigidTransform.apply",
+            lambda: tf.apply(v),
+            lambda: slerp.dq_transform(dq, v),
+            lambda: stf.apply(v),
+        ),
+        (
+            "RigidTransform a * b",
+            lambda: tf * tf2,
+            lambda: slerp.dq_multiply(dq, dq2),
+            lambda: stf * stf2,
+        ),
+        (
+            "as_dual_quat",
+            lambda: tf.as_dual_quat(),
+            lambda: slerp.dq_from_matrix(tf._matrix),
+            lambda: stf.as_dual_quat(),
+        ),
+        (
+            "as_exp_coords",
+            lambda: tf.as_exp_coords(),
+            lambda: slerp.dq_as_exp_coords(dq),
+            lambda: stf.as_exp_coords(),
+        ),
+    ]
+    return rows
+
+
+def fmt(sec: float, n: int) -> str:
+    if n == 1:
+        return f"{sec * 1e6:.2f} µs"
+    return f"{sec * 1e3:.1f} ms"
+
+
+def table(n: int) -> list[str]:
+    timer = per_call if n == 1 else best_of
+    what = "one rotation (per call)" if n == 1 else f"N = {n:,} (fastest of 3)"
+    lines = [
+        f"### {what}",
+        "",
+        "| call | slerp.scipy | functional twin | scipy | façade / functional | scipy / façade |",
+        "|---|---|---|---|---|---|",
+    ]
+    for name, fac, fun, sci in cases(n):
+        a, b, c = timer(fac), timer(fun), timer(sci)
+        lines.append(
+            f"| {name} | {fmt(a, n)} | {fmt(b, n)} | {fmt(c, n)} | {a / b:.2f} | {c / a:.1f} |"
+        )
+    return lines + [""]
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--n", type=int, default=1_000_000)
+    ap.add_argument("--markdown", default=None, help="write the tables to this file")
+    a = ap.parse_args()
+    out = [
+        "# slerp.scipy beside slerp's functional API and scipy",
+        "",
+        f"`python bench/scipy_facade.py` — {platform.processor() or platform.machine()}, "
+        f"{slerp.get_threads()} threads ({slerp.simd_level()}), numpy {np.__version__}, "
+        f"scipy {scipy.__version__}, slerp {slerp.__version__}. The functional twin does the "
+        "façade's work with slerp's array functions (composition renormalised, from_matrix "
+        "with the determinant check, ...).",
+        "",
+        *table(a.n),
+        *table(1),
+    ]
+    text = "\n".join(out)
+    print(text)
+    if a.markdown:
+        with open(a.markdown, "w", encoding="utf-8") as f:
+            f.write(text + "\n")
+
+
+if __name__ == "__main__":
+    main()
