@@ -202,7 +202,20 @@ impl Step {
     /// `r` itself is `exp(v/2)`, so its half angle (one arctangent) is the only transcendental.
     #[inline(always)]
     fn new(q0: Quat, q1: Quat, h: f64) -> Step {
-        let r = quat::mul(quat::conj(q0), q1);
+        // r = q0* q1 as (w0 v1 − w1 v0 − v0 × v1, w0 w1 + v0·v1): each pair of terms cancels
+        // exactly when q0 == q1, so equal keys give the identity step (zero rates) exactly
+        let (v0, v1) = ([q0[0], q0[1], q0[2]], [q1[0], q1[1], q1[2]]);
+        let c = [
+            v0[1] * v1[2] - v0[2] * v1[1],
+            v0[2] * v1[0] - v0[0] * v1[2],
+            v0[0] * v1[1] - v0[1] * v1[0],
+        ];
+        let r = [
+            (q0[3] * v1[0] - q1[3] * v0[0]) - c[0],
+            (q0[3] * v1[1] - q1[3] * v0[1]) - c[1],
+            (q0[3] * v1[2] - q1[3] * v0[2]) - c[2],
+            q0[3] * q1[3] + dot(v0, v1),
+        ];
         let rv = [r[0], r[1], r[2]];
         let s2 = dot(rv, rv);
         let s = s2.sqrt();
