@@ -124,7 +124,12 @@ def cases(n: int) -> list[tuple[str, Fn, Fn, Fn]]:
         ("r1 * r2", lambda: r * r2, compose, lambda: s * s2),
         ("inv", lambda: r.inv(), lambda: slerp.conjugate(q), lambda: s.inv()),
         ("magnitude", lambda: r.magnitude(), lambda: slerp.magnitude(q), lambda: s.magnitude()),
-        ("r ** 0.5", lambda: r**0.5, lambda: slerp.from_rotvec(0.5 * slerp.as_rotvec(q)), lambda: s**0.5),
+        (
+            "r ** 0.5",
+            lambda: r**0.5,
+            lambda: slerp.from_rotvec(0.5 * slerp.as_rotvec(q)),
+            lambda: s**0.5,
+        ),
         (
             "approx_equal",
             lambda: r.approx_equal(r2),

@@ -40,14 +40,7 @@ MODULES = (
 )
 
 #: Tests of behaviour that slerp.scipy does not meet, with the reason (kept failing on purpose).
-KNOWN_FAILURES: dict[str, str] = {
-    "test_rotation_spline.py::test_constant_attitude": (
-        "demands angular rates of exactly 0 (atol 1e-17) for ten equal keys; slerp's "
-        "rotation_spline takes each step as log(q_k* q_k+1), and the core's quaternion "
-        "product of q* and q is the identity only to rounding (5.6e-17), so the rates are "
-        "5.6e-17 (scipy's product groups its terms so that they cancel exactly)"
-    ),
-}
+KNOWN_FAILURES: dict[str, str] = {}
 
 
 def _outcomes(xml: Path) -> dict[str, tuple[str, str]]:
