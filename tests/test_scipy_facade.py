@@ -242,3 +242,15 @@ def test_pickle_copy_and_setitem() -> None:
     r[0, 1] = Rotation.identity()
     np.testing.assert_array_equal(r.as_quat()[0, 1], [0, 0, 0, 1.0])
     assert r.shape == (2, 3) and not r.single and len(r) == 2
+
+
+def test_copy_flags() -> None:
+    q = np.array([[0, 0, 0, 1.0], [0, 0, 1.0, 0]])
+    shared = Rotation(q, normalize=False, copy=False)
+    q[0, 3] = -1.0
+    assert shared.as_quat()[0, 3] == -1.0  # copy=False keeps the float64 array itself
+    own = Rotation(q, normalize=False)
+    q[0, 3] = 1.0
+    assert own.as_quat()[0, 3] == -1.0
+    listed = Rotation([[0, 0, 0, 1]], normalize=False, copy=False)  # converted: a new array
+    assert listed.as_quat().dtype == np.float64

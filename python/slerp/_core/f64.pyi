@@ -116,10 +116,6 @@ def align_vectors(out: _A, a: _A, b: _A, weights: _A | None = None) -> float:
     returns the rssd."""
 
 def mean(out: _A, q: _A, len: int, weights: _A | None = None) -> None: ...
-
-# --- rigid motions (crates/slerp-python/src/rigid.rs): dual quaternions (n, 8), real part then
-# dual part, each x y z w
-
 def dq_from_rt(out: _A, r: _A, t: _A) -> None: ...
 def dq_to_rt(r: _A, t: _A, s: _A) -> None: ...
 def dq_multiply(out: _A, a: _A, b: _A) -> None: ...
@@ -140,9 +136,6 @@ def check_frames(m: _A) -> None:
 
 def frames_multiply(out: _A, a: _A, b: _A) -> None: ...
 def frames_apply(out: _A, m: _A, x: _A, inverse: bool) -> None: ...
-
-# --- scipy's conventions for slerp.scipy (crates/slerp-python/src/scipy_compat.rs)
-
 def scipy_as_matrix(out: _A, q: _A) -> None:
     """Rotation matrices (n, 3, 3) of unit quaternions, scipy's homogeneous form."""
 

@@ -111,7 +111,7 @@ class RigidTransform:
                 ) from None
             m = np.array(m, dtype=_F, copy=True)
             m[..., :3, :3] = quat_as_matrix(convert.from_matrix(m[..., :3, :3]))
-        elif copy or m is not matrix:
+        elif copy and m is matrix:  # (a converted m is already new)
             m = np.array(m, dtype=_F, copy=True)
         self._matrix = m
 

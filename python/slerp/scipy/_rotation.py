@@ -259,7 +259,7 @@ class Rotation:
             q = q[..., [1, 2, 3, 0]]
         if normalize:
             q = _normalized(q)
-        elif copy or q is quat:
+        elif copy and q is quat:  # (a converted or reordered q is already new)
             q = np.array(q, dtype=_F, copy=True)
         self._quat = q
 
