@@ -17,7 +17,7 @@ import numpy as np
 
 from slerp import algebra, convert, vectors
 from slerp.errors import DegenerateError, InvalidArgumentError, NonFiniteError
-from slerp.scipy._rotation import _asfloat, _gimbal_warning, quat_from_matrix
+from slerp.scipy._base import _asfloat, _gimbal_warning, quat_from_matrix
 
 _F = np.float64
 

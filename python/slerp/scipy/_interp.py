@@ -14,7 +14,8 @@ from typing import Any
 import numpy as np
 
 from slerp.errors import InvalidArgumentError, TimesError
-from slerp.scipy._rotation import Rotation, _asfloat, _new
+from slerp.scipy._base import _asfloat
+from slerp.scipy._rotation import Rotation, _new
 from slerp.track import Track
 from slerp.vectors import rotate
 

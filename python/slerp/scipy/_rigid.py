@@ -18,17 +18,16 @@ from slerp import convert, rigid, vectors
 from slerp._array import Batch
 from slerp._core import f64 as _k
 from slerp.errors import DegenerateError, InvalidArgumentError
-from slerp.scipy._extra import mean_axes
-from slerp.scipy._rotation import (
-    Rotation,
+from slerp.scipy._base import (
     _asfloat,
     _fail,
     _is_int,
-    _new,
     _shape_arg,
     quat_as_matrix,
     quat_from_matrix,
 )
+from slerp.scipy._extra import mean_axes
+from slerp.scipy._rotation import Rotation, _new
 
 __all__ = ["RigidTransform"]
 
