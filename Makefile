@@ -37,11 +37,18 @@ demo: build
 
 test: $(VENV)/.dev build test-rust test-python
 
+# The Rust tests build in Cargo.toml's `test-fast` profile (optimised, but no LTO and many
+# codegen units: minutes less to compile than `--release`, whose settings are for the wheels,
+# `make build` and the benches).
+RUST_TEST_PROFILE ?= test-fast
 test-rust: check-tools
-	cargo test -p slerp-core --release
+	cargo test -p slerp-core --profile $(RUST_TEST_PROFILE)
 
+# pytest on PYTEST_JOBS processes (pytest-xdist; 0 runs it in this process). `--dist loadgroup`
+# keeps each `xdist_group` (the wheel's venvs, the browser tests, the Dask cluster) in one worker.
+PYTEST_JOBS ?= 2
 test-python: $(VENV)/.dev build browser gltf-validator
-	$(PY) -m pytest
+	$(PY) -m pytest -n $(PYTEST_JOBS) --dist loadgroup
 
 # The browser of the report's end-to-end test (tests/test_report_browser.py): Debian's chromium,
 # installed when /usr/bin/chromium is missing (as root, with apt-get; no browser download).

@@ -17,6 +17,9 @@ import slerp.batch
 
 distributed = pytest.importorskip("distributed")
 
+# one worker under pytest-xdist (`make test`): the module's LocalCluster (two processes) starts once
+pytestmark = pytest.mark.xdist_group("dask")
+
 DATA = Path(__file__).resolve().parent / "data"
 BANK = DATA / "bvh/bvh_python_tests/test_mocapbank.bvh"
 FREE = DATA / "bvh/bvh_python_tests/test_freebvh.bvh"

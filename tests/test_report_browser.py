@@ -20,6 +20,9 @@ import pytest
 
 from slerp.report import build_report, report_from_file
 
+# one worker under pytest-xdist (`make test`): one Chromium at a time, launched once per module
+pytestmark = pytest.mark.xdist_group("browser")
+
 ROOT = Path(__file__).resolve().parents[1]
 ARTIFACTS = ROOT / "artifacts"
 CHROMIUM_ARGS = [

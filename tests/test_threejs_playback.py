@@ -34,6 +34,9 @@ import slerp.io as sio
 from slerp.report import viewer as vw
 from test_report_browser import CHROMIUM_ARGS, _chromium, _missing  # the same skip rules
 
+# one worker under pytest-xdist (`make test`), with the report's browser test: one Chromium
+pytestmark = pytest.mark.xdist_group("browser")
+
 ROOT = Path(__file__).resolve().parents[1]
 PROBE = ROOT / "tests" / "assets" / "gltf_probe.bundle.js"
 DATA = ROOT / "tests" / "data"

@@ -27,7 +27,8 @@ import pytest
 
 import slerp
 
-pytestmark = pytest.mark.wheel
+# one worker under pytest-xdist (`make test`): the session fixtures build one wheel and its venvs
+pytestmark = [pytest.mark.wheel, pytest.mark.xdist_group("wheel")]
 
 ROOT = Path(__file__).resolve().parents[1]
 LOCK = ROOT / "requirements" / "dev.lock"
