@@ -34,9 +34,9 @@
 // NaN count as bad. Index loops over lanes are the form LLVM vectorises.
 #![allow(clippy::neg_cmp_op_on_partial_ord, clippy::needless_range_loop)]
 
+pub mod anim;
 pub(crate) mod arcs;
 pub mod batch;
-pub mod clip;
 pub mod controls;
 pub mod convert;
 pub mod error;
@@ -50,7 +50,6 @@ pub mod interp;
 pub mod jet;
 pub mod lanes;
 pub mod matrix;
-pub(crate) mod multi;
 pub mod ops;
 pub mod par;
 pub mod quat;
@@ -64,6 +63,9 @@ pub mod stats;
 pub mod track;
 pub mod vectors;
 pub mod vtrack;
+
+pub use anim::clip;
+pub(crate) use anim::multi;
 
 pub use error::{CoreError, Result};
 pub use interp::Path;
