@@ -35,37 +35,22 @@
 #![allow(clippy::neg_cmp_op_on_partial_ord, clippy::needless_range_loop)]
 
 pub mod anim;
-pub(crate) mod arcs;
-pub mod batch;
-pub mod controls;
-pub mod convert;
-pub mod error;
-pub mod euler;
-pub mod euler_axes;
-pub mod fastmath;
-pub mod fk;
-pub mod glm;
-pub(crate) mod hermite;
-pub mod interp;
-pub mod jet;
-pub mod lanes;
-pub mod matrix;
-pub mod ops;
-pub mod par;
-pub mod quat;
-pub mod real;
+pub mod base;
+pub mod curves;
+pub mod kernels;
 pub mod reduce;
-pub mod rotate;
-pub(crate) mod rspline;
-pub mod series;
-pub mod skeleton;
-pub mod stats;
-pub mod track;
-pub mod vectors;
-pub mod vtrack;
+pub mod simd;
 
-pub use anim::clip;
+// Every module at the crate root too, as in the flat layout before the folders
+// (`slerp_core::quat::mul`, `slerp_core::track::Track`, ...): the paths of users, of the
+// binding and of the crate itself (`crate::track::...`) keep working.
 pub(crate) use anim::multi;
+pub use anim::{clip, fk, skeleton};
+pub use base::{batch, error, quat, real};
+pub(crate) use curves::{arcs, hermite, rspline};
+pub use curves::{controls, jet, series, track, vtrack};
+pub use kernels::{convert, euler, euler_axes, glm, interp, matrix, ops, rotate, stats, vectors};
+pub use simd::{fastmath, lanes, par};
 
 pub use error::{CoreError, Result};
 pub use interp::Path;

@@ -1,0 +1,18 @@
+//! The rotation kernels, scalar and batch: interpolation of two rotations ([`interp`], the
+//! lecture's Lerp, nlerp and Slerp), Euler angles ([`euler`], [`euler_axes`]), matrices
+//! ([`matrix`], LinMat), axis-angle and rotation vectors ([`convert`]), batch algebra
+//! ([`ops`]), rotating vectors ([`rotate`]), rotations from vectors ([`vectors`]), the mean
+//! ([`stats`]) and GLM's `mix` ([`glm`]).
+//!
+//! May use: [`crate::base`], [`crate::simd`] and one another.
+
+pub mod convert;
+pub mod euler;
+pub mod euler_axes;
+pub mod glm;
+pub mod interp;
+pub mod matrix;
+pub mod ops;
+pub mod rotate;
+pub mod stats;
+pub mod vectors;
