@@ -47,7 +47,7 @@ pub enum Method {
     /// (not sign-aligned); see [`Track::with_tangents`].
     CubicSpline,
     /// scipy's `RotationSpline` solved to convergence: rotation vectors cubic in time per
-    /// segment, angular velocity and acceleration continuous (C2); see [`crate::rspline`].
+    /// segment, angular velocity and acceleration continuous (C2); see `crate::rspline`.
     RotationSpline,
 }
 

@@ -60,7 +60,7 @@ crate::dispatch! {
     }
 }
 
-/// Largest `‖MᵀM − I‖_max` (and `|det M − 1|`) for which [`from_matrix_fast`] is used: the
+/// Largest `‖MᵀM − I‖_max` (and `|det M − 1|`) for which `from_matrix_fast` is used: the
 /// refinement step leaves an error of order its square, far below rounding.
 pub const FAST_RESIDUAL: f64 = 1e-8;
 
