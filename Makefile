@@ -39,10 +39,12 @@ test: $(VENV)/.dev build test-rust test-python
 
 # The Rust tests build in Cargo.toml's `test-fast` profile (optimised, but no LTO and many
 # codegen units: minutes less to compile than `--release`, whose settings are for the wheels,
-# `make build` and the benches).
+# `make build` and the benches). `--lib --tests`: the unit and integration tests (the crate has
+# no doctests); the examples and the criterion benches (`--features bench`) are not built here,
+# `make lint`'s clippy --all-targets compiles them.
 RUST_TEST_PROFILE ?= test-fast
 test-rust: check-tools
-	cargo test -p slerp-core --profile $(RUST_TEST_PROFILE)
+	cargo test -p slerp-core --profile $(RUST_TEST_PROFILE) --lib --tests
 
 # pytest on PYTEST_JOBS processes (pytest-xdist; 0 runs it in this process). `--dist loadgroup`
 # keeps each `xdist_group` (the wheel's venvs, the browser tests, the Dask cluster) in one worker.
@@ -100,7 +102,7 @@ browser:
 # compiled module against the built module (stubtest; it imports the extension, hence build).
 lint: $(VENV)/.dev check-tools build
 	cargo fmt --all -- --check
-	PYO3_PYTHON=$(abspath $(PY)) cargo clippy --all-targets -- -D warnings
+	PYO3_PYTHON=$(abspath $(PY)) cargo clippy --all-targets --features slerp-core/bench -- -D warnings
 	$(VENV)/bin/ruff check .
 	$(VENV)/bin/ruff format --check .
 	$(VENV)/bin/mypy

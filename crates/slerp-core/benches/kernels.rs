@@ -1,5 +1,5 @@
 //! Criterion benches of the Rust kernels alone, on fixed seeded inputs (`cargo bench -p
-//! slerp-core`). The peers comparison is `bench/peers.py` (`make bench`).
+//! slerp-core --features bench`). The peers comparison is `bench/peers.py` (`make bench`).
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use slerp_core::controls::Placement;

@@ -1,8 +1,8 @@
 //! Criterion benches of skeleton sampling and forward kinematics on a CMU-like clip
-//! (`cargo bench -p slerp-core --bench skeleton`): 38 joints, 31 slerp rotation channels of
-//! 2,751 keys at 120 fps, a linear root translation; one pose at one time (playback, cursors
-//! kept), the whole clip on a 480 fps grid (11,005 frames), and FK of those poses. The
-//! Python rows with peers are `bench/skeleton.py`.
+//! (`cargo bench -p slerp-core --features bench --bench skeleton`): 38 joints, 31 slerp
+//! rotation channels of 2,751 keys at 120 fps, a linear root translation; one pose at one time
+//! (playback, cursors kept), the whole clip on a 480 fps grid (11,005 frames), and FK of those
+//! poses. The Python rows with peers are `bench/skeleton.py`.
 
 use std::sync::Arc;
 
