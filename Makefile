@@ -37,11 +37,11 @@ demo: build
 
 test: $(VENV)/.dev build test-rust test-python
 
-# The Rust tests build in Cargo.toml's `test-fast` profile (optimised, but no LTO and many
-# codegen units: minutes less to compile than `--release`, whose settings are for the wheels,
-# `make build` and the benches). `--lib --tests`: the unit and integration tests (the crate has
-# no doctests); the examples and the criterion benches (`--features bench`) are not built here,
-# `make lint`'s clippy --all-targets compiles them.
+# The Rust tests build in Cargo.toml's `test-fast` profile (release's semantics, unoptimised:
+# about a tenth of `--release`'s compile time; the tests then run in seconds). `--release` is
+# for the wheels, `make build` and the benches. `--lib --tests`: the unit and integration
+# tests (the crate has no doctests); the examples and the criterion benches (`--features
+# bench`) are not built here, `make lint`'s clippy --all-targets compiles them.
 RUST_TEST_PROFILE ?= test-fast
 test-rust: check-tools
 	cargo test -p slerp-core --profile $(RUST_TEST_PROFILE) --lib --tests
