@@ -129,27 +129,7 @@ proptest! {
         log_angle in -12.0f64..-3.0,
         t in -1.0f64..2.0,
     ) {
-        let mut q0 = [0.0; 4];
-        q0[base % 4] = if base < 4 { 1.0 } else { -1.0 };
-        let theta = 10f64.powf(log_angle);
-        let delta = convert::from_axis_angle(axis, theta);
-        let q1 = quat::mul(q0, delta); // exact: a signed permutation of delta
-        // the rotation angle actually stored in delta
-        let dv = quat::norm([delta[0], delta[1], delta[2], 0.0]);
-        let theta_stored = 2.0 * dv.atan2(delta[3]);
-        let r = interp::slerp(q0, q1, t, Path::Short);
-        let rel = quat::mul(quat::conj(q0), r); // exact as well
-        let rv = [rel[0], rel[1], rel[2]];
-        let expect = (0.5 * t * theta_stored).sin();
-        for k in 0..3 {
-            let want = expect * axis[k];
-            prop_assert!(
-                (rv[k] - want).abs() <= 1e-12 * expect.abs() + 1e-300,
-                "component {}: {} vs {}", k, rv[k], want
-            );
-        }
-        let ang = 2.0 * quat::norm([rv[0], rv[1], rv[2], 0.0]).atan2(rel[3].abs());
-        prop_assert!((ang - t.abs() * theta_stored).abs() <= 1e-12 * t.abs() * theta_stored);
+        slerp_angle_near_zero(base, axis, log_angle, t)?;
     }
 
     /// Tiny angles from a random q0: correct to a few ulps in absolute terms.
@@ -390,5 +370,67 @@ fn test_path_parse() {
             ),
             "{bad:?}"
         );
+    }
+}
+
+/// The check of `test_slerp_angle_near_zero`. The kernel's weights are accurate to a few ulps
+/// *relative to sin Ω* (`Ω` half the angle; see `interp::slerp_lane_full`): for `|t| ≪ 1` the
+/// component `sin(tΩ)` is the difference of two terms of size `sin(Ω/2)`, so its error is
+/// bounded by `1e-12` relative plus a few ulps of `sin Ω` absolute, not by the relative term
+/// alone.
+fn slerp_angle_near_zero(
+    base: usize,
+    axis: [f64; 3],
+    log_angle: f64,
+    t: f64,
+) -> Result<(), proptest::test_runner::TestCaseError> {
+    let mut q0 = [0.0; 4];
+    q0[base % 4] = if base < 4 { 1.0 } else { -1.0 };
+    let theta = 10f64.powf(log_angle);
+    let delta = convert::from_axis_angle(axis, theta);
+    let q1 = quat::mul(q0, delta); // exact: a signed permutation of delta
+                                   // the rotation angle actually stored in delta
+    let dv = quat::norm([delta[0], delta[1], delta[2], 0.0]);
+    let theta_stored = 2.0 * dv.atan2(delta[3]);
+    let r = interp::slerp(q0, q1, t, Path::Short);
+    let rel = quat::mul(quat::conj(q0), r); // exact as well
+    let rv = [rel[0], rel[1], rel[2]];
+    let expect = (0.5 * t * theta_stored).sin();
+    let ulps_of_sin = 4.0 * f64::EPSILON * (0.5 * theta_stored);
+    for k in 0..3 {
+        let want = expect * axis[k];
+        prop_assert!(
+            (rv[k] - want).abs() <= 1e-12 * expect.abs() + ulps_of_sin,
+            "component {}: {} vs {}",
+            k,
+            rv[k],
+            want
+        );
+    }
+    let ang = 2.0 * quat::norm([rv[0], rv[1], rv[2], 0.0]).atan2(rel[3].abs());
+    prop_assert!(
+        (ang - t.abs() * theta_stored).abs() <= 1e-12 * t.abs() * theta_stored + 2.0 * ulps_of_sin
+    );
+    Ok(())
+}
+
+/// The case proptest found where the relative bound alone failed (4.7e-12 relative at
+/// t = -1.4e-5, an absolute error of 1.1e-20 against sin Ω = 1.7e-4).
+#[test]
+fn test_slerp_angle_near_zero_small_t() {
+    slerp_angle_near_zero(
+        0,
+        [0.0, 0.0, -1.0],
+        -3.4701547304962905,
+        -1.3589663659542252e-5,
+    )
+    .unwrap();
+    // and t that small against every basis q0 and a few angles
+    for base in 0..8 {
+        for log_angle in [-11.0, -8.0, -5.5, -3.2] {
+            for t in [-1e-7, -1.3589663659542252e-5, 3e-6, 1e-3] {
+                slerp_angle_near_zero(base, [0.6, 0.0, -0.8], log_angle, t).unwrap();
+            }
+        }
     }
 }
