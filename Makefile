@@ -37,11 +37,20 @@ demo: build
 
 test: $(VENV)/.dev build test-rust test-python
 
+# The Rust tests build in Cargo.toml's `test-fast` profile (release's semantics, unoptimised:
+# about a tenth of `--release`'s compile time; the tests then run in seconds). `--release` is
+# for the wheels, `make build` and the benches. `--lib --tests`: the unit and integration
+# tests (the crate has no doctests); the examples and the criterion benches (`--features
+# bench`) are not built here, `make lint`'s clippy --all-targets compiles them.
+RUST_TEST_PROFILE ?= test-fast
 test-rust: check-tools
-	cargo test -p slerp-core --release
+	cargo test -p slerp-core --profile $(RUST_TEST_PROFILE) --lib --tests
 
+# pytest on PYTEST_JOBS processes (pytest-xdist; 0 runs it in this process). `--dist loadgroup`
+# keeps each `xdist_group` (the wheel's venvs, the browser tests, the Dask cluster) in one worker.
+PYTEST_JOBS ?= 2
 test-python: $(VENV)/.dev build browser gltf-validator
-	$(PY) -m pytest
+	$(PY) -m pytest -n $(PYTEST_JOBS) --dist loadgroup
 
 # The browser of the report's end-to-end test (tests/test_report_browser.py): Debian's chromium,
 # installed when /usr/bin/chromium is missing (as root, with apt-get; no browser download).
@@ -93,7 +102,7 @@ browser:
 # compiled module against the built module (stubtest; it imports the extension, hence build).
 lint: $(VENV)/.dev check-tools build
 	cargo fmt --all -- --check
-	PYO3_PYTHON=$(abspath $(PY)) cargo clippy --all-targets -- -D warnings
+	PYO3_PYTHON=$(abspath $(PY)) cargo clippy --all-targets --features slerp-core/bench -- -D warnings
 	$(VENV)/bin/ruff check .
 	$(VENV)/bin/ruff format --check .
 	$(VENV)/bin/mypy

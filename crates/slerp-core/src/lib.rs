@@ -13,6 +13,20 @@
 //! * Batch kernels validate their inputs and return [`CoreError`] naming the argument and the
 //!   first offending item; they never panic on bad data.
 //!
+//! ## Layers
+//! The source is in six folders, each a layer that uses only the layers above it in this list
+//! (`tests/layers.rs` checks it); every module is also re-exported at the crate root, so
+//! `slerp_core::quat` and `slerp_core::base::quat` are the same module.
+//!
+//! | folder | holds |
+//! |---|---|
+//! | [`base`] | [`error`], [`real`] (f32 / f64 storage), [`quat`] (the algebra on `[f64; 4]`), [`batch`] (slice checks) |
+//! | [`simd`] | [`lanes`] (structure-of-arrays blocks), [`fastmath`] (branch-free sin / cos / atan2), [`par`] (threads, `dispatch!`) |
+//! | [`kernels`] | scalar and batch kernels on rotations: [`interp`], [`euler`], [`euler_axes`], [`matrix`], [`convert`], [`ops`], [`rotate`], [`vectors`], [`stats`], [`glm`] |
+//! | [`curves`] | curves through keys: [`track`], [`controls`], [`jet`], [`vtrack`], [`series`] (and the segment kinds: arcs, Hermite, the rotation spline) |
+//! | [`anim`] | the animation runtime: [`skeleton`], [`clip`], [`fk`] |
+//! | [`reduce`] | the offline reduction of whole clips (keys removed within an object-space bound) |
+//!
 //! ## Map of the lecture
 //! | lecture | here |
 //! |---|---|
@@ -34,38 +48,31 @@
 // NaN count as bad. Index loops over lanes are the form LLVM vectorises.
 #![allow(clippy::neg_cmp_op_on_partial_ord, clippy::needless_range_loop)]
 
-pub(crate) mod arcs;
-pub mod batch;
-pub mod clip;
-pub mod controls;
-pub mod convert;
-pub mod error;
-pub mod euler;
-pub mod euler_axes;
-pub mod fastmath;
-pub mod fk;
-pub mod glm;
-pub(crate) mod hermite;
-pub mod interp;
-pub mod jet;
-pub mod lanes;
-pub mod matrix;
-pub(crate) mod multi;
-pub mod ops;
-pub mod par;
-pub mod quat;
-pub mod real;
+pub mod anim;
+pub mod base;
+pub mod curves;
+pub mod kernels;
 pub mod reduce;
-pub mod rigid;
-pub mod rotate;
-pub(crate) mod rspline;
-pub mod scipy_compat;
-pub mod series;
-pub mod skeleton;
-pub mod stats;
-pub mod track;
-pub mod vectors;
-pub mod vtrack;
+pub mod simd;
+
+// Every module at the crate root too, as in the flat layout before the folders
+// (`slerp_core::quat::mul`, `slerp_core::track::Track`, ...): the paths of users, of the
+// binding and of the crate itself (`crate::track::...`) keep working.
+pub(crate) use anim::multi;
+pub use anim::{clip, fk, skeleton};
+pub use base::{batch, error, quat, real};
+pub(crate) use curves::{arcs, hermite, rspline};
+pub use curves::{controls, jet, series, track, vtrack};
+/// Rigid motions: the dual-quaternion kernels ([`kernels::rigid`]) and keyed motions
+/// ([`curves::rigid_track`]) under one path, `slerp_core::rigid`.
+pub mod rigid {
+    pub use crate::curves::rigid_track::{RigidMethod, RigidTrack};
+    pub use crate::kernels::rigid::*;
+}
+pub use kernels::{
+    convert, euler, euler_axes, glm, interp, matrix, ops, rotate, scipy_compat, stats, vectors,
+};
+pub use simd::{fastmath, lanes, par};
 
 pub use error::{CoreError, Result};
 pub use interp::Path;

@@ -41,7 +41,7 @@ pub const IDENTITY: Dq = [0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0];
 pub type Mat4 = [f64; 16];
 
 #[inline(always)]
-fn real(a: &Dq) -> Quat {
+pub(crate) fn real(a: &Dq) -> Quat {
     [a[0], a[1], a[2], a[3]]
 }
 
@@ -66,7 +66,7 @@ fn norm3(v: [f64; 3]) -> f64 {
 }
 
 #[inline(always)]
-fn scale3(v: [f64; 3], s: f64) -> [f64; 3] {
+pub(crate) fn scale3(v: [f64; 3], s: f64) -> [f64; 3] {
     [v[0] * s, v[1] * s, v[2] * s]
 }
 
@@ -446,7 +446,5 @@ pub fn check_frames<T: Real>(arg: &'static str, m: &[T], dim: usize) -> Result<(
 }
 
 mod kernels;
-mod track;
 
 pub use kernels::*;
-pub use track::{RigidMethod, RigidTrack};

@@ -1,9 +1,9 @@
 //! Keyed rigid motions: [`RigidTrack`].
 
-use super::*;
 use crate::batch::check_finite;
 use crate::error::{one_of, CoreError, Result};
 use crate::interp::Path;
+use crate::kernels::rigid::*;
 use crate::quat;
 use crate::real::{store, Real};
 use crate::track::Extrapolate;
