@@ -180,6 +180,12 @@ def run_child(tmp_path: Path, stage: str, flip: int, kill_after: float | None = 
     script.unlink()
 
 
+def next_write(d: Path) -> None:
+    """Any write into ``d`` recovers its folder first (reads never do)."""
+    _atomic.write_atomic(d / "note.txt", b"x")
+    (d / "note.txt").unlink()
+
+
 @pytest.mark.parametrize(("stage", "expect"), [("prepare", "old"), ("rename", "new")])
 def test_sigkill_during_a_multi_file_write(tmp_path, stage, expect):
     doc, old, new = two_versions(tmp_path)
@@ -188,22 +194,32 @@ def test_sigkill_during_a_multi_file_write(tmp_path, stage, expect):
     run_child(tmp_path, stage, 1)
     left = listing(tmp_path)
     assert any(".slerp-" in n for n in left), left  # the killed write left its traces
+    before = {n: (tmp_path / n).read_bytes() for n in left}
     if stage == "rename":
         assert state(tmp_path) not in (old, new)  # killed between the two renames: mixed
-    sio.read(tmp_path / "fox.gltf")  # the next run recovers first
+        # a read refuses the mixed pair and names the way out; it changes nothing
+        with pytest.raises(sio.FormatError, match="interrupted slerp write .* next slerp write"):
+            sio.read(tmp_path / "fox.gltf")
+    else:  # killed before the commit point: the targets are the old ones, a read reads them
+        sio.read(tmp_path / "fox.gltf")
+    assert {n: (tmp_path / n).read_bytes() for n in listing(tmp_path)} == before
+    next_write(tmp_path)  # the next write recovers first
     assert state(tmp_path) == (old if expect == "old" else new)
     assert listing(tmp_path) == ["fox.bin", "fox.gltf"]
 
 
-def test_sigkill_at_random_moments(tmp_path):
+def test_sigkill_at_random_moments(tmp_path, monkeypatch):
+    # an owner file killed before its record is an orphan once old (10 s); here at once
+    monkeypatch.setattr(_atomic, "_ORPHAN_AGE", 0.0)
     doc, old, new = two_versions(tmp_path)
     sio.write(tmp_path / "fox.gltf", sio.read(FOX))
     rng = random.Random(10)
     for _ in range(6):
         run_child(tmp_path, "loop", 0, kill_after=rng.uniform(0, 0.3))
-        sio.read(tmp_path / "fox.gltf")
+        next_write(tmp_path)
         assert state(tmp_path) in (old, new)
         assert listing(tmp_path) == ["fox.bin", "fox.gltf"]
+        sio.read(tmp_path / "fox.gltf")
 
 
 def test_a_live_writers_files_are_left_alone(tmp_path):
@@ -216,35 +232,3 @@ def test_a_live_writers_files_are_left_alone(tmp_path):
     assert listing(tmp_path) == names
     tx.commit()
     assert listing(tmp_path) == ["a.json"]
-
-
-def dead_pid() -> int:
-    p = subprocess.Popen([sys.executable, "-c", "pass"])
-    p.wait()
-    return p.pid
-
-
-def test_recovery_takes_the_most_advanced_journal(tmp_path):
-    import json
-
-    pid = dead_pid()
-    tid = f"{pid}-0123abcd"
-    a, b = tmp_path / "a.gltf", tmp_path / "a.bin"
-    a.write_bytes(b"old a")
-    b.write_bytes(b"old b")
-    tmp_a, tmp_b = tmp_path / f".a.gltf.slerp-{tid}.tmp", tmp_path / f".a.bin.slerp-{tid}.tmp"
-    tmp_a.write_bytes(b"new a")
-    tmp_b.write_bytes(b"new b")
-    entries = [
-        {"target": str(p), "tmp": str(t), "bak": str(t.with_suffix(".bak")), "existed": True}
-        for p, t in ((a, tmp_a), (b, tmp_b))
-    ]
-    # killed between writing the commit journal and removing the prepared one
-    for state in ("prepare", "journal"):
-        (tmp_path / f".slerp-{tid}.{state}").write_text(json.dumps(entries))
-    # a file of a target whose name looks like a journal's is not touched
-    other = tmp_path / f".slerp-{pid}-x.slerp-{pid}-0000abcd.tmp"
-    other.write_bytes(b"x")
-    _atomic.recover(tmp_path)
-    assert a.read_bytes() == b"new a" and b.read_bytes() == b"new b"
-    assert listing(tmp_path) == sorted(["a.bin", "a.gltf", other.name])

@@ -29,9 +29,9 @@ re-encodes only the tracks that changed — with no change at all the output is 
 byte for byte. Formats come from the extension (``.gltf``, ``.glb``, ``.bvh``, ``.csv``,
 ``.json``) unless ``format=`` says. Writes are atomic, all files or none
 (:mod:`slerp.io._atomic`): temporary files next to their targets, renamed into place once
-all are complete; a write killed midway is completed or undone by the next write to, or read
-from, that folder. Readers read regular files only and never outside a glTF's folder
-(:mod:`slerp.io._files`); every problem of a file is a :class:`FormatError` naming where it
+all are complete; a write killed midway is completed or undone by the next write into that
+folder (a read only refuses a file it left part old, part new). Readers read regular files
+only and never outside a glTF's folder (:mod:`slerp.io._files`); every problem of a file is a :class:`FormatError` naming where it
 is.
 
 This package only reads and writes. What is done to the tracks in between — resample,
@@ -56,7 +56,7 @@ from pathlib import Path
 from typing import Any
 
 from slerp.io import _bvh, _clip_readers, _clip_tables, _gltf_read, _gltf_write, _rig, _table, paths
-from slerp.io._atomic import recover, transaction
+from slerp.io._atomic import refuse_unfinished, transaction
 from slerp.io._clip_tables import CLIP_FORMATS, PositionTable, metric_clips
 from slerp.io._files import read_regular
 from slerp.io._model import (
@@ -176,7 +176,7 @@ def read(path: Any, *, format: str | None = None) -> Document:
     """
     p = as_path(path)
     fmt = format_of(p, format)
-    recover(p.parent)  # finish or undo a write to this folder that was killed midway
+    refuse_unfinished(p)  # left part old, part new by a killed write? (never repaired by a read)
     data = read_regular(p)
     if fmt == "csv" and format is None and _clip_readers.is_wide_csv(data):
         fmt = "csv-wide"
