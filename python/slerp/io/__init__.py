@@ -31,8 +31,8 @@ byte for byte. Formats come from the extension (``.gltf``, ``.glb``, ``.bvh``, `
 (:mod:`slerp.io._atomic`): temporary files next to their targets, renamed into place once
 all are complete; a write killed midway is completed or undone by the next write into that
 folder (a read only refuses a file it left part old, part new). Readers read regular files
-only and never outside a glTF's folder (:mod:`slerp.io._files`); every problem of a file is a :class:`FormatError` naming where it
-is.
+only and never outside a glTF's folder (:mod:`slerp.io._files`); every problem of a file is a
+:class:`FormatError` naming where it is.
 
 This package only reads and writes. What is done to the tracks in between — resample,
 simplify, the summary ``slerp inspect`` prints — is :mod:`slerp.keyframes`.

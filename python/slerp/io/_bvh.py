@@ -31,6 +31,8 @@ dropped; a frame time that is not positive is refused.
 
 from __future__ import annotations
 
+import codecs
+import itertools
 import re
 import warnings
 from dataclasses import dataclass
@@ -99,6 +101,8 @@ class BvhSource:
     frame_time: float
     sep: str
     decimals: int | None = None
+    bom: bytes = b""  # the file's byte-order mark, written back
+    codec: str = "utf-8"  # its encoding, written back
 
 
 def _fmt(x: float, decimals: int | None = None) -> str:
@@ -126,11 +130,63 @@ def _fmt_time(x: float) -> str:
     return f"{x:.10g}"
 
 
-def parse(path: Path, data: bytes) -> tuple[Document, BvhSource]:
+def _decode(path: Path, data: bytes) -> tuple[str, bytes, str]:
+    """The text of a BVH, the byte-order mark it starts with and the codec that wrote it
+    (used to write it back the same way): UTF-8 (with or without a BOM), UTF-16 or UTF-32
+    with a BOM, UTF-16 without one (recognised by its NUL bytes), else Latin-1 (one
+    character per byte: every byte kept). Other NUL bytes are refused."""
+    boms = (
+        (codecs.BOM_UTF32_LE, "utf-32-le"),
+        (codecs.BOM_UTF32_BE, "utf-32-be"),
+        (codecs.BOM_UTF8, "utf-8"),
+        (codecs.BOM_UTF16_LE, "utf-16-le"),
+        (codecs.BOM_UTF16_BE, "utf-16-be"),
+    )
+    bom, codec = b"", ""
+    for b, c in boms:
+        if data.startswith(b):
+            bom, codec = b, c
+            break
+    body = data[len(bom) :]
+    if codec == "utf-8" and b"\0" in body:
+        raise FormatError(
+            f"not a text file: byte {body.index(0) + len(bom)} is NUL (a BVH is text)", path
+        )
+    if not codec and b"\0" in body:
+        head = body[:4096]
+        even, odd = head[0::2], head[1::2]
+        if len(head) >= 2 and not odd.strip(b"\0") and b"\0" not in even:
+            codec = "utf-16-le"  # ASCII text, each character followed by a NUL byte
+        elif len(head) >= 2 and not even.strip(b"\0") and b"\0" not in odd:
+            codec = "utf-16-be"
+        else:
+            raise FormatError(
+                f"not a text file: byte {body.index(0) + len(bom)} is NUL (a BVH is text: "
+                f"UTF-8, UTF-16 or Latin-1)",
+                path,
+            )
+    if codec:
+        try:
+            text = body.decode(codec)
+        except UnicodeDecodeError as e:
+            raise FormatError(
+                f"not {codec.upper()} text (byte {e.start + len(bom)}: {e.reason})", path
+            ) from None
+        if "\0" in text:
+            raise FormatError(
+                f"not a text file: character {text.index(chr(0))} of the {codec.upper()} text "
+                f"is NUL (a BVH is text)",
+                path,
+            )
+        return text, bom, codec
     try:
-        text = data.decode("utf-8-sig")
+        return body.decode("utf-8"), b"", "utf-8"
     except UnicodeDecodeError:
-        text = data.decode("latin-1")
+        return body.decode("latin-1"), b"", "latin-1"
+
+
+def parse(path: Path, data: bytes) -> tuple[Document, BvhSource]:
+    text, bom, codec = _decode(path, data)
     eol = "\r\n" if "\r\n" in text else "\n"
     lines = text.splitlines()
     final_eol = text.endswith(("\n", "\r"))
@@ -139,33 +195,42 @@ def parse(path: Path, data: bytes) -> tuple[Document, BvhSource]:
         return FormatError(msg, path, None if line is None else line + 1)
 
     # --- hierarchy --------------------------------------------------------------------------
-    toks: list[tuple[str, int, list[str]]] = []  # token, line, rest of that line
+    # tokenised once: the tokens and the line of each (linear in the text, whatever its lines)
+    toks: list[str] = []
+    tline: list[int] = []
     motion_line = None
     for li, ln in enumerate(lines):
         parts = ln.split()
         if parts and parts[0].upper() == "MOTION":
             motion_line = li
             break
-        for k, p in enumerate(parts):
-            toks.append((p, li, parts[k + 1 :]))
-    if not toks or toks[0][0].upper() != "HIERARCHY":
+        toks.extend(parts)
+        tline.extend(itertools.repeat(li, len(parts)))
+    if not toks or toks[0].upper() != "HIERARCHY":
         raise err("a BVH file starts with HIERARCHY", 0)
     if motion_line is None:
+        inline = next((k for k, t in enumerate(toks) if t.upper() == "MOTION"), None)
+        if inline is not None:
+            raise err(
+                "MOTION must begin a line of its own, followed by the 'Frames:' and 'Frame "
+                "Time:' lines and one line per frame",
+                tline[inline],
+            )
         raise err("no MOTION section (the file is truncated?)", len(lines) - 1)
     joints: list[Joint] = []
     layout: list[tuple[str, int, tuple[float, ...] | None]] = []  # joints and End Sites, in order
     pos = 1
     col = 0
 
-    def need(kw: str) -> tuple[str, int, list[str]]:
+    def need(kw: str) -> tuple[str, int]:
         nonlocal pos
         if pos >= len(toks):
             raise err(f"expected {kw!r}, the hierarchy ends", motion_line)
         t = toks[pos]
-        if t[0].upper() != kw.upper():
-            raise err(f"expected {kw!r}, found {t[0]!r}", t[1])
+        if t.upper() != kw.upper():
+            raise err(f"expected {kw!r}, found {t!r}", tline[pos])
         pos += 1
-        return t
+        return t, tline[pos - 1]
 
     def numbers(n: int, what: str, line: int) -> list[float]:
         nonlocal pos
@@ -174,39 +239,42 @@ def parse(path: Path, data: bytes) -> tuple[Document, BvhSource]:
             if pos >= len(toks):
                 raise err(f"{what}: expected {n} numbers", line)
             try:
-                out.append(parse_float(toks[pos][0]))
+                out.append(parse_float(toks[pos]))
             except ValueError:
-                raise err(f"{what}: {toks[pos][0]!r} is not a number", toks[pos][1]) from None
+                raise err(f"{what}: {toks[pos]!r} is not a number", tline[pos]) from None
             pos += 1
         return out
 
     def joint(parent: int | None, depth: int = 1) -> None:
         nonlocal pos, col
-        kw, li, rest = toks[pos]
+        kw, li = toks[pos], tline[pos]
         if depth > MAX_DEPTH:
             raise err(
                 f"joints nested deeper than {MAX_DEPTH} levels (slerp's limit for a skeleton)", li
             )
         pos += 1
-        name = " ".join(r for r in rest if r != "{").strip()
+        # the name: the rest of the keyword's line, up to its '{' (names may hold spaces)
+        first = pos
+        while pos < len(toks) and tline[pos] == li and toks[pos] != "{":
+            pos += 1
+        name = " ".join(toks[first:pos])
         if not name:
             raise err(f"{kw} without a name", li)
-        pos += len([r for r in rest if r != "{"])
         need("{")
-        _, oli, _ = need("OFFSET")
+        _, oli = need("OFFSET")
         offset = numbers(3, "OFFSET", oli)
         channels: list[str] = []
         cli = -1
-        if pos < len(toks) and toks[pos][0].upper() == "CHANNELS":
-            _, cli, _ = toks[pos]
+        if pos < len(toks) and toks[pos].upper() == "CHANNELS":
+            cli = tline[pos]
             pos += 1
             try:
-                n = parse_int(toks[pos][0])
+                n = parse_int(toks[pos])
             except (ValueError, IndexError):
                 raise err("CHANNELS must be followed by a count", cli) from None
             pos += 1
-            channels = [t[0] for t in toks[pos : pos + n]]
-            if len(channels) != n or any(t[1] != cli for t in toks[pos : pos + n]):
+            channels = toks[pos : pos + n]
+            if len(channels) != n or any(t != cli for t in tline[pos : pos + n]):
                 raise err(f"CHANNELS {n} lists {len(channels)} channels", cli)
             pos += n
             for c in channels:
@@ -226,7 +294,7 @@ def parse(path: Path, data: bytes) -> tuple[Document, BvhSource]:
         while True:
             if pos >= len(toks):
                 raise err(f"joint {name!r} is not closed by '}}'", motion_line)
-            t = toks[pos][0].upper()
+            t = toks[pos].upper()
             if t == "}":
                 pos += 1
                 return
@@ -235,15 +303,15 @@ def parse(path: Path, data: bytes) -> tuple[Document, BvhSource]:
             elif t == "END":
                 pos += 2  # End Site
                 need("{")
-                _, oli, _ = need("OFFSET")
+                _, oli = need("OFFSET")
                 layout.append(("end", me, tuple(numbers(3, "OFFSET", oli))))
                 need("}")
             else:
-                raise err(f"unexpected {toks[pos][0]!r} in joint {name!r}", toks[pos][1])
+                raise err(f"unexpected {toks[pos]!r} in joint {name!r}", tline[pos])
 
     while pos < len(toks):
-        if toks[pos][0].upper() != "ROOT":
-            raise err(f"expected ROOT, found {toks[pos][0]!r}", toks[pos][1])
+        if toks[pos].upper() != "ROOT":
+            raise err(f"expected ROOT, found {toks[pos]!r}", tline[pos])
         joint(None)
     if not joints:
         raise err("the hierarchy has no ROOT", 0)
@@ -338,6 +406,8 @@ def parse(path: Path, data: bytes) -> tuple[Document, BvhSource]:
         ft,
         sep,
         _decimals(lines, row_lines),
+        bom,
+        codec,
     )
     times = np.arange(len(rows), dtype=np.float64) * ft
     tracks, positions = [], []
@@ -597,7 +667,7 @@ def write(
         tail = lines[src.row_lines[-1] + 1 :]
         body = head + [src.sep.join(r) for r in cols.tolist()] + tail
     text = src.eol.join(body) + (src.eol if src.final_eol else "")
-    return text.encode("utf-8")
+    return src.bom + text.encode(src.codec)
 
 
 def _replace_number(line: str, new: str) -> str:

@@ -337,7 +337,25 @@ def _npz_arrays(path: Path, data: bytes) -> dict[str, np.ndarray]:
     try:
         with zipfile.ZipFile(io.BytesIO(data)) as zf:
             out = {}
-            for info in zf.infolist():
+            infos = zf.infolist()
+            seen: set[str] = set()
+            for info in infos:
+                if info.filename in seen:
+                    raise FormatError(f"member {info.filename!r} appears twice", path)
+                seen.add(info.filename)
+            # members that share their bytes (an "overlapping" zip) or unpack to more than
+            # the ratio allows in all: work and memory beyond the file's size
+            if sum(i.compress_size for i in infos) > len(data):
+                raise FormatError(
+                    "members overlap (their data adds up to more than the file)", path
+                )
+            if sum(i.file_size for i in infos) > cap:
+                raise FormatError(
+                    f"the members unpack to {sum(i.file_size for i in infos)} bytes, more than "
+                    f"{_NPZ_RATIO} times the file; refused",
+                    path,
+                )
+            for info in infos:
                 if not info.filename.endswith(".npy"):
                     raise FormatError(f"member {info.filename!r} is not an .npy array", path)
                 out[info.filename[:-4]] = _npz_member(zf, info, path, cap)

@@ -12,6 +12,10 @@
   Python's limit.
 * :func:`parse_float` / :func:`parse_int` accept the ASCII number syntax only (no ``1_000``,
   no Arabic-Indic or other Unicode digits, which Python's ``float`` would take).
+* :func:`check_key_budget` bounds what a glTF's animation channels unpack to by the bytes the
+  file holds: a channel costs a few dozen bytes of JSON yet may reuse an accessor of any size
+  (legal, and common for key times), so that thousands of channels over one large accessor
+  would unpack to gigabytes — memory quadratic in the file's size.
 """
 
 from __future__ import annotations
@@ -24,7 +28,7 @@ import stat
 import urllib.parse
 from collections.abc import Callable
 from pathlib import Path, PurePosixPath, PureWindowsPath
-from typing import Any
+from typing import Any, TypeGuard
 
 from slerp.io._model import FormatError
 
@@ -174,3 +178,72 @@ def load_json(text: str, fail: Callable[[str, json.JSONDecodeError | None], Form
     if _depth(j) > MAX_JSON_DEPTH:
         raise fail(deep, None)
     return j
+
+
+#: The key data a glTF's channels may unpack to: this many times the bytes the file (and its
+#: buffers) holds, plus :data:`KEY_SLACK`.
+KEY_RATIO = 16
+KEY_SLACK = 1 << 26
+
+
+def _is_index(i: Any, n: int) -> TypeGuard[int]:
+    return not isinstance(i, bool) and isinstance(i, int) and 0 <= i < n
+
+
+def check_key_budget(gltf: Any, held: int, path: Path) -> None:
+    """Refuse a glTF whose animation channels, each counted with its sampler's input and
+    output accessors (``count`` × element size, as stored), unpack to more than
+    ``KEY_RATIO × held + KEY_SLACK`` bytes. Malformed parts are skipped: the reader names
+    them."""
+    elem = {5120: 1, 5121: 1, 5122: 2, 5123: 2, 5125: 4, 5126: 4}
+    ncomp = {"SCALAR": 1, "VEC2": 2, "VEC3": 3, "VEC4": 4, "MAT2": 4, "MAT3": 9, "MAT4": 16}
+    if not isinstance(gltf, dict):
+        return
+    accessors, views = gltf.get("accessors"), gltf.get("bufferViews")
+    anims = gltf.get("animations")
+    if not isinstance(accessors, list) or not isinstance(anims, list):
+        return
+    if not isinstance(views, list):
+        views = []
+
+    def size(i: Any) -> int:
+        """An accessor's bytes as stored, 0 for one the reader refuses by itself (it names
+        the accessor then: too large for its view, or zeros beyond its limit)."""
+        a = accessors[i] if _is_index(i, len(accessors)) else None
+        if not isinstance(a, dict):
+            return 0
+        n, typ, ct = a.get("count"), a.get("type"), a.get("componentType")
+        if not _is_index(n, 1 << 63) or not isinstance(typ, str) or not _is_index(ct, 1 << 16):
+            return 0
+        nc = ncomp.get(typ, 0)
+        nbytes = n * elem.get(ct, 0) * nc
+        v = a.get("bufferView")
+        if v is None:
+            return nbytes if n * nc <= 1 << 24 else 0  # _gltf_read.MAX_ZERO_COMPONENTS
+        view = views[v] if _is_index(v, len(views)) else None
+        length = view.get("byteLength") if isinstance(view, dict) else None
+        return nbytes if _is_index(length, 1 << 63) and nbytes <= length else 0
+
+    limit = KEY_RATIO * held + KEY_SLACK
+    total = 0
+    for ai, anim in enumerate(anims):
+        if not isinstance(anim, dict):
+            continue
+        samplers, channels = anim.get("samplers"), anim.get("channels")
+        if not isinstance(samplers, list) or not isinstance(channels, list):
+            continue
+        for ch in channels:
+            si = ch.get("sampler") if isinstance(ch, dict) else None
+            if not _is_index(si, len(samplers)):
+                continue
+            s = samplers[si]
+            if isinstance(s, dict):
+                total += size(s.get("input")) + size(s.get("output"))
+        if total > limit:
+            raise FormatError(
+                f"the animation channels (through animations[{ai}]) reuse accessors for "
+                f"{total} bytes of keys, more than {KEY_RATIO} times the {held} bytes the file "
+                f"holds; refused",
+                path,
+                "animations",
+            )

@@ -42,7 +42,7 @@ from typing import Any, TypeGuard, cast
 import numpy as np
 
 from slerp.errors import SlerpError
-from slerp.io._files import check_uri, load_json, read_regular, uri_problem
+from slerp.io._files import check_key_budget, check_uri, load_json, read_regular, uri_problem
 from slerp.io._model import (
     Document,
     FormatError,
@@ -665,6 +665,7 @@ def read(src: GltfSource, fmt: str) -> Document:
     """The rotation tracks of every animation of a parsed glTF."""
     for i in range(len(src.items("buffers"))):  # every buffer, as a writer needs them all
         src.buffer(i)
+    check_key_budget(src.json, len(src.raw) + sum(map(len, src._buffers.values())), src.path)
     anims = src.items("animations")
     tracks: list[RotationTrack] = []
     names: list[str] = []

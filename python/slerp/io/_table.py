@@ -155,9 +155,11 @@ def read_csv(path: Path, data: bytes) -> Document:
     if not hrows:
         raise err("the header is not a CSV line", hl + 1)
     header = [h.strip() for h in hrows[0]]
-    if len(set(header)) != len(header):
-        dup = next(h for h in header if header.count(h) > 1)
-        raise err(f"column {dup!r} appears twice in the header", hl + 1)
+    seen: set[str] = set()
+    for h in header:  # (one pass: a header of many columns costs its length, not its square)
+        if h in seen:
+            raise err(f"column {h!r} appears twice in the header", hl + 1)
+        seen.add(h)
     idx = {h: i for i, h in enumerate(header)}
     if "time" not in idx:
         raise err(f"the header needs a 'time' column, has {header}", hl + 1)
