@@ -15,7 +15,7 @@ from typing import Any
 
 import numpy as np
 
-from slerp import _core
+from slerp import _core, limits
 from slerp._array import as_real_array, check_choice
 from slerp.errors import InvalidArgumentError, NonFiniteError, SlerpError, TimesError
 from slerp.options import CHANNEL_PATHS, EXTRAPOLATE, METHODS, VECTOR_INTERPOLATIONS
@@ -340,19 +340,21 @@ class Clip:
             check_choice("method", method, METHODS)
         if extrapolate not in EXTRAPOLATE:
             check_choice("extrapolate", extrapolate, EXTRAPOLATE)
+        nj = len(self._skeleton)
         if type(times) is float:
             flat: Any = times
             shape: tuple[int, ...] = ()
         else:
             a = as_real_array(times, "times")
             shape = a.shape
+            # before any copy: a broadcast view of a billion times holds 8 bytes
+            limits.check_samples(a.size * nj, "Clip.sample", f"{a.size} times × {nj} joints")
             flat = np.ascontiguousarray(a, dtype=np.float64).reshape(-1)
         try:
             r, t, s = self._core.sample(flat, method, extrapolate)
         except SlerpError as e:
             raise self._relocate(e, shape) from None
         if shape and len(shape) != 1:
-            nj = len(self._skeleton)
             r = r.reshape(shape + (nj, 4))
             t = t.reshape(shape + (nj, 3))
             s = s.reshape(shape + (nj, 3))
@@ -403,14 +405,22 @@ class Clip:
                 raise TypeError(f"fps must be a number, got {fps!r}")
             if not (np.isfinite(fps) and fps > 0):
                 raise InvalidArgumentError(f"fps must be finite and > 0, got {fps!r}")
-            n = int(np.floor(self.duration * fps + 1e-9)) + 1
+            n = limits.frame_count(
+                self.duration, float(fps), f"Clip.resample(fps={fps:g})", len(self._skeleton)
+            )
             ts = self.start + np.arange(n) / float(fps)
             if self.end - ts[-1] <= 1e-3 / float(fps):  # the end, up to rounding
                 ts[-1] = self.end
             else:
                 ts = np.append(ts, self.end)
         else:
-            ts = as_real_array(times, "times").astype(np.float64)
+            ts = as_real_array(times, "times")
+            limits.check_samples(
+                ts.size * len(self._skeleton),
+                "Clip.resample",
+                f"{ts.size} times × {len(self._skeleton)} joints",
+            )
+            ts = ts.astype(np.float64)
             if ts.ndim != 1 or ts.shape[0] < 1:
                 raise InvalidArgumentError(f"times must be 1-D and not empty, got {ts.shape}")
             bad = np.flatnonzero(~(ts[1:] > ts[:-1]))

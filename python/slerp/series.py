@@ -69,9 +69,11 @@ def allocate_frames(rotations: Any, total_frames: int) -> np.ndarray:
     if (
         not isinstance(total_frames, (int, np.integer))
         or isinstance(total_frames, bool)
-        or total_frames < 0
+        or not 0 <= total_frames < 2**63
     ):
-        raise InvalidArgumentError(f"total_frames must be an integer >= 0, got {total_frames!r}")
+        raise InvalidArgumentError(
+            f"total_frames must be an integer in [0, 2**63), got {total_frames!r}"
+        )
     k = quat_keys(rotations)
     n = (k.shape[0],)
     counts = core_call(_core.allocate_frames, k, int(total_frames), shape=n, own={"rotations": n})

@@ -9,13 +9,14 @@ O(K + M) thanks to a cursor).
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
 import numpy as np
 
-from slerp import _core
+from slerp import _core, limits
 from slerp._array import as_real_array, check_choice, core_call, quat_keys, result_dtype
-from slerp.errors import InvalidArgumentError
+from slerp.errors import InvalidArgumentError, TimesError
 from slerp.options import (
     EXTRAPOLATE,
     METHODS,
@@ -488,7 +489,10 @@ class Track:
                 f"n must be an integer >= 2 (frames, both ends included), got {n!r}"
             )
         check_choice("by", by, SAMPLE_BY)
+        limits.check_samples(n, f"Track.sample({n})")
         t0, t1 = self._times[0], self._times[-1]
+        if not math.isfinite(float(t1) - float(t0)):
+            raise TimesError(f"the key times span {t0:g} .. {t1:g} s, more than float64 holds")
         if by == "time":
             ts = np.linspace(t0, t1, int(n))
         else:

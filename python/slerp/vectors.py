@@ -25,6 +25,7 @@ from typing import Any, overload
 
 import numpy as np
 
+from slerp import limits
 from slerp._array import (
     F64,
     Batch,
@@ -501,6 +502,7 @@ def random(
             raise TypeError(f"n must be an int or None, got {n!r}") from None
         if k < 0:
             raise InvalidArgumentError(f"n must be >= 0, got {k}")
+        limits.check_samples(k, f"random({k})")
         size = (k,)
     gen = np.random.default_rng(rng)
     g = gen.standard_normal(size + (4,))

@@ -7,7 +7,7 @@
 
 use std::sync::Arc;
 
-use crate::error::{CoreError, Result};
+use crate::error::{try_vec, CoreError, Result};
 use crate::multi::Gather;
 use crate::quat::Quat;
 use crate::skeleton::Skeleton;
@@ -237,7 +237,10 @@ impl Clip {
         scales: &mut [[f64; 3]],
     ) -> Result<()> {
         let nj = self.channels.len();
-        let n = t.len() * nj;
+        let n = t.len().checked_mul(nj).ok_or(CoreError::OutOfMemory {
+            arg: "t",
+            bytes: usize::MAX,
+        })?;
         for (arg, got) in [
             ("rotations", rotations.len()),
             ("translations", translations.len()),
@@ -278,7 +281,7 @@ impl Clip {
             return body(0, rotations, translations, scales);
         }
         let chunks = frames.div_ceil(per);
-        let mut errs: Vec<Option<CoreError>> = vec![None; chunks];
+        let mut errs: Vec<Option<CoreError>> = try_vec("t", chunks, None)?;
         rayon::scope(|s| {
             let it = rotations
                 .chunks_mut(per * nj)
@@ -401,7 +404,11 @@ crate::dispatch! {
         // no transposition: the scratch is the output row.
         let one = t.len() == 1;
         let bl = BLOCK.min(t.len());
-        let mut scratch = if one { Vec::new() } else { vec![[0.0f64; 4]; bl * nj] };
+        let mut scratch = if one {
+            Vec::new()
+        } else {
+            try_vec("rotations", bl * nj, [0.0f64; 4])?
+        };
         for b0 in (0..t.len()).step_by(BLOCK) {
             let tb = &t[b0..(b0 + BLOCK).min(t.len())];
             let m = tb.len();

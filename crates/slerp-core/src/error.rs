@@ -41,6 +41,9 @@ pub enum CoreError {
         index: usize,
         what: String,
     },
+    /// Memory the input asks for cannot be allocated (bindings raise their out-of-memory
+    /// error, Python's `MemoryError`): see [`try_vec`].
+    OutOfMemory { arg: &'static str, bytes: usize },
 }
 
 /// Result alias.
@@ -55,7 +58,8 @@ impl CoreError {
             | CoreError::Degenerate { arg, .. }
             | CoreError::InvalidArgument { arg, .. }
             | CoreError::Length { arg, .. }
-            | CoreError::Times { arg, .. } => arg,
+            | CoreError::Times { arg, .. }
+            | CoreError::OutOfMemory { arg, .. } => arg,
         }
     }
 
@@ -66,7 +70,9 @@ impl CoreError {
             | CoreError::NotUnit { index, .. }
             | CoreError::Degenerate { index, .. }
             | CoreError::Times { index, .. } => Some(*index),
-            CoreError::InvalidArgument { .. } | CoreError::Length { .. } => None,
+            CoreError::InvalidArgument { .. }
+            | CoreError::Length { .. }
+            | CoreError::OutOfMemory { .. } => None,
         }
     }
 
@@ -84,6 +90,9 @@ impl CoreError {
                 format!("has {got} items, expected {expected}")
             }
             CoreError::Times { what, .. } => what.clone(),
+            CoreError::OutOfMemory { bytes, .. } => {
+                format!("needs {bytes} bytes of memory, which cannot be allocated")
+            }
         }
     }
 }
@@ -98,6 +107,20 @@ impl fmt::Display for CoreError {
 }
 
 impl std::error::Error for CoreError {}
+
+/// `n` copies of `value` in a new vector, or [`CoreError::OutOfMemory`] naming `arg` when it
+/// cannot be allocated — where `vec![value; n]` would abort the process (and a size that
+/// overflows would panic).
+pub fn try_vec<T: Clone>(arg: &'static str, n: usize, value: T) -> Result<Vec<T>> {
+    let oom = || CoreError::OutOfMemory {
+        arg,
+        bytes: n.saturating_mul(std::mem::size_of::<T>()),
+    };
+    let mut v = Vec::new();
+    v.try_reserve_exact(n).map_err(|_| oom())?;
+    v.resize(n, value);
+    Ok(v)
+}
 
 /// The error for a name that is not one of `names` (the enums' `NAMES`, so that the message
 /// lists exactly what the parser accepts).
@@ -117,5 +140,27 @@ pub(crate) fn num(x: f64) -> String {
         format!("{x:e}")
     } else {
         format!("{x}")
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn try_vec_reports_what_cannot_be_allocated() {
+        assert_eq!(try_vec("t", 3, 1.5f64).unwrap(), vec![1.5; 3]);
+        let e = try_vec("t", usize::MAX / 4, [0.0f64; 4]).unwrap_err();
+        assert_eq!(
+            e,
+            CoreError::OutOfMemory {
+                arg: "t",
+                bytes: usize::MAX
+            }
+        );
+        assert_eq!(e.index(), None);
+        assert!(e.to_string().starts_with("t needs "), "{e}");
+        let e = try_vec("keys", 1usize << 60, 0u8).unwrap_err(); // an exabyte: refused
+        assert_eq!(e.arg(), "keys");
     }
 }

@@ -1,12 +1,17 @@
-//! The one conversion from core errors to Python exceptions.
+//! The one conversion from core errors to Python exceptions, and the binding's one way to
+//! make new arrays.
 //!
 //! Every exception class derives from `SlerpError`, itself a `ValueError`, so
 //! `except ValueError` keeps working. Each carries `arg` (the argument at fault), `index`
 //! (flat item index of the first offending item, or None) and `detail` (the message without
 //! its location); the Python layer turns `index` into a numpy index of the user's array.
+//! Memory that cannot be allocated is Python's `MemoryError` (core: `CoreError::OutOfMemory`;
+//! numpy: [`new_array`]), never a panic across the FFI.
 
+use numpy::npyffi::{self, npy_intp, PY_ARRAY_API};
+use numpy::{Element, PyArray, PyArrayDescrMethods, PyArrayMethods};
 use pyo3::create_exception;
-use pyo3::exceptions::PyValueError;
+use pyo3::exceptions::{PyMemoryError, PyValueError};
 use pyo3::prelude::*;
 use slerp_core::CoreError;
 
@@ -48,6 +53,7 @@ pub fn to_py(py: Python<'_>, e: CoreError) -> PyErr {
             InvalidArgumentError::new_err(msg)
         }
         CoreError::Times { .. } => TimesError::new_err(msg),
+        CoreError::OutOfMemory { .. } => PyMemoryError::new_err(msg),
     };
     let v = err.value(py);
     // setting attributes on a fresh exception instance cannot fail in practice; if it did, the
@@ -56,6 +62,87 @@ pub fn to_py(py: Python<'_>, e: CoreError) -> PyErr {
     let _ = v.setattr("index", e.index());
     let _ = v.setattr("detail", e.detail());
     err
+}
+
+/// A new, uninitialised float64 array of shape `dims` (`D`: its dimension type, of
+/// `dims.len()` axes), or the `MemoryError` numpy raises when it cannot be allocated — where
+/// rust-numpy's constructors panic (a `PanicException` across the FFI).
+///
+/// # Safety
+///
+/// The caller writes every element before the array reaches Python code (or drops it).
+pub unsafe fn new_array<'py, D: numpy::ndarray::Dimension>(
+    py: Python<'py>,
+    dims: &[usize],
+) -> PyResult<Bound<'py, PyArray<f64, D>>> {
+    if D::NDIM.is_some_and(|n| n != dims.len()) {
+        return Err(PyValueError::new_err(format!(
+            "internal: an array of {} axes for a shape of {}",
+            D::NDIM.unwrap_or(0),
+            dims.len()
+        )));
+    }
+    let too_large = || PyMemoryError::new_err(format!("an array of shape {dims:?} is too large"));
+    let mut bytes = std::mem::size_of::<f64>();
+    let mut d: Vec<npy_intp> = Vec::with_capacity(dims.len());
+    for &x in dims {
+        bytes = bytes
+            .checked_mul(x)
+            .filter(|&b| b <= isize::MAX as usize)
+            .ok_or_else(too_large)?;
+        d.push(npy_intp::try_from(x).map_err(|_| too_large())?);
+    }
+    // SAFETY: numpy's array constructor with a fresh dtype reference (stolen), no data, no
+    // strides (C order); a null result is numpy's error, set and fetched below.
+    let ptr = unsafe {
+        PY_ARRAY_API.PyArray_NewFromDescr(
+            py,
+            PY_ARRAY_API.get_type_object(py, npyffi::NpyTypes::PyArray_Type),
+            f64::get_dtype(py).into_dtype_ptr(),
+            d.len() as std::os::raw::c_int,
+            d.as_mut_ptr(),
+            std::ptr::null_mut(),
+            std::ptr::null_mut(),
+            0,
+            std::ptr::null_mut(),
+        )
+    };
+    // SAFETY: an owned reference to a new ndarray of dtype float64 and `dims.len()` axes.
+    Ok(unsafe { Bound::from_owned_ptr_or_err(py, ptr)?.cast_into_unchecked() })
+}
+
+/// A new float64 array of zeros of shape `dims`, or `MemoryError`.
+pub fn zeros<'py, D: numpy::ndarray::Dimension>(
+    py: Python<'py>,
+    dims: &[usize],
+) -> PyResult<Bound<'py, PyArray<f64, D>>> {
+    // SAFETY: filled with zeros below, before the array is returned.
+    let a = unsafe { new_array::<D>(py, dims)? };
+    // SAFETY: a new C-contiguous array, referenced nowhere else.
+    unsafe { a.as_slice_mut() }
+        .map_err(|_| PyValueError::new_err("internal: a new array is not contiguous"))?
+        .fill(0.0);
+    Ok(a)
+}
+
+/// A new float64 array of shape `dims` holding `data` (of the shape's size), or `MemoryError`.
+pub fn array_from<'py, D: numpy::ndarray::Dimension>(
+    py: Python<'py>,
+    data: &[f64],
+    dims: &[usize],
+) -> PyResult<Bound<'py, PyArray<f64, D>>> {
+    if dims.iter().try_fold(1usize, |a, &x| a.checked_mul(x)) != Some(data.len()) {
+        return Err(PyValueError::new_err(
+            "internal: data of another size than its shape",
+        ));
+    }
+    // SAFETY: every element is written from `data` below, before the array is returned.
+    let a = unsafe { new_array::<D>(py, dims)? };
+    // SAFETY: a new C-contiguous array, referenced nowhere else.
+    unsafe { a.as_slice_mut() }
+        .map_err(|_| PyValueError::new_err("internal: a new array is not contiguous"))?
+        .copy_from_slice(data);
+    Ok(a)
 }
 
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {

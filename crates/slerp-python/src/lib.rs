@@ -102,11 +102,11 @@ pub(crate) fn flat_mut<'a, T>(
 /// (`sys.modules`), as type checkers and stubtest expect of a package's submodule.
 /// Rows of 4 (quaternions, or 4-vectors) as a new (K, 4) array: one copy of the flat buffer
 /// (not a Vec per row).
-pub(crate) fn quats<'py>(py: Python<'py>, q: &[[f64; 4]]) -> Bound<'py, numpy::PyArray2<f64>> {
-    use numpy::PyArrayMethods;
-    numpy::PyArray1::from_slice(py, q.as_flattened())
-        .reshape([q.len(), 4])
-        .expect("rows of 4")
+pub(crate) fn quats<'py>(
+    py: Python<'py>,
+    q: &[[f64; 4]],
+) -> PyResult<Bound<'py, numpy::PyArray2<f64>>> {
+    errors::array_from::<numpy::Ix2>(py, q.as_flattened(), &[q.len(), 4])
 }
 
 pub(crate) fn add_submodule(

@@ -46,7 +46,7 @@ fn shell_errors<'py>(
     let sk = skeleton(py, names, &parents)?;
     let a = pose(&reference)?;
     let b = pose(&candidate)?;
-    let out = PyArray1::<f64>::zeros(py, a.rotations.len(), false);
+    let out = crate::errors::zeros::<numpy::Ix1>(py, &[a.rotations.len()])?;
     {
         let mut w = out.readwrite();
         let o = w
@@ -132,20 +132,21 @@ fn reduce_clip<'py>(
         .into_iter()
         .map(|c| {
             let keys: Vec<i64> = c.keys.iter().map(|&k| k as i64).collect();
-            let tangents = c
-                .tangents
-                .as_ref()
-                .map(|(a, b)| (quats(py, a), quats(py, b)));
-            (
+            let tangents = match c.tangents.as_ref() {
+                Some((a, b)) => Some((quats(py, a)?, quats(py, b)?)),
+                None => None,
+            };
+            Ok((
                 c.joint,
                 c.path,
                 PyArray1::from_vec(py, keys),
-                quats(py, &c.values),
+                quats(py, &c.values)?,
                 tangents,
-            )
+            ))
         })
-        .collect();
-    Ok((channels, PyArray1::from_vec(py, out.errors), out.rounds))
+        .collect::<PyResult<Vec<_>>>()?;
+    let errors = crate::errors::array_from::<numpy::Ix1>(py, &out.errors, &[out.errors.len()])?;
+    Ok((channels, errors, out.rounds))
 }
 
 /// Rotations (N, 4) as a glTF file stores them with `quantize` ("int16", "int8"), decoded.
@@ -157,7 +158,7 @@ fn quantize_rotations<'py>(
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
     let q = Quantize::parse(Some(quantize)).map_err(|e| to_py(py, e))?;
     let r = items::<f64, 4>(ro(&rotations), "rotations")?;
-    let out = PyArray2::<f64>::zeros(py, [r.len(), 4], false);
+    let out = crate::errors::zeros::<numpy::Ix2>(py, &[r.len(), 4])?;
     {
         let mut w = out.readwrite();
         let o = items_mut::<f64, 4>(w.as_slice_mut(), "out")?;

@@ -3,7 +3,7 @@
 
 use std::sync::{Arc, Mutex};
 
-use numpy::{PyArray1, PyArray2, PyArrayDyn, PyArrayMethods};
+use numpy::{Ix2, IxDyn, PyArray1, PyArray2, PyArrayDyn, PyArrayMethods};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyFloat;
@@ -17,7 +17,7 @@ use slerp_core::skeleton::{order_joints as core_order, Skeleton as CoreSkeleton}
 use slerp_core::track::{Extrapolate, Method, Track as CoreTrack};
 use slerp_core::vtrack::{VecInterp, VecTrack};
 
-use crate::errors::to_py;
+use crate::errors::{new_array, to_py, zeros};
 use crate::{flat, items, items_mut, ro};
 
 fn internal(what: &str) -> PyErr {
@@ -295,9 +295,9 @@ impl Clip {
         // dropped unread).
         let (r, tr, sc) = unsafe {
             (
-                PyArray2::<f64>::new(py, [nj, 4], false),
-                PyArray2::<f64>::new(py, [nj, 3], false),
-                PyArray2::<f64>::new(py, [nj, 3], false),
+                new_array::<Ix2>(py, &[nj, 4])?,
+                new_array::<Ix2>(py, &[nj, 3])?,
+                new_array::<Ix2>(py, &[nj, 3])?,
             )
         };
         {
@@ -356,9 +356,9 @@ impl Clip {
         // dropped unread).
         let (r, tr, sc) = unsafe {
             (
-                PyArrayDyn::<f64>::new(py, shape(4), false),
-                PyArrayDyn::<f64>::new(py, shape(3), false),
-                PyArrayDyn::<f64>::new(py, shape(3), false),
+                new_array::<IxDyn>(py, &shape(4))?,
+                new_array::<IxDyn>(py, &shape(3))?,
+                new_array::<IxDyn>(py, &shape(3))?,
             )
         };
         {
@@ -419,9 +419,12 @@ fn forward_kinematics<'py>(
     let n = r.len();
     // SAFETY (uninitialised arrays): every item is written by the core on success; on error
     // the arrays are dropped unread.
-    let wr = unsafe { PyArrayDyn::<f64>::new(py, vec![n, 4], false) };
-    let wp = unsafe { PyArrayDyn::<f64>::new(py, vec![n, 3], false) };
-    let wm = matrices.then(|| unsafe { PyArrayDyn::<f64>::new(py, vec![n, 16], false) });
+    let wr = unsafe { new_array::<IxDyn>(py, &[n, 4])? };
+    let wp = unsafe { new_array::<IxDyn>(py, &[n, 3])? };
+    let wm = match matrices {
+        true => Some(unsafe { new_array::<IxDyn>(py, &[n, 16])? }),
+        false => None,
+    };
     {
         let mut a = wr.readwrite();
         let mut b = wp.readwrite();
@@ -466,9 +469,9 @@ fn blend<'py>(
         None => None,
     };
     let n = pa.0.len();
-    let r = PyArrayDyn::<f64>::zeros(py, vec![n, 4], false);
-    let t = PyArrayDyn::<f64>::zeros(py, vec![n, 3], false);
-    let s = PyArrayDyn::<f64>::zeros(py, vec![n, 3], false);
+    let r = zeros::<IxDyn>(py, &[n, 4])?;
+    let t = zeros::<IxDyn>(py, &[n, 3])?;
+    let s = zeros::<IxDyn>(py, &[n, 3])?;
     {
         let mut rw = r.readwrite();
         let mut tw = t.readwrite();

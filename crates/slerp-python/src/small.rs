@@ -134,11 +134,15 @@ fn flag(x: &Bound<'_, PyAny>) -> Option<bool> {
 }
 
 /// A new float64 array of shape `batch + core`.
-fn new_out<'py>(py: Python<'py>, batch: &[usize], core: &[usize]) -> Bound<'py, PyArrayDyn<f64>> {
+fn new_out<'py>(
+    py: Python<'py>,
+    batch: &[usize],
+    core: &[usize],
+) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
     let shape: Vec<usize> = batch.iter().chain(core).copied().collect();
     // SAFETY: every element is written by the kernel before the array is returned (the
     // kernels write all of `out` or fail, and on failure the array is dropped).
-    unsafe { PyArrayDyn::<f64>::new(py, shape, false) }
+    unsafe { crate::errors::new_array::<numpy::IxDyn>(py, &shape) }
 }
 
 /// A 0-d result as a numpy scalar (what the general path returns), any other as it is.
@@ -182,12 +186,12 @@ pub fn quat2<'py>(
     let n = count(batch);
     let (x, y) = (a.quats("p")?, b.quats("q")?);
     if op == 0 {
-        let out = new_out(py, batch, &[4]);
+        let out = new_out(py, batch, &[4])?;
         let o = items_mut::<f64, 4>(rw(&out), "out")?;
         run(py, n, move || core::ops::multiply_into(o, x, y))?;
         return Ok(Some(out.into_any()));
     }
-    let out = new_out(py, batch, &[]);
+    let out = new_out(py, batch, &[])?;
     let o = flat_mut(rw(&out), "out")?;
     if op == 1 {
         run(py, n, move || core::ops::dot_into(o, x, y))?;
@@ -216,7 +220,7 @@ pub fn quat1<'py>(
     let x = a.quats("q")?;
     match op {
         0..=2 => {
-            let out = new_out(py, batch, &[4]);
+            let out = new_out(py, batch, &[4])?;
             let o = items_mut::<f64, 4>(rw(&out), "out")?;
             let k: Unary = match op {
                 0 => core::ops::conjugate_into::<f64>,
@@ -228,7 +232,7 @@ pub fn quat1<'py>(
         }
         3 => {
             const IDENTITY: [[f64; 4]; 1] = [[0.0, 0.0, 0.0, 1.0]];
-            let out = new_out(py, batch, &[]);
+            let out = new_out(py, batch, &[])?;
             let o = flat_mut(rw(&out), "out")?;
             run(py, n, move || {
                 core::ops::angle_between_into(o, &IDENTITY, x)
@@ -237,13 +241,13 @@ pub fn quat1<'py>(
         }
         4 => {
             let d = if f { 4 } else { 3 };
-            let out = new_out(py, batch, &[d, d]);
+            let out = new_out(py, batch, &[d, d])?;
             let o = flat_mut(rw(&out), "out")?;
             run(py, n, move || core::matrix::as_matrix_into(o, x, d))?;
             Ok(Some(out.into_any()))
         }
         5 => {
-            let out = new_out(py, batch, &[3]);
+            let out = new_out(py, batch, &[3])?;
             let o = items_mut::<f64, 3>(rw(&out), "out")?;
             run(py, n, move || core::convert::as_rotvec_into(o, x, f))?;
             Ok(Some(out.into_any()))
@@ -272,7 +276,7 @@ pub fn as_euler<'py>(
     };
     let batch = a.batch();
     let x = a.quats("q")?;
-    let out = new_out(py, batch, &[3]);
+    let out = new_out(py, batch, &[3])?;
     let o = items_mut::<f64, 3>(rw(&out), "out")?;
     run(py, count(batch), move || {
         core::euler::as_euler_into(o, x, sq, deg)
@@ -318,7 +322,7 @@ pub fn from_euler<'py>(
     };
     let batch = a.batch();
     let x = a.data("angles")?;
-    let out = new_out(py, batch, &[4]);
+    let out = new_out(py, batch, &[4])?;
     let o = items_mut::<f64, 4>(rw(&out), "out")?;
     run(py, count(batch), move || {
         core::euler_axes::from_euler_axes_into(o, x, sq, deg)
@@ -340,7 +344,7 @@ pub fn from_matrix<'py>(
     };
     let batch = a.batch();
     let x = a.data("m")?;
-    let out = new_out(py, batch, &[4]);
+    let out = new_out(py, batch, &[4])?;
     let o = items_mut::<f64, 4>(rw(&out), "out")?;
     run(py, count(batch), move || {
         core::matrix::from_matrix_into(o, x, d)
@@ -360,7 +364,7 @@ pub fn from_rotvec<'py>(
     };
     let batch = a.batch();
     let x = a.vecs("v")?;
-    let out = new_out(py, batch, &[4]);
+    let out = new_out(py, batch, &[4])?;
     let o = items_mut::<f64, 4>(rw(&out), "out")?;
     run(py, count(batch), move || {
         core::convert::from_rotvec_into(o, x, deg)
@@ -385,7 +389,7 @@ pub fn rotate<'py>(
     }
     let batch = a.batch();
     let (x, y) = (a.quats("q")?, b.vecs("v")?);
-    let out = new_out(py, batch, &[3]);
+    let out = new_out(py, batch, &[3])?;
     let o = items_mut::<f64, 3>(rw(&out), "out")?;
     run(py, count(batch), move || {
         core::rotate::rotate_into(o, x, y, inv)
@@ -433,7 +437,7 @@ pub fn pair<'py>(
     } else {
         core::Path::Oriented
     };
-    let out = new_out(py, batch, &[4]);
+    let out = new_out(py, batch, &[4])?;
     let o = items_mut::<f64, 4>(rw(&out), "out")?;
     run(py, count(batch), move || match op {
         0 => core::interp::slerp_into(o, x, y, ts, path),

@@ -126,22 +126,23 @@ impl Track {
     }
 
     #[getter]
-    fn keys<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+    fn keys<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
         quats(py, self.inner.keys())
     }
 
     #[getter]
-    fn times<'py>(&self, py: Python<'py>) -> Bound<'py, numpy::PyArray1<f64>> {
-        numpy::PyArray1::from_slice(py, self.inner.times())
+    fn times<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, numpy::PyArray1<f64>>> {
+        let t = self.inner.times();
+        crate::errors::array_from::<numpy::Ix1>(py, t, &[t.len()])
     }
 
     #[getter]
-    fn controls_a<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+    fn controls_a<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
         quats(py, self.inner.controls_a())
     }
 
     #[getter]
-    fn controls_b<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+    fn controls_b<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
         quats(py, self.inner.controls_b())
     }
 }

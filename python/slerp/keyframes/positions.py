@@ -33,6 +33,7 @@ from typing import Any
 
 import numpy as np
 
+from slerp import limits
 from slerp.clip import Clip
 from slerp.errors import InvalidArgumentError
 from slerp.io import Document, PositionTable, metric_clips, paths, write_positions
@@ -50,7 +51,9 @@ def frame_times(clip: Clip, fps: float | None = None) -> np.ndarray:
         raise TypeError(f"fps must be a number, got {fps!r}")
     if not (math.isfinite(fps) and fps > 0):
         raise InvalidArgumentError(f"fps must be finite and > 0, got {fps!r}")
-    n = int(math.floor(clip.duration * float(fps) + 1e-9)) + 1
+    n = limits.frame_count(
+        clip.duration, float(fps), f"positions at fps {fps:g}", len(clip.skeleton)
+    )
     return clip.start + np.arange(n) / float(fps)
 
 

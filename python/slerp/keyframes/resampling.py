@@ -12,7 +12,7 @@ joints: every joint is resampled (joints not asked for with their declared metho
 position channels linearly, and when ``fps`` is a simple ratio p/q (q ≤ 12) of the file's own
 rate to 0.01%, the ratio is taken as exact — the new frame time is the file's × q/p — so that
 the file's rounding of its frame time (CMU's ``.0083333``) does not shift the new frames off
-the old ones. At most :data:`MAX_SAMPLES` samples are made in one call; more is an
+the old ones. At most :data:`slerp.limits.MAX_SAMPLES` samples are made in one call; more is an
 :class:`~slerp.errors.InvalidArgumentError` naming the limit.
 
 **Whole clips.** Every channel path is resampled, not only rotations: a glTF's translation
@@ -41,6 +41,7 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
+from slerp import limits
 from slerp.clip import Channel, Clip
 from slerp.errors import InvalidArgumentError
 from slerp.io import Document, FormatError, RotationTrack, VectorTrack, format_of, paths, write
@@ -52,6 +53,7 @@ from slerp.keyframes.selection import (
     select_channels,
     warn_not_carried,
 )
+from slerp.limits import DEFAULT_MAX_SAMPLES
 from slerp.options import SAMPLE_BY
 from slerp.skeleton import Skeleton
 from slerp.track import Track
@@ -65,9 +67,10 @@ __all__ = [
     "resample_to",
 ]
 
-#: The most samples one :func:`resample` call makes (over all its tracks): 10 million samples
-#: are 400 MB of float64 keys and times.
-MAX_SAMPLES = 10_000_000
+#: The default of the most samples one :func:`resample` call makes (over all its tracks):
+#: :data:`slerp.limits.MAX_SAMPLES`, the one limit of the package, read at each call (assign
+#: to ``slerp.limits.MAX_SAMPLES`` to raise it; this name is its default, kept for the CLI).
+MAX_SAMPLES = DEFAULT_MAX_SAMPLES
 
 
 class ResampledTrack(NamedTuple):
@@ -89,11 +92,7 @@ def _check_fps(fps: Any) -> float:
 
 
 def _too_many(count: float, what: str) -> None:
-    if not (math.isfinite(count) and count <= MAX_SAMPLES):
-        raise InvalidArgumentError(
-            f"{what} gives {count:.3g} samples; the limit is {MAX_SAMPLES:,} samples "
-            f"(slerp.keyframes.MAX_SAMPLES): use a lower fps or fewer tracks"
-        )
+    limits.check_samples(count, what)
 
 
 def _grid_count(t: RotationTrack | VectorTrack, fps: float) -> float:
