@@ -19,7 +19,7 @@ from slerp import _core, limits
 from slerp._array import as_real_array, check_choice
 from slerp.errors import InvalidArgumentError, NonFiniteError, SlerpError, TimesError
 from slerp.options import CHANNEL_PATHS, EXTRAPOLATE, METHODS, VECTOR_INTERPOLATIONS
-from slerp.skeleton import Pose, Skeleton, _name_joint
+from slerp.skeleton import Pose, Skeleton, _core_name, _name_joint
 from slerp.track import Track
 
 __all__ = ["Channel", "Clip"]
@@ -196,7 +196,11 @@ class Clip:
                 slots[path][j] = self._core_channel(j, path, c)
                 self._channels[(j, path)] = c
         self._core = _core.Clip(
-            skeleton._core, name, slots["rotation"], slots["translation"], slots["scale"]
+            skeleton._core,
+            _core_name(name),
+            slots["rotation"],
+            slots["translation"],
+            slots["scale"],
         )
 
     def _core_channel(self, j: int, path: str, c: Channel | Track) -> Any:

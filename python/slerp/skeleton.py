@@ -22,6 +22,13 @@ from slerp.errors import InvalidArgumentError, SlerpError
 __all__ = ["Pose", "Skeleton", "blend", "forward_kinematics"]
 
 
+def _core_name(name: str) -> str:
+    """``name`` as the core holds it: text that is not valid UTF-8 (a lone surrogate such as
+    ``"\\ud800"``, legal in JSON) escaped as ``\\ud800``; every other name as it is. The
+    Python side keeps the name as given."""
+    return name.encode("utf-8", "backslashreplace").decode("utf-8")
+
+
 def _name_joint(e: SlerpError, where: str, names: Sequence[str], joint: int) -> SlerpError:
     """The same error class, its message saying which joint (and where) it is about."""
     detail = getattr(e, "detail", str(e))
@@ -112,7 +119,7 @@ class Skeleton:
         s = _vectors(scales, "scales", n, 3)
         p = np.ascontiguousarray(p, dtype=np.int64)
         try:
-            self._core = _core.Skeleton(names, p, t, r, s)
+            self._core = _core.Skeleton([_core_name(n) for n in names], p, t, r, s)
         except SlerpError as e:
             idx = getattr(e, "index", None)
             if idx is not None and getattr(e, "arg", None) in (
@@ -156,7 +163,8 @@ class Skeleton:
         p = np.asarray(parents)
         if p.dtype.kind not in "iu":
             raise TypeError(f"parents must be integers (-1 for a root), got dtype {p.dtype}")
-        perm = np.asarray(_core.order_joints(names, [int(v) for v in p.reshape(-1)]), np.int64)
+        core_names = [_core_name(n) for n in names]
+        perm = np.asarray(_core.order_joints(core_names, [int(v) for v in p.reshape(-1)]), np.int64)
         inv = np.empty_like(perm)
         inv[perm] = np.arange(perm.shape[0])
         newp = np.where(p[perm] < 0, -1, inv[np.maximum(p[perm], 0)])

@@ -126,6 +126,45 @@ def _decimals(lines: list[str], row_lines: list[int]) -> int | None:
     return d if 4 <= d <= 9 else None
 
 
+def bvh_name(name: str, space: str = " ") -> str:
+    """``name`` as a BVH line holds it and the reader gives it back: whitespace (line breaks
+    included) as one ``space``, a ``{`` on its own as ``_`` (it would open the joint), text
+    that is not valid UTF-8 (a lone surrogate) escaped as ``\\ud800``, nothing as ``joint``."""
+    text = name.encode("utf-8", "backslashreplace").decode("utf-8")
+    return space.join("_" if t == "{" else t for t in text.split()) or "joint"
+
+
+def check_depth(
+    parents: np.ndarray,
+    names: list[str] | tuple[str, ...],
+    end_sites: set[int] | None = None,
+    path: object = None,
+) -> None:
+    """Refuse (before anything is written) a skeleton whose joints nest deeper than
+    :data:`MAX_DEPTH` levels, which the BVH reader refuses (``end_sites``: leaves written as
+    End Sites, which do not count)."""
+    depth: dict[int, int] = {}
+    for j in range(len(parents)):
+        if end_sites and j in end_sites:
+            continue
+        chain = []
+        k = j
+        while k >= 0 and k not in depth:
+            chain.append(k)
+            k = int(parents[k])
+        d = depth.get(k, 0)
+        for c in reversed(chain):
+            d += 1
+            depth[c] = d
+        if depth[j] > MAX_DEPTH:
+            raise FormatError(
+                f"BVH holds joints nested at most {MAX_DEPTH} levels deep (slerp's limit for a "
+                f"BVH skeleton): joint {names[j]!r} is {depth[j]} levels deep; write glTF, "
+                f"json-clip, csv-wide or npz instead",
+                path,
+            )
+
+
 def _fmt_time(x: float) -> str:
     return f"{x:.10g}"
 
@@ -711,7 +750,7 @@ def _write_new(doc: Document, tracks: list[RotationTrack], euler: str | None) ->
             f"{ind}}}",
         ]
 
-    names = [re.sub(r"\s+", "_", t.name) or "joint" for t in tracks]
+    names = [bvh_name(t.name, "_") for t in tracks]
     if len(tracks) == 1:
         out += block("ROOT", names[0], seqs[0], "")
     else:

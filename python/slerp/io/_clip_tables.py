@@ -240,7 +240,7 @@ def wide_csv(
             order.append(arr[:, j, :])
     table = np.concatenate([times[:, None], *order], axis=1) if order else times[:, None]
     rows = [",".join(map(_r, row)) for row in table.tolist()]
-    return (_header_csv(cols) + "\n".join(rows) + "\n").encode("utf-8")
+    return (_header_csv(cols) + "\n".join(rows) + "\n").encode("utf-8", "backslashreplace")
 
 
 def _npz(arrays: dict[str, np.ndarray]) -> bytes:
@@ -350,7 +350,7 @@ def _clip_json(clips: list[Clip], source_unit: str | None) -> bytes:
         else:
             lines.append(f'  {{"name": {_dump(c.name)}, "channels": [{end}')
     lines.append(" ]}")
-    return ("\n".join(lines) + "\n").encode("utf-8")
+    return ("\n".join(lines) + "\n").encode("utf-8", "backslashreplace")
 
 
 def encode(
@@ -456,4 +456,4 @@ def encode_positions(out: Path, table: PositionTable, fmt: str) -> bytes:
     lines.append(' "times": ' + _dump(times.tolist()) + ",")
     frames = [_dump(f) for f in pos.tolist()]
     lines.append(' "positions": [\n  ' + ",\n  ".join(frames) + "]}")
-    return ("\n".join(lines) + "\n").encode("utf-8")
+    return ("\n".join(lines) + "\n").encode("utf-8", "backslashreplace")

@@ -950,9 +950,14 @@ def _companions(
 
 
 def _serialise(j: Json, buffers: list[bytearray], container: str, src: GltfSource | None) -> bytes:
+    # (backslashreplace: a lone surrogate in a name, legal JSON, is written as its JSON escape)
     if container == "gltf":
-        return (json.dumps(j, indent=2, ensure_ascii=False) + "\n").encode("utf-8")
-    text = json.dumps(j, separators=(",", ":"), ensure_ascii=False).encode("utf-8")
+        return (json.dumps(j, indent=2, ensure_ascii=False) + "\n").encode(
+            "utf-8", "backslashreplace"
+        )
+    text = json.dumps(j, separators=(",", ":"), ensure_ascii=False).encode(
+        "utf-8", "backslashreplace"
+    )
     text += b" " * (_align(len(text), 4) - len(text))
     chunks = [(CHUNK_JSON, text)]
     if buffers and "uri" not in j["buffers"][0]:

@@ -19,6 +19,7 @@ from typing import Any
 
 import numpy as np
 
+from slerp.io._bvh import bvh_name, check_depth
 from slerp.io._clips import _bvh_translation, joint_of
 from slerp.io._model import Document, FormatError, FormatWarning, unique_names
 
@@ -141,8 +142,10 @@ def frame_grid(ts: np.ndarray, name: str, where: Any) -> tuple[float, int]:
 
 
 def _grid_step(clip: Any, where: str) -> tuple[float, int]:
-    """The frame time and count of a clip's BVH (:func:`frame_grid` of all its key times)."""
-    ts = np.unique(np.concatenate([np.asarray(c.times) for c in clip.channels.values()]))
+    """The frame time and count of a clip's BVH (:func:`frame_grid` of all its key times; a
+    clip without channels is one frame, its rest pose)."""
+    times = [np.asarray(c.times) for c in clip.channels.values()]
+    ts = np.unique(np.concatenate(times)) if times else np.zeros(1)
     return frame_grid(ts, clip.name, where)
 
 
@@ -170,6 +173,8 @@ def clip_bvh(
     ts = np.arange(n) * ft
     pose = clip.sample(ts)
     notes: list[str] = []
+    if not clip.channels:
+        notes.append(f"clip {clip.name!r} has no channels: written as one frame, the rest pose")
     scaled = [sk.names[j] for j in range(len(sk)) if np.any(np.abs(pose.scales[:, j] - 1) > 1e-9)]
     if scaled:
         notes.append(
@@ -179,6 +184,21 @@ def clip_bvh(
     kids: dict[int, list[int]] = {}
     for j, p in enumerate(sk.parents):
         kids.setdefault(int(p), []).append(j)
+    end_sites = {
+        j
+        for j in range(len(sk))
+        if _node_extras(doc, sk.names[j]).get("end_site")
+        and not kids.get(j)
+        and clip.channel(j, "rotation") is None
+    }
+    check_depth(sk.parents, sk.names, end_sites, where)  # before anything is written
+    names = [bvh_name(n) for n in sk.names]
+    renamed = [f"{a!r} as {b!r}" for a, b in zip(sk.names, names) if a != b]
+    if renamed:
+        notes.append(
+            f"clip {clip.name!r}: a BVH joint name is one line of text: wrote "
+            f"{', '.join(renamed[:10])}{' …' if len(renamed) > 10 else ''}"
+        )
     lines = ["HIERARCHY"]
     cols: list[np.ndarray] = []
 
@@ -213,7 +233,7 @@ def clip_bvh(
             pos = ["Xposition", "Yposition", "Zposition"]
         offset = sk.translations[j] / metres if pos else t[0]
         chans = pos + [f"{a}rotation" for a in seq]
-        lines.extend([f"{ind}{kw} {name}", f"{ind}{{", f"{ind}  OFFSET " + _join(offset)])
+        lines.extend([f"{ind}{kw} {names[j]}", f"{ind}{{", f"{ind}  OFFSET " + _join(offset)])
         lines.append(f"{ind}  CHANNELS {len(chans)} " + " ".join(chans))
         for c in pos:
             cols.append(t[:, "xyz".index(c[0].lower())])
@@ -228,7 +248,7 @@ def clip_bvh(
     lines += ["MOTION", f"Frames: {n}", f"Frame Time: {ft:.10g}"]
     table = np.stack(cols, axis=1) if cols else np.zeros((n, 0))
     lines += [" ".join(map(_fmt, row)) for row in table]
-    return ("\n".join(lines) + "\n").encode("ascii", "replace"), notes
+    return ("\n".join(lines) + "\n").encode("utf-8"), notes
 
 
 def _file_part(name: str) -> str:

@@ -393,7 +393,7 @@ def write_csv(
             }
             rec.update({c: _r(v) for c, v in zip(rcols, vals[i])})
             w.writerow([rec[h] for h in hdr])
-    return buf.getvalue().encode("utf-8")
+    return buf.getvalue().encode("utf-8", "backslashreplace")
 
 
 def _orig_order(src: TableSource, doc: Document) -> list[RotationTrack]:
@@ -637,4 +637,4 @@ def write_json(
     top["tracks"] = out
     if src is None:
         top = {"tracks": out}
-    return (_dump(top) + "\n").encode("utf-8")
+    return (_dump(top) + "\n").encode("utf-8", "backslashreplace")
