@@ -1,13 +1,18 @@
 """A seeded, structure-aware fuzzer of every reader of :mod:`slerp.io` (glTF, GLB, BVH, CSV,
-JSON): mutations of the sample files in tests/data plus truncations, each case read with
-:func:`slerp.io.read` and, when it reads, written back to its own format (a file that reads
-must also write).
+JSON, and the clip tables json-clip, csv-wide, npz): mutations of the sample files in
+tests/data plus truncations, each case read with :func:`slerp.io.read` and, when it reads,
+taken through the surfaces a file reaches: its clips (:class:`slerp.Clip` rebuilt from the
+channels read, sampled, resampled, extrapolated), its world positions
+(:func:`slerp.keyframes.positions`), one :func:`slerp.batch.run` job (a convert), and written
+back to its own format (a file that reads must also write).
 
-Every outcome must be a successful read or a :class:`slerp.io.FormatError`; anything else
-(another exception, a numpy warning, a hang, a blow-up of memory) is a failure, printed with
-the seed and case number that reproduce it. Cases run in worker processes that have a memory
-limit (``RLIMIT_AS``) and a per-case alarm far above any real read, so that only a hang or a
-blow-up hits them.
+Every outcome must be a successful read or a :class:`slerp.io.FormatError` — past the read,
+a :class:`slerp.SlerpError` refusing one surface (counted as ``"read, <surface> refused"``),
+and a batch result ``"ok"`` or ``"bad input"``; anything else (another exception, an
+``"internal error"`` result, a numpy warning, a hang, a blow-up of memory) is a failure,
+printed with the seed and case number that reproduce it. Cases run in worker processes that
+have a memory limit (``RLIMIT_AS``) and a per-case alarm far above any real read, so that
+only a hang or a blow-up hits them.
 
     python tests/fuzz_readers.py --cases 1000000 --seed 1 --jobs 2     # make fuzz
     python tests/fuzz_readers.py --format glb --cases 1 --seed 1 --first 4711  # one case
@@ -33,7 +38,9 @@ from collections import Counter
 from pathlib import Path
 
 DATA = Path(__file__).resolve().parent / "data"
-FORMATS = ("gltf", "glb", "bvh", "csv", "json")
+FORMATS = ("gltf", "glb", "bvh", "csv", "json", "json-clip", "csv-wide", "npz")
+#: the file extension of each format (the clip tables are recognised by their content)
+EXTENSION = {"json-clip": "json", "csv-wide": "csv"}
 #: per case: far above any read of these small files (a hang is what it catches)
 CASE_SECONDS = 20
 #: address space of a worker: a read that wants more has blown up
@@ -169,6 +176,16 @@ def seeds() -> dict[str, list[tuple[str, bytes, dict[str, bytes]]]]:
         ):
             (_, data), *_ = sio.encode(Path(name), doc, **kw)
             out["json"].append((name, data, {}))
+        # the clip tables: of a short BVH (skeleton, positions), of a glTF (cubic channels)
+        with tempfile.TemporaryDirectory() as d:
+            cut = Path(d) / "cut.bvh"
+            cut.write_bytes(out["bvh"][0][1])
+            short = sio.read(cut)
+        for fmt in ("json-clip", "csv-wide", "npz"):
+            for name, doc in (("bvh", short), ("cube", cube)):
+                ext = EXTENSION.get(fmt, fmt)
+                (_, data), *_ = sio.encode(Path(f"{name}.{ext}"), doc, format=fmt)
+                out[fmt].append((f"{name}.{ext}", data, {}))
     return out
 
 
@@ -322,12 +339,86 @@ def mutate_lines(rng: random.Random, data: bytes, sep: str) -> bytes:
     return "\n".join(lines).encode("utf-8")
 
 
+INTERESTING_ARRAYS = [
+    lambda a: a[:0],
+    lambda a: a[:1],
+    lambda a: a.reshape(-1),
+    lambda a: a[..., :1] if a.ndim else a,
+    lambda a: np_nan_like(a),
+    lambda a: a.astype("f4") if a.dtype.kind in "fiu" else a,
+    lambda a: -a if a.dtype.kind in "fi" else a,
+    lambda a: a * 1e300 if a.dtype.kind == "f" else a,
+    lambda a: a + 1 if a.dtype.kind in "iu" else a,
+    lambda a: np_text(a),
+    lambda a: np_repeat(a),
+]
+
+
+def np_nan_like(a):
+    import numpy as np
+
+    if a.dtype.kind != "f" or not a.size:
+        return a
+    b = a.copy()
+    b.reshape(-1)[0] = np.nan if a.size % 2 else np.inf
+    return b
+
+
+def np_text(a):
+    import numpy as np
+
+    return np.array(["x", "\ud800", "", "a\nb"][: max(1, min(4, a.size))])
+
+
+def np_repeat(a):
+    import numpy as np
+
+    return np.concatenate([a, a]) if a.ndim else a
+
+
+def mutate_npz(rng: random.Random, data: bytes) -> bytes:
+    """An .npz with one array changed (shape, dtype, values), dropped or added; or bytes."""
+    import io
+
+    import numpy as np
+
+    if rng.random() < 0.2:
+        return _bytes_mutation(rng, data)
+    with np.load(io.BytesIO(data), allow_pickle=False) as z:
+        arrays = {k: z[k] for k in z.files}
+    for _ in range(rng.randint(1, 2)):
+        k = rng.choice(sorted(arrays))
+        r = rng.random()
+        if r < 0.15:
+            del arrays[k]
+        elif r < 0.25:
+            arrays[rng.choice(["scales", "rest_rotations", "rest_scales", "extra", "clip"])] = (
+                arrays[k]
+            )
+        else:
+            arrays[k] = rng.choice(INTERESTING_ARRAYS)(arrays[k])
+        if not arrays:
+            break
+    b = io.BytesIO()
+    (np.savez_compressed if rng.random() < 0.5 else np.savez)(b, **arrays)
+    return b.getvalue()
+
+
+def _quiet_npz(rng: random.Random, data: bytes) -> bytes:
+    import numpy as np
+
+    with np.errstate(all="ignore"):  # the mutation's own overflows (1e300 as float32)
+        return mutate_npz(rng, data)
+
+
 def mutate(rng: random.Random, fmt: str, data: bytes) -> bytes:
     if fmt in ("gltf", "glb"):
         return mutate_gltf(rng, data, fmt == "glb")
-    if fmt == "json":
+    if fmt in ("json", "json-clip"):
         return mutate_json(rng, data)
-    return mutate_lines(rng, data, "," if fmt == "csv" else "")
+    if fmt == "npz":
+        return _quiet_npz(rng, data)
+    return mutate_lines(rng, data, "," if fmt in ("csv", "csv-wide") else "")
 
 
 def case_bytes(rng: random.Random, fmt: str, data: bytes) -> bytes:
@@ -350,14 +441,61 @@ def _on_alarm(signum, frame):
     raise _Alarm()
 
 
-def run_case(fmt: str, data: bytes, work: Path, seconds: int = CASE_SECONDS) -> str:
-    """The outcome of reading (and writing back) one file: "read", "FormatError" or a
-    failure "FAIL ..."."""
+def exercise_clips(doc) -> None:
+    """Each clip (at most 3) sampled at its ends and middle, rebuilt as a new
+    :class:`slerp.Clip` from the channels it holds, resampled and extrapolated."""
     import numpy as np
 
-    import slerp.io as sio
+    import slerp
 
-    p = work / f"case.{fmt}"
+    for clip in doc.clips[:3]:
+        mid = 0.5 * (clip.start + clip.end)
+        clip.sample(np.array([clip.start, mid, clip.end]))
+        clip.sample(clip.start)
+        by_path: dict[str, dict[str, object]] = {"rotation": {}, "translation": {}, "scale": {}}
+        for (joint, path), ch in clip.channels.items():
+            by_path[path][joint] = ch
+        again = slerp.Clip(
+            clip.skeleton,
+            by_path["rotation"],
+            by_path["translation"],
+            by_path["scale"],
+            name=clip.name,
+        )
+        if clip.duration > 0:
+            again.resample(fps=min(30.0, 200.0 / clip.duration)).sample(mid)
+        outside = np.array([clip.start - 1.0, clip.end + 0.5])
+        again.sample(outside, extrapolate="extend")
+        try:  # a loop needs closed channels (last key = first): most refuse, as documented
+            again.sample(outside, extrapolate="cycle")
+        except slerp.DegenerateError:
+            pass
+
+
+def exercise_batch(p: Path, work: Path) -> str | None:
+    """One :func:`slerp.batch.run` job (a convert to JSON clips) on the case: None when its
+    result is ``"ok"`` or ``"bad input"``, else the failure."""
+    from slerp import batch
+
+    out = work / "batch"
+    shutil.rmtree(out, ignore_errors=True)
+    (res,) = batch.run("convert", [p], out, jobs=1, format="json-clip")
+    if res.status in ("ok", "bad input"):
+        return None
+    return f"FAIL batch {res.status}: {res.message}"[:200]
+
+
+def run_case(fmt: str, data: bytes, work: Path, seconds: int = CASE_SECONDS) -> str:
+    """The outcome of reading one file and taking it through the surfaces it reaches (clips,
+    positions, a batch job, writing back): "read" (with the surfaces that refused it),
+    "FormatError" or a failure "FAIL ..."."""
+    import numpy as np
+
+    import slerp
+    import slerp.io as sio
+    from slerp import keyframes
+
+    p = work / f"case.{EXTENSION.get(fmt, fmt)}"
     p.write_bytes(data)
     signal.alarm(seconds)
     try:
@@ -368,21 +506,28 @@ def run_case(fmt: str, data: bytes, work: Path, seconds: int = CASE_SECONDS) -> 
                 doc = sio.read(p)
             except sio.FormatError:
                 return "FormatError"
-            try:  # the clips of what was read, sampled (or a FormatError saying why not)
-                for clip in doc.clips:
-                    clip.sample(np.array([clip.start, 0.5 * (clip.start + clip.end), clip.end]))
-            except sio.FormatError:
-                return "read, clips refused"
+            refused = []
+            try:  # the clips of what was read (or a SlerpError saying why not)
+                exercise_clips(doc)
+            except slerp.SlerpError:
+                refused.append("clips")
+            try:  # world positions at the key times
+                keyframes.positions(doc)
+            except slerp.SlerpError:
+                refused.append("positions")
+            failed = exercise_batch(p, work)
+            if failed:
+                return failed
             try:
-                sio.encode(work / f"out.{fmt}", doc)
+                sio.encode(work / f"out.{EXTENSION.get(fmt, fmt)}", doc)
                 if doc.tracks:  # a changed track (q -> -q, the same rotations) and a new file
                     t = doc.tracks[0]
                     doc.replace(t, t.with_keys(t.times, -t.rotations))
-                    sio.encode(work / f"changed.{fmt}", doc)
+                    sio.encode(work / f"changed.{EXTENSION.get(fmt, fmt)}", doc)
                     sio.encode(work / "other.json", doc.tracks[:2])
-            except sio.FormatError:
-                return "read, write refused"
-            return "read"
+            except slerp.SlerpError:  # (an .npz holds world transforms: none for a scale 0)
+                refused.append("write")
+            return ", ".join(["read"] + [f"{r} refused" for r in refused])
     except _Alarm:
         return f"FAIL hang (> {seconds} s)"
     except MemoryError:

@@ -1,8 +1,10 @@
-"""The readers under fuzzing (issue 10, "What the tests must show"): a seeded, bounded run of
+"""The readers under fuzzing (issue 10, "What the tests must show"; issue 23: the clip,
+positions and batch surfaces, the clip tables): a seeded, bounded run of
 tests/fuzz_readers.py — structure-aware mutations and truncations of the sample files, every
-format — in which every outcome is a read or a FormatError. Each case runs in a worker
-process under a memory limit and a per-case alarm that only a hang or a blow-up would hit.
-``make fuzz`` runs the same fuzzer for 10^6 cases."""
+format — in which every outcome is a read or a FormatError (past the read: a SlerpError of a
+surface, a batch result "ok" or "bad input"). Each case runs in a worker process under a
+memory limit and a per-case alarm that only a hang or a blow-up would hit. ``make fuzz``
+runs the same fuzzer for 10^6 cases per format."""
 
 from __future__ import annotations
 
@@ -43,7 +45,10 @@ def test_every_reader_under_fuzzing():
     assert summary["cases"] == 3000
     for fmt in fr.FORMATS:  # every format fuzzed, and the mutations neither all fail nor all pass
         outs = summary["counts"][fmt]
-        assert outs.get("FormatError", 0) > 50 and outs.get("read", 0) > 10, (fmt, outs)
+        reads = sum(n for o, n in outs.items() if o.startswith("read"))
+        assert outs.get("FormatError", 0) > 50 and reads > 10, (fmt, outs)
+    every = {o for outs in summary["counts"].values() for o in outs}
+    assert {"read", "read, positions refused"} <= every, every  # the surfaces were reached
 
 
 def test_the_fuzzer_reports_other_outcomes(tmp_path, monkeypatch):
@@ -68,6 +73,50 @@ def test_the_fuzzer_reports_other_outcomes(tmp_path, monkeypatch):
         assert fr.run_case("bvh", data, tmp_path, seconds=1) == "FAIL hang (> 1 s)"
     finally:
         signal.signal(signal.SIGALRM, old)
+
+
+def test_the_fuzzer_takes_a_file_through_clips_positions_and_a_batch_job(tmp_path, monkeypatch):
+    import slerp
+    import slerp.batch.tasks as tasks
+    from slerp import keyframes
+
+    data = (HERE / "data" / "bvh" / "bvh_python_tests" / "test_freebvh.bvh").read_bytes()
+    assert fr.run_case("bvh", data, tmp_path) == "read"
+    assert (tmp_path / "batch" / "case.json").exists()  # the batch job wrote its output
+
+    real_positions = keyframes.positions
+
+    def refuse(doc, **kw):
+        raise slerp.InvalidArgumentError("no")
+
+    monkeypatch.setattr(keyframes, "positions", refuse)
+    assert fr.run_case("bvh", data, tmp_path) == "read, positions refused"
+
+    def crash(doc, **kw):
+        raise ZeroDivisionError("bug")
+
+    monkeypatch.setattr(keyframes, "positions", crash)
+    assert fr.run_case("bvh", data, tmp_path) == "FAIL ZeroDivisionError: bug"
+    monkeypatch.setattr(keyframes, "positions", real_positions)
+
+    real_sample = slerp.Clip.sample
+
+    def bad_sample(self, *a, **kw):
+        raise KeyError("joint")
+
+    monkeypatch.setattr(slerp.Clip, "sample", bad_sample)
+    assert fr.run_case("bvh", data, tmp_path).startswith("FAIL KeyError")
+    monkeypatch.setattr(slerp.Clip, "sample", real_sample)
+
+    def internal(task):
+        from slerp.batch.model import Result
+
+        return Result(task.input, "internal error", task.output, message="boom")
+
+    monkeypatch.setattr(tasks, "execute", internal)
+    monkeypatch.setattr("slerp.batch.runner.execute", internal)
+    out = fr.run_case("bvh", data, tmp_path)
+    assert out.startswith("FAIL batch internal error"), out
 
 
 @pytest.mark.parametrize("fmt", fr.FORMATS)

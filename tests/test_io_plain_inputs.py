@@ -18,6 +18,7 @@ from typing import Any
 import numpy as np
 import pytest
 
+import slerp
 import slerp.io as sio
 from slerp.io import _bvh
 
@@ -258,3 +259,39 @@ def test_a_clip_without_channels_is_written_to_bvh_as_its_rest_pose(tmp_path):
     assert len(back.skeleton) >= len(rest)
     r = slerp_cli("convert", tmp_path / "e.json", "-o", tmp_path / "e2.bvh")
     assert r.returncode == 0, r.stderr
+
+
+def test_a_json_clip_integer_beyond_float64_is_a_format_error(tmp_path):
+    """Found by the fuzzer (json-clip, seed 11, case 14573): an OverflowError escaped."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", sio.FormatWarning)
+        sio.write(tmp_path / "c.json", sio.read(FREE), format="json-clip")
+    j = json.loads((tmp_path / "c.json").read_text())
+    j["skeleton"]["translations"][0][0] = 10**400
+    (tmp_path / "c.json").write_text(json.dumps(j))
+    with pytest.raises(
+        sio.FormatError, match=r"skeleton.translations holds an integer beyond float64"
+    ):
+        sio.read(tmp_path / "c.json")
+
+
+def test_a_joint_scaled_to_zero_writes_as_a_wide_csv(tmp_path):
+    """Found by the fuzzer: the wide CSV computed world transforms it does not write (forward
+    kinematics refuses a joint scaled to 0, which glTF allows: a hidden bone)."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", sio.FormatWarning)
+        sio.write(tmp_path / "c.json", sio.read(FREE), format="json-clip")
+    j = json.loads((tmp_path / "c.json").read_text())
+    j["skeleton"]["scales"] = [[1.0, 1.0, 1.0]] * len(j["skeleton"]["names"])
+    j["skeleton"]["scales"][3] = [0.0, 0.0, 0.0]
+    (tmp_path / "c.json").write_text(json.dumps(j))
+    doc = sio.read(tmp_path / "c.json")
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", sio.FormatWarning)
+        sio.write(tmp_path / "w.csv", doc, format="csv-wide")
+    back = sio.read(tmp_path / "w.csv")
+    assert back.skeleton is not None and back.skeleton.names == doc.skeleton.names  # type: ignore[union-attr]
+    # an .npz holds world transforms too: refused in one clear line, nothing written
+    with pytest.raises(slerp.DegenerateError, match="singular"):
+        sio.write(tmp_path / "w.npz", doc)
+    assert not (tmp_path / "w.npz").exists()

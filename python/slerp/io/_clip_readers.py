@@ -137,6 +137,8 @@ def _array(x: Any, shape: tuple[int, ...], path: Path, where: str) -> np.ndarray
         a = np.array(x, dtype=np.float64)
     except (TypeError, ValueError):
         raise FormatError(f"{where} must be an array of numbers of shape {shape}", path) from None
+    except OverflowError:  # an integer beyond float64 (JSON integers have any length)
+        raise FormatError(f"{where} holds an integer beyond float64 (not finite)", path) from None
     if a.ndim != len(shape) or any(s not in (-1, n) for s, n in zip(shape, a.shape)):
         want = "(" + ", ".join("K" if s < 0 else str(s) for s in shape) + ")"
         raise FormatError(f"{where} must have shape {want}, got {a.shape}", path)

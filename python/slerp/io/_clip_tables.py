@@ -172,9 +172,12 @@ class _Frames:
     positions: np.ndarray
 
 
-def _frames(clip: Clip, times: np.ndarray) -> _Frames:
+def _frames(clip: Clip, times: np.ndarray, world: bool = True) -> _Frames:
     pose = clip.sample(times)
-    wr, wp = forward_kinematics(clip.skeleton, pose)
+    if world:  # (forward kinematics refuses singular transforms, a joint scaled to 0)
+        wr, wp = forward_kinematics(clip.skeleton, pose)
+    else:
+        wr = wp = np.zeros((len(times), 0))
     return _Frames(clip, times, pose.rotations, pose.translations, pose.scales, wr, wp)
 
 
@@ -382,7 +385,7 @@ def encode(
     what = "a wide CSV" if fmt == "csv-wide" else "an .npz"
     files = []
     for p, c in zip(per_clip(out, [c.name for c in chosen], what), chosen):
-        f = _frames(c, key_times(c))
+        f = _frames(c, key_times(c), fmt == "npz" or world)
         files.append((p, _clip_npz(f, source_unit) if fmt == "npz" else _clip_wide(f, world)))
     return files
 
