@@ -62,9 +62,11 @@ $(VALIDATOR)/node_modules/.package-lock.json: $(VALIDATOR)/package-lock.json
 	  echo "!! npm not found: the glTF-Validator tests will be SKIPPED (FAIL under CI=true)" >&2; \
 	fi
 
-# Long fuzzing of every reader (>= 10^6 mutated files; FUZZ_CASES, FUZZ_SEED, FUZZ_JOBS):
-# prints the counts by outcome and fails if any outcome is not a read or a FormatError.
-FUZZ_CASES ?= 1000000
+# Long fuzzing of every reader (10^6 mutated files per format, 8 formats; FUZZ_CASES,
+# FUZZ_SEED, FUZZ_JOBS): prints the counts by outcome and fails if any outcome is not a read
+# or a FormatError (a SlerpError past the read). SIGINT / SIGTERM stop it with the summary
+# of the cases done; progress goes to stderr once a minute.
+FUZZ_CASES ?= 8000000
 FUZZ_SEED  ?= 1
 FUZZ_JOBS  ?= 2
 .PHONY: fuzz

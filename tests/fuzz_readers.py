@@ -588,16 +588,29 @@ def fuzz(cases: int, seed: int, jobs: int, fmts=FORMATS, first: int = 0):
     ]
     counts: Counter = Counter()
     fails: list[str] = []
-    if jobs == 1:
-        results = map(_worker, tasks)
-        for c, f in results:
-            counts.update(c)
-            fails += f
-    else:
-        with mp.get_context("spawn").Pool(jobs) as pool:
-            for c, f in pool.imap_unordered(_worker, tasks):
-                counts.update(c)
-                fails += f
+    t0 = last = time.time()
+
+    def add(c: Counter, f: list[str]) -> None:
+        nonlocal last
+        counts.update(c)
+        fails.extend(f)
+        if time.time() - last > 60:  # progress on stderr, a line a minute
+            last = time.time()
+            n = sum(counts.values())
+            bad = sum(k for (_, o), k in counts.items() if o.startswith("FAIL"))
+            rate = n / (last - t0)
+            print(f"{n} cases, {bad} failures, {rate:.0f} cases/s", file=sys.stderr, flush=True)
+
+    try:
+        if jobs == 1:
+            for c, f in map(_worker, tasks):
+                add(c, f)
+        else:
+            with mp.get_context("spawn").Pool(jobs) as pool:
+                for c, f in pool.imap_unordered(_worker, tasks):
+                    add(c, f)
+    except KeyboardInterrupt:  # (SIGINT, SIGTERM): the summary of the chunks done so far
+        print("interrupted: the summary covers the cases done", file=sys.stderr, flush=True)
     return counts, fails
 
 
@@ -609,6 +622,7 @@ def main(argv=None) -> int:
     ap.add_argument("--format", choices=FORMATS, action="append")
     ap.add_argument("--first", type=int, default=0, help="the first case number")
     a = ap.parse_args(argv)
+    signal.signal(signal.SIGTERM, signal.default_int_handler)  # a timeout: stop, then report
     t0 = time.time()
     counts, fails = fuzz(a.cases, a.seed, a.jobs, tuple(a.format or FORMATS), a.first)
     by_fmt: dict[str, dict[str, int]] = {}
@@ -620,7 +634,8 @@ def main(argv=None) -> int:
         print(f)
     total = sum(counts.values())
     bad = sum(n for (_, o), n in counts.items() if o.startswith("FAIL"))
-    print(f"{total} cases in {time.time() - t0:.0f} s, {bad} failures")
+    secs = time.time() - t0
+    print(f"{total} cases in {secs:.0f} s ({total / max(secs, 1e-9):.0f} cases/s), {bad} failures")
     print(json.dumps({"cases": total, "failures": bad, "counts": by_fmt, "examples": fails}))
     return 1 if bad else 0
 
