@@ -543,6 +543,18 @@ def run_case(fmt: str, data: bytes, work: Path, seconds: int = CASE_SECONDS) -> 
         signal.alarm(0)
 
 
+def replay(fmt: str, seed: int, case: int, work: Path, sd=None) -> str:
+    """The outcome of case ``case`` of a run with ``seed`` (what the failure line names)."""
+    sd = sd or seeds()
+    rng = random.Random(f"{seed}:{fmt}:{case}")
+    name, data, comp = rng.choice(sd[fmt])
+    for cname, cdata in comp.items():
+        if rng.random() < 0.1:
+            cdata = _bytes_mutation(rng, cdata)
+        (work / cname).write_bytes(cdata)
+    return run_case(fmt, case_bytes(rng, fmt, data), work)
+
+
 def _worker(args) -> tuple[Counter, list[str]]:
     fmts, seed, start, stop = args
     try:

@@ -128,3 +128,19 @@ def test_mutations_are_seeded(fmt):
     a = [fr.case_bytes(random.Random(f"s{k}"), fmt, data) for k in range(20)]
     b = [fr.case_bytes(random.Random(f"s{k}"), fmt, data) for k in range(20)]
     assert a == b and len(set(a)) > 10
+
+
+#: failures the long runs found (format, seed, case), each fixed: a float32 signalling NaN
+#: raising numpy's "invalid value" on its cast (glTF), a carried channel whose target node is
+#: a list (glTF writer: unhashable), a CSV field beyond the csv module's limit (wide CSV)
+FOUND = [("glb", 1, 18721), ("glb", 1, 26841), ("csv-wide", 1, 69310)]
+
+
+@pytest.mark.parametrize(("fmt", "seed", "case"), FOUND)
+def test_cases_the_long_runs_found(tmp_path, fmt, seed, case):
+    old = signal.signal(signal.SIGALRM, fr._on_alarm)
+    try:
+        out = fr.replay(fmt, seed, case, tmp_path)
+    finally:
+        signal.signal(signal.SIGALRM, old)
+    assert not out.startswith("FAIL"), out

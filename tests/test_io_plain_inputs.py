@@ -295,3 +295,16 @@ def test_a_joint_scaled_to_zero_writes_as_a_wide_csv(tmp_path):
     with pytest.raises(slerp.DegenerateError, match="singular"):
         sio.write(tmp_path / "w.npz", doc)
     assert not (tmp_path / "w.npz").exists()
+
+
+@pytest.mark.parametrize(("dtype", "bits"), [("<f4", 0x7F800001), ("<f8", 0x7FF0000000000001)])
+def test_signalling_nans_from_a_file_are_quiet(dtype, bits):
+    from slerp.io._files import quiet_nans
+
+    raw = np.array([bits, 0], dtype="<u4" if dtype == "<f4" else "<u8").view(dtype)
+    a = quiet_nans(raw.copy())
+    with np.errstate(invalid="raise"):
+        b = a.astype(np.float64 if dtype == "<f4" else np.float32)
+    assert np.isnan(a[0]) and np.isnan(b[0]) and a[1] == 0
+    with np.errstate(invalid="raise"), pytest.raises(FloatingPointError):
+        raw.astype(np.float64 if dtype == "<f4" else np.float32)  # what it was

@@ -731,7 +731,8 @@ class Transaction:
             self._owner = this_process()
         _LIVE.add(self.id)
         lock = _own_file(d, self.id, "lock")
-        fd = os.open(lock, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o600)
+        # readable by all: another user's write into this folder can test the lock
+        fd = os.open(lock, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o644)
         locked = False
         if sys.platform != "win32":
             try:

@@ -10,6 +10,7 @@ from __future__ import annotations
 import csv
 import dataclasses
 import io
+import itertools
 import json
 import re
 import zlib
@@ -509,7 +510,14 @@ def _slow_table(
     rows: list[list[float]] = []
     lnos: list[int] = []
     n = len(header)
-    for k, row in enumerate(csv.reader(body)):
+    reader = csv.reader(body)
+    for k in itertools.count():
+        try:
+            row = next(reader)
+        except StopIteration:
+            break
+        except csv.Error as e:  # a quote left open, a field beyond the csv module's limit
+            raise FormatError(f"not a CSV line ({e})", path, hl + 1 + reader.line_num) from None
         li = hl + 2 + k
         if not row or all(not x.strip() for x in row):
             continue

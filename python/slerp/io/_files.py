@@ -30,6 +30,8 @@ from collections.abc import Callable
 from pathlib import Path, PurePosixPath, PureWindowsPath
 from typing import Any, TypeGuard
 
+import numpy as np
+
 from slerp.io._model import FormatError
 
 #: JSON deeper than this (objects and arrays inside each other) is refused; glTF files nest
@@ -141,6 +143,25 @@ def check_uri(uri: Any, base: Path, path: Path, where: str) -> Path:
         shown = repr(uri if not isinstance(uri, str) or len(uri) <= 200 else uri[:200] + "...")
         raise FormatError(f"uri {shown} {why}; refused", path, where)
     return base / urllib.parse.unquote(uri)
+
+
+def quiet_nans(a: np.ndarray) -> np.ndarray:
+    """``a`` (float32 or float64, changed in place) with its signalling NaNs made quiet: a
+    file may hold any bit pattern, and converting a signalling NaN raises numpy's "invalid
+    value" (a warning, or an error under ``np.errstate``) where a quiet one is just NaN, which
+    the readers then refuse by name."""
+    if a.dtype.kind != "f" or a.dtype.itemsize not in (4, 8):
+        return a
+    bits = a.view(np.uint32 if a.dtype.itemsize == 4 else np.uint64)
+    exp, frac, quiet = (
+        (0x7F800000, 0x007FFFFF, 0x00400000)
+        if a.dtype.itemsize == 4
+        else (0x7FF0000000000000, 0x000FFFFFFFFFFFFF, 0x0008000000000000)
+    )
+    snan = ((bits & exp) == exp) & ((bits & frac) != 0) & ((bits & quiet) == 0)
+    if snan.any():
+        bits[snan] |= bits.dtype.type(quiet)
+    return a
 
 
 def _reject_constant(name: str) -> Any:

@@ -42,7 +42,14 @@ from typing import Any, TypeGuard, cast
 import numpy as np
 
 from slerp.errors import SlerpError
-from slerp.io._files import check_key_budget, check_uri, load_json, read_regular, uri_problem
+from slerp.io._files import (
+    check_key_budget,
+    check_uri,
+    load_json,
+    quiet_nans,
+    read_regular,
+    uri_problem,
+)
 from slerp.io._model import (
     Document,
     FormatError,
@@ -415,7 +422,7 @@ class GltfSource:
         sp = a.get("sparse")
         if sp is not None:
             self._apply_sparse(out, sp, aw, nc, dt)
-        return out, a
+        return quiet_nans(out), a
 
     def _apply_sparse(self, out: np.ndarray, sp: Any, aw: str, nc: int, dt: np.dtype) -> None:
         sw = aw + ".sparse"

@@ -514,6 +514,9 @@ def write(
         for ai, a in enumerate(_dicts(anims))
         for ci, c in enumerate(_dicts(a.get("channels")))
         if (ai, ci) not in set(dropped)
+        and all(  # (a channel carried untouched may hold any JSON there)
+            isinstance(c.get("target", {}).get(k), (int, str, type(None))) for k in ("node", "path")
+        )
     }
     extra: list[RotationTrack | VectorTrack] = [*added, *vadded]
     for item in extra:
