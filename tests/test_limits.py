@@ -97,13 +97,19 @@ def test_the_cli_says_the_same_in_one_line():
     ("value", "ok"), [("123", 123), ("1_000", 1000), (" 7 ", 7), ("0", None), ("x", None)]
 )
 def test_the_environment_variable_sets_the_limit(value, ok):
-    code = "import slerp.limits as l; print(l.MAX_SAMPLES)"
+    code = (
+        "import slerp; from slerp import limits as l; print(l.MAX_SAMPLES)\n"
+        "try:\n    slerp.Track([0.0, 1.0], slerp.random(2, rng=1)).sample(9)\n"
+        "except slerp.InvalidArgumentError as e:\n    print(e)\n"
+    )
     env = {"SLERP_MAX_SAMPLES": value, "PATH": ""}
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env)
-    if ok is None:
-        assert r.returncode == 1 and "SLERP_MAX_SAMPLES must be a positive whole number" in r.stderr
+    assert r.returncode == 0, r.stderr  # importing never fails
+    lines = r.stdout.strip().splitlines()
+    if ok is None:  # a bad value: every call the limit applies to says so
+        assert lines[1].startswith("the environment variable SLERP_MAX_SAMPLES must be a posi")
     else:
-        assert r.returncode == 0 and r.stdout.strip() == str(ok)
+        assert lines[0] == str(ok) and (len(lines) == 1) == (ok >= 9), lines
 
 
 # --- past the limit, past the memory: MemoryError, never a panic ---------------------------------

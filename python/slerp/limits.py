@@ -10,8 +10,9 @@ how to raise it. The command line has the same limit (it calls these functions).
 
 :data:`MAX_SAMPLES` is a module setting, read at each call: ``slerp.limits.MAX_SAMPLES =
 10**9`` raises it for this process; the environment variable ``SLERP_MAX_SAMPLES`` sets its
-value when slerp is imported (so also for the ``slerp`` command). Beyond what memory holds,
-a call raises :class:`MemoryError` — never a Rust panic.
+value when slerp is imported (so also for the ``slerp`` command; a value that is not a
+positive whole number makes every call the limit applies to raise that, until the setting is
+assigned). Beyond what memory holds, a call raises :class:`MemoryError` — never a Rust panic.
 
 >>> import numpy as np, slerp
 >>> clip = slerp.Clip(slerp.Skeleton(["a"], [-1]),
@@ -40,21 +41,24 @@ __all__ = ["DEFAULT_MAX_SAMPLES", "MAX_SAMPLES", "check_samples", "frame_count"]
 DEFAULT_MAX_SAMPLES = 10_000_000
 
 
-def _from_environment() -> int:
+def _from_environment() -> tuple[int, str | None]:
+    """The limit ``SLERP_MAX_SAMPLES`` sets, and what is wrong with it (then the default
+    stands in, and every call the limit applies to raises that problem instead)."""
     raw = os.environ.get("SLERP_MAX_SAMPLES")
     if raw is None or not raw.strip():
-        return DEFAULT_MAX_SAMPLES
+        return DEFAULT_MAX_SAMPLES, None
     s = raw.strip().replace("_", "")
     if not s.isascii() or not s.isdigit() or int(s) < 1:
-        raise InvalidArgumentError(
+        return DEFAULT_MAX_SAMPLES, (
             f"the environment variable SLERP_MAX_SAMPLES must be a positive whole number of "
             f"samples, got {raw!r}"
         )
-    return int(s)
+    return int(s), None
 
 
 #: The most samples one call makes (see the module's text). A module setting: assign to it.
-MAX_SAMPLES: int = _from_environment()
+MAX_SAMPLES: int
+MAX_SAMPLES, _ENV_PROBLEM = _from_environment()
 
 
 def check_samples(count: float, what: str, detail: str = "") -> None:
@@ -62,6 +66,8 @@ def check_samples(count: float, what: str, detail: str = "") -> None:
     may be huge or infinite) are more than :data:`MAX_SAMPLES`; ``what`` names the call and
     ``detail`` says how the count comes about."""
     limit = MAX_SAMPLES
+    if _ENV_PROBLEM is not None and limit == DEFAULT_MAX_SAMPLES:  # (not set here since)
+        raise InvalidArgumentError(_ENV_PROBLEM)
     if count <= limit:  # (False for NaN)
         return
     how = f" ({detail})" if detail else ""
