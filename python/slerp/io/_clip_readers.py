@@ -10,6 +10,7 @@ from __future__ import annotations
 import csv
 import dataclasses
 import io
+import itertools
 import json
 import re
 import zlib
@@ -136,6 +137,8 @@ def _array(x: Any, shape: tuple[int, ...], path: Path, where: str) -> np.ndarray
         a = np.array(x, dtype=np.float64)
     except (TypeError, ValueError):
         raise FormatError(f"{where} must be an array of numbers of shape {shape}", path) from None
+    except OverflowError:  # an integer beyond float64 (JSON integers have any length)
+        raise FormatError(f"{where} holds an integer beyond float64 (not finite)", path) from None
     if a.ndim != len(shape) or any(s not in (-1, n) for s, n in zip(shape, a.shape)):
         want = "(" + ", ".join("K" if s < 0 else str(s) for s in shape) + ")"
         raise FormatError(f"{where} must have shape {want}, got {a.shape}", path)
@@ -336,7 +339,25 @@ def _npz_arrays(path: Path, data: bytes) -> dict[str, np.ndarray]:
     try:
         with zipfile.ZipFile(io.BytesIO(data)) as zf:
             out = {}
-            for info in zf.infolist():
+            infos = zf.infolist()
+            seen: set[str] = set()
+            for info in infos:
+                if info.filename in seen:
+                    raise FormatError(f"member {info.filename!r} appears twice", path)
+                seen.add(info.filename)
+            # members that share their bytes (an "overlapping" zip) or unpack to more than
+            # the ratio allows in all: work and memory beyond the file's size
+            if sum(i.compress_size for i in infos) > len(data):
+                raise FormatError(
+                    "members overlap (their data adds up to more than the file)", path
+                )
+            if sum(i.file_size for i in infos) > cap:
+                raise FormatError(
+                    f"the members unpack to {sum(i.file_size for i in infos)} bytes, more than "
+                    f"{_NPZ_RATIO} times the file; refused",
+                    path,
+                )
+            for info in infos:
                 if not info.filename.endswith(".npy"):
                     raise FormatError(f"member {info.filename!r} is not an .npy array", path)
                 out[info.filename[:-4]] = _npz_member(zf, info, path, cap)
@@ -488,7 +509,14 @@ def _slow_table(
     rows: list[list[float]] = []
     lnos: list[int] = []
     n = len(header)
-    for k, row in enumerate(csv.reader(body)):
+    reader = csv.reader(body)
+    for k in itertools.count():
+        try:
+            row = next(reader)
+        except StopIteration:
+            break
+        except csv.Error as e:  # a quote left open, a field beyond the csv module's limit
+            raise FormatError(f"not a CSV line ({e})", path, hl + 1 + reader.line_num) from None
         li = hl + 2 + k
         if not row or all(not x.strip() for x in row):
             continue

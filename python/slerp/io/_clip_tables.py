@@ -175,9 +175,12 @@ class _Frames:
     positions: np.ndarray
 
 
-def _frames(clip: Clip, times: np.ndarray) -> _Frames:
+def _frames(clip: Clip, times: np.ndarray, world: bool = True) -> _Frames:
     pose = clip.sample(times)
-    wr, wp = forward_kinematics(clip.skeleton, pose)
+    if world:  # (forward kinematics refuses singular transforms, a joint scaled to 0)
+        wr, wp = forward_kinematics(clip.skeleton, pose)
+    else:
+        wr = wp = np.zeros((len(times), 0))
     return _Frames(clip, times, pose.rotations, pose.translations, pose.scales, wr, wp)
 
 
@@ -243,7 +246,7 @@ def wide_csv(
             order.append(arr[:, j, :])
     table = np.concatenate([times[:, None], *order], axis=1) if order else times[:, None]
     rows = [",".join(map(_r, row)) for row in table.tolist()]
-    return (_header_csv(cols) + "\n".join(rows) + "\n").encode("utf-8")
+    return (_header_csv(cols) + "\n".join(rows) + "\n").encode("utf-8", "backslashreplace")
 
 
 def _npz(arrays: dict[str, np.ndarray]) -> bytes:
@@ -353,7 +356,7 @@ def _clip_json(clips: list[Clip], source_unit: str | None) -> bytes:
         else:
             lines.append(f'  {{"name": {_dump(c.name)}, "channels": [{end}')
     lines.append(" ]}")
-    return ("\n".join(lines) + "\n").encode("utf-8")
+    return ("\n".join(lines) + "\n").encode("utf-8", "backslashreplace")
 
 
 def encode(
@@ -381,7 +384,7 @@ def encode(
     what = "a wide CSV" if fmt == "csv-wide" else "an .npz"
     files = []
     for p, c in zip(per_clip(out, [c.name for c in chosen], what), chosen):
-        f = _frames(c, key_times(c))
+        f = _frames(c, key_times(c), fmt == "npz" or world)
         files.append((p, _clip_npz(f, source_unit) if fmt == "npz" else _clip_wide(f, world)))
     return files
 
@@ -455,4 +458,4 @@ def encode_positions(out: Path, table: PositionTable, fmt: str) -> bytes:
     lines.append(' "times": ' + _dump(times.tolist()) + ",")
     frames = [_dump(f) for f in pos.tolist()]
     lines.append(' "positions": [\n  ' + ",\n  ".join(frames) + "]}")
-    return ("\n".join(lines) + "\n").encode("utf-8")
+    return ("\n".join(lines) + "\n").encode("utf-8", "backslashreplace")

@@ -10,7 +10,7 @@ from pathlib import Path
 from typing import Any
 
 from slerp.io import _clip_tables, formats, paths
-from slerp.io._atomic import recover, transaction
+from slerp.io._atomic import refuse_unfinished, transaction
 from slerp.io._clip_tables import PositionTable
 from slerp.io._files import read_regular
 from slerp.io._model import Document, FormatError, FormatWarning, RotationTrack, as_path
@@ -68,7 +68,7 @@ def read(path: Any, *, format: str | None = None) -> Document:
     """
     p = as_path(path)
     fmt = formats.for_path(p, format)
-    recover(p.parent)  # finish or undo a write to this folder that was killed midway
+    refuse_unfinished(p)  # left part old, part new by a killed write? (never repaired by a read)
     data = read_regular(p)
     if format is None:
         fmt = formats.sniffed(p, data)  # a wide CSV, a JSON clip: by their content

@@ -526,6 +526,9 @@ def write(
         for ai, a in enumerate(_dicts(anims))
         for ci, c in enumerate(_dicts(a.get("channels")))
         if (ai, ci) not in set(dropped)
+        and all(  # (a channel carried untouched may hold any JSON there)
+            isinstance(c.get("target", {}).get(k), (int, str, type(None))) for k in ("node", "path")
+        )
     }
     extra: list[tuple[RotationTrack | VectorTrack, GltfChannel]] = [*added, *vadded]
     for item, o in extra:
@@ -878,9 +881,14 @@ def _compact(views: list[Any], new_idx: set[int], b: int, buffers: list[bytearra
 
 
 def _serialise(j: Json, buffers: list[bytearray], container: str, src: GltfSource | None) -> bytes:
+    # (backslashreplace: a lone surrogate in a name, legal JSON, is written as its JSON escape)
     if container == "gltf":
-        return (json.dumps(j, indent=2, ensure_ascii=False) + "\n").encode("utf-8")
-    text = json.dumps(j, separators=(",", ":"), ensure_ascii=False).encode("utf-8")
+        return (json.dumps(j, indent=2, ensure_ascii=False) + "\n").encode(
+            "utf-8", "backslashreplace"
+        )
+    text = json.dumps(j, separators=(",", ":"), ensure_ascii=False).encode(
+        "utf-8", "backslashreplace"
+    )
     text += b" " * (_align(len(text), 4) - len(text))
     chunks = [(CHUNK_JSON, text)]
     if buffers and "uri" not in j["buffers"][0]:

@@ -55,6 +55,6 @@ BVH = Format(
         "the value tokens of every joint that did not change"
     ),
     metres=False,
-    empty_clips=False,
+    empty_clips=True,
 )
 ROWS = (BVH,)
