@@ -14,6 +14,7 @@ from slerp import _core, options
         ("extrapolate", options.EXTRAPOLATE),
         ("path", options.PATHS),
         ("placement", options.PLACEMENTS),
+        ("twist_order", options.TWIST_ORDERS),
     ],
 )
 def test_options_are_the_core_names(option, names):

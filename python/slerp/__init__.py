@@ -77,6 +77,7 @@ from slerp.rigid import (
     dq_transform,
     sclerp,
 )
+from slerp.decompose import heading, remove_heading, swing_twist
 from slerp.series import (
     allocate_frames,
     bezier_controls,
@@ -153,6 +154,9 @@ __all__ = [
     "to_scipy",
     "unflip",
     "align_vectors",
+    "heading",
+    "remove_heading",
+    "swing_twist",
     "from_two_vectors",
     "look_rotation",
     "magnitude",

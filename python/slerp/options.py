@@ -54,6 +54,14 @@ __all__ = [
     "Quantize",
     "POSITIONS_FORMATS",
     "PositionsFormat",
+    "TWIST_ORDERS",
+    "TwistOrder",
+    "TRACK_FRAMES",
+    "TrackFrame",
+    "CLIP_FRAMES",
+    "ClipFrame",
+    "ADDITIVE_CONVENTIONS",
+    "AdditiveConvention",
 ]
 
 #: How a :class:`slerp.Track` interpolates between keys.
@@ -212,3 +220,20 @@ QUANTIZE: tuple[Quantize, ...] = get_args(Quantize)
 #: The formats ``slerp positions`` writes (world joint positions per frame), by extension.
 PositionsFormat = Literal["csv", "json", "npz"]
 POSITIONS_FORMATS: tuple[PositionsFormat, ...] = get_args(PositionsFormat)
+
+#: The order of the two factors of :func:`slerp.swing_twist`: ``q = swing ⊗ twist`` (the twist
+#: acts first, in the body) or ``q = twist ⊗ swing``.
+TwistOrder = Literal["swing_twist", "twist_swing"]
+TWIST_ORDERS: tuple[TwistOrder, ...] = get_args(TwistOrder)
+#: The frame of :meth:`slerp.Track.angular_velocity`: the space (fixed) frame, ``ω = 2 q̇ q*``,
+#: or the body frame, ``R(q)ᵀ ω = 2 q* q̇`` (scipy's ``RotationSpline(t, 1)``).
+TrackFrame = Literal["space", "body"]
+TRACK_FRAMES: tuple[TrackFrame, ...] = get_args(TrackFrame)
+#: The frame of a clip's joint rates (:func:`slerp.edit.angular_velocity`): the parent's
+#: coordinates (the local rotation's space frame), the world's, or the joint's own (body).
+ClipFrame = Literal["parent", "world", "body"]
+CLIP_FRAMES: tuple[ClipFrame, ...] = get_args(ClipFrame)
+#: How an additive clip stores its deltas (:func:`slerp.edit.make_additive`): slerp's
+#: ``ref⁻¹ · q`` applied as ``base · delta^w``, or three.js's ``makeClipAdditive``.
+AdditiveConvention = Literal["slerp", "threejs"]
+ADDITIVE_CONVENTIONS: tuple[AdditiveConvention, ...] = get_args(AdditiveConvention)

@@ -22,7 +22,7 @@
 //! |---|---|
 //! | [`base`] | [`error`], [`real`] (f32 / f64 storage), [`quat`] (the algebra on `[f64; 4]`), [`batch`] (slice checks) |
 //! | [`simd`] | [`lanes`] (structure-of-arrays blocks), [`fastmath`] (branch-free sin / cos / atan2), [`par`] (threads, `dispatch!`) |
-//! | [`kernels`] | scalar and batch kernels on rotations: [`interp`], [`euler`], [`euler_axes`], [`matrix`], [`convert`], [`ops`], [`rotate`], [`vectors`], [`stats`], [`glm`] |
+//! | [`kernels`] | scalar and batch kernels on rotations: [`interp`], [`euler`], [`euler_axes`], [`matrix`], [`convert`], [`ops`], [`rotate`], [`vectors`], [`stats`], [`decompose`], [`glm`] |
 //! | [`curves`] | curves through keys: [`track`], [`controls`], [`jet`], [`vtrack`], [`series`] (and the segment kinds: arcs, Hermite, the rotation spline) |
 //! | [`anim`] | the animation runtime: [`skeleton`], [`clip`], [`fk`] |
 //! | [`reduce`] | the offline reduction of whole clips (keys removed within an object-space bound) |
@@ -70,7 +70,8 @@ pub mod rigid {
     pub use crate::kernels::rigid::*;
 }
 pub use kernels::{
-    convert, euler, euler_axes, glm, interp, matrix, ops, rotate, scipy_compat, stats, vectors,
+    convert, decompose, euler, euler_axes, glm, interp, matrix, ops, rotate, scipy_compat, stats,
+    vectors,
 };
 pub use simd::{fastmath, lanes, par};
 

@@ -274,6 +274,57 @@ macro_rules! kernels {
                 run!(py, core::stats::mean_into::<T>(o, x, w, len))
             }
 
+            #[pyfunction]
+            pub fn swing_twist(py: Python<'_>, swing: QOut<'_>, twist: QOut<'_>, q: Q<'_>, axis: Q<'_>, order: &str) -> PyResult<()> {
+                let o = core::decompose::TwistOrder::parse(order).map_err(|e| to_py(py, e))?;
+                let (s, t) = (items_mut(rw(&swing), "swing")?, items_mut(rw(&twist), "twist")?);
+                let (a, x) = (items(ro(&q), "q")?, items(ro(&axis), "axis")?);
+                run!(py, core::decompose::swing_twist_into::<T>(s, t, a, x, o))
+            }
+
+            #[pyfunction]
+            pub fn heading(py: Python<'_>, out: SOut<'_>, q: Q<'_>, up: Q<'_>, forward: Q<'_>) -> PyResult<()> {
+                let (o, a) = (flat_mut(rw(&out), "out")?, items(ro(&q), "q")?);
+                let (u, f) = (items(ro(&up), "up")?, items(ro(&forward), "forward")?);
+                run!(py, core::decompose::heading_into::<T>(o, a, u, f))
+            }
+
+            #[pyfunction]
+            pub fn remove_heading(py: Python<'_>, out: QOut<'_>, q: Q<'_>, up: Q<'_>, forward: Q<'_>) -> PyResult<()> {
+                let (o, a) = (items_mut(rw(&out), "out")?, items(ro(&q), "q")?);
+                let (u, f) = (items(ro(&up), "up")?, items(ro(&forward), "forward")?);
+                run!(py, core::decompose::remove_heading_into::<T>(o, a, u, f))
+            }
+
+            /// World or body angular rates of a hierarchy (`frames × J` items, frame major).
+            #[pyfunction]
+            #[pyo3(signature = (out_w, out_a, q, w, a, parents, frame))]
+            #[allow(clippy::too_many_arguments)]
+            pub fn angular_chain(
+                py: Python<'_>,
+                out_w: QOut<'_>,
+                out_a: Option<QOut<'_>>,
+                q: Q<'_>,
+                w: Q<'_>,
+                a: Option<Q<'_>>,
+                parents: Bound<'_, PyArray1<i64>>,
+                frame: &str,
+            ) -> PyResult<()> {
+                let fr = core::decompose::RateFrame::parse(frame).map_err(|e| to_py(py, e))?;
+                let ow = items_mut(rw(&out_w), "out_w")?;
+                let oa = match &out_a {
+                    Some(x) => Some(items_mut(rw(x), "out_a")?),
+                    None => None,
+                };
+                let (qq, ww) = (items(ro(&q), "q")?, items(ro(&w), "w")?);
+                let aa = match &a {
+                    Some(x) => Some(items(ro(x), "a")?),
+                    None => None,
+                };
+                let p = flat(ro(&parents), "parents")?;
+                run!(py, core::decompose::angular_chain_into::<T>(ow, oa, qq, ww, aa, p, fr))
+            }
+
             pub fn register(parent: &Bound<'_, PyModule>) -> PyResult<()> {
                 let m = PyModule::new(parent.py(), stringify!($m))?;
                 m.add_function(wrap_pyfunction!(multiply, &m)?)?;
@@ -309,6 +360,10 @@ macro_rules! kernels {
                 m.add_function(wrap_pyfunction!(look_rotation, &m)?)?;
                 m.add_function(wrap_pyfunction!(align_vectors, &m)?)?;
                 m.add_function(wrap_pyfunction!(mean, &m)?)?;
+                m.add_function(wrap_pyfunction!(swing_twist, &m)?)?;
+                m.add_function(wrap_pyfunction!(heading, &m)?)?;
+                m.add_function(wrap_pyfunction!(remove_heading, &m)?)?;
+                m.add_function(wrap_pyfunction!(angular_chain, &m)?)?;
                 crate::add_submodule(parent, &m)
             }
         }

@@ -165,6 +165,8 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
         ("extrapolate", slerp_core::track::Extrapolate::NAMES),
         ("path", slerp_core::interp::Path::NAMES),
         ("placement", slerp_core::controls::Placement::NAMES),
+        ("twist_order", slerp_core::decompose::TwistOrder::NAMES),
+        ("rate_frame", slerp_core::decompose::RateFrame::NAMES),
     ] {
         names.set_item(option, pyo3::types::PyTuple::new(m.py(), list)?)?;
     }

@@ -10,11 +10,12 @@ from typing import Literal, TypeAlias
 import numpy as np
 from numpy.typing import NDArray
 
-from slerp.options import ForwardAxis, Path
+from slerp.options import ForwardAxis, Path, TwistOrder
 
 __all__ = [
     "align_vectors",
     "angle_between",
+    "angular_chain",
     "as_axis_angle",
     "as_euler",
     "as_matrix",
@@ -52,8 +53,11 @@ __all__ = [
     "lerp",
     "lin_euler",
     "lin_mat",
+    "heading",
     "look_rotation",
     "mean",
+    "remove_heading",
+    "swing_twist",
     "multiply",
     "nlerp",
     "power",
@@ -116,6 +120,19 @@ def align_vectors(out: _A, a: _A, b: _A, weights: _A | None = None) -> float:
     returns the rssd."""
 
 def mean(out: _A, q: _A, len: int, weights: _A | None = None) -> None: ...
+def swing_twist(swing: _A, twist: _A, q: _A, axis: _A, order: TwistOrder) -> None: ...
+def heading(out: _A, q: _A, up: _A, forward: _A) -> None: ...
+def remove_heading(out: _A, q: _A, up: _A, forward: _A) -> None: ...
+def angular_chain(
+    out_w: _A,
+    out_a: _A | None,
+    q: _A,
+    w: _A,
+    a: _A | None,
+    parents: NDArray[np.int64],
+    frame: Literal["world", "body"],
+) -> None:
+    """World or body angular rates of a hierarchy (`frames × J` items, frame major)."""
 def dq_from_rt(out: _A, r: _A, t: _A) -> None: ...
 def dq_to_rt(r: _A, t: _A, s: _A) -> None: ...
 def dq_multiply(out: _A, a: _A, b: _A) -> None: ...

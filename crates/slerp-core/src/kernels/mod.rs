@@ -2,13 +2,15 @@
 //! lecture's Lerp, nlerp and Slerp), Euler angles ([`euler`], [`euler_axes`]), matrices
 //! ([`matrix`], LinMat), axis-angle and rotation vectors ([`convert`]), batch algebra
 //! ([`ops`]), rotating vectors ([`rotate`]), rotations from vectors ([`vectors`]), the mean
-//! ([`stats`]), GLM's `mix` ([`glm`]), rigid motions as unit dual quaternions
+//! ([`stats`]), swing–twist, headings and a hierarchy's angular rates ([`decompose`]),
+//! GLM's `mix` ([`glm`]), rigid motions as unit dual quaternions
 //! ([`rigid`]: conversions, ScLERP, DLB) and scipy's conventions for `slerp.scipy`
 //! ([`scipy_compat`]: homogeneous matrices, scipy's signs).
 //!
 //! May use: [`crate::base`], [`crate::simd`] and one another.
 
 pub mod convert;
+pub mod decompose;
 pub mod euler;
 pub mod euler_axes;
 pub mod glm;
