@@ -178,6 +178,7 @@ class Clip:
         nj = len(skeleton)
         self._skeleton = skeleton
         self._name = name
+        self._edits: tuple[Any, ...] = ()
         self._channels: dict[tuple[int, str], Channel | Track] = {}
         slots: dict[str, list[Any]] = {p: [None] * nj for p in CHANNEL_PATHS}
         for path, given in zip(CHANNEL_PATHS, (rotations, translations, scales)):
@@ -256,6 +257,13 @@ class Clip:
     def name(self) -> str:
         """The clip's name."""
         return self._name
+
+    @property
+    def edits(self) -> tuple[Any, ...]:
+        """The :class:`slerp.edit.EditReport` of each edit that made this clip, oldest first
+        (empty for a clip made or read directly): what changed, and by how much where an
+        edit is not exact."""
+        return self._edits
 
     @property
     def start(self) -> float:

@@ -22,12 +22,14 @@ from slerp.options import (
     METHODS,
     PLACEMENTS,
     SAMPLE_BY,
+    TRACK_FRAMES,
     AxesSeq,
     EulerSeq,
     Extrapolate,
     Method,
     Placement,
     SampleBy,
+    TrackFrame,
 )
 
 __all__ = ["METHODS", "Track"]
@@ -441,14 +443,25 @@ class Track:
         )
         return r
 
-    def angular_velocity(self, t: Any) -> np.ndarray:
-        """World-frame angular velocity ω (rad per time unit) at times ``t``: ``(..., 3)``.
+    def _in_frame(self, x: np.ndarray, t: Any, frame: TrackFrame) -> np.ndarray:
+        if check_choice("frame", frame, TRACK_FRAMES) == "space":
+            return x
+        from slerp.vectors import rotate
 
-        The exact derivative of the curve (``ω = 2 q̇ q*``, computed by forward-mode
-        differentiation of the same formulas that :meth:`__call__` evaluates), not a finite
-        difference. At an interior key time it is the derivative of the segment that starts
-        there; at the last key, of the segment that ends there. Zero for ``"step"`` and in
-        clamped regions.
+        q = self(t).astype(np.float64)
+        return rotate(q, x.astype(np.float64), inverse=True).astype(self._dtype, copy=False)
+
+    def angular_velocity(self, t: Any, frame: TrackFrame = "space") -> np.ndarray:
+        """Angular velocity (rad per time unit) at times ``t``: ``(..., 3)``.
+
+        ``frame="space"`` (the default): the space-frame (fixed, world) rate ``ω = 2 q̇ q*``;
+        ``"body"``: the body-frame rate ``R(q)ᵀ ω = 2 q* q̇``, scipy's convention
+        (``RotationSpline(t, 1)``, ``Rotation`` derivatives). The two differ by the rotation
+        ``q(t)`` itself, so they have the same length. The exact derivative of the curve
+        (computed by forward-mode differentiation of the same formulas that :meth:`__call__`
+        evaluates), not a finite difference. At an interior key time it is the derivative of
+        the segment that starts there; at the last key, of the segment that ends there. Zero
+        for ``"step"`` and in clamped regions.
 
         Examples
         --------
@@ -457,14 +470,15 @@ class Track:
         >>> slerp.Track([0.0, 2.0], keys).angular_velocity(1.0).round(12) + 0.0
         array([0. , 0. , 0.5])
         """
-        return self._angular(t, False)[0]
+        return self._in_frame(self._angular(t, False)[0], t, frame)
 
-    def angular_acceleration(self, t: Any) -> np.ndarray:
-        """World-frame angular acceleration dω/dt (rad per time unit²) at times ``t``:
-        ``(..., 3)``, exact like :meth:`angular_velocity`."""
+    def angular_acceleration(self, t: Any, frame: TrackFrame = "space") -> np.ndarray:
+        """Angular acceleration (rad per time unit²) at times ``t``: ``(..., 3)``, exact like
+        :meth:`angular_velocity`: ``dω/dt`` (``frame="space"``), or the derivative of the
+        body rate, ``d(Rᵀω)/dt = Rᵀ dω/dt`` (``"body"``, scipy's ``RotationSpline(t, 2)``)."""
         a = self._angular(t, True)[1]
         assert a is not None
-        return a
+        return self._in_frame(a, t, frame)
 
     def sample(self, n: int, by: SampleBy = "time") -> tuple[np.ndarray, np.ndarray]:
         """``n`` frames from the first key time to the last: ``(times, rotations)``.
