@@ -6,10 +6,24 @@ should have left alone). Each is also a :class:`slerp.Clip` method of the same n
 =================================== ====================================================
 :func:`trim`, :func:`shift`         a part of the time line; later or earlier
 :func:`retime`, :func:`reverse`     faster / slower / to a duration; backwards
+:func:`mirror`                      across a plane, left and right swapped
+:func:`side_of`, :func:`pair_joints` left and right in joint names
 =================================== ====================================================
 """
 
 from slerp.edit._base import EditReport
+from slerp.edit.mirror import mirror
+from slerp.edit.sides import Side, pair_joints, side_of
 from slerp.edit.timing import retime, reverse, shift, trim
 
-__all__ = ["EditReport", "retime", "reverse", "shift", "trim"]
+__all__ = [
+    "EditReport",
+    "Side",
+    "mirror",
+    "pair_joints",
+    "retime",
+    "reverse",
+    "shift",
+    "side_of",
+    "trim",
+]
