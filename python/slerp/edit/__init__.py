@@ -8,22 +8,33 @@ should have left alone). Each is also a :class:`slerp.Clip` method of the same n
 :func:`retime`, :func:`reverse`     faster / slower / to a duration; backwards
 :func:`mirror`                      across a plane, left and right swapped
 :func:`side_of`, :func:`pair_joints` left and right in joint names
+:func:`transform`, :func:`canonical` the whole motion moved; facing, over the origin, on
+                                    the floor
+:func:`split_root_motion`,          the root's travel and heading out (an in-place clip
+:func:`put_root_motion`             and a :class:`RootMotion`), and back
 =================================== ====================================================
 """
 
 from slerp.edit._base import EditReport
 from slerp.edit.mirror import mirror
+from slerp.edit.placement import canonical, transform
+from slerp.edit.root import RootMotion, put_root_motion, split_root_motion
 from slerp.edit.sides import Side, pair_joints, side_of
 from slerp.edit.timing import retime, reverse, shift, trim
 
 __all__ = [
     "EditReport",
+    "RootMotion",
     "Side",
+    "canonical",
     "mirror",
     "pair_joints",
+    "put_root_motion",
     "retime",
     "reverse",
     "shift",
     "side_of",
+    "split_root_motion",
+    "transform",
     "trim",
 ]
