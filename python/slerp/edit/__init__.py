@@ -12,12 +12,22 @@ should have left alone). Each is also a :class:`slerp.Clip` method of the same n
                                     the floor
 :func:`split_root_motion`,          the root's travel and heading out (an in-place clip
 :func:`put_root_motion`             and a :class:`RootMotion`), and back
+:func:`join`, :func:`close_loop`    end to end with a crossfade; the end blended into the
+                                    start, for ``extrapolate="cycle"``
+:func:`phase_crossfade`             two cycles blended by normalised phase
+:func:`make_additive`,              additive layers: deltas to a reference, and applied to
+:func:`apply_additive`              a base with a weight
+:func:`angular_velocity`,           every joint's rates at given times, in the parent's,
+:func:`angular_acceleration`        the world's or the joint's own frame
 =================================== ====================================================
 """
 
 from slerp.edit._base import EditReport
+from slerp.edit.additive import apply_additive, make_additive
+from slerp.edit.joins import close_loop, join, phase_crossfade
 from slerp.edit.mirror import mirror
 from slerp.edit.placement import canonical, transform
+from slerp.edit.rates import angular_acceleration, angular_velocity
 from slerp.edit.root import RootMotion, put_root_motion, split_root_motion
 from slerp.edit.sides import Side, pair_joints, side_of
 from slerp.edit.timing import retime, reverse, shift, trim
@@ -26,9 +36,16 @@ __all__ = [
     "EditReport",
     "RootMotion",
     "Side",
+    "angular_acceleration",
+    "angular_velocity",
+    "apply_additive",
     "canonical",
+    "close_loop",
+    "join",
+    "make_additive",
     "mirror",
     "pair_joints",
+    "phase_crossfade",
     "put_root_motion",
     "retime",
     "reverse",

@@ -103,7 +103,9 @@ def mirror(
             raise bad("normal", f"must be a 3-vector, got shape {a.shape}")
         ln = float(np.linalg.norm(a))
         if not np.all(np.isfinite(a)) or not ln > 0:
-            raise bad("normal", f"must be a finite non-zero vector (the plane's normal), got {a.tolist()}")
+            raise bad(
+                "normal", f"must be a finite non-zero vector (the plane's normal), got {a.tolist()}"
+            )
         n = a / ln
     o = as_real_array(origin, "origin").astype(np.float64)
     if o.shape != (3,) or not np.all(np.isfinite(o)):

@@ -91,13 +91,18 @@ def transform(
             if (r, path) not in chans:
                 if path == "scale" and s == 1.0:
                     continue
-                chans[(r, path)] = Keys(t0.copy(), rest[path].copy(), "slerp" if path == "rotation" else "linear")
+                chans[(r, path)] = Keys(
+                    t0.copy(), rest[path].copy(), "slerp" if path == "rotation" else "linear"
+                )
             k = chans[(r, path)]
             tin, tout = k.in_tangents, k.out_tangents
             if path == "rotation":
                 k.values = np.asarray(multiply(slerp_q, k.values))
                 if tin is not None and tout is not None:  # linear in the components
-                    k.in_tangents, k.out_tangents = _qmul_lin(slerp_q, tin), _qmul_lin(slerp_q, tout)
+                    k.in_tangents, k.out_tangents = (
+                        _qmul_lin(slerp_q, tin),
+                        _qmul_lin(slerp_q, tout),
+                    )
             elif path == "translation":
                 k.values = s * np.asarray(rotate(slerp_q, k.values)) + t
                 if tin is not None and tout is not None:

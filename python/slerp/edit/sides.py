@@ -108,7 +108,9 @@ def side_of(name: str) -> Side | None:
 
 
 def pair_joints(
-    names: Sequence[str], pairs: Mapping[str, str] | None = None, parents: Sequence[int] | None = None
+    names: Sequence[str],
+    pairs: Mapping[str, str] | None = None,
+    parents: Sequence[int] | None = None,
 ) -> np.ndarray:
     """The left–right partner of every joint: ``sigma[j]`` (``j`` itself for a centre joint).
 
@@ -146,7 +148,10 @@ def pair_joints(
         ia, ib = index[a], index[b]
         for i, other in ((ia, ib), (ib, ia)):
             if i in fixed and sigma[i] != other:
-                raise bad("pairs", f"pairs {names[i]!r} twice (with {names[sigma[i]]!r} and {names[other]!r})")
+                raise bad(
+                    "pairs",
+                    f"pairs {names[i]!r} twice (with {names[sigma[i]]!r} and {names[other]!r})",
+                )
             sigma[i] = other
             fixed.add(i)
     unpaired = []
