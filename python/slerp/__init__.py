@@ -198,13 +198,20 @@ _LAZY = {
 }
 
 if TYPE_CHECKING:  # what the type checkers see (at run time: __getattr__)
+    from slerp import edit
     from slerp.clip import Channel, Clip
     from slerp.keyframes.world import ClipSimplification, simplify_clip
     from slerp.skeleton import Pose, Skeleton, blend, forward_kinematics
     from slerp.tolerance import Tolerance, parse_tolerance
 
 
+#: Subpackages loaded on first use as ``slerp.<name>``.
+_LAZY_MODULES = ("edit",)
+
+
 def __getattr__(name: str) -> Any:
+    if name in _LAZY_MODULES:
+        return importlib.import_module(f"slerp.{name}")
     module = _LAZY.get(name)
     if module is None:
         raise AttributeError(f"module 'slerp' has no attribute {name!r}")
@@ -214,4 +221,4 @@ def __getattr__(name: str) -> Any:
 
 
 def __dir__() -> list[str]:
-    return sorted({*globals(), *_LAZY})
+    return sorted({*globals(), *_LAZY, *_LAZY_MODULES})
