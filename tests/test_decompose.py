@@ -93,7 +93,9 @@ def test_heading_is_the_ground_angle_of_the_forward(q):
     assert slerp.heading(-np.asarray(q)) == h
     r = slerp.remove_heading(q)
     # q = h ⊗ r, h about up, and r's forward on the ground along +z
-    np.testing.assert_allclose(slerp.multiply(slerp.from_axis_angle([0, 1, 0], h), r), q, atol=1e-15)
+    np.testing.assert_allclose(
+        slerp.multiply(slerp.from_axis_angle([0, 1, 0], h), r), q, atol=1e-15
+    )
     fr = slerp.rotate(r, [0, 0, 1.0])
     assert abs(fr[0]) <= 1e-9 and fr[2] > 0
     # scipy's yaw of a Y-first intrinsic decomposition is the same angle when forward is z

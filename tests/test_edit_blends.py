@@ -9,7 +9,7 @@ import pytest
 from scipy.spatial.transform import Rotation, RotationSpline
 
 import slerp
-from edit_clips import bvh_clip, chain_clip, dense, fk_positions
+from edit_clips import bvh_clip, chain_clip, fk_positions
 
 
 def _err(a, b):
@@ -33,7 +33,9 @@ def test_join_without_crossfade_keeps_every_frame_on_one_grid():
         step = np.diff(t)
         assert np.ptp(step) <= 1e-9
         n = grid.shape[0]
-        np.testing.assert_array_equal(j.channel("Hips", "translation").values[-n:], clip.channel("Hips", "translation").values)
+        np.testing.assert_array_equal(
+            j.channel("Hips", "translation").values[-n:], clip.channel("Hips", "translation").values
+        )
     assert j.edits[-1].exact and j.edits[-1].max_change == 0.0
     assert abs(j.duration - (4 * grid.shape[0] - 1) * np.median(np.diff(grid))) <= 1e-6
 
@@ -54,11 +56,16 @@ def test_join_with_crossfade_is_continuous_and_leaves_the_rest():
     assert _err(fk_positions(j, ta), fk_positions(other, ta - rep.details["b_offset"])) <= 1e-9
     # continuity: no frame-to-frame step larger than 3× the inputs' largest (10 cm at 120 fps
     # would be a jump; the originals step at most ~1 cm)
-    limit = 3 * max(_max_step(ip, ip.channel("Hips", "rotation").times), _max_step(other, other.channel("Hips", "rotation").times))
+    limit = 3 * max(
+        _max_step(ip, ip.channel("Hips", "rotation").times),
+        _max_step(other, other.channel("Hips", "rotation").times),
+    )
     assert _max_step(j, t) <= limit
     # the reported change inside the blend is the tests' own measure
     inside = t[(t >= s0) & (t <= e0)]
-    assert rep.details["blend_change"] == pytest.approx(_err(fk_positions(j, inside), fk_positions(ip, inside)), rel=1e-9)
+    assert rep.details["blend_change"] == pytest.approx(
+        _err(fk_positions(j, inside), fk_positions(ip, inside)), rel=1e-9
+    )
 
 
 def test_close_loop_plays_cyclically_without_a_jump():
@@ -78,7 +85,9 @@ def test_close_loop_plays_cyclically_without_a_jump():
     p = fk_positions(loop, np.array([loop.start, loop.end]))
     assert _err(p[:1], p[1:]) <= 1e-12
     inside = np.unique(np.concatenate([[loop.end - 0.4], t[t > loop.end - 0.4]]))
-    assert rep.details["blend_change"] == pytest.approx(_err(fk_positions(loop, inside), fk_positions(ip, inside)), rel=1e-9)
+    assert rep.details["blend_change"] == pytest.approx(
+        _err(fk_positions(loop, inside), fk_positions(ip, inside)), rel=1e-9
+    )
 
 
 def test_phase_crossfade_keeps_cycles_in_step():
@@ -121,12 +130,16 @@ def test_additive_slerp_convention_gives_the_clip_back_on_its_reference(referenc
     other = chain_clip(np.random.default_rng(4))
     ref = (other, 0.7) if reference == "other" else reference
     add = clip.make_additive(ref)
-    base = {1.1: clip.sample(1.1), "rest": clip.skeleton.rest_pose(), "other": other.sample(0.7)}[reference]
+    base = {1.1: clip.sample(1.1), "rest": clip.skeleton.rest_pose(), "other": other.sample(0.7)}[
+        reference
+    ]
     back = slerp.edit.apply_additive(base, add)
     t = np.unique(np.concatenate([c.times for c in clip.channels.values()]))
     assert _err(fk_positions(back, t), fk_positions(clip, t)) <= 1e-12 * 10
     zero = slerp.edit.apply_additive(base, add, 0.0)
-    np.testing.assert_allclose(zero.sample(t).rotations[:, 1], np.broadcast_to(base.rotations[1], (t.size, 4)), atol=1e-15)
+    np.testing.assert_allclose(
+        zero.sample(t).rotations[:, 1], np.broadcast_to(base.rotations[1], (t.size, 4)), atol=1e-15
+    )
 
 
 def _threejs_additive(clip_keys, ref, base, w):
@@ -155,11 +168,18 @@ def test_additive_threejs_convention_follows_threejs_algorithm():
     add = clip.make_additive(0.0, convention="threejs")
     res = slerp.edit.apply_additive(base, add, 0.6)
     ch = clip.channel("j1", "rotation")
-    want = _threejs_additive(np.asarray(ch[1] if isinstance(ch, tuple) else ch.values), clip.sample(0.0).rotations[1], base.rotations[1], 0.6)
+    want = _threejs_additive(
+        np.asarray(ch[1] if isinstance(ch, tuple) else ch.values),
+        clip.sample(0.0).rotations[1],
+        base.rotations[1],
+        0.6,
+    )
     got = res.sample(np.asarray(ch.times)).rotations[:, 1]
     assert np.all(slerp.angle_between(got, want) <= 1e-12)
     tr = clip.channel("j0", "translation")
-    want_t = _threejs_additive(tr.values, clip.sample(0.0).translations[0], base.translations[0], 0.6)
+    want_t = _threejs_additive(
+        tr.values, clip.sample(0.0).translations[0], base.translations[0], 0.6
+    )
     np.testing.assert_allclose(res.sample(tr.times).translations[:, 0], want_t, atol=1e-12)
     assert len(sk) == 4
 
@@ -175,10 +195,14 @@ def test_body_rate_equals_scipy_rotation_spline():
     tr = slerp.Track(times, rots.as_quat(), "rotation_spline")
     t = np.linspace(times[0], times[-1], 500)
     np.testing.assert_allclose(tr.angular_velocity(t, frame="body"), sp(t, 1), atol=1e-7, rtol=0)
-    np.testing.assert_allclose(tr.angular_acceleration(t, frame="body"), sp(t, 2), atol=1e-6, rtol=0)
+    np.testing.assert_allclose(
+        tr.angular_acceleration(t, frame="body"), sp(t, 2), atol=1e-6, rtol=0
+    )
     sk = slerp.Skeleton(["a"], [-1])
     clip = slerp.Clip(sk, rotations={"a": tr})
-    np.testing.assert_allclose(clip.angular_velocity(t, frame="body")[:, 0], sp(t, 1), atol=1e-7, rtol=0)
+    np.testing.assert_allclose(
+        clip.angular_velocity(t, frame="body")[:, 0], sp(t, 1), atol=1e-7, rtol=0
+    )
 
 
 @pytest.mark.parametrize("method", ["squad", "rotation_spline", "slerp"])
@@ -186,7 +210,11 @@ def test_clip_rates_equal_finite_differences(method):
     clip = chain_clip(np.random.default_rng(11), method=method)
     t = np.linspace(0.05, clip.end - 0.05, 23)
     if method == "slerp":  # C0: stay away from keys
-        keys = clip.channel("j1", "rotation").times if not isinstance(clip.channel("j1", "rotation"), tuple) else None
+        keys = (
+            clip.channel("j1", "rotation").times
+            if not isinstance(clip.channel("j1", "rotation"), tuple)
+            else None
+        )
         t = t[np.min(np.abs(t[:, None] - np.asarray(keys)[None]), axis=1) > 2e-4]
     h = 1e-5
     sk = clip.skeleton
@@ -202,18 +230,30 @@ def test_clip_rates_equal_finite_differences(method):
 
     def rate(qp, qm, q0, body):
         d = (qp - qm * np.sign(np.sum(qp * qm, -1))[..., None]) / (2 * h)
-        prod = slerp.multiply(slerp.conjugate(q0), d) if body else slerp.multiply(d, slerp.conjugate(q0))
+        prod = (
+            slerp.multiply(slerp.conjugate(q0), d)
+            if body
+            else slerp.multiply(d, slerp.conjugate(q0))
+        )
         return 2 * prod[..., :3]
 
-    np.testing.assert_allclose(clip.angular_velocity(t, "parent"), rate(lp, lm, l0, False), atol=1e-6)
-    np.testing.assert_allclose(clip.angular_velocity(t, "world"), rate(wp, wm, w0, False), atol=1e-6)
+    np.testing.assert_allclose(
+        clip.angular_velocity(t, "parent"), rate(lp, lm, l0, False), atol=1e-6
+    )
+    np.testing.assert_allclose(
+        clip.angular_velocity(t, "world"), rate(wp, wm, w0, False), atol=1e-6
+    )
     np.testing.assert_allclose(clip.angular_velocity(t, "body"), rate(wp, wm, w0, True), atol=1e-6)
     if method != "slerp":
         ap = clip.angular_velocity(t + h, "world")
         am = clip.angular_velocity(t - h, "world")
-        np.testing.assert_allclose(clip.angular_acceleration(t, "world"), (ap - am) / (2 * h), atol=1e-4)
+        np.testing.assert_allclose(
+            clip.angular_acceleration(t, "world"), (ap - am) / (2 * h), atol=1e-4
+        )
         bp = clip.angular_velocity(t + h, "body")
         bm = clip.angular_velocity(t - h, "body")
-        np.testing.assert_allclose(clip.angular_acceleration(t, "body"), (bp - bm) / (2 * h), atol=1e-4)
+        np.testing.assert_allclose(
+            clip.angular_acceleration(t, "body"), (bp - bm) / (2 * h), atol=1e-4
+        )
     with pytest.raises(slerp.errors.InvalidArgumentError, match="frame"):
         clip.angular_velocity(t, "space")  # type: ignore[arg-type]

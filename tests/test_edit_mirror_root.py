@@ -9,7 +9,16 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import slerp
-from edit_clips import CMU, MIXAMO, MOCAPBANK, bvh_clip, chain_clip, dense, fk_positions, symmetric_clip
+from edit_clips import (
+    CMU,
+    MIXAMO,
+    MOCAPBANK,
+    bvh_clip,
+    chain_clip,
+    dense,
+    fk_positions,
+    symmetric_clip,
+)
 from slerp.edit import pair_joints, side_of
 
 
@@ -34,7 +43,10 @@ def test_mirror_on_a_symmetric_rig_reflects_positions_with_sides_swapped(seed):
 
 
 @settings(max_examples=30, deadline=None)
-@given(st.integers(0, 2**32 - 1), st.tuples(*[st.floats(-1, 1)] * 3).filter(lambda v: np.linalg.norm(v) > 0.1))
+@given(
+    st.integers(0, 2**32 - 1),
+    st.tuples(*[st.floats(-1, 1)] * 3).filter(lambda v: np.linalg.norm(v) > 0.1),
+)
 def test_mirror_across_any_plane_reflects_and_twice_is_identity(seed, normal):
     clip = symmetric_clip(np.random.default_rng(seed))
     o = np.array([0.3, -0.2, 0.5])
@@ -131,7 +143,9 @@ def test_root_motion_with_different_key_times_reports_its_change():
     from slerp.edit._base import check_grid, key_times
 
     g = check_grid(key_times(clip), clip.start, clip.end)
-    assert ip.edits[-1].max_change == pytest.approx(_err(fk_positions(back, g), fk_positions(clip, g)), rel=1e-6, abs=1e-12)
+    assert ip.edits[-1].max_change == pytest.approx(
+        _err(fk_positions(back, g), fk_positions(clip, g)), rel=1e-6, abs=1e-12
+    )
 
 
 @pytest.mark.parametrize("facing", [(0, 0, 1), (1, 0, 0), (-1, 0, -1)])
@@ -148,7 +162,9 @@ def test_canonical_form(facing):
     assert abs((h - want + np.pi) % (2 * np.pi) - np.pi) <= 1e-9
     # the motion itself is the same, moved rigidly: distances between joints kept
     q = fk_positions(clip, t)
-    np.testing.assert_allclose(np.linalg.norm(p - p[:, :1], axis=-1), np.linalg.norm(q - q[:, :1], axis=-1), atol=1e-9)
+    np.testing.assert_allclose(
+        np.linalg.norm(p - p[:, :1], axis=-1), np.linalg.norm(q - q[:, :1], axis=-1), atol=1e-9
+    )
 
 
 def test_transform_is_a_rigid_motion_with_scale():

@@ -34,7 +34,9 @@ def test_trim_plays_the_clip_over_the_range(seed, fa, fb):
         if path == "rotation":
             orig = clip.channel(name, path)
             assert ch.times[0] == a and ch.times[-1] == b
-            np.testing.assert_array_equal(ch.values[0], clip.sample(a).rotations[clip.skeleton.index(name)])
+            np.testing.assert_array_equal(
+                ch.values[0], clip.sample(a).rotations[clip.skeleton.index(name)]
+            )
             inner = (orig.times > a) & (orig.times < b)
             np.testing.assert_array_equal(ch.times[1:-1], orig.times[inner])
 
@@ -94,14 +96,26 @@ def test_cubicspline_vectors_trim_and_reverse_exactly():
     sk = slerp.Skeleton(["a"], [-1])
     rng = np.random.default_rng(1)
     t = np.array([0.0, 0.4, 1.0, 1.7])
-    ch = slerp.Channel(t, rng.normal(size=(4, 3)), "cubicspline", in_tangents=rng.normal(size=(4, 3)), out_tangents=rng.normal(size=(4, 3)))
+    ch = slerp.Channel(
+        t,
+        rng.normal(size=(4, 3)),
+        "cubicspline",
+        in_tangents=rng.normal(size=(4, 3)),
+        out_tangents=rng.normal(size=(4, 3)),
+    )
     clip = slerp.Clip(sk, translations={"a": ch})
     ts = np.linspace(0.2, 1.5, 77)
     part = clip.trim(0.2, 1.5)
-    np.testing.assert_allclose(part.sample(ts).translations, clip.sample(ts).translations, atol=1e-14)
+    np.testing.assert_allclose(
+        part.sample(ts).translations, clip.sample(ts).translations, atol=1e-14
+    )
     r = clip.reverse()
-    np.testing.assert_allclose(r.sample(1.7 - ts).translations, clip.sample(ts).translations, atol=1e-14)
-    np.testing.assert_allclose(clip.retime(3.0).sample(ts / 3).translations, clip.sample(ts).translations, atol=1e-14)
+    np.testing.assert_allclose(
+        r.sample(1.7 - ts).translations, clip.sample(ts).translations, atol=1e-14
+    )
+    np.testing.assert_allclose(
+        clip.retime(3.0).sample(ts / 3).translations, clip.sample(ts).translations, atol=1e-14
+    )
 
 
 def test_retime_by_two_equals_sampling_at_half_time_on_cmu():
@@ -112,7 +126,9 @@ def test_retime_by_two_equals_sampling_at_half_time_on_cmu():
     assert clip.retime(duration=5.0).end == 5.0
     # shifted keys are the keys; sampling at shifted (rounded) times agrees to rounding
     sh = clip.shift(1.25)
-    np.testing.assert_array_equal(sh.channel("Hips", "rotation").values, clip.channel("Hips", "rotation").values)
+    np.testing.assert_array_equal(
+        sh.channel("Hips", "rotation").values, clip.channel("Hips", "rotation").values
+    )
     np.testing.assert_allclose(sh.sample(1.25 + t).rotations, clip.sample(t).rotations, atol=1e-12)
 
 

@@ -51,6 +51,7 @@ from slerp.convert import (
     from_wxyz,
     to_scipy,
 )
+from slerp.decompose import heading, remove_heading, swing_twist
 from slerp.errors import (
     DegenerateError,
     InvalidArgumentError,
@@ -77,7 +78,6 @@ from slerp.rigid import (
     dq_transform,
     sclerp,
 )
-from slerp.decompose import heading, remove_heading, swing_twist
 from slerp.series import (
     allocate_frames,
     bezier_controls,
@@ -198,7 +198,7 @@ _LAZY = {
 }
 
 if TYPE_CHECKING:  # what the type checkers see (at run time: __getattr__)
-    from slerp import edit
+    from slerp import edit as edit
     from slerp.clip import Channel, Clip
     from slerp.keyframes.world import ClipSimplification, simplify_clip
     from slerp.skeleton import Pose, Skeleton, blend, forward_kinematics

@@ -179,7 +179,7 @@ def rebuild(
 def positions(clip: Clip, times: np.ndarray) -> np.ndarray:
     """World joint positions ``(len(times), J, 3)`` of ``clip`` played at ``times``."""
     pose = clip.sample(np.asarray(times, dtype=np.float64))
-    _, p = forward_kinematics(clip.skeleton, pose)  # type: ignore[misc]
+    _, p = forward_kinematics(clip.skeleton, pose)
     return np.asarray(p)
 
 
@@ -222,7 +222,7 @@ def sample_keys(c: Keys, t: np.ndarray, path: str) -> np.ndarray:
 def height(clip: Clip) -> float:
     """The skeleton's size at rest: the largest distance between two joints' rest world
     positions (1.0 for a single joint at a point), for relative tolerances."""
-    _, p = forward_kinematics(clip.skeleton, clip.skeleton.rest_pose())  # type: ignore[misc]
+    _, p = forward_kinematics(clip.skeleton, clip.skeleton.rest_pose())
     p = np.asarray(p)
     ext = float(np.max(np.ptp(p, axis=0))) if p.shape[0] > 1 else 0.0
     return ext if ext > 0 else 1.0

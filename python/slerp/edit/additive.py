@@ -54,8 +54,10 @@ def _reference(clip: Clip, reference: Any) -> Pose:
         other, t = reference
         if other.skeleton.names != sk.names:
             raise bad("reference", "is a clip of another skeleton (its joint names differ)")
-        return other.sample(number("reference time", t))
-    return clip.sample(number("reference", reference))
+        pose: Pose = other.sample(number("reference time", t))
+        return pose
+    own: Pose = clip.sample(number("reference", reference))
+    return own
 
 
 def make_additive(
@@ -166,11 +168,11 @@ def apply_additive(
     """
     check_clip("additive", additive)
     w = number("weight", weight)
-    conv = convention
-    if conv is None:
+    given: str | None = convention
+    if given is None:
         rec = [e for e in additive.edits if getattr(e, "operation", "") == "make_additive"]
-        conv = rec[-1].details["convention"] if rec else "slerp"
-    conv = check_choice("convention", conv, ADDITIVE_CONVENTIONS)
+        given = str(rec[-1].details["convention"]) if rec else "slerp"
+    conv = check_choice("convention", given, ADDITIVE_CONVENTIONS)
     sk = additive.skeleton
     if isinstance(base, Pose):
         if base.rotations.shape != (len(sk), 4):

@@ -38,7 +38,8 @@ _PATHS = ("rotation", "translation", "scale")
 
 def smoothstep(x: np.ndarray) -> np.ndarray:
     x = np.clip(x, 0.0, 1.0)
-    return x * x * (3.0 - 2.0 * x)
+    out: np.ndarray = x * x * (3.0 - 2.0 * x)
+    return out
 
 
 def _same_skeleton(a: Clip, b: Clip, arg: str) -> None:
@@ -210,7 +211,8 @@ def close_loop(clip: Clip, blend_time: float) -> Clip:
     --------
     >>> import numpy as np, slerp
     >>> sk = slerp.Skeleton(["a"], [-1])
-    >>> clip = slerp.Clip(sk, translations={"a": ([0.0, 1.0, 2.0], [[0, 0, 0], [1, 0, 0], [0.5, 0, 0]])})
+    >>> xs = [[0, 0, 0], [1, 0, 0], [0.5, 0, 0]]
+    >>> clip = slerp.Clip(sk, translations={"a": ([0.0, 1.0, 2.0], xs)})
     >>> loop = slerp.edit.close_loop(clip, 1.0)
     >>> loop.channel("a", "translation").values
     array([[0., 0., 0.],
@@ -318,8 +320,9 @@ def phase_crossfade(
     --------
     >>> import numpy as np, slerp
     >>> sk = slerp.Skeleton(["a"], [-1])
-    >>> ka = slerp.Clip(sk, translations={"a": ([0.0, 0.5, 1.0], [[0, 0, 0], [1, 0, 0], [0, 0, 0]])})
-    >>> kb = slerp.Clip(sk, translations={"a": ([0.0, 1.0, 2.0], [[0, 0, 0], [3, 0, 0], [0, 0, 0]])})
+    >>> xa, xb = [[0, 0, 0], [1, 0, 0], [0, 0, 0]], [[0, 0, 0], [3, 0, 0], [0, 0, 0]]
+    >>> ka = slerp.Clip(sk, translations={"a": ([0.0, 0.5, 1.0], xa)})
+    >>> kb = slerp.Clip(sk, translations={"a": ([0.0, 1.0, 2.0], xb)})
     >>> x = slerp.edit.phase_crossfade(ka, kb, 2, fps=10)
     >>> round(x.duration, 12)   # 2 cycles whose length goes from 1 to 2 s
     3.0

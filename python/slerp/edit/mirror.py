@@ -21,17 +21,29 @@ def _reflect_quats(q: np.ndarray, n: np.ndarray) -> np.ndarray:
     quaternion ``(−(v − 2(v·n)n), w)``; linear in the components (tangents map alike)."""
     v = q[..., :3]
     mv = v - 2.0 * (v @ n)[..., None] * n
-    return np.concatenate([-mv, q[..., 3:]], axis=-1)
+    out: np.ndarray = np.concatenate([-mv, q[..., 3:]], axis=-1)
+    return out
 
 
 def _reflect_vecs(x: np.ndarray, n: np.ndarray) -> np.ndarray:
-    return x - 2.0 * (x @ n)[..., None] * n
+    out: np.ndarray = x - 2.0 * (x @ n)[..., None] * n
+    return out
+
+
+def _map(path: str, x: np.ndarray, n: np.ndarray) -> np.ndarray:
+    """A channel's keys (or tangents) mirrored: rotations conjugated, translations
+    reflected, scales kept."""
+    if path == "rotation":
+        return _reflect_quats(x, n)
+    if path == "translation":
+        return _reflect_vecs(x, n)
+    return x
 
 
 def _lateral_axis(skeleton: Skeleton, sigma: np.ndarray) -> np.ndarray:
     """The coordinate axis nearest to the rest pose's left-minus-right direction (x when no
     joint is paired or the pairs coincide)."""
-    _, p = forward_kinematics(skeleton, skeleton.rest_pose())  # type: ignore[misc]
+    _, p = forward_kinematics(skeleton, skeleton.rest_pose())
     p = np.asarray(p)
     j = np.flatnonzero(sigma != np.arange(sigma.shape[0]))
     d = np.abs(np.sum(p[j] - p[sigma[j]], axis=0)) if j.size else np.zeros(3)
@@ -94,7 +106,7 @@ def mirror(
     """
     check_clip("clip", clip)
     sk = clip.skeleton
-    sigma = pair_joints(sk.names, pairs, sk.parents)
+    sigma = pair_joints(sk.names, pairs, sk.parents.tolist())
     if normal is None:
         n = _lateral_axis(sk, sigma)
     else:
@@ -134,21 +146,15 @@ def mirror(
     out: dict[tuple[int, str], Keys] = {}
     for (j, path), k in chans.items():
         m = int(sigma[j])
-        if path == "rotation":
-            f = lambda x: _reflect_quats(x, n)  # noqa: E731
-        elif path == "translation":
-            f = lambda x: _reflect_vecs(x, n)  # noqa: E731
-        else:
-            f = lambda x: x  # noqa: E731
-        v = f(k.values)
+        v = _map(path, k.values, n)
         if path == "translation" and roots[m]:
             v = v + c
         out[(m, path)] = Keys(
             k.times,
             v,
             k.method,
-            None if k.in_tangents is None else f(k.in_tangents),
-            None if k.out_tangents is None else f(k.out_tangents),
+            None if k.in_tangents is None else _map(path, k.in_tangents, n),
+            None if k.out_tangents is None else _map(path, k.out_tangents, n),
             k.track,
         )
     swapped = int(np.count_nonzero(sigma != np.arange(sigma.shape[0]))) // 2

@@ -80,8 +80,7 @@ def transform(
     sk = clip.skeleton
     chans = keys_of(clip)
     t0 = np.array([clip.start])
-    for r in np.flatnonzero(sk.parents < 0):
-        r = int(r)
+    for r in (int(x) for x in np.flatnonzero(sk.parents < 0)):
         rest = {
             "rotation": sk.rotations[r : r + 1],
             "translation": sk.translations[r : r + 1],
@@ -189,7 +188,7 @@ def canonical(
     j = _root_joint(clip, joint)
     sk = clip.skeleton
     pose0 = clip.sample(np.array([clip.start]))
-    wr, wp = forward_kinematics(sk, pose0)  # type: ignore[misc]
+    wr, wp = forward_kinematics(sk, pose0)
     h0 = float(heading(np.asarray(wr)[0, j], u, fw))
     # the heading of the direction `facing` itself, in the same ground frame (forward → facing)
     f0 = fw - (fw @ u) * u

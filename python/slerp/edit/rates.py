@@ -37,8 +37,8 @@ def _rates(clip: Clip, times: Any, frame: str, accel: bool) -> tuple[np.ndarray,
     flat = np.ascontiguousarray(t.reshape(-1))
     sk = clip.skeleton
     nj = len(sk)
-    w = np.zeros((flat.shape[0], nj, 3))
-    a = np.zeros((flat.shape[0], nj, 3)) if accel else None
+    w: np.ndarray = np.zeros((flat.shape[0], nj, 3))
+    a: np.ndarray | None = np.zeros((flat.shape[0], nj, 3)) if accel else None
     for j in range(nj):  # one call per joint over every time
         c = clip.channel(j, "rotation")
         tr = None if c is None else _track(c)
@@ -66,10 +66,10 @@ def _rates(clip: Clip, times: Any, frame: str, accel: bool) -> tuple[np.ndarray,
             fr,
             own={},
         )
-        w = ow.reshape(w.shape)
-        a = None if oa is None else oa.reshape(w.shape)
-    w = w.reshape(shape + (nj, 3))
-    return w, None if a is None else a.reshape(shape + (nj, 3))
+        w = np.asarray(ow).reshape(w.shape)
+        a = None if oa is None else np.asarray(oa).reshape(w.shape)
+    wo: np.ndarray = w.reshape(shape + (nj, 3))
+    return wo, None if a is None else a.reshape(shape + (nj, 3))
 
 
 def angular_velocity(clip: Clip, times: Any, frame: ClipFrame = "parent") -> np.ndarray:

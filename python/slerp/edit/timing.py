@@ -46,6 +46,13 @@ def _hermite(k: Keys, t: float) -> tuple[np.ndarray, np.ndarray]:
     return p, dp
 
 
+def _put(xs: list[np.ndarray], x: np.ndarray, first: bool) -> None:
+    if first:
+        xs.insert(0, x)
+    else:
+        xs.append(x)
+
+
 def _cut(k: Keys, a: float, b: float, path: str) -> tuple[Keys, bool]:
     """The channel restricted to ``[a, b]``, a key sampled at a boundary that falls between
     keys; whether that is exactly the same curve there."""
@@ -64,7 +71,6 @@ def _cut(k: Keys, a: float, b: float, path: str) -> tuple[Keys, bool]:
     for edge, first in ((a, True), (b, False)):
         if not (t[0] < edge < t[-1]) or np.any(t == edge):
             continue
-        put = (lambda xs, x: xs.insert(0, x)) if first else (lambda xs, x: xs.append(x))
         if k.method == "cubicspline":
             p, dp = _hermite(k, edge)
             if path == "rotation":
@@ -72,12 +78,12 @@ def _cut(k: Keys, a: float, b: float, path: str) -> tuple[Keys, bool]:
                 p, dp = p / n_, dp / n_
             v = p[None]
             assert tin is not None and tout is not None
-            put(tin, dp[None])
-            put(tout, dp[None])
+            _put(tin, dp[None], first)
+            _put(tout, dp[None], first)
         else:
             v = sample_keys(k, np.array([edge]), path)
-        put(times, np.array([edge]))
-        put(values, v)
+        _put(times, np.array([edge]), first)
+        _put(values, v, first)
     out = Keys(
         np.concatenate(times),
         np.concatenate(values),
@@ -278,7 +284,8 @@ def reverse(clip: Clip) -> Clip:
     --------
     >>> import slerp
     >>> sk = slerp.Skeleton(["a"], [-1])
-    >>> clip = slerp.Clip(sk, translations={"a": ([0.0, 1.0, 3.0], [[0, 0, 0], [1, 0, 0], [0, 5, 0]])})
+    >>> xs = [[0, 0, 0], [1, 0, 0], [0, 5, 0]]
+    >>> clip = slerp.Clip(sk, translations={"a": ([0.0, 1.0, 3.0], xs)})
     >>> slerp.edit.reverse(clip).channel("a", "translation").times
     array([0., 2., 3.])
     """
