@@ -6,16 +6,19 @@ from __future__ import annotations
 import math
 from collections.abc import Iterable
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, TypeVar
 
 import numpy as np
 
-from slerp.clip import Channel, Clip
+from slerp._clip import Channel, ClipBase
 from slerp.errors import InvalidArgumentError
 from slerp.skeleton import Skeleton, forward_kinematics
 from slerp.track import Track
 
-__all__ = ["EditReport", "Keys"]
+__all__ = ["C", "EditReport", "Keys"]
+
+#: The clip type an edit returns: its input's (``slerp.Clip`` for a Clip).
+C = TypeVar("C", bound=ClipBase)
 
 #: Rotation methods whose restriction to part of a segment, reversal and time scaling are the
 #: same curve (their segments depend on the segment's two keys only).
@@ -75,8 +78,8 @@ def number(arg: str, x: Any, *, positive: bool = False, nonneg: bool = False) ->
     return v
 
 
-def check_clip(arg: str, x: Any) -> Clip:
-    if not isinstance(x, Clip):
+def check_clip(arg: str, x: Any) -> ClipBase:
+    if not isinstance(x, ClipBase):
         raise TypeError(f"{arg} must be a slerp.Clip, got {type(x).__name__}")
     return x
 
@@ -144,27 +147,27 @@ class Keys:
 Channels = dict[tuple[int, str], Keys]
 
 
-def keys_of(clip: Clip) -> Channels:
+def keys_of(clip: ClipBase) -> Channels:
     """Every channel of ``clip`` as :class:`Keys`, keyed by (joint index, path)."""
     return {(j, p): Keys.of(c, p) for (j, p), c in clip._channels.items()}
 
 
 def rebuild(
-    like: Clip,
+    like: C,
     channels: Channels,
     report: EditReport | None,
     *,
     skeleton: Skeleton | None = None,
     name: str | None = None,
     history: Iterable[EditReport] | None = None,
-) -> Clip:
+) -> C:
     """A new clip of ``channels`` on ``like``'s skeleton (or ``skeleton``), its edits
     ``like``'s (or ``history``) and ``report``."""
     sk = like.skeleton if skeleton is None else skeleton
     out: dict[str, dict[str | int, Any]] = {"rotation": {}, "translation": {}, "scale": {}}
     for (j, path), k in sorted(channels.items()):
         out[path][sk.names[j]] = k.channel()
-    clip = Clip(
+    clip = type(like)(
         sk,
         out["rotation"],
         out["translation"],
@@ -176,14 +179,14 @@ def rebuild(
     return clip
 
 
-def positions(clip: Clip, times: np.ndarray) -> np.ndarray:
+def positions(clip: ClipBase, times: np.ndarray) -> np.ndarray:
     """World joint positions ``(len(times), J, 3)`` of ``clip`` played at ``times``."""
     pose = clip.sample(np.asarray(times, dtype=np.float64))
     _, p = forward_kinematics(clip.skeleton, pose)
     return np.asarray(p)
 
 
-def key_times(clip: Clip) -> np.ndarray:
+def key_times(clip: ClipBase) -> np.ndarray:
     """The union of every channel's key times (sorted, unique); the clip's start if none."""
     ts = [np.asarray(c.times) for c in clip._channels.values()]
     if not ts:
@@ -213,13 +216,13 @@ def sample_keys(c: Keys, t: np.ndarray, path: str) -> np.ndarray:
         return np.repeat(c.values[:1], t.shape[0], axis=0)
     ch = c.channel()
     sk = Skeleton(["j"], [-1])
-    clip = Clip(sk, **{path + "s": {"j": ch}})  # type: ignore[arg-type]
+    clip = ClipBase(sk, **{path + "s": {"j": ch}})  # type: ignore[arg-type]
     pose = clip.sample(np.asarray(t, dtype=np.float64))
     v = {"rotation": pose.rotations, "translation": pose.translations, "scale": pose.scales}
     return np.asarray(v[path][:, 0])
 
 
-def height(clip: Clip) -> float:
+def height(clip: ClipBase) -> float:
     """The skeleton's size at rest: the largest distance between two joints' rest world
     positions (1.0 for a single joint at a point), for relative tolerances."""
     _, p = forward_kinematics(clip.skeleton, clip.skeleton.rest_pose())

@@ -19,10 +19,10 @@ from typing import Any
 import numpy as np
 
 from slerp._array import check_choice
+from slerp._clip import ClipBase
 from slerp.algebra import canonical as canonical_q
 from slerp.algebra import inverse, multiply, power
-from slerp.clip import Clip
-from slerp.edit._base import EditReport, Keys, bad, check_clip, keys_of, number, rebuild
+from slerp.edit._base import C, EditReport, Keys, bad, check_clip, keys_of, number, rebuild
 from slerp.edit.placement import _qmul_lin
 from slerp.options import ADDITIVE_CONVENTIONS, AdditiveConvention
 from slerp.skeleton import Pose
@@ -32,7 +32,7 @@ __all__ = ["apply_additive", "make_additive"]
 _PATH_INDEX = {"rotation": 0, "translation": 1, "scale": 2}
 
 
-def _reference(clip: Clip, reference: Any) -> Pose:
+def _reference(clip: ClipBase, reference: Any) -> Pose:
     """The reference pose ``(J, ·)``: a time of ``clip``, ``"rest"``, a Pose, or
     ``(other_clip, time)``."""
     sk = clip.skeleton
@@ -50,7 +50,7 @@ def _reference(clip: Clip, reference: Any) -> Pose:
                 f"{len(sk)} joints is needed",
             )
         return reference
-    if isinstance(reference, tuple) and len(reference) == 2 and isinstance(reference[0], Clip):
+    if isinstance(reference, tuple) and len(reference) == 2 and isinstance(reference[0], ClipBase):
         other, t = reference
         if other.skeleton.names != sk.names:
             raise bad("reference", "is a clip of another skeleton (its joint names differ)")
@@ -60,9 +60,7 @@ def _reference(clip: Clip, reference: Any) -> Pose:
     return own
 
 
-def make_additive(
-    clip: Clip, reference: Any = None, *, convention: AdditiveConvention = "slerp"
-) -> Clip:
+def make_additive(clip: C, reference: Any = None, *, convention: AdditiveConvention = "slerp") -> C:
     """The additive clip of ``clip`` relative to a reference pose: its deltas per key.
 
     Parameters
@@ -132,12 +130,12 @@ def make_additive(
 
 
 def apply_additive(
-    base: Clip | Pose,
-    additive: Clip,
+    base: ClipBase | Pose,
+    additive: C,
     weight: float = 1.0,
     *,
     convention: AdditiveConvention | None = None,
-) -> Clip:
+) -> C:
     """``additive``'s deltas applied to ``base`` with ``weight`` (module docs' formulas).
 
     Each channel the additive clip has is keyed at the union of its key times and the base
@@ -185,13 +183,14 @@ def apply_additive(
             for j in range(len(sk))
             for p in ("rotation", "translation", "scale")
         }
-        like = additive
-        base_clip = rebuild(additive, bc, None, history=())
-    elif isinstance(base, Clip):
+        base_clip: ClipBase = rebuild(additive, bc, None, history=())
+        past: tuple[Any, ...] = ()
+        name = additive.name
+    elif isinstance(base, ClipBase):
         if base.skeleton.names != sk.names or not np.array_equal(base.skeleton.parents, sk.parents):
             raise bad("base", "is a clip of another skeleton (joint names or parents differ)")
-        like = base
         base_clip = base
+        past, name = base.edits, base.name
     else:
         raise TypeError(f"base must be a slerp.Clip or slerp.Pose, got {type(base).__name__}")
     chans = keys_of(base_clip)
@@ -221,4 +220,5 @@ def apply_additive(
         "the keys (exact there; between keys the result is interpolated again)",
         {"convention": conv, "weight": w},
     )
-    return rebuild(like, chans, rep, skeleton=base_clip.skeleton)
+    # the additive's type (a slerp.Clip for a Clip), the base's name and history
+    return rebuild(additive, chans, rep, skeleton=base_clip.skeleton, name=name, history=past)

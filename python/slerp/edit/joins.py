@@ -11,10 +11,11 @@ from __future__ import annotations
 
 import numpy as np
 
+from slerp._clip import ClipBase
 from slerp.algebra import canonical as canonical_q
 from slerp.algebra import inverse, multiply, power
-from slerp.clip import Clip
 from slerp.edit._base import (
+    C,
     EditReport,
     Keys,
     bad,
@@ -42,7 +43,7 @@ def smoothstep(x: np.ndarray) -> np.ndarray:
     return out
 
 
-def _same_skeleton(a: Clip, b: Clip, arg: str) -> None:
+def _same_skeleton(a: ClipBase, b: ClipBase, arg: str) -> None:
     sa, sb = a.skeleton, b.skeleton
     if sa is sb:
         return
@@ -73,7 +74,7 @@ def _frame_step(times: np.ndarray) -> float | None:
 
 
 def _channels_from_poses(
-    clip: Clip,
+    clip: C,
     times: np.ndarray,
     pose: Pose,
     used: set[tuple[int, str]],
@@ -87,7 +88,7 @@ def _channels_from_poses(
     return out
 
 
-def join(a: Clip, b: Clip, crossfade: float = 0.0, *, gap: float | None = None) -> Clip:
+def join(a: C, b: ClipBase, crossfade: float = 0.0, *, gap: float | None = None) -> C:
     """``b`` played after ``a``, with a crossfade of ``crossfade`` seconds.
 
     With a crossfade ``c > 0``, ``b`` starts at ``a.end − c`` and over ``[a.end − c, a.end]``
@@ -190,7 +191,7 @@ def _rows(p: Pose, i: int, j: int) -> Pose:
     return Pose._of(p.rotations[i:j], p.translations[i:j], p.scales[i:j])
 
 
-def close_loop(clip: Clip, blend_time: float) -> Clip:
+def close_loop(clip: C, blend_time: float) -> C:
     """``clip`` with its end blended over ``blend_time`` seconds into its first pose, so that
     ``extrapolate="cycle"`` plays without a jump.
 
@@ -279,7 +280,7 @@ def close_loop(clip: Clip, blend_time: float) -> Clip:
     return res
 
 
-def _check_cycle(x: Clip, arg: str, tol: float) -> float:
+def _check_cycle(x: ClipBase, arg: str, tol: float) -> float:
     p = positions(x, np.array([x.start, x.end]))
     gap = change(p[:1], p[1:])
     if not x.duration > 0 or gap > tol:
@@ -292,13 +293,13 @@ def _check_cycle(x: Clip, arg: str, tol: float) -> float:
 
 
 def phase_crossfade(
-    a: Clip,
-    b: Clip,
+    a: C,
+    b: ClipBase,
     cycles: float = 1.0,
     *,
     fps: float | None = None,
     tolerance: float | None = None,
-) -> Clip:
+) -> C:
     """A crossfade from cycle ``a`` to cycle ``b`` by normalised phase, over ``cycles``
     cycles, so two walk cycles of different lengths stay in step.
 

@@ -8,8 +8,7 @@ from typing import Any
 import numpy as np
 
 from slerp._array import as_real_array
-from slerp.clip import Clip
-from slerp.edit._base import EditReport, Keys, bad, check_clip, keys_of, rebuild
+from slerp.edit._base import C, EditReport, Keys, bad, check_clip, keys_of, rebuild
 from slerp.edit.sides import pair_joints
 from slerp.skeleton import Skeleton, forward_kinematics
 
@@ -55,12 +54,12 @@ def _lateral_axis(skeleton: Skeleton, sigma: np.ndarray) -> np.ndarray:
 
 
 def mirror(
-    clip: Clip,
+    clip: C,
     normal: Any = None,
     *,
     origin: Any = (0.0, 0.0, 0.0),
     pairs: Mapping[str, str] | None = None,
-) -> Clip:
+) -> C:
     """``clip`` reflected across a plane, its left and right joints swapped.
 
     With the reflection ``M = I − 2n̂n̂ᵀ`` across the plane through ``origin`` with normal

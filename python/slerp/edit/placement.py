@@ -9,10 +9,11 @@ from typing import Any
 import numpy as np
 
 from slerp._array import as_real_array
+from slerp._clip import ClipBase
 from slerp.algebra import multiply
-from slerp.clip import Clip
 from slerp.decompose import heading
 from slerp.edit._base import (
+    C,
     EditReport,
     Keys,
     bad,
@@ -39,11 +40,11 @@ def vec3(arg: str, x: Any, *, nonzero: bool = False) -> np.ndarray:
 
 
 def transform(
-    clip: Clip,
+    clip: C,
     rotation: Any = (0.0, 0.0, 0.0, 1.0),
     translation: Any = (0.0, 0.0, 0.0),
     scale: float = 1.0,
-) -> Clip:
+) -> C:
     """The whole motion moved by ``G(x) = scale · R x + translation``, applied to every root.
 
     A root's local transform ``T·R·S`` becomes ``G·T·R·S``: its translation
@@ -130,7 +131,7 @@ def _qmul_lin(p: np.ndarray, x: np.ndarray) -> np.ndarray:
     )
 
 
-def _root_joint(clip: Clip, joint: str | int | None) -> int:
+def _root_joint(clip: ClipBase, joint: str | int | None) -> int:
     if joint is not None:
         return clip.skeleton.index(joint)
     for j in range(len(clip.skeleton)):
@@ -140,13 +141,13 @@ def _root_joint(clip: Clip, joint: str | int | None) -> int:
 
 
 def canonical(
-    clip: Clip,
+    clip: C,
     facing: Any = (0.0, 0.0, 1.0),
     *,
     up: Any = (0.0, 1.0, 0.0),
     forward: Any = (0.0, 0.0, 1.0),
     joint: str | int | None = None,
-) -> Clip:
+) -> C:
     """The clip moved to a canonical place: at its first frame the root ``joint`` faces
     ``facing`` and stands over the origin, and the lowest joint of the whole motion is on the
     floor (height 0 along ``up``).

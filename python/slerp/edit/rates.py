@@ -9,8 +9,8 @@ import numpy as np
 
 from slerp import _core
 from slerp._array import as_real_array, check_choice, core_call
-from slerp.clip import Channel, Clip
-from slerp.edit._base import check_clip
+from slerp._clip import Channel, ClipBase
+from slerp.edit._base import C, check_clip
 from slerp.options import CLIP_FRAMES, ClipFrame
 from slerp.track import Track
 
@@ -29,7 +29,9 @@ def _track(c: Channel | Track) -> Track | None:
     return Track(c.times, c.values, m, extrapolate="clamp", **tan)  # type: ignore[arg-type]
 
 
-def _rates(clip: Clip, times: Any, frame: str, accel: bool) -> tuple[np.ndarray, np.ndarray | None]:
+def _rates(
+    clip: ClipBase, times: Any, frame: str, accel: bool
+) -> tuple[np.ndarray, np.ndarray | None]:
     check_clip("clip", clip)
     fr = check_choice("frame", frame, CLIP_FRAMES)
     t = as_real_array(times, "times").astype(np.float64)
@@ -72,7 +74,7 @@ def _rates(clip: Clip, times: Any, frame: str, accel: bool) -> tuple[np.ndarray,
     return wo, None if a is None else a.reshape(shape + (nj, 3))
 
 
-def angular_velocity(clip: Clip, times: Any, frame: ClipFrame = "parent") -> np.ndarray:
+def angular_velocity(clip: C, times: Any, frame: ClipFrame = "parent") -> np.ndarray:
     """The angular velocity of every joint at ``times``: shape ``times.shape + (J, 3)``.
 
     ``frame="parent"``: each joint's local rotation's rate in its parent's coordinates (the
@@ -99,7 +101,7 @@ def angular_velocity(clip: Clip, times: Any, frame: ClipFrame = "parent") -> np.
     return _rates(clip, times, frame, False)[0]
 
 
-def angular_acceleration(clip: Clip, times: Any, frame: ClipFrame = "parent") -> np.ndarray:
+def angular_acceleration(clip: C, times: Any, frame: ClipFrame = "parent") -> np.ndarray:
     """The angular acceleration of every joint at ``times``: shape ``times.shape + (J, 3)``,
     the derivative of :func:`angular_velocity`'s rate in the same frame: ``"parent"``: of the
     local rate; ``"world"``: ``α_j = α_p + R(Q_p) a_j + Ω_p × (R(Q_p) ω_j)``; ``"body"``:

@@ -8,10 +8,11 @@ from typing import Any
 
 import numpy as np
 
+from slerp._clip import Channel, ClipBase
 from slerp.algebra import multiply
-from slerp.clip import Channel, Clip
 from slerp.decompose import heading, remove_heading
 from slerp.edit._base import (
+    C,
     EditReport,
     Keys,
     bad,
@@ -60,7 +61,7 @@ class RootMotion:
         """The motion as a (rotation, translation) pair of channels: slerp and linear."""
         return Channel(self.times, self.rotations), Channel(self.times, self.translations)
 
-    def as_joint(self, clip: Clip, name: str = "root_motion") -> Clip:
+    def as_joint(self, clip: C, name: str = "root_motion") -> C:
         """``clip`` with a new root joint ``name`` that carries this motion, parent of the
         joint it was taken from (the other joints' indices move up by one)."""
         check_clip("clip", clip)
@@ -84,12 +85,12 @@ class RootMotion:
 
 
 def split_root_motion(
-    clip: Clip,
+    clip: C,
     joint: str | int | None = None,
     *,
     up: Any = (0.0, 1.0, 0.0),
     forward: Any = (0.0, 0.0, 1.0),
-) -> tuple[Clip, RootMotion]:
+) -> tuple[C, RootMotion]:
     """Split ``clip`` into an in-place clip and the root's motion over the ground.
 
     With the root joint's local rotation ``q(t)`` and translation ``p(t)`` (in its parent's
@@ -169,7 +170,7 @@ def split_root_motion(
     return res, motion
 
 
-def put_root_motion(clip: Clip, motion: RootMotion) -> Clip:
+def put_root_motion(clip: C, motion: RootMotion) -> C:
     """The in-place ``clip`` with ``motion`` put back on its joint: rotation ``H ⊗ q``,
     translation ``H p + g``, keyed at the union of the motion's and the joint's key times
     (exact there).
@@ -194,7 +195,7 @@ def put_root_motion(clip: Clip, motion: RootMotion) -> Clip:
     )
     pose = clip.sample(times)
     hq, g = motion.channels()
-    one = Clip(Skeleton(["m"], [-1]), rotations={"m": hq}, translations={"m": g})
+    one = ClipBase(Skeleton(["m"], [-1]), rotations={"m": hq}, translations={"m": g})
     mp = one.sample(times)
     H, G = mp.rotations[:, 0], mp.translations[:, 0]
     chans = keys_of(clip)

@@ -11,8 +11,9 @@ from typing import Any
 
 import numpy as np
 
-from slerp.clip import Clip
+from slerp._clip import ClipBase
 from slerp.edit._base import (
+    C,
     EditReport,
     Keys,
     bad,
@@ -96,7 +97,13 @@ def _cut(k: Keys, a: float, b: float, path: str) -> tuple[Keys, bool]:
 
 
 def _measured(
-    op: str, exact: bool, old: Clip, new: Clip, t_old: np.ndarray, t_new: np.ndarray, what: str
+    op: str,
+    exact: bool,
+    old: ClipBase,
+    new: ClipBase,
+    t_old: np.ndarray,
+    t_new: np.ndarray,
+    what: str,
 ) -> EditReport:
     if exact:
         return EditReport(op, True, 0.0, what)
@@ -104,13 +111,13 @@ def _measured(
 
 
 def trim(
-    clip: Clip,
+    clip: C,
     start: float | None = None,
     end: float | None = None,
     *,
     frames: tuple[int, int] | None = None,
     rebase: bool = False,
-) -> Clip:
+) -> C:
     """The part of ``clip`` from ``start`` to ``end`` (both included).
 
     Every channel keeps its keys inside the range; where a boundary falls between two keys it
@@ -192,7 +199,7 @@ def trim(
     return res
 
 
-def _map_times(clip: Clip, f: Any, scale: float) -> dict[tuple[int, str], Keys]:
+def _map_times(clip: ClipBase, f: Any, scale: float) -> dict[tuple[int, str], Keys]:
     """Every channel with times ``f(times)`` (increasing) and tangents times ``scale`` (the
     derivative of the old time with respect to the new)."""
     out = {}
@@ -205,7 +212,7 @@ def _map_times(clip: Clip, f: Any, scale: float) -> dict[tuple[int, str], Keys]:
     return out
 
 
-def shift(clip: Clip, offset: float) -> Clip:
+def shift(clip: C, offset: float) -> C:
     """``clip`` played ``offset`` seconds later: every key time plus ``offset`` (exact).
 
     Examples
@@ -222,7 +229,7 @@ def shift(clip: Clip, offset: float) -> Clip:
     return rebuild(clip, chans, EditReport("shift", True, 0.0, "", {"offset": d}))
 
 
-def retime(clip: Clip, speed: float | None = None, *, duration: float | None = None) -> Clip:
+def retime(clip: C, speed: float | None = None, *, duration: float | None = None) -> C:
     """``clip`` played ``speed`` times as fast (or stretched to ``duration``), from its start.
 
     The new clip at time ``t`` is the old one at ``start + (t − start)·speed``: key times map
@@ -270,7 +277,7 @@ def retime(clip: Clip, speed: float | None = None, *, duration: float | None = N
     return res
 
 
-def reverse(clip: Clip) -> Clip:
+def reverse(clip: C) -> C:
     """``clip`` played backwards: at ``t`` the new clip is the old one at ``start + end − t``.
 
     Keys are mirrored in time (a key at ``t_k`` moves to ``start + end − t_k``); cubic-spline
