@@ -9,8 +9,25 @@
 // mixer.setTime(t), then
 // scene.updateMatrixWorld(true) — and returns, per time, every node's world position
 // ({node index: [x, y, z]}), as three.js composes them.
+//
+// For slerp.edit's tests: subclip(tracks, startFrame, endFrame, fps) runs
+// AnimationUtils.subclip on tracks given as {name, type: "quaternion" | "vector", times,
+// values} and returns the result's tracks the same way; additive(objects, tracks,
+// referenceFrame, fps, weight, times) gives each object {name, position, quaternion, scale}
+// its base transform, makes the tracks' clip additive (AnimationUtils.makeClipAdditive) and
+// plays it with an AnimationMixer at `weight`, returning every object's local transform at
+// each time.
 
-import { AnimationMixer, LoopOnce, Vector3 } from "three";
+import {
+  AnimationClip,
+  AnimationMixer,
+  AnimationUtils,
+  LoopOnce,
+  Object3D,
+  QuaternionKeyframeTrack,
+  Vector3,
+  VectorKeyframeTrack,
+} from "three";
 import { GLTFLoader } from "three/addons/loaders/GLTFLoader.js";
 
 function bytesOf(b64) {
@@ -66,4 +83,59 @@ function pose(animation, times) {
   });
 }
 
-window.slerpProbe = { ready: true, load, pose };
+function clipOf(tracks, name) {
+  return new AnimationClip(
+    name,
+    -1,
+    tracks.map((t) =>
+      t.type === "quaternion"
+        ? new QuaternionKeyframeTrack(t.name, t.times, t.values)
+        : new VectorKeyframeTrack(t.name, t.times, t.values),
+    ),
+  );
+}
+
+function subclip(tracks, startFrame, endFrame, fps) {
+  const sub = AnimationUtils.subclip(clipOf(tracks, "clip"), "sub", startFrame, endFrame, fps);
+  return sub.tracks.map((t) => ({
+    name: t.name,
+    times: Array.from(t.times),
+    values: Array.from(t.values),
+  }));
+}
+
+function additive(objects, tracks, referenceFrame, fps, weight, times) {
+  const root = new Object3D();
+  const byName = new Map();
+  for (const o of objects) {
+    const x = new Object3D();
+    x.name = o.name;
+    x.position.fromArray(o.position);
+    x.quaternion.fromArray(o.quaternion);
+    x.scale.fromArray(o.scale);
+    root.add(x);
+    byName.set(o.name, x);
+  }
+  const clip = AnimationUtils.makeClipAdditive(clipOf(tracks, "add"), referenceFrame, undefined, fps);
+  const mixer = new AnimationMixer(root);
+  const action = mixer.clipAction(clip);
+  action.setLoop(LoopOnce, 1);
+  action.clampWhenFinished = true;
+  return times.map((t) => {
+    action.reset();
+    action.setEffectiveWeight(weight);
+    action.play();
+    mixer.setTime(t);
+    const out = {};
+    for (const [n, x] of byName) {
+      out[n] = {
+        position: x.position.toArray(),
+        quaternion: x.quaternion.toArray(),
+        scale: x.scale.toArray(),
+      };
+    }
+    return out;
+  });
+}
+
+window.slerpProbe = { ready: true, load, pose, subclip, additive };

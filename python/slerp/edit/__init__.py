@@ -16,14 +16,15 @@ should have left alone). Each is also a :class:`slerp.Clip` method of the same n
                                     start, for ``extrapolate="cycle"``
 :func:`phase_crossfade`             two cycles blended by normalised phase
 :func:`make_additive`,              additive layers: deltas to a reference, and applied to
-:func:`apply_additive`              a base with a weight
+:func:`apply_additive`,             a base with a weight (as a clip, or as a player
+:func:`sample_additive`             computes it at given times)
 :func:`angular_velocity`,           every joint's rates at given times, in the parent's,
 :func:`angular_acceleration`        the world's or the joint's own frame
 =================================== ====================================================
 """
 
 from slerp.edit._base import EditReport
-from slerp.edit.additive import apply_additive, make_additive
+from slerp.edit.additive import apply_additive, make_additive, sample_additive
 from slerp.edit.joins import close_loop, join, phase_crossfade
 from slerp.edit.mirror import mirror
 from slerp.edit.placement import canonical, transform
@@ -47,6 +48,7 @@ __all__ = [
     "pair_joints",
     "phase_crossfade",
     "put_root_motion",
+    "sample_additive",
     "retime",
     "reverse",
     "shift",

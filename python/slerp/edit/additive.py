@@ -27,7 +27,7 @@ from slerp.edit.placement import _qmul_lin
 from slerp.options import ADDITIVE_CONVENTIONS, AdditiveConvention
 from slerp.skeleton import Pose
 
-__all__ = ["apply_additive", "make_additive"]
+__all__ = ["apply_additive", "make_additive", "sample_additive"]
 
 _PATH_INDEX = {"rotation": 0, "translation": 1, "scale": 2}
 
@@ -129,6 +129,83 @@ def make_additive(clip: C, reference: Any = None, *, convention: AdditiveConvent
     return rebuild(clip, out, rep)
 
 
+def _combine(bv: np.ndarray, dv: np.ndarray, path: str, w: float, conv: str, joint: str) -> Any:
+    """Base values with deltas applied at weight ``w`` (the module's formulas)."""
+    if path == "rotation":
+        return np.asarray(multiply(bv, power(canonical_q(dv), w)))
+    if path == "scale" and conv == "slerp":
+        if np.any(dv <= 0):
+            raise bad("additive", f"has a scale ratio ≤ 0 at joint {joint!r}: no power of it")
+        return bv * dv**w
+    return bv + w * dv
+
+
+def _convention(additive: ClipBase, convention: str | None) -> str:
+    given = convention
+    if given is None:
+        rec = [e for e in additive.edits if getattr(e, "operation", "") == "make_additive"]
+        given = str(rec[-1].details["convention"]) if rec else "slerp"
+    return check_choice("convention", given, ADDITIVE_CONVENTIONS)
+
+
+def sample_additive(
+    base: ClipBase | Pose,
+    additive: ClipBase,
+    times: Any,
+    weight: float = 1.0,
+    *,
+    convention: AdditiveConvention | None = None,
+) -> Pose:
+    """The pose at ``times`` of ``additive`` applied to ``base`` as a player does it: each
+    delta interpolated at the time, then applied (``base(t) ⊗ delta(t)^w``), exactly as
+    three.js's ``AnimationMixer`` plays an additive action. :func:`apply_additive` equals
+    it at its keys (and everywhere for weight 1 and shared keys).
+
+    Returns
+    -------
+    Pose
+        Shapes ``times.shape + (J, ·)``.
+
+    Examples
+    --------
+    >>> import numpy as np, slerp
+    >>> sk = slerp.Skeleton(["a"], [-1])
+    >>> turn = slerp.from_axis_angle([0, 0, 1], [0.0, 1.0])
+    >>> add = slerp.edit.make_additive(slerp.Clip(sk, rotations={"a": ([0.0, 1.0], turn)}))
+    >>> p = slerp.edit.sample_additive(sk.rest_pose(), add, [0.5], 0.5)
+    >>> slerp.as_axis_angle(p.rotations[0, 0])[1].round(12)
+    np.float64(0.25)
+    """
+    check_clip("additive", additive)
+    w = number("weight", weight)
+    conv = _convention(additive, convention)
+    sk = additive.skeleton
+    t = np.asarray(times, dtype=np.float64)
+    flat = t.reshape(-1)
+    if isinstance(base, Pose):
+        if base.rotations.shape != (len(sk), 4):
+            raise bad("base", f"must be one pose of the skeleton's {len(sk)} joints")
+        n = flat.shape[0]
+        r = np.repeat(base.rotations[None], n, axis=0)
+        tr = np.repeat(base.translations[None], n, axis=0)
+        sc = np.repeat(base.scales[None], n, axis=0)
+    elif isinstance(base, ClipBase):
+        p = base.sample(flat)
+        r, tr, sc = p.rotations.copy(), p.translations.copy(), p.scales.copy()
+    else:
+        raise TypeError(f"base must be a slerp.Clip or slerp.Pose, got {type(base).__name__}")
+    d = additive.sample(flat)
+    out = {"rotation": r, "translation": tr, "scale": sc}
+    for j, path in additive._channels:
+        bv = out[path][:, j]
+        dv = getattr(d, path + "s")[:, j]
+        out[path][:, j] = _combine(bv, dv, path, w, conv, sk.names[j])
+    nj = len(sk)
+    return Pose(
+        r.reshape(t.shape + (nj, 4)), tr.reshape(t.shape + (nj, 3)), sc.reshape(t.shape + (nj, 3))
+    )
+
+
 def apply_additive(
     base: ClipBase | Pose,
     additive: C,
@@ -140,7 +217,8 @@ def apply_additive(
 
     Each channel the additive clip has is keyed at the union of its key times and the base
     channel's, and the result there is exact; between keys the product of two interpolations
-    is interpolated by slerp / linear again (the report's ``max_change`` is 0 at the keys).
+    is interpolated by slerp / linear again (with weight 1 and shared keys that is the same
+    curve; otherwise :func:`sample_additive` gives the pose a player computes at any time).
 
     Parameters
     ----------
@@ -166,11 +244,7 @@ def apply_additive(
     """
     check_clip("additive", additive)
     w = number("weight", weight)
-    given: str | None = convention
-    if given is None:
-        rec = [e for e in additive.edits if getattr(e, "operation", "") == "make_additive"]
-        given = str(rec[-1].details["convention"]) if rec else "slerp"
-    conv = check_choice("convention", given, ADDITIVE_CONVENTIONS)
+    conv = _convention(additive, convention)
     sk = additive.skeleton
     if isinstance(base, Pose):
         if base.rotations.shape != (len(sk), 4):
@@ -199,16 +273,7 @@ def apply_additive(
         times = d.times if b is None else np.union1d(b.times, d.times)
         bv = getattr(base_clip.sample(times), path + "s")[:, j]
         dv = getattr(additive.sample(times), path + "s")[:, j]
-        if path == "rotation":
-            v = np.asarray(multiply(bv, power(canonical_q(dv), w)))
-        elif path == "scale" and conv == "slerp":
-            if np.any(dv <= 0):
-                raise bad(
-                    "additive", f"has a scale ratio ≤ 0 at joint {sk.names[j]!r}: no power of it"
-                )
-            v = bv * dv**w
-        else:
-            v = bv + w * dv
+        v = _combine(bv, dv, path, w, conv, sk.names[j])
         method = "slerp" if path == "rotation" else "linear"
         if b is not None and b.method == "step" and d.method == "step":
             method = "step"
