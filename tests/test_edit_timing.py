@@ -157,3 +157,15 @@ def test_bad_arguments_are_named():
         clip.retime("2")  # type: ignore[arg-type]
     with pytest.raises(E, match="offset"):
         clip.shift(float("nan"))
+
+
+def test_kochanek_bartels_tracks_keep_their_parameters_or_are_refused():
+    t = np.arange(5.0)
+    q = slerp.from_axis_angle([0, 0, 1], np.linspace(0, 2, 5))
+    sk = slerp.Skeleton(["a"], [-1])
+    one = slerp.Clip(sk, rotations={"a": slerp.Track(t, q, "squad", tension=0.3)})
+    r = one.retime(2.0).channel("a", "rotation")
+    assert isinstance(r, slerp.Track) and float(r._kb["tension"]) == 0.3
+    per_key = slerp.Clip(sk, rotations={"a": slerp.Track(t, q, "squad", tension=np.full(5, 0.3))})
+    with pytest.raises(slerp.errors.InvalidArgumentError, match="per key"):
+        per_key.reverse()

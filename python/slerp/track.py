@@ -297,6 +297,8 @@ class Track:
         )
         self._times = t
         self._times.flags.writeable = False
+        #: the Kochanek–Bartels parameters as given (None, one for all, or one per key)
+        self._kb = dict(zip(_TCB, kb))
         self._method = method
         self._extrapolate = extrapolate
         self._placement = (

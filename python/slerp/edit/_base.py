@@ -102,6 +102,17 @@ class Keys:
     def of(cls, c: Channel | Track, path: str) -> Keys:
         if isinstance(c, Track):
             extra: dict[str, Any] = {}
+            for name, v in getattr(c, "_kb", {}).items():
+                if v is None:
+                    continue
+                a = np.asarray(v)
+                if a.ndim:
+                    raise bad(
+                        "clip",
+                        f"has a {c.method} track with one {name} per key: edits do not carry "
+                        f"per-key Kochanek–Bartels parameters (resample the clip first)",
+                    )
+                extra[name] = float(a)
             if c.placement is not None:
                 extra["placement"] = c.placement
             if c._seq is not None:
