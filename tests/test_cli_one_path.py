@@ -26,6 +26,7 @@ BVH = [
 ]
 GLB = [DATA / "gltf/khronos/RiggedFigure.glb", DATA / "gltf/khronos/BoxAnimated.glb"]
 FOX = [DATA / "gltf/khronos/Fox.glb"] * 2  # clips Survey, Walk, Run
+BOX = [DATA / "gltf/khronos/BoxAnimated.glb"] * 2  # no side names: mirrors on its own rest
 
 
 @dataclass(frozen=True)
@@ -84,6 +85,13 @@ CASES = [
     c("positions", BVH, "--joints", "*Hips,*Head"),
     c("positions", FOX, "--clip", "Run", "--out-format", "json"),
     c("positions", BVH, "--bvh-unit", "0.05644", "--out-format", "npz", jobs="2"),
+    # edit
+    c("edit", BVH, "--trim", "0.05:0.4", jobs="2"),
+    c("edit", BVH, "--speed", "2", "--reverse"),
+    c("edit", BVH, "--root-in-place", "--canonical", "--loop", "0.1"),
+    c("edit", FOX, "--clip", "Walk", "--append", str(FOX[0]), "--crossfade", "0.2"),
+    c("edit", BOX, "--mirror", "--out-format", "gltf"),
+    c("edit", BVH, "--format", "bvh", "--speed", "0.5"),
     # inspect (writes nothing: its per-file summary is compared)
     c("inspect", BVH, "--track", "*Hips"),
     c("inspect", BVH, "--format", "bvh"),
@@ -156,7 +164,9 @@ def _flags(command: str) -> set[str]:
     return flags - ONE_FILE_ONLY
 
 
-@pytest.mark.parametrize("command", ["convert", "resample", "simplify", "positions", "inspect"])
+@pytest.mark.parametrize(
+    "command", ["convert", "resample", "simplify", "positions", "inspect", "edit"]
+)
 def test_every_declared_option_has_a_case(command):
     used = {a for case in CASES if case.command == command for a in case.args if a.startswith("--")}
     assert _flags(command) <= used, sorted(_flags(command) - used)

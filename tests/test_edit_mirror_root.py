@@ -178,3 +178,23 @@ def test_transform_is_a_rigid_motion_with_scale():
         clip.transform(scale=0.0)
     with pytest.raises(slerp.errors.NotUnitError):
         clip.transform([0, 0, 0, 2.0])
+
+
+def test_mirror_of_fox_pairs_its_numbered_joints_and_reflects():
+    import slerp.io as sio
+    from edit_clips import DATA
+
+    clip = sio.read(DATA.parent / "gltf" / "khronos" / "Fox.glb").clips[1]  # Walk
+    sk = clip.skeleton
+    sigma = pair_joints(sk.names, parents=sk.parents)
+    for j, name in enumerate(sk.names):
+        s = side_of(name)
+        if s is not None and s.convention != "weak":  # "root" is no left "oot"
+            assert sigma[j] != j, name
+    m = clip.mirror()
+    n = np.array(m.edits[-1].details["normal"])
+    t = dense(clip, 17)
+    wr, p = slerp.forward_kinematics(sk, clip.sample(t))
+    _, q = slerp.forward_kinematics(m.skeleton, m.sample(t))
+    want = p[:, sigma] - 2 * (p[:, sigma] @ n)[..., None] * n
+    assert _err(q, want) <= 1e-9 * np.ptp(p.reshape(-1, 3), axis=0).max()

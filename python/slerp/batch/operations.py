@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import numbers
 import os
 from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
@@ -320,6 +321,122 @@ POSITIONS = Spec(
 
 INSPECT = Spec((TRACKS,))
 
+
+def _span(value: Any, label: str) -> tuple[float, float] | None:
+    """``"START:END"`` seconds (or a pair) → ``(start, end)``."""
+    if value is None:
+        return None
+    if isinstance(value, str):
+        parts = value.split(":")
+        try:
+            a, b = (float(x) for x in parts)
+        except ValueError:
+            raise InvalidArgumentError(
+                f"{label} must be START:END in seconds (e.g. 1.5:4), got {value!r}"
+            ) from None
+    elif isinstance(value, (tuple, list)) and len(value) == 2:
+        a, b = (positive_or_zero(x, label) for x in value)
+    else:
+        raise InvalidArgumentError(f"{label} must be START:END in seconds, got {value!r}")
+    if not (math.isfinite(a) and math.isfinite(b)):
+        raise InvalidArgumentError(f"{label} must be finite, got {value!r}")
+    return (a, b)
+
+
+def positive_or_zero(value: Any, label: str) -> float:
+    if isinstance(value, bool) or not isinstance(value, numbers.Real):
+        raise InvalidArgumentError(f"{label} must be a number, got {value!r}")
+    return float(value)
+
+
+def _nonnegative(value: Any, label: str) -> float:
+    v = positive_or_zero(value, label)
+    if not (math.isfinite(v) and v >= 0):
+        raise InvalidArgumentError(f"{label} must be a number >= 0, got {value!r}")
+    return v
+
+
+EDIT = Spec(
+    (
+        Option(
+            "clip",
+            "--clip",
+            "Edit only this clip (animation); the others are kept (default: every clip).",
+            metavar="NAME",
+            check=optional(text),
+        ),
+        Option(
+            "trim",
+            "--trim",
+            "Keep START:END seconds (moved to start at 0; on a BVH, to the nearest frames).",
+            metavar="START:END",
+            check=_span,
+        ),
+        Option(
+            "speed",
+            "--speed",
+            "Play FACTOR times as fast (2: half the duration).",
+            kind="number",
+            metavar="FACTOR",
+            check=optional(positive),
+        ),
+        Option(
+            "reverse", "--reverse", "Play backwards.", default=False, kind="flag", check=boolean
+        ),
+        Option(
+            "mirror",
+            "--mirror",
+            "Mirror across the character's left-right plane, left and right joints swapped "
+            "(a symmetric rig only: an asymmetric one needs rest offsets of its own).",
+            default=False,
+            kind="flag",
+            check=boolean,
+        ),
+        Option(
+            "root_in_place",
+            "--root-in-place",
+            "Take the root's ground travel and heading out (an in-place clip).",
+            default=False,
+            kind="flag",
+            check=boolean,
+        ),
+        Option(
+            "canonical",
+            "--canonical",
+            "Face +z, the root over the origin at the first frame, the lowest joint on the floor.",
+            default=False,
+            kind="flag",
+            check=boolean,
+        ),
+        Option(
+            "loop",
+            "--loop",
+            "Close the loop: blend the last SECONDS into the first pose.",
+            kind="number",
+            metavar="SECONDS",
+            check=optional(positive),
+        ),
+        Option(
+            "append",
+            "--append",
+            "Play this file's clip (of the same name, else its first) after each clip.",
+            metavar="FILE",
+            check=optional(text),
+        ),
+        Option(
+            "crossfade",
+            "--crossfade",
+            "With --append: blend over SECONDS (default 0: the next clip one frame after).",
+            kind="number",
+            default=0.0,
+            metavar="SECONDS",
+            check=_nonnegative,
+        ),
+        OUT_FORMAT,
+    )
+)
+
+
 REPORT = Spec(
     (
         Option(
@@ -557,6 +674,16 @@ def report_file(doc: Document, out: Path, *, in_place: bool, **options: Any) -> 
     return Outcome([r.path], None, None, None, {"report": str(r.path)}, r)
 
 
+def edit_file(doc: Document, out: Path, *, in_place: bool, **options: Any) -> Outcome:
+    """``slerp edit``: :func:`slerp.edit.files.edit_to`."""
+    from slerp.edit.files import edit_to
+
+    res = edit_to(out, doc, in_place=in_place, **EDIT.call(options))
+    # each clip's edits and their largest change, in the file's own length units
+    details = {"from": doc.format, "to": res.format, "clips": res.clips}
+    return Outcome(res.files, None, None, None, details, res.clips)
+
+
 def _positions_suffix(src: Path, options: Mapping[str, Any]) -> str:
     """A positions output's extension: ``--out-format``'s, else ``.csv``."""
     fmt = options.get("format")
@@ -588,6 +715,7 @@ OPERATIONS: dict[str, Operation] = {
         "positions", positions_file, spec=POSITIONS, suffix=_positions_suffix, in_place=False
     ),
     "report": Operation("report", report_file, spec=REPORT, suffix=_report_suffix, in_place=False),
+    "edit": Operation("edit", edit_file, spec=EDIT),
 }
 
 

@@ -8,6 +8,7 @@ module             command
 ``resample``       ``slerp resample``: :func:`slerp.keyframes.resample_to`
 ``simplify``       ``slerp simplify``: :func:`slerp.keyframes.simplify_to`
 ``convert``        ``slerp convert``: :func:`slerp.io.read` / :func:`slerp.io.write`
+``edit``           ``slerp edit``: :func:`slerp.edit.files.edit_to`
 ``interpolate``    ``slerp interpolate``: :class:`slerp.Track`, :func:`slerp.io.dumps`
 ``positions``      ``slerp positions``: :func:`slerp.keyframes.positions_to`
 ``demo``           ``slerp demo``: :mod:`slerp.demo` and the report
@@ -35,6 +36,7 @@ from slerp.cli import (
     common,
     convert,
     demo,
+    edit,
     inspect,
     interpolate,
     positions,
@@ -76,5 +78,6 @@ main.add_command(inspect.inspect)
 main.add_command(resample.resample)
 main.add_command(simplify.simplify)
 main.add_command(convert.convert)
+main.add_command(edit.edit)
 main.add_command(interpolate.interpolate)
 main.add_command(positions.positions)

@@ -18,7 +18,9 @@ lower-case prefixes (weak)  ``l`` / ``r`` before a lower-case letter (CMU's ASF 
 =========================== =================================================================
 
 The partner swaps the marker and keeps its case form (``Left`` ↔ ``Right``, ``LEFT`` ↔
-``RIGHT``, ``_l`` ↔ ``_r``, ``.L`` ↔ ``.R``).
+``RIGHT``, ``_l`` ↔ ``_r``, ``.L`` ↔ ``.R``). Where a skeleton numbers its joints
+(``b_LeftUpperArm_09`` / ``b_RightUpperArm_06``, Khronos's Fox), :func:`pair_joints` pairs
+names that match without their trailing numbers, when that match is unique.
 """
 
 from __future__ import annotations
@@ -52,6 +54,7 @@ _WORD = re.compile(
 )
 _PREFIX = re.compile(r"^(?P<ns>(?:[^:]*:)?)(?P<m>[LRlr])(?=[_.\- ]|[A-Z][a-z0-9])")
 _SUFFIX = re.compile(r"(?<=[_.\- ])(?P<m>[LRlr])$")
+_NUMBER = re.compile(r"[_.\- ]?\d+$")
 _WEAK = re.compile(r"^(?P<ns>(?:[^:]*:)?)(?P<m>[lr])(?=[a-z])")
 
 
@@ -155,6 +158,11 @@ def pair_joints(
             sigma[i] = other
             fixed.add(i)
     unpaired = []
+    # numbered names (Fox's b_LeftUpperArm_09 / b_RightUpperArm_06): by the name without
+    # its number, where that is unique
+    stem: dict[str, list[int]] = {}
+    for j, n in enumerate(names):
+        stem.setdefault(_NUMBER.sub("", n), []).append(j)
     for j, n in enumerate(names):
         if j in fixed:
             continue
@@ -162,6 +170,9 @@ def pair_joints(
         if s is None:
             continue
         p = index.get(s.partner)
+        if p is None:
+            alike = stem.get(_NUMBER.sub("", s.partner), [])
+            p = alike[0] if len(alike) == 1 and len(stem[_NUMBER.sub("", n)]) == 1 else None
         if p is None or p in fixed:
             if s.convention != "weak":
                 unpaired.append(n)

@@ -1,0 +1,170 @@
+"""Edits of a file's clips: :func:`edit_to`, what ``slerp edit`` runs (through the ``"edit"``
+operation of :mod:`slerp.batch`).
+
+The edited clips go back into the document with :func:`slerp.io.with_clips` (each replaces
+the clip of its name; the rest of the file is kept) and are written atomically. What a
+document cannot take yet is refused: a mirror whose mirrored rest offsets differ from the
+file's (an asymmetric rig: writing a clip with a skeleton of its own is the I/O part of issue
+25), and adding the result as a new animation (``with_clips`` replaces clips).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from slerp.edit._base import C, bad, height, key_times
+from slerp.edit.joins import close_loop, join
+from slerp.edit.mirror import mirror as mirror_clip
+from slerp.edit.placement import canonical as canonical_clip
+from slerp.edit.root import split_root_motion
+from slerp.edit.timing import retime
+from slerp.edit.timing import reverse as reverse_clip
+from slerp.edit.timing import trim as trim_clip
+from slerp.io import Document, formats, paths, read, with_clips, write
+from slerp.skeleton import Skeleton
+
+__all__ = ["EditFileResult", "edit_to"]
+
+
+@dataclasses.dataclass(frozen=True)
+class EditFileResult:
+    """What :func:`edit_to` did.
+
+    Attributes
+    ----------
+    document : Document
+        The document written.
+    files : list of Path
+    clips : list of dict
+        Per edited clip: ``name``, ``duration_before``, ``duration_after``, ``edits`` (each
+        edit's one-line summary) and ``max_change`` (the largest of its edits' reported
+        changes, in the file's length units).
+    format : str
+    """
+
+    document: Document
+    files: list[Path]
+    clips: list[dict[str, Any]]
+    format: str
+
+
+def _on_file_skeleton(edited: C, original: Skeleton, name: str) -> C:
+    """A mirrored clip rebuilt on the file's skeleton, which must equal the mirrored rest to
+    rounding (1e-9 of the skeleton's size): otherwise the file cannot hold the mirror."""
+    sk = edited.skeleton
+    size = height(edited)
+    dt = float(np.max(np.abs(sk.translations - original.translations), initial=0.0))
+    dr = float(np.max(np.abs(sk.rotations - original.rotations), initial=0.0))
+    if dt > 1e-9 * size or dr > 1e-9:
+        raise bad(
+            "mirror",
+            f"of clip {name!r} needs rest offsets of its own (the rig is not symmetric: its "
+            f"mirrored rest differs by {dt:.3g} in offsets, {dr:.3g} in rotations), which this "
+            f"file cannot be given yet; mirror it in Python and write a new file",
+        )
+    chans: dict[str, dict[str | int, Any]] = {"rotations": {}, "translations": {}, "scales": {}}
+    for (joint, path), c in edited.channels.items():
+        chans[path + "s"][joint] = c
+    out = type(edited)(
+        original, chans["rotations"], chans["translations"], chans["scales"], name=edited.name
+    )
+    out._edits = edited.edits
+    return out
+
+
+def edit_to(
+    path: Any,
+    doc: Document,
+    *,
+    format: str | None = None,
+    clip: str | None = None,
+    trim: tuple[float, float] | None = None,
+    speed: float | None = None,
+    reverse: bool = False,
+    mirror: bool = False,
+    root_in_place: bool = False,
+    canonical: bool = False,
+    loop: float | None = None,
+    append: Any = None,
+    crossfade: float = 0.0,
+    in_place: bool = False,
+) -> EditFileResult:
+    """Edit ``doc``'s clips (every clip, or the one named ``clip``) and write the document to
+    ``path``, atomically.
+
+    In a file of frames (BVH in or out) the trim's ends and the loop's length are moved to
+    the nearest frames, so that the result stays on the clip's frame grid. The edits run in
+    this order, each the :mod:`slerp.edit` function of its name: ``trim``
+    ``(start, end)`` seconds, ``retime(speed)``, ``reverse``, ``mirror`` (across the
+    character's left–right plane), ``root_in_place`` (:func:`split_root_motion`, keeping the
+    in-place clip), ``canonical``, ``close_loop(loop)``, and ``join`` with ``append``'s clip
+    of the same name (else its first) over ``crossfade`` seconds.
+
+    Raises
+    ------
+    InvalidArgumentError
+        No such clip; a clip the file cannot hold (see the module docs); an edit's own
+        refusals (naming the argument).
+    """
+    out = paths.check_output(path, doc, in_place=in_place)
+    fmt = formats.for_path(out, format).name
+    clips = doc.clips
+    if clip is not None:
+        names = [c.name for c in clips]
+        if clip not in names:
+            raise bad("clip", f"{clip!r} is not a clip of the file; its clips are {names}")
+        clips = [c for c in clips if c.name == clip]
+    other = None
+    if append is not None:
+        other_doc = append if isinstance(append, Document) else read(append)
+        other = {c.name: c for c in other_doc.clips}
+        if not other:
+            raise bad("append", "has no clip to append")
+    # a file of frames (BVH) or an output of frames: the edits' times on the clip's frames
+    framed = formats.get(doc.format).uniform_frames or formats.get(fmt).uniform_frames
+    edited = []
+    summary = []
+    for c in clips:
+        e = c
+        grid = key_times(c)
+        if trim is not None:
+            a, b = trim
+            if framed:
+                a, b = (float(grid[np.argmin(np.abs(grid - x))]) for x in (a, b))
+            e = trim_clip(e, a, b, rebase=True)
+        if speed is not None:
+            e = retime(e, speed)
+        if reverse:
+            e = reverse_clip(e)
+        if mirror:
+            e = _on_file_skeleton(mirror_clip(e), c.skeleton, c.name)
+        if root_in_place:
+            e = split_root_motion(e)[0]
+        if canonical:
+            e = canonical_clip(e)
+        if loop is not None:
+            length = loop
+            if framed and grid.shape[0] > 1:
+                g = key_times(e)
+                length = float(g[-1] - g[np.argmin(np.abs(g - (g[-1] - loop)))]) or loop
+            e = close_loop(e, length)
+        if other is not None:
+            o = other.get(c.name) or next(iter(other.values()))
+            e = join(e, o, crossfade)
+        edited.append(e)
+        summary.append(
+            {
+                "name": c.name,
+                "duration_before": c.duration,
+                "duration_after": e.duration,
+                "edits": [str(r) for r in e.edits],
+                "max_change": max((r.max_change for r in e.edits), default=0.0),
+            }
+        )
+    new = with_clips(doc, edited)
+    files = write(out, new, format=fmt)
+    return EditFileResult(new, files, summary, fmt)
