@@ -45,9 +45,8 @@ def _lateral_axis(skeleton: Skeleton, sigma: np.ndarray) -> np.ndarray:
     _, p = forward_kinematics(skeleton, skeleton.rest_pose())
     p = np.asarray(p)
     j = np.flatnonzero(sigma != np.arange(sigma.shape[0]))
-    d = np.abs(np.sum(p[j] - p[sigma[j]], axis=0)) if j.size else np.zeros(3)
-    # the pairs' differences cancel in a sum (left − right and right − left): use |·| per pair
-    d = np.sum(np.abs(p[j] - p[sigma[j]]), axis=0) if j.size else d
+    # each pair appears twice (left − right, right − left): sum the sizes per axis
+    d = np.sum(np.abs(p[j] - p[sigma[j]]), axis=0) if j.size else np.zeros(3)
     axis = np.zeros(3)
     axis[int(np.argmax(d)) if np.any(d > 0) else 0] = 1.0
     return axis
