@@ -377,3 +377,18 @@ def test_architecture_says_how_to_add_a_format_in_at_most_25_lines():
     lines = section.strip("\n").splitlines()
     assert 5 <= len(lines) <= 25
     assert "formats.register" in section and "Format(" in section
+
+
+def test_architecture_is_a_map_of_at_most_250_lines():
+    """ARCHITECTURE.md holds the parts, the data flow and the decisions in a line or two each;
+    the long form and the measurements live in bench/ (issue 24)."""
+    text = (PKG.parent.parent / "ARCHITECTURE.md").read_text(encoding="utf-8")
+    assert len(text.splitlines()) <= 250
+    for head in (
+        "## Parts",
+        "## Data flow of one call",
+        "## Data flow of a file command",
+        "## Decisions",
+    ):
+        assert head in text
+    assert (PKG.parent.parent / "bench" / "DESIGN_NOTES.md").is_file()
