@@ -243,3 +243,36 @@ def test_json_syntax_error_names_the_line(tmp_path):
     p = write(tmp_path / "bad.json", '{"tracks": [\n  {"times": [0, 1],\n  }\n]}')
     with pytest.raises(sio.FormatError, match=r"bad.json:3: invalid JSON"):
         sio.read(p)
+
+
+def test_csv_one_track_named_otherwise_than_its_file_keeps_its_name(tmp_path):
+    """Without a ``track`` column a CSV's one track is named after the file: a track called
+    otherwise gets the column, so that the name survives (a simplify of ``--track Hips`` to
+    ``y.csv`` once failed its own read-back with an internal error)."""
+    bvh = DATA / "bvh" / "bvh_python_tests" / "test_mocapbank.bvh"
+    doc = sio.read(bvh)
+    (hips,) = [t for t in doc.tracks if t.name == "Hips"]
+    sio.write(tmp_path / "y.csv", doc, tracks=[hips])
+    assert (tmp_path / "y.csv").read_text().startswith("track,time,")
+    (back,) = sio.read(tmp_path / "y.csv").tracks
+    assert back.name == "Hips"
+    np.testing.assert_array_equal(back.times, hips.times)
+    # a track already named after its file is written without the column
+    sio.write(tmp_path / "Hips.csv", doc, tracks=[hips])
+    assert (tmp_path / "Hips.csv").read_text().startswith("time,")
+    assert [t.name for t in sio.read(tmp_path / "Hips.csv").tracks] == ["Hips"]
+
+
+def test_simplify_of_one_track_to_csv_reads_back(tmp_path):
+    from click.testing import CliRunner
+
+    from slerp.cli import main
+
+    bvh = DATA / "bvh" / "bvh_python_tests" / "test_mocapbank.bvh"
+    out = tmp_path / "y.csv"
+    r = CliRunner().invoke(
+        main, ["simplify", str(bvh), "-o", str(out), "--tolerance", "1deg", "--track", "Hips"]
+    )
+    assert r.exit_code == 0, r.output
+    (t,) = sio.read(out).tracks
+    assert t.name == "Hips" and len(t) < 455

@@ -345,7 +345,11 @@ def write_csv(
     tracks: list[RotationTrack] | None = None,
     euler: str | None = None,
     degrees: bool = True,
+    stem: str | None = None,
 ) -> bytes:
+    """The CSV of ``tracks``; ``stem``, the written file's name without its extension: a
+    single track named otherwise gets a ``track`` column, so that reading the file back gives
+    it its own name (without the column a reader names it after the file)."""
     tracks = list(doc.tracks if tracks is None else tracks)
     src = doc.source if isinstance(doc.source, TableSource) and doc.source.kind == "csv" else None
     check_tracks(tracks, "csv")
@@ -369,7 +373,8 @@ def write_csv(
         if len(mine) == len(tracks) == len(doc.tracks) and not any(t.changed for t in tracks):
             if [t.name for t in tracks] == [t.name for t in _orig_order(src, doc)]:
                 return src.raw
-    multi = len(tracks) > 1 or (src is not None and src.has_track_col)
+    renamed = stem is not None and len(tracks) == 1 and tracks[0].name != stem
+    multi = len(tracks) > 1 or renamed or (src is not None and src.has_track_col)
     eol = src.eol if src is not None else "\n"
     buf = io.StringIO()
     w = csv.writer(buf, lineterminator=eol)
