@@ -449,7 +449,7 @@ def _calls(dt):
 
 
 def test_float32_in_float32_out():
-    # float32 data is computed in float64 and rounded once (crates/slerp-core/src/real.rs):
+    # float32 data is computed in float64 and rounded once (crates/slerp-core/src/base/real.rs):
     # within half a float32 ulp of the float64 result for the same (float32-exact) inputs
     f64 = {name: fn() for name, fn, _ in _calls(np.float64)}
     for name, fn, _ in _calls(np.float32):
