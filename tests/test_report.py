@@ -356,8 +356,11 @@ class FakeTrack:
 @pytest.fixture
 def fake_io(monkeypatch):
     """A stand-in for slerp.io.read returning a Document-like object with these tracks."""
+    from slerp.io import formats  # the real format table: the report asks it what a format holds
+
     docs = {}
     mod = types.ModuleType("slerp.io")
+    mod.formats = formats  # type: ignore[attr-defined]
 
     def read(path, *, format=None):
         return types.SimpleNamespace(tracks=docs[str(path)], clips=[], format="json")
