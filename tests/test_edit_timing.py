@@ -53,7 +53,7 @@ def test_trim_on_keys_is_a_subset_of_keys_and_frames_select_them():
     assert rb.start == 0.0 and len(rb.edits) == 1
 
 
-@pytest.mark.parametrize("method", ["squad", "bezier", "rotation_spline"])
+@pytest.mark.parametrize("method", ["squad", "bezier", "rotation_spline", "lin_mat"])
 def test_trim_of_neighbour_methods_reports_the_change_it_makes(method):
     clip = chain_clip(np.random.default_rng(5), method=method)
     a, b = 0.3 * clip.end, 0.8 * clip.end

@@ -20,9 +20,11 @@ __all__ = ["C", "EditReport", "Keys"]
 #: The clip type an edit returns: its input's (``slerp.Clip`` for a Clip).
 C = TypeVar("C", bound=ClipBase)
 
-#: Rotation methods whose restriction to part of a segment, reversal and time scaling are the
-#: same curve (their segments depend on the segment's two keys only).
-LOCAL_METHODS = frozenset({"step", "slerp", "linear", "lin_mat", "lin_euler"})
+#: Methods whose restriction to part of a segment, reversal and time scaling are the same
+#: curve: each segment depends on its two keys only, and a key sampled inside a segment splits
+#: it into two of the same kind (not so for ``lin_mat``, whose projection does not split, nor
+#: ``lin_euler``, whose angles are derived again from the keys, nor ``nlerp``'s pace).
+LOCAL_METHODS = frozenset({"step", "slerp", "linear"})
 
 
 @dataclass(frozen=True)

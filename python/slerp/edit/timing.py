@@ -122,12 +122,13 @@ def trim(
 
     Every channel keeps its keys inside the range; where a boundary falls between two keys it
     gets a key there, equal to the channel sampled there, so the trimmed clip plays what the
-    clip played over the range. That is exact for ``step``, ``slerp``, ``lin_mat``,
-    ``lin_euler`` rotations and every translation and scale (a cubic-spline vector is split
-    into two Hermite segments with the derivative at the cut as tangents); for rotations whose
-    segments depend on neighbouring keys (``squad``, ``bezier``, ``rotation_spline``, glTF
-    cubic splines) the two segments at the ends change, and the report says by how much
-    (object space, measured at the keys and midpoints inside the range).
+    clip played over the range. That is exact for ``step`` and ``slerp`` rotations and every
+    translation and scale (a cubic-spline vector is split into two Hermite segments with the
+    derivative at the cut as tangents); for the other rotation methods (``squad``,
+    ``bezier``, ``rotation_spline`` and glTF cubic splines depend on neighbouring keys;
+    ``nlerp``, ``lin_mat`` and ``lin_euler`` segments do not split into two of their kind)
+    the segments at the ends change, and the report says by how much (object space,
+    measured at the keys and midpoints inside the range).
 
     Parameters
     ----------
@@ -282,9 +283,9 @@ def reverse(clip: C) -> C:
 
     Keys are mirrored in time (a key at ``t_k`` moves to ``start + end − t_k``); cubic-spline
     in- and out-tangents swap and change sign; a ``step`` channel holds each key over the
-    mirrored interval (its values move one key along). Exact for every method whose segments
-    are symmetric (``step``, ``slerp``, ``nlerp``, ``lin_mat``, ``lin_euler``, glTF cubic
-    splines, every translation and scale); others are measured and reported. Reversing twice
+    mirrored interval (its values move one key along). Exact for ``step``, ``slerp``,
+    ``nlerp``, glTF cubic splines and every translation and scale; the other methods are
+    measured and reported. Reversing twice
     gives the clip back.
 
     Examples
