@@ -198,3 +198,13 @@ def test_mirror_of_fox_pairs_its_numbered_joints_and_reflects():
     _, q = slerp.forward_kinematics(m.skeleton, m.sample(t))
     want = p[:, sigma] - 2 * (p[:, sigma] @ n)[..., None] * n
     assert _err(q, want) <= 1e-9 * np.ptp(p.reshape(-1, 3), axis=0).max()
+
+
+def test_lin_euler_channels_are_refused_where_keys_are_rotated():
+    t = np.arange(3.0)
+    q = slerp.from_axis_angle([0, 0, 1], [0.0, 1.0, 2.0])
+    sk = slerp.Skeleton(["Hips"], [-1])
+    clip = slerp.Clip(sk, rotations={"Hips": slerp.Track(t, q, "lin_euler", seq="XYZ")})
+    for op in (clip.mirror, clip.transform, clip.make_additive):
+        with pytest.raises(slerp.errors.InvalidArgumentError, match="lin_euler"):
+            op()

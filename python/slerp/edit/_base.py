@@ -160,6 +160,19 @@ class Keys:
 Channels = dict[tuple[int, str], Keys]
 
 
+def refuse_lin_euler(clip: ClipBase, chans: Channels, op: str) -> None:
+    """``op`` maps rotation keys by a rotation or reflection, which commutes with every
+    interpolation but ``lin_euler`` (its angles are derived again from the mapped keys)."""
+    bad_joints = [clip.skeleton.names[j] for (j, p), k in chans.items() if k.method == "lin_euler"]
+    if bad_joints:
+        raise bad(
+            "clip",
+            f"has lin_euler rotation channels ({', '.join(map(repr, bad_joints[:5]))}): {op} maps "
+            f"keys by a rotation, which Euler angles do not follow linearly; resample them "
+            f"(Clip.resample(method='slerp')) first",
+        )
+
+
 def keys_of(clip: ClipBase) -> Channels:
     """Every channel of ``clip`` as :class:`Keys`, keyed by (joint index, path)."""
     return {(j, p): Keys.of(c, p) for (j, p), c in clip._channels.items()}

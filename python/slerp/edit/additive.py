@@ -22,7 +22,17 @@ from slerp._array import check_choice
 from slerp._clip import ClipBase
 from slerp.algebra import canonical as canonical_q
 from slerp.algebra import inverse, multiply, power
-from slerp.edit._base import C, EditReport, Keys, bad, check_clip, keys_of, number, rebuild
+from slerp.edit._base import (
+    C,
+    EditReport,
+    Keys,
+    bad,
+    check_clip,
+    keys_of,
+    number,
+    rebuild,
+    refuse_lin_euler,
+)
 from slerp.edit.placement import _qmul_lin
 from slerp.options import ADDITIVE_CONVENTIONS, AdditiveConvention
 from slerp.skeleton import Pose
@@ -97,6 +107,7 @@ def make_additive(clip: C, reference: Any = None, *, convention: AdditiveConvent
     sk = clip.skeleton
     rest = sk.rest_pose()
     chans = keys_of(clip)
+    refuse_lin_euler(clip, chans, "make_additive")
     for j in range(len(sk)):  # joints at rest: their delta against the reference
         for path in ("rotation", "translation", "scale"):
             a = getattr(rest, path + "s")[j]

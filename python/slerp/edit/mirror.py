@@ -8,7 +8,16 @@ from typing import Any
 import numpy as np
 
 from slerp._array import as_real_array
-from slerp.edit._base import C, EditReport, Keys, bad, check_clip, keys_of, rebuild
+from slerp.edit._base import (
+    C,
+    EditReport,
+    Keys,
+    bad,
+    check_clip,
+    keys_of,
+    rebuild,
+    refuse_lin_euler,
+)
 from slerp.edit.sides import pair_joints
 from slerp.skeleton import Skeleton, forward_kinematics
 
@@ -123,6 +132,7 @@ def mirror(
     c = 2.0 * float(n @ o) * n
     axis_aligned = int(np.count_nonzero(n)) == 1
     chans = keys_of(clip)
+    refuse_lin_euler(clip, chans, "mirror")
     if not axis_aligned:
         scl = [sk.scales] + [k.values for (j, p), k in chans.items() if p == "scale"]
         if any(np.any(np.ptp(s, axis=-1) != 0) for s in scl):

@@ -23,6 +23,7 @@ from slerp.edit._base import (
     number,
     positions,
     rebuild,
+    refuse_lin_euler,
 )
 from slerp.skeleton import forward_kinematics
 from slerp.vectors import rotate
@@ -80,6 +81,7 @@ def transform(
     s = number("scale", scale, positive=True)
     sk = clip.skeleton
     chans = keys_of(clip)
+    refuse_lin_euler(clip, chans, "transform")
     t0 = np.array([clip.start])
     for r in (int(x) for x in np.flatnonzero(sk.parents < 0)):
         rest = {
