@@ -209,6 +209,9 @@ SEND: tuple[Send, ...] = get_args(Send)
 #: 8-bit signed integers (SHORT / BYTE, ``normalized: true``).
 Quantize = Literal["int16", "int8"]
 QUANTIZE: tuple[Quantize, ...] = get_args(Quantize)
+#: The storage codecs of whole glTF buffer views (``compress=``, ``--compress``).
+Compression = Literal["meshopt"]
+COMPRESSIONS: tuple[Compression, ...] = get_args(Compression)
 #: The formats ``slerp positions`` writes (world joint positions per frame), by extension.
 PositionsFormat = Literal["csv", "json", "npz"]
 POSITIONS_FORMATS: tuple[PositionsFormat, ...] = get_args(PositionsFormat)

@@ -50,6 +50,7 @@
 
 pub mod anim;
 pub mod base;
+pub mod codec;
 pub mod curves;
 pub mod kernels;
 pub mod reduce;

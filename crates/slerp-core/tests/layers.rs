@@ -1,7 +1,7 @@
 //! The strata of `src/` as a rule: each folder is a layer and may use only the layers below
 //! it (and itself):
 //!
-//! `base` < `simd` < `kernels` < `curves` < `anim` < `reduce`
+//! `base` < `codec` < `simd` < `kernels` < `curves` < `anim` < `reduce`
 //!
 //! Every `crate::name` a file names (outside comments) is mapped to the folder that holds
 //! `name` (a module file or folder there, or one of the crate root's re-exported items); a
@@ -12,7 +12,7 @@ use std::collections::BTreeMap;
 use std::fs;
 use std::path::{Path, PathBuf};
 
-const LAYERS: [&str; 6] = ["base", "simd", "kernels", "curves", "anim", "reduce"];
+const LAYERS: [&str; 7] = ["base", "codec", "simd", "kernels", "curves", "anim", "reduce"];
 
 /// Items of the crate root that are not modules: where each comes from.
 const ROOT_ITEMS: [(&str, &str); 6] = [

@@ -25,6 +25,7 @@ use pyo3::prelude::*;
 
 mod errors;
 mod kernels;
+mod meshopt;
 mod reduce;
 mod rigid;
 mod scipy_compat;
@@ -153,6 +154,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     skeleton::register(m)?;
     reduce::register(m)?;
     rigid::register(m)?;
+    meshopt::register(m)?;
     scipy_compat::register(m)?;
     m.add("UNIT_TOL_F64", <f64 as slerp_core::Real>::UNIT_TOL)?;
     m.add("UNIT_TOL_F32", <f32 as slerp_core::Real>::UNIT_TOL)?;

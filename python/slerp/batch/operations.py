@@ -28,6 +28,7 @@ from slerp.batch.spec import (
     angle,
     boolean,
     choice,
+    filter_bits,
     joint_tolerances,
     length,
     name_list,
@@ -50,6 +51,7 @@ from slerp.io import (
 )
 from slerp.options import (
     ANGLE_UNITS,
+    COMPRESSIONS,
     LENGTH_UNITS,
     METHODS,
     POSITIONS_FORMATS,
@@ -104,6 +106,25 @@ BVH_UNIT = Option(
     show_default=True,
     metavar="cm|m|in|SCALE",
     check=relabel(metres_per_bvh_unit, "bvh_unit"),
+)
+COMPRESS = Option(
+    "compress",
+    "--compress",
+    "glTF output: store the animation data compressed (meshopt: EXT_meshopt_compression, "
+    "rotations through its quaternion filter; engines need the extension).",
+    kind="choice",
+    choices=COMPRESSIONS,
+    check=optional(choice(COMPRESSIONS)),
+)
+COMPRESS_BITS = Option(
+    "compress_bits",
+    "--compress-bits",
+    "With --compress meshopt: bits per rotation component of the quaternion filter (4..16).",
+    default=16,
+    show_default=True,
+    kind="number",
+    metavar="BITS",
+    check=filter_bits,
 )
 TOLERANCE = Option(
     "tolerance",
@@ -219,6 +240,8 @@ SIMPLIFY_WORLD = Spec(
             choices=QUANTIZE,
             check=optional(choice(QUANTIZE)),
         ),
+        COMPRESS,
+        COMPRESS_BITS,
         Option(
             "refit",
             "--refit/--no-refit",
@@ -271,6 +294,8 @@ CONVERT = Spec(
             check=boolean,
         ),
         BVH_UNIT,
+        COMPRESS,
+        COMPRESS_BITS,
         Option(
             "clip",
             "--clip",
@@ -508,6 +533,7 @@ def simplify_world_file(
         "tolerance_m": options["tolerance"].metres,
         "shell_m": options["shell"].metres,
         "quantize": options["quantize"],
+        "compress": options["compress"],
         "cubic": options["cubic"],
         "bvh_unit": _source_unit(doc, options["bvh_unit"]),
         "bytes_before": res.bytes_before,

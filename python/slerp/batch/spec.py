@@ -200,6 +200,15 @@ def positive(value: Any, label: str) -> float:
     return float(value)
 
 
+def filter_bits(value: Any, label: str) -> int:
+    """The bits per component of meshopt's quaternion filter: an integer in 4..16 (a float
+    of such a value, as the command line parses numbers, is taken)."""
+    real = not isinstance(value, bool) and isinstance(value, numbers.Real)
+    if not (real and math.isfinite(value) and float(value).is_integer() and 4 <= value <= 16):
+        raise InvalidArgumentError(f"{label} must be an integer in 4..16, got {value!r}")
+    return int(value)
+
+
 def boolean(value: Any, label: str) -> bool:
     """``True`` or ``False``."""
     if not isinstance(value, bool):

@@ -143,6 +143,8 @@ def encode(
     bvh_unit: Any = DEFAULT_BVH_UNIT,
     clip: str | None = None,
     world: bool = False,
+    compress: str | None = None,
+    compress_bits: int = 16,
 ) -> list[tuple[Path, bytes]]:
     """The files (path, bytes) that :func:`write` would write, without writing them: every
     file of the write (a ``.gltf``'s buffers and copied images, one file per clip), so that a
@@ -163,7 +165,17 @@ def encode(
         warnings.warn(FormatWarning(note), stacklevel=3)
     if fmt.write is None:
         raise FormatError(f"slerp reads {fmt.name} files but does not write them", out)
-    options = WriteOptions(tracks, euler, degrees, bvh_unit, clip, world, protect)
+    if compress is not None and compress not in fmt.compressions:
+        able = _or([r.name for r in formats.rows() if compress in r.compressions])
+        raise FormatError(
+            f"compress={compress!r} is not a compression of {fmt.name} files"
+            + (f" (it is {able}'s)" if able else "")
+        )
+    if isinstance(compress_bits, bool) or not isinstance(compress_bits, int) or not 4 <= compress_bits <= 16:
+        raise FormatError(f"compress_bits must be an integer in 4..16, got {compress_bits!r}")
+    options = WriteOptions(
+        tracks, euler, degrees, bvh_unit, clip, world, protect, compress, compress_bits
+    )
     return fmt.write(doc, out, options)
 
 
@@ -208,6 +220,8 @@ def write(
     bvh_unit: Any = DEFAULT_BVH_UNIT,
     clip: str | None = None,
     world: bool = False,
+    compress: str | None = None,
+    compress_bits: int = 16,
 ) -> list[Path]:
     """Write a document (or a list of tracks) to ``path``, atomically.
 
@@ -244,6 +258,15 @@ def write(
     world : bool
         ``"csv-wide"``: add each joint's world position columns (``<joint>.position.x[m]``,
         by :func:`slerp.forward_kinematics`).
+    compress : {"meshopt"}, optional
+        glTF: store every animation channel in ``EXT_meshopt_compression`` buffer views
+        (meshoptimizer's vertex codec, version 0); LINEAR / STEP rotations through its
+        quaternion filter at ``compress_bits`` bits per component (lossy: within about
+        ``1 / 2**(bits - 1)`` per component), CUBICSPLINE rotations (tangents), key times,
+        translations and scales lossless. The file then requires the extension (three.js,
+        Babylon.js and gltf-transform read it). See :mod:`slerp.io._gltf_meshopt`.
+    compress_bits : int
+        The quaternion filter's bits per component, 4..16 (default 16).
 
     Returns
     -------
@@ -269,6 +292,8 @@ def write(
         bvh_unit=bvh_unit,
         clip=clip,
         world=world,
+        compress=compress,
+        compress_bits=compress_bits,
     )
     with transaction() as tx:
         for k, (p, data) in enumerate(files):

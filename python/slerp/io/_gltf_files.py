@@ -64,6 +64,9 @@ def buffer_uris(
         if st == "data":
             res.append(b.get("uri"))
             continue
+        if st == "fallback":  # a meshopt fallback buffer holds no data
+            res.append(None)
+            continue
         uri = b.get("uri") if st == "external" else None
         if in_place and uri is not None and safe_relative(uri, out.parent):
             target = resolve(out.parent / urllib.parse.unquote(uri))

@@ -42,6 +42,7 @@ from typing import Any, TypeGuard, cast
 import numpy as np
 
 from slerp.errors import SlerpError
+from slerp.io import _gltf_meshopt
 from slerp.io._files import (
     check_key_budget,
     check_uri,
@@ -166,6 +167,8 @@ class GltfSource:
     #: skeleton joint name → node index (set by :func:`read`)
     joint_nodes: dict[str, int] = field(default_factory=dict)
     _buffers: dict[int, bytes] = field(default_factory=dict)
+    #: decoded meshopt buffer views (:mod:`slerp.io._gltf_meshopt`)
+    _decoded: dict[int, bytes] = field(default_factory=dict)
 
     def err(self, detail: str, where: str | None = None) -> FormatError:
         return FormatError(detail, self.path, where)
@@ -190,8 +193,11 @@ class GltfSource:
     # --- buffers --------------------------------------------------------------------------
 
     def storage(self, i: int) -> str:
-        """``"glb"``, ``"data"`` or ``"external"``."""
+        """``"glb"``, ``"data"``, ``"external"`` or ``"fallback"`` (a meshopt fallback
+        buffer without data)."""
         b = self.item("buffers", i, f"buffers[{i}]")
+        if _gltf_meshopt.is_fallback(b) and not (i == 0 and self.glb_bin is not None):
+            return "fallback"
         uri = b.get("uri")
         if uri is None:
             return "glb"
@@ -231,6 +237,7 @@ class GltfSource:
             if v is not None and not (_is_int(v) and 0 <= v < len(self.items("bufferViews"))):
                 raise self.err(f"bufferView {_short(v)} does not exist", f"images[{i}]")
         self._check_views_and_accessors()
+        _gltf_meshopt.check_required(self)
         for i, sc in enumerate(self.items("scenes")):
             ns = sc.get("nodes", [])
             if not isinstance(ns, list) or not all(_is_int(n) for n in ns):
@@ -306,6 +313,12 @@ class GltfSource:
         if not _is_int(n) or n < 0:
             raise self.err("byteLength must be a non-negative integer", where)
         uri = b.get("uri")
+        if uri is None and self.storage(i) == "fallback":
+            raise self.err(
+                "is a meshopt fallback buffer, which holds no data (only buffer views with the "
+                "meshopt extension may use it)",
+                where,
+            )
         if uri is None:
             if self.container != "glb" or i != 0 or self.glb_bin is None:
                 raise self.err("has no uri and there is no GLB BIN chunk to hold it", where)
@@ -360,6 +373,11 @@ class GltfSource:
         for name, val in (("byteOffset", off), ("byteLength", length)):
             if not _is_int(val) or val < 0:
                 raise self.err(f"{name} must be a non-negative integer, got {_short(val)}", vw)
+        if _gltf_meshopt.view_extension(bv) is not None:
+            if v not in self._decoded:
+                self._decoded[v] = _gltf_meshopt.decode_view(self, v, bv)
+            dec = self._decoded[v]
+            return dec, 0, len(dec), stride
         data = self.buffer(self._index(buf, "buffers", vw + ".buffer"))
         if off + length > len(data):
             raise self.err(

@@ -60,7 +60,7 @@ from typing import Any
 
 import numpy as np
 
-from slerp.io import formats
+from slerp.io import _gltf_meshopt, formats
 from slerp.io._checks import F32_MAX, check_tracks
 from slerp.io._gltf_files import buffer_uris, companions, resolve
 from slerp.io._gltf_read import (
@@ -330,6 +330,10 @@ class _Plan:
         self.accessors.append(acc)
         return -len(self.accessors)
 
+    def pools(self) -> list[tuple[tuple[int, str], int]]:
+        """Each pool's (buffer, kind) and its view's place in :attr:`views`."""
+        return list(self._pool.items())
+
 
 def _place(
     items: list[Json], orphans: list[int], new: list[Json], refs_mapper: RefMapper, j: Json
@@ -375,10 +379,16 @@ def write(
     tracks: list[RotationTrack] | None = None,
     protect: set[Path] | frozenset[Path] = frozenset(),
     bvh_unit: Any = DEFAULT_BVH_UNIT,
+    compress: str | None = None,
+    compress_bits: int = _gltf_meshopt.DEFAULT_BITS,
 ) -> list[tuple[Path, bytes]]:
     """The files (path, bytes) that hold ``doc`` as a glTF at ``out`` (``container`` "gltf"
     or "glb"). ``protect``: files that must not be written (the inputs). ``bvh_unit``: the
-    length unit of a BVH document (:mod:`slerp.io._units`)."""
+    length unit of a BVH document (:mod:`slerp.io._units`). ``compress="meshopt"``: every
+    modelled channel re-encoded into ``EXT_meshopt_compression`` streams
+    (:mod:`slerp.io._gltf_meshopt`), LINEAR / STEP rotations through the quaternion filter at
+    ``compress_bits`` bits."""
+    mo = compress == "meshopt"
     src = doc.source if isinstance(doc.source, GltfSource) else None
     # a node hierarchy from the skeleton of a document of a format that holds translations:
     # a BVH's (its unit converted to metres) or a clip table's (metres already, translation /
@@ -392,11 +402,11 @@ def write(
     check_tracks(tracks, "gltf")
     # channels added to the file's animations (slerp.io.with_clips) and channels changed
     added = [(t, o) for t, o in mine if o.channel is None]
-    changed = [(t, o, o.channel) for t, o in mine if o.channel is not None and t.changed]
+    changed = [(t, o, o.channel) for t, o in mine if o.channel is not None and (t.changed or mo)]
     new = [t for t in tracks if origin_in(t, GltfChannel, src) is None]
     vmine = [(v, o) for v in doc.vectors if (o := origin_in(v, GltfChannel, src)) is not None]
     vadded = [(v, o) for v, o in vmine if o.channel is None]
-    vchanged = [(v, o, o.channel) for v, o in vmine if o.channel is not None and v.changed]
+    vchanged = [(v, o, o.channel) for v, o in vmine if o.channel is not None and (v.changed or mo)]
     dropped = sorted(set(doc.dropped_channels)) if src is not None else []
     edits = bool(changed or added or vchanged or vadded or dropped)
     protect = {resolve(p) for p in protect}
@@ -409,10 +419,10 @@ def write(
     else:
         j = copy.deepcopy(src.json)
         n_buf = len(src.items("buffers"))
-        read_bufs = [src.buffer(i) for i in range(n_buf)]
+        storage = [src.storage(i) for i in range(n_buf)]
+        read_bufs = [b"" if storage[i] == "fallback" else src.buffer(i) for i in range(n_buf)]
         original = list(read_bufs)
         buffers = [bytearray(b) for b in read_bufs]
-        storage = [src.storage(i) for i in range(n_buf)]
 
     if src is not None and not edits and not new and container == src.container:
         uris = buffer_uris(j, storage, out, container, protect, src)
@@ -430,6 +440,13 @@ def write(
         t: RotationTrack, s: Json, buf: int, keep_input: int | None, minmax: bool
     ) -> None:
         t32, stored, interp, ct, norm = _encode_track(t)
+        out_kind, in_kind, shown = "output", "input", stored
+        if mo:
+            in_kind = _gltf_meshopt.stream_key("input", 4, False)
+            if interp != "CUBICSPLINE":
+                stored, shown = _gltf_meshopt.quaternion_stream(t.rotations, compress_bits)
+                ct, norm = 5122, True
+            out_kind = _gltf_meshopt.stream_key("output", stored.itemsize * 4, interp != "CUBICSPLINE")
         if keep_input is not None:
             s_in = keep_input
         else:
@@ -437,7 +454,7 @@ def write(
             if key not in in_cache:
                 in_cache[key] = plan.accessor(
                     {
-                        **plan.view(key, buf, "input"),
+                        **plan.view(key, buf, in_kind),
                         "componentType": 5126,
                         "count": int(t32.shape[0]),
                         "type": "SCALAR",
@@ -446,14 +463,14 @@ def write(
                     }
                 )
             s_in = in_cache[key]
-        acc: dict[str, Any] = {**plan.view(stored.tobytes(), buf, "output"), "componentType": ct}
+        acc: dict[str, Any] = {**plan.view(stored.tobytes(), buf, out_kind), "componentType": ct}
         if norm:
             acc["normalized"] = True
         acc.update({"count": int(stored.shape[0]), "type": "VEC4"})
         if minmax:
             conv = float if ct == 5126 else int
-            acc["min"] = [conv(x) for x in stored.min(axis=0)]
-            acc["max"] = [conv(x) for x in stored.max(axis=0)]
+            acc["min"] = [conv(x) for x in shown.min(axis=0)]
+            acc["max"] = [conv(x) for x in shown.max(axis=0)]
         s["input"] = s_in
         s["output"] = plan.accessor(acc)
         if interp != "LINEAR" or "interpolation" in s:
@@ -472,7 +489,7 @@ def write(
         if keep_input is None and key not in in_cache:
             in_cache[key] = plan.accessor(
                 {
-                    **plan.view(key, buf, "input"),
+                    **plan.view(key, buf, _gltf_meshopt.stream_key("input", 4, False) if mo else "input"),
                     "componentType": 5126,
                     "count": int(t32.shape[0]),
                     "type": "SCALAR",
@@ -484,7 +501,7 @@ def write(
         s["input"] = in_cache[key] if keep_input is None else keep_input
         s["output"] = plan.accessor(
             {
-                **plan.view(v32.tobytes(), buf, "output"),
+                **plan.view(v32.tobytes(), buf, _gltf_meshopt.stream_key("output", 12, False) if mo else "output"),
                 "componentType": 5126,
                 "count": int(v32.shape[0]),
                 "type": "VEC3",
@@ -672,13 +689,22 @@ def write(
     new_view_index: dict[int, tuple[Json, bytes, int, int | None]] = {
         placed[-(k + 1)]: (vd, bytes(data), b, None) for k, (vd, data, b) in enumerate(plan.views)
     }
+    kinds = {placed[-(k + 1)]: kind for (_, kind), k in plan.pools()}
+    streams = {
+        vi: (vd, data, b, kinds[vi])
+        for vi, (vd, data, b, res) in new_view_index.items()
+        if res is None and kinds.get(vi, "").startswith("meshopt:")
+    }
     for v, (tdata, tb, tres) in trimmed.items():
         new_view_index[remap[v]] = (views[remap[v]], tdata, tb, tres)
     new_idx = set(new_view_index)
 
     for b in sorted(x for x in compact if isinstance(x, int) and 0 <= x < len(buffers)):
-        _compact(views, new_idx, b, buffers)
+        if storage[b] != "fallback":
+            _compact(views, new_idx, b, buffers)
     for vi in sorted(new_view_index):
+        if vi in streams:
+            continue
         vd, data, b, residue = new_view_index[vi]
         bbuf = buffers[b]
         if residue is None:
@@ -688,9 +714,11 @@ def write(
         bbuf.extend(b"\0" * (off - len(bbuf)))
         bbuf.extend(data)
         vd["byteOffset"] = off
-    for bj, bd in zip(_dicts(j.get("buffers")), buffers):
-        bd_len = len(bd)
-        bj["byteLength"] = bd_len
+    if streams:
+        _gltf_meshopt.compress(j, streams, buffers, storage, original)
+    for bj, bd, st in zip(_dicts(j.get("buffers")), buffers, storage):
+        if st != "fallback":
+            bj["byteLength"] = len(bd)
 
     uris = buffer_uris(j, storage, out, container, protect, src)
     for i, bj in enumerate(_dicts(j.get("buffers"))):
@@ -782,7 +810,12 @@ def _trim_views(
     out: dict[int, tuple[bytes, int, int]] = {}
     for v in sorted(x for x in candidates if isinstance(x, int) and x not in dead):
         vd = views[v] if 0 <= v < len(views) else None
-        if not isinstance(vd, dict) or v in special or vd.get("byteStride") is not None:
+        if (
+            not isinstance(vd, dict)
+            or v in special
+            or vd.get("byteStride") is not None
+            or _gltf_meshopt.view_extension(vd) is not None
+        ):
             continue
         b, base, length = vd.get("buffer"), vd.get("byteOffset", 0), vd.get("byteLength", 0)
         if not (isinstance(b, int) and 0 <= b < len(buffers)):
@@ -841,7 +874,9 @@ _NCOMP: dict[object, int] = {
 def _view_buffer(j: Json, acc: Any) -> int:
     try:
         v = j["accessors"][acc]["bufferView"]
-        b = j["bufferViews"][v]["buffer"]
+        found = _gltf_meshopt.view_extension(j["bufferViews"][v])
+        # a meshopt view's data lies in its extension's buffer (its own is the fallback)
+        b = j["bufferViews"][v]["buffer"] if found is None else found[1]["buffer"]
         return b if isinstance(b, int) and 0 <= b < len(j["buffers"]) else 0
     except (KeyError, IndexError, TypeError):
         return 0

@@ -47,6 +47,8 @@ def convert_to(
     in_place: bool = False,
     bvh_unit: Any = "cm",
     clip: str | None = None,
+    compress: str | None = None,
+    compress_bits: int = 16,
 ) -> ConvertResult:
     """Write ``doc`` to ``path`` in the format of its extension (or ``format``), atomically.
 
@@ -64,6 +66,10 @@ def convert_to(
     clip : str, optional
         The clip to write (a BVH holds one clip; CSV / JSON get that clip's tracks); in the
         document's own glTF format every clip is kept, so it is refused there.
+    compress, compress_bits : optional
+        glTF: ``"meshopt"`` stores every channel in ``EXT_meshopt_compression`` streams,
+        rotations through the quaternion filter at ``compress_bits`` (see
+        :func:`slerp.io.write`).
 
     Raises
     ------
@@ -117,6 +123,8 @@ def convert_to(
         degrees=degrees,
         bvh_unit=bvh_unit,
         clip=clip,
+        compress=compress,
+        compress_bits=compress_bits,
     )
     keys = sum(len(t) for t in chosen)
     return ConvertResult(

@@ -704,6 +704,8 @@ def simplify_clips_to(
     format: str | None = None,
     in_place: bool = False,
     progress: Callable[[], None] | None = None,
+    compress: str | None = None,
+    compress_bits: int = 16,
 ) -> WorldSimplifyResult:
     """Simplify every clip of ``doc`` (:func:`simplify_clip`) and write the result to
     ``path``, atomically, with the bound measured on the written file itself.
@@ -716,7 +718,11 @@ def simplify_clips_to(
     storage (float32 times and translations, ``quantize``'s integers) pushed over is
     simplified again with its tolerances tightened by the excess (up to :data:`ATTEMPTS`
     times). ``cubic``: as :func:`simplify_clip`'s; the CUBICSPLINE channels are written as
-    such and measured as the file plays them.
+    such and measured as the file plays them. ``compress="meshopt"`` (glTF): the output's
+    channels in ``EXT_meshopt_compression`` streams, LINEAR / STEP rotations quantised by the
+    quaternion filter at ``compress_bits`` bits (:func:`slerp.io.write`); the keys are chosen
+    for int16 storage unless ``quantize`` says otherwise, and the bound is measured on what
+    the file decodes to, as always.
 
     Raises
     ------
@@ -737,6 +743,8 @@ def simplify_clips_to(
     why = clips_output_refusal(dst)
     if why is not None:
         raise FormatError(why)
+    if compress is not None and compress not in dst.compressions:
+        raise FormatError(f"compress={compress!r}: {fmt} files have no such compression")
     metric = src is None or src.metres  # else lengths in the file's unit (BVH)
     unit = 1.0 if metric else metres_per_bvh_unit(bvh_unit)
     originals = doc.clips
@@ -782,7 +790,7 @@ def simplify_clips_to(
                 shell=d,
                 joint_tolerances=g2,
                 refit=refit,
-                quantize=quantize,
+                quantize=quantize or ("int16" if compress else None),
                 cubic=cubic,
                 prune=prune,
             )
@@ -792,7 +800,9 @@ def simplify_clips_to(
                 progress()
         new_doc = with_clips(base, news, quantize=quantize)
         kw: dict[str, Any] = {"bvh_unit": bvh_unit} if base is doc and not metric else {}
-        encoded = encode(out, new_doc, format=fmt, **kw)
+        encoded = encode(
+            out, new_doc, format=fmt, compress=compress, compress_bits=compress_bits, **kw
+        )
         back = {c.name: c for c in _scratch_read(encoded, out, fmt).clips}
         over = False
         for k, (ref, res) in enumerate(zip(refs, results)):

@@ -79,6 +79,8 @@ class WriteOptions:
     clip: str | None = None
     world: bool = False
     protect: frozenset[Path] = frozenset()
+    compress: str | None = None
+    compress_bits: int = 16
 
 
 @dataclass(frozen=True)
@@ -129,6 +131,9 @@ class Format:
         The storage of rotation keys it allows (``"float32"``, the normalised integers
         ``"int16"``, ``"int8"``, ``"uint16"``, ``"uint8"``; ``"float64"`` for shortest
         round-trip decimals or arrays; ``"decimal"`` for a fixed number of decimals).
+    compressions : tuple of str
+        The storage codecs of whole buffers a write can apply (``compress=``, the command
+        line's ``--compress``): glTF's ``"meshopt"`` (``EXT_meshopt_compression``).
     keeps : str
         What a document read from it keeps untouched when written back to its family.
     text : bool
@@ -171,6 +176,7 @@ class Format:
     shared_times: bool = False
     fixed_channels: bool = False
     codecs: tuple[str, ...] = ("float64",)
+    compressions: tuple[str, ...] = ()
     keeps: str = ""
     text: bool = False
     metres: bool = True

@@ -45,7 +45,14 @@ def _write(doc: Document, out: Path, o: WriteOptions, container: str) -> list[tu
     if o.euler is not None:
         raise FormatError("glTF stores quaternions; euler= applies to BVH, CSV and JSON outputs")
     return _gltf_write.write(
-        doc, out, container, tracks=o.tracks, protect=o.protect, bvh_unit=o.bvh_unit
+        doc,
+        out,
+        container,
+        tracks=o.tracks,
+        protect=o.protect,
+        bvh_unit=o.bvh_unit,
+        compress=o.compress,
+        compress_bits=o.compress_bits,
     )
 
 
@@ -106,6 +113,7 @@ GLTF = Format(
     clips="many",
     interpolations=tuple(_gltf_write.METHOD_TO_GLTF),
     codecs=("float32", "int16", "int8", "uint16", "uint8"),
+    compressions=("meshopt",),
     keeps=_KEEPS,
     empty_clips=False,
     with_clips=True,
