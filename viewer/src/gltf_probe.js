@@ -1,6 +1,7 @@
 // A test page's probe: three.js's own GLTFLoader and AnimationMixer (the pinned three of
 // package-lock.json, bundled by build.sh into tests/assets/gltf_probe.bundle.js), so that a
-// test can check that a glTF file plays in three.js as slerp computes it.
+// test can check that a glTF file plays in three.js as slerp computes it. EXT_meshopt_compression
+// is decoded by three's own MeshoptDecoder (examples/jsm/libs/meshopt_decoder.module.js).
 //
 // window.slerpProbe.load(base64) parses a .glb / embedded .gltf (no network: the bytes come
 // from the page) and resolves to {nodes, animations}: the glTF node indices three.js built an
@@ -12,6 +13,7 @@
 
 import { AnimationMixer, LoopOnce, Vector3 } from "three";
 import { GLTFLoader } from "three/addons/loaders/GLTFLoader.js";
+import { MeshoptDecoder } from "three/addons/libs/meshopt_decoder.module.js";
 
 function bytesOf(b64) {
   const s = atob(b64);
@@ -24,7 +26,7 @@ let state = null;
 
 function load(b64) {
   return new Promise((resolve, reject) => {
-    new GLTFLoader().parse(
+    new GLTFLoader().setMeshoptDecoder(MeshoptDecoder).parse(
       bytesOf(b64),
       "",
       (gltf) => {

@@ -704,7 +704,8 @@ def _rotation_keys(
 def read(src: GltfSource, fmt: str) -> Document:
     """The rotation tracks of every animation of a parsed glTF."""
     for i in range(len(src.items("buffers"))):  # every buffer, as a writer needs them all
-        src.buffer(i)
+        if src.storage(i) != "fallback":  # (a meshopt fallback buffer holds nothing)
+            src.buffer(i)
     check_key_budget(src.json, len(src.raw) + sum(map(len, src._buffers.values())), src.path)
     anims = src.items("animations")
     tracks: list[RotationTrack] = []
