@@ -206,7 +206,10 @@ def _gc_allowed(j: Json) -> bool:
     for k in ("extensionsUsed", "extensionsRequired"):
         if isinstance(j.get(k), list):
             names.update(str(n) for n in j[k])
-    return all(n in SAFE_EXTENSIONS or n.startswith("KHR_materials_") for n in names)
+    return all(
+        n in SAFE_EXTENSIONS or n in _gltf_meshopt.DECODED or n.startswith("KHR_materials_")
+        for n in names
+    )
 
 
 # --- encoding ----------------------------------------------------------------------------------
@@ -684,6 +687,10 @@ def write(
         v for v in view_candidates if isinstance(v, int) and v not in vrefs and 0 <= v < len(views)
     )
     compact = {views[v].get("buffer") for v in vorph if isinstance(views[v], dict)}
+    for v in vorph:  # a meshopt view's stream lies in its extension's buffer
+        found = _gltf_meshopt.view_extension(views[v])
+        if found is not None and isinstance(found[1], dict):
+            compact.add(found[1].get("buffer"))
     trimmed = _trim_views(j, view_candidates, set(vorph), buffers, compact)
     placed, remap = _place(views, vorph, [v for v, _, _ in plan.views], _map_view_refs, j)
     new_view_index: dict[int, tuple[Json, bytes, int, int | None]] = {
@@ -885,11 +892,17 @@ def _view_buffer(j: Json, acc: Any) -> int:
 def _compact(views: list[Any], new_idx: set[int], b: int, buffers: list[bytearray]) -> None:
     """Rebuild buffer ``b`` from the byte ranges its remaining (old) views use, keeping each
     range's offset modulo 16 so every alignment is preserved."""
-    old = [
-        (i, v.get("byteOffset", 0), v.get("byteLength", 0))
-        for i, v in enumerate(views)
-        if i not in new_idx and isinstance(v, dict) and v.get("buffer") == b
-    ]
+    # (the dict holding the range's byteOffset, offset, length): views in ``b``, and meshopt
+    # views whose compressed stream lies in ``b`` (their own buffer being the fallback, which
+    # may hold the plain data too)
+    old: list[tuple[Json, int, int]] = []
+    for i, v in enumerate(views):
+        if i in new_idx or not isinstance(v, dict):
+            continue
+        found = _gltf_meshopt.view_extension(v)
+        for d in (v,) if found is None else (v, found[1]):
+            if isinstance(d, dict) and d.get("buffer") == b:
+                old.append((d, d.get("byteOffset", 0), d.get("byteLength", 0)))
     old.sort(key=lambda x: x[1])
     extents: list[list[int]] = []
     for _, off, ln in old:
@@ -906,11 +919,11 @@ def _compact(views: list[Any], new_idx: set[int], b: int, buffers: list[bytearra
         out.extend(b"\0" * (ns - pos))
         out.extend(src[s:e])
         shift_of.append((s, e, ns - s))
-    for i, off, _ in old:
+    for d, off, _ in old:
         for s, e, sh in shift_of:
             if s <= off <= e:
-                if sh or "byteOffset" in views[i]:
-                    views[i]["byteOffset"] = off + sh
+                if sh or "byteOffset" in d:
+                    d["byteOffset"] = off + sh
                 break
     buffers[b] = out
 
