@@ -220,3 +220,57 @@ def test_khronos_sample_plays_in_threejs_as_slerp_fk(probe, name, tmp_path):
         assert err < TOL, f"{name} clip {clip.name!r}: three.js vs slerp FK {err:.3g} of size"
         # the clip moves something: the check compares poses, not one rest pose
         assert max(np.abs(pos[k] - pos[0]).max() for k in range(len(times))) > 1e-3 * size
+
+
+@pytest.fixture(scope="module")
+def cmu_meshopt(tmp_path_factory) -> tuple[sio.Document, Path]:
+    """01_01.bvh simplified to 1 cm into a meshopt-compressed glb (``--compress meshopt``:
+    EXT_meshopt_compression, quaternion filter on the LINEAR rotations)."""
+    doc = sio.read(BVH)
+    out = tmp_path_factory.mktemp("cmu_mo") / "01_01.glb"
+    slerp.keyframes.simplify_clips_to(out, doc, "1cm", bvh_unit=CMU_UNIT, compress="meshopt")
+    return doc, out
+
+
+def test_cmu_meshopt_glb_plays_in_threejs_as_slerp_reads_it_within_the_bound(probe, cmu_meshopt):
+    """three's MeshoptDecoder and mixer against slerp's read-back of the same file (float32
+    agreement, plus the int16 keys' norm error, which three does not normalise away), and
+    what three plays against the BVH itself: every joint within the 1 cm bound at every
+    frame sampled (the bound measured on what three.js decodes)."""
+    doc, glb = cmu_meshopt
+    data = glb.read_bytes()
+    assert "EXT_meshopt_compression" in _gltf_json(data)["extensionsRequired"]
+    g = sio.read(glb)
+    clip = g.clips[0]
+    ft = float(doc.frame_time)
+    nf = len(doc.tracks[0].times)
+    frames = np.unique(np.concatenate([np.linspace(0, nf - 1, 60).round(), [1, 2, 1136]]))
+    times = np.concatenate([frames * ft, np.array([0.37, 100.25, 1377.5]) * ft])
+    _, pos = slerp.forward_kinematics(clip.skeleton, clip.sample(times))
+    pos = np.asarray(pos)
+    node_of_joint = {clip.skeleton.index(n): i for n, i in g.source.joint_nodes.items()}
+    _, three = _three_positions(probe, data, 0, times)
+    err = _compare(three, pos, node_of_joint, _size(pos[0]))
+    # three.js uses the decoded SHORT keys as they are (c / 32767), slerp normalises them:
+    # three's rotation matrices are off by the keys' norm error |q|^2 - 1 (int16 rounding of
+    # four components, ~3e-5), which is the whole gap beyond float32
+    j = _gltf_json(data)
+    eps = 0.0
+    for a in j["animations"]:
+        for c in a["channels"]:
+            if c["target"]["path"] == "rotation":
+                raw, _ = g.source.accessor_raw(a["samplers"][c["sampler"]]["output"], "test")
+                q = raw.astype(np.float64) / 32767.0
+                eps = max(eps, float(np.abs(np.einsum("ij,ij->i", q, q) - 1).max()))
+    assert 0 < eps < 1e-4
+    assert err < TOL + eps, f"three.js vs slerp on the meshopt glb: {err:.3g} of the size"
+    # three's positions against the BVH's own FK, at the frames (metres)
+    ref = doc.clips[0]
+    _, bvh = slerp.forward_kinematics(ref.skeleton, ref.sample(frames * ft))
+    bvh = np.asarray(bvh) * CMU_UNIT
+    worst = 0.0
+    for k in range(len(frames)):
+        for j, name in enumerate(ref.skeleton.names):
+            node = g.source.joint_nodes[name]
+            worst = max(worst, float(np.linalg.norm(three[k][node] - bvh[k, j])))
+    assert 1e-4 < worst <= 0.01 * (1 + 1e-5), f"three.js off the BVH by {worst:.4g} m"
