@@ -102,7 +102,9 @@ def test_quaternion_filter_error_within_its_bits(qs, bits):
     q = np.array(qs, dtype=np.float64)
     q /= np.linalg.norm(q, axis=1)[:, None]
     raw = _core.meshopt_encode_quaternions(q, bits)
-    dec = _core.meshopt_decode(_core.meshopt_encode(raw, 8, 0), len(q), 8, "ATTRIBUTES", "QUATERNION")
+    dec = _core.meshopt_decode(
+        _core.meshopt_encode(raw, 8, 0), len(q), 8, "ATTRIBUTES", "QUATERNION"
+    )
     c = np.frombuffer(dec, dtype="<i2").reshape(-1, 4) / 32767.0
     s = np.sign(np.einsum("ij,ij->i", c, q))[:, None]
     tol = 1.5 / (2 ** (bits - 1) - 1) + 2 / 32767
@@ -177,7 +179,10 @@ def test_changed_animation_keeps_the_meshes_compressed_streams(tmp_path, name, c
                 assert ra.tobytes() == rb.tobytes()
                 va = ja["bufferViews"][ja["accessors"][ia]["bufferView"]]
                 vb = jb["bufferViews"][jb["accessors"][ib]["bufferView"]]
-                ea, eb = va["extensions"]["EXT_meshopt_compression"], vb["extensions"]["EXT_meshopt_compression"]
+                ea, eb = (
+                    va["extensions"]["EXT_meshopt_compression"],
+                    vb["extensions"]["EXT_meshopt_compression"],
+                )
                 sa = a.buffer(ea["buffer"])[ea.get("byteOffset", 0) :][: ea["byteLength"]]
                 sb = b.buffer(eb["buffer"])[eb.get("byteOffset", 0) :][: eb["byteLength"]]
                 assert sa == sb and {k: v for k, v in ea.items() if k != "byteOffset"} == {
@@ -333,6 +338,7 @@ def test_cli_compress_flag(tmp_path):
     r = CliRunner().invoke(main, ["convert", str(FREEBVH), "-o", str(out), "--compress", "zip"])
     assert r.exit_code != 0 and "--compress" in r.output
     r = CliRunner().invoke(
-        main, ["convert", str(FREEBVH), "-o", str(out), "--compress", "meshopt", "--compress-bits", "20"]
+        main,
+        ["convert", str(FREEBVH), "-o", str(out), "--compress", "meshopt", "--compress-bits", "20"],
     )
     assert r.exit_code != 0 and "--compress-bits must be an integer in 4..16" in r.output

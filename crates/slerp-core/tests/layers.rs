@@ -12,7 +12,9 @@ use std::collections::BTreeMap;
 use std::fs;
 use std::path::{Path, PathBuf};
 
-const LAYERS: [&str; 7] = ["base", "codec", "simd", "kernels", "curves", "anim", "reduce"];
+const LAYERS: [&str; 7] = [
+    "base", "codec", "simd", "kernels", "curves", "anim", "reduce",
+];
 
 /// Items of the crate root that are not modules: where each comes from.
 const ROOT_ITEMS: [(&str, &str); 6] = [

@@ -171,7 +171,11 @@ def encode(
             f"compress={compress!r} is not a compression of {fmt.name} files"
             + (f" (it is {able}'s)" if able else "")
         )
-    if isinstance(compress_bits, bool) or not isinstance(compress_bits, int) or not 4 <= compress_bits <= 16:
+    if (
+        isinstance(compress_bits, bool)
+        or not isinstance(compress_bits, int)
+        or not 4 <= compress_bits <= 16
+    ):
         raise FormatError(f"compress_bits must be an integer in 4..16, got {compress_bits!r}")
     options = WriteOptions(
         tracks, euler, degrees, bvh_unit, clip, world, protect, compress, compress_bits

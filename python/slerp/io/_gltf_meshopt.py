@@ -25,13 +25,12 @@ meshoptimizer's in the core (``_core.meshopt_*``).
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, TypeGuard
 
 import numpy as np
 
 from slerp import _core
 from slerp.errors import SlerpError
-from slerp.io._model import FormatError
 
 if TYPE_CHECKING:
     from slerp.io._gltf_read import GltfSource
@@ -62,7 +61,7 @@ CARRIED = frozenset(
 DEFAULT_BITS = 16
 
 
-def _is_int(x: Any) -> bool:
+def _is_int(x: Any) -> TypeGuard[int]:
     return isinstance(x, int) and not isinstance(x, bool)
 
 
@@ -111,13 +110,18 @@ def decode_view(src: GltfSource, v: int, bv: dict[str, Any]) -> bytes:
         raise src.err("must be an object", where)
     for key in ("buffer", "byteLength", "byteStride", "count"):
         x = e.get(key)
-        if not _is_int(x) or x < (1 if key in ("byteStride", "count") else 0):
-            raise src.err(f"{key} must be a {'positive' if key in ('byteStride', 'count') else 'non-negative'} integer, got {x!r}", where)
+        least = 1 if key in ("byteStride", "count") else 0
+        if not _is_int(x) or x < least:
+            kind = "positive" if least else "non-negative"
+            raise src.err(f"{key} must be a {kind} integer, got {x!r}", where)
     off = e.get("byteOffset", 0)
     if not _is_int(off) or off < 0:
         raise src.err(f"byteOffset must be a non-negative integer, got {off!r}", where)
     mode, filt = e.get("mode"), e.get("filter", "NONE")
-    modes, filters = ("ATTRIBUTES", "TRIANGLES", "INDICES"), ["NONE", "OCTAHEDRAL", "QUATERNION", "EXPONENTIAL"]
+    modes, filters = (
+        ("ATTRIBUTES", "TRIANGLES", "INDICES"),
+        ["NONE", "OCTAHEDRAL", "QUATERNION", "EXPONENTIAL"],
+    )
     if name == KHR:
         filters.append("COLOR")
     if mode not in modes:
@@ -161,8 +165,12 @@ def quaternion_stream(q: np.ndarray, bits: int) -> tuple[np.ndarray, np.ndarray]
     what a decoder reads (SHORT normalised components)."""
     q = np.ascontiguousarray(q, dtype=np.float64).reshape(-1, 4)
     raw = _core.meshopt_encode_quaternions(q, int(bits))
-    dec = _core.meshopt_decode(_core.meshopt_encode(raw, 8, 0), len(q), 8, "ATTRIBUTES", "QUATERNION")
-    return np.frombuffer(raw, dtype="<i2").reshape(-1, 4), np.frombuffer(dec, dtype="<i2").reshape(-1, 4)
+    dec = _core.meshopt_decode(
+        _core.meshopt_encode(raw, 8, 0), len(q), 8, "ATTRIBUTES", "QUATERNION"
+    )
+    return np.frombuffer(raw, dtype="<i2").reshape(-1, 4), np.frombuffer(dec, dtype="<i2").reshape(
+        -1, 4
+    )
 
 
 def stream_key(kind: str, stride: int, quaternion: bool) -> str:
@@ -171,7 +179,13 @@ def stream_key(kind: str, stride: int, quaternion: bool) -> str:
     return f"meshopt:{kind}:{stride}:{'QUATERNION' if quaternion else 'NONE'}"
 
 
-def compress(j: dict[str, Any], views: dict[int, tuple[dict[str, Any], bytes, int, str]], buffers: list[bytearray], storage: list[str], original: list[bytes | None]) -> None:
+def compress(
+    j: dict[str, Any],
+    views: dict[int, tuple[dict[str, Any], bytes, int, str]],
+    buffers: list[bytearray],
+    storage: list[str],
+    original: list[bytes | None],
+) -> None:
     """Turn the new buffer views ``views`` (final index → (view JSON, decoded bytes, buffer,
     pool key)) into meshopt views: their streams appended to their buffer, the views
     pointing into one new fallback buffer; the extension used and required."""
@@ -203,7 +217,9 @@ def compress(j: dict[str, Any], views: dict[int, tuple[dict[str, Any], bytes, in
             del vd["byteOffset"]
         vd["extensions"] = {EXT: ext}
         fb_len = fb_off + len(data)
-    j.setdefault("buffers", []).append({"byteLength": fb_len, "extensions": {EXT: {"fallback": True}}})
+    j.setdefault("buffers", []).append(
+        {"byteLength": fb_len, "extensions": {EXT: {"fallback": True}}}
+    )
     buffers.append(bytearray())
     storage.append("fallback")
     original.append(None)

@@ -449,7 +449,9 @@ def write(
             if interp != "CUBICSPLINE":
                 stored, shown = _gltf_meshopt.quaternion_stream(t.rotations, compress_bits)
                 ct, norm = 5122, True
-            out_kind = _gltf_meshopt.stream_key("output", stored.itemsize * 4, interp != "CUBICSPLINE")
+            out_kind = _gltf_meshopt.stream_key(
+                "output", stored.itemsize * 4, interp != "CUBICSPLINE"
+            )
         if keep_input is not None:
             s_in = keep_input
         else:
@@ -492,7 +494,9 @@ def write(
         if keep_input is None and key not in in_cache:
             in_cache[key] = plan.accessor(
                 {
-                    **plan.view(key, buf, _gltf_meshopt.stream_key("input", 4, False) if mo else "input"),
+                    **plan.view(
+                        key, buf, _gltf_meshopt.stream_key("input", 4, False) if mo else "input"
+                    ),
                     "componentType": 5126,
                     "count": int(t32.shape[0]),
                     "type": "SCALAR",
@@ -504,7 +508,11 @@ def write(
         s["input"] = in_cache[key] if keep_input is None else keep_input
         s["output"] = plan.accessor(
             {
-                **plan.view(v32.tobytes(), buf, _gltf_meshopt.stream_key("output", 12, False) if mo else "output"),
+                **plan.view(
+                    v32.tobytes(),
+                    buf,
+                    _gltf_meshopt.stream_key("output", 12, False) if mo else "output",
+                ),
                 "componentType": 5126,
                 "count": int(v32.shape[0]),
                 "type": "VEC3",

@@ -61,7 +61,8 @@ impl Mode {
 
 impl Filter {
     /// The extension's spellings, in order.
-    pub const NAMES: [&'static str; 5] = ["NONE", "OCTAHEDRAL", "QUATERNION", "EXPONENTIAL", "COLOR"];
+    pub const NAMES: [&'static str; 5] =
+        ["NONE", "OCTAHEDRAL", "QUATERNION", "EXPONENTIAL", "COLOR"];
 
     /// The filter named `s` (the extension's spelling).
     pub fn parse(s: &str) -> Result<Filter> {
@@ -85,7 +86,7 @@ fn bad(arg: &'static str, what: String) -> CoreError {
 pub fn check(count: usize, stride: usize, mode: Mode, filter: Filter) -> Result<usize> {
     match mode {
         Mode::Attributes => {
-            if stride == 0 || stride % 4 != 0 || stride > 256 {
+            if stride == 0 || !stride.is_multiple_of(4) || stride > 256 {
                 return Err(bad(
                     "byteStride",
                     format!("must be a multiple of 4 in 4..256 for ATTRIBUTES, got {stride}"),
@@ -99,7 +100,7 @@ pub fn check(count: usize, stride: usize, mode: Mode, filter: Filter) -> Result<
                     format!("must be 2 or 4 for {mode:?} (indices), got {stride}"),
                 ));
             }
-            if mode == Mode::Triangles && count % 3 != 0 {
+            if mode == Mode::Triangles && !count.is_multiple_of(3) {
                 return Err(bad(
                     "count",
                     format!("must be a multiple of 3 for TRIANGLES, got {count}"),
@@ -119,7 +120,11 @@ pub fn check(count: usize, stride: usize, mode: Mode, filter: Filter) -> Result<
         Filter::Quaternion => stride == 8,
     };
     if !ok {
-        let need = if filter == Filter::Quaternion { "8" } else { "4 or 8" };
+        let need = if filter == Filter::Quaternion {
+            "8"
+        } else {
+            "4 or 8"
+        };
         return Err(bad(
             "byteStride",
             format!("must be {need} for the {filter:?} filter, got {stride}"),
@@ -132,7 +137,13 @@ pub fn check(count: usize, stride: usize, mode: Mode, filter: Filter) -> Result<
 
 /// Decodes one stream (`src`, the compressed bytes) of `count` elements of `stride` bytes
 /// into a new vector of `count · stride` bytes, filter applied.
-pub fn decode(src: &[u8], count: usize, stride: usize, mode: Mode, filter: Filter) -> Result<Vec<u8>> {
+pub fn decode(
+    src: &[u8],
+    count: usize,
+    stride: usize,
+    mode: Mode,
+    filter: Filter,
+) -> Result<Vec<u8>> {
     let size = check(count, stride, mode, filter)?;
     if size > MAX_EXPANSION.saturating_mul(src.len()).saturating_add(4096) {
         return Err(bad(
@@ -209,7 +220,7 @@ pub fn vertex_version(src: &[u8]) -> Option<i32> {
 /// `version` (0: `EXT_meshopt_compression`'s, first byte `0xa0`; 1: KHR's).
 pub fn encode_attributes(data: &[u8], stride: usize, version: i32) -> Result<Vec<u8>> {
     check(1, stride, Mode::Attributes, Filter::None)?;
-    if data.len() % stride != 0 {
+    if !data.len().is_multiple_of(stride) {
         return Err(CoreError::Length {
             arg: "data",
             expected: format!("a multiple of the stride {stride} (bytes)"),
@@ -251,7 +262,7 @@ pub fn encode_quaternions(q: &[f64], bits: u32) -> Result<Vec<i16>> {
     if !(4..=16).contains(&bits) {
         return Err(bad("bits", format!("must be in 4..16, got {bits}")));
     }
-    if q.len() % 4 != 0 {
+    if !q.len().is_multiple_of(4) {
         return Err(CoreError::Length {
             arg: "q",
             expected: "a multiple of 4 (x, y, z, w items)".into(),
@@ -259,7 +270,10 @@ pub fn encode_quaternions(q: &[f64], bits: u32) -> Result<Vec<i16>> {
         });
     }
     if let Some(i) = q.iter().position(|x| !x.is_finite()) {
-        return Err(CoreError::NonFinite { arg: "q", index: i / 4 });
+        return Err(CoreError::NonFinite {
+            arg: "q",
+            index: i / 4,
+        });
     }
     let f: Vec<f32> = q.iter().map(|&x| x as f32).collect();
     let count = q.len() / 4;
@@ -284,14 +298,21 @@ mod tests {
 
     fn unit(i: usize) -> [f64; 4] {
         let a = i as f64 * 0.37 + 0.1;
-        let v = [a.sin(), (2.0 * a).cos(), (0.5 * a).sin() - 0.2, a.cos() + 0.3];
+        let v = [
+            a.sin(),
+            (2.0 * a).cos(),
+            (0.5 * a).sin() - 0.2,
+            a.cos() + 0.3,
+        ];
         let n = v.iter().map(|x| x * x).sum::<f64>().sqrt();
         [v[0] / n, v[1] / n, v[2] / n, v[3] / n]
     }
 
     #[test]
     fn attributes_round_trip_bit_for_bit_version_0() {
-        let data: Vec<u8> = (0..400u32).flat_map(|i| (i * 7919 % 1013).to_le_bytes()).collect();
+        let data: Vec<u8> = (0..400u32)
+            .flat_map(|i| (i * 7919 % 1013).to_le_bytes())
+            .collect();
         let enc = encode_attributes(&data, 16, 0).unwrap();
         assert_eq!(enc[0], 0xa0);
         assert_eq!(vertex_version(&enc), Some(0));
@@ -299,7 +320,10 @@ mod tests {
         assert_eq!(dec, data);
         let enc1 = encode_attributes(&data, 16, 1).unwrap();
         assert_eq!(enc1[0], 0xa1);
-        assert_eq!(decode(&enc1, 100, 16, Mode::Attributes, Filter::None).unwrap(), data);
+        assert_eq!(
+            decode(&enc1, 100, 16, Mode::Attributes, Filter::None).unwrap(),
+            data
+        );
     }
 
     #[test]
@@ -313,10 +337,15 @@ mod tests {
             let tol = 1.5 / ((1u32 << (bits - 1)) as f64 - 1.0) + 1.0 / 32767.0;
             for k in 0..50 {
                 let c: Vec<f64> = (0..4)
-                    .map(|m| i16::from_le_bytes([dec[8 * k + 2 * m], dec[8 * k + 2 * m + 1]]) as f64 / 32767.0)
+                    .map(|m| {
+                        i16::from_le_bytes([dec[8 * k + 2 * m], dec[8 * k + 2 * m + 1]]) as f64
+                            / 32767.0
+                    })
                     .collect();
                 let dot: f64 = (0..4).map(|m| c[m] * q[4 * k + m]).sum();
-                let err = (0..4).map(|m| (c[m] - dot.signum() * q[4 * k + m]).abs()).fold(0.0, f64::max);
+                let err = (0..4)
+                    .map(|m| (c[m] - dot.signum() * q[4 * k + m]).abs())
+                    .fold(0.0, f64::max);
                 assert!(err <= tol, "bits {bits} item {k} err {err}");
             }
         }
