@@ -22,6 +22,7 @@ import slerp.io as sio
 from gltf_validator import assert_valid
 from slerp import _core
 from slerp.cli import main
+from slerp.clip import Channel
 from slerp.io._model import FormatError
 from slerp.keyframes.world import measure_clip, scale_clip
 
@@ -342,3 +343,29 @@ def test_cli_compress_flag(tmp_path):
         ["convert", str(FREEBVH), "-o", str(out), "--compress", "meshopt", "--compress-bits", "20"],
     )
     assert r.exit_code != 0 and "--compress-bits must be an integer in 4..16" in r.output
+
+
+def test_simplify_leaves_out_channels_holding_the_nodes_own_value(tmp_path):
+    """A channel that holds its joint's rest value throughout is not written (01_01: the
+    4 of 32 whose two keys are the identity the node holds); every other channel is, and
+    the bound holds on the file (measured by the simplifier on the read-back)."""
+    doc = sio.read(DATA / "bvh" / "cmu" / "01_01.bvh")
+    ref = doc.clips[0]
+    sk = ref.skeleton
+    held = {
+        j
+        for (j, p), ch in ref.channels.items()
+        if p == "rotation"
+        and np.abs(
+            np.abs(getattr(ch, "values", None) if isinstance(ch, Channel) else ch.rotations)
+            - [0, 0, 0, 1]
+        ).max()
+        < 1e-12
+    }
+    assert len(held) == 4
+    out = tmp_path / "s.glb"
+    slerp.keyframes.simplify_clips_to(out, doc, "2cm", bvh_unit=0.05644, compress="meshopt")
+    back = sio.read(out)
+    written = {t.joint for t in back.tracks}
+    assert written == {j for (j, p) in ref.channels if p == "rotation"} - held
+    assert all(np.allclose(sk.rotations[sk.index(j)], [0, 0, 0, 1]) for j in held)

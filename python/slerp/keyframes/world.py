@@ -689,6 +689,48 @@ def clips_output_refusal(dst: formats.Format) -> str | None:
     return None
 
 
+def _held(ch: Channel | Track, rest: np.ndarray, rotation: bool) -> bool:
+    """Whether channel ``ch`` holds its joint's rest value ``rest`` at every key (to 1e-12;
+    a rotation as q or -q), tangents (if any) zero: the file's node already holds it."""
+    if isinstance(ch, Track):
+        vals = np.asarray(ch.rotations, dtype=np.float64)
+        tans = [
+            np.asarray(x)
+            for x in (getattr(ch, "in_tangents", None), getattr(ch, "out_tangents", None))
+            if x is not None
+        ]
+    else:
+        vals = np.asarray(ch.values, dtype=np.float64)
+        tans = [np.asarray(x) for x in (ch.in_tangents, ch.out_tangents) if x is not None]
+    if any(np.abs(t).max() > 1e-12 for t in tans if t.size):
+        return False
+    d = np.abs(vals - rest).max(axis=1)
+    if rotation:
+        d = np.minimum(d, np.abs(vals + rest).max(axis=1))
+    return bool(d.max() <= 1e-12)
+
+
+def drop_held(clip: Clip) -> Clip:
+    """``clip`` without the channels that hold their joint's rest value throughout
+    (:func:`_held`), so that a glTF leaves them out (its node holds the value); at least one
+    channel is kept (a glTF animation needs one)."""
+    sk = clip.skeleton
+    rest = {"rotation": sk.rotations, "translation": sk.translations, "scale": sk.scales}
+    keep: dict[str, dict[str, Channel | Track]] = {p: {} for p in CHANNEL_PATHS}
+    held = []
+    for (joint, path), ch in clip.channels.items():
+        if _held(ch, np.asarray(rest[path])[sk.index(joint)], path == "rotation"):
+            held.append((joint, path, ch))
+        else:
+            keep[path][joint] = ch
+    if not held:
+        return clip
+    if not any(keep.values()):
+        joint, path, ch = held[0]
+        keep[path][joint] = ch
+    return Clip(sk, keep["rotation"], keep["translation"], keep["scale"], name=clip.name)
+
+
 def simplify_clips_to(
     path: Any,
     doc: Document,
@@ -718,7 +760,8 @@ def simplify_clips_to(
     storage (float32 times and translations, ``quantize``'s integers) pushed over is
     simplified again with its tolerances tightened by the excess (up to :data:`ATTEMPTS`
     times). ``cubic``: as :func:`simplify_clip`'s; the CUBICSPLINE channels are written as
-    such and measured as the file plays them. ``compress="meshopt"`` (glTF): the output's
+    such and measured as the file plays them. A channel that holds its joint's rest value
+    throughout is left out of a glTF output (:func:`drop_held`: its node holds the value). ``compress="meshopt"`` (glTF): the output's
     channels in ``EXT_meshopt_compression`` streams, LINEAR / STEP rotations quantised by the
     quaternion filter at ``compress_bits`` bits (:func:`slerp.io.write`); the keys are chosen
     for int16 storage unless ``quantize`` says otherwise, and the bound is measured on what
@@ -794,7 +837,7 @@ def simplify_clips_to(
                 cubic=cubic,
                 prune=prune,
             )
-            news.append(new)
+            news.append(drop_held(new) if dst.with_clips else new)
             results.append(res)
             if progress is not None and attempt == 1:
                 progress()
