@@ -762,10 +762,10 @@ def simplify_clips_to(
     times). ``cubic``: as :func:`simplify_clip`'s; the CUBICSPLINE channels are written as
     such and measured as the file plays them. A channel that holds its joint's rest value
     throughout is left out of a glTF output (:func:`drop_held`: its node holds the value).
-    ``compress="meshopt"`` (glTF): the output's channels in ``EXT_meshopt_compression`` streams, LINEAR / STEP rotations quantised by the
-    quaternion filter at ``compress_bits`` bits (:func:`slerp.io.write`); the keys are chosen
-    for int16 storage unless ``quantize`` says otherwise, and the bound is measured on what
-    the file decodes to, as always.
+    ``compress="meshopt"`` (glTF): the output's channels in ``EXT_meshopt_compression``
+    streams, LINEAR / STEP rotations quantised by the quaternion filter at ``compress_bits``
+    bits (:func:`slerp.io.write`); the keys are chosen for int16 storage unless ``quantize``
+    says otherwise, and the bound is measured on what the file decodes to, as always.
 
     Raises
     ------
