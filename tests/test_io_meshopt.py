@@ -369,3 +369,25 @@ def test_simplify_leaves_out_channels_holding_the_nodes_own_value(tmp_path):
     written = {t.joint for t in back.tracks}
     assert written == {j for (j, p) in ref.channels if p == "rotation"} - held
     assert all(np.allclose(sk.rotations[sk.index(j)], [0, 0, 0, 1]) for j in held)
+
+
+def test_gltf_written_compressed_puts_every_channel_in_meshopt_streams(tmp_path):
+    """A glTF's own channels (Fox: 3 clips, rotations and translations) re-encoded: every
+    sampler input and output in a meshopt view; the mesh and images kept; the motion the
+    same within the 16-bit filter; valid."""
+    src = DATA / "gltf" / "khronos" / "Fox.glb"
+    doc = sio.read(src)
+    (out,) = sio.write(tmp_path / "fox.glb", doc, compress="meshopt")
+    assert_valid([out])
+    j, _ = _glb(out.read_bytes())
+    for a in j["animations"]:
+        for s in a["samplers"]:
+            for k in ("input", "output"):
+                v = j["bufferViews"][j["accessors"][s[k]]["bufferView"]]
+                assert "EXT_meshopt_compression" in v["extensions"]
+    assert out.stat().st_size < src.stat().st_size
+    back = sio.read(out)
+    for c0, c1 in zip(doc.clips, back.clips):
+        t = np.linspace(c0.start, c0.end, 41)
+        p0, p1 = _positions(c0, t), _positions(c1, t)
+        assert np.abs(p0 - p1).max() < 2e-4 * np.ptp(p0[0], axis=0).max()

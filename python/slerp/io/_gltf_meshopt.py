@@ -40,8 +40,8 @@ KHR = "KHR_meshopt_compression"
 #: the buffer-view extensions slerp decodes
 DECODED = (EXT, KHR)
 #: extensions a file may require that only change what slerp keeps untouched (meshes,
-#: materials, textures, lights, instancing): slerp reads such a file (``KHR_materials_*``
-#: too)
+#: materials, textures, lights, instancing, pointer channels): slerp reads such a file
+#: (``KHR_materials_*`` too)
 CARRIED = frozenset(
     {
         "KHR_texture_transform",
@@ -51,6 +51,7 @@ CARRIED = frozenset(
         "KHR_draco_mesh_compression",
         "KHR_materials_variants",
         "KHR_xmp_json_ld",
+        "KHR_animation_pointer",
         "EXT_mesh_gpu_instancing",
         "EXT_texture_webp",
         "EXT_texture_avif",

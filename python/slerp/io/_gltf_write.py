@@ -538,14 +538,14 @@ def write(
     for t, o, ci in changed:
         s, old_in, old_out = own_sampler(anims[o.animation], ci)
         assert t.as_read is not None  # read from this file
-        keep = old_in if np.array_equal(t.as_read.times, t.times) else None
+        keep = old_in if not mo and np.array_equal(t.as_read.times, t.times) else None
         buf = _view_buffer(j, old_out)
         new_accessors(t, s, buf, keep, o.had_minmax)
     for vt, o, ci in vchanged:
         t32, v32, interp = _encode_vector(vt)
         s, old_in, old_out = own_sampler(anims[o.animation], ci)
         assert vt.as_read is not None  # read from this file
-        keep = old_in if np.array_equal(vt.as_read.times, vt.times) else None
+        keep = old_in if not mo and np.array_equal(vt.as_read.times, vt.times) else None
         vector_accessors(t32, v32, s, _view_buffer(j, old_out), keep, interp)
     if (added or vadded) and not buffers:  # pragma: no cover - a file with animations has one
         raise FormatError("the glTF has no buffer to add channels to", doc.path)

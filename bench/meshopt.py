@@ -1,0 +1,169 @@
+"""Meshopt-compressed glTF against ACL 2.1 at equal true error (issue 27): per clip and
+tolerance, the bytes of slerp's plain int16 glb and of its meshopt glb (``--compress meshopt``,
+16-bit quaternion filter), each whole and its animation part alone (the JSON of animations,
+accessors and buffer views, plus the binary chunk), their true error, ACL's bytes at that
+true error, and the time of the simplification to the file written.
+
+Run: ``.venv/bin/python bench/meshopt.py [--quick]`` (writes bench/MESHOPT.md). 2 threads.
+
+"True error": measured here on the glb written, read back, against the original BVH (metres):
+the largest object-space distance of every joint and its 3 shell vertices (3 cm), at every
+frame — ACL's measure in ``../shared/anchors/acl-cmu.md``. "ACL at equal error": the lower
+envelope of that file's two curves (default and highest compression level), each piecewise
+linear in log(true error) between its measured points (a true error outside a curve's range
+has no value from it: "—").
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import re
+import struct
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+import slerp
+import slerp.io as sio
+from slerp.keyframes import measure_clip, simplify_clips_to
+from slerp.keyframes.world import scale_clip
+
+ROOT = Path(__file__).resolve().parents[1]
+DATA = ROOT / "tests" / "data"
+CLIPS = [
+    ("01_01", DATA / "bvh" / "cmu" / "01_01.bvh", 0.05644, "01_01"),
+    ("test_freebvh", DATA / "bvh" / "bvh_python_tests" / "test_freebvh.bvh", 0.01, "test_freebvh"),
+]
+TOLERANCES_CM = [0.1, 0.5, 1.0, 2.0]
+REPEAT = 3
+
+
+def anchors_file() -> Path | None:
+    for base in (ROOT.parent / "shared", ROOT / "shared", Path("/work/shared")):
+        p = base / "anchors" / "acl-cmu.md"
+        if p.is_file():
+            return p
+    return None
+
+
+def acl_curves(text: str, clip: str) -> list[list[tuple[float, float]]]:
+    """The (true error cm, bytes) points of ACL's default and highest curves for ``clip``."""
+    part = text.split(f"**ACL 2.1, {clip}**", 1)[1].split("**ACL", 1)[0]
+    default: list[tuple[float, float]] = []
+    highest: list[tuple[float, float]] = []
+    for line in part.splitlines():
+        cells = [c.strip().replace(",", "") for c in line.strip().strip("|").split("|")]
+        if len(cells) < 7 or not re.fullmatch(r"[0-9.]+", cells[0]):
+            continue
+        default.append((float(cells[3]), float(cells[1])))
+        highest.append((float(cells[6]), float(cells[5])))
+    return [sorted(default), sorted(highest)]
+
+
+def acl_at(curves: list[list[tuple[float, float]]], err_cm: float) -> float | None:
+    """The lower envelope of the curves at ``err_cm``, each linear in log(error)."""
+    best = None
+    x = math.log(err_cm)
+    for pts in curves:
+        for (e0, b0), (e1, b1) in zip(pts, pts[1:]):
+            if e0 <= err_cm <= e1 and e1 > e0:
+                f = (x - math.log(e0)) / (math.log(e1) - math.log(e0))
+                v = b0 + f * (b1 - b0)
+                best = v if best is None else min(best, v)
+    return best
+
+
+def animation_part(data: bytes) -> int:
+    """Bytes of the animation part of a GLB: JSON of animations, accessors, buffer views, and
+    the BIN chunk."""
+    n = struct.unpack_from("<I", data, 12)[0]
+    j = json.loads(data[20 : 20 + n])
+    part = sum(
+        len(json.dumps(j.get(k, []), separators=(",", ":"))) for k in ("animations", "accessors")
+    )
+    part += len(json.dumps(j.get("bufferViews", []), separators=(",", ":")))
+    rest = data[20 + n :]
+    return part + (struct.unpack_from("<I", rest, 0)[0] if rest else 0)
+
+
+def run(path: Path, unit: float, tol_cm: float, out: Path, compress: str | None, repeat: int):
+    doc = sio.read(path)
+    best = math.inf
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        kw = {"compress": compress} if compress else {"quantize": "int16"}
+        simplify_clips_to(out, doc, f"{tol_cm}cm", bvh_unit=unit, **kw)
+        best = min(best, time.perf_counter() - t0)
+    ref = scale_clip(doc.clips[0], unit)
+    back = sio.read(out).clips[0]
+    frames = np.arange(len(doc.tracks[0].times)) * float(doc.frame_time)
+    err_cm = float(measure_clip(ref, back, frames).max()) * 100
+    data = out.read_bytes()
+    return len(data), animation_part(data), err_cm, best
+
+
+def main() -> None:
+    quick = "--quick" in sys.argv
+    slerp.set_threads(2)
+    anchors = anchors_file()
+    text = anchors.read_text() if anchors else ""
+    rows = []
+    with tempfile.TemporaryDirectory() as tmp:
+        for name, path, unit, acl_name in CLIPS:
+            curves = acl_curves(text, acl_name) if text else []
+            for tol in TOLERANCES_CM:
+                cells = {}
+                for label, comp in (("plain", None), ("meshopt", "meshopt")):
+                    out = Path(tmp) / f"{name}_{tol}_{label}.glb"
+                    cells[label] = run(path, unit, tol, out, comp, 1 if quick else REPEAT)
+                    b, part, err, sec = cells[label]
+                    print(f"{name} {tol} cm {label}: {b} B ({part}), {err:.4f} cm, {sec:.2f} s")
+                rows.append((name, tol, cells, curves))
+
+    def ratio(b: int, acl: float | None) -> str:
+        return "—" if acl is None else f"{b / acl:.2f}×"
+
+    lines = [
+        "# Meshopt-compressed glTF against ACL 2.1 at equal true error",
+        "",
+        "Made by `bench/meshopt.py` (2 threads, this shared 2-core machine; times are the",
+        f"fastest of {1 if quick else REPEAT} runs of `simplify_clips_to`, the read file to the",
+        "glb written). plain: `--quantize int16`; meshopt: `--compress meshopt` (16-bit",
+        "quaternion filter, vertex codec version 0). Both leave out channels that hold their",
+        "node's value; both keep the BVH node extras. True error in cm, measured here on the file",
+        "read back at every frame (joints and 3 cm shell vertices). ACL: the lower envelope of",
+        f"the default and highest curves of `{anchors.name if anchors else 'acl-cmu.md (missing)'}`"
+        " at the row's true error (piecewise linear in log error); × = bytes / ACL's bytes.",
+        "",
+        "| clip | tolerance | plain glb (animation part) | its true error | ACL at it | plain/ACL "
+        "| meshopt glb (animation part) | its true error | ACL at it | meshopt/ACL "
+        "| time plain / meshopt |",
+        "|---|---|---|---|---|---|---|---|---|---|---|",
+    ]
+    for name, tol, cells, curves in rows:
+        pb, pp, pe, pt = cells["plain"]
+        mb, mp, me, mt = cells["meshopt"]
+        pa, ma = acl_at(curves, pe) if curves else None, acl_at(curves, me) if curves else None
+        fmt = lambda v: "—" if v is None else f"{v:,.0f}"  # noqa: E731
+        lines.append(
+            f"| {name} | {tol:g} cm | {pb:,} ({pp:,}) | {pe:.4f} | {fmt(pa)} | {ratio(pb, pa)} | "
+            f"{mb:,} ({mp:,}) | {me:.4f} | {fmt(ma)} | {ratio(mb, ma)} "
+            f"| {pt:.2f} s / {mt:.2f} s |"
+        )
+    lines += ["", NOTES.strip(), ""]
+    (ROOT / "bench" / "MESHOPT.md").write_text("\n".join(lines))
+    print("\n".join(lines))
+
+
+NOTES = """
+Not measured here: 01_01 joined to itself 2× and the 0.25 cm column of the issue's table; the
+issue's dense low-bit samples (part 5 of the task). The meshopt glb still stores float32 key
+times (lossless) and float32 translations.
+"""
+
+if __name__ == "__main__":
+    main()
