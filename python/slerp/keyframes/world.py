@@ -407,6 +407,8 @@ def _kept(c: Channel | Track, path: str, quantize: str | None) -> Channel | Trac
 
 
 def _check_quantize(quantize: Any) -> None:
+    if isinstance(quantize, str) and quantize.startswith("meshopt:"):
+        return  # meshopt's quaternion filter at BITS (the core checks BITS in 4..16)
     if quantize is not None and quantize not in QUANTIZE:
         raise InvalidArgumentError(
             f"quantize must be None or one of {list(QUANTIZE)}, got {quantize!r}"
@@ -445,9 +447,10 @@ def simplify_clip(
         Refit key values by least squares (fewer keys): the neighbours of each key the
         pruning pass removes, or, with ``prune=False``, the keys the rounds choose. False:
         every key holds a sample (rounded as the file stores it).
-    quantize : {None, "int16", "int8"}
+    quantize : {None, "int16", "int8"} or "meshopt:BITS"
         Round rotation keys as a glTF file stores them as normalised integers, inside the
-        bound.
+        bound; ``"meshopt:BITS"``: as meshopt's quaternion filter at BITS (4..16) stores them
+        (``compress="meshopt"`` of :func:`simplify_clips_to`).
     cubic : bool
         Write a channel as ``"cubicspline"`` (glTF CUBICSPLINE) where that keeps fewer keys
         within the bound (see the module docs: fewer keys, not always fewer bytes).
@@ -764,8 +767,9 @@ def simplify_clips_to(
     throughout is left out of a glTF output (:func:`drop_held`: its node holds the value).
     ``compress="meshopt"`` (glTF): the output's channels in ``EXT_meshopt_compression``
     streams, LINEAR / STEP rotations quantised by the quaternion filter at ``compress_bits``
-    bits (:func:`slerp.io.write`); the keys are chosen for int16 storage unless ``quantize``
-    says otherwise, and the bound is measured on what the file decodes to, as always.
+    bits (:func:`slerp.io.write`); the keys are chosen for exactly what the filter stores
+    (``quantize="meshopt:BITS"`` in :func:`simplify_clip`) unless ``quantize`` says
+    otherwise, and the bound is measured on what the file decodes to, as always.
 
     Raises
     ------
@@ -833,7 +837,7 @@ def simplify_clips_to(
                 shell=d,
                 joint_tolerances=g2,
                 refit=refit,
-                quantize=quantize or ("int16" if compress else None),
+                quantize=quantize or (f"meshopt:{compress_bits}" if compress else None),
                 cubic=cubic,
                 prune=prune,
             )

@@ -292,6 +292,26 @@ pub fn encode_quaternions(q: &[f64], bits: u32) -> Result<Vec<i16>> {
     Ok(out)
 }
 
+/// One unit quaternion through the quaternion filter at `bits` (4..16, not checked: the
+/// caller's) and back: the SHORT normalised components a decoder reads (a non-finite `q` is
+/// returned as the identity's components). The same float32 path as [`encode_quaternions`]
+/// then [`decode`].
+pub fn quaternion_round_trip(q: [f64; 4], bits: u32) -> [i16; 4] {
+    if !q.iter().all(|x| x.is_finite()) || !(4..=16).contains(&bits) {
+        return [0, 0, 0, 32767];
+    }
+    let f = q.map(|x| x as f32);
+    let mut c = [0i16; 4];
+    let p = c.as_mut_ptr() as *mut c_void;
+    // SAFETY: `c` holds one quaternion (8 bytes, the stride both functions assert) and `f`
+    // four floats; bits is in 4..16 (checked above).
+    unsafe {
+        ffi::meshopt_encodeFilterQuat(p, 1, 8, bits as i32, f.as_ptr());
+        ffi::meshopt_decodeFilterQuat(p, 1, 8);
+    }
+    c
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -348,6 +368,29 @@ mod tests {
                     .fold(0.0, f64::max);
                 assert!(err <= tol, "bits {bits} item {k} err {err}");
             }
+        }
+    }
+
+    #[test]
+    fn one_quaternion_round_trip_is_the_stream_decoder() {
+        let q: Vec<f64> = (0..9).flat_map(unit).collect();
+        let raw = encode_quaternions(&q, 12).unwrap();
+        let bytes: Vec<u8> = raw.iter().flat_map(|c| c.to_le_bytes()).collect();
+        let dec = decode(
+            &encode_attributes(&bytes, 8, 0).unwrap(),
+            9,
+            8,
+            Mode::Attributes,
+            Filter::Quaternion,
+        )
+        .unwrap();
+        for k in 0..9 {
+            let one =
+                quaternion_round_trip([q[4 * k], q[4 * k + 1], q[4 * k + 2], q[4 * k + 3]], 12);
+            let want: Vec<i16> = (0..4)
+                .map(|m| i16::from_le_bytes([dec[8 * k + 2 * m], dec[8 * k + 2 * m + 1]]))
+                .collect();
+            assert_eq!(one.to_vec(), want);
         }
     }
 

@@ -127,6 +127,9 @@ pub enum Quantize {
     None,
     /// glTF's normalised signed integers of this many bits (16 or 8).
     Bits(u32),
+    /// meshopt's quaternion filter at this many bits per component (4..16), decoded to
+    /// SHORT normalised components (`EXT_meshopt_compression`: `codec::meshopt`).
+    Meshopt(u32),
 }
 
 impl Quantize {
@@ -139,6 +142,13 @@ impl Quantize {
             None => Ok(Quantize::None),
             Some("int16") => Ok(Quantize::Bits(16)),
             Some("int8") => Ok(Quantize::Bits(8)),
+            Some(m) if m.starts_with("meshopt:") => match m["meshopt:".len()..].parse::<u32>() {
+                Ok(b) if (4..=16).contains(&b) => Ok(Quantize::Meshopt(b)),
+                _ => Err(CoreError::InvalidArgument {
+                    arg: "quantize",
+                    what: format!("'meshopt:BITS' needs BITS in 4..16, got {m:?}"),
+                }),
+            },
             Some(other) => Err(CoreError::InvalidArgument {
                 arg: "quantize",
                 what: format!("must be None, 'int16' or 'int8', got {other:?}"),
@@ -150,6 +160,19 @@ impl Quantize {
     /// and renormalised; repeated until rounding the renormalised value gives the same
     /// integers (usually at once), so that writing the result again changes nothing.
     pub fn apply(self, q: Quat) -> Quat {
+        if let Quantize::Meshopt(b) = self {
+            use crate::codec::meshopt::quaternion_round_trip as filter;
+            let dec = |c: [i16; 4]| quat::normalize(c.map(|x| (x as f64 / 32767.0).max(-1.0)));
+            let mut c = filter(q, b);
+            for _ in 0..6 {
+                let n = filter(dec(c), b);
+                if n == c {
+                    break;
+                }
+                c = n;
+            }
+            return dec(c);
+        }
         let Quantize::Bits(b) = self else { return q };
         let m = ((1u64 << (b - 1)) - 1) as f64;
         let enc = |v: Quat| -> [f64; 4] { v.map(|x| (x * m).round().clamp(-m, m)) };
@@ -621,6 +644,35 @@ mod tests {
         let a = Quantize::Bits(16).apply(q);
         assert_eq!(Quantize::Bits(16).apply(a), a);
         assert!(quat::angle_between(a, q) < 1e-4);
+    }
+
+    #[test]
+    fn meshopt_quantize_is_what_the_filter_stores_and_idempotent() {
+        for k in 0..200 {
+            let x = k as f64 * 0.731;
+            let q = quat::normalize([x.sin(), (1.7 * x).cos(), 0.3 - (0.4 * x).sin(), x.cos()]);
+            for bits in [16, 12, 8] {
+                let a = Quantize::Meshopt(bits).apply(q);
+                let step = 1.0 / ((1u32 << (bits - 1)) - 1) as f64;
+                // the filter's decode of `a` is `a` itself (what a reader gets, normalised),
+                // except where two largest components tie and the filter's choice between
+                // them alternates (seen at 8 bits): then within a step
+                let c = crate::codec::meshopt::quaternion_round_trip(a, bits);
+                let d = quat::normalize(c.map(|x| x as f64 / 32767.0));
+                if bits >= 12 {
+                    assert_eq!(d, a, "k {k} bits {bits}");
+                    assert_eq!(Quantize::Meshopt(bits).apply(a), a, "k {k} bits {bits}");
+                } else {
+                    assert!(quat::angle_between(d, a) < 2.0 * step, "k {k} bits {bits}");
+                }
+                assert!(quat::angle_between(a, q) < 4.0 * step, "k {k} bits {bits}");
+            }
+        }
+        assert!(Quantize::parse(Some("meshopt:3")).is_err());
+        assert_eq!(
+            Quantize::parse(Some("meshopt:14")).unwrap(),
+            Quantize::Meshopt(14)
+        );
     }
 
     #[test]
