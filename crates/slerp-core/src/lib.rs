@@ -14,13 +14,14 @@
 //!   first offending item; they never panic on bad data.
 //!
 //! ## Layers
-//! The source is in six folders, each a layer that uses only the layers above it in this list
+//! The source is in seven folders, each a layer that uses only the layers above it in this list
 //! (`tests/layers.rs` checks it); every module is also re-exported at the crate root, so
 //! `slerp_core::quat` and `slerp_core::base::quat` are the same module.
 //!
 //! | folder | holds |
 //! |---|---|
 //! | [`base`] | [`error`], [`real`] (f32 / f64 storage), [`quat`] (the algebra on `[f64; 4]`), [`batch`] (slice checks) |
+//! | [`codec`] | [`codec::meshopt`]: meshoptimizer's codecs and filters (glTF's `EXT_meshopt_compression`), bytes only |
 //! | [`simd`] | [`lanes`] (structure-of-arrays blocks), [`fastmath`] (branch-free sin / cos / atan2), [`par`] (threads, `dispatch!`) |
 //! | [`kernels`] | scalar and batch kernels on rotations: [`interp`], [`euler`], [`euler_axes`], [`matrix`], [`convert`], [`ops`], [`rotate`], [`vectors`], [`stats`], [`glm`] |
 //! | [`curves`] | curves through keys: [`track`], [`controls`], [`jet`], [`vtrack`], [`series`] (and the segment kinds: arcs, Hermite, the rotation spline) |
