@@ -391,3 +391,19 @@ def test_gltf_written_compressed_puts_every_channel_in_meshopt_streams(tmp_path)
         t = np.linspace(c0.start, c0.end, 41)
         p0, p1 = _positions(c0, t), _positions(c1, t)
         assert np.abs(p0 - p1).max() < 2e-4 * np.ptp(p0[0], axis=0).max()
+
+
+@pytest.mark.parametrize("keep", [False, True])
+def test_simplify_leaves_out_bvh_node_extras_unless_asked(tmp_path, keep):
+    doc = sio.read(FREEBVH)
+    out = tmp_path / "s.glb"
+    small = slerp.keyframes.simplify_clips_to(out, doc, "1cm", bvh_extras=keep)
+    j, _ = _glb(out.read_bytes())
+    with_extras = [n for n in j["nodes"] if "bvh" in n.get("extras", {})]
+    assert bool(with_extras) == keep and (len(with_extras) == len(j["nodes"])) == keep
+    other = slerp.keyframes.simplify_clips_to(tmp_path / "o.glb", doc, "1cm", bvh_extras=not keep)
+    assert (small.bytes_after < other.bytes_after) == (not keep)
+    # the same motion either way (the extras say how to write a BVH, not how to play)
+    a, b = sio.read(out).clips[0], sio.read(tmp_path / "o.glb").clips[0]
+    t = np.linspace(a.start, a.end, 23)
+    np.testing.assert_array_equal(_positions(a, t), _positions(b, t))

@@ -243,6 +243,16 @@ SIMPLIFY_WORLD = Spec(
         COMPRESS,
         COMPRESS_BITS,
         Option(
+            "bvh_extras",
+            "--bvh-extras/--no-bvh-extras",
+            "Length mode, BVH to glTF: keep each node's extras.bvh (channel order, End "
+            "Sites), which a later glTF to BVH conversion reads.",
+            default=False,
+            kind="switch",
+            show_default=True,
+            check=boolean,
+        ),
+        Option(
             "refit",
             "--refit/--no-refit",
             "Length mode: refit key values by least squares (fewer keys).",

@@ -734,6 +734,18 @@ def drop_held(clip: Clip) -> Clip:
     return Clip(sk, keep["rotation"], keep["translation"], keep["scale"], name=clip.name)
 
 
+def _drop_bvh_extras(doc: Document) -> None:
+    """Take ``extras.bvh`` off the nodes of ``doc``'s glTF (a BVH's hierarchy, as
+    :func:`slerp.io.write` made it), in place; an emptied ``extras`` goes too."""
+    gl = getattr(doc.source, "json", None)
+    for nd in gl.get("nodes", []) if isinstance(gl, dict) else []:
+        ex = nd.get("extras") if isinstance(nd, dict) else None
+        if isinstance(ex, dict) and "bvh" in ex:
+            del ex["bvh"]
+            if not ex:
+                del nd["extras"]
+
+
 def simplify_clips_to(
     path: Any,
     doc: Document,
@@ -751,6 +763,7 @@ def simplify_clips_to(
     progress: Callable[[], None] | None = None,
     compress: str | None = None,
     compress_bits: int = 16,
+    bvh_extras: bool = False,
 ) -> WorldSimplifyResult:
     """Simplify every clip of ``doc`` (:func:`simplify_clip`) and write the result to
     ``path``, atomically, with the bound measured on the written file itself.
@@ -765,6 +778,8 @@ def simplify_clips_to(
     times). ``cubic``: as :func:`simplify_clip`'s; the CUBICSPLINE channels are written as
     such and measured as the file plays them. A channel that holds its joint's rest value
     throughout is left out of a glTF output (:func:`drop_held`: its node holds the value).
+    A BVH written as glTF leaves out its nodes' ``extras.bvh`` (each joint's channel order,
+    End Sites: what a later glTF → BVH conversion reads) unless ``bvh_extras``.
     ``compress="meshopt"`` (glTF): the output's channels in ``EXT_meshopt_compression``
     streams, LINEAR / STEP rotations quantised by the quaternion filter at ``compress_bits``
     bits (:func:`slerp.io.write`); the keys are chosen for exactly what the filter stores
@@ -808,6 +823,8 @@ def simplify_clips_to(
     base = doc
     if not metric and dst.with_clips:  # BVH -> glTF: the clips go into the glTF document
         base = _scratch_read(encode(out, doc, format=fmt, bvh_unit=bvh_unit), out, fmt)
+        if not bvh_extras:
+            _drop_bvh_extras(base)
     start = base.clips
     jt = dict(joint_tolerances or {})
     budget: list[dict[str, float]] = []
