@@ -134,7 +134,7 @@ def main() -> None:
         f"fastest of {1 if quick else REPEAT} runs of `simplify_clips_to`, the read file to the",
         "glb written). plain: `--quantize int16`; meshopt: `--compress meshopt` (16-bit",
         "quaternion filter, vertex codec version 0). Both leave out channels that hold their",
-        "node's value; both keep the BVH node extras. True error in cm, measured here on the file",
+        "node's value and the BVH node extras. True error in cm, measured here on the file",
         "read back at every frame (joints and 3 cm shell vertices). ACL: the lower envelope of",
         f"the default and highest curves of `{anchors.name if anchors else 'acl-cmu.md (missing)'}`"
         " at the row's true error (piecewise linear in log error); × = bytes / ACL's bytes.",
@@ -160,9 +160,14 @@ def main() -> None:
 
 
 NOTES = """
-Not measured here: 01_01 joined to itself 2× and the 0.25 cm column of the issue's table; the
-issue's dense low-bit samples (part 5 of the task). The meshopt glb still stores float32 key
-times (lossless) and float32 translations.
+Times vary by 2× between runs on this machine (shared by several engineers' builds): the
+first run of this table gave 0.9–1.9 s for 01_01. Not measured here: 01_01 joined to itself
+2× and the 0.25 cm column of the issue's table; dense low-bit samples per channel (not
+built). The meshopt glb stores float32 key times (lossless; the issue measured them at 27% of the plain file at 1 cm)
+and float32 translations. The issue's targets are not met
+yet: meshopt 1.13× ACL at 0.1 cm (target ≤ 1.0×), 0.76× at 0.5 cm (≤ 0.75×), 0.69× at 1 cm
+(≤ 0.6×); plain 0.99× at 1 cm (≤ 0.95×), 1.20× at 0.5 cm (≤ 1.15×); test_freebvh's
+plain animation part 3.5× ACL at 1 cm (≤ 2×); time above 0.6 s on this loaded machine.
 """
 
 if __name__ == "__main__":
