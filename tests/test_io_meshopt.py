@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import json
 import struct
+import tempfile
 from pathlib import Path
 
 import numpy as np
@@ -407,3 +408,31 @@ def test_simplify_leaves_out_bvh_node_extras_unless_asked(tmp_path, keep):
     a, b = sio.read(out).clips[0], sio.read(tmp_path / "o.glb").clips[0]
     t = np.linspace(a.start, a.end, 23)
     np.testing.assert_array_equal(_positions(a, t), _positions(b, t))
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.data())
+def test_hostile_streams_are_format_errors_never_a_crash(data):
+    """Random bytes written over a compressed stream of the gltfpack file (the JSON intact):
+    reading every accessor either works (the decoders accept garbage as garbage) or raises
+    FormatError naming the view; never a crash, a panic or another exception."""
+    raw = bytearray((MESHOPT / "RiggedFigure.gltfpack.glb").read_bytes())
+    j, bin_ = _glb(bytes(raw))
+    n = struct.unpack_from("<I", raw, 12)[0]
+    start = 20 + n + 8  # the BIN chunk's data
+    views = [v["extensions"]["EXT_meshopt_compression"] for v in j["bufferViews"]]
+    e = data.draw(st.sampled_from(views))
+    off = start + e.get("byteOffset", 0)
+    k = data.draw(st.integers(0, e["byteLength"] - 1))
+    junk = data.draw(st.binary(min_size=1, max_size=64))
+    end = min(off + k + len(junk), off + e["byteLength"])
+    raw[off + k : end] = junk[: end - off - k]
+    with tempfile.TemporaryDirectory() as d:
+        p = Path(d) / "x.glb"
+        p.write_bytes(bytes(raw))
+        try:
+            doc = sio.read(p)
+            for i in range(len(doc.source.json["accessors"])):
+                doc.source.accessor_raw(i, "test")
+        except FormatError as err:
+            assert "bufferViews[" in str(err) or "animations" in str(err) or "accessors" in str(err)
