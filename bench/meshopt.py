@@ -163,9 +163,9 @@ NOTES = """
 Times vary by 2× between runs on this machine (shared by several engineers' builds): the
 first run of this table gave 0.9–1.9 s for 01_01. Not measured here: 01_01 joined to itself
 2× and the 0.25 cm column of the issue's table; dense low-bit samples per channel (not
-built). The meshopt glb stores float32 key times (lossless; the issue measured them at 27% of the plain file at 1 cm)
-and float32 translations. The issue's targets are not met
-yet: meshopt 1.13× ACL at 0.1 cm (target ≤ 1.0×), 0.76× at 0.5 cm (≤ 0.75×), 0.69× at 1 cm
+built). The meshopt glb stores float32 key times (lossless; the issue measured them at 27%
+of the plain file at 1 cm) and float32 translations. The issue's targets are not met yet:
+meshopt 1.13× ACL at 0.1 cm (target ≤ 1.0×), 0.76× at 0.5 cm (≤ 0.75×), 0.69× at 1 cm
 (≤ 0.6×); plain 0.99× at 1 cm (≤ 0.95×), 1.20× at 0.5 cm (≤ 1.15×); test_freebvh's
 plain animation part 3.5× ACL at 1 cm (≤ 2×); time above 0.6 s on this loaded machine.
 """
