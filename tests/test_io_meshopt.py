@@ -312,6 +312,8 @@ def test_compress_refused_where_the_format_has_none(tmp_path):
         sio.write(tmp_path / "x.bvh", doc, compress="meshopt")
     with pytest.raises(FormatError, match="compress_bits"):
         sio.write(tmp_path / "x.glb", doc, compress="meshopt", compress_bits=3)
+    with pytest.raises(FormatError, match="compress_bits applies with compress='meshopt'"):
+        sio.write(tmp_path / "x.glb", doc, compress_bits=12)
 
 
 def test_simplify_to_meshopt_holds_the_bound_on_the_file_read_back(tmp_path):

@@ -177,6 +177,8 @@ def encode(
         or not 4 <= compress_bits <= 16
     ):
         raise FormatError(f"compress_bits must be an integer in 4..16, got {compress_bits!r}")
+    if compress is None and compress_bits != 16:
+        raise FormatError("compress_bits applies with compress='meshopt' (the quaternion filter)")
     options = WriteOptions(
         tracks, euler, degrees, bvh_unit, clip, world, protect, compress, compress_bits
     )

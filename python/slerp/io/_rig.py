@@ -313,3 +313,15 @@ def writes_skeleton(doc: Document, tracks: Any) -> bool:
     if doc.format not in _METRES or sk is None or not np.any(sk.parents >= 0):
         return False
     return tracks is None or {id(t) for t in tracks} == {id(t) for t in doc.tracks}
+
+
+def drop_bvh_extras(doc: Document) -> None:
+    """Take ``extras.bvh`` off the nodes of ``doc``'s glTF (a BVH's hierarchy, as
+    :func:`slerp.io.write` made it), in place; an emptied ``extras`` goes too."""
+    gl = getattr(doc.source, "json", None)
+    for nd in gl.get("nodes", []) if isinstance(gl, dict) else []:
+        ex = nd.get("extras") if isinstance(nd, dict) else None
+        if isinstance(ex, dict) and "bvh" in ex:
+            del ex["bvh"]
+            if not ex:
+                del nd["extras"]

@@ -72,7 +72,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
@@ -91,6 +91,7 @@ from slerp.io import (
     transaction,
     with_clips,
 )
+from slerp.io._rig import drop_bvh_extras
 from slerp.keyframes.simplification import _scratch_read
 from slerp.options import CHANNEL_PATHS, QUANTIZE
 from slerp.skeleton import Skeleton
@@ -713,10 +714,10 @@ def _held(ch: Channel | Track, rest: np.ndarray, rotation: bool) -> bool:
     return bool(d.max() <= 1e-12)
 
 
-def drop_held(clip: Clip) -> Clip:
+def drop_held(clip: Clip) -> tuple[Clip, set[tuple[str, str]]]:
     """``clip`` without the channels that hold their joint's rest value throughout
-    (:func:`_held`), so that a glTF leaves them out (its node holds the value); at least one
-    channel is kept (a glTF animation needs one)."""
+    (:func:`_held`), so that a glTF leaves them out (its node holds the value), and those
+    (joint, path); at least one channel is kept (a glTF animation needs one)."""
     sk = clip.skeleton
     rest = {"rotation": sk.rotations, "translation": sk.translations, "scale": sk.scales}
     keep: dict[str, dict[str, Channel | Track]] = {p: {} for p in CHANNEL_PATHS}
@@ -727,23 +728,12 @@ def drop_held(clip: Clip) -> Clip:
         else:
             keep[path][joint] = ch
     if not held:
-        return clip
+        return clip, set()
     if not any(keep.values()):
-        joint, path, ch = held[0]
+        joint, path, ch = held.pop(0)
         keep[path][joint] = ch
-    return Clip(sk, keep["rotation"], keep["translation"], keep["scale"], name=clip.name)
-
-
-def _drop_bvh_extras(doc: Document) -> None:
-    """Take ``extras.bvh`` off the nodes of ``doc``'s glTF (a BVH's hierarchy, as
-    :func:`slerp.io.write` made it), in place; an emptied ``extras`` goes too."""
-    gl = getattr(doc.source, "json", None)
-    for nd in gl.get("nodes", []) if isinstance(gl, dict) else []:
-        ex = nd.get("extras") if isinstance(nd, dict) else None
-        if isinstance(ex, dict) and "bvh" in ex:
-            del ex["bvh"]
-            if not ex:
-                del nd["extras"]
+    clip = Clip(sk, keep["rotation"], keep["translation"], keep["scale"], name=clip.name)
+    return clip, {(j, p) for j, p, _ in held}
 
 
 def simplify_clips_to(
@@ -807,6 +797,8 @@ def simplify_clips_to(
         raise FormatError(why)
     if compress is not None and compress not in dst.compressions:
         raise FormatError(f"compress={compress!r}: {fmt} files have no such compression")
+    if compress is None and compress_bits != 16:
+        raise FormatError("compress_bits applies with compress='meshopt' (the quaternion filter)")
     metric = src is None or src.metres  # else lengths in the file's unit (BVH)
     unit = 1.0 if metric else metres_per_bvh_unit(bvh_unit)
     originals = doc.clips
@@ -824,7 +816,7 @@ def simplify_clips_to(
     if not metric and dst.with_clips:  # BVH -> glTF: the clips go into the glTF document
         base = _scratch_read(encode(out, doc, format=fmt, bvh_unit=bvh_unit), out, fmt)
         if not bvh_extras:
-            _drop_bvh_extras(base)
+            drop_bvh_extras(base)
     start = base.clips
     jt = dict(joint_tolerances or {})
     budget: list[dict[str, float]] = []
@@ -858,7 +850,13 @@ def simplify_clips_to(
                 cubic=cubic,
                 prune=prune,
             )
-            news.append(drop_held(new) if dst.with_clips else new)
+            if dst.with_clips:
+                new, gone = drop_held(new)
+                res.channels = [  # a channel left out holds no key in the file
+                    replace(c, keys_after=0) if (c.joint, c.path) in gone else c
+                    for c in res.channels
+                ]
+            news.append(new)
             results.append(res)
             if progress is not None and attempt == 1:
                 progress()
