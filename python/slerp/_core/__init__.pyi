@@ -42,6 +42,10 @@ __all__ = [
     "forward_kinematics",
     "get_threads",
     "local_speed",
+    "meshopt_decode",
+    "meshopt_encode",
+    "meshopt_encode_quaternions",
+    "meshopt_vertex_version",
     "order_joints",
     "parse_vector_interpolation",
     "rotation_channel",
@@ -320,3 +324,9 @@ def reduce_angles(
 ) -> tuple[NDArray[np.int64], NDArray[np.float64], int]:
     """The angle-mode reduction of one rotation track: (kept frame indices, the error at
     every frame in radians, rounds)."""
+
+# meshoptimizer's codecs (crates/slerp-python/src/meshopt.rs)
+def meshopt_decode(data: bytes, count: int, stride: int, mode: str, filter: str) -> bytes: ...
+def meshopt_encode(data: bytes, stride: int, version: int) -> bytes: ...
+def meshopt_encode_quaternions(q: NDArray[np.float64], bits: int) -> bytes: ...
+def meshopt_vertex_version(data: bytes) -> int | None: ...

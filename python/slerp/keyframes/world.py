@@ -72,7 +72,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
@@ -91,6 +91,7 @@ from slerp.io import (
     transaction,
     with_clips,
 )
+from slerp.io._rig import drop_bvh_extras
 from slerp.keyframes.simplification import _scratch_read
 from slerp.options import CHANNEL_PATHS, QUANTIZE
 from slerp.skeleton import Skeleton
@@ -407,6 +408,8 @@ def _kept(c: Channel | Track, path: str, quantize: str | None) -> Channel | Trac
 
 
 def _check_quantize(quantize: Any) -> None:
+    if isinstance(quantize, str) and quantize.startswith("meshopt:"):
+        return  # meshopt's quaternion filter at BITS (the core checks BITS in 4..16)
     if quantize is not None and quantize not in QUANTIZE:
         raise InvalidArgumentError(
             f"quantize must be None or one of {list(QUANTIZE)}, got {quantize!r}"
@@ -445,9 +448,10 @@ def simplify_clip(
         Refit key values by least squares (fewer keys): the neighbours of each key the
         pruning pass removes, or, with ``prune=False``, the keys the rounds choose. False:
         every key holds a sample (rounded as the file stores it).
-    quantize : {None, "int16", "int8"}
+    quantize : {None, "int16", "int8"} or "meshopt:BITS"
         Round rotation keys as a glTF file stores them as normalised integers, inside the
-        bound.
+        bound; ``"meshopt:BITS"``: as meshopt's quaternion filter at BITS (4..16) stores them
+        (``compress="meshopt"`` of :func:`simplify_clips_to`).
     cubic : bool
         Write a channel as ``"cubicspline"`` (glTF CUBICSPLINE) where that keeps fewer keys
         within the bound (see the module docs: fewer keys, not always fewer bytes).
@@ -689,6 +693,49 @@ def clips_output_refusal(dst: formats.Format) -> str | None:
     return None
 
 
+def _held(ch: Channel | Track, rest: np.ndarray, rotation: bool) -> bool:
+    """Whether channel ``ch`` holds its joint's rest value ``rest`` at every key (to 1e-12;
+    a rotation as q or -q), tangents (if any) zero: the file's node already holds it."""
+    if isinstance(ch, Track):
+        vals = np.asarray(ch.rotations, dtype=np.float64)
+        tans = [
+            np.asarray(x)
+            for x in (getattr(ch, "in_tangents", None), getattr(ch, "out_tangents", None))
+            if x is not None
+        ]
+    else:
+        vals = np.asarray(ch.values, dtype=np.float64)
+        tans = [np.asarray(x) for x in (ch.in_tangents, ch.out_tangents) if x is not None]
+    if any(np.abs(t).max() > 1e-12 for t in tans if t.size):
+        return False
+    d = np.abs(vals - rest).max(axis=1)
+    if rotation:
+        d = np.minimum(d, np.abs(vals + rest).max(axis=1))
+    return bool(d.max() <= 1e-12)
+
+
+def drop_held(clip: Clip) -> tuple[Clip, set[tuple[str, str]]]:
+    """``clip`` without the channels that hold their joint's rest value throughout
+    (:func:`_held`), so that a glTF leaves them out (its node holds the value), and those
+    (joint, path); at least one channel is kept (a glTF animation needs one)."""
+    sk = clip.skeleton
+    rest = {"rotation": sk.rotations, "translation": sk.translations, "scale": sk.scales}
+    keep: dict[str, dict[str, Channel | Track]] = {p: {} for p in CHANNEL_PATHS}
+    held = []
+    for (joint, path), ch in clip.channels.items():
+        if _held(ch, np.asarray(rest[path])[sk.index(joint)], path == "rotation"):
+            held.append((joint, path, ch))
+        else:
+            keep[path][joint] = ch
+    if not held:
+        return clip, set()
+    if not any(keep.values()):
+        joint, path, ch = held.pop(0)
+        keep[path][joint] = ch
+    clip = Clip(sk, keep["rotation"], keep["translation"], keep["scale"], name=clip.name)
+    return clip, {(j, p) for j, p, _ in held}
+
+
 def simplify_clips_to(
     path: Any,
     doc: Document,
@@ -704,6 +751,9 @@ def simplify_clips_to(
     format: str | None = None,
     in_place: bool = False,
     progress: Callable[[], None] | None = None,
+    compress: str | None = None,
+    compress_bits: int = 16,
+    bvh_extras: bool = False,
 ) -> WorldSimplifyResult:
     """Simplify every clip of ``doc`` (:func:`simplify_clip`) and write the result to
     ``path``, atomically, with the bound measured on the written file itself.
@@ -716,7 +766,15 @@ def simplify_clips_to(
     storage (float32 times and translations, ``quantize``'s integers) pushed over is
     simplified again with its tolerances tightened by the excess (up to :data:`ATTEMPTS`
     times). ``cubic``: as :func:`simplify_clip`'s; the CUBICSPLINE channels are written as
-    such and measured as the file plays them.
+    such and measured as the file plays them. A channel that holds its joint's rest value
+    throughout is left out of a glTF output (:func:`drop_held`: its node holds the value).
+    A BVH written as glTF leaves out its nodes' ``extras.bvh`` (each joint's channel order,
+    End Sites: what a later glTF → BVH conversion reads) unless ``bvh_extras``.
+    ``compress="meshopt"`` (glTF): the output's channels in ``EXT_meshopt_compression``
+    streams, LINEAR / STEP rotations quantised by the quaternion filter at ``compress_bits``
+    bits (:func:`slerp.io.write`); the keys are chosen for exactly what the filter stores
+    (``quantize="meshopt:BITS"`` in :func:`simplify_clip`) unless ``quantize`` says
+    otherwise, and the bound is measured on what the file decodes to, as always.
 
     Raises
     ------
@@ -737,6 +795,10 @@ def simplify_clips_to(
     why = clips_output_refusal(dst)
     if why is not None:
         raise FormatError(why)
+    if compress is not None and compress not in dst.compressions:
+        raise FormatError(f"compress={compress!r}: {fmt} files have no such compression")
+    if compress is None and compress_bits != 16:
+        raise FormatError("compress_bits applies with compress='meshopt' (the quaternion filter)")
     metric = src is None or src.metres  # else lengths in the file's unit (BVH)
     unit = 1.0 if metric else metres_per_bvh_unit(bvh_unit)
     originals = doc.clips
@@ -753,6 +815,8 @@ def simplify_clips_to(
     base = doc
     if not metric and dst.with_clips:  # BVH -> glTF: the clips go into the glTF document
         base = _scratch_read(encode(out, doc, format=fmt, bvh_unit=bvh_unit), out, fmt)
+        if not bvh_extras:
+            drop_bvh_extras(base)
     start = base.clips
     jt = dict(joint_tolerances or {})
     budget: list[dict[str, float]] = []
@@ -782,17 +846,25 @@ def simplify_clips_to(
                 shell=d,
                 joint_tolerances=g2,
                 refit=refit,
-                quantize=quantize,
+                quantize=quantize or (f"meshopt:{compress_bits}" if compress else None),
                 cubic=cubic,
                 prune=prune,
             )
+            if dst.with_clips:
+                new, gone = drop_held(new)
+                res.channels = [  # a channel left out holds no key in the file
+                    replace(c, keys_after=0) if (c.joint, c.path) in gone else c
+                    for c in res.channels
+                ]
             news.append(new)
             results.append(res)
             if progress is not None and attempt == 1:
                 progress()
         new_doc = with_clips(base, news, quantize=quantize)
         kw: dict[str, Any] = {"bvh_unit": bvh_unit} if base is doc and not metric else {}
-        encoded = encode(out, new_doc, format=fmt, **kw)
+        encoded = encode(
+            out, new_doc, format=fmt, compress=compress, compress_bits=compress_bits, **kw
+        )
         back = {c.name: c for c in _scratch_read(encoded, out, fmt).clips}
         over = False
         for k, (ref, res) in enumerate(zip(refs, results)):
