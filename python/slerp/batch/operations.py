@@ -163,6 +163,7 @@ RESAMPLE = Spec(
             check=optional(text),
         ),
         TRACKS,
+        BVH_UNIT,
         OUT_FORMAT,
     )
 )

@@ -21,7 +21,10 @@ for BVH, the frame time and position channels; for glTF the translation and scal
 (``vectors``). ``doc.skeleton`` and ``doc.clips`` (:class:`slerp.Clip`, one per glTF
 animation, one for a BVH) are the same data as whole skeletal clips; :func:`with_clips` puts
 (changed) clips back into a document — ``write(path, with_clips(doc, [clip.resample(fps=30)]))``
-— re-encoding only their channels.
+— re-encoding only their channels, or adds clips as new animations (``add=True``).
+Clips made in code are written through a document of them, :func:`from_clips`:
+``write("walk.glb", from_clips([walk, run]))`` (every channel, STEP and CUBICSPLINE
+included; what a format cannot hold is refused naming the clip, joint and channel).
 
 :func:`write` writes a document (or a list of tracks) in any of the formats; written back to
 its own format, a document keeps everything it does not model (see each format's module) and
@@ -65,6 +68,7 @@ from typing import TYPE_CHECKING, Any
 from slerp.io import formats, paths
 from slerp.io._atomic import transaction
 from slerp.io._clip_tables import CLIP_FORMATS, PositionTable, metric_clips
+from slerp.io._from_clips import from_clips
 from slerp.io._dispatch import (
     dumps,
     encode,
@@ -115,6 +119,7 @@ __all__ = [
     "encode",
     "expand",
     "format_of",
+    "from_clips",
     "paths",
     "read",
     "read_many",

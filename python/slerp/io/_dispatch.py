@@ -9,10 +9,12 @@ import warnings
 from pathlib import Path
 from typing import Any
 
+from slerp.clip import Clip
 from slerp.io import _clip_tables, formats, paths
 from slerp.io._atomic import refuse_unfinished, transaction
 from slerp.io._clip_tables import PositionTable
 from slerp.io._files import read_regular
+from slerp.io._from_clips import check_holds, drop_paths
 from slerp.io._model import Document, FormatError, FormatWarning, RotationTrack, as_path
 from slerp.io._units import DEFAULT_BVH_UNIT
 from slerp.io.formats import Format, WriteOptions
@@ -120,6 +122,35 @@ def _dropped(doc: Document, fmt: Format, tracks: list[RotationTrack] | None) -> 
     return notes
 
 
+def _document(doc: Any, call: str) -> Document:
+    """``doc`` as a document: a :class:`Document`, or a list of rotation tracks (a document of
+    format ``"tracks"``); a :class:`slerp.Clip` is a :class:`TypeError` naming the call that
+    makes a document of clips."""
+    if isinstance(doc, Document):
+        return doc
+    if isinstance(doc, Clip) or (
+        isinstance(doc, (list, tuple)) and any(isinstance(x, Clip) for x in doc)
+    ):
+        raise TypeError(
+            f"{call} takes a slerp.io.Document or a list of slerp.io.RotationTrack, not "
+            f"slerp.Clip: make a document of clips with slerp.io.from_clips(clips) (or put them "
+            f"into a file's document with slerp.io.with_clips(doc, clips))"
+        )
+    try:
+        tracks = list(doc)
+    except TypeError:
+        raise TypeError(
+            f"{call} takes a slerp.io.Document or a list of slerp.io.RotationTrack, got "
+            f"{type(doc).__name__}"
+        ) from None
+    for k, t in enumerate(tracks):
+        if not isinstance(t, RotationTrack):
+            raise TypeError(
+                f"{call}: doc[{k}] must be a slerp.io.RotationTrack, got {type(t).__name__}"
+            )
+    return Document(tracks=tracks, format="tracks")
+
+
 def same_family(a: str, b: str) -> bool:
     """Whether a document read as format ``a``, written as format ``b``, is written in its own
     format (glTF and GLB are one family): then it keeps what it does not model, and its
@@ -143,14 +174,20 @@ def encode(
     bvh_unit: Any = DEFAULT_BVH_UNIT,
     clip: str | None = None,
     world: bool = False,
+    drop: Any = False,
 ) -> list[tuple[Path, bytes]]:
     """The files (path, bytes) that :func:`write` would write, without writing them: every
     file of the write (a ``.gltf``'s buffers and copied images, one file per clip), so that a
     caller can plan all of its outputs before writing any."""
     out = as_path(path)
     fmt = formats.for_path(out, format)
-    if not isinstance(doc, Document):
-        doc = Document(tracks=list(doc), format="tracks")
+    doc = _document(doc, "encode")
+    dropping = drop_paths(drop)
+    if dropping and doc.format != formats.CLIPS.name:
+        raise FormatError(
+            "drop= applies to a document of clips (slerp.io.from_clips); a file's document "
+            "written to another format leaves out what that format cannot hold, with a warning"
+        )
     own = formats.find(doc.format)
     if format is None and own is not None and out.suffix.lower() in own.extensions:
         fmt = own  # a wide CSV or JSON clip written to its extension stays one
@@ -159,10 +196,13 @@ def encode(
     if world and not fmt.world_columns:
         able = _or([r.name for r in formats.rows() if r.world_columns])
         raise FormatError(f"world= adds position columns to a {able} table, not to {fmt.name}")
-    for note in _dropped(doc, fmt, tracks):
-        warnings.warn(FormatWarning(note), stacklevel=3)
     if fmt.write is None:
         raise FormatError(f"slerp reads {fmt.name} files but does not write them", out)
+    if doc.format == formats.CLIPS.name:  # made in code: what fmt cannot hold is refused
+        keepers = [r.name for r in formats.holding(formats.CLIPS.channels)]
+        check_holds(doc, fmt, dropping, keepers)
+    for note in _dropped(doc, fmt, tracks):
+        warnings.warn(FormatWarning(note), stacklevel=3)
     options = WriteOptions(tracks, euler, degrees, bvh_unit, clip, world, protect)
     return fmt.write(doc, out, options)
 
@@ -189,8 +229,10 @@ def dumps(
     if row is None or not row.text or row.write is None:
         text = _or([r.name for r in formats.rows() if r.text])
         raise FormatError(f"dumps writes {text}, not {format!r}; use write() for files")
-    if not isinstance(doc, Document):
-        doc = Document(tracks=list(doc), format="tracks")
+    doc = _document(doc, "dumps")
+    if doc.format == formats.CLIPS.name:
+        keepers = [r.name for r in formats.holding(formats.CLIPS.channels)]
+        check_holds(doc, row, frozenset(), keepers)
     files = row.write(doc, Path("-" + row.extensions[0]), WriteOptions(tracks, euler, degrees))
     if len(files) != 1:  # pragma: no cover - a text row writes one file
         raise FormatError(f"{row.name} makes {len(files)} files; dumps returns one")
@@ -208,6 +250,7 @@ def write(
     bvh_unit: Any = DEFAULT_BVH_UNIT,
     clip: str | None = None,
     world: bool = False,
+    drop: Any = False,
 ) -> list[Path]:
     """Write a document (or a list of tracks) to ``path``, atomically.
 
@@ -218,7 +261,9 @@ def write(
         read from a wide CSV or a JSON clip stays one in a ``.csv`` / ``.json``).
     doc : Document or list of RotationTrack
         What to write. A document written to its own format keeps what it does not model;
-        in another format a new file is made from the tracks.
+        in another format a new file is made from the tracks. Clips made in code: a document
+        of them, :func:`slerp.io.from_clips` (a :class:`slerp.Clip` here is a
+        :class:`TypeError` saying so).
     tracks : list of RotationTrack, optional
         Write only these tracks (default: all of ``doc.tracks``). In its own format a document
         keeps its other tracks' data unchanged anyway.
@@ -244,6 +289,11 @@ def write(
     world : bool
         ``"csv-wide"``: add each joint's world position columns (``<joint>.position.x[m]``,
         by :func:`slerp.forward_kinematics`).
+    drop : bool or iterable of {"rotation", "translation", "scale"}
+        A document of clips (:func:`slerp.io.from_clips`): the channel paths the write may
+        leave out where the format cannot hold them (``True``: any), each named by a
+        :class:`FormatWarning`; without it such a channel is a :class:`FormatError` naming
+        the clip, joint and channel (:mod:`slerp.io._from_clips`).
 
     Returns
     -------
@@ -269,6 +319,7 @@ def write(
         bvh_unit=bvh_unit,
         clip=clip,
         world=world,
+        drop=drop,
     )
     with transaction() as tx:
         for k, (p, data) in enumerate(files):

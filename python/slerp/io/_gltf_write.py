@@ -531,6 +531,14 @@ def write(
         )
     }
     extra: list[tuple[RotationTrack | VectorTrack, GltfChannel]] = [*added, *vadded]
+    # animations added (slerp.io.with_clips(..., add=True)): after the file's, in the order of
+    # doc.animations, each named by it (one with no channel to add is not made: glTF needs one)
+    wanted = {o.animation for _, o in extra}
+    first_new = len(anims)
+    for ai in range(first_new, max(wanted, default=-1) + 1):
+        if ai not in wanted:
+            raise FormatError(f"animation {ai} to be added has no channel")  # pragma: no cover
+        anims.append({"name": doc.animations[ai], "channels": [], "samplers": []})
     for item, o in extra:
         ai, node = o.animation, o.node
         path = item.path if isinstance(item, VectorTrack) else "rotation"

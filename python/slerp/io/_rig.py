@@ -19,6 +19,7 @@ from typing import Any
 
 import numpy as np
 
+from slerp.io import formats
 from slerp.io._bvh import bvh_name, check_depth
 from slerp.io._clips import _bvh_translation
 from slerp.io._model import Document, FormatError, FormatWarning, unique_names
@@ -28,6 +29,8 @@ __all__ = [
     "bvh_translations",
     "clip_bvh",
     "frame_grid",
+    "largest_change",
+    "own_rate",
     "hierarchy_nodes",
     "write_bvh",
 ]
@@ -100,29 +103,57 @@ def _node_extras(doc: Document, joint: str) -> dict[str, Any]:
     return bvh if isinstance(bvh, dict) else {}
 
 
+def _grid_tolerance(ts: np.ndarray, step: float) -> np.ndarray:
+    """How far each time may lie from its grid time: a thousandth of a frame, or the time's
+    float32 spacing (a glTF stores key times as float32: each is within half a spacing of
+    its grid time, the grid time itself within half a spacing of its float32)."""
+    ulp32 = np.spacing(np.abs(ts).astype(np.float32)).astype(np.float64)
+    return np.maximum(1e-3 * step, ulp32)
+
+
 def _even_step(ts: np.ndarray) -> float | None:
     """The step of an evenly spaced grid from 0 that holds every time of ``ts`` (sorted, at
-    least two; float32 key times are rounded), or None."""
-    d = float(np.min(np.diff(ts)))
-    if ts[-1] > 0:  # the step that fits the whole span (float32 key times are rounded)
-        d = float(ts[-1]) / max(1, round(float(ts[-1]) / d))
-    fps = round(1.0 / d)
+    least two) within the stored precision (:func:`_grid_tolerance`), or None.
 
-    def fits(step: float) -> bool:
-        k = ts / step
-        return bool(np.all(np.abs(k - np.round(k)) <= 1e-3))
+    Each key's frame number comes from the steps between keys (each a small multiple of the
+    smallest, so the smallest step's own float32 error never accumulates), and the step is
+    the least-squares fit of ``t_k = n_k · step`` over all keys: for keys on every frame
+    from 0, the span over the key count. A whole frame rate within that precision (1/24
+    rather than its float32 rounding) is preferred."""
+    d = np.diff(ts)
+    d0 = float(np.min(d))
+    if not d0 > 0:
+        return None
+    first = float(np.round(ts[0] / d0))
+    if abs(ts[0] - first * d0) > 1e-3 * d0 + float(np.spacing(np.float32(abs(ts[0])))):
+        return None  # the first key is off the grid from 0 (BVH frames start at 0)
+    m = np.round(d / d0)
+    if np.any(m < 1) or float(np.max(m)) > 1e6:
+        return None
+    k = first + np.concatenate([[0.0], np.cumsum(m)])
+    step = float(np.dot(k, ts) / np.dot(k, k)) if np.any(k) else d0
 
-    if fps > 0 and abs(fps * d - 1.0) < 1e-5 and fits(1.0 / fps):
-        d = 1.0 / fps  # a whole frame rate: 1/24 rather than its float32 rounding
-    return d if fits(d) else None
+    def fits(st: float) -> bool:
+        return bool(
+            np.array_equal(np.round(ts / st), k)
+            and np.all(np.abs(ts - k * st) <= _grid_tolerance(ts, st))
+        )
+
+    if not fits(step):
+        return None
+    fps = round(1.0 / step)
+    if fps > 0 and abs(fps * step - 1.0) < 1e-5 and fits(1.0 / fps):
+        return 1.0 / fps  # a whole frame rate: 1/24 rather than its float32 rounding
+    return step
 
 
 def frame_grid(ts: np.ndarray, name: str, where: Any) -> tuple[float, int]:
     """The frame time and frame count of a BVH holding key times ``ts`` (sorted, unique):
-    all on one evenly spaced grid from 0; or all but the last, which lies less than a frame
-    after the one before (the end a resample adds, :meth:`slerp.Clip.resample`): then the grid
-    runs one frame past it, and that frame holds the end pose (glTF's clamp after the last
-    key, so every frame is still the clip at that time)."""
+    all on one evenly spaced grid from 0 (within the stored precision, :func:`_even_step`);
+    or all but the last, which lies less than a frame after the one before (the end a
+    resample adds, :meth:`slerp.Clip.resample`): then the grid runs one frame past it, and
+    that frame holds the end pose (glTF's clamp after the last key, so every frame is still
+    the clip at that time). Keys on no grid: a :class:`OffGridError`."""
     if ts.size < 2:
         return 1.0, 1
     d = _even_step(ts)
@@ -133,7 +164,7 @@ def frame_grid(ts: np.ndarray, name: str, where: Any) -> tuple[float, int]:
         return dt, int(np.round(ts[-2] / dt)) + 2
     if d is not None:
         return d, int(np.round(ts[-1] / d)) + 1
-    raise FormatError(
+    raise OffGridError(
         f"clip {name!r}: its key times do not lie on one evenly spaced frame grid "
         f"(smallest step {float(np.min(np.diff(ts))):g} s), which a BVH needs: resample first "
         f"(slerp resample --fps)",
@@ -141,12 +172,86 @@ def frame_grid(ts: np.ndarray, name: str, where: Any) -> tuple[float, int]:
     )
 
 
-def _grid_step(clip: Any, where: str) -> tuple[float, int]:
+class OffGridError(FormatError):
+    """Key times on no evenly spaced frame grid (:func:`frame_grid`)."""
+
+
+def own_rate(ts: np.ndarray) -> float:
+    """The frame rate of keys on no grid: of their most common step (the median), as a whole
+    number of frames per second where it is within 1e-3 of one."""
+    d = np.diff(ts)
+    med = float(np.median(d)) if d.size else 1.0 / 30
+    fps = 1.0 / med
+    return float(round(fps)) if round(fps) > 0 and abs(fps - round(fps)) < 1e-3 * fps else fps
+
+
+def sampled_grid(end: float, fps: float) -> tuple[float, int]:
+    """The frame time and count of a grid at ``fps`` from 0 reaching ``end`` (a last frame
+    past it holds the end pose, glTF's clamp)."""
+    ft = 1.0 / fps
+    n = int(np.ceil(end / ft - 1e-3)) + 1
+    return ft, max(n, 1)
+
+
+def played(clip: Any, grid: np.ndarray) -> Any:
+    """The clip a BVH of ``clip``'s samples on ``grid`` plays: every channel's samples
+    there, rotations slerped and translations and scales linear between them."""
+    from slerp.clip import Channel, Clip
+
+    pose = clip.sample(grid)
+    sk = clip.skeleton
+    chans: dict[str, dict[str, Channel]] = {"rotation": {}, "translation": {}, "scale": {}}
+    of = {"rotation": pose.rotations, "translation": pose.translations, "scale": pose.scales}
+    for joint, path in clip.channels:
+        chans[path][joint] = Channel(grid, of[path][:, sk.index(joint)])
+    return Clip(sk, chans["rotation"], chans["translation"], chans["scale"], name=clip.name)
+
+
+def largest_change(clip: Any, grid: np.ndarray) -> tuple[float, str, float]:
+    """The largest world-position change of a joint (distance, joint, time) between ``clip``
+    and its samples on ``grid`` played linearly (a BVH's frames), over the clip's key times
+    and the grid's midpoints."""
+    from slerp.skeleton import forward_kinematics
+
+    keys = [np.asarray(c.times) for c in clip.channels.values()]
+    mids = (grid[:-1] + grid[1:]) / 2
+    ts = np.unique(np.concatenate([*keys, mids, grid]))
+    ts = ts[(ts >= 0) & (ts <= grid[-1])]
+    sampled = played(clip, grid)
+    worst, joint, when = 0.0, "", 0.0
+    for lo in range(0, ts.size, 4096):
+        t = ts[lo : lo + 4096]
+        _, a = forward_kinematics(clip.skeleton, clip.sample(t))
+        _, b = forward_kinematics(clip.skeleton, sampled.sample(t))
+        dist = np.linalg.norm(np.asarray(a) - np.asarray(b), axis=-1)
+        i, j = np.unravel_index(int(np.argmax(dist)), dist.shape)
+        if dist[i, j] > worst:
+            worst, joint, when = float(dist[i, j]), clip.skeleton.names[j], float(t[i])
+    return worst, joint, when
+
+
+def _grid_step(clip: Any, where: str, notes: list[str]) -> tuple[float, int]:
     """The frame time and count of a clip's BVH (:func:`frame_grid` of all its key times; a
-    clip without channels is one frame, its rest pose)."""
+    clip without channels is one frame, its rest pose). Keys on no grid: the grid of the
+    clip's own rate (:func:`own_rate`), the change that sampling makes (the largest of a
+    joint's world position, :func:`largest_change`) in ``notes``."""
     times = [np.asarray(c.times) for c in clip.channels.values()]
     ts = np.unique(np.concatenate(times)) if times else np.zeros(1)
-    return frame_grid(ts, clip.name, where)
+    try:
+        return frame_grid(ts, clip.name, where)
+    except OffGridError:
+        if ts[0] < 0:
+            raise
+    fps = own_rate(ts)
+    ft, n = sampled_grid(float(ts[-1]), fps)
+    err, joint, when = largest_change(clip, np.arange(n) * ft)
+    notes.append(
+        f"clip {clip.name!r}: its key times lie on no evenly spaced frame grid (smallest step "
+        f"{float(np.min(np.diff(ts))):g} s, largest {float(np.max(np.diff(ts))):g} s): sampled "
+        f"at {fps:g} fps (its own rate), {n} frames; the largest change of a joint's world "
+        f"position is {err:.3g} m (joint {joint!r} at {when:.6g} s)"
+    )
+    return ft, n
 
 
 def _join(v: Any) -> str:
@@ -169,10 +274,10 @@ def clip_bvh(
     from slerp.io._euler import continuous_euler
 
     sk = clip.skeleton
-    ft, n = _grid_step(clip, where)
+    notes: list[str] = []
+    ft, n = _grid_step(clip, where, notes)
     ts = np.arange(n) * ft
     pose = clip.sample(ts)
-    notes: list[str] = []
     if not clip.channels:
         notes.append(f"clip {clip.name!r} has no channels: written as one frame, the rest pose")
     scaled = [sk.names[j] for j in range(len(sk)) if np.any(np.abs(pose.scales[:, j] - 1) > 1e-9)]
@@ -280,36 +385,42 @@ def write_bvh(
         data, w = clip_bvh(doc, chosen[0], euler, metres, str(out))
         files.append((out, data))
         notes += w
-    else:
+    else:  # every clip that can be written (one that cannot is named, not a stop to all)
         used: set[str] = set()
+        failed: list[tuple[str, FormatError]] = []
         for c in chosen:
             stem = f"{out.stem}_{_file_part(c.name)}"
             while stem in used:
                 stem += "_"
             used.add(stem)
             p = out.with_name(stem + out.suffix)
-            data, w = clip_bvh(doc, c, euler, metres, str(p))
+            try:
+                data, w = clip_bvh(doc, c, euler, metres, str(p))
+            except FormatError as e:
+                failed.append((c.name, e))
+                continue
             files.append((p, data))
             notes += w
+        if not files:
+            raise failed[0][1]
         notes.insert(
             0,
             f"a BVH holds one clip: wrote {len(files)} files, one per clip "
             f"({', '.join(p.name for p, _ in files)}), lengths in {unit_text}; clip= picks one",
         )
+        for name, e in failed:
+            notes.append(f"clip {name!r} is not written: {e.detail}")
     for msg in notes:
         warnings.warn(FormatWarning(msg), stacklevel=4)
     return files
 
 
-#: The formats whose documents hold lengths in metres and a skeleton: glTF, and the clip
-#: tables (:mod:`slerp.io._clip_tables`).
-_METRES = ("gltf", "glb", "json-clip", "npz", "csv-wide")
-
-
 def writes_skeleton(doc: Document, tracks: Any) -> bool:
-    """Whether a BVH of ``doc`` is written from its clips (a glTF or clip-table document whose
-    skeleton is a hierarchy, written whole) rather than from its rotation tracks alone."""
+    """Whether a BVH of ``doc`` is written from its clips (a document of a format in metres —
+    glTF, a clip table, clips made in code — whose skeleton is a hierarchy, written whole)
+    rather than from its rotation tracks alone."""
     sk = doc.skeleton
-    if doc.format not in _METRES or sk is None or not np.any(sk.parents >= 0):
+    row = formats.find(doc.format)
+    if row is None or not row.metres or sk is None or not np.any(sk.parents >= 0):
         return False
     return tracks is None or {id(t) for t in tracks} == {id(t) for t in doc.tracks}

@@ -54,6 +54,7 @@ import numpy as np
 from slerp.clip import Channel, Clip
 from slerp.errors import InvalidArgumentError
 from slerp.io import formats
+from slerp.io._from_clips import same_skeleton
 from slerp.io._gltf_read import GltfChannel, GltfSource
 from slerp.io._model import (
     Document,
@@ -95,16 +96,7 @@ def _vector_parts(ch: Channel) -> tuple[Any, ...]:
 
 
 def _check_skeleton(mine: Any, given: Any, name: str) -> None:
-    if given is mine:
-        return
-    same = (
-        tuple(given.names) == tuple(mine.names)
-        and np.array_equal(given.parents, mine.parents)
-        and np.array_equal(given.translations, mine.translations)
-        and np.array_equal(given.rotations, mine.rotations)
-        and np.array_equal(given.scales, mine.scales)
-    )
-    if not same:
+    if not same_skeleton(mine, given):
         raise InvalidArgumentError(
             f"clips: clip {name!r} has another skeleton than the document's clip of that name "
             f"(joint names, parents or rest transforms differ); with_clips writes channels, "
@@ -140,9 +132,15 @@ class _Edit:
         #: BVH: samples on one frame grid, each joint's channels fixed, no scale
         self.frames = row is not None and row.uniform_frames
         self.fixed = row is not None and row.fixed_channels
-        self.scales = row is None or row.holds("scale")
-        self.title = row.title if row is not None else doc.format.upper()
+        #: the channel paths the document's format holds (tracks made in memory: rotations)
+        self.held = frozenset({"rotation"}) if row is None else row.channels
+        self.title = row.title if row is not None else doc.format
         self.grid_step: float | None = None  # BVH: the new frame time
+        #: the animations of the new document: the document's, then those added (add=True)
+        self.animations = list(doc.animations)
+
+    def holds(self, path: str) -> bool:
+        return path in self.held
 
     def anim_of(self, tr: Any) -> str:
         a = getattr(tr, "animation", None)
@@ -169,18 +167,18 @@ class _Edit:
         for (joint, path), ch in given.items():
             if path == "rotation":
                 self.rotation(clip, joint, ch, have.get((joint, path)))
-            elif self.gltf:
-                assert isinstance(ch, Channel)  # Clip refuses a Track on a vector path
-                self.vector(clip, joint, path, ch, have.get((joint, path)))
-            elif self.fixed and path == "translation":
-                assert isinstance(ch, Channel)
-                self.bvh_translation(clip, joint, ch, have.get((joint, path)))
-            elif path == "scale" and self.fixed and not self.scales:
-                assert isinstance(ch, Channel)
-                if np.any(ch.values != 1.0):
-                    self.note(clip, joint, path, f"{self.title} has no scale")
             else:
-                self.note(clip, joint, path, f"{self.doc.format.upper()} holds rotations only")
+                assert isinstance(ch, Channel)  # Clip refuses a Track on a vector path
+                if self.fixed and path == "translation":
+                    self.bvh_translation(clip, joint, ch, have.get((joint, path)))
+                elif self.holds(path) and not self.fixed:
+                    self.vector(clip, joint, path, ch, have.get((joint, path)))
+                elif path == "scale" and not self.holds(path):
+                    if np.any(ch.values != 1.0):
+                        self.note(clip, joint, path, f"{self.title} has no scale")
+                else:
+                    held = " and ".join(sorted(self.held))
+                    self.note(clip, joint, path, f"{self.title} holds {held} channels only")
         for key, (kind, i) in have.items():
             if key not in given:
                 self.drop(clip, key, kind, i)
@@ -268,7 +266,7 @@ class _Edit:
             return
         origin = self.gltf_add(clip, joint) if self.gltf else None
         anim = None if clip.name == self.default and not self.gltf else clip.name
-        base = f"{clip.name}/{joint}" if len(self.doc.animations) > 1 else joint
+        base = f"{clip.name}/{joint}" if len(self.animations) > 1 else joint
         self.tracks.append(
             RotationTrack(
                 _unique(base, self.names),
@@ -294,7 +292,7 @@ class _Edit:
         """The place of a channel added to the clip's animation, on the joint's node."""
         src = self.doc.source
         assert isinstance(src, GltfSource)
-        ai = self.doc.animations.index(clip.name)
+        ai = self.animations.index(clip.name)
         node = src.joint_nodes[joint]
         if "matrix" in src.json["nodes"][node]:
             raise InvalidArgumentError(
@@ -330,11 +328,11 @@ class _Edit:
                     out_tangents=b,
                 )
             return
-        base = f"{clip.name}/{joint}" if len(self.doc.animations) > 1 else joint
-        origin = self.gltf_add(clip, joint)
+        base = f"{clip.name}/{joint}" if len(self.animations) > 1 else joint
+        origin = self.gltf_add(clip, joint) if self.gltf else None
         self.vectors.append(
             VectorTrack(
-                _unique(base, self.vnames),
+                _unique(base + ("" if self.gltf else f".{path}"), self.vnames),
                 np.array(times),
                 np.array(v),
                 path,
@@ -398,8 +396,41 @@ class _Edit:
         return ft if ft is not None and abs(step - ft) <= 1e-9 * ft else step
 
 
+def _check_add(doc: Document, clip: Clip, current: dict[str, Clip]) -> None:
+    """Whether ``clip`` can be added to ``doc`` as a new animation (``add=True``)."""
+    row = formats.find(doc.format)
+    if row is None or row.clips != "many" or not row.skeleton or doc.skeleton is None:
+        title = doc.format if row is None else row.title
+        raise InvalidArgumentError(
+            f"clips: clip {clip.name!r} cannot be added: a {title} document holds "
+            f"{'one clip' if row is not None and row.clips == 'one' else 'no skeleton'} "
+            f"(its clips are {list(current)}); write the clips to their own file "
+            f"(slerp.io.from_clips)"
+        )
+    if not clip.channels and not row.empty_clips:
+        raise InvalidArgumentError(
+            f"clips: clip {clip.name!r} has no channels, and a {row.title} animation needs one"
+        )
+    if not clip.name:
+        raise InvalidArgumentError("clips: a clip added to a document needs a name")
+    if not same_skeleton(doc.skeleton, clip.skeleton):
+        sk, mine = clip.skeleton, doc.skeleton
+        unknown = [n for n in sk.names if n not in set(mine.names)]
+        what = f"joints the document lacks: {unknown[:8]}" if unknown else (
+            "joint names, parents or rest transforms differ"
+        )
+        raise InvalidArgumentError(
+            f"clips: clip {clip.name!r}, to be added, has another skeleton than the document's "
+            f"({what}); an added clip animates the file's own skeleton (doc.skeleton)"
+        )
+
+
 def with_clips(
-    doc: Document, clips: Clip | Iterable[Clip], *, quantize: str | None = None
+    doc: Document,
+    clips: Clip | Iterable[Clip],
+    *,
+    quantize: str | None = None,
+    add: bool = False,
 ) -> Document:
     """A copy of ``doc`` whose channels are those of ``clips`` (see :mod:`slerp.io._with_clips`).
 
@@ -414,6 +445,11 @@ def with_clips(
     quantize : {None, "int16", "int8"}
         glTF storage of the given clips' rotation outputs: normalised integers, or (None) the
         file's own storage.
+    add : bool
+        A clip whose name the document has not is added as a new animation, after the
+        file's (glTF: a new animation of the clip's channels on the joints' nodes, every
+        other byte of the file kept; a JSON clip, a document of clips), instead of an
+        error. Its skeleton must be the document's (``doc.skeleton``).
 
     Returns
     -------
@@ -445,8 +481,15 @@ def with_clips(
     (5, 5122)
     >>> import shutil; shutil.rmtree(d)
     """
+    if isinstance(doc, Clip):
+        raise TypeError(
+            "with_clips(doc, clips): doc must be a slerp.io.Document, got a slerp.Clip; make a "
+            "document of clips with slerp.io.from_clips(clips)"
+        )
     if not isinstance(doc, Document):
         raise TypeError(f"doc must be a slerp.io.Document, got {type(doc).__name__}")
+    if not isinstance(add, bool):
+        raise TypeError(f"add must be True or False, got {add!r}")
     given = [clips] if isinstance(clips, Clip) else list(clips)
     for k, c in enumerate(given):
         if not isinstance(c, Clip):
@@ -460,16 +503,22 @@ def with_clips(
         current.setdefault(c.name, c)
     seen: set[str] = set()
     for c in given:
-        if c.name not in current:
-            raise InvalidArgumentError(
-                f"clips: the document has no clip named {c.name!r}; its clips are "
-                f"{list(current)} (with_clips replaces clips, it does not add them)"
-            )
         if c.name in seen:
             raise InvalidArgumentError(f"clips: two clips are named {c.name!r}")
         seen.add(c.name)
+        if c.name not in current:
+            if not add:
+                raise InvalidArgumentError(
+                    f"clips: the document has no clip named {c.name!r}; its clips are "
+                    f"{list(current)} (add=True adds it as a new animation)"
+                )
+            _check_add(doc, c, current)
+            continue
         _check_skeleton(current[c.name].skeleton, c.skeleton, c.name)
     edit = _Edit(doc, quantize)
+    for c in given:
+        if c.name not in current:
+            edit.animations.append(c.name)
     for c in given:
         edit.apply(c)
     for msg in edit.notes:
@@ -482,4 +531,5 @@ def with_clips(
         dropped_channels=edit.dropped,
         frame_time=edit.frame_time(),
         warnings=list(doc.warnings),
+        animations=edit.animations,
     )

@@ -413,9 +413,13 @@ def resample_to(
     in_place: bool = False,
     progress: Progress | None = None,
     clip: str | None = None,
+    bvh_unit: Any = "cm",
 ) -> ResampleResult:
     """Resample ``doc`` at ``fps`` (:func:`resample`: whole clips, every channel path, or the
     ``clip`` named) and write it to ``path``, atomically.
+
+    ``bvh_unit``: the length unit of a BVH, input or output, where the other side is in
+    metres (:func:`slerp.io.write`'s; default ``"cm"``).
 
     The output format (from ``path``'s extension unless ``format`` says) decides the grid: a
     BVH output puts every track on one frame grid (from a BVH, the file's own, see the module
@@ -450,5 +454,5 @@ def resample_to(
         subset = None  # the whole clips (or the one named), on the skeleton
     warn_not_carried(new, fmt, subset, clip)
     one_clip = clip if by_clips(doc, fmt, None) else None  # the clip the output holds
-    files = write(out, new, format=fmt, tracks=subset, clip=one_clip)
+    files = write(out, new, format=fmt, tracks=subset, clip=one_clip, bvh_unit=bvh_unit)
     return ResampleResult(new, files, report, fmt, vrep)

@@ -38,9 +38,10 @@ from typing import Any, Literal
 from slerp.errors import InvalidArgumentError
 from slerp.io._model import Document, FormatError, RotationTrack, as_path
 from slerp.io._units import DEFAULT_BVH_UNIT
-from slerp.options import CHANNEL_PATHS, METHODS
+from slerp.options import CHANNEL_PATHS, METHODS, VECTOR_INTERPOLATIONS
 
 __all__ = [
+    "CLIPS",
     "Format",
     "WriteOptions",
     "extension_of",
@@ -114,6 +115,10 @@ class Format:
         How many clips (animations) one file holds.
     interpolations : tuple of str
         The rotation methods (slerp's names) a file can declare.
+    vector_interpolations : tuple of str
+        The translation / scale interpolations (``"step"``, ``"linear"``, ``"cubicspline"``)
+        a file can declare (a format of sampled frames holds ``"linear"`` only: it plays
+        its samples linearly).
     method_recorded : bool
         A file records each track's method (else tracks read back as ``interpolations[0]``,
         whatever was written: CSV).
@@ -166,6 +171,7 @@ class Format:
     skeleton: bool = False
     clips: Literal["one", "many"] = "many"
     interpolations: tuple[str, ...] = ("slerp",)
+    vector_interpolations: tuple[str, ...] = ("linear",)
     method_recorded: bool = True
     uniform_frames: bool = False
     shared_times: bool = False
@@ -190,6 +196,35 @@ class Format:
 _ROWS: dict[str, Format] = {}
 
 
+def _not_a_file(path: Path, data: bytes) -> Document:
+    raise FormatError("a document of clips is made in memory (slerp.io.from_clips), not read", path)
+
+
+#: What a document made of clips in memory holds (:func:`slerp.io.from_clips`, its format
+#: ``"clips"``): a skeleton and its clips, every channel, every method, lengths in metres (as
+#: glTF). Not a row of the table (no file is of it): :func:`find` answers it for ``"clips"``.
+CLIPS = Format(
+    name="clips",
+    family="clips",
+    title="clips",
+    extensions=(".clips",),
+    read=_not_a_file,
+    write=None,
+    description="a skeleton and its clips, made in memory",
+    channels=frozenset(CHANNEL_PATHS),
+    skeleton=True,
+    clips="many",
+    interpolations=METHODS,
+    vector_interpolations=VECTOR_INTERPOLATIONS,
+    codecs=("float64",),
+    with_clips=True,
+)
+#: The names of documents made in memory: ``"tracks"`` (rotation tracks, no row) and
+#: ``"clips"``.
+_IN_MEMORY: dict[str, Format] = {"clips": CLIPS}
+_IN_MEMORY_NAMES = ("tracks", "clips")
+
+
 def _check_row(row: Format) -> None:
     def bad(what: str) -> InvalidArgumentError:
         return InvalidArgumentError(f"format row {row.name!r}: {what}")
@@ -200,8 +235,8 @@ def _check_row(row: Format) -> None:
         raise bad("the name must be non-empty lower case, without a leading dot")
     if row.name in _ROWS:
         raise bad("a format of this name is registered already")
-    if row.name == "tracks":
-        raise bad("'tracks' names documents made in memory")
+    if row.name in _IN_MEMORY_NAMES:
+        raise bad(f"{row.name!r} names documents made in memory")
     if not row.extensions:
         raise bad("it needs at least one extension")
     for e in row.extensions:
@@ -220,6 +255,10 @@ def _check_row(row: Format) -> None:
         raise bad(f"clips must be 'one' or 'many', got {row.clips!r}")
     if not row.interpolations or set(row.interpolations) - set(METHODS):
         raise bad(f"interpolations must be among {list(METHODS)}")
+    if not row.vector_interpolations or set(row.vector_interpolations) - set(
+        VECTOR_INTERPOLATIONS
+    ):
+        raise bad(f"vector_interpolations must be among {list(VECTOR_INTERPOLATIONS)}")
     if not callable(row.read) or not (row.write is None or callable(row.write)):
         raise bad("read (and write, unless None) must be callables")
 
@@ -251,8 +290,11 @@ def names() -> tuple[str, ...]:
 
 
 def find(name: str) -> Format | None:
-    """The row named ``name``, or None (e.g. ``"tracks"``, a document made in memory)."""
-    return _ROWS.get(name)
+    """The row named ``name``; for ``"clips"`` (a document made of clips in memory,
+    :func:`slerp.io.from_clips`) :data:`CLIPS`; None for another name (``"tracks"``, rotation
+    tracks made in memory)."""
+    row = _ROWS.get(name)
+    return _IN_MEMORY.get(name) if row is None else row
 
 
 def get(name: Any) -> Format:

@@ -10,7 +10,7 @@ from pathlib import Path
 from slerp.io import _clip_readers, _clip_tables
 from slerp.io._model import Document, FormatError
 from slerp.io.formats import Format, WriteOptions
-from slerp.options import METHODS
+from slerp.options import METHODS, VECTOR_INTERPOLATIONS
 
 __all__ = ["CSV_WIDE", "JSON_CLIP", "NPZ", "ROWS"]
 
@@ -70,6 +70,7 @@ JSON_CLIP = Format(
     channels=_ALL,
     skeleton=True,
     interpolations=METHODS,
+    vector_interpolations=VECTOR_INTERPOLATIONS,
 )
 NPZ = Format(
     name="npz",

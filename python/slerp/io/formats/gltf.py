@@ -105,6 +105,7 @@ GLTF = Format(
     skeleton=True,
     clips="many",
     interpolations=tuple(_gltf_write.METHOD_TO_GLTF),
+    vector_interpolations=tuple(_gltf_write.VECTOR_TO_GLTF),
     codecs=("float32", "int16", "int8", "uint16", "uint8"),
     keeps=_KEEPS,
     empty_clips=False,
