@@ -311,7 +311,7 @@ def write(
     """
     files = encode(
         path,
-        doc,
+        _document(doc, "write"),
         format=format,
         tracks=tracks,
         euler=euler,

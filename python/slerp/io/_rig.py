@@ -230,15 +230,19 @@ def largest_change(clip: Any, grid: np.ndarray) -> tuple[float, str, float]:
     return worst, joint, when
 
 
-def _grid_step(clip: Any, where: str, notes: list[str]) -> tuple[float, int]:
-    """The frame time and count of a clip's BVH (:func:`frame_grid` of all its key times; a
-    clip without channels is one frame, its rest pose). Keys on no grid: the grid of the
-    clip's own rate (:func:`own_rate`), the change that sampling makes (the largest of a
-    joint's world position, :func:`largest_change`) in ``notes``."""
+def _key_times(clip: Any) -> np.ndarray:
     times = [np.asarray(c.times) for c in clip.channels.values()]
-    ts = np.unique(np.concatenate(times)) if times else np.zeros(1)
+    return np.unique(np.concatenate(times)) if times else np.zeros(1)
+
+
+def _grid_step(clip: Any, where: str, notes: list[str]) -> tuple[float, int, bool]:
+    """The frame time and count of a clip's BVH (:func:`frame_grid` of all its key times; a
+    clip without channels is one frame, its rest pose), and whether the keys are on it. Keys
+    on no grid: the grid of the clip's own rate (:func:`own_rate`), the change that sampling
+    makes (the largest of a joint's world position, :func:`largest_change`) in ``notes``."""
+    ts = _key_times(clip)
     try:
-        return frame_grid(ts, clip.name, where)
+        return (*frame_grid(ts, clip.name, where), True)
     except OffGridError:
         if ts[0] < 0:
             raise
@@ -249,9 +253,9 @@ def _grid_step(clip: Any, where: str, notes: list[str]) -> tuple[float, int]:
         f"clip {clip.name!r}: its key times lie on no evenly spaced frame grid (smallest step "
         f"{float(np.min(np.diff(ts))):g} s, largest {float(np.max(np.diff(ts))):g} s): sampled "
         f"at {fps:g} fps (its own rate), {n} frames; the largest change of a joint's world "
-        f"position is {err:.3g} m (joint {joint!r} at {when:.6g} s)"
+        f"position is {err:.4g} m (joint {joint!r} at {when:.6g} s)"
     )
-    return ft, n
+    return ft, n, False
 
 
 def _join(v: Any) -> str:
@@ -275,8 +279,15 @@ def clip_bvh(
 
     sk = clip.skeleton
     notes: list[str] = []
-    ft, n = _grid_step(clip, where, notes)
+    ft, n, on_grid = _grid_step(clip, where, notes)
     ts = np.arange(n) * ft
+    if on_grid:
+        # a frame with a key is sampled at the key's own time (float32 in a glTF, within the
+        # grid's precision of k · ft but not equal): the key itself, not the curve a hair away
+        keys = _key_times(clip)
+        k = np.round(keys / ft).astype(np.int64)
+        ok = (k >= 0) & (k < n)
+        ts[k[ok]] = keys[ok]
     pose = clip.sample(ts)
     if not clip.channels:
         notes.append(f"clip {clip.name!r} has no channels: written as one frame, the rest pose")
