@@ -190,12 +190,37 @@ def test_cmu_glb_between_frames_matches_slerp_reading_the_glb(probe, cmu_glb):
     assert err < TOL, f"three.js vs slerp between frames: {err:.3g} of the skeleton's size"
 
 
-@pytest.mark.parametrize("name", ["Fox.glb", "RiggedFigure.glb", "Fox.glb via json-clip"])
+def _fox_with_added_clips(path: Path, out: Path) -> Path:
+    """The Fox with two animations added by ``with_clips(add=True)``: its Walk at half speed
+    (rotations and translations) and its Run resampled at 30 fps."""
+    doc = sio.read(path)
+    walk, run = (next(c for c in doc.clips if c.name == n) for n in ("Walk", "Run"))
+    chans: dict[str, dict] = {p: {} for p in ("rotation", "translation", "scale")}
+    for (j, p), ch in walk.channels.items():
+        chans[p][j] = slerp.Channel(ch.times * 2, ch.values, ch.interpolation)
+    slow = slerp.Clip(walk.skeleton, *chans.values(), name="walk_slow")
+    run30 = run.resample(fps=30)
+    run30 = slerp.Clip(
+        run.skeleton,
+        *({j: c for (j, p), c in run30.channels.items() if p == q} for q in chans),
+        name="run_30",
+    )
+    (written,) = sio.write(out, sio.with_clips(doc, [slow, run30], add=True))
+    return written
+
+
+@pytest.mark.parametrize(
+    "name",
+    ["Fox.glb", "RiggedFigure.glb", "Fox.glb via json-clip", "Fox.glb with clips added"],
+)
 def test_khronos_sample_plays_in_threejs_as_slerp_fk(probe, name, tmp_path):
     path = DATA / "gltf" / "khronos" / name.split()[0]
     if name.endswith("json-clip"):  # converted: a glb written from a JSON clip of the Fox
         (table,) = sio.write(tmp_path / "fox.json", sio.read(path), format="json-clip")
         (path,) = sio.write(tmp_path / "fox.glb", sio.read(table))
+    if name.endswith("added"):  # two animations added to the Fox's three (issue 25)
+        path = _fox_with_added_clips(path, tmp_path / "fox_more.glb")
+        assert [c.name for c in sio.read(path).clips][3:] == ["walk_slow", "run_30"]
     data = path.read_bytes()
     doc = sio.read(path)
     clips = doc.clips
