@@ -286,8 +286,8 @@ def clip_bvh(
         # grid's precision of k · ft but not equal): the key itself, not the curve a hair away
         keys = _key_times(clip)
         k = np.round(keys / ft).astype(np.int64)
-        ok = (k >= 0) & (k < n)
-        ts[k[ok]] = keys[ok]
+        ok = (k >= 0) & (k < n) & (np.abs(keys - k * ft) <= _grid_tolerance(keys, ft))
+        ts[k[ok]] = keys[ok]  # (an end a resample added off the grid is not a frame's key)
     pose = clip.sample(ts)
     if not clip.channels:
         notes.append(f"clip {clip.name!r} has no channels: written as one frame, the rest pose")
