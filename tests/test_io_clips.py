@@ -522,9 +522,14 @@ def test_gltf_to_bvh_to_gltf_keeps_world_positions(tmp_path, name):
 
 def test_gltf_with_several_clips_writes_one_bvh_per_clip(tmp_path):
     fox = sio.read(GLTF / "khronos" / "Fox.glb")
-    # Run's keys skip 4.8 frames once: no even frame grid, so a BVH of it is refused
-    with pytest.raises(sio.FormatError, match="'Run'.*resample first"):
-        sio.encode(tmp_path / "fox.bvh", fox)
+    # Run's keys skip 4.8 frames once: no even frame grid, so its BVH is sampled on one (its
+    # own 24 fps), the change reported; the other clips are written as they are (issue 25)
+    with pytest.warns(sio.FormatWarning) as rec:
+        files = sio.encode(tmp_path / "fox.bvh", fox)
+    assert [p.name for p, _ in files] == ["fox_Survey.bvh", "fox_Walk.bvh", "fox_Run.bvh"]
+    said = " | ".join(str(w.message) for w in rec)
+    assert "clip 'Run': its key times lie on no evenly spaced frame grid" in said
+    assert "sampled at 24 fps (its own rate)" in said
     with pytest.raises(sio.FormatError, match="no clip named 'Jump'"):
         sio.encode(tmp_path / "x.bvh", fox, clip="Jump")
     only = sio.write(tmp_path / "walk.bvh", fox, clip="Walk")
