@@ -132,7 +132,9 @@ def _all_channels_clip(name="walk", seed=1, n=5):
         rotations={
             "hip": slerp.Channel(t, _rot_keys(n, seed), "slerp"),
             "knee": slerp.Channel(
-                t2, _rot_keys(n + 2, seed + 1), "cubicspline",
+                t2,
+                _rot_keys(n + 2, seed + 1),
+                "cubicspline",
                 in_tangents=rng.normal(scale=0.3, size=(n + 2, 4)),
                 out_tangents=rng.normal(scale=0.3, size=(n + 2, 4)),
             ),
@@ -141,8 +143,11 @@ def _all_channels_clip(name="walk", seed=1, n=5):
         translations={
             "hip": slerp.Channel(t2, rng.normal(size=(n + 2, 3)), "linear"),
             "foot": slerp.Channel(
-                t, rng.normal(size=(n, 3)), "cubicspline",
-                in_tangents=tan[:, :3], out_tangents=-tan[:, 1:],
+                t,
+                rng.normal(size=(n, 3)),
+                "cubicspline",
+                in_tangents=tan[:, :3],
+                out_tangents=-tan[:, 1:],
             ),
         },
         scales={"knee": slerp.Channel(t, rng.uniform(0.5, 1.5, size=(n, 3)), "step")},
@@ -214,8 +219,9 @@ def test_json_clip_round_trips_exactly(tmp_path):
 @pytest.mark.parametrize("fmt", ["npz", "csv-wide"])
 def test_sampled_tables_round_trip_exactly(tmp_path, fmt):
     lin = _linear_clip()
-    (out,) = sio.write(tmp_path / f"lin{formats.extension_of(fmt)}", sio.from_clips(lin),
-                       format=fmt)
+    (out,) = sio.write(
+        tmp_path / f"lin{formats.extension_of(fmt)}", sio.from_clips(lin), format=fmt
+    )
     got = sio.read(out).clips[0]
     # at the frames bit for bit (shortest round-trip decimals / float64 arrays), between them
     # the same slerp / linear curve
@@ -261,7 +267,9 @@ def test_per_track_json_and_csv_hold_rotation_clips(tmp_path):
     _check_against_own_evaluation(lin, sio.read(out).clips[0], rot=1e-12, vec=0)
 
 
-@settings(max_examples=15, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@settings(
+    max_examples=15, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture]
+)
 @given(seed=st.integers(0, 10_000), n=st.integers(2, 9))
 def test_random_clips_round_trip_through_glb_and_json_clip(tmp_path, seed, n):
     walk = _all_channels_clip(seed=seed, n=n)
@@ -281,14 +289,17 @@ def test_random_clips_round_trip_through_glb_and_json_clip(tmp_path, seed, n):
         ("csv", "lin", "clip 'lin', joint 'hip', translation channel: csv holds rotation"),
         ("json", "lin", "clip 'lin', joint 'hip', translation channel: json holds rotation"),
         ("bvh", "lin", "clip 'lin', joint 'foot', scale channel: bvh holds rotation, "),
-        ("npz", "walk", "clip 'walk', joint 'knee', rotation channel: npz cannot hold "
-                        "interpolation 'cubicspline'"),
+        (
+            "npz",
+            "walk",
+            "clip 'walk', joint 'knee', rotation channel: npz cannot hold "
+            "interpolation 'cubicspline'",
+        ),
         ("csv-wide", "walk", "clip 'walk', joint 'knee', rotation channel: csv-wide cannot"),
         ("bvh", "walk", "clip 'walk', joint 'knee', rotation channel: bvh cannot hold"),
     ],
 )
-def test_what_a_format_cannot_hold_is_refused_by_clip_joint_and_channel(tmp_path, fmt, clip,
-                                                                         says):
+def test_what_a_format_cannot_hold_is_refused_by_clip_joint_and_channel(tmp_path, fmt, clip, says):
     c = _all_channels_clip() if clip == "walk" else _linear_clip()
     out = tmp_path / f"x{formats.extension_of(fmt)}"
     with pytest.raises(sio.FormatError, match="^" + says.replace("(", r"\(")):
@@ -299,8 +310,10 @@ def test_what_a_format_cannot_hold_is_refused_by_clip_joint_and_channel(tmp_path
 def test_a_gltf_method_glTF_lacks_is_refused_by_clip_joint_and_channel(tmp_path):
     t = np.array([0.0, 0.5, 1.0, 1.5])
     c = slerp.Clip(SK, {"knee": slerp.Track(t, _rot_keys(4, 0), "squad")}, name="sq")
-    with pytest.raises(sio.FormatError, match="clip 'sq', joint 'knee', rotation channel: glb "
-                                              "cannot hold interpolation 'squad'"):
+    with pytest.raises(
+        sio.FormatError,
+        match="clip 'sq', joint 'knee', rotation channel: glb cannot hold interpolation 'squad'",
+    ):
         sio.write(tmp_path / "x.glb", sio.from_clips(c))
     (out,) = sio.write(tmp_path / "x.json", sio.from_clips(c), format="json-clip")
     assert sio.read(out).clips[0].channel("knee", "rotation").interpolation == "squad"
@@ -320,13 +333,21 @@ def test_drop_leaves_out_a_path_with_a_true_warning(tmp_path):
     assert any("dropped the scale channels of 1 joint(s) ('foot')" in m for m in said)
     assert sorted(j for j, _ in sio.read(out).clips[0].channels) == ["foot", "hip", "knee"]
     # a scale of 1 throughout is held by any format: no refusal, no warning
-    ones = slerp.Clip(SK, {"hip": lin.channels[("hip", "rotation")]},
-                      scales={"foot": ([0.0, 1.0], np.ones((2, 3)))}, name="ones")
+    ones = slerp.Clip(
+        SK,
+        {"hip": lin.channels[("hip", "rotation")]},
+        scales={"foot": ([0.0, 1.0], np.ones((2, 3)))},
+        name="ones",
+    )
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         sio.write(tmp_path / "ones.bvh", sio.from_clips(ones))
-    with pytest.raises(sio.InvalidArgumentError if hasattr(sio, "InvalidArgumentError")
-                       else slerp.errors.InvalidArgumentError, match="unknown channel path"):
+    with pytest.raises(
+        sio.InvalidArgumentError
+        if hasattr(sio, "InvalidArgumentError")
+        else slerp.errors.InvalidArgumentError,
+        match="unknown channel path",
+    ):
         sio.write(tmp_path / "y.bvh", sio.from_clips(lin), drop=["weights"])
     with pytest.raises(sio.FormatError, match="drop= applies to a document of clips"):
         sio.write(tmp_path / "y.glb", sio.read(FOX), drop=True)
@@ -407,8 +428,9 @@ def _fox_with_a_new_clip(tmp_path):
     chans = {p: {} for p in ("rotation", "translation", "scale")}
     for (j, p), ch in walk.channels.items():
         chans[p][j] = slerp.Channel(ch.times * 2, ch.values, ch.interpolation)
-    slow = slerp.Clip(walk.skeleton, chans["rotation"], chans["translation"], chans["scale"],
-                      name="walk_slow")
+    slow = slerp.Clip(
+        walk.skeleton, chans["rotation"], chans["translation"], chans["scale"], name="walk_slow"
+    )
     out = tmp_path / "fox_more.glb"
     sio.write(out, sio.with_clips(doc, [slow, run.resample(fps=30)], add=True))
     return doc, slow, out
@@ -451,9 +473,11 @@ def test_adding_an_animation_to_fox_keeps_every_other_byte(tmp_path):
 def test_adding_only_keeps_the_whole_file_and_appends(tmp_path):
     doc = sio.read(FOX)
     walk = next(c for c in doc.clips if c.name == "Walk")
-    copy = slerp.Clip(walk.skeleton,
-                      {j: c for (j, p), c in walk.channels.items() if p == "rotation"},
-                      name="walk_copy")
+    copy = slerp.Clip(
+        walk.skeleton,
+        {j: c for (j, p), c in walk.channels.items() if p == "rotation"},
+        name="walk_copy",
+    )
     out = tmp_path / "fox_copy.glb"
     sio.write(out, sio.with_clips(doc, [copy], add=True))
     j0, b0 = _glb_parts(FOX.read_bytes())
@@ -474,16 +498,22 @@ def test_fox_with_an_added_animation_validates(tmp_path):
 def test_with_clips_add_refusals(tmp_path):
     doc = sio.read(FOX)
     walk = next(c for c in doc.clips if c.name == "Walk")
-    renamed = slerp.Clip(walk.skeleton, {j: c for (j, p), c in walk.channels.items()
-                                         if p == "rotation"}, name="Walk2")
+    renamed = slerp.Clip(
+        walk.skeleton,
+        {j: c for (j, p), c in walk.channels.items() if p == "rotation"},
+        name="Walk2",
+    )
     with pytest.raises(slerp.errors.InvalidArgumentError, match=r"add=True adds it"):
         sio.with_clips(doc, [renamed])
     with pytest.raises(slerp.errors.InvalidArgumentError, match="another skeleton"):
         sio.with_clips(doc, [_linear_clip(name="x")], add=True)
     bvh = sio.read(CMU)
     c = bvh.clips[0]
-    extra = slerp.Clip(c.skeleton, dict(list({j: ch for (j, p), ch in c.channels.items()
-                                              if p == "rotation"}.items())[:1]), name="more")
+    extra = slerp.Clip(
+        c.skeleton,
+        dict(list({j: ch for (j, p), ch in c.channels.items() if p == "rotation"}.items())[:1]),
+        name="more",
+    )
     with pytest.raises(slerp.errors.InvalidArgumentError, match="a BVH document holds one clip"):
         sio.with_clips(bvh, [extra], add=True)
     with pytest.raises(slerp.errors.InvalidArgumentError, match="has no channels"):
@@ -495,8 +525,14 @@ def test_a_clip_added_to_a_document_of_clips_and_a_json_clip(tmp_path):
     doc = sio.with_clips(sio.from_clips(walk), [lin], add=True)
     assert doc.animations == ["walk", "lin"]
     (out,) = sio.write(tmp_path / "x.json", doc, format="json-clip")
-    (out2,) = sio.write(tmp_path / "y.json", sio.with_clips(sio.read(out), [
-        slerp.Clip(SK, {"hip": lin.channels[("hip", "rotation")]}, name="third")], add=True))
+    (out2,) = sio.write(
+        tmp_path / "y.json",
+        sio.with_clips(
+            sio.read(out),
+            [slerp.Clip(SK, {"hip": lin.channels[("hip", "rotation")]}, name="third")],
+            add=True,
+        ),
+    )
     assert [c.name for c in sio.read(out2).clips] == ["walk", "lin", "third"]
     _check_against_own_evaluation(lin, _read_clip(out2, "lin"), rot=1e-12, vec=1e-12)
 
@@ -511,8 +547,9 @@ def _joined(clip, k, ft):
     for (j, p), c in clip.channels.items():
         t = np.concatenate([c.times + i * span for i in range(k)])
         chans[p][j] = slerp.Channel(t, np.concatenate([c.values] * k), c.interpolation)
-    return slerp.Clip(clip.skeleton, chans["rotation"], chans["translation"], chans["scale"],
-                      name=clip.name)
+    return slerp.Clip(
+        clip.skeleton, chans["rotation"], chans["translation"], chans["scale"], name=clip.name
+    )
 
 
 @pytest.mark.parametrize("times", [2, 4])
@@ -539,8 +576,12 @@ def test_long_cmu_take_through_glb_back_to_bvh_keeps_every_frame(tmp_path, times
 
 
 @settings(max_examples=40, deadline=None)
-@given(fps=st.sampled_from([24, 25, 30, 50, 60, 100, 120, 240]), n=st.integers(2, 30_000),
-       f32=st.booleans(), gaps=st.integers(0, 3))
+@given(
+    fps=st.sampled_from([24, 25, 30, 50, 60, 100, 120, 240]),
+    n=st.integers(2, 30_000),
+    f32=st.booleans(),
+    gaps=st.integers(0, 3),
+)
 def test_frame_grid_fits_float32_times_of_any_length(fps, n, f32, gaps):
     from slerp.io._rig import frame_grid
 
@@ -600,11 +641,13 @@ def test_resample_takes_bvh_unit(tmp_path):
     from slerp.cli import main
 
     out = tmp_path / "r.glb"
-    r = CliRunner().invoke(main, ["resample", str(CMU), "-o", str(out), "--fps", "30",
-                                  "--bvh-unit", str(CMU_UNIT)])
+    r = CliRunner().invoke(
+        main, ["resample", str(CMU), "-o", str(out), "--fps", "30", "--bvh-unit", str(CMU_UNIT)]
+    )
     assert r.exit_code == 0, r.output
     hips = sio.read(out).skeleton
     src = sio.read(CMU).skeleton
     j = src.index("LeftUpLeg")
-    np.testing.assert_allclose(hips.translations[hips.index("LeftUpLeg")],
-                               src.translations[j] * CMU_UNIT, rtol=1e-6)
+    np.testing.assert_allclose(
+        hips.translations[hips.index("LeftUpLeg")], src.translations[j] * CMU_UNIT, rtol=1e-6
+    )

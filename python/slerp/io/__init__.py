@@ -68,7 +68,6 @@ from typing import TYPE_CHECKING, Any
 from slerp.io import formats, paths
 from slerp.io._atomic import transaction
 from slerp.io._clip_tables import CLIP_FORMATS, PositionTable, metric_clips
-from slerp.io._from_clips import from_clips
 from slerp.io._dispatch import (
     dumps,
     encode,
@@ -80,6 +79,7 @@ from slerp.io._dispatch import (
     write,
     write_positions,
 )
+from slerp.io._from_clips import from_clips
 from slerp.io._model import (
     UNIT_ERROR,
     Document,

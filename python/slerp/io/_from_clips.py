@@ -79,9 +79,7 @@ def vector_parts(ch: Channel) -> tuple[Any, ...]:
     return ch.times, ch.values, m, a, b
 
 
-def tracks_of(
-    clip: Clip, name: str, prefix: bool
-) -> tuple[list[RotationTrack], list[VectorTrack]]:
+def tracks_of(clip: Clip, name: str, prefix: bool) -> tuple[list[RotationTrack], list[VectorTrack]]:
     """The document tracks of ``clip``'s channels, in its animation ``name`` (track names
     ``<joint>``, or ``<clip>/<joint>`` with ``prefix``)."""
     tracks: list[RotationTrack] = []
@@ -164,10 +162,11 @@ def from_clips(clips: Clip | Iterable[Clip]) -> Document:
     >>> back = slerp.io.read(os.path.join(d, "walk.glb")).clips[0]
     >>> back.name, sorted(back.channels)
     ('walk', [('hip', 'translation'), ('knee', 'rotation')])
-    >>> slerp.io.write(os.path.join(d, "walk.csv"), slerp.io.from_clips(walk))
-    Traceback (most recent call last):
-    ...
-    slerp.io._tracks.FormatError: clip 'walk', joint 'hip', translation channel: csv holds rotation channels only; drop=['translation'] leaves them out (json-clip, npz, ... hold them)
+    >>> try:
+    ...     slerp.io.write(os.path.join(d, "walk.csv"), slerp.io.from_clips(walk))
+    ... except slerp.io.FormatError as e:
+    ...     print(e.detail.split(";")[0])
+    clip 'walk', joint 'hip', translation channel: csv holds rotation channels only
     >>> import shutil; shutil.rmtree(d)
     """
     given = [clips] if isinstance(clips, Clip) else list(clips)
@@ -214,8 +213,9 @@ def drop_paths(drop: Any) -> frozenset[str]:
         ) from None
     bad = sorted(str(p) for p in paths - set(CHANNEL_PATHS))
     if bad:
-        raise InvalidArgumentError(f"drop: unknown channel path(s) {bad}; the paths are "
-                                   f"{list(CHANNEL_PATHS)}")
+        raise InvalidArgumentError(
+            f"drop: unknown channel path(s) {bad}; the paths are {list(CHANNEL_PATHS)}"
+        )
     return paths
 
 

@@ -108,7 +108,8 @@ def _grid_tolerance(ts: np.ndarray, step: float) -> np.ndarray:
     float32 spacing (a glTF stores key times as float32: each is within half a spacing of
     its grid time, the grid time itself within half a spacing of its float32)."""
     ulp32 = np.spacing(np.abs(ts).astype(np.float32)).astype(np.float64)
-    return np.maximum(1e-3 * step, ulp32)
+    tol: np.ndarray = np.maximum(1e-3 * step, ulp32)
+    return tol
 
 
 def _even_step(ts: np.ndarray) -> float | None:
@@ -407,8 +408,8 @@ def write_bvh(
             p = out.with_name(stem + out.suffix)
             try:
                 data, w = clip_bvh(doc, c, euler, metres, str(p))
-            except FormatError as e:
-                failed.append((c.name, e))
+            except FormatError as err:
+                failed.append((c.name, err))
                 continue
             files.append((p, data))
             notes += w
@@ -419,8 +420,8 @@ def write_bvh(
             f"a BVH holds one clip: wrote {len(files)} files, one per clip "
             f"({', '.join(p.name for p, _ in files)}), lengths in {unit_text}; clip= picks one",
         )
-        for name, e in failed:
-            notes.append(f"clip {name!r} is not written: {e.detail}")
+        for name, why in failed:
+            notes.append(f"clip {name!r} is not written: {why.detail}")
     for msg in notes:
         warnings.warn(FormatWarning(msg), stacklevel=4)
     return files

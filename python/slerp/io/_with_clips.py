@@ -416,8 +416,10 @@ def _check_add(doc: Document, clip: Clip, current: dict[str, Clip]) -> None:
     if not same_skeleton(doc.skeleton, clip.skeleton):
         sk, mine = clip.skeleton, doc.skeleton
         unknown = [n for n in sk.names if n not in set(mine.names)]
-        what = f"joints the document lacks: {unknown[:8]}" if unknown else (
-            "joint names, parents or rest transforms differ"
+        what = (
+            f"joints the document lacks: {unknown[:8]}"
+            if unknown
+            else ("joint names, parents or rest transforms differ")
         )
         raise InvalidArgumentError(
             f"clips: clip {clip.name!r}, to be added, has another skeleton than the document's "

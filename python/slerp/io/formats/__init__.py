@@ -255,9 +255,7 @@ def _check_row(row: Format) -> None:
         raise bad(f"clips must be 'one' or 'many', got {row.clips!r}")
     if not row.interpolations or set(row.interpolations) - set(METHODS):
         raise bad(f"interpolations must be among {list(METHODS)}")
-    if not row.vector_interpolations or set(row.vector_interpolations) - set(
-        VECTOR_INTERPOLATIONS
-    ):
+    if not row.vector_interpolations or set(row.vector_interpolations) - set(VECTOR_INTERPOLATIONS):
         raise bad(f"vector_interpolations must be among {list(VECTOR_INTERPOLATIONS)}")
     if not callable(row.read) or not (row.write is None or callable(row.write)):
         raise bad("read (and write, unless None) must be callables")
