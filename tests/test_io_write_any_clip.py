@@ -651,3 +651,29 @@ def test_resample_takes_bvh_unit(tmp_path):
     np.testing.assert_allclose(
         hips.translations[hips.index("LeftUpLeg")], src.translations[j] * CMU_UNIT, rtol=1e-6
     )
+
+
+def test_read_takes_the_bvh_unit_that_its_conversions_then_use(tmp_path):
+    plain, cmu = sio.read(CMU), sio.read(CMU, bvh_unit=CMU_UNIT)
+    assert plain.bvh_unit is None and cmu.bvh_unit == CMU_UNIT
+    # the lengths stay in the file's unit; the conversions use the document's unit
+    assert np.array_equal(plain.skeleton.translations, cmu.skeleton.translations)
+    (a,) = sio.write(tmp_path / "a.glb", cmu)
+    (b,) = sio.write(tmp_path / "b.glb", plain, bvh_unit=CMU_UNIT)
+    assert a.read_bytes() == b.read_bytes()
+    clips, unit = sio.metric_clips(cmu)
+    assert unit == sio.describe_bvh_unit(CMU_UNIT)
+    j = cmu.skeleton.index("LeftUpLeg")
+    np.testing.assert_allclose(
+        clips[0].skeleton.translations[j], cmu.skeleton.translations[j] * CMU_UNIT
+    )
+    # an explicit unit wins over the document's; a bad one is refused before parsing
+    (c,) = sio.write(tmp_path / "c.glb", cmu, bvh_unit="cm")
+    assert c.read_bytes() != a.read_bytes()
+    with pytest.raises(slerp.errors.InvalidArgumentError, match="bvh_unit"):
+        sio.read(CMU, bvh_unit="furlong")
+    # a glTF document's unit is that of a BVH written from it
+    fox = sio.read(FOX, bvh_unit="m")
+    (w,) = sio.write(tmp_path / "walk.bvh", fox, clip="Walk")
+    (w2,) = sio.write(tmp_path / "walk2.bvh", sio.read(FOX), clip="Walk", bvh_unit="m")
+    assert w.read_bytes() == w2.read_bytes()

@@ -120,11 +120,14 @@ def _scaled_channel(c: Channel | Track, s: float) -> Channel:
     return Channel(c.times, c.values * s, c.interpolation, in_tangents=a, out_tangents=b)
 
 
-def metric_clips(doc: Document, bvh_unit: Any = "cm") -> tuple[list[Clip], str | None]:
+def metric_clips(doc: Document, bvh_unit: Any = None) -> tuple[list[Clip], str | None]:
     """``doc``'s clips with lengths in metres, and what a BVH's lengths were (``None`` for the
     formats that are metres already, :attr:`slerp.io.formats.Format.metres`: glTF, and these
     tables). A BVH's skeleton offsets and translation channels are multiplied by
-    :func:`slerp.io._units.metres_per_unit`."""
+    :func:`slerp.io._units.metres_per_unit` (``bvh_unit`` None: the document's,
+    :attr:`Document.bvh_unit`, else ``"cm"``)."""
+    if bvh_unit is None:
+        bvh_unit = doc.bvh_unit if doc.bvh_unit is not None else "cm"
     clips = doc.clips
     row = formats.find(doc.format)
     if row is None or row.metres:

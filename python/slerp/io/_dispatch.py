@@ -16,7 +16,7 @@ from slerp.io._clip_tables import PositionTable
 from slerp.io._files import read_regular
 from slerp.io._from_clips import check_holds, drop_paths
 from slerp.io._model import Document, FormatError, FormatWarning, RotationTrack, as_path
-from slerp.io._units import DEFAULT_BVH_UNIT
+from slerp.io._units import DEFAULT_BVH_UNIT, metres_per_unit
 from slerp.io.formats import Format, WriteOptions
 from slerp.options import POSITIONS_FORMATS
 
@@ -50,7 +50,7 @@ def format_of(path: Any, format: str | None = None) -> str:
     return formats.for_path(path, format).name
 
 
-def read(path: Any, *, format: str | None = None) -> Document:
+def read(path: Any, *, format: str | None = None, bvh_unit: Any = None) -> Document:
     """Read the rotation tracks of a file.
 
     Parameters
@@ -60,6 +60,12 @@ def read(path: Any, *, format: str | None = None) -> Document:
         Overrides the extension. Without it a ``.csv`` whose header is a wide table's is
         read as ``"csv-wide"``, a ``.json`` whose ``"layout"`` is ``"slerp-clip"`` as
         ``"json-clip"`` (:mod:`slerp.io._clip_tables`).
+    bvh_unit : {"cm", "m", "in"} or float, optional
+        The BVH length unit of the document's conversions (a number: metres per BVH unit):
+        of a BVH file, its own unit; of another, the unit of a BVH written from it. Kept as
+        :attr:`Document.bvh_unit`, it is what :func:`write` / :func:`encode` and
+        :func:`slerp.io.metric_clips` use when they are not told; the document's lengths
+        stay in the file's unit. None: ``"cm"`` there.
 
     Raises
     ------
@@ -74,7 +80,11 @@ def read(path: Any, *, format: str | None = None) -> Document:
     data = read_regular(p)
     if format is None:
         fmt = formats.sniffed(p, data)  # a wide CSV, a JSON clip: by their content
-    return fmt.read(p, data)
+    if bvh_unit is not None:
+        metres_per_unit(bvh_unit)  # a bad unit is an error before the file is parsed
+    doc = fmt.read(p, data)
+    doc.bvh_unit = bvh_unit
+    return doc
 
 
 def _names(names: list[str]) -> str:
@@ -171,7 +181,7 @@ def encode(
     tracks: list[RotationTrack] | None = None,
     euler: str | None = None,
     degrees: bool = True,
-    bvh_unit: Any = DEFAULT_BVH_UNIT,
+    bvh_unit: Any = None,
     clip: str | None = None,
     world: bool = False,
     drop: Any = False,
@@ -203,6 +213,8 @@ def encode(
         check_holds(doc, fmt, dropping, keepers)
     for note in _dropped(doc, fmt, tracks):
         warnings.warn(FormatWarning(note), stacklevel=3)
+    if bvh_unit is None:  # the document's (read(..., bvh_unit=)), else centimetres
+        bvh_unit = doc.bvh_unit if doc.bvh_unit is not None else DEFAULT_BVH_UNIT
     options = WriteOptions(tracks, euler, degrees, bvh_unit, clip, world, protect)
     return fmt.write(doc, out, options)
 
@@ -247,7 +259,7 @@ def write(
     tracks: list[RotationTrack] | None = None,
     euler: str | None = None,
     degrees: bool = True,
-    bvh_unit: Any = DEFAULT_BVH_UNIT,
+    bvh_unit: Any = None,
     clip: str | None = None,
     world: bool = False,
     drop: Any = False,
@@ -272,9 +284,10 @@ def write(
         CSV / JSON: write Euler angles in this sequence instead of quaternions.
     degrees : bool
         Euler angles in degrees (default) or radians (CSV / JSON).
-    bvh_unit : {"cm", "m", "in"} or float
+    bvh_unit : {"cm", "m", "in"} or float, optional
         The length unit of a BVH, for conversions between BVH and glTF (metres): default
-        ``"cm"``; a number is metres per BVH unit (:mod:`slerp.io._units`). A glTF written from
+        the document's (:func:`read`'s ``bvh_unit``), else ``"cm"``; a number is metres per
+        BVH unit (:mod:`slerp.io._units`). A glTF written from
         a BVH states it in ``asset.extras.slerp.bvh_unit``.
     clip : str, optional
         glTF → BVH: write only the clip (animation) of this name. A BVH holds one clip: a

@@ -80,6 +80,10 @@ class Document:
         glTF only: the translation and scale channels.
     animations : list of str
         glTF only: every animation's name, in file order (one clip each).
+    bvh_unit : str, float or None
+        The BVH length unit this document's conversions use when a write does not say
+        (:func:`slerp.io.read`'s ``bvh_unit``: a BVH's own unit, or the unit of a BVH written
+        from it); None: ``"cm"``. Its lengths stay in the file's unit.
     dropped_channels : list of (int, int)
         glTF only: the channels ``(animation index, channel index)`` of the file that a write
         removes (set by :func:`slerp.io.with_clips` for a clip that no longer has them; a track
@@ -101,6 +105,7 @@ class Document:
     vectors: list[VectorTrack] = field(default_factory=list)
     animations: list[str] = field(default_factory=list)
     dropped_channels: list[tuple[int, int]] = field(default_factory=list)
+    bvh_unit: Any = None
 
     @property
     def clips(self) -> list[Clip]:
