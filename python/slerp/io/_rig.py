@@ -11,6 +11,17 @@ axis without a channel keeps the ``OFFSET``, see :mod:`slerp.io._clips`), LINEAR
 A clip table (:mod:`slerp.io._clip_tables`, lengths in metres already) gets the same
 hierarchy from its skeleton (``metres`` 1), with no ``extras.bvh`` (the tables hold no BVH
 channel order); its clips' translation and scale channels are written as they are.
+
+The other way, a document in metres with a skeleton (glTF, a clip table, clips made in code)
+is written as BVH by clips (:func:`write_bvh`), each on its frame grid (:func:`frame_grid`):
+the frame step is the least-squares fit of ``t_k = n_k · step`` over every key (frame numbers
+from the steps between keys), so float32 key times (a glTF's) within their precision of the
+grid are on it, whatever the take's length; a frame with a key is sampled at that key's own
+time. A clip whose keys lie on no grid (Fox's Run skips 4.8 frames once) is sampled at its
+own rate (:func:`own_rate`) and the largest change of a joint's world position that makes
+(:func:`largest_change`: the clip against its frames played linearly, at its keys and
+between frames) is reported; a file of several clips writes every clip it can and names the
+others.
 """
 
 from __future__ import annotations

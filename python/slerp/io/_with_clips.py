@@ -12,8 +12,12 @@ writer re-encodes only the channels that changed (:mod:`slerp.io._gltf_write`).
 * **Matching.** Each clip replaces the document's clip of the same name (glTF: the
   animation's name; BVH: the file's stem; CSV / JSON: the ``animation`` value). A name the
   document does not have is an :class:`~slerp.errors.InvalidArgumentError` naming it and the
-  document's clips: a clip is written into its own animation, never added on the side (make
-  a new document to add animations). The clip's skeleton must be the document's clip's
+  document's clips, unless ``add=True``: then the clip is added as a new animation after the
+  file's (a format of many clips with a skeleton — glTF, a JSON clip, a document of clips;
+  its skeleton must be ``doc.skeleton``; glTF: new samplers and channels on the joints'
+  nodes, in one new animation, their data appended to buffer 0, so every accessor, buffer
+  view and byte of the file stays as it was). So a typo cannot silently duplicate an
+  animation, adding is asked for by name. The clip's skeleton must be the document's clip's
   (same joint names, parents and rest transforms): ``with_clips`` writes channels, not
   skeletons.
 * **Per channel** (joint, path) of a clip: a channel the document has is replaced (its track
@@ -33,7 +37,10 @@ writer re-encodes only the channels that changed (:mod:`slerp.io._gltf_write`).
   clip at that time, exactly its key where it has one; the frame time follows the grid.
 * **What a format cannot hold** is not dropped silently: a :class:`~slerp.io.FormatWarning`
   names the joint and path — BVH: scales, translation axes without a position channel (the
-  joint's ``OFFSET`` holds) where they move; CSV / JSON: translations and scales.
+  joint's ``OFFSET`` holds) where they move; CSV / JSON: translations and scales. A document
+  of a format that holds translations and scales (:attr:`Format.channels
+  <slerp.io.formats.Format>`) but read from no file (made in code, e.g. ``Document(tracks=[],
+  format="glb", skeleton=sk)``) keeps them as new channels, written as a clip table's are.
 * **quantize** ``"int16"`` / ``"int8"`` (:data:`slerp.options.QUANTIZE`): the rotation
   channels of the given clips are written to glTF as normalised integers (SHORT / BYTE,
   ``normalized: true``, ``c = round(f · 32767)`` resp. ``127``: KHR_animation's allowed
