@@ -158,6 +158,33 @@ def test_each_row_records_the_methods_it_says(row, tmp_path):
 
 
 @pytest.mark.parametrize("row", formats.rows(), ids=lambda r: r.name)
+def test_each_row_holds_the_vector_interpolations_it_says(row, tmp_path):
+    """vector_interpolations: a clip made in code with a translation of each interpolation is
+    written with it (read back the same between keys) or refused, as the row says."""
+    if not (row.holds("translation") and row.write is not None):
+        return
+    t = np.array([0.0, 0.5, 1.0])
+    v = np.array([[0.0, 1, 0], [0.3, 1, 0], [0.2, 1.5, 0]])
+    tan = np.array([[1.0, 0, 0], [0.5, 0.5, 0], [0, 1.0, 0]])
+    sk = slerp.Skeleton(["hip", "knee"], [-1, 0], [[0, 1, 0], [0, -0.5, 0]])
+    for interp in ("step", "linear", "cubicspline"):
+        kw = {"in_tangents": tan, "out_tangents": -tan} if interp == "cubicspline" else {}
+        clip = slerp.Clip(sk, translations={"hip": slerp.Channel(t, v, interp, **kw)}, name="c")
+        out = tmp_path / f"{interp}{row.extensions[0]}"
+        if interp not in row.vector_interpolations:
+            with pytest.raises(sio.FormatError, match=f"cannot hold interpolation '{interp}'"):
+                sio.write(out, sio.from_clips(clip), format=row.name, bvh_unit="m")
+            continue
+        (path, *_) = _write_quietly(out, sio.from_clips(clip), format=row.name, bvh_unit="m")
+        back = next(c for c in sio.read(path, format=row.name).clips)
+        ts = np.linspace(0, 1, 17)
+        j = back.skeleton.index("hip")
+        np.testing.assert_allclose(
+            back.sample(ts).translations[:, j], clip.sample(ts).translations[:, 0], atol=1e-6
+        )
+
+
+@pytest.mark.parametrize("row", formats.rows(), ids=lambda r: r.name)
 def test_text_rows_are_what_dumps_writes(row):
     t = sio.RotationTrack("hip", [0.0, 1.0], np.array([[0, 0, 0, 1.0]] * 2))
     if row.text:
@@ -216,6 +243,8 @@ def _row(**kw) -> formats.Format:
         ({"channels": frozenset({"rotation", "weights"})}, "channels must"),
         ({"clips": "two"}, "clips must be 'one' or 'many'"),
         ({"interpolations": ("slurp",)}, "interpolations must be among"),
+        ({"vector_interpolations": ("slerp",)}, "vector_interpolations must be among"),
+        ({"name": "clips"}, "made in memory"),
         ({"read": None}, "must be callables"),
     ],
 )

@@ -424,7 +424,8 @@ def write(
     plan = _Plan()
     candidates: set[int] = set()
     in_cache: dict[bytes, int] = {}
-    anims = j.setdefault("animations", []) if (edits or new) else j.get("animations", [])
+    # (a hierarchy's clips may hold translations and scales only: no rotation track is new)
+    anims = j.setdefault("animations", []) if (edits or new or table) else j.get("animations", [])
 
     def new_accessors(
         t: RotationTrack, s: Json, buf: int, keep_input: int | None, minmax: bool
