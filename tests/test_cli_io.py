@@ -304,10 +304,14 @@ def test_convert_between_formats_and_euler_orders(tmp_path):
     assert "Xrotation Yrotation Zrotation" in (tmp_path / "x.bvh").read_text()
 
 
-def test_convert_gltf_animations_to_bvh_needs_one_grid(tmp_path):
-    res = run("convert", FOX, "-o", tmp_path / "f.bvh", ok=False)
-    # the whole document goes by clips (one BVH each); Run's keys are off the 1/24 s grid
-    assert res.exit_code == 1 and "'Run'" in res.stderr and "evenly spaced frame grid" in res.stderr
+def test_convert_gltf_animations_to_bvh_samples_a_clip_on_no_grid(tmp_path):
+    res = run("convert", FOX, "-o", tmp_path / "f.bvh")
+    # the whole document goes by clips (one BVH each); Run's keys are off the 1/24 s grid:
+    # sampled at its own 24 fps, the change it made said (issue 25)
+    assert res.exit_code == 0
+    assert "'Run': its key times lie on no evenly spaced frame grid" in res.stderr
+    assert "largest change of a joint's world position" in res.stderr
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["f_Run.bvh", "f_Survey.bvh", "f_Walk.bvh"]
     run("convert", FOX, "-o", tmp_path / "f.bvh", "--track", "Survey/*", "-q")
     b = sio.read(tmp_path / "f.bvh")
     assert len(b.tracks) == 20 and len(b.tracks[0]) == 83

@@ -64,6 +64,7 @@ CASES = [
     c("resample", BVH, "--fps", "12", "--track", "*Hips"),
     c("resample", GLB, "--fps", "12", "--format", "glb"),
     c("resample", BVH, "--fps", "12", "--out-format", "glb"),
+    c("resample", BVH, "--fps", "12", "--out-format", "glb", "--bvh-unit", "0.05644"),
     # simplify, angle mode
     c("simplify", BVH, "--tolerance", "1deg", "--out-format", "json"),
     c("simplify", BVH, "--tolerance", "1deg", "--out-format", "json", "--method", "squad"),
