@@ -70,6 +70,7 @@ CASES = [
     c("simplify", BVH, "--tolerance", "1deg", "--out-format", "json", "--method", "squad"),
     c("simplify", BVH, "--tolerance", "1deg", "--out-format", "json", "--track", "*Hips"),
     c("simplify", BVH, "--tolerance", "1deg", "--out-format", "csv", "--format", "bvh"),
+    c("simplify", BVH, "--tolerance", "1deg", "--out-format", "glb", "--bvh-unit", "0.05644"),
     # simplify, length mode
     c("simplify", GLB, "--tolerance", "2cm", jobs="2"),
     c("simplify", GLB, "--tolerance", "1cm", "--shell", "10cm"),

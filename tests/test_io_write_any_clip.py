@@ -635,24 +635,6 @@ def test_fox_to_bvh_writes_every_clip_sampling_run_with_its_change_reported(tmp_
 # --- --bvh-unit wherever BVH is read or written ---------------------------------------------
 
 
-def test_resample_takes_bvh_unit(tmp_path):
-    from click.testing import CliRunner
-
-    from slerp.cli import main
-
-    out = tmp_path / "r.glb"
-    r = CliRunner().invoke(
-        main, ["resample", str(CMU), "-o", str(out), "--fps", "30", "--bvh-unit", str(CMU_UNIT)]
-    )
-    assert r.exit_code == 0, r.output
-    hips = sio.read(out).skeleton
-    src = sio.read(CMU).skeleton
-    j = src.index("LeftUpLeg")
-    np.testing.assert_allclose(
-        hips.translations[hips.index("LeftUpLeg")], src.translations[j] * CMU_UNIT, rtol=1e-6
-    )
-
-
 def test_read_takes_the_bvh_unit_that_its_conversions_then_use(tmp_path):
     plain, cmu = sio.read(CMU), sio.read(CMU, bvh_unit=CMU_UNIT)
     assert plain.bvh_unit is None and cmu.bvh_unit == CMU_UNIT
@@ -677,3 +659,32 @@ def test_read_takes_the_bvh_unit_that_its_conversions_then_use(tmp_path):
     (w,) = sio.write(tmp_path / "walk.bvh", fox, clip="Walk")
     (w2,) = sio.write(tmp_path / "walk2.bvh", sio.read(FOX), clip="Walk", bvh_unit="m")
     assert w.read_bytes() == w2.read_bytes()
+
+
+@pytest.mark.parametrize(
+    "args",
+    [
+        ["resample", "--fps", "30"],
+        ["simplify", "--tolerance", "0.5deg"],
+        ["simplify", "--tolerance", "1cm"],
+        ["convert"],
+    ],
+    ids=["resample", "simplify-angle", "simplify-length", "convert"],
+)
+def test_every_command_writing_bvh_lengths_as_metres_takes_bvh_unit(tmp_path, args):
+    from click.testing import CliRunner
+
+    from slerp.cli import main
+
+    out = tmp_path / "r.glb"
+    cmd = [args[0], str(CMU), "-o", str(out), *args[1:], "--bvh-unit", str(CMU_UNIT), "-q"]
+    r = CliRunner().invoke(main, cmd)
+    assert r.exit_code == 0, r.output
+    got, src = sio.read(out).skeleton, sio.read(CMU).skeleton
+    for name in ("LeftUpLeg", "LowerBack", "RightFoot"):
+        np.testing.assert_allclose(
+            got.translations[got.index(name)],
+            src.translations[src.index(name)] * CMU_UNIT,
+            rtol=1e-6,
+            atol=1e-9,
+        )

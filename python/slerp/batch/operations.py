@@ -182,6 +182,7 @@ SIMPLIFY = Spec(
             check=choice(SIMPLIFY_METHODS),
         ),
         TRACKS,
+        BVH_UNIT,
         OUT_FORMAT,
     )
 )
@@ -209,9 +210,7 @@ SIMPLIFY_WORLD = Spec(
             units=LENGTH_UNITS,
             check=joint_tolerances,
         ),
-        dataclasses.replace(
-            BVH_UNIT, help="Length mode: the length unit of a BVH input (CMU clips: 0.05644)."
-        ),
+        BVH_UNIT,
         Option(
             "quantize",
             "--quantize",

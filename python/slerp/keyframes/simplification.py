@@ -499,9 +499,11 @@ def simplify_to(
     names: Sequence[str] | None = None,
     in_place: bool = False,
     progress: Progress | None = None,
+    bvh_unit: Any = "cm",
 ) -> SimplifyResult:
     """Simplify ``doc`` (:func:`simplify`) and write it to ``path``, atomically, with the bound
-    measured on the written file itself.
+    measured on the written file itself (``bvh_unit``: a BVH input's length unit where the
+    output is in metres, :func:`slerp.io.write`'s).
 
     The output is encoded (in its format, from ``path``'s extension unless ``format`` says),
     read back from a scratch folder and measured at every check frame; where the format's
@@ -531,7 +533,9 @@ def simplify_to(
     encoded: list[tuple[Path, bytes]] = []
 
     def measure(new: Document) -> dict[str, float]:
-        encoded[:] = encode(out, new, format=fmt, tracks=_subset(doc, new, fmt, chosen))
+        encoded[:] = encode(
+            out, new, format=fmt, tracks=_subset(doc, new, fmt, chosen), bvh_unit=bvh_unit
+        )
         return _measure_encoded(encoded, out, fmt, method, chosen, refs)
 
     new, rows, _ = _simplify_tracks(doc, tol, method, chosen, measure, progress, refs)
