@@ -52,6 +52,7 @@ CASES = [
     c("convert", BVH, "--out-format", "csv", "--euler", "ZYX", "--degrees"),
     c("convert", BVH, "--out-format", "glb", "--bvh-unit", "0.05644"),
     c("convert", FOX, "--out-format", "bvh", "--clip", "Survey"),
+    c("convert", FOX, "--out-format", "bvh", "--fps", "30"),
     c("convert", BVH, "--out-format", "json", "--track", "*Hips"),
     c("convert", BVH, "--format", "bvh", "--out-format", "csv"),
     # resample

@@ -688,3 +688,19 @@ def test_every_command_writing_bvh_lengths_as_metres_takes_bvh_unit(tmp_path, ar
             rtol=1e-6,
             atol=1e-9,
         )
+
+
+def test_fps_sets_the_rate_of_a_clip_on_no_grid_only(tmp_path):
+    doc = sio.read(FOX)
+    with warnings.catch_warnings(record=True) as rec:
+        warnings.simplefilter("always")
+        files = sio.write(tmp_path / "fox.bvh", doc, fps=30, bvh_unit="m")
+    said = " | ".join(str(w.message) for w in rec)
+    assert "sampled at 30 fps (fps=), 36 frames" in said
+    run, survey = sio.read(files[2]), sio.read(files[0])
+    assert run.frame_time == pytest.approx(1 / 30) and len(run.tracks[0].times) == 36
+    assert survey.frame_time == pytest.approx(1 / 24)  # on its grid: kept
+    with pytest.raises(sio.FormatError, match="fps= is the frame rate of a bvh output"):
+        sio.write(tmp_path / "x.glb", doc, fps=30)
+    with pytest.raises(slerp.errors.InvalidArgumentError, match="fps must be a number > 0"):
+        sio.write(tmp_path / "x.bvh", doc, fps=0)

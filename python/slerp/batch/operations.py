@@ -279,6 +279,14 @@ CONVERT = Spec(
             metavar="NAME",
             check=optional(text),
         ),
+        Option(
+            "fps",
+            "--fps",
+            "BVH output: the frame rate of a clip whose keys lie on no frame grid (default: "
+            "its own); the change sampling makes is reported. Clips on a grid keep it.",
+            kind="number",
+            check=optional(positive),
+        ),
         TRACKS,
         OUT_FORMAT,
     )

@@ -15,6 +15,7 @@ from slerp.io._atomic import refuse_unfinished, transaction
 from slerp.io._clip_tables import PositionTable
 from slerp.io._files import read_regular
 from slerp.io._from_clips import check_holds, drop_paths
+from slerp.errors import InvalidArgumentError
 from slerp.io._model import Document, FormatError, FormatWarning, RotationTrack, as_path
 from slerp.io._units import DEFAULT_BVH_UNIT, metres_per_unit
 from slerp.io.formats import Format, WriteOptions
@@ -185,6 +186,7 @@ def encode(
     clip: str | None = None,
     world: bool = False,
     drop: Any = False,
+    fps: float | None = None,
 ) -> list[tuple[Path, bytes]]:
     """The files (path, bytes) that :func:`write` would write, without writing them: every
     file of the write (a ``.gltf``'s buffers and copied images, one file per clip), so that a
@@ -215,7 +217,13 @@ def encode(
         warnings.warn(FormatWarning(note), stacklevel=3)
     if bvh_unit is None:  # the document's (read(..., bvh_unit=)), else centimetres
         bvh_unit = doc.bvh_unit if doc.bvh_unit is not None else DEFAULT_BVH_UNIT
-    options = WriteOptions(tracks, euler, degrees, bvh_unit, clip, world, protect)
+    if fps is not None:
+        if isinstance(fps, bool) or not isinstance(fps, (int, float)) or not fps > 0:
+            raise InvalidArgumentError(f"fps must be a number > 0, got {fps!r}")
+        if not fmt.uniform_frames:
+            able = _or([r.name for r in formats.rows() if r.uniform_frames])
+            raise FormatError(f"fps= is the frame rate of a {able} output, not of {fmt.name}")
+    options = WriteOptions(tracks, euler, degrees, bvh_unit, clip, world, protect, fps)
     return fmt.write(doc, out, options)
 
 
@@ -263,6 +271,7 @@ def write(
     clip: str | None = None,
     world: bool = False,
     drop: Any = False,
+    fps: float | None = None,
 ) -> list[Path]:
     """Write a document (or a list of tracks) to ``path``, atomically.
 
@@ -307,6 +316,11 @@ def write(
         leave out where the format cannot hold them (``True``: any), each named by a
         :class:`FormatWarning`; without it such a channel is a :class:`FormatError` naming
         the clip, joint and channel (:mod:`slerp.io._from_clips`).
+    fps : float, optional
+        BVH of a document by clips: the frame rate a clip whose keys lie on no evenly spaced
+        frame grid is sampled at (default: its own, from its most common key step); the
+        largest change of a joint's world position that sampling makes is a
+        :class:`FormatWarning`. A clip on a grid is written on it.
 
     Returns
     -------
@@ -333,6 +347,7 @@ def write(
         clip=clip,
         world=world,
         drop=drop,
+        fps=fps,
     )
     with transaction() as tx:
         for k, (p, data) in enumerate(files):

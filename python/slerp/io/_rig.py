@@ -247,24 +247,28 @@ def _key_times(clip: Any) -> np.ndarray:
     return np.unique(np.concatenate(times)) if times else np.zeros(1)
 
 
-def _grid_step(clip: Any, where: str, notes: list[str]) -> tuple[float, int, bool]:
+def _grid_step(
+    clip: Any, where: str, notes: list[str], fps: float | None = None
+) -> tuple[float, int, bool]:
     """The frame time and count of a clip's BVH (:func:`frame_grid` of all its key times; a
     clip without channels is one frame, its rest pose), and whether the keys are on it. Keys
-    on no grid: the grid of the clip's own rate (:func:`own_rate`), the change that sampling
-    makes (the largest of a joint's world position, :func:`largest_change`) in ``notes``."""
+    on no grid: the grid of ``fps`` or the clip's own rate (:func:`own_rate`), the change that
+    sampling makes (the largest of a joint's world position, :func:`largest_change`) in
+    ``notes``."""
     ts = _key_times(clip)
     try:
         return (*frame_grid(ts, clip.name, where), True)
     except OffGridError:
         if ts[0] < 0:
             raise
-    fps = own_rate(ts)
-    ft, n = sampled_grid(float(ts[-1]), fps)
+    rate = own_rate(ts) if fps is None else float(fps)
+    ft, n = sampled_grid(float(ts[-1]), rate)
     err, joint, when = largest_change(clip, np.arange(n) * ft)
     notes.append(
         f"clip {clip.name!r}: its key times lie on no evenly spaced frame grid (smallest step "
         f"{float(np.min(np.diff(ts))):g} s, largest {float(np.max(np.diff(ts))):g} s): sampled "
-        f"at {fps:g} fps (its own rate), {n} frames; the largest change of a joint's world "
+        f"at {rate:g} fps ({'its own rate' if fps is None else 'fps='}), {n} frames; the largest "
+        f"change of a joint's world "
         f"position is {err:.4g} m (joint {joint!r} at {when:.6g} s)"
     )
     return ft, n, False
@@ -280,7 +284,7 @@ def _fmt(x: float) -> str:
 
 
 def clip_bvh(
-    doc: Document, clip: Any, euler: Any, metres: float, where: str
+    doc: Document, clip: Any, euler: Any, metres: float, where: str, fps: float | None = None
 ) -> tuple[bytes, list[str]]:
     """One clip as BVH text: joints in the skeleton's hierarchy, OFFSET the rest translation
     (in BVH units), a varying translation as position channels, the local rotation (rest
@@ -291,7 +295,7 @@ def clip_bvh(
 
     sk = clip.skeleton
     notes: list[str] = []
-    ft, n, on_grid = _grid_step(clip, where, notes)
+    ft, n, on_grid = _grid_step(clip, where, notes, fps)
     ts = np.arange(n) * ft
     if on_grid:
         # a frame with a key is sampled at the key's own time (float32 in a glTF, within the
@@ -384,7 +388,13 @@ def _file_part(name: str) -> str:
 
 
 def write_bvh(
-    doc: Document, out: Any, euler: Any, metres: float, unit_text: str, clip: str | None
+    doc: Document,
+    out: Any,
+    euler: Any,
+    metres: float,
+    unit_text: str,
+    clip: str | None,
+    fps: float | None = None,
 ) -> list[tuple[Any, bytes]]:
     """BVH file(s) of a glTF document with a skeleton: the clip named ``clip``, the one clip,
     or one file per clip (``<stem>_<clip name>.bvh``, with a :class:`FormatWarning` saying
@@ -405,7 +415,7 @@ def write_bvh(
     notes: list[str] = []
     files = []
     if len(chosen) == 1:
-        data, w = clip_bvh(doc, chosen[0], euler, metres, str(out))
+        data, w = clip_bvh(doc, chosen[0], euler, metres, str(out), fps)
         files.append((out, data))
         notes += w
     else:  # every clip that can be written (one that cannot is named, not a stop to all)
@@ -418,7 +428,7 @@ def write_bvh(
             used.add(stem)
             p = out.with_name(stem + out.suffix)
             try:
-                data, w = clip_bvh(doc, c, euler, metres, str(p))
+                data, w = clip_bvh(doc, c, euler, metres, str(p), fps)
             except FormatError as err:
                 failed.append((c.name, err))
                 continue

@@ -47,6 +47,7 @@ def convert_to(
     in_place: bool = False,
     bvh_unit: Any = "cm",
     clip: str | None = None,
+    fps: float | None = None,
 ) -> ConvertResult:
     """Write ``doc`` to ``path`` in the format of its extension (or ``format``), atomically.
 
@@ -64,6 +65,9 @@ def convert_to(
     clip : str, optional
         The clip to write (a BVH holds one clip; CSV / JSON get that clip's tracks); in the
         document's own glTF format every clip is kept, so it is refused there.
+    fps : float, optional
+        BVH output by clips: the frame rate of a clip whose keys lie on no frame grid
+        (default: its own rate), see :func:`slerp.io.write`.
 
     Raises
     ------
@@ -117,6 +121,7 @@ def convert_to(
         degrees=degrees,
         bvh_unit=bvh_unit,
         clip=clip,
+        fps=fps,
     )
     keys = sum(len(t) for t in chosen)
     return ConvertResult(

@@ -80,6 +80,7 @@ class WriteOptions:
     clip: str | None = None
     world: bool = False
     protect: frozenset[Path] = frozenset()
+    fps: float | None = None
 
 
 @dataclass(frozen=True)

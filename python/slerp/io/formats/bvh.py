@@ -26,7 +26,12 @@ def write_bvh(doc: Document, out: Path, o: WriteOptions) -> list[tuple[Path, byt
     one), or its rotation tracks."""
     if _rig.writes_skeleton(doc, o.tracks):
         return _rig.write_bvh(
-            doc, out, o.euler, metres_per_unit(o.bvh_unit), describe(o.bvh_unit), o.clip
+            doc, out, o.euler, metres_per_unit(o.bvh_unit), describe(o.bvh_unit), o.clip, o.fps
+        )
+    if o.fps is not None:
+        raise FormatError(
+            "fps= is the rate of a clip on no frame grid written as BVH by clips (a glTF or "
+            "clip-table document with a skeleton); resample rotation tracks first"
         )
     if o.clip is not None:
         raise FormatError("clip= applies to a glTF document with a skeleton written as BVH")
