@@ -10,12 +10,12 @@ from pathlib import Path
 from typing import Any
 
 from slerp.clip import Clip
+from slerp.errors import InvalidArgumentError
 from slerp.io import _clip_tables, formats, paths
 from slerp.io._atomic import refuse_unfinished, transaction
 from slerp.io._clip_tables import PositionTable
 from slerp.io._files import read_regular
 from slerp.io._from_clips import check_holds, drop_paths
-from slerp.errors import InvalidArgumentError
 from slerp.io._model import Document, FormatError, FormatWarning, RotationTrack, as_path
 from slerp.io._units import DEFAULT_BVH_UNIT, metres_per_unit
 from slerp.io.formats import Format, WriteOptions
