@@ -704,3 +704,25 @@ def test_fps_sets_the_rate_of_a_clip_on_no_grid_only(tmp_path):
         sio.write(tmp_path / "x.glb", doc, fps=30)
     with pytest.raises(slerp.errors.InvalidArgumentError, match="fps must be a number > 0"):
         sio.write(tmp_path / "x.bvh", doc, fps=0)
+
+
+@pytest.mark.parametrize("fmt", ["json-clip", "npz"])
+def test_with_clips_keeps_translations_in_tables_that_hold_them(tmp_path, fmt):
+    """The false "holds rotations only" of npz and JSON-clip documents: a changed clip's
+    translations and scales are written back, without a warning."""
+    lin = _linear_clip()
+    (src,) = sio.write(tmp_path / f"a{formats.extension_of(fmt)}", sio.from_clips(lin), format=fmt)
+    doc = sio.read(src)
+    clip = doc.clips[0]
+    chans = {p: {} for p in ("rotation", "translation", "scale")}
+    for (j, p), ch in clip.channels.items():
+        v = ch.values + (0.25 if p != "rotation" else 0.0)
+        chans[p][j] = slerp.Channel(ch.times, v, ch.interpolation)
+    moved = slerp.Clip(clip.skeleton, *chans.values(), name=clip.name)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        new = sio.with_clips(doc, [moved])
+        (out,) = sio.write(tmp_path / f"b{formats.extension_of(fmt)}", new, format=fmt)
+    got = sio.read(out).clips[0]
+    for key, ch in moved.channels.items():
+        np.testing.assert_array_equal(got.channels[key].values, ch.values)

@@ -57,7 +57,9 @@ keys: ``joint``, ``origin``, ``storage``, ``as_read``), :mod:`slerp.io._model` (
 :mod:`slerp.io._units` (the BVH length unit), :mod:`slerp.io._clip_tables` /
 :mod:`slerp.io._clip_readers` (the clip tables for data work: wide CSV, JSON clip, npz, and
 world positions), :mod:`slerp.io._atomic` (all-or-nothing writes), :mod:`slerp.io._with_clips`
-(:func:`with_clips`: changed clips back into a document, to be written), :mod:`slerp.io.paths`
+(:func:`with_clips`: changed clips back into a document, to be written, or added to it),
+:mod:`slerp.io._from_clips` (:func:`from_clips`: clips made in code as a document, and what a
+format cannot hold of it refused), :mod:`slerp.io.paths`
 (public: the files a document came from, and the check that an output does not overwrite them).
 """
 
