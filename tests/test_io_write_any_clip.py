@@ -726,3 +726,20 @@ def test_with_clips_keeps_translations_in_tables_that_hold_them(tmp_path, fmt):
     got = sio.read(out).clips[0]
     for key, ch in moved.channels.items():
         np.testing.assert_array_equal(got.channels[key].values, ch.values)
+
+
+def test_a_file_of_several_clips_writes_every_clip_it_can_as_bvh(tmp_path):
+    lin = _linear_clip(name="ok", scale=False)
+    early = _linear_clip(name="early", scale=False)
+    shifted = {p: {} for p in ("rotation", "translation", "scale")}
+    for (j, p), ch in early.channels.items():
+        shifted[p][j] = slerp.Channel(ch.times - 1.0, ch.values)  # starts before 0 s
+    early = slerp.Clip(SK, *shifted.values(), name="early")
+    with warnings.catch_warnings(record=True) as rec:
+        warnings.simplefilter("always")
+        files = sio.write(tmp_path / "x.bvh", sio.from_clips([early, lin]), bvh_unit="m")
+    assert [p.name for p in files] == ["x_ok.bvh"]
+    said = [str(w.message) for w in rec]
+    assert "clip 'early' is not written: clip 'early' starts at -1 s, before 0 s" in said[-1]
+    with pytest.raises(sio.FormatError, match="clip 'early'"):  # nothing it can write: an error
+        sio.write(tmp_path / "y.bvh", sio.from_clips([early]), bvh_unit="m")

@@ -166,6 +166,12 @@ def frame_grid(ts: np.ndarray, name: str, where: Any) -> tuple[float, int]:
     resample adds, :meth:`slerp.Clip.resample`): then the grid runs one frame past it, and
     that frame holds the end pose (glTF's clamp after the last key, so every frame is still
     the clip at that time). Keys on no grid: a :class:`OffGridError`."""
+    if ts[0] < 0:
+        raise FormatError(
+            f"clip {name!r} starts at {float(ts[0]):g} s, before 0 s, where a BVH's frames "
+            f"start: shift its times first",
+            where,
+        )
     if ts.size < 2:
         return 1.0, 1
     d = _even_step(ts)
@@ -259,8 +265,7 @@ def _grid_step(
     try:
         return (*frame_grid(ts, clip.name, where), True)
     except OffGridError:
-        if ts[0] < 0:
-            raise
+        pass
     rate = own_rate(ts) if fps is None else float(fps)
     ft, n = sampled_grid(float(ts[-1]), rate)
     err, joint, when = largest_change(clip, np.arange(n) * ft)
