@@ -16,7 +16,9 @@ __all__ = ["CSV", "JSON", "ROWS"]
 
 def write_csv(doc: Document, out: Path, o: WriteOptions) -> list[tuple[Path, bytes]]:
     """The tracks (``o.tracks``, default all) as one CSV."""
-    return [(out, _table.write_csv(doc, o.tracks, o.euler, o.degrees, stem=out.stem))]
+    # a stream ("-", slerp.io.dumps, stdout) has no file name for a reader to take the name of
+    stem = None if out.stem == "-" else out.stem
+    return [(out, _table.write_csv(doc, o.tracks, o.euler, o.degrees, stem=stem))]
 
 
 def write_json(doc: Document, out: Path, o: WriteOptions) -> list[tuple[Path, bytes]]:
