@@ -22,6 +22,7 @@ from hypothesis import strategies as st
 
 import slerp
 import slerp.io as sio
+import slerp.keyframes
 from slerp.io import formats
 
 DATA = Path(__file__).resolve().parent / "data"
@@ -361,6 +362,9 @@ def test_drop_leaves_out_a_path_with_a_true_warning(tmp_path):
         lambda p, c: sio.encode(p, c),
         lambda p, c: sio.dumps([c]),
         lambda p, c: sio.with_clips(c, [c]),
+        lambda p, c: slerp.keyframes.convert_to(p, c),
+        lambda p, c: slerp.keyframes.resample_to(p, c, 30),
+        lambda p, c: slerp.keyframes.positions_to(p.with_suffix(".npz"), c),
     ],
 )
 def test_a_clip_where_a_document_is_expected_names_the_call_to_use(tmp_path, call):

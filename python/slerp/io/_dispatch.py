@@ -16,7 +16,14 @@ from slerp.io._atomic import refuse_unfinished, transaction
 from slerp.io._clip_tables import PositionTable
 from slerp.io._files import read_regular
 from slerp.io._from_clips import check_holds, drop_paths
-from slerp.io._model import Document, FormatError, FormatWarning, RotationTrack, as_path
+from slerp.io._model import (
+    Document,
+    FormatError,
+    FormatWarning,
+    RotationTrack,
+    as_path,
+    require_document,
+)
 from slerp.io._units import DEFAULT_BVH_UNIT, metres_per_unit
 from slerp.io.formats import Format, WriteOptions
 from slerp.options import POSITIONS_FORMATS
@@ -142,11 +149,7 @@ def _document(doc: Any, call: str) -> Document:
     if isinstance(doc, Clip) or (
         isinstance(doc, (list, tuple)) and any(isinstance(x, Clip) for x in doc)
     ):
-        raise TypeError(
-            f"{call} takes a slerp.io.Document or a list of slerp.io.RotationTrack, not "
-            f"slerp.Clip: make a document of clips with slerp.io.from_clips(clips) (or put them "
-            f"into a file's document with slerp.io.with_clips(doc, clips))"
-        )
+        require_document(doc, call, "a slerp.io.Document or a list of slerp.io.RotationTrack")
     try:
         tracks = list(doc)
     except TypeError:

@@ -50,8 +50,25 @@ __all__ = [
     "as_path",
     "normalise_keys",
     "origin_in",
+    "require_document",
     "unique_names",
 ]
+
+
+def require_document(doc: Any, call: str, what: str = "a slerp.io.Document") -> None:
+    """A :class:`TypeError` naming ``call`` unless ``doc`` is a :class:`Document`; a
+    :class:`slerp.Clip` is told the calls that make a document of clips."""
+    if isinstance(doc, Document):
+        return
+    if isinstance(doc, Clip) or (
+        isinstance(doc, (list, tuple)) and any(isinstance(x, Clip) for x in doc)
+    ):
+        raise TypeError(
+            f"{call}: expected {what}, got a slerp.Clip: make a document of clips with "
+            f"slerp.io.from_clips(clips) (or put them into a file's document with "
+            f"slerp.io.with_clips(doc, clips))"
+        )
+    raise TypeError(f"{call}: expected {what}, got {type(doc).__name__}")
 
 
 @dataclass(eq=False)

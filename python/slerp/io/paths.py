@@ -41,7 +41,7 @@ from typing import Any
 
 from slerp.errors import InvalidArgumentError
 from slerp.io._atomic import capture, capturing
-from slerp.io._model import Document, as_path
+from slerp.io._model import Document, as_path, require_document
 
 __all__ = [
     "TEMPORARY_NAME_ROOM",
@@ -114,6 +114,8 @@ def check_output(out: Any, doc: Document | None = None, *, in_place: bool = Fals
     InvalidArgumentError
         ``out`` is an input file and ``in_place`` is false: the message names it.
     """
+    if doc is not None:
+        require_document(doc, "doc")
     p = as_path(out)
     if not in_place and doc is not None:
         inputs = input_files(doc)
