@@ -188,7 +188,9 @@ def test_each_row_holds_the_vector_interpolations_it_says(row, tmp_path):
 def test_text_rows_are_what_dumps_writes(row):
     t = sio.RotationTrack("hip", [0.0, 1.0], np.array([[0, 0, 0, 1.0]] * 2))
     if row.text:
-        assert sio.dumps([t], row.name) == sio.encode(f"x{row.extensions[0]}", [t])[0][1]
+        # (a file named after its one track: a CSV named otherwise adds a track column so that
+        # the name survives reading back; a stream has no name to lose)
+        assert sio.dumps([t], row.name) == sio.encode(f"hip{row.extensions[0]}", [t])[0][1]
     else:
         with pytest.raises(sio.FormatError, match="dumps writes csv or json"):
             sio.dumps([t], row.name)
