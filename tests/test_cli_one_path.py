@@ -54,6 +54,7 @@ CASES = [
     c("convert", BVH, "--out-format", "glb", "--bvh-unit", "0.05644"),
     c("convert", FOX, "--out-format", "bvh", "--clip", "Survey"),
     c("convert", BVH, "--out-format", "glb", "--compress", "meshopt", "--compress-bits", "12"),
+    c("convert", FOX, "--out-format", "bvh", "--fps", "30"),
     c("convert", BVH, "--out-format", "json", "--track", "*Hips"),
     c("convert", BVH, "--format", "bvh", "--out-format", "csv"),
     # resample
@@ -66,11 +67,13 @@ CASES = [
     c("resample", BVH, "--fps", "12", "--track", "*Hips"),
     c("resample", GLB, "--fps", "12", "--format", "glb"),
     c("resample", BVH, "--fps", "12", "--out-format", "glb"),
+    c("resample", BVH, "--fps", "12", "--out-format", "glb", "--bvh-unit", "0.05644"),
     # simplify, angle mode
     c("simplify", BVH, "--tolerance", "1deg", "--out-format", "json"),
     c("simplify", BVH, "--tolerance", "1deg", "--out-format", "json", "--method", "squad"),
     c("simplify", BVH, "--tolerance", "1deg", "--out-format", "json", "--track", "*Hips"),
     c("simplify", BVH, "--tolerance", "1deg", "--out-format", "csv", "--format", "bvh"),
+    c("simplify", BVH, "--tolerance", "1deg", "--out-format", "glb", "--bvh-unit", "0.05644"),
     # simplify, length mode
     c("simplify", GLB, "--tolerance", "2cm", jobs="2"),
     c("simplify", GLB, "--tolerance", "1cm", "--shell", "10cm"),

@@ -185,6 +185,7 @@ RESAMPLE = Spec(
             check=optional(text),
         ),
         TRACKS,
+        BVH_UNIT,
         OUT_FORMAT,
     )
 )
@@ -203,6 +204,7 @@ SIMPLIFY = Spec(
             check=choice(SIMPLIFY_METHODS),
         ),
         TRACKS,
+        BVH_UNIT,
         OUT_FORMAT,
     )
 )
@@ -230,9 +232,7 @@ SIMPLIFY_WORLD = Spec(
             units=LENGTH_UNITS,
             check=joint_tolerances,
         ),
-        dataclasses.replace(
-            BVH_UNIT, help="Length mode: the length unit of a BVH input (CMU clips: 0.05644)."
-        ),
+        BVH_UNIT,
         Option(
             "quantize",
             "--quantize",
@@ -314,6 +314,14 @@ CONVERT = Spec(
             "CSV/JSON, that clip's tracks.",
             metavar="NAME",
             check=optional(text),
+        ),
+        Option(
+            "fps",
+            "--fps",
+            "BVH output: the frame rate of a clip whose keys lie on no frame grid (default: "
+            "its own); the change sampling makes is reported. Clips on a grid keep it.",
+            kind="number",
+            check=optional(positive),
         ),
         TRACKS,
         OUT_FORMAT,

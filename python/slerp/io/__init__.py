@@ -21,7 +21,10 @@ for BVH, the frame time and position channels; for glTF the translation and scal
 (``vectors``). ``doc.skeleton`` and ``doc.clips`` (:class:`slerp.Clip`, one per glTF
 animation, one for a BVH) are the same data as whole skeletal clips; :func:`with_clips` puts
 (changed) clips back into a document — ``write(path, with_clips(doc, [clip.resample(fps=30)]))``
-— re-encoding only their channels.
+— re-encoding only their channels, or adds clips as new animations (``add=True``).
+Clips made in code are written through a document of them, :func:`from_clips`:
+``write("walk.glb", from_clips([walk, run]))`` (every channel, STEP and CUBICSPLINE
+included; what a format cannot hold is refused naming the clip, joint and channel).
 
 :func:`write` writes a document (or a list of tracks) in any of the formats; written back to
 its own format, a document keeps everything it does not model (see each format's module) and
@@ -54,7 +57,9 @@ keys: ``joint``, ``origin``, ``storage``, ``as_read``), :mod:`slerp.io._model` (
 :mod:`slerp.io._units` (the BVH length unit), :mod:`slerp.io._clip_tables` /
 :mod:`slerp.io._clip_readers` (the clip tables for data work: wide CSV, JSON clip, npz, and
 world positions), :mod:`slerp.io._atomic` (all-or-nothing writes), :mod:`slerp.io._with_clips`
-(:func:`with_clips`: changed clips back into a document, to be written), :mod:`slerp.io.paths`
+(:func:`with_clips`: changed clips back into a document, to be written, or added to it),
+:mod:`slerp.io._from_clips` (:func:`from_clips`: clips made in code as a document, and what a
+format cannot hold of it refused), :mod:`slerp.io.paths`
 (public: the files a document came from, and the check that an output does not overwrite them).
 """
 
@@ -76,6 +81,7 @@ from slerp.io._dispatch import (
     write,
     write_positions,
 )
+from slerp.io._from_clips import from_clips
 from slerp.io._model import (
     UNIT_ERROR,
     Document,
@@ -115,6 +121,7 @@ __all__ = [
     "encode",
     "expand",
     "format_of",
+    "from_clips",
     "paths",
     "read",
     "read_many",

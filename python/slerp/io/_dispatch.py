@@ -9,12 +9,22 @@ import warnings
 from pathlib import Path
 from typing import Any
 
+from slerp.clip import Clip
+from slerp.errors import InvalidArgumentError
 from slerp.io import _clip_tables, formats, paths
 from slerp.io._atomic import refuse_unfinished, transaction
 from slerp.io._clip_tables import PositionTable
 from slerp.io._files import read_regular
-from slerp.io._model import Document, FormatError, FormatWarning, RotationTrack, as_path
-from slerp.io._units import DEFAULT_BVH_UNIT
+from slerp.io._from_clips import check_holds, drop_paths
+from slerp.io._model import (
+    Document,
+    FormatError,
+    FormatWarning,
+    RotationTrack,
+    as_path,
+    require_document,
+)
+from slerp.io._units import DEFAULT_BVH_UNIT, metres_per_unit
 from slerp.io.formats import Format, WriteOptions
 from slerp.options import POSITIONS_FORMATS
 
@@ -48,7 +58,7 @@ def format_of(path: Any, format: str | None = None) -> str:
     return formats.for_path(path, format).name
 
 
-def read(path: Any, *, format: str | None = None) -> Document:
+def read(path: Any, *, format: str | None = None, bvh_unit: Any = None) -> Document:
     """Read the rotation tracks of a file.
 
     Parameters
@@ -58,6 +68,12 @@ def read(path: Any, *, format: str | None = None) -> Document:
         Overrides the extension. Without it a ``.csv`` whose header is a wide table's is
         read as ``"csv-wide"``, a ``.json`` whose ``"layout"`` is ``"slerp-clip"`` as
         ``"json-clip"`` (:mod:`slerp.io._clip_tables`).
+    bvh_unit : {"cm", "m", "in"} or float, optional
+        The BVH length unit of the document's conversions (a number: metres per BVH unit):
+        of a BVH file, its own unit; of another, the unit of a BVH written from it. Kept as
+        :attr:`Document.bvh_unit`, it is what :func:`write` / :func:`encode` and
+        :func:`slerp.io.metric_clips` use when they are not told; the document's lengths
+        stay in the file's unit. None: ``"cm"`` there.
 
     Raises
     ------
@@ -72,7 +88,11 @@ def read(path: Any, *, format: str | None = None) -> Document:
     data = read_regular(p)
     if format is None:
         fmt = formats.sniffed(p, data)  # a wide CSV, a JSON clip: by their content
-    return fmt.read(p, data)
+    if bvh_unit is not None:
+        metres_per_unit(bvh_unit)  # a bad unit is an error before the file is parsed
+    doc = fmt.read(p, data)
+    doc.bvh_unit = bvh_unit
+    return doc
 
 
 def _names(names: list[str]) -> str:
@@ -120,6 +140,31 @@ def _dropped(doc: Document, fmt: Format, tracks: list[RotationTrack] | None) -> 
     return notes
 
 
+def _document(doc: Any, call: str) -> Document:
+    """``doc`` as a document: a :class:`Document`, or a list of rotation tracks (a document of
+    format ``"tracks"``); a :class:`slerp.Clip` is a :class:`TypeError` naming the call that
+    makes a document of clips."""
+    if isinstance(doc, Document):
+        return doc
+    if isinstance(doc, Clip) or (
+        isinstance(doc, (list, tuple)) and any(isinstance(x, Clip) for x in doc)
+    ):
+        require_document(doc, call, "a slerp.io.Document or a list of slerp.io.RotationTrack")
+    try:
+        tracks = list(doc)
+    except TypeError:
+        raise TypeError(
+            f"{call} takes a slerp.io.Document or a list of slerp.io.RotationTrack, got "
+            f"{type(doc).__name__}"
+        ) from None
+    for k, t in enumerate(tracks):
+        if not isinstance(t, RotationTrack):
+            raise TypeError(
+                f"{call}: doc[{k}] must be a slerp.io.RotationTrack, got {type(t).__name__}"
+            )
+    return Document(tracks=tracks, format="tracks")
+
+
 def same_family(a: str, b: str) -> bool:
     """Whether a document read as format ``a``, written as format ``b``, is written in its own
     format (glTF and GLB are one family): then it keeps what it does not model, and its
@@ -140,19 +185,26 @@ def encode(
     tracks: list[RotationTrack] | None = None,
     euler: str | None = None,
     degrees: bool = True,
-    bvh_unit: Any = DEFAULT_BVH_UNIT,
+    bvh_unit: Any = None,
     clip: str | None = None,
     world: bool = False,
     compress: str | None = None,
     compress_bits: int = 16,
+    drop: Any = False,
+    fps: float | None = None,
 ) -> list[tuple[Path, bytes]]:
     """The files (path, bytes) that :func:`write` would write, without writing them: every
     file of the write (a ``.gltf``'s buffers and copied images, one file per clip), so that a
     caller can plan all of its outputs before writing any."""
     out = as_path(path)
     fmt = formats.for_path(out, format)
-    if not isinstance(doc, Document):
-        doc = Document(tracks=list(doc), format="tracks")
+    doc = _document(doc, "encode")
+    dropping = drop_paths(drop)
+    if dropping and doc.format != formats.CLIPS.name:
+        raise FormatError(
+            "drop= applies to a document of clips (slerp.io.from_clips); a file's document "
+            "written to another format leaves out what that format cannot hold, with a warning"
+        )
     own = formats.find(doc.format)
     if format is None and own is not None and out.suffix.lower() in own.extensions:
         fmt = own  # a wide CSV or JSON clip written to its extension stays one
@@ -161,10 +213,21 @@ def encode(
     if world and not fmt.world_columns:
         able = _or([r.name for r in formats.rows() if r.world_columns])
         raise FormatError(f"world= adds position columns to a {able} table, not to {fmt.name}")
-    for note in _dropped(doc, fmt, tracks):
-        warnings.warn(FormatWarning(note), stacklevel=3)
     if fmt.write is None:
         raise FormatError(f"slerp reads {fmt.name} files but does not write them", out)
+    if doc.format == formats.CLIPS.name:  # made in code: what fmt cannot hold is refused
+        keepers = [r.name for r in formats.holding(formats.CLIPS.channels)]
+        check_holds(doc, fmt, dropping, keepers)
+    for note in _dropped(doc, fmt, tracks):
+        warnings.warn(FormatWarning(note), stacklevel=3)
+    if bvh_unit is None:  # the document's (read(..., bvh_unit=)), else centimetres
+        bvh_unit = doc.bvh_unit if doc.bvh_unit is not None else DEFAULT_BVH_UNIT
+    if fps is not None:
+        if isinstance(fps, bool) or not isinstance(fps, (int, float)) or not fps > 0:
+            raise InvalidArgumentError(f"fps must be a number > 0, got {fps!r}")
+        if not fmt.uniform_frames:
+            able = _or([r.name for r in formats.rows() if r.uniform_frames])
+            raise FormatError(f"fps= is the frame rate of a {able} output, not of {fmt.name}")
     if compress is not None and compress not in fmt.compressions:
         able = _or([r.name for r in formats.rows() if compress in r.compressions])
         raise FormatError(
@@ -180,7 +243,7 @@ def encode(
     if compress is None and compress_bits != 16:
         raise FormatError("compress_bits applies with compress='meshopt' (the quaternion filter)")
     options = WriteOptions(
-        tracks, euler, degrees, bvh_unit, clip, world, protect, compress, compress_bits
+        tracks, euler, degrees, bvh_unit, clip, world, protect, compress, compress_bits, fps
     )
     return fmt.write(doc, out, options)
 
@@ -207,8 +270,10 @@ def dumps(
     if row is None or not row.text or row.write is None:
         text = _or([r.name for r in formats.rows() if r.text])
         raise FormatError(f"dumps writes {text}, not {format!r}; use write() for files")
-    if not isinstance(doc, Document):
-        doc = Document(tracks=list(doc), format="tracks")
+    doc = _document(doc, "dumps")
+    if doc.format == formats.CLIPS.name:
+        keepers = [r.name for r in formats.holding(formats.CLIPS.channels)]
+        check_holds(doc, row, frozenset(), keepers)
     files = row.write(doc, Path("-" + row.extensions[0]), WriteOptions(tracks, euler, degrees))
     if len(files) != 1:  # pragma: no cover - a text row writes one file
         raise FormatError(f"{row.name} makes {len(files)} files; dumps returns one")
@@ -223,11 +288,13 @@ def write(
     tracks: list[RotationTrack] | None = None,
     euler: str | None = None,
     degrees: bool = True,
-    bvh_unit: Any = DEFAULT_BVH_UNIT,
+    bvh_unit: Any = None,
     clip: str | None = None,
     world: bool = False,
     compress: str | None = None,
     compress_bits: int = 16,
+    drop: Any = False,
+    fps: float | None = None,
 ) -> list[Path]:
     """Write a document (or a list of tracks) to ``path``, atomically.
 
@@ -238,7 +305,9 @@ def write(
         read from a wide CSV or a JSON clip stays one in a ``.csv`` / ``.json``).
     doc : Document or list of RotationTrack
         What to write. A document written to its own format keeps what it does not model;
-        in another format a new file is made from the tracks.
+        in another format a new file is made from the tracks. Clips made in code: a document
+        of them, :func:`slerp.io.from_clips` (a :class:`slerp.Clip` here is a
+        :class:`TypeError` saying so).
     tracks : list of RotationTrack, optional
         Write only these tracks (default: all of ``doc.tracks``). In its own format a document
         keeps its other tracks' data unchanged anyway.
@@ -247,9 +316,10 @@ def write(
         CSV / JSON: write Euler angles in this sequence instead of quaternions.
     degrees : bool
         Euler angles in degrees (default) or radians (CSV / JSON).
-    bvh_unit : {"cm", "m", "in"} or float
+    bvh_unit : {"cm", "m", "in"} or float, optional
         The length unit of a BVH, for conversions between BVH and glTF (metres): default
-        ``"cm"``; a number is metres per BVH unit (:mod:`slerp.io._units`). A glTF written from
+        the document's (:func:`read`'s ``bvh_unit``), else ``"cm"``; a number is metres per
+        BVH unit (:mod:`slerp.io._units`). A glTF written from
         a BVH states it in ``asset.extras.slerp.bvh_unit``.
     clip : str, optional
         glTF → BVH: write only the clip (animation) of this name. A BVH holds one clip: a
@@ -273,6 +343,16 @@ def write(
         Babylon.js and gltf-transform read it). See :mod:`slerp.io._gltf_meshopt`.
     compress_bits : int
         The quaternion filter's bits per component, 4..16 (default 16).
+    drop : bool or iterable of {"rotation", "translation", "scale"}
+        A document of clips (:func:`slerp.io.from_clips`): the channel paths the write may
+        leave out where the format cannot hold them (``True``: any), each named by a
+        :class:`FormatWarning`; without it such a channel is a :class:`FormatError` naming
+        the clip, joint and channel (:mod:`slerp.io._from_clips`).
+    fps : float, optional
+        BVH of a document by clips: the frame rate a clip whose keys lie on no evenly spaced
+        frame grid is sampled at (default: its own, from its most common key step); the
+        largest change of a joint's world position that sampling makes is a
+        :class:`FormatWarning`. A clip on a grid is written on it.
 
     Returns
     -------
@@ -290,7 +370,7 @@ def write(
     """
     files = encode(
         path,
-        doc,
+        _document(doc, "write"),
         format=format,
         tracks=tracks,
         euler=euler,
@@ -300,6 +380,8 @@ def write(
         world=world,
         compress=compress,
         compress_bits=compress_bits,
+        drop=drop,
+        fps=fps,
     )
     with transaction() as tx:
         for k, (p, data) in enumerate(files):

@@ -49,6 +49,7 @@ def convert_to(
     clip: str | None = None,
     compress: str | None = None,
     compress_bits: int = 16,
+    fps: float | None = None,
 ) -> ConvertResult:
     """Write ``doc`` to ``path`` in the format of its extension (or ``format``), atomically.
 
@@ -70,6 +71,9 @@ def convert_to(
         glTF: ``"meshopt"`` stores every channel in ``EXT_meshopt_compression`` streams,
         rotations through the quaternion filter at ``compress_bits`` (see
         :func:`slerp.io.write`).
+    fps : float, optional
+        BVH output by clips: the frame rate of a clip whose keys lie on no frame grid
+        (default: its own rate), see :func:`slerp.io.write`.
 
     Raises
     ------
@@ -125,6 +129,7 @@ def convert_to(
         clip=clip,
         compress=compress,
         compress_bits=compress_bits,
+        fps=fps,
     )
     keys = sum(len(t) for t in chosen)
     return ConvertResult(

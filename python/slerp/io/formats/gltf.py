@@ -112,6 +112,7 @@ GLTF = Format(
     skeleton=True,
     clips="many",
     interpolations=tuple(_gltf_write.METHOD_TO_GLTF),
+    vector_interpolations=tuple(_gltf_write.VECTOR_TO_GLTF),
     codecs=("float32", "int16", "int8", "uint16", "uint8"),
     compressions=("meshopt",),
     keeps=_KEEPS,
