@@ -30,7 +30,30 @@ def get_threads() -> int:
 
 
 def simd_level() -> str:
-    """The SIMD code path the kernels take on this machine: ``"avx512"``, ``"avx2"``,
-    ``"sse2"`` or ``"portable"``. The results are the same on every path (no fused
-    multiply-add is used); only the speed differs."""
+    """The SIMD code path the kernels take: ``"avx512"``, ``"avx2"``, ``"sse2"`` (x86_64's
+    baseline) or ``"portable"`` (other machines).
+
+    It is the widest path the CPU has, unless the environment variable ``SLERP_SIMD`` names a
+    narrower one (``SLERP_SIMD=avx2`` or ``SLERP_SIMD=sse2``, read once when slerp is
+    imported), so that one machine can measure every path. The results are the same bits on
+    every path (no fused multiply-add is used); only the speed differs. A ``SLERP_SIMD`` that
+    is not a path name, or names a path the CPU lacks, makes ``import slerp`` raise
+    :class:`~slerp.InvalidArgumentError`.
+
+    Examples
+    --------
+    >>> import slerp
+    >>> slerp.simd_level() in ("avx512", "avx2", "sse2", "portable")
+    True
+    """
     return str(_core.simd_level())
+
+
+def _check_simd_env() -> None:
+    """Raise when ``SLERP_SIMD`` cannot be honoured (the core then takes the widest path)."""
+    problem = _core.simd_env_error()
+    if problem is not None:
+        raise InvalidArgumentError(problem)
+
+
+_check_simd_env()

@@ -138,10 +138,17 @@ fn get_threads() -> usize {
     slerp_core::par::threads()
 }
 
-/// The SIMD code path the kernels take on this machine ("avx512", "avx2", "sse2", ...).
+/// The SIMD code path the kernels take ("avx512", "avx2", "sse2", ...): the CPU's widest, or
+/// the narrower one the environment variable SLERP_SIMD asks for.
 #[pyfunction]
 fn simd_level() -> &'static str {
     slerp_core::par::simd_level()
+}
+
+/// Why SLERP_SIMD could not be honoured (an unknown name, a path the CPU lacks), or None.
+#[pyfunction]
+fn simd_env_error() -> Option<&'static str> {
+    slerp_core::par::simd_env_error()
 }
 
 #[pymodule]
@@ -172,5 +179,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(set_threads, m)?)?;
     m.add_function(wrap_pyfunction!(get_threads, m)?)?;
     m.add_function(wrap_pyfunction!(simd_level, m)?)?;
+    m.add_function(wrap_pyfunction!(simd_env_error, m)?)?;
     Ok(())
 }

@@ -46,6 +46,7 @@ __all__ = [
     "parse_vector_interpolation",
     "rotation_channel",
     "set_threads",
+    "simd_env_error",
     "simd_level",
     "small",
     "vector_channel",
@@ -86,7 +87,10 @@ def get_threads() -> int:
     """Threads the batch kernels use."""
 
 def simd_level() -> str:
-    """The SIMD code path the kernels take on this machine ("avx512", "avx2", "sse2", ...)."""
+    """The SIMD code path the kernels take ("avx512", "avx2", "sse2", ...)."""
+
+def simd_env_error() -> str | None:
+    """Why SLERP_SIMD could not be honoured, or None."""
 
 def allocate_frames(keys: NDArray[np.float64], total: int) -> list[int]:
     """Frame counts per key interval (``keys`` (K, 4)), summing to ``total``."""

@@ -444,7 +444,7 @@ macro_rules! widen {
                     // SAFETY: the CPU has these features (checked at run time).
                     return unsafe { v512($($a),*) };
                 }
-                if std::is_x86_feature_detected!("avx2") {
+                if crate::par::avx2() {
                     // SAFETY: as above.
                     return unsafe { v256($($a),*) };
                 }

@@ -63,35 +63,136 @@ where
     }
 }
 
-/// Which SIMD code path the kernels take on this machine.
-pub fn simd_level() -> &'static str {
-    #[cfg(target_arch = "x86_64")]
-    {
-        if avx512() {
-            return "avx512";
+/// The environment variable that forces a narrower SIMD path than the CPU's widest (read
+/// once, at the first kernel call): `avx512`, `avx2` or `sse2` on x86_64 (`portable`
+/// elsewhere), the names [`simd_level`] reports. Unset or empty: the widest the CPU has.
+/// Every path gives the same bits (no FMA anywhere), so this changes only the speed: it lets
+/// one machine measure the AVX2 and the baseline kernels beside the AVX-512 ones.
+pub const SIMD_ENV: &str = "SLERP_SIMD";
+
+/// The SIMD code paths of the `dispatch!`ed kernels, widest first.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Simd {
+    /// AVX-512 F + DQ + VL (x86_64).
+    Avx512,
+    /// AVX2 (x86_64).
+    Avx2,
+    /// The target's baseline: SSE2 on x86_64, the portable code elsewhere.
+    Baseline,
+}
+
+impl Simd {
+    /// The level's name (what [`simd_level`] returns and [`SIMD_ENV`] accepts).
+    pub fn name(self) -> &'static str {
+        match self {
+            Simd::Avx512 => "avx512",
+            Simd::Avx2 => "avx2",
+            Simd::Baseline if cfg!(target_arch = "x86_64") => "sse2",
+            Simd::Baseline => "portable",
         }
-        if std::is_x86_feature_detected!("avx2") {
-            return "avx2";
-        }
-        "sse2"
     }
-    #[cfg(not(target_arch = "x86_64"))]
-    {
-        "portable"
+
+    /// The widest level this CPU runs.
+    pub fn detected() -> Simd {
+        #[cfg(target_arch = "x86_64")]
+        {
+            if std::is_x86_feature_detected!("avx512f")
+                && std::is_x86_feature_detected!("avx512dq")
+                && std::is_x86_feature_detected!("avx512vl")
+            {
+                return Simd::Avx512;
+            }
+            if std::is_x86_feature_detected!("avx2") {
+                return Simd::Avx2;
+            }
+        }
+        Simd::Baseline
+    }
+
+    /// The level a [`SIMD_ENV`] value asks for on a CPU whose widest level is `cpu`: unset
+    /// or empty is `cpu`; a known name at most `cpu` is that level; anything else is an
+    /// error saying what was asked and what this CPU runs (the kernels then take `cpu`).
+    pub fn requested(value: Option<&str>, cpu: Simd) -> std::result::Result<Simd, String> {
+        let v = match value {
+            None => return Ok(cpu),
+            Some(v) if v.is_empty() => return Ok(cpu),
+            Some(v) => v,
+        };
+        let all: &[Simd] = if cfg!(target_arch = "x86_64") {
+            &[Simd::Avx512, Simd::Avx2, Simd::Baseline]
+        } else {
+            &[Simd::Baseline]
+        };
+        // the levels this CPU runs: its widest and every narrower one
+        let runs: Vec<&str> = all
+            .iter()
+            .filter(|l| **l as u8 >= cpu as u8)
+            .map(|l| l.name())
+            .collect();
+        match all.iter().find(|l| l.name() == v) {
+            Some(&l) if runs.contains(&l.name()) => Ok(l),
+            Some(_) => Err(format!(
+                "{SIMD_ENV}={v:?} asks for a SIMD path this CPU does not have; it runs {}",
+                runs.join(", ")
+            )),
+            None => Err(format!(
+                "{SIMD_ENV}={v:?} is not a SIMD path; use one of {} (or leave it unset)",
+                runs.join(", ")
+            )),
+        }
     }
 }
 
-/// AVX-512 F + DQ + VL present (the kernels' widest path).
+/// The level the kernels take and, when [`SIMD_ENV`] could not be honoured, why.
+fn chosen() -> &'static (Simd, Option<String>) {
+    static CHOSEN: std::sync::OnceLock<(Simd, Option<String>)> = std::sync::OnceLock::new();
+    CHOSEN.get_or_init(|| {
+        let cpu = Simd::detected();
+        let env = std::env::var_os(SIMD_ENV);
+        let value = env.as_ref().map(|v| v.to_string_lossy());
+        match Simd::requested(value.as_deref(), cpu) {
+            Ok(l) => (l, None),
+            Err(e) => (cpu, Some(e)),
+        }
+    })
+}
+
+/// The SIMD path the kernels take: the CPU's widest, or the narrower one [`SIMD_ENV`] asks
+/// for (read once).
+#[inline]
+pub fn simd() -> Simd {
+    chosen().0
+}
+
+/// Why [`SIMD_ENV`] was not honoured (an unknown name, or a path this CPU lacks), if it was
+/// not; the kernels then take the CPU's widest path. The Python package raises this at import.
+pub fn simd_env_error() -> Option<&'static str> {
+    chosen().1.as_deref()
+}
+
+/// Which SIMD code path the kernels take: `"avx512"`, `"avx2"`, `"sse2"` (x86_64's
+/// baseline) or `"portable"` (other targets).
+pub fn simd_level() -> &'static str {
+    simd().name()
+}
+
+/// The kernels take the AVX-512 path (the CPU has AVX-512 F + DQ + VL and [`SIMD_ENV`] does
+/// not ask for less).
 #[cfg(target_arch = "x86_64")]
 #[inline]
 pub fn avx512() -> bool {
-    std::is_x86_feature_detected!("avx512f")
-        && std::is_x86_feature_detected!("avx512dq")
-        && std::is_x86_feature_detected!("avx512vl")
+    simd() == Simd::Avx512
+}
+
+/// The kernels take the AVX2 path.
+#[cfg(target_arch = "x86_64")]
+#[inline]
+pub fn avx2() -> bool {
+    simd() == Simd::Avx2
 }
 
 /// Define `$name(args) -> ret` dispatching at run time to copies of `$body` compiled for
-/// AVX-512, AVX2 or the baseline (SSE2): the body is the same source, so results are identical
+/// AVX-512, AVX2 or the baseline (SSE2), as [`simd`] says: the body is the same source, so results are identical
 /// (no FMA is ever used), only the vector width changes.
 #[macro_export]
 #[doc(hidden)]
@@ -114,12 +215,39 @@ macro_rules! dispatch {
                     // SAFETY: the CPU has these features (checked at run time).
                     return unsafe { v512($($a),*) };
                 }
-                if std::is_x86_feature_detected!("avx2") {
-                    // SAFETY: as above.
+                if $crate::par::avx2() {
+                    // SAFETY: as above (the AVX2 path is only taken on a CPU that has it).
                     return unsafe { v256($($a),*) };
                 }
             }
             body($($a),*)
         }
     };
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Simd;
+
+    #[test]
+    fn simd_env_values() {
+        let x86 = cfg!(target_arch = "x86_64");
+        let top = if x86 { Simd::Avx512 } else { Simd::Baseline };
+        assert_eq!(Simd::requested(None, top), Ok(top));
+        assert_eq!(Simd::requested(Some(""), top), Ok(top));
+        let base = Simd::Baseline.name();
+        assert_eq!(Simd::requested(Some(base), top), Ok(Simd::Baseline));
+        let e = Simd::requested(Some("avx-2"), top).unwrap_err();
+        assert!(e.contains("\"avx-2\" is not a SIMD path"), "{e}");
+        if x86 {
+            assert_eq!(Simd::requested(Some("avx2"), Simd::Avx512), Ok(Simd::Avx2));
+            assert_eq!(Simd::requested(Some("avx512"), Simd::Avx512), Ok(Simd::Avx512));
+            let e = Simd::requested(Some("avx512"), Simd::Avx2).unwrap_err();
+            assert!(e.contains("this CPU does not have; it runs avx2, sse2"), "{e}");
+            let e = Simd::requested(Some("avx2"), Simd::Baseline).unwrap_err();
+            assert!(e.ends_with("it runs sse2"), "{e}");
+            // the portable name is not x86_64's baseline
+            assert!(Simd::requested(Some("portable"), Simd::Avx2).is_err());
+        }
+    }
 }
