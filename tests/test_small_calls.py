@@ -3,9 +3,11 @@
 Every public call with a fast path must give, through it, exactly what the general path gives:
 the same values bit for bit, the same dtype, shape and type (a numpy scalar for a 0-d result),
 and for bad input the same exception type, message, ``arg`` and ``index``. The general path is
-reached with the same values in a non-contiguous float64 view (the fast path refuses views);
-the fast path is shown to be taken (its function returns an array) for float64 arrays and lists,
-and refused (None) for float32, views, broadcasting, bools and numpy scalars in lists.
+reached with the same values in an ndarray subclass (the fast path takes exact arrays only);
+the fast path is shown to be taken (its function returns an array) for every input form of
+tests/test_input_forms.py (float32 and float64 arrays of any layout, numpy scalars, 0-d
+arrays, lists, broadcast shapes), and refused (None) for bools, subclasses, objects, bad
+options and shapes.
 """
 
 from __future__ import annotations
@@ -30,14 +32,16 @@ ANY = st.one_of(
 )
 
 
-def strided(a: np.ndarray) -> np.ndarray:
-    """The same values in a non-contiguous float64 view: the general path's input."""
-    a = np.asarray(a, dtype=np.float64)
-    big = np.zeros(a.shape[:-1] + (2 * a.shape[-1],)) if a.ndim else np.zeros(2)
-    view = big[..., ::2]
-    view[...] = a
-    assert not view.flags.c_contiguous or view.size <= 1
-    return view
+class General(np.ndarray):
+    """An ndarray subclass: the fast path refuses it, so a call on one runs the general path."""
+
+
+def general(a: Any) -> np.ndarray:
+    """The same values (and dtype: float64 unless float32) as the general path's input."""
+    a = np.asarray(a)
+    if a.dtype != np.float32:
+        a = a.astype(np.float64)
+    return a.copy().view(General)
 
 
 def outcome(f: Callable[[], Any]) -> tuple[Any, ...]:
@@ -117,14 +121,14 @@ def case(draw: Any, name: str) -> tuple[np.ndarray, ...]:
 def test_fast_path_equals_general_path(name: str, data: Any) -> None:
     f, _ = CALLS[name]
     args = data.draw(case(name))
-    same(lambda: f(*args), lambda: f(*map(strided, args)))
+    same(lambda: f(*args), lambda: f(*map(general, args)))
     if args[0].ndim == len(CALLS[name][1][0]):  # one item: lists and tuples too
-        same(lambda: f(*(a.tolist() for a in args)), lambda: f(*map(strided, args)))
-        same(lambda: f(*(tuple(a.tolist()) for a in args)), lambda: f(*map(strided, args)))
+        same(lambda: f(*(a.tolist() for a in args)), lambda: f(*map(general, args)))
+        same(lambda: f(*(tuple(a.tolist()) for a in args)), lambda: f(*map(general, args)))
 
 
 @pytest.mark.parametrize("name", sorted(CALLS))
-def test_float32_takes_the_general_path_and_stays_float32(name: str) -> None:
+def test_float32_stays_float32_and_equals_the_general_path(name: str) -> None:
     f, cores = CALLS[name]
     q = slerp.normalize([0.1, -0.2, 0.3, 0.9])
     pick = {
@@ -135,57 +139,76 @@ def test_float32_takes_the_general_path_and_stays_float32(name: str) -> None:
         (3, 3): slerp.as_matrix(q),
         (4, 4): slerp.as_matrix(q, homogeneous=True),
     }
-    args = [pick[c] for c in cores]
-    r32 = f(*(a.astype(np.float32) for a in args))
+    args = [pick[c].astype(np.float32) for c in cores]
+    r32 = f(*args)
     assert np.asarray(r32).dtype == np.float32
+    same(lambda: f(*args), lambda: f(*map(general, args)))
 
 
 def q1() -> np.ndarray:
     return slerp.normalize(np.array([0.1, -0.2, 0.3, 0.9]))
 
 
-def test_the_fast_path_is_taken_for_float64_arrays_and_lists() -> None:
+def test_the_fast_path_is_taken_for_every_input_form() -> None:
     q = q1()
     v = [1.0, 2.0, 3.0]
+    q2 = np.stack([q, q])
     assert small.quat2(0, q, q.tolist()) is not None
     assert small.quat1(1, [0, 0, 0, 2], False) is not None  # ints read as numpy reads them
     assert small.rotate(q, v, False) is not None
     assert small.from_matrix(np.eye(3).tolist()) is not None
     assert small.from_euler("z", 90, True) is not None
     assert small.pair(0, q, q, 0.5, True) is not None
-    assert small.pair(0, np.stack([q, q]), np.stack([q, q]), np.array([0.1, 0.2]), True) is not None
+    assert small.pair(0, q2, q2, np.array([0.1, 0.2]), True) is not None
     assert type(small.quat2(1, q, q)) is np.float64  # a 0-d result is a numpy scalar
+    assert small.quat2(0, q.astype(np.float32), q) is not None  # mixed dtypes
+    assert small.quat2(0, q.astype(np.float32), q.astype(np.float32)).dtype == np.float32
+    assert small.quat2(0, q, q2) is not None  # broadcasting
+    assert small.quat1(0, np.stack([q, q], axis=-1)[:, 0], False) is not None  # a strided view
+    assert small.quat1(0, q2[::-1], False) is not None  # a negative stride
+    assert small.quat1(4, np.asfortranarray(q2), False) is not None  # Fortran order
+    assert small.quat1(0, q.astype(">f8"), False) is not None  # another byte order
+    assert small.quat1(0, [np.float32(0), 0.0, 0.0, 1.0], False) is not None  # numpy scalars
+    assert small.quat1(0, q2.tolist(), False) is not None  # a nested list
+    assert small.pair(0, q, q, np.float64(0.5), True) is not None
+    assert small.pair(0, q, q, np.float32(0.5), True) is not None
+    assert small.pair(0, q, q, np.array(0.5), True) is not None
+    assert small.pair(0, q, q, [0.1, 0.5], True) is not None  # t broadcast against q
+    assert small.from_euler("z", np.float32(90), True).dtype == np.float32
 
 
 @pytest.mark.parametrize(
     "call",
     [
-        lambda q: small.quat2(0, q.astype(np.float32), q),  # float32
-        lambda q: small.quat2(0, q, np.stack([q, q])),  # broadcasting
-        lambda q: small.quat1(0, np.stack([q, q], axis=-1)[:, 0], False),  # a strided view
         lambda q: small.quat1(0, [True, False, False, True], False),  # bools
-        lambda q: small.quat1(0, [np.float32(0), 0.0, 0.0, 1.0], False),  # numpy scalars
+        lambda q: small.quat1(0, q.astype(bool), False),  # a bool array
+        lambda q: small.quat1(0, q.astype(complex), False),  # complex
         lambda q: small.quat1(0, [2**70, 0, 0, 1], False),  # an int beyond i64
+        lambda q: small.quat1(0, [[0.0, 0.0, 1.0, 0.0], [1.0]], False),  # ragged
         lambda q: small.quat1(0, [0.0, 0.0, 1.0], False),  # wrong length
+        lambda q: small.quat1(0, np.float64(1.0), False),  # a scalar for a quaternion
         lambda q: small.quat1(4, q, 1),  # homogeneous=1: not a bool
         lambda q: small.as_euler(q, "xyzx", False),  # a bad sequence
         lambda q: small.from_euler("zy", 90.0, False),  # one angle for two axes
-        lambda q: small.pair(0, q, q, np.array([0.5]), True),  # t of another shape
+        lambda q: small.pair(0, np.stack([q] * 2), q, np.ones(3), True),  # t not broadcasting
+        lambda q: small.quat2(0, np.stack([q] * 3), np.stack([q] * 2)),  # nor q
         lambda q: small.pair(0, q, q, True, True),  # a bool t
+        lambda q: small.pair(0, q, q, np.bool_(True), True),  # a numpy bool t
+        lambda q: small.pair(0, q, q, "0.5", True),  # a string t
         lambda q: small.quat1(0, q.view(np.matrix), False),  # a subclass
-        lambda q: small.quat1(0, q.astype(">f8"), False),  # another byte order
+        lambda q: small.quat1(0, q.view(General), False),  # a subclass
     ],
 )
 def test_the_fast_path_refuses_everything_else(call: Callable[[np.ndarray], Any]) -> None:
     assert call(q1()) is None
 
 
-def test_unaligned_arrays_take_the_general_path() -> None:
+def test_unaligned_arrays_are_copied_by_the_fast_path() -> None:
     buf = np.zeros(4 * 8 + 1, dtype=np.uint8)
     q = np.frombuffer(buf.data, dtype=np.float64, count=4, offset=1)
     assert not q.flags.aligned
-    assert small.quat1(0, q, False) is None
-    same(lambda: slerp.conjugate(q), lambda: slerp.conjugate(strided(q)))
+    assert small.quat1(0, q, False) is not None
+    same(lambda: slerp.conjugate(q), lambda: slerp.conjugate(general(q)))
 
 
 @pytest.mark.parametrize(
@@ -229,14 +252,14 @@ def test_slerp_with_scalars_and_time_arrays(
     ts = np.full(batch, float(t))
     for f in (slerp.slerp, slerp.nlerp):
         # a Python number t (the fast path) and a 0-d array t (the general path)
-        same(lambda f=f: f(q0, q1, t, path), lambda f=f: f(strided(q0), q1, np.array(t), path))
-        # a float64 array t of the batch shape (fast) and a strided copy of q0 (general)
-        same(lambda f=f: f(q0, q1, ts, path), lambda f=f: f(strided(q0), q1, ts, path))
+        same(lambda f=f: f(q0, q1, t, path), lambda f=f: f(general(q0), q1, np.array(t), path))
+        # a float64 array t of the batch shape (fast) and a subclass copy of q0 (general)
+        same(lambda f=f: f(q0, q1, ts, path), lambda f=f: f(general(q0), q1, ts, path))
 
 
 @given(st.one_of(ANY, st.integers(-720, 720)), st.booleans())
 def test_from_euler_of_one_python_number(angle: float, degrees: bool) -> None:
     same(
         lambda: slerp.from_euler("y", angle, degrees=degrees),
-        lambda: slerp.from_euler("y", np.array(angle, dtype=np.float64), degrees=degrees),
+        lambda: slerp.from_euler("y", general(np.array(angle)), degrees=degrees),
     )

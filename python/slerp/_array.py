@@ -190,6 +190,18 @@ def quat_keys(
     return np.ascontiguousarray(a, dtype=np.float64)
 
 
+def small_error(e: SlerpError, args: dict[str, tuple[Any, int]]) -> SlerpError:
+    """A core error of the small-call fast path (``_core.small``) relocated as the general
+    path relocates it: ``args`` maps each argument's name to the user's value and its number
+    of core (trailing) dimensions; the batch shapes broadcast as the fast path broadcast them.
+    """
+    own = {}
+    for name, (x, core) in args.items():
+        s = tuple(np.shape(x))
+        own[name] = s[: len(s) - core]
+    return relocate(e, np.broadcast_shapes(*own.values()), own)
+
+
 def relocate(
     e: SlerpError,
     shape: tuple[int, ...],

@@ -10,7 +10,15 @@ from typing import Any, overload
 
 import numpy as np
 
-from slerp._array import Batch, as_real_array, check_core, kernels, relocate, result_dtype
+from slerp._array import (
+    Batch,
+    as_real_array,
+    check_core,
+    kernels,
+    relocate,
+    result_dtype,
+    small_error,
+)
 from slerp._core import small as _small
 from slerp._typing import Array32, Array64, ArrayLike, Real32, Scalar32, Scalar64
 from slerp.errors import InvalidArgumentError, SlerpError
@@ -88,7 +96,7 @@ def multiply(p: ArrayLike, q: ArrayLike) -> Any:
     try:
         r = _small.quat2(0, p, q)
     except SlerpError as e:
-        raise _relocated(e, p, 1, "p", "q") from None
+        raise small_error(e, {"p": (p, 1), "q": (q, 1)}) from None
     if r is not None:
         return r
     return _binary("multiply", p, q, (4,))
@@ -110,7 +118,7 @@ def dot(p: ArrayLike, q: ArrayLike) -> Any:
     try:
         r = _small.quat2(1, p, q)
     except SlerpError as e:
-        raise _relocated(e, p, 1, "p", "q") from None
+        raise small_error(e, {"p": (p, 1), "q": (q, 1)}) from None
     if r is not None:
         return r
     return _binary("dot", p, q, ())
@@ -143,7 +151,7 @@ def angle_between(p: ArrayLike, q: ArrayLike) -> Any:
     try:
         r = _small.quat2(2, p, q)
     except SlerpError as e:
-        raise _relocated(e, p, 1, "p", "q") from None
+        raise small_error(e, {"p": (p, 1), "q": (q, 1)}) from None
     if r is not None:
         return r
     return _binary("angle_between", p, q, ())

@@ -29,8 +29,8 @@ from slerp._array import (
     check_choice,
     check_core,
     kernels,
-    relocate,
     result_dtype,
+    small_error,
 )
 from slerp._core import small as _small
 from slerp._typing import Array32, Array64, ArrayLike, Real32
@@ -43,11 +43,9 @@ __all__ = ["lerp", "lin_euler", "lin_mat", "nlerp", "slerp", "slerp_nd"]
 _Q = "quaternions in (x, y, z, w) order"
 
 
-def _pair_error(e: SlerpError, q0: Any, t: Any) -> SlerpError:
-    """A core error of the small-call fast path, relocated as the general path does (q0 and
-    q1 share one batch shape there)."""
-    bs = tuple(np.shape(q0))[:-1]
-    return relocate(e, bs, {"q0": bs, "q1": bs, "t": np.shape(t)})
+def _pair_error(e: SlerpError, q0: Any, q1: Any, t: Any) -> SlerpError:
+    """A core error of the small-call fast path, relocated as the general path does."""
+    return small_error(e, {"q0": (q0, 1), "q1": (q1, 1), "t": (t, 0)})
 
 
 def _out(out: Any, b: Batch, inputs: tuple[Any, ...]) -> Any:
@@ -163,7 +161,7 @@ def slerp(
         try:
             r = _small.pair(0, q0, q1, t, path == "short")
         except SlerpError as e:
-            raise _pair_error(e, q0, t) from None
+            raise _pair_error(e, q0, q1, t) from None
         if r is not None:
             return r
     return _run_pair("slerp", q0, q1, t, path, out)
@@ -220,7 +218,7 @@ def nlerp(
         try:
             r = _small.pair(1, q0, q1, t, path == "short")
         except SlerpError as e:
-            raise _pair_error(e, q0, t) from None
+            raise _pair_error(e, q0, q1, t) from None
         if r is not None:
             return r
     return _run_pair("nlerp", q0, q1, t, path, out)

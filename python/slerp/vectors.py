@@ -36,6 +36,7 @@ from slerp._array import (
     kernels,
     relocate,
     result_dtype,
+    small_error,
 )
 from slerp._core import small as _small
 from slerp._typing import Array32, Array64, ArrayLike, Scalar32, Scalar64
@@ -107,8 +108,7 @@ def rotate(q: ArrayLike, v: ArrayLike, inverse: bool = False) -> Any:
     try:
         r = _small.rotate(q, v, inverse)
     except SlerpError as e:
-        shape = tuple(np.shape(q))[:-1]
-        raise relocate(e, shape, {"q": shape, "v": shape}) from None
+        raise small_error(e, {"q": (q, 1), "v": (v, 1)}) from None
     if r is not None:
         return r
     inv = check_bool("inverse", inverse)

@@ -9,7 +9,7 @@
 //! numpy: [`new_array`]), never a panic across the FFI.
 
 use numpy::npyffi::{self, npy_intp, PY_ARRAY_API};
-use numpy::{Element, PyArray, PyArrayDescrMethods, PyArrayMethods};
+use numpy::{PyArray, PyArrayDescrMethods, PyArrayMethods};
 use pyo3::create_exception;
 use pyo3::exceptions::{PyMemoryError, PyValueError};
 use pyo3::prelude::*;
@@ -75,6 +75,19 @@ pub unsafe fn new_array<'py, D: numpy::ndarray::Dimension>(
     py: Python<'py>,
     dims: &[usize],
 ) -> PyResult<Bound<'py, PyArray<f64, D>>> {
+    // SAFETY: the caller's promise, passed on.
+    unsafe { new_array_of::<f64, D>(py, dims) }
+}
+
+/// [`new_array`] of any element type `T` (float32 for the small-call path's float32 calls).
+///
+/// # Safety
+///
+/// As [`new_array`].
+pub unsafe fn new_array_of<'py, T: numpy::Element, D: numpy::ndarray::Dimension>(
+    py: Python<'py>,
+    dims: &[usize],
+) -> PyResult<Bound<'py, PyArray<T, D>>> {
     if D::NDIM.is_some_and(|n| n != dims.len()) {
         return Err(PyValueError::new_err(format!(
             "internal: an array of {} axes for a shape of {}",
@@ -83,7 +96,7 @@ pub unsafe fn new_array<'py, D: numpy::ndarray::Dimension>(
         )));
     }
     let too_large = || PyMemoryError::new_err(format!("an array of shape {dims:?} is too large"));
-    let mut bytes = std::mem::size_of::<f64>();
+    let mut bytes = std::mem::size_of::<T>();
     let mut d: Vec<npy_intp> = Vec::with_capacity(dims.len());
     for &x in dims {
         bytes = bytes
@@ -98,7 +111,7 @@ pub unsafe fn new_array<'py, D: numpy::ndarray::Dimension>(
         PY_ARRAY_API.PyArray_NewFromDescr(
             py,
             PY_ARRAY_API.get_type_object(py, npyffi::NpyTypes::PyArray_Type),
-            f64::get_dtype(py).into_dtype_ptr(),
+            T::get_dtype(py).into_dtype_ptr(),
             d.len() as std::os::raw::c_int,
             d.as_mut_ptr(),
             std::ptr::null_mut(),
@@ -107,7 +120,7 @@ pub unsafe fn new_array<'py, D: numpy::ndarray::Dimension>(
             std::ptr::null_mut(),
         )
     };
-    // SAFETY: an owned reference to a new ndarray of dtype float64 and `dims.len()` axes.
+    // SAFETY: an owned reference to a new ndarray of dtype T and `dims.len()` axes.
     Ok(unsafe { Bound::from_owned_ptr_or_err(py, ptr)?.cast_into_unchecked() })
 }
 

@@ -2,7 +2,9 @@
 //!
 //! Every batch kernel writes `out.len()` items; each input has either `out.len()` items or one
 //! item, which is then used for every output ("length-1 broadcasting"). General numpy
-//! broadcasting is done by the Python layer, which hands the core contiguous slices.
+//! broadcasting is done by the caller (the Python layer, or the binding's small-call path
+//! through [`broadcast_shape`] and [`broadcast_into`]), which hands the kernels contiguous
+//! slices.
 
 use crate::error::{CoreError, Result};
 use crate::real::{load4, Real};
@@ -18,6 +20,79 @@ pub fn check_len<X>(arg: &'static str, s: &[X], n: usize) -> Result<()> {
             got: s.len(),
         })
     }
+}
+
+/// The numpy broadcast of batch shapes (right-aligned; a dimension of 1 stretches), or `None`
+/// when they do not broadcast together.
+pub fn broadcast_shape(shapes: &[&[usize]]) -> Option<Vec<usize>> {
+    let nd = shapes.iter().map(|s| s.len()).max().unwrap_or(0);
+    let mut out = vec![1usize; nd];
+    for s in shapes {
+        for (o, &d) in out[nd - s.len()..].iter_mut().zip(s.iter()) {
+            if *o == 1 {
+                *o = d;
+            } else if d != 1 && d != *o {
+                return None;
+            }
+        }
+    }
+    Some(out)
+}
+
+/// Copy `src`, an array of batch shape `from` (C order, items of `item` scalars), into `out`
+/// as the array of batch shape `to` that numpy's `broadcast_to(src, to)` would be, in C
+/// order: the copy a partially broadcast argument needs before a kernel reads it. `from`
+/// must broadcast to `to` (at most as many dimensions, each 1 or equal): else
+/// `CoreError::Length` and `out` untouched, as when `src` or `out` has another size.
+pub fn broadcast_into<X: Copy>(
+    arg: &'static str,
+    out: &mut [X],
+    src: &[X],
+    from: &[usize],
+    to: &[usize],
+    item: usize,
+) -> Result<()> {
+    let fits = from.len() <= to.len()
+        && from
+            .iter()
+            .zip(&to[to.len() - from.len()..])
+            .all(|(&f, &t)| f == t || f == 1);
+    let n_from: usize = from.iter().product();
+    let n_to: usize = to.iter().product();
+    if !fits || src.len() != n_from * item || out.len() != n_to * item {
+        return Err(CoreError::Length {
+            arg,
+            expected: format!("an array of batch shape {from:?} broadcast to {to:?}"),
+            got: src.len(),
+        });
+    }
+    if n_to == 0 {
+        return Ok(());
+    }
+    // the source stride of every output dimension (0 where the source is stretched or absent)
+    let lead = to.len() - from.len();
+    let mut stride = vec![0usize; to.len()];
+    let mut s = item;
+    for k in (0..from.len()).rev() {
+        stride[lead + k] = if from[k] == 1 { 0 } else { s };
+        s *= from[k];
+    }
+    let mut idx = vec![0usize; to.len()];
+    let mut at = 0usize;
+    for o in out.chunks_exact_mut(item) {
+        o.copy_from_slice(&src[at..at + item]);
+        // advance the odometer
+        for k in (0..to.len()).rev() {
+            idx[k] += 1;
+            at += stride[k];
+            if idx[k] < to[k] {
+                break;
+            }
+            at -= stride[k] * idx[k];
+            idx[k] = 0;
+        }
+    }
+    Ok(())
 }
 
 /// Item `i` of a length-1-broadcast input.
@@ -100,4 +175,43 @@ pub fn check_unit_item<T: Real>(arg: &'static str, s: &[[T; 4]], i: usize) -> Re
         },
         other => other,
     })
+}
+
+#[cfg(test)]
+mod broadcast_tests {
+    use super::{broadcast_into, broadcast_shape};
+
+    #[test]
+    fn shapes() {
+        assert_eq!(broadcast_shape(&[&[3, 1], &[5]]), Some(vec![3, 5]));
+        assert_eq!(broadcast_shape(&[&[], &[2, 2]]), Some(vec![2, 2]));
+        assert_eq!(broadcast_shape(&[&[0], &[1]]), Some(vec![0]));
+        assert_eq!(broadcast_shape(&[&[2], &[3]]), None);
+        assert_eq!(broadcast_shape(&[]), Some(vec![]));
+    }
+
+    #[test]
+    fn copies_as_numpy_broadcast_to() {
+        // src of batch shape (3, 1), items of 2: rows a, b, c; to (2, 3, 4)
+        let src: Vec<i32> = (0..6).collect();
+        let mut out = vec![-1; 2 * 3 * 4 * 2];
+        broadcast_into("x", &mut out, &src, &[3, 1], &[2, 3, 4], 2).unwrap();
+        for i in 0..2 {
+            for j in 0..3 {
+                for k in 0..4 {
+                    let o = ((i * 3 + j) * 4 + k) * 2;
+                    assert_eq!(&out[o..o + 2], &src[j * 2..j * 2 + 2]);
+                }
+            }
+        }
+        // (1, 4) to (3, 4): each row copied
+        let src: Vec<i32> = (0..4).collect();
+        let mut out = vec![0; 12];
+        broadcast_into("x", &mut out, &src, &[1, 4], &[3, 4], 1).unwrap();
+        assert_eq!(out, [0, 1, 2, 3, 0, 1, 2, 3, 0, 1, 2, 3]);
+        assert!(broadcast_into("x", &mut out, &src, &[2, 4], &[3, 4], 1).is_err());
+        assert!(broadcast_into("x", &mut out, &src, &[4], &[3, 4], 2).is_err());
+        let mut empty: Vec<i32> = vec![];
+        broadcast_into("x", &mut empty, &src, &[1, 4], &[0, 4], 1).unwrap();
+    }
 }

@@ -1,131 +1,41 @@
-//! The small-call fast path (ARCHITECTURE.md): the everyday calls on one quaternion (or a
-//! batch of one shape) without the Python layer's broadcasting machinery.
+//! The small-call fast path (ARCHITECTURE.md): the everyday calls, on one quaternion or a
+//! batch, without the Python layer's broadcasting machinery.
 //!
 //! Each function here takes its arguments as they came from the user and either returns the
-//! result or None. It accepts only what the general path would turn into float64 arrays of one
-//! batch shape without a copy or a broadcast: exact numpy arrays of dtype float64, aligned and
-//! C-contiguous, whose shapes end with the kernel's core shape and share one batch shape; or
-//! flat lists / tuples of Python floats and ints (not bools; ints within i64) of the core
-//! shape (a nested list for a matrix); options of exactly the accepted Python types with valid
-//! values. For anything else (float32, other dtypes, broadcasting, views, bad options or bad
-//! shapes) it returns None and the caller runs the general path, which then raises its error.
-//! Then it calls the same core batch kernel as the general path, so results are the same bit
-//! for bit and core errors the same (the caller relocates them as the general path does).
-//! No maths here.
+//! result or None. It takes every input form the general path takes for these calls except
+//! the rare ones (see [`args`]): numpy arrays of any real dtype, strides, order and alignment,
+//! numpy scalars, 0-d arrays, lists and tuples of numbers, Python numbers where a scalar is
+//! expected; float32 when every array argument is float32, else float64 (the general path's
+//! rule); batch shapes broadcast under numpy's rules. Options must be of exactly the accepted
+//! Python types with valid values. For anything else (other objects, bools, ragged lists,
+//! shapes that do not fit or broadcast, bad options) it returns None and the caller runs the
+//! general path, which then raises its error. Then it calls the same core batch kernel on the
+//! same data as the general path, so results are the same bit for bit and core errors the
+//! same (the caller relocates them as the general path does). No maths here.
 
-use numpy::npyffi::{self, flags::NPY_ARRAY_ALIGNED, PY_ARRAY_API};
-use numpy::{PyArrayDyn, PyUntypedArrayMethods};
+mod args;
+
+use numpy::npyffi::{self, PY_ARRAY_API};
+use numpy::PyArrayDyn;
 use pyo3::prelude::*;
-use pyo3::types::{PyBool, PyFloat, PyInt, PyList, PyString, PyTuple};
+use pyo3::types::{PyBool, PyString};
 use slerp_core as core;
 
 use crate::errors::to_py;
-use crate::{flat, flat_mut, items, items_mut, ro, rw};
-
-/// A core kernel from quaternions to quaternions.
-type Unary = fn(&mut [[f64; 4]], &[[f64; 4]]) -> core::Result<()>;
+use crate::{flat_mut, items_mut, rw};
+use args::{rows, spread, Arg, Dt, El};
 
 /// Below this many items the call keeps the GIL: releasing it costs more than the work.
 const KEEP_GIL: usize = 4096;
 
-/// One argument: a float64 array, or the numbers of a list read into `buf`.
-struct Arg<'py> {
-    arr: Option<Bound<'py, PyArrayDyn<f64>>>,
-    buf: [f64; 16],
-    n: usize,
-    /// the number of trailing (core) dimensions
-    core: usize,
-}
-
-impl<'py> Arg<'py> {
-    /// Read `x` if it is a float64 array or a list of numbers with the trailing shape `core`.
-    fn read(x: &Bound<'py, PyAny>, core: &[usize]) -> Option<Self> {
-        debug_assert!(core.iter().product::<usize>() <= 16);
-        // SAFETY: `x` is a live object; the check only reads its type.
-        if unsafe { npyffi::PyArray_CheckExact(x.py(), x.as_ptr()) } != 0 {
-            let a = x.cast::<PyArrayDyn<f64>>().ok()?;
-            let sh = a.shape();
-            if sh.len() < core.len() || sh[sh.len() - core.len()..] != *core {
-                return None;
-            }
-            // SAFETY: `a` is a live array; reading its flags.
-            let aligned = unsafe { (*a.as_array_ptr()).flags & NPY_ARRAY_ALIGNED != 0 };
-            if !aligned || !a.is_c_contiguous() {
-                return None;
-            }
-            return Some(Arg {
-                arr: Some(a.clone()),
-                buf: [0.0; 16],
-                n: 0,
-                core: core.len(),
-            });
+/// `$f::<f32>(...)` or `$f::<f64>(...)` as the call's dtype says.
+macro_rules! by_dtype {
+    ($dt:expr, $f:ident($($a:expr),* $(,)?)) => {
+        match $dt {
+            Dt::F32 => $f::<f32>($($a),*),
+            Dt::F64 => $f::<f64>($($a),*),
         }
-        let mut arg = Arg {
-            arr: None,
-            buf: [0.0; 16],
-            n: 0,
-            core: core.len(),
-        };
-        read_numbers(x, core, &mut arg.buf, &mut arg.n).then_some(arg)
-    }
-
-    /// The batch shape (the shape less the core dimensions).
-    fn batch(&self) -> &[usize] {
-        match &self.arr {
-            Some(a) => {
-                let s = a.shape();
-                &s[..s.len() - self.core]
-            }
-            None => &[],
-        }
-    }
-
-    /// The data, or an internal error (never expected: contiguity was checked).
-    fn data(&self, name: &str) -> PyResult<&[f64]> {
-        match &self.arr {
-            Some(a) => flat(ro(a), name),
-            None => Ok(&self.buf[..self.n]),
-        }
-    }
-
-    fn quats(&self, name: &str) -> PyResult<&[[f64; 4]]> {
-        items(Ok(self.data(name)?), name)
-    }
-
-    fn vecs(&self, name: &str) -> PyResult<&[[f64; 3]]> {
-        items(Ok(self.data(name)?), name)
-    }
-}
-
-/// A number as numpy reads it into a float64 array: a Python float, or an int (not a bool)
-/// within i64.
-fn number(x: &Bound<'_, PyAny>) -> Option<f64> {
-    if let Ok(f) = x.cast_exact::<PyFloat>() {
-        return Some(f.value());
-    }
-    let i = x.cast_exact::<PyInt>().ok()?;
-    i.extract::<i64>().ok().map(|v| v as f64)
-}
-
-/// Read a (nested) list or tuple of numbers of shape `dims` into `buf` from `*n` on.
-fn read_numbers(x: &Bound<'_, PyAny>, dims: &[usize], buf: &mut [f64; 16], n: &mut usize) -> bool {
-    let Some((&d, rest)) = dims.split_first() else {
-        return match number(x) {
-            Some(v) if *n < buf.len() => {
-                buf[*n] = v;
-                *n += 1;
-                true
-            }
-            _ => false,
-        };
     };
-    if let Ok(l) = x.cast_exact::<PyList>() {
-        l.len() == d && l.iter().all(|it| read_numbers(&it, rest, buf, n))
-    } else if let Ok(t) = x.cast_exact::<PyTuple>() {
-        t.len() == d && t.iter().all(|it| read_numbers(&it, rest, buf, n))
-    } else {
-        false
-    }
 }
 
 /// A Python bool (exactly), else None.
@@ -133,20 +43,20 @@ fn flag(x: &Bound<'_, PyAny>) -> Option<bool> {
     x.cast_exact::<PyBool>().ok().map(|b| b.is_true())
 }
 
-/// A new float64 array of shape `batch + core`.
-fn new_out<'py>(
+/// A new array of shape `batch + core`.
+fn new_out<'py, T: El>(
     py: Python<'py>,
     batch: &[usize],
     core: &[usize],
-) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+) -> PyResult<Bound<'py, PyArrayDyn<T>>> {
     let shape: Vec<usize> = batch.iter().chain(core).copied().collect();
     // SAFETY: every element is written by the kernel before the array is returned (the
     // kernels write all of `out` or fail, and on failure the array is dropped).
-    unsafe { crate::errors::new_array::<numpy::IxDyn>(py, &shape) }
+    unsafe { crate::errors::new_array_of::<T, numpy::IxDyn>(py, &shape) }
 }
 
 /// A 0-d result as a numpy scalar (what the general path returns), any other as it is.
-fn scalar_or_array<'py>(a: Bound<'py, PyArrayDyn<f64>>) -> PyResult<Bound<'py, PyAny>> {
+fn scalar_or_array<'py, T: El>(a: Bound<'py, PyArrayDyn<T>>) -> PyResult<Bound<'py, PyAny>> {
     let py = a.py();
     // SAFETY: PyArray_Return steals the reference to a live array and returns a new one.
     unsafe {
@@ -179,26 +89,41 @@ pub fn quat2<'py>(
     let (Some(a), Some(b)) = (Arg::read(p, &[4]), Arg::read(q, &[4])) else {
         return Ok(None);
     };
-    if a.batch() != b.batch() {
+    let Some(to) = args::shape(&[a.batch(), b.batch()]) else {
+        return Ok(None);
+    };
+    if op > 2 {
         return Ok(None);
     }
-    let batch = a.batch();
-    let n = count(batch);
-    let (x, y) = (a.quats("p")?, b.quats("q")?);
+    by_dtype!(args::dtype(&[a.kind, b.kind]), quat2_t(py, op, &a, &b, &to)).map(Some)
+}
+
+fn quat2_t<'py, T: El>(
+    py: Python<'py>,
+    op: u8,
+    a: &Arg<'py>,
+    b: &Arg<'py>,
+    to: &[usize],
+) -> PyResult<Bound<'py, PyAny>> {
+    let (da, db) = (a.ready::<T>(py)?, b.ready::<T>(py)?);
+    let (mut ka, mut kb) = (Vec::new(), Vec::new());
+    let x = rows::<T, 4>(spread(py, "p", da.data("p")?, a.batch(), to, 4, &mut ka)?, "p")?;
+    let y = rows::<T, 4>(spread(py, "q", db.data("q")?, b.batch(), to, 4, &mut kb)?, "q")?;
+    let n = count(to);
     if op == 0 {
-        let out = new_out(py, batch, &[4])?;
-        let o = items_mut::<f64, 4>(rw(&out), "out")?;
+        let out = new_out::<T>(py, to, &[4])?;
+        let o = items_mut::<T, 4>(rw(&out), "out")?;
         run(py, n, move || core::ops::multiply_into(o, x, y))?;
-        return Ok(Some(out.into_any()));
+        return Ok(out.into_any());
     }
-    let out = new_out(py, batch, &[])?;
+    let out = new_out::<T>(py, to, &[])?;
     let o = flat_mut(rw(&out), "out")?;
     if op == 1 {
         run(py, n, move || core::ops::dot_into(o, x, y))?;
     } else {
         run(py, n, move || core::ops::angle_between_into(o, x, y))?;
     }
-    Ok(Some(scalar_or_array(out)?))
+    scalar_or_array(out)
 }
 
 /// Maps of one quaternion array `q` (..., 4): `conjugate` (op 0), `inverse` (1), `normalize`
@@ -215,44 +140,57 @@ pub fn quat1<'py>(
     let (Some(a), Some(f)) = (Arg::read(q, &[4]), self::flag(flag)) else {
         return Ok(None);
     };
+    if op > 5 {
+        return Ok(None);
+    }
+    by_dtype!(args::dtype(&[a.kind]), quat1_t(py, op, &a, f)).map(Some)
+}
+
+fn quat1_t<'py, T: El>(
+    py: Python<'py>,
+    op: u8,
+    a: &Arg<'py>,
+    f: bool,
+) -> PyResult<Bound<'py, PyAny>> {
     let batch = a.batch();
     let n = count(batch);
-    let x = a.quats("q")?;
+    let d = a.ready::<T>(py)?;
+    let x = rows::<T, 4>(d.data("q")?, "q")?;
     match op {
         0..=2 => {
-            let out = new_out(py, batch, &[4])?;
-            let o = items_mut::<f64, 4>(rw(&out), "out")?;
-            let k: Unary = match op {
-                0 => core::ops::conjugate_into::<f64>,
-                1 => core::ops::inverse_into::<f64>,
-                _ => core::ops::normalize_into::<f64>,
+            let out = new_out::<T>(py, batch, &[4])?;
+            let o = items_mut::<T, 4>(rw(&out), "out")?;
+            let k: fn(&mut [[T; 4]], &[[T; 4]]) -> core::Result<()> = match op {
+                0 => core::ops::conjugate_into::<T>,
+                1 => core::ops::inverse_into::<T>,
+                _ => core::ops::normalize_into::<T>,
             };
             run(py, n, move || k(o, x))?;
-            Ok(Some(out.into_any()))
+            Ok(out.into_any())
         }
         3 => {
-            const IDENTITY: [[f64; 4]; 1] = [[0.0, 0.0, 0.0, 1.0]];
-            let out = new_out(py, batch, &[])?;
+            let (zero, one) = (T::from_f64(0.0), T::from_f64(1.0));
+            let identity = [[zero, zero, zero, one]];
+            let out = new_out::<T>(py, batch, &[])?;
             let o = flat_mut(rw(&out), "out")?;
             run(py, n, move || {
-                core::ops::angle_between_into(o, &IDENTITY, x)
+                core::ops::angle_between_into(o, &identity, x)
             })?;
-            Ok(Some(scalar_or_array(out)?))
+            scalar_or_array(out)
         }
         4 => {
             let d = if f { 4 } else { 3 };
-            let out = new_out(py, batch, &[d, d])?;
+            let out = new_out::<T>(py, batch, &[d, d])?;
             let o = flat_mut(rw(&out), "out")?;
             run(py, n, move || core::matrix::as_matrix_into(o, x, d))?;
-            Ok(Some(out.into_any()))
+            Ok(out.into_any())
         }
-        5 => {
-            let out = new_out(py, batch, &[3])?;
-            let o = items_mut::<f64, 3>(rw(&out), "out")?;
+        _ => {
+            let out = new_out::<T>(py, batch, &[3])?;
+            let o = items_mut::<T, 3>(rw(&out), "out")?;
             run(py, n, move || core::convert::as_rotvec_into(o, x, f))?;
-            Ok(Some(out.into_any()))
+            Ok(out.into_any())
         }
-        _ => Ok(None),
     }
 }
 
@@ -274,18 +212,28 @@ pub fn as_euler<'py>(
     else {
         return Ok(None);
     };
+    by_dtype!(args::dtype(&[a.kind]), as_euler_t(py, &a, sq, deg)).map(Some)
+}
+
+fn as_euler_t<'py, T: El>(
+    py: Python<'py>,
+    a: &Arg<'py>,
+    sq: core::euler::EulerSeq,
+    deg: bool,
+) -> PyResult<Bound<'py, PyAny>> {
     let batch = a.batch();
-    let x = a.quats("q")?;
-    let out = new_out(py, batch, &[3])?;
-    let o = items_mut::<f64, 3>(rw(&out), "out")?;
+    let d = a.ready::<T>(py)?;
+    let x = rows::<T, 4>(d.data("q")?, "q")?;
+    let out = new_out::<T>(py, batch, &[3])?;
+    let o = items_mut::<T, 3>(rw(&out), "out")?;
     run(py, count(batch), move || {
         core::euler::as_euler_into(o, x, sq, deg)
     })?;
-    Ok(Some(out.into_any()))
+    Ok(out.into_any())
 }
 
-/// `from_euler(seq, angles, degrees)` for 1 to 3 axes: angles (..., len(seq)), or a Python
-/// number for one axis, to (..., 4).
+/// `from_euler(seq, angles, degrees)` for 1 to 3 axes: angles (..., len(seq)), or for one
+/// axis a number or 0-d array (as `np.atleast_1d` reads it), to (..., 4).
 #[pyfunction]
 pub fn from_euler<'py>(
     py: Python<'py>,
@@ -303,31 +251,33 @@ pub fn from_euler<'py>(
     else {
         return Ok(None);
     };
-    let a = match number(angles) {
-        Some(v) if sq.len == 1 => {
-            let mut buf = [0.0; 16];
-            buf[0] = v;
-            Arg {
-                arr: None,
-                buf,
-                n: 1,
-                core: 1,
-            }
-        }
-        Some(_) => return Ok(None),
-        None => match Arg::read(angles, &[sq.len]) {
-            Some(a) => a,
-            None => return Ok(None),
+    let a = match Arg::read(angles, &[sq.len]) {
+        Some(a) => a,
+        // one axis: a number or a 0-d array is one angle
+        None if sq.len == 1 => match Arg::read(angles, &[]) {
+            Some(a) if a.ndim() == 0 => a.with_core(0),
+            _ => return Ok(None),
         },
+        None => return Ok(None),
     };
+    by_dtype!(args::dtype(&[a.kind]), from_euler_t(py, &a, sq, deg)).map(Some)
+}
+
+fn from_euler_t<'py, T: El>(
+    py: Python<'py>,
+    a: &Arg<'py>,
+    sq: core::euler_axes::AxesSeq,
+    deg: bool,
+) -> PyResult<Bound<'py, PyAny>> {
     let batch = a.batch();
-    let x = a.data("angles")?;
-    let out = new_out(py, batch, &[4])?;
-    let o = items_mut::<f64, 4>(rw(&out), "out")?;
+    let d = a.ready::<T>(py)?;
+    let x = d.data("angles")?;
+    let out = new_out::<T>(py, batch, &[4])?;
+    let o = items_mut::<T, 4>(rw(&out), "out")?;
     run(py, count(batch), move || {
         core::euler_axes::from_euler_axes_into(o, x, sq, deg)
     })?;
-    Ok(Some(out.into_any()))
+    Ok(out.into_any())
 }
 
 /// `from_matrix(m)`: (..., 3, 3) or (..., 4, 4) to (..., 4).
@@ -342,14 +292,23 @@ pub fn from_matrix<'py>(
     else {
         return Ok(None);
     };
+    by_dtype!(args::dtype(&[a.kind]), from_matrix_t(py, &a, d)).map(Some)
+}
+
+fn from_matrix_t<'py, T: El>(
+    py: Python<'py>,
+    a: &Arg<'py>,
+    dim: usize,
+) -> PyResult<Bound<'py, PyAny>> {
     let batch = a.batch();
-    let x = a.data("m")?;
-    let out = new_out(py, batch, &[4])?;
-    let o = items_mut::<f64, 4>(rw(&out), "out")?;
+    let d = a.ready::<T>(py)?;
+    let x = d.data("m")?;
+    let out = new_out::<T>(py, batch, &[4])?;
+    let o = items_mut::<T, 4>(rw(&out), "out")?;
     run(py, count(batch), move || {
-        core::matrix::from_matrix_into(o, x, d)
+        core::matrix::from_matrix_into(o, x, dim)
     })?;
-    Ok(Some(out.into_any()))
+    Ok(out.into_any())
 }
 
 /// `from_rotvec(v, degrees)`: (..., 3) to (..., 4).
@@ -362,17 +321,26 @@ pub fn from_rotvec<'py>(
     let (Some(a), Some(deg)) = (Arg::read(v, &[3]), flag(degrees)) else {
         return Ok(None);
     };
+    by_dtype!(args::dtype(&[a.kind]), from_rotvec_t(py, &a, deg)).map(Some)
+}
+
+fn from_rotvec_t<'py, T: El>(
+    py: Python<'py>,
+    a: &Arg<'py>,
+    deg: bool,
+) -> PyResult<Bound<'py, PyAny>> {
     let batch = a.batch();
-    let x = a.vecs("v")?;
-    let out = new_out(py, batch, &[4])?;
-    let o = items_mut::<f64, 4>(rw(&out), "out")?;
+    let d = a.ready::<T>(py)?;
+    let x = rows::<T, 3>(d.data("v")?, "v")?;
+    let out = new_out::<T>(py, batch, &[4])?;
+    let o = items_mut::<T, 4>(rw(&out), "out")?;
     run(py, count(batch), move || {
         core::convert::from_rotvec_into(o, x, deg)
     })?;
-    Ok(Some(out.into_any()))
+    Ok(out.into_any())
 }
 
-/// `rotate(q, v, inverse)`: q (..., 4) and v (..., 3) of one batch shape to (..., 3).
+/// `rotate(q, v, inverse)`: q (..., 4) and v (..., 3), batch shapes broadcast, to (..., 3).
 #[pyfunction]
 pub fn rotate<'py>(
     py: Python<'py>,
@@ -384,22 +352,33 @@ pub fn rotate<'py>(
     else {
         return Ok(None);
     };
-    if a.batch() != b.batch() {
+    let Some(to) = args::shape(&[a.batch(), b.batch()]) else {
         return Ok(None);
-    }
-    let batch = a.batch();
-    let (x, y) = (a.quats("q")?, b.vecs("v")?);
-    let out = new_out(py, batch, &[3])?;
-    let o = items_mut::<f64, 3>(rw(&out), "out")?;
-    run(py, count(batch), move || {
-        core::rotate::rotate_into(o, x, y, inv)
-    })?;
-    Ok(Some(out.into_any()))
+    };
+    by_dtype!(args::dtype(&[a.kind, b.kind]), rotate_t(py, &a, &b, &to, inv)).map(Some)
 }
 
-/// `slerp` (op 0) / `nlerp` (op 1) of q0, q1 (..., 4) of one batch shape at `t`, a Python
-/// number or a float64 array of the batch shape, on the short path or (`short` false) the
-/// oriented one.
+fn rotate_t<'py, T: El>(
+    py: Python<'py>,
+    a: &Arg<'py>,
+    b: &Arg<'py>,
+    to: &[usize],
+    inv: bool,
+) -> PyResult<Bound<'py, PyAny>> {
+    let (da, db) = (a.ready::<T>(py)?, b.ready::<T>(py)?);
+    let (mut ka, mut kb) = (Vec::new(), Vec::new());
+    let x = rows::<T, 4>(spread(py, "q", da.data("q")?, a.batch(), to, 4, &mut ka)?, "q")?;
+    let y = rows::<T, 3>(spread(py, "v", db.data("v")?, b.batch(), to, 3, &mut kb)?, "v")?;
+    let out = new_out::<T>(py, to, &[3])?;
+    let o = items_mut::<T, 3>(rw(&out), "out")?;
+    run(py, count(to), move || {
+        core::rotate::rotate_into(o, x, y, inv)
+    })?;
+    Ok(out.into_any())
+}
+
+/// `slerp` (op 0) / `nlerp` (op 1) of q0, q1 (..., 4) at `t` (...), batch shapes
+/// broadcast, on the short path or (`short` false) the oriented one.
 #[pyfunction]
 pub fn pair<'py>(
     py: Python<'py>,
@@ -409,41 +388,41 @@ pub fn pair<'py>(
     t: &Bound<'py, PyAny>,
     short: bool,
 ) -> PyResult<Option<Bound<'py, PyAny>>> {
-    let (Some(a), Some(b)) = (Arg::read(q0, &[4]), Arg::read(q1, &[4])) else {
+    let (Some(a), Some(b), Some(c)) = (Arg::read(q0, &[4]), Arg::read(q1, &[4]), Arg::read(t, &[]))
+    else {
         return Ok(None);
     };
-    if a.batch() != b.batch() {
+    let Some(to) = args::shape(&[a.batch(), b.batch(), c.batch()]) else {
         return Ok(None);
-    }
-    let batch = a.batch();
-    let tarr;
-    let tone: [f64; 1];
-    let ts: &[f64] = match number(t) {
-        Some(v) => {
-            tone = [v];
-            &tone
-        }
-        None => {
-            tarr = match Arg::read(t, &[]) {
-                Some(x) if x.arr.is_some() && x.batch() == batch => x,
-                _ => return Ok(None),
-            };
-            tarr.data("t")?
-        }
     };
-    let (x, y) = (a.quats("q0")?, b.quats("q1")?);
     let path = if short {
         core::Path::Short
     } else {
         core::Path::Oriented
     };
-    let out = new_out(py, batch, &[4])?;
-    let o = items_mut::<f64, 4>(rw(&out), "out")?;
-    run(py, count(batch), move || match op {
+    let dt = args::dtype(&[a.kind, b.kind, c.kind]);
+    by_dtype!(dt, pair_t(py, op, [&a, &b, &c], &to, path)).map(Some)
+}
+
+fn pair_t<'py, T: El>(
+    py: Python<'py>,
+    op: u8,
+    [a, b, c]: [&Arg<'py>; 3],
+    to: &[usize],
+    path: core::Path,
+) -> PyResult<Bound<'py, PyAny>> {
+    let (da, db, dc) = (a.ready::<T>(py)?, b.ready::<T>(py)?, c.ready::<T>(py)?);
+    let (mut ka, mut kb, mut kc) = (Vec::new(), Vec::new(), Vec::new());
+    let x = rows::<T, 4>(spread(py, "q0", da.data("q0")?, a.batch(), to, 4, &mut ka)?, "q0")?;
+    let y = rows::<T, 4>(spread(py, "q1", db.data("q1")?, b.batch(), to, 4, &mut kb)?, "q1")?;
+    let ts = spread(py, "t", dc.data("t")?, c.batch(), to, 1, &mut kc)?;
+    let out = new_out::<T>(py, to, &[4])?;
+    let o = items_mut::<T, 4>(rw(&out), "out")?;
+    run(py, count(to), move || match op {
         0 => core::interp::slerp_into(o, x, y, ts, path),
         _ => core::interp::nlerp_into(o, x, y, ts, path),
     })?;
-    Ok(Some(out.into_any()))
+    Ok(out.into_any())
 }
 
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
