@@ -7,6 +7,8 @@ with an independent reference, and that results do not depend on the thread coun
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 import pytest
 
@@ -114,3 +116,63 @@ def test_float32_kernels_match_float64_rounded():
     e32 = slerp.as_euler(q0, "xyz")
     e64 = slerp.as_euler(q0.astype(np.float64), "xyz")
     assert np.array_equal(e32, e64.astype(np.float32))
+
+
+@pytest.mark.parametrize("dtype", [np.float64, np.float32])
+def test_fused_algebra_kernels_equal_item_by_item(dtype: Any) -> None:
+    """multiply / conjugate / inverse / normalize run fused (compute, then check the block) in
+    blocks, on two threads above the parallel threshold, with a whole-block plain norm: the
+    bits of each item computed alone, including blocks that hold tiny and huge quaternions
+    (the rescaled norm)."""
+    rng = np.random.default_rng(3)
+    n = 70_000
+    p = rng.normal(size=(n, 4)).astype(dtype)
+    q = rng.normal(size=(n, 4)).astype(dtype)
+    tiny, huge = (1e-160, 1e160) if dtype == np.float64 else (1e-25, 1e25)
+    p[1000] *= tiny
+    p[40_000] *= huge
+    p[40_001] = np.array([tiny, 0, 0, 0], dtype=dtype)
+    one = slice(0, None, 997)  # items computed alone
+    for f in (slerp.conjugate, slerp.inverse, slerp.normalize):
+        with np.errstate(all="ignore"):
+            whole = f(p)
+        alone = np.stack([f(x) for x in p[one]])
+        assert whole.dtype == dtype
+        assert whole[one].tobytes() == alone.tobytes(), f.__name__
+        for i in (1000, 40_000, 40_001):
+            assert whole[i].tobytes() == f(p[i]).tobytes(), (f.__name__, i)
+    whole = slerp.multiply(p, q)
+    alone = np.stack([slerp.multiply(a, b) for a, b in zip(p[one], q[one])])
+    assert whole[one].tobytes() == alone.tobytes()
+    assert slerp.multiply(p[:1], q)[5].tobytes() == slerp.multiply(p[0], q[5]).tobytes()
+
+
+def test_fused_algebra_kernels_report_the_first_bad_item() -> None:
+    slerp.set_threads(2)
+    try:
+        n = 70_000
+        p = np.tile([0.0, 0.0, 0.0, 1.0], (n, 4 // 4))
+        q = p.copy()
+        q[50_000, 1] = np.nan
+        q[60_000, 2] = np.inf
+        p[65_000, 0] = np.nan
+        with pytest.raises(slerp.NonFiniteError, match=r"^p\[65000\] "):
+            slerp.multiply(p, q)  # p is checked before q, as one pass of checks would
+        with pytest.raises(slerp.NonFiniteError, match=r"^q\[50000\] "):
+            slerp.conjugate(q)
+        z = p.copy()
+        z[33_000] = 0.0
+        z[65_000] = [0, 0, 0, 1.0]
+        with pytest.raises(slerp.DegenerateError, match=r"^q\[33000\] "):
+            slerp.inverse(z)
+        with pytest.raises(slerp.DegenerateError, match=r"^q\[33000\] "):
+            slerp.normalize(z)
+        big = np.tile([0.0, 0.0, 1e200, 1e200], (n, 1))
+        with pytest.raises(slerp.DegenerateError, match=r"^p\[0\] times q overflows"):
+            slerp.multiply(big, big)
+        small32 = np.tile(np.float32([0, 0, 0, 1e-39]), (n, 1))
+        small32[:40_000] = np.float32([0, 0, 0, 1])
+        with pytest.raises(slerp.DegenerateError, match=r"^q\[40000\] is too small"):
+            slerp.inverse(small32)
+    finally:
+        slerp.set_threads(None)

@@ -38,11 +38,19 @@ pub fn dot(p: Quat, q: Quat) -> f64 {
 #[inline(always)]
 pub fn norm(q: Quat) -> f64 {
     let s = dot(q, q);
-    if s.is_finite() && s > 1e-280 {
+    if plain_norm_ok(s) {
         s.sqrt()
     } else {
         scaled_norm(q)
     }
+}
+
+/// Whether [`norm`] of a quaternion whose squares sum to `s` is `s.sqrt()` (the squares
+/// neither overflowed nor lost bits to underflow); else it rescales first. Batch kernels that
+/// take `s.sqrt()` for a whole block where this holds give [`norm`]'s bits.
+#[inline(always)]
+pub fn plain_norm_ok(s: f64) -> bool {
+    s.is_finite() && s > 1e-280
 }
 
 #[cold]
