@@ -292,7 +292,14 @@ class Clip:
 
     # --- sampling -------------------------------------------------------------------------
 
-    def sample(self, times: Any, method: str | None = None, extrapolate: str = "clamp") -> Pose:
+    def sample(
+        self,
+        times: Any,
+        method: str | None = None,
+        extrapolate: str = "clamp",
+        *,
+        out: Pose | None = None,
+    ) -> Pose:
         """Every joint's local transform at ``times``, in one core call.
 
         Parameters
@@ -307,6 +314,13 @@ class Clip:
             Outside a channel's key times, as :class:`slerp.Track`: hold its end keys (glTF's
             rule, the default), raise (naming the joint and channel), continue its end
             segments, or loop it over its own key range.
+        out : Pose, optional
+            Write the result into this pose's arrays and return it: float64, C-contiguous,
+            writeable, not overlapping one another, of the result's shapes (``(J, 4)``,
+            ``(J, 3)``, ``(J, 3)`` for one time). With one float time and the default
+            ``method`` and ``extrapolate`` (the playback path) nothing is allocated: a
+            ``Pose`` reused frame after frame plays a clip without a new array per frame.
+            Any other call computes the pose, then copies it in.
 
         Returns
         -------
@@ -336,10 +350,23 @@ class Clip:
         if method is None and extrapolate == "clamp" and type(times) in _FLOATS:
             # the playback path: one pose, channel cursors kept in the core between calls
             try:
+                if out is not None:
+                    # the core checks the arrays as _out_arrays does, without allocating
+                    if type(out) is not Pose:
+                        raise TypeError(f"out must be a slerp.Pose, got {type(out).__name__}")
+                    self._core.sample_one_into(times, out.rotations, out.translations, out.scales)
+                    return out
                 r, t, s = self._core.sample_one(times)
             except SlerpError as e:
                 raise self._relocate(e, ()) from None
             return Pose._of(r, t, s)
+        if out is not None:
+            # check before the work; then the general call, copied in
+            arrays = _out_arrays(out, tuple(np.shape(times)), len(self._skeleton))
+            res = self.sample(times, method, extrapolate)
+            for a, b in zip(arrays, (res.rotations, res.translations, res.scales)):
+                np.copyto(a, b)
+            return out
         if method is not None:
             check_choice("method", method, METHODS)
         if extrapolate not in EXTRAPOLATE:
@@ -455,3 +482,29 @@ class Clip:
             out["scale"],
             name=self._name,
         )
+
+
+def _out_arrays(out: Any, lead: tuple[int, ...], nj: int) -> tuple[np.ndarray, ...]:
+    """The arrays of an ``out=`` pose, checked: a :class:`Pose` whose rotations,
+    translations and scales are float64 arrays of shapes ``lead + (J, 4 / 3 / 3)``,
+    C-contiguous, writeable and not overlapping one another."""
+    if type(out) is not Pose:
+        raise TypeError(f"out must be a slerp.Pose, got {type(out).__name__}")
+    arrays = (out.rotations, out.translations, out.scales)
+    for name, a, k in zip(("rotations", "translations", "scales"), arrays, (4, 3, 3)):
+        want = lead + (nj, k)
+        if type(a) is not np.ndarray:
+            raise TypeError(f"out.{name} must be a numpy array, got {type(a).__name__}")
+        if a.shape != want or a.dtype != np.float64:
+            raise InvalidArgumentError(
+                f"out.{name} must have shape {want} and dtype float64 (the result's), got "
+                f"shape {a.shape} and dtype {a.dtype}"
+            )
+        if not a.flags.writeable:
+            raise InvalidArgumentError(f"out.{name} is not writeable")
+        if not a.flags.c_contiguous:
+            raise InvalidArgumentError(f"out.{name} must be C-contiguous")
+    r, t, s = arrays
+    if np.may_share_memory(r, t) or np.may_share_memory(r, s) or np.may_share_memory(t, s):
+        raise InvalidArgumentError("out's rotations, translations and scales must not overlap")
+    return arrays

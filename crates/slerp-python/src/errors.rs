@@ -97,13 +97,21 @@ pub unsafe fn new_array_of<'py, T: numpy::Element, D: numpy::ndarray::Dimension>
     }
     let too_large = || PyMemoryError::new_err(format!("an array of shape {dims:?} is too large"));
     let mut bytes = std::mem::size_of::<T>();
-    let mut d: Vec<npy_intp> = Vec::with_capacity(dims.len());
-    for &x in dims {
+    // the dimensions as numpy's integers: on the stack for the usual few (no allocation)
+    let mut stack: [npy_intp; 8] = [0; 8];
+    let mut heap: Vec<npy_intp> = Vec::new();
+    let d: &mut [npy_intp] = if dims.len() <= stack.len() {
+        &mut stack[..dims.len()]
+    } else {
+        heap.resize(dims.len(), 0);
+        &mut heap
+    };
+    for (di, &x) in d.iter_mut().zip(dims) {
         bytes = bytes
             .checked_mul(x)
             .filter(|&b| b <= isize::MAX as usize)
             .ok_or_else(too_large)?;
-        d.push(npy_intp::try_from(x).map_err(|_| too_large())?);
+        *di = npy_intp::try_from(x).map_err(|_| too_large())?;
     }
     // SAFETY: numpy's array constructor with a fresh dtype reference (stolen), no data, no
     // strides (C order); a null result is numpy's error, set and fetched below.

@@ -3,8 +3,11 @@
 
 use std::sync::{Arc, Mutex};
 
-use numpy::{Ix2, IxDyn, PyArray1, PyArray2, PyArrayDyn, PyArrayMethods};
-use pyo3::exceptions::PyValueError;
+use numpy::{
+    Ix2, IxDyn, PyArray1, PyArray2, PyArrayDescrMethods, PyArrayDyn, PyArrayMethods,
+    PyUntypedArrayMethods,
+};
+use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyFloat;
 use slerp_core::clip::{
@@ -17,8 +20,8 @@ use slerp_core::skeleton::{order_joints as core_order, Skeleton as CoreSkeleton}
 use slerp_core::track::{Extrapolate, Method, Track as CoreTrack};
 use slerp_core::vtrack::{VecInterp, VecTrack};
 
-use crate::errors::{new_array, to_py, zeros};
-use crate::{flat, items, items_mut, ro};
+use crate::errors::{new_array, to_py, zeros, InvalidArgumentError};
+use crate::{flat, items, items_mut, ro, rw};
 
 fn internal(what: &str) -> PyErr {
     PyValueError::new_err(format!("internal: {what}"))
@@ -189,6 +192,24 @@ fn sampler_error(py: Python<'_>, j: usize, e: slerp_core::CoreError) -> PyErr {
 }
 
 impl Clip {
+    /// The playback path's one pose at `t` into `ro`, `to`, `so` (J items each), with the
+    /// clip's cursors (fresh ones, the same values, when another thread holds them).
+    fn write_one(
+        &self,
+        t: f64,
+        ro: &mut [[f64; 4]],
+        to: &mut [[f64; 3]],
+        so: &mut [[f64; 3]],
+    ) -> slerp_core::Result<()> {
+        match self.cursors.try_lock() {
+            Ok(mut cur) => self.inner.sample_at(&self.default, t, &mut cur, ro, to, so),
+            Err(_) => {
+                let mut cur = Cursors::new(self.inner.skeleton().len());
+                self.inner.sample_at(&self.default, t, &mut cur, ro, to, so)
+            }
+        }
+    }
+
     fn sampler(
         &self,
         py: Python<'_>,
@@ -309,17 +330,42 @@ impl Clip {
                     items_mut::<f64, 3>(sc.as_slice_mut(), "scales")?,
                 )
             };
-            // another thread playing the same clip: sample with fresh cursors (same values)
-            let res = match self.cursors.try_lock() {
-                Ok(mut cur) => self.inner.sample_at(&self.default, t, &mut cur, ro, to, so),
-                Err(_) => {
-                    let mut cur = Cursors::new(nj);
-                    self.inner.sample_at(&self.default, t, &mut cur, ro, to, so)
-                }
-            };
-            res.map_err(|e| to_py(py, e))?;
+            self.write_one(t, ro, to, so).map_err(|e| to_py(py, e))?;
         }
         Ok((r, tr, sc))
+    }
+
+    /// `sample_one(t)` written into the caller's arrays (a reused `Pose`: playback without an
+    /// allocation per frame, the checks included): rotations (J, 4), translations (J, 3),
+    /// scales (J, 3), each an exact float64 numpy array, C-contiguous, writeable, not
+    /// overlapping the others; else the error `_out_arrays` of clip.py raises for it.
+    fn sample_one_into(
+        &self,
+        py: Python<'_>,
+        t: f64,
+        rotations: &Bound<'_, PyAny>,
+        translations: &Bound<'_, PyAny>,
+        scales: &Bound<'_, PyAny>,
+    ) -> PyResult<()> {
+        let nj = self.inner.skeleton().len();
+        let r = out_array(rotations, "rotations", nj, 4)?;
+        let tr = out_array(translations, "translations", nj, 3)?;
+        let sc = out_array(scales, "scales", nj, 3)?;
+        let span = |a: &Bound<'_, PyArray2<f64>>| {
+            let p = a.data() as usize;
+            (p, p + a.len() * std::mem::size_of::<f64>())
+        };
+        let (x, y, z) = (span(&r), span(&tr), span(&sc));
+        let meet = |a: (usize, usize), b: (usize, usize)| a.0 < b.1 && b.0 < a.1;
+        if meet(x, y) || meet(x, z) || meet(y, z) {
+            return Err(InvalidArgumentError::new_err(
+                "out's rotations, translations and scales must not overlap",
+            ));
+        }
+        let ro = items_mut::<f64, 4>(rw(&r), "rotations")?;
+        let to = items_mut::<f64, 3>(rw(&tr), "translations")?;
+        let so = items_mut::<f64, 3>(rw(&sc), "scales")?;
+        self.write_one(t, ro, to, so).map_err(|e| to_py(py, e))
     }
 
     /// Sample all joints at `t` (a Python float: shapes (J, ·); a 1-D float64 array of M
@@ -497,4 +543,45 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(forward_kinematics, m)?)?;
     m.add_function(wrap_pyfunction!(blend, m)?)?;
     Ok(())
+}
+
+/// An `out=` pose's array `out.<name>`: an exact float64 numpy array of shape (J, `k`),
+/// writeable and C-contiguous, read without allocating; else the error clip.py's
+/// `_out_arrays` raises (the same messages).
+fn out_array<'py>(
+    x: &Bound<'py, PyAny>,
+    name: &str,
+    nj: usize,
+    k: usize,
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let py = x.py();
+    // SAFETY: a type check of a live object.
+    if unsafe { numpy::npyffi::PyArray_CheckExact(py, x.as_ptr()) } == 0 {
+        return Err(PyTypeError::new_err(format!(
+            "out.{name} must be a numpy array, got {}",
+            x.get_type().name()?
+        )));
+    }
+    let u = x.cast::<numpy::PyUntypedArray>()?;
+    let good = u.shape() == [nj, k] && u.dtype().is_equiv_to(&numpy::dtype::<f64>(py));
+    if !good {
+        let shape = pyo3::types::PyTuple::new(py, u.shape())?;
+        return Err(InvalidArgumentError::new_err(format!(
+            "out.{name} must have shape ({nj}, {k}) and dtype float64 (the result's), got \
+             shape {} and dtype {}",
+            shape.repr()?,
+            u.dtype()
+        )));
+    }
+    // SAFETY: reading the flags of a live array.
+    let flags = unsafe { (*u.as_array_ptr()).flags };
+    if flags & numpy::npyffi::flags::NPY_ARRAY_WRITEABLE == 0 {
+        return Err(InvalidArgumentError::new_err(format!("out.{name} is not writeable")));
+    }
+    if !u.is_c_contiguous() {
+        return Err(InvalidArgumentError::new_err(format!(
+            "out.{name} must be C-contiguous"
+        )));
+    }
+    Ok(x.cast::<PyArray2<f64>>()?.clone())
 }

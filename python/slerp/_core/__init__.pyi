@@ -215,6 +215,13 @@ class Clip:
         """One pose at time `t` with each channel's own method, clamped (the playback path:
         channel cursors kept between calls). Returns (rotations (J, 4), translations (J, 3),
         scales (J, 3)), bit for bit what `sample` gives."""
+    def sample_one_into(
+        self, t: float, rotations: object, translations: object, scales: object
+    ) -> None:
+        """`sample_one(t)` written into the caller's arrays (a reused `Pose`: playback without an
+        allocation per frame, the checks included): rotations (J, 4), translations (J, 3),
+        scales (J, 3), each an exact float64 numpy array, C-contiguous, writeable, not
+        overlapping the others; else the error `_out_arrays` of clip.py raises for it."""
     def sample(
         self,
         t: float | NDArray[np.float64],

@@ -32,8 +32,11 @@ where
     F: Fn(usize, &mut [O]) -> Result<()> + Sync,
 {
     let n = out.len();
+    if n < MIN_PARALLEL {
+        return f(0, out);
+    }
     let th = threads();
-    if th <= 1 || n < MIN_PARALLEL {
+    if th <= 1 {
         return f(0, out);
     }
     let per = n.div_ceil(th);

@@ -185,6 +185,14 @@ impl<'py> Arg<'py> {
             core: core.len(),
             num: -1,
         };
+        if core.is_empty() {
+            if let Some(v) = number(x) {
+                arg.kind = Kind::Number;
+                arg.buf[0] = v;
+                arg.n = 1;
+                return Some(arg);
+            }
+        }
         // SAFETY: type checks of a live object.
         let is_array = unsafe { npyffi::PyArray_CheckExact(py, x.as_ptr()) } != 0;
         let arr = if is_array {
@@ -199,14 +207,6 @@ impl<'py> Arg<'py> {
         } else if is_numpy_scalar(x) {
             as_array(x)?
         } else {
-            if core.is_empty() {
-                if let Some(v) = number(x) {
-                    arg.kind = Kind::Number;
-                    arg.buf[0] = v;
-                    arg.n = 1;
-                    return Some(arg);
-                }
-            }
             if core.iter().product::<usize>() <= 16
                 && read_numbers(x, core, &mut arg.buf, &mut arg.n)
             {

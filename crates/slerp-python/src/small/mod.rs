@@ -49,10 +49,20 @@ fn new_out<'py, T: El>(
     batch: &[usize],
     core: &[usize],
 ) -> PyResult<Bound<'py, PyArrayDyn<T>>> {
-    let shape: Vec<usize> = batch.iter().chain(core).copied().collect();
+    let mut stack = [0usize; 8];
+    let nd = batch.len() + core.len();
+    let heap: Vec<usize>;
+    let shape: &[usize] = if nd <= stack.len() {
+        stack[..batch.len()].copy_from_slice(batch);
+        stack[batch.len()..nd].copy_from_slice(core);
+        &stack[..nd]
+    } else {
+        heap = batch.iter().chain(core).copied().collect();
+        &heap
+    };
     // SAFETY: every element is written by the kernel before the array is returned (the
     // kernels write all of `out` or fail, and on failure the array is dropped).
-    unsafe { crate::errors::new_array_of::<T, numpy::IxDyn>(py, &shape) }
+    unsafe { crate::errors::new_array_of::<T, numpy::IxDyn>(py, shape) }
 }
 
 /// A 0-d result as a numpy scalar (what the general path returns), any other as it is.
