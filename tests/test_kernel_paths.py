@@ -176,3 +176,32 @@ def test_fused_algebra_kernels_report_the_first_bad_item() -> None:
             slerp.inverse(small32)
     finally:
         slerp.set_threads(None)
+
+
+def test_unit_checks_in_blocks_report_the_first_bad_item() -> None:
+    """check_unit passes whole blocks of 256 by the plain norm and re-checks a failing block
+    item by item: the first bad item is still the one reported, in any block."""
+    q = np.tile([0.0, 0.0, 0.0, 1.0], (1000, 1))
+    q[300] = [0, 0, 0, 1.01]
+    q[700, 2] = np.nan
+    with pytest.raises(slerp.NotUnitError, match=r"^q\[300\] "):
+        slerp.mean(q)
+    q[300] = [0, 0, 0, 1.0]
+    with pytest.raises(slerp.NonFiniteError, match=r"^q\[700\] "):
+        slerp.mean(q)
+    q[700] = [0, 0, 0, 1.0 + 0.9e-6]  # within the tolerance: passes
+    assert np.array_equal(slerp.mean(q), [0, 0, 0, 1.0])
+
+
+def test_mean_lanes_do_not_depend_on_threads_or_grouping() -> None:
+    rng = np.random.default_rng(5)
+    q = slerp.normalize(rng.normal(size=(6, 1001, 4)) * [0.1, 0.1, 0.1, 1])
+    w = rng.uniform(0, 2, (6, 1001))
+    slerp.set_threads(1)
+    try:
+        one = slerp.mean(q, w, axis=1)
+    finally:
+        slerp.set_threads(None)
+    assert slerp.mean(q, w, axis=1).tobytes() == one.tobytes()
+    for g in range(6):
+        assert slerp.mean(q[g], w[g]).tobytes() == one[g].tobytes()

@@ -576,7 +576,9 @@ fn out_array<'py>(
     // SAFETY: reading the flags of a live array.
     let flags = unsafe { (*u.as_array_ptr()).flags };
     if flags & numpy::npyffi::flags::NPY_ARRAY_WRITEABLE == 0 {
-        return Err(InvalidArgumentError::new_err(format!("out.{name} is not writeable")));
+        return Err(InvalidArgumentError::new_err(format!(
+            "out.{name} is not writeable"
+        )));
     }
     if !u.is_c_contiguous() {
         return Err(InvalidArgumentError::new_err(format!(

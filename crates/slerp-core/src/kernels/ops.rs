@@ -152,10 +152,7 @@ crate::dispatch! {
 /// when every output scalar came out finite, `Ok(false)` when some did not (the caller then
 /// finds and reports the bad item with the plain checks, so errors are those of one pass of
 /// checks per argument, in argument order, whatever the chunks).
-fn fused<T: Real>(
-    out: &mut [[T; 4]],
-    f: impl Fn(&mut [[T; 4]], usize) -> bool + Sync,
-) -> bool {
+fn fused<T: Real>(out: &mut [[T; 4]], f: impl Fn(&mut [[T; 4]], usize) -> bool + Sync) -> bool {
     crate::par::run(out, |start, chunk| {
         if f(chunk, start) {
             Ok(())
@@ -189,7 +186,9 @@ pub fn multiply_into<T: Real>(out: &mut [[T; 4]], p: &[[T; 4]], q: &[[T; 4]]) ->
 /// `out = conj(q)` (fused as [`multiply_into`]: the output is finite iff the input is).
 pub fn conjugate_into<T: Real>(out: &mut [[T; 4]], q: &[[T; 4]]) -> Result<()> {
     check_len("q", q, out.len())?;
-    if fused(out, |chunk, start| unary_chunk(chunk, q, start, Unary::Conjugate)) {
+    if fused(out, |chunk, start| {
+        unary_chunk(chunk, q, start, Unary::Conjugate)
+    }) {
         return Ok(());
     }
     check_finite_n("q", q)
@@ -199,7 +198,9 @@ pub fn conjugate_into<T: Real>(out: &mut [[T; 4]], q: &[[T; 4]]) -> Result<()> {
 /// zero input gives a non-finite output.
 pub fn inverse_into<T: Real>(out: &mut [[T; 4]], q: &[[T; 4]]) -> Result<()> {
     check_len("q", q, out.len())?;
-    if fused(out, |chunk, start| unary_chunk(chunk, q, start, Unary::Inverse)) {
+    if fused(out, |chunk, start| {
+        unary_chunk(chunk, q, start, Unary::Inverse)
+    }) {
         return Ok(());
     }
     check_nonzero("q", q)?;
@@ -210,7 +211,9 @@ pub fn inverse_into<T: Real>(out: &mut [[T; 4]], q: &[[T; 4]]) -> Result<()> {
 /// or zero input gives a non-finite output.
 pub fn normalize_into<T: Real>(out: &mut [[T; 4]], q: &[[T; 4]]) -> Result<()> {
     check_len("q", q, out.len())?;
-    if fused(out, |chunk, start| unary_chunk(chunk, q, start, Unary::Normalize)) {
+    if fused(out, |chunk, start| {
+        unary_chunk(chunk, q, start, Unary::Normalize)
+    }) {
         return Ok(());
     }
     check_nonzero("q", q)

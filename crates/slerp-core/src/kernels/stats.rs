@@ -30,6 +30,12 @@ pub fn mean(q: &[Quat], weight: impl Fn(usize) -> f64) -> Option<Quat> {
             }
         }
     }
+    mean_of_moments(m)
+}
+
+/// The mean from the upper triangle of `M = Σ wᵢ qᵢ qᵢᵀ` (as [`mean`]).
+#[allow(clippy::needless_range_loop)]
+fn mean_of_moments(mut m: [[f64; 4]; 4]) -> Option<Quat> {
     for r in 1..4 {
         for c in 0..r {
             let v = m[c][r];
@@ -47,6 +53,88 @@ pub fn mean(q: &[Quat], weight: impl Fn(usize) -> f64) -> Option<Quat> {
     Some(quat::canonical(quat::normalize([
         vecs[0][c], vecs[1][c], vecs[2][c], vecs[3][c],
     ])))
+}
+
+/// The 10 entries `(r, c)`, `r ≤ c`, of the upper triangle of a 4×4 matrix, row by row.
+const UPPER: [(usize, usize); 10] = [
+    (0, 0),
+    (0, 1),
+    (0, 2),
+    (0, 3),
+    (1, 1),
+    (1, 2),
+    (1, 3),
+    (2, 2),
+    (2, 3),
+    (3, 3),
+];
+
+/// Lanes of the moment sums: item `i` of a group adds into lane `i % MEAN_LANES`, and the
+/// lanes are added in order at the end. The order depends on nothing but the group (not the
+/// threads, not the SIMD path), so neither do the bits; the lanes vectorise.
+const MEAN_LANES: usize = 8;
+
+crate::dispatch! {
+    /// `M = Σ wᵢ q̂ᵢ q̂ᵢᵀ` (upper triangle) of one group `q` (`q̂`: `q` normalised, as
+    /// `quat::normalize`), weights `w` of the group's length or one for all, or none (1).
+    fn moments<T: Real>(q: &[[T; 4]], w: Option<&[T]>) -> [[f64; 4]; 4] {
+        let mut acc = [[0.0f64; MEAN_LANES]; 10];
+        let full = q.len() / MEAN_LANES * MEAN_LANES;
+        // whole blocks: every loop over the constant lanes, so that it vectorises
+        for (b, blk) in q[..full].chunks_exact(MEAN_LANES).enumerate() {
+            let mut v = [[0.0f64; MEAN_LANES]; 4];
+            let mut plain = true;
+            for l in 0..MEAN_LANES {
+                let x = load(&blk[l]);
+                for c in 0..4 {
+                    v[c][l] = x[c];
+                }
+                plain &= quat::plain_norm_ok(quat::dot(x, x));
+            }
+            if plain {
+                // quat::normalize's bits: its plain branch, in lanes
+                for l in 0..MEAN_LANES {
+                    let n = (v[0][l] * v[0][l] + v[1][l] * v[1][l] + v[2][l] * v[2][l]
+                        + v[3][l] * v[3][l])
+                        .sqrt();
+                    for c in 0..4 {
+                        v[c][l] /= n;
+                    }
+                }
+            } else {
+                for l in 0..MEAN_LANES {
+                    let x = quat::normalize(load(&blk[l]));
+                    for c in 0..4 {
+                        v[c][l] = x[c];
+                    }
+                }
+            }
+            let mut wl = [1.0f64; MEAN_LANES];
+            if let Some(w) = w {
+                for l in 0..MEAN_LANES {
+                    wl[l] = at(w, b * MEAN_LANES + l).to_f64();
+                }
+            }
+            for (k, &(r, c)) in UPPER.iter().enumerate() {
+                for l in 0..MEAN_LANES {
+                    acc[k][l] += wl[l] * v[r][l] * v[c][l];
+                }
+            }
+        }
+        // the last items, each in its own lane as above
+        for (l, x) in q[full..].iter().enumerate() {
+            let v = quat::normalize(load(x));
+            let wi = w.map_or(1.0, |w| at(w, full + l).to_f64());
+            for (k, &(r, c)) in UPPER.iter().enumerate() {
+                acc[k][l] += wi * v[r] * v[c];
+            }
+        }
+        let mut m = [[0.0f64; 4]; 4];
+        for (k, &(r, c)) in UPPER.iter().enumerate() {
+            m[r][c] = acc[k].iter().sum();
+        }
+        m
+    }
 }
 
 /// Batch [`mean`]: `q` holds `out.len()` groups of `len` consecutive unit quaternions, and
@@ -95,21 +183,17 @@ pub fn mean_into<T: Real>(
         }
     }
     crate::par::run(out, |start, chunk| {
-        let mut buf: Vec<Quat> = Vec::with_capacity(len);
         for (k, o) in chunk.iter_mut().enumerate() {
             let g = start + k;
             let first = g * len;
-            buf.clear();
-            buf.extend(
-                q[first..first + len]
-                    .iter()
-                    .map(|x| quat::normalize(load(x))),
-            );
-            let w = |i: usize| match weights {
-                None => 1.0,
-                Some(w) => at(w, first + i).to_f64(),
-            };
-            match mean(&buf, w) {
+            let wg = weights.map(|w| {
+                if w.len() == 1 {
+                    w
+                } else {
+                    &w[first..first + len]
+                }
+            });
+            match mean_of_moments(moments(&q[first..first + len], wg)) {
                 Some(m) => *o = store(m),
                 None => {
                     return Err(CoreError::Degenerate {

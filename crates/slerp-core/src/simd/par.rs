@@ -244,9 +244,15 @@ mod tests {
         assert!(e.contains("\"avx-2\" is not a SIMD path"), "{e}");
         if x86 {
             assert_eq!(Simd::requested(Some("avx2"), Simd::Avx512), Ok(Simd::Avx2));
-            assert_eq!(Simd::requested(Some("avx512"), Simd::Avx512), Ok(Simd::Avx512));
+            assert_eq!(
+                Simd::requested(Some("avx512"), Simd::Avx512),
+                Ok(Simd::Avx512)
+            );
             let e = Simd::requested(Some("avx512"), Simd::Avx2).unwrap_err();
-            assert!(e.contains("this CPU does not have; it runs avx2, sse2"), "{e}");
+            assert!(
+                e.contains("this CPU does not have; it runs avx2, sse2"),
+                "{e}"
+            );
             let e = Simd::requested(Some("avx2"), Simd::Baseline).unwrap_err();
             assert!(e.ends_with("it runs sse2"), "{e}");
             // the portable name is not x86_64's baseline

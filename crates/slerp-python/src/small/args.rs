@@ -13,12 +13,12 @@
 
 use numpy::npyffi::{self, flags, NpyTypes, NPY_TYPES, PY_ARRAY_API};
 use numpy::{Element, PyArrayDescrMethods, PyArrayDyn, PyUntypedArray, PyUntypedArrayMethods};
-use std::os::raw::c_int;
 use pyo3::ffi;
 use pyo3::prelude::*;
 use pyo3::types::{PyFloat, PyInt, PyList, PyTuple};
 use slerp_core as core;
 use slerp_core::Real;
+use std::os::raw::c_int;
 
 use crate::{flat, items, ro};
 

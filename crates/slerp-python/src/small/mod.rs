@@ -117,8 +117,14 @@ fn quat2_t<'py, T: El>(
 ) -> PyResult<Bound<'py, PyAny>> {
     let (da, db) = (a.ready::<T>(py)?, b.ready::<T>(py)?);
     let (mut ka, mut kb) = (Vec::new(), Vec::new());
-    let x = rows::<T, 4>(spread(py, "p", da.data("p")?, a.batch(), to, 4, &mut ka)?, "p")?;
-    let y = rows::<T, 4>(spread(py, "q", db.data("q")?, b.batch(), to, 4, &mut kb)?, "q")?;
+    let x = rows::<T, 4>(
+        spread(py, "p", da.data("p")?, a.batch(), to, 4, &mut ka)?,
+        "p",
+    )?;
+    let y = rows::<T, 4>(
+        spread(py, "q", db.data("q")?, b.batch(), to, 4, &mut kb)?,
+        "q",
+    )?;
     let n = count(to);
     if op == 0 {
         let out = new_out::<T>(py, to, &[4])?;
@@ -365,7 +371,11 @@ pub fn rotate<'py>(
     let Some(to) = args::shape(&[a.batch(), b.batch()]) else {
         return Ok(None);
     };
-    by_dtype!(args::dtype(&[a.kind, b.kind]), rotate_t(py, &a, &b, &to, inv)).map(Some)
+    by_dtype!(
+        args::dtype(&[a.kind, b.kind]),
+        rotate_t(py, &a, &b, &to, inv)
+    )
+    .map(Some)
 }
 
 fn rotate_t<'py, T: El>(
@@ -377,8 +387,14 @@ fn rotate_t<'py, T: El>(
 ) -> PyResult<Bound<'py, PyAny>> {
     let (da, db) = (a.ready::<T>(py)?, b.ready::<T>(py)?);
     let (mut ka, mut kb) = (Vec::new(), Vec::new());
-    let x = rows::<T, 4>(spread(py, "q", da.data("q")?, a.batch(), to, 4, &mut ka)?, "q")?;
-    let y = rows::<T, 3>(spread(py, "v", db.data("v")?, b.batch(), to, 3, &mut kb)?, "v")?;
+    let x = rows::<T, 4>(
+        spread(py, "q", da.data("q")?, a.batch(), to, 4, &mut ka)?,
+        "q",
+    )?;
+    let y = rows::<T, 3>(
+        spread(py, "v", db.data("v")?, b.batch(), to, 3, &mut kb)?,
+        "v",
+    )?;
     let out = new_out::<T>(py, to, &[3])?;
     let o = items_mut::<T, 3>(rw(&out), "out")?;
     run(py, count(to), move || {
@@ -423,8 +439,14 @@ fn pair_t<'py, T: El>(
 ) -> PyResult<Bound<'py, PyAny>> {
     let (da, db, dc) = (a.ready::<T>(py)?, b.ready::<T>(py)?, c.ready::<T>(py)?);
     let (mut ka, mut kb, mut kc) = (Vec::new(), Vec::new(), Vec::new());
-    let x = rows::<T, 4>(spread(py, "q0", da.data("q0")?, a.batch(), to, 4, &mut ka)?, "q0")?;
-    let y = rows::<T, 4>(spread(py, "q1", db.data("q1")?, b.batch(), to, 4, &mut kb)?, "q1")?;
+    let x = rows::<T, 4>(
+        spread(py, "q0", da.data("q0")?, a.batch(), to, 4, &mut ka)?,
+        "q0",
+    )?;
+    let y = rows::<T, 4>(
+        spread(py, "q1", db.data("q1")?, b.batch(), to, 4, &mut kb)?,
+        "q1",
+    )?;
     let ts = spread(py, "t", dc.data("t")?, c.batch(), to, 1, &mut kc)?;
     let out = new_out::<T>(py, to, &[4])?;
     let o = items_mut::<T, 4>(rw(&out), "out")?;
