@@ -122,7 +122,8 @@ clean:
 	rm -rf $(VENV) target dist python/slerp/_core*.so
 
 # The benchmark against the peers (never part of the tests): installs the peers, runs
-# bench/peers.py, bench/import_time.py, bench/small_calls.py and bench/datasets.py (folders of
+# bench/peers.py, bench/import_time.py, bench/small_calls.py, bench/input_forms.py (issue 30's
+# input forms, N <= 64 batches and one-pair rows: bench/INPUT_FORMS.md) and bench/datasets.py (folders of
 # files: jobs 1 / 2 / a Dask LocalCluster) and writes bench/RESULTS.md; bench/simplify.py
 # (beside gltf-transform) writes bench/SIMPLIFY.md.
 bench: $(VENV)/.dev build gltf-transform
@@ -130,6 +131,7 @@ bench: $(VENV)/.dev build gltf-transform
 	$(PY) bench/peers.py --markdown bench/RESULTS.md
 	$(PY) bench/import_time.py --markdown bench/RESULTS.md
 	$(PY) bench/small_calls.py --markdown bench/RESULTS.md
+	$(PY) bench/input_forms.py --markdown bench/INPUT_FORMS.md
 	$(PY) bench/skeleton.py --threads 2 --markdown bench/SKELETON.md
 	$(PY) bench/datasets.py --markdown bench/RESULTS.md
 	$(PY) bench/simplify.py

@@ -11,6 +11,8 @@ so the ratios hold on a loaded machine even where the absolute times do not.
   which the call makes in C).
 * Batches: slerp's call / numpy-quaternion's on its own ``quaternion`` arrays (built once) for
   the same operation at N = 1, 8, 64; the bound is 2x.
+* Batched kernels at N = 10^6 on 1 and 2 threads against the best peer in the same process
+  (``SLERP_SIMD=avx2 python bench/input_forms.py`` measures the AVX2 path on an AVX-512 CPU).
 * One pair: each call / ``np.multiply(p, q)`` on the same (4,) arrays; the bound is 1.2x. PyGLM
   and numpy-quaternion scalar objects beside it.
 """
@@ -181,6 +183,46 @@ def one_pair() -> list[tuple[str, float, float, float | None, float | None]]:
     return rows
 
 
+def kernels() -> list[tuple[str, int, float, str, float]]:
+    """(operation, threads, slerp ms, peer, peer ms) at N = 10^6, the best of 5 calls."""
+    import timeit
+
+    import quaternion as npq
+    from scipy.spatial.transform import Rotation
+
+    n = 1_000_000
+    q0, q1 = _unit(n), _unit(n)
+    a = npq.from_float_array(slerp.as_wxyz(q0))
+    b = npq.from_float_array(slerp.as_wxyz(q1))
+    r = Rotation.from_quat(q0)
+
+    def ms(f: Fn) -> float:
+        f()
+        return min(timeit.repeat(f, number=1, repeat=5)) * 1e3
+
+    cases: list[tuple[str, Fn, str, Fn]] = [
+        ("multiply", lambda: slerp.multiply(q0, q1), "numpy-quaternion", lambda: a * b),
+        ("conjugate", lambda: slerp.conjugate(q0), "numpy-quaternion", lambda: a.conjugate()),
+        ("inverse", lambda: slerp.inverse(q0), "numpy-quaternion", lambda: np.reciprocal(a)),
+        ("as_matrix", lambda: slerp.as_matrix(q0), "scipy", lambda: r.as_matrix()),
+        ("mean", lambda: slerp.mean(q0), "scipy", lambda: r.mean()),
+        ("magnitude", lambda: slerp.magnitude(q0), "scipy", lambda: r.magnitude()),
+        (
+            "from_rotvec",
+            lambda: slerp.from_rotvec(q0[:, :3]),
+            "scipy",
+            lambda: Rotation.from_rotvec(q0[:, :3]),
+        ),
+    ]
+    rows = []
+    for th in (1, 2):
+        slerp.set_threads(th)
+        for name, ours, peer, theirs in cases:
+            rows.append((name, th, ms(ours), peer, ms(theirs)))
+    slerp.set_threads(None)
+    return rows
+
+
 def report() -> list[str]:
     load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
     out = [
@@ -214,6 +256,16 @@ def report() -> list[str]:
     ]
     for name, n, ours, theirs in batches():
         out.append(f"| {name} | {n} | {ours:.2f} | {theirs:.2f} | {ours / theirs:.2f}x |")
+    out += [
+        "",
+        f"## Batched kernels, N = 10^6, float64, SIMD {slerp.simd_level()} "
+        "(best of 5; the peer in the same process)",
+        "",
+        "| operation | threads | slerp ms | peer | peer ms | peer / slerp |",
+        "|---|---|---|---|---|---|",
+    ]
+    for name, th, ours, peer, theirs in kernels():
+        out.append(f"| {name} | {th} | {ours:.1f} | {peer} | {theirs:.1f} | {theirs / ours:.2f}x |")
     out += [
         "",
         "## One pair against `np.multiply(p, q)` on (4,) arrays (bound: 1.2x)",

@@ -13,15 +13,13 @@ from typing import Any
 
 import numpy as np
 import pytest
-from test_skeleton_clip import random_clip
 
 import slerp
+from test_skeleton_clip import random_clip
 
 
 def _pose(lead: tuple[int, ...], nj: int) -> slerp.Pose:
-    return slerp.Pose(
-        np.zeros(lead + (nj, 4)), np.zeros(lead + (nj, 3)), np.zeros(lead + (nj, 3))
-    )
+    return slerp.Pose(np.zeros(lead + (nj, 4)), np.zeros(lead + (nj, 3)), np.zeros(lead + (nj, 3)))
 
 
 def _same(a: slerp.Pose, b: slerp.Pose) -> None:

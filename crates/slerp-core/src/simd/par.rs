@@ -118,7 +118,7 @@ impl Simd {
     pub fn requested(value: Option<&str>, cpu: Simd) -> std::result::Result<Simd, String> {
         let v = match value {
             None => return Ok(cpu),
-            Some(v) if v.is_empty() => return Ok(cpu),
+            Some("") => return Ok(cpu),
             Some(v) => v,
         };
         let all: &[Simd] = if cfg!(target_arch = "x86_64") {

@@ -25,6 +25,9 @@ use crate::errors::to_py;
 use crate::{flat_mut, items_mut, rw};
 use args::{rows, spread, Arg, Dt, El};
 
+/// A core kernel from quaternions to quaternions.
+type Unary<T> = fn(&mut [[T; 4]], &[[T; 4]]) -> core::Result<()>;
+
 /// Below this many items the call keeps the GIL: releasing it costs more than the work.
 const KEEP_GIL: usize = 4096;
 
@@ -176,7 +179,7 @@ fn quat1_t<'py, T: El>(
         0..=2 => {
             let out = new_out::<T>(py, batch, &[4])?;
             let o = items_mut::<T, 4>(rw(&out), "out")?;
-            let k: fn(&mut [[T; 4]], &[[T; 4]]) -> core::Result<()> = match op {
+            let k: Unary<T> = match op {
                 0 => core::ops::conjugate_into::<T>,
                 1 => core::ops::inverse_into::<T>,
                 _ => core::ops::normalize_into::<T>,
