@@ -124,24 +124,24 @@ pub fn check_finite_n<T: Real, const N: usize>(arg: &'static str, s: &[[T; N]]) 
     }
 }
 
-crate::dispatch! {
-    /// Whether every quaternion of a block is finite and unit within `tol` by the plain norm
-    /// `dot(q, q).sqrt()` with `quat::plain_norm_ok` (then it is `quat::norm`): true proves
-    /// the block good under `check_unit`'s own test; false sends it to that test.
-    fn unit_block<T: Real>(s: &[[T; 4]], tol: f64) -> bool {
-        let mut ok = true;
-        for q in s {
-            let v = load4(q);
-            let d = crate::quat::dot(v, v);
-            ok &= crate::quat::plain_norm_ok(d) && (d.sqrt() - 1.0).abs() <= tol;
-        }
-        ok
+/// Whether every quaternion of a block is finite and unit within `tol` by the plain norm
+/// `dot(q, q).sqrt()` with `quat::plain_norm_ok` (then it is `quat::norm`): true proves the
+/// block good under `check_unit`'s own test; false sends it to that test. Branch-free, so it
+/// vectorises at the target's baseline width (this layer is below `simd`'s `dispatch!`).
+#[inline]
+fn unit_block<T: Real>(s: &[[T; 4]], tol: f64) -> bool {
+    let mut ok = true;
+    for q in s {
+        let v = load4(q);
+        let d = crate::quat::dot(v, v);
+        ok &= crate::quat::plain_norm_ok(d) & ((d.sqrt() - 1.0).abs() <= tol);
     }
+    ok
 }
 
 /// Every quaternion finite and unit within `T::UNIT_TOL`.
 ///
-/// Blocks of 256 are first checked in SIMD by the plain norm (`unit_block`); a block that
+/// Blocks of 256 are first checked by the plain norm, branch-free (`unit_block`); a block that
 /// does not pass is checked item by item, which reports its first bad item.
 pub fn check_unit<T: Real>(arg: &'static str, s: &[[T; 4]]) -> Result<()> {
     for (b, blk) in s.chunks(256).enumerate() {

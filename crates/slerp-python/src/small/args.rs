@@ -318,9 +318,15 @@ impl<T: Element + Copy> Data<'_, T> {
     }
 }
 
-/// The batch shape every argument broadcasts to, or None (the general path then raises).
+/// The batch shape every argument broadcasts to, or None (the general path then raises):
+/// also when its number of items overflows (numpy's own error then).
 pub fn shape(batches: &[&[usize]]) -> Option<Vec<usize>> {
-    core::batch::broadcast_shape(batches)
+    let s = core::batch::broadcast_shape(batches)?;
+    // items of at most 16 scalars of 8 bytes
+    s.iter()
+        .try_fold(1usize, |a, &d| a.checked_mul(d))
+        .and_then(|n| n.checked_mul(128))
+        .map(|_| s)
 }
 
 /// What a kernel reads for an argument of batch shape `own` in a call over batch shape `to`
