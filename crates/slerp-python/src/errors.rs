@@ -9,7 +9,7 @@
 //! numpy: [`new_array`]), never a panic across the FFI.
 
 use numpy::npyffi::{self, npy_intp, PY_ARRAY_API};
-use numpy::{Element, PyArray, PyArrayDescrMethods, PyArrayMethods};
+use numpy::{PyArray, PyArrayDescrMethods, PyArrayMethods};
 use pyo3::create_exception;
 use pyo3::exceptions::{PyMemoryError, PyValueError};
 use pyo3::prelude::*;
@@ -75,6 +75,19 @@ pub unsafe fn new_array<'py, D: numpy::ndarray::Dimension>(
     py: Python<'py>,
     dims: &[usize],
 ) -> PyResult<Bound<'py, PyArray<f64, D>>> {
+    // SAFETY: the caller's promise, passed on.
+    unsafe { new_array_of::<f64, D>(py, dims) }
+}
+
+/// [`new_array`] of any element type `T` (float32 for the small-call path's float32 calls).
+///
+/// # Safety
+///
+/// As [`new_array`].
+pub unsafe fn new_array_of<'py, T: numpy::Element, D: numpy::ndarray::Dimension>(
+    py: Python<'py>,
+    dims: &[usize],
+) -> PyResult<Bound<'py, PyArray<T, D>>> {
     if D::NDIM.is_some_and(|n| n != dims.len()) {
         return Err(PyValueError::new_err(format!(
             "internal: an array of {} axes for a shape of {}",
@@ -83,14 +96,22 @@ pub unsafe fn new_array<'py, D: numpy::ndarray::Dimension>(
         )));
     }
     let too_large = || PyMemoryError::new_err(format!("an array of shape {dims:?} is too large"));
-    let mut bytes = std::mem::size_of::<f64>();
-    let mut d: Vec<npy_intp> = Vec::with_capacity(dims.len());
-    for &x in dims {
+    let mut bytes = std::mem::size_of::<T>();
+    // the dimensions as numpy's integers: on the stack for the usual few (no allocation)
+    let mut stack: [npy_intp; 8] = [0; 8];
+    let mut heap: Vec<npy_intp> = Vec::new();
+    let d: &mut [npy_intp] = if dims.len() <= stack.len() {
+        &mut stack[..dims.len()]
+    } else {
+        heap.resize(dims.len(), 0);
+        &mut heap
+    };
+    for (di, &x) in d.iter_mut().zip(dims) {
         bytes = bytes
             .checked_mul(x)
             .filter(|&b| b <= isize::MAX as usize)
             .ok_or_else(too_large)?;
-        d.push(npy_intp::try_from(x).map_err(|_| too_large())?);
+        *di = npy_intp::try_from(x).map_err(|_| too_large())?;
     }
     // SAFETY: numpy's array constructor with a fresh dtype reference (stolen), no data, no
     // strides (C order); a null result is numpy's error, set and fetched below.
@@ -98,7 +119,7 @@ pub unsafe fn new_array<'py, D: numpy::ndarray::Dimension>(
         PY_ARRAY_API.PyArray_NewFromDescr(
             py,
             PY_ARRAY_API.get_type_object(py, npyffi::NpyTypes::PyArray_Type),
-            f64::get_dtype(py).into_dtype_ptr(),
+            T::get_dtype(py).into_dtype_ptr(),
             d.len() as std::os::raw::c_int,
             d.as_mut_ptr(),
             std::ptr::null_mut(),
@@ -107,7 +128,7 @@ pub unsafe fn new_array<'py, D: numpy::ndarray::Dimension>(
             std::ptr::null_mut(),
         )
     };
-    // SAFETY: an owned reference to a new ndarray of dtype float64 and `dims.len()` axes.
+    // SAFETY: an owned reference to a new ndarray of dtype T and `dims.len()` axes.
     Ok(unsafe { Bound::from_owned_ptr_or_err(py, ptr)?.cast_into_unchecked() })
 }
 

@@ -50,6 +50,7 @@ __all__ = [
     "parse_vector_interpolation",
     "rotation_channel",
     "set_threads",
+    "simd_env_error",
     "simd_level",
     "small",
     "vector_channel",
@@ -90,7 +91,10 @@ def get_threads() -> int:
     """Threads the batch kernels use."""
 
 def simd_level() -> str:
-    """The SIMD code path the kernels take on this machine ("avx512", "avx2", "sse2", ...)."""
+    """The SIMD code path the kernels take ("avx512", "avx2", "sse2", ...)."""
+
+def simd_env_error() -> str | None:
+    """Why SLERP_SIMD could not be honoured, or None."""
 
 def allocate_frames(keys: NDArray[np.float64], total: int) -> list[int]:
     """Frame counts per key interval (``keys`` (K, 4)), summing to ``total``."""
@@ -215,6 +219,13 @@ class Clip:
         """One pose at time `t` with each channel's own method, clamped (the playback path:
         channel cursors kept between calls). Returns (rotations (J, 4), translations (J, 3),
         scales (J, 3)), bit for bit what `sample` gives."""
+    def sample_one_into(
+        self, t: float, rotations: object, translations: object, scales: object
+    ) -> None:
+        """`sample_one(t)` written into the caller's arrays (a reused `Pose`: playback without an
+        allocation per frame, the checks included): rotations (J, 4), translations (J, 3),
+        scales (J, 3), each an exact float64 numpy array, C-contiguous, writeable, not
+        overlapping the others; else the error `_out_arrays` of clip.py raises for it."""
     def sample(
         self,
         t: float | NDArray[np.float64],
