@@ -53,3 +53,65 @@ def test_edit_text_summary_and_refusals(tmp_path):
     res = run("edit", FOX, "-o", tmp_path / "x.glb", "--clip", "Swim", code=1)
     assert "'Swim'" in res.stderr
     assert not (tmp_path / "m.bvh").exists()
+
+
+def test_edit_into_adds_the_edited_clip_as_a_new_animation(tmp_path):
+    """``--into``: the edited clip joins the character's file as a new animation; everything
+    the file held before is kept (its animations, and the bytes of its buffer as a prefix)."""
+    import gltf_validator
+
+    out = tmp_path / "fox2.glb"
+    res = run(
+        "edit", FOX, "-o", out, "--clip", "Walk", "--reverse", "--into", FOX,
+        "--name", "WalkBack", "--json",
+    )  # fmt: skip
+    (c,) = json.loads(res.stdout)["clips"]
+    assert c["added_as"] == "WalkBack" and c["edits"] == ["reverse: exact"]
+    before, after = sio.read(FOX), sio.read(out)
+    assert [k.name for k in after.clips] == [k.name for k in before.clips] + ["WalkBack"]
+    walk = before.clips[[k.name for k in before.clips].index("Walk")]
+    new = after.clips[-1]
+    t = np.linspace(0, walk.duration, 41)
+    q = new.sample(t).rotations
+    w = walk.reverse().sample(t).rotations
+    assert np.max(np.abs(np.abs(np.sum(q * w, axis=-1)) - 1)) <= 1e-6  # float32 storage
+    for old, kept in zip(before.clips, after.clips):
+        assert old.name == kept.name
+        p, r = old.sample(t % old.duration), kept.sample(t % old.duration)
+        np.testing.assert_array_equal(p.rotations, r.rotations)
+    src, dst = FOX.read_bytes(), out.read_bytes()
+    import struct
+
+    def chunks(b: bytes) -> tuple[dict, bytes]:
+        n = struct.unpack_from("<I", b, 12)[0]
+        js = json.loads(b[20 : 20 + n])
+        return js, b[20 + n + 8 :]
+
+    (js0, bin0), (js1, bin1) = chunks(src), chunks(dst)
+    assert bin1[: len(bin0.rstrip(b"\0"))] == bin0.rstrip(b"\0")
+    for key in ("meshes", "skins", "materials", "images", "textures", "nodes"):
+        assert js1.get(key) == js0.get(key), key
+    assert js1["animations"][: len(js0["animations"])] == js0["animations"]
+    gltf_validator.assert_valid([out])
+    assert (
+        "added as WalkBack"
+        in run(
+            "edit", FOX, "-o", tmp_path / "f3.glb", "--clip", "Walk", "--into", FOX, "--name", "W2"
+        ).stdout
+    )
+
+
+def test_edit_into_refusals(tmp_path):
+    res = run("edit", FOX, "-o", tmp_path / "a.glb", "--name", "X", code=1)
+    assert "--name" in res.stderr and "--into" in res.stderr
+    res = run("edit", FOX, "-o", tmp_path / "a.glb", "--clip", "Walk", "--into", FOX, code=1)
+    assert "'Walk'" in res.stderr and "never replaced" in res.stderr
+    res = run("edit", FOX, "-o", tmp_path / "a.glb", "--into", FOX, "--name", "X", code=1)
+    assert "--name" in res.stderr and "clips" in res.stderr
+    res = run("edit", CMU, "-o", tmp_path / "a.glb", "--into", FOX, "--name", "Mocap", code=1)
+    assert "skeleton" in res.stderr
+    copy = tmp_path / "fox.glb"
+    copy.write_bytes(FOX.read_bytes())
+    res = run("edit", copy, "-o", copy, "--clip", "Walk", "--into", copy, "--name", "X", code=1)
+    assert copy.read_bytes() == FOX.read_bytes()
+    assert not (tmp_path / "a.glb").exists()

@@ -109,6 +109,7 @@ CASES = [
     c("edit", BVH, "--speed", "2", "--reverse"),
     c("edit", BVH, "--root-in-place", "--canonical", "--loop", "0.1"),
     c("edit", FOX, "--clip", "Walk", "--append", str(FOX[0]), "--crossfade", "0.2"),
+    c("edit", FOX, "--clip", "Walk", "--reverse", "--into", str(FOX[0]), "--name", "Back"),
     c("edit", BOX, "--mirror", "--out-format", "gltf"),
     c("edit", BVH, "--format", "bvh", "--speed", "0.5"),
     # inspect (writes nothing: its per-file summary is compared)

@@ -475,6 +475,21 @@ EDIT = Spec(
             metavar="SECONDS",
             check=_nonnegative,
         ),
+        Option(
+            "into",
+            "--into",
+            "Add the edited clip as a new animation of this file of the same skeleton (a "
+            "character's glTF: everything else in it kept byte for byte), written to OUT.",
+            metavar="FILE",
+            check=optional(text),
+        ),
+        Option(
+            "name",
+            "--name",
+            "With --into: the new animation's name (default: the clip's own).",
+            metavar="NAME",
+            check=optional(text),
+        ),
         OUT_FORMAT,
     )
 )

@@ -26,7 +26,8 @@ def edit(**params: Any) -> None:
     followed by another file's clip (--append FILE, --crossfade SECONDS). In a BVH the trim
     and the loop fall on frames. The summary lists each clip's edits and, where an edit is
     not exact, the largest change it made (in the file's length units) where it should have
-    changed nothing. Adding the result as a new animation of another glTF is not there yet.
+    changed nothing. --into CHARACTER.glb adds the edited clip to that file (of the same
+    skeleton) as a new animation (--name NAME), everything else in it kept, written to OUT.
 
     Several files, folders (recursive, --glob) or - (paths on stdin) make OUT a folder, done
     in --jobs processes (or on --scheduler's Dask workers), as the other file commands.
@@ -37,6 +38,7 @@ def edit(**params: Any) -> None:
       slerp edit Fox.glb -o fox.glb --clip Walk --speed 1.5 --loop 0.2
       slerp edit walk.bvh -o walk_loop.bvh --root-in-place --canonical --loop 0.25
       slerp edit a.bvh -o ab.bvh --append b.bvh --crossfade 0.5
+      slerp edit Fox.glb -o fox2.glb --clip Walk --reverse --into Fox.glb --name WalkBack
       slerp edit mocap/ -o edited/ --trim 1:3 --jobs 4
     """
     common.run_command("edit", params, summary, lines, label="editing")
@@ -53,7 +55,9 @@ def lines(file: str, r: Result) -> list[str]:
     for c in r.details.get("clips", []):
         out.append(
             f"clip {common.printable(c['name'])}: {c['duration_before']:.6g} s -> "
-            f"{c['duration_after']:.6g} s; " + "; ".join(c["edits"])
+            f"{c['duration_after']:.6g} s; "
+            + "; ".join(c["edits"])
+            + (f"; added as {common.printable(c['added_as'])}" if "added_as" in c else "")
         )
     out.append(f"wrote {common.files_text(r.files)}")
     return out

@@ -2,10 +2,12 @@
 operation of :mod:`slerp.batch`).
 
 The edited clips go back into the document with :func:`slerp.io.with_clips` (each replaces
-the clip of its name; the rest of the file is kept) and are written atomically. What a
-document cannot take yet is refused: a mirror whose mirrored rest offsets differ from the
-file's (an asymmetric rig: writing a clip with a skeleton of its own is the I/O part of issue
-25), and adding the result as a new animation (``with_clips`` replaces clips).
+the clip of its name; the rest of the file is kept) and are written atomically; with ``into``
+they are added as new animations of another file of the same skeleton (a character's glTF:
+its meshes, skins, materials and other animations kept byte for byte). What a document cannot
+take is refused: a mirror whose mirrored rest offsets differ from the file's (an asymmetric
+rig: the mirrored clip needs a skeleton of its own, which :func:`slerp.io.from_clips` writes to
+a new file from Python).
 """
 
 from __future__ import annotations
@@ -66,11 +68,16 @@ def _on_file_skeleton(edited: C, original: Skeleton, name: str) -> C:
             f"mirrored rest differs by {dt:.3g} in offsets, {dr:.3g} in rotations), which this "
             f"file cannot be given yet; mirror it in Python and write a new file",
         )
+    return _rebuilt(edited, original, edited.name)
+
+
+def _rebuilt(edited: C, skeleton: Skeleton, name: str) -> C:
+    """``edited``'s channels on ``skeleton``, named ``name``, its edit reports kept."""
     chans: dict[str, dict[str | int, Any]] = {"rotations": {}, "translations": {}, "scales": {}}
     for (joint, path), c in edited.channels.items():
         chans[path + "s"][joint] = c
     out = type(edited)(
-        original, chans["rotations"], chans["translations"], chans["scales"], name=edited.name
+        skeleton, chans["rotations"], chans["translations"], chans["scales"], name=name
     )
     out._edits = edited.edits
     return out
@@ -91,6 +98,8 @@ def edit_to(
     loop: float | None = None,
     append: Any = None,
     crossfade: float = 0.0,
+    into: Any = None,
+    name: str | None = None,
     in_place: bool = False,
 ) -> EditFileResult:
     """Edit ``doc``'s clips (every clip, or the one named ``clip``) and write the document to
@@ -104,6 +113,12 @@ def edit_to(
     in-place clip), ``canonical``, ``close_loop(loop)``, and ``join`` with ``append``'s clip
     of the same name (else its first) over ``crossfade`` seconds.
 
+    With ``into`` (a path or a :class:`~slerp.io.Document` of the same skeleton, such as the
+    character's glTF) the edited clips are written as new animations of that file instead of
+    back into ``doc``: the clip's own name, or ``name`` (one clip: choose it with ``clip``).
+    A name the file already has is refused (its animation is never replaced), and ``path``
+    may not be ``into`` itself (write a new file).
+
     Raises
     ------
     InvalidArgumentError
@@ -111,6 +126,14 @@ def edit_to(
         refusals (naming the argument).
     """
     out = paths.check_output(path, doc, in_place=in_place)
+    target = doc
+    opt = paths.option_name
+    if into is not None:
+        target = into if isinstance(into, Document) else read(into, bvh_unit=doc.bvh_unit)
+        if paths.resolve(out) in paths.input_files(target):  # never over the file added to
+            raise bad(opt("into"), f"is {out}, the file written: write the result to a new file")
+    elif name is not None:
+        raise bad(opt("name"), f"names the animation added with {opt('into')}")
     fmt = formats.for_path(out, format).name
     clips = doc.clips
     if clip is not None:
@@ -118,6 +141,22 @@ def edit_to(
         if clip not in names:
             raise bad("clip", f"{clip!r} is not a clip of the file; its clips are {names}")
         clips = [c for c in clips if c.name == clip]
+    if name is not None and len(clips) != 1:
+        raise bad(
+            opt("name"),
+            f"names one animation, and {len(clips)} clips are edited: choose one with "
+            f"{opt('clip')}",
+        )
+    if into is not None:
+        have = {c.name for c in target.clips}
+        for c in clips:
+            new_name = name if name is not None else c.name
+            if new_name in have:
+                raise bad(
+                    opt("into"),
+                    f"already has an animation {new_name!r} (never replaced): give another "
+                    f"{opt('name')}",
+                )
     other = None
     if append is not None:
         other_doc = append if isinstance(append, Document) else read(append)
@@ -165,6 +204,15 @@ def edit_to(
                 "max_change": max((r.max_change for r in e.edits), default=0.0),
             }
         )
-    new = with_clips(doc, edited)
+    if into is None:
+        new = with_clips(doc, edited)
+    else:
+        sk = target.skeleton
+        if sk is None:
+            raise bad(opt("into"), "has no skeleton to add the clips to")
+        added = [_rebuilt(e, e.skeleton, name if name is not None else e.name) for e in edited]
+        new = with_clips(target, added, add=True)
+        for s_ in summary:
+            s_["added_as"] = name if name is not None else s_["name"]
     files = write(out, new, format=fmt)
     return EditFileResult(new, files, summary, fmt)

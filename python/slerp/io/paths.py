@@ -105,6 +105,12 @@ def spelled(spelling: str) -> Iterator[None]:
         _SPELLING.reset(token)
 
 
+def option_name(keyword: str) -> str:
+    """How a message names the option ``keyword`` now: its flag (``--in-place``) inside
+    ``spelled("cli")``, else the keyword (``in_place=``)."""
+    return "--" + keyword.replace("_", "-") if _SPELLING.get() == "cli" else keyword + "="
+
+
 def check_output(out: Any, doc: Document | None = None, *, in_place: bool = False) -> Path:
     """``out`` as a :class:`~pathlib.Path`, after checking that it is not one of the files
     ``doc`` was read from (:func:`input_files`), unless ``in_place``.
