@@ -446,3 +446,60 @@ fn test_frames_kernels() {
         Err(CoreError::NonFinite { arg: "a", .. })
     ));
 }
+
+proptest! {
+    /// `frames_as_exp_coords_into` (the façade's one kernel from matrices to twists) is
+    /// `as_exp_coords_into(from_matrix_into(m))` bit for bit, on random motions, the first
+    /// with its block perturbed off orthonormal (the eigen path of the nearest rotation).
+    #[test]
+    fn prop_frames_as_exp_coords_is_the_two_kernels(
+        s in prop::collection::vec(motion(), 1..6),
+        eps in -1e-4f64..1e-4,
+    ) {
+        let n = s.len();
+        let mut m = vec![0.0f64; 16 * n];
+        rigid::as_matrix_into(&mut m, &s).unwrap();
+        m[0] += eps; // item 0's block off orthonormal (the slow path when |eps| > 1e-8)
+        let mut d = vec![[0.0f64; 8]; n];
+        rigid::from_matrix_into(&mut d, &m).unwrap();
+        let mut want = vec![[0.0f64; 6]; n];
+        rigid::as_exp_coords_into(&mut want, &d).unwrap();
+        let mut got = vec![[0.0f64; 6]; n];
+        rigid::frames_as_exp_coords_into(&mut got, &m).unwrap();
+        for i in 0..n {
+            prop_assert_eq!(got[i].map(f64::to_bits), want[i].map(f64::to_bits));
+        }
+    }
+}
+
+#[test]
+fn test_frames_kernels_name_the_item() {
+    let eye: [f64; 16] = rigid::as_matrix(&rigid::IDENTITY);
+    let mut three = [eye, eye, eye].concat();
+    let mut out = vec![0.0f64; 48];
+    three[16 + 5] = f64::NAN; // item 1 of b
+    assert!(matches!(
+        rigid::frames_multiply_into(&mut out, &[eye, eye, eye].concat(), &three),
+        Err(CoreError::NonFinite { arg: "b", index: 1 })
+    ));
+    // the first bad item is named, whichever argument holds it
+    let mut a = [eye, eye, eye].concat();
+    a[32] = f64::INFINITY; // item 2 of a
+    assert!(matches!(
+        rigid::frames_multiply_into(&mut out, &a, &three),
+        Err(CoreError::NonFinite { arg: "b", index: 1 })
+    ));
+    let mut y = [[0.0f64; 3]; 3];
+    assert!(matches!(
+        rigid::frames_apply_into(&mut y, &three, &[[1.0, 2.0, 3.0]], false),
+        Err(CoreError::NonFinite { arg: "matrix", index: 1 })
+    ));
+    let mut x = [[0.0f64; 6]; 3];
+    assert!(matches!(
+        rigid::frames_as_exp_coords_into(&mut x, &three),
+        Err(CoreError::NonFinite { arg: "m", index: 1 })
+    ));
+    let mut x1 = [[0.0f64; 6]; 1];
+    rigid::frames_as_exp_coords_into(&mut x1, &eye).unwrap();
+    assert_eq!(x1[0], [0.0; 6]);
+}

@@ -135,6 +135,12 @@ macro_rules! rigid_kernels {
             }
 
             #[pyfunction]
+            pub fn frames_as_exp_coords(py: Python<'_>, out: A<'_>, m: M<'_>) -> PyResult<()> {
+                let (o, a) = (items_mut(rw(&out), "out")?, flat(ro(&m), "m")?);
+                run!(py, core::frames_as_exp_coords_into::<T>(o, a))
+            }
+
+            #[pyfunction]
             pub fn frames_apply(py: Python<'_>, out: A<'_>, m: M<'_>, x: A<'_>, inverse: bool) -> PyResult<()> {
                 let (o, a, b) = (items_mut(rw(&out), "out")?, flat(ro(&m), "matrix")?, items(ro(&x), "x")?);
                 run!(py, core::frames_apply_into::<T>(o, a, b, inverse))
@@ -168,6 +174,7 @@ macro_rules! rigid_kernels {
                 m.add_function(wrap_pyfunction!(check_frames, &m)?)?;
                 m.add_function(wrap_pyfunction!(frames_multiply, &m)?)?;
                 m.add_function(wrap_pyfunction!(frames_apply, &m)?)?;
+                m.add_function(wrap_pyfunction!(frames_as_exp_coords, &m)?)?;
                 Ok(())
             }
         }

@@ -168,7 +168,8 @@ fn count(batch: &[usize]) -> usize {
     batch.iter().product()
 }
 
-/// `multiply` (op 0), `dot` (1), `angle_between` (2) of `p`, `q` (..., 4).
+/// `multiply` (op 0), `dot` (1), `angle_between` (2) of `p`, `q` (..., 4), and scipy's
+/// composition `normalize(p q)` (3, `slerp_core::scipy_compat::compose_into`).
 #[pyfunction]
 pub fn quat2<'py>(
     py: Python<'py>,
@@ -185,10 +186,14 @@ pub fn quat2<'py>(
     let batch = a.batch();
     let n = count(batch);
     let (x, y) = (a.quats("p")?, b.quats("q")?);
-    if op == 0 {
+    if op == 0 || op == 3 {
         let out = new_out(py, batch, &[4])?;
         let o = items_mut::<f64, 4>(rw(&out), "out")?;
-        run(py, n, move || core::ops::multiply_into(o, x, y))?;
+        if op == 0 {
+            run(py, n, move || core::ops::multiply_into(o, x, y))?;
+        } else {
+            run(py, n, move || core::scipy_compat::compose_into(o, x, y))?;
+        }
         return Ok(Some(out.into_any()));
     }
     let out = new_out(py, batch, &[])?;
@@ -203,8 +208,9 @@ pub fn quat2<'py>(
 
 /// Maps of one quaternion array `q` (..., 4): `conjugate` (op 0), `inverse` (1), `normalize`
 /// (2) to (..., 4); `magnitude` (3) to (...); `as_matrix` (4) to (..., 3, 3), or (..., 4, 4)
-/// when `flag` (homogeneous); `as_rotvec` (5) to (..., 3), `flag` being `degrees`. `flag` must
-/// be a bool (it is ignored by ops 0 to 3).
+/// when `flag` (homogeneous); `as_rotvec` (5) to (..., 3), `flag` being `degrees`; scipy's
+/// homogeneous-form matrix (6, `slerp_core::scipy_compat::as_matrix_into`) to (..., 3, 3).
+/// `flag` must be a bool (it is ignored by ops 0 to 3 and 6).
 #[pyfunction]
 pub fn quat1<'py>(
     py: Python<'py>,
@@ -250,6 +256,12 @@ pub fn quat1<'py>(
             let out = new_out(py, batch, &[3])?;
             let o = items_mut::<f64, 3>(rw(&out), "out")?;
             run(py, n, move || core::convert::as_rotvec_into(o, x, f))?;
+            Ok(Some(out.into_any()))
+        }
+        6 => {
+            let out = new_out(py, batch, &[3, 3])?;
+            let o = flat_mut(rw(&out), "out")?;
+            run(py, n, move || core::scipy_compat::as_matrix_into(o, x))?;
             Ok(Some(out.into_any()))
         }
         _ => Ok(None),
@@ -348,6 +360,26 @@ pub fn from_matrix<'py>(
     let o = items_mut::<f64, 4>(rw(&out), "out")?;
     run(py, count(batch), move || {
         core::matrix::from_matrix_into(o, x, d)
+    })?;
+    Ok(Some(out.into_any()))
+}
+
+/// scipy's `from_matrix(m)` (`slerp_core::scipy_compat::from_matrix_into`: scipy's sign, a
+/// non-positive determinant refused): (..., 3, 3) to (..., 4).
+#[pyfunction]
+pub fn scipy_from_matrix<'py>(
+    py: Python<'py>,
+    m: &Bound<'py, PyAny>,
+) -> PyResult<Option<Bound<'py, PyAny>>> {
+    let Some(a) = Arg::read(m, &[3, 3]) else {
+        return Ok(None);
+    };
+    let batch = a.batch();
+    let x = a.data("matrix")?;
+    let out = new_out(py, batch, &[4])?;
+    let o = items_mut::<f64, 4>(rw(&out), "out")?;
+    run(py, count(batch), move || {
+        core::scipy_compat::from_matrix_into(o, x)
     })?;
     Ok(Some(out.into_any()))
 }
@@ -453,6 +485,7 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     s.add_function(wrap_pyfunction!(as_euler, &s)?)?;
     s.add_function(wrap_pyfunction!(from_euler, &s)?)?;
     s.add_function(wrap_pyfunction!(from_matrix, &s)?)?;
+    s.add_function(wrap_pyfunction!(scipy_from_matrix, &s)?)?;
     s.add_function(wrap_pyfunction!(from_rotvec, &s)?)?;
     s.add_function(wrap_pyfunction!(rotate, &s)?)?;
     s.add_function(wrap_pyfunction!(pair, &s)?)?;

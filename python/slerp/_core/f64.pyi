@@ -41,6 +41,7 @@ __all__ = [
     "dq_transform",
     "dq_unary",
     "frames_apply",
+    "frames_as_exp_coords",
     "frames_multiply",
     "from_axis_angle",
     "from_euler",
@@ -136,6 +137,7 @@ def check_frames(m: _A) -> None:
 
 def frames_multiply(out: _A, a: _A, b: _A) -> None: ...
 def frames_apply(out: _A, m: _A, x: _A, inverse: bool) -> None: ...
+def frames_as_exp_coords(out: _A, m: _A) -> None: ...
 def scipy_as_matrix(out: _A, q: _A) -> None:
     """Rotation matrices (n, 3, 3) of unit quaternions, scipy's homogeneous form."""
 

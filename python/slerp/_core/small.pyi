@@ -22,20 +22,26 @@ __all__ = [
     "quat1",
     "quat2",
     "rotate",
+    "scipy_from_matrix",
 ]
 
-def quat2(op: Literal[0, 1, 2], p: object, q: object) -> Any | None:
-    """``multiply`` (0), ``dot`` (1), ``angle_between`` (2)."""
+def quat2(op: Literal[0, 1, 2, 3], p: object, q: object) -> Any | None:
+    """``multiply`` (0), ``dot`` (1), ``angle_between`` (2), scipy's composition
+    ``normalize(p q)`` (3)."""
 
-def quat1(op: Literal[0, 1, 2, 3, 4, 5], q: object, flag: object) -> Any | None:
+def quat1(op: Literal[0, 1, 2, 3, 4, 5, 6], q: object, flag: object) -> Any | None:
     """``conjugate`` (0), ``inverse`` (1), ``normalize`` (2), ``magnitude`` (3),
-    ``as_matrix`` (4, ``flag`` homogeneous), ``as_rotvec`` (5, ``flag`` degrees)."""
+    ``as_matrix`` (4, ``flag`` homogeneous), ``as_rotvec`` (5, ``flag`` degrees), scipy's
+    homogeneous-form ``as_matrix`` (6)."""
 
 def as_euler(q: object, seq: object, degrees: object) -> NDArray[np.float64] | None: ...
 def from_euler(seq: object, angles: object, degrees: object) -> NDArray[np.float64] | None: ...
 def from_matrix(m: object) -> NDArray[np.float64] | None: ...
 def from_rotvec(v: object, degrees: object) -> NDArray[np.float64] | None: ...
 def rotate(q: object, v: object, inverse: object) -> NDArray[np.float64] | None: ...
+def scipy_from_matrix(m: object) -> NDArray[np.float64] | None:
+    """scipy's ``from_matrix`` of (..., 3, 3): scipy's sign, a non-positive determinant
+    refused."""
 def pair(
     op: Literal[0, 1], q0: object, q1: object, t: object, short: bool
 ) -> NDArray[np.float64] | None:

@@ -14,6 +14,7 @@ import numpy as np
 from slerp import algebra
 from slerp._array import core_call, relocate
 from slerp._core import f64 as _k
+from slerp._core import small as _small
 from slerp.errors import (
     DegenerateError,
     InvalidArgumentError,
@@ -121,6 +122,16 @@ def _shape_arg(num: Any, shape: Any) -> tuple[int, ...] | None:
 
 def _normalized(quat: Any) -> np.ndarray:
     """``slerp.normalize`` (float64) with scipy's messages."""
+    # the small-call path first (float64 arrays, lists of numbers): one core call; on a core
+    # error (or anything else) the general path below runs the same kernel and raises it
+    # with scipy's message
+    try:
+        r = _small.quat1(2, quat, False)
+    except SlerpError:
+        r = None
+    if r is not None:
+        return r  # type: ignore[no-any-return]
+    quat = _asfloat(quat, "quat")  # (computed in float64 whatever the input's dtype)
     try:
         q = algebra.normalize(quat)
     except InvalidArgumentError:
@@ -131,20 +142,30 @@ def _normalized(quat: Any) -> np.ndarray:
         raise _fail(DegenerateError, "Found zero norm quaternions in `quat`.", e) from None
     except NonFiniteError as e:
         raise _fail(NonFiniteError, "Found non-finite quaternions in `quat`.", e) from None
-    return q if q.dtype == _F else q.astype(_F)
+    return q
 
 
-def _run(fn: Any, out: np.ndarray, *args: Any, batch: tuple[int, ...], name: str) -> None:
-    """A core kernel over flattened items; an error relocated into the user's shape."""
+def _run(
+    fn: Any, out: np.ndarray, *args: Any, batch: tuple[int, ...], name: str | tuple[str, ...]
+) -> None:
+    """A core kernel over flattened items, every argument named (``name``) of the batch shape
+    ``batch``; an error relocated into the user's shape."""
     try:
         fn(out, *args)
     except SlerpError as e:
-        raise relocate(e, batch, {name: batch}) from None
+        names = (name,) if isinstance(name, str) else name
+        raise relocate(e, batch, dict.fromkeys(names, batch)) from None
 
 
 def quat_as_matrix(q: np.ndarray) -> np.ndarray:
     """Rotation matrices (..., 3, 3) of unit quaternions, scipy's homogeneous form (exact
     zeros where scipy's are): ``slerp_core::scipy_compat::as_matrix``."""
+    try:  # the small-call path (see _normalized); the general one raises its error
+        r = _small.quat1(6, q, False)
+    except SlerpError:
+        r = None
+    if r is not None:
+        return r  # type: ignore[no-any-return]
     if not q.flags.c_contiguous:
         q = np.ascontiguousarray(q)
     if q.ndim == 1:
@@ -164,6 +185,12 @@ def quat_as_matrix(q: np.ndarray) -> np.ndarray:
 def quat_from_matrix(m: np.ndarray) -> np.ndarray:
     """Quaternions (scipy's sign) of the rotations nearest to matrices (..., 3, 3), a
     non-positive determinant refused with scipy's message."""
+    try:  # the small-call path (see _normalized); the general one raises its error
+        r = _small.scipy_from_matrix(m)
+    except SlerpError:
+        r = None
+    if r is not None:
+        return r
     batch = m.shape[:-2]
     out = np.empty(batch + (4,))
     flat = np.ascontiguousarray(m, dtype=_F).reshape(-1, 3, 3)

@@ -22,6 +22,7 @@ from slerp.scipy._base import (
     _asfloat,
     _fail,
     _is_int,
+    _run,
     _shape_arg,
     quat_as_matrix,
     quat_from_matrix,
@@ -219,12 +220,27 @@ class RigidTransform:
         """``(translation, rotation)``."""
         return self.translation, self.rotation
 
+    def _frames(self, fn: Any, core: int) -> np.ndarray | None:
+        """``fn(out, matrices)`` of a core kernel from this object's matrices straight to
+        ``(..., core)`` (what :mod:`slerp.rigid` would do after its checks, which the
+        matrices held here pass); None where they are not contiguous."""
+        m = self._matrix
+        if not m.flags.c_contiguous:
+            return None
+        batch = m.shape[:-2]
+        out = np.empty(batch + (core,))
+        _run(fn, out.reshape(-1, core), m.reshape(-1, 4, 4), batch=batch, name="m")
+        return out
+
     def _dq(self) -> np.ndarray:
-        return rigid.dq_from_matrix(self._matrix)
+        d = self._frames(_k.dq_from_matrix, 8)
+        return rigid.dq_from_matrix(self._matrix) if d is None else d
 
     def as_exp_coords(self) -> np.ndarray:
-        """Exponential coordinates (twists) (..., 6): ``2 log`` of the dual quaternion."""
-        return rigid.dq_as_exp_coords(self._dq())
+        """Exponential coordinates (twists) (..., 6): ``2 log`` of the dual quaternion (one
+        core kernel from the matrices, ``frames_as_exp_coords``)."""
+        x = self._frames(_k.frames_as_exp_coords, 6)
+        return rigid.dq_as_exp_coords(self._dq()) if x is None else x
 
     def as_dual_quat(self, *, scalar_first: bool = False) -> np.ndarray:
         """Unit dual quaternions (..., 8): real part (w ≥ 0) then dual part."""
@@ -258,6 +274,20 @@ class RigidTransform:
         v = _asfloat(vector, "vector")
         if v.ndim == 0 or v.shape[-1] != 3:
             raise InvalidArgumentError(f"Expected vector to have shape (..., 3), got {v.shape}.")
+        m = self._matrix
+        if m.shape[:-2] == v.shape[:-1] and m.flags.c_contiguous and v.flags.c_contiguous:
+            # one batch shape (one transform and one vector included): no broadcasting
+            out = np.empty(v.shape)
+            _run(
+                _k.frames_apply,
+                out.reshape(-1, 3),
+                m.reshape(-1, 4, 4),
+                v.reshape(-1, 3),
+                bool(inverse),
+                batch=v.shape[:-1],
+                name=("matrix", "x"),
+            )
+            return out
         try:
             b = Batch(np.dtype(_F), {"matrix": (self._matrix, (4, 4)), "x": (v, (3,))})
         except InvalidArgumentError:
@@ -272,6 +302,18 @@ class RigidTransform:
         if not isinstance(other, RigidTransform):
             return NotImplemented
         a, b = self._matrix, other._matrix
+        if a.shape == b.shape and a.flags.c_contiguous and b.flags.c_contiguous:
+            # one batch shape (one pair included): no broadcasting
+            out = np.empty(a.shape)
+            _run(
+                _k.frames_multiply,
+                out.reshape(-1, 4, 4),
+                a.reshape(-1, 4, 4),
+                b.reshape(-1, 4, 4),
+                batch=a.shape[:-2],
+                name=("a", "b"),
+            )
+            return _tf(out)
         try:
             bt = Batch(np.dtype(_F), {"a": (a, (4, 4)), "b": (b, (4, 4))})
         except InvalidArgumentError:

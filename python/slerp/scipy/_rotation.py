@@ -18,9 +18,8 @@ import numpy as np
 from slerp import algebra, convert, vectors
 from slerp._array import Batch
 from slerp._core import f64 as _k
-from slerp.errors import (
-    InvalidArgumentError,
-)
+from slerp._core import small as _small
+from slerp.errors import InvalidArgumentError, SlerpError
 from slerp.vectors import rotate as _rotate
 
 __all__ = ["Rotation"]
@@ -94,10 +93,7 @@ class Rotation:
         scalar_first: bool = False,
     ) -> None:
         if normalize and not scalar_first:
-            # the common case, on the small-call fast path of slerp.normalize
-            if isinstance(quat, np.ndarray) and quat.dtype != _F:
-                quat = _asfloat(quat, "quat")
-            self._quat = _normalized(quat)
+            self._quat = _normalized(quat)  # the common case: one small call
             return
         q = _asfloat(quat, "quat")
         if q.ndim == 0 or q.shape[-1] != 4:
@@ -115,7 +111,7 @@ class Rotation:
     @staticmethod
     def from_quat(quat: Any, *, scalar_first: bool = False) -> Rotation:
         """From quaternions (..., 4), normalised; (x, y, z, w) unless ``scalar_first``."""
-        if scalar_first or (isinstance(quat, np.ndarray) and quat.dtype != _F):
+        if scalar_first:
             return Rotation(quat, scalar_first=scalar_first)
         r = object.__new__(Rotation)
         r._quat = _normalized(quat)
@@ -127,17 +123,29 @@ class Rotation:
         a non-positive determinant (a reflection, or singular) is refused. ``assume_valid``
         is accepted for scipy's signature; the nearest rotation of an exact rotation matrix is
         that rotation, so the result is the same."""
+        del assume_valid  # the same answer either way (see above)
+        try:  # the small-call path; the general one below raises its errors, as scipy's
+            q = _small.scipy_from_matrix(matrix)
+        except SlerpError:
+            q = None
+        if q is not None:
+            return _new(q)
         m = _asfloat(matrix, "matrix")
         if m.ndim < 2 or m.shape[-2:] != (3, 3):
             raise InvalidArgumentError(
                 f"Expected `matrix` to have shape (..., 3, 3), got {m.shape}"
             )
-        del assume_valid  # the same answer either way (see above)
         return _new(quat_from_matrix(m))
 
     @staticmethod
     def from_rotvec(rotvec: Any, degrees: bool = False) -> Rotation:
         """From rotation vectors (..., 3): axis × angle (radians unless ``degrees``)."""
+        try:  # the small-call path; the general one below raises its errors, as scipy's
+            q = _small.from_rotvec(rotvec, degrees)
+        except SlerpError:
+            q = None
+        if q is not None:
+            return _new(q)
         try:
             return _new(convert.from_rotvec(rotvec, degrees=degrees))
         except InvalidArgumentError:
@@ -158,6 +166,12 @@ class Rotation:
         """From Euler angles about 1 to 3 axes (scipy's ``seq``: upper case intrinsic, lower
         case extrinsic); ``angles`` of shape (..., len(seq)), or a number for one axis."""
         _check_seq(seq, False)
+        try:  # the small-call path; the general one below raises its errors, as scipy's
+            q = _small.from_euler(seq, angles, degrees)
+        except SlerpError:
+            q = None
+        if q is not None:
+            return _new(q)
         try:
             return _new(convert.from_euler(cast(Any, seq), angles, degrees=degrees))
         except InvalidArgumentError as e:
@@ -277,10 +291,16 @@ class Rotation:
         ``UserWarning`` is raised (unless ``suppress_warnings``); the angles returned there are
         an exact decomposition (slerp's), not scipy's third-angle-zero approximation."""
         _check_seq(seq, True)
-        e: np.ndarray = convert.as_euler(self._quat, cast(Any, seq), degrees=degrees)
+        try:  # the small-call path; the general one below raises its errors
+            e = _small.as_euler(self._quat, seq, degrees)
+        except SlerpError:
+            e = None
+        if e is None:
+            e = convert.as_euler(self._quat, cast(Any, seq), degrees=degrees)
         if not suppress_warnings and e.size:
-            _gimbal_warning(e[..., 1], seq[0].lower() == seq[2].lower(), degrees)
-        return e
+            # (seq is all upper or all lower case: checked)
+            _gimbal_warning(e[1] if e.ndim == 1 else e[..., 1], seq[0] == seq[2], degrees)
+        return e  # type: ignore[no-any-return]
 
     def as_davenport(
         self, axes: Any, order: str, degrees: bool = False, *, suppress_warnings: bool = False
@@ -316,10 +336,15 @@ class Rotation:
         if not isinstance(other, Rotation):
             return NotImplemented
         p, q = self._quat, other._quat
-        # renormalised as scipy's: repeated products would otherwise drift from unit
-        if p.ndim == 1 and q.ndim == 1:  # one pair: the small-call paths
-            return _new(algebra.normalize(algebra.multiply(p, q)))
-        if p.shape == q.shape or p.ndim == 1 or q.ndim == 1:
+        # renormalised as scipy's (scipy_compat::compose_into): repeated products would
+        # otherwise drift from unit. One batch shape (one pair included): the small-call path
+        try:
+            r = _small.quat2(3, p, q)
+        except SlerpError:
+            r = None
+        if r is not None:
+            return _new(r)
+        if p.ndim == 1 or q.ndim == 1:
             if p.flags.c_contiguous and q.flags.c_contiguous:
                 out = np.empty(p.shape if p.ndim >= q.ndim else q.shape)
                 _k.scipy_compose(out.reshape(-1, 4), p.reshape(-1, 4), q.reshape(-1, 4))
@@ -340,7 +365,7 @@ class Rotation:
         in [0, π] first): ``from_rotvec(n * p.as_rotvec())``; ``n`` = 0, ±1 exactly."""
         if modulus is not None:
             raise NotImplementedError("modulus not supported")
-        if isinstance(n, np.ndarray) or hasattr(n, "__array__"):
+        if type(n) is not float and (isinstance(n, np.ndarray) or hasattr(n, "__array__")):
             a = np.asarray(n, dtype=_F)
             if a.shape == (1,):
                 a = a[0]
@@ -353,13 +378,28 @@ class Rotation:
             return _new(np.array(self._quat, copy=True))
         if n == -1:
             return self.inv()
-        if not self._quat.size:
-            return _new(np.array(self._quat, copy=True))
-        return _new(convert.from_rotvec(float(n) * convert.as_rotvec(self._quat)))
+        q = self._quat
+        if not q.size:
+            return _new(np.array(q, copy=True))
+        u = float(n)
+        try:  # the small-call path; the general one below raises its errors
+            v = _small.quat1(5, q, False)
+            if v is not None:
+                v *= u
+                r = _small.from_rotvec(v, False)
+                if r is not None:
+                    return _new(r)
+        except SlerpError:
+            pass
+        return _new(convert.from_rotvec(u * convert.as_rotvec(q)))
 
     def inv(self) -> Rotation:
         """The inverse rotations (the conjugates; the sign of w kept)."""
-        return _new(algebra.conjugate(self._quat))
+        try:  # the small-call path; the general one raises its errors
+            r = _small.quat1(0, self._quat, False)
+        except SlerpError:
+            r = None
+        return _new(algebra.conjugate(self._quat) if r is None else r)
 
     def magnitude(self) -> Any:
         """Rotation angles in [0, π] (a numpy scalar for a single rotation)."""
@@ -379,6 +419,12 @@ class Rotation:
             tol = 1e-8
         else:
             tol = math.radians(float(atol)) if degrees else atol
+        try:  # the small-call path (one shape); the general one raises its errors
+            ang = _small.quat2(2, self._quat, other._quat)
+        except SlerpError:
+            ang = None
+        if ang is not None and type(ang) is np.float64:  # one pair: scipy's shape (1,)
+            return np.array((ang < tol,))
         try:
             ang = algebra.angle_between(self._quat, other._quat)
         except InvalidArgumentError:

@@ -82,10 +82,12 @@ pub fn as_matrix_into<T: Real>(out: &mut [T], q: &[[T; 4]]) -> Result<()> {
 pub fn from_matrix_into<T: Real>(out: &mut [[T; 4]], m: &[T]) -> Result<()> {
     crate::rigid::check_frames("matrix", m, 3)?;
     crate::matrix::from_matrix_into(out, m, 3)?;
-    for o in out.iter_mut() {
-        *o = store(shepperd_sign(load(o)));
-    }
-    Ok(())
+    crate::par::run(out, |_, chunk| {
+        for o in chunk.iter_mut() {
+            *o = store(shepperd_sign(load(o)));
+        }
+        Ok(())
+    })
 }
 
 /// `out = normalize(p q)`: scipy's composition (any finite non-zero quaternions).

@@ -136,20 +136,25 @@ pub fn from_matrix_into<T: Real>(out: &mut [[T; 8]], m: &[T]) -> Result<()> {
 
 /// `out = a b` of rigid 4×4 row-major matrices (`[[R, t], [0, 1]]`, each `16 · n` scalars
 /// or 16): `[[R_a R_b, R_a t_b + t_a], [0, 1]]`, the last row written exactly. Any finite
-/// matrices (their last rows are not read).
+/// matrices (their last rows are checked finite, not read). One pass: each item is checked
+/// as it is read (the first non-finite matrix is named, `a` before `b` at one index).
 pub fn frames_multiply_into<T: Real>(out: &mut [T], a: &[T], b: &[T]) -> Result<()> {
     let (o, _) = out.as_chunks_mut::<16>();
     let (x, _) = a.as_chunks::<16>();
     let (y, _) = b.as_chunks::<16>();
     check_len("a", x, o.len())?;
     check_len("b", y, o.len())?;
-    check_finite("a", a)?;
-    check_finite("b", b)?;
     crate::par::run(o, |start, chunk| {
         for (k, r) in chunk.iter_mut().enumerate() {
             let i = start + k;
             let p = at(x, i).map(|v| v.to_f64());
             let q = at(y, i).map(|v| v.to_f64());
+            if !p.iter().all(|v| v.is_finite()) {
+                return Err(CoreError::NonFinite { arg: "a", index: i });
+            }
+            if !q.iter().all(|v| v.is_finite()) {
+                return Err(CoreError::NonFinite { arg: "b", index: i });
+            }
             let mut z = [0.0f64; 16];
             for row in 0..3 {
                 for col in 0..4 {
@@ -168,6 +173,32 @@ pub fn frames_multiply_into<T: Real>(out: &mut [T], a: &[T], b: &[T]) -> Result<
     })
 }
 
+/// Twists `(ω, v)` (scipy's exponential coordinates) of 4×4 homogeneous matrices
+/// (`m.len() == 16 · out.len()`): [`as_exp_coords`] of [`from_matrix_into`]'s dual
+/// quaternions, in one call and without the intermediate array (the same values bit for bit,
+/// the same checks and errors).
+pub fn frames_as_exp_coords_into<T: Real>(out: &mut [[T; 6]], m: &[T]) -> Result<()> {
+    if m.len() != out.len() * 16 {
+        return Err(CoreError::Length {
+            arg: "m",
+            expected: (out.len() * 16).to_string(),
+            got: m.len(),
+        });
+    }
+    let mut q: Vec<[T; 4]> = vec![[T::from_f64(0.0); 4]; out.len()];
+    crate::matrix::from_matrix_into(&mut q, m, 4)?;
+    crate::par::run(out, |start, chunk| {
+        for (k, o) in chunk.iter_mut().enumerate() {
+            let i = start + k;
+            let t = [m[i * 16 + 3], m[i * 16 + 7], m[i * 16 + 11]].map(|v| v.to_f64());
+            // as from_matrix_into stores it, then as as_exp_coords_into reads it
+            let s: [T; 8] = store(from_rt(quat::normalize(load(&q[i])), t));
+            *o = store(as_exp_coords(&quat_norm_dq(load(&s))));
+        }
+        Ok(())
+    })
+}
+
 /// Points `x` (3-vectors) moved by rigid 4×4 row-major matrices `m`: `R x + t`, or with
 /// `inverse` `Rᵀ (x − t)`; each input `n` items or one. Any finite values.
 pub fn frames_apply_into<T: Real>(
@@ -179,7 +210,7 @@ pub fn frames_apply_into<T: Real>(
     let (mm, _) = m.as_chunks::<16>();
     check_len("matrix", mm, out.len())?;
     check_len("x", x, out.len())?;
-    check_finite("matrix", m)?;
+    check_finite_n("matrix", mm)?; // (per matrix: the error names the item)
     check_finite_n("x", x)?;
     crate::par::run(out, |start, chunk| {
         for (k, o) in chunk.iter_mut().enumerate() {
