@@ -6,13 +6,17 @@ functional call doing the same work (the same semantics: e.g. a composition reno
 scipy's, ``from_matrix`` with its determinant check), and scipy's own call, on the same seeded
 inputs, batched (N = 10⁶ by default) and on one rotation, and writes the table with two
 ratios: façade / functional (the façade's overhead; the target is ≤ 1.5) and scipy / façade
-(above 1: the façade is faster). Batched rows are the fastest of 3 runs; one-rotation rows
-the fastest of 7 loops of ≥ 50 ms (per call).
+(above 1: the façade is faster). The three calls of a row are timed alternately (façade,
+functional, scipy, façade, ...), so that a change in the machine's load reaches all three, and
+each keeps its fastest: batched rows the fastest of 5 runs, one-rotation rows the fastest of
+40 loops of ≥ 2 ms (per call). On a loaded machine many short alternating loops find the
+quiet moments that few long ones miss.
 """
 
 from __future__ import annotations
 
 import argparse
+import os
 import platform
 import time
 from collections.abc import Callable
@@ -27,32 +31,28 @@ from slerp import scipy as ss
 Fn = Callable[[], object]
 
 
-def best_of(fn: Fn, repeat: int = 3) -> float:
-    fn()
-    best = float("inf")
-    for _ in range(repeat):
-        t0 = time.perf_counter()
+def _loop(fn: Fn, n: int) -> float:
+    """Seconds per call of ``n`` calls."""
+    t0 = time.perf_counter()
+    for _ in range(n):
         fn()
-        best = min(best, time.perf_counter() - t0)
-    return best
+    return (time.perf_counter() - t0) / n
 
 
-def per_call(fn: Fn, repeat: int = 7, min_time: float = 0.05) -> float:
-    fn()
-    n = 1
-    while True:
-        t0 = time.perf_counter()
-        for _ in range(n):
-            fn()
-        if time.perf_counter() - t0 >= min_time:
-            break
-        n *= 2
-    best = float("inf")
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        for _ in range(n):
-            fn()
-        best = min(best, (time.perf_counter() - t0) / n)
+def alternating(fns: tuple[Fn, ...], one: bool) -> list[float]:
+    """The fastest time per call of each of ``fns``, timed in turn: ``one`` (small calls):
+    40 rounds of a loop of ≥ 2 ms each; else 5 rounds of one call each."""
+    counts = []
+    for fn in fns:
+        fn()
+        n = 1
+        while one and _loop(fn, n) * n < 0.002:
+            n *= 2
+        counts.append(n)
+    best = [float("inf")] * len(fns)
+    for _ in range(40 if one else 5):
+        for i, (fn, n) in enumerate(zip(fns, counts)):
+            best[i] = min(best[i], _loop(fn, n))
     return best
 
 
@@ -185,8 +185,9 @@ def fmt(sec: float, n: int) -> str:
 
 
 def table(n: int) -> list[str]:
-    timer = per_call if n == 1 else best_of
-    what = "one rotation (per call)" if n == 1 else f"N = {n:,} (fastest of 3)"
+    what = "one rotation (per call, fastest of 40 alternating loops)" if n == 1 else (
+        f"N = {n:,} (fastest of 5 alternating runs)"
+    )
     lines = [
         f"### {what}",
         "",
@@ -194,7 +195,7 @@ def table(n: int) -> list[str]:
         "|---|---|---|---|---|---|",
     ]
     for name, fac, fun, sci in cases(n):
-        a, b, c = timer(fac), timer(fun), timer(sci)
+        a, b, c = alternating((fac, fun, sci), n == 1)
         lines.append(
             f"| {name} | {fmt(a, n)} | {fmt(b, n)} | {fmt(c, n)} | {a / b:.2f} | {c / a:.1f} |"
         )
@@ -206,14 +207,16 @@ def main() -> None:
     ap.add_argument("--n", type=int, default=1_000_000)
     ap.add_argument("--markdown", default=None, help="write the tables to this file")
     a = ap.parse_args()
+    load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
     out = [
         "# slerp.scipy beside slerp's functional API and scipy",
         "",
         f"`python bench/scipy_facade.py` — {platform.processor() or platform.machine()}, "
+        f"{os.cpu_count()} cores, load average {load:.1f} at the start, "
         f"{slerp.get_threads()} threads ({slerp.simd_level()}), numpy {np.__version__}, "
         f"scipy {scipy.__version__}, slerp {slerp.__version__}. The functional twin does the "
         "façade's work with slerp's array functions (composition renormalised, from_matrix "
-        "with the determinant check, ...).",
+        "with the determinant check, ...). The three calls of a row are timed alternately.",
         "",
         *table(a.n),
         *table(1),

@@ -104,3 +104,89 @@ fn test_as_matrix_named() {
     let q = [0.1, -0.7, 0.5, 0.3];
     assert_eq!(matrix::as_matrix(q), matrix::as_matrix(quat::neg(q)));
 }
+
+// ---------------------------------------------------------------------------------------------
+// scipy's conventions (slerp_core::scipy_compat)
+// ---------------------------------------------------------------------------------------------
+
+/// Shepperd's sign as scipy states it: the first component of largest magnitude positive.
+fn shepperd_naive(q: Quat) -> Quat {
+    let mut k = 0;
+    for i in 1..4 {
+        if q[i].abs() > q[k].abs() {
+            k = i;
+        }
+    }
+    if q[k] < 0.0 {
+        quat::neg(q)
+    } else {
+        q
+    }
+}
+
+proptest! {
+    #![proptest_config(config())]
+
+    /// The branch-free `shepperd_sign` is the scan, bit for bit, ties included (components
+    /// of equal magnitude: quarter and half turns, the identity, signed zeros).
+    #[test]
+    fn test_shepperd_sign_is_the_scan(
+        q in any_unit_quat(),
+        tie in prop::sample::select(vec![0usize, 1, 2, 3, 4]),
+        signs in prop::array::uniform4(any::<bool>()),
+    ) {
+        let q = match tie {
+            0 => q,
+            1 => [0.5, -0.5, 0.5, -0.5],
+            2 => [FRAC_1_SQRT_2, 0.0, -FRAC_1_SQRT_2, 0.0],
+            3 => [-0.0, 0.0, -0.0, 1.0],
+            _ => [0.0, -1.0, 0.0, 0.0],
+        };
+        let q: Quat = std::array::from_fn(|i| if signs[i] { -q[i] } else { q[i] });
+        let (a, b) = (slerp_core::scipy_compat::shepperd_sign(q), shepperd_naive(q));
+        prop_assert_eq!(a.map(f64::to_bits), b.map(f64::to_bits));
+    }
+}
+
+/// scipy's `from_matrix_into` checks its frames in parallel: on a batch split across threads
+/// the first bad item is named (a reflection after it, a singular block later still), and a
+/// good batch gives the nearest rotations with Shepperd's sign on any number of threads.
+#[test]
+fn test_scipy_from_matrix_names_the_first_bad_item_on_threads() {
+    use slerp_core::scipy_compat as sc;
+    let n = 70_000; // above the parallel threshold
+    let q: Vec<Quat> = (0..n)
+        .map(|i| quat::normalize([(i as f64).sin(), (i as f64 * 0.3).cos(), 0.2, -0.5]))
+        .collect();
+    let mut m = vec![0.0f64; 9 * n];
+    for (i, x) in q.iter().enumerate() {
+        m[9 * i..9 * i + 9].copy_from_slice(&matrix::as_matrix(*x));
+    }
+    let run = |th: usize, m: &[f64]| {
+        slerp_core::par::set_threads(Some(th));
+        let mut out = vec![[0.0f64; 4]; n];
+        let r = sc::from_matrix_into(&mut out, m).map(|_| out);
+        slerp_core::par::set_threads(None);
+        r
+    };
+    let one = run(1, &m).unwrap();
+    assert!(one == run(3, &m).unwrap());
+    for i in [0, 1234, n - 1] {
+        assert!(rot_dist(one[i], q[i]) < 1e-14);
+        assert_eq!(one[i], shepperd_naive(one[i]));
+    }
+    let mut bad = m.clone();
+    for k in 0..3 {
+        bad[9 * 50_001 + k] = -bad[9 * 50_001 + k]; // a reflection (row negated)
+    }
+    bad[9 * 65_000..9 * 65_001].fill(0.0); // singular
+    bad[9 * 60_000] = f64::NAN;
+    for th in [1, 2, 3] {
+        match run(th, &bad) {
+            Err(CoreError::Degenerate { arg: "matrix", index, .. }) => assert_eq!(index, 50_001),
+            other => panic!("{th} threads: {other:?}"),
+        }
+    }
+    let e = sc::from_matrix_into(&mut [[0.0f64; 4]; 2], &m[..9]).unwrap_err();
+    assert!(matches!(e, CoreError::Length { arg: "matrix", .. }));
+}

@@ -25,6 +25,11 @@ from slerp.errors import (
 _F = np.float64
 _GIMBAL = 1e-7  # scipy's threshold (radians) for its gimbal-lock warning
 _SEQ_CACHE: dict[tuple[str, bool], bool] = {}
+#: the Euler sequences ``_check_seq`` has accepted: of 1 to 3 axes, and of 3 (the calls' own
+#: fast check, a set lookup)
+SEQ_OK: set[str] = set()
+#: of 3 axes, each with its gimbal-lock bounds in radians and in degrees (``LOCK``)
+SEQ3_LOCK: dict[str, tuple[tuple[float, float], tuple[float, float]]] = {}
 
 
 def _fail(cls: type[SlerpError], msg: str, cause: SlerpError | None = None) -> SlerpError:
@@ -71,24 +76,30 @@ def _check_seq(seq: Any, three: bool) -> bool:
     if any(seq[i] == seq[i + 1] for i in range(len(seq) - 1)):
         raise InvalidArgumentError(f"Expected consecutive axes to be different, got {seq}")
     _SEQ_CACHE[(seq, three)] = intrinsic
+    if type(seq) is str:
+        SEQ_OK.add(seq)
+        if len(seq) == 3:
+            proper = seq[0] == seq[2]
+            SEQ3_LOCK[seq] = (LOCK[proper, False], LOCK[proper, True])
     return intrinsic
+
+
+def _lock_bounds(proper: bool, degrees: bool) -> tuple[float, float]:
+    """``(lo, hi)``: scipy's gimbal-lock warning is due when the middle angle is ``<= lo`` or
+    ``>= hi`` (within 1e-7 rad of its lock values; see :func:`_gimbal_warning`)."""
+    eps = math.degrees(_GIMBAL) if degrees else _GIMBAL
+    half = 90.0 if degrees else math.pi / 2
+    return (eps, 2 * half - eps) if proper else (-(half - eps), half - eps)
+
+
+#: ``_lock_bounds`` by (proper, degrees), for one rotation's quick check
+LOCK = {(p, d): _lock_bounds(p, d) for p in (False, True) for d in (False, True)}
 
 
 def _gimbal_warning(middle: np.ndarray, proper: bool, degrees: bool) -> None:
     """scipy's gimbal-lock warning: the middle angle within 1e-7 rad of its lock values."""
-    eps = math.degrees(_GIMBAL) if degrees else _GIMBAL
-    half = 90.0 if degrees else math.pi / 2
-    if middle.ndim == 0:
-        m = float(middle)
-        near_one = (m <= eps or m >= 2 * half - eps) if proper else abs(m) >= half - eps
-        if not near_one:
-            return
-        middle = np.atleast_1d(middle)
-    if proper:
-        full = 2 * half
-        near = (middle <= eps) | (middle >= full - eps)
-    else:
-        near = np.abs(middle) >= half - eps
+    lo, hi = LOCK[bool(proper), bool(degrees)]
+    near = (middle <= lo) | (middle >= hi)
     if np.any(near):
         warnings.warn(
             "Gimbal lock detected: the middle angle is within 1e-7 rad of its lock value, "

@@ -25,6 +25,8 @@ from slerp.vectors import rotate as _rotate
 __all__ = ["Rotation"]
 
 from slerp.scipy._base import (
+    SEQ3_LOCK,
+    SEQ_OK,
     _F,
     _asfloat,
     _check_seq,
@@ -39,9 +41,16 @@ from slerp.scipy._base import (
 
 def _new(q: np.ndarray) -> Rotation:
     """A Rotation around ``q`` (float64, (..., 4), owned), without checks."""
-    r = object.__new__(Rotation)
+    r = _alloc(Rotation)
     r._quat = q
     return r
+
+
+# The one-rotation calls below run on the small-call path (slerp._core.small) and build the
+# result inline (``_alloc`` then ``_quat``): at ~0.3 µs a call, a Python frame is 20 %.
+_alloc = object.__new__
+_q1, _q2 = _small.quat1, _small.quat2
+_ONE_TRUE, _ONE_FALSE = np.array([True]), np.array([False])
 
 
 class Rotation:
@@ -111,11 +120,16 @@ class Rotation:
     @staticmethod
     def from_quat(quat: Any, *, scalar_first: bool = False) -> Rotation:
         """From quaternions (..., 4), normalised; (x, y, z, w) unless ``scalar_first``."""
-        if scalar_first:
-            return Rotation(quat, scalar_first=scalar_first)
-        r = object.__new__(Rotation)
-        r._quat = _normalized(quat)
-        return r
+        if not scalar_first:
+            try:
+                q = _q1(2, quat, False)
+            except SlerpError:
+                q = None  # (raised by the general path, with scipy's message)
+            if q is not None:
+                r = _alloc(Rotation)
+                r._quat = q
+                return r
+        return Rotation(quat, scalar_first=scalar_first)
 
     @staticmethod
     def from_matrix(matrix: Any, *, assume_valid: bool = False) -> Rotation:
@@ -145,7 +159,9 @@ class Rotation:
         except SlerpError:
             q = None
         if q is not None:
-            return _new(q)
+            r = _alloc(Rotation)
+            r._quat = q
+            return r
         try:
             return _new(convert.from_rotvec(rotvec, degrees=degrees))
         except InvalidArgumentError:
@@ -165,13 +181,16 @@ class Rotation:
     def from_euler(seq: str, angles: Any, degrees: bool = False) -> Rotation:
         """From Euler angles about 1 to 3 axes (scipy's ``seq``: upper case intrinsic, lower
         case extrinsic); ``angles`` of shape (..., len(seq)), or a number for one axis."""
-        _check_seq(seq, False)
+        if type(seq) is not str or seq not in SEQ_OK:
+            _check_seq(seq, False)
         try:  # the small-call path; the general one below raises its errors, as scipy's
             q = _small.from_euler(seq, angles, degrees)
         except SlerpError:
             q = None
         if q is not None:
-            return _new(q)
+            r = _alloc(Rotation)
+            r._quat = q
+            return r
         try:
             return _new(convert.from_euler(cast(Any, seq), angles, degrees=degrees))
         except InvalidArgumentError as e:
@@ -267,7 +286,7 @@ class Rotation:
     def as_quat(self, canonical: bool = False, *, scalar_first: bool = False) -> np.ndarray:
         """The quaternions (a copy); ``canonical``: the sign with w ≥ 0 (scipy's rule at
         w = 0); ``scalar_first``: (w, x, y, z)."""
-        q = algebra.canonical(self._quat) if canonical else np.array(self._quat, copy=True)
+        q = algebra.canonical(self._quat) if canonical else self._quat.copy()
         return q[..., [3, 0, 1, 2]] if scalar_first else q
 
     def as_matrix(self) -> np.ndarray:
@@ -290,16 +309,23 @@ class Rotation:
         """Euler angles (..., 3) in ``seq`` (3 axes). Within 1e-7 rad of gimbal lock scipy's
         ``UserWarning`` is raised (unless ``suppress_warnings``); the angles returned there are
         an exact decomposition (slerp's), not scipy's third-angle-zero approximation."""
-        _check_seq(seq, True)
+        lock = SEQ3_LOCK.get(seq) if type(seq) is str else None
+        if lock is None:
+            _check_seq(seq, True)  # (raises for a bad one)
         try:  # the small-call path; the general one below raises its errors
             e = _small.as_euler(self._quat, seq, degrees)
         except SlerpError:
             e = None
         if e is None:
             e = convert.as_euler(self._quat, cast(Any, seq), degrees=degrees)
-        if not suppress_warnings and e.size:
-            # (seq is all upper or all lower case: checked)
-            _gimbal_warning(e[1] if e.ndim == 1 else e[..., 1], seq[0] == seq[2], degrees)
+        if suppress_warnings:
+            return e  # type: ignore[no-any-return]
+        if lock is not None and e.ndim == 1:  # one rotation: the quick check first
+            lo, hi = lock[1] if degrees else lock[0]
+            if lo < e.item(1) < hi:
+                return e  # type: ignore[no-any-return]
+        if e.size:  # (seq is all upper or all lower case: checked)
+            _gimbal_warning(e[..., 1], seq[0] == seq[2], degrees)
         return e  # type: ignore[no-any-return]
 
     def as_davenport(
@@ -339,11 +365,13 @@ class Rotation:
         # renormalised as scipy's (scipy_compat::compose_into): repeated products would
         # otherwise drift from unit. One batch shape (one pair included): the small-call path
         try:
-            r = _small.quat2(3, p, q)
+            pq = _q2(3, p, q)
         except SlerpError:
-            r = None
-        if r is not None:
-            return _new(r)
+            pq = None
+        if pq is not None:
+            r = _alloc(Rotation)
+            r._quat = pq
+            return r
         if p.ndim == 1 or q.ndim == 1:
             if p.flags.c_contiguous and q.flags.c_contiguous:
                 out = np.empty(p.shape if p.ndim >= q.ndim else q.shape)
@@ -396,10 +424,12 @@ class Rotation:
     def inv(self) -> Rotation:
         """The inverse rotations (the conjugates; the sign of w kept)."""
         try:  # the small-call path; the general one raises its errors
-            r = _small.quat1(0, self._quat, False)
+            q = _q1(0, self._quat, False)
         except SlerpError:
-            r = None
-        return _new(algebra.conjugate(self._quat) if r is None else r)
+            q = None
+        r = _alloc(Rotation)
+        r._quat = algebra.conjugate(self._quat) if q is None else q
+        return r
 
     def magnitude(self) -> Any:
         """Rotation angles in [0, π] (a numpy scalar for a single rotation)."""
@@ -420,11 +450,11 @@ class Rotation:
         else:
             tol = math.radians(float(atol)) if degrees else atol
         try:  # the small-call path (one shape); the general one raises its errors
-            ang = _small.quat2(2, self._quat, other._quat)
+            ang = _q2(2, self._quat, other._quat)
         except SlerpError:
             ang = None
-        if ang is not None and type(ang) is np.float64:  # one pair: scipy's shape (1,)
-            return np.array((ang < tol,))
+        if type(ang) is np.float64 and type(tol) is float:  # one pair: scipy's shape (1,)
+            return (_ONE_TRUE if ang < tol else _ONE_FALSE).copy()
         try:
             ang = algebra.angle_between(self._quat, other._quat)
         except InvalidArgumentError:

@@ -13,7 +13,7 @@
 //! * [`compose_into`]: the product renormalised, as scipy's composition.
 
 use crate::batch::{at, check_finite_n, check_len};
-use crate::error::Result;
+use crate::error::{CoreError, Result};
 use crate::quat::{self, Quat};
 use crate::real::{load, store, Real};
 
@@ -43,16 +43,34 @@ pub fn as_matrix(q: Quat) -> [f64; 9] {
 /// z, w among equals): the sign of Shepperd's method, and scipy's `from_matrix`.
 #[inline]
 pub fn shepperd_sign(q: Quat) -> Quat {
-    let mut k = 0;
-    for i in 1..4 {
-        if q[i].abs() > q[k].abs() {
-            k = i;
-        }
+    // branch-free (the largest component of random rotations is unpredictable): the
+    // component kept is the first of largest magnitude, as a strict `>` scan finds it
+    let (mut best, mut v) = (q[0].abs(), q[0]);
+    for &c in &q[1..] {
+        let gt = c.abs() > best;
+        best = if gt { c.abs() } else { best };
+        v = if gt { c } else { v };
     }
-    if q[k] < 0.0 {
+    if v < 0.0 {
         quat::neg(q)
     } else {
         q
+    }
+}
+
+/// `e` with its item index moved by `by` (an error of the items from `by` on).
+fn shifted(e: CoreError, by: usize) -> CoreError {
+    match e {
+        CoreError::NonFinite { arg, index } => CoreError::NonFinite {
+            arg,
+            index: index + by,
+        },
+        CoreError::Degenerate { arg, index, what } => CoreError::Degenerate {
+            arg,
+            index: index + by,
+            what,
+        },
+        other => other,
     }
 }
 
@@ -60,7 +78,7 @@ pub fn shepperd_sign(q: Quat) -> Quat {
 /// (`out.len() == 9 · q.len()`).
 pub fn as_matrix_into<T: Real>(out: &mut [T], q: &[[T; 4]]) -> Result<()> {
     if out.len() != 9 * q.len() {
-        return Err(crate::error::CoreError::Length {
+        return Err(CoreError::Length {
             arg: "out",
             expected: (9 * q.len()).to_string(),
             got: out.len(),
@@ -80,7 +98,18 @@ pub fn as_matrix_into<T: Real>(out: &mut [T], q: &[[T; 4]]) -> Result<()> {
 /// matrices (`m.len() == 9 · out.len()`), refusing a non-positive determinant
 /// ([`crate::rigid::check_frames`]).
 pub fn from_matrix_into<T: Real>(out: &mut [[T; 4]], m: &[T]) -> Result<()> {
-    crate::rigid::check_frames("matrix", m, 3)?;
+    if m.len() != 9 * out.len() {
+        return Err(CoreError::Length {
+            arg: "matrix",
+            expected: (9 * out.len()).to_string(),
+            got: m.len(),
+        });
+    }
+    // the frames checked in parallel (out only splits the items; the first bad one named)
+    crate::par::run(out, |start, chunk| {
+        let part = &m[start * 9..(start + chunk.len()) * 9];
+        crate::rigid::check_frames("matrix", part, 3).map_err(|e| shifted(e, start))
+    })?;
     crate::matrix::from_matrix_into(out, m, 3)?;
     crate::par::run(out, |_, chunk| {
         for o in chunk.iter_mut() {
