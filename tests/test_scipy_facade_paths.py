@@ -107,19 +107,24 @@ def test_rigid_quick_paths_are_the_general_ones(seed: int, shape: tuple[int, ...
 @pytest.mark.parametrize("degrees", [False, True])
 @pytest.mark.parametrize("off", [0.0, 5e-8, 2e-7, 1e-3])
 def test_one_rotation_gimbal_check_is_the_batch_one(seq: str, degrees: bool, off: float) -> None:
-    """The quick check on one rotation warns exactly where the batch check does: within
-    1e-7 rad of lock (both lock values), in radians and in degrees."""
+    """The core's gimbal-lock flag (the small-call path, one rotation and a batch) warns
+    exactly where the façade's own check on other arrays does: within 1e-7 rad of lock
+    (both lock values), in radians and in degrees, attributed to the caller."""
     proper = seq[0].lower() == seq[2].lower()
     for lock in (0.0, np.pi) if proper else (-np.pi / 2, np.pi / 2):
         mid = lock + off if lock <= 0 else lock - off
         r = Rotation.from_euler(seq, [0.3, mid, -0.2])
-        with warnings.catch_warnings(record=True) as one:
-            warnings.simplefilter("always")
-            r.as_euler(seq, degrees=degrees)
-        with warnings.catch_warnings(record=True) as batch:
-            warnings.simplefilter("always")
-            Rotation.concatenate([r]).as_euler(seq, degrees=degrees)
-        assert len(one) == len(batch) == (1 if off < 1e-7 else 0), (lock, off)
+        away = Rotation.from_euler(seq, [0.1, 1.0, 0.2])  # (middle angle far from lock)
+        batch = Rotation.concatenate([away, r])
+        general = Rotation(_view(batch.as_quat()), normalize=False, copy=False)
+        counts = []
+        for x in (r, batch, general):
+            with warnings.catch_warnings(record=True) as w:
+                warnings.simplefilter("always")
+                x.as_euler(seq, degrees=degrees)
+            assert all(v.filename == __file__ for v in w)
+            counts.append(len(w))
+        assert counts == [1 if off < 1e-7 else 0] * 3, (lock, off, counts)
         with warnings.catch_warnings():
             warnings.simplefilter("error")
             r.as_euler(seq, degrees=degrees, suppress_warnings=True)
@@ -170,3 +175,21 @@ def test_approx_equal_one_pair_returns_a_fresh_array() -> None:
     assert bool(b[0]) and bool(r.approx_equal(r)[0])
     assert not r.approx_equal(Rotation.identity())[0]
     assert r.approx_equal(Rotation.identity(), atol=1.0)[0]
+
+
+@settings(max_examples=40, deadline=None)
+@given(seeds, shapes, st.sampled_from([1e-8, 1e-3, 0.5, 3.2, float("nan"), 0.0]))
+def test_approx_equal_quick_path_is_the_general_one(
+    seed: int, shape: tuple[int, ...], atol: float
+) -> None:
+    """The core's ``approx_equal`` (one batch shape, a float tolerance) is the general path's
+    ``angle < atol``, near equal pairs and q vs −q included; one pair gives shape (1,)."""
+    fast, slow, q = _pair(seed, shape)
+    near = Rotation.from_quat(q + np.random.default_rng(seed).normal(size=q.shape) * 1e-9)
+    flip = Rotation.from_quat(-q)
+    for other in (near, flip, fast):
+        other_slow = Rotation(_view(other.as_quat()), normalize=False, copy=False)
+        a = fast.approx_equal(other, atol=atol)
+        assert a.shape == (shape or (1,))
+        _same(a, slow.approx_equal(other_slow, atol=atol))
+    assert fast.approx_equal(flip, atol=1e-12).all()

@@ -190,3 +190,56 @@ fn test_scipy_from_matrix_names_the_first_bad_item_on_threads() {
     let e = sc::from_matrix_into(&mut [[0.0f64; 4]; 2], &m[..9]).unwrap_err();
     assert!(matches!(e, CoreError::Length { arg: "matrix", .. }));
 }
+
+/// scipy's gimbal-lock rule: within 1e-7 rad of 0 and π (proper) or ±π/2 (Tait–Bryan), in
+/// radians and degrees; NaN near nothing. And `as_euler_into`'s flag is that rule.
+#[test]
+fn test_scipy_near_lock_and_as_euler_flag() {
+    use slerp_core::scipy_compat::{as_euler_into, near_lock};
+    let d = 1e-7f64.to_degrees();
+    for (b, proper, deg, want) in [
+        (0.0, true, false, true),
+        (1e-7, true, false, true),
+        (2e-7, true, false, false),
+        (PI - 5e-8, true, false, true),
+        (PI - 2e-7, true, false, false),
+        (FRAC_PI_2 - 5e-8, false, false, true),
+        (-FRAC_PI_2 + 5e-8, false, false, true),
+        (FRAC_PI_2 - 2e-7, false, false, false),
+        (0.0, false, false, false),
+        (90.0 - d / 2.0, false, true, true),
+        (90.0 - 2.0 * d, false, true, false),
+        (180.0 - d / 2.0, true, true, true),
+        (f64::NAN, true, false, false),
+        (f64::NAN, false, true, false),
+    ] {
+        assert_eq!(near_lock(b, proper, deg), want, "{b} {proper} {deg}");
+    }
+    let seq = EulerSeq::parse("xyz").unwrap();
+    let at_lock = euler::from_euler(seq, [0.3, FRAC_PI_2 - 5e-8, -0.2]);
+    let away = euler::from_euler(seq, [0.3, 1.0, -0.2]);
+    let mut out = [[0.0f64; 3]; 2];
+    assert!(!as_euler_into(&mut out, &[away, away], seq, false).unwrap());
+    assert!(as_euler_into(&mut out, &[away, at_lock], seq, true).unwrap());
+    let mut want = [[0.0f64; 3]; 2];
+    euler::as_euler_into(&mut want, &[away, at_lock], seq, true).unwrap();
+    assert_eq!(out, want);
+}
+
+/// scipy's `approx_equal`: the angle below `tol`, q and −q the same rotation, one item
+/// broadcast, a NaN tolerance equal to nothing.
+#[test]
+fn test_scipy_approx_equal_into() {
+    use slerp_core::scipy_compat::approx_equal_into;
+    let q = quat::normalize([0.1, -0.7, 0.2, 0.4]);
+    let r = quat::normalize([0.1, -0.7, 0.2 + 1e-6, 0.4]);
+    let mut out = [false; 3];
+    approx_equal_into(&mut out, &[q], &[q, quat::neg(q), r], 1e-12).unwrap();
+    assert_eq!(out, [true, true, false]);
+    approx_equal_into(&mut out, &[q], &[q, quat::neg(q), r], 1e-5).unwrap();
+    assert_eq!(out, [true, true, true]);
+    approx_equal_into(&mut out, &[q], &[q, q, q], f64::NAN).unwrap();
+    assert_eq!(out, [false; 3]);
+    let e = approx_equal_into(&mut out, &[q, q], &[q, q, q], 1.0).unwrap_err();
+    assert!(matches!(e, CoreError::Length { .. }));
+}

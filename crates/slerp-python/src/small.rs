@@ -14,7 +14,7 @@
 //! No maths here.
 
 use numpy::npyffi::{self, flags::NPY_ARRAY_ALIGNED, PY_ARRAY_API};
-use numpy::{PyArrayDyn, PyUntypedArrayMethods};
+use numpy::{PyArrayDyn, PyArrayMethods, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyFloat, PyInt, PyList, PyString, PyTuple};
 use slerp_core as core;
@@ -296,6 +296,68 @@ pub fn as_euler<'py>(
     Ok(Some(out.into_any()))
 }
 
+/// scipy's `approx_equal(p, q, atol)` of `p`, `q` (..., 4) of one batch shape of at most
+/// `KEEP_GIL` items and `tol` a Python float: a bool array of the batch shape, or (1,) for
+/// one pair (scipy's).
+#[pyfunction]
+pub fn scipy_approx_equal<'py>(
+    py: Python<'py>,
+    p: &Bound<'py, PyAny>,
+    q: &Bound<'py, PyAny>,
+    tol: &Bound<'py, PyAny>,
+) -> PyResult<Option<Bound<'py, PyAny>>> {
+    let (Some(a), Some(b), Ok(t)) = (
+        Arg::read(p, &[4]),
+        Arg::read(q, &[4]),
+        tol.cast_exact::<PyFloat>(),
+    ) else {
+        return Ok(None);
+    };
+    if a.batch() != b.batch() || count(a.batch()) > KEEP_GIL {
+        return Ok(None);
+    }
+    let batch = a.batch();
+    let shape: Vec<usize> = if batch.is_empty() { vec![1] } else { batch.to_vec() };
+    let mut o = vec![false; count(batch)];
+    core::scipy_compat::approx_equal_into(&mut o, a.quats("p")?, b.quats("q")?, t.value())
+        .map_err(|e| to_py(py, e))?;
+    let out = numpy::PyArray1::from_vec(py, o);
+    Ok(Some(out.reshape(shape)?.into_any()))
+}
+
+/// scipy's `as_euler(q, seq, degrees)`: (..., 4) to ((..., 3), whether any middle angle is
+/// within scipy's 1e-7 rad of gimbal lock).
+#[pyfunction]
+pub fn scipy_as_euler<'py>(
+    py: Python<'py>,
+    q: &Bound<'py, PyAny>,
+    seq: &Bound<'py, PyAny>,
+    degrees: &Bound<'py, PyAny>,
+) -> PyResult<Option<(Bound<'py, PyAny>, bool)>> {
+    let (Some(a), Some(deg)) = (Arg::read(q, &[4]), flag(degrees)) else {
+        return Ok(None);
+    };
+    let Some(sq) = seq
+        .cast_exact::<PyString>()
+        .ok()
+        .and_then(|s| core::euler::EulerSeq::parse(s.to_str().ok()?).ok())
+    else {
+        return Ok(None);
+    };
+    let batch = a.batch();
+    let x = a.quats("q")?;
+    let out = new_out(py, batch, &[3])?;
+    let o = items_mut::<f64, 3>(rw(&out), "out")?;
+    let n = count(batch);
+    let near = if n < KEEP_GIL {
+        core::scipy_compat::as_euler_into(o, x, sq, deg)
+    } else {
+        py.detach(move || core::scipy_compat::as_euler_into(o, x, sq, deg))
+    }
+    .map_err(|e| to_py(py, e))?;
+    Ok(Some((out.into_any(), near)))
+}
+
 /// `from_euler(seq, angles, degrees)` for 1 to 3 axes: angles (..., len(seq)), or a Python
 /// number for one axis, to (..., 4).
 #[pyfunction]
@@ -486,6 +548,8 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     s.add_function(wrap_pyfunction!(from_euler, &s)?)?;
     s.add_function(wrap_pyfunction!(from_matrix, &s)?)?;
     s.add_function(wrap_pyfunction!(scipy_from_matrix, &s)?)?;
+    s.add_function(wrap_pyfunction!(scipy_as_euler, &s)?)?;
+    s.add_function(wrap_pyfunction!(scipy_approx_equal, &s)?)?;
     s.add_function(wrap_pyfunction!(from_rotvec, &s)?)?;
     s.add_function(wrap_pyfunction!(rotate, &s)?)?;
     s.add_function(wrap_pyfunction!(pair, &s)?)?;

@@ -22,6 +22,8 @@ __all__ = [
     "quat1",
     "quat2",
     "rotate",
+    "scipy_approx_equal",
+    "scipy_as_euler",
     "scipy_from_matrix",
 ]
 
@@ -39,6 +41,16 @@ def from_euler(seq: object, angles: object, degrees: object) -> NDArray[np.float
 def from_matrix(m: object) -> NDArray[np.float64] | None: ...
 def from_rotvec(v: object, degrees: object) -> NDArray[np.float64] | None: ...
 def rotate(q: object, v: object, inverse: object) -> NDArray[np.float64] | None: ...
+def scipy_approx_equal(p: object, q: object, tol: object) -> NDArray[np.bool_] | None:
+    """``angle(p, q) < tol`` of one batch shape (at most 4096 items; shape (1,) for one
+    pair), ``tol`` a float."""
+
+def scipy_as_euler(
+    q: object, seq: object, degrees: object
+) -> tuple[NDArray[np.float64], bool] | None:
+    """``as_euler``, and whether any middle angle is within scipy's 1e-7 rad of gimbal
+    lock."""
+
 def scipy_from_matrix(m: object) -> NDArray[np.float64] | None:
     """scipy's ``from_matrix`` of (..., 3, 3): scipy's sign, a non-positive determinant
     refused."""

@@ -28,8 +28,7 @@ _SEQ_CACHE: dict[tuple[str, bool], bool] = {}
 #: the Euler sequences ``_check_seq`` has accepted: of 1 to 3 axes, and of 3 (the calls' own
 #: fast check, a set lookup)
 SEQ_OK: set[str] = set()
-#: of 3 axes, each with its gimbal-lock bounds in radians and in degrees (``LOCK``)
-SEQ3_LOCK: dict[str, tuple[tuple[float, float], tuple[float, float]]] = {}
+SEQ3_OK: set[str] = set()
 
 
 def _fail(cls: type[SlerpError], msg: str, cause: SlerpError | None = None) -> SlerpError:
@@ -79,36 +78,41 @@ def _check_seq(seq: Any, three: bool) -> bool:
     if type(seq) is str:
         SEQ_OK.add(seq)
         if len(seq) == 3:
-            proper = seq[0] == seq[2]
-            SEQ3_LOCK[seq] = (LOCK[proper, False], LOCK[proper, True])
+            SEQ3_OK.add(seq)
     return intrinsic
 
 
 def _lock_bounds(proper: bool, degrees: bool) -> tuple[float, float]:
     """``(lo, hi)``: scipy's gimbal-lock warning is due when the middle angle is ``<= lo`` or
-    ``>= hi`` (within 1e-7 rad of its lock values; see :func:`_gimbal_warning`)."""
+    ``>= hi`` (within 1e-7 rad of its lock values; see :func:`_gimbal_warning`). The same
+    rule as the core's ``scipy_compat::near_lock`` (the small-call path's flag)."""
     eps = math.degrees(_GIMBAL) if degrees else _GIMBAL
     half = 90.0 if degrees else math.pi / 2
     return (eps, 2 * half - eps) if proper else (-(half - eps), half - eps)
 
 
-#: ``_lock_bounds`` by (proper, degrees), for one rotation's quick check
+#: ``_lock_bounds`` by (proper, degrees)
 LOCK = {(p, d): _lock_bounds(p, d) for p in (False, True) for d in (False, True)}
 
 
 def _gimbal_warning(middle: np.ndarray, proper: bool, degrees: bool) -> None:
     """scipy's gimbal-lock warning: the middle angle within 1e-7 rad of its lock values."""
     lo, hi = LOCK[bool(proper), bool(degrees)]
-    near = (middle <= lo) | (middle >= hi)
-    if np.any(near):
-        warnings.warn(
-            "Gimbal lock detected: the middle angle is within 1e-7 rad of its lock value, "
-            "where the first and third angles are not unique. (slerp returns an exact "
-            "decomposition and sets the third angle to zero only at exact lock; scipy sets it "
-            "to zero within 1e-7 rad of lock.)",
-            UserWarning,
-            stacklevel=3,
-        )
+    if np.any((middle <= lo) | (middle >= hi)):
+        _warn_gimbal(stacklevel=4)
+
+
+def _warn_gimbal(stacklevel: int = 3) -> None:
+    """scipy's gimbal-lock ``UserWarning``, attributed to the caller of the public method
+    (``stacklevel`` counted from here)."""
+    warnings.warn(
+        "Gimbal lock detected: the middle angle is within 1e-7 rad of its lock value, "
+        "where the first and third angles are not unique. (slerp returns an exact "
+        "decomposition and sets the third angle to zero only at exact lock; scipy sets it "
+        "to zero within 1e-7 rad of lock.)",
+        UserWarning,
+        stacklevel=stacklevel,
+    )
 
 
 def _is_int(x: object) -> bool:

@@ -25,13 +25,14 @@ from slerp.vectors import rotate as _rotate
 __all__ = ["Rotation"]
 
 from slerp.scipy._base import (
-    SEQ3_LOCK,
+    SEQ3_OK,
     SEQ_OK,
     _F,
     _asfloat,
     _check_seq,
     _fail,
     _gimbal_warning,
+    _warn_gimbal,
     _normalized,
     _shape_arg,
     quat_as_matrix,
@@ -50,7 +51,6 @@ def _new(q: np.ndarray) -> Rotation:
 # result inline (``_alloc`` then ``_quat``): at ~0.3 µs a call, a Python frame is 20 %.
 _alloc = object.__new__
 _q1, _q2 = _small.quat1, _small.quat2
-_ONE_TRUE, _ONE_FALSE = np.array([True]), np.array([False])
 
 
 class Rotation:
@@ -309,22 +309,19 @@ class Rotation:
         """Euler angles (..., 3) in ``seq`` (3 axes). Within 1e-7 rad of gimbal lock scipy's
         ``UserWarning`` is raised (unless ``suppress_warnings``); the angles returned there are
         an exact decomposition (slerp's), not scipy's third-angle-zero approximation."""
-        lock = SEQ3_LOCK.get(seq) if type(seq) is str else None
-        if lock is None:
+        if type(seq) is not str or seq not in SEQ3_OK:
             _check_seq(seq, True)  # (raises for a bad one)
-        try:  # the small-call path; the general one below raises its errors
-            e = _small.as_euler(self._quat, seq, degrees)
+        try:  # the small-call path, with the core's gimbal-lock flag; the general one raises
+            r = _small.scipy_as_euler(self._quat, seq, degrees)
         except SlerpError:
-            e = None
-        if e is None:
-            e = convert.as_euler(self._quat, cast(Any, seq), degrees=degrees)
-        if suppress_warnings:
-            return e  # type: ignore[no-any-return]
-        if lock is not None and e.ndim == 1:  # one rotation: the quick check first
-            lo, hi = lock[1] if degrees else lock[0]
-            if lo < e.item(1) < hi:
-                return e  # type: ignore[no-any-return]
-        if e.size:  # (seq is all upper or all lower case: checked)
+            r = None
+        if r is not None:
+            e, near = r
+            if near and not suppress_warnings:
+                _warn_gimbal()
+            return e
+        e = convert.as_euler(self._quat, cast(Any, seq), degrees=degrees)
+        if not suppress_warnings and e.size:  # (seq is all upper or all lower case: checked)
             _gimbal_warning(e[..., 1], seq[0] == seq[2], degrees)
         return e  # type: ignore[no-any-return]
 
@@ -450,11 +447,11 @@ class Rotation:
         else:
             tol = math.radians(float(atol)) if degrees else atol
         try:  # the small-call path (one shape); the general one raises its errors
-            ang = _q2(2, self._quat, other._quat)
+            eq = _small.scipy_approx_equal(self._quat, other._quat, tol)
         except SlerpError:
-            ang = None
-        if type(ang) is np.float64 and type(tol) is float:  # one pair: scipy's shape (1,)
-            return (_ONE_TRUE if ang < tol else _ONE_FALSE).copy()
+            eq = None
+        if eq is not None:
+            return eq
         try:
             ang = algebra.angle_between(self._quat, other._quat)
         except InvalidArgumentError:

@@ -11,6 +11,10 @@
 //!   x, y, z, w among equals) instead of `w ≥ 0`, and scipy's refusal of a non-positive
 //!   determinant (a singular matrix too, which has a nearest rotation).
 //! * [`compose_into`]: the product renormalised, as scipy's composition.
+//! * [`approx_equal_into`]: scipy's shape-(1,) answer for one pair is the caller's; the
+//!   angle is [`crate::ops::angle_between_into`]'s.
+//! * [`as_euler_into`]: this crate's exact angles, and whether any is within scipy's 1e-7 rad
+//!   of gimbal lock ([`near_lock`]), where scipy warns.
 
 use crate::batch::{at, check_finite_n, check_len};
 use crate::error::{CoreError, Result};
@@ -117,6 +121,57 @@ pub fn from_matrix_into<T: Real>(out: &mut [[T; 4]], m: &[T]) -> Result<()> {
         }
         Ok(())
     })
+}
+
+/// scipy's gimbal-lock threshold: a middle Euler angle within this many radians of a lock
+/// value.
+pub const GIMBAL: f64 = 1e-7;
+
+/// Whether a middle Euler angle `b` (radians, or degrees with `degrees`) is within [`GIMBAL`]
+/// rad of its lock values: 0 and π for proper sequences (`proper`: first axis = third), ±π/2
+/// for Tait–Bryan ones. (The threshold in degrees is Python's `math.degrees(1e-7)`, bit for
+/// bit, as the façade's own check on arrays.) NaN is near nothing.
+#[inline]
+pub fn near_lock(b: f64, proper: bool, degrees: bool) -> bool {
+    let (eps, half) = if degrees {
+        ((180.0 / std::f64::consts::PI) * GIMBAL, 90.0)
+    } else {
+        (GIMBAL, std::f64::consts::FRAC_PI_2)
+    };
+    if proper {
+        b <= eps || b >= 2.0 * half - eps
+    } else {
+        b <= -(half - eps) || b >= half - eps
+    }
+}
+
+/// [`crate::euler::as_euler_into`], returning whether any middle angle is [`near_lock`].
+pub fn as_euler_into<T: Real>(
+    out: &mut [[T; 3]],
+    q: &[[T; 4]],
+    seq: crate::euler::EulerSeq,
+    degrees: bool,
+) -> Result<bool> {
+    crate::euler::as_euler_into(out, q, seq, degrees)?;
+    let proper = seq.axes[0] == seq.axes[2];
+    Ok(out.iter().any(|e| near_lock(e[1].to_f64(), proper, degrees)))
+}
+
+/// `out[i] = angle(p_i, q_i) < tol` (scipy's `approx_equal`): the angles of
+/// [`crate::ops::angle_between_into`] (unit quaternions; each input `out.len()` items or one);
+/// a NaN `tol` is equal to nothing.
+pub fn approx_equal_into<T: Real>(
+    out: &mut [bool],
+    p: &[[T; 4]],
+    q: &[[T; 4]],
+    tol: f64,
+) -> Result<()> {
+    let mut ang = crate::error::try_vec("out", out.len(), T::from_f64(0.0))?;
+    crate::ops::angle_between_into(&mut ang, p, q)?;
+    for (o, a) in out.iter_mut().zip(&ang) {
+        *o = a.to_f64() < tol;
+    }
+    Ok(())
 }
 
 /// `out = normalize(p q)`: scipy's composition (any finite non-zero quaternions).
