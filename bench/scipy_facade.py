@@ -185,8 +185,10 @@ def fmt(sec: float, n: int) -> str:
 
 
 def table(n: int) -> list[str]:
-    what = "one rotation (per call, fastest of 40 alternating loops)" if n == 1 else (
-        f"N = {n:,} (fastest of 5 alternating runs)"
+    what = (
+        "one rotation (per call, fastest of 40 alternating loops)"
+        if n == 1
+        else (f"N = {n:,} (fastest of 5 alternating runs)")
     )
     lines = [
         f"### {what}",

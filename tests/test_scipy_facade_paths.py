@@ -93,7 +93,9 @@ def test_rigid_quick_paths_are_the_general_ones(seed: int, shape: tuple[int, ...
     fast = RigidTransform.from_components(t, r)
     slow = RigidTransform(_view(fast.as_matrix()), normalize=False, copy=False)
     assert not slow._matrix.flags.c_contiguous
-    b = RigidTransform.from_components(g.normal(size=shape + (3,)), Rotation.from_quat(g.normal(size=shape + (4,))))
+    b = RigidTransform.from_components(
+        g.normal(size=shape + (3,)), Rotation.from_quat(g.normal(size=shape + (4,)))
+    )
     b_slow = RigidTransform(_view(b.as_matrix()), normalize=False, copy=False)
     x = g.normal(size=shape + (3,))
     for inverse in (False, True):

@@ -183,7 +183,11 @@ fn test_scipy_from_matrix_names_the_first_bad_item_on_threads() {
     bad[9 * 60_000] = f64::NAN;
     for th in [1, 2, 3] {
         match run(th, &bad) {
-            Err(CoreError::Degenerate { arg: "matrix", index, .. }) => assert_eq!(index, 50_001),
+            Err(CoreError::Degenerate {
+                arg: "matrix",
+                index,
+                ..
+            }) => assert_eq!(index, 50_001),
             other => panic!("{th} threads: {other:?}"),
         }
     }

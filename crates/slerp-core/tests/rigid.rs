@@ -492,7 +492,10 @@ fn test_frames_kernels_name_the_item() {
     let mut y = [[0.0f64; 3]; 3];
     assert!(matches!(
         rigid::frames_apply_into(&mut y, &three, &[[1.0, 2.0, 3.0]], false),
-        Err(CoreError::NonFinite { arg: "matrix", index: 1 })
+        Err(CoreError::NonFinite {
+            arg: "matrix",
+            index: 1
+        })
     ));
     let mut x = [[0.0f64; 6]; 3];
     assert!(matches!(

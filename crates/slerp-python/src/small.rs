@@ -317,7 +317,11 @@ pub fn scipy_approx_equal<'py>(
         return Ok(None);
     }
     let batch = a.batch();
-    let shape: Vec<usize> = if batch.is_empty() { vec![1] } else { batch.to_vec() };
+    let shape: Vec<usize> = if batch.is_empty() {
+        vec![1]
+    } else {
+        batch.to_vec()
+    };
     let mut o = vec![false; count(batch)];
     core::scipy_compat::approx_equal_into(&mut o, a.quats("p")?, b.quats("q")?, t.value())
         .map_err(|e| to_py(py, e))?;

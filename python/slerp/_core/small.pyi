@@ -54,6 +54,7 @@ def scipy_as_euler(
 def scipy_from_matrix(m: object) -> NDArray[np.float64] | None:
     """scipy's ``from_matrix`` of (..., 3, 3): scipy's sign, a non-positive determinant
     refused."""
+
 def pair(
     op: Literal[0, 1], q0: object, q1: object, t: object, short: bool
 ) -> NDArray[np.float64] | None:

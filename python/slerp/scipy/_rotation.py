@@ -25,16 +25,16 @@ from slerp.vectors import rotate as _rotate
 __all__ = ["Rotation"]
 
 from slerp.scipy._base import (
+    _F,
     SEQ3_OK,
     SEQ_OK,
-    _F,
     _asfloat,
     _check_seq,
     _fail,
     _gimbal_warning,
-    _warn_gimbal,
     _normalized,
     _shape_arg,
+    _warn_gimbal,
     quat_as_matrix,
     quat_from_matrix,
 )
@@ -323,7 +323,7 @@ class Rotation:
         e = convert.as_euler(self._quat, cast(Any, seq), degrees=degrees)
         if not suppress_warnings and e.size:  # (seq is all upper or all lower case: checked)
             _gimbal_warning(e[..., 1], seq[0] == seq[2], degrees)
-        return e  # type: ignore[no-any-return]
+        return e
 
     def as_davenport(
         self, axes: Any, order: str, degrees: bool = False, *, suppress_warnings: bool = False

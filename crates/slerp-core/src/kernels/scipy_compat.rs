@@ -154,7 +154,9 @@ pub fn as_euler_into<T: Real>(
 ) -> Result<bool> {
     crate::euler::as_euler_into(out, q, seq, degrees)?;
     let proper = seq.axes[0] == seq.axes[2];
-    Ok(out.iter().any(|e| near_lock(e[1].to_f64(), proper, degrees)))
+    Ok(out
+        .iter()
+        .any(|e| near_lock(e[1].to_f64(), proper, degrees)))
 }
 
 /// `out[i] = angle(p_i, q_i) < tol` (scipy's `approx_equal`): the angles of
