@@ -506,3 +506,42 @@ fn test_frames_kernels_name_the_item() {
     rigid::frames_as_exp_coords_into(&mut x1, &eye).unwrap();
     assert_eq!(x1[0], [0.0; 6]);
 }
+
+/// `frames_as_exp_coords_into` over several blocks (256 items) and threads: the two kernels'
+/// values bit for bit, and the first bad item named across blocks.
+#[test]
+fn test_frames_as_exp_coords_blocks_and_threads() {
+    let n = 40_000; // above the parallel threshold, many blocks
+    let s: Vec<Dq> = (0..n)
+        .map(|i| {
+            let a = i as f64;
+            rigid::from_rt(
+                convert::from_axis_angle([a.sin(), 1.0, a.cos()], 0.001 * a - 3.0),
+                [a * 0.01, -1.0, 2.0],
+            )
+        })
+        .collect();
+    let mut m = vec![0.0f64; 16 * n];
+    rigid::as_matrix_into(&mut m, &s).unwrap();
+    let mut d = vec![[0.0f64; 8]; n];
+    rigid::from_matrix_into(&mut d, &m).unwrap();
+    let mut want = vec![[0.0f64; 6]; n];
+    rigid::as_exp_coords_into(&mut want, &d).unwrap();
+    for th in [1, 3] {
+        slerp_core::par::set_threads(Some(th));
+        let mut got = vec![[0.0f64; 6]; n];
+        let r = rigid::frames_as_exp_coords_into(&mut got, &m);
+        slerp_core::par::set_threads(None);
+        r.unwrap();
+        assert!(got == want, "{th} threads");
+    }
+    m[16 * 30_001 + 12] = 0.5; // last row off: not a homogeneous matrix
+    m[16 * 35_000] = f64::NAN;
+    let mut got = vec![[0.0f64; 6]; n];
+    match rigid::frames_as_exp_coords_into(&mut got, &m) {
+        Err(CoreError::Degenerate {
+            arg: "m", index, ..
+        }) => assert_eq!(index, 30_001),
+        other => panic!("{other:?}"),
+    }
+}

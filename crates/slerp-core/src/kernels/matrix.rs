@@ -203,16 +203,32 @@ pub fn from_matrix_into<T: Real>(out: &mut [[T; 4]], m: &[T], dim: usize) -> Res
         });
     }
     crate::par::run(out, |start, chunk| {
-        let mut flagged = Vec::new();
         let part = &m[start * sz..(start + chunk.len()) * sz];
-        if dim == 3 {
-            from_mat3_chunk(chunk, part.as_chunks::<9>().0, 0, &mut flagged);
-        } else {
-            from_mat4_chunk(chunk, part.as_chunks::<16>().0, 0, &mut flagged);
-        }
-        for k in flagged {
+        from_matrix_block(chunk, part, start, dim)
+    })
+}
+
+/// [`from_matrix_into`] of one block of items on the calling thread: `m` holds the
+/// `out.len()` matrices (`dim` 3 or 4, checked by the caller) of the items from `start` on
+/// (errors name `start + k`). For kernels that convert matrices on their way to something
+/// else, block by block, without an array of quaternions.
+pub(crate) fn from_matrix_block<T: Real>(
+    chunk: &mut [[T; 4]],
+    m: &[T],
+    start: usize,
+    dim: usize,
+) -> Result<()> {
+    let sz = dim * dim;
+    let mut flagged = Vec::new();
+    if dim == 3 {
+        from_mat3_chunk(chunk, m.as_chunks::<9>().0, 0, &mut flagged);
+    } else {
+        from_mat4_chunk(chunk, m.as_chunks::<16>().0, 0, &mut flagged);
+    }
+    for k in flagged {
+        {
             let i = start + k;
-            let mi = &m[i * sz..(i + 1) * sz];
+            let mi = &m[k * sz..(k + 1) * sz];
             if mi.iter().any(|v| !v.to_f64().is_finite()) {
                 return Err(CoreError::NonFinite { arg: "m", index: i });
             }
@@ -233,8 +249,8 @@ pub fn from_matrix_into<T: Real>(out: &mut [[T; 4]], m: &[T], dim: usize) -> Res
             })?;
             chunk[k] = q.map(T::from_f64);
         }
-        Ok(())
-    })
+    }
+    Ok(())
 }
 
 /// Batch [`as_matrix`] into `dim`×`dim` row-major matrices (4: homogeneous, zero translation).

@@ -175,9 +175,10 @@ pub fn frames_multiply_into<T: Real>(out: &mut [T], a: &[T], b: &[T]) -> Result<
 
 /// Twists `(ω, v)` (scipy's exponential coordinates) of 4×4 homogeneous matrices
 /// (`m.len() == 16 · out.len()`): [`as_exp_coords`] of [`from_matrix_into`]'s dual
-/// quaternions, in one call and without the intermediate array (the same values bit for bit,
-/// the same checks and errors).
+/// quaternions, in one pass over blocks of items (the rotations of a block on the stack, no
+/// intermediate array): the same values bit for bit, the same checks and errors.
 pub fn frames_as_exp_coords_into<T: Real>(out: &mut [[T; 6]], m: &[T]) -> Result<()> {
+    const BLOCK: usize = 256;
     if m.len() != out.len() * 16 {
         return Err(CoreError::Length {
             arg: "m",
@@ -185,15 +186,19 @@ pub fn frames_as_exp_coords_into<T: Real>(out: &mut [[T; 6]], m: &[T]) -> Result
             got: m.len(),
         });
     }
-    let mut q: Vec<[T; 4]> = vec![[T::from_f64(0.0); 4]; out.len()];
-    crate::matrix::from_matrix_into(&mut q, m, 4)?;
     crate::par::run(out, |start, chunk| {
-        for (k, o) in chunk.iter_mut().enumerate() {
-            let i = start + k;
-            let t = [m[i * 16 + 3], m[i * 16 + 7], m[i * 16 + 11]].map(|v| v.to_f64());
-            // as from_matrix_into stores it, then as as_exp_coords_into reads it
-            let s: [T; 8] = store(from_rt(quat::normalize(load(&q[i])), t));
-            *o = store(as_exp_coords(&quat_norm_dq(load(&s))));
+        let mut q = [[T::from_f64(0.0); 4]; BLOCK];
+        for (b, oc) in chunk.chunks_mut(BLOCK).enumerate() {
+            let s = start + b * BLOCK;
+            let qb = &mut q[..oc.len()];
+            crate::matrix::from_matrix_block(qb, &m[s * 16..(s + oc.len()) * 16], s, 4)?;
+            for (k, o) in oc.iter_mut().enumerate() {
+                let i = s + k;
+                let t = [m[i * 16 + 3], m[i * 16 + 7], m[i * 16 + 11]].map(|v| v.to_f64());
+                // as from_matrix_into stores it, then as as_exp_coords_into reads it
+                let d: [T; 8] = store(from_rt(quat::normalize(load(&qb[k])), t));
+                *o = store(as_exp_coords(&quat_norm_dq(load(&d))));
+            }
         }
         Ok(())
     })
