@@ -8,9 +8,11 @@ inputs, batched (N = 10⁶ by default) and on one rotation, and writes the table
 ratios: façade / functional (the façade's overhead; the target is ≤ 1.5) and scipy / façade
 (above 1: the façade is faster). The three calls of a row are timed alternately (façade,
 functional, scipy, façade, ...), so that a change in the machine's load reaches all three, and
-each keeps its fastest: batched rows the fastest of 5 runs, one-rotation rows the fastest of
-40 loops of ≥ 2 ms (per call). On a loaded machine many short alternating loops find the
-quiet moments that few long ones miss.
+each keeps its fastest: batched rows the fastest of 15 runs (scipy's of 3), one-rotation
+rows the fastest of 40 loops of ≥ 2 ms (per call). The order rotates from round to round, so
+that no call always follows scipy's (which frees its large temporaries: the next call then
+pays the page faults of fresh memory). On a loaded machine many short alternating loops find
+the quiet moments that few long ones miss.
 """
 
 from __future__ import annotations
@@ -40,8 +42,9 @@ def _loop(fn: Fn, n: int) -> float:
 
 
 def alternating(fns: tuple[Fn, ...], one: bool) -> list[float]:
-    """The fastest time per call of each of ``fns``, timed in turn: ``one`` (small calls):
-    40 rounds of a loop of ≥ 2 ms each; else 5 rounds of one call each."""
+    """The fastest time per call of each of ``fns``, timed in turn (the order rotating):
+    ``one`` (small calls): 40 rounds of a loop of ≥ 2 ms each; else 15 rounds of one call
+    each, the last of ``fns`` (scipy's, up to 100× slower) in 3 of them."""
     counts = []
     for fn in fns:
         fn()
@@ -50,9 +53,11 @@ def alternating(fns: tuple[Fn, ...], one: bool) -> list[float]:
             n *= 2
         counts.append(n)
     best = [float("inf")] * len(fns)
-    for _ in range(40 if one else 5):
-        for i, (fn, n) in enumerate(zip(fns, counts)):
-            best[i] = min(best[i], _loop(fn, n))
+    k = len(fns)
+    for r in range(40 if one else 15):
+        for i in [(r + j) % k for j in range(k)]:
+            if one or i < k - 1 or r % 5 == 0:
+                best[i] = min(best[i], _loop(fns[i], counts[i]))
     return best
 
 
@@ -188,7 +193,7 @@ def table(n: int) -> list[str]:
     what = (
         "one rotation (per call, fastest of 40 alternating loops)"
         if n == 1
-        else (f"N = {n:,} (fastest of 5 alternating runs)")
+        else (f"N = {n:,} (fastest of 15 alternating runs; scipy: of 3)")
     )
     lines = [
         f"### {what}",
