@@ -14,6 +14,7 @@ import numpy as np
 from slerp import algebra
 from slerp._array import core_call, relocate
 from slerp._core import f64 as _k
+from slerp._core import small as _small
 from slerp.errors import (
     DegenerateError,
     InvalidArgumentError,
@@ -24,6 +25,10 @@ from slerp.errors import (
 _F = np.float64
 _GIMBAL = 1e-7  # scipy's threshold (radians) for its gimbal-lock warning
 _SEQ_CACHE: dict[tuple[str, bool], bool] = {}
+#: the Euler sequences ``_check_seq`` has accepted: of 1 to 3 axes, and of 3 (the calls' own
+#: fast check, a set lookup)
+SEQ_OK: set[str] = set()
+SEQ3_OK: set[str] = set()
 
 
 def _fail(cls: type[SlerpError], msg: str, cause: SlerpError | None = None) -> SlerpError:
@@ -70,33 +75,44 @@ def _check_seq(seq: Any, three: bool) -> bool:
     if any(seq[i] == seq[i + 1] for i in range(len(seq) - 1)):
         raise InvalidArgumentError(f"Expected consecutive axes to be different, got {seq}")
     _SEQ_CACHE[(seq, three)] = intrinsic
+    if type(seq) is str:
+        SEQ_OK.add(seq)
+        if len(seq) == 3:
+            SEQ3_OK.add(seq)
     return intrinsic
+
+
+def _lock_bounds(proper: bool, degrees: bool) -> tuple[float, float]:
+    """``(lo, hi)``: scipy's gimbal-lock warning is due when the middle angle is ``<= lo`` or
+    ``>= hi`` (within 1e-7 rad of its lock values; see :func:`_gimbal_warning`). The same
+    rule as the core's ``scipy_compat::near_lock`` (the small-call path's flag)."""
+    eps = math.degrees(_GIMBAL) if degrees else _GIMBAL
+    half = 90.0 if degrees else math.pi / 2
+    return (eps, 2 * half - eps) if proper else (-(half - eps), half - eps)
+
+
+#: ``_lock_bounds`` by (proper, degrees)
+LOCK = {(p, d): _lock_bounds(p, d) for p in (False, True) for d in (False, True)}
 
 
 def _gimbal_warning(middle: np.ndarray, proper: bool, degrees: bool) -> None:
     """scipy's gimbal-lock warning: the middle angle within 1e-7 rad of its lock values."""
-    eps = math.degrees(_GIMBAL) if degrees else _GIMBAL
-    half = 90.0 if degrees else math.pi / 2
-    if middle.ndim == 0:
-        m = float(middle)
-        near_one = (m <= eps or m >= 2 * half - eps) if proper else abs(m) >= half - eps
-        if not near_one:
-            return
-        middle = np.atleast_1d(middle)
-    if proper:
-        full = 2 * half
-        near = (middle <= eps) | (middle >= full - eps)
-    else:
-        near = np.abs(middle) >= half - eps
-    if np.any(near):
-        warnings.warn(
-            "Gimbal lock detected: the middle angle is within 1e-7 rad of its lock value, "
-            "where the first and third angles are not unique. (slerp returns an exact "
-            "decomposition and sets the third angle to zero only at exact lock; scipy sets it "
-            "to zero within 1e-7 rad of lock.)",
-            UserWarning,
-            stacklevel=3,
-        )
+    lo, hi = LOCK[bool(proper), bool(degrees)]
+    if np.any((middle <= lo) | (middle >= hi)):
+        _warn_gimbal(stacklevel=4)
+
+
+def _warn_gimbal(stacklevel: int = 3) -> None:
+    """scipy's gimbal-lock ``UserWarning``, attributed to the caller of the public method
+    (``stacklevel`` counted from here)."""
+    warnings.warn(
+        "Gimbal lock detected: the middle angle is within 1e-7 rad of its lock value, "
+        "where the first and third angles are not unique. (slerp returns an exact "
+        "decomposition and sets the third angle to zero only at exact lock; scipy sets it "
+        "to zero within 1e-7 rad of lock.)",
+        UserWarning,
+        stacklevel=stacklevel,
+    )
 
 
 def _is_int(x: object) -> bool:
@@ -121,6 +137,16 @@ def _shape_arg(num: Any, shape: Any) -> tuple[int, ...] | None:
 
 def _normalized(quat: Any) -> np.ndarray:
     """``slerp.normalize`` (float64) with scipy's messages."""
+    # the small-call path first (float64 arrays, lists of numbers): one core call; on a core
+    # error (or anything else) the general path below runs the same kernel and raises it
+    # with scipy's message
+    try:
+        r = _small.quat1(2, quat, False)
+    except SlerpError:
+        r = None
+    if r is not None:
+        return r  # type: ignore[no-any-return]
+    quat = _asfloat(quat, "quat")  # (computed in float64 whatever the input's dtype)
     try:
         q = algebra.normalize(quat)
     except InvalidArgumentError:
@@ -131,20 +157,30 @@ def _normalized(quat: Any) -> np.ndarray:
         raise _fail(DegenerateError, "Found zero norm quaternions in `quat`.", e) from None
     except NonFiniteError as e:
         raise _fail(NonFiniteError, "Found non-finite quaternions in `quat`.", e) from None
-    return q if q.dtype == _F else q.astype(_F)
+    return q
 
 
-def _run(fn: Any, out: np.ndarray, *args: Any, batch: tuple[int, ...], name: str) -> None:
-    """A core kernel over flattened items; an error relocated into the user's shape."""
+def _run(
+    fn: Any, out: np.ndarray, *args: Any, batch: tuple[int, ...], name: str | tuple[str, ...]
+) -> None:
+    """A core kernel over flattened items, every argument named (``name``) of the batch shape
+    ``batch``; an error relocated into the user's shape."""
     try:
         fn(out, *args)
     except SlerpError as e:
-        raise relocate(e, batch, {name: batch}) from None
+        names = (name,) if isinstance(name, str) else name
+        raise relocate(e, batch, dict.fromkeys(names, batch)) from None
 
 
 def quat_as_matrix(q: np.ndarray) -> np.ndarray:
     """Rotation matrices (..., 3, 3) of unit quaternions, scipy's homogeneous form (exact
     zeros where scipy's are): ``slerp_core::scipy_compat::as_matrix``."""
+    try:  # the small-call path (see _normalized); the general one raises its error
+        r = _small.quat1(6, q, False)
+    except SlerpError:
+        r = None
+    if r is not None:
+        return r  # type: ignore[no-any-return]
     if not q.flags.c_contiguous:
         q = np.ascontiguousarray(q)
     if q.ndim == 1:
@@ -164,6 +200,12 @@ def quat_as_matrix(q: np.ndarray) -> np.ndarray:
 def quat_from_matrix(m: np.ndarray) -> np.ndarray:
     """Quaternions (scipy's sign) of the rotations nearest to matrices (..., 3, 3), a
     non-positive determinant refused with scipy's message."""
+    try:  # the small-call path (see _normalized); the general one raises its error
+        r = _small.scipy_from_matrix(m)
+    except SlerpError:
+        r = None
+    if r is not None:
+        return r
     batch = m.shape[:-2]
     out = np.empty(batch + (4,))
     flat = np.ascontiguousarray(m, dtype=_F).reshape(-1, 3, 3)

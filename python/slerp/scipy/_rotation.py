@@ -18,21 +18,23 @@ import numpy as np
 from slerp import algebra, convert, vectors
 from slerp._array import Batch
 from slerp._core import f64 as _k
-from slerp.errors import (
-    InvalidArgumentError,
-)
+from slerp._core import small as _small
+from slerp.errors import InvalidArgumentError, SlerpError
 from slerp.vectors import rotate as _rotate
 
 __all__ = ["Rotation"]
 
 from slerp.scipy._base import (
     _F,
+    SEQ3_OK,
+    SEQ_OK,
     _asfloat,
     _check_seq,
     _fail,
     _gimbal_warning,
     _normalized,
     _shape_arg,
+    _warn_gimbal,
     quat_as_matrix,
     quat_from_matrix,
 )
@@ -40,9 +42,15 @@ from slerp.scipy._base import (
 
 def _new(q: np.ndarray) -> Rotation:
     """A Rotation around ``q`` (float64, (..., 4), owned), without checks."""
-    r = object.__new__(Rotation)
+    r = _alloc(Rotation)
     r._quat = q
     return r
+
+
+# The one-rotation calls below run on the small-call path (slerp._core.small) and build the
+# result inline (``_alloc`` then ``_quat``): at ~0.3 µs a call, a Python frame is 20 %.
+_alloc = object.__new__
+_q1, _q2 = _small.quat1, _small.quat2
 
 
 class Rotation:
@@ -94,10 +102,7 @@ class Rotation:
         scalar_first: bool = False,
     ) -> None:
         if normalize and not scalar_first:
-            # the common case, on the small-call fast path of slerp.normalize
-            if isinstance(quat, np.ndarray) and quat.dtype != _F:
-                quat = _asfloat(quat, "quat")
-            self._quat = _normalized(quat)
+            self._quat = _normalized(quat)  # the common case: one small call
             return
         q = _asfloat(quat, "quat")
         if q.ndim == 0 or q.shape[-1] != 4:
@@ -115,11 +120,16 @@ class Rotation:
     @staticmethod
     def from_quat(quat: Any, *, scalar_first: bool = False) -> Rotation:
         """From quaternions (..., 4), normalised; (x, y, z, w) unless ``scalar_first``."""
-        if scalar_first or (isinstance(quat, np.ndarray) and quat.dtype != _F):
-            return Rotation(quat, scalar_first=scalar_first)
-        r = object.__new__(Rotation)
-        r._quat = _normalized(quat)
-        return r
+        if not scalar_first:
+            try:
+                q = _q1(2, quat, False)
+            except SlerpError:
+                q = None  # (raised by the general path, with scipy's message)
+            if q is not None:
+                r = _alloc(Rotation)
+                r._quat = q
+                return r
+        return Rotation(quat, scalar_first=scalar_first)
 
     @staticmethod
     def from_matrix(matrix: Any, *, assume_valid: bool = False) -> Rotation:
@@ -127,17 +137,31 @@ class Rotation:
         a non-positive determinant (a reflection, or singular) is refused. ``assume_valid``
         is accepted for scipy's signature; the nearest rotation of an exact rotation matrix is
         that rotation, so the result is the same."""
+        del assume_valid  # the same answer either way (see above)
+        try:  # the small-call path; the general one below raises its errors, as scipy's
+            q = _small.scipy_from_matrix(matrix)
+        except SlerpError:
+            q = None
+        if q is not None:
+            return _new(q)
         m = _asfloat(matrix, "matrix")
         if m.ndim < 2 or m.shape[-2:] != (3, 3):
             raise InvalidArgumentError(
                 f"Expected `matrix` to have shape (..., 3, 3), got {m.shape}"
             )
-        del assume_valid  # the same answer either way (see above)
         return _new(quat_from_matrix(m))
 
     @staticmethod
     def from_rotvec(rotvec: Any, degrees: bool = False) -> Rotation:
         """From rotation vectors (..., 3): axis × angle (radians unless ``degrees``)."""
+        try:  # the small-call path; the general one below raises its errors, as scipy's
+            q = _small.from_rotvec(rotvec, degrees)
+        except SlerpError:
+            q = None
+        if q is not None:
+            r = _alloc(Rotation)
+            r._quat = q
+            return r
         try:
             return _new(convert.from_rotvec(rotvec, degrees=degrees))
         except InvalidArgumentError:
@@ -157,7 +181,16 @@ class Rotation:
     def from_euler(seq: str, angles: Any, degrees: bool = False) -> Rotation:
         """From Euler angles about 1 to 3 axes (scipy's ``seq``: upper case intrinsic, lower
         case extrinsic); ``angles`` of shape (..., len(seq)), or a number for one axis."""
-        _check_seq(seq, False)
+        if type(seq) is not str or seq not in SEQ_OK:
+            _check_seq(seq, False)
+        try:  # the small-call path; the general one below raises its errors, as scipy's
+            q = _small.from_euler(seq, angles, degrees)
+        except SlerpError:
+            q = None
+        if q is not None:
+            r = _alloc(Rotation)
+            r._quat = q
+            return r
         try:
             return _new(convert.from_euler(cast(Any, seq), angles, degrees=degrees))
         except InvalidArgumentError as e:
@@ -253,7 +286,7 @@ class Rotation:
     def as_quat(self, canonical: bool = False, *, scalar_first: bool = False) -> np.ndarray:
         """The quaternions (a copy); ``canonical``: the sign with w ≥ 0 (scipy's rule at
         w = 0); ``scalar_first``: (w, x, y, z)."""
-        q = algebra.canonical(self._quat) if canonical else np.array(self._quat, copy=True)
+        q = algebra.canonical(self._quat) if canonical else self._quat.copy()
         return q[..., [3, 0, 1, 2]] if scalar_first else q
 
     def as_matrix(self) -> np.ndarray:
@@ -276,10 +309,20 @@ class Rotation:
         """Euler angles (..., 3) in ``seq`` (3 axes). Within 1e-7 rad of gimbal lock scipy's
         ``UserWarning`` is raised (unless ``suppress_warnings``); the angles returned there are
         an exact decomposition (slerp's), not scipy's third-angle-zero approximation."""
-        _check_seq(seq, True)
-        e: np.ndarray = convert.as_euler(self._quat, cast(Any, seq), degrees=degrees)
-        if not suppress_warnings and e.size:
-            _gimbal_warning(e[..., 1], seq[0].lower() == seq[2].lower(), degrees)
+        if type(seq) is not str or seq not in SEQ3_OK:
+            _check_seq(seq, True)  # (raises for a bad one)
+        try:  # the small-call path, with the core's gimbal-lock flag; the general one raises
+            r = _small.scipy_as_euler(self._quat, seq, degrees)
+        except SlerpError:
+            r = None
+        if r is not None:
+            e, near = r
+            if near and not suppress_warnings:
+                _warn_gimbal()
+            return e
+        e = convert.as_euler(self._quat, cast(Any, seq), degrees=degrees)
+        if not suppress_warnings and e.size:  # (seq is all upper or all lower case: checked)
+            _gimbal_warning(e[..., 1], seq[0] == seq[2], degrees)
         return e
 
     def as_davenport(
@@ -316,10 +359,17 @@ class Rotation:
         if not isinstance(other, Rotation):
             return NotImplemented
         p, q = self._quat, other._quat
-        # renormalised as scipy's: repeated products would otherwise drift from unit
-        if p.ndim == 1 and q.ndim == 1:  # one pair: the small-call paths
-            return _new(algebra.normalize(algebra.multiply(p, q)))
-        if p.shape == q.shape or p.ndim == 1 or q.ndim == 1:
+        # renormalised as scipy's (scipy_compat::compose_into): repeated products would
+        # otherwise drift from unit. One batch shape (one pair included): the small-call path
+        try:
+            pq = _q2(3, p, q)
+        except SlerpError:
+            pq = None
+        if pq is not None:
+            r = _alloc(Rotation)
+            r._quat = pq
+            return r
+        if p.ndim == 1 or q.ndim == 1:
             if p.flags.c_contiguous and q.flags.c_contiguous:
                 out = np.empty(p.shape if p.ndim >= q.ndim else q.shape)
                 _k.scipy_compose(out.reshape(-1, 4), p.reshape(-1, 4), q.reshape(-1, 4))
@@ -340,7 +390,7 @@ class Rotation:
         in [0, π] first): ``from_rotvec(n * p.as_rotvec())``; ``n`` = 0, ±1 exactly."""
         if modulus is not None:
             raise NotImplementedError("modulus not supported")
-        if isinstance(n, np.ndarray) or hasattr(n, "__array__"):
+        if type(n) is not float and (isinstance(n, np.ndarray) or hasattr(n, "__array__")):
             a = np.asarray(n, dtype=_F)
             if a.shape == (1,):
                 a = a[0]
@@ -353,13 +403,30 @@ class Rotation:
             return _new(np.array(self._quat, copy=True))
         if n == -1:
             return self.inv()
-        if not self._quat.size:
-            return _new(np.array(self._quat, copy=True))
-        return _new(convert.from_rotvec(float(n) * convert.as_rotvec(self._quat)))
+        q = self._quat
+        if not q.size:
+            return _new(np.array(q, copy=True))
+        u = float(n)
+        try:  # the small-call path; the general one below raises its errors
+            v = _small.quat1(5, q, False)
+            if v is not None:
+                v *= u
+                r = _small.from_rotvec(v, False)
+                if r is not None:
+                    return _new(r)
+        except SlerpError:
+            pass
+        return _new(convert.from_rotvec(u * convert.as_rotvec(q)))
 
     def inv(self) -> Rotation:
         """The inverse rotations (the conjugates; the sign of w kept)."""
-        return _new(algebra.conjugate(self._quat))
+        try:  # the small-call path; the general one raises its errors
+            q = _q1(0, self._quat, False)
+        except SlerpError:
+            q = None
+        r = _alloc(Rotation)
+        r._quat = algebra.conjugate(self._quat) if q is None else q
+        return r
 
     def magnitude(self) -> Any:
         """Rotation angles in [0, π] (a numpy scalar for a single rotation)."""
@@ -379,6 +446,12 @@ class Rotation:
             tol = 1e-8
         else:
             tol = math.radians(float(atol)) if degrees else atol
+        try:  # the small-call path (one shape); the general one raises its errors
+            eq = _small.scipy_approx_equal(self._quat, other._quat, tol)
+        except SlerpError:
+            eq = None
+        if eq is not None:
+            return eq
         try:
             ang = algebra.angle_between(self._quat, other._quat)
         except InvalidArgumentError:

@@ -11,9 +11,13 @@
 //!   x, y, z, w among equals) instead of `w ≥ 0`, and scipy's refusal of a non-positive
 //!   determinant (a singular matrix too, which has a nearest rotation).
 //! * [`compose_into`]: the product renormalised, as scipy's composition.
+//! * [`approx_equal_into`]: scipy's shape-(1,) answer for one pair is the caller's; the
+//!   angle is [`crate::ops::angle_between_into`]'s.
+//! * [`as_euler_into`]: this crate's exact angles, and whether any is within scipy's 1e-7 rad
+//!   of gimbal lock ([`near_lock`]), where scipy warns.
 
 use crate::batch::{at, check_finite_n, check_len};
-use crate::error::Result;
+use crate::error::{CoreError, Result};
 use crate::quat::{self, Quat};
 use crate::real::{load, store, Real};
 
@@ -43,16 +47,34 @@ pub fn as_matrix(q: Quat) -> [f64; 9] {
 /// z, w among equals): the sign of Shepperd's method, and scipy's `from_matrix`.
 #[inline]
 pub fn shepperd_sign(q: Quat) -> Quat {
-    let mut k = 0;
-    for i in 1..4 {
-        if q[i].abs() > q[k].abs() {
-            k = i;
-        }
+    // branch-free (the largest component of random rotations is unpredictable): the
+    // component kept is the first of largest magnitude, as a strict `>` scan finds it
+    let (mut best, mut v) = (q[0].abs(), q[0]);
+    for &c in &q[1..] {
+        let gt = c.abs() > best;
+        best = if gt { c.abs() } else { best };
+        v = if gt { c } else { v };
     }
-    if q[k] < 0.0 {
+    if v < 0.0 {
         quat::neg(q)
     } else {
         q
+    }
+}
+
+/// `e` with its item index moved by `by` (an error of the items from `by` on).
+fn shifted(e: CoreError, by: usize) -> CoreError {
+    match e {
+        CoreError::NonFinite { arg, index } => CoreError::NonFinite {
+            arg,
+            index: index + by,
+        },
+        CoreError::Degenerate { arg, index, what } => CoreError::Degenerate {
+            arg,
+            index: index + by,
+            what,
+        },
+        other => other,
     }
 }
 
@@ -60,7 +82,7 @@ pub fn shepperd_sign(q: Quat) -> Quat {
 /// (`out.len() == 9 · q.len()`).
 pub fn as_matrix_into<T: Real>(out: &mut [T], q: &[[T; 4]]) -> Result<()> {
     if out.len() != 9 * q.len() {
-        return Err(crate::error::CoreError::Length {
+        return Err(CoreError::Length {
             arg: "out",
             expected: (9 * q.len()).to_string(),
             got: out.len(),
@@ -80,10 +102,76 @@ pub fn as_matrix_into<T: Real>(out: &mut [T], q: &[[T; 4]]) -> Result<()> {
 /// matrices (`m.len() == 9 · out.len()`), refusing a non-positive determinant
 /// ([`crate::rigid::check_frames`]).
 pub fn from_matrix_into<T: Real>(out: &mut [[T; 4]], m: &[T]) -> Result<()> {
-    crate::rigid::check_frames("matrix", m, 3)?;
+    if m.len() != 9 * out.len() {
+        return Err(CoreError::Length {
+            arg: "matrix",
+            expected: (9 * out.len()).to_string(),
+            got: m.len(),
+        });
+    }
+    // the frames checked in parallel (out only splits the items; the first bad one named)
+    crate::par::run(out, |start, chunk| {
+        let part = &m[start * 9..(start + chunk.len()) * 9];
+        crate::rigid::check_frames("matrix", part, 3).map_err(|e| shifted(e, start))
+    })?;
     crate::matrix::from_matrix_into(out, m, 3)?;
-    for o in out.iter_mut() {
-        *o = store(shepperd_sign(load(o)));
+    crate::par::run(out, |_, chunk| {
+        for o in chunk.iter_mut() {
+            *o = store(shepperd_sign(load(o)));
+        }
+        Ok(())
+    })
+}
+
+/// scipy's gimbal-lock threshold: a middle Euler angle within this many radians of a lock
+/// value.
+pub const GIMBAL: f64 = 1e-7;
+
+/// Whether a middle Euler angle `b` (radians, or degrees with `degrees`) is within [`GIMBAL`]
+/// rad of its lock values: 0 and π for proper sequences (`proper`: first axis = third), ±π/2
+/// for Tait–Bryan ones. (The threshold in degrees is Python's `math.degrees(1e-7)`, bit for
+/// bit, as the façade's own check on arrays.) NaN is near nothing.
+#[inline]
+pub fn near_lock(b: f64, proper: bool, degrees: bool) -> bool {
+    let (eps, half) = if degrees {
+        ((180.0 / std::f64::consts::PI) * GIMBAL, 90.0)
+    } else {
+        (GIMBAL, std::f64::consts::FRAC_PI_2)
+    };
+    if proper {
+        b <= eps || b >= 2.0 * half - eps
+    } else {
+        b <= -(half - eps) || b >= half - eps
+    }
+}
+
+/// [`crate::euler::as_euler_into`], returning whether any middle angle is [`near_lock`].
+pub fn as_euler_into<T: Real>(
+    out: &mut [[T; 3]],
+    q: &[[T; 4]],
+    seq: crate::euler::EulerSeq,
+    degrees: bool,
+) -> Result<bool> {
+    crate::euler::as_euler_into(out, q, seq, degrees)?;
+    let proper = seq.axes[0] == seq.axes[2];
+    Ok(out
+        .iter()
+        .any(|e| near_lock(e[1].to_f64(), proper, degrees)))
+}
+
+/// `out[i] = angle(p_i, q_i) < tol` (scipy's `approx_equal`): the angles of
+/// [`crate::ops::angle_between_into`] (unit quaternions; each input `out.len()` items or one);
+/// a NaN `tol` is equal to nothing.
+pub fn approx_equal_into<T: Real>(
+    out: &mut [bool],
+    p: &[[T; 4]],
+    q: &[[T; 4]],
+    tol: f64,
+) -> Result<()> {
+    let mut ang = crate::error::try_vec("out", out.len(), T::from_f64(0.0))?;
+    crate::ops::angle_between_into(&mut ang, p, q)?;
+    for (o, a) in out.iter_mut().zip(&ang) {
+        *o = a.to_f64() < tol;
     }
     Ok(())
 }

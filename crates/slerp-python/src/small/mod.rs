@@ -16,9 +16,9 @@
 mod args;
 
 use numpy::npyffi::{self, PY_ARRAY_API};
-use numpy::PyArrayDyn;
+use numpy::{PyArrayDyn, PyArrayMethods};
 use pyo3::prelude::*;
-use pyo3::types::{PyBool, PyString};
+use pyo3::types::{PyBool, PyFloat, PyString};
 use slerp_core as core;
 
 use crate::errors::to_py;
@@ -91,7 +91,8 @@ fn count(batch: &[usize]) -> usize {
     batch.iter().product()
 }
 
-/// `multiply` (op 0), `dot` (1), `angle_between` (2) of `p`, `q` (..., 4).
+/// `multiply` (op 0), `dot` (1), `angle_between` (2) of `p`, `q` (..., 4), and scipy's
+/// composition `normalize(p q)` (3, `slerp_core::scipy_compat::compose_into`).
 #[pyfunction]
 pub fn quat2<'py>(
     py: Python<'py>,
@@ -105,7 +106,7 @@ pub fn quat2<'py>(
     let Some(to) = args::shape(&[a.batch(), b.batch()]) else {
         return Ok(None);
     };
-    if op > 2 {
+    if op > 3 {
         return Ok(None);
     }
     by_dtype!(args::dtype(&[a.kind, b.kind]), quat2_t(py, op, &a, &b, &to)).map(Some)
@@ -129,10 +130,14 @@ fn quat2_t<'py, T: El>(
         "q",
     )?;
     let n = count(to);
-    if op == 0 {
+    if op == 0 || op == 3 {
         let out = new_out::<T>(py, to, &[4])?;
         let o = items_mut::<T, 4>(rw(&out), "out")?;
-        run(py, n, move || core::ops::multiply_into(o, x, y))?;
+        if op == 0 {
+            run(py, n, move || core::ops::multiply_into(o, x, y))?;
+        } else {
+            run(py, n, move || core::scipy_compat::compose_into(o, x, y))?;
+        }
         return Ok(out.into_any());
     }
     let out = new_out::<T>(py, to, &[])?;
@@ -147,8 +152,9 @@ fn quat2_t<'py, T: El>(
 
 /// Maps of one quaternion array `q` (..., 4): `conjugate` (op 0), `inverse` (1), `normalize`
 /// (2) to (..., 4); `magnitude` (3) to (...); `as_matrix` (4) to (..., 3, 3), or (..., 4, 4)
-/// when `flag` (homogeneous); `as_rotvec` (5) to (..., 3), `flag` being `degrees`. `flag` must
-/// be a bool (it is ignored by ops 0 to 3).
+/// when `flag` (homogeneous); `as_rotvec` (5) to (..., 3), `flag` being `degrees`; scipy's
+/// homogeneous-form matrix (6, `slerp_core::scipy_compat::as_matrix_into`) to (..., 3, 3).
+/// `flag` must be a bool (it is ignored by ops 0 to 3 and 6).
 #[pyfunction]
 pub fn quat1<'py>(
     py: Python<'py>,
@@ -159,7 +165,7 @@ pub fn quat1<'py>(
     let (Some(a), Some(f)) = (Arg::read(q, &[4]), self::flag(flag)) else {
         return Ok(None);
     };
-    if op > 5 {
+    if op > 6 {
         return Ok(None);
     }
     by_dtype!(args::dtype(&[a.kind]), quat1_t(py, op, &a, f)).map(Some)
@@ -202,6 +208,12 @@ fn quat1_t<'py, T: El>(
             let out = new_out::<T>(py, batch, &[d, d])?;
             let o = flat_mut(rw(&out), "out")?;
             run(py, n, move || core::matrix::as_matrix_into(o, x, d))?;
+            Ok(out.into_any())
+        }
+        6 => {
+            let out = new_out::<T>(py, batch, &[3, 3])?;
+            let o = flat_mut(rw(&out), "out")?;
+            run(py, n, move || core::scipy_compat::as_matrix_into(o, x))?;
             Ok(out.into_any())
         }
         _ => {
@@ -328,6 +340,123 @@ fn from_matrix_t<'py, T: El>(
         core::matrix::from_matrix_into(o, x, dim)
     })?;
     Ok(out.into_any())
+}
+
+/// scipy's `from_matrix(m)` (`slerp_core::scipy_compat::from_matrix_into`: scipy's sign, a
+/// non-positive determinant refused): (..., 3, 3) to (..., 4).
+#[pyfunction]
+pub fn scipy_from_matrix<'py>(
+    py: Python<'py>,
+    m: &Bound<'py, PyAny>,
+) -> PyResult<Option<Bound<'py, PyAny>>> {
+    let Some(a) = Arg::read(m, &[3, 3]) else {
+        return Ok(None);
+    };
+    by_dtype!(args::dtype(&[a.kind]), scipy_from_matrix_t(py, &a)).map(Some)
+}
+
+fn scipy_from_matrix_t<'py, T: El>(py: Python<'py>, a: &Arg<'py>) -> PyResult<Bound<'py, PyAny>> {
+    let batch = a.batch();
+    let d = a.ready::<T>(py)?;
+    let x = d.data("matrix")?;
+    let out = new_out::<T>(py, batch, &[4])?;
+    let o = items_mut::<T, 4>(rw(&out), "out")?;
+    run(py, count(batch), move || {
+        core::scipy_compat::from_matrix_into(o, x)
+    })?;
+    Ok(out.into_any())
+}
+
+/// scipy's `as_euler(q, seq, degrees)`: (..., 4) to ((..., 3), whether any middle angle is
+/// within scipy's 1e-7 rad of gimbal lock).
+#[pyfunction]
+pub fn scipy_as_euler<'py>(
+    py: Python<'py>,
+    q: &Bound<'py, PyAny>,
+    seq: &Bound<'py, PyAny>,
+    degrees: &Bound<'py, PyAny>,
+) -> PyResult<Option<(Bound<'py, PyAny>, bool)>> {
+    let (Some(a), Some(deg)) = (Arg::read(q, &[4]), flag(degrees)) else {
+        return Ok(None);
+    };
+    let Some(sq) = seq
+        .cast_exact::<PyString>()
+        .ok()
+        .and_then(|s| core::euler::EulerSeq::parse(s.to_str().ok()?).ok())
+    else {
+        return Ok(None);
+    };
+    by_dtype!(args::dtype(&[a.kind]), scipy_as_euler_t(py, &a, sq, deg)).map(Some)
+}
+
+fn scipy_as_euler_t<'py, T: El>(
+    py: Python<'py>,
+    a: &Arg<'py>,
+    sq: core::euler::EulerSeq,
+    deg: bool,
+) -> PyResult<(Bound<'py, PyAny>, bool)> {
+    let batch = a.batch();
+    let d = a.ready::<T>(py)?;
+    let x = rows::<T, 4>(d.data("q")?, "q")?;
+    let out = new_out::<T>(py, batch, &[3])?;
+    let o = items_mut::<T, 3>(rw(&out), "out")?;
+    let n = count(batch);
+    let near = if n < KEEP_GIL {
+        core::scipy_compat::as_euler_into(o, x, sq, deg)
+    } else {
+        py.detach(move || core::scipy_compat::as_euler_into(o, x, sq, deg))
+    }
+    .map_err(|e| to_py(py, e))?;
+    Ok((out.into_any(), near))
+}
+
+/// scipy's `approx_equal(p, q, atol)` of `p`, `q` (..., 4) of one batch shape of at most
+/// `KEEP_GIL` items and `tol` a Python float: a bool array of the batch shape, or (1,) for
+/// one pair (scipy's).
+#[pyfunction]
+pub fn scipy_approx_equal<'py>(
+    py: Python<'py>,
+    p: &Bound<'py, PyAny>,
+    q: &Bound<'py, PyAny>,
+    tol: &Bound<'py, PyAny>,
+) -> PyResult<Option<Bound<'py, PyAny>>> {
+    let (Some(a), Some(b), Ok(t)) = (
+        Arg::read(p, &[4]),
+        Arg::read(q, &[4]),
+        tol.cast_exact::<PyFloat>(),
+    ) else {
+        return Ok(None);
+    };
+    if a.batch() != b.batch() || count(a.batch()) > KEEP_GIL {
+        return Ok(None);
+    }
+    let tol = t.value();
+    by_dtype!(
+        args::dtype(&[a.kind, b.kind]),
+        scipy_approx_equal_t(py, &a, &b, tol)
+    )
+    .map(Some)
+}
+
+fn scipy_approx_equal_t<'py, T: El>(
+    py: Python<'py>,
+    a: &Arg<'py>,
+    b: &Arg<'py>,
+    tol: f64,
+) -> PyResult<Bound<'py, PyAny>> {
+    let batch = a.batch();
+    let (da, db) = (a.ready::<T>(py)?, b.ready::<T>(py)?);
+    let x = rows::<T, 4>(da.data("p")?, "p")?;
+    let y = rows::<T, 4>(db.data("q")?, "q")?;
+    let shape: Vec<usize> = if batch.is_empty() {
+        vec![1]
+    } else {
+        batch.to_vec()
+    };
+    let mut o = vec![false; count(batch)];
+    core::scipy_compat::approx_equal_into(&mut o, x, y, tol).map_err(|e| to_py(py, e))?;
+    let out = numpy::PyArray1::from_vec(py, o);
+    Ok(out.reshape(shape)?.into_any())
 }
 
 /// `from_rotvec(v, degrees)`: (..., 3) to (..., 4).
@@ -467,6 +596,9 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     s.add_function(wrap_pyfunction!(as_euler, &s)?)?;
     s.add_function(wrap_pyfunction!(from_euler, &s)?)?;
     s.add_function(wrap_pyfunction!(from_matrix, &s)?)?;
+    s.add_function(wrap_pyfunction!(scipy_from_matrix, &s)?)?;
+    s.add_function(wrap_pyfunction!(scipy_as_euler, &s)?)?;
+    s.add_function(wrap_pyfunction!(scipy_approx_equal, &s)?)?;
     s.add_function(wrap_pyfunction!(from_rotvec, &s)?)?;
     s.add_function(wrap_pyfunction!(rotate, &s)?)?;
     s.add_function(wrap_pyfunction!(pair, &s)?)?;
