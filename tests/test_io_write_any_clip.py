@@ -747,3 +747,20 @@ def test_a_file_of_several_clips_writes_every_clip_it_can_as_bvh(tmp_path):
     assert "clip 'early' is not written: clip 'early' starts at -1 s, before 0 s" in said[-1]
     with pytest.raises(sio.FormatError, match="clip 'early'"):  # nothing it can write: an error
         sio.write(tmp_path / "y.bvh", sio.from_clips([early]), bvh_unit="m")
+
+
+@pytest.mark.parametrize(
+    "call",
+    [
+        lambda c: slerp.keyframes.resample(c, 30.0),
+        lambda c: slerp.keyframes.positions(c),
+        lambda c: slerp.keyframes.summarize_document(c),
+        lambda c: slerp.keyframes.select(c, None),
+        lambda c: slerp.keyframes.simplify(c, 1.0),
+    ],
+)
+def test_keyframes_in_memory_calls_name_from_clips_for_a_clip(call):
+    """A Clip where a keyframes call wants a document: a TypeError naming the call to use."""
+    clip = sio.read(FOX).clips[0]
+    with pytest.raises(TypeError, match=r"slerp\.keyframes\.\w+: .*from_clips"):
+        call(clip)

@@ -51,6 +51,8 @@ __all__ = [
     "check_output",
     "input_files",
     "name_limit",
+    "option_name",
+    "require_document",
     "too_long",
     "resolve",
     "same_file",

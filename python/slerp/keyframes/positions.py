@@ -119,6 +119,7 @@ def positions(
         An unknown joint or clip, a bad ``fps`` or ``bvh_unit``, a document without a
         skeleton (per-track CSV / JSON).
     """
+    paths.require_document(doc, "slerp.keyframes.positions")
     if doc.skeleton is None:
         raise InvalidArgumentError(
             f"the document ({doc.format}) has no skeleton, so its joints have no positions: "

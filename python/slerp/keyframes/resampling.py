@@ -245,6 +245,7 @@ def resample(
     FormatError
         A uniform grid asked of a document that has no frame time, or with ``by="angle"``.
     """
+    paths.require_document(doc, "slerp.keyframes.resample")
     new, report, _ = _resample(
         doc,
         fps,

@@ -8,7 +8,15 @@ from collections.abc import Callable, Sequence
 from typing import Any
 
 from slerp.errors import InvalidArgumentError
-from slerp.io import Document, FormatWarning, RotationTrack, VectorTrack, formats, same_family
+from slerp.io import (
+    Document,
+    FormatWarning,
+    RotationTrack,
+    VectorTrack,
+    formats,
+    paths,
+    same_family,
+)
 
 __all__ = [
     "Progress",
@@ -33,6 +41,7 @@ def select(doc: Document, patterns: Sequence[str] | None) -> list[RotationTrack]
     InvalidArgumentError
         A pattern matches no track (the message lists the first track names).
     """
+    paths.require_document(doc, "slerp.keyframes.select")
     if not patterns:
         return list(doc.tracks)
     out: list[RotationTrack] = []

@@ -396,6 +396,7 @@ def simplify(
         radians)``, the error measured at every check frame (the keys, and between them for a
         track whose curve between keys is not the method's: see the module docs).
     """
+    paths.require_document(doc, "slerp.keyframes.simplify")
     tol = _angle_tolerance(tolerance)
     _check_method(method)
     chosen = select(doc, names)

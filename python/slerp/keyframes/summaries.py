@@ -10,7 +10,7 @@ from typing import Any
 import numpy as np
 
 from slerp.algebra import angle_between
-from slerp.io import Document, FormatError, RotationTrack
+from slerp.io import Document, FormatError, RotationTrack, paths
 from slerp.keyframes.selection import select
 
 __all__ = [
@@ -193,6 +193,7 @@ class DocumentSummary:
 def summarize_document(doc: Document, names: Sequence[str] | None = None) -> DocumentSummary:
     """A :class:`DocumentSummary` of ``doc``, with :func:`summarize` of the tracks ``names``
     selects (all by default, see :func:`select`)."""
+    paths.require_document(doc, "slerp.keyframes.summarize_document")
     rows = [summarize(t) for t in select(doc, names)]
     frames = max((len(t) for t in doc.tracks), default=0) if doc.frame_time else 0
     notes = list(doc.warnings)
