@@ -44,8 +44,8 @@ def test_edit_writes_the_library_edit(tmp_path):
 def test_edit_text_summary_and_refusals(tmp_path):
     res = run("edit", FOX, "-o", tmp_path / "f.glb", "--clip", "Walk", "--loop", "0.2")
     assert "clip Walk" in res.stdout and "close_loop" in res.stdout
-    res = run("edit", CMU, "-o", tmp_path / "m.bvh", "--mirror", code=1)
-    assert "mirror" in res.stderr and "rest offsets" in res.stderr
+    res = run("edit", FOX, "-o", tmp_path / "m.glb", "--mirror", code=1)
+    assert "--mirror" in res.stderr and "rest offsets" in res.stderr and "skins" in res.stderr
     res = run("edit", CMU, "-o", tmp_path / "m.bvh", "--speed", "-1", code=1)
     assert "--speed" in res.stderr
     res = run("edit", CMU, "-o", tmp_path / "m.bvh", "--trim", "5:1", code=1)
@@ -94,7 +94,7 @@ def test_edit_into_adds_the_edited_clip_as_a_new_animation(tmp_path):
     assert js1["animations"][: len(js0["animations"])] == js0["animations"]
     gltf_validator.assert_valid([out])
     assert (
-        "added as WalkBack"
+        "added as W2"
         in run(
             "edit", FOX, "-o", tmp_path / "f3.glb", "--clip", "Walk", "--into", FOX, "--name", "W2"
         ).stdout
@@ -115,3 +115,26 @@ def test_edit_into_refusals(tmp_path):
     res = run("edit", copy, "-o", copy, "--clip", "Walk", "--into", copy, "--name", "X", code=1)
     assert copy.read_bytes() == FOX.read_bytes()
     assert not (tmp_path / "a.glb").exists()
+
+
+def test_edit_mirror_of_an_asymmetric_rig_writes_its_mirrored_skeleton(tmp_path):
+    """CMU's rest is not symmetric: the mirrored clip has rest offsets of its own, and a BVH
+    holds nothing else, so the file is written anew from the mirrored clip (skeleton included);
+    its forward kinematics is the in-memory mirror's, in the file's own unit."""
+    import slerp
+    from slerp.edit import mirror
+
+    for out in (tmp_path / "m.bvh", tmp_path / "m.glb"):
+        run("edit", CMU, "-o", out, "--mirror", "--trim", "0:1")
+        back = sio.read(out).clips[0]
+        src = sio.read(CMU).clips[0]
+        grid = src.channel("Hips", "rotation").times
+        want = mirror(src.trim(0.0, float(grid[np.argmin(np.abs(grid - 1))]), rebase=True))
+        t = back.channel("Hips", "rotation").times[::7]
+        scale = 1.0 if out.suffix == ".bvh" else 0.01  # glTF in metres, CMU read in cm
+        got = slerp.forward_kinematics(back.skeleton, back.sample(t))[1]
+        ref = slerp.forward_kinematics(want.skeleton, want.sample(t))[1] * scale
+        names = list(back.skeleton.names)
+        idx = [names.index(n) for n in want.skeleton.names]
+        size = float(np.ptp(ref.reshape(-1, 3), axis=0).max())
+        assert np.max(np.abs(got[:, idx] - ref)) <= 1e-5 * size

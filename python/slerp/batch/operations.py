@@ -430,7 +430,8 @@ EDIT = Spec(
             "mirror",
             "--mirror",
             "Mirror across the character's left-right plane, left and right joints swapped "
-            "(a symmetric rig only: an asymmetric one needs rest offsets of its own).",
+            "(an asymmetric rig's mirrored rest offsets are written with it where the file "
+            "holds only the skeleton and its clips, as a BVH).",
             default=False,
             kind="flag",
             check=boolean,

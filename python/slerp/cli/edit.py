@@ -56,8 +56,10 @@ def lines(file: str, r: Result) -> list[str]:
         out.append(
             f"clip {common.printable(c['name'])}: {c['duration_before']:.6g} s -> "
             f"{c['duration_after']:.6g} s; "
-            + "; ".join(c["edits"])
-            + (f"; added as {common.printable(c['added_as'])}" if "added_as" in c else "")
+            + "; ".join(
+                [*c["edits"]]
+                + ([f"added as {common.printable(c['added_as'])}"] if "added_as" in c else [])
+            )
         )
     out.append(f"wrote {common.files_text(r.files)}")
     return out

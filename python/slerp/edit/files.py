@@ -26,7 +26,17 @@ from slerp.edit.root import split_root_motion
 from slerp.edit.timing import retime
 from slerp.edit.timing import reverse as reverse_clip
 from slerp.edit.timing import trim as trim_clip
-from slerp.io import Document, formats, paths, read, with_clips, write
+from slerp.io import (
+    Document,
+    formats,
+    from_clips,
+    metres_per_bvh_unit,
+    paths,
+    read,
+    with_clips,
+    write,
+)
+from slerp.keyframes.world import scale_clip
 from slerp.skeleton import Skeleton
 
 __all__ = ["EditFileResult", "edit_to"]
@@ -54,21 +64,28 @@ class EditFileResult:
     format: str
 
 
-def _on_file_skeleton(edited: C, original: Skeleton, name: str) -> C:
-    """A mirrored clip rebuilt on the file's skeleton, which must equal the mirrored rest to
-    rounding (1e-9 of the skeleton's size): otherwise the file cannot hold the mirror."""
+def _rest_change(edited: C, original: Skeleton) -> tuple[float, float]:
+    """How far a mirrored clip's rest is from the file's: (offsets, rotations)."""
     sk = edited.skeleton
-    size = height(edited)
     dt = float(np.max(np.abs(sk.translations - original.translations), initial=0.0))
     dr = float(np.max(np.abs(sk.rotations - original.rotations), initial=0.0))
-    if dt > 1e-9 * size or dr > 1e-9:
-        raise bad(
-            "mirror",
-            f"of clip {name!r} needs rest offsets of its own (the rig is not symmetric: its "
-            f"mirrored rest differs by {dt:.3g} in offsets, {dr:.3g} in rotations), which this "
-            f"file cannot be given yet; mirror it in Python and write a new file",
-        )
-    return _rebuilt(edited, original, edited.name)
+    return dt, dr
+
+
+def _symmetric(edited: C, original: Skeleton) -> bool:
+    """Whether the mirrored rest equals the file's to rounding (1e-9 of the skeleton's size)."""
+    dt, dr = _rest_change(edited, original)
+    return dt <= 1e-9 * height(edited) and dr <= 1e-9
+
+
+def _own_rest_refused(edited: C, original: Skeleton, name: str, why: str) -> Exception:
+    dt, dr = _rest_change(edited, original)
+    return bad(
+        paths.option_name("mirror"),
+        f"of clip {name!r} needs rest offsets of its own (the rig is not symmetric: its "
+        f"mirrored rest differs by {dt:.3g} in offsets, {dr:.3g} in rotations), and {why}; "
+        f"mirror it in Python and write it with slerp.io.from_clips",
+    )
 
 
 def _rebuilt(edited: C, skeleton: Skeleton, name: str) -> C:
@@ -167,6 +184,7 @@ def edit_to(
     framed = formats.get(doc.format).uniform_frames or formats.get(fmt).uniform_frames
     edited = []
     summary = []
+    own_rest: list[C] = []  # mirrored clips of an asymmetric rig: skeletons of their own
     for c in clips:
         e = c
         grid = key_times(c)
@@ -180,7 +198,11 @@ def edit_to(
         if reverse:
             e = reverse_clip(e)
         if mirror:
-            e = _on_file_skeleton(mirror_clip(e), c.skeleton, c.name)
+            e = mirror_clip(e)
+            if _symmetric(e, c.skeleton):
+                e = _rebuilt(e, c.skeleton, e.name)  # the file's own skeleton
+            else:
+                own_rest.append(e)
         if root_in_place:
             e = split_root_motion(e)[0]
         if canonical:
@@ -204,6 +226,29 @@ def edit_to(
                 "max_change": max((r.max_change for r in e.edits), default=0.0),
             }
         )
+    if own_rest:
+        row = formats.get(doc.format)
+        e = own_rest[0]
+        if not row.skeleton_only:
+            raise _own_rest_refused(
+                e,
+                doc.clips[0].skeleton,
+                e.name,
+                (f"a {row.title} file binds more than the motion to its joints (meshes, skins)"),
+            )
+        if into is not None or len(edited) != len(doc.clips):
+            raise _own_rest_refused(
+                e,
+                doc.clips[0].skeleton,
+                e.name,
+                "the file's other clips keep the old rest (edit every clip, no --into)",
+            )
+        # the file holds only the skeleton and its clips: the mirrored ones replace them all
+        unit = doc.bvh_unit if doc.bvh_unit is not None else "cm"
+        factor = 1.0 if row.metres else metres_per_bvh_unit(unit)
+        new = from_clips([scale_clip(x, factor) for x in edited])
+        files = write(out, new, format=fmt, bvh_unit=unit)
+        return EditFileResult(new, files, summary, fmt)
     if into is None:
         new = with_clips(doc, edited)
     else:

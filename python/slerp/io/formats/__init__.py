@@ -157,6 +157,10 @@ class Format:
         :func:`slerp.io.with_clips` puts a clip's every channel (rotation, translation, scale)
         back into a document read from it, each channel with its own keys (glTF; the others
         take their rotation tracks, or samples on their frame grid).
+    skeleton_only : bool
+        A file of it holds a skeleton and its clips and nothing else (no meshes or skins
+        bound to its joints): clips with a skeleton of their own (a mirrored asymmetric rest)
+        can replace the file's whole content, written as a document of clips, losing nothing.
     companions : bool
         A file of it may refer to other files (a glTF's buffers and images), which a reader
         reads beside it and a copy of it must carry along.
@@ -192,6 +196,7 @@ class Format:
     world_columns: bool = False
     with_clips: bool = False
     companions: bool = False
+    skeleton_only: bool = False
     dropped: Dropped | None = field(default=None, compare=False)
 
     def holds(self, path: str) -> bool:
@@ -225,6 +230,7 @@ CLIPS = Format(
     vector_interpolations=VECTOR_INTERPOLATIONS,
     codecs=("float64",),
     with_clips=True,
+    skeleton_only=True,
 )
 #: The names of documents made in memory: ``"tracks"`` (rotation tracks, no row) and
 #: ``"clips"``.

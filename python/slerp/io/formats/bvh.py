@@ -61,5 +61,6 @@ BVH = Format(
     ),
     metres=False,
     empty_clips=True,
+    skeleton_only=True,
 )
 ROWS = (BVH,)

@@ -57,6 +57,7 @@ CSV_WIDE = Format(
     method_recorded=False,
     shared_times=True,
     world_columns=True,
+    skeleton_only=True,
 )
 JSON_CLIP = Format(
     name="json-clip",
@@ -71,6 +72,7 @@ JSON_CLIP = Format(
     skeleton=True,
     interpolations=METHODS,
     vector_interpolations=VECTOR_INTERPOLATIONS,
+    skeleton_only=True,
 )
 NPZ = Format(
     name="npz",
@@ -85,5 +87,6 @@ NPZ = Format(
     clips="one",
     method_recorded=False,
     shared_times=True,
+    skeleton_only=True,
 )
 ROWS = (CSV_WIDE, JSON_CLIP, NPZ)
