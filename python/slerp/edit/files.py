@@ -184,7 +184,7 @@ def edit_to(
     framed = formats.get(doc.format).uniform_frames or formats.get(fmt).uniform_frames
     edited = []
     summary = []
-    own_rest: list[C] = []  # mirrored clips of an asymmetric rig: skeletons of their own
+    own_rest: list[Any] = []  # mirrored clips of an asymmetric rig: skeletons of their own
     for c in clips:
         e = c
         grid = key_times(c)
