@@ -12,6 +12,8 @@ import numpy as np
 
 from slerp._array import Batch, as_real_array, check_core, kernels, relocate, result_dtype
 from slerp._core import small as _small
+from slerp import _xp
+from slerp._xp import algebra as _xpa
 from slerp._typing import Array32, Array64, ArrayLike, Real32, Scalar32, Scalar64
 from slerp.errors import InvalidArgumentError, SlerpError
 
@@ -85,6 +87,8 @@ def multiply(p: ArrayLike, q: ArrayLike) -> Any:
     >>> slerp.multiply(i, j)  # i j = k
     array([0., 0., 1., 0.])
     """
+    if (xp := _xp.other(p, q)) is not None:
+        return _xpa.multiply(xp, p, q)
     try:
         r = _small.quat2(0, p, q)
     except SlerpError as e:
@@ -107,6 +111,8 @@ def dot(p: ArrayLike, q: ArrayLike) -> Any:
     >>> float(slerp.dot([0, 0, 0, 1.0], [0, 0, 1.0, 0]))
     0.0
     """
+    if (xp := _xp.other(p, q)) is not None:
+        return _xpa.dot(xp, p, q)
     try:
         r = _small.quat2(1, p, q)
     except SlerpError as e:
@@ -140,6 +146,8 @@ def angle_between(p: ArrayLike, q: ArrayLike) -> Any:
     >>> round(float(slerp.angle_between([0, 0, 0, 1], -q)), 12)  # -q: same rotation
     1.570796326795
     """
+    if (xp := _xp.other(p, q)) is not None:
+        return _xpa.angle_between(xp, p, q)
     try:
         r = _small.quat2(2, p, q)
     except SlerpError as e:
@@ -162,6 +170,8 @@ def conjugate(q: ArrayLike) -> Any:
     >>> slerp.conjugate([1.0, 2, 3, 4])
     array([-1., -2., -3.,  4.])
     """
+    if (xp := _xp.other(q)) is not None:
+        return _xpa.conjugate(xp, q)
     try:
         r = _small.quat1(0, q, False)
     except SlerpError as e:
@@ -184,6 +194,8 @@ def inverse(q: ArrayLike) -> Any:
     >>> slerp.inverse([0, 0, 0, 2.0])
     array([-0. , -0. , -0. ,  0.5])
     """
+    if (xp := _xp.other(q)) is not None:
+        return _xpa.inverse(xp, q)
     try:
         r = _small.quat1(1, q, False)
     except SlerpError as e:
@@ -207,6 +219,8 @@ def normalize(q: ArrayLike) -> Any:
     >>> slerp.normalize([0, 0, 3.0, 4.0])
     array([0. , 0. , 0.6, 0.8])
     """
+    if (xp := _xp.other(q)) is not None:
+        return _xpa.normalize(xp, q)
     try:
         r = _small.quat1(2, q, False)
     except SlerpError as e:
@@ -232,6 +246,8 @@ def exp(q: ArrayLike) -> Any:
     >>> slerp.exp([0, 0, np.pi / 4, 0]).round(6)
     array([0.      , 0.      , 0.707107, 0.707107])
     """
+    if (xp := _xp.other(q)) is not None:
+        return _xpa.exp(xp, q)
     return _unary("exp", q)
 
 
@@ -251,6 +267,8 @@ def log(q: ArrayLike) -> Any:
     >>> slerp.log(slerp.exp([0, 0, 0.3, 0]))
     array([0. , 0. , 0.3, 0. ])
     """
+    if (xp := _xp.other(q)) is not None:
+        return _xpa.log(xp, q)
     return _unary("log", q)
 
 
@@ -275,6 +293,8 @@ def power(q: ArrayLike, t: ArrayLike) -> Any:
     >>> np.allclose(slerp.power(q, 0.5), slerp.from_axis_angle([0, 0, 1], np.pi / 4))
     True
     """
+    if (xp := _xp.other(q, t)) is not None:
+        return _xpa.power(xp, q, t)
     dt = result_dtype(q, t)
     b = Batch(dt, {"q": (_quat(q, "q"), (4,)), "t": (as_real_array(t, "t"), ())})
     out = b.empty((4,))
@@ -297,6 +317,8 @@ def canonical(q: ArrayLike) -> Any:
     >>> slerp.canonical([0.0, -1.0, 0.0, 0.0])
     array([-0.,  1., -0., -0.])
     """
+    if (xp := _xp.other(q)) is not None:
+        return _xpa.canonical(xp, q)
     return _unary("canonical", q)
 
 
@@ -327,6 +349,8 @@ def unflip(q: ArrayLike, axis: int = 0) -> Any:
            [-0. , -0. , -0. ,  1. ],
            [-0. , -0. , -0.6,  0.8]])
     """
+    if (xp := _xp.other(q, axis)) is not None:
+        return _xpa.unflip(xp, q, axis)
     a = _quat(q, "q")
     dt = result_dtype(q)
     if not isinstance(axis, (int, np.integer)) or isinstance(axis, bool):

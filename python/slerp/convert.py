@@ -22,6 +22,8 @@ from slerp._array import (
     result_dtype,
 )
 from slerp._core import small as _small
+from slerp import _xp
+from slerp._xp import convert as _xpc
 from slerp._typing import Array32, Array64, ArrayLike, Real32
 from slerp.errors import InvalidArgumentError, SlerpError
 from slerp.options import AxesSeq, EulerSeq
@@ -106,6 +108,8 @@ def from_euler(seq: AxesSeq, angles: ArrayLike, degrees: bool = False) -> Any:
     >>> slerp.from_euler("xy", [[10, 20]], degrees=True).shape
     (1, 4)
     """
+    if (xp := _xp.other(angles)) is not None:
+        return _xpc.from_euler(xp, seq, angles, degrees)
     try:
         r = _small.from_euler(seq, angles, degrees)
     except SlerpError as e:
@@ -149,6 +153,7 @@ def as_euler(q: ArrayLike, seq: EulerSeq, degrees: bool = False) -> Any:
     >>> slerp.as_euler(q, "xyz", degrees=True).round(9)
     array([10., 20., 30.])
     """
+    _xp.refuse("as_euler", q)
     try:
         r = _small.as_euler(q, seq, degrees)
     except SlerpError as e:
@@ -190,6 +195,8 @@ def from_matrix(m: ArrayLike) -> Any:
     >>> slerp.from_matrix(2.0 * np.eye(3))  # nearest rotation of a scaled identity
     array([0., 0., 0., 1.])
     """
+    if (xp := _xp.other(m)) is not None:
+        return _xpc.from_matrix(xp, m)
     try:
         r = _small.from_matrix(m)
     except SlerpError as e:
@@ -227,6 +234,8 @@ def as_matrix(q: ArrayLike, homogeneous: bool = False) -> Any:
            [ 1.,  0.,  0.],
            [ 0.,  0.,  1.]])
     """
+    if (xp := _xp.other(q)) is not None:
+        return _xpc.as_matrix(xp, q, homogeneous)
     try:
         r = _small.quat1(4, q, homogeneous)
     except SlerpError as e:
@@ -258,6 +267,8 @@ def from_axis_angle(axis: ArrayLike, angle: ArrayLike, degrees: bool = False) ->
     >>> slerp.from_axis_angle([0, 0, 2.0], 180, degrees=True).round(12) + 0.0
     array([0., 0., 1., 0.])
     """
+    if (xp := _xp.other(axis, angle)) is not None:
+        return _xpc.from_axis_angle(xp, axis, angle, degrees)
     deg = check_bool("degrees", degrees)
     ax = as_real_array(axis, "axis")
     check_core(ax, "axis", (3,), "rotation axes")
@@ -286,6 +297,8 @@ def as_axis_angle(q: ArrayLike, degrees: bool = False) -> Any:
     >>> axis.round(12) + 0.0, round(float(angle), 12)
     (array([0., 1., 0.]), 1.0)
     """
+    if (xp := _xp.other(q)) is not None:
+        return _xpc.as_axis_angle(xp, q, degrees)
     deg = check_bool("degrees", degrees)
     a = as_real_array(q, "q")
     check_core(a, "q", (4,), _Q)
@@ -310,6 +323,8 @@ def from_rotvec(v: ArrayLike, degrees: bool = False) -> Any:
     >>> slerp.from_rotvec([0, 0, np.pi]).round(12) + 0.0
     array([0., 0., 1., 0.])
     """
+    if (xp := _xp.other(v)) is not None:
+        return _xpc.from_rotvec(xp, v, degrees)
     try:
         r = _small.from_rotvec(v, degrees)
     except SlerpError as e:
@@ -333,6 +348,8 @@ def as_rotvec(q: ArrayLike, degrees: bool = False) -> Any:
     >>> slerp.as_rotvec(slerp.from_rotvec([0.1, -0.2, 0.3])).round(12)
     array([ 0.1, -0.2,  0.3])
     """
+    if (xp := _xp.other(q)) is not None:
+        return _xpc.as_rotvec(xp, q, degrees)
     try:
         r = _small.quat1(5, q, degrees)
     except SlerpError as e:
@@ -357,6 +374,8 @@ def from_wxyz(a: ArrayLike) -> Any:
     >>> slerp.from_wxyz([1.0, 0, 0, 0])
     array([0., 0., 0., 1.])
     """
+    if (xp := _xp.other(a)) is not None:
+        return _xpc.from_wxyz(xp, a)
     x = as_real_array(a, "a")
     check_core(x, "a", (4,), "quaternions in (w, x, y, z) order")
     return np.array(x[..., [1, 2, 3, 0]], dtype=result_dtype(a))
@@ -375,6 +394,8 @@ def as_wxyz(q: ArrayLike) -> Any:
     >>> slerp.as_wxyz([0, 0, 0, 1.0])
     array([1., 0., 0., 0.])
     """
+    if (xp := _xp.other(q)) is not None:
+        return _xpc.as_wxyz(xp, q)
     x = as_real_array(q, "q")
     check_core(x, "q", (4,), _Q)
     return np.array(x[..., [3, 0, 1, 2]], dtype=result_dtype(q))

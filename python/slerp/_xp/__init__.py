@@ -83,3 +83,14 @@ def namespace_of(x: Any) -> Any:
     import array_api_compat
 
     return array_api_compat.array_namespace(x)
+
+
+def refuse(name: str, *xs: Any) -> None:
+    """For a public function without an array-API implementation yet: a clear error for
+    arrays of another namespace (never a silent conversion to numpy)."""
+    xp = other(*xs)
+    if xp is not None:
+        raise TypeError(
+            f"slerp.{name} takes numpy arrays only for now (no array-API implementation yet); "
+            f"got arrays of {xp.__name__}"
+        )

@@ -95,7 +95,11 @@ def arc_blend(xp: Any, q0: Any, e1: Any, t: Any) -> tuple[Any, Any]:
     # exact ends as given: r is a at t = 0 and b at t = 1; the corrections do not depend on
     # t, so the derivative in t stays the slerp's
     zero = xp.zeros_like(r)
-    r = r + xp.where((t == 0)[..., None], q0 - a, zero) + xp.where((t == 1)[..., None], e1 - b, zero)
+    r = (
+        r
+        + xp.where((t == 0)[..., None], q0 - a, zero)
+        + xp.where((t == 1)[..., None], e1 - b, zero)
+    )
     return r, c2
 
 
