@@ -212,3 +212,7 @@ QUANTIZE: tuple[Quantize, ...] = get_args(Quantize)
 #: The formats ``slerp positions`` writes (world joint positions per frame), by extension.
 PositionsFormat = Literal["csv", "json", "npz"]
 POSITIONS_FORMATS: tuple[PositionsFormat, ...] = get_args(PositionsFormat)
+
+#: the layouts of the 6D rotation representation (``slerp.as_6d``, ``slerp.from_6d``)
+SixDLayout = Literal["columns", "rows", "interleaved"]
+SIXD_LAYOUTS: tuple[SixDLayout, ...] = ("columns", "rows", "interleaved")

@@ -29,27 +29,28 @@ __all__ = ["other", "namespace_of"]
 _ND = np.ndarray
 #: the types that never leave the numpy path (exact types: a subclass takes the slow check)
 _PLAIN = frozenset(
-    {float, int, bool, list, tuple, np.float64, np.float32, np.int64, np.int32, type(None), str}
+    {_ND, float, int, bool, list, tuple, np.float64, np.float32, np.int64, np.int32, type(None), str}
 )
 
 
-def other(*xs: Any) -> Any:
-    """The array-API namespace of the arguments when it is not numpy's, else ``None``."""
-    for x in xs:
-        t = type(x)
-        if t is not _ND and t not in _PLAIN:
-            return _find(xs)
-    return None
+def other(a: Any, b: Any = None, c: Any = None, d: Any = None) -> Any:
+    """The array-API namespace of the arguments when it is not numpy's, else ``None``.
+
+    Up to four arguments, fixed (no ``*args`` tuple, no loop: four exact-type look-ups are
+    the whole cost on the numpy path)."""
+    if type(a) in _PLAIN and type(b) in _PLAIN and type(c) in _PLAIN and type(d) in _PLAIN:
+        return None
+    return _find((a, b, c, d))
 
 
 def _kind(x: Any) -> str | None:
     """The name of the array library ``x`` belongs to, or ``None`` for a scalar, list, ...
     that mixes with any namespace."""
     t = type(x)
-    if t in _PLAIN or isinstance(x, (np.generic, list, tuple)):
-        return None
     if isinstance(x, np.ndarray):
         return "numpy"
+    if t in _PLAIN or isinstance(x, (np.generic, list, tuple)):
+        return None
     jax = sys.modules.get("jax")
     if jax is not None and isinstance(x, jax.Array):
         return "jax"

@@ -203,6 +203,24 @@ def _host(x: Any) -> Any:
     return host(x)
 
 
+def _finite_or_raise(bad: Any, name: str) -> None:
+    """A NonFiniteError naming the first bad item (``bad`` a numpy bool array)."""
+    import numpy as np
+
+    from slerp.errors import NonFiniteError
+
+    if not bad.any():
+        return
+    idx = tuple(int(i) for i in np.argwhere(bad)[0]) if bad.ndim else ()
+    where = f"{name}[{', '.join(map(str, idx))}]" if idx else name
+    detail = "contains a non-finite value (NaN or infinity)"
+    e = NonFiniteError(f"{where} {detail}")
+    e.arg = name  # type: ignore[attr-defined]
+    e.index = idx or None  # type: ignore[attr-defined]
+    e.detail = detail  # type: ignore[attr-defined]
+    raise e
+
+
 def from_wxyz(xp: Any, w: Any) -> Any:
     a, w_ = _one(xp, w, "a", (4,), "quaternions in (w, x, y, z) order")
     r = xp.concat([w_[..., 1:], w_[..., :1]], axis=-1)
@@ -292,7 +310,8 @@ def gram_schmidt(xp: Any, a1: Any, a2: Any) -> Any:
     input: ``a1 = 0`` gives ``b1 = x``; ``a2`` parallel to ``b1`` (or zero) gives ``b2`` the
     unit vector ``b1 × e`` normalised, ``e`` the axis of ``b1``'s smallest component."""
     n1 = safe_norm(xp, a1)
-    ex = xp.zeros_like(a1) + xp.asarray([1.0, 0.0, 0.0], dtype=a1.dtype, device=_dev(a1))
+    one, zero = xp.ones_like(a1[..., 0]), xp.zeros_like(a1[..., 0])
+    ex = xp.stack([one, zero, zero], axis=-1)
     b1 = _normed(xp, a1, n1 > 0, ex)
     u = a2 - xp.sum(b1 * a2, axis=-1)[..., None] * b1
     eps = float(xp.finfo(a1.dtype).eps)
@@ -374,14 +393,20 @@ def from_6d(xp: Any, d: Any, layout: str = "columns") -> Any:
 def _raise_non_finite(xp: Any, bad: Any, name: str) -> None:
     import numpy as np
 
-    from slerp.errors import NonFiniteError
+    _finite_or_raise(np.asarray(_host(bad)), name)
 
-    b = np.asarray(_host(bad))
-    idx = tuple(int(i) for i in np.argwhere(b)[0]) if b.ndim else ()
-    where = f"{name}[{', '.join(map(str, idx))}]" if idx else name
-    detail = "contains a non-finite value (NaN or infinity)"
-    e = NonFiniteError(f"{where} {detail}")
-    e.arg = name  # type: ignore[attr-defined]
-    e.index = idx or None  # type: ignore[attr-defined]
-    e.detail = detail  # type: ignore[attr-defined]
-    raise e
+
+def from_6d_numpy(d: Any, layout: str) -> Any:
+    """The numpy path of ``from_6d``: the same code on numpy (no array-api-compat)."""
+    import numpy as np
+
+    from slerp._array import as_real_array, result_dtype
+
+    lay = _layout(layout)
+    a = as_real_array(d, "d")
+    check_core(a, "d", (6,), f"6D rotations in the {lay!r} layout")
+    a = a.astype(result_dtype(d), copy=False)
+    _finite_or_raise(~np.all(np.isfinite(a), axis=-1), "d")
+    with np.errstate(all="ignore"):  # the unused sides of the wheres
+        q = quat_of_rotation(np, matrix_of_6d(np, a, lay))
+    return q
