@@ -36,7 +36,7 @@ class Args:
         self.device = compat.device(ref)
         f32 = all(a.dtype == xp.float32 for a in arrays)
         self.dtype = xp.float32 if f32 else xp.float64
-        self.lazy = any(compat.is_lazy_array(a) for a in arrays)
+        self.lazy = any(_is_lazy(a) for a in arrays)
         self.values = tuple(self.cast(x) for x in xs)
 
     def cast(self, x: Any) -> Any:
@@ -74,7 +74,22 @@ class Args:
 
 
 def _is_array(x: Any) -> bool:
+    if isinstance(x, (np.ndarray, np.generic)):
+        return False
     return hasattr(type(x), "__array_namespace__") or _is_framework_array(x)
+
+
+def _is_lazy(a: Any) -> bool:
+    """Values that cannot be read now: a JAX tracer (under jit, vmap, grad), a lazy
+    library's array (array-api-compat's ``is_lazy_array``: Dask, ...). A concrete JAX array
+    is not (array-api-compat counts every JAX array as lazy)."""
+    import array_api_compat as compat
+
+    if compat.is_jax_array(a):
+        import sys
+
+        return isinstance(a, sys.modules["jax"].core.Tracer)
+    return bool(compat.is_lazy_array(a))
 
 
 def _is_framework_array(x: Any) -> bool:
