@@ -113,9 +113,20 @@ def from_matrix(xp: Any, m: Any) -> Any:
         bad = bad | ~ok
         m_ = m_[..., :3, :3]
     safe = xp.where(bad[..., None, None], xp.eye(3, dtype=a.dtype, device=a.device), m_)
-    vals, vecs = xp.linalg.eigh(_k_matrix(xp, safe) / 3.0)
+    k = _k_matrix(xp, safe) / 3.0
+    vals, vecs = xp.linalg.eigh(k)
     q = vecs[..., :, 3]  # eigh sorts ascending: the dominant eigenvector is the last
     fro2 = xp.sum(xp.sum(safe * safe, axis=-1), axis=-1)
+    # Two steps of power iteration on K/3 + c·I (c = ‖M‖_F / (3√3), 1/3 for a rotation,
+    # where the other eigenvalues of K/3 are all −1/3): the eigenvector is their fixed point,
+    # so the value stays eigh's, and its derivative comes from these smooth steps, the
+    # eigh part multiplied by ((λ2 + c)/(λ1 + c))² ≈ 0. (The derivative of eigh's own
+    # eigenvectors is ill-defined when the other three eigenvalues coincide, as they do
+    # for every exact rotation.)
+    c = xp.sqrt(fro2) / (3.0 * math.sqrt(3.0))
+    for _ in range(2):
+        q = xp.sum(k * q[..., None, :], axis=-1) + c[..., None] * q
+        q = _alg.unit(xp, q)
     reflect = _det3(safe) < -1e-12 * (fro2 / 3.0) ** 1.5
     l1, l2 = vals[..., 3], vals[..., 2]
     not_unique = (l1 - l2 <= 1e-12 * xp.abs(l1)) | (l1 <= 0)
@@ -381,8 +392,9 @@ def matrix_of_6d(xp: Any, d: Any, layout: str) -> Any:
 def from_6d(xp: Any, d: Any, layout: str = "columns") -> Any:
     lay = _layout(layout)
     a, d_ = _one(xp, d, "d", (6,), f"6D rotations in the {lay!r} layout")
-    q = quat_of_rotation(xp, matrix_of_6d(xp, d_, lay))
     bad = not_finite(xp, d_, 1)
+    d_ = xp.where(bad[..., None], xp.zeros_like(d_), d_)  # finite on both sides
+    q = quat_of_rotation(xp, matrix_of_6d(xp, d_, lay))
     if not a.lazy and bool(xp.any(bad)):
         _raise_non_finite(xp, bad, "d")
     from slerp._xp._base import nan_where
