@@ -29,7 +29,20 @@ __all__ = ["other", "namespace_of"]
 _ND = np.ndarray
 #: the types that never leave the numpy path (exact types: a subclass takes the slow check)
 _PLAIN = frozenset(
-    {_ND, float, int, bool, list, tuple, np.float64, np.float32, np.int64, np.int32, type(None), str}
+    {
+        _ND,
+        float,
+        int,
+        bool,
+        list,
+        tuple,
+        np.float64,
+        np.float32,
+        np.int64,
+        np.int32,
+        type(None),
+        str,
+    }
 )
 
 
