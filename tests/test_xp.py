@@ -410,3 +410,55 @@ def test_torch_gradcheck_slerp_and_6d() -> None:
     assert torch.autograd.gradcheck(lambda x: slerp.from_6d(x), (d,))
     eq = q0.detach().clone().requires_grad_(True)
     assert torch.autograd.gradcheck(lambda a, b: slerp.slerp(a, b, 0.3), (eq, eq.detach().clone()))
+
+
+# --- Pose and forward kinematics -------------------------------------------------------------
+
+
+CMU = __import__("pathlib").Path(__file__).parent / "data" / "bvh" / "cmu" / "01_01.bvh"
+
+
+def _cmu_pose(frames: int = 12):  # type: ignore[no-untyped-def]
+    import slerp.io as sio
+
+    clip = sio.read(CMU).clips[0]
+    return clip.skeleton, clip.sample(np.linspace(clip.start, clip.end, frames))
+
+
+@pytest.mark.parametrize("xp_name", NAMESPACES)
+def test_forward_kinematics_same_values_as_numpy(xp_name: str) -> None:
+    sk, pose = _cmu_pose()
+    ref_r, ref_p = slerp.forward_kinematics(sk, pose)
+    ref_m = slerp.forward_kinematics(sk, pose, matrices=True)
+    xpose = slerp.Pose(*(_to(xp_name, a) for a in (pose.rotations, pose.translations, pose.scales)))
+    r, p = slerp.forward_kinematics(sk, xpose)
+    scale = np.abs(ref_p).max()
+    np.testing.assert_allclose(_np(r), ref_r, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(_np(p), ref_p, rtol=0, atol=1e-12 * scale)
+    m = slerp.forward_kinematics(sk, xpose, matrices=True)
+    np.testing.assert_allclose(_np(m), ref_m, rtol=0, atol=1e-12 * scale)
+
+
+def test_forward_kinematics_jit_vmap_grad_and_errors() -> None:
+    sk, pose = _cmu_pose(4)
+    arrs = [jnp.asarray(a) for a in (pose.rotations, pose.translations, pose.scales)]
+
+    def pos(r, t, s):  # type: ignore[no-untyped-def]
+        return slerp.forward_kinematics(sk, slerp.Pose(slerp.normalize(r), t, s))[1]
+
+    eager = np.asarray(pos(*arrs))
+    np.testing.assert_allclose(np.asarray(jax.jit(pos)(*arrs)), eager, atol=1e-12)
+    np.testing.assert_allclose(np.asarray(jax.vmap(pos)(*arrs)), eager, atol=1e-12)
+    one = [a[0] for a in arrs]
+    check_grads(
+        jax.jit(lambda r: pos(r, one[1], one[2])), (one[0],), order=1, modes=("rev",), atol=1e-5
+    )
+    bad = pose.rotations.copy()
+    bad[2, 5] *= 2.0
+    with pytest.raises(slerp.NotUnitError) as ref:
+        slerp.forward_kinematics(sk, slerp.Pose(bad, pose.translations, pose.scales))
+    with pytest.raises(slerp.NotUnitError) as got:
+        slerp.forward_kinematics(sk, slerp.Pose(jnp.asarray(bad), arrs[1], arrs[2]))
+    assert str(got.value) == str(ref.value)
+    nan = jax.jit(lambda r: slerp.forward_kinematics(sk, slerp.Pose(r, arrs[1], arrs[2]))[0])
+    assert np.isnan(np.asarray(nan(jnp.asarray(bad)))[2, 5]).all()
