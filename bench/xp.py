@@ -125,7 +125,9 @@ def fk_rows(jax: Any, jnp: Any) -> list[tuple[str, str, float, float, float]]:
     jt = best(lambda: jax.block_until_ready(jf(*ja)), repeat=3)
     ref = slerp.forward_kinematics(sk, pose)[1]
     assert np.allclose(np.asarray(jf(*ja)[1]), ref, atol=1e-9)
-    return [(f"FK, 38 joints × {len(grid):,} poses", "jax.jit (CPU)", rust * 1e3, jt * 1e3, compile_s)]
+    return [
+        (f"FK, 38 joints × {len(grid):,} poses", "jax.jit (CPU)", rust * 1e3, jt * 1e3, compile_s)
+    ]
 
 
 def training_rows(jax: Any, jnp: Any, torch: Any) -> list[tuple[str, float, float]]:
@@ -150,9 +152,14 @@ def training_rows(jax: Any, jnp: Any, torch: Any) -> list[tuple[str, float, floa
     t0 = time.perf_counter()
     jax.block_until_ready(step(*ja))
     compile_s = time.perf_counter() - t0
-    rows.append(("JAX jit, value_and_grad", best(lambda: jax.block_until_ready(step(*ja))) * 1e3, compile_s))
+    rows.append(
+        ("JAX jit, value_and_grad", best(lambda: jax.block_until_ready(step(*ja))) * 1e3, compile_s)
+    )
     if torch is not None:
-        tr = [torch.asarray(a, dtype=torch.float64) for a in (rot0, pose.translations, pose.scales, target)]
+        tr = [
+            torch.asarray(a, dtype=torch.float64)
+            for a in (rot0, pose.translations, pose.scales, target)
+        ]
 
         def tstep() -> None:
             r = tr[0].clone().requires_grad_(True)
@@ -184,7 +191,8 @@ def main() -> None:
         "# Array-API path: dispatch cost, JAX / PyTorch beside the Rust core",
         "",
         f"Made by `bench/xp.py` on {platform.machine()}, Python {platform.python_version()}, "
-        f"JAX {jax.__version__}" + (f", PyTorch {torch.__version__}" if torch else "")
+        f"JAX {jax.__version__}"
+        + (f", PyTorch {torch.__version__}" if torch else "")
         + f", slerp threads {slerp.get_threads()}. float64 throughout. This machine is shared "
         "(2 cores, other builds running): ratios are indicative.",
         "",
@@ -201,7 +209,9 @@ def main() -> None:
         "| call | peer | Rust core (ms) | peer (ms) | peer / Rust | jit compile (s) |",
         "|---|---|---:|---:|---:|---:|",
     ]
-    out += [f"| {a} | {p} | {r:.1f} | {j:.1f} | {j / r:.1f}× | {c:.2f} |" for a, p, r, j, c in large]
+    out += [
+        f"| {a} | {p} | {r:.1f} | {j:.1f} | {j / r:.1f}× | {c:.2f} |" for a, p, r, j, c in large
+    ]
     out += [
         "",
         "## Training-style step: CMU 01_01, 38 joints × 1,000 frames, FK loss, value and gradient",

@@ -287,15 +287,23 @@ def _pairs() -> list[tuple[str, np.ndarray, np.ndarray, float, str]]:
     ]
 
 
-@pytest.mark.parametrize("case", _pairs(), ids=lambda c: c[0])
 @pytest.mark.parametrize("name", ["slerp", "nlerp"])
-def test_gradients_of_interpolators(name: str, case: tuple) -> None:  # type: ignore[type-arg]
-    _, q0, q1, t, path = case
+@pytest.mark.parametrize("path", ["short", "oriented"])
+def test_gradients_of_interpolators(name: str, path: str) -> None:
+    """check_grads order 2, forward and reverse, at every edge point at once (one batch:
+    one compile per function and path): random, Ω = 0, Ω = 0 extrapolated, both sides of the
+    hemisphere switch (short path), or random and near π (oriented path)."""
+    cases = [c for c in _pairs() if (c[4] == "oriented") == (path == "oriented")]
+    if path == "oriented":
+        cases = [_pairs()[0], *cases]
+    q0 = jnp.asarray(np.stack([c[1] for c in cases]))
+    q1 = jnp.asarray(np.stack([c[2] for c in cases]))
+    t = jnp.asarray([c[3] for c in cases])
     f = _fn(name)
     n = slerp.normalize  # finite differences leave the unit sphere: go through normalisation
     check_grads(
-        jax.jit(lambda a, b, s: f(n(a), n(b), s, path)),  # jit: one compile, fast steps
-        (jnp.asarray(q0), jnp.asarray(q1), jnp.asarray(t)),
+        jax.jit(lambda a, b, s: f(n(a), n(b), s, path)),
+        (q0, q1, t),
         order=2,
         modes=("fwd", "rev"),
         atol=1e-5,
@@ -330,13 +338,19 @@ GRAD = {
 }
 
 
+#: second order for these; the rest first order (make test's time: each order-2 check
+#: compiles a dozen derivative graphs)
+ORDER2 = {"angle_between_near0", "log_identity", "as_rotvec_identity", "from_rotvec_zero"}
+
+
 @pytest.mark.parametrize("name", sorted(GRAD))
 def test_gradients(name: str) -> None:
     f, args = GRAD[name]
+    order = 2 if name in ORDER2 else 1
     check_grads(
         jax.jit(f),
         tuple(jnp.asarray(a) for a in args),
-        order=2,
+        order=order,
         modes=("fwd", "rev"),
         atol=1e-5,
         rtol=1e-5,

@@ -10,11 +10,11 @@ from typing import Any, overload
 
 import numpy as np
 
+from slerp import _xp
 from slerp._array import Batch, as_real_array, check_core, kernels, relocate, result_dtype
 from slerp._core import small as _small
-from slerp import _xp
-from slerp._xp import algebra as _xpa
 from slerp._typing import Array32, Array64, ArrayLike, Real32, Scalar32, Scalar64
+from slerp._xp import algebra as _xpa
 from slerp.errors import InvalidArgumentError, SlerpError
 
 __all__ = [

@@ -11,6 +11,7 @@ from typing import Any, overload
 
 import numpy as np
 
+from slerp import _xp
 from slerp._array import (
     Batch,
     as_real_array,
@@ -22,9 +23,8 @@ from slerp._array import (
     result_dtype,
 )
 from slerp._core import small as _small
-from slerp import _xp
-from slerp._xp import convert as _xpc
 from slerp._typing import Array32, Array64, ArrayLike, Real32
+from slerp._xp import convert as _xpc
 from slerp.errors import InvalidArgumentError, SlerpError
 from slerp.options import AxesSeq, EulerSeq, SixDLayout
 

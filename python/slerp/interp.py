@@ -22,6 +22,7 @@ from typing import Any, overload
 
 import numpy as np
 
+from slerp import _xp
 from slerp._array import (
     Batch,
     as_real_array,
@@ -33,9 +34,8 @@ from slerp._array import (
     result_dtype,
 )
 from slerp._core import small as _small
-from slerp import _xp
-from slerp._xp import interp as _xpi
 from slerp._typing import Array32, Array64, ArrayLike, Real32
+from slerp._xp import interp as _xpi
 from slerp.convert import _seq
 from slerp.errors import InvalidArgumentError, SlerpError
 from slerp.options import PATHS, EulerSeq, Path

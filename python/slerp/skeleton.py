@@ -273,6 +273,10 @@ class Pose:
     """
 
     __slots__ = ("rotations", "scales", "translations")
+    # numpy arrays, or one other array-API namespace's arrays (slerp._xp.skeleton)
+    rotations: np.ndarray
+    translations: np.ndarray
+    scales: np.ndarray
 
     def __init__(self, rotations: Any, translations: Any, scales: Any) -> None:
         if (xp := _xp.other(rotations, translations, scales)) is not None:

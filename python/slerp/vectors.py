@@ -25,7 +25,7 @@ from typing import Any, overload
 
 import numpy as np
 
-from slerp import limits
+from slerp import _xp, limits
 from slerp._array import (
     F64,
     Batch,
@@ -38,9 +38,8 @@ from slerp._array import (
     result_dtype,
 )
 from slerp._core import small as _small
-from slerp import _xp
-from slerp._xp import vectors as _xpv
 from slerp._typing import Array32, Array64, ArrayLike, Scalar32, Scalar64
+from slerp._xp import vectors as _xpv
 from slerp.errors import DegenerateError, InvalidArgumentError, SlerpError
 from slerp.options import FORWARD_AXES, ForwardAxis
 

@@ -13,8 +13,8 @@ from typing import Any
 
 from slerp._xp._base import (
     Args,
-    broadcast,
     batch,
+    broadcast,
     check_core,
     not_finite,
     not_unit,

@@ -245,9 +245,9 @@ def as_wxyz(xp: Any, q: Any) -> Any:
 
 
 def from_euler(xp: Any, seq: Any, angles: Any, degrees: bool = False) -> Any:
-    from slerp._array import kernels
-
     import numpy as np
+
+    from slerp._array import kernels
 
     if not isinstance(seq, str):
         raise TypeError(f"seq must be a string such as 'XYZ' or 'zyx', got {seq!r}")

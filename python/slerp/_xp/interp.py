@@ -19,7 +19,6 @@ from slerp._xp._base import (
     batch,
     broadcast,
     check_core,
-    not_finite,
     not_unit,
     sinc_sq,
     sumsq,

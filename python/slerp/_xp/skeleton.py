@@ -81,7 +81,8 @@ def forward_kinematics(xp: Any, skeleton: Any, pose: Any, matrices: bool = False
     if not a.lazy:
         if bool(xp.any(bad)):
             from slerp._xp._base import host
-            from slerp.skeleton import Pose, forward_kinematics as np_fk
+            from slerp.skeleton import Pose
+            from slerp.skeleton import forward_kinematics as np_fk
 
             np_fk(skeleton, Pose(host(r), host(t), host(s)), matrices)  # numpy's error
         if not mat and not bool(xp.all(chain_ok)):
