@@ -9,6 +9,7 @@ gradients at the identity are finite and exact.
 from __future__ import annotations
 
 import math
+import sys
 from typing import Any
 
 from slerp._xp._base import (
@@ -28,9 +29,9 @@ _Q = "quaternions in (x, y, z, w) order"
 
 
 def _np() -> Any:
-    import slerp.algebra as a
-
-    return a
+    """The numpy twins (for their errors): the public module that called here, already
+    loaded (looked up, not imported: no import circle)."""
+    return sys.modules["slerp.algebra"]
 
 
 def mul(xp: Any, p: Any, q: Any) -> Any:

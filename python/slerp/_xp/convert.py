@@ -9,6 +9,7 @@ matrix), so non-orthogonal matrices give the nearest rotation as the numpy path 
 from __future__ import annotations
 
 import math
+import sys
 from typing import Any
 
 from slerp._xp import algebra as _alg
@@ -30,9 +31,9 @@ LAYOUTS = ("columns", "rows", "interleaved")
 
 
 def _np() -> Any:
-    import slerp.convert as m
-
-    return m
+    """The numpy twins (for their errors): the public module that called here, already
+    loaded (looked up, not imported: no import circle)."""
+    return sys.modules["slerp.convert"]
 
 
 def _bool(name: str, v: Any) -> bool:

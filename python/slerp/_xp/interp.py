@@ -12,6 +12,7 @@ the path end as given (to rounding), with the derivative in ``t`` the slerp's ow
 
 from __future__ import annotations
 
+import sys
 from typing import Any
 
 from slerp._xp._base import (
@@ -28,9 +29,9 @@ _Q = "quaternions in (x, y, z, w) order"
 
 
 def _np() -> Any:
-    import slerp.interp as m
-
-    return m
+    """The numpy twins (for their errors): the public module that called here, already
+    loaded (looked up, not imported: no import circle)."""
+    return sys.modules["slerp.interp"]
 
 
 def _pair(xp: Any, q0: Any, q1: Any, t: Any) -> tuple[Args, Any, Any, Any]:

@@ -15,6 +15,7 @@ NaN (positions and matrices stay exact).
 
 from __future__ import annotations
 
+import sys
 from typing import Any
 
 from slerp._xp import algebra as _alg
@@ -81,10 +82,10 @@ def forward_kinematics(xp: Any, skeleton: Any, pose: Any, matrices: bool = False
     if not a.lazy:
         if bool(xp.any(bad)):
             from slerp._xp._base import host
-            from slerp.skeleton import Pose
-            from slerp.skeleton import forward_kinematics as np_fk
 
-            np_fk(skeleton, Pose(host(r), host(t), host(s)), matrices)  # numpy's error
+            sk_mod = sys.modules["slerp.skeleton"]  # the caller, loaded: no import circle
+            pose_np = sk_mod.Pose(host(r), host(t), host(s))
+            sk_mod.forward_kinematics(skeleton, pose_np, matrices)  # numpy's error
         if not mat and not bool(xp.all(chain_ok)):
             raise NotImplementedError(
                 "forward_kinematics of non-numpy arrays: a joint chain has a non-uniform or "

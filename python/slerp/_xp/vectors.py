@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import sys
 from typing import Any
 
 from slerp._xp import algebra as _alg
@@ -12,9 +13,9 @@ _Q = "quaternions in (x, y, z, w) order"
 
 
 def _np() -> Any:
-    import slerp.vectors as m
-
-    return m
+    """The numpy twins (for their errors): the public module that called here, already
+    loaded (looked up, not imported: no import circle)."""
+    return sys.modules["slerp.vectors"]
 
 
 def rotate(xp: Any, q: Any, v: Any, inverse: bool = False) -> Any:
