@@ -225,6 +225,22 @@ fn quat1_t<'py, T: El>(
     }
 }
 
+/// The arguments of `as_euler(q, seq, degrees)` the small-call path takes: quaternions, a
+/// sequence name of the exact `str` type that parses, a bool.
+fn euler_args<'py>(
+    q: &Bound<'py, PyAny>,
+    seq: &Bound<'py, PyAny>,
+    degrees: &Bound<'py, PyAny>,
+) -> Option<(Arg<'py>, core::euler::EulerSeq, bool)> {
+    let a = Arg::read(q, &[4])?;
+    let deg = flag(degrees)?;
+    let sq = seq
+        .cast_exact::<PyString>()
+        .ok()
+        .and_then(|s| core::euler::EulerSeq::parse(s.to_str().ok()?).ok())?;
+    Some((a, sq, deg))
+}
+
 /// `as_euler(q, seq, degrees)`: (..., 4) to (..., 3).
 #[pyfunction]
 pub fn as_euler<'py>(
@@ -233,14 +249,7 @@ pub fn as_euler<'py>(
     seq: &Bound<'py, PyAny>,
     degrees: &Bound<'py, PyAny>,
 ) -> PyResult<Option<Bound<'py, PyAny>>> {
-    let (Some(a), Some(deg)) = (Arg::read(q, &[4]), flag(degrees)) else {
-        return Ok(None);
-    };
-    let Some(sq) = seq
-        .cast_exact::<PyString>()
-        .ok()
-        .and_then(|s| core::euler::EulerSeq::parse(s.to_str().ok()?).ok())
-    else {
+    let Some((a, sq, deg)) = euler_args(q, seq, degrees) else {
         return Ok(None);
     };
     by_dtype!(args::dtype(&[a.kind]), as_euler_t(py, &a, sq, deg)).map(Some)
@@ -376,14 +385,7 @@ pub fn scipy_as_euler<'py>(
     seq: &Bound<'py, PyAny>,
     degrees: &Bound<'py, PyAny>,
 ) -> PyResult<Option<(Bound<'py, PyAny>, bool)>> {
-    let (Some(a), Some(deg)) = (Arg::read(q, &[4]), flag(degrees)) else {
-        return Ok(None);
-    };
-    let Some(sq) = seq
-        .cast_exact::<PyString>()
-        .ok()
-        .and_then(|s| core::euler::EulerSeq::parse(s.to_str().ok()?).ok())
-    else {
+    let Some((a, sq, deg)) = euler_args(q, seq, degrees) else {
         return Ok(None);
     };
     by_dtype!(args::dtype(&[a.kind]), scipy_as_euler_t(py, &a, sq, deg)).map(Some)
