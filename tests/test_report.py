@@ -361,6 +361,7 @@ def fake_io(monkeypatch):
     docs = {}
     mod = types.ModuleType("slerp.io")
     mod.formats = formats  # type: ignore[attr-defined]
+    mod.metric_clips = lambda doc, unit: (doc.clips, None)  # type: ignore[attr-defined]
 
     def read(path, *, format=None):
         return types.SimpleNamespace(tracks=docs[str(path)], clips=[], format="json")

@@ -205,7 +205,9 @@ MOTION_CANVAS = "#slerp-motion canvas"
 
 @pytest.fixture(scope="module")
 def bvh_report(tmp_path_factory):
-    return report_from_file(BVH, tmp_path_factory.mktemp("browser") / "bvh.html").path
+    return report_from_file(
+        BVH, tmp_path_factory.mktemp("browser") / "bvh.html", bvh_unit=None
+    ).path  # the BVH's own unit
 
 
 def _motion(page) -> dict:

@@ -157,8 +157,9 @@ def test_glb_file_report_plays_its_clip(tmp_path):
 
 def test_bvh_file_report_size_and_unit(tmp_path):
     """CMU 01_01 (38 joints with End Sites, 22.9 s at 120 fps): at most MOTION_FRAMES frames,
-    the page stays under 4 MB, lengths are said to be the BVH's own unit."""
-    r = report_from_file(BVH, tmp_path / "cmu.html")
+    the page stays under 4 MB, lengths are said to be the BVH's own unit (``bvh_unit=None``),
+    else metres through the unit (default centimetres)."""
+    r = report_from_file(BVH, tmp_path / "cmu.html", bvh_unit=None)
     text = r.path.read_text(encoding="utf-8")
     ds = _block(text, "motion-data")["datasets"][0]
     assert ds["n"] == mo.MOTION_FRAMES and ds["joints"] == 38
@@ -200,3 +201,21 @@ def test_a_clip_without_channels_is_its_rest_pose(tmp_path):
     m = mo.analyse_motion(sl.Clip(sk, name="still"), "m")
     assert m.times.tolist() == [0.0] and m.original[0, 1].tolist() == [0.0, 1.0, 0.0]
     assert all(e.max() == 0.0 for e in m.errors.values())
+
+
+def test_bvh_file_report_in_metres_through_its_unit(tmp_path):
+    """``bvh_unit`` (as ``slerp report --bvh-unit``): the stick figure's lengths in metres, the
+    BVH's offsets multiplied by the unit."""
+    native = report_from_file(BVH, tmp_path / "a.html", bvh_unit=None)
+    cm = report_from_file(BVH, tmp_path / "b.html")  # the default: centimetres
+    cmu = report_from_file(BVH, tmp_path / "c.html", bvh_unit=0.05644)
+    sizes = []
+    for r in (native, cm, cmu):
+        ds = _block(r.path.read_text(encoding="utf-8"), "motion-data")["datasets"][0]
+        sizes.append(ds)
+    assert [d["length_unit"] for d in sizes] == ["BVH units", "m", "m"]
+    p = [np.frombuffer(base64.b64decode(d["methods"][0]["p64"]), dtype="<f4") for d in sizes]
+    np.testing.assert_allclose(p[1], p[0] * 0.01, rtol=1e-6, atol=1e-6)
+    np.testing.assert_allclose(p[2], p[0] * 0.05644, rtol=1e-6, atol=1e-5)
+    with pytest.raises(InvalidArgumentError):
+        report_from_file(BVH, tmp_path / "d.html", bvh_unit="furlong")

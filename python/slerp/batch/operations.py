@@ -525,6 +525,7 @@ REPORT = Spec(
             show_default=True,
             check=positive,
         ),
+        BVH_UNIT,
     )
 )
 

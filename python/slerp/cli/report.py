@@ -42,7 +42,7 @@ def report(file: str | None, output: str, **params: Any) -> None:
     with slerp / squad / bezier, frames by angle - and a 3D viewer playing each method side
     by side. For a file with a skeleton (glTF, BVH), its clip plays as a stick figure beside
     the clip resampled at --resample-fps keys per second with slerp, squad and Bezier, on
-    one clock, with the per-joint error over time (lengths: glTF metres, BVH its own unit).
+    one clock, with the per-joint error over time (lengths in metres: a BVH's through --bvh-unit).
 
     \b
     Examples:

@@ -380,6 +380,7 @@ def report_from_file(
     track: str | None = None,
     clip: str | None = None,
     resample_fps: float = 10.0,
+    bvh_unit: Any = "cm",
 ) -> ReportResult:
     """The report for one rotation track of an animation file (any format
     :func:`slerp.io.read` reads): the track named ``track``, or the one with the largest total
@@ -389,7 +390,10 @@ def report_from_file(
     Where the file has a skeleton (a joint hierarchy: glTF, BVH), the page also plays the
     clip named ``clip`` (default: the file's first clip) as a stick figure beside its
     versions resampled at ``resample_fps`` keys per second (see :func:`build_report`).
-    Lengths: glTF's metres; a BVH's own unit, which the file does not state."""
+    Lengths are metres: a BVH's through ``bvh_unit`` (``"cm"``, the default, ``"m"``, ``"in"``
+    or metres per BVH unit: see :func:`slerp.io.metres_per_bvh_unit`; checked for every file,
+    it scales only the lengths of a format that is not in metres), or with ``bvh_unit=None``
+    the BVH's own unit, which the file does not state."""
     from slerp import io as sio
 
     doc = sio.read(path)
@@ -411,12 +415,16 @@ def report_from_file(
     )
     from slerp.report import motion as mo
 
-    clips = doc.clips
+    row = sio.formats.find(doc.format)
+    unit = "m" if row is None or row.metres else f"{row.title} units"  # a BVH's own unit
+    if bvh_unit is not None:  # the clips' lengths in metres
+        clips, _ = sio.metric_clips(doc, bvh_unit)
+        unit = "m"
+    else:
+        clips = doc.clips
     chosen = mo.pick_clip(clips, clip, name) if (clip is not None or clips) else None
     if chosen is not None and clip is None and not mo.has_hierarchy(chosen):
         chosen = None  # flat tracks (CSV, JSON): no skeleton to draw
-    row = sio.formats.find(doc.format)
-    unit = "m" if row is None or row.metres else f"{row.title} units"  # a BVH's own unit
     return build_report(
         output_path,
         keys=keys,

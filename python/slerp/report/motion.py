@@ -6,7 +6,7 @@ World positions are slerp's forward kinematics (:func:`slerp.forward_kinematics`
 draws them. A resampled version is :meth:`slerp.Clip.resample` at ``resample_fps`` with one
 method for every rotation channel (translations and scales linear), sampled at the same frames;
 its error is the distance from the original's world position, per joint and frame, in the
-clip's length unit (glTF: metres; BVH: the file's own unit, which the file does not state).
+clip's length unit (metres; a BVH's own unit when the report is asked for it).
 """
 
 from __future__ import annotations
