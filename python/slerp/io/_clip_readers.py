@@ -13,6 +13,7 @@ import io
 import itertools
 import json
 import re
+import tokenize
 import zlib
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -364,7 +365,15 @@ def _npz_arrays(path: Path, data: bytes) -> dict[str, np.ndarray]:
             return out
     except FormatError:
         raise
-    except (ValueError, zipfile.BadZipFile, zlib.error, EOFError, OSError) as e:
+    except (
+        ValueError,
+        zipfile.BadZipFile,
+        zlib.error,
+        EOFError,
+        OSError,
+        SyntaxError,  # an .npy header numpy's literal parser refuses
+        tokenize.TokenError,  # ... or its tokenizer (an unclosed bracket: found by make fuzz)
+    ) as e:
         raise FormatError(f"not an .npz slerp reads ({type(e).__name__}: {e})", path) from None
     except (NotImplementedError, RuntimeError) as e:  # an unknown compression; encrypted
         raise FormatError(f"not an .npz slerp reads ({e})", path) from None
