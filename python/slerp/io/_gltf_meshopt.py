@@ -66,11 +66,18 @@ def _is_int(x: Any) -> TypeGuard[int]:
     return isinstance(x, int) and not isinstance(x, bool)
 
 
+def handled(name: Any) -> bool:
+    """Whether slerp decodes the extension ``name`` or carries it untouched (:data:`CARRIED`,
+    ``KHR_materials_*``): the rule for files that require it and for the writer's reuse of a
+    file's bytes."""
+    return name in DECODED or name in CARRIED or str(name).startswith("KHR_materials_")
+
+
 def check_required(src: GltfSource) -> None:
     """Refuse a file that requires an extension slerp cannot decode (naming it)."""
     req = src.json.get("extensionsRequired", [])
     for name in req if isinstance(req, list) else []:
-        if name in DECODED or name in CARRIED or str(name).startswith("KHR_materials_"):
+        if handled(name):
             continue
         raise src.err(
             f"requires the extension {name!r}, which slerp cannot decode (it decodes "

@@ -83,21 +83,6 @@ from slerp.io._rig import bvh_translations, hierarchy_nodes
 from slerp.io._units import DEFAULT_BVH_UNIT, describe, metres_per_unit
 
 METHOD_TO_GLTF = {"slerp": "LINEAR", "step": "STEP", "cubicspline": "CUBICSPLINE"}
-#: extensions known to hold no accessor / bufferView / buffer indices beyond those handled here
-SAFE_EXTENSIONS = {
-    "KHR_texture_transform",
-    "KHR_lights_punctual",
-    "KHR_texture_basisu",
-    "KHR_mesh_quantization",
-    "KHR_draco_mesh_compression",
-    "KHR_materials_variants",
-    "KHR_xmp_json_ld",
-    "KHR_animation_pointer",
-    "EXT_mesh_gpu_instancing",
-    "EXT_texture_webp",
-    "EXT_texture_avif",
-    "KHR_lights_image_based",
-}
 INT_RANGE = {5120: (-128, 127), 5121: (0, 255), 5122: (-32768, 32767), 5123: (0, 65535)}
 INT_DTYPE = {5120: "<i1", 5121: "<u1", 5122: "<i2", 5123: "<u2"}
 
@@ -206,10 +191,8 @@ def _gc_allowed(j: Json) -> bool:
     for k in ("extensionsUsed", "extensionsRequired"):
         if isinstance(j.get(k), list):
             names.update(str(n) for n in j[k])
-    return all(
-        n in SAFE_EXTENSIONS or n in _gltf_meshopt.DECODED or n.startswith("KHR_materials_")
-        for n in names
-    )
+    # extensions known to hold no accessor / bufferView / buffer indices beyond those handled
+    return all(_gltf_meshopt.handled(n) for n in names)
 
 
 # --- encoding ----------------------------------------------------------------------------------

@@ -327,15 +327,15 @@ fn check_pair<T: Real>(n: usize, s0: &[[T; 8]], s1: &[[T; 8]], t: &[T], path: Pa
     Ok(())
 }
 
-/// Batch [`sclerp`]: `s0`, `s1` unit dual quaternions, `t` finite (each `out.len()` items or
-/// one). The validated inputs are made unit to rounding before interpolating; `t = 0` and
-/// `t = 1` return the ends as given.
-pub fn sclerp_into<T: Real>(
+/// The pair loop of [`sclerp_into`] and [`dlb_into`]: `t = 0` gives `s0` as given, `t = 1`
+/// the end `path` reaches, any other `t` `mid(s0, s1, t)`.
+fn pairs_into<T: Real>(
     out: &mut [[T; 8]],
     s0: &[[T; 8]],
     s1: &[[T; 8]],
     t: &[T],
     path: Path,
+    mid: impl Fn(Dq, Dq, f64) -> Dq + Sync,
 ) -> Result<()> {
     check_pair(out.len(), s0, s1, t, path)?;
     crate::par::run(out, |start, chunk| {
@@ -348,12 +348,25 @@ pub fn sclerp_into<T: Real>(
             } else if tt == 1.0 {
                 store(path_end(&load(x0), &load(x1), path))
             } else {
-                let a = quat_norm_dq(load(x0));
-                let b = quat_norm_dq(load(x1));
-                store(sclerp(&a, &b, tt, path))
+                store(mid(load(x0), load(x1), tt))
             };
         }
         Ok(())
+    })
+}
+
+/// Batch [`sclerp`]: `s0`, `s1` unit dual quaternions, `t` finite (each `out.len()` items or
+/// one). The validated inputs are made unit to rounding before interpolating; `t = 0` and
+/// `t = 1` return the ends as given.
+pub fn sclerp_into<T: Real>(
+    out: &mut [[T; 8]],
+    s0: &[[T; 8]],
+    s1: &[[T; 8]],
+    t: &[T],
+    path: Path,
+) -> Result<()> {
+    pairs_into(out, s0, s1, t, path, |a, b, tt| {
+        sclerp(&quat_norm_dq(a), &quat_norm_dq(b), tt, path)
     })
 }
 
@@ -365,22 +378,7 @@ pub fn dlb_into<T: Real>(
     t: &[T],
     path: Path,
 ) -> Result<()> {
-    check_pair(out.len(), s0, s1, t, path)?;
-    crate::par::run(out, |start, chunk| {
-        for (k, o) in chunk.iter_mut().enumerate() {
-            let i = start + k;
-            let tt = at(t, i).to_f64();
-            let (x0, x1) = (at(s0, i), at(s1, i));
-            *o = if tt == 0.0 {
-                *x0
-            } else if tt == 1.0 {
-                store(path_end(&load(x0), &load(x1), path))
-            } else {
-                store(dlb(&load(x0), &load(x1), tt, path))
-            };
-        }
-        Ok(())
-    })
+    pairs_into(out, s0, s1, t, path, |a, b, tt| dlb(&a, &b, tt, path))
 }
 
 /// Batch [`blend`]: `s` holds `out.len()` groups of `len` consecutive unit dual quaternions;
