@@ -259,6 +259,31 @@ def test_register_refuses_a_bad_row(kw, message):
         formats.register("csv")  # type: ignore[arg-type]
 
 
+def test_a_plugin_row_that_cannot_reach_worker_processes_is_refused_naming_it(tmp_path):
+    # a lambda does not pickle: a folder run with jobs=2 refuses before any work, jobs=1 runs
+    for name in ("a", "b"):
+        (tmp_path / f"{name}.csv").write_text("time,x,y,z,w\n0,0,0,0,1\n")
+    script = f"""
+import slerp.batch, slerp.io as sio
+from slerp.io import formats
+formats.register(formats.Format(name="lam", family="lam", title="LAM", extensions=(".lam",),
+    read=lambda p, d: sio.Document([], "lam"), write=None, description="a lambda's row"))
+try:
+    slerp.batch.run("convert", [{str(tmp_path)!r}], {str(tmp_path / "o")!r}, jobs=2,
+                    format="json")
+except slerp.InvalidArgumentError as e:
+    print("refused:", e)
+res = slerp.batch.run("convert", [{str(tmp_path)!r}], {str(tmp_path / "o1")!r}, jobs=1,
+                      format="json")
+print([r.status for r in res])
+"""
+    r = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, check=True)
+    assert "refused: format 'lam', registered in this process, cannot reach the worker" in r.stdout
+    assert "or run with jobs=1" in r.stdout
+    assert not (tmp_path / "o").exists()
+    assert "['ok', 'ok']" in r.stdout
+
+
 def test_a_read_only_row_refuses_writes(tmp_path):
     script = f"""
 import slerp.io as sio
@@ -358,11 +383,11 @@ out["convert_round_trip"] = bool(np.array_equal(back.tracks[0].rotations,
                                                src.tracks[0].rotations))
 out["out_format"] = cli("convert", d / "in" / "hip.csv", "-o", d / "f.any",
                         "--out-format", "txt-quat")
-# (--jobs 1: a worker process of --jobs 2 knows the rows its imports register)
-out["folder"] = cli("convert", d / "in", "-o", d / "out", "--jobs", "1")
+# --jobs 2: the worker processes get the row registered here (its functions by name)
+out["folder"] = cli("convert", d / "in", "-o", d / "out", "--jobs", "2")
 out["folder_files"] = sorted(str(p.relative_to(d / "out"))
                              for p in (d / "out").rglob("*") if p.is_file())
-res = slerp.batch.run("convert", [d / "in"], d / "out2", jobs=1, format="txt-quat")
+res = slerp.batch.run("convert", [d / "in"], d / "out2", jobs=2, format="txt-quat")
 out["batch"] = [(r.input.name, r.status, r.output.name if r.output else None) for r in res]
 out["batch_equal"] = (d / "out2" / "a.txtq").read_bytes() == (d / "in" / "a.txtq").read_bytes()
 res = slerp.batch.run("resample", [d / "in"], d / "out3", jobs=1, fps=4, glob="*.txtq")

@@ -10,6 +10,7 @@ import concurrent.futures as cf
 import inspect
 import multiprocessing
 import os
+import pickle
 from collections.abc import Callable, Iterable, Mapping
 from concurrent.futures.process import BrokenProcessPool
 from pathlib import Path
@@ -375,6 +376,31 @@ def _pool_broke(task: Task, e: BaseException) -> Result:
     )
 
 
+def _sendable_formats(jobs: int) -> tuple[formats.Format, ...]:
+    """The plugin rows of the format table, checked to reach spawned workers: each must pickle
+    (its functions importable by name), or the run is refused naming it."""
+    rows = formats.added()
+    for row in rows:
+        try:
+            pickle.dumps(row)
+        except (pickle.PicklingError, AttributeError, TypeError) as e:
+            raise InvalidArgumentError(
+                f"format {row.name!r}, registered in this process, cannot reach the worker "
+                f"processes of jobs={jobs}: its functions must be importable by name "
+                f"(defined at the top of a module, not a lambda or a local function) ({e}); "
+                "register it from a module, or run with jobs=1"
+            ) from e
+    return rows
+
+
+def _adopt_formats(rows: tuple[formats.Format, ...]) -> None:
+    """A worker's start: the parent's plugin rows registered here too (those its own imports
+    did not register already)."""
+    for row in rows:
+        if formats.find(row.name) is None:
+            formats.register(row)
+
+
 def _run_local(tasks: list[Task], jobs: int, finish: Callable[[Done], None]) -> None:
     """Run ``tasks`` and hand each one's :class:`~slerp.batch.tasks.Done` to ``finish`` in
     the tasks' order; with ``jobs > 1`` in spawned processes, at most ``4 * jobs`` ahead of
@@ -383,9 +409,15 @@ def _run_local(tasks: list[Task], jobs: int, finish: Callable[[Done], None]) -> 
         for t in tasks:
             finish(execute(t))
         return
+    plugins = _sendable_formats(jobs)
     # spawn: a fresh interpreter per worker (fork is unsafe in a process that has threads)
     ctx = multiprocessing.get_context("spawn")
-    pool = cf.ProcessPoolExecutor(max_workers=min(jobs, len(tasks)), mp_context=ctx)
+    pool = cf.ProcessPoolExecutor(
+        max_workers=min(jobs, len(tasks)),
+        mp_context=ctx,
+        initializer=_adopt_formats,
+        initargs=(plugins,),
+    )
     queue: collections.deque[tuple[Task, cf.Future[Done] | BaseException]] = collections.deque()
     todo = iter(tasks)
 
