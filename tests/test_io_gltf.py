@@ -16,7 +16,7 @@ import pytest
 
 import slerp
 import slerp.io as sio
-from slerp.io._gltf_read import decode_normalized
+from slerp.io._gltf_source import decode_normalized
 from slerp.io._gltf_write import encode_normalized
 
 DATA = Path(__file__).resolve().parent / "data" / "gltf"

@@ -243,6 +243,7 @@ FORMAT_PACKAGES = (
         f"io/_{m}.py"
         for m in (
             "gltf_read",
+            "gltf_source",
             "gltf_write",
             "gltf_files",
             "bvh",

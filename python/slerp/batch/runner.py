@@ -23,6 +23,7 @@ from slerp.batch.spec import Spelling
 from slerp.batch.tasks import Done, commit, execute
 from slerp.errors import InvalidArgumentError
 from slerp.io import expand, format_of, formats
+from slerp.io.formats import builtin
 from slerp.io.many import default_jobs
 from slerp.io.paths import resolve
 from slerp.options import SEND
@@ -379,7 +380,7 @@ def _pool_broke(task: Task, e: BaseException) -> Result:
 def _sendable_formats(jobs: int) -> tuple[formats.Format, ...]:
     """The plugin rows of the format table, checked to reach spawned workers: each must pickle
     (its functions importable by name), or the run is refused naming it."""
-    rows = formats.added()
+    rows = tuple(r for r in formats.rows() if not any(r is b for b in builtin.ROWS))
     for row in rows:
         try:
             pickle.dumps(row)

@@ -47,7 +47,8 @@ Modules: :mod:`slerp.io.formats` (the format table; one module per family:
 :mod:`~slerp.io.formats.gltf`, :mod:`~slerp.io.formats.bvh`, :mod:`~slerp.io.formats.tracks`,
 :mod:`~slerp.io.formats.clip_tables`, each the row and the adapters of its readers and writers),
 :mod:`slerp.io._dispatch` (:func:`read`, :func:`write`, ... through the table),
-:mod:`slerp.io._gltf_read` / :mod:`slerp.io._gltf_write` (glTF; its companion files, named after
+:mod:`slerp.io._gltf_source` (glTF containers and accessors), :mod:`slerp.io._gltf_read` /
+:mod:`slerp.io._gltf_write` (glTF; its companion files, named after
 it and never over a file the write did not plan, :mod:`slerp.io._gltf_files`),
 :mod:`slerp.io._bvh` (BVH, including the channel-order convention), :mod:`slerp.io._table` (the
 CSV and JSON layouts), :mod:`slerp.io._tracks` (the tracks and what a reader records beside the

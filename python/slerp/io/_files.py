@@ -240,7 +240,7 @@ def check_key_budget(gltf: Any, held: int, path: Path) -> None:
         nbytes = n * elem.get(ct, 0) * nc
         v = a.get("bufferView")
         if v is None:
-            return nbytes if n * nc <= 1 << 24 else 0  # _gltf_read.MAX_ZERO_COMPONENTS
+            return nbytes if n * nc <= 1 << 24 else 0  # _gltf_source.MAX_ZERO_COMPONENTS
         view = views[v] if _is_index(v, len(views)) else None
         length = view.get("byteLength") if isinstance(view, dict) else None
         return nbytes if _is_index(length, 1 << 63) and nbytes <= length else 0

@@ -14,7 +14,7 @@ from pathlib import Path
 from typing import Any, TypeGuard
 
 from slerp.io._files import read_regular, uri_problem
-from slerp.io._gltf_read import GLB_MAGIC, GltfSource
+from slerp.io._gltf_source import GLB_MAGIC, GltfSource
 from slerp.io._model import FormatError, FormatWarning
 
 __all__ = ["buffer_uris", "companions", "resolve", "safe_relative"]

@@ -33,7 +33,7 @@ from slerp import _core
 from slerp.errors import SlerpError
 
 if TYPE_CHECKING:
-    from slerp.io._gltf_read import GltfSource
+    from slerp.io._gltf_source import GltfSource
 
 EXT = "EXT_meshopt_compression"
 KHR = "KHR_meshopt_compression"

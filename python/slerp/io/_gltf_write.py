@@ -63,14 +63,8 @@ import numpy as np
 from slerp.io import _gltf_meshopt, formats
 from slerp.io._checks import F32_MAX, check_tracks
 from slerp.io._gltf_files import buffer_uris, companions, resolve
-from slerp.io._gltf_read import (
-    CHUNK_BIN,
-    CHUNK_JSON,
-    GLB_MAGIC,
-    NORMALIZED,
-    GltfChannel,
-    GltfSource,
-)
+from slerp.io._gltf_read import GltfChannel
+from slerp.io._gltf_source import CHUNK_BIN, CHUNK_JSON, GLB_MAGIC, NORMALIZED, GltfSource
 from slerp.io._model import (
     Document,
     FormatError,

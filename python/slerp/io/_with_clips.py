@@ -62,7 +62,8 @@ from slerp.clip import Channel, Clip
 from slerp.errors import InvalidArgumentError
 from slerp.io import formats
 from slerp.io._from_clips import same_skeleton
-from slerp.io._gltf_read import GltfChannel, GltfSource
+from slerp.io._gltf_read import GltfChannel
+from slerp.io._gltf_source import GltfSource
 from slerp.io._model import (
     Document,
     FormatWarning,

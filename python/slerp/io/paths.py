@@ -78,7 +78,7 @@ def same_file(a: Any, b: Any) -> bool:
 def input_files(doc: Document) -> set[Path]:
     """The files ``doc`` was read from (resolved): the file itself and, for a ``.gltf``, its
     external buffers. Empty for a document made in memory."""
-    from slerp.io._gltf_read import GltfSource
+    from slerp.io._gltf_source import GltfSource
 
     files: set[Path] = set()
     if doc.path is not None:

@@ -43,7 +43,6 @@ from slerp.options import CHANNEL_PATHS, METHODS, VECTOR_INTERPOLATIONS
 __all__ = [
     "CLIPS",
     "Format",
-    "added",
     "WriteOptions",
     "extension_of",
     "find",
@@ -294,14 +293,6 @@ def register(row: Format) -> Format:
 def rows() -> tuple[Format, ...]:
     """Every row, in the order registered."""
     return tuple(_ROWS.values())
-
-
-def added() -> tuple[Format, ...]:
-    """The rows registered beyond the built-in ones (plugins), in the order registered: what
-    a folder run's worker processes must register too."""
-    from slerp.io.formats import builtin
-
-    return tuple(r for r in _ROWS.values() if not any(r is b for b in builtin.ROWS))
 
 
 def names() -> tuple[str, ...]:

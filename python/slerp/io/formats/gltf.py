@@ -1,6 +1,7 @@
 """The glTF family: glTF 2.0 as ``.gltf`` (JSON, buffers external or embedded) and ``.glb``
-(binary), read by :mod:`slerp.io._gltf_read`, written by :mod:`slerp.io._gltf_write` (BVH
-and clip-table skeletons become a node hierarchy through :mod:`slerp.io._rig`).
+(binary), parsed by :mod:`slerp.io._gltf_source`, read by :mod:`slerp.io._gltf_read`, written
+by :mod:`slerp.io._gltf_write` (BVH and clip-table skeletons become a node hierarchy through
+:mod:`slerp.io._rig`).
 
 The two rows share one reader: the bytes decide the container (a ``.gltf`` holding a GLB is
 read as one, and the other way round), and one writer, which keeps everything the model does
@@ -12,7 +13,7 @@ from __future__ import annotations
 import dataclasses
 from pathlib import Path
 
-from slerp.io import _gltf_read, _gltf_write
+from slerp.io import _gltf_read, _gltf_source, _gltf_write
 from slerp.io._model import Document, FormatError
 from slerp.io.formats import Format, WriteOptions
 
@@ -27,7 +28,7 @@ def _read(path: Path, data: bytes, container: str) -> Document:
         container = "glb"
     elif container == "glb" and data[:4] != b"glTF" and data.lstrip()[:1] == b"{":
         container = "gltf"
-    src = _gltf_read.load(path, data, container)
+    src = _gltf_source.load(path, data, container)
     return _gltf_read.read(src, container)
 
 
