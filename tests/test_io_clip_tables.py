@@ -343,6 +343,13 @@ def test_wide_csv_errors_name_the_line(tmp_path):
     p.write_text("time,a.rotation.x,a.rotation.y\n0,0,0\n")
     with pytest.raises(sio.FormatError, match="the rotation columns lack w, z"):
         sio.read(p)
+    # plain digits that overflow float64 (make fuzz, seed 26, case 55150: a time of 1e999)
+    p.write_text(head + "\n0,0,0,0,1\n1e999,0,0,0,1\n")
+    with pytest.raises(sio.FormatError, match=r"w.csv:3: time is 1e999 \(not finite\)"):
+        sio.read(p)
+    p.write_text(head + "\n0,0,0,0,1\n1,0,-1e999,0,1\n")
+    with pytest.raises(sio.FormatError, match=r"w.csv:3: a.rotation.y is -1e999 \(not finite\)"):
+        sio.read(p)
 
 
 # --- options --------------------------------------------------------------------------------

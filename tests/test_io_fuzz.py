@@ -134,13 +134,15 @@ def test_mutations_are_seeded(fmt):
 #: failures the long runs found (format, seed, case), each fixed: a float32 signalling NaN
 #: raising numpy's "invalid value" on its cast (glTF), a carried channel whose target node is
 #: a list (glTF writer: unhashable), a CSV field beyond the csv module's limit (wide CSV), an
-#: .npy header with an unclosed bracket (numpy's tokenizer raised TokenError: npz, seed 23)
+#: .npy header with an unclosed bracket (numpy's tokenizer raised TokenError: npz, seed 23), a
+#: time of 1e999 in plain digits (wide CSV's fast parse gave inf, then NaN: seed 26)
 FOUND = [
     ("glb", 1, 18721),
     ("glb", 1, 26841),
     ("csv-wide", 1, 69310),
     ("npz", 23, 504655),
     ("npz", 23, 505375),
+    ("csv-wide", 26, 55150),
 ]
 
 

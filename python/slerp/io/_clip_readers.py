@@ -586,11 +586,14 @@ def read_wide_csv(path: Path, data: bytes) -> Document:
     n = len(header)
     body = lines[hl + 1 :]
     fast = _fast_table(body, n)
-    rows, lnos = fast if fast is not None else _slow_table(body, header, hl, path)
-    if not rows:
+    if fast is not None:
+        table = np.array(fast[0], dtype=np.float64).reshape(-1, n)
+        lnos = [hl + 2 + k for k in fast[1]]
+    if fast is None or not np.isfinite(table).all():  # (1e999 is plain digits: the slow
+        rows, lnos = _slow_table(body, header, hl, path)  # path names the field)
+        table = np.array(rows, dtype=np.float64).reshape(-1, n)
+    if not len(table):
         raise FormatError("no data rows after the header", path, hl + 1)
-    table = np.array(rows, dtype=np.float64)
-    lnos = [hl + 2 + k for k in lnos] if fast is not None else lnos
     t = table[:, 0]
     d = np.flatnonzero(np.diff(t) <= 0)
     if d.size:
