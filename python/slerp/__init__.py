@@ -95,6 +95,7 @@ from slerp.vectors import (
     mean,
     random,
     rotate,
+    two_bone_ik,
 )
 
 __all__ = [
@@ -163,6 +164,7 @@ __all__ = [
     "mean",
     "random",
     "rotate",
+    "two_bone_ik",
     # rigid motions (unit dual quaternions: real part then dual part, each x y z w)
     "RigidTrack",
     "dlb",

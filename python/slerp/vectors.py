@@ -8,6 +8,7 @@ function                            what it is (scipy's twin)
 :func:`align_vectors`               the least-squares rotation between two sets of vectors
                                     (``Rotation.align_vectors``)
 :func:`look_rotation`               turn a body axis to a forward direction, +y towards up
+:func:`two_bone_ik`                 a two-bone chain's rotations that put its end on a target
 :func:`mean`                        the chordal mean (``Rotation.mean``)
 :func:`random`                      uniform random rotations (``Rotation.random``)
 :func:`magnitude`                   the rotation angle (``Rotation.magnitude``)
@@ -51,6 +52,7 @@ __all__ = [
     "mean",
     "random",
     "rotate",
+    "two_bone_ik",
 ]
 
 _Q = "quaternions in (x, y, z, w) order"
@@ -240,6 +242,86 @@ def look_rotation(
     b.call(kernels(dt).look_rotation, out, b["forward"], b["up"], ax)
     res: np.ndarray = b.shaped(out, (4,))
     return res
+
+
+def two_bone_ik(
+    root: ArrayLike, mid: ArrayLike, end: ArrayLike, target: ArrayLike, pole: ArrayLike
+) -> tuple[Any, Any]:
+    """Analytic two-bone IK: the world-space rotations of a chain's upper and lower bones
+    (thigh and shin, upper arm and forearm) that put its end on ``target``, the middle joint
+    on the side of ``pole``.
+
+    With the chain ``a → b → c`` (``root``, ``mid``, ``end``), bone lengths ``l1 = |b − a|``,
+    ``l2 = |c − b|``, the target ``t`` and the pole direction ``P``:
+
+    1. the reach ``D = clamp(|t − a|, |l1 − l2|, l1 + l2)`` along ``d̂ = (t − a)/|t − a|``
+       (a target out of reach is met as near as the lengths allow: fully stretched towards
+       it, or folded as far as they go), the new end ``e = a + D d̂``;
+    2. the knee's side ``p̂``: the unit part of ``P`` perpendicular to ``d̂``;
+    3. the knee by the law of cosines, ``k = a + x d̂ + h p̂`` with
+       ``x = (l1² − l2² + D²) / (2D)``, ``h = √(l1² − x²)``;
+    4. ``upper``: the shortest rotation taking ``b − a`` to ``k − a``; ``lower = s ⊗ upper``
+       with ``s`` the shortest rotation taking ``upper (c − b) upper*`` to ``e − k`` (the
+       shin's twist follows the thigh's).
+
+    Parameters
+    ----------
+    root, mid, end : array_like, shape (..., 3)
+        World positions of the chain's joints (hip, knee, ankle); neither bone of zero length.
+    target : array_like, shape (..., 3)
+        Where the end should go.
+    pole : array_like, shape (..., 3)
+        A direction (not a point): the middle joint bends towards its part perpendicular to
+        the root–target line. The batch shapes of all five broadcast.
+
+    Returns
+    -------
+    upper, lower : ndarray, shape (..., 4)
+        **World-space, total** deltas (unit, ``w ≥ 0``): the new world rotation of the upper
+        bone is ``upper ⊗ W_upper``, of the lower bone ``lower ⊗ W_lower``; the new middle
+        joint ``a + upper (b − a)``, the new end ``b' + lower (c − b)``. Bone lengths are
+        unchanged exactly (rotations); a reachable target is reached to rounding (1e-12 of
+        the chain's length in float64). float32 inputs give float32 outputs (computed in
+        float64, rounded once).
+
+    Raises
+    ------
+    DegenerateError
+        A bone of zero length (``mid`` on ``root``, or ``end`` on ``mid``), naming the item.
+    NonFiniteError
+        NaN or infinity in any input, naming it.
+
+    Notes
+    -----
+    Degenerate chains give finite rotations: a target on the root folds the chain along the
+    current end's direction (the upper bone's when the end is on the root too); a pole that
+    is zero or along the target line (sine below 1e-9) leaves the knee on its current side,
+    ``b − a`` perpendicular to ``d̂``; when that is zero too (a straight chain along ``d̂``),
+    a fixed perpendicular of ``d̂`` (zero in its smallest component): deterministic, but
+    arbitrary — give a pole. A target at or beyond full reach straightens the chain.
+
+    Examples
+    --------
+    A leg hanging straight down, both bones 1 long, the hip 1.732 above the target: the knee
+    bends 30° forward, towards the pole ``+z``.
+
+    >>> import numpy as np, slerp
+    >>> hip, knee, ankle = [0, 2.0, 0], [0, 1.0, 0], [0, 0.0, 0]
+    >>> up, lo = slerp.two_bone_ik(hip, knee, ankle, [0, 2 - np.sqrt(3), 0], [0, 0, 1.0])
+    >>> new_knee = hip + slerp.rotate(up, np.subtract(knee, hip))
+    >>> new_knee.round(6) + 0.0
+    array([0.      , 1.133975, 0.5     ])
+    >>> (new_knee + slerp.rotate(lo, np.subtract(ankle, knee))).round(12) + 0.0
+    array([0.      , 0.267949, 0.      ])
+    """
+    names = ("root", "mid", "end", "target", "pole")
+    given = (root, mid, end, target, pole)
+    vs = {n: (_vectors(x, n), (3,)) for n, x in zip(names, given)}
+    dt = result_dtype(*given)
+    b = Batch(dt, vs)
+    upper, lower = b.empty((4,)), b.empty((4,))
+    b.call(kernels(dt).two_bone_ik, upper, lower, *(b[n] for n in names))
+    return b.shaped(upper, (4,)), b.shaped(lower, (4,))
 
 
 @overload

@@ -23,7 +23,7 @@
 //! | [`base`] | [`error`], [`real`] (f32 / f64 storage), [`quat`] (the algebra on `[f64; 4]`), [`batch`] (slice checks) |
 //! | [`codec`] | [`codec::meshopt`]: meshoptimizer's codecs and filters (glTF's `EXT_meshopt_compression`), bytes only |
 //! | [`simd`] | [`lanes`] (structure-of-arrays blocks), [`fastmath`] (branch-free sin / cos / atan2), [`par`] (threads, `dispatch!`) |
-//! | [`kernels`] | scalar and batch kernels on rotations: [`interp`], [`euler`], [`euler_axes`], [`matrix`], [`convert`], [`ops`], [`rotate`], [`vectors`], [`stats`], [`decompose`], [`glm`] |
+//! | [`kernels`] | scalar and batch kernels on rotations: [`interp`], [`euler`], [`euler_axes`], [`matrix`], [`convert`], [`ops`], [`rotate`], [`vectors`], [`stats`], [`decompose`], [`glm`], [`ik`] |
 //! | [`curves`] | curves through keys: [`track`], [`controls`], [`jet`], [`vtrack`], [`series`] (and the segment kinds: arcs, Hermite, the rotation spline) |
 //! | [`anim`] | the animation runtime: [`skeleton`], [`clip`], [`fk`] |
 //! | [`reduce`] | the offline reduction of whole clips (keys removed within an object-space bound) |
@@ -72,7 +72,7 @@ pub mod rigid {
     pub use crate::kernels::rigid::*;
 }
 pub use kernels::{
-    convert, decompose, euler, euler_axes, glm, interp, matrix, ops, rotate, scipy_compat, stats,
+    convert, decompose, euler, euler_axes, glm, ik, interp, matrix, ops, rotate, scipy_compat, stats,
     vectors,
 };
 pub use simd::{fastmath, lanes, par};

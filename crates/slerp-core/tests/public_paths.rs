@@ -124,6 +124,7 @@ fn kernel_paths() {
         c::stats::mean_into::<f64> => c::kernels::stats::mean_into::<f64>,
         c::glm::mix::<f32> => c::kernels::glm::mix::<f32>,
         c::glm::glm_into::<f32> => c::kernels::glm::glm_into::<f32>,
+        c::ik::two_bone_ik_into::<f64> => c::kernels::ik::two_bone_ik_into::<f64>,
     ];
     let m = same_types![
         c::Path => c::kernels::interp::Path,
@@ -133,7 +134,7 @@ fn kernel_paths() {
         c::glm::GlmOp => c::kernels::glm::GlmOp,
         c::vectors::ForwardAxis => c::kernels::vectors::ForwardAxis,
     ];
-    assert_eq!((n, m), (29, 6));
+    assert_eq!((n, m), (30, 6));
     let (a, b) = ([0.0, 0.0, 0.0, 1.0], [0.0, 0.0, 1.0, 0.0]);
     assert_eq!(
         c::interp::slerp(a, b, 0.25, c::Path::Short),

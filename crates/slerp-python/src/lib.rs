@@ -24,6 +24,7 @@ use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 
 mod errors;
+mod ik;
 mod kernels;
 mod meshopt;
 mod reduce;
@@ -161,6 +162,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     skeleton::register(m)?;
     reduce::register(m)?;
     rigid::register(m)?;
+    ik::register(m)?;
     meshopt::register(m)?;
     scipy_compat::register(m)?;
     m.add("UNIT_TOL_F64", <f64 as slerp_core::Real>::UNIT_TOL)?;

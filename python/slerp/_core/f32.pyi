@@ -59,6 +59,7 @@ __all__ = [
     "mean",
     "remove_heading",
     "swing_twist",
+    "two_bone_ik",
     "multiply",
     "nlerp",
     "power",
@@ -116,6 +117,9 @@ def check_axes(seq: str) -> int:
 def from_two_vectors(out: _A, a: _A, b: _A) -> None: ...
 def check_forward_axis(axis: ForwardAxis) -> None: ...
 def look_rotation(out: _A, forward: _A, up: _A, axis: ForwardAxis) -> None: ...
+def two_bone_ik(
+    upper: _A, lower: _A, root: _A, mid: _A, end: _A, target: _A, pole: _A
+) -> None: ...
 def align_vectors(out: _A, a: _A, b: _A, weights: _A | None = None) -> float:
     """One least-squares alignment problem: writes the rotation into `out` (1, 4) and
     returns the rssd."""

@@ -20,12 +20,16 @@ should have left alone). Each is also a :class:`slerp.Clip` method of the same n
 :func:`sample_additive`             computes it at given times)
 :func:`angular_velocity`,           every joint's rates at given times, in the parent's,
 :func:`angular_acceleration`        the world's or the joint's own frame
+:func:`find_contacts`               when each foot is on the floor (low and still)
+:func:`plant_feet`, :class:`Leg`    feet held where they landed, by two-bone IK
 =================================== ====================================================
 """
 
 from slerp.edit._base import EditReport
 from slerp.edit.additive import apply_additive, make_additive, sample_additive
+from slerp.edit.contacts import Contacts, find_contacts
 from slerp.edit.joins import close_loop, join, phase_crossfade
+from slerp.edit.legs import Leg, plant_feet
 from slerp.edit.mirror import mirror
 from slerp.edit.placement import canonical, transform
 from slerp.edit.rates import angular_acceleration, angular_velocity
@@ -34,7 +38,9 @@ from slerp.edit.sides import Side, pair_joints, side_of
 from slerp.edit.timing import retime, reverse, shift, trim
 
 __all__ = [
+    "Contacts",
     "EditReport",
+    "Leg",
     "RootMotion",
     "Side",
     "angular_acceleration",
@@ -42,11 +48,13 @@ __all__ = [
     "apply_additive",
     "canonical",
     "close_loop",
+    "find_contacts",
     "join",
     "make_additive",
     "mirror",
     "pair_joints",
     "phase_crossfade",
+    "plant_feet",
     "put_root_motion",
     "sample_additive",
     "retime",

@@ -3,7 +3,7 @@
 //! ([`matrix`], LinMat), axis-angle and rotation vectors ([`convert`]), batch algebra
 //! ([`ops`]), rotating vectors ([`rotate`]), rotations from vectors ([`vectors`]), the mean
 //! ([`stats`]), swing–twist, headings and a hierarchy's angular rates ([`decompose`]),
-//! GLM's `mix` ([`glm`]), rigid motions as unit dual quaternions
+//! GLM's `mix` ([`glm`]), analytic two-bone IK ([`ik`]), rigid motions as unit dual quaternions
 //! ([`rigid`]: conversions, ScLERP, DLB) and scipy's conventions for `slerp.scipy`
 //! ([`scipy_compat`]: homogeneous matrices, scipy's signs).
 //!
@@ -14,6 +14,7 @@ pub mod decompose;
 pub mod euler;
 pub mod euler_axes;
 pub mod glm;
+pub mod ik;
 pub mod interp;
 pub mod matrix;
 pub mod ops;
