@@ -20,7 +20,9 @@ import numpy as np
 from slerp._clip import Channel, ClipBase
 
 if TYPE_CHECKING:
-    from slerp.edit import RootMotion
+    from collections.abc import Sequence
+
+    from slerp.edit import Contacts, Leg, RootMotion
     from slerp.options import AdditiveConvention, ClipFrame
 
 __all__ = ["Channel", "Clip"]
@@ -172,3 +174,43 @@ class Clip(ClipBase):
         from slerp import edit
 
         return edit.angular_acceleration(self, times, frame)
+
+    def find_contacts(
+        self,
+        feet: Sequence[str],
+        *,
+        times: Any = None,
+        up: Any = (0.0, 1.0, 0.0),
+        floor: float | None = None,
+        height: float | None = None,
+        speed: float | None = None,
+        min_duration: float = 0.1,
+    ) -> Contacts:
+        """:func:`slerp.edit.find_contacts` of this clip's ``feet``."""
+        from slerp import edit
+
+        return edit.find_contacts(
+            self,
+            feet,
+            times=times,
+            up=up,
+            floor=floor,
+            height=height,
+            speed=speed,
+            min_duration=min_duration,
+        )
+
+    def plant_feet(
+        self,
+        legs: Sequence[Leg],
+        mask: Any,
+        times: Any,
+        *,
+        targets: Any = None,
+        up: Any = (0.0, 1.0, 0.0),
+        blend: float = 0.1,
+    ) -> Clip:
+        """:func:`slerp.edit.plant_feet` of this clip."""
+        from slerp import edit
+
+        return edit.plant_feet(self, legs, mask, times, targets=targets, up=up, blend=blend)

@@ -316,7 +316,9 @@ def two_bone_ik(
     """
     names = ("root", "mid", "end", "target", "pole")
     given = (root, mid, end, target, pole)
-    vs = {n: (_vectors(x, n), (3,)) for n, x in zip(names, given)}
+    vs: dict[str, tuple[np.ndarray, tuple[int, ...]]] = {
+        n: (_vectors(x, n), (3,)) for n, x in zip(names, given)
+    }
     dt = result_dtype(*given)
     b = Batch(dt, vs)
     upper, lower = b.empty((4,)), b.empty((4,))

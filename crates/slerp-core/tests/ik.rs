@@ -65,8 +65,22 @@ fn dir() -> impl Strategy<Value = V> {
 /// A chain: root, bone lengths in [0.1, 2], directions anywhere.
 fn chain() -> impl Strategy<Value = (V, V, V)> {
     (point(), dir(), dir(), 0.1f64..2.0, 0.1f64..2.0).prop_map(|(a, u, v, l1, l2)| {
-        let b = add(a, [u[0] * l1 / norm(u), u[1] * l1 / norm(u), u[2] * l1 / norm(u)]);
-        let c = add(b, [v[0] * l2 / norm(v), v[1] * l2 / norm(v), v[2] * l2 / norm(v)]);
+        let b = add(
+            a,
+            [
+                u[0] * l1 / norm(u),
+                u[1] * l1 / norm(u),
+                u[2] * l1 / norm(u),
+            ],
+        );
+        let c = add(
+            b,
+            [
+                v[0] * l2 / norm(v),
+                v[1] * l2 / norm(v),
+                v[2] * l2 / norm(v),
+            ],
+        );
         (a, b, c)
     })
 }
@@ -179,7 +193,10 @@ fn degenerate_chains_are_finite() {
     // straight leg, the pole along the leg: a fixed perpendicular (deterministic)
     let r1 = two_bone_ik(a, b, c, [0.0, 0.5, 0.0], [0.0, 1.0, 0.0]).unwrap();
     assert!(ok(r1));
-    assert_eq!(r1, two_bone_ik(a, b, c, [0.0, 0.5, 0.0], [0.0, 1.0, 0.0]).unwrap());
+    assert_eq!(
+        r1,
+        two_bone_ik(a, b, c, [0.0, 0.5, 0.0], [0.0, 1.0, 0.0]).unwrap()
+    );
     let (b2, c2) = apply(a, b, c, r1.0, r1.1);
     assert!(dist(c2, [0.0, 0.5, 0.0]) <= 1e-12 && (dist(a, b2) - 1.0).abs() <= 1e-15);
     // the zero pole: the knee keeps its current side
@@ -218,12 +235,19 @@ fn the_batch_kernel_names_bad_items() {
     let p = [[0.0f64, 0.0, 1.0]];
     let (mut u, mut l) = ([[0.0; 4]; 2], [[0.0; 4]; 2]);
     match two_bone_ik_into::<f64>(&mut u, &mut l, &a, &b, &c, &t, &p) {
-        Err(CoreError::Degenerate { arg: "mid", index: 1, .. }) => {}
+        Err(CoreError::Degenerate {
+            arg: "mid",
+            index: 1,
+            ..
+        }) => {}
         e => panic!("{e:?}"),
     }
     let bad = [[0.0, 0.5, 0.0], [f64::NAN, 0.0, 0.0]];
     match two_bone_ik_into::<f64>(&mut u, &mut l, &a, &b[..1], &c, &bad, &p) {
-        Err(CoreError::NonFinite { arg: "target", index: 1 }) => {}
+        Err(CoreError::NonFinite {
+            arg: "target",
+            index: 1,
+        }) => {}
         e => panic!("{e:?}"),
     }
     let mut l1 = [[0.0; 4]; 1];

@@ -30,8 +30,15 @@ macro_rules! ik_kernels {
                 target: A<'_>,
                 pole: A<'_>,
             ) -> PyResult<()> {
-                let (u, l) = (items_mut(rw(&upper), "upper")?, items_mut(rw(&lower), "lower")?);
-                let (a, b, c) = (items(ro(&root), "root")?, items(ro(&mid), "mid")?, items(ro(&end), "end")?);
+                let (u, l) = (
+                    items_mut(rw(&upper), "upper")?,
+                    items_mut(rw(&lower), "lower")?,
+                );
+                let (a, b, c) = (
+                    items(ro(&root), "root")?,
+                    items(ro(&mid), "mid")?,
+                    items(ro(&end), "end")?,
+                );
                 let (t, p) = (items(ro(&target), "target")?, items(ro(&pole), "pole")?);
                 py.detach(move || core::two_bone_ik_into::<T>(u, l, a, b, c, t, p))
                     .map_err(|e| to_py(py, e))

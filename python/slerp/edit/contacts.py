@@ -27,7 +27,7 @@ __all__ = [
 
 #: The default height threshold: a foot is low while within this fraction of the leg length
 #: (:func:`leg_length`) above the floor.
-CONTACT_HEIGHT = 0.08
+CONTACT_HEIGHT = 0.12
 #: The default speed threshold: a foot is still while slower than this many leg lengths per
 #: second.
 CONTACT_SPEED = 0.6
@@ -197,7 +197,7 @@ def find_contacts(
         ``times``.
     height : float, optional
         The largest height above the floor of a foot in contact, in the clip's length unit;
-        default ``CONTACT_HEIGHT`` (0.08) × the leg length (:func:`leg_length`).
+        default ``CONTACT_HEIGHT`` (0.12) × the leg length (:func:`leg_length`).
     speed : float, optional
         The largest speed (length unit per second) of a foot in contact, from central
         differences of its positions over ``times`` (one-sided at the ends); default
@@ -226,11 +226,11 @@ def find_contacts(
     ...                     translations=[[0, 1, 0], [0, -0.5, 0], [0, -0.45, 0]])
     >>> t = np.arange(0, 2.5, 1 / 30)
     >>> lift = np.clip(np.sin(np.pi * (t - 1.0) / 0.5), 0, None) * (t > 1.0) * (t < 1.5)
-    >>> hip = np.stack([0.8 * t, 1 + 0.3 * lift, 0 * t], axis=1)
+    >>> hip = np.stack([0 * t, 1 + 0.3 * lift, 0 * t], axis=1)
     >>> clip = slerp.Clip(sk, translations={"hip": (t, hip)})
     >>> c = slerp.edit.find_contacts(clip, ["ankle"])
-    >>> c.mask.shape, bool(c.mask[0, 0]), bool(c.mask[0, 37])
-    ((1, 75), False, False)
+    >>> c.mask.shape, c.intervals("ankle")
+    ((1, 75), [(0, 29), (46, 74)])
     """
     check_clip("clip", clip)
     names = check_feet(clip, feet)

@@ -13,7 +13,6 @@ from typing import Any
 import numpy as np
 
 from slerp._array import as_real_array
-from slerp._clip import ClipBase
 from slerp.algebra import inverse, multiply, unflip
 from slerp.edit._base import C, EditReport, Keys, bad, check_clip, keys_of, number, rebuild
 from slerp.edit.contacts import check_times, runs
@@ -27,6 +26,9 @@ __all__ = ["Leg", "plant_feet"]
 #: A knee whose side (the thigh's part perpendicular to the hip–ankle line) is shorter than
 #: this fraction of the thigh is straight: its side comes from the clip's hinge axis.
 STRAIGHT_SIDE = 1e-3
+#: The soft-reach zone at the start of a blend window, as a fraction of the leg's length
+#: (narrowing to none as the window reaches its contact): see ``_soften``.
+SOFT = 0.05
 
 
 @dataclass(frozen=True)
@@ -131,9 +133,17 @@ def _chains(sk: Skeleton, legs: Any) -> list[_Chain]:
     return out
 
 
+def _fk(sk: Skeleton, pose: Pose) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """World rotations, positions and matrices of every joint at every frame."""
+    wr, wp = forward_kinematics(sk, pose)
+    wm = forward_kinematics(sk, pose, matrices=True)
+    assert isinstance(wm, np.ndarray)
+    return np.asarray(wr), np.asarray(wp), wm
+
+
 def _smooth(u: np.ndarray) -> np.ndarray:
     u = np.clip(u, 0.0, 1.0)
-    return u * u * (3.0 - 2.0 * u)
+    return np.asarray(u * u * (3.0 - 2.0 * u))
 
 
 def _goals(
@@ -171,11 +181,36 @@ def _goals(
     return w, goal
 
 
+def _soften(
+    a: np.ndarray, end: np.ndarray, goal: np.ndarray, reach: np.ndarray, w: np.ndarray
+) -> np.ndarray:
+    """Goals in a blend window (``0 < w < 1``) pulled within reach smoothly, so that a goal
+    passing out of reach and back does not snap the knee straight and bent again: with ``R``
+    the leg's length, ``k = SOFT (1 − w)``, the zone's start ``S = max(R (1 − k), |end −
+    hip|)`` and width ``z = min(k R, R − S)``, a goal's distance ``D > S`` from the hip
+    becomes ``S + z (1 − exp(−(D − S) / z))`` (below ``R``). At ``w = 0`` the goal is the
+    end itself (unchanged), in the contacts (``w = 1``) the target exactly."""
+    k = SOFT * (1.0 - w)
+    d = goal - a
+    dist = np.linalg.norm(d, axis=1)
+    start = np.maximum(reach * (1.0 - k), np.linalg.norm(end - a, axis=1))
+    z = np.minimum(k * reach, reach - start)
+    soft = (w > 0) & (z > 0) & (dist > start)
+    if not np.any(soft):
+        return goal
+    zs, ss = z[soft], start[soft]
+    new = ss + zs * (1.0 - np.exp(-(dist[soft] - ss) / zs))
+    out = goal.copy()
+    out[soft] = a[soft] + d[soft] * (new / dist[soft])[:, None]
+    return out
+
+
 def _ends(ch: _Chain, wp: np.ndarray, wm: np.ndarray) -> np.ndarray:
     """The leg's end at every frame (T, 3): the end joint, or the shin's tip."""
     if ch.end is not None:
         return wp[:, ch.end]
     m = wm[:, ch.lower]
+    assert ch.offset is not None  # a leg without an end joint has an offset
     return np.asarray(np.einsum("tij,j->ti", m[:, :3, :3], ch.offset) + m[:, :3, 3])
 
 
@@ -185,7 +220,7 @@ def _hinge(ch: _Chain, wr: np.ndarray, a: np.ndarray, b: np.ndarray, c: np.ndarr
     n = np.cross(b - a, c - b)
     local = np.asarray(rotate(wr[:, ch.upper], n, inverse=True)).sum(axis=0)
     m = float(np.linalg.norm(local))
-    return local / m if m > 0 else local
+    return np.asarray(local / m if m > 0 else local)
 
 
 def _poles(
@@ -200,11 +235,11 @@ def _poles(
     ub = b - a
     side = ub - np.sum(ub * chat, axis=1, keepdims=True) * chat
     if not np.any(hinge):
-        return side
+        return np.asarray(side)
     hs = np.cross(chat, np.asarray(rotate(wr[:, ch.upper], hinge)))
     l1 = np.linalg.norm(ub, axis=1)
     good = (np.linalg.norm(side, axis=1) > STRAIGHT_SIDE * l1) & (np.sum(side * hs, axis=1) > 0)
-    return np.where(good[:, None], side, hs)
+    return np.asarray(np.where(good[:, None], side, hs))
 
 
 def _local_delta(wpar: np.ndarray | None, q: np.ndarray) -> np.ndarray:
@@ -217,7 +252,7 @@ def _local_delta(wpar: np.ndarray | None, q: np.ndarray) -> np.ndarray:
 
 def _angle(u: np.ndarray, v: np.ndarray) -> np.ndarray:
     """Angles between row vectors, radians (by atan2, accurate at every angle)."""
-    return np.arctan2(np.linalg.norm(np.cross(u, v), axis=-1), np.sum(u * v, axis=-1))
+    return np.asarray(np.arctan2(np.linalg.norm(np.cross(u, v), axis=-1), np.sum(u * v, axis=-1)))
 
 
 def plant_feet(
@@ -327,6 +362,7 @@ def plant_feet(
             )
     else:
         tg = None
+    tgt = tg
     u = vec3("up", up, nonzero=True)
     u = u / np.linalg.norm(u)
     bl = number("blend", blend, nonneg=True)
@@ -334,8 +370,7 @@ def plant_feet(
     pose = clip.sample(t)
     rot = np.array(pose.rotations)
     tra = np.array(pose.translations)
-    wr, wp = forward_kinematics(sk, pose)
-    wm = forward_kinematics(sk, pose, matrices=True)
+    wr, wp, wm = _fk(sk, pose)
     par = sk.parents
     changed = np.zeros(nt, dtype=bool)
     per_leg: dict[str, dict[str, Any]] = {}
@@ -344,9 +379,11 @@ def plant_feet(
         a, b = wp[:, ch.upper], wp[:, ch.lower]
         c = _ends(ch, wp, wm)
         want = c.copy()
-        for s, e in runs(m[f]):
-            want[s : e + 1] = tg[f, s : e + 1] if tg is not None else c[s]
+        for s0, s1 in runs(m[f]):
+            want[s0 : s1 + 1] = tgt[f, s0 : s1 + 1] if tgt is not None else c[s0]
         w, goal = _goals(c, t, m[f], want, bl)
+        reach = np.linalg.norm(b - a, axis=1) + np.linalg.norm(c - b, axis=1)
+        goal = _soften(a, c, goal, reach, w)
         sel = w > 0
         moved_rows.append(sel)
         changed |= sel
@@ -359,8 +396,9 @@ def plant_feet(
             qu, ql = two_bone_ik(a[sel], b[sel], c[sel], goal[sel], poles[sel])
         except SlerpError as e:
             i = getattr(e, "index", None)
-            k = int(np.flatnonzero(sel)[i[0]]) if isinstance(i, tuple) and i else None
-            at = f" at t = {t[k]:g}" if k is not None else ""
+            at = ""
+            if isinstance(i, tuple) and i:
+                at = f" at t = {t[int(np.flatnonzero(sel)[i[0]])]:g}"
             raise type(e)(f"legs[{f}] ({ch.name!r}){at}: {getattr(e, 'detail', e)}") from None
         pu = int(par[ch.upper])
         rot[sel, ch.upper] = multiply(
@@ -379,8 +417,7 @@ def plant_feet(
 
     # the feet: world orientations of the input kept; controllers placed at the leg's end
     new = Pose(rot, tra, pose.scales)
-    wr2, wp2 = forward_kinematics(sk, new)
-    wm2 = forward_kinematics(sk, new, matrices=True)
+    wr2, wp2, wm2 = _fk(sk, new)
     touched: set[tuple[int, str]] = set()
     for f, ch in enumerate(chains):
         touched |= {(ch.upper, "rotation"), (ch.lower, "rotation")}
@@ -399,9 +436,9 @@ def plant_feet(
             if fp >= 0:
                 mp = wm2[:, fp]
                 try:
-                    tra[:, ch.foot] = np.linalg.solve(mp[:, :3, :3], (end - mp[:, :3, 3])[..., None])[
-                        ..., 0
-                    ]
+                    tra[:, ch.foot] = np.linalg.solve(
+                        mp[:, :3, :3], (end - mp[:, :3, 3])[..., None]
+                    )[..., 0]
                 except np.linalg.LinAlgError:
                     raise DegenerateError(
                         f"legs[{f}].foot ({sk.names[ch.foot]!r}): its parent's world transform "
@@ -415,12 +452,13 @@ def plant_feet(
     out_pose = Pose(rot, tra, pose.scales)
     for j, path in touched:
         if path == "rotation":
-            chans[(j, path)] = Keys(t, np.asarray(unflip(out_pose.rotations[:, j], axis=0)), "slerp")
+            chans[(j, path)] = Keys(
+                t, np.asarray(unflip(out_pose.rotations[:, j], axis=0)), "slerp"
+            )
         else:
             chans[(j, path)] = Keys(t, out_pose.translations[:, j].copy(), "linear")
     # measured: ends on their targets in the contacts; nothing moved outside the windows
-    wr3, wp3 = forward_kinematics(sk, out_pose)
-    wm3 = forward_kinematics(sk, out_pose, matrices=True)
+    _, wp3, wm3 = _fk(sk, out_pose)
     skip = np.zeros(len(sk), dtype=bool)
     for f, ch in enumerate(chains):
         c3 = _ends(ch, wp3, wm3)
@@ -429,8 +467,8 @@ def plant_feet(
         if np.any(want_rows):
             ref = np.empty_like(c3)
             c0 = _ends(ch, wp, wm)
-            for s, e in runs(m[f]):
-                ref[s : e + 1] = tg[f, s : e + 1] if tg is not None else c0[s]
+            for s0, s1 in runs(m[f]):
+                ref[s0 : s1 + 1] = tgt[f, s0 : s1 + 1] if tgt is not None else c0[s0]
             miss = float(np.max(np.linalg.norm(c3[want_rows] - ref[want_rows], axis=1)))
         per_leg[ch.name]["max_miss"] = miss
         if ch.controller and ch.foot is not None:

@@ -97,7 +97,13 @@ fn any_perpendicular(d: Vec3) -> Vec3 {
 /// The two-bone IK deltas `(q_upper, q_lower)` (module docs) for the chain `root → mid → end`,
 /// the `target` and the `pole` direction; None when a bone has zero length (`mid == root` or
 /// `end == mid`). Inputs finite. The quaternions are unit with `w ≥ 0`.
-pub fn two_bone_ik(root: Vec3, mid: Vec3, end: Vec3, target: Vec3, pole: Vec3) -> Option<(Quat, Quat)> {
+pub fn two_bone_ik(
+    root: Vec3,
+    mid: Vec3,
+    end: Vec3,
+    target: Vec3,
+    pole: Vec3,
+) -> Option<(Quat, Quat)> {
     let upper = sub(mid, root);
     let lower = sub(end, mid);
     let l1 = norm3(upper);
@@ -181,7 +187,13 @@ pub fn two_bone_ik_into<T: Real>(
             got: lower.len(),
         });
     }
-    for (arg, s) in [("root", root), ("mid", mid), ("end", end), ("target", target), ("pole", pole)] {
+    for (arg, s) in [
+        ("root", root),
+        ("mid", mid),
+        ("end", end),
+        ("target", target),
+        ("pole", pole),
+    ] {
         check_len(arg, s, n)?;
         check_finite_n(arg, s)?;
     }
