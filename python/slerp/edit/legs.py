@@ -133,11 +133,13 @@ def _chains(sk: Skeleton, legs: Any) -> list[_Chain]:
     return out
 
 
-def _fk(sk: Skeleton, pose: Pose) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """World rotations, positions and matrices of every joint at every frame."""
+def _fk(
+    sk: Skeleton, pose: Pose, matrices: bool
+) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
+    """World rotations, positions and (when asked) matrices of every joint at every frame."""
     wr, wp = forward_kinematics(sk, pose)
-    wm = forward_kinematics(sk, pose, matrices=True)
-    assert isinstance(wm, np.ndarray)
+    wm = forward_kinematics(sk, pose, matrices=True) if matrices else None
+    assert wm is None or isinstance(wm, np.ndarray)
     return np.asarray(wr), np.asarray(wp), wm
 
 
@@ -200,17 +202,17 @@ def _soften(
         return goal
     zs, ss = z[soft], start[soft]
     new = ss + zs * (1.0 - np.exp(-(dist[soft] - ss) / zs))
-    out = goal.copy()
+    out = np.array(goal)
     out[soft] = a[soft] + d[soft] * (new / dist[soft])[:, None]
     return out
 
 
-def _ends(ch: _Chain, wp: np.ndarray, wm: np.ndarray) -> np.ndarray:
+def _ends(ch: _Chain, wp: np.ndarray, wm: np.ndarray | None) -> np.ndarray:
     """The leg's end at every frame (T, 3): the end joint, or the shin's tip."""
     if ch.end is not None:
         return wp[:, ch.end]
+    assert wm is not None and ch.offset is not None  # a leg without an end joint has both
     m = wm[:, ch.lower]
-    assert ch.offset is not None  # a leg without an end joint has an offset
     return np.asarray(np.einsum("tij,j->ti", m[:, :3, :3], ch.offset) + m[:, :3, 3])
 
 
@@ -370,7 +372,8 @@ def plant_feet(
     pose = clip.sample(t)
     rot = np.array(pose.rotations)
     tra = np.array(pose.translations)
-    wr, wp, wm = _fk(sk, pose)
+    need = any(ch.end is None or ch.controller for ch in chains)
+    wr, wp, wm = _fk(sk, pose, need)
     par = sk.parents
     changed = np.zeros(nt, dtype=bool)
     per_leg: dict[str, dict[str, Any]] = {}
@@ -417,7 +420,7 @@ def plant_feet(
 
     # the feet: world orientations of the input kept; controllers placed at the leg's end
     new = Pose(rot, tra, pose.scales)
-    wr2, wp2, wm2 = _fk(sk, new)
+    wr2, wp2, wm2 = _fk(sk, new, need)
     touched: set[tuple[int, str]] = set()
     for f, ch in enumerate(chains):
         touched |= {(ch.upper, "rotation"), (ch.lower, "rotation")}
@@ -434,6 +437,7 @@ def plant_feet(
         if ch.controller:
             end = _ends(ch, wp2, wm2)
             if fp >= 0:
+                assert wm2 is not None  # asked for: a controller foot
                 mp = wm2[:, fp]
                 try:
                     tra[:, ch.foot] = np.linalg.solve(
@@ -458,7 +462,7 @@ def plant_feet(
         else:
             chans[(j, path)] = Keys(t, out_pose.translations[:, j].copy(), "linear")
     # measured: ends on their targets in the contacts; nothing moved outside the windows
-    _, wp3, wm3 = _fk(sk, out_pose)
+    _, wp3, wm3 = _fk(sk, out_pose, need)
     skip = np.zeros(len(sk), dtype=bool)
     for f, ch in enumerate(chains):
         c3 = _ends(ch, wp3, wm3)
