@@ -144,27 +144,26 @@ pub fn two_bone_ik(
     Some((qu, ql))
 }
 
-fn check_bones<T: Real>(root: &[[T; 3]], mid: &[[T; 3]], end: &[[T; 3]], n: usize) -> Result<()> {
-    for i in 0..n {
-        let a: Vec3 = load(at(root, i));
-        let b: Vec3 = load(at(mid, i));
-        let c: Vec3 = load(at(end, i));
-        for (arg, v) in [("mid", sub(b, a)), ("end", sub(c, b))] {
-            if !(norm3(v) > 0.0) {
-                let what = if arg == "mid" {
-                    "is on the root: the upper bone has zero length and no direction"
-                } else {
-                    "is on the middle joint: the lower bone has zero length and no direction"
-                };
-                return Err(CoreError::Degenerate {
-                    arg,
-                    index: i,
-                    what: what.into(),
-                });
-            }
-        }
-    }
-    Ok(())
+/// The error for a zero-length bone of item `index` (named by its far joint), if any.
+fn zero_bone(a: Vec3, b: Vec3, c: Vec3, index: usize) -> Option<CoreError> {
+    let (arg, what) = if !(norm3(sub(b, a)) > 0.0) {
+        (
+            "mid",
+            "is on the root: the upper bone has zero length and no direction",
+        )
+    } else if !(norm3(sub(c, b)) > 0.0) {
+        (
+            "end",
+            "is on the middle joint: the lower bone has zero length and no direction",
+        )
+    } else {
+        return None;
+    };
+    Some(CoreError::Degenerate {
+        arg,
+        index,
+        what: what.into(),
+    })
 }
 
 /// Batch [`two_bone_ik`] with length-1 broadcasting: `upper[i]`, `lower[i]` for the chain
@@ -197,22 +196,26 @@ pub fn two_bone_ik_into<T: Real>(
         check_len(arg, s, n)?;
         check_finite_n(arg, s)?;
     }
-    check_bones(root, mid, end, n)?;
     for i in 0..n {
-        let solved = two_bone_ik(
-            load(at(root, i)),
-            load(at(mid, i)),
-            load(at(end, i)),
-            load(at(target, i)),
-            load(at(pole, i)),
-        );
-        match solved {
+        if let Some(e) = zero_bone(load(at(root, i)), load(at(mid, i)), load(at(end, i)), i) {
+            return Err(e);
+        }
+    }
+    for i in 0..n {
+        let (a, b, c) = (load(at(root, i)), load(at(mid, i)), load(at(end, i)));
+        match two_bone_ik(a, b, c, load(at(target, i)), load(at(pole, i))) {
             Some((qu, ql)) => {
                 upper[i] = store(qu);
                 lower[i] = store(ql);
             }
-            // not reached: check_bones refused zero-length bones of the same values
-            None => return check_bones(&root[..], &mid[..], &end[..], n),
+            // not reached: the bones were checked above, from the same values
+            None => {
+                return Err(zero_bone(a, b, c, i).unwrap_or(CoreError::Degenerate {
+                    arg: "mid",
+                    index: i,
+                    what: "has a bone of zero length".into(),
+                }))
+            }
         }
     }
     Ok(())
