@@ -392,3 +392,42 @@ def test_plant_feet_bad_input_is_named() -> None:
         edit.plant_feet(
             clip, [leg, edit.Leg("shin", "ankle", end="toe")], np.zeros((2, 61), bool), t
         )
+
+
+@settings(max_examples=25, deadline=None)
+@given(
+    seed=st.integers(0, 2**32 - 1),
+    runs_=st.lists(st.tuples(st.integers(0, 40), st.integers(1, 15)), min_size=1, max_size=3),
+    blend=st.sampled_from([0.0, 0.05, 0.2]),
+)
+def test_random_legs_are_held_and_untouched_elsewhere(seed, runs_, blend) -> None:
+    rng = np.random.default_rng(seed)
+    sk = slerp.Skeleton(
+        ["hip", "thigh", "shin", "ankle"],
+        [-1, 0, 1, 2],
+        translations=[[0, 1.0, 0], [0.1, 0, 0], [0, -0.45, 0.05], [0, -0.45, -0.05]],
+    )
+    t = np.linspace(0, 2, 49)
+    k = np.linspace(0, 2, 5)
+    rot = {
+        n: (k, Rotation.from_rotvec(rng.normal(size=(5, 3)) * s).as_quat())
+        for n, s in (("thigh", 0.3), ("shin", 0.3), ("ankle", 0.5))
+    }
+    hip = np.array([0, 1.0, 0]) + rng.normal(size=(5, 3)) * 0.05
+    clip = slerp.Clip(sk, rotations=rot, translations={"hip": (k, hip)})
+    mask = np.zeros((1, 49), bool)
+    for a, n in runs_:
+        mask[0, a : a + n] = True
+    out = edit.plant_feet(clip, [edit.Leg("thigh", "shin", end="ankle")], mask, t, blend=blend)
+    p0, p1 = fk_positions(clip, t), fk_positions(out, t)
+    reach = np.linalg.norm([0, -0.45, 0.05]) * 2
+    for a, b in edit.contacts.runs(mask[0]):
+        for i in range(a, b + 1):
+            if np.linalg.norm(p0[a, 3] - p1[i, 1]) < reach - 1e-6:
+                assert np.linalg.norm(p1[i, 3] - p0[a, 3]) <= 1e-6
+    near = _windows(mask[0], t, blend + 1e-9)
+    assert np.array_equal(p1[~near], p0[~near])
+    # the ankle's world orientation is the input's wherever the leg moved
+    r0, _ = slerp.forward_kinematics(sk, clip.sample(t))
+    r1, _ = slerp.forward_kinematics(sk, out.sample(t))
+    assert slerp.angle_between(r0[:, 3], r1[:, 3]).max() <= 1e-9
