@@ -298,7 +298,10 @@ def two_bone_ik(
     is zero or along the target line (sine below 1e-9) leaves the knee on its current side,
     ``b − a`` perpendicular to ``d̂``; when that is zero too (a straight chain along ``d̂``),
     a fixed perpendicular of ``d̂`` (zero in its smallest component): deterministic, but
-    arbitrary — give a pole. A target at or beyond full reach straightens the chain.
+    arbitrary — give a pole. A target at or beyond full reach straightens the chain. Near
+    full reach (``D = l1 + l2 − ε``) the knee's offset ``h ≈ √(2 ε l1 l2 / (l1 + l2))`` moves
+    fast with the target, exactly computed; near a fully folded chain the shin's shortest arc
+    is close to a half-turn, whose axis is ill-conditioned (the end is still on the target).
 
     Examples
     --------

@@ -312,6 +312,20 @@ def plant_feet(
         contacts: 0 to rounding unless a target is out of reach), ``"frames"`` (frames
         changed).
 
+    Notes
+    -----
+    The IK deltas are world rotations turned into local ones through the parents' world
+    rotations (``W_p⁻¹ ⊗ q ⊗ W_p``), exact on chains of uniform scales (FK's quaternion
+    composition); under non-uniform scales the world rotations are polar factors and the
+    end is off its target by what the report's ``max_miss`` says. In a blend window the goal
+    is also pulled within reach smoothly (a soft reach over 5 % of the leg's length, narrowing
+    to none at the contact), so that a goal passing out of reach and back does not snap the
+    knee straight and bent again; in the contacts the target is used as it is, and one out of
+    reach is met by the leg stretched straight towards it. Near full stretch the knee moves
+    fast for small changes of the goal (its offset from the hip–end line is
+    ``√(2 ε l1 l2 / (l1 + l2))`` for a goal ``ε`` short of full reach): the price of planting
+    a nearly straight leg.
+
     Raises
     ------
     InvalidArgumentError
