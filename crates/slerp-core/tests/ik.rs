@@ -167,6 +167,41 @@ proptest! {
     }
 }
 
+proptest! {
+    #![proptest_config(config())]
+
+    #[test]
+    fn degenerate_chains_give_unit_rotations_and_keep_lengths(
+        a in point(), u in dir(), l1 in 0.1f64..2.0, l2 in 0.1f64..2.0, f in 0.0f64..3.0,
+        back in any::<bool>(), pole in dir(), which in 0usize..3,
+    ) {
+        // a straight (or folded-back) chain along u
+        let uh = unit(u);
+        let b = add(a, [uh[0] * l1, uh[1] * l1, uh[2] * l1]);
+        let s = if back { -l2 } else { l2 };
+        let c = add(b, [uh[0] * s, uh[1] * s, uh[2] * s]);
+        // the target on the root, along the chain, or anywhere; the pole along the target line
+        let t = match which {
+            0 => a,
+            1 => add(a, [uh[0] * f, uh[1] * f, uh[2] * f]),
+            _ => add(a, pole),
+        };
+        let p = if which == 2 { pole } else { u };
+        let (qu, ql) = two_bone_ik(a, b, c, t, p).unwrap();
+        prop_assert!(is_unit(qu) && is_unit(ql), "{:?} {:?}", qu, ql);
+        let (b2, c2) = apply(a, b, c, qu, ql);
+        prop_assert!((dist(a, b2) - l1).abs() <= 1e-12 * (1.0 + l1));
+        prop_assert!((dist(b2, c2) - l2).abs() <= 1e-12 * (1.0 + l2));
+        // the end as near the target as the lengths allow
+        let (lo, hi) = ((l1 - l2).abs(), l1 + l2);
+        let want = dist(a, t).clamp(lo, hi);
+        prop_assert!((dist(a, c2) - want).abs() <= 1e-9, "{} vs {}", dist(a, c2), want);
+        if dist(a, t) > 0.0 {
+            prop_assert!((dist(c2, t) - (dist(a, t) - want).abs()).abs() <= 1e-9);
+        }
+    }
+}
+
 #[test]
 fn a_known_answer_bends_a_straight_leg_towards_the_pole() {
     // a leg hanging straight down, lengths 1 and 1; target 2·sin 60° below the hip: the

@@ -106,7 +106,9 @@ def leg_length(clip: ClipBase, feet: Sequence[str], times: Any = None) -> float:
     (foot to parent to grandparent: shin and thigh for an ankle), averaged over the feet; the
     skeleton's rest size (:func:`slerp.edit._base.height`) halved for feet without two
     ancestors or when those bones have no length. Measured in the world, so a clip scaled at
-    its root (:func:`slerp.edit.transform`) has its legs scaled too."""
+    its root (:func:`slerp.edit.transform`) has its legs scaled too. An IK-controller foot
+    (a child of the root, not of its shin) has no leg above it: give ``find_contacts`` its
+    ``height`` and ``speed`` for such a rig."""
     sk = clip.skeleton
     t = key_times(clip) if times is None else np.asarray(times, dtype=np.float64)
     p = positions(clip, t)
