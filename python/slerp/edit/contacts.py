@@ -109,14 +109,18 @@ def leg_length(clip: ClipBase, feet: Sequence[str], times: Any = None) -> float:
     its root (:func:`slerp.edit.transform`) has its legs scaled too. An IK-controller foot
     (a child of the root, not of its shin) has no leg above it: give ``find_contacts`` its
     ``height`` and ``speed`` for such a rig."""
-    sk = clip.skeleton
     t = key_times(clip) if times is None else np.asarray(times, dtype=np.float64)
-    p = positions(clip, t)
+    return _leg_length(clip, feet, positions(clip, t))
+
+
+def _leg_length(clip: ClipBase, feet: Sequence[str], p: np.ndarray) -> float:
+    """:func:`leg_length` from the world joint positions ``p`` (T, J, 3)."""
+    sk = clip.skeleton
     par = sk.parents
     lengths = []
     for name in feet:
         j = sk.index(name)
-        total, ok = np.zeros(t.shape[0]), True
+        total, ok = np.zeros(p.shape[0]), True
         for _ in range(2):
             q = int(par[j])
             if q < 0:
@@ -242,10 +246,11 @@ def find_contacts(
     md = number("min_duration", min_duration, nonneg=True)
     sk = clip.skeleton
     idx = [sk.index(n) for n in names]
-    p = positions(clip, t)[:, idx].transpose(1, 0, 2)  # (F, T, 3)
+    every = positions(clip, t)
+    p = every[:, idx].transpose(1, 0, 2)  # (F, T, 3)
     h = p @ u
     fl = float(np.min(h)) if floor is None else number("floor", floor)
-    size = leg_length(clip, names, t)
+    size = _leg_length(clip, names, every)
     hmax = CONTACT_HEIGHT * size if height is None else number("height", height, nonneg=True)
     vmax = CONTACT_SPEED * size if speed is None else number("speed", speed, nonneg=True)
     if t.shape[0] >= 2:
