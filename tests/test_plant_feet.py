@@ -207,6 +207,21 @@ def test_cmu_as_a_clip_method_and_in_metres(cmu, planted) -> None:
     np.testing.assert_allclose(fk_positions(outm, c.times[::50]), a * 0.01, atol=1e-9)
 
 
+def test_cmu_targets_where_the_feet_are_change_nothing(cmu) -> None:
+    # every frame a contact, each target the foot's own position: the IK's identity on real
+    # legs (a knee within 1e-3 thigh lengths of straight takes its hinge's side: the knee may
+    # move by up to twice that; on 01_01 it moves 3e-6 of a 14.8-unit leg)
+    t = np.asarray(cmu.channel("Hips", "rotation").times)[::4]
+    p0 = fk_positions(cmu, t)
+    sk = cmu.skeleton
+    tg = np.stack([p0[:, sk.index(f)] for f in FEET])
+    out = edit.plant_feet(cmu, LEGS, np.ones((2, t.shape[0]), bool), t, targets=tg)
+    p1 = fk_positions(out, t)
+    assert np.abs(p1 - p0).max() <= 1e-4
+    for leg in LEGS:
+        assert out.edits[-1].details["legs"][leg.lower]["max_direction_change_deg"] <= 1e-3
+
+
 # --- synthetic legs: given targets, blends -----------------------------------------------------
 
 
