@@ -125,7 +125,7 @@ clean:
 # bench/peers.py, bench/import_time.py, bench/small_calls.py, bench/input_forms.py (issue 30's
 # input forms, N <= 64 batches and one-pair rows: bench/INPUT_FORMS.md) and bench/datasets.py (folders of
 # files: jobs 1 / 2 / a Dask LocalCluster) and writes bench/RESULTS.md; bench/simplify.py
-# (beside gltf-transform) writes bench/SIMPLIFY.md.
+# (beside gltf-transform) writes bench/SIMPLIFY.md; bench/plant_feet.py bench/PLANT_FEET.md.
 bench: $(VENV)/.dev build gltf-transform
 	$(PIP) install -q -c requirements/bench.lock -r requirements/bench.lock
 	$(PY) bench/peers.py --markdown bench/RESULTS.md
@@ -133,6 +133,7 @@ bench: $(VENV)/.dev build gltf-transform
 	$(PY) bench/small_calls.py --markdown bench/RESULTS.md
 	$(PY) bench/input_forms.py --markdown bench/INPUT_FORMS.md
 	$(PY) bench/skeleton.py --threads 2 --markdown bench/SKELETON.md
+	$(PY) bench/plant_feet.py --threads 2 --markdown bench/PLANT_FEET.md
 	$(PY) bench/datasets.py --markdown bench/RESULTS.md
 	$(PY) bench/simplify.py
 
