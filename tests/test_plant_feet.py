@@ -297,6 +297,34 @@ def test_a_straight_knee_bends_forwards_by_its_hinge() -> None:
     np.testing.assert_allclose(p[12:, 3], np.repeat(p[12:13, 3], 19, axis=0), atol=1e-12)
 
 
+def test_a_root_thigh_and_a_twist_joint_between_thigh_and_shin() -> None:
+    # the thigh a root (no parent to conjugate by), a twist joint between thigh and shin
+    sk = slerp.Skeleton(
+        ["thigh", "twist", "shin", "ankle"],
+        [-1, 0, 1, 2],
+        translations=[[0, 1.0, 0], [0, -0.2, 0.02], [0, -0.25, 0.03], [0, -0.45, -0.06]],
+    )
+    t = np.linspace(0, 1, 21)
+    rng = np.random.default_rng(3)
+    rot = {
+        n: (t[::10], Rotation.from_rotvec(rng.normal(size=(3, 3)) * 0.2).as_quat())
+        for n in ("thigh", "twist", "shin")
+    }
+    clip = slerp.Clip(sk, rotations=rot, translations={"thigh": (t, np.tile([0, 1.0, 0], (21, 1)))})
+    p0 = fk_positions(clip, t)
+    tg = np.full((1, 21, 3), np.nan)
+    tg[0] = p0[:, 3] + np.array([0.05, 0.04, -0.03])
+    out = edit.plant_feet(
+        clip, [edit.Leg("thigh", "shin", end="ankle")], np.ones((1, 21), bool), t, targets=tg
+    )
+    p1 = fk_positions(out, t)
+    np.testing.assert_allclose(p1[:, 3], tg[0], atol=1e-9)
+    # the twist joint turned with the thigh: its offset from the thigh kept
+    np.testing.assert_allclose(
+        np.linalg.norm(p1[:, 1] - p1[:, 0], axis=1), np.linalg.norm(p0[:, 1] - p0[:, 0], axis=1)
+    )
+
+
 # --- an IK-controller rig shaped like robot.glb --------------------------------------------------
 
 
