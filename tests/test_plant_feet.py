@@ -159,6 +159,7 @@ def test_cmu_feet_are_held_during_contacts(cmu, planted) -> None:
                     assert np.linalg.norm(p1[k, foot] - tgt) == pytest.approx(d - reach, abs=1e-6)
         assert held >= 0.95 * c.mask[f].sum()
         info = rep.details["legs"][leg.lower]
+        assert 0 <= info["max_slide"] <= info["max_miss"]
         assert 0 < info["max_direction_change_deg"] < 60
         # bone lengths unchanged
         for j, pj in ((knee, hip), (foot, knee)):
@@ -265,6 +266,7 @@ def test_given_targets_are_reached_and_blends_are_windows() -> None:
     gap = np.linalg.norm(p1[before, 3] - tg[0, 20], axis=1)
     assert np.all(np.diff(gap) < 0) and gap[-1] < 0.5 * gap[0], gap
     assert out.edits[-1].details["legs"]["shin"]["max_miss"] <= 1e-9
+    assert out.edits[-1].details["legs"]["shin"]["max_slide"] <= 1e-9
     assert out.edits[-1].details["legs"]["shin"]["frames"] == 15 + 2 * round(0.2 / dt)
     # blend 0: only the contact frames change
     out0 = edit.plant_feet(clip, [leg], mask, t, targets=tg, blend=0.0)

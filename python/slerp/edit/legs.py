@@ -309,8 +309,9 @@ def plant_feet(
         left out, being moved at every frame by design); ``details["legs"]``, per leg (by
         its shin's name): ``"max_direction_change_deg"`` (the largest angle a thigh or shin
         turned), ``"max_miss"`` (the largest distance from the end to its target during the
-        contacts: 0 to rounding unless a target is out of reach), ``"frames"`` (frames
-        changed).
+        contacts: 0 to rounding unless a target is out of reach), ``"max_slide"`` (its part
+        across ``up``), ``"frames"`` (frames changed); ``details["highest_end_in_contact"]``,
+        per leg, the largest height of its end along ``up`` during its contacts.
 
     Notes
     -----
@@ -481,14 +482,18 @@ def plant_feet(
     for f, ch in enumerate(chains):
         c3 = _ends(ch, wp3, wm3)
         want_rows = m[f]
-        miss = 0.0
+        miss = slide = 0.0
         if np.any(want_rows):
             ref = np.empty_like(c3)
             c0 = _ends(ch, wp, wm)
             for s0, s1 in runs(m[f]):
                 ref[s0 : s1 + 1] = tgt[f, s0 : s1 + 1] if tgt is not None else c0[s0]
-            miss = float(np.max(np.linalg.norm(c3[want_rows] - ref[want_rows], axis=1)))
+            off = c3[want_rows] - ref[want_rows]
+            miss = float(np.max(np.linalg.norm(off, axis=1)))
+            ground = off - (off @ u)[:, None] * u
+            slide = float(np.max(np.linalg.norm(ground, axis=1)))
         per_leg[ch.name]["max_miss"] = miss
+        per_leg[ch.name]["max_slide"] = slide
         if ch.controller and ch.foot is not None:
             skip |= np.array([_descends(par, j, ch.foot) for j in range(len(sk))])
     quiet = ~changed
