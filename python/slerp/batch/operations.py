@@ -496,6 +496,54 @@ EDIT = Spec(
 )
 
 
+RETARGET = Spec(
+    (
+        Option(
+            "onto",
+            "--onto",
+            "The character (a glTF with a skeleton) whose file gets the retargeted clip as a "
+            "new animation; everything else in it kept byte for byte, written to OUT.",
+            metavar="CHARACTER",
+            required=True,
+            check=text,
+        ),
+        Option(
+            "clip",
+            "--clip",
+            "Retarget only this clip of MOTION (default: every clip).",
+            metavar="NAME",
+            check=optional(text),
+        ),
+        Option(
+            "name",
+            "--name",
+            "The new animation's name (default: the clip's own).",
+            metavar="NAME",
+            check=optional(text),
+        ),
+        Option(
+            "map",
+            "--map",
+            "A JSON map file overriding roles: {\"roles\": {ROLE: {\"source\": [joints], "
+            "\"target\": [joints]}}} (the form the --json summary's mapping has).",
+            metavar="MAP.json",
+            check=optional(text),
+        ),
+        Option(
+            "source_up",
+            "--source-up",
+            "The motion's up axis (a Z-up motion is turned Y-up).",
+            default="y",
+            kind="choice",
+            choices=("y", "z"),
+            show_default=True,
+            check=choice(("y", "z")),
+        ),
+        BVH_UNIT,
+        OUT_FORMAT,
+    )
+)
+
 REPORT = Spec(
     (
         Option(
@@ -745,6 +793,15 @@ def edit_file(doc: Document, out: Path, *, in_place: bool, **options: Any) -> Ou
     return Outcome(res.files, None, None, None, details, res.clips)
 
 
+
+def retarget_file(doc: Document, out: Path, *, in_place: bool, **options: Any) -> Outcome:
+    """``slerp retarget``: :func:`slerp.retarget.files.retarget_to`."""
+    from slerp.retarget.files import retarget_to
+
+    res = retarget_to(out, doc, in_place=in_place, **RETARGET.call(options))
+    details = {"from": doc.format, "to": res.format, "onto": options["onto"], "clips": res.clips}
+    return Outcome(res.files, None, None, None, details, res.clips)
+
 def _positions_suffix(src: Path, options: Mapping[str, Any]) -> str:
     """A positions output's extension: ``--out-format``'s, else ``.csv``."""
     fmt = options.get("format")
@@ -777,6 +834,7 @@ OPERATIONS: dict[str, Operation] = {
     ),
     "report": Operation("report", report_file, spec=REPORT, suffix=_report_suffix, in_place=False),
     "edit": Operation("edit", edit_file, spec=EDIT),
+    "retarget": Operation("retarget", retarget_file, spec=RETARGET, in_place=False),
 }
 
 

@@ -9,6 +9,7 @@ module             command
 ``simplify``       ``slerp simplify``: :func:`slerp.keyframes.simplify_to`
 ``convert``        ``slerp convert``: :func:`slerp.io.read` / :func:`slerp.io.write`
 ``edit``           ``slerp edit``: :func:`slerp.edit.files.edit_to`
+``retarget``       ``slerp retarget``: :func:`slerp.retarget.files.retarget_to`
 ``interpolate``    ``slerp interpolate``: :class:`slerp.Track`, :func:`slerp.io.dumps`
 ``positions``      ``slerp positions``: :func:`slerp.keyframes.positions_to`
 ``demo``           ``slerp demo``: :mod:`slerp.demo` and the report
@@ -42,6 +43,7 @@ from slerp.cli import (
     positions,
     report,
     resample,
+    retarget,
     simplify,
 )
 
@@ -79,5 +81,6 @@ main.add_command(resample.resample)
 main.add_command(simplify.simplify)
 main.add_command(convert.convert)
 main.add_command(edit.edit)
+main.add_command(retarget.retarget)
 main.add_command(interpolate.interpolate)
 main.add_command(positions.positions)

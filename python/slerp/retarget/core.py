@@ -12,7 +12,8 @@ import numpy as np
 from slerp._clip import ClipBase
 from slerp.algebra import conjugate, multiply
 from slerp.edit._base import EditReport, bad, check_clip, key_times
-from slerp.retarget.align import Bone, bones
+from slerp.retarget.align import bones
+from slerp.retarget.geometry import local_point
 from slerp.retarget.ikrig import place_helpers
 from slerp.retarget.mapping import Mapping, find_mapping
 from slerp.retarget.quality import Quality, measure
@@ -203,8 +204,8 @@ def retarget(
     hip = Ps[:, hs] * k
     hip[:, 1] = floor_t + k * (Ps[:, hs, 1] - floor_s)
     moved = [ht]
-    T[:, ht] = _local_point(target, Pose._of(L, T, S), ht, hip)
-    moved += place_helpers(target, m, bl, L, T, S, _local_point)
+    T[:, ht] = local_point(target, Pose._of(L, T, S), ht, hip)
+    moved += place_helpers(target, m, bl, L, T, S, Wt)
     out_name = clip.name if name is None else name
     rot = {target.names[j]: (times, L[:, j]) for j in sorted(mapped)}
     tr = {target.names[j]: (times, T[:, j]) for j in sorted(set(moved))}
@@ -223,14 +224,3 @@ def retarget(
     )
     res._edits = (*clip.edits, rep)
     return res
-
-
-def _local_point(sk: Skeleton, pose: Pose, j: int, world: np.ndarray) -> np.ndarray:
-    """The local translation putting joint ``j`` at ``world`` (F, 3), its parent's world
-    transform from ``pose``."""
-    p = int(sk.parents[j])
-    if p < 0:
-        return world
-    M = np.asarray(forward_kinematics(sk, pose, matrices=True))[:, p]
-    h = np.concatenate([world, np.ones(world.shape[:-1] + (1,))], axis=-1)
-    return np.einsum("fij,fj->fi", np.linalg.inv(M), h)[:, :3]

@@ -5,11 +5,10 @@ its own bone), and pole targets, placed in the knee's (elbow's) plane."""
 
 from __future__ import annotations
 
-from collections.abc import Callable
-
 import numpy as np
 
 from slerp.retarget.align import Bone
+from slerp.retarget.geometry import local_point, world_matrices
 from slerp.retarget.mapping import Mapping
 from slerp.skeleton import Pose, Skeleton, forward_kinematics
 from slerp.vectors import rotate
@@ -26,7 +25,7 @@ def place_helpers(
     L: np.ndarray,
     T: np.ndarray,
     S: np.ndarray,
-    local_point: Callable[[Skeleton, Pose, int, np.ndarray], np.ndarray],
+    Wt: np.ndarray,
 ) -> list[int]:
     """Set the translations ``T`` (F, J, 3, in place) of the detached feet / hands and the
     poles; return their joints.
@@ -41,7 +40,8 @@ def place_helpers(
     by_role = {b.role: b for b in bl}
     moved: list[int] = []
     pose = Pose._of(L, T, S)
-    W, P = (np.asarray(a) for a in forward_kinematics(target, pose))
+    W = Wt
+    P = _positions(target, pose, bl)
     for role in sorted(mapping.detached):
         side, kind = role.split("_", 1)
         low = by_role.get(f"{side}_lower_{'leg' if kind == 'foot' else 'arm'}")
@@ -51,7 +51,7 @@ def place_helpers(
         T[:, j] = local_point(target, pose, j, low.target_to.at(P, W))
         moved.append(j)
     if moved:
-        W, P = (np.asarray(a) for a in forward_kinematics(target, pose))
+        P = _positions(target, pose, bl)
     W0, P0 = (np.asarray(a) for a in forward_kinematics(target, target.rest_pose()))
     for role, name in sorted(mapping.poles.items()):
         side, kind = role.split("_")[:2]
@@ -76,3 +76,12 @@ def place_helpers(
         T[:, j] = local_point(target, pose, j, knee + d)
         moved.append(j)
     return moved
+
+
+def _positions(target: Skeleton, pose: Pose, bl: list[Bone]) -> np.ndarray:
+    """World positions (F, J, 3) of the limbs' joints (the others zero: not read)."""
+    F, J = pose.rotations.shape[0], len(target)
+    P = np.zeros((F, J, 3))
+    for j, M in world_matrices(target, pose, [b.target for b in bl if "_" in b.role]).items():
+        P[:, j] = M[:, :3, 3]
+    return P

@@ -10,7 +10,7 @@ import numpy as np
 
 from slerp._clip import ClipBase
 from slerp.retarget.align import Bone
-from slerp.skeleton import forward_kinematics
+from slerp.retarget.geometry import world_matrices, world_rotations
 
 __all__ = ["Quality", "direction_errors", "measure"]
 
@@ -85,9 +85,15 @@ def direction_errors(
 def measure(
     clip: ClipBase, bl: list[Bone], times: np.ndarray, Ps: np.ndarray, Ws: np.ndarray
 ) -> Quality:
-    """The direction errors of ``clip`` (the retargeted one, sampled at ``times``) against the
-    source's world transforms ``Ps``, ``Ws`` at the same times."""
-    W, P = (np.asarray(a) for a in forward_kinematics(clip.skeleton, clip.sample(times)))
+    """The direction errors of ``clip`` (the retargeted one, sampled at ``times``: its own
+    channels, composed again) against the source's world transforms ``Ps``, ``Ws`` at the
+    same times."""
+    sk = clip.skeleton
+    pose = clip.sample(times)
+    W = world_rotations(sk, pose)
+    P = np.zeros(W.shape[:-1] + (3,))
+    for j, M in world_matrices(sk, pose, list(range(len(sk)))).items():
+        P[:, j] = M[:, :3, 3]
     err = direction_errors(bl, P, W, Ps, Ws)
     names = clip.skeleton.names
     roles = {b.target: b.role for b in bl}
