@@ -172,11 +172,23 @@ class _Side:
         return Point(((j, 1.0),), ((j, (float(v[0]), float(v[1]), float(v[2]))),))
 
     def end_of(self, j: int, nxt: int | None, source: bool, detached: bool) -> Point:
-        """Where the bone of joint ``j`` points to, the next role's joint being ``nxt``."""
+        """Where the bone of joint ``j`` points to, the next role's joint being ``nxt``: that
+        joint; else (target) its own axis where children sit on it; else its children's
+        mean; else (a leaf) its own axis (target) or its parent bone continued (source)."""
         if nxt is not None and (source or (self.is_below(nxt, j) and not detached)):
             if self.far(j, nxt):
                 return Point(((nxt, 1.0),))
         ends = self.own_end(j)
+        if ends and not source and self.leaf_axis is not None:
+            # children at the bone's tail (Blender: on its own axis): the axis, to the
+            # farthest of them
+            axis = rotate(self.W0[j], self.leaf_axis)
+            rel = self.P0[ends] - self.P0[j]
+            along = rel @ axis
+            off = np.linalg.norm(rel - along[:, None] * axis, axis=1)
+            on = (off <= 1e-6 * np.linalg.norm(rel, axis=1)) & (along > 0)
+            if on.any():
+                return self.leaf_point(j, float(along[on].max()), False)
         if ends:
             return Point(tuple((c, 1.0 / len(ends)) for c in ends))
         # a leaf: its length from the next role's rest position along the axis, else the
