@@ -34,7 +34,7 @@ import numpy as np
 
 from slerp.edit._base import bad
 
-__all__ = ["Side", "pair_joints", "side_of"]
+__all__ = ["Side", "pair_joints", "side_of", "without_side"]
 
 _SWAP = {
     "Left": "Right",
@@ -108,6 +108,33 @@ def side_of(name: str) -> Side | None:
             mk = m.group("m")
             return Side(_side(mk), name[:s] + _SWAP[mk] + name[e:], conv)  # type: ignore[arg-type]
     return None
+
+
+def without_side(name: str) -> str:
+    """``name`` without the side marker :func:`side_of` finds in it (and the separator
+    before a suffix marker); a centre name unchanged.
+
+    Examples
+    --------
+    >>> from slerp.edit.sides import without_side
+    >>> without_side("mixamorig:LeftForeArm"), without_side("Hand.L"), without_side("LFingers")
+    ('mixamorig:ForeArm', 'Hand', 'Fingers')
+    """
+    s = side_of(name)
+    if s is None:
+        return name
+    if s.convention == "word":
+        m = _WORD.search(name)
+        assert m is not None
+        a, b = m.span()
+        return name[:a] + name[b:]
+    rx = {"prefix": _PREFIX, "suffix": _SUFFIX, "weak": _WEAK}[s.convention]
+    m = rx.search(name)
+    assert m is not None
+    a, b = m.span("m")
+    if s.convention == "suffix":
+        a -= 1
+    return name[:a] + name[b:]
 
 
 def pair_joints(

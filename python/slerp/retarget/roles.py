@@ -35,7 +35,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from slerp.edit.sides import side_of
+from slerp.edit.sides import side_of, without_side
 from slerp.skeleton import Skeleton, forward_kinematics
 
 __all__ = ["CHAINS", "ROLES", "RoleTable", "recognise", "stem"]
@@ -86,17 +86,7 @@ def stem(name: str) -> str:
     >>> stem("mixamorig:LeftUpLeg"), stem("Hand.L"), stem("RFingers"), stem("Spine1")
     ('upleg', 'hand', 'fingers', 'spine')
     """
-    s = side_of(name)
-    base = name
-    if s is not None:
-        p = s.partner
-        i = 0
-        while i < min(len(name), len(p)) and name[i] == p[i]:
-            i += 1
-        k = 0
-        while k < min(len(name), len(p)) - i and name[-1 - k] == p[-1 - k]:
-            k += 1
-        base = name[:i] + name[len(name) - k :]
+    base = without_side(name)
     base = base.rsplit(":", 1)[-1]
     return re.sub(r"[^a-z]", "", base.lower())
 
