@@ -1,0 +1,150 @@
+"""``slerp retarget`` (issue 26): the character's file with the new animation (everything else
+byte for byte), the summary's mapping and quality, refusals naming the option, folders with
+--jobs; the written glb validates and plays in three.js as slerp's FK."""
+
+from __future__ import annotations
+
+import json
+import shutil
+import struct
+from pathlib import Path
+
+import numpy as np
+import pytest
+from click.testing import CliRunner
+
+import slerp
+import slerp.io as sio
+from slerp.cli import main
+
+DATA = Path(__file__).resolve().parent / "data"
+CMU = DATA / "bvh" / "cmu" / "01_01.bvh"
+FREE = DATA / "bvh" / "bvh_python_tests" / "test_freebvh.bvh"
+BANK = DATA / "bvh" / "bvh_python_tests" / "test_mocapbank.bvh"
+ROBOT = DATA / "gltf" / "cc0_characters" / "robot.glb"
+
+
+def run(*args: object, code: int = 0):
+    res = CliRunner().invoke(main, [str(a) for a in args], catch_exceptions=False)
+    assert res.exit_code == code, (res.stdout, res.stderr)
+    return res
+
+
+def _chunks(b: bytes) -> tuple[dict, bytes]:
+    n = struct.unpack_from("<I", b, 12)[0]
+    return json.loads(b[20 : 20 + n]), b[20 + n + 8 :]
+
+
+@pytest.fixture(scope="module")
+def walk(tmp_path_factory) -> tuple[Path, dict]:
+    out = tmp_path_factory.mktemp("cli_retarget") / "robot_walk.glb"
+    res = run("retarget", FREE, "-o", out, "--onto", ROBOT, "--name", "Mocap", "--json")
+    return out, json.loads(res.stdout)
+
+
+def test_retarget_adds_the_clip_and_keeps_the_character(walk):
+    out, info = walk
+    (c,) = info["clips"]
+    assert c["added_as"] == "Mocap" and c["frames"] == 69
+    assert c["mapping"]["roles"]["left_upper_arm"] == {
+        "source": ["mixamorig:LeftArm"],
+        "target": ["UpperArm.L"],
+    }
+    assert c["mapping"]["unmapped"]["left_hand"] == "target"
+    assert c["quality"]["limb_max_deg"] <= 0.1 and c["quality"]["max_deg"] <= 5.0
+    before, after = sio.read(ROBOT), sio.read(out)
+    assert [k.name for k in after.clips] == [k.name for k in before.clips] + ["Mocap"]
+    (js0, bin0), (js1, bin1) = _chunks(ROBOT.read_bytes()), _chunks(out.read_bytes())
+    assert bin1[: len(bin0.rstrip(b"\0"))] == bin0.rstrip(b"\0")
+    for key in ("meshes", "skins", "materials", "images", "textures", "nodes", "accessors"):
+        if key == "accessors":
+            assert js1[key][: len(js0[key])] == js0[key]
+        else:
+            assert js1.get(key) == js0.get(key), key
+    assert js1["animations"][: len(js0["animations"])] == js0["animations"]
+    # the new animation is the library's retarget, within float32
+    new = after.clips[-1]
+    want = slerp.retarget.retarget(sio.read(FREE).clips[0], before.skeleton)
+    t = np.asarray(new.channel("UpperArm.L", "rotation").times)
+    a, b = new.sample(t).rotations, want.sample(t).rotations
+    assert np.max(np.abs(np.abs(np.sum(a * b, axis=-1)) - 1)) <= 1e-6
+
+
+def test_text_summary_lists_mapping_unmapped_and_quality(tmp_path):
+    res = run("retarget", BANK, "-o", tmp_path / "r.glb", "--onto", ROBOT)
+    text = res.stdout
+    assert "left_upper_arm: LeftShoulder -> UpperArm.L" in text
+    assert "left_clavicle: LeftCollar -> Shoulder.L" in text
+    assert "unmapped roles: left_hand (no target)" in text
+    assert "kept at rest:" in text and "direction error: max" in text
+
+
+def test_refusals_name_the_option(tmp_path):
+    copy = tmp_path / "robot.glb"
+    shutil.copy(ROBOT, copy)
+    res = run("retarget", FREE, "-o", copy, "--onto", copy, code=1)
+    assert "--onto" in res.stderr and "new file" in res.stderr
+    res = run("retarget", FREE, "-o", tmp_path / "a.glb", "--onto", ROBOT, "--name",
+              "Robot_Walking", code=1)  # fmt: skip
+    assert "'Robot_Walking'" in res.stderr and "--name" in res.stderr
+    res = run("retarget", FREE, "-o", tmp_path / "a.glb", code=1)
+    assert "--onto" in res.stderr
+    bad = tmp_path / "map.json"
+    bad.write_text(json.dumps({"roles": {"left_foot": {"target": ["Foot.X"]}}}))
+    res = run("retarget", FREE, "-o", tmp_path / "a.glb", "--onto", ROBOT, "--map", bad, code=1)
+    assert "'Foot.X'" in res.stderr and "target skeleton" in res.stderr
+    res = run("retarget", FREE, "-o", tmp_path / "a.glb", "--onto", ROBOT, "--source-up", "x",
+              code=1)  # fmt: skip
+    assert "--source-up" in res.stderr
+    assert not (tmp_path / "a.glb").exists()
+
+
+def test_a_map_file_overrides_a_role(tmp_path):
+    m = tmp_path / "map.json"
+    m.write_text(json.dumps({"roles": {"head": {"source": ["mixamorig:Neck"]},
+                                       "neck": {"source": []}}}))  # fmt: skip
+    res = run("retarget", FREE, "-o", tmp_path / "a.glb", "--onto", ROBOT, "--map", m, "--json")
+    (c,) = json.loads(res.stdout)["clips"]
+    assert c["mapping"]["roles"]["head"]["source"] == ["mixamorig:Neck"]
+
+
+def test_folders_of_motions_onto_one_character_with_jobs(tmp_path):
+    src = tmp_path / "mocap"
+    src.mkdir()
+    shutil.copy(FREE, src / "free.bvh")
+    shutil.copy(BANK, src / "bank.bvh")
+    run("retarget", src, "-o", tmp_path / "out", "--onto", ROBOT, "--jobs", "2",
+        "--out-format", "glb", "-q")  # fmt: skip
+    got = sorted(p.name for p in (tmp_path / "out").iterdir())
+    assert got == ["bank.glb", "free.glb"]
+    for p in got:
+        names = [c.name for c in sio.read(tmp_path / "out" / p).clips]
+        assert names[-1] == p[: -len(".glb")] and len(names) == 15  # the motion file's clip
+
+
+def test_written_glb_validates(walk):
+    import gltf_validator
+
+    gltf_validator.assert_valid([walk[0]])
+
+
+def test_threejs_plays_the_new_animation_on_the_skinned_mesh_as_slerp_fk(walk, probe):  # noqa: F811
+    from test_threejs_playback import _compare, _three_positions
+
+    out, _ = walk
+    doc = sio.read(out)
+    a = len(doc.clips) - 1
+    clip = doc.clips[a]
+    keys = np.asarray(clip.channel("UpperArm.L", "rotation").times)
+    times = np.concatenate([keys[[0, 20, -1]], (keys[:3] + keys[1:4]) / 2])
+    _, pos = slerp.forward_kinematics(clip.skeleton, clip.sample(times))
+    info, three = _three_positions(probe, out.read_bytes(), a, times)
+    assert info["animations"][a]["name"] == "Mocap"
+    node_of_joint = {doc.skeleton.index(n): i for n, i in doc.source.joint_nodes.items()}
+    size = 3.0  # the robot's height
+    assert _compare(three, np.asarray(pos), node_of_joint, size) < 1e-5
+    # the motion moves the bones
+    assert np.abs(np.asarray(pos)[1] - np.asarray(pos)[0]).max() > 1e-2
+
+
+from test_threejs_playback import probe  # noqa: E402,F401  (the page fixture)
