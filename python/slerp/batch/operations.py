@@ -539,6 +539,15 @@ RETARGET = Spec(
             show_default=True,
             check=choice(("y", "z")),
         ),
+        Option(
+            "plant_feet",
+            "--plant-feet",
+            "Hold the feet where they landed during the motion's foot contacts (a two-bone IK "
+            "on each leg; trades leg directions for contacts, reported).",
+            default=False,
+            kind="flag",
+            check=boolean,
+        ),
         BVH_UNIT,
         OUT_FORMAT,
     )

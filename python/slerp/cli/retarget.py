@@ -80,5 +80,19 @@ def lines(file: str, r: Result) -> list[str]:
             f"  direction error: max {q['max_deg']:.3g} deg ({common.printable(q['where']['joint'])} "
             f"at {q['where']['time']:.4g} s), arms and legs {q['limb_max_deg']:.3g} deg"
         )
+        for foot, f in q.get("feet", {}).items():
+            if not f["contact_frames"]:
+                out.append(f"  {common.printable(foot)}: no contact")
+                continue
+            out.append(
+                f"  {common.printable(foot)} in {f['contact_frames']} contact frames: height off "
+                f"the floor <= {f['height_max']:.3g} (source x scale {f['source_height_max_scaled']:.3g}), "
+                f"slide <= {f['slide_max']:.3g} (source x scale {f['source_slide_max_scaled']:.3g})"
+            )
+        for leg, d in c.get("plant_feet", {}).get("legs", {}).items():
+            out.append(
+                f"  planted {common.printable(leg)}: legs turned up to "
+                f"{d['max_direction_change_deg']:.3g} deg, {d['frames']} frames changed"
+            )
     out.append(f"wrote {common.files_text(r.files)}")
     return out

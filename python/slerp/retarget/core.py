@@ -12,6 +12,7 @@ import numpy as np
 from slerp._clip import ClipBase
 from slerp.algebra import conjugate, multiply
 from slerp.edit._base import EditReport, bad, check_clip, key_times
+from slerp.retarget import feet
 from slerp.retarget.align import bones
 from slerp.retarget.geometry import local_point
 from slerp.retarget.ikrig import place_helpers
@@ -61,6 +62,7 @@ def retarget(
     source_up: Literal["y", "z"] = "y",
     leaf_axis: Sequence[float] = (0.0, 1.0, 0.0),
     name: str | None = None,
+    plant_feet: bool = False,
 ) -> Any:
     """``clip``'s motion on ``target``: a clip of the target skeleton.
 
@@ -72,7 +74,9 @@ def retarget(
     its lower leg, poles) are placed (:mod:`slerp.retarget.ikrig`). The hips travel the
     source's path scaled by the hip heights' ratio ``k = h_t / h_s`` (each above its lowest
     foot joint at rest); the source's lowest foot height over the clip lands on the target's
-    lowest foot joint's rest height.
+    lowest foot joint's rest height. The quality (``edits[-1].quality``) holds the direction
+    errors and, where both feet are mapped, the feet's height and slide during the source's
+    contacts against the source's own (scaled).
 
     Parameters
     ----------
@@ -91,6 +95,11 @@ def retarget(
         A target leaf bone's own direction in its frame (Blender's glTF: +Y).
     name : str, optional
         The new clip's name (default: the source clip's).
+    plant_feet : bool
+        Hold the target's feet where they landed during the source's contacts
+        (:func:`slerp.edit.find_contacts` on the source; :func:`slerp.edit.plant_feet`: a
+        two-bone IK on each leg), at the source foot's height scaled onto the target's floor.
+        Off by default: it trades leg directions for contacts (the quality reports the cost).
 
     Returns
     -------
@@ -210,17 +219,27 @@ def retarget(
     rot = {target.names[j]: (times, L[:, j]) for j in sorted(mapped)}
     tr = {target.names[j]: (times, T[:, j]) for j in sorted(set(moved))}
     res = type(clip)(target, rotations=rot, translations=tr, name=out_name)
-    q = measure(res, bl, times, Ps, Ws)
+    details: dict[str, Any] = {"source_joints": len(src), "target_joints": J, "frames": F}
+    extra: dict[str, Any] = {}
+    c = feet.contacts(clip, m, times, rotate(conjugate(up), [0.0, 1.0, 0.0]))
+    if c is not None:
+        Pf = np.stack([Ps[:, src.index(m.source(f"{s}_foot")[0])] for s in ("left", "right")])
+        if plant_feet:
+            res, details["plant_feet"] = feet.plant(res, m, bl, c, Pf, k, floor_s, floor_t)
+        extra["feet"] = feet.figures(res, m, c, Pf, k, floor_s, floor_t)
+    elif plant_feet:
+        raise bad("plant_feet", "needs both feet mapped (the source's contacts are theirs)")
+    q = measure(res, bl, times, Ps, Ws, extra)
     rep = RetargetReport(
         "retarget",
         False,
         0.0,
         "",
-        {"source_joints": len(src), "target_joints": J, "frames": F},
+        details,
         m,
         q,
         k,
         tuple(float(x) for x in A),  # type: ignore[arg-type]
     )
-    res._edits = (*clip.edits, rep)
+    res._edits = (*clip.edits, rep)  # (a planting's own report is in details)
     return res

@@ -49,12 +49,13 @@ def retarget_to(
     name: str | None = None,
     map: Any = None,
     source_up: str = "y",
+    plant_feet: bool = False,
     bvh_unit: Any = "cm",
     in_place: bool = False,
 ) -> RetargetFileResult:
     """Retarget ``doc``'s clips (or the one named ``clip``) onto the skeleton of ``onto``
     (a character's glTF, path or :class:`~slerp.io.Document`) with
-    :func:`slerp.retarget.retarget`, add them to it as new animations (each the clip's name,
+    :func:`slerp.retarget.retarget` (``source_up``, ``plant_feet`` as it takes them), add them to it as new animations (each the clip's name,
     or ``name`` for one clip) and write it to ``path``, atomically.
 
     ``bvh_unit`` is the source's length unit where it is a BVH (the scale in the summary is
@@ -104,7 +105,9 @@ def retarget_to(
             )
         taken.add(new_name)
         m = find_mapping(c.skeleton, sk, data)
-        r = retarget(c, sk, mapping=m, source_up=source_up, name=new_name)  # type: ignore[arg-type]
+        r = retarget(
+            c, sk, mapping=m, source_up=source_up, name=new_name, plant_feet=plant_feet  # type: ignore[arg-type]
+        )
         rep = r.edits[-1]
         assert isinstance(rep, RetargetReport) and rep.quality is not None
         added.append(r)
@@ -117,6 +120,7 @@ def retarget_to(
                 "scale": rep.scale / unit,
                 "mapping": m.as_dict(),
                 "quality": rep.quality.as_dict(),
+                **({"plant_feet": rep.details["plant_feet"]} if plant_feet else {}),
             }
         )
     new = with_clips(target, added, add=True)

@@ -83,7 +83,12 @@ def direction_errors(
 
 
 def measure(
-    clip: ClipBase, bl: list[Bone], times: np.ndarray, Ps: np.ndarray, Ws: np.ndarray
+    clip: ClipBase,
+    bl: list[Bone],
+    times: np.ndarray,
+    Ps: np.ndarray,
+    Ws: np.ndarray,
+    extra: dict[str, Any] | None = None,
 ) -> Quality:
     """The direction errors of ``clip`` (the retargeted one, sampled at ``times``: its own
     channels, composed again) against the source's world transforms ``Ps``, ``Ws`` at the
@@ -111,4 +116,4 @@ def measure(
             worst, where = float(e[i]), (names[j], float(times[i]))
         if roles[j] in LIMB_ROLES:
             limb = max(limb, float(e[i]))
-    return Quality(per, worst, where, limb)
+    return Quality(per, worst, where, limb, dict(extra or {}))
