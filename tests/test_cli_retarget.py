@@ -148,3 +148,13 @@ def test_threejs_plays_the_new_animation_on_the_skinned_mesh_as_slerp_fk(walk, p
 
 
 from test_threejs_playback import probe  # noqa: E402,F401  (the page fixture)
+
+
+def test_plant_feet_option(tmp_path):
+    res = run("retarget", BANK, "-o", tmp_path / "p.glb", "--onto", ROBOT, "--plant-feet",
+              "--json")  # fmt: skip
+    (c,) = json.loads(res.stdout)["clips"]
+    assert set(c["plant_feet"]["legs"]) == {"LowerLeg.L", "LowerLeg.R"}
+    assert c["quality"]["feet"]["Foot.L"]["contact_frames"] > 0
+    text = run("retarget", BANK, "-o", tmp_path / "q.glb", "--onto", ROBOT, "--plant-feet").stdout
+    assert "planted LowerLeg.L: legs turned up to" in text and "contact frames" in text

@@ -416,3 +416,27 @@ def test_a_z_up_source_is_turned_y_up():
     _, xa = slerp.forward_kinematics(tgt, pa)
     _, xb = slerp.forward_kinematics(tgt, pb)
     np.testing.assert_allclose(xa, xb, atol=1e-9)
+
+
+def test_planted_feet_hold_the_contacts_and_report_what_the_legs_paid():
+    """With plant_feet, each foot is held where it landed during the source's contacts (a
+    two-bone IK per leg): the slide drops; where the held point is within the leg's reach
+    (mocapbank's left foot) the issue's targets hold: height off the floor within the
+    source's own × scale + 2 cm, slide within the source's own × scale + 1 cm. The leg
+    direction error this costs is reported."""
+    robot = sio.read(ROBOT).skeleton
+    clip = sio.read(MOTIONS["test_mocapbank"]).clips[0]
+    free, planted = (retarget(clip, robot, plant_feet=p) for p in (False, True))
+    f0, f1 = (c.edits[-1].quality.extra["feet"] for c in (free, planted))
+    for foot in ("Foot.L", "Foot.R"):
+        assert f1[foot]["contact_frames"] == f0[foot]["contact_frames"] > 0
+        assert f1[foot]["slide_max"] < 0.5 * f0[foot]["slide_max"], foot
+    left = f1["Foot.L"]
+    assert left["height_max"] <= left["source_height_max_scaled"] + 0.02
+    assert left["slide_max"] <= left["source_slide_max_scaled"] + 0.01
+    legs = planted.edits[-1].details["plant_feet"]["legs"]
+    assert set(legs) == {"LowerLeg.L", "LowerLeg.R"}
+    assert planted.edits[-1].quality.limb_max > free.edits[-1].quality.limb_max
+    # the arms are not touched by the planting
+    arms = planted.edits[-1].quality.bones
+    assert max(arms[j]["max"] for j in ("UpperArm.L", "LowerArm.R")) <= np.radians(0.1)
