@@ -30,9 +30,7 @@ def accessor(doc: dict, binary: bytes, i: int) -> np.ndarray:
     k = _COUNT[a["type"]]
     start = v.get("byteOffset", 0) + a.get("byteOffset", 0)
     stride = v.get("byteStride", 4 * k)
-    rows = [
-        np.frombuffer(binary, "<f4", k, start + r * stride) for r in range(a["count"])
-    ]
+    rows = [np.frombuffer(binary, "<f4", k, start + r * stride) for r in range(a["count"])]
     return np.array(rows, dtype=np.float64).reshape(a["count"], k)
 
 
@@ -124,7 +122,10 @@ class Animated:
         return self.WP[:, self.node(name)]
 
     def axis(self, name: str, v=(0.0, 1.0, 0.0)) -> np.ndarray:
-        return qrot(self.WR[:, self.node(name)], np.broadcast_to(np.asarray(v, float), self.WP.shape[:1] + (3,)))
+        return qrot(
+            self.WR[:, self.node(name)],
+            np.broadcast_to(np.asarray(v, float), self.WP.shape[:1] + (3,)),
+        )
 
 
 def angle(a: np.ndarray, b: np.ndarray) -> np.ndarray:

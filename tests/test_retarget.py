@@ -127,9 +127,10 @@ def _motion(sk: slerp.Skeleton, seed: int, frames: int = 12) -> slerp.Clip:
             q = slerp.from_axis_angle(axis, rng.uniform(0, 1.2, frames))
         q[0] = sk.rotations[j]
         rots[n] = (times, slerp.multiply(sk.rotations[j], q) if n != "Hips" else q)
-    root = np.array(sk.translations[0]) + np.c_[
-        rng.uniform(-1, 1, frames), rng.uniform(0, 0.3, frames), rng.uniform(-1, 1, frames)
-    ]
+    root = (
+        np.array(sk.translations[0])
+        + np.c_[rng.uniform(-1, 1, frames), rng.uniform(0, 0.3, frames), rng.uniform(-1, 1, frames)]
+    )
     root[0] = sk.translations[0]
     return slerp.Clip(sk, rotations=rots, translations={"Hips": (times, root)}, name="synthetic")
 
@@ -241,8 +242,21 @@ def test_mocapbank_shoulder_is_the_upper_arm_by_topology():
 
 
 def test_unmapped_and_ambiguous_roles_are_reported_by_name():
-    names = ["Hips", "Chest", "LeftArm", "LeftForeArm", "LeftElbow", "LeftHand", "RightArm",
-             "RightForeArm", "RightHand", "LeftUpLeg", "LeftLeg", "RightUpLeg", "RightLeg"]
+    names = [
+        "Hips",
+        "Chest",
+        "LeftArm",
+        "LeftForeArm",
+        "LeftElbow",
+        "LeftHand",
+        "RightArm",
+        "RightForeArm",
+        "RightHand",
+        "LeftUpLeg",
+        "LeftLeg",
+        "RightUpLeg",
+        "RightLeg",
+    ]
     parents = [-1, 0, 1, 2, 3, 4, 1, 6, 7, 0, 9, 0, 11]
     t = recognise(slerp.Skeleton(names, parents))
     assert t.ambiguous == {"left_lower_arm": ("LeftForeArm", "LeftElbow")}
@@ -284,13 +298,21 @@ def test_map_file_overrides_and_refuses_unknown_joints(tmp_path):
 def _reference_directions(g: Animated, src_clip: slerp.Clip, table: dict, times: np.ndarray):
     """Per mapped target bone: (role, target direction from the file by the tests' own FK,
     source direction by slerp's FK of the motion), by the issue's definitions."""
-    W, P = (np.asarray(a) for a in slerp.forward_kinematics(src_clip.skeleton, src_clip.sample(times)))
+    W, P = (
+        np.asarray(a) for a in slerp.forward_kinematics(src_clip.skeleton, src_clip.sample(times))
+    )
     sk = src_clip.skeleton
     roles = {r: (v["source"], v["target"]) for r, v in table["roles"].items()}
     src_roles = recognise(sk).joints
     sp = lambda n: P[:, sk.index(n)]  # noqa: E731
-    nxt = {"clavicle": "upper_arm", "upper_arm": "lower_arm", "lower_arm": "hand",
-           "upper_leg": "lower_leg", "lower_leg": "foot", "foot": "toes"}
+    nxt = {
+        "clavicle": "upper_arm",
+        "upper_arm": "lower_arm",
+        "lower_arm": "hand",
+        "upper_leg": "lower_leg",
+        "lower_leg": "foot",
+        "foot": "toes",
+    }
     out = []
     for role, (s, t) in roles.items():
         if role in ("hips", "spine", "chest", "neck"):
@@ -313,8 +335,13 @@ def _reference_directions(g: Animated, src_clip: slerp.Clip, table: dict, times:
     # the spine with the chest, and the neck: by fraction of rest length
     _, P0 = (np.asarray(a) for a in slerp.forward_kinematics(sk, sk.rest_pose()))
     for chain, joints_s, joints_t, end_s, end_t in [
-        ("spine", roles["spine"][0] + roles["chest"][0], roles["spine"][1] + roles["chest"][1],
-         "Neck1" if "Neck1" in sk.names else roles["neck"][0][0], roles["neck"][1][0]),
+        (
+            "spine",
+            roles["spine"][0] + roles["chest"][0],
+            roles["spine"][1] + roles["chest"][1],
+            "Neck1" if "Neck1" in sk.names else roles["neck"][0][0],
+            roles["neck"][1][0],
+        ),
         ("neck", roles["neck"][0], roles["neck"][1], roles["head"][0][0], roles["head"][1][0]),
     ]:
         ps = [sk.index(j) for j in [*joints_s, end_s]]
@@ -324,7 +351,7 @@ def _reference_directions(g: Animated, src_clip: slerp.Clip, table: dict, times:
         seg_t = np.linalg.norm(np.diff(g.WP[0][pt], axis=0), axis=1)  # fixed bone lengths
         ft = np.concatenate([[0], np.cumsum(seg_t)]) / seg_t.sum()
 
-        def at(x):
+        def at(x, fs=fs, ps=ps):
             k = min(max(int(np.searchsorted(fs, x, side="right")) - 1, 0), len(ps) - 2)
             while k > 0 and fs[k + 1] == fs[k]:
                 k -= 1
@@ -355,8 +382,12 @@ def test_direction_error_targets_on_the_written_file(onto_robot):
     times = np.asarray(g.times, dtype=np.float64)
     keys = np.unique(np.concatenate([c.times for c in src.channels.values()]))
     times = keys[np.abs(keys[:, None] - times[None, :]).argmin(axis=0)]  # the f64 key times
-    limbs = {f"{s}_{p}_{x}" for s in ("left", "right") for p in ("upper", "lower")
-             for x in ("arm", "leg")}
+    limbs = {
+        f"{s}_{p}_{x}"
+        for s in ("left", "right")
+        for p in ("upper", "lower")
+        for x in ("arm", "leg")
+    }
     worst = {}
     for role, joint, dt, ds in _reference_directions(g, src, table, times):
         e = float(np.degrees(angle(dt, ds).max()))
@@ -380,7 +411,10 @@ def test_ik_feet_sit_at_the_lower_legs_ends_and_the_character_is_kept(onto_robot
         j = sk.index(f"LowerLeg.{s}")
         axis0 = qrot(W0[j], np.array([0.0, 1.0, 0.0]))
         length = float(np.dot(P0[sk.index(f"Foot.{s}")] - P0[j], axis0))
-        tip = g.pos(f"LowerLeg.{s}") + length * g.axis(f"LowerLeg.{s}") * g.WS[:, g.node(f"LowerLeg.{s}")]
+        tip = (
+            g.pos(f"LowerLeg.{s}")
+            + length * g.axis(f"LowerLeg.{s}") * g.WS[:, g.node(f"LowerLeg.{s}")]
+        )
         assert np.abs(g.pos(f"Foot.{s}") - tip).max() <= 1e-5 * 3.0
     # the character's own animations, meshes and skins are all there, the new one last
     assert [a["name"] for a in doc["animations"]][-1] == "Retargeted"
@@ -407,7 +441,10 @@ def test_a_z_up_source_is_turned_y_up():
         if p == "rotation":
             inv = turn * [-1, -1, -1, 1]
             # conjugated by the turn (the same motion in the z-up frame)
-            chans.setdefault("r", {})[j] = (c.times, slerp.multiply(slerp.multiply(turn, c.values), inv))
+            chans.setdefault("r", {})[j] = (
+                c.times,
+                slerp.multiply(slerp.multiply(turn, c.values), inv),
+            )
         else:
             chans.setdefault("t", {})[j] = (c.times, slerp.rotate(turn, c.values))
     zclip = slerp.Clip(zsk, rotations=chans["r"], translations=chans["t"], name="z")

@@ -524,8 +524,8 @@ RETARGET = Spec(
         Option(
             "map",
             "--map",
-            "A JSON map file overriding roles: {\"roles\": {ROLE: {\"source\": [joints], "
-            "\"target\": [joints]}}} (the form the --json summary's mapping has).",
+            'A JSON map file overriding roles: {"roles": {ROLE: {"source": [joints], '
+            '"target": [joints]}}} (the form the --json summary\'s mapping has).',
             metavar="MAP.json",
             check=optional(text),
         ),
@@ -802,7 +802,6 @@ def edit_file(doc: Document, out: Path, *, in_place: bool, **options: Any) -> Ou
     return Outcome(res.files, None, None, None, details, res.clips)
 
 
-
 def retarget_file(doc: Document, out: Path, *, in_place: bool, **options: Any) -> Outcome:
     """``slerp retarget``: :func:`slerp.retarget.files.retarget_to`."""
     from slerp.retarget.files import retarget_to
@@ -810,6 +809,7 @@ def retarget_file(doc: Document, out: Path, *, in_place: bool, **options: Any) -
     res = retarget_to(out, doc, in_place=in_place, **RETARGET.call(options))
     details = {"from": doc.format, "to": res.format, "onto": options["onto"], "clips": res.clips}
     return Outcome(res.files, None, None, None, details, res.clips)
+
 
 def _positions_suffix(src: Path, options: Mapping[str, Any]) -> str:
     """A positions output's extension: ``--out-format``'s, else ``.csv``."""

@@ -66,8 +66,7 @@ def lines(file: str, r: Result) -> list[str]:
         for side, roles in m["ambiguous"].items():
             for role, cands in roles.items():
                 out.append(
-                    f"  ambiguous {side} role {role}: "
-                    + ", ".join(map(common.printable, cands))
+                    f"  ambiguous {side} role {role}: " + ", ".join(map(common.printable, cands))
                 )
         if m["unmapped_target_joints"]:
             out.append(
@@ -77,8 +76,9 @@ def lines(file: str, r: Result) -> list[str]:
                 + ")"
             )
         out.append(
-            f"  direction error: max {q['max_deg']:.3g} deg ({common.printable(q['where']['joint'])} "
-            f"at {q['where']['time']:.4g} s), arms and legs {q['limb_max_deg']:.3g} deg"
+            f"  direction error: max {q['max_deg']:.3g} deg "
+            f"({common.printable(q['where']['joint'])} at {q['where']['time']:.4g} s), "
+            f"arms and legs {q['limb_max_deg']:.3g} deg"
         )
         for foot, f in q.get("feet", {}).items():
             if not f["contact_frames"]:
@@ -86,8 +86,9 @@ def lines(file: str, r: Result) -> list[str]:
                 continue
             out.append(
                 f"  {common.printable(foot)} in {f['contact_frames']} contact frames: height off "
-                f"the floor <= {f['height_max']:.3g} (source x scale {f['source_height_max_scaled']:.3g}), "
-                f"slide <= {f['slide_max']:.3g} (source x scale {f['source_slide_max_scaled']:.3g})"
+                f"the floor <= {f['height_max']:.3g} (source x scale "
+                f"{f['source_height_max_scaled']:.3g}), slide <= {f['slide_max']:.3g} "
+                f"(source x scale {f['source_slide_max_scaled']:.3g})"
             )
         for leg, d in c.get("plant_feet", {}).get("legs", {}).items():
             out.append(

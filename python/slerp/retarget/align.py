@@ -352,10 +352,17 @@ def bones(
             acr = [S.one(f"{x}_upper_leg") for x in ("left", "right")]
             act = [T.one(f"{x}_upper_leg") for x in ("left", "right")]
             if None in acr or None in act:
-                B = from_two_vectors(d_t, d_s) if np.linalg.norm(d_s) * np.linalg.norm(d_t) else np.array([0.0, 0, 0, 1])
+                B = (
+                    from_two_vectors(d_t, d_s)
+                    if np.linalg.norm(d_s) * np.linalg.norm(d_t)
+                    else np.array([0.0, 0, 0, 1])
+                )
             else:
                 B = _frame_swing(
-                    d_t, T.P0[act[0]] - T.P0[act[1]], d_s, S.P0[acr[0]] - S.P0[acr[1]]  # type: ignore[index]
+                    d_t,
+                    T.P0[act[0]] - T.P0[act[1]],
+                    d_s,
+                    S.P0[acr[0]] - S.P0[acr[1]],  # type: ignore[index]
                 )
         elif np.linalg.norm(d_s) > _EPS * S.size and np.linalg.norm(d_t) > _EPS * T.size:
             B = from_two_vectors(d_t, d_s)

@@ -38,9 +38,13 @@ class RetargetReport(EditReport):
 
     def __str__(self) -> str:
         q = self.quality
-        s = f"retarget: {len(self.mapping.roles) if self.mapping else 0} roles mapped, scale {self.scale:.4g}"
+        n = len(self.mapping.roles) if self.mapping else 0
+        s = f"retarget: {n} roles mapped, scale {self.scale:.4g}"
         if q is not None:
-            s += f"; direction error max {np.degrees(q.max_error):.3g}° ({q.where[0]} at {q.where[1]:.4g} s)"
+            s += (
+                f"; direction error max {np.degrees(q.max_error):.3g}° ({q.where[0]} at "
+                f"{q.where[1]:.4g} s)"
+            )
         return s
 
 
@@ -154,7 +158,11 @@ def retarget(
     Wt0, Pt0 = _world(target, target.rest_pose())
     # one world transform: up axis, then facing (the upper legs' left-right line)
     up = _UP[source_up]
-    ix = {r: (src.index(v[0][0]), target.index(v[1][0])) for r, v in m.roles.items() if r not in ("spine", "neck") and v[0] and v[1]}
+    ix = {
+        r: (src.index(v[0][0]), target.index(v[1][0]))
+        for r, v in m.roles.items()
+        if r not in ("spine", "neck") and v[0] and v[1]
+    }
     ls = rotate(up, Ps0[ix["left_upper_leg"][0]] - Ps0[ix["right_upper_leg"][0]])
     lt = Pt0[ix["left_upper_leg"][1]] - Pt0[ix["right_upper_leg"][1]]
     ls[1] = lt[1] = 0.0

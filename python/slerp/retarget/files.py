@@ -55,8 +55,9 @@ def retarget_to(
 ) -> RetargetFileResult:
     """Retarget ``doc``'s clips (or the one named ``clip``) onto the skeleton of ``onto``
     (a character's glTF, path or :class:`~slerp.io.Document`) with
-    :func:`slerp.retarget.retarget` (``source_up``, ``plant_feet`` as it takes them), add them to it as new animations (each the clip's name,
-    or ``name`` for one clip) and write it to ``path``, atomically.
+    :func:`slerp.retarget.retarget` (``source_up``, ``plant_feet`` as it takes them), add
+    them to it as new animations (each the clip's name, or ``name`` for one clip) and write
+    it to ``path``, atomically.
 
     ``bvh_unit`` is the source's length unit where it is a BVH (the scale in the summary is
     target metres per source metre; the motion itself is scaled by the hip heights' ratio
@@ -106,7 +107,12 @@ def retarget_to(
         taken.add(new_name)
         m = find_mapping(c.skeleton, sk, data)
         r = retarget(
-            c, sk, mapping=m, source_up=source_up, name=new_name, plant_feet=plant_feet  # type: ignore[arg-type]
+            c,
+            sk,
+            mapping=m,
+            source_up=source_up,
+            name=new_name,
+            plant_feet=plant_feet,  # type: ignore[arg-type]
         )
         rep = r.edits[-1]
         assert isinstance(rep, RetargetReport) and rep.quality is not None

@@ -71,8 +71,7 @@ class Mapping:
         """
         return {
             "roles": {
-                r: {"source": list(s), "target": list(t)}
-                for r, (s, t) in self.roles.items()
+                r: {"source": list(s), "target": list(t)} for r, (s, t) in self.roles.items()
             },
             "unmapped": dict(self.unmapped),
             "ambiguous": {

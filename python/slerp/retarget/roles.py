@@ -251,9 +251,7 @@ def recognise(skeleton: Skeleton) -> RoleTable:
     # the centre
     legs = [found.get(f"{s}_upper_leg") for s in ("left", "right")]
     hips = _lca(par, legs[0], legs[1]) if None not in legs else None  # type: ignore[arg-type]
-    arm_tops = [
-        found.get(f"{s}_clavicle", found.get(f"{s}_upper_arm")) for s in ("left", "right")
-    ]
+    arm_tops = [found.get(f"{s}_clavicle", found.get(f"{s}_upper_arm")) for s in ("left", "right")]
     chest = _lca(par, arm_tops[0], arm_tops[1]) if None not in arm_tops else None  # type: ignore[arg-type]
     if hips is not None and chest is not None and hips not in _ancestors(par, chest):
         ambiguous["chest"] = (names[chest],)
