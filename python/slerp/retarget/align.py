@@ -298,17 +298,18 @@ def bones(
                 assert chest is not None
                 joints.append(chest)
                 head = X.one("head")
-                nxt = None
+                base: int | None = None
                 if head is not None:  # the neck's base: the first joint off the chest
                     path = [head]
                     while int(X.sk.parents[path[-1]]) not in (chest, -1):
                         path.append(int(X.sk.parents[path[-1]]))
-                    nxt = next((j for j in reversed(path) if X.far(chest, j)), None)
-                end = X.end_of(chest, nxt, src, False)
+                    base = next((j for j in reversed(path) if X.far(chest, j)), None)
+                end = X.end_of(chest, base, src, False)
             else:
-                if not joints:
-                    joints = [X.one("chest")]  # type: ignore[list-item]
-                end = Point(((X.one("head"), 1.0),))  # type: ignore[arg-type]
+                chest_, head_ = X.one("chest"), X.one("head")
+                assert chest_ is not None and head_ is not None
+                joints = joints or [chest_]
+                end = Point(((head_, 1.0),))
             sides.append((joints, *X.chain(joints, end)))
         (sj, spts, scum), (tj, tpts, tcum) = sides
         if chain == "neck" and not roles.get("neck", ((), ()))[1]:
@@ -331,17 +332,17 @@ def bones(
             )
     # the hips, as a frame
     if "hips" in roles:
-        s, t = S.one("hips"), T.one("hips")
-        assert s is not None and t is not None
+        hs, ht = S.one("hips"), T.one("hips")
+        assert hs is not None and ht is not None
         up_s = S.one("chest") if S.one("chest") is not None else S.one("head")
         up_t = T.one("chest") if T.one("chest") is not None else T.one("head")
-        fr: tuple[Point, Point, Point, Point] | None = None
         if up_s is not None and up_t is not None:
-            fr = (Point(((s, 1.0),)), Point(((up_s, 1.0),)))  # type: ignore[assignment]
-            fr = fr + (Point(((t, 1.0),)), Point(((up_t, 1.0),)))  # type: ignore[assignment]
+            fs, ts = Point(((hs, 1.0),)), Point(((up_s, 1.0),))
+            ft, tt = Point(((ht, 1.0),)), Point(((up_t, 1.0),))
         else:
-            fr = (S.end_of(s, None, True, False),) * 2 + (T.end_of(t, None, False, False),) * 2
-        out.append(("hips", t, s, fr[0], fr[1], fr[2], fr[3], True))
+            fs = ts = S.end_of(hs, None, True, False)
+            ft = tt = T.end_of(ht, None, False, False)
+        out.append(("hips", ht, hs, fs, ts, ft, tt, True))
     res = []
     one = (S.P0[None], S.W0[None])
     onet = (T.P0[None], T.W0[None])
@@ -351,26 +352,20 @@ def bones(
         if frame:
             acr = [S.one(f"{x}_upper_leg") for x in ("left", "right")]
             act = [T.one(f"{x}_upper_leg") for x in ("left", "right")]
-            if None in acr or None in act:
-                B = (
-                    from_two_vectors(d_t, d_s)
-                    if np.linalg.norm(d_s) * np.linalg.norm(d_t)
-                    else np.array([0.0, 0, 0, 1])
-                )
+            ls, rs = acr
+            lt, rt = act
+            if ls is None or rs is None or lt is None or rt is None:
+                ok = np.linalg.norm(d_s) * np.linalg.norm(d_t) > 0
+                B = from_two_vectors(d_t, d_s) if ok else np.array([0.0, 0, 0, 1])
             else:
-                B = _frame_swing(
-                    d_t,
-                    T.P0[act[0]] - T.P0[act[1]],
-                    d_s,
-                    S.P0[acr[0]] - S.P0[acr[1]],  # type: ignore[index]
-                )
+                B = _frame_swing(d_t, T.P0[lt] - T.P0[rt], d_s, S.P0[ls] - S.P0[rs])
         elif np.linalg.norm(d_s) > _EPS * S.size and np.linalg.norm(d_t) > _EPS * T.size:
             B = from_two_vectors(d_t, d_s)
         else:
             B = np.array([0.0, 0.0, 0.0, 1.0])
         B = np.asarray(B, dtype=np.float64)
         C = multiply(conjugate(S.W0[s]), multiply(B, T.W0[t]))
-        nt = np.linalg.norm(d_t)
-        axis = rotate(T.W0[t], d_t / nt, inverse=True) if nt > 0 else np.array([0.0, 1, 0])
+        dn = float(np.linalg.norm(d_t))
+        axis = rotate(T.W0[t], d_t / dn, inverse=True) if dn > 0 else np.array([0.0, 1, 0])
         res.append(Bone(role, t, s, sf, st, tf, tt, frame, B, np.asarray(C), np.asarray(axis)))
     return res

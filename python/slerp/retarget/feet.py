@@ -63,7 +63,7 @@ def figures(
     ``k``. ``Ps_feet`` (2, T, 3): the source feet's positions in the target's convention
     (Y up), unscaled."""
     X = _feet_positions(clip, m, c.times)
-    out = {}
+    out: dict[str, Any] = {}
     for f, s in enumerate(_SIDES):
         row = c.mask[f]
         name = m.target(f"{s}_foot")[0]

@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import dataclasses
 from pathlib import Path
-from typing import Any
+from typing import Any, Literal
 
 from slerp.edit._base import bad
 from slerp.io import Document, formats, metres_per_bvh_unit, paths, read, with_clips, write
@@ -48,7 +48,7 @@ def retarget_to(
     clip: str | None = None,
     name: str | None = None,
     map: Any = None,
-    source_up: str = "y",
+    source_up: Literal["y", "z"] = "y",
     plant_feet: bool = False,
     bvh_unit: Any = "cm",
     in_place: bool = False,
@@ -112,7 +112,7 @@ def retarget_to(
             mapping=m,
             source_up=source_up,
             name=new_name,
-            plant_feet=plant_feet,  # type: ignore[arg-type]
+            plant_feet=plant_feet,
         )
         rep = r.edits[-1]
         assert isinstance(rep, RetargetReport) and rep.quality is not None

@@ -26,7 +26,7 @@ def world_matrix(sk: Skeleton, pose: Pose, j: int) -> np.ndarray:
         loc[:, :3, :3] *= pose.scales[:, i, None, :]
         loc[:, :3, 3] = pose.translations[:, i]
         M = M @ loc
-    return M
+    return np.asarray(M)
 
 
 def local_point(sk: Skeleton, pose: Pose, j: int, world: np.ndarray) -> np.ndarray:

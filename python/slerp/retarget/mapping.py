@@ -115,7 +115,7 @@ def read_map(path: Any) -> dict[str, Any]:
                 "map",
                 f"{str(p)!r}: role {role!r} must be {{'source': [names], 'target': [names]}}",
             )
-    return data
+    return dict(data)
 
 
 def _apply_file(table: RoleTable, roles: dict[str, Any], key: str, sk: Skeleton) -> RoleTable:
@@ -193,10 +193,11 @@ def find_mapping(source: Skeleton, target: Skeleton, map: Any = None) -> Mapping
         s, t = st.joints.get(role, ()), tt.joints.get(role, ())
         if role.endswith("_pole"):
             continue
-        ok = (have_chest and (s or t)) if role == "spine" else None
-        if role == "neck":
+        if role == "spine":
+            ok = have_chest and bool(s or t)
+        elif role == "neck":
             ok = have_chest and have_head and bool(t)
-        if ok is None:
+        else:
             ok = bool(s) and bool(t)
         if ok:
             mapped[role] = (s, t)

@@ -263,8 +263,8 @@ def recognise(skeleton: Skeleton) -> RoleTable:
         if hips is not None:
             path = _ancestors(par, chest)
             joints["spine"] = tuple(names[j] for j in reversed(path[1 : path.index(hips)]))
-        sub = [j for j in _subtree(children, chest) if side[j] is None and j != chest]
-        heads = [j for j in sub if cls[j] == "head"]
+        below = [j for j in _subtree(children, chest) if side[j] is None and j != chest]
+        heads = [j for j in below if cls[j] == "head"]
         head = heads[0] if len(heads) == 1 else None
         if len(heads) > 1:  # the highest one (a head's own helpers are below it)
             tops = [h for h in heads if not any(a in heads for a in _ancestors(par, h)[1:])]
