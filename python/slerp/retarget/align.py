@@ -232,7 +232,11 @@ def _segment(cum: np.ndarray, x: float) -> int:
 
 def _frame_swing(a_t: np.ndarray, b_t: np.ndarray, a_s: np.ndarray, b_s: np.ndarray) -> np.ndarray:
     """The rotation taking ``a_t`` onto ``a_s`` exactly and ``b_t``'s part across it onto
-    ``b_s``'s."""
+    ``b_s``'s (``b_t`` onto ``b_s`` where an ``a`` is zero)."""
+    if not (np.linalg.norm(a_t) > 0 and np.linalg.norm(a_s) > 0):
+        a_t, a_s, b_t, b_s = b_t, b_s, a_t, a_s
+        if not (np.linalg.norm(a_t) > 0 and np.linalg.norm(a_s) > 0):
+            return np.array([0.0, 0.0, 0.0, 1.0])
     q1 = from_two_vectors(a_t, a_s)
     b1 = rotate(q1, b_t)
     ax = a_s / np.linalg.norm(a_s)
@@ -339,9 +343,9 @@ def bones(
         if up_s is not None and up_t is not None:
             fs, ts = Point(((hs, 1.0),)), Point(((up_s, 1.0),))
             ft, tt = Point(((ht, 1.0),)), Point(((up_t, 1.0),))
-        else:
-            fs = ts = S.end_of(hs, None, True, False)
-            ft = tt = T.end_of(ht, None, False, False)
+        else:  # no chest: up along the hips' own bone
+            fs, ts = Point(((hs, 1.0),)), S.end_of(hs, None, True, False)
+            ft, tt = Point(((ht, 1.0),)), T.end_of(ht, None, False, False)
         out.append(("hips", ht, hs, fs, ts, ft, tt, True))
     res = []
     one = (S.P0[None], S.W0[None])
