@@ -477,3 +477,9 @@ def test_planted_feet_hold_the_contacts_and_report_what_the_legs_paid():
     # the arms are not touched by the planting
     arms = planted.edits[-1].quality.bones
     assert max(arms[j]["max"] for j in ("UpperArm.L", "LowerArm.R")) <= np.radians(0.1)
+
+
+def test_written_character_validates(onto_robot):
+    import gltf_validator
+
+    gltf_validator.assert_valid([onto_robot[3]])
