@@ -201,6 +201,7 @@ _LAZY = {
 
 if TYPE_CHECKING:  # what the type checkers see (at run time: __getattr__)
     from slerp import edit as edit
+    from slerp import retarget as retarget
     from slerp.clip import Channel, Clip
     from slerp.keyframes.world import ClipSimplification, simplify_clip
     from slerp.skeleton import Pose, Skeleton, blend, forward_kinematics
@@ -208,7 +209,7 @@ if TYPE_CHECKING:  # what the type checkers see (at run time: __getattr__)
 
 
 #: Subpackages loaded on first use as ``slerp.<name>``.
-_LAZY_MODULES = ("edit",)
+_LAZY_MODULES = ("edit", "retarget")
 
 
 def __getattr__(name: str) -> Any:

@@ -97,7 +97,13 @@ def measure(
     pose = clip.sample(times)
     W = world_rotations(sk, pose)
     P = np.zeros(W.shape[:-1] + (3,))
-    for j, M in world_matrices(sk, pose, list(range(len(sk)))).items():
+    need = {
+        j
+        for b in bl
+        for pt in (b.target_from, b.target_to)
+        for j in [*(t for t, _ in pt.terms), *(o for o, _ in pt.offsets)]
+    }
+    for j, M in world_matrices(sk, pose, sorted(need)).items():
         P[:, j] = M[:, :3, 3]
     err = direction_errors(bl, P, W, Ps, Ws)
     names = clip.skeleton.names
