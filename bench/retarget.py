@@ -12,6 +12,7 @@ from __future__ import annotations
 import argparse
 import os
 import platform
+import resource
 import statistics
 import subprocess
 import sys
@@ -76,26 +77,35 @@ def main() -> None:
                     )  # fmt: skip
 
                 tc = median_time(command, a.repeat)
+                cpu = []
+                for _ in range(a.repeat):
+                    r0 = resource.getrusage(resource.RUSAGE_CHILDREN)
+                    command()
+                    r1 = resource.getrusage(resource.RUSAGE_CHILDREN)
+                    cpu.append(r1.ru_utime - r0.ru_utime + r1.ru_stime - r0.ru_stime)
+                tcpu = statistics.median(cpu)
                 tv = median_time(convert, a.repeat)
                 rows.append(
                     (
                         f"{label} ({frames} frames){' planted' if plant else ''}",
                         t,
                         tc,
+                        tcpu,
                         tv,
                         float(q.limb_max * 180 / 3.141592653589793),
                         float(q.max_error * 180 / 3.141592653589793),
                     )
                 )
     lines = [
-        "| motion onto robot.glb | retarget() | slerp retarget (whole command) | slerp convert "
-        "(same motion) | command / convert | arms+legs max error | every bone max error |",
-        "|---|---:|---:|---:|---:|---:|---:|",
+        "| motion onto robot.glb | retarget() | slerp retarget (whole command, wall) | its CPU "
+        "time | slerp convert (same motion, wall) | command / convert | arms+legs max error | "
+        "every bone max error |",
+        "|---|---:|---:|---:|---:|---:|---:|---:|",
     ]
-    for label, t, tc, tv, limb, worst in rows:
+    for label, t, tc, tcpu, tv, limb, worst in rows:
         lines.append(
-            f"| {label} | {t * 1e3:.0f} ms | {tc * 1e3:.0f} ms | {tv * 1e3:.0f} ms | "
-            f"{tc / tv:.2f}× | {limb:.2g}° | {worst:.2g}° |"
+            f"| {label} | {t * 1e3:.0f} ms | {tc * 1e3:.0f} ms | {tcpu * 1e3:.0f} ms | "
+            f"{tv * 1e3:.0f} ms | {tc / tv:.2f}× | {limb:.2g}° | {worst:.2g}° |"
         )
     lines.append("")
     lines.append(

@@ -89,7 +89,7 @@ def retarget_to(
         clips = [c for c in clips if c.name == clip]
     if name is not None and len(clips) != 1:
         raise bad(opt("name"), f"names one animation, and {len(clips)} clips are retargeted")
-    taken = {c.name for c in target.clips}
+    taken = set(target.clip_sizes())
     data = read_map(map) if map is not None and not isinstance(map, dict) else map
     unit = 1.0
     if not formats.get(doc.format).metres:
