@@ -128,15 +128,28 @@ def test_written_glb_validates(walk):
     gltf_validator.assert_valid([walk[0]])
 
 
-def test_threejs_plays_the_new_animation_on_the_skinned_mesh_as_slerp_fk(walk, probe):  # noqa: F811
+@pytest.fixture(scope="module", params=["cmu_01_01", "test_freebvh"])
+def played(request, tmp_path_factory) -> Path:
+    out = tmp_path_factory.mktemp("played") / f"{request.param}.glb"
+    run("retarget", {"cmu_01_01": CMU, "test_freebvh": FREE}[request.param], "-o", out,
+        "--onto", ROBOT, "--name", "Mocap", "-q")  # fmt: skip
+    return out
+
+
+def test_threejs_plays_the_new_animation_on_the_skinned_mesh_as_slerp_fk(played, probe):  # noqa: F811
+    """three.js's GLTFLoader + AnimationMixer play the added animation on the robot's skinned
+    mesh: every node's world position equals slerp's FK of the clip (float32 tolerance)."""
     from test_threejs_playback import _compare, _three_positions
 
-    out, _ = walk
+    out = played
     doc = sio.read(out)
     a = len(doc.clips) - 1
     clip = doc.clips[a]
     keys = np.asarray(clip.channel("UpperArm.L", "rotation").times)
-    times = np.concatenate([keys[[0, 20, -1]], (keys[:3] + keys[1:4]) / 2])
+    mid = len(keys) // 2
+    times = np.concatenate(
+        [keys[[0, mid, -1]], (keys[mid : mid + 3] + keys[mid + 1 : mid + 4]) / 2]
+    )
     _, pos = slerp.forward_kinematics(clip.skeleton, clip.sample(times))
     info, three = _three_positions(probe, out.read_bytes(), a, times)
     assert info["animations"][a]["name"] == "Mocap"
