@@ -483,3 +483,53 @@ def test_written_character_validates(onto_robot):
     import gltf_validator
 
     gltf_validator.assert_valid([onto_robot[3]])
+
+
+def test_spine_chains_of_different_lengths_are_distributed_by_fraction():
+    """A source spine of three bones onto a target of one (and a neck of two onto one): each
+    target bone points where the source chain's points at its end fractions of the rest
+    length do, exactly (f64); the limbs are unaffected."""
+    body = [list(b) for b in BODY]
+    i = SRC.index("Spine")
+    # the source's Spine (0.1) then Chest (0.2) become Spine, Spine1, Spine2, Chest
+    src_body = body[: i + 1] + [
+        ["Spine1", "-", "Spine", (0.01, 0.08, 0.0)],
+        ["Spine2", "-", "Spine1", (-0.01, 0.07, 0.01)],
+    ]
+    rest = [b[:] for b in body[i + 1 :]]
+    for b in rest:
+        if b[0] == "Chest":
+            b[2], b[3] = "Spine2", (0.0, 0.05, 0.0)
+        if b[0] == "Neck":
+            b[3] = (0.0, 0.2, 0.0)
+    src_body += rest
+    names = [b[0] for b in src_body]
+    parents = [-1 if b[2] is None else names.index(b[2]) for b in src_body]
+    src = slerp.Skeleton(names, parents, translations=[b[3] for b in src_body])
+    tgt = _target(11)
+    clip = _motion(src, 12)
+    out = retarget(clip, tgt)
+    assert out.edits[-1].mapping.roles["spine"] == (("Spine", "Spine1", "Spine2"), ("spine_01",))
+    _, Ps = _world(clip)
+    _, Pt = _world(out)
+    _, P0 = (np.asarray(a) for a in slerp.forward_kinematics(src, src.rest_pose()))
+    chain = [src.index(n) for n in ("Spine", "Spine1", "Spine2", "Chest", "Neck")]
+    seg = np.linalg.norm(np.diff(P0[chain], axis=0), axis=1)
+    fs = np.concatenate([[0], np.cumsum(seg)]) / seg.sum()
+    _, T0 = (np.asarray(a) for a in slerp.forward_kinematics(tgt, tgt.rest_pose()))
+    tchain = [tgt.index(n) for n in ("spine_01", "chest", "neck")]
+    tseg = np.linalg.norm(np.diff(T0[tchain], axis=0), axis=1)
+    ft = np.concatenate([[0], np.cumsum(tseg)]) / tseg.sum()
+
+    def at(x):
+        k = min(int(np.searchsorted(fs, x, side="right")) - 1, len(chain) - 2)
+        lam = (x - fs[k]) / (fs[k + 1] - fs[k])
+        return (1 - lam) * Ps[:, chain[k]] + lam * Ps[:, chain[k + 1]]
+
+    for b in range(2):  # spine_01 -> chest, chest -> neck
+        dt = Pt[:, tchain[b + 1]] - Pt[:, tchain[b]]
+        assert angle(dt, at(ft[b + 1]) - at(ft[b])).max() <= 1e-9, b
+    for (a, b), (ta, tb) in PAIRS[4:]:  # the limbs
+        ds = Ps[:, src.index(b)] - Ps[:, src.index(a)]
+        dt = Pt[:, tgt.index(tb)] - Pt[:, tgt.index(ta)]
+        assert angle(ds, dt).max() <= 1e-9, (a, b)
