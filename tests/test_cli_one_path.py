@@ -27,6 +27,9 @@ BVH = [
 GLB = [DATA / "gltf/khronos/RiggedFigure.glb", DATA / "gltf/khronos/BoxAnimated.glb"]
 FOX = [DATA / "gltf/khronos/Fox.glb"] * 2  # clips Survey, Walk, Run
 BOX = [DATA / "gltf/khronos/BoxAnimated.glb"] * 2  # no side names: mirrors on its own rest
+ROBOT = DATA / "gltf/cc0_characters/robot.glb"
+FREE = [DATA / "bvh/bvh_python_tests/test_freebvh.bvh"] * 2
+MAP = str(DATA / "retarget/test_freebvh-robot.json")
 
 
 @dataclass(frozen=True)
@@ -112,6 +115,15 @@ CASES = [
     c("edit", FOX, "--clip", "Walk", "--reverse", "--into", str(FOX[0]), "--name", "Back"),
     c("edit", BOX, "--mirror", "--out-format", "gltf"),
     c("edit", BVH, "--format", "bvh", "--speed", "0.5"),
+    # retarget (onto the robot; its own clips as a motion: names the file keeps)
+    c("retarget", BVH, "--onto", str(ROBOT), "--out-format", "glb", jobs="2"),
+    c("retarget", BVH, "--onto", str(ROBOT), "--out-format", "glb", "--name", "Mocap"),
+    c("retarget", [ROBOT] * 2, "--onto", str(ROBOT), "--clip", "Robot_Wave", "--name", "W2"),
+    c("retarget", FREE, "--onto", str(ROBOT), "--out-format", "glb", "--map", MAP),
+    c("retarget", BVH, "--onto", str(ROBOT), "--out-format", "glb", "--source-up", "z"),
+    c("retarget", BVH, "--onto", str(ROBOT), "--out-format", "glb", "--plant-feet"),
+    c("retarget", BVH, "--onto", str(ROBOT), "--out-format", "glb", "--bvh-unit", "0.05644"),
+    c("retarget", BVH, "--onto", str(ROBOT), "--out-format", "glb", "--format", "bvh"),
     # inspect (writes nothing: its per-file summary is compared)
     c("inspect", BVH, "--track", "*Hips"),
     c("inspect", BVH, "--format", "bvh"),
@@ -185,7 +197,7 @@ def _flags(command: str) -> set[str]:
 
 
 @pytest.mark.parametrize(
-    "command", ["convert", "resample", "simplify", "positions", "inspect", "edit"]
+    "command", ["convert", "resample", "simplify", "positions", "inspect", "edit", "retarget"]
 )
 def test_every_declared_option_has_a_case(command):
     used = {a for case in CASES if case.command == command for a in case.args if a.startswith("--")}
