@@ -159,6 +159,7 @@ def test_cmu_feet_are_held_during_contacts(cmu, planted) -> None:
                     assert np.linalg.norm(p1[k, foot] - tgt) == pytest.approx(d - reach, abs=1e-6)
         assert held >= 0.95 * c.mask[f].sum()
         info = rep.details["legs"][leg.lower]
+        assert 0 <= info["max_slide"] <= info["max_miss"]
         assert 0 < info["max_direction_change_deg"] < 60
         # bone lengths unchanged
         for j, pj in ((knee, hip), (foot, knee)):
@@ -207,6 +208,21 @@ def test_cmu_as_a_clip_method_and_in_metres(cmu, planted) -> None:
     np.testing.assert_allclose(fk_positions(outm, c.times[::50]), a * 0.01, atol=1e-9)
 
 
+def test_cmu_targets_where_the_feet_are_change_nothing(cmu) -> None:
+    # every frame a contact, each target the foot's own position: the IK's identity on real
+    # legs (a knee within 1e-3 thigh lengths of straight takes its hinge's side: the knee may
+    # move by up to twice that; on 01_01 it moves 3e-6 of a 14.8-unit leg)
+    t = np.asarray(cmu.channel("Hips", "rotation").times)[::4]
+    p0 = fk_positions(cmu, t)
+    sk = cmu.skeleton
+    tg = np.stack([p0[:, sk.index(f)] for f in FEET])
+    out = edit.plant_feet(cmu, LEGS, np.ones((2, t.shape[0]), bool), t, targets=tg)
+    p1 = fk_positions(out, t)
+    assert np.abs(p1 - p0).max() <= 1e-4
+    for leg in LEGS:
+        assert out.edits[-1].details["legs"][leg.lower]["max_direction_change_deg"] <= 1e-3
+
+
 # --- synthetic legs: given targets, blends -----------------------------------------------------
 
 
@@ -250,6 +266,7 @@ def test_given_targets_are_reached_and_blends_are_windows() -> None:
     gap = np.linalg.norm(p1[before, 3] - tg[0, 20], axis=1)
     assert np.all(np.diff(gap) < 0) and gap[-1] < 0.5 * gap[0], gap
     assert out.edits[-1].details["legs"]["shin"]["max_miss"] <= 1e-9
+    assert out.edits[-1].details["legs"]["shin"]["max_slide"] <= 1e-9
     assert out.edits[-1].details["legs"]["shin"]["frames"] == 15 + 2 * round(0.2 / dt)
     # blend 0: only the contact frames change
     out0 = edit.plant_feet(clip, [leg], mask, t, targets=tg, blend=0.0)
@@ -280,6 +297,34 @@ def test_a_straight_knee_bends_forwards_by_its_hinge() -> None:
     assert np.all(p[20:, 2, 2] > 1e-3)  # the knee forward (+z), in the sagittal plane
     assert np.abs(p[:, 2, 0]).max() <= 1e-12
     np.testing.assert_allclose(p[12:, 3], np.repeat(p[12:13, 3], 19, axis=0), atol=1e-12)
+
+
+def test_a_root_thigh_and_a_twist_joint_between_thigh_and_shin() -> None:
+    # the thigh a root (no parent to conjugate by), a twist joint between thigh and shin
+    sk = slerp.Skeleton(
+        ["thigh", "twist", "shin", "ankle"],
+        [-1, 0, 1, 2],
+        translations=[[0, 1.0, 0], [0, -0.2, 0.02], [0, -0.25, 0.03], [0, -0.45, -0.06]],
+    )
+    t = np.linspace(0, 1, 21)
+    rng = np.random.default_rng(3)
+    rot = {
+        n: (t[::10], Rotation.from_rotvec(rng.normal(size=(3, 3)) * 0.2).as_quat())
+        for n in ("thigh", "twist", "shin")
+    }
+    clip = slerp.Clip(sk, rotations=rot, translations={"thigh": (t, np.tile([0, 1.0, 0], (21, 1)))})
+    p0 = fk_positions(clip, t)
+    tg = np.full((1, 21, 3), np.nan)
+    tg[0] = p0[:, 3] + np.array([0.05, 0.04, -0.03])
+    out = edit.plant_feet(
+        clip, [edit.Leg("thigh", "shin", end="ankle")], np.ones((1, 21), bool), t, targets=tg
+    )
+    p1 = fk_positions(out, t)
+    np.testing.assert_allclose(p1[:, 3], tg[0], atol=1e-9)
+    # the twist joint turned with the thigh: its offset from the thigh kept
+    np.testing.assert_allclose(
+        np.linalg.norm(p1[:, 1] - p1[:, 0], axis=1), np.linalg.norm(p0[:, 1] - p0[:, 0], axis=1)
+    )
 
 
 # --- an IK-controller rig shaped like robot.glb --------------------------------------------------
@@ -392,3 +437,42 @@ def test_plant_feet_bad_input_is_named() -> None:
         edit.plant_feet(
             clip, [leg, edit.Leg("shin", "ankle", end="toe")], np.zeros((2, 61), bool), t
         )
+
+
+@settings(max_examples=25, deadline=None)
+@given(
+    seed=st.integers(0, 2**32 - 1),
+    runs_=st.lists(st.tuples(st.integers(0, 40), st.integers(1, 15)), min_size=1, max_size=3),
+    blend=st.sampled_from([0.0, 0.05, 0.2]),
+)
+def test_random_legs_are_held_and_untouched_elsewhere(seed, runs_, blend) -> None:
+    rng = np.random.default_rng(seed)
+    sk = slerp.Skeleton(
+        ["hip", "thigh", "shin", "ankle"],
+        [-1, 0, 1, 2],
+        translations=[[0, 1.0, 0], [0.1, 0, 0], [0, -0.45, 0.05], [0, -0.45, -0.05]],
+    )
+    t = np.linspace(0, 2, 49)
+    k = np.linspace(0, 2, 5)
+    rot = {
+        n: (k, Rotation.from_rotvec(rng.normal(size=(5, 3)) * s).as_quat())
+        for n, s in (("thigh", 0.3), ("shin", 0.3), ("ankle", 0.5))
+    }
+    hip = np.array([0, 1.0, 0]) + rng.normal(size=(5, 3)) * 0.05
+    clip = slerp.Clip(sk, rotations=rot, translations={"hip": (k, hip)})
+    mask = np.zeros((1, 49), bool)
+    for a, n in runs_:
+        mask[0, a : a + n] = True
+    out = edit.plant_feet(clip, [edit.Leg("thigh", "shin", end="ankle")], mask, t, blend=blend)
+    p0, p1 = fk_positions(clip, t), fk_positions(out, t)
+    reach = np.linalg.norm([0, -0.45, 0.05]) * 2
+    for a, b in edit.contacts.runs(mask[0]):
+        for i in range(a, b + 1):
+            if np.linalg.norm(p0[a, 3] - p1[i, 1]) < reach - 1e-6:
+                assert np.linalg.norm(p1[i, 3] - p0[a, 3]) <= 1e-6
+    near = _windows(mask[0], t, blend + 1e-9)
+    assert np.array_equal(p1[~near], p0[~near])
+    # the ankle's world orientation is the input's wherever the leg moved
+    r0, _ = slerp.forward_kinematics(sk, clip.sample(t))
+    r1, _ = slerp.forward_kinematics(sk, out.sample(t))
+    assert slerp.angle_between(r0[:, 3], r1[:, 3]).max() <= 1e-9

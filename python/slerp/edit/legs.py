@@ -309,8 +309,23 @@ def plant_feet(
         left out, being moved at every frame by design); ``details["legs"]``, per leg (by
         its shin's name): ``"max_direction_change_deg"`` (the largest angle a thigh or shin
         turned), ``"max_miss"`` (the largest distance from the end to its target during the
-        contacts: 0 to rounding unless a target is out of reach), ``"frames"`` (frames
-        changed).
+        contacts: 0 to rounding unless a target is out of reach), ``"max_slide"`` (its part
+        across ``up``), ``"frames"`` (frames changed); ``details["highest_end_in_contact"]``,
+        per leg, the largest height of its end along ``up`` during its contacts.
+
+    Notes
+    -----
+    The IK deltas are world rotations turned into local ones through the parents' world
+    rotations (``W_p⁻¹ ⊗ q ⊗ W_p``), exact on chains of uniform scales (FK's quaternion
+    composition); under non-uniform scales the world rotations are polar factors and the
+    end is off its target by what the report's ``max_miss`` says. In a blend window the goal
+    is also pulled within reach smoothly (a soft reach over 5 % of the leg's length, narrowing
+    to none at the contact), so that a goal passing out of reach and back does not snap the
+    knee straight and bent again; in the contacts the target is used as it is, and one out of
+    reach is met by the leg stretched straight towards it. Near full stretch the knee moves
+    fast for small changes of the goal (its offset from the hip–end line is
+    ``√(2 ε l1 l2 / (l1 + l2))`` for a goal ``ε`` short of full reach): the price of planting
+    a nearly straight leg.
 
     Raises
     ------
@@ -467,14 +482,18 @@ def plant_feet(
     for f, ch in enumerate(chains):
         c3 = _ends(ch, wp3, wm3)
         want_rows = m[f]
-        miss = 0.0
+        miss = slide = 0.0
         if np.any(want_rows):
             ref = np.empty_like(c3)
             c0 = _ends(ch, wp, wm)
             for s0, s1 in runs(m[f]):
                 ref[s0 : s1 + 1] = tgt[f, s0 : s1 + 1] if tgt is not None else c0[s0]
-            miss = float(np.max(np.linalg.norm(c3[want_rows] - ref[want_rows], axis=1)))
+            off = c3[want_rows] - ref[want_rows]
+            miss = float(np.max(np.linalg.norm(off, axis=1)))
+            ground = off - (off @ u)[:, None] * u
+            slide = float(np.max(np.linalg.norm(ground, axis=1)))
         per_leg[ch.name]["max_miss"] = miss
+        per_leg[ch.name]["max_slide"] = slide
         if ch.controller and ch.foot is not None:
             skip |= np.array([_descends(par, j, ch.foot) for j in range(len(sk))])
     quiet = ~changed
