@@ -30,7 +30,7 @@ def retarget(**params: Any) -> None:
 
     Several motions or folders (--jobs) go onto the same character, one output each.
 
-    \\b
+    \b
     Examples:
       slerp retarget 01_01.bvh -o robot_walk.glb --onto robot.glb --name Walk
       slerp retarget walk.bvh -o out.glb --onto hero.glb --map hero_map.json --json

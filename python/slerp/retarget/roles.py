@@ -24,7 +24,8 @@ Then the centre: the **hips** are the lowest common ancestor of the two upper le
 them, the **head** the chest's descendant of class ``head`` (else the end of its centre
 chain) and the **neck** the joints between chest and head. A role whose evidence is
 contradictory (two lower arms on one side, a chest that is no descendant of the hips) is
-*ambiguous*: left out and reported by name, with its candidates.
+*ambiguous*: left out and reported by name, with its candidates. Fingers have no roles yet
+(a target's fingers keep their rest pose).
 """
 
 from __future__ import annotations
