@@ -427,6 +427,9 @@ def test_retarget_refuses_what_it_cannot_scale():
         retarget(slerp.Clip(sk), sio.read(ROBOT).skeleton)
     with pytest.raises(slerp.InvalidArgumentError, match="source_up"):
         retarget(_motion(_source(), 1), _target(1), source_up="x")  # type: ignore[arg-type]
+    m = find_mapping(_source(), _target(1))
+    with pytest.raises(slerp.InvalidArgumentError, match="map"):
+        retarget(_motion(_source(), 1), _target(1), mapping=m, map={"roles": {}})
     with pytest.raises(slerp.InvalidArgumentError, match="leaf_axis"):
         retarget(_motion(_source(), 1), _target(1), leaf_axis=(0, 0, 0))
 

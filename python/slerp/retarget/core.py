@@ -143,6 +143,8 @@ def retarget(
         raise bad("leaf_axis", f"must be a non-zero finite 3-vector, got {leaf_axis!r}")
     ax = ax / np.linalg.norm(ax)
     src = clip.skeleton
+    if mapping is not None and map is not None:
+        raise bad("map", "and mapping= both say the pairing: give one (a Mapping made with it)")
     m = mapping if mapping is not None else find_mapping(src, target, map)
     for need in ("hips", "left_upper_leg", "right_upper_leg"):
         if need not in m.roles:

@@ -62,7 +62,8 @@ def retarget_to(
     ``bvh_unit`` is the source's length unit where it is a BVH (the scale in the summary is
     target metres per source metre; the motion itself is scaled by the hip heights' ratio
     whatever the unit). A name the character already has is refused (never replaced), and
-    ``path`` may be neither the motion nor the character.
+    ``path`` may be neither the motion nor the character (``in_place=True`` is refused: the
+    batch runner passes it, always false for this operation).
 
     Raises
     ------
@@ -70,6 +71,8 @@ def retarget_to(
         No such clip; a name taken; a character without a skeleton; a bad map file (naming
         the joint or role); :func:`~slerp.retarget.retarget`'s refusals.
     """
+    if in_place:
+        raise bad("in_place", "is refused: a retarget writes a new file, never over an input")
     out = paths.check_output(path, doc, in_place=False)
     opt = paths.option_name
     target = onto if isinstance(onto, Document) else read(onto)
