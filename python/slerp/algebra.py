@@ -63,8 +63,9 @@ def _binary(op: str, p: Any, q: Any, core_out: tuple[int, ...]) -> Any:
 
 
 def _unary(op: str, q: Any) -> Any:
+    a = _quat(q, "q")  # (checked first: a ragged list is a TypeError naming q)
     dt = result_dtype(q)
-    b = Batch(dt, {"q": (_quat(q, "q"), (4,))})
+    b = Batch(dt, {"q": (a, (4,))})
     out = b.empty((4,))
     b.call(kernels(dt).unary, op, out, b["q"])
     return b.shaped(out, (4,))

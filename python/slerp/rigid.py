@@ -65,7 +65,9 @@ from slerp._array import (
     map_one,
     relocate,
     result_dtype,
+    small_error,
 )
+from slerp._core import small as _small
 from slerp._typing import Array32, Array64, ArrayLike, Real32
 from slerp.errors import InvalidArgumentError, SlerpError
 from slerp.options import PATHS, Extrapolate, Path
@@ -128,6 +130,12 @@ def dq_from_rt(q: ArrayLike, t: ArrayLike) -> Any:
     >>> slerp.dq_from_rt([0, 0, 0, 1.0], [2.0, 0, 0])
     array([0., 0., 0., 1., 1., 0., 0., 0.])
     """
+    try:  # the small-call path (ARCHITECTURE.md); None: the general path below
+        r = _small.dq_from_rt(q, t)
+    except SlerpError as e:
+        raise small_error(e, {"q": (q, 1), "t": (t, 1)}) from None
+    if r is not None:
+        return r
     a = as_real_array(q, "q")
     check_core(a, "q", (4,), "quaternions in (x, y, z, w) order")
     v = as_real_array(t, "t")
@@ -154,6 +162,12 @@ def dq_as_rt(s: ArrayLike) -> Any:
     >>> q, t
     (array([0., 0., 0., 1.]), array([2., 0., 0.]))
     """
+    try:
+        rt = _small.dq1(4, s)
+    except SlerpError as e:
+        raise small_error(e, {"s": (s, 1)}) from None
+    if rt is not None:
+        return rt
     a = _dq(s, "s")
     dt = result_dtype(s)
     b = Batch(dt, {"s": (a, (8,))})
@@ -203,7 +217,7 @@ def dq_as_matrix(s: ArrayLike) -> Any:
     >>> slerp.dq_as_matrix([0, 0, 0, 1.0, 0.5, 0, 0, 0])[:3, 3]
     array([1., 0., 0.])
     """
-    return map_one("dq_as_matrix", s, "s", (8,), _DQ, (4, 4))
+    return _small1(2, "dq_as_matrix", s, (4, 4))
 
 
 @overload
@@ -221,6 +235,12 @@ def dq_multiply(a: ArrayLike, b: ArrayLike) -> Any:
     >>> slerp.dq_as_rt(slerp.dq_multiply(a, a))[1]
     array([2., 0., 0.])
     """
+    try:
+        r = _small.dq2(0, a, b)
+    except SlerpError as e:
+        raise small_error(e, {"a": (a, 1), "b": (b, 1)}) from None
+    if r is not None:
+        return r
     x = _dq(a, "a")
     y = _dq(b, "b")
     dt = result_dtype(a, b)
@@ -230,7 +250,24 @@ def dq_multiply(a: ArrayLike, b: ArrayLike) -> Any:
     return bt.shaped(out, (8,))
 
 
+def _small1(op: Literal[2, 3], name: str, s: Any, core_out: tuple[int, ...]) -> Any:
+    """``_small.dq1(op, s)`` (the small-call path), else the general path's kernel ``name``."""
+    try:
+        r = _small.dq1(op, s)
+    except SlerpError as e:
+        raise small_error(e, {"s": (s, 1)}) from None
+    if r is not None:
+        return r
+    return map_one(name, s, "s", (8,), _DQ, core_out)
+
+
 def _unary(op: str, s: Any) -> Any:
+    try:
+        r = _small.dq1(0 if op == "conjugate" else 1, s)
+    except SlerpError as e:
+        raise small_error(e, {"s": (s, 1)}) from None
+    if r is not None:
+        return r
     a = _dq(s, "s")
     dt = result_dtype(s)
     b = Batch(dt, {"s": (a, (8,))})
@@ -289,6 +326,12 @@ def dq_transform(s: ArrayLike, x: ArrayLike, inverse: bool = False) -> Any:
     >>> slerp.dq_transform(s, [1.0, 0, 0]).round(12) + 0.0
     array([0., 1., 1.])
     """
+    try:
+        r = _small.dq_transform(s, x, inverse)
+    except SlerpError as e:
+        raise small_error(e, {"s": (s, 1), "x": (x, 1)}) from None
+    if r is not None:
+        return r
     inv = check_bool("inverse", inverse)
     a = _dq(s, "s")
     v = as_real_array(x, "x")
@@ -318,7 +361,7 @@ def dq_as_exp_coords(s: ArrayLike) -> Any:
     >>> slerp.dq_as_exp_coords(slerp.dq_from_rt([0, 0, 0, 1.0], [1.0, 2, 3]))
     array([0., 0., 0., 1., 2., 3.])
     """
-    return map_one("dq_as_exp_coords", s, "s", (8,), _DQ, (6,))
+    return _small1(3, "dq_as_exp_coords", s, (6,))
 
 
 @overload
@@ -364,6 +407,13 @@ def dq_power(s: ArrayLike, u: ArrayLike) -> Any:
 
 
 def _pair(op: str, s0: Any, s1: Any, t: Any, path: Any) -> Any:
+    if type(path) is str and (path == "short" or path == "oriented"):
+        try:  # the small-call path (ARCHITECTURE.md); None: the general path below
+            r = _small.dq_pair(0 if op == "sclerp" else 1, s0, s1, t, path == "short")
+        except SlerpError as e:
+            raise small_error(e, {"s0": (s0, 1), "s1": (s1, 1), "t": (t, 0)}) from None
+        if r is not None:
+            return r
     p = check_choice("path", path, PATHS)
     a = _dq(s0, "s0")
     c = _dq(s1, "s1")

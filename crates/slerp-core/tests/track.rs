@@ -313,3 +313,71 @@ fn test_lin_mat_extend_far_does_not_overflow() {
         assert!(w[0].iter().all(|x| x.is_finite()), "{t}: {:?}", w[0]);
     }
 }
+
+/// Unsorted queries (which make the cursor build its bucket grid after a few misses) give the
+/// same bits as the same queries sorted and as each query alone, for every method: on keys
+/// with uneven spacing (a dense cluster of keys within one bucket, long gaps), at the keys
+/// exactly, next to them, and outside the range (clamp and extend).
+#[test]
+fn test_unsorted_queries_are_bit_identical_to_sorted() {
+    let (mut times, keys) = walk(300, 11);
+    // a cluster of 60 keys in a hundredth of one segment, then the rest shifted on
+    for i in 101..161 {
+        times[i] = times[100] + (i - 100) as f64 * 1e-4;
+    }
+    for i in 161..300 {
+        times[i] = times[160] + (i - 160) as f64 * 0.7;
+    }
+    let (t0, tl) = (times[0], times[299]);
+    let mut q: Vec<f64> = Vec::new();
+    for (i, &t) in times.iter().enumerate() {
+        q.push(t);
+        q.push(f64::from_bits(t.to_bits() + 1));
+        if i > 0 {
+            q.push(f64::from_bits(t.to_bits() - 1));
+            q.push(0.5 * (t + times[i - 1]));
+        }
+    }
+    let mut s = 5u64;
+    for _ in 0..3000 {
+        s = s
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        let u = (s >> 11) as f64 / (1u64 << 53) as f64;
+        q.push(t0 - 2.0 + u * (tl - t0 + 4.0));
+    }
+    q.sort_by(f64::total_cmp);
+    // a fixed shuffle
+    let mut perm: Vec<usize> = (0..q.len()).collect();
+    for i in (1..perm.len()).rev() {
+        s = s
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        perm.swap(i, (s >> 33) as usize % (i + 1));
+    }
+    let qu: Vec<f64> = perm.iter().map(|&i| q[i]).collect();
+    let mut ms = methods();
+    ms.push(Method::RotationSpline);
+    for ex in [Extrapolate::Clamp, Extrapolate::Extend] {
+        for &m in &ms {
+            let tr = build(m, &times, &keys, ex);
+            let sorted = eval(&tr, &q);
+            let unsorted = eval(&tr, &qu);
+            for (k, &i) in perm.iter().enumerate() {
+                assert!(
+                    sorted[i].map(f64::to_bits) == unsorted[k].map(f64::to_bits),
+                    "{m:?} {ex:?} t = {}",
+                    q[i]
+                );
+            }
+            for &i in perm.iter().step_by(37) {
+                let one = eval(&tr, &q[i..i + 1]);
+                assert!(
+                    one[0].map(f64::to_bits) == sorted[i].map(f64::to_bits),
+                    "{m:?} {}",
+                    q[i]
+                );
+            }
+        }
+    }
+}

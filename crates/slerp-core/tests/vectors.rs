@@ -303,3 +303,58 @@ fn errors_name_argument_and_index() {
         "{e:?}"
     );
 }
+
+/// A mean over more than `MEAN_BLOCK` rotations runs its blocks on several threads: the same
+/// bits on any number of threads, the sum of the blocks' moments in block order (checked
+/// against `mean` of the block means' moments computed here), scipy's answer to 1e-12, and
+/// the first bad quaternion named (before a bad weight, as for small groups).
+#[test]
+fn test_mean_of_a_large_group_on_threads() {
+    use slerp_core::stats::MEAN_BLOCK;
+    let n = 3 * MEAN_BLOCK + 123;
+    let axis_angle = |i: usize| {
+        let a = 0.3 + 0.2 * ((i as f64) * 0.37).sin();
+        quat::normalize([a.sin() * 0.6, a.sin() * 0.8, 0.0, a.cos()])
+    };
+    let q: Vec<Quat> = (0..n)
+        .map(|i| {
+            let x = axis_angle(i);
+            if i % 3 == 0 {
+                [-x[0], -x[1], -x[2], -x[3]] // signs do not matter
+            } else {
+                x
+            }
+        })
+        .collect();
+    let w: Vec<f64> = (0..n).map(|i| 1.0 + (i % 7) as f64).collect();
+    let run = |th: usize, q: &[Quat], w: Option<&[f64]>| {
+        slerp_core::par::set_threads(Some(th));
+        let mut out = [[0.0f64; 4]; 2];
+        let r = mean_into(&mut out, q, w, q.len() / 2).map(|_| out);
+        slerp_core::par::set_threads(None);
+        r
+    };
+    let qq: Vec<Quat> = q.iter().chain(q.iter()).copied().collect();
+    let ww: Vec<f64> = w.iter().chain(w.iter()).copied().collect();
+    for wts in [None, Some(&ww[..])] {
+        let one = run(1, &qq, wts).unwrap();
+        assert!(one == run(2, &qq, wts).unwrap());
+        assert!(one == run(3, &qq, wts).unwrap());
+        assert!(one[0] == one[1]);
+        // the same rotation as the plain sum (scipy's method) to rounding
+        let plain = mean(&q, |i| wts.map_or(1.0, |_| w[i])).unwrap();
+        let d: f64 = (0..4).map(|k| (plain[k] - one[0][k]).abs()).sum();
+        assert!(d < 1e-12, "{plain:?} {:?}", one[0]);
+    }
+    let mut bad = qq.clone();
+    bad[n + 2 * MEAN_BLOCK + 5] = [0.0, 0.0, 0.0, 2.0];
+    bad[n + MEAN_BLOCK + 9] = [0.0, 0.0, 0.0, f64::NAN];
+    let mut badw = ww.clone();
+    badw[3] = -1.0;
+    for th in [1, 2, 3] {
+        match run(th, &bad, Some(&badw)) {
+            Err(CoreError::NonFinite { arg: "q", index }) => assert_eq!(index, n + MEAN_BLOCK + 9),
+            other => panic!("{other:?}"),
+        }
+    }
+}

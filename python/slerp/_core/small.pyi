@@ -15,6 +15,11 @@ from numpy.typing import NDArray
 
 __all__ = [
     "as_euler",
+    "dq1",
+    "dq2",
+    "dq_from_rt",
+    "dq_pair",
+    "dq_transform",
     "from_euler",
     "from_matrix",
     "from_rotvec",
@@ -59,3 +64,17 @@ def pair(
     op: Literal[0, 1], q0: object, q1: object, t: object, short: bool
 ) -> NDArray[np.float64] | None:
     """``slerp`` (0) / ``nlerp`` (1) on the short or the oriented path."""
+
+def dq2(op: Literal[0], a: object, b: object) -> NDArray[Any] | None:
+    """``dq_multiply`` (0) of dual quaternions (..., 8)."""
+
+def dq1(op: Literal[0, 1, 2, 3, 4], s: object) -> Any | None:
+    """``dq_inverse`` (0), ``dq_normalize`` (1), ``dq_as_matrix`` (2), ``dq_as_exp_coords``
+    (3), ``dq_as_rt`` (4, a tuple) of dual quaternions (..., 8)."""
+
+def dq_from_rt(q: object, t: object) -> NDArray[Any] | None: ...
+def dq_transform(s: object, x: object, inverse: object) -> NDArray[Any] | None: ...
+def dq_pair(
+    op: Literal[0, 1], s0: object, s1: object, t: object, short: bool
+) -> NDArray[Any] | None:
+    """``sclerp`` (0) / ``dlb`` (1), on the short path or (``short`` false) the oriented one."""

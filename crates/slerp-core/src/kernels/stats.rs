@@ -164,7 +164,27 @@ pub fn mean_into<T: Real>(
             got: q.len(),
         });
     }
-    check_unit("q", q)?;
+    // groups of several blocks: their blocks in parallel, the unit check in the same pass
+    // (a failed block sends the whole check to `check_unit`, which names the first bad item,
+    // before the weights are checked, as for small groups)
+    let big = if len > MEAN_BLOCK {
+        let mut sums = Vec::with_capacity(out.len());
+        let mut ok = true;
+        for g in 0..out.len() {
+            let first = g * len;
+            let wg = weights.map(|w| group_weights(w, first, len));
+            let (m, good) = group_moments(&q[first..first + len], wg)?;
+            ok &= good;
+            sums.push(m);
+        }
+        if !ok {
+            check_unit("q", q)?;
+        }
+        Some(sums)
+    } else {
+        check_unit("q", q)?;
+        None
+    };
     if let Some(w) = weights {
         if w.len() != q.len() && w.len() != 1 {
             return Err(CoreError::Length {
@@ -182,31 +202,72 @@ pub fn mean_into<T: Real>(
             });
         }
     }
+    if let Some(sums) = big {
+        for (g, (o, m)) in out.iter_mut().zip(sums).enumerate() {
+            *o = store(unique(mean_of_moments(m), g * len)?);
+        }
+        return Ok(());
+    }
     crate::par::run(out, |start, chunk| {
         for (k, o) in chunk.iter_mut().enumerate() {
             let g = start + k;
             let first = g * len;
-            let wg = weights.map(|w| {
-                if w.len() == 1 {
-                    w
-                } else {
-                    &w[first..first + len]
-                }
-            });
-            match mean_of_moments(moments(&q[first..first + len], wg)) {
-                Some(m) => *o = store(m),
-                None => {
-                    return Err(CoreError::Degenerate {
-                        arg: "q",
-                        index: first,
-                        what: "starts a set of rotations whose mean is not unique (e.g. two \
-                               rotations 180 degrees apart with equal weights, or all weights \
-                               zero)"
-                            .into(),
-                    })
-                }
-            }
+            let wg = weights.map(|w| group_weights(w, first, len));
+            *o = store(unique(
+                mean_of_moments(moments(&q[first..first + len], wg)),
+                first,
+            )?);
         }
         Ok(())
+    })
+}
+
+/// The weights of the group of `len` quaternions from `first` (all of them when one).
+fn group_weights<T>(w: &[T], first: usize, len: usize) -> &[T] {
+    if w.len() == 1 {
+        w
+    } else {
+        &w[first..first + len]
+    }
+}
+
+/// Items per block of a group's moment sums: a group of more than this many quaternions is
+/// summed block by block (each as [`moments`]), then the blocks' sums in block order. The
+/// blocks do not depend on the threads, so neither do the bits; the blocks run in parallel.
+pub const MEAN_BLOCK: usize = 16 * 1024;
+
+/// The moments of one group of more than [`MEAN_BLOCK`] quaternions, its blocks in
+/// parallel, and whether every quaternion passed `check_unit`.
+fn group_moments<T: Real>(q: &[[T; 4]], w: Option<&[T]>) -> Result<([[f64; 4]; 4], bool)> {
+    let mut blocks = vec![([[0.0f64; 4]; 4], true); q.len().div_ceil(MEAN_BLOCK)];
+    crate::par::run_from(&mut blocks, 2, |start, chunk| {
+        for (k, (m, good)) in chunk.iter_mut().enumerate() {
+            let a = (start + k) * MEAN_BLOCK;
+            let b = (a + MEAN_BLOCK).min(q.len());
+            let wb = w.map(|w| if w.len() == 1 { w } else { &w[a..b] });
+            *good = check_unit("q", &q[a..b]).is_ok();
+            *m = moments(&q[a..b], wb);
+        }
+        Ok(())
+    })?;
+    let mut m = [[0.0f64; 4]; 4];
+    let mut ok = true;
+    for (bm, good) in &blocks {
+        ok &= good;
+        for &(r, c) in &UPPER {
+            m[r][c] += bm[r][c];
+        }
+    }
+    Ok((m, ok))
+}
+
+/// The mean of a group from `first`, or its error when not unique.
+fn unique(m: Option<Quat>, first: usize) -> Result<Quat> {
+    m.ok_or_else(|| CoreError::Degenerate {
+        arg: "q",
+        index: first,
+        what: "starts a set of rotations whose mean is not unique (e.g. two rotations 180 \
+               degrees apart with equal weights, or all weights zero)"
+            .into(),
     })
 }

@@ -31,8 +31,17 @@ pub fn run<O: Send, F>(out: &mut [O], f: F) -> Result<()>
 where
     F: Fn(usize, &mut [O]) -> Result<()> + Sync,
 {
+    run_from(out, MIN_PARALLEL, f)
+}
+
+/// [`run`] with its own threshold: in parallel from `min` items of `out` on (for outputs of
+/// which each item is much work, such as one block of a reduction).
+pub fn run_from<O: Send, F>(out: &mut [O], min: usize, f: F) -> Result<()>
+where
+    F: Fn(usize, &mut [O]) -> Result<()> + Sync,
+{
     let n = out.len();
-    if n < MIN_PARALLEL {
+    if n < min.max(2) {
         return f(0, out);
     }
     let th = threads();

@@ -83,6 +83,46 @@ pub struct Arg<'py> {
     core: usize,
     /// the array's numpy type number, when its byte order is native (else -1)
     num: c_int,
+    /// the numbers of a list of `rows[0]` rows of Python numbers (each of the core shape),
+    /// read here instead of by numpy (empty otherwise)
+    rows: Vec<f64>,
+    nrows: [usize; 1],
+}
+
+/// Most rows of a list of rows read here (longer lists go to numpy, whose conversion is then
+/// a small part of the call).
+const MAX_ROWS: usize = 1 << 16;
+
+/// Read a list or tuple of rows of Python numbers, each of shape `core` (of at most 16
+/// numbers; a number each when `core` is empty), into `out`: false for anything else (then
+/// numpy converts it).
+fn read_rows(x: &Bound<'_, PyAny>, core: &[usize], out: &mut Vec<f64>) -> bool {
+    let per: usize = core.iter().product();
+    if per > 16 {
+        return false;
+    }
+    fn row(it: Bound<'_, PyAny>, core: &[usize], out: &mut Vec<f64>) -> bool {
+        let (mut buf, mut n) = ([0.0f64; 16], 0);
+        read_numbers(&it, core, &mut buf, &mut n) && {
+            out.extend_from_slice(&buf[..n]);
+            true
+        }
+    }
+    if let Ok(l) = x.cast_exact::<PyList>() {
+        let n = l.len();
+        (1..=MAX_ROWS).contains(&n) && {
+            out.reserve_exact(n * per);
+            l.iter().all(|it| row(it, core, out))
+        }
+    } else if let Ok(t) = x.cast_exact::<PyTuple>() {
+        let n = t.len();
+        (1..=MAX_ROWS).contains(&n) && {
+            out.reserve_exact(n * per);
+            t.iter().all(|it| row(it, core, out))
+        }
+    } else {
+        false
+    }
 }
 
 /// A number as numpy reads it into a float64 array: a Python float, or an int (not a bool)
@@ -184,6 +224,8 @@ impl<'py> Arg<'py> {
             n: 0,
             core: core.len(),
             num: -1,
+            rows: Vec::new(),
+            nrows: [0],
         };
         if core.is_empty() {
             if let Some(v) = number(x) {
@@ -215,6 +257,12 @@ impl<'py> Arg<'py> {
             if !(x.is_exact_instance_of::<PyList>() || x.is_exact_instance_of::<PyTuple>()) {
                 return None;
             }
+            if read_rows(x, core, &mut arg.rows) {
+                // (numpy reads a list of Python numbers as float64 or int64: Wide)
+                arg.nrows = [arg.rows.len() / core.iter().product::<usize>()];
+                return Some(arg);
+            }
+            arg.rows = Vec::new();
             as_array(x)?
         };
         let dt = arr.dtype();
@@ -239,7 +287,11 @@ impl<'py> Arg<'py> {
 
     /// The number of dimensions of an array argument (0 for a number or list).
     pub fn ndim(&self) -> usize {
-        self.arr.as_ref().map_or(0, |a| a.ndim())
+        match &self.arr {
+            Some(a) => a.ndim(),
+            None if self.nrows[0] > 0 => 1 + self.core,
+            None => 0,
+        }
     }
 
     /// Read this argument again with `core` trailing dimensions (a 0-d array seen with none).
@@ -255,6 +307,7 @@ impl<'py> Arg<'py> {
                 let s = a.shape();
                 &s[..s.len() - self.core]
             }
+            None if self.nrows[0] > 0 => &self.nrows,
             None => &[],
         }
     }
@@ -262,6 +315,14 @@ impl<'py> Arg<'py> {
     /// The argument's data as a C-contiguous, aligned block of `T`: the array itself when it
     /// already is one, else numpy's cast-and-copy of it (in C).
     pub fn ready<T: El>(&self, py: Python<'py>) -> PyResult<Data<'py, T>> {
+        if self.nrows[0] > 0 {
+            return Ok(Data {
+                arr: None,
+                buf: [T::from_f64(0.0); 16],
+                n: 0,
+                rows: self.rows.iter().map(|&v| T::from_f64(v)).collect(),
+            });
+        }
         let Some(a) = &self.arr else {
             let mut buf = [T::from_f64(0.0); 16];
             for (b, &v) in buf.iter_mut().zip(&self.buf[..self.n]) {
@@ -271,6 +332,7 @@ impl<'py> Arg<'py> {
                 arr: None,
                 buf,
                 n: self.n,
+                rows: Vec::new(),
             });
         };
         const WANT: i32 = flags::NPY_ARRAY_C_CONTIGUOUS | flags::NPY_ARRAY_ALIGNED;
@@ -297,6 +359,7 @@ impl<'py> Arg<'py> {
             arr: Some(arr),
             buf: [T::from_f64(0.0); 16],
             n: 0,
+            rows: Vec::new(),
         })
     }
 }
@@ -306,6 +369,7 @@ pub struct Data<'py, T: Element> {
     arr: Option<Bound<'py, PyArrayDyn<T>>>,
     buf: [T; 16],
     n: usize,
+    rows: Vec<T>,
 }
 
 impl<T: Element + Copy> Data<'_, T> {
@@ -313,6 +377,7 @@ impl<T: Element + Copy> Data<'_, T> {
     pub fn data(&self, name: &str) -> PyResult<&[T]> {
         match &self.arr {
             Some(a) => flat(ro(a), name),
+            None if !self.rows.is_empty() => Ok(&self.rows),
             None => Ok(&self.buf[..self.n]),
         }
     }

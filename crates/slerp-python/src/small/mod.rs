@@ -41,6 +41,8 @@ macro_rules! by_dtype {
     };
 }
 
+mod rigid;
+
 /// A Python bool (exactly), else None.
 fn flag(x: &Bound<'_, PyAny>) -> Option<bool> {
     x.cast_exact::<PyBool>().ok().map(|b| b.is_true())
@@ -604,5 +606,6 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     s.add_function(wrap_pyfunction!(from_rotvec, &s)?)?;
     s.add_function(wrap_pyfunction!(rotate, &s)?)?;
     s.add_function(wrap_pyfunction!(pair, &s)?)?;
+    rigid::register(&s)?;
     crate::add_submodule(m, &s)
 }

@@ -36,10 +36,121 @@ pub(crate) fn cursor_segment(ts: &[f64], t: f64, cur: &mut usize) -> usize {
     i
 }
 
+/// After this many queries of one batch that the cursor does not hold, [`Finder`] builds its
+/// [`Grid`] (when the track has at least [`GRID_MIN_KEYS`] keys): unsorted queries then cost
+/// O(1) each instead of a binary search.
+const GRID_AFTER: usize = 32;
+
+/// Fewest keys for which a [`Grid`] is built (below, the binary search is as fast).
+const GRID_MIN_KEYS: usize = 16;
+
+/// The cursor of a batch of queries, with a [`Grid`] built once the queries prove unsorted.
+/// It finds the same segment as [`cursor_segment`] for every query (the grid only gives the
+/// place to start looking), so results are the same bits in any order.
+#[derive(Default)]
+pub(crate) struct Finder {
+    cur: usize,
+    misses: usize,
+    grid: Option<Grid>,
+}
+
+impl Finder {
+    /// The segment `i` with `ts[i] <= t < ts[i + 1]`, for `ts[0] <= t < ts[last]`.
+    #[inline(always)]
+    pub(crate) fn segment(&mut self, ts: &[f64], t: f64) -> usize {
+        let last = ts.len() - 1;
+        let c = self.cur;
+        let i = if c < last && ts[c] <= t && t < ts[c + 1] {
+            c
+        } else if c + 2 <= last && ts[c + 1] <= t && t < ts[c + 2] {
+            c + 1
+        } else if let Some(g) = &self.grid {
+            g.segment(ts, t)
+        } else {
+            self.misses += 1;
+            if self.misses == GRID_AFTER && ts.len() >= GRID_MIN_KEYS {
+                self.grid = Grid::new(ts);
+            }
+            ts.partition_point(|&x| x <= t) - 1
+        };
+        self.cur = i;
+        i
+    }
+}
+
+/// Equal-width buckets over a track's time range, each with the segment holding its lower
+/// edge: where to start looking for a query's segment.
+pub(crate) struct Grid {
+    t0: f64,
+    scale: f64,
+    first: Vec<usize>,
+}
+
+impl Grid {
+    /// Two buckets per segment (at most 2^16), or None for a range that is not finite and
+    /// positive.
+    fn new(ts: &[f64]) -> Option<Grid> {
+        let last = ts.len() - 1;
+        let (t0, span) = (ts[0], ts[last] - ts[0]);
+        if !(span.is_finite() && span > 0.0) {
+            return None;
+        }
+        let nb = (2 * last).clamp(1, 1 << 16);
+        let scale = nb as f64 / span;
+        let mut first = Vec::new();
+        first.try_reserve_exact(nb).ok()?;
+        let mut i = 0;
+        for b in 0..nb {
+            let edge = t0 + b as f64 / scale;
+            while i + 1 < last && ts[i + 1] <= edge {
+                i += 1;
+            }
+            first.push(i);
+        }
+        Some(Grid { t0, scale, first })
+    }
+
+    /// The segment of `t` (`ts[0] <= t < ts[last]`): exactly `cursor_segment`'s, whatever the
+    /// rounding of the bucket edges, because the start is checked and the search goes on from
+    /// there.
+    #[inline(always)]
+    fn segment(&self, ts: &[f64], t: f64) -> usize {
+        let b = (((t - self.t0) * self.scale) as usize).min(self.first.len() - 1);
+        let mut i = self.first[b];
+        if ts[i] > t {
+            return ts[..i].partition_point(|&x| x <= t) - 1;
+        }
+        for _ in 0..8 {
+            if ts[i + 1] > t {
+                return i;
+            }
+            i += 1;
+        }
+        i + ts[i..].partition_point(|&x| x <= t) - 1
+    }
+}
+
 impl Track {
     /// Locate `t`; `cur` is the cursor (segment of the previous query).
     #[inline(always)]
     pub(crate) fn locate(&self, t: f64, cur: &mut usize, index: usize) -> Result<At> {
+        self.locate_by(t, index, |ts, t| cursor_segment(ts, t, cur))
+    }
+
+    /// Locate `t` with a [`Finder`] (a batch of queries in any order).
+    #[inline(always)]
+    pub(crate) fn locate_in(&self, t: f64, f: &mut Finder, index: usize) -> Result<At> {
+        self.locate_by(t, index, |ts, t| f.segment(ts, t))
+    }
+
+    /// Locate `t`, `seg` finding its segment within the range.
+    #[inline(always)]
+    fn locate_by(
+        &self,
+        t: f64,
+        index: usize,
+        seg: impl FnOnce(&[f64], f64) -> usize,
+    ) -> Result<At> {
         let ts = &self.times;
         let last = ts.len() - 1;
         let (t0, tl) = (ts[0], ts[last]);
@@ -79,7 +190,7 @@ impl Track {
         if t == tl {
             return Ok(At::Key(last));
         }
-        let i = cursor_segment(ts, t, cur);
+        let i = seg(ts, t);
         if t == ts[i] {
             return Ok(At::Key(i));
         }
@@ -263,14 +374,14 @@ impl Track {
                 Data::CubicSpline { segs, .. } => eval_hermite(self, segs, chunk, tc, start),
                 Data::RotationSpline { segs } => eval_rspline(self, segs, chunk, tc, start),
                 _ => {
-                    let mut cur = 0usize;
+                    let mut cur = Finder::default();
                     for (k, (o, tv)) in chunk.iter_mut().zip(tc).enumerate() {
                         let i = start + k;
                         let tv = tv.to_f64();
                         if !tv.is_finite() {
                             return Err(CoreError::NonFinite { arg: "t", index: i });
                         }
-                        let at = self.locate(tv, &mut cur, i)?;
+                        let at = self.locate_in(tv, &mut cur, i)?;
                         *o = store(self.value_at(at, i)?);
                     }
                     Ok(())

@@ -134,7 +134,7 @@ fn eval_blocks<T: Real, B: SegLanes>(
     start: usize,
 ) -> Result<()> {
     const NONE: usize = usize::MAX;
-    let mut cur = 0usize;
+    let mut cur = super::eval::Finder::default();
     let n = out.len();
     let mut k = 0;
     let mut u = [0.5f64; LANES];
@@ -154,7 +154,7 @@ fn eval_blocks<T: Real, B: SegLanes>(
                     index: start + j,
                 });
             }
-            let (s, uu) = match tr.locate(tv, &mut cur, start + j)? {
+            let (s, uu) = match tr.locate_in(tv, &mut cur, start + j)? {
                 At::Key(q) => {
                     key[l] = q;
                     (q.min(tr.keys.len() - 2), 0.5)
