@@ -176,7 +176,8 @@ def cases(n: int) -> list[tuple[str, Fn, Fn, Fn]]:
         (
             "as_exp_coords",
             lambda: tf.as_exp_coords(),
-            lambda: slerp.dq_as_exp_coords(dq),
+            # from the matrix the transform holds, as the as_dual_quat row (the same work)
+            lambda: slerp.dq_as_exp_coords(slerp.dq_from_matrix(tf._matrix)),
             lambda: stf.as_exp_coords(),
         ),
     ]

@@ -15,7 +15,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from slerp.errors import DegenerateError, InvalidArgumentError, NonFiniteError
-from slerp.scipy import RigidTransform, Rotation, _base, _rotation
+from slerp.scipy import RigidTransform, Rotation, _base, _rigid, _rotation
 
 SEQS = ["xyz", "zyx", "XYZ", "ZXZ", "xyx", "YZY"]
 shapes = st.sampled_from([(), (1,), (5,), (2, 3)])
@@ -41,12 +41,14 @@ class _Declining:
 def _general(f: Callable[[], object]) -> object:
     """``f()`` with the small-call path declining everything, so that the façade's general
     path runs (the small-call path takes views too since issue 30)."""
-    saved = _rotation._small, _base._small
-    _rotation._small = _base._small = _Declining()  # type: ignore[assignment]
+    saved = _rotation._small, _base._small, _rigid._small, _rotation._q1, _rotation._q2
+    no = _Declining()
+    _rotation._small = _base._small = _rigid._small = no  # type: ignore[assignment]
+    _rotation._q1 = _rotation._q2 = no.quat1  # type: ignore[assignment]
     try:
         return f()
     finally:
-        _rotation._small, _base._small = saved
+        _rotation._small, _base._small, _rigid._small, _rotation._q1, _rotation._q2 = saved
 
 
 def _same(a: object, b: object) -> None:

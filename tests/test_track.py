@@ -434,3 +434,43 @@ def test_from_euler_and_from_matrix():
     m = slerp.as_matrix(slerp.from_euler("ZYX", ang, degrees=True))
     t2 = slerp.Track.from_matrix([0, 1, 2], m, "squad")
     assert np.max(rot_angle(t2([0, 1, 2]), slerp.from_euler("ZYX", ang, degrees=True))) < 1e-14
+
+
+@pytest.mark.parametrize("method", [*METHODS, "rotation_spline"])
+@pytest.mark.parametrize("extrapolate", ["clamp", "extend"])
+@settings(max_examples=15, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1))
+def test_unsorted_queries_are_bit_identical_to_sorted(
+    method: str, extrapolate: str, seed: int
+) -> None:
+    """Unsorted query times (located through the core's bucket grid once the cursor misses)
+    give the bits of the same times sorted, and of each time alone: uneven key spacing (a
+    dense cluster), the keys exactly, their neighbours, times outside the range."""
+    rng = np.random.default_rng(seed)
+    k = int(rng.integers(2, 200))
+    gaps = rng.uniform(0.5, 1.5, k - 1)
+    # clusters of keys (not so dense for the C2 spline, whose system needs some regularity)
+    gaps[rng.random(k - 1) < 0.3] = 0.05 if method == "rotation_spline" else 1e-5
+    times = np.concatenate([[0.0], np.cumsum(gaps)])
+    steps = slerp.from_rotvec(rng.normal(scale=0.3, size=(k, 3)))
+    keys = np.empty((k, 4))
+    keys[0] = steps[0]
+    for i in range(1, k):
+        keys[i] = slerp.multiply(keys[i - 1], steps[i])
+    kw = {"seq": "XYZ"} if method == "lin_euler" else {}
+    tr = slerp.Track(times, keys, method, extrapolate=extrapolate, **kw)
+    q = np.concatenate(
+        [
+            times,
+            np.nextafter(times, np.inf),
+            np.nextafter(times, -np.inf),
+            rng.uniform(times[0] - 1.0, times[-1] + 1.0, 2000),
+        ]
+    )
+    q.sort()
+    perm = rng.permutation(len(q))
+    sorted_ = tr(q)
+    unsorted = tr(q[perm])
+    assert unsorted.tobytes() == sorted_[perm].tobytes()
+    for i in perm[:20]:
+        assert tr(q[i]).tobytes() == sorted_[i].tobytes()

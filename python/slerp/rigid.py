@@ -199,6 +199,12 @@ def dq_from_matrix(m: ArrayLike) -> Any:
     >>> slerp.dq_from_matrix(m)
     array([0. , 0. , 0. , 1. , 0.5, 1. , 1.5, 0. ])
     """
+    try:  # the small-call path (ARCHITECTURE.md); None: the general path below
+        r = _small.frames1(0, m)
+    except SlerpError as e:
+        raise small_error(e, {"m": (m, 2)}) from None
+    if r is not None:
+        return r
     a = as_real_array(m, "m")
     check_core(a, "m", (4, 4), "homogeneous 4x4 matrices")
     return map_one("dq_from_matrix", m, "m", (4, 4), "homogeneous 4x4 matrices", (8,))

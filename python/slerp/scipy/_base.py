@@ -205,7 +205,7 @@ def quat_from_matrix(m: np.ndarray) -> np.ndarray:
     except SlerpError:
         r = None
     if r is not None:
-        return r
+        return r  # type: ignore[no-any-return]
     batch = m.shape[:-2]
     out = np.empty(batch + (4,))
     flat = np.ascontiguousarray(m, dtype=_F).reshape(-1, 3, 3)

@@ -17,7 +17,8 @@ import numpy as np
 from slerp import convert, rigid, vectors
 from slerp._array import Batch
 from slerp._core import f64 as _k
-from slerp.errors import DegenerateError, InvalidArgumentError
+from slerp._core import small as _small
+from slerp.errors import DegenerateError, InvalidArgumentError, SlerpError
 from slerp.scipy._base import (
     _asfloat,
     _fail,
@@ -233,12 +234,24 @@ class RigidTransform:
         return out
 
     def _dq(self) -> np.ndarray:
+        try:  # the small-call path; on None or an error the general one below runs
+            d = _small.frames1(0, self._matrix)
+        except SlerpError:
+            d = None
+        if d is not None:
+            return d
         d = self._frames(_k.dq_from_matrix, 8)
         return rigid.dq_from_matrix(self._matrix) if d is None else d
 
     def as_exp_coords(self) -> np.ndarray:
         """Exponential coordinates (twists) (..., 6): ``2 log`` of the dual quaternion (one
         core kernel from the matrices, ``frames_as_exp_coords``)."""
+        try:  # the small-call path; on None or an error the general one below runs
+            x = _small.frames1(1, self._matrix)
+        except SlerpError:
+            x = None
+        if x is not None:
+            return x
         x = self._frames(_k.frames_as_exp_coords, 6)
         return rigid.dq_as_exp_coords(self._dq()) if x is None else x
 
@@ -271,6 +284,13 @@ class RigidTransform:
 
     def apply(self, vector: Any, inverse: bool = False) -> np.ndarray:
         """``R x + t`` (``inverse``: ``Rᵀ (x − t)``) of vectors (..., 3); shapes broadcast."""
+        inv = bool(inverse)
+        try:  # the small-call path; on None or an error the general one below runs
+            r = _small.frames2(1, self._matrix, vector, inv)
+        except SlerpError:
+            r = None
+        if r is not None:
+            return r  # type: ignore[no-any-return]
         v = _asfloat(vector, "vector")
         if v.ndim == 0 or v.shape[-1] != 3:
             raise InvalidArgumentError(f"Expected vector to have shape (..., 3), got {v.shape}.")
@@ -302,6 +322,12 @@ class RigidTransform:
         if not isinstance(other, RigidTransform):
             return NotImplemented
         a, b = self._matrix, other._matrix
+        try:  # the small-call path; on None or an error the general one below runs
+            r = _small.frames2(0, a, b, False, RigidTransform)
+        except SlerpError:
+            r = None
+        if r is not None:
+            return r  # type: ignore[no-any-return]
         if a.shape == b.shape and a.flags.c_contiguous and b.flags.c_contiguous:
             # one batch shape (one pair included): no broadcasting
             out = np.empty(a.shape)

@@ -47,8 +47,9 @@ def _new(q: np.ndarray) -> Rotation:
     return r
 
 
-# The one-rotation calls below run on the small-call path (slerp._core.small) and build the
-# result inline (``_alloc`` then ``_quat``): at ~0.3 µs a call, a Python frame is 20 %.
+# The one-rotation calls below run on the small-call path (slerp._core.small), which also
+# builds the Rotation (its ``cls`` argument: allocated as ``object.__new__``, ``_quat`` set):
+# at ~0.3 µs a call, a Python frame or an allocation here is 20 %.
 _alloc = object.__new__
 _q1, _q2 = _small.quat1, _small.quat2
 
@@ -121,14 +122,12 @@ class Rotation:
     def from_quat(quat: Any, *, scalar_first: bool = False) -> Rotation:
         """From quaternions (..., 4), normalised; (x, y, z, w) unless ``scalar_first``."""
         if not scalar_first:
-            try:
-                q = _q1(2, quat, False)
+            try:  # the Rotation itself built by the small call (``cls``)
+                r = _q1(2, quat, False, Rotation)
             except SlerpError:
-                q = None  # (raised by the general path, with scipy's message)
-            if q is not None:
-                r = _alloc(Rotation)
-                r._quat = q
-                return r
+                r = None  # (raised by the general path, with scipy's message)
+            if r is not None:
+                return r  # type: ignore[no-any-return]
         return Rotation(quat, scalar_first=scalar_first)
 
     @staticmethod
@@ -139,11 +138,11 @@ class Rotation:
         that rotation, so the result is the same."""
         del assume_valid  # the same answer either way (see above)
         try:  # the small-call path; the general one below raises its errors, as scipy's
-            q = _small.scipy_from_matrix(matrix)
+            r = _small.scipy_from_matrix(matrix, Rotation)
         except SlerpError:
-            q = None
-        if q is not None:
-            return _new(q)
+            r = None
+        if r is not None:
+            return r  # type: ignore[no-any-return]
         m = _asfloat(matrix, "matrix")
         if m.ndim < 2 or m.shape[-2:] != (3, 3):
             raise InvalidArgumentError(
@@ -155,13 +154,11 @@ class Rotation:
     def from_rotvec(rotvec: Any, degrees: bool = False) -> Rotation:
         """From rotation vectors (..., 3): axis × angle (radians unless ``degrees``)."""
         try:  # the small-call path; the general one below raises its errors, as scipy's
-            q = _small.from_rotvec(rotvec, degrees)
+            r = _small.from_rotvec(rotvec, degrees, Rotation)
         except SlerpError:
-            q = None
-        if q is not None:
-            r = _alloc(Rotation)
-            r._quat = q
-            return r
+            r = None
+        if r is not None:
+            return r  # type: ignore[no-any-return]
         try:
             return _new(convert.from_rotvec(rotvec, degrees=degrees))
         except InvalidArgumentError:
@@ -184,13 +181,11 @@ class Rotation:
         if type(seq) is not str or seq not in SEQ_OK:
             _check_seq(seq, False)
         try:  # the small-call path; the general one below raises its errors, as scipy's
-            q = _small.from_euler(seq, angles, degrees)
+            r = _small.from_euler(seq, angles, degrees, Rotation)
         except SlerpError:
-            q = None
-        if q is not None:
-            r = _alloc(Rotation)
-            r._quat = q
-            return r
+            r = None
+        if r is not None:
+            return r  # type: ignore[no-any-return]
         try:
             return _new(convert.from_euler(cast(Any, seq), angles, degrees=degrees))
         except InvalidArgumentError as e:
@@ -362,13 +357,11 @@ class Rotation:
         # renormalised as scipy's (scipy_compat::compose_into): repeated products would
         # otherwise drift from unit. One batch shape (one pair included): the small-call path
         try:
-            pq = _q2(3, p, q)
+            r = _q2(3, p, q, Rotation)
         except SlerpError:
-            pq = None
-        if pq is not None:
-            r = _alloc(Rotation)
-            r._quat = pq
-            return r
+            r = None
+        if r is not None:
+            return r  # type: ignore[no-any-return]
         if p.ndim == 1 or q.ndim == 1:
             if p.flags.c_contiguous and q.flags.c_contiguous:
                 out = np.empty(p.shape if p.ndim >= q.ndim else q.shape)
@@ -411,9 +404,9 @@ class Rotation:
             v = _small.quat1(5, q, False)
             if v is not None:
                 v *= u
-                r = _small.from_rotvec(v, False)
+                r = _small.from_rotvec(v, False, Rotation)
                 if r is not None:
-                    return _new(r)
+                    return r  # type: ignore[no-any-return]
         except SlerpError:
             pass
         return _new(convert.from_rotvec(u * convert.as_rotvec(q)))
@@ -421,12 +414,12 @@ class Rotation:
     def inv(self) -> Rotation:
         """The inverse rotations (the conjugates; the sign of w kept)."""
         try:  # the small-call path; the general one raises its errors
-            q = _q1(0, self._quat, False)
+            r = _q1(0, self._quat, False, Rotation)
         except SlerpError:
-            q = None
-        r = _alloc(Rotation)
-        r._quat = algebra.conjugate(self._quat) if q is None else q
-        return r
+            r = None
+        if r is not None:
+            return r  # type: ignore[no-any-return]
+        return _new(algebra.conjugate(self._quat))
 
     def magnitude(self) -> Any:
         """Rotation angles in [0, π] (a numpy scalar for a single rotation)."""

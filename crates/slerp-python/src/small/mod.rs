@@ -18,7 +18,7 @@ mod args;
 use numpy::npyffi::{self, PY_ARRAY_API};
 use numpy::{PyArrayDyn, PyArrayMethods};
 use pyo3::prelude::*;
-use pyo3::types::{PyBool, PyFloat, PyString};
+use pyo3::types::{PyBool, PyFloat, PyString, PyType};
 use slerp_core as core;
 
 use crate::errors::to_py;
@@ -42,6 +42,38 @@ macro_rules! by_dtype {
 }
 
 mod rigid;
+
+/// The result `value`, or, when a class is given, a new instance of it (allocated as
+/// `object.__new__(cls)` allocates a plain Python class, no `__init__`) with its `_quat`
+/// attribute set to `value`: the scipy façade's `Rotation` built in the same call as its
+/// quaternions.
+fn wrapped<'py>(
+    value: Bound<'py, PyAny>,
+    cls: Option<&Bound<'py, PyType>>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let py = value.py();
+    wrapped_as(value, cls, pyo3::intern!(py, "_quat"))
+}
+
+/// [`wrapped`], the value set as the attribute `attr` (the façade's `RigidTransform` holds
+/// `_matrix`).
+fn wrapped_as<'py>(
+    value: Bound<'py, PyAny>,
+    cls: Option<&Bound<'py, PyType>>,
+    attr: &Bound<'py, PyString>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let Some(cls) = cls else {
+        return Ok(value);
+    };
+    let py = value.py();
+    // SAFETY: the generic allocation of a live type object (what object.__new__ calls for a
+    // Python class): a new reference, or null with the error set.
+    let obj = unsafe {
+        Bound::from_owned_ptr_or_err(py, pyo3::ffi::PyType_GenericAlloc(cls.as_type_ptr(), 0))?
+    };
+    obj.setattr(attr, value)?;
+    Ok(obj)
+}
 
 /// A Python bool (exactly), else None.
 fn flag(x: &Bound<'_, PyAny>) -> Option<bool> {
@@ -96,11 +128,13 @@ fn count(batch: &[usize]) -> usize {
 /// `multiply` (op 0), `dot` (1), `angle_between` (2) of `p`, `q` (..., 4), and scipy's
 /// composition `normalize(p q)` (3, `slerp_core::scipy_compat::compose_into`).
 #[pyfunction]
+#[pyo3(signature = (op, p, q, cls = None))]
 pub fn quat2<'py>(
     py: Python<'py>,
     op: u8,
     p: &Bound<'py, PyAny>,
     q: &Bound<'py, PyAny>,
+    cls: Option<&Bound<'py, PyType>>,
 ) -> PyResult<Option<Bound<'py, PyAny>>> {
     let (Some(a), Some(b)) = (Arg::read(p, &[4]), Arg::read(q, &[4])) else {
         return Ok(None);
@@ -111,7 +145,8 @@ pub fn quat2<'py>(
     if op > 3 {
         return Ok(None);
     }
-    by_dtype!(args::dtype(&[a.kind, b.kind]), quat2_t(py, op, &a, &b, &to)).map(Some)
+    let r = by_dtype!(args::dtype(&[a.kind, b.kind]), quat2_t(py, op, &a, &b, &to))?;
+    wrapped(r, cls).map(Some)
 }
 
 fn quat2_t<'py, T: El>(
@@ -158,11 +193,13 @@ fn quat2_t<'py, T: El>(
 /// homogeneous-form matrix (6, `slerp_core::scipy_compat::as_matrix_into`) to (..., 3, 3).
 /// `flag` must be a bool (it is ignored by ops 0 to 3 and 6).
 #[pyfunction]
+#[pyo3(signature = (op, q, flag, cls = None))]
 pub fn quat1<'py>(
     py: Python<'py>,
     op: u8,
     q: &Bound<'py, PyAny>,
     flag: &Bound<'py, PyAny>,
+    cls: Option<&Bound<'py, PyType>>,
 ) -> PyResult<Option<Bound<'py, PyAny>>> {
     let (Some(a), Some(f)) = (Arg::read(q, &[4]), self::flag(flag)) else {
         return Ok(None);
@@ -170,7 +207,8 @@ pub fn quat1<'py>(
     if op > 6 {
         return Ok(None);
     }
-    by_dtype!(args::dtype(&[a.kind]), quat1_t(py, op, &a, f)).map(Some)
+    let r = by_dtype!(args::dtype(&[a.kind]), quat1_t(py, op, &a, f))?;
+    wrapped(r, cls).map(Some)
 }
 
 fn quat1_t<'py, T: El>(
@@ -277,11 +315,13 @@ fn as_euler_t<'py, T: El>(
 /// `from_euler(seq, angles, degrees)` for 1 to 3 axes: angles (..., len(seq)), or for one
 /// axis a number or 0-d array (as `np.atleast_1d` reads it), to (..., 4).
 #[pyfunction]
+#[pyo3(signature = (seq, angles, degrees, cls = None))]
 pub fn from_euler<'py>(
     py: Python<'py>,
     seq: &Bound<'py, PyAny>,
     angles: &Bound<'py, PyAny>,
     degrees: &Bound<'py, PyAny>,
+    cls: Option<&Bound<'py, PyType>>,
 ) -> PyResult<Option<Bound<'py, PyAny>>> {
     let Some(deg) = flag(degrees) else {
         return Ok(None);
@@ -302,7 +342,8 @@ pub fn from_euler<'py>(
         },
         None => return Ok(None),
     };
-    by_dtype!(args::dtype(&[a.kind]), from_euler_t(py, &a, sq, deg)).map(Some)
+    let r = by_dtype!(args::dtype(&[a.kind]), from_euler_t(py, &a, sq, deg))?;
+    wrapped(r, cls).map(Some)
 }
 
 fn from_euler_t<'py, T: El>(
@@ -356,14 +397,17 @@ fn from_matrix_t<'py, T: El>(
 /// scipy's `from_matrix(m)` (`slerp_core::scipy_compat::from_matrix_into`: scipy's sign, a
 /// non-positive determinant refused): (..., 3, 3) to (..., 4).
 #[pyfunction]
+#[pyo3(signature = (m, cls = None))]
 pub fn scipy_from_matrix<'py>(
     py: Python<'py>,
     m: &Bound<'py, PyAny>,
+    cls: Option<&Bound<'py, PyType>>,
 ) -> PyResult<Option<Bound<'py, PyAny>>> {
     let Some(a) = Arg::read(m, &[3, 3]) else {
         return Ok(None);
     };
-    by_dtype!(args::dtype(&[a.kind]), scipy_from_matrix_t(py, &a)).map(Some)
+    let r = by_dtype!(args::dtype(&[a.kind]), scipy_from_matrix_t(py, &a))?;
+    wrapped(r, cls).map(Some)
 }
 
 fn scipy_from_matrix_t<'py, T: El>(py: Python<'py>, a: &Arg<'py>) -> PyResult<Bound<'py, PyAny>> {
@@ -465,15 +509,18 @@ fn scipy_approx_equal_t<'py, T: El>(
 
 /// `from_rotvec(v, degrees)`: (..., 3) to (..., 4).
 #[pyfunction]
+#[pyo3(signature = (v, degrees, cls = None))]
 pub fn from_rotvec<'py>(
     py: Python<'py>,
     v: &Bound<'py, PyAny>,
     degrees: &Bound<'py, PyAny>,
+    cls: Option<&Bound<'py, PyType>>,
 ) -> PyResult<Option<Bound<'py, PyAny>>> {
     let (Some(a), Some(deg)) = (Arg::read(v, &[3]), flag(degrees)) else {
         return Ok(None);
     };
-    by_dtype!(args::dtype(&[a.kind]), from_rotvec_t(py, &a, deg)).map(Some)
+    let r = by_dtype!(args::dtype(&[a.kind]), from_rotvec_t(py, &a, deg))?;
+    wrapped(r, cls).map(Some)
 }
 
 fn from_rotvec_t<'py, T: El>(

@@ -4,11 +4,12 @@
 //! results and the core errors are the same. None: the general path runs (and raises).
 
 use pyo3::prelude::*;
+use pyo3::types::PyType;
 use slerp_core as core;
 use slerp_core::rigid as dq;
 
 use super::args::{self, rows, spread, Arg, Dt, El};
-use super::{count, flag, new_out, run};
+use super::{count, flag, new_out, run, wrapped_as};
 use crate::{flat_mut, items_mut, rw};
 
 /// Dual quaternions to dual quaternions: `dq_multiply(a, b)` (op 0).
@@ -253,7 +254,109 @@ fn pair_t<'py, T: El>(
     Ok(out.into_any())
 }
 
+/// Maps of 4×4 homogeneous matrices `m` (..., 4, 4): `dq_from_matrix` (op 0) to (..., 8),
+/// the scipy façade's `frames_as_exp_coords` (1) to (..., 6).
+#[pyfunction]
+pub fn frames1<'py>(
+    py: Python<'py>,
+    op: u8,
+    m: &Bound<'py, PyAny>,
+) -> PyResult<Option<Bound<'py, PyAny>>> {
+    let Some(a) = Arg::read(m, &[4, 4]) else {
+        return Ok(None);
+    };
+    if op > 1 {
+        return Ok(None);
+    }
+    by_dtype!(args::dtype(&[a.kind]), frames1_t(py, op, &a)).map(Some)
+}
+
+fn frames1_t<'py, T: El>(py: Python<'py>, op: u8, a: &Arg<'py>) -> PyResult<Bound<'py, PyAny>> {
+    let batch = a.batch();
+    let n = count(batch);
+    let d = a.ready::<T>(py)?;
+    let x = d.data("m")?;
+    if op == 0 {
+        let out = new_out::<T>(py, batch, &[8])?;
+        let o = items_mut::<T, 8>(rw(&out), "out")?;
+        run(py, n, move || dq::from_matrix_into(o, x))?;
+        Ok(out.into_any())
+    } else {
+        let out = new_out::<T>(py, batch, &[6])?;
+        let o = items_mut::<T, 6>(rw(&out), "out")?;
+        run(py, n, move || dq::frames_as_exp_coords_into(o, x))?;
+        Ok(out.into_any())
+    }
+}
+
+/// The scipy façade's matrix kernels: `frames_multiply(a, b)` (op 0) of (..., 4, 4) pairs to
+/// (..., 4, 4); `frames_apply(a, b, inverse)` (1) of matrices `a` (..., 4, 4) to vectors `b`
+/// (..., 3), to (..., 3). Batch shapes broadcast.
+/// With `cls` (the façade's `RigidTransform`, op 0 only) the result is a new instance of it
+/// holding the matrices as its `_matrix`.
+#[pyfunction]
+#[pyo3(signature = (op, a, b, inverse, cls = None))]
+pub fn frames2<'py>(
+    py: Python<'py>,
+    op: u8,
+    a: &Bound<'py, PyAny>,
+    b: &Bound<'py, PyAny>,
+    inverse: &Bound<'py, PyAny>,
+    cls: Option<&Bound<'py, PyType>>,
+) -> PyResult<Option<Bound<'py, PyAny>>> {
+    let core: &[usize] = if op == 0 { &[4, 4] } else { &[3] };
+    let (Some(x), Some(y), Some(inv)) = (Arg::read(a, &[4, 4]), Arg::read(b, core), flag(inverse))
+    else {
+        return Ok(None);
+    };
+    let Some(to) = args::shape(&[x.batch(), y.batch()]) else {
+        return Ok(None);
+    };
+    if op > 1 {
+        return Ok(None);
+    }
+    let r = by_dtype!(
+        args::dtype(&[x.kind, y.kind]),
+        frames2_t(py, op, &x, &y, &to, inv)
+    )?;
+    let cls = if op == 0 { cls } else { None };
+    wrapped_as(r, cls, pyo3::intern!(py, "_matrix")).map(Some)
+}
+
+fn frames2_t<'py, T: El>(
+    py: Python<'py>,
+    op: u8,
+    a: &Arg<'py>,
+    b: &Arg<'py>,
+    to: &[usize],
+    inv: bool,
+) -> PyResult<Bound<'py, PyAny>> {
+    let (da, db) = (a.ready::<T>(py)?, b.ready::<T>(py)?);
+    let (mut ka, mut kb) = (Vec::new(), Vec::new());
+    let n = count(to);
+    if op == 0 {
+        let x = spread(py, "a", da.data("a")?, a.batch(), to, 16, &mut ka)?;
+        let y = spread(py, "b", db.data("b")?, b.batch(), to, 16, &mut kb)?;
+        let out = new_out::<T>(py, to, &[4, 4])?;
+        let o = flat_mut(rw(&out), "out")?;
+        run(py, n, move || dq::frames_multiply_into(o, x, y))?;
+        Ok(out.into_any())
+    } else {
+        let x = spread(py, "matrix", da.data("matrix")?, a.batch(), to, 16, &mut ka)?;
+        let y = rows::<T, 3>(
+            spread(py, "x", db.data("x")?, b.batch(), to, 3, &mut kb)?,
+            "x",
+        )?;
+        let out = new_out::<T>(py, to, &[3])?;
+        let o = items_mut::<T, 3>(rw(&out), "out")?;
+        run(py, n, move || dq::frames_apply_into(o, x, y, inv))?;
+        Ok(out.into_any())
+    }
+}
+
 pub fn register(s: &Bound<'_, PyModule>) -> PyResult<()> {
+    s.add_function(wrap_pyfunction!(frames1, s)?)?;
+    s.add_function(wrap_pyfunction!(frames2, s)?)?;
     s.add_function(wrap_pyfunction!(dq2, s)?)?;
     s.add_function(wrap_pyfunction!(dq1, s)?)?;
     s.add_function(wrap_pyfunction!(dq_from_rt, s)?)?;
