@@ -198,6 +198,48 @@ def cases() -> list[tuple[str, Fn, Fn, dict[str, Fn]]]:
             lambda: slerp.nlerp(pl, ql, 0.3),
             {"PyGLM": lambda: glm.normalize(glm.lerp(gp, gq, 0.3))},
         ),
+        *rigid_cases(p, q, v),
+    ]
+
+
+def rigid_cases(
+    p: np.ndarray, q: np.ndarray, v: np.ndarray
+) -> list[tuple[str, Fn, Fn, dict[str, Fn]]]:
+    """The one-item calls of ``slerp.rigid`` (dual quaternions), scipy's ``RigidTransform``
+    beside them where it has the operation (it has no interpolation)."""
+    from scipy.spatial.transform import RigidTransform, Rotation
+
+    t0, t1 = np.array([1.0, 2.0, -0.5]), np.array([-1.0, 0.5, 2.0])
+    s0, s1 = slerp.dq_from_rt(p, t0), slerp.dq_from_rt(q, t1)
+    l0, l1, vl = s0.tolist(), s1.tolist(), v.tolist()
+    a = RigidTransform.from_components(t0, Rotation.from_quat(p))
+    b = RigidTransform.from_components(t1, Rotation.from_quat(q))
+    return [
+        (
+            "dq_from_rt",
+            lambda: slerp.dq_from_rt(p, t0),
+            lambda: slerp.dq_from_rt(p.tolist(), t0.tolist()),
+            {"scipy": lambda: RigidTransform.from_components(t0, Rotation.from_quat(p))},
+        ),
+        (
+            "dq_multiply",
+            lambda: slerp.dq_multiply(s0, s1),
+            lambda: slerp.dq_multiply(l0, l1),
+            {"scipy": lambda: a * b},
+        ),
+        (
+            "dq_transform",
+            lambda: slerp.dq_transform(s0, v),
+            lambda: slerp.dq_transform(l0, vl),
+            {"scipy": lambda: a.apply(v)},
+        ),
+        (
+            "sclerp",
+            lambda: slerp.sclerp(s0, s1, 0.3),
+            lambda: slerp.sclerp(l0, l1, 0.3),
+            {},
+        ),
+        ("dlb", lambda: slerp.dlb(s0, s1, 0.3), lambda: slerp.dlb(l0, l1, 0.3), {}),
     ]
 
 

@@ -356,5 +356,10 @@ fn test_mean_of_a_large_group_on_threads() {
             Err(CoreError::NonFinite { arg: "q", index }) => assert_eq!(index, n + MEAN_BLOCK + 9),
             other => panic!("{other:?}"),
         }
+        // weights of a wrong length: an error, no panic
+        match run(th, &qq, Some(&ww[..5])) {
+            Err(CoreError::Length { arg: "weights", .. }) => {}
+            other => panic!("{other:?}"),
+        }
     }
 }

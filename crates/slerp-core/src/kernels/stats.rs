@@ -167,7 +167,8 @@ pub fn mean_into<T: Real>(
     // groups of several blocks: their blocks in parallel, the unit check in the same pass
     // (a failed block sends the whole check to `check_unit`, which names the first bad item,
     // before the weights are checked, as for small groups)
-    let big = if len > MEAN_BLOCK {
+    let w_len_ok = weights.is_none_or(|w| w.len() == q.len() || w.len() == 1);
+    let big = if len > MEAN_BLOCK && w_len_ok {
         let mut sums = Vec::with_capacity(out.len());
         let mut ok = true;
         for g in 0..out.len() {
