@@ -58,14 +58,16 @@ impl Finder {
     /// The segment `i` with `ts[i] <= t < ts[i + 1]`, for `ts[0] <= t < ts[last]`.
     #[inline(always)]
     pub(crate) fn segment(&mut self, ts: &[f64], t: f64) -> usize {
+        if let Some(g) = &self.grid {
+            // unsorted queries: the grid straight away (the cursor's tests mispredict)
+            return g.segment(ts, t);
+        }
         let last = ts.len() - 1;
         let c = self.cur;
         let i = if c < last && ts[c] <= t && t < ts[c + 1] {
             c
         } else if c + 2 <= last && ts[c + 1] <= t && t < ts[c + 2] {
             c + 1
-        } else if let Some(g) = &self.grid {
-            g.segment(ts, t)
         } else {
             self.misses += 1;
             if self.misses == GRID_AFTER && ts.len() >= GRID_MIN_KEYS {
@@ -120,6 +122,8 @@ impl Grid {
         if ts[i] > t {
             return ts[..i].partition_point(|&x| x <= t) - 1;
         }
+        // one step without a branch (two buckets a segment: usually enough), then a search
+        i += usize::from(ts[i + 1] <= t);
         for _ in 0..8 {
             if ts[i + 1] > t {
                 return i;
