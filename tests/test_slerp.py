@@ -2,9 +2,12 @@
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 import pytest
 from hypothesis import given, settings
+from hypothesis import strategies as st
 
 import slerp
 from conftest import random_unit, rot_angle, ts, ts_wide, unit_quaternions
@@ -265,3 +268,26 @@ def test_oracle_numpy_quaternion_slerp():
     assert np.any(np.einsum("ij,ij->i", q0, q1) < 0)
     ours = slerp.as_wxyz(slerp.slerp(q0, q1, t))
     assert np.allclose(ours, ref, atol=1e-12)
+
+
+@pytest.mark.parametrize("fn", [slerp.slerp, slerp.nlerp, slerp.lerp])
+@settings(max_examples=30, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1))
+def test_one_or_two_pairs_give_the_bits_of_the_same_pairs_in_a_batch(fn: Any, seed: int) -> None:
+    """One or two pairs run the kernel's lane function item by item (no SIMD block): the
+    same bits as those pairs inside a batch of 19, for t inside, outside and far outside
+    [0, 1] (where slerp falls back to libm), in float64 and float32."""
+    rng = np.random.default_rng(seed)
+    q0 = slerp.normalize(rng.normal(size=(19, 4)))
+    q1 = slerp.normalize(rng.normal(size=(19, 4)))
+    t = rng.choice([rng.uniform(-0.5, 1.5), 0.0, 1.0, 1e6, -3e7], size=19)
+    for dt in (np.float64, np.float32):
+        a, b, u = q0.astype(dt), q1.astype(dt), t.astype(dt)
+        if dt is np.float32:
+            a, b = slerp.normalize(a), slerp.normalize(b)
+        full = fn(a, b, u)
+        for i in (0, 7, 18):
+            assert fn(a[i], b[i], u[i]).tobytes() == full[i].tobytes()
+            assert (
+                fn(a[i : i + 2], b[i : i + 2], u[i : i + 2]).tobytes() == full[i : i + 2].tobytes()
+            )

@@ -79,6 +79,30 @@ pub(crate) fn pair_blocks<T: Real, F: PairLane>(
     flagged: &mut Vec<usize>,
 ) {
     let n = out.len();
+    if n <= 2 {
+        // one or two items (a one-pair call): the lane function on each, without the block's
+        // gather, padding and scatter. The same operations on the same values as a lane of a
+        // block (the block is this function vectorised), so the same bits.
+        for (l, o) in out.iter_mut().enumerate() {
+            let i = start + l;
+            let (x, y) = (at(q0, i), at(q1, i));
+            let (q, e) = f.lane(
+                [x[0].to_f64(), x[1].to_f64(), x[2].to_f64(), x[3].to_f64()],
+                [y[0].to_f64(), y[1].to_f64(), y[2].to_f64(), y[3].to_f64()],
+                at(t, i).to_f64(),
+            );
+            *o = [
+                T::from_f64(q[0]),
+                T::from_f64(q[1]),
+                T::from_f64(q[2]),
+                T::from_f64(q[3]),
+            ];
+            if e {
+                flagged.push(i);
+            }
+        }
+        return;
+    }
     let mut k = 0;
     while k < n {
         let m = LANES.min(n - k);
