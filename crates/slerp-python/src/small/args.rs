@@ -421,3 +421,16 @@ pub fn spread<'a, T: Copy>(
 pub fn rows<'a, T, const N: usize>(d: &'a [T], name: &str) -> PyResult<&'a [[T; N]]> {
     items(Ok(d), name)
 }
+
+/// [`spread`] then [`rows`]: the items of `N` scalars a kernel reads for an argument of batch
+/// shape `own` in a call over batch shape `to`.
+pub fn spread_rows<'a, T: Copy, const N: usize>(
+    py: Python<'_>,
+    arg: &'static str,
+    d: &'a [T],
+    own: &[usize],
+    to: &[usize],
+    keep: &'a mut Vec<T>,
+) -> PyResult<&'a [[T; N]]> {
+    rows::<T, N>(spread(py, arg, d, own, to, N, keep)?, arg)
+}

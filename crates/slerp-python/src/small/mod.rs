@@ -23,7 +23,7 @@ use slerp_core as core;
 
 use crate::errors::to_py;
 use crate::{flat_mut, items_mut, rw};
-use args::{rows, spread, Arg, Dt, El};
+use args::{rows, spread, spread_rows, Arg, Dt, El};
 
 /// A core kernel from quaternions to quaternions.
 type Unary<T> = fn(&mut [[T; 4]], &[[T; 4]]) -> core::Result<()>;
@@ -125,6 +125,27 @@ fn count(batch: &[usize]) -> usize {
     batch.iter().product()
 }
 
+/// The body every call of two broadcast arguments into one new array shares: `a` (items of
+/// `A` scalars, named `an` in errors) and `b` (`B`, `bn`) spread over the batch shape `to`,
+/// `kernel(out, a, b)` writing items of `O` scalars, of the output item shape `item`.
+fn binary<'py, T: El, const A: usize, const B: usize, const O: usize>(
+    py: Python<'py>,
+    (a, an): (&Arg<'py>, &'static str),
+    (b, bn): (&Arg<'py>, &'static str),
+    to: &[usize],
+    item: &[usize],
+    kernel: impl FnOnce(&mut [[T; O]], &[[T; A]], &[[T; B]]) -> core::Result<()> + Send,
+) -> PyResult<Bound<'py, PyAny>> {
+    let (da, db) = (a.ready::<T>(py)?, b.ready::<T>(py)?);
+    let (mut ka, mut kb) = (Vec::new(), Vec::new());
+    let x = spread_rows::<T, A>(py, an, da.data(an)?, a.batch(), to, &mut ka)?;
+    let y = spread_rows::<T, B>(py, bn, db.data(bn)?, b.batch(), to, &mut kb)?;
+    let out = new_out::<T>(py, to, item)?;
+    let o = items_mut::<T, O>(rw(&out), "out")?;
+    run(py, count(to), move || kernel(o, x, y))?;
+    Ok(out.into_any())
+}
+
 /// `multiply` (op 0), `dot` (1), `angle_between` (2) of `p`, `q` (..., 4), and scipy's
 /// composition `normalize(p q)` (3, `slerp_core::scipy_compat::compose_into`).
 #[pyfunction]
@@ -158,14 +179,8 @@ fn quat2_t<'py, T: El>(
 ) -> PyResult<Bound<'py, PyAny>> {
     let (da, db) = (a.ready::<T>(py)?, b.ready::<T>(py)?);
     let (mut ka, mut kb) = (Vec::new(), Vec::new());
-    let x = rows::<T, 4>(
-        spread(py, "p", da.data("p")?, a.batch(), to, 4, &mut ka)?,
-        "p",
-    )?;
-    let y = rows::<T, 4>(
-        spread(py, "q", db.data("q")?, b.batch(), to, 4, &mut kb)?,
-        "q",
-    )?;
+    let x = spread_rows::<T, 4>(py, "p", da.data("p")?, a.batch(), to, &mut ka)?;
+    let y = spread_rows::<T, 4>(py, "q", db.data("q")?, b.batch(), to, &mut kb)?;
     let n = count(to);
     if op == 0 || op == 3 {
         let out = new_out::<T>(py, to, &[4])?;
@@ -568,22 +583,9 @@ fn rotate_t<'py, T: El>(
     to: &[usize],
     inv: bool,
 ) -> PyResult<Bound<'py, PyAny>> {
-    let (da, db) = (a.ready::<T>(py)?, b.ready::<T>(py)?);
-    let (mut ka, mut kb) = (Vec::new(), Vec::new());
-    let x = rows::<T, 4>(
-        spread(py, "q", da.data("q")?, a.batch(), to, 4, &mut ka)?,
-        "q",
-    )?;
-    let y = rows::<T, 3>(
-        spread(py, "v", db.data("v")?, b.batch(), to, 3, &mut kb)?,
-        "v",
-    )?;
-    let out = new_out::<T>(py, to, &[3])?;
-    let o = items_mut::<T, 3>(rw(&out), "out")?;
-    run(py, count(to), move || {
+    binary::<T, 4, 3, 3>(py, (a, "q"), (b, "v"), to, &[3], move |o, x, y| {
         core::rotate::rotate_into(o, x, y, inv)
-    })?;
-    Ok(out.into_any())
+    })
 }
 
 /// `slerp` (op 0) / `nlerp` (op 1) of q0, q1 (..., 4) at `t` (...), batch shapes
@@ -622,14 +624,8 @@ fn pair_t<'py, T: El>(
 ) -> PyResult<Bound<'py, PyAny>> {
     let (da, db, dc) = (a.ready::<T>(py)?, b.ready::<T>(py)?, c.ready::<T>(py)?);
     let (mut ka, mut kb, mut kc) = (Vec::new(), Vec::new(), Vec::new());
-    let x = rows::<T, 4>(
-        spread(py, "q0", da.data("q0")?, a.batch(), to, 4, &mut ka)?,
-        "q0",
-    )?;
-    let y = rows::<T, 4>(
-        spread(py, "q1", db.data("q1")?, b.batch(), to, 4, &mut kb)?,
-        "q1",
-    )?;
+    let x = spread_rows::<T, 4>(py, "q0", da.data("q0")?, a.batch(), to, &mut ka)?;
+    let y = spread_rows::<T, 4>(py, "q1", db.data("q1")?, b.batch(), to, &mut kb)?;
     let ts = spread(py, "t", dc.data("t")?, c.batch(), to, 1, &mut kc)?;
     let out = new_out::<T>(py, to, &[4])?;
     let o = items_mut::<T, 4>(rw(&out), "out")?;

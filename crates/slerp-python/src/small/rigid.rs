@@ -8,8 +8,8 @@ use pyo3::types::PyType;
 use slerp_core as core;
 use slerp_core::rigid as dq;
 
-use super::args::{self, rows, spread, Arg, Dt, El};
-use super::{count, flag, new_out, run, wrapped_as};
+use super::args::{self, rows, spread, spread_rows, Arg, Dt, El};
+use super::{binary, count, flag, new_out, run, wrapped_as};
 use crate::{flat_mut, items_mut, rw};
 
 /// Dual quaternions to dual quaternions: `dq_multiply(a, b)` (op 0).
@@ -38,20 +38,7 @@ fn dq2_t<'py, T: El>(
     b: &Arg<'py>,
     to: &[usize],
 ) -> PyResult<Bound<'py, PyAny>> {
-    let (da, db) = (a.ready::<T>(py)?, b.ready::<T>(py)?);
-    let (mut ka, mut kb) = (Vec::new(), Vec::new());
-    let x = rows::<T, 8>(
-        spread(py, "a", da.data("a")?, a.batch(), to, 8, &mut ka)?,
-        "a",
-    )?;
-    let y = rows::<T, 8>(
-        spread(py, "b", db.data("b")?, b.batch(), to, 8, &mut kb)?,
-        "b",
-    )?;
-    let out = new_out::<T>(py, to, &[8])?;
-    let o = items_mut::<T, 8>(rw(&out), "out")?;
-    run(py, count(to), move || dq::multiply_into(o, x, y))?;
-    Ok(out.into_any())
+    binary::<T, 8, 8, 8>(py, (a, "a"), (b, "b"), to, &[8], dq::multiply_into)
 }
 
 /// Maps of one dual-quaternion array `s` (..., 8): `dq_inverse` (op 0, the conjugate) and
@@ -135,20 +122,7 @@ fn from_rt_t<'py, T: El>(
     b: &Arg<'py>,
     to: &[usize],
 ) -> PyResult<Bound<'py, PyAny>> {
-    let (da, db) = (a.ready::<T>(py)?, b.ready::<T>(py)?);
-    let (mut ka, mut kb) = (Vec::new(), Vec::new());
-    let x = rows::<T, 4>(
-        spread(py, "q", da.data("q")?, a.batch(), to, 4, &mut ka)?,
-        "q",
-    )?;
-    let y = rows::<T, 3>(
-        spread(py, "t", db.data("t")?, b.batch(), to, 3, &mut kb)?,
-        "t",
-    )?;
-    let out = new_out::<T>(py, to, &[8])?;
-    let o = items_mut::<T, 8>(rw(&out), "out")?;
-    run(py, count(to), move || dq::from_rt_into(o, x, y))?;
-    Ok(out.into_any())
+    binary::<T, 4, 3, 8>(py, (a, "q"), (b, "t"), to, &[8], dq::from_rt_into)
 }
 
 /// `dq_transform(s, x, inverse)`: s (..., 8) and x (..., 3), batch shapes broadcast, to
@@ -181,20 +155,9 @@ fn transform_t<'py, T: El>(
     to: &[usize],
     inv: bool,
 ) -> PyResult<Bound<'py, PyAny>> {
-    let (da, db) = (a.ready::<T>(py)?, b.ready::<T>(py)?);
-    let (mut ka, mut kb) = (Vec::new(), Vec::new());
-    let x = rows::<T, 8>(
-        spread(py, "s", da.data("s")?, a.batch(), to, 8, &mut ka)?,
-        "s",
-    )?;
-    let y = rows::<T, 3>(
-        spread(py, "x", db.data("x")?, b.batch(), to, 3, &mut kb)?,
-        "x",
-    )?;
-    let out = new_out::<T>(py, to, &[3])?;
-    let o = items_mut::<T, 3>(rw(&out), "out")?;
-    run(py, count(to), move || dq::transform_into(o, x, y, inv))?;
-    Ok(out.into_any())
+    binary::<T, 8, 3, 3>(py, (a, "s"), (b, "x"), to, &[3], move |o, x, y| {
+        dq::transform_into(o, x, y, inv)
+    })
 }
 
 /// `sclerp` (op 0) / `dlb` (op 1) of s0, s1 (..., 8) at `t` (...), batch shapes broadcast,
@@ -236,14 +199,8 @@ fn pair_t<'py, T: El>(
 ) -> PyResult<Bound<'py, PyAny>> {
     let (da, db, dc) = (a.ready::<T>(py)?, b.ready::<T>(py)?, c.ready::<T>(py)?);
     let (mut ka, mut kb, mut kc) = (Vec::new(), Vec::new(), Vec::new());
-    let x = rows::<T, 8>(
-        spread(py, "s0", da.data("s0")?, a.batch(), to, 8, &mut ka)?,
-        "s0",
-    )?;
-    let y = rows::<T, 8>(
-        spread(py, "s1", db.data("s1")?, b.batch(), to, 8, &mut kb)?,
-        "s1",
-    )?;
+    let x = spread_rows::<T, 8>(py, "s0", da.data("s0")?, a.batch(), to, &mut ka)?;
+    let y = spread_rows::<T, 8>(py, "s1", db.data("s1")?, b.batch(), to, &mut kb)?;
     let ts = spread(py, "t", dc.data("t")?, c.batch(), to, 1, &mut kc)?;
     let out = new_out::<T>(py, to, &[8])?;
     let o = items_mut::<T, 8>(rw(&out), "out")?;
@@ -343,10 +300,7 @@ fn frames2_t<'py, T: El>(
         Ok(out.into_any())
     } else {
         let x = spread(py, "matrix", da.data("matrix")?, a.batch(), to, 16, &mut ka)?;
-        let y = rows::<T, 3>(
-            spread(py, "x", db.data("x")?, b.batch(), to, 3, &mut kb)?,
-            "x",
-        )?;
+        let y = spread_rows::<T, 3>(py, "x", db.data("x")?, b.batch(), to, &mut kb)?;
         let out = new_out::<T>(py, to, &[3])?;
         let o = items_mut::<T, 3>(rw(&out), "out")?;
         run(py, n, move || dq::frames_apply_into(o, x, y, inv))?;
