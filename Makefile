@@ -49,7 +49,7 @@ test-rust: check-tools
 # pytest on PYTEST_JOBS processes (pytest-xdist; 0 runs it in this process). `--dist loadgroup`
 # keeps each `xdist_group` (the wheel's venvs, the browser tests, the Dask cluster) in one worker.
 PYTEST_JOBS ?= 2
-test-python: $(VENV)/.dev build browser gltf-validator
+test-python: $(VENV)/.dev build browser blender gltf-validator
 	$(PY) -m pytest -n $(PYTEST_JOBS) --dist loadgroup
 
 # The browser of the report's end-to-end test (tests/test_report_browser.py): Debian's chromium,
@@ -69,6 +69,28 @@ $(VALIDATOR)/node_modules/.package-lock.json: $(VALIDATOR)/package-lock.json
 	  echo "!! npm ci failed: the glTF-Validator tests will be SKIPPED (FAIL under CI=true)" >&2; \
 	else \
 	  echo "!! npm not found: the glTF-Validator tests will be SKIPPED (FAIL under CI=true)" >&2; \
+	fi
+
+# Blender, whose own glTF importer imports what slerp writes (tests/test_blender_import.py,
+# through tests/blender_probe.py): Debian's blender (3.4.1 in bookworm, its bundled
+# io_scene_gltf2) and python3-numpy (the importer needs numpy in Blender's Python, the
+# system's), installed when missing (as root, with apt-get; like chromium). If they cannot be
+# installed: a loud message, and the Blender tests skip (they fail under CI=true).
+.PHONY: blender
+blender:
+	@if { [ ! -x /usr/bin/blender ] || [ ! -d /usr/lib/python3/dist-packages/numpy ]; } && \
+	    [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null 2>&1; then \
+	  echo "installing Debian's blender and python3-numpy for the Blender import tests"; \
+	  apt-get update -q >/dev/null && \
+	  DEBIAN_FRONTEND=noninteractive apt-get install -y -q --no-install-recommends \
+	    blender python3-numpy >/dev/null || true; \
+	fi; \
+	if [ ! -x /usr/bin/blender ] || [ ! -d /usr/lib/python3/dist-packages/numpy ]; then \
+	  echo "!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!" >&2; \
+	  echo "!! blender / python3-numpy could not be installed (run as root:             !!" >&2; \
+	  echo "!! apt-get install blender python3-numpy): the Blender import tests will be  !!" >&2; \
+	  echo "!! SKIPPED (and FAIL under CI=true).                                         !!" >&2; \
+	  echo "!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!!" >&2; \
 	fi
 
 # Long fuzzing of every reader (10^6 mutated files per format, 8 formats; FUZZ_CASES,

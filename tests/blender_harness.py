@@ -13,7 +13,7 @@ import json
 import os
 import shutil
 import subprocess
-from collections.abc import Sequence
+from collections.abc import Iterable
 from pathlib import Path
 
 import numpy as np
@@ -38,7 +38,7 @@ def blender() -> str:
     return exe
 
 
-def probe(path: Path, animation: str | None = None, times: Sequence[float] = ()) -> dict:
+def probe(path: Path, animation: str | None = None, times: Iterable[float] = ()) -> dict:
     """Import ``path`` in Blender; with ``animation``, Blender's world positions (glTF's Y-up)
     of every bone head and object at ``times`` (seconds)."""
     cmd = [blender(), "-b", "--factory-startup", "--python-exit-code", "2",
