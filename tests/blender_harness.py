@@ -51,7 +51,11 @@ def probe(path: Path, animation: str | None = None, times: Iterable[float] = ())
         text=True,
         timeout=TIMEOUT,
         check=False,
-        env={**os.environ, "PYTHONNOUSERSITE": "1"},
+        # Blender's own Python (the system's): none of the test venv's paths or user site
+        env={
+            **{k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "PYTHONHOME")},
+            "PYTHONNOUSERSITE": "1",
+        },
     )
     lines = [ln for ln in r.stdout.splitlines() if ln.strip()]
     assert r.returncode == 0 and lines, (r.returncode, r.stdout[-3000:], r.stderr[-3000:])
