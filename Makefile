@@ -82,6 +82,16 @@ FUZZ_JOBS  ?= 2
 fuzz: build
 	$(PY) tests/fuzz_readers.py --cases $(FUZZ_CASES) --seed $(FUZZ_SEED) --jobs $(FUZZ_JOBS)
 
+# The PyTorch tests of tests/test_xp.py (skipped, with the reason shown, where PyTorch is
+# missing). PyPI's Linux wheel of torch is its CUDA build: it pulls the nvidia-* packages
+# (several GB) even to run on the CPU; PyPI has no CPU-only wheel for Linux, and no other
+# index is used. TORCH_VERSION is the version tested.
+TORCH_VERSION ?= 2.16.0
+.PHONY: test-torch
+test-torch: $(VENV)/.dev build
+	$(PIP) install -q -c $(LOCK) torch==$(TORCH_VERSION)
+	$(PY) -m pytest -p no:xdist -q tests/test_xp.py -k torch -rs
+
 .PHONY: browser
 browser:
 	@if [ ! -x /usr/bin/chromium ] && [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null 2>&1; then \

@@ -10,6 +10,7 @@ from typing import Any, overload
 
 import numpy as np
 
+from slerp import _xp
 from slerp._array import (
     Batch,
     as_real_array,
@@ -21,7 +22,10 @@ from slerp._array import (
 )
 from slerp._core import small as _small
 from slerp._typing import Array32, Array64, ArrayLike, Real32, Scalar32, Scalar64
+from slerp._xp import algebra as _xpa
 from slerp.errors import InvalidArgumentError, SlerpError
+
+_ND = np.ndarray  # the array-API hook's exact type test
 
 __all__ = [
     "angle_between",
@@ -99,6 +103,8 @@ def multiply(p: ArrayLike, q: ArrayLike) -> Any:
         raise small_error(e, {"p": (p, 1), "q": (q, 1)}) from None
     if r is not None:
         return r
+    if (xp := _xp.other(p, q)) is not None:
+        return _xpa.multiply(xp, p, q)
     return _binary("multiply", p, q, (4,))
 
 
@@ -121,6 +127,8 @@ def dot(p: ArrayLike, q: ArrayLike) -> Any:
         raise small_error(e, {"p": (p, 1), "q": (q, 1)}) from None
     if r is not None:
         return r
+    if (xp := _xp.other(p, q)) is not None:
+        return _xpa.dot(xp, p, q)
     return _binary("dot", p, q, ())
 
 
@@ -154,6 +162,8 @@ def angle_between(p: ArrayLike, q: ArrayLike) -> Any:
         raise small_error(e, {"p": (p, 1), "q": (q, 1)}) from None
     if r is not None:
         return r
+    if (xp := _xp.other(p, q)) is not None:
+        return _xpa.angle_between(xp, p, q)
     return _binary("angle_between", p, q, ())
 
 
@@ -176,6 +186,8 @@ def conjugate(q: ArrayLike) -> Any:
         raise _relocated(e, q, 1, "q") from None
     if r is not None:
         return r
+    if (xp := _xp.other(q)) is not None:
+        return _xpa.conjugate(xp, q)
     return _unary("conjugate", q)
 
 
@@ -198,6 +210,8 @@ def inverse(q: ArrayLike) -> Any:
         raise _relocated(e, q, 1, "q") from None
     if r is not None:
         return r
+    if (xp := _xp.other(q)) is not None:
+        return _xpa.inverse(xp, q)
     return _unary("inverse", q)
 
 
@@ -221,6 +235,8 @@ def normalize(q: ArrayLike) -> Any:
         raise _relocated(e, q, 1, "q") from None
     if r is not None:
         return r
+    if (xp := _xp.other(q)) is not None:
+        return _xpa.normalize(xp, q)
     return _unary("normalize", q)
 
 
@@ -240,6 +256,8 @@ def exp(q: ArrayLike) -> Any:
     >>> slerp.exp([0, 0, np.pi / 4, 0]).round(6)
     array([0.      , 0.      , 0.707107, 0.707107])
     """
+    if type(q) is not _ND and (xp := _xp.other(q)) is not None:
+        return _xpa.exp(xp, q)
     return _unary("exp", q)
 
 
@@ -259,6 +277,8 @@ def log(q: ArrayLike) -> Any:
     >>> slerp.log(slerp.exp([0, 0, 0.3, 0]))
     array([0. , 0. , 0.3, 0. ])
     """
+    if type(q) is not _ND and (xp := _xp.other(q)) is not None:
+        return _xpa.log(xp, q)
     return _unary("log", q)
 
 
@@ -283,6 +303,8 @@ def power(q: ArrayLike, t: ArrayLike) -> Any:
     >>> np.allclose(slerp.power(q, 0.5), slerp.from_axis_angle([0, 0, 1], np.pi / 4))
     True
     """
+    if (xp := _xp.other(q, t)) is not None:
+        return _xpa.power(xp, q, t)
     dt = result_dtype(q, t)
     b = Batch(dt, {"q": (_quat(q, "q"), (4,)), "t": (as_real_array(t, "t"), ())})
     out = b.empty((4,))
@@ -305,6 +327,8 @@ def canonical(q: ArrayLike) -> Any:
     >>> slerp.canonical([0.0, -1.0, 0.0, 0.0])
     array([-0.,  1., -0., -0.])
     """
+    if type(q) is not _ND and (xp := _xp.other(q)) is not None:
+        return _xpa.canonical(xp, q)
     return _unary("canonical", q)
 
 
@@ -335,6 +359,8 @@ def unflip(q: ArrayLike, axis: int = 0) -> Any:
            [-0. , -0. , -0. ,  1. ],
            [-0. , -0. , -0.6,  0.8]])
     """
+    if (xp := _xp.other(q, axis)) is not None:
+        return _xpa.unflip(xp, q, axis)
     a = _quat(q, "q")
     dt = result_dtype(q)
     if not isinstance(axis, (int, np.integer)) or isinstance(axis, bool):

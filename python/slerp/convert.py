@@ -11,6 +11,7 @@ from typing import Any, overload
 
 import numpy as np
 
+from slerp import _xp
 from slerp._array import (
     Batch,
     as_real_array,
@@ -23,15 +24,20 @@ from slerp._array import (
 )
 from slerp._core import small as _small
 from slerp._typing import Array32, Array64, ArrayLike, Real32
+from slerp._xp import convert as _xpc
 from slerp.errors import InvalidArgumentError, SlerpError
-from slerp.options import AxesSeq, EulerSeq
+from slerp.options import AxesSeq, EulerSeq, SixDLayout
+
+_ND = np.ndarray  # the array-API hook's exact type test
 
 __all__ = [
+    "as_6d",
     "as_axis_angle",
     "as_euler",
     "as_matrix",
     "as_rotvec",
     "as_wxyz",
+    "from_6d",
     "from_axis_angle",
     "from_euler",
     "from_matrix",
@@ -112,6 +118,8 @@ def from_euler(seq: AxesSeq, angles: ArrayLike, degrees: bool = False) -> Any:
         raise _relocated(e, angles, 1, "angles") from None
     if r is not None:
         return r
+    if (xp := _xp.other(angles)) is not None:
+        return _xpc.from_euler(xp, seq, angles, degrees)
     if not isinstance(seq, str):
         raise TypeError(f"seq must be a string such as 'XYZ', 'zx' or 'z', got {seq!r}")
     n = kernels(np.dtype(np.float64)).check_axes(seq)
@@ -155,6 +163,7 @@ def as_euler(q: ArrayLike, seq: EulerSeq, degrees: bool = False) -> Any:
         raise _relocated(e, q, 1, "q") from None
     if r is not None:
         return r
+    _xp.refuse("as_euler", q)
     s = _seq(seq)
     deg = check_bool("degrees", degrees)
     return map_one("as_euler", q, "q", (4,), _Q, (3,), s, deg)
@@ -196,6 +205,8 @@ def from_matrix(m: ArrayLike) -> Any:
         raise _relocated(e, m, 2, "m") from None
     if r is not None:
         return r
+    if (xp := _xp.other(m)) is not None:
+        return _xpc.from_matrix(xp, m)
     a = as_real_array(m, "m")
     if a.ndim < 2 or a.shape[-2:] not in ((3, 3), (4, 4)):
         raise InvalidArgumentError(
@@ -233,6 +244,8 @@ def as_matrix(q: ArrayLike, homogeneous: bool = False) -> Any:
         raise _relocated(e, q, 1, "q") from None
     if r is not None:
         return r
+    if (xp := _xp.other(q)) is not None:
+        return _xpc.as_matrix(xp, q, homogeneous)
     h = check_bool("homogeneous", homogeneous)
     d = 4 if h else 3
     return map_one("as_matrix", q, "q", (4,), _Q, (d, d))
@@ -258,6 +271,8 @@ def from_axis_angle(axis: ArrayLike, angle: ArrayLike, degrees: bool = False) ->
     >>> slerp.from_axis_angle([0, 0, 2.0], 180, degrees=True).round(12) + 0.0
     array([0., 0., 1., 0.])
     """
+    if (xp := _xp.other(axis, angle)) is not None:
+        return _xpc.from_axis_angle(xp, axis, angle, degrees)
     deg = check_bool("degrees", degrees)
     ax = as_real_array(axis, "axis")
     check_core(ax, "axis", (3,), "rotation axes")
@@ -286,6 +301,8 @@ def as_axis_angle(q: ArrayLike, degrees: bool = False) -> Any:
     >>> axis.round(12) + 0.0, round(float(angle), 12)
     (array([0., 1., 0.]), 1.0)
     """
+    if type(q) is not _ND and (xp := _xp.other(q)) is not None:
+        return _xpc.as_axis_angle(xp, q, degrees)
     deg = check_bool("degrees", degrees)
     a = as_real_array(q, "q")
     check_core(a, "q", (4,), _Q)
@@ -316,6 +333,8 @@ def from_rotvec(v: ArrayLike, degrees: bool = False) -> Any:
         raise _relocated(e, v, 1, "v") from None
     if r is not None:
         return r
+    if (xp := _xp.other(v)) is not None:
+        return _xpc.from_rotvec(xp, v, degrees)
     deg = check_bool("degrees", degrees)
     return map_one("from_rotvec", v, "v", (3,), "rotation vectors", (4,), deg)
 
@@ -339,6 +358,8 @@ def as_rotvec(q: ArrayLike, degrees: bool = False) -> Any:
         raise _relocated(e, q, 1, "q") from None
     if r is not None:
         return r
+    if (xp := _xp.other(q)) is not None:
+        return _xpc.as_rotvec(xp, q, degrees)
     deg = check_bool("degrees", degrees)
     return map_one("as_rotvec", q, "q", (4,), _Q, (3,), deg)
 
@@ -357,6 +378,8 @@ def from_wxyz(a: ArrayLike) -> Any:
     >>> slerp.from_wxyz([1.0, 0, 0, 0])
     array([0., 0., 0., 1.])
     """
+    if type(a) is not _ND and (xp := _xp.other(a)) is not None:
+        return _xpc.from_wxyz(xp, a)
     x = as_real_array(a, "a")
     check_core(x, "a", (4,), "quaternions in (w, x, y, z) order")
     return np.array(x[..., [1, 2, 3, 0]], dtype=result_dtype(a))
@@ -375,6 +398,8 @@ def as_wxyz(q: ArrayLike) -> Any:
     >>> slerp.as_wxyz([0, 0, 0, 1.0])
     array([1., 0., 0., 0.])
     """
+    if type(q) is not _ND and (xp := _xp.other(q)) is not None:
+        return _xpc.as_wxyz(xp, q)
     x = as_real_array(q, "q")
     check_core(x, "q", (4,), _Q)
     return np.array(x[..., [3, 0, 1, 2]], dtype=result_dtype(q))
@@ -420,3 +445,83 @@ def to_scipy(q: Any) -> Any:
     b = Batch(dt, {"q": (x, (4,))})
     b.call(kernels(dt).check_unit, b["q"])
     return Rotation.from_quat(np.asarray(x, dtype=np.float64))
+
+
+def as_6d(q: ArrayLike, layout: SixDLayout = "columns") -> Any:
+    """The 6D representation of rotations (Zhou et al., CVPR 2019): two columns (or rows) of
+    the rotation matrix, the continuous representation networks regress.
+
+    Parameters
+    ----------
+    q : array_like, shape (..., 4)
+        Unit quaternions (x, y, z, w); any array-API namespace (the result is of the same).
+    layout : {"columns", "rows", "interleaved"}
+        ``"columns"`` (default, Zhou et al.'s code): the first column then the second,
+        ``(r00, r10, r20, r01, r11, r21)``. ``"rows"`` (pytorch3d's ``matrix_to_rotation_6d``):
+        the first two rows, ``(r00, r01, r02, r10, r11, r12)``. ``"interleaved"``:
+        ``M[..., :2]`` read row-major, ``(r00, r01, r10, r11, r20, r21)``.
+
+    Returns
+    -------
+    array, shape (..., 6)
+
+    Notes
+    -----
+    ``M`` is :func:`as_matrix` of ``q`` (normalised first); no Ω here. The inverse is
+    :func:`from_6d` with the same layout.
+
+    Examples
+    --------
+    >>> import numpy as np, slerp
+    >>> q = slerp.from_axis_angle([0, 0, 1], np.pi / 2)
+    >>> slerp.as_6d(q).round(12) + 0.0  # columns: x -> y, y -> -x
+    array([ 0.,  1.,  0., -1.,  0.,  0.])
+    >>> slerp.as_6d(q, layout="rows").round(12) + 0.0
+    array([ 0., -1.,  0.,  1.,  0.,  0.])
+    """
+    if type(q) is not _ND and (xp := _xp.other(q)) is not None:
+        return _xpc.as_6d(xp, q, layout)
+    lay = _xpc._layout(layout)
+    return _xpc.sixd_of_matrix(np, as_matrix(q), lay)
+
+
+def from_6d(d: ArrayLike, layout: SixDLayout = "columns") -> Any:
+    """Unit quaternions (canonical sign, w ≥ 0) of 6D representations, by Gram–Schmidt.
+
+    With ``a1``, ``a2`` the two 3-vectors of ``d`` in its ``layout`` (see :func:`as_6d`):
+    ``b1 = a1/‖a1‖``, ``b2 = (a2 − (b1·a2) b1)/‖…‖``, ``b3 = b1 × b2``; the matrix
+    ``[b1 b2 b3]`` (columns; rows for ``layout="rows"``, as pytorch3d's
+    ``rotation_6d_to_matrix``) gives the quaternion (Shepperd's method). Any finite ``d`` has
+    a result: it is how a network's raw output becomes a rotation.
+
+    Parameters
+    ----------
+    d : array_like, shape (..., 6)
+        Any finite values (not necessarily orthonormal); any array-API namespace.
+    layout : {"columns", "rows", "interleaved"}
+
+    Returns
+    -------
+    array, shape (..., 4)
+
+    Notes
+    -----
+    *Rank-deficient input* gets a finite, documented result: ``a1 = 0`` gives ``b1 = (1, 0,
+    0)``; ``a2`` zero or parallel to ``b1`` (its part orthogonal to ``b1`` at most
+    ``eps·‖a2‖``) gives ``b2 = b1 × e / ‖b1 × e‖``, ``e`` the coordinate axis of ``b1``'s
+    smallest component (the first such). So ``d = 0`` gives ``b1 = x``, ``b2 = x × y = z``:
+    the quarter turn about x, ``(sin 45°, 0, 0, cos 45°)``. Non-finite values raise
+    NonFiniteError (NaN under ``jax.jit``).
+
+    Examples
+    --------
+    >>> import numpy as np, slerp
+    >>> q = slerp.from_axis_angle([1, 2, 3], 0.7)
+    >>> bool(np.allclose(slerp.from_6d(slerp.as_6d(q)), q))
+    True
+    >>> slerp.from_6d([2.0, 0, 0, 1, 1, 0])  # not orthonormal: Gram-Schmidt
+    array([0., 0., 0., 1.])
+    """
+    if type(d) is not _ND and (xp := _xp.other(d)) is not None:
+        return _xpc.from_6d(xp, d, layout)
+    return _xpc.from_6d_numpy(d, layout)

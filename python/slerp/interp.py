@@ -22,6 +22,7 @@ from typing import Any, overload
 
 import numpy as np
 
+from slerp import _xp
 from slerp._array import (
     Batch,
     as_real_array,
@@ -34,6 +35,7 @@ from slerp._array import (
 )
 from slerp._core import small as _small
 from slerp._typing import Array32, Array64, ArrayLike, Real32
+from slerp._xp import interp as _xpi
 from slerp.convert import _seq
 from slerp.errors import InvalidArgumentError, SlerpError
 from slerp.options import PATHS, EulerSeq, Path
@@ -164,6 +166,8 @@ def slerp(
             raise _pair_error(e, q0, q1, t) from None
         if r is not None:
             return r
+    if (xp := _xp.other(q0, q1, t)) is not None:
+        return _xpi.slerp(xp, q0, q1, t, path, out)
     return _run_pair("slerp", q0, q1, t, path, out)
 
 
@@ -221,6 +225,8 @@ def nlerp(
             raise _pair_error(e, q0, q1, t) from None
         if r is not None:
             return r
+    if (xp := _xp.other(q0, q1, t)) is not None:
+        return _xpi.nlerp(xp, q0, q1, t, path, out)
     return _run_pair("nlerp", q0, q1, t, path, out)
 
 
@@ -255,6 +261,8 @@ def lerp(
     >>> float(np.linalg.norm(slerp.lerp([0, 0, 0, 1.0], q1, 0.5))).__round__(6)  # cos(22.5°)
     0.92388
     """
+    if (xp := _xp.other(q0, q1, t)) is not None:
+        return _xpi.lerp(xp, q0, q1, t, out)
     return _run_pair("lerp", q0, q1, t, None, out)
 
 
@@ -287,6 +295,8 @@ def slerp_nd(p0: ArrayLike, p1: ArrayLike, t: ArrayLike) -> Any:
     >>> slerp.slerp_nd([1.0, 0.0], [0.0, 1.0], 1 / 3).round(6)  # cos 30°, sin 30°
     array([0.866025, 0.5     ])
     """
+    if (xp := _xp.other(p0, p1, t)) is not None:
+        return _xpi.slerp_nd(xp, p0, p1, t)
     a0 = as_real_array(p0, "p0")
     a1 = as_real_array(p1, "p1")
     if a0.ndim < 1 or a1.ndim < 1 or a0.shape[-1] != a1.shape[-1] or a0.shape[-1] < 2:
@@ -344,6 +354,7 @@ def lin_euler(
     >>> slerp.lin_euler([0, 0, 0], [90, 30, 0], 0.5, "ZYX", degrees=True)
     array([45., 15.,  0.])
     """
+    _xp.refuse("lin_euler", e0, e1, t)
     _seq(seq)
     check_bool("degrees", degrees)
     a0 = as_real_array(e0, "e0")
@@ -404,6 +415,7 @@ def lin_mat(m0: ArrayLike, m1: ArrayLike, t: ArrayLike, project: bool = True) ->
     >>> np.linalg.det(slerp.lin_mat(np.eye(3), r1, 0.5, project=False)).round(3)
     np.float64(0.5)
     """
+    _xp.refuse("lin_mat", m0, m1, t)
     pr = check_bool("project", project)
     a0 = as_real_array(m0, "m0")
     a1 = as_real_array(m1, "m1")

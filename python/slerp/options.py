@@ -240,3 +240,6 @@ CLIP_FRAMES: tuple[ClipFrame, ...] = get_args(ClipFrame)
 #: ``ref⁻¹ · q`` applied as ``base · delta^w``, or three.js's ``makeClipAdditive``.
 AdditiveConvention = Literal["slerp", "threejs"]
 ADDITIVE_CONVENTIONS: tuple[AdditiveConvention, ...] = get_args(AdditiveConvention)
+#: the layouts of the 6D rotation representation (``slerp.as_6d``, ``slerp.from_6d``)
+SixDLayout = Literal["columns", "rows", "interleaved"]
+SIXD_LAYOUTS: tuple[SixDLayout, ...] = ("columns", "rows", "interleaved")

@@ -15,8 +15,9 @@ from typing import Any
 
 import numpy as np
 
-from slerp import _core
+from slerp import _core, _xp
 from slerp._array import as_real_array, check_bool
+from slerp._xp import skeleton as _xps
 from slerp.errors import InvalidArgumentError, SlerpError
 
 __all__ = ["Pose", "Skeleton", "blend", "forward_kinematics"]
@@ -272,8 +273,17 @@ class Pose:
     """
 
     __slots__ = ("rotations", "scales", "translations")
+    # numpy arrays, or one other array-API namespace's arrays (slerp._xp.skeleton)
+    rotations: np.ndarray
+    translations: np.ndarray
+    scales: np.ndarray
 
     def __init__(self, rotations: Any, translations: Any, scales: Any) -> None:
+        if (xp := _xp.other(rotations, translations, scales)) is not None:
+            self.rotations, self.translations, self.scales = _xps.pose_arrays(
+                xp, rotations, translations, scales
+            )
+            return
         r = as_real_array(rotations, "rotations")
         t = as_real_array(translations, "translations")
         s = as_real_array(scales, "scales")
@@ -398,6 +408,8 @@ def forward_kinematics(
     """
     if not isinstance(skeleton, Skeleton):
         raise TypeError(f"skeleton must be a slerp.Skeleton, got {type(skeleton).__name__}")
+    if isinstance(pose, Pose) and (xp := _xp.other(pose.rotations)) is not None:
+        return _xps.forward_kinematics(xp, skeleton, pose, matrices)  # type: ignore[no-any-return]
     mat = check_bool("matrices", matrices)
     nj = len(skeleton)
     r, t, s, lead = _flat_pose(pose, nj, "pose")

@@ -25,7 +25,7 @@ from typing import Any, overload
 
 import numpy as np
 
-from slerp import limits
+from slerp import _xp, limits
 from slerp._array import (
     F64,
     Batch,
@@ -40,6 +40,7 @@ from slerp._array import (
 )
 from slerp._core import small as _small
 from slerp._typing import Array32, Array64, ArrayLike, Scalar32, Scalar64
+from slerp._xp import vectors as _xpv
 from slerp.errors import DegenerateError, InvalidArgumentError, SlerpError
 from slerp.options import FORWARD_AXES, ForwardAxis
 
@@ -111,6 +112,8 @@ def rotate(q: ArrayLike, v: ArrayLike, inverse: bool = False) -> Any:
         raise small_error(e, {"q": (q, 1), "v": (v, 1)}) from None
     if r is not None:
         return r
+    if (xp := _xp.other(q, v)) is not None:
+        return _xpv.rotate(xp, q, v, inverse)
     inv = check_bool("inverse", inverse)
     a = as_real_array(q, "q")
     check_core(a, "q", (4,), _Q)
@@ -172,6 +175,7 @@ def from_two_vectors(a: ArrayLike, b: ArrayLike) -> Any:
     >>> slerp.from_two_vectors([1.0, 0, 0], [-1.0, 0, 0]) + 0.0   # a half-turn about z
     array([0., 0., 1., 0.])
     """
+    _xp.refuse("from_two_vectors", a, b)
     x = _vectors(a, "a")
     y = _vectors(b, "b")
     dt = result_dtype(a, b)
@@ -231,6 +235,7 @@ def look_rotation(
     >>> q + 0.0
     array([0., 0., 0., 1.])
     """
+    _xp.refuse("look_rotation", forward, up)
     ax = check_choice("forward_axis", forward_axis, FORWARD_AXES)
     f = _vectors(forward, "forward")
     u = _vectors(up, "up")
@@ -305,6 +310,7 @@ def align_vectors(a: ArrayLike, b: ArrayLike, weights: ArrayLike | None = None) 
     >>> est.round(6) + 0.0, rssd
     (array([0.      , 0.      , 0.707107, 0.707107]), 0.0)
     """
+    _xp.refuse("align_vectors", a, b, weights)
     x = as_real_array(a, "a")
     y = as_real_array(b, "b")
     for arr, name in ((x, "a"), (y, "b")):
@@ -413,6 +419,7 @@ def mean(
     >>> slerp.mean(np.stack([q, q]), axis=1).shape
     (2, 4)
     """
+    _xp.refuse("mean", q, weights)
     a = as_real_array(q, "q")
     check_core(a, "q", (4,), _Q)
     batch = tuple(a.shape[:-1])
@@ -544,6 +551,8 @@ def magnitude(q: ArrayLike) -> Any:
         raise relocate(e, shape, {"q": shape}) from None
     if r is not None:
         return r
+    if (xp := _xp.other(q)) is not None:
+        return _xpv.magnitude(xp, q)
     a = as_real_array(q, "q")
     check_core(a, "q", (4,), _Q)
     dt = result_dtype(q)
