@@ -490,6 +490,8 @@ def blend(pose_a: Pose, pose_b: Pose, weight: Any, mask: Any = None) -> Pose:
     """
     if not isinstance(pose_a, Pose) or not isinstance(pose_b, Pose):
         raise TypeError("pose_a and pose_b must be slerp.Pose objects")
+    if (xp := _xp.other(pose_a.rotations, pose_b.rotations, weight)) is not None:
+        return _xps.blend(xp, pose_a, pose_b, weight, mask)  # type: ignore[no-any-return]
     nj = pose_a.joints
     la, lb = pose_a.rotations.shape[:-2], pose_b.rotations.shape[:-2]
     if pose_b.joints != nj or (la != lb and la and lb):

@@ -3,8 +3,10 @@
 FK as the core's (``anim/fk.rs``): each joint's local transform is ``T · R · S``, its world
 transform ``W_parent · L_j``; the world linear part ``A_j = A_p · R_j · diag(s_j)`` and
 translation ``t_j = A_p · t_local + t_p``, exact in every case. The loop runs over the
-skeleton's joints (its structure is static: parents come before children), each step batched
-over the frames, so ``jax.jit`` unrolls it once per skeleton.
+skeleton's levels (joints of equal depth, a static structure), each step one gather of the
+parents and one elementwise composition of every joint of the level and every frame, on
+component arrays of shape (J, frames) (structure of arrays: no batched 3×3 matmul, which XLA
+runs item by item on CPU), so ``jax.jit`` unrolls it once per depth, not once per joint.
 
 World rotations are ``q_parent ⊗ q_local``: the numpy path's answer while every scale on a
 joint's chain is uniform and positive (CMU / BVH rigs, most glTF rigs). Where a chain has a
@@ -15,12 +17,14 @@ NaN (positions and matrices stay exact).
 
 from __future__ import annotations
 
+import math
 import sys
 from typing import Any
 
+import numpy as np
+
 from slerp._xp import algebra as _alg
 from slerp._xp._base import Args, nan_where, not_finite, not_unit
-from slerp._xp.convert import matrix_of
 
 
 def pose_arrays(xp: Any, rotations: Any, translations: Any, scales: Any) -> tuple[Any, Any, Any]:
@@ -42,6 +46,22 @@ def pose_arrays(xp: Any, rotations: Any, translations: Any, scales: Any) -> tupl
     return r, t, s
 
 
+def _levels(parents: list[int]) -> tuple[list[list[int]], list[list[int]], list[int]]:
+    """The skeleton by depth: the joints of each level, each joint's parent as an index into
+    the level above, and the permutation from the levels' concatenation back to joint order."""
+    depth: list[int] = []
+    for p in parents:  # parents come before children (Skeleton's invariant)
+        depth.append(0 if p < 0 else depth[p] + 1)
+    levels = [[j for j, d in enumerate(depth) if d == k] for k in range(max(depth, default=-1) + 1)]
+    where = {j: i for lv in levels for i, j in enumerate(lv)}
+    up = [[where[parents[j]] for j in lv] for lv in levels[1:]]
+    order = [j for lv in levels for j in lv]
+    back = [0] * len(order)
+    for i, j in enumerate(order):
+        back[j] = i
+    return levels, up, back
+
+
 def forward_kinematics(xp: Any, skeleton: Any, pose: Any, matrices: bool = False) -> Any:
     from slerp._array import check_bool
     from slerp.errors import InvalidArgumentError
@@ -54,31 +74,51 @@ def forward_kinematics(xp: Any, skeleton: Any, pose: Any, matrices: bool = False
         )
     a = Args(xp, pose.rotations, pose.translations, pose.scales)
     r, t, s = a.values
-    parents = [int(p) for p in skeleton.parents]
-    rot_m = matrix_of(xp, r)  # (..., J, 3, 3)
-    lin = rot_m * s[..., None, :]  # R_j · diag(s_j): columns scaled
-    wq: list[Any] = []
-    wa: list[Any] = []
-    wt: list[Any] = []
-    for j, p in enumerate(parents):
-        qj, aj, tj = r[..., j, :], lin[..., j, :, :], t[..., j, :]
-        if p < 0:
-            wq.append(_alg.unit(xp, qj))
-            wa.append(aj)
-            wt.append(tj)
-        else:
-            wq.append(_alg.mul(xp, wq[p], _alg.unit(xp, qj)))
-            wa.append(wa[p] @ aj)
-            wt.append(xp.sum(wa[p] * tj[..., None, :], axis=-1) + wt[p])
-    world_q = xp.stack(wq, axis=-2)
-    world_t = xp.stack(wt, axis=-2)
+    levels, up, back = _levels([int(p) for p in skeleton.parents])
+    dev = a.device
+
+    def idx(ix: list[int]) -> Any:
+        return xp.asarray(np.asarray(ix, dtype=np.int64), device=dev)
+
+    # the joints in level order (one gather per input), so that each level is a slice
+    order = idx([j for lv in levels for j in lv])
+    q = xp.take(_alg.unit(xp, r), order, axis=-2)
+    tl = xp.take(t, order, axis=-2)
+    sl = xp.take(s, order, axis=-2)
+    done: list[Any] = []  # per level: (..., width, 16) world q, A (row major), t
+    flags: list[Any] = []  # per level: (..., width) the chain's scales uniform and positive
+    start = 0
+    for k, lv in enumerate(levels):
+        end = start + len(lv)
+        qc = [q[..., start:end, i] for i in range(4)]
+        sc = [sl[..., start:end, i] for i in range(3)]
+        lt = [tl[..., start:end, i] for i in range(3)]
+        rot = _matrix_parts(qc)
+        la = [rot[i][c] * sc[c] for i in range(3) for c in range(3)]  # R_j · diag(s_j)
+        uni = (sc[0] == sc[1]) & (sc[1] == sc[2]) & (sc[0] > 0)
+        start = end
+        if k == 0:
+            done.append(xp.stack([*qc, *la, *lt], axis=-1))
+            flags.append(uni)
+            continue
+        pix = idx(up[k - 1])
+        pw = xp.take(done[-1], pix, axis=-2)  # the parents' world transforms
+        pc = [pw[..., i] for i in range(16)]
+        pa, pt = pc[4:13], pc[13:16]
+        wq = _mul4(pc[:4], qc)
+        wa = [
+            sum(pa[3 * i + m] * la[3 * m + c] for m in range(3)) for i in range(3) for c in range(3)
+        ]
+        wt = [sum(pa[3 * i + m] * lt[m] for m in range(3)) + pt[i] for i in range(3)]
+        done.append(xp.stack([*wq, *wa, *wt], axis=-1))
+        flags.append(xp.take(flags[-1], pix, axis=-1) & uni)
+    bix = idx(back)
+    w = xp.take(xp.concat(done, axis=-2), bix, axis=-2)  # joint order
+    chain_ok = xp.take(xp.concat(flags, axis=-1), bix, axis=-1)
+    world = [w[..., i] for i in range(16)]
+    world_q = xp.stack(world[:4], axis=-1)
+    world_t = xp.stack(world[13:16], axis=-1)
     bad = not_unit(xp, r, a.unit_tol) | not_finite(xp, t, 1) | not_finite(xp, s, 1)
-    # the chains whose scales are all uniform and positive (the quaternion product's domain)
-    uni = (s[..., 0] == s[..., 1]) & (s[..., 1] == s[..., 2]) & (s[..., 0] > 0)
-    chain: list[Any] = []
-    for j, p in enumerate(parents):
-        chain.append(uni[..., j] if p < 0 else chain[p] & uni[..., j])
-    chain_ok = xp.stack(chain, axis=-1)
     if not a.lazy:
         if bool(xp.any(bad)):
             from slerp._xp._base import host
@@ -93,11 +133,107 @@ def forward_kinematics(xp: Any, skeleton: Any, pose: Any, matrices: bool = False
                 "part) is numpy-only for now; pass matrices=True (exact) or numpy arrays"
             )
     if mat:
-        m = xp.stack(wa, axis=-3)
-        top = xp.concat([m, world_t[..., None]], axis=-1)
-        bottom = xp.concat(
-            [xp.zeros_like(top[..., :1, :3]), xp.ones_like(top[..., :1, :1])], axis=-1
-        )
-        return nan_where(xp, bad, xp.concat([top, bottom], axis=-2))
+        zero, one = xp.zeros_like(world_t[..., 0]), xp.ones_like(world_t[..., 0])
+        rows = [xp.stack([*world[4 + 3 * i : 7 + 3 * i], world[13 + i]], axis=-1) for i in range(3)]
+        rows.append(xp.stack([zero, zero, zero, one], axis=-1))
+        return nan_where(xp, bad, xp.stack(rows, axis=-2))
     world_q = nan_where(xp, bad | ~chain_ok, world_q)
     return world_q, nan_where(xp, bad, world_t)
+
+
+def _mul4(p: list[Any], q: list[Any]) -> list[Any]:
+    """Hamilton product on components."""
+    px, py, pz, pw = p
+    qx, qy, qz, qw = q
+    return [
+        pw * qx + px * qw + py * qz - pz * qy,
+        pw * qy - px * qz + py * qw + pz * qx,
+        pw * qz + px * qy - py * qx + pz * qw,
+        pw * qw - px * qx - py * qy - pz * qz,
+    ]
+
+
+def _matrix_parts(q: list[Any]) -> list[list[Any]]:
+    """The rotation matrix of unit quaternions, as nine component arrays (rows)."""
+    x, y, z, w = q
+    xx, yy, zz = x * x, y * y, z * z
+    xy, xz, yz = x * y, x * z, y * z
+    xw, yw, zw = x * w, y * w, z * w
+    return [
+        [1.0 - 2.0 * (yy + zz), 2.0 * (xy - zw), 2.0 * (xz + yw)],
+        [2.0 * (xy + zw), 1.0 - 2.0 * (xx + zz), 2.0 * (yz - xw)],
+        [2.0 * (xz - yw), 2.0 * (yz + xw), 1.0 - 2.0 * (xx + yy)],
+    ]
+
+
+def blend(xp: Any, pose_a: Any, pose_b: Any, weight: Any, mask: Any = None) -> Any:
+    """``slerp.blend`` of two poses of one namespace (the numpy function's checks, messages
+    and formulas): rotations by slerp on the shorter arc, ``q_b`` taken as given at
+    ``q_a·q_b = 0``; translations and scales ``(1 − w) a + w b``; weight 0 gives pose a's
+    values and weight 1 pose b's exactly. Under ``jit`` a bad rotation gives NaN there."""
+    from slerp._xp import interp as _ip
+    from slerp.errors import InvalidArgumentError
+
+    sk_mod = sys.modules["slerp.skeleton"]
+    nj = pose_a.joints
+    la, lb = tuple(pose_a.rotations.shape[:-2]), tuple(pose_b.rotations.shape[:-2])
+    if pose_b.joints != nj or (la != lb and la and lb):
+        raise InvalidArgumentError(
+            f"pose_b has shape {tuple(pose_b.rotations.shape[:-1])} but pose_a has "
+            f"{tuple(pose_a.rotations.shape[:-1])}: blend needs poses of the same shape (or one "
+            f"single pose, used at every frame)"
+        )
+    lead = la or lb
+    arrays = (pose_a.rotations, pose_a.translations, pose_a.scales)
+    arrays += (pose_b.rotations, pose_b.translations, pose_b.scales)
+    a = Args(xp, *arrays, weight)
+    ra, ta, sa, rb, tb, sb, w = a.values
+    full = lead + (nj,)
+    ra, rb = (xp.broadcast_to(x, full + (4,)) for x in (ra, rb))
+    ta, sa, tb, sb = (xp.broadcast_to(x, full + (3,)) for x in (ta, sa, tb, sb))
+    if w.ndim == 1 and lead:
+        m = math.prod(lead)
+        if len(lead) == 1 and w.shape[0] == m and m != nj:
+            w = w[:, None]
+        elif w.shape[0] == nj and (len(lead) != 1 or m != nj):
+            w = w[None, :]
+        elif len(lead) == 1 and m == nj and w.shape[0] == nj:
+            raise InvalidArgumentError(
+                f"weight of shape {tuple(w.shape)} is ambiguous: the poses have {m} frames and "
+                f"{nj} joints; pass weight[:, None] (per frame) or weight[None, :] (per joint)"
+            )
+    try:
+        w = xp.broadcast_to(w, full)
+    except (ValueError, RuntimeError):
+        raise InvalidArgumentError(
+            f"weight must be a scalar, one per frame {lead}, one per joint ({nj},), or "
+            f"broadcast to {full}; got shape {tuple(w.shape)}"
+        ) from None
+    e1 = _ip.path_end(xp, ra, rb, True)
+    r, c2 = _ip.arc_blend(xp, ra, e1, w)
+    ww = w[..., None]
+    r = xp.where(ww == 1, rb, r)  # weight 1: pose b's rotation as given
+    t = xp.where(ww == 0, ta, xp.where(ww == 1, tb, (1.0 - ww) * ta + ww * tb))
+    s = xp.where(ww == 0, sa, xp.where(ww == 1, sb, (1.0 - ww) * sa + ww * sb))
+    if mask is not None:
+        mk = np.asarray(mask)
+        if mk.dtype != np.bool_ or mk.shape != (nj,):
+            raise InvalidArgumentError(
+                f"mask must be booleans of shape ({nj},) (one per joint), got {mk.dtype} {mk.shape}"
+            )
+        keep = ~xp.asarray(mk, device=a.device)
+        r = xp.where(keep[..., None], ra, r)
+        t = xp.where(keep[..., None], ta, t)
+        s = xp.where(keep[..., None], sa, s)
+    tol = a.unit_tol
+    bad = not_unit(xp, ra, tol) | not_unit(xp, rb, tol) | ~xp.isfinite(w)
+    bad = bad | not_finite(xp, ta, 1) | not_finite(xp, tb, 1)
+    bad = bad | not_finite(xp, sa, 1) | not_finite(xp, sb, 1)
+    if not a.lazy and bool(xp.any(bad)):
+        from slerp._xp._base import host
+
+        pa = sk_mod.Pose(*(host(x) for x in arrays[:3]))
+        pb = sk_mod.Pose(*(host(x) for x in arrays[3:]))
+        sk_mod.blend(pa, pb, host(weight), mask)  # numpy's error
+    r = nan_where(xp, bad | (c2 == 0), r)
+    return sk_mod.Pose(r, nan_where(xp, bad, t), nan_where(xp, bad, s))
