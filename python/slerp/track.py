@@ -14,8 +14,9 @@ from typing import Any
 
 import numpy as np
 
-from slerp import _core, limits
+from slerp import _core, _xp, limits
 from slerp._array import as_real_array, check_choice, core_call, quat_keys, result_dtype
+from slerp._xp import track as _xpt
 from slerp.errors import InvalidArgumentError, TimesError
 from slerp.options import (
     EXTRAPOLATE,
@@ -67,6 +68,15 @@ def _tcb(method: str, k: int, given: tuple[Any, Any, Any]) -> list[np.ndarray | 
             )
         out.append(np.array(a, dtype=np.float64, order="C", copy=True))
     return out
+
+
+def _xp_options(method: str, placement: Any, seq: Any, tcb: tuple[Any, Any, Any]) -> dict[str, Any]:
+    """The numpy track's other options for an array-API track's twin (its checks)."""
+    if any(x is not None for x in tcb):
+        raise NotImplementedError(
+            "Kochanek-Bartels parameters with non-numpy arrays: numpy only for now"
+        )
+    return {"placement": placement, "seq": seq}
 
 
 class Track:
@@ -208,6 +218,9 @@ class Track:
     (2, 3)
     """
 
+    #: the array-API evaluation (slerp._xp.track) of a track built from non-numpy arrays
+    _x: _xpt.XTrack | None = None
+
     def __init__(
         self,
         times: Any,
@@ -223,6 +236,13 @@ class Track:
         continuity: Any = None,
         bias: Any = None,
     ) -> None:
+        if (xp := _xp.other(times, rotations, in_tangents, out_tangents)) is not None:
+            self._x = _xpt.XTrack.of_arrays(
+                xp, times, rotations, method, extrapolate, in_tangents, out_tangents,
+                _xp_options(method, placement, seq, (tension, continuity, bias)),
+            )  # fmt: skip
+            self._method, self._extrapolate = method, extrapolate
+            return
         self._init(
             times,
             rotations,
@@ -379,14 +399,14 @@ class Track:
 
     @property
     def times(self) -> np.ndarray:
-        """Key times (read-only)."""
-        return self._times
+        """Key times (read-only; a non-numpy track's own array)."""
+        return self._times if self._x is None else self._x.times
 
     @property
     def rotations(self) -> np.ndarray:
         """The keys the track interpolates (read-only): sign-aligned, except for
         ``"cubicspline"`` (as given)."""
-        return self._keys
+        return self._keys if self._x is None else self._x.keys
 
     @property
     def in_tangents(self) -> np.ndarray | None:
@@ -428,11 +448,23 @@ class Track:
         return np.ascontiguousarray(a, dtype=np.float64).reshape(-1), a.shape
 
     def __call__(self, t: Any) -> np.ndarray:
-        """Rotations at times ``t`` (any shape), shape ``t.shape + (4,)``."""
+        """Rotations at times ``t`` (any shape), shape ``t.shape + (4,)``; in ``t``'s array
+        namespace (JAX, PyTorch, ...) when it is not numpy, or the track's (see
+        :mod:`slerp._xp.track`)."""
+        if (x := self._xp_track(t)) is not None:
+            return x(t)
         flat, shape = self._query(t)
         out = np.empty((flat.shape[0], 4))
         core_call(self._core.eval, out, flat, own={"t": shape})
         return out.reshape(shape + (4,)).astype(self._dtype, copy=False)
+
+    def _xp_track(self, t: Any) -> _xpt.XTrack | None:
+        if self._x is not None:
+            _xp.other(t, self._x.times)  # two namespaces: the error naming both
+            return self._x
+        if type(t) is np.ndarray or (xp := _xp.other(t)) is None:
+            return None
+        return _xpt.XTrack.of_numpy(xp, self, _xpt.Args(xp, t).values[0])
 
     def _angular(self, t: Any, accel: bool) -> tuple[np.ndarray, np.ndarray | None]:
         flat, shape = self._query(t)
@@ -472,12 +504,16 @@ class Track:
         >>> slerp.Track([0.0, 2.0], keys).angular_velocity(1.0).round(12) + 0.0
         array([0. , 0. , 0.5])
         """
+        if (x := self._xp_track(t)) is not None:
+            return x.angular(t, False, check_choice("frame", frame, TRACK_FRAMES) == "body")
         return self._in_frame(self._angular(t, False)[0], t, frame)
 
     def angular_acceleration(self, t: Any, frame: TrackFrame = "space") -> np.ndarray:
         """Angular acceleration (rad per time unit²) at times ``t``: ``(..., 3)``, exact like
         :meth:`angular_velocity`: ``dω/dt`` (``frame="space"``), or the derivative of the
         body rate, ``d(Rᵀω)/dt = Rᵀ dω/dt`` (``"body"``, scipy's ``RotationSpline(t, 2)``)."""
+        if (x := self._xp_track(t)) is not None:
+            return x.angular(t, True, check_choice("frame", frame, TRACK_FRAMES) == "body")
         a = self._angular(t, True)[1]
         assert a is not None
         return self._in_frame(a, t, frame)

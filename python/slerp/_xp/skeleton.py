@@ -25,6 +25,7 @@ import numpy as np
 
 from slerp._xp import algebra as _alg
 from slerp._xp._base import Args, nan_where, not_finite, not_unit
+from slerp._xp.convert import matrix_of
 
 
 def pose_arrays(xp: Any, rotations: Any, translations: Any, scales: Any) -> tuple[Any, Any, Any]:
@@ -85,39 +86,37 @@ def forward_kinematics(xp: Any, skeleton: Any, pose: Any, matrices: bool = False
     q = xp.take(_alg.unit(xp, r), order, axis=-2)
     tl = xp.take(t, order, axis=-2)
     sl = xp.take(s, order, axis=-2)
-    done: list[Any] = []  # per level: (..., width, 16) world q, A (row major), t
-    flags: list[Any] = []  # per level: (..., width) the chain's scales uniform and positive
+    rot = matrix_of(xp, q)  # (..., J, 3, 3), level order
+    lin = rot * sl[..., None, :]  # R_j · diag(s_j): columns scaled
+    uni = (sl[..., 0] == sl[..., 1]) & (sl[..., 1] == sl[..., 2]) & (sl[..., 0] > 0)
+    wq: list[Any] = []  # per level: world rotations (..., width, 4)
+    wa: list[Any] = []  # world linear parts (..., width, 3, 3)
+    wt: list[Any] = []  # world translations (..., width, 3)
+    flags: list[Any] = []  # (..., width): the chain's scales uniform and positive
     start = 0
     for k, lv in enumerate(levels):
         end = start + len(lv)
-        qc = [q[..., start:end, i] for i in range(4)]
-        sc = [sl[..., start:end, i] for i in range(3)]
-        lt = [tl[..., start:end, i] for i in range(3)]
-        rot = _matrix_parts(qc)
-        la = [rot[i][c] * sc[c] for i in range(3) for c in range(3)]  # R_j · diag(s_j)
-        uni = (sc[0] == sc[1]) & (sc[1] == sc[2]) & (sc[0] > 0)
+        lq, la, lt, lu = q[..., start:end, :], lin[..., start:end, :, :], tl[..., start:end, :], uni[..., start:end]
         start = end
         if k == 0:
-            done.append(xp.stack([*qc, *la, *lt], axis=-1))
-            flags.append(uni)
+            wq.append(lq)
+            wa.append(la)
+            wt.append(lt)
+            flags.append(lu)
             continue
         pix = idx(up[k - 1])
-        pw = xp.take(done[-1], pix, axis=-2)  # the parents' world transforms
-        pc = [pw[..., i] for i in range(16)]
-        pa, pt = pc[4:13], pc[13:16]
-        wq = _mul4(pc[:4], qc)
-        wa = [
-            sum(pa[3 * i + m] * la[3 * m + c] for m in range(3)) for i in range(3) for c in range(3)
-        ]
-        wt = [sum(pa[3 * i + m] * lt[m] for m in range(3)) + pt[i] for i in range(3)]
-        done.append(xp.stack([*wq, *wa, *wt], axis=-1))
-        flags.append(xp.take(flags[-1], pix, axis=-1) & uni)
+        pq, pa = xp.take(wq[-1], pix, axis=-2), xp.take(wa[-1], pix, axis=-3)
+        pt, pu = xp.take(wt[-1], pix, axis=-2), xp.take(flags[-1], pix, axis=-1)
+        wq.append(_alg.mul(xp, pq, lq))
+        # A_p · L by broadcasting (three products of columns and rows), A_p · t + t_p
+        wa.append(sum(pa[..., :, m : m + 1] * la[..., m : m + 1, :] for m in range(3)))
+        wt.append(xp.sum(pa * lt[..., None, :], axis=-1) + pt)
+        flags.append(pu & lu)
     bix = idx(back)
-    w = xp.take(xp.concat(done, axis=-2), bix, axis=-2)  # joint order
+    world_q = xp.take(xp.concat(wq, axis=-2), bix, axis=-2)  # joint order
+    world_t = xp.take(xp.concat(wt, axis=-2), bix, axis=-2)
+    world_a = xp.take(xp.concat(wa, axis=-3), bix, axis=-3)
     chain_ok = xp.take(xp.concat(flags, axis=-1), bix, axis=-1)
-    world = [w[..., i] for i in range(16)]
-    world_q = xp.stack(world[:4], axis=-1)
-    world_t = xp.stack(world[13:16], axis=-1)
     bad = not_unit(xp, r, a.unit_tol) | not_finite(xp, t, 1) | not_finite(xp, s, 1)
     if not a.lazy:
         if bool(xp.any(bad)):
@@ -133,37 +132,13 @@ def forward_kinematics(xp: Any, skeleton: Any, pose: Any, matrices: bool = False
                 "part) is numpy-only for now; pass matrices=True (exact) or numpy arrays"
             )
     if mat:
-        zero, one = xp.zeros_like(world_t[..., 0]), xp.ones_like(world_t[..., 0])
-        rows = [xp.stack([*world[4 + 3 * i : 7 + 3 * i], world[13 + i]], axis=-1) for i in range(3)]
-        rows.append(xp.stack([zero, zero, zero, one], axis=-1))
-        return nan_where(xp, bad, xp.stack(rows, axis=-2))
+        top = xp.concat([world_a, world_t[..., None]], axis=-1)
+        bottom = xp.concat(
+            [xp.zeros_like(top[..., :1, :3]), xp.ones_like(top[..., :1, :1])], axis=-1
+        )
+        return nan_where(xp, bad, xp.concat([top, bottom], axis=-2))
     world_q = nan_where(xp, bad | ~chain_ok, world_q)
     return world_q, nan_where(xp, bad, world_t)
-
-
-def _mul4(p: list[Any], q: list[Any]) -> list[Any]:
-    """Hamilton product on components."""
-    px, py, pz, pw = p
-    qx, qy, qz, qw = q
-    return [
-        pw * qx + px * qw + py * qz - pz * qy,
-        pw * qy - px * qz + py * qw + pz * qx,
-        pw * qz + px * qy - py * qx + pz * qw,
-        pw * qw - px * qx - py * qy - pz * qz,
-    ]
-
-
-def _matrix_parts(q: list[Any]) -> list[list[Any]]:
-    """The rotation matrix of unit quaternions, as nine component arrays (rows)."""
-    x, y, z, w = q
-    xx, yy, zz = x * x, y * y, z * z
-    xy, xz, yz = x * y, x * z, y * z
-    xw, yw, zw = x * w, y * w, z * w
-    return [
-        [1.0 - 2.0 * (yy + zz), 2.0 * (xy - zw), 2.0 * (xz + yw)],
-        [2.0 * (xy + zw), 1.0 - 2.0 * (xx + zz), 2.0 * (yz - xw)],
-        [2.0 * (xz - yw), 2.0 * (yz + xw), 1.0 - 2.0 * (xx + yy)],
-    ]
 
 
 def blend(xp: Any, pose_a: Any, pose_b: Any, weight: Any, mask: Any = None) -> Any:
