@@ -18,11 +18,12 @@ from xp_cases import (
     CASES,
     GRAD,
     _close,
+    _cmu_pose,
     _fn,
     _np,
     _pairs,
     _to,
-    check_grads,
+    jac_check,
     jax,
     jnp,
     needs_torch,
@@ -191,8 +192,9 @@ def test_eager_errors_as_numpy_and_nan_under_one_jit() -> None:
 # --- gradients --------------------------------------------------------------------------------
 
 
-def test_gradients_of_interpolators_order_2_at_the_edge_points() -> None:
-    """check_grads order 2, forward and reverse, slerp and nlerp on both paths under one jit:
+def test_gradients_of_interpolators_at_the_edge_points() -> None:
+    """Derivatives (forward and reverse mode, against central differences: check_grads's
+    check in four compiles) of slerp (order 2) and nlerp (order 1), both paths, at:
     random, Ω = 0, Ω = 0 extrapolated, both sides of the hemisphere switch (q0·q1 = ±1e-3,
     short path), near π (oriented path)."""
     pairs = _pairs()
@@ -209,29 +211,32 @@ def test_gradients_of_interpolators_order_2_at_the_edge_points() -> None:
     n = slerp.normalize  # finite differences leave the unit sphere: go through normalisation
 
     def f(a: Any, b: Any, s: Any, c: Any, d: Any, u: Any) -> Any:
-        return (
-            slerp.slerp(n(a), n(b), s),
-            slerp.nlerp(n(a), n(b), s),
-            slerp.slerp(n(c), n(d), u, "oriented"),
-            slerp.nlerp(n(c), n(d), u, "oriented"),
-        )
+        return slerp.slerp(n(a), n(b), s), slerp.slerp(n(c), n(d), u, "oriented")
 
-    check_grads(
-        jax.jit(f), (*stack(short), *stack(orient)), order=2, modes=("fwd", "rev"),
-        atol=1e-5, rtol=1e-5, eps=1e-6,
-    )  # fmt: skip
+    def g(a: Any, b: Any, s: Any, c: Any, d: Any, u: Any) -> Any:
+        return slerp.nlerp(n(a), n(b), s), slerp.nlerp(n(c), n(d), u, "oriented")
+
+    jac_check(f, (*stack(short), *stack(orient)), order=2)
+    jac_check(g, (*stack(short), *stack(orient)), order=1)  # order 2: test_xp_full
 
 
 def test_gradients_of_the_other_functions_order_1() -> None:
-    """check_grads order 1, forward and reverse, of every GRAD case (identity, zero angle,
-    random) under one jit (test_xp_full: order 2 per function)."""
+    """Derivatives of order 1 (forward and reverse mode against central differences) of every
+    GRAD case (identity, zero angle, random) in one function (test_xp_full: check_grads per
+    function)."""
     names = sorted(GRAD)
     args = [tuple(jnp.asarray(a) for a in GRAD[n][1]) for n in names]
 
-    def f(*arg: Any) -> Any:
-        return tuple(GRAD[n][0](*a) for n, a in zip(names, arg))
+    sizes = [len(a) for a in args]
 
-    check_grads(jax.jit(f), tuple(args), order=1, modes=("fwd", "rev"), atol=1e-5, rtol=1e-5)
+    def f(*flat: Any) -> Any:
+        out, k = [], 0
+        for n, m in zip(names, sizes):
+            out.append(GRAD[n][0](*flat[k : k + m]))
+            k += m
+        return tuple(out)
+
+    jac_check(f, tuple(a for arg in args for a in arg), order=1)
 
 
 def test_geodesic_distance_gradient_finite_at_zero() -> None:
@@ -286,3 +291,176 @@ def test_6d_rank_deficient_documented_result() -> None:
             )
     g = jax.grad(lambda d: jnp.sum(slerp.from_6d(d)))(jnp.zeros(6))
     assert np.all(np.isfinite(np.asarray(g)))
+
+
+# --- Track, blend, forward kinematics ----------------------------------------------------------
+
+TRACK_METHODS = ["step", "nlerp", "slerp", "squad", "cubicspline"]
+
+
+def _track_case(method: str, ext: str) -> tuple[dict[str, Any], np.ndarray]:
+    rng = np.random.default_rng(11)
+    k = 5
+    times = np.cumsum(rng.uniform(0.3, 1.5, k))
+    keys = slerp.random(k, rng=rng)
+    keys[2] = -keys[2]  # sign alignment
+    keys[3] = keys[2]  # Ω = 0
+    if ext == "cycle":
+        keys[-1] = keys[0]
+    kw: dict[str, Any] = {"times": times, "rotations": keys}
+    if method == "cubicspline":
+        kw["in_tangents"] = 0.3 * rng.normal(size=(k, 4))
+        kw["out_tangents"] = 0.3 * rng.normal(size=(k, 4))
+    span = times[-1] - times[0]
+    q = np.concatenate([times, rng.uniform(times[0], times[-1], 6)])
+    if ext != "error":
+        q = np.concatenate([q, [times[0] - 0.4, times[-1] + 0.3, times[-1] + 2 * span]])
+    return kw, q
+
+
+@pytest.mark.parametrize("ext", ["error", "clamp", "extend", "cycle"])
+def test_track_every_method_same_values_and_rates(ext: str) -> None:
+    """Track of strict keys (and a numpy track at JAX times) against the numpy track:
+    rotations ≤ 1e-12; every method of the array-API path under one jit (clamp here; every
+    extrapolation in test_xp_full), rotations, angular velocity and acceleration (space,
+    body) ≤ 1e-11 (rates, not angles)."""
+    track_check(ext, jit=ext == "clamp")
+
+
+def track_check(ext: str, jit: bool) -> None:
+    cases = {m: _track_case(m, ext) for m in TRACK_METHODS}
+    refs = {}
+    for m, (kw, q) in cases.items():
+        tr = slerp.Track(method=m, extrapolate=ext, **kw)  # type: ignore[arg-type]
+        refs[m] = [tr(q)]
+        if m != "squad":
+            refs[m] += [tr.angular_velocity(q), tr.angular_acceleration(q, "body")]
+        _close(tr(jnp.asarray(q)), refs[m][0], 1e-12)  # a numpy track at JAX times
+        st = slerp.Track(  # type: ignore[arg-type]
+            method=m, extrapolate=ext, **{n: xs.asarray(v) for n, v in kw.items()}
+        )
+        got = st(xs.asarray(q))
+        assert isinstance(got, _STRICT_ARRAY)
+        _close(got, refs[m][0], 1e-12)
+
+    if not jit:
+        return
+
+    def run(arrs: dict[str, Any]) -> dict[str, Any]:
+        out = {}
+        for m, (kw, q) in arrs.items():
+            tr = slerp.Track(method=m, extrapolate=ext, **kw)  # type: ignore[arg-type]
+            out[m] = [tr(q)]
+            if m != "squad":
+                out[m] += [tr.angular_velocity(q), tr.angular_acceleration(q, "body")]
+        return out
+
+    jarrs = {m: ({n: jnp.asarray(v) for n, v in kw.items()}, jnp.asarray(q)) for m, (kw, q) in cases.items()}
+    got = jax.jit(run)(jarrs)
+    for m in TRACK_METHODS:
+        for g, r, tol in zip(got[m], refs[m], (1e-12, 1e-11, 1e-11)):
+            _close(g, r, tol * max(1.0, float(np.abs(r).max())))
+
+
+def test_track_errors_eager_as_numpy_nan_under_jit_and_refusals() -> None:
+    kw, _ = _track_case("slerp", "error")
+    tr = slerp.Track(**kw)
+    with pytest.raises(slerp.SlerpError) as ref:
+        tr(kw["times"][-1] + 1.0)
+    with pytest.raises(type(ref.value)) as got:
+        tr(jnp.asarray(kw["times"][-1] + 1.0))
+    assert str(got.value) == str(ref.value)
+    bad = kw["rotations"].copy()
+    bad[1] *= 2
+    with pytest.raises(slerp.SlerpError) as ref:
+        slerp.Track(kw["times"], bad)
+    with pytest.raises(type(ref.value)) as got:
+        slerp.Track(jnp.asarray(kw["times"]), jnp.asarray(bad))
+    assert str(got.value) == str(ref.value)
+    t_out = jnp.asarray([kw["times"][0] - 1.0, kw["times"][1]])
+    out = np.asarray(jax.jit(lambda q: slerp.Track(jnp.asarray(kw["times"]), q)(t_out))(jnp.asarray(kw["rotations"])))
+    assert np.isnan(out[0]).all() and np.isfinite(out[1]).all()
+    with pytest.raises(NotImplementedError, match="rotation_spline"):
+        slerp.Track(jnp.asarray(kw["times"]), jnp.asarray(kw["rotations"]), "rotation_spline")
+    with pytest.raises(TypeError, match="jax, numpy"):
+        slerp.Track(jnp.asarray(kw["times"]), jnp.asarray(kw["rotations"]))(kw["times"])
+
+
+def test_track_gradients_in_keys_and_times() -> None:
+    """Order 1, both modes, against central differences: slerp and cubicspline tracks in
+    their keys, tangents and query times (inside segments, at Ω = 0)."""
+    kw, q = _track_case("cubicspline", "clamp")
+    qi = jnp.asarray(q[5:8])
+    n = slerp.normalize
+
+    def f(keys: Any, ta: Any, tb: Any, t: Any) -> Any:
+        times = jnp.asarray(kw["times"])
+        a = slerp.Track(times, n(keys), "slerp", extrapolate="clamp")
+        c = slerp.Track(times, n(keys), "cubicspline", in_tangents=ta, out_tangents=tb)
+        return a(t), a.angular_velocity(t), c(t), c.angular_velocity(t)
+
+    args = (kw["rotations"], kw["in_tangents"], kw["out_tangents"], qi)
+    jac_check(f, tuple(jnp.asarray(a) for a in args), order=1)
+
+
+def test_blend_same_values_jit_and_gradient() -> None:
+    rng = np.random.default_rng(12)
+    pa = slerp.Pose(slerp.random(12, rng=rng).reshape(4, 3, 4), rng.normal(size=(4, 3, 3)), rng.uniform(0.5, 2, (4, 3, 3)))
+    pb = slerp.Pose(slerp.random(12, rng=rng).reshape(4, 3, 4), rng.normal(size=(4, 3, 3)), rng.uniform(0.5, 2, (4, 3, 3)))
+    w = np.array([0.0, 0.3, 1.0, 1.4])
+    mask = [True, False, True]
+    ref = slerp.blend(pa, pb, w, mask)
+
+    def conv(p: Any, c: Any) -> Any:
+        return slerp.Pose(c(p.rotations), c(p.translations), c(p.scales))
+
+    for c in (xs.asarray, jnp.asarray):
+        got = slerp.blend(conv(pa, c), conv(pb, c), c(w), mask)
+        for g, r in zip((got.rotations, got.translations, got.scales), (ref.rotations, ref.translations, ref.scales)):
+            _close(g, r, 1e-12)
+            np.testing.assert_array_equal(_np(g)[[0, 2]], r[[0, 2]])  # weights 0 and 1 exact
+
+    def f(ra: Any, rb: Any, ww: Any) -> Any:
+        p = slerp.blend(
+            slerp.Pose(slerp.normalize(ra), jnp.asarray(pa.translations[1:2]), jnp.asarray(pa.scales[1:2])),
+            slerp.Pose(slerp.normalize(rb), jnp.asarray(pb.translations[1:2]), jnp.asarray(pb.scales[1:2])),
+            ww, mask,
+        )  # fmt: skip
+        return p.rotations, p.translations
+
+    jac_check(f, (jnp.asarray(pa.rotations[1:2]), jnp.asarray(pb.rotations[1:2]), jnp.asarray(w[1:2])))
+
+
+def test_forward_kinematics_values_jit_vmap_grad_and_errors() -> None:
+    sk, pose = _cmu_pose(4)
+    ref_r, ref_p = slerp.forward_kinematics(sk, pose)
+    scale = np.abs(ref_p).max()
+    xpose = slerp.Pose(*(xs.asarray(a) for a in (pose.rotations, pose.translations, pose.scales)))
+    r, p = slerp.forward_kinematics(sk, xpose)
+    _close(r, ref_r, 1e-12)
+    _close(p, ref_p, 1e-12 * scale)
+    m = slerp.forward_kinematics(sk, xpose, matrices=True)
+    _close(m, slerp.forward_kinematics(sk, pose, matrices=True), 1e-12 * scale)
+    arrs = [jnp.asarray(a) for a in (pose.rotations, pose.translations, pose.scales)]
+
+    def pos(r: Any, t: Any, s: Any) -> Any:
+        return slerp.forward_kinematics(sk, slerp.Pose(slerp.normalize(r), t, s))[1]
+
+    # one compile: the loss (positions squared) and its gradient; vmap in test_xp_full
+    vg = jax.jit(jax.value_and_grad(lambda r: jnp.sum(pos(r, arrs[1], arrs[2]) ** 2)))
+    val, g = vg(arrs[0])
+    np.testing.assert_allclose(float(val), float(np.sum(ref_p**2)), rtol=1e-12)
+    r0 = np.asarray(arrs[0])
+    for f, j, c in ((1, 5, 0), (3, 20, 3)):  # two entries against central differences
+        up, dn = r0.copy(), r0.copy()
+        up[f, j, c] += 1e-6
+        dn[f, j, c] -= 1e-6
+        fd = (float(vg(jnp.asarray(up))[0]) - float(vg(jnp.asarray(dn))[0])) / 2e-6
+        np.testing.assert_allclose(float(g[f, j, c]), fd, rtol=1e-5, atol=1e-5)
+    bad = pose.rotations.copy()
+    bad[2, 5] *= 2.0
+    with pytest.raises(slerp.NotUnitError) as ref:
+        slerp.forward_kinematics(sk, slerp.Pose(bad, pose.translations, pose.scales))
+    with pytest.raises(slerp.NotUnitError) as got:
+        slerp.forward_kinematics(sk, slerp.Pose(jnp.asarray(bad), arrs[1], arrs[2]))
+    assert str(got.value) == str(ref.value)

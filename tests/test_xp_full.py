@@ -189,3 +189,10 @@ def test_forward_kinematics_jit_vmap_grad_and_errors() -> None:
     assert str(got.value) == str(ref.value)
     nan = jax.jit(lambda r: slerp.forward_kinematics(sk, slerp.Pose(r, arrs[1], arrs[2]))[0])
     assert np.isnan(np.asarray(nan(jnp.asarray(bad)))[2, 5]).all()
+
+
+@pytest.mark.parametrize("ext", ["error", "extend", "cycle"])
+def test_track_every_method_under_jit(ext: str) -> None:
+    from test_xp import track_check
+
+    track_check(ext, jit=True)

@@ -3,6 +3,8 @@ make test; tests/test_xp_full.py, the exhaustive sweep of make test-xp-full)."""
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 import pytest
 
@@ -223,3 +225,48 @@ def _cmu_pose(frames: int = 12):  # type: ignore[no-untyped-def]
     return clip.skeleton, clip.sample(np.linspace(clip.start, clip.end, frames))
 
 
+
+
+def jac_check(f: Any, args: tuple[Any, ...], order: int = 1, eps: float = 1e-6, tol: float = 1e-5) -> None:
+    """Derivatives of ``f`` (float64 arrays in, a pytree of arrays out) against central
+    differences, as check_grads does but in four compiles: the full Jacobian by reverse mode
+    and by forward mode (which must agree), each entry against a central difference of the
+    jitted ``f``; with ``order=2`` the Jacobian's forward-mode derivative against central
+    differences of the jitted reverse-mode Jacobian."""
+
+    def flat(*a: Any) -> Any:
+        return jnp.concatenate([jnp.ravel(x) for x in jax.tree_util.tree_leaves(f(*a))])
+
+    argnums = tuple(range(len(args)))
+    fj = jax.jit(flat)
+    jr = jax.jit(jax.jacrev(flat, argnums=argnums))
+    rev = jr(*args)
+    fwd = jax.jit(jax.jacfwd(flat, argnums=argnums))(*args)
+    for r, w in zip(rev, fwd):
+        np.testing.assert_allclose(np.asarray(w), np.asarray(r), rtol=tol, atol=tol)
+
+    def central(g: Any, base: Any) -> None:
+        """every derivative g' (by the chosen mode) against central differences of g."""
+        for k, a in enumerate(args):
+            a = np.asarray(a)
+            for idx in np.ndindex(a.shape):
+                up, dn = a.copy(), a.copy()
+                up[idx] += eps
+                dn[idx] -= eps
+                lo = list(args)
+                hi = list(args)
+                hi[k], lo[k] = jnp.asarray(up), jnp.asarray(dn)
+                vh, vl = _leaves(g(*hi)), _leaves(g(*lo))
+                d = [(np.asarray(x) - np.asarray(y)) / (2 * eps) for x, y in zip(vh, vl)]
+                want = [np.asarray(b)[(Ellipsis, *idx)] for b in _leaves(base(k))]
+                for got, exp in zip(d, want):
+                    np.testing.assert_allclose(got, exp, rtol=tol, atol=tol)
+
+    central(fj, lambda k: rev[k])
+    if order >= 2:
+        hess = jax.jit(jax.jacfwd(jax.jacrev(flat, argnums=argnums), argnums=argnums))(*args)
+        central(jr, lambda k: [hess[i][k] for i in argnums])
+
+
+def _leaves(x: Any) -> list[Any]:
+    return list(x) if isinstance(x, (tuple, list)) else [x]
