@@ -90,7 +90,14 @@ TORCH_VERSION ?= 2.16.0
 .PHONY: test-torch
 test-torch: $(VENV)/.dev build
 	$(PIP) install -q -c $(LOCK) torch==$(TORCH_VERSION)
-	$(PY) -m pytest -p no:xdist -q tests/test_xp.py -k torch -rs
+	$(PY) -m pytest -p no:xdist -q tests/test_xp.py tests/test_xp_full.py -k torch -rs
+
+# The exhaustive array-API sweep (tests/test_xp_full.py: every function alone in every
+# namespace, eager JAX, jit and vmap per function, check_grads of order 2 per function, Track
+# under jit for every extrapolation); make test runs the lean set, tests/test_xp.py.
+.PHONY: test-xp-full
+test-xp-full: $(VENV)/.dev build
+	SLERP_XP_FULL=1 $(PY) -m pytest -p no:xdist -q tests/test_xp_full.py tests/test_xp.py -rs
 
 .PHONY: browser
 browser:

@@ -63,9 +63,18 @@ def small_rows() -> list[tuple[str, float, float]]:
     q1 = slerp.from_axis_angle([0, 0, 1], 1.0)
     calls = [
         ("slerp(q0, q1, 0.3)", slerp.slerp, (q0, q1, 0.3)),
+        ("slerp(list, list, 0.3)", slerp.slerp, (q0.tolist(), q1.tolist(), 0.3)),
         ("multiply(p, q)", slerp.multiply, (q0, q1)),
         ("as_matrix(q)", slerp.as_matrix, (q1,)),
         ("rotate(q, v)", slerp.rotate, (q1, np.array([1.0, 2, 3]))),
+        ("exp(q) (general path)", slerp.exp, (q1,)),
+        ("as_6d(q) (general path)", slerp.as_6d, (q1,)),
+        ("lerp(q0, q1, 0.3) (general path)", slerp.lerp, (q0, q1, 0.3)),
+        (
+            "slerp(q0[64], q1[64], 0.3)",
+            slerp.slerp,
+            (slerp.random(64, rng=1), slerp.random(64, rng=2), 0.3),
+        ),
     ]
     rows = []
     n = 20000
@@ -197,6 +206,12 @@ def main() -> None:
         "(2 cores, other builds running): ratios are indicative.",
         "",
         "## Small numpy calls: before / after the dispatch line",
+        "",
+        "The hook sits after the small-call path's refusal where there is one (a numpy call it",
+        "takes pays nothing), and behind an inline `type(q) is np.ndarray` test in one-argument",
+        "functions without one; the other general-path functions call `_xp.other` (~0.1–0.2 µs",
+        "on a path of microseconds). Each row: the function against a copy of itself compiled",
+        "without its dispatch lines, interleaved, best of 7, same process.",
         "",
         "| call | without dispatch (ns) | with (ns) | added (ns) |",
         "|---|---:|---:|---:|",

@@ -12,6 +12,8 @@ from typing import Any
 
 import numpy as np
 import pytest
+
+import slerp
 from xp_cases import (
     _STRICT_ARRAY,
     BAD,
@@ -30,8 +32,6 @@ from xp_cases import (
     torch,
     xs,
 )
-
-import slerp
 
 #: the public functions by family (the CASES names): one jit compile and one vmap per family
 FAMILIES = {
@@ -128,7 +128,9 @@ def test_float32_under_one_jit() -> None:
     got = jax.jit(g)(*arrs)
     for n in names:
         args, kw = CASES[n]
-        ref = _fn(n)(*(a.astype(np.float32) if isinstance(a, np.ndarray) else a for a in args), **kw)
+        ref = _fn(n)(
+            *(a.astype(np.float32) if isinstance(a, np.ndarray) else a for a in args), **kw
+        )
         assert got[n].dtype == jnp.float32
         _close(got[n], ref, 2e-6)
 
@@ -355,7 +357,10 @@ def track_check(ext: str, jit: bool) -> None:
                 out[m] += [tr.angular_velocity(q), tr.angular_acceleration(q, "body")]
         return out
 
-    jarrs = {m: ({n: jnp.asarray(v) for n, v in kw.items()}, jnp.asarray(q)) for m, (kw, q) in cases.items()}
+    jarrs = {
+        m: ({n: jnp.asarray(v) for n, v in kw.items()}, jnp.asarray(q))
+        for m, (kw, q) in cases.items()
+    }
     got = jax.jit(run)(jarrs)
     for m in TRACK_METHODS:
         for g, r, tol in zip(got[m], refs[m], (1e-12, 1e-11, 1e-11)):
@@ -378,7 +383,11 @@ def test_track_errors_eager_as_numpy_nan_under_jit_and_refusals() -> None:
         slerp.Track(jnp.asarray(kw["times"]), jnp.asarray(bad))
     assert str(got.value) == str(ref.value)
     t_out = jnp.asarray([kw["times"][0] - 1.0, kw["times"][1]])
-    out = np.asarray(jax.jit(lambda q: slerp.Track(jnp.asarray(kw["times"]), q)(t_out))(jnp.asarray(kw["rotations"])))
+    out = np.asarray(
+        jax.jit(lambda q: slerp.Track(jnp.asarray(kw["times"]), q)(t_out))(
+            jnp.asarray(kw["rotations"])
+        )
+    )
     assert np.isnan(out[0]).all() and np.isfinite(out[1]).all()
     with pytest.raises(NotImplementedError, match="rotation_spline"):
         slerp.Track(jnp.asarray(kw["times"]), jnp.asarray(kw["rotations"]), "rotation_spline")
@@ -405,8 +414,16 @@ def test_track_gradients_in_keys_and_times() -> None:
 
 def test_blend_same_values_jit_and_gradient() -> None:
     rng = np.random.default_rng(12)
-    pa = slerp.Pose(slerp.random(12, rng=rng).reshape(4, 3, 4), rng.normal(size=(4, 3, 3)), rng.uniform(0.5, 2, (4, 3, 3)))
-    pb = slerp.Pose(slerp.random(12, rng=rng).reshape(4, 3, 4), rng.normal(size=(4, 3, 3)), rng.uniform(0.5, 2, (4, 3, 3)))
+    pa = slerp.Pose(
+        slerp.random(12, rng=rng).reshape(4, 3, 4),
+        rng.normal(size=(4, 3, 3)),
+        rng.uniform(0.5, 2, (4, 3, 3)),
+    )
+    pb = slerp.Pose(
+        slerp.random(12, rng=rng).reshape(4, 3, 4),
+        rng.normal(size=(4, 3, 3)),
+        rng.uniform(0.5, 2, (4, 3, 3)),
+    )
     w = np.array([0.0, 0.3, 1.0, 1.4])
     mask = [True, False, True]
     ref = slerp.blend(pa, pb, w, mask)
@@ -416,19 +433,28 @@ def test_blend_same_values_jit_and_gradient() -> None:
 
     for c in (xs.asarray, jnp.asarray):
         got = slerp.blend(conv(pa, c), conv(pb, c), c(w), mask)
-        for g, r in zip((got.rotations, got.translations, got.scales), (ref.rotations, ref.translations, ref.scales)):
+        for g, r in zip(
+            (got.rotations, got.translations, got.scales),
+            (ref.rotations, ref.translations, ref.scales),
+        ):
             _close(g, r, 1e-12)
             np.testing.assert_array_equal(_np(g)[[0, 2]], r[[0, 2]])  # weights 0 and 1 exact
 
     def f(ra: Any, rb: Any, ww: Any) -> Any:
+        ta, sa, tb, sb = (
+            jnp.asarray(x[1:2]) for x in (pa.translations, pa.scales, pb.translations, pb.scales)
+        )
         p = slerp.blend(
-            slerp.Pose(slerp.normalize(ra), jnp.asarray(pa.translations[1:2]), jnp.asarray(pa.scales[1:2])),
-            slerp.Pose(slerp.normalize(rb), jnp.asarray(pb.translations[1:2]), jnp.asarray(pb.scales[1:2])),
-            ww, mask,
-        )  # fmt: skip
+            slerp.Pose(slerp.normalize(ra), ta, sa),
+            slerp.Pose(slerp.normalize(rb), tb, sb),
+            ww,
+            mask,
+        )
         return p.rotations, p.translations
 
-    jac_check(f, (jnp.asarray(pa.rotations[1:2]), jnp.asarray(pb.rotations[1:2]), jnp.asarray(w[1:2])))
+    jac_check(
+        f, (jnp.asarray(pa.rotations[1:2]), jnp.asarray(pb.rotations[1:2]), jnp.asarray(w[1:2]))
+    )
 
 
 def test_forward_kinematics_values_jit_vmap_grad_and_errors() -> None:

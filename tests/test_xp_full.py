@@ -11,24 +11,23 @@ import pytest
 
 import slerp
 from xp_cases import (
+    _STRICT_ARRAY,
+    BAD,
+    CASES,
+    GRAD,
+    JIT,
+    NAMESPACES,
+    ORDER2,
     _close,
     _cmu_pose,
     _fn,
     _np,
     _pairs,
     _to,
-    BAD,
-    CASES,
     check_grads,
-    GRAD,
     jax,
-    JIT,
     jnp,
-    NAMESPACES,
-    needs_torch,
-    ORDER2,
     torch,
-    xs,
 )
 
 pytestmark = [
@@ -82,6 +81,7 @@ def test_eager_errors_as_numpy_and_nan_under_jit(name: str) -> None:
 
 
 # --- jit, vmap, gradients -------------------------------------------------------------------
+
 
 @pytest.mark.parametrize("name", JIT)
 def test_jit_equals_eager_and_vmap(name: str) -> None:

@@ -15,7 +15,7 @@ jax = pytest.importorskip("jax", reason="JAX is not installed (make test install
 jax.config.update("jax_enable_x64", True)
 _STRICT_ARRAY = type(xs.asarray(0.0))
 import jax.numpy as jnp  # noqa: E402
-from jax.test_util import check_grads  # noqa: E402
+from jax.test_util import check_grads  # noqa: E402, F401  (re-exported to the tests)
 
 try:
     import torch
@@ -225,9 +225,9 @@ def _cmu_pose(frames: int = 12):  # type: ignore[no-untyped-def]
     return clip.skeleton, clip.sample(np.linspace(clip.start, clip.end, frames))
 
 
-
-
-def jac_check(f: Any, args: tuple[Any, ...], order: int = 1, eps: float = 1e-6, tol: float = 1e-5) -> None:
+def jac_check(
+    f: Any, args: tuple[Any, ...], order: int = 1, eps: float = 1e-6, tol: float = 1e-5
+) -> None:
     """Derivatives of ``f`` (float64 arrays in, a pytree of arrays out) against central
     differences, as check_grads does but in four compiles: the full Jacobian by reverse mode
     and by forward mode (which must agree), each entry against a central difference of the

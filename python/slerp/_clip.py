@@ -15,7 +15,7 @@ from typing import Any, TypeVar
 
 import numpy as np
 
-from slerp import _core, limits
+from slerp import _core, _xp, limits
 from slerp._array import as_real_array, check_choice
 from slerp.errors import InvalidArgumentError, NonFiniteError, SlerpError, TimesError
 from slerp.options import CHANNEL_PATHS, EXTRAPOLATE, METHODS, VECTOR_INTERPOLATIONS
@@ -371,6 +371,7 @@ class ClipBase:
             except SlerpError as e:
                 raise self._relocate(e, ()) from None
             return Pose._of(r, t, s)
+        _xp.refuse("Clip.sample", times)  # after the playback path: it pays nothing
         if out is not None:
             # check before the work; then the general call, copied in
             arrays = _out_arrays(out, tuple(np.shape(times)), len(self._skeleton))

@@ -96,7 +96,12 @@ def forward_kinematics(xp: Any, skeleton: Any, pose: Any, matrices: bool = False
     start = 0
     for k, lv in enumerate(levels):
         end = start + len(lv)
-        lq, la, lt, lu = q[..., start:end, :], lin[..., start:end, :, :], tl[..., start:end, :], uni[..., start:end]
+        lq, la, lt, lu = (
+            q[..., start:end, :],
+            lin[..., start:end, :, :],
+            tl[..., start:end, :],
+            uni[..., start:end],
+        )
         start = end
         if k == 0:
             wq.append(lq)

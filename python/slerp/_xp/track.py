@@ -112,7 +112,9 @@ class XTrack:
             )
         else:
             h = t[1:, ...] - t[:-1, ...]
-            bad = xp.any(not_unit(xp, r, a.unit_tol)) | ~xp.all(h > 0) | xp.any(not_finite(xp, t, 0))
+            bad = (
+                xp.any(not_unit(xp, r, a.unit_tol)) | ~xp.all(h > 0) | xp.any(not_finite(xp, t, 0))
+            )
             if method == "cubicspline":
                 bad = bad | xp.any(not_finite(xp, tans[0], 1)) | xp.any(not_finite(xp, tans[1], 1))
         if twin is not None and method not in METHODS:
@@ -135,7 +137,11 @@ class XTrack:
         dt = xp.float32 if like.dtype == xp.float32 else xp.float64
 
         def conv(x: Any) -> Any:
-            return None if x is None else xp.asarray(np.asarray(x, dtype=np.float64), dtype=dt, device=dev)
+            return (
+                None
+                if x is None
+                else xp.asarray(np.asarray(x, dtype=np.float64), dtype=dt, device=dev)
+            )
 
         tans = (conv(track.in_tangents), conv(track.out_tangents))
         return cls(
@@ -165,7 +171,9 @@ class XTrack:
         s = _alg.mul(xp, q, _alg.qexp(xp, x / 2.0))
         if not cyc:
             end = xp.zeros_like(h[:1, ...]) == 0
-            inner = xp.concat([end, xp.zeros_like(h[1:, ...]) != 0, end]) if q.shape[0] > 2 else None
+            inner = (
+                xp.concat([end, xp.zeros_like(h[1:, ...]) != 0, end]) if q.shape[0] > 2 else None
+            )
             mask = inner if inner is not None else xp.ones_like(t) == 1
             s = xp.where(mask[..., None], q, s)
         return s
@@ -290,7 +298,9 @@ class XTrack:
             return xp.reshape(w[..., :3], shape + (3,))
         al = 2.0 * (_alg.mul(xp, ddq, qc) + _alg.mul(xp, dq, _alg.conj(xp, dq)))
         if body:  # R(q)ᵀ dω/dt
-            al = _alg.mul(xp, _alg.mul(xp, qc, al * xp.asarray([1.0, 1.0, 1.0, 0.0], dtype=al.dtype)), q)
+            al = _alg.mul(
+                xp, _alg.mul(xp, qc, al * xp.asarray([1.0, 1.0, 1.0, 0.0], dtype=al.dtype)), q
+            )
         return xp.reshape(al[..., :3], shape + (3,))
 
 
@@ -303,6 +313,8 @@ def _normalized(xp: Any, p: Any, dp: Any, ddp: Any) -> tuple[Any, Any, Any]:
     q = p / n
     nd = xp.sum(q * dp, axis=-1, keepdims=True)
     dq = (dp - q * nd) / n
-    ndd = (xp.sum(dp * dp, axis=-1, keepdims=True) + xp.sum(p * ddp, axis=-1, keepdims=True) - nd * nd) / n
+    ndd = (
+        xp.sum(dp * dp, axis=-1, keepdims=True) + xp.sum(p * ddp, axis=-1, keepdims=True) - nd * nd
+    ) / n
     ddq = (ddp - 2.0 * nd * dq - ndd * q) / n
     return q, dq, ddq
