@@ -81,7 +81,7 @@ def small_rows() -> list[tuple[str, float, float]]:
     for label, fn, args in calls:
         raw = unhooked(fn)
         before, after = [], []
-        for _ in range(7):
+        for _ in range(15):
             before.append(best(lambda: raw(*args), repeat=1, number=n))
             after.append(best(lambda: fn(*args), repeat=1, number=n))
         rows.append((label, min(before) * 1e9, min(after) * 1e9))
@@ -211,7 +211,7 @@ def main() -> None:
         "takes pays nothing), and behind an inline `type(q) is np.ndarray` test in one-argument",
         "functions without one; the other general-path functions call `_xp.other` (~0.1–0.2 µs",
         "on a path of microseconds). Each row: the function against a copy of itself compiled",
-        "without its dispatch lines, interleaved, best of 7, same process.",
+        "without its dispatch lines, interleaved, best of 15, same process.",
         "",
         "| call | without dispatch (ns) | with (ns) | added (ns) |",
         "|---|---:|---:|---:|",

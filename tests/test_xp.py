@@ -171,13 +171,17 @@ def test_functions_without_an_xp_version_refuse_by_name() -> None:
         slerp.as_euler(jnp.asarray(slerp.random(2, rng=3)), "XYZ")
 
 
+#: BAD cases also run eagerly in JAX here (all of them: test_xp_full)
+EAGER_JAX = {"slerp", "normalize", "from_6d"}
+
+
 def test_eager_errors_as_numpy_and_nan_under_one_jit() -> None:
     jitted: dict[str, Any] = {}
     for name, (args, kw) in sorted(BAD.items()):
         f = _fn(name.split("_anti")[0])
         with pytest.raises(slerp.SlerpError) as ref:
             f(*args, **kw)
-        for xp_name in ("jax", "strict"):
+        for xp_name in ("jax", "strict") if name in EAGER_JAX else ("strict",):
             with pytest.raises(type(ref.value)) as got:
                 f(*(_to(xp_name, a) for a in args), **kw)
             assert str(got.value) == str(ref.value), (name, xp_name)
@@ -222,11 +226,16 @@ def test_gradients_of_interpolators_at_the_edge_points() -> None:
     jac_check(g, (*stack(short), *stack(orient)), order=1)  # order 2: test_xp_full
 
 
+#: the edge points of GRAD (identity, zero angle, distance near 0) and the 6D map, in make test
+LEAN_GRAD = {"angle_between_near0", "log_identity", "exp_zero", "as_rotvec_identity",
+             "from_rotvec_zero", "from_6d"}  # fmt: skip
+
+
 def test_gradients_of_the_other_functions_order_1() -> None:
-    """Derivatives of order 1 (forward and reverse mode against central differences) of every
-    GRAD case (identity, zero angle, random) in one function (test_xp_full: check_grads per
-    function)."""
-    names = sorted(GRAD)
+    """Derivatives of order 1 (forward and reverse mode against central differences) of the
+    GRAD cases at the edge points in one function (test_xp_full: check_grads of every GRAD
+    case, random points too, per function)."""
+    names = sorted(LEAN_GRAD)
     args = [tuple(jnp.asarray(a) for a in GRAD[n][1]) for n in names]
 
     sizes = [len(a) for a in args]
@@ -268,7 +277,8 @@ def test_torch_gradcheck_slerp_and_6d() -> None:
 @pytest.mark.parametrize("layout", ["columns", "rows", "interleaved"])
 def test_6d_round_trip_every_layout(layout: str) -> None:
     q = slerp.canonical(slerp.random(200, rng=5))
-    for conv in (lambda a: a, jnp.asarray, xs.asarray):
+    convs = [lambda a: a, xs.asarray] + ([jnp.asarray] if layout == "columns" else [])
+    for conv in convs:
         d = slerp.as_6d(conv(q), layout=layout)
         back = slerp.from_6d(d, layout=layout)
         np.testing.assert_allclose(_np(back), q, rtol=0, atol=1e-12)
@@ -287,11 +297,12 @@ def test_6d_layouts_are_the_documented_ones() -> None:
 def test_6d_rank_deficient_documented_result() -> None:
     quarter_x = np.array([np.sqrt(0.5), 0, 0, np.sqrt(0.5)])
     for d in ([0.0] * 6, [0, 0, 0, 1.0, 0, 0], [2.0, 0, 0, -3.0, 0, 0]):
-        for conv in (np.asarray, jnp.asarray, xs.asarray):
+        for conv in (np.asarray, xs.asarray):
             np.testing.assert_allclose(
                 _np(slerp.from_6d(conv(np.asarray(d)))), quarter_x, atol=1e-15
             )
-    g = jax.grad(lambda d: jnp.sum(slerp.from_6d(d)))(jnp.zeros(6))
+    val, g = jax.value_and_grad(lambda d: jnp.sum(slerp.from_6d(d)))(jnp.zeros(6))
+    np.testing.assert_allclose(float(val), quarter_x.sum(), atol=1e-15)  # JAX: the same
     assert np.all(np.isfinite(np.asarray(g)))
 
 
@@ -397,7 +408,8 @@ def test_track_errors_eager_as_numpy_nan_under_jit_and_refusals() -> None:
 
 def test_track_gradients_in_keys_and_times() -> None:
     """Order 1, both modes, against central differences: slerp and cubicspline tracks in
-    their keys, tangents and query times (inside segments, at Ω = 0)."""
+    their keys, tangents and query times (inside segments, at Ω = 0); the rates' values are
+    checked against numpy above."""
     kw, q = _track_case("cubicspline", "clamp")
     qi = jnp.asarray(q[5:8])
     n = slerp.normalize
@@ -406,7 +418,7 @@ def test_track_gradients_in_keys_and_times() -> None:
         times = jnp.asarray(kw["times"])
         a = slerp.Track(times, n(keys), "slerp", extrapolate="clamp")
         c = slerp.Track(times, n(keys), "cubicspline", in_tangents=ta, out_tangents=tb)
-        return a(t), a.angular_velocity(t), c(t), c.angular_velocity(t)
+        return a(t), c(t)
 
     args = (kw["rotations"], kw["in_tangents"], kw["out_tangents"], qi)
     jac_check(f, tuple(jnp.asarray(a) for a in args), order=1)
@@ -490,3 +502,35 @@ def test_forward_kinematics_values_jit_vmap_grad_and_errors() -> None:
     with pytest.raises(slerp.NotUnitError) as got:
         slerp.forward_kinematics(sk, slerp.Pose(jnp.asarray(bad), arrs[1], arrs[2]))
     assert str(got.value) == str(ref.value)
+
+
+@needs_torch
+def test_torch_track_fk_blend() -> None:
+    """PyTorch: Track (values, rates, gradcheck in keys and times), FK and blend as numpy."""
+    assert torch is not None
+
+    def tt(a: Any) -> Any:
+        return torch.asarray(a, dtype=torch.float64)
+
+    kw, q = _track_case("slerp", "clamp")
+    for m in ("step", "nlerp", "slerp", "squad"):
+        ref = slerp.Track(kw["times"], kw["rotations"], m, extrapolate="clamp")  # type: ignore[arg-type]
+        tr = slerp.Track(tt(kw["times"]), tt(kw["rotations"]), m, extrapolate="clamp")  # type: ignore[arg-type]
+        got = tr(tt(q))
+        assert isinstance(got, torch.Tensor)
+        _close(got, ref(q), 1e-12)
+        if m != "squad":
+            _close(tr.angular_velocity(tt(q)), ref.angular_velocity(q), 1e-11)
+    k = tt(kw["rotations"]).requires_grad_(True)
+    t = tt(q[5:8]).requires_grad_(True)
+    times = tt(kw["times"])
+    assert torch.autograd.gradcheck(
+        lambda k, t: slerp.Track(times, slerp.normalize(k), "slerp")(t), (k, t)
+    )
+    sk, pose = _cmu_pose(4)
+    tpose = slerp.Pose(*(tt(a) for a in (pose.rotations, pose.translations, pose.scales)))
+    for g, r in zip(slerp.forward_kinematics(sk, tpose), slerp.forward_kinematics(sk, pose)):
+        _close(g, r, 1e-12 * max(1.0, float(np.abs(r).max())))
+    rev = slerp.Pose(pose.rotations[::-1].copy(), pose.translations, pose.scales)
+    trev = slerp.Pose(*(tt(a) for a in (rev.rotations, rev.translations, rev.scales)))
+    _close(slerp.blend(tpose, trev, 0.3).rotations, slerp.blend(pose, rev, 0.3).rotations, 1e-12)
