@@ -97,6 +97,7 @@ from slerp.vectors import (
     mean,
     random,
     rotate,
+    two_bone_ik,
 )
 
 __all__ = [
@@ -167,6 +168,7 @@ __all__ = [
     "mean",
     "random",
     "rotate",
+    "two_bone_ik",
     # rigid motions (unit dual quaternions: real part then dual part, each x y z w)
     "RigidTrack",
     "dlb",
@@ -203,6 +205,7 @@ _LAZY = {
 
 if TYPE_CHECKING:  # what the type checkers see (at run time: __getattr__)
     from slerp import edit as edit
+    from slerp import retarget as retarget
     from slerp.clip import Channel, Clip
     from slerp.keyframes.world import ClipSimplification, simplify_clip
     from slerp.skeleton import Pose, Skeleton, blend, forward_kinematics
@@ -210,7 +213,7 @@ if TYPE_CHECKING:  # what the type checkers see (at run time: __getattr__)
 
 
 #: Subpackages loaded on first use as ``slerp.<name>``.
-_LAZY_MODULES = ("edit",)
+_LAZY_MODULES = ("edit", "retarget")
 
 
 def __getattr__(name: str) -> Any:
