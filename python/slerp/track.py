@@ -70,6 +70,10 @@ def _tcb(method: str, k: int, given: tuple[Any, Any, Any]) -> list[np.ndarray | 
     return out
 
 
+#: query types that stay on the numpy path (exact types: a cheap test before the array-API hook)
+_NUMPY_T = frozenset({np.ndarray, float, int, list, tuple, np.float64, np.float32})
+
+
 def _xp_options(method: str, placement: Any, seq: Any, tcb: tuple[Any, Any, Any]) -> dict[str, Any]:
     """The numpy track's other options for an array-API track's twin (its checks)."""
     if any(x is not None for x in tcb):
@@ -451,7 +455,7 @@ class Track:
         """Rotations at times ``t`` (any shape), shape ``t.shape + (4,)``; in ``t``'s array
         namespace (JAX, PyTorch, ...) when it is not numpy, or the track's (see
         :mod:`slerp._xp.track`)."""
-        if (x := self._xp_track(t)) is not None:
+        if (self._x is not None or type(t) not in _NUMPY_T) and (x := self._xp_track(t)):
             return x(t)
         flat, shape = self._query(t)
         out = np.empty((flat.shape[0], 4))
