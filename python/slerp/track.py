@@ -17,6 +17,7 @@ import numpy as np
 from slerp import _core, _xp, limits
 from slerp._array import as_real_array, check_choice, core_call, quat_keys, result_dtype
 from slerp._xp import track as _xpt
+from slerp._xp._base import Args as _XArgs
 from slerp.errors import InvalidArgumentError, TimesError
 from slerp.options import (
     EXTRAPOLATE,
@@ -245,7 +246,8 @@ class Track:
                 xp, times, rotations, method, extrapolate, in_tangents, out_tangents,
                 _xp_options(method, placement, seq, (tension, continuity, bias)),
             )  # fmt: skip
-            self._method, self._extrapolate = method, extrapolate
+            self._method: str = method
+            self._extrapolate: str = extrapolate
             return
         self._init(
             times,
@@ -456,7 +458,7 @@ class Track:
         namespace (JAX, PyTorch, ...) when it is not numpy, or the track's (see
         :mod:`slerp._xp.track`)."""
         if (self._x is not None or type(t) not in _NUMPY_T) and (x := self._xp_track(t)):
-            return x(t)
+            return x(t)  # type: ignore[no-any-return]
         flat, shape = self._query(t)
         out = np.empty((flat.shape[0], 4))
         core_call(self._core.eval, out, flat, own={"t": shape})
@@ -468,7 +470,7 @@ class Track:
             return self._x
         if type(t) is np.ndarray or (xp := _xp.other(t)) is None:
             return None
-        return _xpt.XTrack.of_numpy(xp, self, _xpt.Args(xp, t).values[0])
+        return _xpt.XTrack.of_numpy(xp, self, _XArgs(xp, t).values[0])
 
     def _angular(self, t: Any, accel: bool) -> tuple[np.ndarray, np.ndarray | None]:
         flat, shape = self._query(t)
@@ -509,7 +511,8 @@ class Track:
         array([0. , 0. , 0.5])
         """
         if (x := self._xp_track(t)) is not None:
-            return x.angular(t, False, check_choice("frame", frame, TRACK_FRAMES) == "body")
+            body = check_choice("frame", frame, TRACK_FRAMES) == "body"
+            return x.angular(t, False, body)  # type: ignore[no-any-return]
         return self._in_frame(self._angular(t, False)[0], t, frame)
 
     def angular_acceleration(self, t: Any, frame: TrackFrame = "space") -> np.ndarray:
@@ -517,7 +520,8 @@ class Track:
         :meth:`angular_velocity`: ``dω/dt`` (``frame="space"``), or the derivative of the
         body rate, ``d(Rᵀω)/dt = Rᵀ dω/dt`` (``"body"``, scipy's ``RotationSpline(t, 2)``)."""
         if (x := self._xp_track(t)) is not None:
-            return x.angular(t, True, check_choice("frame", frame, TRACK_FRAMES) == "body")
+            body = check_choice("frame", frame, TRACK_FRAMES) == "body"
+            return x.angular(t, True, body)  # type: ignore[no-any-return]
         a = self._angular(t, True)[1]
         assert a is not None
         return self._in_frame(a, t, frame)

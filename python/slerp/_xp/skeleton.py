@@ -164,7 +164,7 @@ def blend(xp: Any, pose_a: Any, pose_b: Any, weight: Any, mask: Any = None) -> A
             f"single pose, used at every frame)"
         )
     lead = la or lb
-    arrays = (pose_a.rotations, pose_a.translations, pose_a.scales)
+    arrays: tuple[Any, ...] = (pose_a.rotations, pose_a.translations, pose_a.scales)
     arrays += (pose_b.rotations, pose_b.translations, pose_b.scales)
     a = Args(xp, *arrays, weight)
     ra, ta, sa, rb, tb, sb, w = a.values

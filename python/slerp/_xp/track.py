@@ -104,8 +104,8 @@ class XTrack:
             twin = slerp_track.Track(
                 host(times),
                 host(rotations),
-                method,  # type: ignore[arg-type]
-                extrapolate=extrapolate,  # type: ignore[arg-type]
+                method,
+                extrapolate=extrapolate,
                 in_tangents=host(in_tangents),
                 out_tangents=host(out_tangents),
                 **twin_args,
