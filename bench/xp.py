@@ -235,6 +235,16 @@ def main() -> None:
         "|---|---:|---:|",
     ]
     out += [f"| {a} | {b:.1f} | {c:.2f} |" for a, b, c in train]
+    out += [
+        "",
+        "Notes: the load average of this shared machine (2 cores) was 6–13 during these runs,",
+        "so every absolute number is inflated and the ratios move between runs (slerp under jit",
+        "was 4.3× the core in the previous round's run, 11.6× in this one, same code). FK under",
+        "jit runs by levels (joints of equal depth: one gather of the parents, elementwise",
+        "composition), not one unrolled step per joint with batched 3×3 products (2,295× the",
+        "core): XLA on CPU ran those matmuls item by item. The training step's poses come from",
+        "the numpy `Clip.sample` (the array-API `Clip.sample` is not written; `Track` is).",
+    ]
     text = "\n".join(out) + "\n"
     print(text)
     if args.markdown:
