@@ -104,6 +104,23 @@ FUZZ_JOBS  ?= 2
 fuzz: build
 	$(PY) tests/fuzz_readers.py --cases $(FUZZ_CASES) --seed $(FUZZ_SEED) --jobs $(FUZZ_JOBS)
 
+# The PyTorch tests of tests/test_xp.py (skipped, with the reason shown, where PyTorch is
+# missing). PyPI's Linux wheel of torch is its CUDA build: it pulls the nvidia-* packages
+# (several GB) even to run on the CPU; PyPI has no CPU-only wheel for Linux, and no other
+# index is used. TORCH_VERSION is the version tested.
+TORCH_VERSION ?= 2.16.0
+.PHONY: test-torch
+test-torch: $(VENV)/.dev build
+	$(PIP) install -q -c $(LOCK) torch==$(TORCH_VERSION)
+	$(PY) -m pytest -p no:xdist -q tests/test_xp.py tests/test_xp_full.py -k torch -rs
+
+# The exhaustive array-API sweep (tests/test_xp_full.py: every function alone in every
+# namespace, eager JAX, jit and vmap per function, check_grads of order 2 per function, Track
+# under jit for every extrapolation); make test runs the lean set, tests/test_xp.py.
+.PHONY: test-xp-full
+test-xp-full: $(VENV)/.dev build
+	SLERP_XP_FULL=1 $(PY) -m pytest -p no:xdist -q tests/test_xp_full.py tests/test_xp.py -rs
+
 .PHONY: browser
 browser:
 	@if [ ! -x /usr/bin/chromium ] && [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null 2>&1; then \
