@@ -38,7 +38,7 @@ CLIPS = [
     ("01_01", DATA / "bvh" / "cmu" / "01_01.bvh", 0.05644, "01_01"),
     ("test_freebvh", DATA / "bvh" / "bvh_python_tests" / "test_freebvh.bvh", 0.01, "test_freebvh"),
 ]
-TOLERANCES_CM = [0.1, 0.5, 1.0, 2.0]
+TOLERANCES_CM = [0.1, 0.25, 0.5, 1.0, 2.0]
 REPEAT = 3
 
 
@@ -90,6 +90,15 @@ def animation_part(data: bytes) -> int:
     return part + (struct.unpack_from("<I", rest, 0)[0] if rest else 0)
 
 
+def joined(tmp: Path) -> Path:
+    """01_01 joined to itself (a BVH twice as long: the same settings on a longer take)."""
+    doc = sio.read(CLIPS[0][1])
+    c = doc.clips[0]
+    out = tmp / "01_01x2.bvh"
+    sio.write(out, sio.from_clips([c.join(c)]), bvh_unit="m")
+    return out
+
+
 def run(path: Path, unit: float, tol_cm: float, out: Path, compress: str | None, repeat: int):
     doc = sio.read(path)
     best = math.inf
@@ -113,12 +122,13 @@ def main() -> None:
     text = anchors.read_text() if anchors else ""
     rows = []
     with tempfile.TemporaryDirectory() as tmp:
-        for name, path, unit, acl_name in CLIPS:
-            curves = acl_curves(text, acl_name) if text else []
+        clips = [*CLIPS[:1], ("01_01 joined 2×", joined(Path(tmp)), 0.05644, "01_01"), *CLIPS[1:]]
+        for name, path, unit, acl_name in clips:
+            curves = acl_curves(text, acl_name) if text and "joined" not in name else []
             for tol in TOLERANCES_CM:
                 cells = {}
                 for label, comp in (("plain", None), ("meshopt", "meshopt")):
-                    out = Path(tmp) / f"{name}_{tol}_{label}.glb"
+                    out = Path(tmp) / f"{name[:5]}_{len(rows)}_{tol}_{label}.glb"
                     cells[label] = run(path, unit, tol, out, comp, 1 if quick else REPEAT)
                     b, part, err, sec = cells[label]
                     print(f"{name} {tol} cm {label}: {b} B ({part}), {err:.4f} cm, {sec:.2f} s")

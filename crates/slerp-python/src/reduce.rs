@@ -75,9 +75,10 @@ type ChannelOut<'py> = (
 
 /// Reduce the channels with role 2 (0 rest, 1 kept, 2 reduced; roles (J, 3)) on the grid
 /// `times`: (channels, errors (F·J,), rounds). `cubic`: channels may come back as glTF
-/// CUBICSPLINE (with tangents) where that keeps fewer keys within the bound.
+/// CUBICSPLINE (with tangents) where that keeps fewer keys within the bound. `kept`: per
+/// joint, how its kept rotation channel (role 1) is stored (None: `quantize`).
 #[pyfunction]
-#[pyo3(signature = (names, parents, times, reference, roles, tolerances, shell, refit, quantize, start, max_rounds=24, levers=true, full_rounds=3, cubic=false, prune=true))]
+#[pyo3(signature = (names, parents, times, reference, roles, tolerances, shell, refit, quantize, start, max_rounds=24, levers=true, full_rounds=3, cubic=false, prune=true, kept=None))]
 #[allow(clippy::too_many_arguments, clippy::type_complexity)]
 fn reduce_clip<'py>(
     py: Python<'py>,
@@ -96,6 +97,7 @@ fn reduce_clip<'py>(
     full_rounds: usize,
     cubic: bool,
     prune: bool,
+    kept: Option<Vec<Option<String>>>,
 ) -> PyResult<(Vec<ChannelOut<'py>>, Bound<'py, PyArray1<f64>>, usize)> {
     let sk = skeleton(py, names, &parents)?;
     let t = flat(ro(&times), "times")?;
@@ -114,17 +116,24 @@ fn reduce_clip<'py>(
         .map_err(|e| to_py(py, e))?;
     debug_assert_eq!(reduce::MAX_ROUNDS, 24, "the signature's default");
     debug_assert_eq!(reduce::FULL_ROUNDS, 3, "the signature's default");
+    let quantize = Quantize::parse(quantize).map_err(|e| to_py(py, e))?;
     let settings = Settings {
         shell,
         tolerances: flat(ro(&tolerances), "tolerances")?.to_vec(),
         refit,
-        quantize: Quantize::parse(quantize).map_err(|e| to_py(py, e))?,
+        quantize,
         start,
         max_rounds,
         levers,
         full_rounds,
         cubic,
         prune,
+        kept: kept
+            .unwrap_or_default()
+            .iter()
+            .map(|q| q.as_deref().map_or(Ok(quantize), |s| Quantize::parse(Some(s))))
+            .collect::<slerp_core::error::Result<Vec<Quantize>>>()
+            .map_err(|e| to_py(py, e))?,
     };
     let out = py
         .detach(|| reduce::reduce(&sk, t, p, &roles, &settings))

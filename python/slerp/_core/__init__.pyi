@@ -306,6 +306,7 @@ def reduce_clip(
     full_rounds: int = 3,
     cubic: bool = False,
     prune: bool = True,
+    kept: list[str | None] | None = None,
 ) -> tuple[
     list[
         tuple[

@@ -181,6 +181,19 @@ def quaternion_stream(q: np.ndarray, bits: int) -> tuple[np.ndarray, np.ndarray]
     )
 
 
+def track_bits(quantize: str | None, default: int) -> int:
+    """The quaternion filter's bits for a track whose storage asks ``quantize``
+    (``"meshopt:BITS"``: a channel stored at its own bit depth, as
+    :mod:`slerp.keyframes.storage` chooses; the filter keeps each element's scale, so one
+    stream mixes depths), else ``default``."""
+    if quantize is not None and quantize.startswith("meshopt:"):
+        bits = quantize.removeprefix("meshopt:")
+        if bits.isdigit() and 4 <= int(bits) <= 16:
+            return int(bits)
+        raise ValueError(f"storage {quantize!r}: the quaternion filter takes 4..16 bits")
+    return default
+
+
 def stream_key(kind: str, stride: int, quaternion: bool) -> str:
     """The pool (``_Plan.view``'s ``kind``) of a compressed accessor: one stream per element
     size and filter."""

@@ -431,7 +431,8 @@ def write(
         if mo:
             in_kind = _gltf_meshopt.stream_key("input", 4, False)
             if interp != "CUBICSPLINE":
-                stored, shown = _gltf_meshopt.quaternion_stream(t.rotations, compress_bits)
+                bits = _gltf_meshopt.track_bits(t.storage.quantize, compress_bits)
+                stored, shown = _gltf_meshopt.quaternion_stream(t.rotations, bits)
                 ct, norm = 5122, True
             out_kind = _gltf_meshopt.stream_key(
                 "output", stored.itemsize * 4, interp != "CUBICSPLINE"

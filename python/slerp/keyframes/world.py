@@ -92,6 +92,9 @@ from slerp.io import (
     with_clips,
 )
 from slerp.io._rig import drop_bvh_extras
+from slerp.io._tracks import Storage
+from slerp.io._with_clips import QUANTIZE_TYPES
+from slerp.keyframes import storage
 from slerp.keyframes.simplification import _scratch_read
 from slerp.options import CHANNEL_PATHS, QUANTIZE
 from slerp.skeleton import Skeleton
@@ -427,6 +430,7 @@ def simplify_clip(
     quantize: str | None = None,
     cubic: bool = False,
     prune: bool = True,
+    dense_channels: Mapping[str, str] | None = None,
 ) -> tuple[Clip, ClipSimplification]:
     """A copy of ``clip`` with fewer keys, within an object-space bound (see the module docs).
 
@@ -458,6 +462,10 @@ def simplify_clip(
     prune : bool
         After the FK rounds, remove every key whose removal (with its two neighbours
         refitted) keeps the channel's subtree within its tolerances (fewer keys).
+    dense_channels : mapping, optional
+        Joint → storage (``"int16"``, ``"int8"``, ``"meshopt:BITS"``): that joint's rotation
+        channel keeps every key, each rounded as that storage holds it, measured so, the
+        others' keys chosen around it (:mod:`slerp.keyframes.storage`).
 
     Returns
     -------
@@ -505,6 +513,10 @@ def simplify_clip(
     sk = clip.skeleton
     names = list(sk.names)
     roles = _roles(clip)
+    own = dict(dense_channels or {})
+    for jn, q in own.items():
+        _check_quantize(q)
+        roles[sk.index(jn), 0] = 1
     target = tols.copy()
     for attempt in range(1, ATTEMPTS + 1):
         if attempt > 1 and continuous:
@@ -521,6 +533,7 @@ def simplify_clip(
             quantize,
             cubic=cubic,
             prune=prune,
+            dense_channels=own,
         )
         errors = _measure_between(clip, new, check, d, unit)
         excess = errors.max(axis=0) - tols if errors.size else np.zeros(len(names))
@@ -573,6 +586,7 @@ def _reduce(
     *,
     cubic: bool = False,
     prune: bool = True,
+    dense_channels: Mapping[str, str] | None = None,
 ) -> tuple[Clip, int]:
     """One core reduction on ``grid`` (lengths in the clip's unit): the new clip, FK rounds."""
     sk = clip.skeleton
@@ -593,6 +607,7 @@ def _reduce(
             START,
             cubic=cubic,
             prune=bool(prune),
+            kept=[(dense_channels or {}).get(n) for n in names],
         )
         for j, k, keys, values, tangents in chans:
             path = CHANNEL_PATHS[k]
@@ -609,7 +624,8 @@ def _reduce(
                 out[path][names[j]] = Channel(grid[keys], v[:, :3], "linear")
     for (jn, kept_path), c in clip.channels.items():
         if jn not in out[kept_path]:
-            out[kept_path][jn] = _kept(c, kept_path, quantize)
+            own = (dense_channels or {}).get(jn) if kept_path == "rotation" else None
+            out[kept_path][jn] = _kept(c, kept_path, own or quantize)
     new = Clip(sk, out["rotation"], out["translation"], out["scale"], name=clip.name)
     return new, int(rounds)
 
@@ -736,6 +752,53 @@ def drop_held(clip: Clip) -> tuple[Clip, set[tuple[str, str]]]:
     return clip, {(j, p) for j, p, _ in held}
 
 
+def _denser(
+    c: Clip,
+    new: Clip,
+    res: ClipSimplification,
+    share: float,
+    first: float,
+    simplify: dict[str, Any],
+    store: dict[str, Any],
+) -> tuple[Clip, ClipSimplification, dict[str, str]]:
+    """``new`` again with the rotation channels that :func:`storage.choose` finds cheaper as
+    dense samples kept at every frame (the other keys chosen around them), where the file's
+    channels then cost fewer bytes (:func:`storage.estimate`); else ``new`` as it is."""
+    tols = np.array([simplify["joint_tolerances"][n] for n in c.skeleton.names])
+    want = storage.choose(
+        c,
+        new,
+        _grids(c)[0],
+        tols,
+        lambda x: _measure_between(c, x, res.times, simplify["shell"]),
+        share=share,
+        **store,
+    )
+    if not want:
+        return new, res, {}
+    try:
+        new2, res2 = simplify_clip(c, first, dense_channels=want, **simplify)
+    except InvalidArgumentError:  # a dense channel's rounding alone over a tolerance
+        return new, res, {}
+    if storage.estimate(new2, want, **store) < storage.estimate(new, {}, **store):
+        return new2, res2, want
+    return new, res, {}
+
+
+def _store(doc: Document, chosen: dict[str, dict[str, str]]) -> None:
+    """Give the rotation tracks that :func:`storage.choose` stored densely their own storage
+    (``chosen``: clip → joint → ``"meshopt:BITS"`` / ``"int16"`` / ``"int8"``)."""
+    for i, t in enumerate(doc.tracks):
+        q = chosen.get(t.animation or "", {}).get(t.joint or "")
+        if q is None:
+            continue
+        if q.startswith("meshopt:"):
+            st = Storage(5122, True, q)
+        else:
+            st = Storage(QUANTIZE_TYPES[q], True, q)
+        doc.tracks[i] = replace(t, storage=st)
+
+
 def simplify_clips_to(
     path: Any,
     doc: Document,
@@ -754,6 +817,7 @@ def simplify_clips_to(
     compress: str | None = None,
     compress_bits: int = 16,
     bvh_extras: bool = False,
+    dense: bool = True,
 ) -> WorldSimplifyResult:
     """Simplify every clip of ``doc`` (:func:`simplify_clip`) and write the result to
     ``path``, atomically, with the bound measured on the written file itself.
@@ -768,6 +832,10 @@ def simplify_clips_to(
     times). ``cubic``: as :func:`simplify_clip`'s; the CUBICSPLINE channels are written as
     such and measured as the file plays them. A channel that holds its joint's rest value
     throughout is left out of a glTF output (:func:`drop_held`: its node holds the value).
+    ``dense`` (glTF with ``quantize`` or ``compress``): each LINEAR rotation channel is
+    stored as its sparse keys or as dense low-bit samples of the original at every grid
+    frame on one shared time accessor, whichever costs fewer bytes within the channel's own
+    error (:mod:`slerp.keyframes.storage`); the bound is measured on the file as always.
     A BVH written as glTF leaves out its nodes' ``extras.bvh`` (each joint's channel order,
     End Sites: what a later glTF → BVH conversion reads) unless ``bvh_extras``.
     ``compress="meshopt"`` (glTF): the output's channels in ``EXT_meshopt_compression``
@@ -830,6 +898,7 @@ def simplify_clips_to(
     for attempt in range(1, ATTEMPTS + 1):
         news: list[Clip] = []
         results: list[ClipSimplification] = []
+        chosen: dict[str, dict[str, str]] = {}
         for c, ref, g in zip(start, refs, goal):
             # the base clip differs from the original by the conversion's rounding: spend
             # that from the budget first
@@ -850,6 +919,23 @@ def simplify_clips_to(
                 cubic=cubic,
                 prune=prune,
             )
+            if dst.with_clips and dense:
+                new, res, chosen[c.name] = _denser(
+                    c,
+                    new,
+                    res,
+                    storage.DENSE_SHARE / 2 ** (attempt - 1),
+                    first,
+                    dict(
+                        shell=d,
+                        joint_tolerances=g2,
+                        refit=refit,
+                        quantize=quantize or (f"meshopt:{compress_bits}" if compress else None),
+                        cubic=cubic,
+                        prune=prune,
+                    ),
+                    dict(compress=compress, bits=compress_bits, quantize=quantize),
+                )
             if dst.with_clips:
                 new, gone = drop_held(new)
                 res.channels = [  # a channel left out holds no key in the file
@@ -861,6 +947,7 @@ def simplify_clips_to(
             if progress is not None and attempt == 1:
                 progress()
         new_doc = with_clips(base, news, quantize=quantize)
+        _store(new_doc, chosen)
         kw: dict[str, Any] = {"bvh_unit": bvh_unit} if base is doc and not metric else {}
         encoded = encode(
             out, new_doc, format=fmt, compress=compress, compress_bits=compress_bits, **kw

@@ -277,6 +277,10 @@ pub struct Settings {
     /// After the rounds converge (no joint over), remove the keys whose removal keeps every
     /// joint of the channel's subtree within its tolerance ([`prune`](prune::prune)).
     pub prune: bool,
+    /// How each joint's *kept* rotation channel ([`Role::Keep`]) is stored, per joint (empty:
+    /// [`Settings::quantize`] for every joint): a channel stored densely at its own bit depth
+    /// (`slerp.keyframes.storage`) is measured as the file holds it.
+    pub kept: Vec<Quantize>,
 }
 
 /// The candidate pose that the passes after the rounds update (prune, cubic), with its world
@@ -504,12 +508,14 @@ pub fn reduce(
         .collect();
     // the candidate pose: reference, with kept rotation channels quantised
     let mut cand_r = pose.rotations.to_vec();
-    if settings.quantize != Quantize::None {
-        for (j, r) in roles.iter().enumerate() {
-            if r[0] == Role::Keep {
-                for f in 0..all {
-                    cand_r[f * nj + j] = settings.quantize.apply(cand_r[f * nj + j]);
-                }
+    if !settings.kept.is_empty() {
+        crate::batch::check_len("kept", &settings.kept, nj)?;
+    }
+    for (j, r) in roles.iter().enumerate() {
+        let q = settings.kept.get(j).copied().unwrap_or(settings.quantize);
+        if r[0] == Role::Keep && q != Quantize::None {
+            for f in 0..all {
+                cand_r[f * nj + j] = q.apply(cand_r[f * nj + j]);
             }
         }
     }
@@ -570,6 +576,7 @@ pub(super) mod fixtures {
             full_rounds: FULL_ROUNDS,
             cubic: false,
             prune: true,
+            kept: Vec::new(),
         }
     }
 
