@@ -101,19 +101,28 @@ def test_tight_tolerance_stores_channels_densely_with_fewer_bytes(tmp_path, doc)
     assert len(rows) == len(dense)
 
 
-def test_choose_takes_fewer_bits_only_within_the_share():
-    """A channel whose sparse keys already err by e: dense options err by at most share·e."""
-    sk = slerp.Skeleton(["a", "b"], [-1, 0], translations=[[0, 0, 0], [0.3, 0, 0]])
-    t = np.arange(400) / 120.0
-    q = slerp.from_axis_angle([0, 0, 1], 0.8 * np.sin(3 * t) + 0.1 * np.sin(37 * t))
-    clip = Clip(sk, rotations={"a": Channel(t, q), "b": Channel(t, q)})
-    new, _ = simplify_clip(clip, "0.01mm", quantize="meshopt:16")
-    want = storage.choose(clip, new, t, compress="meshopt", bits=16, quantize=None, share=0.5)
-    got = new.sample(t).rotations
-    for jn, opt in want.items():
-        j = list(sk.names).index(jn)
-        e_sparse = float(slerp.angle_between(got[:, j], q).max())
-        dec, _ = storage._meshopt(q, int(opt.split(":")[1]))
-        assert float(slerp.angle_between(dec, q).max()) <= 0.5 * e_sparse
-    # nothing to choose for float32 storage: dense float samples never pay
-    assert storage.choose(clip, new, t, compress=None, bits=16, quantize=None) == {}
+def test_choose_measures_the_dense_channels_on_the_whole_skeleton():
+    """The dense channels chosen, alone (the others exact), keep every joint within share ×
+    its tolerance; float32 storage never chooses dense samples."""
+    sk = slerp.Skeleton(["a", "b", "c"], [-1, 0, 1], translations=[[0, 0, 0], [0.3, 0, 0], [0.3, 0, 0]])
+    t = np.arange(600) / 120.0
+    rng = np.random.default_rng(5)
+    q = slerp.from_axis_angle([0, 0, 1], 0.8 * np.sin(3 * t) + 0.002 * rng.standard_normal(len(t)))
+    clip = Clip(sk, rotations={n: Channel(t, q) for n in "abc"})
+    new, res = simplify_clip(clip, "0.5mm", quantize="meshopt:16")
+    tols = np.full(3, 0.0005)
+
+    def measure(x):
+        return measure_clip(clip, x, t)
+
+    want = storage.choose(clip, new, t, tols, measure, compress="meshopt", bits=16, quantize=None)
+    assert want  # noisy keys: dense samples pay
+    parts = {n: Channel(t, storage._meshopt(q, int(o.split(":")[1]))[0]) for n, o in want.items()}
+    alone = Clip(sk, rotations={n: parts.get(n, Channel(t, q)) for n in "abc"})
+    assert measure(alone).max() <= 0.5 * 0.0005
+    # and the simplifier keeps them at every frame, the bound held
+    new2, res2 = simplify_clip(clip, "0.5mm", quantize="meshopt:16", dense_channels=want)
+    assert res2.max_error <= 0.0005
+    for n in want:
+        assert len(new2.channel(n, "rotation").times) == len(t)
+    assert storage.choose(clip, new, t, tols, measure, compress=None, bits=16, quantize=None) == {}

@@ -131,7 +131,10 @@ fn reduce_clip<'py>(
         kept: kept
             .unwrap_or_default()
             .iter()
-            .map(|q| q.as_deref().map_or(Ok(quantize), |s| Quantize::parse(Some(s))))
+            .map(|q| {
+                q.as_deref()
+                    .map_or(Ok(quantize), |s| Quantize::parse(Some(s)))
+            })
             .collect::<slerp_core::error::Result<Vec<Quantize>>>()
             .map_err(|e| to_py(py, e))?,
     };
