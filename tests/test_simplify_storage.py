@@ -104,7 +104,9 @@ def test_tight_tolerance_stores_channels_densely_with_fewer_bytes(tmp_path, doc)
 def test_choose_measures_the_dense_channels_on_the_whole_skeleton():
     """The dense channels chosen, alone (the others exact), keep every joint within share ×
     its tolerance; float32 storage never chooses dense samples."""
-    sk = slerp.Skeleton(["a", "b", "c"], [-1, 0, 1], translations=[[0, 0, 0], [0.3, 0, 0], [0.3, 0, 0]])
+    sk = slerp.Skeleton(
+        ["a", "b", "c"], [-1, 0, 1], translations=[[0, 0, 0], [0.3, 0, 0], [0.3, 0, 0]]
+    )
     t = np.arange(600) / 120.0
     rng = np.random.default_rng(5)
     q = slerp.from_axis_angle([0, 0, 1], 0.8 * np.sin(3 * t) + 0.002 * rng.standard_normal(len(t)))

@@ -3,24 +3,24 @@ keys, or *dense* low-bit samples of the reference at every grid frame on one tim
 that every dense channel shares (no key times of its own), as the Animation Compression
 Library's variable bit rate stores its tracks.
 
-For each LINEAR rotation channel of more than two keys, :func:`choose` weighs
-
-* its sparse keys: their key times and values as the file stores them (meshopt: the bytes
-  of their ``EXT_meshopt_compression`` streams, each encoded by meshoptimizer's own codec;
-  plain: 4 bytes a time and the output type's bytes a value) plus
-  :data:`TIME_ACCESSOR_JSON` for its own time accessor;
-* its reference at every grid frame, at each bit depth the output can hold — meshopt: the
-  quaternion filter at :data:`MESHOPT_BITS`, plain: normalised ``int16`` / ``int8`` (glTF's
-  own rotation output types; ``KHR_mesh_quantization`` does not extend animation samplers,
-  so translations and key times stay float32) — where the dense samples' error, the angle
-  between each stored sample and the reference at its frame, stays within
-  ``share`` × the sparse channel's own largest angle error on the grid (the same lever arms
-  turn both into the object-space error that the simplifier measures on the whole skeleton);
-
-and keeps the cheapest. The shared grid (its time accessor and stream) is paid once: the
-dense choices are taken only where their savings together exceed it. The bound is then
-measured on the file read back, as always (:func:`slerp.keyframes.simplify_clips_to`), and an
-attempt over it halves ``share``.
+For each LINEAR rotation channel of more than two keys whose reference has a key at every
+grid frame, :func:`choose` weighs its sparse keys (their key times and values as the file
+stores them — meshopt: the bytes of their ``EXT_meshopt_compression`` streams, encoded by
+meshoptimizer's own codec; plain: 4 bytes a time and the output type's a value — plus
+:data:`TIME_ACCESSOR_JSON` for its own time accessor) against its reference at every grid
+frame at each bit depth the output can hold (meshopt: the quaternion filter at
+:data:`MESHOPT_BITS`; plain: normalised ``int16`` / ``int8``, glTF's own rotation output
+types — ``KHR_mesh_quantization`` does not extend animation samplers, so translations and
+key times stay float32). Each channel cheaper dense starts at its fewest bits; the dense
+channels alone (every other channel exact) are measured on the whole skeleton, the object-
+space error the simplifier measures, and each dense channel on the chain of a joint over
+:data:`DENSE_SHARE` × its tolerance takes more bits (past 16, sparse keys again) until none
+is over. The shared grid (its time accessor and stream) is paid once: the dense choice is
+taken only where its savings exceed it. The simplifier then keeps those channels at every
+frame, measured as stored, and chooses the other keys around them (the rest of each
+tolerance), and keeps the result only where :func:`estimate` finds fewer bytes
+(:func:`slerp.keyframes.simplify_clips_to`); the bound is measured on the file read back, as
+always, and an attempt over it halves the share.
 """
 
 from __future__ import annotations
@@ -30,7 +30,6 @@ from collections.abc import Callable
 import numpy as np
 
 from slerp import _core
-from slerp.algebra import angle_between
 from slerp.clip import Channel, Clip
 from slerp.io import _gltf_meshopt
 from slerp.io._gltf_write import encode_normalized
@@ -51,7 +50,8 @@ PLAIN_TYPES = {"int16": (5122, 2), "int8": (5120, 1)}
 
 def _unit(q: np.ndarray) -> np.ndarray:
     q = np.asarray(q, dtype=np.float64)
-    return q / np.linalg.norm(q, axis=-1, keepdims=True)
+    out: np.ndarray = q / np.linalg.norm(q, axis=-1, keepdims=True)
+    return out
 
 
 def _meshopt(q: np.ndarray, bits: int) -> tuple[np.ndarray, int]:
