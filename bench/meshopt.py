@@ -170,14 +170,19 @@ def main() -> None:
 
 
 NOTES = """
-Times vary by 2× between runs on this machine (shared by several engineers' builds): the
-first run of this table gave 0.9–1.9 s for 01_01. Not measured here: 01_01 joined to itself
-2× and the 0.25 cm column of the issue's table; dense low-bit samples per channel (not
-built). The meshopt glb stores float32 key times (lossless; the issue measured them at 27%
-of the plain file at 1 cm) and float32 translations. The issue's targets are not met yet:
-meshopt 1.13× ACL at 0.1 cm (target ≤ 1.0×), 0.76× at 0.5 cm (≤ 0.75×), 0.69× at 1 cm
-(≤ 0.6×); plain 0.99× at 1 cm (≤ 0.95×), 1.20× at 0.5 cm (≤ 1.15×); test_freebvh's
-plain animation part 3.5× ACL at 1 cm (≤ 2×); time above 0.6 s on this loaded machine.
+Run with `--quick` (one run each) on this shared, loaded 2-core machine: times vary by 2×
+between runs. Since the last table: each rotation channel is stored as sparse keys or as dense
+low-bit samples on one shared time accessor, whichever costs fewer bytes
+(`slerp.keyframes.storage`, the same settings for every clip); it pays at tight tolerances
+(01_01 meshopt 0.1 cm 205,156 -> 192,992 B, 1.13× -> 1.06×; test_freebvh meshopt 1 cm
+24,180 -> 21,924 B) and is not taken from 0.5 cm up on 01_01, where the tables are unchanged.
+Where it is taken the simplification runs twice (01_01 0.1 cm: about 6 s). The 01_01 joined
+2× rows have no ACL figure (the anchor file has no such curve). Not built: quantised key
+times, quantised / delta-filtered translations, shorter JSON for test_freebvh. The issue's
+targets are not met: meshopt 1.06× ACL at 0.1 cm (target ≤ 1.0×), 0.76× at 0.5 cm (≤ 0.75×),
+0.69× at 1 cm (≤ 0.6×); plain 0.99× at 1 cm (≤ 0.95×), 1.20× at 0.5 cm (≤ 1.15×);
+test_freebvh's plain animation part 3.5× ACL at 1 cm (≤ 2×); time about 1.8 s at 1 cm
+(≤ 0.6 s; not profiled this round).
 """
 
 if __name__ == "__main__":
