@@ -127,6 +127,16 @@ COMPRESS_BITS = Option(
     metavar="BITS",
     check=filter_bits,
 )
+SIMPLIFY_BITS = Option(
+    "compress_bits",
+    "--compress-bits",
+    "With --compress meshopt: bits per rotation component of the quaternion filter (4..16); "
+    "default: per clip, the fewest whose rounding alone spends at most a third of the "
+    "tolerance.",
+    kind="number",
+    metavar="BITS",
+    check=optional(filter_bits),
+)
 TOLERANCE = Option(
     "tolerance",
     "--tolerance",
@@ -242,7 +252,7 @@ SIMPLIFY_WORLD = Spec(
             check=optional(choice(QUANTIZE)),
         ),
         COMPRESS,
-        COMPRESS_BITS,
+        SIMPLIFY_BITS,
         Option(
             "bvh_extras",
             "--bvh-extras/--no-bvh-extras",
@@ -646,6 +656,8 @@ def clip_summary(res: Any) -> dict[str, Any]:
         "rounds": res.rounds,
         "attempts": res.attempts,
         "cubic_channels": res.cubic_channels,
+        "storage": None if res.storage is None else res.storage.as_dict(),
+        "storage_text": None if res.storage is None else res.storage.describe(),
     }
 
 

@@ -143,6 +143,8 @@ def world_lines(file: str, r: Result) -> list[str]:
             + f"; largest error {common.cm(c['max_error_m'])} at "
             f"{common.printable(c['joint'])}, frame {c['frame']} (t = {c['time']:.6g} s)"
         )
+        if c.get("storage_text"):
+            out.append(f"  storage: {c['storage_text']}")
     unit = f"; BVH unit {d['bvh_unit']}" if d["bvh_unit"] else ""
     out.append(
         f"total: {d['bytes_before']} -> {d['bytes_after']} bytes; largest error "

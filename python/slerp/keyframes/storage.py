@@ -26,6 +26,8 @@ always, and an attempt over it halves the share.
 from __future__ import annotations
 
 from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -36,7 +38,18 @@ from slerp.io._gltf_write import encode_normalized
 from slerp.options import CHANNEL_PATHS
 from slerp.track import Track
 
-__all__ = ["DENSE_SHARE", "MESHOPT_BITS", "TIME_ACCESSOR_JSON", "choose", "estimate"]
+__all__ = [
+    "DENSE_SHARE",
+    "DENSE_TRIES",
+    "MESHOPT_BITS",
+    "TIME_ACCESSOR_JSON",
+    "StorageChoice",
+    "BITS_SHARE",
+    "choose",
+    "choose_bits",
+    "densify",
+    "estimate",
+]
 
 #: the quaternion filter's bit depths a dense meshopt channel may take
 MESHOPT_BITS = (16, 14, 12, 10, 8)
@@ -44,6 +57,12 @@ MESHOPT_BITS = (16, 14, 12, 10, 8)
 TIME_ACCESSOR_JSON = 100
 #: the share of a sparse channel's own largest angle error that dense samples may spend
 DENSE_SHARE = 0.5
+#: the share of each joint's tolerance that the quaternion filter's rounding of every
+#: rotation channel alone may spend, where :func:`choose_bits` picks the filter's bits
+BITS_SHARE = 1 / 3
+#: how many times :func:`densify` halves the share (more bits for the dense channels) when
+#: the simplifier cannot hold the bound around them, before it keeps sparse keys
+DENSE_TRIES = 4
 #: glTF's normalised signed types of the plain options and their bytes per component
 PLAIN_TYPES = {"int16": (5122, 2), "int8": (5120, 1)}
 
@@ -232,3 +251,156 @@ def estimate(
         else:
             total += _rotation_bytes(vals, meshopt, bits, quantize)
     return total
+
+
+@dataclass
+class StorageChoice:
+    """What :func:`densify` chose for one clip's rotation channels, as the clip's result and
+    the CLI report it: ``dense`` joint → storage (``"meshopt:BITS"``, ``"int16"``,
+    ``"int8"``) of the channels written as dense samples (empty: all sparse), ``tries`` the
+    simplifier's reruns around them, ``sparse_bytes`` / ``dense_bytes`` the channels' bytes
+    as :func:`estimate` counts them with sparse keys only and with the dense channels (None
+    where not run), and ``abandoned`` why dense storage is not used where it was considered
+    (None where it is used, or where no channel is cheaper dense: ``candidates`` 0)."""
+
+    dense: dict[str, str] = field(default_factory=dict)
+    candidates: int = 0
+    tries: int = 0
+    share: float = DENSE_SHARE
+    sparse_bytes: int | None = None
+    dense_bytes: int | None = None
+    abandoned: str | None = None
+
+    def bits(self) -> dict[str, int]:
+        """How many dense channels at each storage (``{"meshopt:12": 5, …}``)."""
+        out: dict[str, int] = {}
+        for q in self.dense.values():
+            out[q] = out.get(q, 0) + 1
+        return dict(sorted(out.items()))
+
+    def describe(self) -> str:
+        """One line for the CLI: ``"dense 12 of 28 rotation channels (meshopt:12 ×5, …)"``."""
+        if self.dense:
+            parts = ", ".join(f"{q} ×{n}" for q, n in self.bits().items())
+            return (
+                f"{len(self.dense)} rotation channels dense ({parts}), "
+                f"{self.dense_bytes} B against {self.sparse_bytes} B sparse"
+            )
+        if self.abandoned:
+            return f"dense storage abandoned: {self.abandoned}"
+        return "no rotation channel cheaper dense"
+
+    def as_dict(self) -> dict[str, Any]:
+        """JSON-ready (the CLI's ``--json``)."""
+        return {
+            "dense_channels": dict(self.dense),
+            "dense_bits": self.bits(),
+            "candidates": self.candidates,
+            "tries": self.tries,
+            "sparse_bytes": self.sparse_bytes,
+            "dense_bytes": self.dense_bytes,
+            "abandoned": self.abandoned,
+        }
+
+
+def densify(
+    reference: Clip,
+    new: Clip,
+    grid: np.ndarray,
+    tolerances: np.ndarray,
+    measure: Callable[[Clip], np.ndarray],
+    rerun: Callable[[dict[str, str]], tuple[Clip, Any]],
+    *,
+    share: float = DENSE_SHARE,
+    tries: int = DENSE_TRIES,
+    **store: Any,
+) -> tuple[Clip | None, Any, StorageChoice]:
+    """The simplification of ``reference`` rerun (``rerun(dense)``: the simplifier with
+    those channels kept dense) with the channels :func:`choose` finds cheaper dense, where
+    the file's channels then cost fewer bytes (:func:`estimate`): ``(clip, its result,
+    choice)``; ``(None, None, choice)`` where sparse keys stay (``choice.abandoned`` says why).
+
+    Where the simplifier cannot hold a joint's bound around the dense channels (their
+    rounding leaves too little of a tolerance: ``rerun`` raises
+    :class:`~slerp.errors.InvalidArgumentError`), the share they may spend is halved, so that
+    :func:`choose` gives the channels over it more bits (past 16: sparse again), and the rerun
+    is tried again, ``tries`` times in all, as the simplifier tightens its own tolerances.
+    """
+    from slerp.errors import InvalidArgumentError
+
+    choice = StorageChoice(share=share)
+    last = ""
+    for k in range(tries):
+        choice.share = share / 2**k
+        want = choose(reference, new, grid, tolerances, measure, share=choice.share, **store)
+        if not want:
+            if k == 0:
+                return None, None, choice
+            choice.abandoned = (
+                f"after {k} reruns that could not hold the bound ({last}), no channel stays "
+                f"cheaper dense within {choice.share:g} of its tolerance"
+            )
+            return None, None, choice
+        choice.candidates = max(choice.candidates, len(want))
+        choice.tries = k + 1
+        try:
+            new2, res2 = rerun(want)
+        except InvalidArgumentError as e:  # the dense channels' rounding leaves too little
+            last = str(e)
+            continue
+        choice.sparse_bytes = estimate(new, {}, **store)
+        choice.dense_bytes = estimate(new2, want, **store)
+        if choice.dense_bytes < choice.sparse_bytes:
+            choice.dense = dict(want)
+            return new2, res2, choice
+        choice.abandoned = (
+            f"{len(want)} channels dense would take {choice.dense_bytes} B, sparse keys "
+            f"{choice.sparse_bytes} B (the other channels' keys around them cost more)"
+        )
+        return None, None, choice
+    choice.abandoned = (
+        f"the simplifier could not hold the bound around the dense channels in {tries} "
+        f"tries (share halved to {choice.share:g}): {last}"
+    )
+    return None, None, choice
+
+
+def choose_bits(
+    reference: Clip,
+    tolerances: np.ndarray,
+    measure: Callable[[Clip], np.ndarray],
+    *,
+    share: float = BITS_SHARE,
+) -> int:
+    """The quaternion filter's bits for a clip's sparse rotation keys (``slerp simplify
+    --compress meshopt`` without ``--compress-bits``): the fewest of :data:`MESHOPT_BITS`
+    at which every rotation channel of ``reference`` rounded so, and nothing else changed,
+    keeps every joint within ``share`` × its ``tolerances`` on the whole skeleton
+    (``measure``: a clip's errors per check time and joint against ``reference``); 16 where
+    none does. The simplifier spends the rest of each tolerance on keys, and measures the
+    rounding as stored. Fewer bits cost fewer bytes a key; each 2 bits fewer about quadruple
+    the rounding's error (01_01: 0.03 cm at 14 bits, 0.11 at 12, 0.42 at 10), so a third of
+    the tolerance gives the fewest bytes at 0.1, 0.5 and 1 cm on the CMU takes measured
+    (bench/MESHOPT.md), the same share for every clip and tolerance.
+    """
+    limit = share * np.asarray(tolerances, dtype=np.float64)
+    for b in sorted(MESHOPT_BITS):
+        if b == 16:
+            return 16
+        parts: dict[str, dict[str | int, Channel | Track]] = {p: {} for p in CHANNEL_PATHS}
+        for (joint, path), ch in reference.channels.items():
+            if path == "rotation":
+                vals = np.asarray(ch.rotations if isinstance(ch, Track) else ch.values)
+                interp = ch.method if isinstance(ch, Track) else ch.interpolation
+                if interp in (None, "slerp", "step"):
+                    q = _core.quantize_rotations(
+                        np.ascontiguousarray(vals, dtype=np.float64), f"meshopt:{b}"
+                    )
+                    ch = Channel(ch.times, q, interp)
+            parts[path][joint] = ch
+        sk = reference.skeleton
+        rounded = Clip(sk, parts["rotation"], parts["translation"], parts["scale"])
+        err = measure(rounded)
+        if not err.size or bool((err.max(axis=0) <= limit).all()):
+            return b
+    return 16

@@ -95,6 +95,7 @@ from slerp.io._rig import drop_bvh_extras
 from slerp.io._tracks import Storage
 from slerp.io._with_clips import QUANTIZE_TYPES
 from slerp.keyframes import storage
+from slerp.keyframes.storage import StorageChoice
 from slerp.keyframes.simplification import _scratch_read
 from slerp.options import CHANNEL_PATHS, QUANTIZE
 from slerp.skeleton import Skeleton
@@ -189,6 +190,9 @@ class ClipSimplification:
     attempts: int
     quantize: str | None
     key_times: dict[tuple[str, str], np.ndarray] = field(default_factory=dict, repr=False)
+    #: how :func:`simplify_clips_to` stored the rotation channels (dense or sparse, and why:
+    #: :class:`slerp.keyframes.storage.StorageChoice`); None where it was not considered
+    storage: StorageChoice | None = None
 
     @property
     def max_error(self) -> float:
@@ -763,33 +767,36 @@ def _denser(
 ) -> tuple[Clip, ClipSimplification, dict[str, str]]:
     """``new`` again with the rotation channels that :func:`storage.choose` finds cheaper as
     dense samples kept at every frame (the other keys chosen around them), where the file's
-    channels then cost fewer bytes (:func:`storage.estimate`); else ``new`` as it is."""
+    channels then cost fewer bytes (:func:`storage.densify`, which tightens and retries
+    where the bound cannot hold around them); else ``new`` as it is. The choice, and why
+    dense storage was abandoned where it was, goes into the result's ``storage``."""
     tols = np.array([simplify["joint_tolerances"][n] for n in c.skeleton.names])
-    want = storage.choose(
+    new2, res2, choice = storage.densify(
         c,
         new,
         _grids(c)[0],
         tols,
         lambda x: _measure_between(c, x, res.times, simplify["shell"]),
+        lambda want: simplify_clip(c, first, dense_channels=want, **simplify),
         share=share,
         **store,
     )
-    if not want:
+    if new2 is None:
+        res.storage = choice
         return new, res, {}
-    try:
-        new2, res2 = simplify_clip(c, first, dense_channels=want, **simplify)
-    except InvalidArgumentError:  # a dense channel's rounding alone over a tolerance
-        return new, res, {}
-    if storage.estimate(new2, want, **store) < storage.estimate(new, {}, **store):
-        return new2, res2, want
-    return new, res, {}
+    res2.storage = choice
+    return new2, res2, choice.dense
 
 
-def _store(doc: Document, chosen: dict[str, dict[str, str]]) -> None:
+def _store(doc: Document, chosen: dict[str, dict[str, str]], bits: dict[str, int]) -> None:
     """Give the rotation tracks that :func:`storage.choose` stored densely their own storage
-    (``chosen``: clip → joint → ``"meshopt:BITS"`` / ``"int16"`` / ``"int8"``)."""
+    (``chosen``: clip → joint → ``"meshopt:BITS"`` / ``"int16"`` / ``"int8"``), and the
+    other rotation tracks of a clip in ``bits`` (clip → the quaternion filter's bits chosen
+    for it, :func:`storage.choose_bits`) theirs."""
     for i, t in enumerate(doc.tracks):
         q = chosen.get(t.animation or "", {}).get(t.joint or "")
+        if q is None and t.method in ("slerp", "step") and bits.get(t.animation or "", 16) != 16:
+            q = f"meshopt:{bits[t.animation or '']}"
         if q is None:
             continue
         if q.startswith("meshopt:"):
@@ -815,7 +822,7 @@ def simplify_clips_to(
     in_place: bool = False,
     progress: Callable[[], None] | None = None,
     compress: str | None = None,
-    compress_bits: int = 16,
+    compress_bits: int | None = None,
     bvh_extras: bool = False,
     dense: bool = True,
 ) -> WorldSimplifyResult:
@@ -840,7 +847,9 @@ def simplify_clips_to(
     End Sites: what a later glTF → BVH conversion reads) unless ``bvh_extras``.
     ``compress="meshopt"`` (glTF): the output's channels in ``EXT_meshopt_compression``
     streams, LINEAR / STEP rotations quantised by the quaternion filter at ``compress_bits``
-    bits (:func:`slerp.io.write`); the keys are chosen for exactly what the filter stores
+    bits (:func:`slerp.io.write`; None: per clip, the fewest whose rounding alone spends at
+    most a third of each joint's tolerance, :func:`slerp.keyframes.storage.choose_bits`,
+    reported in each clip's ``quantize``); the keys are chosen for exactly what the filter stores
     (``quantize="meshopt:BITS"`` in :func:`simplify_clip`) unless ``quantize`` says
     otherwise, and the bound is measured on what the file decodes to, as always.
 
@@ -865,7 +874,7 @@ def simplify_clips_to(
         raise FormatError(why)
     if compress is not None and compress not in dst.compressions:
         raise FormatError(f"compress={compress!r}: {fmt} files have no such compression")
-    if compress is None and compress_bits != 16:
+    if compress is None and compress_bits not in (None, 16):
         raise FormatError("compress_bits applies with compress='meshopt' (the quaternion filter)")
     metric = src is None or src.metres  # else lengths in the file's unit (BVH)
     unit = 1.0 if metric else metres_per_bvh_unit(bvh_unit)
@@ -899,6 +908,7 @@ def simplify_clips_to(
         news: list[Clip] = []
         results: list[ClipSimplification] = []
         chosen: dict[str, dict[str, str]] = {}
+        chosen_bits: dict[str, int] = {}
         for c, ref, g in zip(start, refs, goal):
             # the base clip differs from the original by the conversion's rounding: spend
             # that from the budget first
@@ -909,13 +919,22 @@ def simplify_clips_to(
                 for j, n in enumerate(c.skeleton.names):
                     g2[n] = max(0.0, g[n] - float(lag[:, j].max()))
             first = min(g2.values()) if g2 else tol.metres
+            bits = compress_bits or 16
+            if compress and compress_bits is None and quantize is None:
+                check = _grids(c)[1]
+                bits = storage.choose_bits(
+                    c,
+                    np.array([g2[n] for n in c.skeleton.names]),
+                    lambda x: _measure_between(c, x, check, d),
+                )
+            chosen_bits[c.name] = bits
             new, res = simplify_clip(
                 c,
                 first,
                 shell=d,
                 joint_tolerances=g2,
                 refit=refit,
-                quantize=quantize or (f"meshopt:{compress_bits}" if compress else None),
+                quantize=quantize or (f"meshopt:{bits}" if compress else None),
                 cubic=cubic,
                 prune=prune,
             )
@@ -930,11 +949,11 @@ def simplify_clips_to(
                         shell=d,
                         joint_tolerances=g2,
                         refit=refit,
-                        quantize=quantize or (f"meshopt:{compress_bits}" if compress else None),
+                        quantize=quantize or (f"meshopt:{bits}" if compress else None),
                         cubic=cubic,
                         prune=prune,
                     ),
-                    dict(compress=compress, bits=compress_bits, quantize=quantize),
+                    dict(compress=compress, bits=bits, quantize=quantize),
                 )
             if dst.with_clips:
                 new, gone = drop_held(new)
@@ -947,10 +966,10 @@ def simplify_clips_to(
             if progress is not None and attempt == 1:
                 progress()
         new_doc = with_clips(base, news, quantize=quantize)
-        _store(new_doc, chosen)
+        _store(new_doc, chosen, chosen_bits if compress and quantize is None else {})
         kw: dict[str, Any] = {"bvh_unit": bvh_unit} if base is doc and not metric else {}
         encoded = encode(
-            out, new_doc, format=fmt, compress=compress, compress_bits=compress_bits, **kw
+            out, new_doc, format=fmt, compress=compress, compress_bits=compress_bits or 16, **kw
         )
         back = {c.name: c for c in _scratch_read(encoded, out, fmt).clips}
         over = False
