@@ -194,10 +194,53 @@ def track_bits(quantize: str | None, default: int) -> int:
     return default
 
 
-def stream_key(kind: str, stride: int, quaternion: bool) -> str:
+def exponential_stream(values: np.ndarray) -> np.ndarray | None:
+    """The 32-bit words of meshoptimizer's exponential filter that decode to exactly the
+    float32 ``values`` ``(n, k)`` (``m · 2^e``: a 24-bit signed mantissa, an 8-bit
+    exponent), with one exponent per component, the coarsest that holds every value of it,
+    so that the vertex codec's byte deltas see small integers; None where a component needs
+    a full 24-bit mantissa, is not finite or is out of the filter's exponents (the stream is
+    then stored unfiltered). Lossless: a writer's choice of encoding, never of values (the
+    simplifier rounds translations to such a grid, :mod:`slerp.keyframes.storage`).
+
+    >>> w = exponential_stream(np.array([[0.5, -3.0], [0.25, 1.0]], dtype=np.float32))
+    >>> [hex(int(x)) for x in w.ravel()]
+    ['0xfe000002', '0xfffffd', '0xfe000001', '0x1']
+    """
+    v = np.asarray(values, dtype=np.float32).astype(np.float64)
+    if v.ndim != 2 or not np.isfinite(v).all():
+        return None
+    out = np.empty(v.shape, dtype=np.uint32)
+    for c in range(v.shape[1]):
+        col = v[:, c]
+        nz = col[col != 0]
+        e = 0
+        if nz.size:
+            frac, ex = np.frexp(nz)  # nz = frac · 2^ex, 24 significant bits at most
+            mi = np.abs(np.round(frac * 2.0**24)).astype(np.int64)
+            tz = np.zeros(mi.shape, dtype=np.int64)
+            for _ in range(24):
+                step = (mi & 1) == 0
+                if not step.any():
+                    break
+                tz += step
+                mi = np.where(step, mi >> 1, mi)
+            e = int((ex - 24 + tz).min())
+        if not -126 <= e <= 127:
+            return None
+        m = col / 2.0**e
+        if not (np.abs(m) < 2**23).all() or not (m == np.round(m)).all():
+            return None
+        out[:, c] = (np.uint32(e & 0xFF) << np.uint32(24)) | (
+            m.astype(np.int64) & 0xFFFFFF
+        ).astype(np.uint32)
+    return out
+
+
+def stream_key(kind: str, stride: int, quaternion: bool, filt: str | None = None) -> str:
     """The pool (``_Plan.view``'s ``kind``) of a compressed accessor: one stream per element
-    size and filter."""
-    return f"meshopt:{kind}:{stride}:{'QUATERNION' if quaternion else 'NONE'}"
+    size and filter (``filt``: another filter than the quaternion one, ``"EXPONENTIAL"``)."""
+    return f"meshopt:{kind}:{stride}:{filt or ('QUATERNION' if quaternion else 'NONE')}"
 
 
 def compress(

@@ -485,13 +485,17 @@ def write(
             )
         v32 = np.ascontiguousarray(values, dtype="<f4")
         s["input"] = in_cache[key] if keep_input is None else keep_input
+        raw, out_kind = v32, "output"
+        if mo:  # the exponential filter where it holds the values exactly
+            words = _gltf_meshopt.exponential_stream(v32.reshape(len(v32), -1))
+            if words is not None:
+                raw = np.ascontiguousarray(words, dtype="<u4")
+            out_kind = _gltf_meshopt.stream_key(
+                "output", 12, False, None if words is None else "EXPONENTIAL"
+            )
         s["output"] = plan.accessor(
             {
-                **plan.view(
-                    v32.tobytes(),
-                    buf,
-                    _gltf_meshopt.stream_key("output", 12, False) if mo else "output",
-                ),
+                **plan.view(raw.tobytes(), buf, out_kind),
                 "componentType": 5126,
                 "count": int(v32.shape[0]),
                 "type": "VEC3",

@@ -46,7 +46,10 @@ __all__ = [
     "StorageChoice",
     "BITS_SHARE",
     "choose",
+    "TRANSLATION_SHARE",
     "choose_bits",
+    "round_translations",
+    "translation_grid",
     "densify",
     "estimate",
 ]
@@ -60,6 +63,9 @@ DENSE_SHARE = 0.5
 #: the share of each joint's tolerance that the quaternion filter's rounding of every
 #: rotation channel alone may spend, where :func:`choose_bits` picks the filter's bits
 BITS_SHARE = 1 / 3
+#: the share of each joint's tolerance that rounding the translation keys to the grid of
+#: meshopt's exponential filter may spend (:func:`translation_grid`)
+TRANSLATION_SHARE = 1 / 16
 #: how many times :func:`densify` halves the share (more bits for the dense channels) when
 #: the simplifier cannot hold the bound around them, before it keeps sparse keys
 DENSE_TRIES = 4
@@ -404,3 +410,57 @@ def choose_bits(
         if not err.size or bool((err.max(axis=0) <= limit).all()):
             return b
     return 16
+
+
+def _rounded_paths(clip: Clip) -> list[int]:
+    """The joints whose translation channel :func:`round_translations` rounds (LINEAR /
+    STEP: CUBICSPLINE ones keep their values and tangents)."""
+    out = []
+    for j, name in enumerate(clip.skeleton.names):
+        ch = clip.channel(name, "translation")
+        if isinstance(ch, Channel) and ch.interpolation != "cubicspline":
+            out.append(j)
+    return out
+
+
+def translation_grid(
+    clip: Clip, tolerances: np.ndarray, *, share: float = TRANSLATION_SHARE
+) -> tuple[int | None, np.ndarray]:
+    """``(e, allowance)``: the grid ``2^e`` (metres, or the clip's unit) that
+    :func:`round_translations` rounds a meshopt file's translation keys to — the
+    exponential filter then holds them in small integers, which its byte deltas pack — and
+    what the rounding may cost each joint (``allowance``: ``√3 · 2^(e-1)`` for every rounded
+    channel on its chain, at most ``share`` × its ``tolerances``), which the simplifier
+    takes from the joint's tolerance first; ``(None, zeros)`` where no channel is rounded.
+    """
+    tol = np.asarray(tolerances, dtype=np.float64)
+    moving = set(_rounded_paths(clip))
+    count = np.array(
+        [sum(a in moving for a in chain) for chain in _ancestors(np.asarray(clip.skeleton.parents))]
+    )
+    if not moving or not (count > 0).any():
+        return None, np.zeros(len(tol))
+    per = share * tol[count > 0] / count[count > 0]
+    if not (per > 0).all():
+        return None, np.zeros(len(tol))
+    e = int(np.floor(np.log2(2.0 * float(per.min()) / np.sqrt(3.0))))
+    return e, count * np.sqrt(3.0) * 2.0 ** (e - 1)
+
+
+def round_translations(clip: Clip, e: int | None) -> Clip:
+    """``clip`` with its LINEAR / STEP translation keys rounded to multiples of ``2^e``
+    (each component within ``2^(e-1)``; :func:`translation_grid`); as it is for None."""
+    if e is None:
+        return clip
+    parts: dict[str, dict[str | int, Channel | Track]] = {p: {} for p in CHANNEL_PATHS}
+    q = 2.0**e
+    rounded = set(_rounded_paths(clip))
+    names = list(clip.skeleton.names)
+    for (joint, path), ch in clip.channels.items():
+        if path == "translation" and names.index(joint) in rounded and isinstance(ch, Channel):
+            vals = np.round(np.asarray(ch.values, dtype=np.float64) / q) * q
+            ch = Channel(ch.times, vals, ch.interpolation)
+        parts[path][joint] = ch
+    return Clip(
+        clip.skeleton, parts["rotation"], parts["translation"], parts["scale"], name=clip.name
+    )

@@ -95,6 +95,7 @@ from slerp.io._rig import drop_bvh_extras
 from slerp.io._tracks import Storage
 from slerp.io._with_clips import QUANTIZE_TYPES
 from slerp.keyframes import storage
+from slerp.keyframes.held import drop_held, fold_constants, unfold
 from slerp.keyframes.storage import StorageChoice
 from slerp.keyframes.simplification import _scratch_read
 from slerp.options import CHANNEL_PATHS, QUANTIZE
@@ -713,49 +714,6 @@ def clips_output_refusal(dst: formats.Format) -> str | None:
     return None
 
 
-def _held(ch: Channel | Track, rest: np.ndarray, rotation: bool) -> bool:
-    """Whether channel ``ch`` holds its joint's rest value ``rest`` at every key (to 1e-12;
-    a rotation as q or -q), tangents (if any) zero: the file's node already holds it."""
-    if isinstance(ch, Track):
-        vals = np.asarray(ch.rotations, dtype=np.float64)
-        tans = [
-            np.asarray(x)
-            for x in (getattr(ch, "in_tangents", None), getattr(ch, "out_tangents", None))
-            if x is not None
-        ]
-    else:
-        vals = np.asarray(ch.values, dtype=np.float64)
-        tans = [np.asarray(x) for x in (ch.in_tangents, ch.out_tangents) if x is not None]
-    if any(np.abs(t).max() > 1e-12 for t in tans if t.size):
-        return False
-    d = np.abs(vals - rest).max(axis=1)
-    if rotation:
-        d = np.minimum(d, np.abs(vals + rest).max(axis=1))
-    return bool(d.max() <= 1e-12)
-
-
-def drop_held(clip: Clip) -> tuple[Clip, set[tuple[str, str]]]:
-    """``clip`` without the channels that hold their joint's rest value throughout
-    (:func:`_held`), so that a glTF leaves them out (its node holds the value), and those
-    (joint, path); at least one channel is kept (a glTF animation needs one)."""
-    sk = clip.skeleton
-    rest = {"rotation": sk.rotations, "translation": sk.translations, "scale": sk.scales}
-    keep: dict[str, dict[str, Channel | Track]] = {p: {} for p in CHANNEL_PATHS}
-    held = []
-    for (joint, path), ch in clip.channels.items():
-        if _held(ch, np.asarray(rest[path])[sk.index(joint)], path == "rotation"):
-            held.append((joint, path, ch))
-        else:
-            keep[path][joint] = ch
-    if not held:
-        return clip, set()
-    if not any(keep.values()):
-        joint, path, ch = held.pop(0)
-        keep[path][joint] = ch
-    clip = Clip(sk, keep["rotation"], keep["translation"], keep["scale"], name=clip.name)
-    return clip, {(j, p) for j, p, _ in held}
-
-
 def _denser(
     c: Clip,
     new: Clip,
@@ -904,7 +862,10 @@ def simplify_clips_to(
             per[c.skeleton.index(joint)] = length_tolerance(value, f"--joint {joint}").metres
         budget.append({n: float(v) for n, v in zip(names, per)})
     goal = [dict(b) for b in budget]
+    undo: list[tuple[dict[str, Any], str, Any]] = []
     for attempt in range(1, ATTEMPTS + 1):
+        unfold(undo)
+        undo = []
         news: list[Clip] = []
         results: list[ClipSimplification] = []
         chosen: dict[str, dict[str, str]] = {}
@@ -918,6 +879,11 @@ def simplify_clips_to(
             if lag is not None and lag.size:
                 for j, n in enumerate(c.skeleton.names):
                     g2[n] = max(0.0, g[n] - float(lag[:, j].max()))
+            e, allow = None, np.zeros(len(c.skeleton))
+            if compress is not None and dst.with_clips:  # translations on the filter's grid
+                names = c.skeleton.names
+                e, allow = storage.translation_grid(c, np.array([g2[n] for n in names]))
+                g2 = {n: max(0.0, g2[n] - float(a)) for n, a in zip(names, allow)}
             first = min(g2.values()) if g2 else tol.metres
             bits = compress_bits or 16
             if compress and compress_bits is None and quantize is None:
@@ -957,6 +923,10 @@ def simplify_clips_to(
                 )
             if dst.with_clips:
                 new, gone = drop_held(new)
+                if base is not doc and len(start) == 1:  # a BVH's nodes: constants into them
+                    new, folded, undo = fold_constants(base, new)
+                    gone |= folded
+                new = storage.round_translations(new, e)
                 res.channels = [  # a channel left out holds no key in the file
                     replace(c, keys_after=0) if (c.joint, c.path) in gone else c
                     for c in res.channels
