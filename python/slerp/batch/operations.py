@@ -656,6 +656,7 @@ def clip_summary(res: Any) -> dict[str, Any]:
         "rounds": res.rounds,
         "attempts": res.attempts,
         "cubic_channels": res.cubic_channels,
+        "quantize": res.quantize,
         "storage": None if res.storage is None else res.storage.as_dict(),
         "storage_text": None if res.storage is None else res.storage.describe(),
     }

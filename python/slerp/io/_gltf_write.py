@@ -102,6 +102,20 @@ RefFn = Callable[[Any], Any]
 RefMapper = Callable[[Json, RefFn], None]
 
 
+def short32(x: Any) -> float | int:
+    """The shortest JSON number that reads back as the float32 ``x`` (``2.2666645`` for the
+    float32 nearest it, not its 17-digit double; ``0`` for zero): accessor bounds, which
+    readers and the glTF-Validator take as float32.
+
+    >>> short32(np.float32(2.2666645)), short32(0.0), np.float32(short32(np.float32(0.1)))
+    (2.2666645, 0, np.float32(0.1))
+    """
+    f = np.float32(x)
+    if f == 0:
+        return 0
+    return float(np.format_float_positional(f, unique=True, trim="-"))
+
+
 def _dicts(x: Any) -> list[Json]:
     return [v for v in x if isinstance(v, dict)] if isinstance(x, list) else []
 
@@ -442,8 +456,8 @@ def write(
                         "componentType": 5126,
                         "count": int(t32.shape[0]),
                         "type": "SCALAR",
-                        "min": [float(t32.min())],
-                        "max": [float(t32.max())],
+                        "min": [short32(t32.min())],
+                        "max": [short32(t32.max())],
                     }
                 )
             s_in = in_cache[key]
@@ -479,8 +493,8 @@ def write(
                     "componentType": 5126,
                     "count": int(t32.shape[0]),
                     "type": "SCALAR",
-                    "min": [float(t32.min())],
-                    "max": [float(t32.max())],
+                    "min": [short32(t32.min())],
+                    "max": [short32(t32.max())],
                 }
             )
         v32 = np.ascontiguousarray(values, dtype="<f4")

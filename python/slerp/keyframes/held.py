@@ -13,6 +13,7 @@ import numpy as np
 
 from slerp.clip import Channel, Clip
 from slerp.io import Document
+from slerp.io._gltf_write import short32
 from slerp.options import CHANNEL_PATHS
 from slerp.track import Track
 
@@ -100,7 +101,7 @@ def fold_constants(
         if path == "rotation":
             value = value / np.linalg.norm(value)
         undo.append((nd, path, nd.get(path)))
-        nd[path] = [float(x) for x in value]
+        nd[path] = [short32(x) for x in value]  # float32 as engines hold it, few digits
         folded.add((joint, path))
     if not folded:
         return clip, set(), []
