@@ -367,10 +367,22 @@ def test_simplify_leaves_out_channels_holding_the_nodes_own_value(tmp_path):
     }
     assert len(held) == 4
     out = tmp_path / "s.glb"
-    slerp.keyframes.simplify_clips_to(out, doc, "2cm", bvh_unit=0.05644, compress="meshopt")
+    res = slerp.keyframes.simplify_clips_to(
+        out, doc, "2cm", bvh_unit=0.05644, compress="meshopt"
+    )
     back = sio.read(out)
     written = {t.joint for t in back.tracks}
-    assert written == {j for (j, p) in ref.channels if p == "rotation"} - held
+    # and the channels that hold one other value throughout are folded into their nodes
+    # (a BVH-made glb: keyframes.held.fold_constants), which then hold it
+    folded = {
+        c.joint for c in res.clips[0].channels if c.path == "rotation" and c.keys_after == 0
+    } - held
+    assert written == {j for (j, p) in ref.channels if p == "rotation"} - held - folded
+    # (the simplified channel's one value: its fit within the bound, measured on the file)
+    assert res.max_error <= 0.02
+    bsk = back.clips[0].skeleton
+    for j in folded:
+        assert np.isclose(np.linalg.norm(bsk.rotations[bsk.index(j)]), 1.0)
     assert all(np.allclose(sk.rotations[sk.index(j)], [0, 0, 0, 1]) for j in held)
 
 

@@ -299,3 +299,45 @@ def test_cmu_meshopt_glb_plays_in_threejs_as_slerp_reads_it_within_the_bound(pro
             node = g.source.joint_nodes[name]
             worst = max(worst, float(np.linalg.norm(three[k][node] - bvh[k, j])))
     assert 1e-4 < worst <= 0.01 * (1 + 1e-5), f"three.js off the BVH by {worst:.4g} m"
+
+
+def test_mixed_bit_meshopt_glb_plays_in_threejs_within_the_bound(probe, tmp_path):
+    """test_freebvh at 1 cm to meshopt: dense channels at their own bits on one shared time
+    accessor, the sparse ones at the clip's bits, translations through the exponential
+    filter, constants folded into the nodes; three.js (MeshoptDecoder) plays what slerp
+    reads back (float32 plus the keys' norm error), and within 1 cm of the BVH at every
+    frame (the bound measured on what three.js decodes); valid."""
+    from gltf_validator import assert_valid
+
+    src = DATA / "bvh" / "bvh_python_tests" / "test_freebvh.bvh"
+    doc = sio.read(src)
+    glb = tmp_path / "free.glb"
+    res = slerp.keyframes.simplify_clips_to(glb, doc, "1cm", compress="meshopt")
+    st = res.clips[0].storage
+    assert st is not None and st.dense, st
+    sparse_bits = int(str(res.clips[0].quantize).split(":")[1])
+    assert len({*st.bits(), f"meshopt:{sparse_bits}"}) >= 2  # mixed bit depths in one file
+    assert_valid([glb])
+    data = glb.read_bytes()
+    j = _gltf_json(data)
+    filters = {v["extensions"]["EXT_meshopt_compression"].get("filter") for v in j["bufferViews"]}
+    assert {"QUATERNION", "EXPONENTIAL"} <= filters
+    g = sio.read(glb)
+    clip = g.clips[0]
+    ft = float(doc.frame_time)
+    nf = len(doc.tracks[0].times)
+    times = np.concatenate([np.arange(nf) * ft, np.array([0.37, 10.5, 33.25]) * ft])
+    _, pos = slerp.forward_kinematics(clip.skeleton, clip.sample(times))
+    pos = np.asarray(pos)
+    node_of_joint = {clip.skeleton.index(n): i for n, i in g.source.joint_nodes.items()}
+    _, three = _three_positions(probe, data, 0, times)
+    assert _compare(three, pos, node_of_joint, _size(pos[0])) < TOL + 1e-4
+    ref = doc.clips[0]
+    _, bvh = slerp.forward_kinematics(ref.skeleton, ref.sample(np.arange(nf) * ft))
+    bvh = np.asarray(bvh) * 0.01
+    worst = max(
+        float(np.linalg.norm(three[k][g.source.joint_nodes[name]] - bvh[k, jj]))
+        for k in range(nf)
+        for jj, name in enumerate(ref.skeleton.names)
+    )
+    assert 1e-5 < worst <= 0.01 * (1 + 1e-5), f"three.js off the BVH by {worst:.4g} m"
