@@ -367,9 +367,7 @@ def test_simplify_leaves_out_channels_holding_the_nodes_own_value(tmp_path):
     }
     assert len(held) == 4
     out = tmp_path / "s.glb"
-    res = slerp.keyframes.simplify_clips_to(
-        out, doc, "2cm", bvh_unit=0.05644, compress="meshopt"
-    )
+    res = slerp.keyframes.simplify_clips_to(out, doc, "2cm", bvh_unit=0.05644, compress="meshopt")
     back = sio.read(out)
     written = {t.joint for t in back.tracks}
     # and the channels that hold one other value throughout are folded into their nodes

@@ -127,7 +127,8 @@ def test_cli_reports_each_clips_storage(tmp_path):
     out = tmp_path / "o.glb"
     r = CliRunner().invoke(
         main,
-        ["simplify", str(FREEBVH), "-o", str(out), "--tolerance", "0.05cm", "--compress", "meshopt"],
+        ["simplify", str(FREEBVH), "-o", str(out), "--tolerance", "0.05cm"]
+        + ["--compress", "meshopt"],
     )
     assert r.exit_code == 0, r.output
     assert "storage: " in r.output and "rotation channels dense (meshopt:" in r.output
@@ -164,7 +165,7 @@ def test_choose_bits_is_the_fewest_whose_rounding_spends_a_third(doc, tol_cm):
     def measure(x):
         return measure_clip(ref, x, t)
 
-    b = storage.choose_bits(ref, tols, measure)
+    b = storage.choose_bits(ref, tols, t, shell=0.03)
     assert b in storage.MESHOPT_BITS
 
     def rounding(bits):

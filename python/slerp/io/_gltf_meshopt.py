@@ -231,9 +231,9 @@ def exponential_stream(values: np.ndarray) -> np.ndarray | None:
         m = col / 2.0**e
         if not (np.abs(m) < 2**23).all() or not (m == np.round(m)).all():
             return None
-        out[:, c] = (np.uint32(e & 0xFF) << np.uint32(24)) | (
-            m.astype(np.int64) & 0xFFFFFF
-        ).astype(np.uint32)
+        out[:, c] = (np.uint32(e & 0xFF) << np.uint32(24)) | (m.astype(np.int64) & 0xFFFFFF).astype(
+            np.uint32
+        )
     return out
 
 

@@ -68,7 +68,8 @@ def _constant(ch: Channel | Track) -> np.ndarray | None:
     vals = np.asarray(ch.rotations if isinstance(ch, Track) else ch.values, dtype=np.float64)
     if not len(vals) or not _held(ch, vals[0], False):
         return None
-    return vals[0]
+    first: np.ndarray = vals[0]
+    return first
 
 
 def fold_constants(

@@ -374,40 +374,54 @@ def densify(
 def choose_bits(
     reference: Clip,
     tolerances: np.ndarray,
-    measure: Callable[[Clip], np.ndarray],
+    times: np.ndarray,
     *,
+    shell: float,
     share: float = BITS_SHARE,
 ) -> int:
     """The quaternion filter's bits for a clip's sparse rotation keys (``slerp simplify
     --compress meshopt`` without ``--compress-bits``): the fewest of :data:`MESHOPT_BITS`
-    at which every rotation channel of ``reference`` rounded so, and nothing else changed,
-    keeps every joint within ``share`` × its ``tolerances`` on the whole skeleton
-    (``measure``: a clip's errors per check time and joint against ``reference``); 16 where
-    none does. The simplifier spends the rest of each tolerance on keys, and measures the
-    rounding as stored. Fewer bits cost fewer bytes a key; each 2 bits fewer about quadruple
-    the rounding's error (01_01: 0.03 cm at 14 bits, 0.11 at 12, 0.42 at 10), so a third of
-    the tolerance gives the fewest bytes at 0.1, 0.5 and 1 cm on the CMU takes measured
-    (bench/MESHOPT.md), the same share for every clip and tolerance.
+    at which the rotations of ``reference``'s rotation channels, rounded so at ``times`` (its
+    frames) and nothing else changed, keep every joint within ``share`` × its
+    ``tolerances`` on the whole skeleton (the simplifier's object-space measure: joints and
+    their ``shell`` vertices); 16 where none does. The simplifier spends the rest of each
+    tolerance on keys, and measures the rounding as stored. Fewer bits cost fewer bytes a
+    key; each 2 bits fewer about quadruple the rounding's error (01_01: 0.03 cm at 14 bits,
+    0.11 at 12, 0.42 at 10), so a third of the tolerance gives the fewest bytes at 0.1, 0.5
+    and 1 cm on the CMU take measured (bench/MESHOPT.md), one share for every clip and
+    tolerance. The reference is posed once; each depth costs one rounding and one measure.
     """
     limit = share * np.asarray(tolerances, dtype=np.float64)
+    sk = reference.skeleton
+    nj = len(sk)
+    t = np.ascontiguousarray(np.asarray(times, dtype=np.float64).reshape(-1))
+    if not len(t) or not nj:
+        return min(MESHOPT_BITS)
+    moving = np.zeros(nj, dtype=bool)
+    for (joint, path), ch in reference.channels.items():
+        interp = ch.method if isinstance(ch, Track) else ch.interpolation
+        if path == "rotation" and interp in (None, "slerp", "step"):
+            moving[sk.index(joint)] = True
+    p = reference.sample(t)
+    rot = np.ascontiguousarray(p.rotations, dtype=np.float64).reshape(len(t), nj, 4)
+    pose = (
+        np.ascontiguousarray(rot.reshape(-1, 4)),
+        np.ascontiguousarray(p.translations, dtype=np.float64).reshape(-1, 3),
+        np.ascontiguousarray(p.scales, dtype=np.float64).reshape(-1, 3),
+    )
+    names, parents = list(sk.names), np.ascontiguousarray(sk.parents, dtype=np.int64)
     for b in sorted(MESHOPT_BITS):
         if b == 16:
             return 16
-        parts: dict[str, dict[str | int, Channel | Track]] = {p: {} for p in CHANNEL_PATHS}
-        for (joint, path), ch in reference.channels.items():
-            if path == "rotation":
-                vals = np.asarray(ch.rotations if isinstance(ch, Track) else ch.values)
-                interp = ch.method if isinstance(ch, Track) else ch.interpolation
-                if interp in (None, "slerp", "step"):
-                    q = _core.quantize_rotations(
-                        np.ascontiguousarray(vals, dtype=np.float64), f"meshopt:{b}"
-                    )
-                    ch = Channel(ch.times, q, interp)
-            parts[path][joint] = ch
-        sk = reference.skeleton
-        rounded = Clip(sk, parts["rotation"], parts["translation"], parts["scale"])
-        err = measure(rounded)
-        if not err.size or bool((err.max(axis=0) <= limit).all()):
+        cand = rot.copy()
+        sel = np.ascontiguousarray(cand[:, moving].reshape(-1, 4))
+        cand[:, moving] = _core.quantize_rotations(sel, f"meshopt:{b}").reshape(len(t), -1, 4)
+        err = np.asarray(
+            _core.shell_errors(
+                names, parents, pose, (cand.reshape(-1, 4), pose[1], pose[2]), float(shell)
+            )
+        ).reshape(len(t), nj)
+        if bool((err.max(axis=0) <= limit).all()):
             return b
     return 16
 

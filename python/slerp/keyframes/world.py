@@ -96,8 +96,8 @@ from slerp.io._tracks import Storage
 from slerp.io._with_clips import QUANTIZE_TYPES
 from slerp.keyframes import storage
 from slerp.keyframes.held import drop_held, fold_constants, unfold
-from slerp.keyframes.storage import StorageChoice
 from slerp.keyframes.simplification import _scratch_read
+from slerp.keyframes.storage import StorageChoice
 from slerp.options import CHANNEL_PATHS, QUANTIZE
 from slerp.skeleton import Skeleton
 from slerp.tolerance import Tolerance, parse_tolerance
@@ -887,11 +887,8 @@ def simplify_clips_to(
             first = min(g2.values()) if g2 else tol.metres
             bits = compress_bits or 16
             if compress and compress_bits is None and quantize is None:
-                check = _grids(c)[1]
                 bits = storage.choose_bits(
-                    c,
-                    np.array([g2[n] for n in c.skeleton.names]),
-                    lambda x: _measure_between(c, x, check, d),
+                    c, np.array([g2[n] for n in c.skeleton.names]), _grids(c)[0], shell=d.metres
                 )
             chosen_bits[c.name] = bits
             new, res = simplify_clip(
