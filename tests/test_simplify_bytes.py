@@ -277,3 +277,20 @@ def test_fold_leaves_a_glb_input_alone(tmp_path, doc):
 @given(st.floats(-1e6, 1e6, width=32))
 def test_short32_reads_back_as_the_same_float32(x):
     assert np.float32(short32(np.float32(x))) == np.float32(x)
+
+
+def test_no_fold_keeps_the_constant_channels(tmp_path, doc):
+    a, b = tmp_path / "a.glb", tmp_path / "b.glb"
+    folded = slerp.keyframes.simplify_clips_to(a, doc, "1cm", quantize="int16")
+    kept = slerp.keyframes.simplify_clips_to(b, doc, "1cm", quantize="int16", fold=False)
+    na = len(_json(a)["animations"][0]["channels"])
+    nb = len(_json(b)["animations"][0]["channels"])
+    assert nb > na and kept.bytes_after > folded.bytes_after
+    assert _error(doc, b).max() <= 0.01 * (1 + 1e-9)
+    r = CliRunner().invoke(
+        main,
+        ["simplify", str(FREEBVH), "-o", str(tmp_path / "c.glb"), "--tolerance", "1cm"]
+        + ["--quantize", "int16", "--no-fold"],
+    )
+    assert r.exit_code == 0, r.output
+    assert len(_json(tmp_path / "c.glb")["animations"][0]["channels"]) == nb

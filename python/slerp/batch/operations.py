@@ -264,6 +264,17 @@ SIMPLIFY_WORLD = Spec(
             check=boolean,
         ),
         Option(
+            "fold",
+            "--fold/--no-fold",
+            "Length mode, BVH to glTF: a channel that holds one value throughout goes into "
+            "its node's rotation / translation instead (no channel, no keys); --no-fold "
+            "keeps the nodes the BVH's offsets alone.",
+            default=True,
+            kind="switch",
+            show_default=True,
+            check=boolean,
+        ),
+        Option(
             "refit",
             "--refit/--no-refit",
             "Length mode: refit key values by least squares (fewer keys).",

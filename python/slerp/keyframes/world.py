@@ -782,6 +782,7 @@ def simplify_clips_to(
     compress: str | None = None,
     compress_bits: int | None = None,
     bvh_extras: bool = False,
+    fold: bool = True,
     dense: bool = True,
 ) -> WorldSimplifyResult:
     """Simplify every clip of ``doc`` (:func:`simplify_clip`) and write the result to
@@ -802,7 +803,10 @@ def simplify_clips_to(
     frame on one shared time accessor, whichever costs fewer bytes within the channel's own
     error (:mod:`slerp.keyframes.storage`); the bound is measured on the file as always.
     A BVH written as glTF leaves out its nodes' ``extras.bvh`` (each joint's channel order,
-    End Sites: what a later glTF → BVH conversion reads) unless ``bvh_extras``.
+    End Sites: what a later glTF → BVH conversion reads) unless ``bvh_extras``, and (``fold``,
+    one clip) a channel that holds one value throughout goes into its node instead
+    (:func:`slerp.keyframes.held.fold_constants`: the node's rest becomes that value; the
+    BVH's own nodes hold only its offsets), counted as a channel of no keys.
     ``compress="meshopt"`` (glTF): the output's channels in ``EXT_meshopt_compression``
     streams, LINEAR / STEP rotations quantised by the quaternion filter at ``compress_bits``
     bits (:func:`slerp.io.write`; None: per clip, the fewest whose rounding alone spends at
@@ -920,7 +924,7 @@ def simplify_clips_to(
                 )
             if dst.with_clips:
                 new, gone = drop_held(new)
-                if base is not doc and len(start) == 1:  # a BVH's nodes: constants into them
+                if fold and base is not doc and len(start) == 1:  # a BVH's nodes: constants in
                     new, folded, undo = fold_constants(base, new)
                     gone |= folded
                 new = storage.round_translations(new, e)
