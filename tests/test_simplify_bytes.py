@@ -156,31 +156,56 @@ def test_cli_reports_each_clips_storage(tmp_path):
 
 
 @settings(max_examples=5, deadline=None)
-@given(st.floats(0.05, 3.0))
-def test_choose_bits_is_the_fewest_whose_rounding_spends_a_third(doc, tol_cm):
+@given(st.floats(0.05, 3.0), st.sampled_from(["meshopt", "int16"]))
+def test_choose_bits_rounding_alone_spends_at_most_a_third(doc, tol_cm, kind):
+    """Each channel's own depth: the rotations rounded so (every channel at its own),
+    nothing else changed, keep every joint within a third of its tolerance; no channel
+    above the fewest uniform depth that does; and at a loose tolerance some channels take
+    fewer bits than others (mixed depths: the next test)."""
     ref = scale_clip(doc.clips[0], 0.01)
     t = np.arange(len(doc.tracks[0].times)) * float(doc.frame_time)
     tols = np.full(len(ref.skeleton), tol_cm / 100)
+    kw = {"compress": "meshopt"} if kind == "meshopt" else {"compress": None, "quantize": "int16"}
+    per = storage.choose_bits(ref, tols, t, shell=0.03, **kw)
+    moving = [n for (n, p), c in ref.channels.items() if p == "rotation" and len(c.times) > 1]
+    assert set(per) == set(moving)
 
-    def measure(x):
-        return measure_clip(ref, x, t)
-
-    b = storage.choose_bits(ref, tols, t, shell=0.03)
-    assert b in storage.MESHOPT_BITS
-
-    def rounding(bits):
+    def rounding(of):
         rot = {
-            n: Channel(c.times, _core.quantize_rotations(np.asarray(c.values), f"meshopt:{bits}"))
+            n: Channel(c.times, _core.quantize_rotations(np.asarray(c.values), of(n)))
+            if n in per
+            else c
             for (n, p), c in ref.channels.items()
             if p == "rotation"
         }
         tr = {n: c for (n, p), c in ref.channels.items() if p == "translation"}
-        return measure(Clip(ref.skeleton, rot, tr)).max()
+        return measure_clip(ref, Clip(ref.skeleton, rot, tr), t, shell="3cm").max()
 
-    if b < 16:
-        assert rounding(b) <= storage.BITS_SHARE * tol_cm / 100
-    if b > min(storage.MESHOPT_BITS):
-        assert rounding(b - 2) > storage.BITS_SHARE * tol_cm / 100
+    limit = storage.BITS_SHARE * tol_cm / 100
+    assert rounding(per.get) <= limit * (1 + 1e-9)
+    options = (
+        [f"meshopt:{b}" for b in sorted(storage.MESHOPT_BITS)]
+        if kind == "meshopt"
+        else ["int8", "int16"]
+    )
+    uniform = next(
+        (k for k, o in enumerate(options[:-1]) if rounding(lambda n, o=o: o) <= limit),
+        len(options) - 1,
+    )
+    assert max(options.index(o) for o in per.values()) <= uniform
+
+
+def test_choose_bits_mixes_depths_at_a_loose_tolerance(doc):
+    ref = scale_clip(doc.clips[0], 0.01)
+    t = np.arange(len(doc.tracks[0].times)) * float(doc.frame_time)
+    per = storage.choose_bits(ref, np.full(len(ref.skeleton), 0.01), t, shell=0.03)
+    assert len(set(per.values())) >= 2, per
+    plain = storage.choose_bits(
+        ref, np.full(len(ref.skeleton), 0.01), t, shell=0.03, compress=None, quantize="int16"
+    )
+    assert "int8" in plain.values()
+    tols = np.full(len(ref.skeleton), 0.01)
+    assert storage.choose_bits(ref, tols, t, shell=0.03, compress=None) == {}  # float32
 
 
 # -- translations through the exponential filter ------------------------------------------

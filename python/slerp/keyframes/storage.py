@@ -33,6 +33,7 @@ import numpy as np
 
 from slerp import _core
 from slerp.clip import Channel, Clip
+from slerp.skeleton import forward_kinematics
 from slerp.io import _gltf_meshopt
 from slerp.io._gltf_write import encode_normalized
 from slerp.options import CHANNEL_PATHS
@@ -121,6 +122,7 @@ def choose(
     bits: int,
     quantize: str | None,
     share: float = DENSE_SHARE,
+    sparse: dict[str, str] | None = None,
 ) -> dict[str, str]:
     """The rotation channels of ``new`` (``reference`` simplified, keys on ``grid``) that are
     cheaper as dense samples of ``reference`` at every grid frame, each with its storage
@@ -165,18 +167,20 @@ def choose(
         if len(ch.times) <= 2:
             continue
         j = names.index(joint)
-        sparse = _rotation_bytes(np.asarray(ch.values), meshopt, bits, quantize)
-        sparse += _times_bytes(np.asarray(ch.times), meshopt) + TIME_ACCESSOR_JSON
+        cost = _stored_bytes(
+            np.asarray(ch.values), (sparse or {}).get(joint), meshopt, bits, quantize
+        )
+        cost += _times_bytes(np.asarray(ch.times), meshopt) + TIME_ACCESSOR_JSON
         cheaper = []
         for opt in options:
             if meshopt:
                 dec, n = _meshopt(ref[:, j], int(opt.split(":")[1]))
             else:
                 dec, n = _plain(ref[:, j], opt)
-            if n < sparse:
+            if n < cost:
                 cheaper.append((n, opt, dec))
         if cheaper:
-            found[joint] = (sparse, cheaper)
+            found[joint] = (cost, cheaper)
     level = dict.fromkeys(found, 0)
     chains = _ancestors(np.asarray(sk.parents))
     limit = share * np.asarray(tolerances, dtype=np.float64)
@@ -219,6 +223,17 @@ def _on(times: np.ndarray, grid: np.ndarray) -> bool:
     return len(t) == len(grid) and bool(np.array_equal(t, grid))
 
 
+def _stored_bytes(
+    q: np.ndarray, own: str | None, meshopt: bool, bits: int, quantize: str | None
+) -> int:
+    """Bytes of rotations ``q`` at the channel's own storage ``own`` if any."""
+    if own is not None and own.startswith("meshopt:"):
+        return _meshopt(q, int(own.split(":")[1]))[1]
+    if own is not None:
+        return _plain(q, own)[1]
+    return _rotation_bytes(q, meshopt, bits, quantize)
+
+
 def _rotation_bytes(q: np.ndarray, meshopt: bool, bits: int, quantize: str | None) -> int:
     if meshopt:
         return _meshopt(q, bits)[1]
@@ -234,10 +249,13 @@ def estimate(
     compress: str | None,
     bits: int,
     quantize: str | None,
+    sparse: dict[str, str] | None = None,
 ) -> int:
     """The bytes the channels of ``clip`` take in the file (``stores``: the dense rotation
-    channels' storage): each distinct key-time array once (the writer shares them) with its
-    accessor's JSON, every output as stored."""
+    channels' storage; ``sparse``: the other channels' own, :func:`choose_bits`): each
+    distinct key-time array once (the writer shares them) with its accessor's JSON, every
+    output as stored."""
+    stores = {**(sparse or {}), **stores}
     meshopt = compress == "meshopt"
     seen: set[bytes] = set()
     total = 0
@@ -377,31 +395,43 @@ def choose_bits(
     times: np.ndarray,
     *,
     shell: float,
+    compress: str | None = "meshopt",
+    quantize: str | None = None,
     share: float = BITS_SHARE,
-) -> int:
-    """The quaternion filter's bits for a clip's sparse rotation keys (``slerp simplify
-    --compress meshopt`` without ``--compress-bits``): the fewest of :data:`MESHOPT_BITS`
-    at which the rotations of ``reference``'s rotation channels, rounded so at ``times`` (its
-    frames) and nothing else changed, keep every joint within ``share`` × its
-    ``tolerances`` on the whole skeleton (the simplifier's object-space measure: joints and
-    their ``shell`` vertices); 16 where none does. The simplifier spends the rest of each
-    tolerance on keys, and measures the rounding as stored. Fewer bits cost fewer bytes a
-    key; each 2 bits fewer about quadruple the rounding's error (01_01: 0.03 cm at 14 bits,
-    0.11 at 12, 0.42 at 10), so a third of the tolerance gives the fewest bytes at 0.1, 0.5
-    and 1 cm on the CMU take measured (bench/MESHOPT.md), one share for every clip and
-    tolerance. The reference is posed once; each depth costs one rounding and one measure.
+) -> dict[str, str]:
+    """Each rotation channel's storage for its sparse keys (``slerp simplify`` without
+    ``--compress-bits``): joint → ``"meshopt:BITS"`` (``compress="meshopt"``: the
+    quaternion filter at :data:`MESHOPT_BITS`) or ``"int8"`` / ``"int16"`` (plain,
+    ``quantize="int16"``: glTF's normalised types), as ACL gives each track its own bit
+    rate. Every channel starts at its fewest bits; the rotations of ``reference`` rounded
+    so at ``times`` (its frames), nothing else changed, are measured on the whole skeleton
+    (the simplifier's object-space measure: joints and their ``shell`` vertices), and every
+    channel on the chain of a joint over ``share`` × its ``tolerances`` takes its next
+    depth, until none is over (or every channel on its chain is at the most). The
+    simplifier chooses each channel's keys at its depth with the rest of each tolerance,
+    and measures the rounding as stored. Each 2 bits fewer about quadruple the rounding's
+    error (01_01, every channel alike: 0.03 cm at 14 bits, 0.11 at 12, 0.42 at 10), so a
+    third of the tolerance gave the fewest bytes at 0.1, 0.5 and 1 cm (bench/MESHOPT.md),
+    one share for every clip and tolerance. The reference is posed once; each round is one
+    rounding and one measure. Empty where the storage has one depth (float32, int8).
     """
+    if compress == "meshopt":
+        options = [f"meshopt:{b}" for b in sorted(MESHOPT_BITS)]
+    elif quantize == "int16":
+        options = ["int8", "int16"]
+    else:
+        return {}
     limit = share * np.asarray(tolerances, dtype=np.float64)
     sk = reference.skeleton
     nj = len(sk)
     t = np.ascontiguousarray(np.asarray(times, dtype=np.float64).reshape(-1))
-    if not len(t) or not nj:
-        return min(MESHOPT_BITS)
     moving = np.zeros(nj, dtype=bool)
     for (joint, path), ch in reference.channels.items():
         interp = ch.method if isinstance(ch, Track) else ch.interpolation
-        if path == "rotation" and interp in (None, "slerp", "step"):
+        if path == "rotation" and interp in (None, "slerp", "step") and len(ch.times) > 1:
             moving[sk.index(joint)] = True
+    if not len(t) or not moving.any():
+        return {}
     p = reference.sample(t)
     rot = np.ascontiguousarray(p.rotations, dtype=np.float64).reshape(len(t), nj, 4)
     pose = (
@@ -410,20 +440,52 @@ def choose_bits(
         np.ascontiguousarray(p.scales, dtype=np.float64).reshape(-1, 3),
     )
     names, parents = list(sk.names), np.ascontiguousarray(sk.parents, dtype=np.int64)
-    for b in sorted(MESHOPT_BITS):
-        if b == 16:
-            return 16
+    chains = _ancestors(np.asarray(sk.parents))
+    top = len(options) - 1
+
+    def worst(level: np.ndarray) -> np.ndarray:
         cand = rot.copy()
-        sel = np.ascontiguousarray(cand[:, moving].reshape(-1, 4))
-        cand[:, moving] = _core.quantize_rotations(sel, f"meshopt:{b}").reshape(len(t), -1, 4)
-        err = np.asarray(
-            _core.shell_errors(
-                names, parents, pose, (cand.reshape(-1, 4), pose[1], pose[2]), float(shell)
-            )
-        ).reshape(len(t), nj)
-        if bool((err.max(axis=0) <= limit).all()):
-            return b
-    return 16
+        for k, opt in enumerate(options):
+            sel = moving & (level == k)
+            if sel.any():
+                flat = np.ascontiguousarray(cand[:, sel].reshape(-1, 4))
+                q = _core.quantize_rotations(flat, opt)
+                cand[:, sel] = q.reshape(len(t), -1, 4)
+        err = _core.shell_errors(
+            names, parents, pose, (cand.reshape(-1, 4), pose[1], pose[2]), float(shell)
+        )
+        out: np.ndarray = np.asarray(err).reshape(len(t), nj).max(axis=0)
+        return out
+
+    # one depth for every channel first: the fewest that holds
+    uniform = top
+    for k in range(top):
+        if bool((worst(np.where(moving, k, top)) <= limit).all()):
+            uniform = k
+            break
+    if uniform == 0:
+        return {names[j]: options[0] for j in range(nj) if moving[j]}
+    # then each channel one depth fewer, and the largest contributor on the chain of each
+    # joint over takes its depth back (lever × the depth's step), until none is over
+    _, pos = forward_kinematics(sk, reference.sample(t[:1]))
+    p0 = np.asarray(pos, dtype=np.float64).reshape(nj, 3)
+    step = np.array(
+        [2.0 ** -int(o.split(":")[1]) if ":" in o else 2.0 ** -int(o[3:]) for o in options]
+    )
+    level = np.where(moving, uniform - 1, top)
+    for _ in range(nj + 1):
+        over = np.flatnonzero(worst(level) > limit)
+        bump = set()
+        for j in over:
+            cands = [a for a in chains[j] if moving[a] and level[a] < uniform]
+            if cands:
+                lever = [(np.linalg.norm(p0[j] - p0[a]) + shell) * step[level[a]] for a in cands]
+                bump.add(cands[int(np.argmax(lever))])
+        if not bump:
+            break
+        for a in bump:
+            level[a] += 1
+    return {names[j]: options[int(level[j])] for j in range(nj) if moving[j]}
 
 
 def _rounded_paths(clip: Clip) -> list[int]:

@@ -194,6 +194,9 @@ class ClipSimplification:
     #: how :func:`simplify_clips_to` stored the rotation channels (dense or sparse, and why:
     #: :class:`slerp.keyframes.storage.StorageChoice`); None where it was not considered
     storage: StorageChoice | None = None
+    #: each LINEAR / STEP rotation channel's storage (joint → ``"meshopt:BITS"``, ``"int8"``,
+    #: ``"int16"``) where :func:`simplify_clips_to` chose it per channel; else empty
+    channel_storage: dict[str, str] = field(default_factory=dict)
 
     @property
     def max_error(self) -> float:
@@ -436,6 +439,7 @@ def simplify_clip(
     cubic: bool = False,
     prune: bool = True,
     dense_channels: Mapping[str, str] | None = None,
+    channel_storage: Mapping[str, str] | None = None,
 ) -> tuple[Clip, ClipSimplification]:
     """A copy of ``clip`` with fewer keys, within an object-space bound (see the module docs).
 
@@ -471,6 +475,10 @@ def simplify_clip(
         Joint → storage (``"int16"``, ``"int8"``, ``"meshopt:BITS"``): that joint's rotation
         channel keeps every key, each rounded as that storage holds it, measured so, the
         others' keys chosen around it (:mod:`slerp.keyframes.storage`).
+    channel_storage : mapping, optional
+        Joint → storage of that joint's rotation keys (as ``dense_channels``' values), in
+        place of ``quantize`` for it: its keys chosen and measured as so stored
+        (:func:`slerp.keyframes.storage.choose_bits`).
 
     Returns
     -------
@@ -522,6 +530,10 @@ def simplify_clip(
     for jn, q in own.items():
         _check_quantize(q)
         roles[sk.index(jn), 0] = 1
+    per = {**dict(channel_storage or {}), **own}
+    for jn, q in per.items():
+        _check_quantize(q)
+        sk.index(jn)
     target = tols.copy()
     for attempt in range(1, ATTEMPTS + 1):
         if attempt > 1 and continuous:
@@ -538,7 +550,7 @@ def simplify_clip(
             quantize,
             cubic=cubic,
             prune=prune,
-            dense_channels=own,
+            dense_channels=per,
         )
         errors = _measure_between(clip, new, check, d, unit)
         excess = errors.max(axis=0) - tols if errors.size else np.zeros(len(names))
@@ -593,7 +605,9 @@ def _reduce(
     prune: bool = True,
     dense_channels: Mapping[str, str] | None = None,
 ) -> tuple[Clip, int]:
-    """One core reduction on ``grid`` (lengths in the clip's unit): the new clip, FK rounds."""
+    """One core reduction on ``grid`` (lengths in the clip's unit): the new clip, FK rounds.
+    ``dense_channels``: joint → its rotation channel's storage (kept or reduced as
+    ``roles`` says)."""
     sk = clip.skeleton
     names = list(sk.names)
     out: dict[str, dict[str | int, Any]] = {p: {} for p in CHANNEL_PATHS}
@@ -746,15 +760,17 @@ def _denser(
     return new2, res2, choice.dense
 
 
-def _store(doc: Document, chosen: dict[str, dict[str, str]], bits: dict[str, int]) -> None:
+def _store(
+    doc: Document, chosen: dict[str, dict[str, str]], sparse: dict[str, dict[str, str]]
+) -> None:
     """Give the rotation tracks that :func:`storage.choose` stored densely their own storage
     (``chosen``: clip → joint → ``"meshopt:BITS"`` / ``"int16"`` / ``"int8"``), and the
-    other rotation tracks of a clip in ``bits`` (clip → the quaternion filter's bits chosen
-    for it, :func:`storage.choose_bits`) theirs."""
+    other LINEAR / STEP rotation tracks theirs (``sparse``: clip → joint → storage,
+    :func:`storage.choose_bits`)."""
     for i, t in enumerate(doc.tracks):
         q = chosen.get(t.animation or "", {}).get(t.joint or "")
-        if q is None and t.method in ("slerp", "step") and bits.get(t.animation or "", 16) != 16:
-            q = f"meshopt:{bits[t.animation or '']}"
+        if q is None and t.method in ("slerp", "step"):
+            q = sparse.get(t.animation or "", {}).get(t.joint or "")
         if q is None:
             continue
         if q.startswith("meshopt:"):
@@ -873,7 +889,7 @@ def simplify_clips_to(
         news: list[Clip] = []
         results: list[ClipSimplification] = []
         chosen: dict[str, dict[str, str]] = {}
-        chosen_bits: dict[str, int] = {}
+        chosen_bits: dict[str, dict[str, str]] = {}
         for c, ref, g in zip(start, refs, goal):
             # the base clip differs from the original by the conversion's rounding: spend
             # that from the budget first
@@ -890,11 +906,17 @@ def simplify_clips_to(
                 g2 = {n: max(0.0, g2[n] - float(a)) for n, a in zip(names, allow)}
             first = min(g2.values()) if g2 else tol.metres
             bits = compress_bits or 16
-            if compress and compress_bits is None and quantize is None:
-                bits = storage.choose_bits(
-                    c, np.array([g2[n] for n in c.skeleton.names]), _grids(c)[0], shell=d.metres
+            per: dict[str, str] = {}
+            if compress_bits is None and dst.with_clips and (compress or quantize == "int16"):
+                per = storage.choose_bits(
+                    c,
+                    np.array([g2[n] for n in c.skeleton.names]),
+                    _grids(c)[0],
+                    shell=d.metres,
+                    compress=compress,
+                    quantize=quantize,
                 )
-            chosen_bits[c.name] = bits
+            chosen_bits[c.name] = per
             new, res = simplify_clip(
                 c,
                 first,
@@ -904,6 +926,7 @@ def simplify_clips_to(
                 quantize=quantize or (f"meshopt:{bits}" if compress else None),
                 cubic=cubic,
                 prune=prune,
+                channel_storage=per,
             )
             if dst.with_clips and dense:
                 new, res, chosen[c.name] = _denser(
@@ -919,8 +942,9 @@ def simplify_clips_to(
                         quantize=quantize or (f"meshopt:{bits}" if compress else None),
                         cubic=cubic,
                         prune=prune,
+                        channel_storage=per,
                     ),
-                    dict(compress=compress, bits=bits, quantize=quantize),
+                    dict(compress=compress, bits=bits, quantize=quantize, sparse=per),
                 )
             if dst.with_clips:
                 new, gone = drop_held(new)
@@ -932,12 +956,13 @@ def simplify_clips_to(
                     replace(c, keys_after=0) if (c.joint, c.path) in gone else c
                     for c in res.channels
                 ]
+            res.channel_storage = dict(per)
             news.append(new)
             results.append(res)
             if progress is not None and attempt == 1:
                 progress()
         new_doc = with_clips(base, news, quantize=quantize)
-        _store(new_doc, chosen, chosen_bits if compress and quantize is None else {})
+        _store(new_doc, chosen, chosen_bits)
         kw: dict[str, Any] = {"bvh_unit": bvh_unit} if base is doc and not metric else {}
         encoded = encode(
             out, new_doc, format=fmt, compress=compress, compress_bits=compress_bits or 16, **kw

@@ -471,7 +471,7 @@ pub(super) fn cubic_pass(
 ) -> Result<Vec<Option<Tangents>>> {
     let nj = skeleton.len();
     let frames = times.len();
-    let quant = settings.quantize;
+    let quant = |w: &Work| settings.quantize_of(w.joint);
     let budget =
         |w: &Work| -> Vec<f64> { w.base.iter().zip(&w.mult).map(|(b, m)| b * m).collect() };
     let eligible = |w: &Work| !w.exact && w.keys.len() > 2 && frames > 2;
@@ -490,7 +490,7 @@ pub(super) fn cubic_pass(
                     times,
                     &w.samples,
                     &budget(w),
-                    quant,
+                    quant(w),
                     None,
                 )
             })
@@ -581,7 +581,7 @@ pub(super) fn cubic_pass(
             // the segments that end before the first frame changed stay as they are
             let from = over.iter().position(|&o| o).unwrap_or(frames);
             let prefix = fit.before(from);
-            fit = greedy_cubic(path, &w.levers, times, &target, &b, quant, Some(prefix));
+            fit = greedy_cubic(path, &w.levers, times, &target, &b, quant(w), Some(prefix));
         }
     }
     Ok(out)

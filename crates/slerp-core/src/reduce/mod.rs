@@ -277,10 +277,19 @@ pub struct Settings {
     /// After the rounds converge (no joint over), remove the keys whose removal keeps every
     /// joint of the channel's subtree within its tolerance ([`prune`](prune::prune)).
     pub prune: bool,
-    /// How each joint's *kept* rotation channel ([`Role::Keep`]) is stored, per joint (empty:
-    /// [`Settings::quantize`] for every joint): a channel stored densely at its own bit depth
-    /// (`slerp.keyframes.storage`) is measured as the file holds it.
+    /// How each joint's rotation channel is stored, per joint (empty: [`Settings::quantize`]
+    /// for every joint): a channel kept at every frame ([`Role::Keep`], stored densely) or
+    /// reduced, at its own bit depth (`slerp.keyframes.storage`), is measured and its keys
+    /// chosen as the file holds it.
     pub kept: Vec<Quantize>,
+}
+
+impl Settings {
+    /// How joint `j`'s rotation keys are stored ([`Settings::kept`], else
+    /// [`Settings::quantize`]).
+    pub fn quantize_of(&self, j: usize) -> Quantize {
+        self.kept.get(j).copied().unwrap_or(self.quantize)
+    }
 }
 
 /// The candidate pose that the passes after the rounds update (prune, cubic), with its world
@@ -512,7 +521,7 @@ pub fn reduce(
         crate::batch::check_len("kept", &settings.kept, nj)?;
     }
     for (j, r) in roles.iter().enumerate() {
-        let q = settings.kept.get(j).copied().unwrap_or(settings.quantize);
+        let q = settings.quantize_of(j);
         if r[0] == Role::Keep && q != Quantize::None {
             for f in 0..all {
                 cand_r[f * nj + j] = q.apply(cand_r[f * nj + j]);

@@ -569,7 +569,7 @@ impl Tries<'_, '_> {
                     &k,
                     &mut v,
                     (ia, ib),
-                    settings.quantize,
+                    settings.quantize_of(j),
                 );
             }
             if path == 0 && quat::dot(v[ia], v[ib]) < 0.0 {

@@ -271,13 +271,13 @@ impl Metric for ShellMetric<'_> {
             &w.samples,
             budget,
             self.refit,
-            self.settings.quantize,
+            self.settings.quantize_of(w.joint),
         )
     }
 
     fn key_value(&self, w: &Work, f: usize) -> [f64; 4] {
         if w.path == 0 {
-            self.settings.quantize.apply(w.samples[f])
+            self.settings.quantize_of(w.joint).apply(w.samples[f])
         } else {
             w.samples[f]
         }
