@@ -98,6 +98,8 @@ CASES = [
     ),
     c("simplify", BVH, "--tolerance", "1cm", "--out-format", "glb", "--bvh-extras"),
     c("simplify", BVH, "--tolerance", "1cm", "--out-format", "glb", "--no-bvh-extras"),
+    c("simplify", BVH, "--tolerance", "1cm", "--out-format", "glb", "--fold"),
+    c("simplify", BVH, "--tolerance", "1cm", "--out-format", "glb", "--no-fold"),
     # positions
     c("positions", BVH, "--fps", "10"),
     c("positions", BVH, "--format", "bvh"),
