@@ -142,9 +142,11 @@ def main() -> None:
         "",
         "Made by `bench/meshopt.py` (2 threads, this shared 2-core machine; times are the",
         f"fastest of {1 if quick else REPEAT} runs of `simplify_clips_to`, the read file to the",
-        "glb written). plain: `--quantize int16`; meshopt: `--compress meshopt` (16-bit",
-        "quaternion filter, vertex codec version 0). Both leave out channels that hold their",
-        "node's value and the BVH node extras. True error in cm, measured here on the file",
+        "glb written). plain: `--quantize int16` (int8 / int16 per channel); meshopt:",
+        "`--compress meshopt` (quaternion filter at 8–16 bits per channel, translations through",
+        "the exponential filter, vertex codec version 0). Both leave out channels that hold",
+        "their node's value, fold a BVH's constant channels into its nodes and leave out the BVH",
+        "node extras. True error in cm, measured here on the file",
         "read back at every frame (joints and 3 cm shell vertices). ACL: the lower envelope of",
         f"the default and highest curves of `{anchors.name if anchors else 'acl-cmu.md (missing)'}`"
         " at the row's true error (piecewise linear in log error); × = bytes / ACL's bytes.",
@@ -171,18 +173,17 @@ def main() -> None:
 
 NOTES = """
 Run with `--quick` (one run each) on this shared, loaded 2-core machine: times vary by 2×
-between runs. Since the last table: each rotation channel is stored as sparse keys or as dense
-low-bit samples on one shared time accessor, whichever costs fewer bytes
-(`slerp.keyframes.storage`, the same settings for every clip); it pays at tight tolerances
-(01_01 meshopt 0.1 cm 205,156 -> 192,992 B, 1.13× -> 1.06×; test_freebvh meshopt 1 cm
-24,180 -> 21,924 B) and is not taken from 0.5 cm up on 01_01, where the tables are unchanged.
-Where it is taken the simplification runs twice (01_01 0.1 cm: about 6 s). The 01_01 joined
-2× rows have no ACL figure (the anchor file has no such curve). Not built: quantised key
-times, quantised / delta-filtered translations, shorter JSON for test_freebvh. The issue's
-targets are not met: meshopt 1.06× ACL at 0.1 cm (target ≤ 1.0×), 0.76× at 0.5 cm (≤ 0.75×),
-0.69× at 1 cm (≤ 0.6×); plain 0.99× at 1 cm (≤ 0.95×), 1.20× at 0.5 cm (≤ 1.15×);
-test_freebvh's plain animation part 3.5× ACL at 1 cm (≤ 2×); time about 1.8 s at 1 cm
-(≤ 0.6 s; not profiled this round).
+between runs. Since the last table (same settings for every clip and tolerance): each
+LINEAR rotation channel stores its sparse keys at its own depth
+(`slerp.keyframes.storage.choose_bits`: the fewest uniform depth whose rounding alone spends
+a third of the tolerance, then one fewer where the chain's error allows; meshopt 8–16 bits,
+plain int8 / int16), meshopt translations are rounded to the exponential filter's grid
+within 1/16 of the tolerance, a BVH's constant channels go into its glTF nodes, and time
+accessor bounds are the shortest float32 numbers. Not done: key times are float32 of the
+frames themselves (a frame never moves; the exponential filter would pack them 28–40 %
+smaller only by moving keys off the frames, up to 30–120 µs), time accessors are shared only
+where channels have equal times (the dense grid). The 01_01 joined 2× rows have no ACL
+figure (the anchor file has no such curve).
 """
 
 if __name__ == "__main__":

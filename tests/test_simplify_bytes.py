@@ -132,6 +132,7 @@ def test_cli_reports_each_clips_storage(tmp_path):
     )
     assert r.exit_code == 0, r.output
     assert "storage: " in r.output and "rotation channels dense (meshopt:" in r.output
+    assert "sparse keys stored as: meshopt:" in r.output
     r = CliRunner().invoke(
         main,
         [
@@ -150,6 +151,7 @@ def test_cli_reports_each_clips_storage(tmp_path):
     c = json.loads(r.output)["clips"][0]
     assert c["storage"]["dense_channels"] and c["storage"]["abandoned"] is None
     assert c["quantize"].startswith("meshopt:")
+    assert set(c["channel_storage"].values()) <= {f"meshopt:{b}" for b in storage.MESHOPT_BITS}
 
 
 # -- the filter's bits per clip ----------------------------------------------------------

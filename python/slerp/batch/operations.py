@@ -670,6 +670,7 @@ def clip_summary(res: Any) -> dict[str, Any]:
         "quantize": res.quantize,
         "storage": None if res.storage is None else res.storage.as_dict(),
         "storage_text": None if res.storage is None else res.storage.describe(),
+        "channel_storage": dict(res.channel_storage),
     }
 
 

@@ -145,6 +145,12 @@ def world_lines(file: str, r: Result) -> list[str]:
         )
         if c.get("storage_text"):
             out.append(f"  storage: {c['storage_text']}")
+        if c.get("channel_storage"):
+            counts: dict[str, int] = {}
+            for q in c["channel_storage"].values():
+                counts[q] = counts.get(q, 0) + 1
+            parts = ", ".join(f"{q} ×{n}" for q, n in sorted(counts.items()))
+            out.append(f"  sparse keys stored as: {parts}")
     unit = f"; BVH unit {d['bvh_unit']}" if d["bvh_unit"] else ""
     out.append(
         f"total: {d['bytes_before']} -> {d['bytes_after']} bytes; largest error "

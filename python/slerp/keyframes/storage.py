@@ -20,7 +20,18 @@ taken only where its savings exceed it. The simplifier then keeps those channels
 frame, measured as stored, and chooses the other keys around them (the rest of each
 tolerance), and keeps the result only where :func:`estimate` finds fewer bytes
 (:func:`slerp.keyframes.simplify_clips_to`); the bound is measured on the file read back, as
-always, and an attempt over it halves the share.
+always, and an attempt over it halves the share. Where the simplifier cannot hold the bound
+around the dense channels, :func:`densify` halves the share (more bits) and retries; where
+it gives up, or the estimate finds no saving, the clip's :class:`StorageChoice` says so (the
+CLI prints it): never a silent fallback.
+
+The sparse keys' storage is per channel too (:func:`choose_bits`, ACL's variable bit rate):
+each LINEAR / STEP rotation channel at the fewest bits (meshopt 8–16, plain int8 / int16)
+whose rounding alone, with every other channel's, keeps each joint within
+:data:`BITS_SHARE` of its tolerance. A meshopt file's translation keys are rounded to
+multiples of ``2^e`` (:func:`translation_grid`, :func:`round_translations`), within
+:data:`TRANSLATION_SHARE` of each tolerance, taken from it first, which the exponential
+filter then holds exactly in small integers.
 """
 
 from __future__ import annotations
