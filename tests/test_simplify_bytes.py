@@ -186,7 +186,7 @@ def test_choose_bits_rounding_alone_spends_at_most_a_third(doc, tol_cm, kind):
     limit = storage.BITS_SHARE * tol_cm / 100
     assert rounding(per.get) <= limit * (1 + 1e-9)
     options = (
-        [f"meshopt:{b}" for b in sorted(storage.MESHOPT_BITS)]
+        [f"meshopt:{b}" for b in sorted(storage.MESHOPT_BITS) if b >= storage.SPARSE_MIN_BITS]
         if kind == "meshopt"
         else ["int8", "int16"]
     )

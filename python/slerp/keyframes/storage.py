@@ -58,6 +58,7 @@ __all__ = [
     "StorageChoice",
     "BITS_SHARE",
     "choose",
+    "SPARSE_MIN_BITS",
     "TRANSLATION_SHARE",
     "choose_bits",
     "round_translations",
@@ -75,6 +76,11 @@ DENSE_SHARE = 0.5
 #: the share of each joint's tolerance that the quaternion filter's rounding of every
 #: rotation channel alone may spend, where :func:`choose_bits` picks the filter's bits
 BITS_SHARE = 1 / 3
+#: the fewest quaternion-filter bits :func:`choose_bits` gives sparse keys (dense samples may
+#: take :data:`MESHOPT_BITS`' fewest): at 8 bits the rounding's steps (about 0.5°) leave the
+#: refit between sparse keys too coarse a grid (01_01 at 2 cm: 4,514 keys at 8/10 bits
+#: against 3,216 at 10, 37,228 against 31,248 bytes)
+SPARSE_MIN_BITS = 10
 #: the share of each joint's tolerance that rounding the translation keys to the grid of
 #: meshopt's exponential filter may spend (:func:`translation_grid`)
 TRANSLATION_SHARE = 1 / 16
@@ -412,9 +418,9 @@ def choose_bits(
 ) -> dict[str, str]:
     """Each rotation channel's storage for its sparse keys (``slerp simplify`` without
     ``--compress-bits``): joint → ``"meshopt:BITS"`` (``compress="meshopt"``: the
-    quaternion filter at :data:`MESHOPT_BITS`) or ``"int8"`` / ``"int16"`` (plain,
-    ``quantize="int16"``: glTF's normalised types), as ACL gives each track its own bit
-    rate. Every channel starts at its fewest bits; the rotations of ``reference`` rounded
+    quaternion filter at :data:`MESHOPT_BITS` from :data:`SPARSE_MIN_BITS`) or ``"int8"`` /
+    ``"int16"`` (plain, ``quantize="int16"``: glTF's normalised types), as ACL gives each
+    track its own bit rate. Every channel starts at its fewest bits; the rotations of ``reference`` rounded
     so at ``times`` (its frames), nothing else changed, are measured on the whole skeleton
     (the simplifier's object-space measure: joints and their ``shell`` vertices), and every
     channel on the chain of a joint over ``share`` × its ``tolerances`` takes its next
@@ -427,7 +433,7 @@ def choose_bits(
     rounding and one measure. Empty where the storage has one depth (float32, int8).
     """
     if compress == "meshopt":
-        options = [f"meshopt:{b}" for b in sorted(MESHOPT_BITS)]
+        options = [f"meshopt:{b}" for b in sorted(MESHOPT_BITS) if b >= SPARSE_MIN_BITS]
     elif quantize == "int16":
         options = ["int8", "int16"]
     else:
