@@ -44,10 +44,10 @@ import numpy as np
 
 from slerp import _core
 from slerp.clip import Channel, Clip
-from slerp.skeleton import forward_kinematics
 from slerp.io import _gltf_meshopt
 from slerp.io._gltf_write import encode_normalized
 from slerp.options import CHANNEL_PATHS
+from slerp.skeleton import forward_kinematics
 from slerp.track import Track
 
 __all__ = [
@@ -420,17 +420,19 @@ def choose_bits(
     ``--compress-bits``): joint → ``"meshopt:BITS"`` (``compress="meshopt"``: the
     quaternion filter at :data:`MESHOPT_BITS` from :data:`SPARSE_MIN_BITS`) or ``"int8"`` /
     ``"int16"`` (plain, ``quantize="int16"``: glTF's normalised types), as ACL gives each
-    track its own bit rate. Every channel starts at its fewest bits; the rotations of ``reference`` rounded
-    so at ``times`` (its frames), nothing else changed, are measured on the whole skeleton
-    (the simplifier's object-space measure: joints and their ``shell`` vertices), and every
-    channel on the chain of a joint over ``share`` × its ``tolerances`` takes its next
-    depth, until none is over (or every channel on its chain is at the most). The
-    simplifier chooses each channel's keys at its depth with the rest of each tolerance,
-    and measures the rounding as stored. Each 2 bits fewer about quadruple the rounding's
-    error (01_01, every channel alike: 0.03 cm at 14 bits, 0.11 at 12, 0.42 at 10), so a
-    third of the tolerance gave the fewest bytes at 0.1, 0.5 and 1 cm (bench/MESHOPT.md),
-    one share for every clip and tolerance. The reference is posed once; each round is one
-    rounding and one measure. Empty where the storage has one depth (float32, int8).
+    track its own bit rate. The rotations of ``reference``'s channels rounded at ``times``
+    (its frames), nothing else changed, are measured on the whole skeleton (the
+    simplifier's object-space measure: joints and their ``shell`` vertices): first the
+    fewest depth for every channel alike that keeps each joint within ``share`` × its
+    ``tolerances``; then every channel one depth fewer, and on the chain of each joint over,
+    the channel of the largest contribution (its lever to the joint × its depth's step)
+    takes its depth back, until none is over. The simplifier chooses each channel's keys at
+    its depth with the rest of each tolerance, and measures the rounding as stored. Each 2
+    bits fewer about quadruple the rounding's error (01_01, every channel alike: 0.03 cm at
+    14 bits, 0.11 at 12, 0.42 at 10); a third of the tolerance gave the fewest bytes at 0.1,
+    0.5 and 1 cm (bench/MESHOPT.md), one share for every clip and tolerance. The reference
+    is posed once; each round is one rounding and one measure. Empty where the storage has
+    one depth (float32).
     """
     if compress == "meshopt":
         options = [f"meshopt:{b}" for b in sorted(MESHOPT_BITS) if b >= SPARSE_MIN_BITS]
