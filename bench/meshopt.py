@@ -176,14 +176,26 @@ Run with `--quick` (one run each) on this shared, loaded 2-core machine: times v
 between runs. Since the last table (same settings for every clip and tolerance): each
 LINEAR rotation channel stores its sparse keys at its own depth
 (`slerp.keyframes.storage.choose_bits`: the fewest uniform depth whose rounding alone spends
-a third of the tolerance, then one fewer where the chain's error allows; meshopt 8–16 bits,
+a third of the tolerance, then one fewer where the chain's error allows; meshopt 10–16 bits,
 plain int8 / int16), meshopt translations are rounded to the exponential filter's grid
 within 1/16 of the tolerance, a BVH's constant channels go into its glTF nodes, and time
-accessor bounds are the shortest float32 numbers. Not done: key times are float32 of the
-frames themselves (a frame never moves; the exponential filter would pack them 28–40 %
-smaller only by moving keys off the frames, up to 30–120 µs), time accessors are shared only
-where channels have equal times (the dense grid). The 01_01 joined 2× rows have no ACL
-figure (the anchor file has no such curve).
+accessor bounds are the shortest float32 numbers. Targets (01_01, ACL at equal true error):
+meshopt 0.99× at 0.1 cm (≤ 1.0×: met), 0.65× at 0.5 cm (≤ 0.75×: met), 0.58× at 1 cm
+(≤ 0.6×: met); plain 0.94× at 1 cm (≤ 0.95×: met), 1.15× at 0.5 cm (≤ 1.15×: met, 124,148
+against 124,477 B); test_freebvh's plain animation part 2.24× ACL at 1 cm (≤ 2×: not met;
+its whole file 3.98×); time 1.8–3.0 s at 1 cm to meshopt (≤ 0.6 s: not met). Where the time
+goes (cProfile, 01_01 1 cm meshopt, 2.25 s in all before `choose_bits` was cut from 0.56 s
+to about 0.1 s): the core reduction 0.91 s, seven whole-clip measures 0.64 s (posing the
+clips 0.46 s, the shell errors 0.17 s), the dense-storage choice 0.19 s, building clips
+0.16 s, encoding and reading back the file 0.13 s. Not done: key times stay float32 of the
+frames themselves (checked: every key of the 1 cm file is the float32 of frame × step; the
+exponential filter would pack them 28–40 % smaller only by moving keys off the frames, by up
+to 30–120 µs); time accessors are shared only where channels have equal times (the dense
+grid; a greedy merge of overlapping key sets was tried and saved nothing on test_freebvh:
+the added keys' int16 rounding cost a second attempt). 01_01 joined 2× at 2 cm: 63,040 B,
+more than 16-bit keys give (60,292): at 10 bits the simplifier's first try is 2.8 cm off at
+RFingers_end (the seam between the two copies) and its second try keeps more keys. The
+01_01 joined 2× rows have no ACL figure (the anchor file has no such curve).
 """
 
 if __name__ == "__main__":

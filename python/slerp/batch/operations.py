@@ -131,8 +131,8 @@ SIMPLIFY_BITS = Option(
     "compress_bits",
     "--compress-bits",
     "With --compress meshopt: bits per rotation component of the quaternion filter (4..16); "
-    "default: per clip, the fewest whose rounding alone spends at most a third of the "
-    "tolerance.",
+    "default: per channel (10..16; with --quantize int16, int8 or int16), the fewest whose "
+    "rounding alone spends at most a third of the tolerance.",
     kind="number",
     metavar="BITS",
     check=optional(filter_bits),

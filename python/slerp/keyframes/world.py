@@ -825,9 +825,10 @@ def simplify_clips_to(
     BVH's own nodes hold only its offsets), counted as a channel of no keys.
     ``compress="meshopt"`` (glTF): the output's channels in ``EXT_meshopt_compression``
     streams, LINEAR / STEP rotations quantised by the quaternion filter at ``compress_bits``
-    bits (:func:`slerp.io.write`; None: per clip, the fewest whose rounding alone spends at
-    most a third of each joint's tolerance, :func:`slerp.keyframes.storage.choose_bits`,
-    reported in each clip's ``quantize``); the keys are chosen for exactly what the filter stores
+    bits (:func:`slerp.io.write`; None: per channel, the fewest whose rounding alone, with
+    the others', spends at most a third of each joint's tolerance — with ``quantize="int16"``
+    int8 or int16 per channel — :func:`slerp.keyframes.storage.choose_bits`, reported in each
+    clip's ``channel_storage``); the keys are chosen for exactly what the filter stores
     (``quantize="meshopt:BITS"`` in :func:`simplify_clip`) unless ``quantize`` says
     otherwise, and the bound is measured on what the file decodes to, as always.
 
