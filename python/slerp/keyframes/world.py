@@ -907,9 +907,9 @@ def simplify_clips_to(
                 g2 = {n: max(0.0, g2[n] - float(a)) for n, a in zip(names, allow)}
             first = min(g2.values()) if g2 else tol.metres
             bits = compress_bits or 16
-            per: dict[str, str] = {}
+            own_bits: dict[str, str] = {}
             if compress_bits is None and dst.with_clips and (compress or quantize == "int16"):
-                per = storage.choose_bits(
+                own_bits = storage.choose_bits(
                     c,
                     np.array([g2[n] for n in c.skeleton.names]),
                     _grids(c)[0],
@@ -917,7 +917,7 @@ def simplify_clips_to(
                     compress=compress,
                     quantize=quantize,
                 )
-            chosen_bits[c.name] = per
+            chosen_bits[c.name] = own_bits
             new, res = simplify_clip(
                 c,
                 first,
@@ -927,7 +927,7 @@ def simplify_clips_to(
                 quantize=quantize or (f"meshopt:{bits}" if compress else None),
                 cubic=cubic,
                 prune=prune,
-                channel_storage=per,
+                channel_storage=own_bits,
             )
             if dst.with_clips and dense:
                 new, res, chosen[c.name] = _denser(
@@ -943,9 +943,9 @@ def simplify_clips_to(
                         quantize=quantize or (f"meshopt:{bits}" if compress else None),
                         cubic=cubic,
                         prune=prune,
-                        channel_storage=per,
+                        channel_storage=own_bits,
                     ),
-                    dict(compress=compress, bits=bits, quantize=quantize, sparse=per),
+                    dict(compress=compress, bits=bits, quantize=quantize, sparse=own_bits),
                 )
             if dst.with_clips:
                 new, gone = drop_held(new)
@@ -957,7 +957,7 @@ def simplify_clips_to(
                     replace(c, keys_after=0) if (c.joint, c.path) in gone else c
                     for c in res.channels
                 ]
-            res.channel_storage = dict(per)
+            res.channel_storage = dict(own_bits)
             news.append(new)
             results.append(res)
             if progress is not None and attempt == 1:
