@@ -820,4 +820,58 @@ mod tests {
             assert!(kept < 4 * frames);
         }
     }
+
+    #[test]
+    fn each_joints_own_storage_holds_its_reduced_keys_and_the_bound() {
+        // per joint: a reduced rotation channel's keys are what its own storage holds (a
+        // joint at 10 filter bits, one at 16, one at int16), and the bound holds as stored
+        let sk = chain3();
+        let frames = 200;
+        let times: Vec<f64> = (0..frames).map(|f| f as f64 / 60.0).collect();
+        let (r, t, s) = chain_pose(&times, |a| [0.0, 0.0, (a / 2.0).sin(), (a / 2.0).cos()]);
+        let pose = PoseRef {
+            rotations: &r,
+            translations: &t,
+            scales: &s,
+        };
+        let own = vec![
+            Quantize::Meshopt(10),
+            Quantize::Meshopt(16),
+            Quantize::Bits(16),
+        ];
+        let settings = Settings {
+            kept: own.clone(),
+            ..settings(0.1, vec![0.01; 3])
+        };
+        let out = reduce(&sk, &times, pose, &CHAIN_ROLES, &settings).unwrap();
+        assert!(out.errors.iter().all(|&e| e <= 0.01));
+        let (mut cr, mut ct) = (r.clone(), t.clone());
+        let mut seen = 0;
+        for c in &out.channels {
+            if c.path == 0 {
+                seen += 1;
+                assert_eq!(settings.quantize_of(c.joint), own[c.joint]);
+                let held = c.values.iter().all(|v| own[c.joint].apply(*v) == *v);
+                assert!(held, "joint {}", c.joint);
+            }
+            for (f, g) in play(c.path, &times, &c.keys, &c.values)
+                .into_iter()
+                .enumerate()
+            {
+                match c.path {
+                    0 => cr[f * 3 + c.joint] = g,
+                    _ => ct[f * 3 + c.joint] = v3(g),
+                }
+            }
+        }
+        assert!(seen >= 2);
+        let cand = PoseRef {
+            rotations: &cr,
+            translations: &ct,
+            scales: &s,
+        };
+        let mut e = vec![0.0; 3 * frames];
+        shell_errors_into(&sk, pose, cand, 0.1, &mut e).unwrap();
+        assert!(e.iter().all(|&v| v <= 0.01 + 1e-12));
+    }
 }
