@@ -73,16 +73,21 @@ def test_prune_int16_glb_validates_and_reads_back(tmp_path, cmu):
     # long: float32 times are 2 µs apart there): within a micrometre
     np.testing.assert_allclose(err.max(), r.max_error, atol=1e-6)
     assert r.bytes_after <= 110_000  # the target for this file
-    # int16 rotations as stored are the quantiser's fixed points
-    for (_, path), ch in back.channels.items():
+    # rotations as stored are their own storage's fixed points: int16, or int8 where the
+    # channel's rounding allows (storage.choose_bits: each channel its own depth)
+    kinds = set()
+    for (joint, path), ch in back.channels.items():
         if path == "rotation":
             v = np.ascontiguousarray(ch.values, dtype=np.float64)
-            np.testing.assert_allclose(slerp._core.quantize_rotations(v, "int16"), v, atol=1e-7)
+            kind = r.clips[0].channel_storage.get(joint, "int16")
+            kinds.add(kind)
+            np.testing.assert_allclose(slerp._core.quantize_rotations(v, kind), v, atol=1e-7)
+    assert kinds <= {"int8", "int16"} and "int16" in kinds
     # every new key-time array in one buffer view, every new output in one
     j = _glb_json(out)
     assert len(j["bufferViews"]) == 2
     for a in j["accessors"]:
-        size = {5122: 2, 5126: 4}[a["componentType"]]
+        size = {5120: 1, 5122: 2, 5126: 4}[a["componentType"]]
         assert a.get("byteOffset", 0) % 4 == 0 and a.get("byteOffset", 0) % size == 0
 
 
@@ -125,7 +130,7 @@ def test_pooled_views_round_trip_a_second_edit(tmp_path, freebvh):
     # trimmed; what is read back is what was written
     doc = sio.read(FREEBVH)
     a = tmp_path / "a.glb"
-    simplify_clips_to(a, doc, "1cm", bvh_unit="cm", quantize="int16")
+    res = simplify_clips_to(a, doc, "1cm", bvh_unit="cm", quantize="int16")
     first = sio.read(a)
     clip = first.clips[0]
     b = tmp_path / "b.glb"
@@ -134,6 +139,13 @@ def test_pooled_views_round_trip_a_second_edit(tmp_path, freebvh):
     assert_valid([a, b])
     back = sio.read(b).clips[0]
     ts = np.linspace(0.0, float(_frames(clip)[-1]), 50)
-    # the file's storage (int16) is kept for the edited channels: within one int16 step
+    # the file's storage is kept for the edited channels: within one step of each channel's
+    # own (int16, or int8 where the simplifier chose it)
     got, want = back.sample(ts).rotations, edited.sample(ts).rotations
-    np.testing.assert_allclose(got, want, atol=1 / 32767)
+    step = np.array(
+        [
+            1 / 127 if res.clips[0].channel_storage.get(n) == "int8" else 1 / 32767
+            for n in clip.skeleton.names
+        ]
+    )
+    assert (np.abs(got - want) <= step[None, :, None] + 1e-12).all()
