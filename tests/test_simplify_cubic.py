@@ -157,15 +157,24 @@ def test_cmu_glb_cubic(tmp_path, quantize, tol):
     assert mid_err.max() <= tol + 1e-6, mid_err.max()
     if quantize is not None:
         acc = json.loads(_json_chunk(tmp_path / "cmu_True.glb"))
-        # every rotation output, CUBICSPLINE tangents included, stays normalised int16
+        # every CUBICSPLINE rotation output, its tangents included, stays normalised int16;
+        # LINEAR ones take their own storage, int16 or int8 (storage.choose_bits)
         samplers = acc["animations"][0]["samplers"]
         rot = {
             c["sampler"]
             for c in acc["animations"][0]["channels"]
             if c["target"]["path"] == "rotation"
         }
-        types = {acc["accessors"][samplers[s]["output"]]["componentType"] for s in rot}
-        assert types == {5122}
+
+        def types(interp):
+            return {
+                acc["accessors"][samplers[s]["output"]]["componentType"]
+                for s in rot
+                if samplers[s].get("interpolation", "LINEAR") == interp
+            }
+
+        assert types("CUBICSPLINE") == {5122}
+        assert types("LINEAR") <= {5120, 5122}
 
 
 def _json_chunk(path):

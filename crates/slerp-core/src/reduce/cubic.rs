@@ -471,7 +471,9 @@ pub(super) fn cubic_pass(
 ) -> Result<Vec<Option<Tangents>>> {
     let nj = skeleton.len();
     let frames = times.len();
-    let quant = |w: &Work| settings.quantize_of(w.joint);
+    // CUBICSPLINE outputs stay in the clip's one storage (the writer's: a channel's own
+    // depth, `Settings::kept`, is for its LINEAR / STEP keys)
+    let quant = |_: &Work| settings.quantize;
     let budget =
         |w: &Work| -> Vec<f64> { w.base.iter().zip(&w.mult).map(|(b, m)| b * m).collect() };
     let eligible = |w: &Work| !w.exact && w.keys.len() > 2 && frames > 2;
