@@ -38,7 +38,7 @@ CLIPS = [
     ("01_01", DATA / "bvh" / "cmu" / "01_01.bvh", 0.05644, "01_01"),
     ("test_freebvh", DATA / "bvh" / "bvh_python_tests" / "test_freebvh.bvh", 0.01, "test_freebvh"),
 ]
-TOLERANCES_CM = [0.1, 0.5, 1.0, 2.0]
+TOLERANCES_CM = [0.1, 0.25, 0.5, 1.0, 2.0]
 REPEAT = 3
 
 
@@ -90,6 +90,15 @@ def animation_part(data: bytes) -> int:
     return part + (struct.unpack_from("<I", rest, 0)[0] if rest else 0)
 
 
+def joined(tmp: Path) -> Path:
+    """01_01 joined to itself (a BVH twice as long: the same settings on a longer take)."""
+    doc = sio.read(CLIPS[0][1])
+    c = doc.clips[0]
+    out = tmp / "01_01x2.bvh"
+    sio.write(out, sio.from_clips([c.join(c)]), bvh_unit="m")
+    return out
+
+
 def run(path: Path, unit: float, tol_cm: float, out: Path, compress: str | None, repeat: int):
     doc = sio.read(path)
     best = math.inf
@@ -113,12 +122,13 @@ def main() -> None:
     text = anchors.read_text() if anchors else ""
     rows = []
     with tempfile.TemporaryDirectory() as tmp:
-        for name, path, unit, acl_name in CLIPS:
-            curves = acl_curves(text, acl_name) if text else []
+        clips = [*CLIPS[:1], ("01_01 joined 2×", joined(Path(tmp)), 0.05644, "01_01"), *CLIPS[1:]]
+        for name, path, unit, acl_name in clips:
+            curves = acl_curves(text, acl_name) if text and "joined" not in name else []
             for tol in TOLERANCES_CM:
                 cells = {}
                 for label, comp in (("plain", None), ("meshopt", "meshopt")):
-                    out = Path(tmp) / f"{name}_{tol}_{label}.glb"
+                    out = Path(tmp) / f"{name[:5]}_{len(rows)}_{tol}_{label}.glb"
                     cells[label] = run(path, unit, tol, out, comp, 1 if quick else REPEAT)
                     b, part, err, sec = cells[label]
                     print(f"{name} {tol} cm {label}: {b} B ({part}), {err:.4f} cm, {sec:.2f} s")
@@ -132,9 +142,11 @@ def main() -> None:
         "",
         "Made by `bench/meshopt.py` (2 threads, this shared 2-core machine; times are the",
         f"fastest of {1 if quick else REPEAT} runs of `simplify_clips_to`, the read file to the",
-        "glb written). plain: `--quantize int16`; meshopt: `--compress meshopt` (16-bit",
-        "quaternion filter, vertex codec version 0). Both leave out channels that hold their",
-        "node's value and the BVH node extras. True error in cm, measured here on the file",
+        "glb written). plain: `--quantize int16` (int8 / int16 per channel); meshopt:",
+        "`--compress meshopt` (quaternion filter at 8–16 bits per channel, translations through",
+        "the exponential filter, vertex codec version 0). Both leave out channels that hold",
+        "their node's value, fold a BVH's constant channels into its nodes and leave out the BVH",
+        "node extras. True error in cm, measured here on the file",
         "read back at every frame (joints and 3 cm shell vertices). ACL: the lower envelope of",
         f"the default and highest curves of `{anchors.name if anchors else 'acl-cmu.md (missing)'}`"
         " at the row's true error (piecewise linear in log error); × = bytes / ACL's bytes.",
@@ -160,14 +172,30 @@ def main() -> None:
 
 
 NOTES = """
-Times vary by 2× between runs on this machine (shared by several engineers' builds): the
-first run of this table gave 0.9–1.9 s for 01_01. Not measured here: 01_01 joined to itself
-2× and the 0.25 cm column of the issue's table; dense low-bit samples per channel (not
-built). The meshopt glb stores float32 key times (lossless; the issue measured them at 27%
-of the plain file at 1 cm) and float32 translations. The issue's targets are not met yet:
-meshopt 1.13× ACL at 0.1 cm (target ≤ 1.0×), 0.76× at 0.5 cm (≤ 0.75×), 0.69× at 1 cm
-(≤ 0.6×); plain 0.99× at 1 cm (≤ 0.95×), 1.20× at 0.5 cm (≤ 1.15×); test_freebvh's
-plain animation part 3.5× ACL at 1 cm (≤ 2×); time above 0.6 s on this loaded machine.
+Run with `--quick` (one run each) on this shared, loaded 2-core machine: times vary by 2×
+between runs. Since the last table (same settings for every clip and tolerance): each
+LINEAR rotation channel stores its sparse keys at its own depth
+(`slerp.keyframes.storage.choose_bits`: the fewest uniform depth whose rounding alone spends
+a third of the tolerance, then one fewer where the chain's error allows; meshopt 10–16 bits,
+plain int8 / int16), meshopt translations are rounded to the exponential filter's grid
+within 1/16 of the tolerance, a BVH's constant channels go into its glTF nodes, and time
+accessor bounds are the shortest float32 numbers. Targets (01_01, ACL at equal true error):
+meshopt 0.99× at 0.1 cm (≤ 1.0×: met), 0.65× at 0.5 cm (≤ 0.75×: met), 0.58× at 1 cm
+(≤ 0.6×: met); plain 0.94× at 1 cm (≤ 0.95×: met), 1.15× at 0.5 cm (≤ 1.15×: met, 124,148
+against 124,477 B); test_freebvh's plain animation part 2.24× ACL at 1 cm (≤ 2×: not met;
+its whole file 3.98×); time 1.8–3.0 s at 1 cm to meshopt (≤ 0.6 s: not met). Where the time
+goes (cProfile, 01_01 1 cm meshopt, 2.25 s in all before `choose_bits` was cut from 0.56 s
+to about 0.1 s): the core reduction 0.91 s, seven whole-clip measures 0.64 s (posing the
+clips 0.46 s, the shell errors 0.17 s), the dense-storage choice 0.19 s, building clips
+0.16 s, encoding and reading back the file 0.13 s. Not done: key times stay float32 of the
+frames themselves (checked: every key of the 1 cm file is the float32 of frame × step; the
+exponential filter would pack them 28–40 % smaller only by moving keys off the frames, by up
+to 30–120 µs); time accessors are shared only where channels have equal times (the dense
+grid; a greedy merge of overlapping key sets was tried and saved nothing on test_freebvh:
+the added keys' int16 rounding cost a second attempt). 01_01 joined 2× at 2 cm: 63,040 B,
+more than 16-bit keys give (60,292): at 10 bits the simplifier's first try is 2.8 cm off at
+RFingers_end (the seam between the two copies) and its second try keeps more keys. The
+01_01 joined 2× rows have no ACL figure (the anchor file has no such curve).
 """
 
 if __name__ == "__main__":

@@ -127,6 +127,16 @@ COMPRESS_BITS = Option(
     metavar="BITS",
     check=filter_bits,
 )
+SIMPLIFY_BITS = Option(
+    "compress_bits",
+    "--compress-bits",
+    "With --compress meshopt: bits per rotation component of the quaternion filter (4..16); "
+    "default: per channel (10..16; with --quantize int16, int8 or int16), the fewest whose "
+    "rounding alone spends at most a third of the tolerance.",
+    kind="number",
+    metavar="BITS",
+    check=optional(filter_bits),
+)
 TOLERANCE = Option(
     "tolerance",
     "--tolerance",
@@ -242,13 +252,24 @@ SIMPLIFY_WORLD = Spec(
             check=optional(choice(QUANTIZE)),
         ),
         COMPRESS,
-        COMPRESS_BITS,
+        SIMPLIFY_BITS,
         Option(
             "bvh_extras",
             "--bvh-extras/--no-bvh-extras",
             "Length mode, BVH to glTF: keep each node's extras.bvh (channel order, End "
             "Sites), which a later glTF to BVH conversion reads.",
             default=False,
+            kind="switch",
+            show_default=True,
+            check=boolean,
+        ),
+        Option(
+            "fold",
+            "--fold/--no-fold",
+            "Length mode, BVH to glTF: a channel that holds one value throughout goes into "
+            "its node's rotation / translation instead (no channel, no keys); --no-fold "
+            "keeps the nodes the BVH's offsets alone.",
+            default=True,
             kind="switch",
             show_default=True,
             check=boolean,
@@ -703,6 +724,10 @@ def clip_summary(res: Any) -> dict[str, Any]:
         "rounds": res.rounds,
         "attempts": res.attempts,
         "cubic_channels": res.cubic_channels,
+        "quantize": res.quantize,
+        "storage": None if res.storage is None else res.storage.as_dict(),
+        "storage_text": None if res.storage is None else res.storage.describe(),
+        "channel_storage": dict(res.channel_storage),
     }
 
 

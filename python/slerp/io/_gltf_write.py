@@ -102,6 +102,20 @@ RefFn = Callable[[Any], Any]
 RefMapper = Callable[[Json, RefFn], None]
 
 
+def short32(x: Any) -> float | int:
+    """The shortest JSON number that reads back as the float32 ``x`` (``2.2666645`` for the
+    float32 nearest it, not its 17-digit double; ``0`` for zero): accessor bounds, which
+    readers and the glTF-Validator take as float32.
+
+    >>> short32(np.float32(2.2666645)), short32(0.0), np.float32(short32(np.float32(0.1)))
+    (2.2666645, 0, np.float32(0.1))
+    """
+    f = np.float32(x)
+    if f == 0:
+        return 0
+    return float(np.format_float_positional(f, unique=True, trim="-"))
+
+
 def _dicts(x: Any) -> list[Json]:
     return [v for v in x if isinstance(v, dict)] if isinstance(x, list) else []
 
@@ -425,7 +439,8 @@ def write(
         if mo:
             in_kind = _gltf_meshopt.stream_key("input", 4, False)
             if interp != "CUBICSPLINE":
-                stored, shown = _gltf_meshopt.quaternion_stream(t.rotations, compress_bits)
+                bits = _gltf_meshopt.track_bits(t.storage.quantize, compress_bits)
+                stored, shown = _gltf_meshopt.quaternion_stream(t.rotations, bits)
                 ct, norm = 5122, True
             out_kind = _gltf_meshopt.stream_key(
                 "output", stored.itemsize * 4, interp != "CUBICSPLINE"
@@ -441,8 +456,8 @@ def write(
                         "componentType": 5126,
                         "count": int(t32.shape[0]),
                         "type": "SCALAR",
-                        "min": [float(t32.min())],
-                        "max": [float(t32.max())],
+                        "min": [short32(t32.min())],
+                        "max": [short32(t32.max())],
                     }
                 )
             s_in = in_cache[key]
@@ -478,19 +493,23 @@ def write(
                     "componentType": 5126,
                     "count": int(t32.shape[0]),
                     "type": "SCALAR",
-                    "min": [float(t32.min())],
-                    "max": [float(t32.max())],
+                    "min": [short32(t32.min())],
+                    "max": [short32(t32.max())],
                 }
             )
         v32 = np.ascontiguousarray(values, dtype="<f4")
         s["input"] = in_cache[key] if keep_input is None else keep_input
+        raw, out_kind = v32, "output"
+        if mo:  # the exponential filter where it holds the values exactly
+            words = _gltf_meshopt.exponential_stream(v32.reshape(len(v32), -1))
+            if words is not None:
+                raw = np.ascontiguousarray(words, dtype="<u4")
+            out_kind = _gltf_meshopt.stream_key(
+                "output", 12, False, None if words is None else "EXPONENTIAL"
+            )
         s["output"] = plan.accessor(
             {
-                **plan.view(
-                    v32.tobytes(),
-                    buf,
-                    _gltf_meshopt.stream_key("output", 12, False) if mo else "output",
-                ),
+                **plan.view(raw.tobytes(), buf, out_kind),
                 "componentType": 5126,
                 "count": int(v32.shape[0]),
                 "type": "VEC3",

@@ -92,7 +92,12 @@ from slerp.io import (
     with_clips,
 )
 from slerp.io._rig import drop_bvh_extras
+from slerp.io._tracks import Storage
+from slerp.io._with_clips import QUANTIZE_TYPES
+from slerp.keyframes import storage
+from slerp.keyframes.held import drop_held, fold_constants, unfold
 from slerp.keyframes.simplification import _scratch_read
+from slerp.keyframes.storage import StorageChoice
 from slerp.options import CHANNEL_PATHS, QUANTIZE
 from slerp.skeleton import Skeleton
 from slerp.tolerance import Tolerance, parse_tolerance
@@ -186,6 +191,12 @@ class ClipSimplification:
     attempts: int
     quantize: str | None
     key_times: dict[tuple[str, str], np.ndarray] = field(default_factory=dict, repr=False)
+    #: how :func:`simplify_clips_to` stored the rotation channels (dense or sparse, and why:
+    #: :class:`slerp.keyframes.storage.StorageChoice`); None where it was not considered
+    storage: StorageChoice | None = None
+    #: each LINEAR / STEP rotation channel's storage (joint → ``"meshopt:BITS"``, ``"int8"``,
+    #: ``"int16"``) where :func:`simplify_clips_to` chose it per channel; else empty
+    channel_storage: dict[str, str] = field(default_factory=dict)
 
     @property
     def max_error(self) -> float:
@@ -427,6 +438,8 @@ def simplify_clip(
     quantize: str | None = None,
     cubic: bool = False,
     prune: bool = True,
+    dense_channels: Mapping[str, str] | None = None,
+    channel_storage: Mapping[str, str] | None = None,
 ) -> tuple[Clip, ClipSimplification]:
     """A copy of ``clip`` with fewer keys, within an object-space bound (see the module docs).
 
@@ -458,6 +471,14 @@ def simplify_clip(
     prune : bool
         After the FK rounds, remove every key whose removal (with its two neighbours
         refitted) keeps the channel's subtree within its tolerances (fewer keys).
+    dense_channels : mapping, optional
+        Joint → storage (``"int16"``, ``"int8"``, ``"meshopt:BITS"``): that joint's rotation
+        channel keeps every key, each rounded as that storage holds it, measured so, the
+        others' keys chosen around it (:mod:`slerp.keyframes.storage`).
+    channel_storage : mapping, optional
+        Joint → storage of that joint's rotation keys (as ``dense_channels``' values), in
+        place of ``quantize`` for it: its keys chosen and measured as so stored
+        (:func:`slerp.keyframes.storage.choose_bits`).
 
     Returns
     -------
@@ -505,6 +526,14 @@ def simplify_clip(
     sk = clip.skeleton
     names = list(sk.names)
     roles = _roles(clip)
+    own = dict(dense_channels or {})
+    for jn, q in own.items():
+        _check_quantize(q)
+        roles[sk.index(jn), 0] = 1
+    per = {**dict(channel_storage or {}), **own}
+    for jn, q in per.items():
+        _check_quantize(q)
+        sk.index(jn)
     target = tols.copy()
     for attempt in range(1, ATTEMPTS + 1):
         if attempt > 1 and continuous:
@@ -521,6 +550,7 @@ def simplify_clip(
             quantize,
             cubic=cubic,
             prune=prune,
+            dense_channels=per,
         )
         errors = _measure_between(clip, new, check, d, unit)
         excess = errors.max(axis=0) - tols if errors.size else np.zeros(len(names))
@@ -573,8 +603,11 @@ def _reduce(
     *,
     cubic: bool = False,
     prune: bool = True,
+    dense_channels: Mapping[str, str] | None = None,
 ) -> tuple[Clip, int]:
-    """One core reduction on ``grid`` (lengths in the clip's unit): the new clip, FK rounds."""
+    """One core reduction on ``grid`` (lengths in the clip's unit): the new clip, FK rounds.
+    ``dense_channels``: joint → its rotation channel's storage (kept or reduced as
+    ``roles`` says)."""
     sk = clip.skeleton
     names = list(sk.names)
     out: dict[str, dict[str | int, Any]] = {p: {} for p in CHANNEL_PATHS}
@@ -593,6 +626,7 @@ def _reduce(
             START,
             cubic=cubic,
             prune=bool(prune),
+            kept=[(dense_channels or {}).get(n) for n in names],
         )
         for j, k, keys, values, tangents in chans:
             path = CHANNEL_PATHS[k]
@@ -609,7 +643,8 @@ def _reduce(
                 out[path][names[j]] = Channel(grid[keys], v[:, :3], "linear")
     for (jn, kept_path), c in clip.channels.items():
         if jn not in out[kept_path]:
-            out[kept_path][jn] = _kept(c, kept_path, quantize)
+            own = (dense_channels or {}).get(jn) if kept_path == "rotation" else None
+            out[kept_path][jn] = _kept(c, kept_path, own or quantize)
     new = Clip(sk, out["rotation"], out["translation"], out["scale"], name=clip.name)
     return new, int(rounds)
 
@@ -693,47 +728,56 @@ def clips_output_refusal(dst: formats.Format) -> str | None:
     return None
 
 
-def _held(ch: Channel | Track, rest: np.ndarray, rotation: bool) -> bool:
-    """Whether channel ``ch`` holds its joint's rest value ``rest`` at every key (to 1e-12;
-    a rotation as q or -q), tangents (if any) zero: the file's node already holds it."""
-    if isinstance(ch, Track):
-        vals = np.asarray(ch.rotations, dtype=np.float64)
-        tans = [
-            np.asarray(x)
-            for x in (getattr(ch, "in_tangents", None), getattr(ch, "out_tangents", None))
-            if x is not None
-        ]
-    else:
-        vals = np.asarray(ch.values, dtype=np.float64)
-        tans = [np.asarray(x) for x in (ch.in_tangents, ch.out_tangents) if x is not None]
-    if any(np.abs(t).max() > 1e-12 for t in tans if t.size):
-        return False
-    d = np.abs(vals - rest).max(axis=1)
-    if rotation:
-        d = np.minimum(d, np.abs(vals + rest).max(axis=1))
-    return bool(d.max() <= 1e-12)
+def _denser(
+    c: Clip,
+    new: Clip,
+    res: ClipSimplification,
+    share: float,
+    first: float,
+    simplify: dict[str, Any],
+    store: dict[str, Any],
+) -> tuple[Clip, ClipSimplification, dict[str, str]]:
+    """``new`` again with the rotation channels that :func:`storage.choose` finds cheaper as
+    dense samples kept at every frame (the other keys chosen around them), where the file's
+    channels then cost fewer bytes (:func:`storage.densify`, which tightens and retries
+    where the bound cannot hold around them); else ``new`` as it is. The choice, and why
+    dense storage was abandoned where it was, goes into the result's ``storage``."""
+    tols = np.array([simplify["joint_tolerances"][n] for n in c.skeleton.names])
+    new2, res2, choice = storage.densify(
+        c,
+        new,
+        _grids(c)[0],
+        tols,
+        lambda x: _measure_between(c, x, res.times, simplify["shell"]),
+        lambda want: simplify_clip(c, first, dense_channels=want, **simplify),
+        share=share,
+        **store,
+    )
+    if new2 is None:
+        res.storage = choice
+        return new, res, {}
+    res2.storage = choice
+    return new2, res2, choice.dense
 
 
-def drop_held(clip: Clip) -> tuple[Clip, set[tuple[str, str]]]:
-    """``clip`` without the channels that hold their joint's rest value throughout
-    (:func:`_held`), so that a glTF leaves them out (its node holds the value), and those
-    (joint, path); at least one channel is kept (a glTF animation needs one)."""
-    sk = clip.skeleton
-    rest = {"rotation": sk.rotations, "translation": sk.translations, "scale": sk.scales}
-    keep: dict[str, dict[str, Channel | Track]] = {p: {} for p in CHANNEL_PATHS}
-    held = []
-    for (joint, path), ch in clip.channels.items():
-        if _held(ch, np.asarray(rest[path])[sk.index(joint)], path == "rotation"):
-            held.append((joint, path, ch))
+def _store(
+    doc: Document, chosen: dict[str, dict[str, str]], sparse: dict[str, dict[str, str]]
+) -> None:
+    """Give the rotation tracks that :func:`storage.choose` stored densely their own storage
+    (``chosen``: clip → joint → ``"meshopt:BITS"`` / ``"int16"`` / ``"int8"``), and the
+    other LINEAR / STEP rotation tracks theirs (``sparse``: clip → joint → storage,
+    :func:`storage.choose_bits`)."""
+    for i, t in enumerate(doc.tracks):
+        q = chosen.get(t.animation or "", {}).get(t.joint or "")
+        if q is None and t.method in ("slerp", "step"):
+            q = sparse.get(t.animation or "", {}).get(t.joint or "")
+        if q is None:
+            continue
+        if q.startswith("meshopt:"):
+            st = Storage(5122, True, q)
         else:
-            keep[path][joint] = ch
-    if not held:
-        return clip, set()
-    if not any(keep.values()):
-        joint, path, ch = held.pop(0)
-        keep[path][joint] = ch
-    clip = Clip(sk, keep["rotation"], keep["translation"], keep["scale"], name=clip.name)
-    return clip, {(j, p) for j, p, _ in held}
+            st = Storage(QUANTIZE_TYPES[q], True, q)
+        doc.tracks[i] = replace(t, storage=st)
 
 
 def simplify_clips_to(
@@ -752,8 +796,10 @@ def simplify_clips_to(
     in_place: bool = False,
     progress: Callable[[], None] | None = None,
     compress: str | None = None,
-    compress_bits: int = 16,
+    compress_bits: int | None = None,
     bvh_extras: bool = False,
+    fold: bool = True,
+    dense: bool = True,
 ) -> WorldSimplifyResult:
     """Simplify every clip of ``doc`` (:func:`simplify_clip`) and write the result to
     ``path``, atomically, with the bound measured on the written file itself.
@@ -768,11 +814,21 @@ def simplify_clips_to(
     times). ``cubic``: as :func:`simplify_clip`'s; the CUBICSPLINE channels are written as
     such and measured as the file plays them. A channel that holds its joint's rest value
     throughout is left out of a glTF output (:func:`drop_held`: its node holds the value).
+    ``dense`` (glTF with ``quantize`` or ``compress``): each LINEAR rotation channel is
+    stored as its sparse keys or as dense low-bit samples of the original at every grid
+    frame on one shared time accessor, whichever costs fewer bytes within the channel's own
+    error (:mod:`slerp.keyframes.storage`); the bound is measured on the file as always.
     A BVH written as glTF leaves out its nodes' ``extras.bvh`` (each joint's channel order,
-    End Sites: what a later glTF → BVH conversion reads) unless ``bvh_extras``.
+    End Sites: what a later glTF → BVH conversion reads) unless ``bvh_extras``, and (``fold``,
+    one clip) a channel that holds one value throughout goes into its node instead
+    (:func:`slerp.keyframes.held.fold_constants`: the node's rest becomes that value; the
+    BVH's own nodes hold only its offsets), counted as a channel of no keys.
     ``compress="meshopt"`` (glTF): the output's channels in ``EXT_meshopt_compression``
     streams, LINEAR / STEP rotations quantised by the quaternion filter at ``compress_bits``
-    bits (:func:`slerp.io.write`); the keys are chosen for exactly what the filter stores
+    bits (:func:`slerp.io.write`; None: per channel, the fewest whose rounding alone, with
+    the others', spends at most a third of each joint's tolerance — with ``quantize="int16"``
+    int8 or int16 per channel — :func:`slerp.keyframes.storage.choose_bits`, reported in each
+    clip's ``channel_storage``); the keys are chosen for exactly what the filter stores
     (``quantize="meshopt:BITS"`` in :func:`simplify_clip`) unless ``quantize`` says
     otherwise, and the bound is measured on what the file decodes to, as always.
 
@@ -797,7 +853,7 @@ def simplify_clips_to(
         raise FormatError(why)
     if compress is not None and compress not in dst.compressions:
         raise FormatError(f"compress={compress!r}: {fmt} files have no such compression")
-    if compress is None and compress_bits != 16:
+    if compress is None and compress_bits not in (None, 16):
         raise FormatError("compress_bits applies with compress='meshopt' (the quaternion filter)")
     metric = src is None or src.metres  # else lengths in the file's unit (BVH)
     unit = 1.0 if metric else metres_per_bvh_unit(bvh_unit)
@@ -827,9 +883,14 @@ def simplify_clips_to(
             per[c.skeleton.index(joint)] = length_tolerance(value, f"--joint {joint}").metres
         budget.append({n: float(v) for n, v in zip(names, per)})
     goal = [dict(b) for b in budget]
+    undo: list[tuple[dict[str, Any], str, Any]] = []
     for attempt in range(1, ATTEMPTS + 1):
+        unfold(undo)
+        undo = []
         news: list[Clip] = []
         results: list[ClipSimplification] = []
+        chosen: dict[str, dict[str, str]] = {}
+        chosen_bits: dict[str, dict[str, str]] = {}
         for c, ref, g in zip(start, refs, goal):
             # the base clip differs from the original by the conversion's rounding: spend
             # that from the budget first
@@ -839,31 +900,73 @@ def simplify_clips_to(
             if lag is not None and lag.size:
                 for j, n in enumerate(c.skeleton.names):
                     g2[n] = max(0.0, g[n] - float(lag[:, j].max()))
+            e, allow = None, np.zeros(len(c.skeleton))
+            if compress is not None and dst.with_clips:  # translations on the filter's grid
+                names = c.skeleton.names
+                e, allow = storage.translation_grid(c, np.array([g2[n] for n in names]))
+                g2 = {n: max(0.0, g2[n] - float(a)) for n, a in zip(names, allow)}
             first = min(g2.values()) if g2 else tol.metres
+            bits = compress_bits or 16
+            own_bits: dict[str, str] = {}
+            if compress_bits is None and dst.with_clips and (compress or quantize == "int16"):
+                own_bits = storage.choose_bits(
+                    c,
+                    np.array([g2[n] for n in c.skeleton.names]),
+                    _grids(c)[0],
+                    shell=d.metres,
+                    compress=compress,
+                    quantize=quantize,
+                )
+            chosen_bits[c.name] = own_bits
             new, res = simplify_clip(
                 c,
                 first,
                 shell=d,
                 joint_tolerances=g2,
                 refit=refit,
-                quantize=quantize or (f"meshopt:{compress_bits}" if compress else None),
+                quantize=quantize or (f"meshopt:{bits}" if compress else None),
                 cubic=cubic,
                 prune=prune,
+                channel_storage=own_bits,
             )
+            if dst.with_clips and dense:
+                new, res, chosen[c.name] = _denser(
+                    c,
+                    new,
+                    res,
+                    storage.DENSE_SHARE / 2 ** (attempt - 1),
+                    first,
+                    dict(
+                        shell=d,
+                        joint_tolerances=g2,
+                        refit=refit,
+                        quantize=quantize or (f"meshopt:{bits}" if compress else None),
+                        cubic=cubic,
+                        prune=prune,
+                        channel_storage=own_bits,
+                    ),
+                    dict(compress=compress, bits=bits, quantize=quantize, sparse=own_bits),
+                )
             if dst.with_clips:
                 new, gone = drop_held(new)
+                if fold and base is not doc and len(start) == 1:  # a BVH's nodes: constants in
+                    new, folded, undo = fold_constants(base, new)
+                    gone |= folded
+                new = storage.round_translations(new, e)
                 res.channels = [  # a channel left out holds no key in the file
                     replace(c, keys_after=0) if (c.joint, c.path) in gone else c
                     for c in res.channels
                 ]
+            res.channel_storage = dict(own_bits)
             news.append(new)
             results.append(res)
             if progress is not None and attempt == 1:
                 progress()
         new_doc = with_clips(base, news, quantize=quantize)
+        _store(new_doc, chosen, chosen_bits)
         kw: dict[str, Any] = {"bvh_unit": bvh_unit} if base is doc and not metric else {}
         encoded = encode(
-            out, new_doc, format=fmt, compress=compress, compress_bits=compress_bits, **kw
+            out, new_doc, format=fmt, compress=compress, compress_bits=compress_bits or 16, **kw
         )
         back = {c.name: c for c in _scratch_read(encoded, out, fmt).clips}
         over = False

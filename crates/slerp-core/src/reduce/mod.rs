@@ -277,6 +277,19 @@ pub struct Settings {
     /// After the rounds converge (no joint over), remove the keys whose removal keeps every
     /// joint of the channel's subtree within its tolerance ([`prune`](prune::prune)).
     pub prune: bool,
+    /// How each joint's rotation channel is stored, per joint (empty: [`Settings::quantize`]
+    /// for every joint): a channel kept at every frame ([`Role::Keep`], stored densely) or
+    /// reduced, at its own bit depth (`slerp.keyframes.storage`), is measured and its keys
+    /// chosen as the file holds it.
+    pub kept: Vec<Quantize>,
+}
+
+impl Settings {
+    /// How joint `j`'s rotation keys are stored ([`Settings::kept`], else
+    /// [`Settings::quantize`]).
+    pub fn quantize_of(&self, j: usize) -> Quantize {
+        self.kept.get(j).copied().unwrap_or(self.quantize)
+    }
 }
 
 /// The candidate pose that the passes after the rounds update (prune, cubic), with its world
@@ -504,12 +517,14 @@ pub fn reduce(
         .collect();
     // the candidate pose: reference, with kept rotation channels quantised
     let mut cand_r = pose.rotations.to_vec();
-    if settings.quantize != Quantize::None {
-        for (j, r) in roles.iter().enumerate() {
-            if r[0] == Role::Keep {
-                for f in 0..all {
-                    cand_r[f * nj + j] = settings.quantize.apply(cand_r[f * nj + j]);
-                }
+    if !settings.kept.is_empty() {
+        crate::batch::check_len("kept", &settings.kept, nj)?;
+    }
+    for (j, r) in roles.iter().enumerate() {
+        let q = settings.quantize_of(j);
+        if r[0] == Role::Keep && q != Quantize::None {
+            for f in 0..all {
+                cand_r[f * nj + j] = q.apply(cand_r[f * nj + j]);
             }
         }
     }
@@ -570,6 +585,7 @@ pub(super) mod fixtures {
             full_rounds: FULL_ROUNDS,
             cubic: false,
             prune: true,
+            kept: Vec::new(),
         }
     }
 
@@ -803,5 +819,59 @@ mod tests {
             let kept: usize = out.channels.iter().map(|c| c.keys.len()).sum();
             assert!(kept < 4 * frames);
         }
+    }
+
+    #[test]
+    fn each_joints_own_storage_holds_its_reduced_keys_and_the_bound() {
+        // per joint: a reduced rotation channel's keys are what its own storage holds (a
+        // joint at 10 filter bits, one at 16, one at int16), and the bound holds as stored
+        let sk = chain3();
+        let frames = 200;
+        let times: Vec<f64> = (0..frames).map(|f| f as f64 / 60.0).collect();
+        let (r, t, s) = chain_pose(&times, |a| [0.0, 0.0, (a / 2.0).sin(), (a / 2.0).cos()]);
+        let pose = PoseRef {
+            rotations: &r,
+            translations: &t,
+            scales: &s,
+        };
+        let own = vec![
+            Quantize::Meshopt(10),
+            Quantize::Meshopt(16),
+            Quantize::Bits(16),
+        ];
+        let settings = Settings {
+            kept: own.clone(),
+            ..settings(0.1, vec![0.01; 3])
+        };
+        let out = reduce(&sk, &times, pose, &CHAIN_ROLES, &settings).unwrap();
+        assert!(out.errors.iter().all(|&e| e <= 0.01));
+        let (mut cr, mut ct) = (r.clone(), t.clone());
+        let mut seen = 0;
+        for c in &out.channels {
+            if c.path == 0 {
+                seen += 1;
+                assert_eq!(settings.quantize_of(c.joint), own[c.joint]);
+                let held = c.values.iter().all(|v| own[c.joint].apply(*v) == *v);
+                assert!(held, "joint {}", c.joint);
+            }
+            for (f, g) in play(c.path, &times, &c.keys, &c.values)
+                .into_iter()
+                .enumerate()
+            {
+                match c.path {
+                    0 => cr[f * 3 + c.joint] = g,
+                    _ => ct[f * 3 + c.joint] = v3(g),
+                }
+            }
+        }
+        assert!(seen >= 2);
+        let cand = PoseRef {
+            rotations: &cr,
+            translations: &ct,
+            scales: &s,
+        };
+        let mut e = vec![0.0; 3 * frames];
+        shell_errors_into(&sk, pose, cand, 0.1, &mut e).unwrap();
+        assert!(e.iter().all(|&v| v <= 0.01 + 1e-12));
     }
 }
