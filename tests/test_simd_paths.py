@@ -32,6 +32,8 @@ out = [
     slerp.from_euler("XYZ", v), slerp.rotate(q0, v), slerp.as_rotvec(q1),
     slerp.from_rotvec(v), slerp.magnitude(q0), slerp.mean(q0),
     slerp.slerp(q0.astype(np.float32), q1.astype(np.float32), t.astype(np.float32)),
+    slerp.slerp(q0.astype(np.float32), q1.astype(np.float32), t.astype(np.float32),
+                arithmetic="storage"),
     slerp.Track(np.arange(40.0), keys, "squad")(rng.uniform(0, 39, n)),
     slerp.Track(np.arange(40.0), keys, "rotation_spline")(rng.uniform(0, 39, n)),
 ]

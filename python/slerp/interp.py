@@ -36,7 +36,7 @@ from slerp._core import small as _small
 from slerp._typing import Array32, Array64, ArrayLike, Real32
 from slerp.convert import _seq
 from slerp.errors import InvalidArgumentError, SlerpError
-from slerp.options import PATHS, EulerSeq, Path
+from slerp.options import ARITHMETICS, PATHS, Arithmetic, EulerSeq, Path
 
 __all__ = ["lerp", "lin_euler", "lin_mat", "nlerp", "slerp", "slerp_nd"]
 
@@ -90,11 +90,23 @@ def _pair(q0: Any, q1: Any, t: Any) -> tuple[np.dtype, Batch]:
 
 @overload
 def slerp(
-    q0: Array32, q1: Array32, t: Real32, path: Path = "short", *, out: Array32 | None = None
+    q0: Array32,
+    q1: Array32,
+    t: Real32,
+    path: Path = "short",
+    *,
+    out: Array32 | None = None,
+    arithmetic: Arithmetic = "float64",
 ) -> Array32: ...
 @overload
 def slerp(
-    q0: ArrayLike, q1: ArrayLike, t: ArrayLike, path: Path = "short", *, out: Array64 | None = None
+    q0: ArrayLike,
+    q1: ArrayLike,
+    t: ArrayLike,
+    path: Path = "short",
+    *,
+    out: Array64 | None = None,
+    arithmetic: Arithmetic = "float64",
 ) -> Array64: ...
 def slerp(
     q0: ArrayLike,
@@ -103,6 +115,7 @@ def slerp(
     path: Path = "short",
     *,
     out: Array32 | Array64 | None = None,
+    arithmetic: Arithmetic = "float64",
 ) -> Any:
     """Spherical linear interpolation of unit quaternions (Shoemake 1985).
 
@@ -127,6 +140,17 @@ def slerp(
         Write the result here (shape ``broadcast(...) + (4,)``, the result's dtype,
         C-contiguous, not overlapping the inputs) and return it; avoids an allocation in
         loops. Also on :func:`nlerp` and :func:`lerp`.
+    arithmetic : {"float64", "storage"}
+        ``"float64"`` (the default): every dtype is computed in float64 and rounded once, so a
+        float32 result is within 0.77 float32 ulps (``np.finfo(np.float32).eps`` = 1.19e-7
+        rad of rotation angle) of the exact slerp of the same inputs: its own rounding.
+        ``"storage"``: computed in the inputs' dtype; for float32, float32 arithmetic in 16
+        SIMD lanes, 2–3.7× the rate, at most 2.6 ulps (3.1e-7 rad) for t in [0, 1] (1.25 ulps
+        for Ω ≤ 5e-4) and 5.6 ulps of ``1 + |t|`` at |t| ≤ 5, measured against exact
+        references; pairs it cannot decide in float32 (``|q0·q1| < 1e-6``, where the short
+        path's flip is uncertain; Ω > π/2 on the oriented path, towards Ω = π) are computed
+        in float64. Not the default: it does not hold float64 arithmetic's float32 accuracy.
+        Endpoints, validation and errors are the same. For float64 inputs both are the same.
 
     Returns
     -------
@@ -156,7 +180,7 @@ def slerp(
     >>> np.degrees(slerp.angle_between(q0, q)).round(9)
     array([ 0., 45., 90.])
     """
-    if out is None and (path == "short" or path == "oriented"):
+    if out is None and (path == "short" or path == "oriented") and arithmetic == "float64":
         # the small-call fast path (ARCHITECTURE.md): float64 arrays of one shape or lists
         try:
             r = _small.pair(0, q0, q1, t, path == "short")
@@ -164,7 +188,8 @@ def slerp(
             raise _pair_error(e, q0, q1, t) from None
         if r is not None:
             return r
-    return _run_pair("slerp", q0, q1, t, path, out)
+    op = "slerp" if check_choice("arithmetic", arithmetic, ARITHMETICS) == "float64" else "slerp_native"
+    return _run_pair(op, q0, q1, t, path, out)
 
 
 @overload

@@ -17,6 +17,8 @@ from typing import Literal, get_args
 
 __all__ = [
     "ANGLE_UNITS",
+    "ARITHMETICS",
+    "Arithmetic",
     "EXTRAPOLATE",
     "FORMATS",
     "LENGTH_UNITS",
@@ -80,6 +82,9 @@ Method = Literal[
 Extrapolate = Literal["error", "clamp", "extend", "cycle"]
 #: Which of the two arcs between q0 and q1 an interpolator takes.
 Path = Literal["short", "oriented"]
+#: The arithmetic :func:`slerp.slerp` computes in: ``"float64"`` whatever the storage (the
+#: default, float32 rounded once), or ``"storage"``: the inputs' own dtype (float32 natively).
+Arithmetic = Literal["float64", "storage"]
 #: Where spherical Bézier control points sit along the tangent.
 Placement = Literal["third", "literal"]
 #: How :meth:`slerp.Track.sample` spreads frames.
@@ -187,6 +192,7 @@ LengthUnit = Literal["m", "cm", "mm"]
 METHODS: tuple[Method, ...] = get_args(Method)
 EXTRAPOLATE: tuple[Extrapolate, ...] = get_args(Extrapolate)
 PATHS: tuple[Path, ...] = get_args(Path)
+ARITHMETICS: tuple[Arithmetic, ...] = get_args(Arithmetic)
 PLACEMENTS: tuple[Placement, ...] = get_args(Placement)
 SAMPLE_BY: tuple[SampleBy, ...] = get_args(SampleBy)
 SIMPLIFY_METHODS: tuple[SimplifyMethod, ...] = get_args(SimplifyMethod)

@@ -72,10 +72,10 @@ pub mod rigid {
     pub use crate::kernels::rigid::*;
 }
 pub use kernels::{
-    convert, decompose, euler, euler_axes, glm, ik, interp, matrix, ops, rotate, scipy_compat,
+    convert, decompose, euler, euler_axes, glm, ik, interp, interp32, matrix, ops, rotate, scipy_compat,
     stats, vectors,
 };
-pub use simd::{fastmath, lanes, par};
+pub use simd::{fastmath, fastmath32, lanes, par};
 
 pub use error::{CoreError, Result};
 pub use interp::Path;

@@ -107,6 +107,13 @@ macro_rules! kernels {
             }
 
             #[pyfunction]
+            pub fn slerp_native(py: Python<'_>, out: QOut<'_>, q0: Q<'_>, q1: Q<'_>, t: S<'_>, path: &str) -> PyResult<()> {
+                let p = self::path(py, path)?;
+                let (o, a, b, s) = (items_mut(rw(&out), "out")?, items(ro(&q0), "q0")?, items(ro(&q1), "q1")?, flat(ro(&t), "t")?);
+                run!(py, core::interp::slerp_native_into::<T>(o, a, b, s, p))
+            }
+
+            #[pyfunction]
             pub fn nlerp(py: Python<'_>, out: QOut<'_>, q0: Q<'_>, q1: Q<'_>, t: S<'_>, path: &str) -> PyResult<()> {
                 let p = self::path(py, path)?;
                 let (o, a, b, s) = (items_mut(rw(&out), "out")?, items(ro(&q0), "q0")?, items(ro(&q1), "q1")?, flat(ro(&t), "t")?);
@@ -337,6 +344,7 @@ macro_rules! kernels {
                 m.add_function(wrap_pyfunction!(bisect, &m)?)?;
                 m.add_function(wrap_pyfunction!(unflip, &m)?)?;
                 m.add_function(wrap_pyfunction!(slerp, &m)?)?;
+                m.add_function(wrap_pyfunction!(slerp_native, &m)?)?;
                 m.add_function(wrap_pyfunction!(nlerp, &m)?)?;
                 m.add_function(wrap_pyfunction!(lerp, &m)?)?;
                 m.add_function(wrap_pyfunction!(slerp_nd, &m)?)?;

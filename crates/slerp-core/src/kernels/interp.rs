@@ -266,6 +266,96 @@ fn pair_into<T: Real>(
     })
 }
 
+/// The four slices of a pair kernel as `f32`, if `T` is `f32`.
+#[allow(clippy::type_complexity)]
+fn as_f32<'a, T: Real>(
+    out: &'a mut [[T; 4]],
+    q0: &'a [[T; 4]],
+    q1: &'a [[T; 4]],
+    t: &'a [T],
+) -> Option<(&'a mut [[f32; 4]], &'a [[f32; 4]], &'a [[f32; 4]], &'a [f32])> {
+    if std::any::TypeId::of::<T>() != std::any::TypeId::of::<f32>() {
+        return None;
+    }
+    // SAFETY: `T` is `f32` (same type, so same layout); the lengths and lifetimes are kept.
+    unsafe {
+        Some((
+            std::slice::from_raw_parts_mut(out.as_mut_ptr().cast(), out.len()),
+            std::slice::from_raw_parts(q0.as_ptr().cast(), q0.len()),
+            std::slice::from_raw_parts(q1.as_ptr().cast(), q1.len()),
+            std::slice::from_raw_parts(t.as_ptr().cast(), t.len()),
+        ))
+    }
+}
+
+/// [`slerp_into`] computed in the storage type's own arithmetic: for `f64` the same function;
+/// for `f32`, float32 arithmetic in lanes of 16 ([`crate::kernels::interp32`]), 2–3.7× the
+/// rate of [`slerp_into`] on float32 data, at about 2.6× its error.
+///
+/// Accuracy for `f32` (rotation angle to the exact slerp of the same inputs, in units of
+/// `f32::EPSILON` = 1.19e-7 rad; `interp32`'s test, 2,304 pairs × 21 t per case): at most
+/// 2.6 (3.1e-7 rad) for t in [0, 1], growing with Ω (1.25, 1.5e-7 rad, for Ω ≤ 5e-4; 2.6 near
+/// Ω = π/2, the short path's largest), 5.6 relative to 1 + |t| at |t| ≤ 5 (6.7e-7 rad);
+/// [`slerp_into`] on the same data: 0.80 (9.5e-8 rad), the output's own rounding. So it does
+/// not hold [`slerp_into`]'s float32 bound (README: 1.4e-7 rad) at any angle, and is not the
+/// default (float32 keeps f64 arithmetic unless asked).
+///
+/// Endpoints (t = 0, 1) are the inputs bit for bit; validation is [`slerp_into`]'s rule
+/// exactly. Items the f32 lane cannot decide (the short path's flip where the f32 dot's sign
+/// is uncertain, `|q0·q1| < 1e-6`; arcs past a quarter turn on the oriented path, Ω → π,
+/// where f32 rounding of the ends is amplified; norms within 1e-6 of the tolerance;
+/// `(t − ½)Ω` past the f32 sine's range) are computed by [`slerp_into`]'s f64 lane instead.
+pub fn slerp_native_into<T: Real>(
+    out: &mut [[T; 4]],
+    q0: &[[T; 4]],
+    q1: &[[T; 4]],
+    t: &[T],
+    path: Path,
+) -> Result<()> {
+    match as_f32(out, q0, q1, t) {
+        Some((o, a, b, s)) => slerp32_run(o, a, b, s, path),
+        None => slerp_into(out, q0, q1, t, path),
+    }
+}
+
+/// The float32 driver of [`slerp_native_into`]: a flagged item is decided by the f64 rule
+/// (bad input is the error); any other is recomputed by the f64 kernel's lane (libm beyond
+/// its range).
+pub(crate) fn slerp32_run(
+    out: &mut [[f32; 4]],
+    q0: &[[f32; 4]],
+    q1: &[[f32; 4]],
+    t: &[f32],
+    path: Path,
+) -> Result<()> {
+    let n = out.len();
+    check_len("q0", q0, n)?;
+    check_len("q1", q1, n)?;
+    check_len("t", t, n)?;
+    let short = path == Path::Short;
+    par::run(out, |start, chunk| {
+        let mut flagged = Vec::new();
+        crate::kernels::interp32::slerp32_chunk(
+            chunk,
+            q0,
+            q1,
+            t,
+            start,
+            short,
+            f32::UNIT_TOL,
+            &mut flagged,
+        );
+        for i in flagged {
+            diagnose_pair(q0, q1, t, i, 1, path)?;
+            let (a, b, s) = (load4(at(q0, i)), load4(at(q1, i)), at(t, i).to_f64());
+            let (r, _, far) = slerp_lane_full(a, b, s, short, f64::INFINITY);
+            let r = if far { slerp_libm(a, b, s, path) } else { r };
+            chunk[i - start] = crate::real::store4(r);
+        }
+        Ok(())
+    })
+}
+
 #[derive(Clone, Copy)]
 struct SlerpLane {
     short: bool,

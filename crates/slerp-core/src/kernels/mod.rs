@@ -16,6 +16,7 @@ pub mod euler_axes;
 pub mod glm;
 pub mod ik;
 pub mod interp;
+pub mod interp32;
 pub mod matrix;
 pub mod ops;
 pub mod rigid;

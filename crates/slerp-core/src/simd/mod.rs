@@ -6,5 +6,6 @@
 //! May use: [`crate::base`].
 
 pub mod fastmath;
+pub mod fastmath32;
 pub mod lanes;
 pub mod par;
