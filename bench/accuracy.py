@@ -31,11 +31,17 @@ def npq_slerp(q0, q1, t):
     return np.array([slerp.from_wxyz(npq.as_float_array(npq.slerp_evaluate(a, b, s))) for s in t])
 
 
+def f32_storage(q0, q1, t):
+    """float32 computed in float32 (the opt-in ``arithmetic="storage"``)."""
+    return slerp.slerp(q0, q1, np.asarray(t, dtype=np.float32), arithmetic="storage")
+
+
 def main(n: int = 40) -> None:
     tin = np.linspace(0, 1, 21)
     tout = np.linspace(-5, 5, 41)
     print(
         f"{'angle (rad)':>14} {'slerp f64':>11} {'f64 |t|<=5':>11} {'slerp f32':>11} "
+        f"{'f32 storage':>11} "
         f"{'scipy':>11} {'npquat':>11}"
     )
     for a in ANGLES:
@@ -43,6 +49,7 @@ def main(n: int = 40) -> None:
             worst_error(a, tin, n, 1),
             worst_error(a, tout, n // 4, 2),
             worst_error(a, tin, n, 3, dtype=np.float32),
+            worst_error(a, tin, n, 3, dtype=np.float32, fn=f32_storage),
             worst_error(a, tin, n // 4, 4, fn=scipy_slerp),
             worst_error(a, tin, n // 4, 5, fn=npq_slerp),
         ]

@@ -5,7 +5,9 @@ dtype, threads, slerp's rate, each peer's rate and the ratio slerp/peer; beside 
 row the bandwidth bound (bytes the operation must move ÷ the copy bandwidth measured in this
 run) and slerp's rate as a fraction of it; then the machine. Medians of several runs after a
 warm-up. ``--quick`` runs smaller sizes (for a smoke test); ``--markdown FILE`` also writes
-the table as Markdown.
+the table as Markdown. ``--simd-paths`` also runs every kernel row on each narrower SIMD path
+this CPU has (``SLERP_SIMD=avx2``, ``sse2``; a fresh interpreter each, no peers) and adds a
+table of the rates per path, each with its ratio to the best peer of the widest path's run.
 """
 
 from __future__ import annotations
@@ -106,6 +108,22 @@ def two_point_rows(n: int, threads: int, with_peers: bool) -> list[Row]:
                 peers = peer_rates(two_point_peers(op, q0, q1, t), n)
             rows.append(
                 Row(f"{op} (pairs, own t)", n, np.dtype(dt).name, threads, r, peers, 13 * isz)
+            )
+        if dt == np.float64:
+            r64 = rows[-2].rate
+        else:
+            # float32 in float32 arithmetic (opt-in), beside this run's float64 slerp
+            r = n / timeit(lambda: slerp.slerp(q0, q1, t, arithmetic="storage"))
+            rows.append(
+                Row(
+                    "slerp (pairs, own t), arithmetic='storage'",
+                    n,
+                    "float32",
+                    threads,
+                    r,
+                    {"slerp float64": r64},
+                    13 * isz,
+                )
             )
     return rows
 
@@ -422,11 +440,51 @@ def machine(bw: float) -> list[str]:
     ]
 
 
+def simd_paths(quick: bool, rows: list[Row]) -> list[str]:
+    """Every kernel row on each narrower SIMD path (a subprocess each), beside the widest path's
+    rates from ``rows`` and each path's ratio to the row's best peer."""
+    import json
+    import subprocess
+    import tempfile
+
+    top = slerp._core.simd_level()
+    levels = {"avx512": ["avx2", "sse2"], "avx2": ["sse2"]}.get(top, [])
+    per: dict[str, dict[tuple[str, int, str, int], float]] = {}
+    for lv in levels:
+        with tempfile.NamedTemporaryFile(suffix=".json") as f:
+            cmd = [sys.executable, __file__, "--no-peers", "--json", f.name]
+            cmd += ["--quick"] if quick else []
+            env = dict(os.environ, SLERP_SIMD=lv)
+            subprocess.run(cmd, env=env, check=True, stdout=subprocess.DEVNULL)
+            data = json.load(open(f.name))
+        per[lv] = {(d["op"], d["n"], d["dtype"], d["threads"]): d["rate"] for d in data}
+    head = " | ".join(f"{x} (slerp/best peer)" for x in [top, *levels])
+    lines = [
+        f"| operation | N | dtype | threads | {head} |",
+        "|---|---|---|---|" + "---|" * (1 + len(levels)),
+    ]
+    for r in rows:
+        key = (r.op, r.n, r.dtype, r.threads)
+        best = max(r.peers.values()) if r.peers else None
+        cells = []
+        for rate in [r.rate, *(per[lv].get(key) for lv in levels)]:
+            if rate is None:
+                cells.append("-")
+            elif best:
+                cells.append(f"{fmt_rate(rate)} ({rate / best:.1f}x)")
+            else:
+                cells.append(fmt_rate(rate))
+        lines.append(f"| {r.op} | {r.n:,} | {r.dtype} | {r.threads} | " + " | ".join(cells) + " |")
+    return lines
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--quick", action="store_true", help="small sizes, for a smoke test")
     ap.add_argument("--markdown", help="also write the table to this Markdown file")
     ap.add_argument("--no-peers", action="store_true")
+    ap.add_argument("--json", help="write the rows (op, n, dtype, threads, rate) to this file")
+    ap.add_argument("--simd-paths", action="store_true", help="also each narrower SIMD path")
     args = ap.parse_args()
     peers = not args.no_peers
     n = 10**5 if args.quick else 10**6
@@ -440,7 +498,17 @@ def main() -> None:
     rows += single_call_row(peers)
     sizes = [10**3, 10**4, 10**5] if args.quick else [10**3, 10**4, 10**5, 10**6, 10**7]
     rows += scaling_rows(sizes, peers)
+    if args.json:
+        import json
+
+        with open(args.json, "w") as f:
+            json.dump(
+                [{k: getattr(r, k) for k in ("op", "n", "dtype", "threads", "rate")} for r in rows],
+                f,
+            )
     out = render(rows, bw) + [""] + machine(bw)
+    if args.simd_paths:
+        out += ["", "SIMD paths (SLERP_SIMD), the same rows:", ""] + simd_paths(args.quick, rows)
     print("\n".join(out))
     if args.markdown:
         with open(args.markdown, "w") as f:
