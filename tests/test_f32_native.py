@@ -12,9 +12,9 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from mpref import ANGLES, angle_to, exact_slerp, pairs, worst_error
 
 import slerp
+from mpref import ANGLES, angle_to, exact_slerp, pairs, worst_error
 from slerp.errors import NotUnitError
 
 EPS = float(np.finfo(np.float32).eps)

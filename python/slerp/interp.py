@@ -188,7 +188,11 @@ def slerp(
             raise _pair_error(e, q0, q1, t) from None
         if r is not None:
             return r
-    op = "slerp" if check_choice("arithmetic", arithmetic, ARITHMETICS) == "float64" else "slerp_native"
+    op = (
+        "slerp"
+        if check_choice("arithmetic", arithmetic, ARITHMETICS) == "float64"
+        else "slerp_native"
+    )
     return _run_pair(op, q0, q1, t, path, out)
 
 

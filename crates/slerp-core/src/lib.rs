@@ -72,8 +72,8 @@ pub mod rigid {
     pub use crate::kernels::rigid::*;
 }
 pub use kernels::{
-    convert, decompose, euler, euler_axes, glm, ik, interp, interp32, matrix, ops, rotate, scipy_compat,
-    stats, vectors,
+    convert, decompose, euler, euler_axes, glm, ik, interp, interp32, matrix, ops, rotate,
+    scipy_compat, stats, vectors,
 };
 pub use simd::{fastmath, fastmath32, lanes, par};
 

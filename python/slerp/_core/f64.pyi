@@ -69,6 +69,7 @@ __all__ = [
     "scipy_from_matrix",
     "sclerp",
     "slerp",
+    "slerp_native",
     "slerp_nd",
     "unary",
     "unflip",

@@ -273,7 +273,12 @@ fn as_f32<'a, T: Real>(
     q0: &'a [[T; 4]],
     q1: &'a [[T; 4]],
     t: &'a [T],
-) -> Option<(&'a mut [[f32; 4]], &'a [[f32; 4]], &'a [[f32; 4]], &'a [f32])> {
+) -> Option<(
+    &'a mut [[f32; 4]],
+    &'a [[f32; 4]],
+    &'a [[f32; 4]],
+    &'a [f32],
+)> {
     if std::any::TypeId::of::<T>() != std::any::TypeId::of::<f32>() {
         return None;
     }

@@ -138,11 +138,7 @@ fn blocks32(
         let mut tt = [0.0f32; LANES32];
         if m == LANES32 && q0.len() > 1 && q1.len() > 1 && t.len() > 1 {
             let i = start + k;
-            let (x, y, z) = (
-                &q0[i..i + LANES32],
-                &q1[i..i + LANES32],
-                &t[i..i + LANES32],
-            );
+            let (x, y, z) = (&q0[i..i + LANES32], &q1[i..i + LANES32], &t[i..i + LANES32]);
             for l in 0..LANES32 {
                 for c in 0..4 {
                     a[c][l] = x[l][c];
@@ -263,7 +259,9 @@ mod tests {
     }
 
     fn lcg(s: &mut u64) -> f64 {
-        *s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        *s = s
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
         ((*s >> 11) as f64) / (1u64 << 53) as f64 - 0.5
     }
 
@@ -298,7 +296,11 @@ mod tests {
                     let e = slerp(a64, b64, t as f64, path);
                     o64[i] = e.map(|c| c as f32);
                     // beyond |t| = 1, relative to 1 + |t| (as tests/mpref.py measures)
-                    let d = if t.abs() > 1.0 { 1.0 + t.abs() as f64 } else { 1.0 };
+                    let d = if t.abs() > 1.0 {
+                        1.0 + t.abs() as f64
+                    } else {
+                        1.0
+                    };
                     wn = wn.max(angle(o[i], e) / d);
                     w64 = w64.max(angle(o64[i], e) / d);
                 }
@@ -313,7 +315,17 @@ mod tests {
     #[test]
     fn native_f32_error_bounds() {
         let pi = std::f64::consts::PI;
-        let angles = [1e-12, 1e-9, 1e-6, 1e-3, 1.0, 2.0, pi - 1e-3, pi - 1e-6, pi - 1e-9];
+        let angles = [
+            1e-12,
+            1e-9,
+            1e-6,
+            1e-3,
+            1.0,
+            2.0,
+            pi - 1e-3,
+            pi - 1e-6,
+            pi - 1e-9,
+        ];
         let tin: Vec<f32> = (0..=20).map(|i| i as f32 / 20.0).collect();
         let tout: Vec<f32> = (0..=40).map(|i| -5.0 + i as f32 / 4.0).collect();
         let far = [2.0 * pi - 1e-3, 2.0 * pi - 1e-6, 2.0 * pi - 1e-4];

@@ -53,9 +53,9 @@ pub fn sin_cos(x: f32) -> (f32, f32) {
 
 const T3P8: f32 = 2.414_213_562_373_095; // tan(3π/8)
 const TP8: f32 = 0.414_213_562_373_095; // tan(π/8)
-const PIO2_HI: f32 = 1.570_796_4;
+const PIO2_HI: f32 = std::f32::consts::FRAC_PI_2;
 const PIO2_LO: f32 = -4.371_139e-8;
-const PIO4_HI: f32 = 0.785_398_2;
+const PIO4_HI: f32 = std::f32::consts::FRAC_PI_4;
 const PIO4_LO: f32 = -2.185_569_5e-8;
 
 /// `atan2(y, x)` for `y ≥ 0`, `x ≥ 0`, not both zero (then 0), in f32 arithmetic, within
@@ -122,7 +122,10 @@ mod tests {
             let x = i as f32 * 1e-5;
             worst_small = worst_small.max(ulps(sin_cos(x).0, (x as f64).sin()));
         }
-        assert!(worst_small <= 2.0, "worst small-x sin error {worst_small} ulps");
+        assert!(
+            worst_small <= 2.0,
+            "worst small-x sin error {worst_small} ulps"
+        );
     }
 
     #[test]
