@@ -169,6 +169,10 @@ def test_scalars_and_lists_mix_with_any_namespace() -> None:
 def test_functions_without_an_xp_version_refuse_by_name() -> None:
     with pytest.raises(TypeError, match="as_euler takes numpy arrays only.*jax"):
         slerp.as_euler(jnp.asarray(slerp.random(2, rng=3)), "XYZ")
+    # the core's float32-arithmetic kernel is for numpy arrays: refused, never ignored
+    q = jnp.asarray(slerp.random(2, rng=3), dtype=jnp.float32)
+    with pytest.raises(slerp.InvalidArgumentError, match="arithmetic='storage'.*jax"):
+        slerp.slerp(q, q[::-1], 0.5, arithmetic="storage")
 
 
 #: BAD cases also run eagerly in JAX here (all of them: test_xp_full)
