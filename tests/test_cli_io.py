@@ -64,6 +64,18 @@ def test_every_command_has_help_with_examples(cmd):
     assert "Examples:" in res.output and f"slerp {cmd}" in res.output
 
 
+@pytest.mark.parametrize("cmd", sorted(c for c in main.commands if c != "demo"))
+def test_help_examples_are_one_per_line(cmd):
+    # click rewraps a paragraph unless it follows a line holding only "\\b" (the backspace
+    # character): a docstring's "\\\\b" prints as a literal and runs the examples together
+    out = run(cmd, "--help").output
+    assert "\\b" not in out and "\x08" not in out
+    if "Examples:" in out:
+        tail = out.split("Examples:", 1)[1].split("Options:", 1)[0]
+        ex = [x.strip() for x in tail.replace("\\\n", " ").splitlines() if x.strip()]
+        assert ex and all(x.count("slerp ") == 1 for x in ex), ex  # one command a line
+
+
 def test_group_help_lists_the_commands_and_demo_still_works():
     res = run("--help")
     for cmd in ["demo", "inspect", "resample", "simplify", "convert", "interpolate"]:

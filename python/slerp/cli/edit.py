@@ -32,7 +32,7 @@ def edit(**params: Any) -> None:
     Several files, folders (recursive, --glob) or - (paths on stdin) make OUT a folder, done
     in --jobs processes (or on --scheduler's Dask workers), as the other file commands.
 
-    \\b
+    \b
     Examples:
       slerp edit 01_01.bvh -o start.bvh --trim 0:4
       slerp edit Fox.glb -o fox.glb --clip Walk --speed 1.5 --loop 0.2
