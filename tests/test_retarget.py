@@ -16,6 +16,7 @@ import slerp
 import slerp.io as sio
 from gltf_fk import Animated, angle, qmul, qrot
 from slerp.retarget import find_mapping, read_map, recognise, retarget, stem
+from slerp.retarget.roles import FINGERS
 
 DATA = Path(__file__).resolve().parent / "data"
 ROBOT = DATA / "gltf" / "cc0_characters" / "robot.glb"
@@ -315,7 +316,7 @@ def _reference_directions(g: Animated, src_clip: slerp.Clip, table: dict, times:
     }
     out = []
     for role, (s, t) in roles.items():
-        if role in ("hips", "spine", "chest", "neck"):
+        if role in ("hips", "spine", "chest", "neck") or role in FINGERS:
             continue
         kind = role.split("_", 1)[-1]
         side = role.split("_", 1)[0] + "_" if "_" in role else ""
@@ -361,6 +362,30 @@ def _reference_directions(g: Animated, src_clip: slerp.Clip, table: dict, times:
         for i, j in enumerate(joints_t):
             dt = g.WP[:, pt[i + 1]] - g.WP[:, pt[i]]
             out.append((chain, j, dt, at(ft[i + 1]) - at(ft[i])))
+    # the fingers: chains by fraction of rest length, from the source's first joint (its
+    # hand where only the target has a palm) to its end site; the target's last bone along
+    # its own +Y, as long as the bone before it
+    for role in sorted(FINGERS & set(roles)):
+        js, jt = [sk.index(n) for n in roles[role][0]], list(roles[role][1])
+        if jt[0].startswith("Palm") and "Base" not in sk.names[js[0]]:
+            js = [int(sk.parents[js[0]]), *js]
+        (end,) = [c for c in range(len(sk)) if sk.parents[c] == js[-1]]
+        ps = [*js, end]
+        seg = np.linalg.norm(np.diff(P0[ps], axis=0), axis=1)
+        fs = np.concatenate([[0], np.cumsum(seg)]) / seg.sum()
+        pts = [g.pos(n) for n in jt]
+        last = g.pos(jt[-1]) - g.pos(g.names[g.parent[g.node(jt[-1])]])
+        pts.append(pts[-1] + g.axis(jt[-1]) * np.linalg.norm(last, axis=1, keepdims=True))
+        seg_t = np.linalg.norm(np.diff(np.array([p[0] for p in pts]), axis=0), axis=1)
+        ft = np.concatenate([[0], np.cumsum(seg_t)]) / seg_t.sum()
+
+        def at_f(x, fs=fs, ps=ps):
+            k = min(max(int(np.searchsorted(fs, x, side="right")) - 1, 0), len(ps) - 2)
+            lam = (x - fs[k]) / (fs[k + 1] - fs[k])
+            return (1 - lam) * P[:, ps[k]] + lam * P[:, ps[k + 1]]
+
+        for i, j in enumerate(jt):
+            out.append((role, j, pts[i + 1] - pts[i], at_f(ft[i + 1]) - at_f(ft[i])))
     return out
 
 
@@ -394,6 +419,10 @@ def test_direction_error_targets_on_the_written_file(onto_robot):
         worst[joint] = e
         assert e <= (0.1 if role in limbs else 5.0), (name, role, joint, e)
     assert {"UpperArm.L", "LowerArm.R", "UpperLeg.R", "LowerLeg.L", "Torso", "Neck"} <= set(worst)
+    fingers = {"Thumb.L", "Thumb2.R", "Palm2.L", "Middle1.R", "Middle2.L"}
+    if name == "test_freebvh":
+        fingers |= {"Palm1.L", "Index2.R", "Ring1.L", "Palm3.R"}
+    assert fingers <= set(worst), sorted(worst)
     # the library's own report says the same
     q = res.clips[0]["quality"]
     assert q["limb_max_deg"] <= 0.1 and q["max_deg"] <= 5.0
@@ -536,3 +565,103 @@ def test_spine_chains_of_different_lengths_are_distributed_by_fraction():
         ds = Ps[:, src.index(b)] - Ps[:, src.index(a)]
         dt = Pt[:, tgt.index(tb)] - Pt[:, tgt.index(ta)]
         assert angle(ds, dt).max() <= 1e-9, (a, b)
+
+
+def _hand(names: list[str], parents: list[int], offs: list, hand: str, chain: list[str],
+          step: tuple[float, float, float]) -> None:  # fmt: skip
+    """Append a finger chain under ``hand``, each joint ``step`` further."""
+    parent = names.index(hand)
+    for n in chain:
+        names.append(n)
+        parents.append(parent)
+        offs.append(step)
+        parent = len(names) - 1
+
+
+def test_finger_chains_are_recognised_by_name_and_topology():
+    """Unity humanoid names, a palm per finger (robot.glb), one unnamed chain (CMU's
+    LFingers: the middle finger), and two chains of one finger (ambiguous, by name)."""
+
+    def skel(fingers: dict[str, list[str]]) -> slerp.Skeleton:
+        names = list(SRC)
+        parents = list(PARENTS)
+        offs = [b[3] for b in BODY]
+        for chain in fingers.values():
+            _hand(names, parents, offs, "LeftHand", chain, (0.03, 0.0, 0.0))
+        return slerp.Skeleton(names, parents, translations=offs)
+
+    unity = recognise(
+        skel(
+            {
+                "thumb": ["Left Thumb Proximal", "Left Thumb Intermediate", "Left Thumb Distal"],
+                "index": ["Left Index Proximal", "Left Index Intermediate"],
+                "pinky": ["Left Little Proximal", "Left Little Distal"],
+            }
+        )
+    )
+    assert unity.joints["left_thumb"] == (
+        "Left Thumb Proximal",
+        "Left Thumb Intermediate",
+        "Left Thumb Distal",
+    )
+    assert unity.joints["left_index"] == ("Left Index Proximal", "Left Index Intermediate")
+    assert unity.joints["left_pinky"] == ("Left Little Proximal", "Left Little Distal")
+    assert unity.joints["left_middle"] == () and unity.joints["right_thumb"] == ()
+    palms = recognise(skel({"i": ["Palm1.L", "Index.L", "Index2.L"], "t": ["Thumb.L"]}))
+    assert palms.joints["left_index"] == ("Palm1.L", "Index.L", "Index2.L")
+    cmu = recognise(skel({"f": ["LeftFingerBase", "LFingers"], "t": ["LThumb"]}))
+    assert cmu.joints["left_middle"] == ("LeftFingerBase", "LFingers")
+    assert cmu.joints["left_thumb"] == ("LThumb",)
+    two = recognise(skel({"a": ["LeftIndexA1", "LeftIndexA2"], "b": ["LeftIndexB1"]}))
+    assert two.joints["left_index"] == ()
+    assert two.ambiguous["left_index"] == ("LeftIndexA1", "LeftIndexA2", "LeftIndexB1")
+    assert "left_index" in two.notes
+
+
+def test_fingers_of_different_lengths_point_where_the_source_fingers_do():
+    """A Mixamo-like hand (three phalanges per finger off the hand) onto a Blender-like one
+    (a palm bone, then two phalanges, and a two-bone thumb), 2x: every target finger bone
+    points where the source's finger chain (from the hand's joint, since only the target has
+    a palm) does at the same fractions of its rest length, exactly (f64)."""
+    names, parents, offs = list(SRC), list(PARENTS), [b[3] for b in BODY]
+    _hand(names, parents, offs, "LeftHand", ["LeftHandIndex1", "LeftHandIndex2",
+          "LeftHandIndex3", "LeftHandIndex3_end"], (0.03, 0.0, 0.01))  # fmt: skip
+    _hand(names, parents, offs, "LeftHand", ["LeftHandThumb1", "LeftHandThumb2",
+          "LeftHandThumb3", "LeftHandThumb3_end"], (0.02, -0.01, 0.02))  # fmt: skip
+    src = slerp.Skeleton(names, parents, translations=offs)
+    tn, tp, to = list(TGT), list(PARENTS), [tuple(2 * x for x in b[3]) for b in BODY]
+    _hand(tn, tp, to, "hand.L", ["Palm1.L", "Index.L", "Index2.L", "Index2_end.L"],
+          (0.05, 0.0, 0.0))  # fmt: skip
+    to[tn.index("Palm1.L")] = (0.0, 0.0, 0.0)  # the palm starts at the hand's joint
+    _hand(tn, tp, to, "hand.L", ["Thumb.L", "Thumb2.L", "Thumb2_end.L"], (0.04, 0.0, 0.03))
+    tgt = slerp.Skeleton(tn, tp, translations=to)
+    clip = _motion(src, 21)
+    out = retarget(clip, tgt)
+    m = out.edits[-1].mapping
+    assert m.target("left_index") == ("Palm1.L", "Index.L", "Index2.L")
+    assert m.source("left_thumb") == ("LeftHandThumb1", "LeftHandThumb2", "LeftHandThumb3")
+    _, Ps = _world(clip)
+    _, Pt = _world(out)
+    _, P0 = (np.asarray(a) for a in slerp.forward_kinematics(src, src.rest_pose()))
+    _, T0 = (np.asarray(a) for a in slerp.forward_kinematics(tgt, tgt.rest_pose()))
+    for s_chain, t_chain in [
+        (["LeftHand", "LeftHandIndex1", "LeftHandIndex2", "LeftHandIndex3", "LeftHandIndex3_end"],
+         ["Palm1.L", "Index.L", "Index2.L", "Index2_end.L"]),
+        (["LeftHandThumb1", "LeftHandThumb2", "LeftHandThumb3", "LeftHandThumb3_end"],
+         ["Thumb.L", "Thumb2.L", "Thumb2_end.L"]),
+    ]:  # fmt: skip
+        cs = [src.index(n) for n in s_chain]
+        seg = np.linalg.norm(np.diff(P0[cs], axis=0), axis=1)
+        fs = np.concatenate([[0], np.cumsum(seg)]) / seg.sum()
+        ct = [tgt.index(n) for n in t_chain]
+        tseg = np.linalg.norm(np.diff(T0[ct], axis=0), axis=1)
+        ft = np.concatenate([[0], np.cumsum(tseg)]) / tseg.sum()
+
+        def at(x, fs=fs, cs=cs):
+            k = min(int(np.searchsorted(fs, x, side="right")) - 1, len(cs) - 2)
+            lam = (x - fs[k]) / (fs[k + 1] - fs[k])
+            return (1 - lam) * Ps[:, cs[k]] + lam * Ps[:, cs[k + 1]]
+
+        for b in range(len(ct) - 1):
+            dt = Pt[:, ct[b + 1]] - Pt[:, ct[b]]
+            assert angle(dt, at(ft[b + 1]) - at(ft[b])).max() <= 1e-9, t_chain[b]

@@ -27,6 +27,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from slerp.algebra import conjugate, multiply
+from slerp.retarget.roles import FINGERS, is_metacarpal
 from slerp.skeleton import Skeleton
 from slerp.vectors import from_two_vectors, rotate
 
@@ -249,6 +250,33 @@ def _frame_swing(a_t: np.ndarray, b_t: np.ndarray, a_s: np.ndarray, b_s: np.ndar
     return np.asarray(multiply(q2, q1))
 
 
+def _distributed(
+    role: str,
+    i: int,
+    t: int,
+    sj: list[int],
+    spts: list[Point],
+    scum: np.ndarray,
+    tpts: list[Point],
+    tcum: np.ndarray,
+) -> tuple[str, int, int, Point, Point, Point, Point, bool]:
+    """The ``i``-th target bone ``t`` of a chain spanning fractions ``[a, b]`` of its rest
+    length: pointing where the source chain's points at ``a`` and ``b`` do, its twist from
+    the source joint whose segment holds the middle."""
+    a, b = float(tcum[i]), float(tcum[i + 1])
+    k = _segment(scum, 0.5 * (a + b))
+    return (
+        role,
+        t,
+        sj[min(k, len(sj) - 1)],
+        _at_fraction(spts, scum, a),
+        _at_fraction(spts, scum, b),
+        tpts[i],
+        tpts[i + 1],
+        False,
+    )
+
+
 def bones(
     source: Skeleton,
     target: Skeleton,
@@ -265,7 +293,7 @@ def bones(
     out: list[tuple[str, int, int, Point, Point, Point, Point, bool]] = []
     # limbs and head
     for role in roles:
-        if role in ("hips", "spine", "neck", "chest"):
+        if role in ("hips", "spine", "neck", "chest") or role in FINGERS:
             continue
         s, t = S.one(role), T.one(role)
         if s is None or t is None:
@@ -319,21 +347,24 @@ def bones(
         if chain == "neck" and not roles.get("neck", ((), ()))[1]:
             continue
         for i, t in enumerate(tj):
-            a, b = float(tcum[i]), float(tcum[i + 1])
-            k = _segment(scum, 0.5 * (a + b))
             role = chain if (chain == "neck" or t != T.one("chest")) else "chest"
-            out.append(
-                (
-                    role,
-                    t,
-                    sj[min(k, len(sj) - 1)],
-                    _at_fraction(spts, scum, a),
-                    _at_fraction(spts, scum, b),
-                    tpts[i],
-                    tpts[i + 1],
-                    False,
-                )
-            )
+            out.append(_distributed(role, i, t, sj, spts, scum, tpts, tcum))
+    # the fingers, by fraction of length; a palm (metacarpal) on one side only is matched by
+    # the source hand's own segment (the source's palm is left out where the target has none)
+    for role in sorted(FINGERS & set(roles)):
+        js = [source.index(n) for n in roles[role][0]]
+        jt = [target.index(n) for n in roles[role][1]]
+        if not js or not jt:
+            continue
+        meta_s, meta_t = is_metacarpal(source.names[js[0]]), is_metacarpal(target.names[jt[0]])
+        if meta_t and not meta_s and int(source.parents[js[0]]) >= 0:
+            js = [int(source.parents[js[0]]), *js]
+        elif meta_s and not meta_t and len(js) > 1:
+            js = js[1:]
+        spts, scum = S.chain(js, S.end_of(js[-1], None, True, False))
+        tpts, tcum = T.chain(jt, T.end_of(jt[-1], None, False, False))
+        for i, t in enumerate(jt):
+            out.append(_distributed(role, i, t, js, spts, scum, tpts, tcum))
     # the hips, as a frame
     if "hips" in roles:
         hs, ht = S.one("hips"), T.one("hips")

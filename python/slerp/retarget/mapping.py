@@ -31,7 +31,7 @@ class Mapping:
         ``"source"`` / ``"target"`` → role → candidate joints (left out).
     unmapped_target : tuple of str
         Target joints driven by no role: they keep their rest pose (IK helpers, sockets,
-        accessories, fingers), except poles and detached feet, which are placed.
+        accessories, fingers the source lacks), except poles and detached feet, which are placed.
     detached : frozenset of str
         Target roles that are IK controllers (placed every frame at their limb's end).
     poles : dict

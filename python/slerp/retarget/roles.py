@@ -24,8 +24,15 @@ Then the centre: the **hips** are the lowest common ancestor of the two upper le
 them, the **head** the chest's descendant of class ``head`` (else the end of its centre
 chain) and the **neck** the joints between chest and head. A role whose evidence is
 contradictory (two lower arms on one side, a chest that is no descendant of the hips) is
-*ambiguous*: left out and reported by name, with its candidates. Fingers have no roles yet
-(a target's fingers keep their rest pose).
+*ambiguous*: left out and reported by name, with its candidates.
+
+**Fingers** are chains, per side: from each child of class ``finger`` of the hand (else of
+the lower arm: ``robot.glb``'s palms hang off ``LowerArm.L``) down its only finger child,
+end sites left out. A chain is the ``thumb``, ``index``, ``middle``, ``ring`` or ``pinky``
+that one of its names says (``LeftHandIndex1``, ``Palm1.L`` → ``Index.L``, Unity's
+``Left Little Proximal``); one chain that names no finger (CMU's ``LeftFingerBase`` →
+``LFingers``) plays the middle finger, the hand's central chain. Two chains of one finger,
+or several unnamed ones, are ambiguous.
 """
 
 from __future__ import annotations
@@ -39,7 +46,7 @@ import numpy as np
 from slerp.edit.sides import side_of, without_side
 from slerp.skeleton import Skeleton, forward_kinematics
 
-__all__ = ["CHAINS", "ROLES", "RoleTable", "recognise", "stem"]
+__all__ = ["CHAINS", "FINGERS", "ROLES", "RoleTable", "is_metacarpal", "recognise", "stem"]
 
 _LIMB = ("clavicle", "upper_arm", "lower_arm", "hand", "upper_leg", "lower_leg", "foot", "toes")
 #: Every role, in order. ``spine`` and ``neck`` are chains (several joints, hips to chest and
@@ -53,9 +60,21 @@ ROLES: tuple[str, ...] = (
     "head",
     *(f"{s}_{r}" for s in ("left", "right") for r in _LIMB),
     *(f"{s}_{r}_pole" for s in ("left", "right") for r in ("knee", "elbow")),
+    *(f"{s}_{f}" for s in ("left", "right") for f in ("thumb", "index", "middle", "ring", "pinky")),
+)
+#: The finger roles (chains, one per finger and side).
+FINGERS = frozenset(
+    f"{s}_{f}" for s in ("left", "right") for f in ("thumb", "index", "middle", "ring", "pinky")
 )
 #: The roles that are chains of joints.
-CHAINS = frozenset({"spine", "neck"})
+CHAINS = frozenset({"spine", "neck"}) | FINGERS
+_FINGER_KIND: tuple[tuple[str, str], ...] = (
+    ("thumb", r"thumb|pollex"),
+    ("index", r"index|pointer"),
+    ("middle", r"middle"),
+    ("ring", r"ring"),
+    ("pinky", r"pinky|little|small"),
+)
 
 # a stem's class, by the first rule that matches (order matters: "forearm" before "arm")
 _CLASSES: tuple[tuple[str, str], ...] = (
@@ -90,6 +109,19 @@ def stem(name: str) -> str:
     base = without_side(name)
     base = base.rsplit(":", 1)[-1]
     return re.sub(r"[^a-z]", "", base.lower())
+
+
+def is_metacarpal(name: str) -> bool:
+    """Whether a finger chain's first joint is named as the hand's bone of that finger (a
+    palm, a metacarpal, CMU's ``LeftFingerBase``), not its first phalanx.
+
+    Examples
+    --------
+    >>> from slerp.retarget.roles import is_metacarpal
+    >>> is_metacarpal("Palm1.L"), is_metacarpal("LeftFingerBase"), is_metacarpal("LeftHandIndex1")
+    (True, True, False)
+    """
+    return re.search(r"palm|metacarpal|carpal|base", stem(name)) is not None
 
 
 def _class(name: str) -> str | None:
@@ -174,6 +206,38 @@ def recognise(skeleton: Skeleton) -> RoleTable:
     _, rest_pos = forward_kinematics(skeleton, skeleton.rest_pose())
     rest_pos = np.asarray(rest_pos)
     found: dict[str, int] = {}
+    finger_chains: dict[str, tuple[str, ...]] = {}
+
+    def _fingers(sd: str, base: int, names: Sequence[str], children: list[list[int]],
+                 cls: list[str | None]) -> None:  # fmt: skip
+        chains: dict[str, list[tuple[str, ...]]] = {}
+        for c in children[base]:
+            if cls[c] != "finger":
+                continue
+            chain = [c]
+            while True:
+                nxt = [k for k in children[chain[-1]] if cls[k] == "finger"]
+                if len(nxt) != 1:
+                    break
+                chain.append(nxt[0])
+            kinds = {
+                kind for j in chain for kind, rx in _FINGER_KIND if re.search(rx, stem(names[j]))
+            }
+            kind = kinds.pop() if len(kinds) == 1 else ("?" if kinds else "")
+            chains.setdefault(kind, []).append(tuple(names[j] for j in chain))
+        if "" in chains and "middle" not in chains:  # an unnamed chain: the middle finger
+            chains["middle"] = chains.pop("")
+        for kind, cs in chains.items():
+            if kind in ("", "?"):
+                continue
+            role = f"{sd}_{kind}"
+            if len(cs) == 1:
+                finger_chains[role] = cs[0]
+            else:
+                ambiguous[role] = tuple(n for c in cs for n in c)
+                notes[role] = (
+                    "several finger chains of this side are named like it, or name no finger"
+                )
 
     def unique(role: str, cands: list[int], why: str) -> int | None:
         if len(cands) == 1:
@@ -234,6 +298,7 @@ def recognise(skeleton: Skeleton) -> RoleTable:
                     set_role(f"{sd}_clavicle", cl)
             hands = [c for c in children[low] if cls[c] == "hand"]
             set_role(f"{sd}_hand", hands[0] if len(hands) == 1 else None)
+            _fingers(sd, hands[0] if len(hands) == 1 else low, names, children, cls)
         # poles: to the knee or the elbow nearer at rest
         for p in (j for j in mine if cls[j] == "pole"):
             near = {
@@ -249,6 +314,8 @@ def recognise(skeleton: Skeleton) -> RoleTable:
                     joints[role] = ()
                 elif role not in ambiguous:
                     set_role(role, p)
+    for role, chain in finger_chains.items():
+        joints[role] = chain
     # the centre
     legs = [found.get(f"{s}_upper_leg") for s in ("left", "right")]
     hips = _lca(par, legs[0], legs[1]) if None not in legs else None  # type: ignore[arg-type]
