@@ -489,10 +489,10 @@ def test_a_z_up_source_is_turned_y_up():
 
 def test_planted_feet_hold_the_contacts_and_report_what_the_legs_paid():
     """With plant_feet, each foot is held where it landed during the source's contacts (a
-    two-bone IK per leg): the slide drops; where the held point is within the leg's reach
-    (mocapbank's left foot) the issue's targets hold: height off the floor within the
-    source's own × scale + 2 cm, slide within the source's own × scale + 1 cm. The leg
-    direction error this costs is reported."""
+    two-bone IK per leg, the hips moved to keep the held points within reach): the slide
+    drops and the issue's targets hold: height off the floor within the source's own ×
+    scale + 2 cm, slide within the source's own × scale + 1 cm. The leg direction error
+    this costs is reported."""
     robot = sio.read(ROBOT).skeleton
     clip = sio.read(MOTIONS["test_mocapbank"]).clips[0]
     free, planted = (retarget(clip, robot, plant_feet=p) for p in (False, True))
@@ -500,9 +500,9 @@ def test_planted_feet_hold_the_contacts_and_report_what_the_legs_paid():
     for foot in ("Foot.L", "Foot.R"):
         assert f1[foot]["contact_frames"] == f0[foot]["contact_frames"] > 0
         assert f1[foot]["slide_max"] < 0.5 * f0[foot]["slide_max"], foot
-    left = f1["Foot.L"]
-    assert left["height_max"] <= left["source_height_max_scaled"] + 0.02
-    assert left["slide_max"] <= left["source_slide_max_scaled"] + 0.01
+    for foot in ("Foot.L", "Foot.R"):
+        assert f1[foot]["height_max"] <= f1[foot]["source_height_max_scaled"] + 0.02
+        assert f1[foot]["slide_max"] <= f1[foot]["source_slide_max_scaled"] + 0.01
     legs = planted.edits[-1].details["plant_feet"]["legs"]
     assert set(legs) == {"LowerLeg.L", "LowerLeg.R"}
     assert planted.edits[-1].quality.limb_max > free.edits[-1].quality.limb_max
@@ -665,3 +665,76 @@ def test_fingers_of_different_lengths_point_where_the_source_fingers_do():
         for b in range(len(ct) - 1):
             dt = Pt[:, ct[b + 1]] - Pt[:, ct[b]]
             assert angle(dt, at(ft[b + 1]) - at(ft[b])).max() <= 1e-9, t_chain[b]
+
+
+@pytest.mark.parametrize("name", ["cmu_01_01", "test_freebvh"])
+def test_planted_feet_targets_on_the_written_file(name, tmp_path):
+    """The issue's planted-feet targets on the benchmark rows, by the tests' own FK of the
+    written glb: during the source's contacts, each foot within the source's own contact
+    height deviation × scale + 2 cm of the floor, sliding no more than the source's own
+    slide × scale + 1 cm (the hips moved so that the held feet stay within reach)."""
+    from slerp.edit import find_contacts
+    from slerp.edit.contacts import runs
+    from slerp.retarget.files import retarget_to
+
+    motion = MOTIONS[name]
+    out = tmp_path / "planted.glb"
+    res = retarget_to(out, sio.read(motion), onto=ROBOT, name="Planted", plant_feet=True)
+    g = Animated(out, "Planted")
+    src = sio.read(motion).clips[0]
+    sk = src.skeleton
+    table = json.loads((TABLES / f"{name}-robot.json").read_text(encoding="utf-8"))["roles"]
+    feet_s = [table[f"{s}_foot"]["source"][0] for s in ("left", "right")]
+    low_s = [table[r]["source"][0] for r in table if r.endswith(("_foot", "_toes"))]
+    times = np.asarray(g.times, dtype=np.float64)
+    keys = np.unique(np.concatenate([c.times for c in src.channels.values()]))
+    times = keys[np.abs(keys[:, None] - times[None, :]).argmin(axis=0)]
+    c = find_contacts(src, feet_s, times=times)
+    _, P = (np.asarray(a) for a in slerp.forward_kinematics(sk, src.sample(times)))
+    _, P0 = (np.asarray(a) for a in slerp.forward_kinematics(sk, sk.rest_pose()))
+    hips = sk.index(table["hips"]["source"][0])
+    low = [sk.index(n) for n in low_s]
+    floor_s = P[:, low, 1].min()
+    # the scale: hip heights above the lowest foot joint at rest (robot: Body over its feet)
+    robot = sio.read(ROBOT).skeleton
+    _, R0 = (np.asarray(a) for a in slerp.forward_kinematics(robot, robot.rest_pose()))
+    floor_t = min(R0[robot.index(f), 1] for f in ("Foot.L", "Foot.R"))
+    k = (R0[robot.index("Body"), 1] - floor_t) / (P0[hips, 1] - P0[low, 1].min())
+    for f, (s, foot) in enumerate(zip(feet_s, ("Foot.L", "Foot.R"))):
+        row = c.mask[f]
+        assert row.sum() > 5, (name, foot)
+        x, xs = g.pos(foot), P[:, sk.index(s)]
+        height = np.abs(x[row, 1] - floor_t).max()
+        assert height <= k * np.abs(xs[row, 1] - floor_s).max() + 0.02, (name, foot, height)
+
+        def slide(p, row=row):
+            return max(
+                np.linalg.norm(p[a : b + 1][:, [0, 2]] - p[a][[0, 2]], axis=1).max()
+                for a, b in runs(row)
+            )
+
+        assert slide(x) <= k * slide(xs) + 0.01, (name, foot, slide(x), k * slide(xs))
+    # what it costs in leg directions is reported
+    q = res.clips[0]["quality"]
+    assert q["limb_max_deg"] > 1.0 and res.clips[0]["plant_feet"]["hip_offset_max"] > 0
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.integers(0, 2**32 - 1), st.integers(1, 3))
+def test_nearest_in_balls_is_inside_and_no_farther_than_needed(seed, n):
+    """Dykstra's projections: where the balls meet, the point is in every one and as near to
+    the start as the nearest point of their intersection (checked against a dense sample of
+    the intersection's boundary and interior, to the sample's resolution)."""
+    from slerp.retarget.pelvis import nearest_in_balls
+
+    rng = np.random.default_rng(seed)
+    c = rng.normal(size=(n, 1, 3))
+    r = rng.uniform(0.5, 2.0, size=(n, 1))
+    x = nearest_in_balls(np.zeros((1, 3)), c, r, np.ones((n, 1), bool), rounds=200)
+    pts = rng.normal(size=(40000, 3)) * 3
+    inside = np.all(np.linalg.norm(pts[None] - c, axis=2) <= r, axis=0)
+    if not inside.any():
+        return
+    assert np.all(np.linalg.norm(x[0] - c[:, 0], axis=1) <= r[:, 0] + 1e-6)
+    best = np.linalg.norm(pts[inside], axis=1).min()
+    assert np.linalg.norm(x[0]) <= best + 1e-9

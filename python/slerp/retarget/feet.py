@@ -16,6 +16,7 @@ from slerp.edit.legs import Leg, plant_feet
 from slerp.retarget.align import Bone
 from slerp.retarget.geometry import world_matrices
 from slerp.retarget.mapping import Mapping
+from slerp.retarget.pelvis import hip_offsets, move_hips
 
 __all__ = ["contacts", "figures", "plant"]
 
@@ -92,8 +93,10 @@ def plant(
 ) -> tuple[Any, dict[str, Any]]:
     """``clip`` with each target foot held, during the source's contacts, where it landed:
     horizontally where the retargeted foot is at the contact's first frame, at the height
-    ``floor_t + k (y_s − floor_s)`` of the source foot there. Returns the planted clip and
-    :func:`slerp.edit.plant_feet`'s report details (per leg)."""
+    ``floor_t + k (y_s − floor_s)`` of the source foot there; the hips moved first, each
+    frame, so that the held feet are within the legs' reach (:mod:`slerp.retarget.pelvis`).
+    Returns the planted clip and :func:`slerp.edit.plant_feet`'s report details (per leg),
+    with ``hip_offset_max``, the hips' largest move."""
     by_role = {b.role: b for b in bl}
     sk = clip.skeleton
     legs = []
@@ -126,5 +129,10 @@ def plant(
                 floor_t + k * (Ps_feet[f, a, 1] - floor_s),
                 X[f, a, 2],
             ]
-    out = plant_feet(clip, legs, c.mask[rows], c.times, targets=targets, up=(0.0, 1.0, 0.0))
-    return out, dict(out.edits[-1].details)
+    # the hips first, so that every held foot is within its leg's reach (pelvis.py)
+    d = hip_offsets(sk, clip.sample(c.times), legs, targets, c.times)
+    moved = move_hips(clip, m.target("hips")[0], d, c.times)
+    out = plant_feet(moved, legs, c.mask[rows], c.times, targets=targets, up=(0.0, 1.0, 0.0))
+    details = dict(out.edits[-1].details)
+    details["hip_offset_max"] = float(np.linalg.norm(d, axis=1).max())
+    return out, details
