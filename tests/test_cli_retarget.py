@@ -171,3 +171,42 @@ def test_plant_feet_option(tmp_path):
     assert c["quality"]["feet"]["Foot.L"]["contact_frames"] > 0
     text = run("retarget", BANK, "-o", tmp_path / "q.glb", "--onto", ROBOT, "--plant-feet").stdout
     assert "planted LowerLeg.L: legs turned up to" in text and "contact frames" in text
+
+
+def test_the_character_is_read_as_a_rig_with_the_same_skeleton():
+    """read_rig: the skeleton and animation names read() finds, no track decoded."""
+    from slerp.io._dispatch import read_rig
+
+    whole, rig = sio.read(ROBOT), read_rig(ROBOT)
+    assert rig.tracks == [] and rig.vectors == []
+    assert rig.animations == whole.animations and len(rig.animations) == 14
+    a, b = whole.skeleton, rig.skeleton
+    assert a is not None and b is not None and a.names == b.names
+    np.testing.assert_array_equal(a.parents, b.parents)
+    np.testing.assert_array_equal(a.translations, b.translations)
+    np.testing.assert_array_equal(a.rotations, b.rotations)
+    # another format is read whole
+    assert read_rig(BANK).tracks
+
+
+def test_the_command_imports_only_what_it_needs(tmp_path):
+    """``slerp retarget`` imports neither the other commands' modules nor the keyframe
+    operations, the report or the optional extras (their import time is a fixed cost of
+    every run)."""
+    import subprocess
+    import sys
+
+    code = (
+        "import sys\n"
+        "from slerp.cli import main\n"
+        f"main(['retarget', {str(BANK)!r}, '-o', {str(tmp_path / 'o.glb')!r}, '--onto', "
+        f"{str(ROBOT)!r}, '-q'], standalone_mode=False)\n"
+        "print(' '.join(sorted(sys.modules)))\n"
+    )
+    out = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, check=True
+    ).stdout.split()
+    assert "slerp.retarget" in out and (tmp_path / "o.glb").exists()
+    for heavy in ("matplotlib", "dask", "scipy", "slerp.report", "slerp.keyframes",
+                  "slerp.cli.simplify", "slerp.cli.report", "slerp.cli.edit"):  # fmt: skip
+        assert heavy not in out, heavy

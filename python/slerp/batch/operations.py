@@ -19,9 +19,8 @@ import numbers
 import os
 from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-from slerp import keyframes
 from slerp.batch.model import Operation, Outcome
 from slerp.batch.spec import (
     Option,
@@ -50,6 +49,7 @@ from slerp.io import (
     metres_per_bvh_unit,
     same_family,
 )
+from slerp.limits import DEFAULT_MAX_SAMPLES
 from slerp.options import (
     ANGLE_UNITS,
     COMPRESSIONS,
@@ -63,6 +63,22 @@ from slerp.options import (
 from slerp.tolerance import Tolerance
 
 __all__ = ["OPERATIONS", "get", "register"]
+
+
+class _Keyframes:
+    """:mod:`slerp.keyframes`, imported on first use (a command that needs none of it, such
+    as ``slerp retarget``, does not pay for importing it)."""
+
+    def __getattr__(self, name: str) -> Any:
+        import slerp.keyframes
+
+        return getattr(slerp.keyframes, name)
+
+
+if TYPE_CHECKING:
+    from slerp import keyframes
+else:
+    keyframes = _Keyframes()
 
 #: ``progress(done, total)``, called as an operation's work on one file goes on.
 Progress = Callable[[int, int], None]
@@ -144,7 +160,7 @@ RESAMPLE = Spec(
         Option(
             "fps",
             "--fps",
-            f"Samples per second (at most {keyframes.MAX_SAMPLES:,} samples in all).",
+            f"Samples per second (at most {DEFAULT_MAX_SAMPLES:,} samples in all).",
             kind="number",
             required=True,
             check=positive,

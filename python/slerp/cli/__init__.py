@@ -31,21 +31,12 @@ before any is written, all atomically, never over an input unless ``--in-place``
 
 from __future__ import annotations
 
+import importlib
+from typing import Any
+
 import click
 
-from slerp.cli import (
-    common,
-    convert,
-    demo,
-    edit,
-    inspect,
-    interpolate,
-    positions,
-    report,
-    resample,
-    retarget,
-    simplify,
-)
+from slerp.cli import common
 
 __all__ = ["main"]
 
@@ -74,13 +65,43 @@ def main(ctx: click.Context) -> None:
         click.echo(ctx.get_help())
 
 
-main.add_command(demo.demo)
-main.add_command(report.report)
-main.add_command(inspect.inspect)
-main.add_command(resample.resample)
-main.add_command(simplify.simplify)
-main.add_command(convert.convert)
-main.add_command(edit.edit)
-main.add_command(retarget.retarget)
-main.add_command(interpolate.interpolate)
-main.add_command(positions.positions)
+class _Commands(dict):  # type: ignore[type-arg]
+    """The group's commands by name, each module imported when its command is first looked
+    up (``slerp retarget`` imports neither the report's nor the other commands' modules;
+    ``--help`` lists them all)."""
+
+    def __getitem__(self, name: str) -> click.Command:
+        got = super().__getitem__(name)
+        if isinstance(got, str):
+            got = getattr(importlib.import_module(f"slerp.cli.{got}"), name)
+            super().__setitem__(name, got)
+        return got  # type: ignore[no-any-return]
+
+    def get(self, name: str, default: Any = None) -> Any:
+        return self[name] if name in self else default
+
+    def values(self) -> list[click.Command]:  # type: ignore[override]
+        return [self[k] for k in self]
+
+    def items(self) -> list[tuple[str, click.Command]]:  # type: ignore[override]
+        return [(k, self[k]) for k in self]
+
+
+#: command → its module (each module's command is the function of the same name)
+main.commands = _Commands(
+    {
+        c: c
+        for c in (
+            "demo",
+            "report",
+            "inspect",
+            "resample",
+            "simplify",
+            "convert",
+            "edit",
+            "retarget",
+            "interpolate",
+            "positions",
+        )
+    }
+)

@@ -95,6 +95,27 @@ def read(path: Any, *, format: str | None = None, bvh_unit: Any = None) -> Docum
     return doc
 
 
+def read_rig(path: Any, *, format: str | None = None) -> Document:
+    """A character: a glTF's skeleton and animation names without decoding its animations
+    (a document with no tracks; writing it, with clips added by
+    :func:`slerp.io.with_clips`, carries the file's own animations untouched). What
+    :func:`slerp.retarget.retarget_to` reads its ``onto`` file with: a character's hundreds
+    of channels are neither needed nor changed. A format without a ``read_rig`` (its row
+    of :mod:`slerp.io.formats`) is read whole (:func:`read`).
+
+    Raises
+    ------
+    FormatError, OSError
+        As :func:`read`.
+    """
+    p = as_path(path)
+    fmt = formats.for_path(p, format)
+    if fmt.read_rig is None:
+        return read(p, format=format)
+    refuse_unfinished(p)
+    return fmt.read_rig(p, read_regular(p))
+
+
 def _names(names: list[str]) -> str:
     shown = ", ".join(repr(n) for n in names[:8])
     return f"{len(names)} joint(s) ({shown}{', ...' if len(names) > 8 else ''})"

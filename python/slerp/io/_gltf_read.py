@@ -188,6 +188,41 @@ def _rotation_keys(
     return vals, a
 
 
+def read_rig(src: GltfSource, fmt: str) -> Document:
+    """The skeleton and animation names of a parsed glTF, its animations not decoded: a
+    document with no tracks, whose file's animations a write carries untouched (what adding
+    an animation to a character needs: :func:`slerp.retarget.retarget_to`). The skeleton is
+    the one :func:`read` finds (the channels' target nodes are read from the JSON)."""
+    for i in range(len(src.items("buffers"))):  # every buffer, as a writer needs them all
+        if src.storage(i) != "fallback":
+            src.buffer(i)
+    names: list[str] = []
+    nodes: list[int] = []
+    n_nodes = len(src.items("nodes"))
+    for ai, anim in enumerate(src.items("animations")):
+        if not isinstance(anim, dict):
+            raise src.err("must be an object", f"animations[{ai}]")
+        aname = anim.get("name")
+        if aname is not None and not isinstance(aname, str):
+            raise src.err(f"name must be a string, got {brief(aname)}", f"animations[{ai}].name")
+        names.append(aname or f"animation {ai}")
+        channels = anim.get("channels", [])
+        if not isinstance(channels, list):
+            raise src.err("samplers and channels must be arrays", f"animations[{ai}]")
+        for ch in channels:
+            tgt = ch.get("target") if isinstance(ch, dict) else None
+            if not isinstance(tgt, dict) or tgt.get("path") not in ("rotation", *VECTOR_PATHS):
+                continue
+            node = tgt.get("node")
+            if is_int(node) and 0 <= node < n_nodes:
+                nodes.append(int(node))
+    skeleton, joint_names = gltf_skeleton(src, sorted(set(nodes)))
+    src.joint_nodes = {name: n for n, name in joint_names.items()}
+    return Document(
+        tracks=[], format=fmt, path=src.path, source=src, skeleton=skeleton, animations=names
+    )
+
+
 def read(src: GltfSource, fmt: str) -> Document:
     """The rotation tracks of every animation of a parsed glTF."""
     for i in range(len(src.items("buffers"))):  # every buffer, as a writer needs them all

@@ -397,7 +397,7 @@ def write(
         storage: list[str] = []
         original: list[bytes | None] = []
     else:
-        j = copy.deepcopy(src.json)
+        j = json.loads(json.dumps(src.json))  # a copy (parsed JSON: ~3x deepcopy's speed)
         n_buf = len(src.items("buffers"))
         storage = [src.storage(i) for i in range(n_buf)]
         read_bufs = [b"" if storage[i] == "fallback" else src.buffer(i) for i in range(n_buf)]

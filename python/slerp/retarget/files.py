@@ -10,7 +10,8 @@ from pathlib import Path
 from typing import Any, Literal
 
 from slerp.edit._base import bad
-from slerp.io import Document, formats, metres_per_bvh_unit, paths, read, with_clips, write
+from slerp.io import Document, formats, metres_per_bvh_unit, paths, with_clips, write
+from slerp.io._dispatch import read_rig
 from slerp.retarget.core import RetargetReport, retarget
 from slerp.retarget.mapping import find_mapping, read_map
 
@@ -24,7 +25,9 @@ class RetargetFileResult:
     Attributes
     ----------
     document : Document
-        The character's document with the new animations, as written.
+        The character's document with the new animations, as written (read with
+        :func:`slerp.io._dispatch.read_rig` when ``onto`` is a path: the character's own
+        animations carried untouched, not decoded, so its clips are the added ones).
     files : list of Path
     clips : list of dict
         Per retargeted clip: ``name``, ``added_as``, ``frames``, ``duration``, ``scale``
@@ -75,7 +78,7 @@ def retarget_to(
         raise bad("in_place", "is refused: a retarget writes a new file, never over an input")
     out = paths.check_output(path, doc, in_place=False)
     opt = paths.option_name
-    target = onto if isinstance(onto, Document) else read(onto)
+    target = onto if isinstance(onto, Document) else read_rig(onto)
     if paths.resolve(out) in paths.input_files(target):
         raise bad(opt("onto"), f"is {out}, the file written: write the result to a new file")
     sk = target.skeleton

@@ -48,13 +48,14 @@ def world_matrices(sk: Skeleton, pose: Pose, joints: list[int]) -> dict[int, np.
         while j >= 0 and j not in need:
             need.add(j)
             j = int(sk.parents[j])
+    order = sorted(need)  # parents come before their children
+    locs = np.asarray(as_matrix(pose.rotations[:, order], homogeneous=True))  # one batch
+    locs[..., :3, :3] *= pose.scales[:, order, None, :]
+    locs[..., :3, 3] = pose.translations[:, order]
     out: dict[int, np.ndarray] = {}
-    for i in sorted(need):  # parents come before their children
-        loc = np.asarray(as_matrix(pose.rotations[:, i], homogeneous=True))
-        loc[:, :3, :3] *= pose.scales[:, i, None, :]
-        loc[:, :3, 3] = pose.translations[:, i]
+    for k, i in enumerate(order):
         p = int(sk.parents[i])
-        out[i] = loc if p < 0 else out[p] @ loc
+        out[i] = locs[:, k] if p < 0 else np.matmul(out[p], locs[:, k])
     return out
 
 

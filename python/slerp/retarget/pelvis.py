@@ -18,14 +18,18 @@ and out of each contact instead of jumping; what still falls short is within the
 from __future__ import annotations
 
 from collections.abc import Sequence
+from typing import Any, TypeVar
 
 import numpy as np
 
+from slerp._clip import ClipBase
 from slerp.edit.legs import Leg
 from slerp.retarget.geometry import local_point, world_matrices
 from slerp.skeleton import Pose, Skeleton
 
-__all__ = ["MARGIN", "hip_offsets", "nearest_in_balls"]
+__all__ = ["MARGIN", "hip_offsets", "move_hips", "nearest_in_balls"]
+
+C = TypeVar("C", bound=ClipBase)
 
 #: The fraction of a leg's full reach (thigh + shin) the offsets leave it at most: a knee
 #: never fully straight where a foot is held (the IK's knee moves fast near full stretch).
@@ -111,24 +115,17 @@ def hip_offsets(
     return nearest_in_balls(d, centres, reach / MARGIN, held)
 
 
-def move_hips(clip: object, hips: str, offsets: np.ndarray, times: np.ndarray) -> object:
+def move_hips(clip: C, hips: str, offsets: np.ndarray, times: np.ndarray) -> C:
     """``clip`` with the joint ``hips`` moved by the world ``offsets`` (T, 3) at ``times``
     (its translation keyed there; every other channel as it is)."""
-    from slerp._clip import ClipBase
-
-    assert isinstance(clip, ClipBase)
     sk = clip.skeleton
     pose = clip.sample(times)
     j = sk.index(hips)
     M = world_matrices(sk, pose, [j])
     local = local_point(sk, pose, j, M[j][:, :3, 3] + offsets)
-    chans: dict[str, dict[str, tuple[np.ndarray, np.ndarray]]] = {
-        "rotation": {},
-        "translation": {},
-        "scale": {},
-    }
+    chans: dict[str, dict[str, Any]] = {"rotation": {}, "translation": {}, "scale": {}}
     for (name, path), ch in clip.channels.items():
-        chans[path][name] = (ch.times, ch.values)
+        chans[path][name] = ch
     chans["translation"][hips] = (times, local)
     out = type(clip)(
         sk,

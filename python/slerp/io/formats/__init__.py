@@ -167,6 +167,11 @@ class Format:
     dropped : callable, optional
         What a document of this format loses written as another family's format (e.g. the
         glTF channels slerp carries untouched), for the warnings of :func:`slerp.io.write`.
+    read_rig : callable, optional
+        ``read_rig(path, data) -> Document``: the file's skeleton and clip names without
+        decoding its animations (a document with no tracks whose write carries the file's
+        animations untouched): what adding a clip to a character needs
+        (:func:`slerp.retarget.retarget_to`). ``None``: :attr:`read` reads the whole file.
     """
 
     name: str
@@ -198,6 +203,7 @@ class Format:
     companions: bool = False
     skeleton_only: bool = False
     dropped: Dropped | None = field(default=None, compare=False)
+    read_rig: Reader | None = field(default=None, compare=False)
 
     def holds(self, path: str) -> bool:
         """Whether it holds channels of ``path`` (``"rotation"``, ``"translation"``,

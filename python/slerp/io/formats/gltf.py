@@ -23,13 +23,24 @@ __all__ = ["GLB", "GLTF", "ROWS"]
 _MODELLED = ("rotation", "translation", "scale")
 
 
-def _read(path: Path, data: bytes, container: str) -> Document:
+def _read(path: Path, data: bytes, container: str, animations: bool = True) -> Document:
     if container == "gltf" and data[:4] == b"glTF":
         container = "glb"
     elif container == "glb" and data[:4] != b"glTF" and data.lstrip()[:1] == b"{":
         container = "gltf"
     src = _gltf_source.load(path, data, container)
-    return _gltf_read.read(src, container)
+    return _gltf_read.read(src, container) if animations else _gltf_read.read_rig(src, container)
+
+
+def rig_gltf(path: Path, data: bytes) -> Document:
+    """A ``.gltf``'s skeleton and animation names, its animations carried, not decoded
+    (:func:`slerp.io._gltf_read.read_rig`)."""
+    return _read(path, data, "gltf", animations=False)
+
+
+def rig_glb(path: Path, data: bytes) -> Document:
+    """A ``.glb``'s skeleton and animation names (as :func:`rig_gltf`)."""
+    return _read(path, data, "glb", animations=False)
 
 
 def read_gltf(path: Path, data: bytes) -> Document:
@@ -121,12 +132,14 @@ GLTF = Format(
     with_clips=True,
     companions=True,
     dropped=dropped,
+    read_rig=rig_gltf,
 )
 GLB = dataclasses.replace(
     GLTF,
     name="glb",
     extensions=(".glb",),
     read=read_glb,
+    read_rig=rig_glb,
     write=write_glb,
     description="glTF 2.0 binary (GLB)",
 )
