@@ -714,6 +714,13 @@ def test_planted_feet_targets_on_the_written_file(name, tmp_path):
             )
 
         assert slide(x) <= k * slide(xs) + 0.01, (name, foot, slide(x), k * slide(xs))
+    # the hips ease into and out of their offsets: no pop (measured: under 0.9 m/s; a jump
+    # from one frame to the next at 30-120 fps is several m/s)
+    free = retarget(src, robot)
+    _, Pf = (np.asarray(a) for a in slerp.forward_kinematics(robot, free.sample(times)))
+    off = g.pos("Body") - Pf[:, robot.index("Body")]
+    speed = np.linalg.norm(np.diff(off, axis=0), axis=1) / np.diff(times)
+    assert 0.05 < np.linalg.norm(off, axis=1).max() and speed.max() < 1.5, speed.max()
     # what it costs in leg directions is reported
     q = res.clips[0]["quality"]
     assert q["limb_max_deg"] > 1.0 and res.clips[0]["plant_feet"]["hip_offset_max"] > 0

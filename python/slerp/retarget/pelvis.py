@@ -10,9 +10,10 @@ is the smallest one putting every held target within reach,
     d = argmin |d|  subject to  |H_f + d − g_f| ≤ ρ_f  for every leg held at that frame,
 
 the nearest point to 0 of an intersection of balls (Dykstra's alternating projections; one
-ball: the closed form). The offsets are then smoothed over time (a Gaussian of σ = half the
-blend time) and solved again from the smoothed ones, a few rounds, so the hips ease into
-and out of each contact instead of jumping; what still falls short is within the margin.
+ball: the closed form). The offsets are then spread over the blend time each side (each
+frame takes the largest within it) and smoothed (a Gaussian of σ the blend time), and solved
+again from the smoothed ones, a few rounds, so the hips ease into and out of each need
+instead of jumping; a last solve meets what still falls short (within the margin: small).
 """
 
 from __future__ import annotations
@@ -77,6 +78,18 @@ def _gauss(d: np.ndarray, sigma: float) -> np.ndarray:
     return np.stack([np.convolve(pad[:, i], k, mode="valid") for i in range(3)], axis=1)
 
 
+def _dilate(d: np.ndarray, r: int) -> np.ndarray:
+    """Each frame's offset replaced by the largest (by length) within ``r`` frames of it: a
+    smoothing after it then eases in before a need and out after it, never under it."""
+    if r < 1 or d.shape[0] < 2:
+        return d
+    n = np.linalg.norm(d, axis=1)
+    pad = np.pad(n, r, mode="constant", constant_values=-1.0)
+    win = np.lib.stride_tricks.sliding_window_view(pad, 2 * r + 1)
+    pick = np.arange(d.shape[0]) + np.argmax(win, axis=1) - r
+    return d[pick]
+
+
 def hip_offsets(
     sk: Skeleton,
     pose: Pose,
@@ -107,10 +120,10 @@ def hip_offsets(
     held = ~np.isnan(targets[..., 0])
     centres = np.where(held[..., None], targets - H, 0.0)
     dt = float(np.median(np.diff(times))) if T > 1 else 1.0
-    sigma = 0.5 * blend / dt if dt > 0 else 0.0
+    r = int(round(blend / dt)) if dt > 0 else 0
     d = np.zeros((T, 3))
     for _ in range(rounds):
-        d = _gauss(nearest_in_balls(d, centres, reach, held), sigma)
+        d = _gauss(_dilate(nearest_in_balls(d, centres, reach, held), r), float(r))
     # what the smoothing left short (small after the rounds): met exactly, up to the full reach
     return nearest_in_balls(d, centres, reach / MARGIN, held)
 
