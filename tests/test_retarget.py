@@ -714,6 +714,14 @@ def test_planted_feet_targets_on_the_written_file(name, tmp_path):
             )
 
         assert slide(x) <= k * slide(xs) + 0.01, (name, foot, slide(x), k * slide(xs))
+    # the knees' poles follow the planted legs: in the plane of hip, knee and ankle
+    for s in ("L", "R"):
+        hip, knee, ankle = (g.pos(f"{n}.{s}") for n in ("UpperLeg", "LowerLeg", "Foot"))
+        n = np.cross(knee - hip, ankle - knee)
+        bent = np.linalg.norm(n, axis=1) > 1e-3 * np.linalg.norm(knee - hip, axis=1) ** 2
+        n = n[bent] / np.linalg.norm(n[bent], axis=1, keepdims=True)
+        pole = g.pos(f"PoleTarget.{s}")[bent] - knee[bent]
+        assert bent.sum() > 10 and np.abs(np.sum(pole * n, axis=1)).max() < 1e-4, s
     # the hips ease into and out of their offsets: no pop (measured: under 0.9 m/s; a jump
     # from one frame to the next at 30-120 fps is several m/s)
     free = retarget(src, robot)

@@ -6,6 +6,7 @@ landed)."""
 
 from __future__ import annotations
 
+import dataclasses
 from typing import Any
 
 import numpy as np
@@ -14,9 +15,10 @@ from slerp._clip import ClipBase
 from slerp.edit.contacts import Contacts, find_contacts, runs
 from slerp.edit.legs import Leg, plant_feet
 from slerp.retarget.align import Bone
-from slerp.retarget.geometry import world_matrices
+from slerp.retarget.geometry import world_matrices, world_rotations
+from slerp.retarget.ikrig import place_helpers
 from slerp.retarget.mapping import Mapping
-from slerp.retarget.pelvis import hip_offsets, move_hips
+from slerp.retarget.pelvis import hip_offsets, move_hips, with_translations
 
 __all__ = ["contacts", "figures", "plant"]
 
@@ -95,8 +97,9 @@ def plant(
     horizontally where the retargeted foot is at the contact's first frame, at the height
     ``floor_t + k (y_s − floor_s)`` of the source foot there; the hips moved first, each
     frame, so that the held feet are within the legs' reach (:mod:`slerp.retarget.pelvis`).
-    Returns the planted clip and :func:`slerp.edit.plant_feet`'s report details (per leg),
-    with ``hip_offset_max``, the hips' largest move."""
+    The poles are placed again in the planted knees' planes. Returns the planted clip and
+    :func:`slerp.edit.plant_feet`'s report details (per leg), with ``hip_offset_max``, the
+    hips' largest move."""
     by_role = {b.role: b for b in bl}
     sk = clip.skeleton
     legs = []
@@ -135,4 +138,10 @@ def plant(
     out = plant_feet(moved, legs, c.mask[rows], c.times, targets=targets, up=(0.0, 1.0, 0.0))
     details = dict(out.edits[-1].details)
     details["hip_offset_max"] = float(np.linalg.norm(d, axis=1).max())
+    if m.poles:  # the poles again, in the planted knees' planes
+        pose = out.sample(c.times)
+        L, T, S = (np.array(x) for x in (pose.rotations, pose.translations, pose.scales))
+        poles = dataclasses.replace(m, detached=frozenset())
+        moved = place_helpers(sk, poles, bl, L, T, S, world_rotations(sk, pose))
+        out = with_translations(out, {sk.names[j]: (c.times, T[:, j]) for j in moved})
     return out, details

@@ -28,7 +28,7 @@ from slerp.edit.legs import Leg
 from slerp.retarget.geometry import local_point, world_matrices
 from slerp.skeleton import Pose, Skeleton
 
-__all__ = ["MARGIN", "hip_offsets", "move_hips", "nearest_in_balls"]
+__all__ = ["MARGIN", "hip_offsets", "move_hips", "nearest_in_balls", "with_translations"]
 
 C = TypeVar("C", bound=ClipBase)
 
@@ -136,12 +136,18 @@ def move_hips(clip: C, hips: str, offsets: np.ndarray, times: np.ndarray) -> C:
     j = sk.index(hips)
     M = world_matrices(sk, pose, [j])
     local = local_point(sk, pose, j, M[j][:, :3, 3] + offsets)
+    return with_translations(clip, {hips: (times, local)})
+
+
+def with_translations(clip: C, given: dict[str, tuple[np.ndarray, np.ndarray]]) -> C:
+    """``clip`` with the translation channels of ``given`` (joint → (times, values))
+    replaced or added; every other channel, the name and the edits as they are."""
     chans: dict[str, dict[str, Any]] = {"rotation": {}, "translation": {}, "scale": {}}
     for (name, path), ch in clip.channels.items():
         chans[path][name] = ch
-    chans["translation"][hips] = (times, local)
+    chans["translation"].update(given)
     out = type(clip)(
-        sk,
+        clip.skeleton,
         rotations=chans["rotation"],
         translations=chans["translation"],
         scales=chans["scale"],
