@@ -558,8 +558,9 @@ RETARGET = Spec(
         Option(
             "plant_feet",
             "--plant-feet",
-            "Hold the feet where they landed during the motion's foot contacts (a two-bone IK "
-            "on each leg; trades leg directions for contacts, reported).",
+            "Hold the feet where they landed during the motion's foot contacts (the hips "
+            "moved so both stay within reach, then a two-bone IK on each leg; trades leg "
+            "directions for contacts, reported).",
             default=False,
             kind="flag",
             check=boolean,

@@ -20,8 +20,9 @@ def retarget(**params: Any) -> None:
     CHARACTER.glb and write that file, with each clip added as a new animation (--name NAME),
     to OUT.
 
-    Joints are paired by humanoid roles found from their names and the hierarchy together
-    (CMU, Mixamo, Blender .L/.R and Unity humanoid names; --map MAP.json overrides roles);
+    Joints are paired by humanoid roles (the fingers too) found from their names and the
+    hierarchy together (CMU, Mixamo, Blender .L/.R and Unity humanoid names; --map MAP.json
+    overrides roles);
     each mapped bone points where the source bone points at every frame, whatever the two
     rest poses, with its twist; joints with no role keep their rest pose; IK controllers
     (a foot under the root, pole targets) are placed; the hips' path is scaled by the hip
