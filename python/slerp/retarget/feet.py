@@ -134,14 +134,14 @@ def plant(
             ]
     # the hips first, so that every held foot is within its leg's reach (pelvis.py)
     d = hip_offsets(sk, clip.sample(c.times), legs, targets, c.times)
-    moved = move_hips(clip, m.target("hips")[0], d, c.times)
-    out = plant_feet(moved, legs, c.mask[rows], c.times, targets=targets, up=(0.0, 1.0, 0.0))
+    hips_moved = move_hips(clip, m.target("hips")[0], d, c.times)
+    out = plant_feet(hips_moved, legs, c.mask[rows], c.times, targets=targets, up=(0.0, 1.0, 0.0))
     details = dict(out.edits[-1].details)
     details["hip_offset_max"] = float(np.linalg.norm(d, axis=1).max())
     if m.poles:  # the poles again, in the planted knees' planes
         pose = out.sample(c.times)
         L, T, S = (np.array(x) for x in (pose.rotations, pose.translations, pose.scales))
         poles = dataclasses.replace(m, detached=frozenset())
-        moved = place_helpers(sk, poles, bl, L, T, S, world_rotations(sk, pose))
-        out = with_translations(out, {sk.names[j]: (c.times, T[:, j]) for j in moved})
+        placed = place_helpers(sk, poles, bl, L, T, S, world_rotations(sk, pose))
+        out = with_translations(out, {sk.names[j]: (c.times, T[:, j]) for j in placed})
     return out, details

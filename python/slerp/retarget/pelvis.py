@@ -87,7 +87,7 @@ def _dilate(d: np.ndarray, r: int) -> np.ndarray:
     pad = np.pad(n, r, mode="constant", constant_values=-1.0)
     win = np.lib.stride_tricks.sliding_window_view(pad, 2 * r + 1)
     pick = np.arange(d.shape[0]) + np.argmax(win, axis=1) - r
-    return d[pick]
+    return np.asarray(d[pick])
 
 
 def hip_offsets(
