@@ -616,6 +616,10 @@ def test_finger_chains_are_recognised_by_name_and_topology():
     assert two.joints["left_index"] == ()
     assert two.ambiguous["left_index"] == ("LeftIndexA1", "LeftIndexA2", "LeftIndexB1")
     assert "left_index" in two.notes
+    both = recognise(skel({"x": ["LeftIndexRing1", "LeftIndexRing2"], "t": ["LeftThumb1"]}))
+    assert both.joints["left_index"] == both.joints["left_ring"] == ()
+    assert both.ambiguous["left_ring"] == ("LeftIndexRing1", "LeftIndexRing2")
+    assert both.joints["left_thumb"] == ("LeftThumb1",) and "left_index" in both.notes
 
 
 def test_fingers_of_different_lengths_point_where_the_source_fingers_do():

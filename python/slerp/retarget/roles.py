@@ -32,7 +32,7 @@ end sites left out. A chain is the ``thumb``, ``index``, ``middle``, ``ring`` or
 that one of its names says (``LeftHandIndex1``, ``Palm1.L`` → ``Index.L``, Unity's
 ``Left Little Proximal``); one chain that names no finger (CMU's ``LeftFingerBase`` →
 ``LFingers``) plays the middle finger, the hand's central chain. Two chains of one finger,
-or several unnamed ones, are ambiguous.
+several unnamed ones, or one named like two fingers are ambiguous.
 """
 
 from __future__ import annotations
@@ -223,14 +223,19 @@ def recognise(skeleton: Skeleton) -> RoleTable:
             kinds = {
                 kind for j in chain for kind, rx in _FINGER_KIND if re.search(rx, stem(names[j]))
             }
-            kind = kinds.pop() if len(kinds) == 1 else ("?" if kinds else "")
+            if len(kinds) > 1:  # one chain named like two fingers: each role reported
+                for kind in sorted(kinds):
+                    ambiguous[f"{sd}_{kind}"] = tuple(names[j] for j in chain)
+                    notes[f"{sd}_{kind}"] = "one finger chain is named like several fingers"
+                continue
+            kind = kinds.pop() if kinds else ""
             chains.setdefault(kind, []).append(tuple(names[j] for j in chain))
         if "" in chains and "middle" not in chains:  # an unnamed chain: the middle finger
             chains["middle"] = chains.pop("")
         for kind, cs in chains.items():
-            if kind in ("", "?"):
-                continue
             role = f"{sd}_{kind}"
+            if kind == "" or role in ambiguous:
+                continue
             if len(cs) == 1:
                 finger_chains[role] = cs[0]
             else:
