@@ -757,3 +757,38 @@ def test_nearest_in_balls_is_inside_and_no_farther_than_needed(seed, n):
     assert np.all(np.linalg.norm(x[0] - c[:, 0], axis=1) <= r[:, 0] + 1e-6)
     best = np.linalg.norm(pts[inside], axis=1).min()
     assert np.linalg.norm(x[0]) <= best + 1e-9
+
+
+def test_a_hand_whose_children_are_driven_fingers_keeps_its_direction():
+    """Mixamo onto CMU's skeleton: CMU's hand points at its children's mean (LFingers, the
+    thumb's end), which the mapped fingers now move; the hand's direction is its rest one in
+    its own frame, so the hand still points where the source hand does (and the fingers
+    where the source's do)."""
+    free = sio.read(MOTIONS["test_freebvh"]).clips[0]
+    cmu = _skeleton(MOTIONS["cmu_01_01"])
+    out = retarget(free, cmu)
+    m = out.edits[-1].mapping
+    assert m.target("left_middle") == ("LeftFingerBase", "LFingers")
+    assert m.source("left_middle")[0] == "mixamorig:LeftHandMiddle1"
+    bones = out.edits[-1].quality.bones
+    for j in ("LeftHand", "RightHand", "LeftFingerBase", "LFingers", "RThumb"):
+        assert bones[j]["max"] <= np.radians(1e-4), (j, np.degrees(bones[j]["max"]))
+    # again by the tests' own FK: the hand's rest direction (to its children's mean) carried
+    # by its world rotation, against the source hand's to its children's mean, in one world
+    times = np.unique(np.concatenate([c.times for c in free.channels.values()]))
+    Ws, Ps = _world(free)
+    Wt, _ = _world(out)
+    W0, P0 = (np.asarray(a) for a in slerp.forward_kinematics(cmu, cmu.rest_pose()))
+    A = np.asarray(out.edits[-1].world)
+    fsk = free.skeleton
+    for side in ("Left", "Right"):
+        h = cmu.index(f"{side}Hand")
+        kids = [c for c in range(len(cmu)) if cmu.parents[c] == h]
+        ends = [k for k in kids if np.linalg.norm(P0[k] - P0[h]) > 1e-9]
+        ends += [g for k in kids if k not in ends for g in range(len(cmu)) if cmu.parents[g] == k]
+        rest = qrot(W0[h] * [-1, -1, -1, 1], P0[ends].mean(axis=0) - P0[h])
+        dt = qrot(Wt[:, h], np.broadcast_to(rest, (len(times), 3)))
+        hs = fsk.index(f"mixamorig:{side}Hand")
+        ks = [c for c in range(len(fsk)) if fsk.parents[c] == hs]
+        ds = qrot(np.broadcast_to(A, (len(times), 4)), Ps[:, ks].mean(axis=1) - Ps[:, hs])
+        assert angle(dt, ds).max() <= 1e-9, side

@@ -175,7 +175,8 @@ class _Side:
     def end_of(self, j: int, nxt: int | None, source: bool, detached: bool) -> Point:
         """Where the bone of joint ``j`` points to, the next role's joint being ``nxt``: that
         joint; else (target) its own axis where children sit on it; else its children's
-        mean; else (a leaf) its own axis (target) or its parent bone continued (source)."""
+        mean (target: at rest, in its own frame); else (a leaf) its own axis (target) or its
+        parent bone continued (source)."""
         if nxt is not None and (source or (self.is_below(nxt, j) and not detached)):
             if self.far(j, nxt):
                 return Point(((nxt, 1.0),))
@@ -190,6 +191,10 @@ class _Side:
             on = (off <= 1e-6 * np.linalg.norm(rel, axis=1)) & (along > 0)
             if on.any():
                 return self.leaf_point(j, float(along[on].max()), False)
+        if ends and not source:  # their rest mean, carried by the joint's own frame (they
+            # may be driven themselves: a hand's fingers)
+            v = rotate(self.W0[j], self.P0[ends].mean(axis=0) - self.P0[j], inverse=True)
+            return Point(((j, 1.0),), ((j, (float(v[0]), float(v[1]), float(v[2]))),))
         if ends:
             return Point(tuple((c, 1.0 / len(ends)) for c in ends))
         # a leaf: its length from the next role's rest position along the axis, else the
