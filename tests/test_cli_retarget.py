@@ -210,3 +210,42 @@ def test_the_command_imports_only_what_it_needs(tmp_path):
     for heavy in ("matplotlib", "dask", "scipy", "slerp.report", "slerp.keyframes",
                   "slerp.cli.simplify", "slerp.cli.report", "slerp.cli.edit"):  # fmt: skip
         assert heavy not in out, heavy
+
+
+_GLTFS = sorted(
+    p
+    for p in (DATA / "gltf").rglob("*")
+    if p.suffix in (".gltf", ".glb") and "validator_negative" not in p.parts
+)
+
+
+@pytest.mark.parametrize("path", _GLTFS, ids=lambda p: p.name)
+def test_a_clip_added_to_a_rig_writes_the_bytes_of_the_whole_document(path, tmp_path):
+    """A clip added to a file read as a rig (its animations not decoded) writes the same
+    bytes as added to the file read whole (its animations decoded and carried back)."""
+    import warnings
+
+    from slerp.io._dispatch import read_rig
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        try:
+            whole = sio.read(path)
+        except slerp.SlerpError:
+            pytest.skip("not readable whole")
+        sk = whole.skeleton
+        if sk is None:
+            pytest.skip("no skeleton")
+        q = slerp.multiply(sk.rotations[0], slerp.from_axis_angle([0, 1, 0], [0.0, 0.5]))
+        clip = slerp.Clip(sk, rotations={sk.names[0]: ([0.0, 1.0], q)}, name="Added")
+        got = []
+        for i, doc in enumerate((whole, read_rig(path))):
+            out = tmp_path / str(i) / f"out{path.suffix}"
+            out.parent.mkdir()
+            try:  # (a refusal, such as a node with a matrix, must be the same too)
+                files = sio.write(out, sio.with_clips(doc, [clip], add=True))
+            except slerp.SlerpError as e:
+                got.append(str(e))
+                continue
+            got.append([(Path(f).name, Path(f).read_bytes()) for f in sorted(map(str, files))])
+    assert got[0] == got[1]
