@@ -171,3 +171,81 @@ def test_plant_feet_option(tmp_path):
     assert c["quality"]["feet"]["Foot.L"]["contact_frames"] > 0
     text = run("retarget", BANK, "-o", tmp_path / "q.glb", "--onto", ROBOT, "--plant-feet").stdout
     assert "planted LowerLeg.L: legs turned up to" in text and "contact frames" in text
+
+
+def test_the_character_is_read_as_a_rig_with_the_same_skeleton():
+    """read_rig: the skeleton and animation names read() finds, no track decoded."""
+    from slerp.io._dispatch import read_rig
+
+    whole, rig = sio.read(ROBOT), read_rig(ROBOT)
+    assert rig.tracks == [] and rig.vectors == []
+    assert rig.animations == whole.animations and len(rig.animations) == 14
+    a, b = whole.skeleton, rig.skeleton
+    assert a is not None and b is not None and a.names == b.names
+    np.testing.assert_array_equal(a.parents, b.parents)
+    np.testing.assert_array_equal(a.translations, b.translations)
+    np.testing.assert_array_equal(a.rotations, b.rotations)
+    # another format is read whole
+    assert read_rig(BANK).tracks
+
+
+def test_the_command_imports_only_what_it_needs(tmp_path):
+    """``slerp retarget`` imports neither the other commands' modules nor the keyframe
+    operations, the report or the optional extras (their import time is a fixed cost of
+    every run)."""
+    import subprocess
+    import sys
+
+    code = (
+        "import sys\n"
+        "from slerp.cli import main\n"
+        f"main(['retarget', {str(BANK)!r}, '-o', {str(tmp_path / 'o.glb')!r}, '--onto', "
+        f"{str(ROBOT)!r}, '-q'], standalone_mode=False)\n"
+        "print(' '.join(sorted(sys.modules)))\n"
+    )
+    out = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, check=True
+    ).stdout.split()
+    assert "slerp.retarget" in out and (tmp_path / "o.glb").exists()
+    for heavy in ("matplotlib", "dask", "scipy", "slerp.report", "slerp.keyframes",
+                  "slerp.cli.simplify", "slerp.cli.report", "slerp.cli.edit"):  # fmt: skip
+        assert heavy not in out, heavy
+
+
+_GLTFS = sorted(
+    p
+    for p in (DATA / "gltf").rglob("*")
+    if p.suffix in (".gltf", ".glb") and "validator_negative" not in p.parts
+)
+
+
+@pytest.mark.parametrize("path", _GLTFS, ids=lambda p: p.name)
+def test_a_clip_added_to_a_rig_writes_the_bytes_of_the_whole_document(path, tmp_path):
+    """A clip added to a file read as a rig (its animations not decoded) writes the same
+    bytes as added to the file read whole (its animations decoded and carried back)."""
+    import warnings
+
+    from slerp.io._dispatch import read_rig
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        try:
+            whole = sio.read(path)
+        except slerp.SlerpError:
+            pytest.skip("not readable whole")
+        sk = whole.skeleton
+        if sk is None:
+            pytest.skip("no skeleton")
+        q = slerp.multiply(sk.rotations[0], slerp.from_axis_angle([0, 1, 0], [0.0, 0.5]))
+        clip = slerp.Clip(sk, rotations={sk.names[0]: ([0.0, 1.0], q)}, name="Added")
+        got = []
+        for i, doc in enumerate((whole, read_rig(path))):
+            out = tmp_path / str(i) / f"out{path.suffix}"
+            out.parent.mkdir()
+            try:  # (a refusal, such as a node with a matrix, must be the same too)
+                files = sio.write(out, sio.with_clips(doc, [clip], add=True))
+            except slerp.SlerpError as e:
+                got.append(str(e))
+                continue
+            got.append([(Path(f).name, Path(f).read_bytes()) for f in sorted(map(str, files))])
+    assert got[0] == got[1]

@@ -16,6 +16,7 @@ import slerp
 import slerp.io as sio
 from gltf_fk import Animated, angle, qmul, qrot
 from slerp.retarget import find_mapping, read_map, recognise, retarget, stem
+from slerp.retarget.roles import FINGERS
 
 DATA = Path(__file__).resolve().parent / "data"
 ROBOT = DATA / "gltf" / "cc0_characters" / "robot.glb"
@@ -315,7 +316,7 @@ def _reference_directions(g: Animated, src_clip: slerp.Clip, table: dict, times:
     }
     out = []
     for role, (s, t) in roles.items():
-        if role in ("hips", "spine", "chest", "neck"):
+        if role in ("hips", "spine", "chest", "neck") or role in FINGERS:
             continue
         kind = role.split("_", 1)[-1]
         side = role.split("_", 1)[0] + "_" if "_" in role else ""
@@ -361,6 +362,30 @@ def _reference_directions(g: Animated, src_clip: slerp.Clip, table: dict, times:
         for i, j in enumerate(joints_t):
             dt = g.WP[:, pt[i + 1]] - g.WP[:, pt[i]]
             out.append((chain, j, dt, at(ft[i + 1]) - at(ft[i])))
+    # the fingers: chains by fraction of rest length, from the source's first joint (its
+    # hand where only the target has a palm) to its end site; the target's last bone along
+    # its own +Y, as long as the bone before it
+    for role in sorted(FINGERS & set(roles)):
+        js, jt = [sk.index(n) for n in roles[role][0]], list(roles[role][1])
+        if jt[0].startswith("Palm") and "Base" not in sk.names[js[0]]:
+            js = [int(sk.parents[js[0]]), *js]
+        (end,) = [c for c in range(len(sk)) if sk.parents[c] == js[-1]]
+        ps = [*js, end]
+        seg = np.linalg.norm(np.diff(P0[ps], axis=0), axis=1)
+        fs = np.concatenate([[0], np.cumsum(seg)]) / seg.sum()
+        pts = [g.pos(n) for n in jt]
+        last = g.pos(jt[-1]) - g.pos(g.names[g.parent[g.node(jt[-1])]])
+        pts.append(pts[-1] + g.axis(jt[-1]) * np.linalg.norm(last, axis=1, keepdims=True))
+        seg_t = np.linalg.norm(np.diff(np.array([p[0] for p in pts]), axis=0), axis=1)
+        ft = np.concatenate([[0], np.cumsum(seg_t)]) / seg_t.sum()
+
+        def at_f(x, fs=fs, ps=ps):
+            k = min(max(int(np.searchsorted(fs, x, side="right")) - 1, 0), len(ps) - 2)
+            lam = (x - fs[k]) / (fs[k + 1] - fs[k])
+            return (1 - lam) * P[:, ps[k]] + lam * P[:, ps[k + 1]]
+
+        for i, j in enumerate(jt):
+            out.append((role, j, pts[i + 1] - pts[i], at_f(ft[i + 1]) - at_f(ft[i])))
     return out
 
 
@@ -394,6 +419,10 @@ def test_direction_error_targets_on_the_written_file(onto_robot):
         worst[joint] = e
         assert e <= (0.1 if role in limbs else 5.0), (name, role, joint, e)
     assert {"UpperArm.L", "LowerArm.R", "UpperLeg.R", "LowerLeg.L", "Torso", "Neck"} <= set(worst)
+    fingers = {"Thumb.L", "Thumb2.R", "Palm2.L", "Middle1.R", "Middle2.L"}
+    if name == "test_freebvh":
+        fingers |= {"Palm1.L", "Index2.R", "Ring1.L", "Palm3.R"}
+    assert fingers <= set(worst), sorted(worst)
     # the library's own report says the same
     q = res.clips[0]["quality"]
     assert q["limb_max_deg"] <= 0.1 and q["max_deg"] <= 5.0
@@ -460,10 +489,10 @@ def test_a_z_up_source_is_turned_y_up():
 
 def test_planted_feet_hold_the_contacts_and_report_what_the_legs_paid():
     """With plant_feet, each foot is held where it landed during the source's contacts (a
-    two-bone IK per leg): the slide drops; where the held point is within the leg's reach
-    (mocapbank's left foot) the issue's targets hold: height off the floor within the
-    source's own × scale + 2 cm, slide within the source's own × scale + 1 cm. The leg
-    direction error this costs is reported."""
+    two-bone IK per leg, the hips moved to keep the held points within reach): the slide
+    drops and the issue's targets hold: height off the floor within the source's own ×
+    scale + 2 cm, slide within the source's own × scale + 1 cm. The leg direction error
+    this costs is reported."""
     robot = sio.read(ROBOT).skeleton
     clip = sio.read(MOTIONS["test_mocapbank"]).clips[0]
     free, planted = (retarget(clip, robot, plant_feet=p) for p in (False, True))
@@ -471,9 +500,9 @@ def test_planted_feet_hold_the_contacts_and_report_what_the_legs_paid():
     for foot in ("Foot.L", "Foot.R"):
         assert f1[foot]["contact_frames"] == f0[foot]["contact_frames"] > 0
         assert f1[foot]["slide_max"] < 0.5 * f0[foot]["slide_max"], foot
-    left = f1["Foot.L"]
-    assert left["height_max"] <= left["source_height_max_scaled"] + 0.02
-    assert left["slide_max"] <= left["source_slide_max_scaled"] + 0.01
+    for foot in ("Foot.L", "Foot.R"):
+        assert f1[foot]["height_max"] <= f1[foot]["source_height_max_scaled"] + 0.02
+        assert f1[foot]["slide_max"] <= f1[foot]["source_slide_max_scaled"] + 0.01
     legs = planted.edits[-1].details["plant_feet"]["legs"]
     assert set(legs) == {"LowerLeg.L", "LowerLeg.R"}
     assert planted.edits[-1].quality.limb_max > free.edits[-1].quality.limb_max
@@ -536,3 +565,230 @@ def test_spine_chains_of_different_lengths_are_distributed_by_fraction():
         ds = Ps[:, src.index(b)] - Ps[:, src.index(a)]
         dt = Pt[:, tgt.index(tb)] - Pt[:, tgt.index(ta)]
         assert angle(ds, dt).max() <= 1e-9, (a, b)
+
+
+def _hand(names: list[str], parents: list[int], offs: list, hand: str, chain: list[str],
+          step: tuple[float, float, float]) -> None:  # fmt: skip
+    """Append a finger chain under ``hand``, each joint ``step`` further."""
+    parent = names.index(hand)
+    for n in chain:
+        names.append(n)
+        parents.append(parent)
+        offs.append(step)
+        parent = len(names) - 1
+
+
+def test_finger_chains_are_recognised_by_name_and_topology():
+    """Unity humanoid names, a palm per finger (robot.glb), one unnamed chain (CMU's
+    LFingers: the middle finger), and two chains of one finger (ambiguous, by name)."""
+
+    def skel(fingers: dict[str, list[str]]) -> slerp.Skeleton:
+        names = list(SRC)
+        parents = list(PARENTS)
+        offs = [b[3] for b in BODY]
+        for chain in fingers.values():
+            _hand(names, parents, offs, "LeftHand", chain, (0.03, 0.0, 0.0))
+        return slerp.Skeleton(names, parents, translations=offs)
+
+    unity = recognise(
+        skel(
+            {
+                "thumb": ["Left Thumb Proximal", "Left Thumb Intermediate", "Left Thumb Distal"],
+                "index": ["Left Index Proximal", "Left Index Intermediate"],
+                "pinky": ["Left Little Proximal", "Left Little Distal"],
+            }
+        )
+    )
+    assert unity.joints["left_thumb"] == (
+        "Left Thumb Proximal",
+        "Left Thumb Intermediate",
+        "Left Thumb Distal",
+    )
+    assert unity.joints["left_index"] == ("Left Index Proximal", "Left Index Intermediate")
+    assert unity.joints["left_pinky"] == ("Left Little Proximal", "Left Little Distal")
+    assert unity.joints["left_middle"] == () and unity.joints["right_thumb"] == ()
+    palms = recognise(skel({"i": ["Palm1.L", "Index.L", "Index2.L"], "t": ["Thumb.L"]}))
+    assert palms.joints["left_index"] == ("Palm1.L", "Index.L", "Index2.L")
+    cmu = recognise(skel({"f": ["LeftFingerBase", "LFingers"], "t": ["LThumb"]}))
+    assert cmu.joints["left_middle"] == ("LeftFingerBase", "LFingers")
+    assert cmu.joints["left_thumb"] == ("LThumb",)
+    two = recognise(skel({"a": ["LeftIndexA1", "LeftIndexA2"], "b": ["LeftIndexB1"]}))
+    assert two.joints["left_index"] == ()
+    assert two.ambiguous["left_index"] == ("LeftIndexA1", "LeftIndexA2", "LeftIndexB1")
+    assert "left_index" in two.notes
+    both = recognise(skel({"x": ["LeftIndexRing1", "LeftIndexRing2"], "t": ["LeftThumb1"]}))
+    assert both.joints["left_index"] == both.joints["left_ring"] == ()
+    assert both.ambiguous["left_ring"] == ("LeftIndexRing1", "LeftIndexRing2")
+    assert both.joints["left_thumb"] == ("LeftThumb1",) and "left_index" in both.notes
+
+
+def test_fingers_of_different_lengths_point_where_the_source_fingers_do():
+    """A Mixamo-like hand (three phalanges per finger off the hand) onto a Blender-like one
+    (a palm bone, then two phalanges, and a two-bone thumb), 2x: every target finger bone
+    points where the source's finger chain (from the hand's joint, since only the target has
+    a palm) does at the same fractions of its rest length, exactly (f64)."""
+    names, parents, offs = list(SRC), list(PARENTS), [b[3] for b in BODY]
+    _hand(names, parents, offs, "LeftHand", ["LeftHandIndex1", "LeftHandIndex2",
+          "LeftHandIndex3", "LeftHandIndex3_end"], (0.03, 0.0, 0.01))  # fmt: skip
+    _hand(names, parents, offs, "LeftHand", ["LeftHandThumb1", "LeftHandThumb2",
+          "LeftHandThumb3", "LeftHandThumb3_end"], (0.02, -0.01, 0.02))  # fmt: skip
+    src = slerp.Skeleton(names, parents, translations=offs)
+    tn, tp, to = list(TGT), list(PARENTS), [tuple(2 * x for x in b[3]) for b in BODY]
+    _hand(tn, tp, to, "hand.L", ["Palm1.L", "Index.L", "Index2.L", "Index2_end.L"],
+          (0.05, 0.0, 0.0))  # fmt: skip
+    to[tn.index("Palm1.L")] = (0.0, 0.0, 0.0)  # the palm starts at the hand's joint
+    _hand(tn, tp, to, "hand.L", ["Thumb.L", "Thumb2.L", "Thumb2_end.L"], (0.04, 0.0, 0.03))
+    tgt = slerp.Skeleton(tn, tp, translations=to)
+    clip = _motion(src, 21)
+    out = retarget(clip, tgt)
+    m = out.edits[-1].mapping
+    assert m.target("left_index") == ("Palm1.L", "Index.L", "Index2.L")
+    assert m.source("left_thumb") == ("LeftHandThumb1", "LeftHandThumb2", "LeftHandThumb3")
+    _, Ps = _world(clip)
+    _, Pt = _world(out)
+    _, P0 = (np.asarray(a) for a in slerp.forward_kinematics(src, src.rest_pose()))
+    _, T0 = (np.asarray(a) for a in slerp.forward_kinematics(tgt, tgt.rest_pose()))
+    for s_chain, t_chain in [
+        (["LeftHand", "LeftHandIndex1", "LeftHandIndex2", "LeftHandIndex3", "LeftHandIndex3_end"],
+         ["Palm1.L", "Index.L", "Index2.L", "Index2_end.L"]),
+        (["LeftHandThumb1", "LeftHandThumb2", "LeftHandThumb3", "LeftHandThumb3_end"],
+         ["Thumb.L", "Thumb2.L", "Thumb2_end.L"]),
+    ]:  # fmt: skip
+        cs = [src.index(n) for n in s_chain]
+        seg = np.linalg.norm(np.diff(P0[cs], axis=0), axis=1)
+        fs = np.concatenate([[0], np.cumsum(seg)]) / seg.sum()
+        ct = [tgt.index(n) for n in t_chain]
+        tseg = np.linalg.norm(np.diff(T0[ct], axis=0), axis=1)
+        ft = np.concatenate([[0], np.cumsum(tseg)]) / tseg.sum()
+
+        def at(x, fs=fs, cs=cs):
+            k = min(int(np.searchsorted(fs, x, side="right")) - 1, len(cs) - 2)
+            lam = (x - fs[k]) / (fs[k + 1] - fs[k])
+            return (1 - lam) * Ps[:, cs[k]] + lam * Ps[:, cs[k + 1]]
+
+        for b in range(len(ct) - 1):
+            dt = Pt[:, ct[b + 1]] - Pt[:, ct[b]]
+            assert angle(dt, at(ft[b + 1]) - at(ft[b])).max() <= 1e-9, t_chain[b]
+
+
+@pytest.mark.parametrize("name", ["cmu_01_01", "test_freebvh"])
+def test_planted_feet_targets_on_the_written_file(name, tmp_path):
+    """The issue's planted-feet targets on the benchmark rows, by the tests' own FK of the
+    written glb: during the source's contacts, each foot within the source's own contact
+    height deviation × scale + 2 cm of the floor, sliding no more than the source's own
+    slide × scale + 1 cm (the hips moved so that the held feet stay within reach)."""
+    from slerp.edit import find_contacts
+    from slerp.edit.contacts import runs
+    from slerp.retarget.files import retarget_to
+
+    motion = MOTIONS[name]
+    out = tmp_path / "planted.glb"
+    res = retarget_to(out, sio.read(motion), onto=ROBOT, name="Planted", plant_feet=True)
+    g = Animated(out, "Planted")
+    src = sio.read(motion).clips[0]
+    sk = src.skeleton
+    table = json.loads((TABLES / f"{name}-robot.json").read_text(encoding="utf-8"))["roles"]
+    feet_s = [table[f"{s}_foot"]["source"][0] for s in ("left", "right")]
+    low_s = [table[r]["source"][0] for r in table if r.endswith(("_foot", "_toes"))]
+    times = np.asarray(g.times, dtype=np.float64)
+    keys = np.unique(np.concatenate([c.times for c in src.channels.values()]))
+    times = keys[np.abs(keys[:, None] - times[None, :]).argmin(axis=0)]
+    c = find_contacts(src, feet_s, times=times)
+    _, P = (np.asarray(a) for a in slerp.forward_kinematics(sk, src.sample(times)))
+    _, P0 = (np.asarray(a) for a in slerp.forward_kinematics(sk, sk.rest_pose()))
+    hips = sk.index(table["hips"]["source"][0])
+    low = [sk.index(n) for n in low_s]
+    floor_s = P[:, low, 1].min()
+    # the scale: hip heights above the lowest foot joint at rest (robot: Body over its feet)
+    robot = sio.read(ROBOT).skeleton
+    _, R0 = (np.asarray(a) for a in slerp.forward_kinematics(robot, robot.rest_pose()))
+    floor_t = min(R0[robot.index(f), 1] for f in ("Foot.L", "Foot.R"))
+    k = (R0[robot.index("Body"), 1] - floor_t) / (P0[hips, 1] - P0[low, 1].min())
+    for f, (s, foot) in enumerate(zip(feet_s, ("Foot.L", "Foot.R"))):
+        row = c.mask[f]
+        assert row.sum() > 5, (name, foot)
+        x, xs = g.pos(foot), P[:, sk.index(s)]
+        height = np.abs(x[row, 1] - floor_t).max()
+        assert height <= k * np.abs(xs[row, 1] - floor_s).max() + 0.02, (name, foot, height)
+
+        def slide(p, row=row):
+            return max(
+                np.linalg.norm(p[a : b + 1][:, [0, 2]] - p[a][[0, 2]], axis=1).max()
+                for a, b in runs(row)
+            )
+
+        assert slide(x) <= k * slide(xs) + 0.01, (name, foot, slide(x), k * slide(xs))
+    # the knees' poles follow the planted legs: in the plane of hip, knee and ankle
+    for s in ("L", "R"):
+        hip, knee, ankle = (g.pos(f"{n}.{s}") for n in ("UpperLeg", "LowerLeg", "Foot"))
+        n = np.cross(knee - hip, ankle - knee)
+        bent = np.linalg.norm(n, axis=1) > 1e-3 * np.linalg.norm(knee - hip, axis=1) ** 2
+        n = n[bent] / np.linalg.norm(n[bent], axis=1, keepdims=True)
+        pole = g.pos(f"PoleTarget.{s}")[bent] - knee[bent]
+        assert bent.sum() > 10 and np.abs(np.sum(pole * n, axis=1)).max() < 1e-4, s
+    # the hips ease into and out of their offsets: no pop (measured: under 0.9 m/s; a jump
+    # from one frame to the next at 30-120 fps is several m/s)
+    free = retarget(src, robot)
+    _, Pf = (np.asarray(a) for a in slerp.forward_kinematics(robot, free.sample(times)))
+    off = g.pos("Body") - Pf[:, robot.index("Body")]
+    speed = np.linalg.norm(np.diff(off, axis=0), axis=1) / np.diff(times)
+    assert 0.05 < np.linalg.norm(off, axis=1).max() and speed.max() < 1.5, speed.max()
+    # what it costs in leg directions is reported
+    q = res.clips[0]["quality"]
+    assert q["limb_max_deg"] > 1.0 and res.clips[0]["plant_feet"]["hip_offset_max"] > 0
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.integers(0, 2**32 - 1), st.integers(1, 3))
+def test_nearest_in_balls_is_inside_and_no_farther_than_needed(seed, n):
+    """Dykstra's projections: where the balls meet, the point is in every one and as near to
+    the start as the nearest point of their intersection (checked against a dense sample of
+    the intersection's boundary and interior, to the sample's resolution)."""
+    from slerp.retarget.pelvis import nearest_in_balls
+
+    rng = np.random.default_rng(seed)
+    c = rng.normal(size=(n, 1, 3))
+    r = rng.uniform(0.5, 2.0, size=(n, 1))
+    x = nearest_in_balls(np.zeros((1, 3)), c, r, np.ones((n, 1), bool), rounds=200)
+    pts = rng.normal(size=(40000, 3)) * 3
+    inside = np.all(np.linalg.norm(pts[None] - c, axis=2) <= r, axis=0)
+    if not inside.any():
+        return
+    assert np.all(np.linalg.norm(x[0] - c[:, 0], axis=1) <= r[:, 0] + 1e-6)
+    best = np.linalg.norm(pts[inside], axis=1).min()
+    assert np.linalg.norm(x[0]) <= best + 1e-9
+
+
+def test_a_hand_whose_children_are_driven_fingers_keeps_its_direction():
+    """Mixamo onto CMU's skeleton: CMU's hand points at its children's mean (LFingers, the
+    thumb's end), which the mapped fingers now move; the hand's direction is its rest one in
+    its own frame, so the hand still points where the source hand does (and the fingers
+    where the source's do)."""
+    free = sio.read(MOTIONS["test_freebvh"]).clips[0]
+    cmu = _skeleton(MOTIONS["cmu_01_01"])
+    out = retarget(free, cmu)
+    m = out.edits[-1].mapping
+    assert m.target("left_middle") == ("LeftFingerBase", "LFingers")
+    assert m.source("left_middle")[0] == "mixamorig:LeftHandMiddle1"
+    bones = out.edits[-1].quality.bones
+    for j in ("LeftHand", "RightHand", "LeftFingerBase", "LFingers", "RThumb"):
+        assert bones[j]["max"] <= np.radians(1e-4), (j, np.degrees(bones[j]["max"]))
+    # again by the tests' own FK: the hand's rest direction (to its children's mean) carried
+    # by its world rotation, against the source hand's to its children's mean, in one world
+    times = np.unique(np.concatenate([c.times for c in free.channels.values()]))
+    Ws, Ps = _world(free)
+    Wt, _ = _world(out)
+    W0, P0 = (np.asarray(a) for a in slerp.forward_kinematics(cmu, cmu.rest_pose()))
+    A = np.asarray(out.edits[-1].world)
+    fsk = free.skeleton
+    for side in ("Left", "Right"):
+        h = cmu.index(f"{side}Hand")
+        kids = [c for c in range(len(cmu)) if cmu.parents[c] == h]
+        ends = [k for k in kids if np.linalg.norm(P0[k] - P0[h]) > 1e-9]
+        ends += [g for k in kids if k not in ends for g in range(len(cmu)) if cmu.parents[g] == k]
+        rest = qrot(W0[h] * [-1, -1, -1, 1], P0[ends].mean(axis=0) - P0[h])
+        dt = qrot(Wt[:, h], np.broadcast_to(rest, (len(times), 3)))
+        hs = fsk.index(f"mixamorig:{side}Hand")
+        ks = [c for c in range(len(fsk)) if fsk.parents[c] == hs]
+        ds = qrot(np.broadcast_to(A, (len(times), 4)), Ps[:, ks].mean(axis=1) - Ps[:, hs])
+        assert angle(dt, ds).max() <= 1e-9, side
