@@ -236,3 +236,23 @@ def relocate(
     new.index = index if s else None  # type: ignore[attr-defined]
     new.detail = detail  # type: ignore[attr-defined]
     return new
+
+
+def weight_axis(shape: tuple[int, ...], lead: tuple[int, ...], nj: int) -> str | None:
+    """How a 1-D pose weight of ``shape`` applies to poses of batch shape ``lead`` over
+    ``nj`` joints: ``"frame"`` (one per pose), ``"joint"`` (one per joint) or ``None`` (as it
+    broadcasts); a length that is both is refused (:func:`slerp.blend`'s rule, every
+    namespace)."""
+    if len(shape) != 1 or not lead:
+        return None
+    m = math.prod(lead)
+    if len(lead) == 1 and shape[0] == m and m != nj:
+        return "frame"
+    if shape[0] == nj and (len(lead) != 1 or m != nj):
+        return "joint"
+    if len(lead) == 1 and m == nj and shape[0] == nj:
+        raise InvalidArgumentError(
+            f"weight of shape {shape} is ambiguous: the poses have {m} frames and {nj} "
+            "joints; pass weight[:, None] (per frame) or weight[None, :] (per joint)"
+        )
+    return None

@@ -16,7 +16,7 @@ from typing import Any
 import numpy as np
 
 from slerp import _core, _xp
-from slerp._array import as_real_array, check_bool
+from slerp._array import as_real_array, check_bool, weight_axis
 from slerp._xp import skeleton as _xps
 from slerp.errors import InvalidArgumentError, SlerpError
 
@@ -426,17 +426,8 @@ def forward_kinematics(
 def _weights(weight: Any, lead: tuple[int, ...], nj: int) -> np.ndarray:
     w = as_real_array(weight, "weight").astype(np.float64)
     full = lead + (nj,)
-    if w.ndim == 1 and lead:
-        m = math.prod(lead)
-        if len(lead) == 1 and w.shape[0] == m and m != nj:
-            w = w[:, None]
-        elif w.shape[0] == nj and (len(lead) != 1 or m != nj):
-            w = w[None, :]
-        elif len(lead) == 1 and m == nj and w.shape[0] == nj:
-            raise InvalidArgumentError(
-                f"weight of shape {w.shape} is ambiguous: the poses have {m} frames and {nj} "
-                f"joints; pass weight[:, None] (per frame) or weight[None, :] (per joint)"
-            )
+    axis = weight_axis(w.shape, lead, nj)
+    w = w[:, None] if axis == "frame" else w[None, :] if axis == "joint" else w
     try:
         w = np.broadcast_to(w, full)
     except ValueError:

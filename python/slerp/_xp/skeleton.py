@@ -17,12 +17,12 @@ NaN (positions and matrices stay exact).
 
 from __future__ import annotations
 
-import math
 import sys
 from typing import Any
 
 import numpy as np
 
+from slerp._array import weight_axis
 from slerp._xp import algebra as _alg
 from slerp._xp._base import Args, nan_where, not_finite, not_unit
 from slerp._xp.convert import matrix_of
@@ -171,17 +171,8 @@ def blend(xp: Any, pose_a: Any, pose_b: Any, weight: Any, mask: Any = None) -> A
     full = lead + (nj,)
     ra, rb = (xp.broadcast_to(x, full + (4,)) for x in (ra, rb))
     ta, sa, tb, sb = (xp.broadcast_to(x, full + (3,)) for x in (ta, sa, tb, sb))
-    if w.ndim == 1 and lead:
-        m = math.prod(lead)
-        if len(lead) == 1 and w.shape[0] == m and m != nj:
-            w = w[:, None]
-        elif w.shape[0] == nj and (len(lead) != 1 or m != nj):
-            w = w[None, :]
-        elif len(lead) == 1 and m == nj and w.shape[0] == nj:
-            raise InvalidArgumentError(
-                f"weight of shape {tuple(w.shape)} is ambiguous: the poses have {m} frames and "
-                f"{nj} joints; pass weight[:, None] (per frame) or weight[None, :] (per joint)"
-            )
+    axis = weight_axis(tuple(w.shape), lead, nj)
+    w = w[:, None] if axis == "frame" else w[None, :] if axis == "joint" else w
     try:
         w = xp.broadcast_to(w, full)
     except (ValueError, RuntimeError):
