@@ -195,4 +195,5 @@ def main():
     _out(result)
 
 
-main()
+if __name__ == "__main__":  # (Blender runs it as __main__; pytest only imports it)
+    main()
