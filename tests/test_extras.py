@@ -124,10 +124,15 @@ def test_extras_table_matches_pyproject() -> None:
         if extra not in ("all", "scipy")
     }
     # dask[distributed] is the `distributed` package too
-    assert names == {"cli": ["click", "rich"], "report": ["matplotlib"], "dask": ["dask"]}
+    assert names == {
+        "cli": ["click", "rich"],
+        "report": ["matplotlib"],
+        "dask": ["dask"],
+        "xp": ["array-api-compat"],
+    }
     assert "dask[distributed]" in opt["dask"][0]
     assert sorted(EXTRAS) == sorted(names)
-    assert opt["all"] == ["slerp[cli,report,dask,scipy]"]
+    assert opt["all"] == ["slerp[cli,report,dask,scipy,xp]"]
     assert meta["scripts"] == {"slerp": "slerp.__main__:main"}
 
 

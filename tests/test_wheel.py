@@ -176,9 +176,17 @@ def test_wheel_is_abi3_and_requires_only_numpy(wheel: Path) -> None:
         "report": ["matplotlib"],
         "dask": ["dask"],
         "scipy": ["scipy"],
+        "xp": ["array-api-compat"],
         "all": ["slerp"],
     }
-    assert sorted(msg.get_all("Provides-Extra") or []) == ["all", "cli", "dask", "report", "scipy"]
+    assert sorted(msg.get_all("Provides-Extra") or []) == [
+        "all",
+        "cli",
+        "dask",
+        "report",
+        "scipy",
+        "xp",
+    ]
     assert msg["Requires-Python"] == ">=3.10"
     assert msg["License-Expression"] == "MIT OR Apache-2.0"
     assert sorted(msg.get_all("License-File") or []) == ["LICENSE-APACHE", "LICENSE-MIT"]

@@ -166,6 +166,15 @@ def test_scalars_and_lists_mix_with_any_namespace() -> None:
     np.testing.assert_allclose(_np(s), np.asarray(r), atol=2e-6)
 
 
+def test_without_array_api_compat_the_xp_extra_is_named(monkeypatch: pytest.MonkeyPatch) -> None:
+    from slerp import extras
+
+    monkeypatch.setitem(extras.EXTRAS, "xp", ("array_api_compat", "surely_not_a_module_x"))
+    q = jnp.asarray(slerp.random(2, rng=3))
+    with pytest.raises(extras.MissingExtraError, match=r"slerp\[xp\]"):
+        slerp.multiply(q, q)
+
+
 def test_functions_without_an_xp_version_refuse_by_name() -> None:
     with pytest.raises(TypeError, match="as_euler takes numpy arrays only.*jax"):
         slerp.as_euler(jnp.asarray(slerp.random(2, rng=3)), "XYZ")

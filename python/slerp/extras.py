@@ -22,7 +22,7 @@ raises :class:`MissingExtraError` (an :class:`ImportError`) whose message says w
 >>> require("plot")
 Traceback (most recent call last):
     ...
-slerp.errors.InvalidArgumentError: extra must be one of 'cli', 'report', 'dask' (got 'plot')
+slerp.errors.InvalidArgumentError: extra must be one of 'cli', 'report', 'dask', 'xp' (got 'plot')
 """
 
 from __future__ import annotations
@@ -36,6 +36,7 @@ EXTRAS: dict[str, tuple[str, ...]] = {
     "cli": ("click", "rich"),
     "report": ("matplotlib",),
     "dask": ("dask", "distributed"),
+    "xp": ("array_api_compat",),
 }
 
 __all__ = ["EXTRAS", "MissingExtraError", "install_hint", "missing", "require"]
@@ -92,7 +93,7 @@ def require(extra: str, feature: str | None = None) -> None:
 
     Parameters
     ----------
-    extra : {'cli', 'report', 'dask'}
+    extra : {'cli', 'report', 'dask', 'xp'}
         The extra the caller needs.
     feature : str, optional
         What needs it, for the message (e.g. ``"slerp report"``).

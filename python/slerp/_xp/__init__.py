@@ -93,7 +93,11 @@ def _find(xs: tuple[Any, ...]) -> Any:
 
 
 def namespace_of(x: Any) -> Any:
-    """The array-API namespace of one array (array-api-compat's wrapper where needed)."""
+    """The array-API namespace of one array (array-api-compat's wrapper where needed; without
+    it, a :class:`~slerp.extras.MissingExtraError` naming the ``xp`` extra)."""
+    from slerp.extras import require
+
+    require("xp", "slerp on arrays other than numpy's")
     import array_api_compat
 
     return array_api_compat.array_namespace(x)
