@@ -188,59 +188,21 @@ fn blocks32(
     }
 }
 
-/// One chunk of the native f32 slerp kernel, run by the copy compiled for the SIMD path
-/// [`crate::par::simd`] names (the `dispatch!` pattern, written out: the kernel is not generic).
-#[allow(clippy::too_many_arguments)]
-pub(crate) fn slerp32_chunk(
-    out: &mut [Q32],
-    q0: &[Q32],
-    q1: &[Q32],
-    t: &[f32],
-    start: usize,
-    short: bool,
-    tol: f64,
-    flagged: &mut Vec<usize>,
-) {
-    #[cfg(target_arch = "x86_64")]
-    {
-        #[target_feature(enable = "avx512f,avx512dq,avx512vl")]
-        #[allow(clippy::too_many_arguments)]
-        unsafe fn v512(
-            out: &mut [Q32],
-            q0: &[Q32],
-            q1: &[Q32],
-            t: &[f32],
-            start: usize,
-            short: bool,
-            tol: f64,
-            flagged: &mut Vec<usize>,
-        ) {
-            blocks32(out, q0, q1, t, start, short, tol, flagged)
-        }
-        #[target_feature(enable = "avx2")]
-        #[allow(clippy::too_many_arguments)]
-        unsafe fn v256(
-            out: &mut [Q32],
-            q0: &[Q32],
-            q1: &[Q32],
-            t: &[f32],
-            start: usize,
-            short: bool,
-            tol: f64,
-            flagged: &mut Vec<usize>,
-        ) {
-            blocks32(out, q0, q1, t, start, short, tol, flagged)
-        }
-        if crate::par::avx512() {
-            // SAFETY: the CPU has these features (checked at run time).
-            return unsafe { v512(out, q0, q1, t, start, short, tol, flagged) };
-        }
-        if crate::par::avx2() {
-            // SAFETY: as above.
-            return unsafe { v256(out, q0, q1, t, start, short, tol, flagged) };
-        }
+crate::dispatch! {
+    /// One chunk of the native f32 slerp kernel, run by the copy compiled for the SIMD path
+    /// [`crate::par::simd`] names.
+    pub(crate) fn slerp32_chunk(
+        out: &mut [Q32],
+        q0: &[Q32],
+        q1: &[Q32],
+        t: &[f32],
+        start: usize,
+        short: bool,
+        tol: f64,
+        flagged: &mut Vec<usize>,
+    ) {
+        blocks32(out, q0, q1, t, start, short, tol, flagged)
     }
-    blocks32(out, q0, q1, t, start, short, tol, flagged)
 }
 
 #[cfg(test)]

@@ -235,6 +235,33 @@ macro_rules! dispatch {
             body($($a),*)
         }
     };
+    // the same for a function that is not generic (a kernel of one storage type)
+    ($(#[$m:meta])* $vis:vis fn $name:ident($($a:ident: $ty:ty),* $(,)?) $body:block) => {
+        $(#[$m])* #[allow(clippy::too_many_arguments)]
+        $vis fn $name($($a: $ty),*) {
+            #[inline(always)]
+            #[allow(clippy::too_many_arguments)]
+            fn body($($a: $ty),*) $body
+            #[cfg(target_arch = "x86_64")]
+            {
+                #[target_feature(enable = "avx512f,avx512dq,avx512vl")]
+                #[allow(clippy::too_many_arguments)]
+                unsafe fn v512($($a: $ty),*) { body($($a),*) }
+                #[target_feature(enable = "avx2")]
+                #[allow(clippy::too_many_arguments)]
+                unsafe fn v256($($a: $ty),*) { body($($a),*) }
+                if $crate::par::avx512() {
+                    // SAFETY: the CPU has these features (checked at run time).
+                    return unsafe { v512($($a),*) };
+                }
+                if $crate::par::avx2() {
+                    // SAFETY: as above (the AVX2 path is only taken on a CPU that has it).
+                    return unsafe { v256($($a),*) };
+                }
+            }
+            body($($a),*)
+        }
+    };
 }
 
 #[cfg(test)]
