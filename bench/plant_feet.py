@@ -15,11 +15,10 @@ from __future__ import annotations
 import argparse
 import os
 import platform
-import statistics
-import time
 from pathlib import Path
 
 import numpy as np
+import peers  # (bench/ is on sys.path when a bench script runs)
 
 import slerp
 import slerp.io as sio
@@ -35,18 +34,8 @@ FEET = ["LeftFoot", "RightFoot"]
 
 
 def timeit(fn, repeat: int = 7, min_time: float = 0.2) -> float:
-    fn()
-    samples = []
-    for _ in range(repeat):
-        n, t0 = 0, time.perf_counter()
-        while True:
-            fn()
-            n += 1
-            dt = time.perf_counter() - t0
-            if dt >= min_time:
-                break
-        samples.append(dt / n)
-    return statistics.median(samples)
+    """:func:`peers.timeit` with this bench's sampling (7 samples of at least 0.2 s)."""
+    return peers.timeit(fn, repeat=repeat, min_time=min_time)
 
 
 def _unit(v: np.ndarray) -> np.ndarray:
